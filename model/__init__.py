@@ -1,0 +1,6 @@
+"""The theory of Zhao & Davis (paper §2, §4), dimensionless, on numpy and scipy.
+
+Lengths are scaled by a1, velocities by the isolated Stokes velocity u1⁰ of the
+heavy sphere, forces by 6πμa1u1⁰; angles are radians.  This package never imports
+:mod:`sedtrack` and reads or writes no files.
+"""

@@ -1,0 +1,54 @@
+"""The ``sedtrack`` command line.
+
+Each subcommand lives in its own module under :mod:`sedtrack.commands` and
+exposes ``register(subparsers)``, which adds its parser and sets
+``func(args) -> int`` as the handler.  This module only assembles them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from sedtrack import __version__
+
+#: Subcommand modules in :mod:`sedtrack.commands`, in the order ``--help`` lists them.
+COMMANDS: tuple[str, ...] = ()
+
+DESCRIPTION = """\
+Turn dual-camera video of two spheres settling through a viscous liquid into
+trajectories, rotations and surface separations, and compare them with the
+Zhao & Davis contact model for spheres with two scales of surface roughness.
+
+Units: SI on the command line and in files, angles in degrees.
+Run `sedtrack COMMAND --help` for the details of each command.
+"""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The full parser, with every subcommand registered."""
+    parser = argparse.ArgumentParser(
+        prog="sedtrack",
+        description=DESCRIPTION,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--version", action="version", version=f"sedtrack {__version__}")
+    sub = parser.add_subparsers(title="commands", metavar="COMMAND")
+    for name in COMMANDS:
+        importlib.import_module(f"sedtrack.commands.{name}").register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``sedtrack`` command; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not hasattr(args, "func"):
+        parser.print_help()
+        return 0
+    try:
+        return int(args.func(args) or 0)
+    except ValueError as err:  # bad input: say what and why, no traceback
+        print(f"sedtrack: error: {err}", file=sys.stderr)
+        return 2

@@ -1,0 +1,1 @@
+"""One module per ``sedtrack`` subcommand; each exposes ``register(subparsers)``."""
