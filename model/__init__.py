@@ -4,3 +4,22 @@ Lengths are scaled by a1, velocities by the isolated Stokes velocity u1⁰ of th
 heavy sphere, forces by 6πμa1u1⁰; angles are radians.  This package never imports
 :mod:`sedtrack` and reads or writes no files.
 """
+
+from model.hydrodynamics import (  # re-exports: two-sphere hydrodynamics (issue 2)
+    MobilityFunctions,
+    NearContactConstants,
+    mobility_functions,
+    near_contact_constants,
+    relative_mobility,
+)
+from model.hydrodynamics.fast import FastMobility, fast_mobility
+
+__all__ = [
+    "FastMobility",
+    "MobilityFunctions",
+    "NearContactConstants",
+    "fast_mobility",
+    "mobility_functions",
+    "near_contact_constants",
+    "relative_mobility",
+]

@@ -1,0 +1,24 @@
+"""Two-sphere hydrodynamics: mobility functions of eqs. (2.2)–(2.5) for any size ratio.
+
+Reference path: Jeffrey & Onishi (1984) twin-multipole series with the near-contact
+singularities subtracted (:mod:`.twin_multipole`, :mod:`.series`, :mod:`.lubrication`,
+:mod:`.resistance`), inverted to mobilities (:mod:`.mobility`); relative mobilities
+L, M and their near-contact constants, eqs. (2.13)–(2.17) (:mod:`.relative`); per-λ
+interpolants for hot loops (:mod:`.fast`).
+"""
+
+from model.hydrodynamics.mobility import MOBILITY_NAMES, MobilityFunctions, mobility_functions
+from model.hydrodynamics.relative import (
+    NearContactConstants,
+    near_contact_constants,
+    relative_mobility,
+)
+
+__all__ = [
+    "MOBILITY_NAMES",
+    "MobilityFunctions",
+    "NearContactConstants",
+    "mobility_functions",
+    "near_contact_constants",
+    "relative_mobility",
+]

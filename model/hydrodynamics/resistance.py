@@ -1,0 +1,178 @@
+"""Two-sphere resistance functions at all separations (Jeffrey & Onishi 1984).
+
+Normalisation (J&O eqs. 1.6–1.8): with d the unit vector from sphere 1 to sphere 2,
+
+    F_α = μ Σ_β [A_αβ·U_β + B̃_αβ·Ω_β],    L_α = μ Σ_β [B_αβ·U_β + C_αβ·Ω_β],
+    A_αβ = 3π(a_α + a_β) [X^A_αβ dd + Y^A_αβ (I − dd)],
+    B_αβ = π(a_α + a_β)² Y^B_αβ ε·d,      C_αβ = π(a_α + a_β)³ [X^C_αβ dd + Y^C_αβ (I − dd)],
+
+F, L the force and torque the spheres exert on the fluid.  Each function is a twin-
+multipole series (:mod:`.twin_multipole`) summed with its lubrication singularity
+subtracted (:mod:`.series`); below ξ = ``XI_LUBRICATION`` the near-contact forms
+g1/ξ + g2 ln ξ⁻¹ + A + g3 ξ ln ξ⁻¹ (J&O 3.17, 4.15, 5.5, 7.9) plus the O(ξ) term B ξ are
+returned, with A and B taken from the same series at contact
+(:func:`.series.contact_value`).  The 22 and 21 functions follow from the exchange relations X^A_22(λ) = X^A_11(1/λ), Y^B_22(λ) = −Y^B_11(1/λ),
+Y^B_21(λ) = −Y^B_12(1/λ), … (J&O eq. 1.9).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from model.hydrodynamics.lubrication import amplitudes
+from model.hydrodynamics.series import contact_value, pole_basis, series_value
+from model.hydrodynamics.twin_multipole import DEFAULT_TERMS, twin_multipole_coefficients
+
+#: Below this gap ξ = s − 2 the lubrication forms replace the series.
+XI_LUBRICATION = 1e-6
+
+
+@dataclass(frozen=True)
+class XAPole:
+    """The ξ⁻¹ structure of the X^A block, kept apart so it can be inverted stably.
+
+    X11A = g1 b1_even + q11,  −(1+λ)/2 X12A = g1 b1_odd + q12,  λ X22A = g1 b1_even + q22,
+    and b1_diff = b1_even² − b1_odd², formed exactly (1/(1−x²) for the series, 0 for the
+    lubrication forms), so that det/(6π)² = g1² b1_diff + g1(b1_even(q11 + q22) −
+    2 b1_odd q12) + q11 q22 − q12² has no cancellation of the (g1/ξ)² terms.
+    """
+
+    g1: float
+    b1_even: np.ndarray
+    b1_odd: np.ndarray
+    b1_diff: np.ndarray
+    q11: np.ndarray
+    q12: np.ndarray
+    q22: np.ndarray
+
+
+@dataclass(frozen=True)
+class ResistanceFunctions:
+    """The sixteen independent resistance functions (X^A_21 = X^A_12, Y^C_21 = Y^C_12, …).
+
+    ``pole`` (optional) carries the X^A singular structure for a stable inversion.
+    """
+
+    X11A: np.ndarray
+    X12A: np.ndarray
+    X22A: np.ndarray
+    Y11A: np.ndarray
+    Y12A: np.ndarray
+    Y22A: np.ndarray
+    Y11B: np.ndarray
+    Y12B: np.ndarray
+    Y21B: np.ndarray
+    Y22B: np.ndarray
+    X11C: np.ndarray
+    X12C: np.ndarray
+    X22C: np.ndarray
+    Y11C: np.ndarray
+    Y12C: np.ndarray
+    Y22C: np.ndarray
+    pole: XAPole | None = None
+
+
+def _table(lam: float) -> dict[str, tuple[float, str, bool, int, tuple]]:
+    """name → (prefactor, coefficient family, at 1/λ?, parity, amplitudes)."""
+    a = amplitudes(lam)
+    b = amplitudes(1.0 / lam)
+    inv = 1.0 / lam
+    return {
+        "X11A": (1.0, "xa", False, 0, a.xa),
+        "X12A": (-2.0 / (1.0 + lam), "xa", False, 1, a.xa),
+        "X22A": (1.0, "xa", True, 0, b.xa),
+        "Y11A": (1.0, "ya", False, 0, a.ya),
+        "Y12A": (-2.0 / (1.0 + lam), "ya", False, 1, a.ya),
+        "Y22A": (1.0, "ya", True, 0, b.ya),
+        "Y11B": (1.0, "yb", False, 1, a.yb),
+        "Y12B": (-4.0 / (1.0 + lam) ** 2, "yb", False, 0, a.yb),
+        "Y21B": (4.0 / (1.0 + inv) ** 2, "yb", True, 0, b.yb),
+        "Y22B": (-1.0, "yb", True, 1, b.yb),
+        "X11C": (1.0, "xc11", False, 0, a.xc11),
+        "X12C": (1.0, "xc21", False, 1, a.xc21),
+        "X22C": (1.0, "xc11", True, 0, b.xc11),
+        "Y11C": (1.0, "yc", False, 0, a.yc_even),
+        "Y12C": (8.0 / (1.0 + lam) ** 3, "yc", False, 1, a.yc_odd),
+        "Y22C": (1.0, "yc", True, 0, b.yc_even),
+    }
+
+
+@dataclass(frozen=True)
+class NearContactForm:
+    """pref·(h1/ξ + h2 ln ξ⁻¹ + A + h3 ξ ln ξ⁻¹ + Bξ): one resistance function near contact.
+
+    The error is O(ξ² ln ξ⁻¹) (below 1e-10 relative at ξ = 1e-6).
+    """
+
+    pref: float
+    amplitudes: tuple[float, float, float]
+    constant: float
+    linear: float
+
+    def value(self, inv_xi, log_inv_xi, xi_log_inv_xi=0.0, xi=0.0):
+        """The form with 1/ξ, ln ξ⁻¹, ξ ln ξ⁻¹ and ξ given separately (they may be free)."""
+        h1, h2, h3 = self.amplitudes
+        return self.pref * (h1 * inv_xi + h2 * log_inv_xi + self.constant
+                            + h3 * xi_log_inv_xi + self.linear * xi)
+
+
+def near_contact_forms(lam: float, terms: int = DEFAULT_TERMS) -> dict[str, NearContactForm]:
+    """Near-contact forms of all resistance functions (J&O 3.17, 4.15, 5.5, 7.9)."""
+    coeffs = twin_multipole_coefficients(float(lam), terms)
+    out = {}
+    for name, (pref, family, at_inv, parity, amps) in _table(float(lam)).items():
+        fam = getattr(coeffs, family)
+        const, linear = contact_value(fam.inv if at_inv else fam.lam, parity, amps)
+        out[name] = NearContactForm(pref, amps, const, linear)
+    return out
+
+
+def _value(pref, c, parity, amps, s, xi, lub, form) -> np.ndarray:
+    """One resistance function: series where ξ ≥ XI_LUBRICATION, near-contact form below."""
+    val = np.empty_like(s)
+    if np.any(~lub):
+        val[~lub] = pref * series_value(c, parity, amps, s[~lub])
+    if np.any(lub):
+        x = xi[lub]
+        val[lub] = form.value(1.0 / x, -np.log(x), -x * np.log(x), x)
+    return val
+
+
+def resistance_functions(lam: float, s, terms: int = DEFAULT_TERMS) -> ResistanceFunctions:
+    """All resistance functions at size ratio ``lam`` and separations ``s`` (array, s > 2).
+
+    Inputs are assumed validated (see :func:`model.hydrodynamics.mobility_functions`).
+    """
+    s = np.atleast_1d(np.asarray(s, dtype=float))
+    coeffs = twin_multipole_coefficients(float(lam), terms)
+    xi = s - 2.0
+    lub = xi < XI_LUBRICATION
+    forms = near_contact_forms(lam, terms) if np.any(lub) else {}
+    out = {}
+    regular = {}
+    for name, (pref, family, at_inv, parity, amps) in _table(float(lam)).items():
+        fam = getattr(coeffs, family)
+        c = fam.inv if at_inv else fam.lam
+        out[name] = _value(pref, c, parity, amps, s, xi, lub, forms.get(name))
+        if family == "xa":  # the same without the ξ⁻¹ part, for XAPole
+            reg = np.empty_like(s)
+            if np.any(~lub):
+                reg[~lub] = series_value(c, parity, amps, s[~lub], without_pole=True)
+            if np.any(lub):
+                x = xi[lub]
+                reg[lub] = forms[name].value(0.0, -np.log(x), -x * np.log(x), x) / pref
+            regular[name] = reg
+    g1 = amplitudes(float(lam)).xa[0]
+    b1e = np.empty_like(s)
+    b1o = np.empty_like(s)
+    b1e[~lub] = pole_basis(s[~lub], 0)
+    b1o[~lub] = pole_basis(s[~lub], 1)
+    b1e[lub] = b1o[lub] = 1.0 / xi[lub]
+    pole = XAPole(g1, b1e, b1o, np.where(lub, 0.0, b1e), regular["X11A"], regular["X12A"],
+                  lam * regular["X22A"])
+    return ResistanceFunctions(**out, pole=pole)
+
+
+RESISTANCE_NAMES = tuple(f.name for f in fields(ResistanceFunctions) if f.name != "pole")
