@@ -1,0 +1,24 @@
+"""The two-roughness contact model of Zhao & Davis (paper §2), event-driven.
+
+``simulate(ContactParams(...), theta0, beta0)`` integrates one encounter through the
+stages NC (no contact), L (one large bump), CS (small bumps), CSL (small bumps and a
+large bump) and C2L (two large bumps), each rolling/slipping or rigid/sliding, and
+returns an :class:`Interaction` with the path and the events.  Derivations, the
+closures and the misprints of the paper are in ``model/README.md``.
+"""
+
+from model.contact.coefficients import Coefficients, k_coefficients
+from model.contact.params import CLOSURES, ContactParams
+from model.contact.simulate import Interaction, simulate
+from model.contact.stages import Solution, solve
+
+__all__ = [
+    "CLOSURES",
+    "Coefficients",
+    "ContactParams",
+    "Interaction",
+    "Solution",
+    "k_coefficients",
+    "simulate",
+    "solve",
+]

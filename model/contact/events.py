@@ -1,0 +1,199 @@
+"""The exits of every stage (model.md, "Stages and their exits") as located events.
+
+Each stage exposes guards g(T, y) whose zero crossing in a given direction is an
+exit; :func:`guards` builds them for a segment and :func:`transition` says where
+each exit leads and with which label:
+
+=====  =========================================================  ==================
+from   exit (guard)                                               to (label)
+=====  =========================================================  ==================
+any    no-slip friction reaches the cone, μf f_n ∓ f_t = 0          slip (S)
+any    slip velocity changes sign, σ v̂ = 0                          no-slip (R)
+L      f_n = 0                                                     NC (LC)
+L      pivot at its apex, β_j = 0                                  L (AL)
+L      ξ reaches ξS, |β_j| = √(κλ(ξL − ξS))                        CS or CSL
+L      a neighbour touches, β_j = ∓ΦL/2                            L on it (CL) or C2L
+NC     ξ = ξS                                                       CS (CS)
+NC     ξ reaches a bracketing bump's profile                       L (CL)
+CS     an approaching bump reaches the gap, β_j = ±√(κλ(ξL − ξS))   L (CL) or CSL
+CSL    f_n^S = 0 / f_n^L = 0                                        L (CL) / CS (CS)
+C2L    f_n^A = 0 / f_n^B = 0                                        L on B / on A (CL)
+any    θ = π/2                                                      end (END)
+=====  =========================================================  ==================
+
+A bump met from NC whose pivot would pull (f_n < 0) is not a contact: with the
+squeeze term "as printed" and κ = 2 the free gap closes faster than a receding
+bump's profile, and the paper lets it pass; such a bump is dropped from the watch
+list (no event).
+
+Where an exit offers two targets the single-bump solution decides: the pair climbs
+bump j when pivoting on it gives β_j(ω̂1 − ω̂) < 0 (the gap opens); leaving a pivot at
+ξS, the bump moves away under small-bump contact alone when β_j(ω̂1 − ω̂) > 0 there.
+
+A guard that is already zero when a segment starts (the exit just taken, or a
+grazing contact) is shifted by ``TOL`` times its scale in its direction, so it must
+genuinely cross again: this is what keeps chattering at a threshold from becoming a
+Zeno loop while no real transition is skipped (it is delayed by at most that shift).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from model.contact.dynamics import BETA, LOGXI, THETA, Dynamics, Segment
+
+#: Relative shift of a guard that starts at zero (see module docstring).
+TOL = 1e-10
+
+
+@dataclass
+class Guard:
+    """One exit: ``fun(T, y)`` crosses zero in ``direction`` (solve_ivp event protocol)."""
+
+    kind: str
+    fun: Callable[[float, np.ndarray], float]
+    direction: float
+    scale: float
+    bump: int | None = None
+    sign: int = 0
+    terminal: bool = True
+
+    def __call__(self, t: float, y: np.ndarray) -> float:
+        return self.fun(t, y)
+
+
+def _shifted(guard: Guard, shift: float) -> Guard:
+    base = guard.fun
+    return replace(guard, fun=lambda t, y: base(t, y) - shift)
+
+
+def guards(dyn: Dynamics, seg: Segment, y0: np.ndarray) -> list[Guard]:
+    """The exits of ``seg``, each ready for ``solve_ivp`` and armed against y0."""
+    p = dyn.params
+    force = dyn.hydro.at(dyn.gap(seg, y0), contact=True).load  # normal-load scale
+    out = [Guard("end", lambda t, y: y[THETA] - math.pi / 2, 1.0, 1.0)]
+    sol = lambda y: dyn.solution(seg, y)  # noqa: E731
+
+    if seg.stage != "NC":
+        if seg.stick:
+            for sign in (1, -1):
+                out.append(Guard("slip", lambda t, y, s=sign: p.mu_f * sol(y).f_n - s * sol(y).f_t,
+                                 -1.0, force, sign=sign))
+        else:
+            out.append(Guard("stick", lambda t, y: seg.sigma * sol(y).slip, -1.0, 1.0))
+
+    if seg.stage == "NC":
+        if p.has_small:
+            log_floor = math.log(p.xi_S)
+            out.append(Guard("small", lambda t, y: y[LOGXI] - log_floor, -1.0, 1.0))
+        for j in seg.watch:
+            out.append(Guard("touch", lambda t, y, j=j: math.exp(y[LOGXI])
+                             - p.profile(dyn.bump_angle(j, y[BETA])), -1.0, p.xi_L, bump=j))
+    elif seg.stage == "L":
+        j = seg.bumps[0]
+        pivot = lambda y: dyn.bump_angle(j, y[BETA])  # noqa: E731
+        out.append(Guard("lift", lambda t, y: sol(y).f_n, -1.0, force))
+        beta0 = pivot(y0)
+        if abs(beta0) > TOL:
+            out.append(Guard("apex", lambda t, y: pivot(y), -math.copysign(1.0, beta0), 1.0,
+                             bump=j))
+        if p.has_small:
+            gap_angle = p.beta_gap
+            out.append(Guard("floor", lambda t, y: pivot(y) + gap_angle, -1.0, 1.0, bump=j))
+            out.append(Guard("floor", lambda t, y: pivot(y) - gap_angle, 1.0, 1.0, bump=j))
+        half = p.phi_L / 2
+        passed = dyn.passed(y0[BETA], dyn.gap(seg, y0))  # see Dynamics.bracket
+        if j + 1 not in passed:
+            out.append(Guard("neighbour", lambda t, y: pivot(y) + half, -1.0, 1.0, bump=j + 1))
+        if j - 1 not in passed:
+            out.append(Guard("neighbour", lambda t, y: pivot(y) - half, 1.0, 1.0, bump=j - 1))
+    elif seg.stage == "CS" and seg.watch:
+        gap_angle = p.beta_gap
+        for j in seg.watch:  # a bump ahead (> 0) meets the gap going down, one behind up
+            side = 1.0 if dyn.bump_angle(j, y0[BETA]) > 0 else -1.0
+            out.append(Guard("reach", lambda t, y, j=j, side=side: dyn.bump_angle(j, y[BETA])
+                             - side * gap_angle, -side, 1.0, bump=j))
+    elif seg.stage in ("CSL", "C2L"):
+        names = ("release_large", "release_small") if seg.stage == "CSL" else (
+            "release_a", "release_b")
+        for i, name in enumerate(names):
+            out.append(Guard(name, lambda t, y, i=i: sol(y).f_n_each[i], -1.0, force))
+
+    armed = []
+    for g in out:
+        g.terminal = True
+        value = g.fun(0.0, y0)
+        if g.direction != 0 and abs(value) <= TOL * g.scale:
+            g = _shifted(g, g.direction * TOL * g.scale)
+        armed.append(g)
+    return armed
+
+
+def violated(guard: Guard, y0: np.ndarray) -> bool:
+    """The guard is already past its crossing at the start (an immediate exit)."""
+    return guard.direction * guard.fun(0.0, y0) > 0.0
+
+
+def climbs(dyn: Dynamics, j: int, y: np.ndarray) -> tuple[bool, Segment]:
+    """Whether pivoting on bump j opens the gap, β_j(ω̂1 − ω̂) < 0, and that segment."""
+    seg = dyn.choose_mode(Segment("L", bumps=(j,)), y)
+    sol = dyn.solution(seg, y)
+    return dyn.bump_angle(j, y[BETA]) * (sol.omega1 - sol.omega) < 0.0, seg
+
+
+def transition(dyn: Dynamics, seg: Segment, guard: Guard,
+               y: np.ndarray) -> tuple[str, Segment | None, np.ndarray]:
+    """Label of the exit ``guard`` taken at state y, the next segment and its state."""
+    y = np.array(y, dtype=float)
+    kind = guard.kind
+    if kind == "end":
+        return "END", None, y
+    if kind == "slip":
+        return "S", seg.with_mode(False, guard.sign), y
+    if kind == "stick":
+        return "R", seg.with_mode(True), y
+    if kind == "apex":
+        return "AL", seg, y
+    small_only = lambda: dyn.choose_mode(  # noqa: E731
+        Segment("CS", watch=dyn.bracket(y[BETA], dyn.params.xi_S)), y)
+    if kind == "lift":
+        xi = dyn.gap(seg, y)
+        y[LOGXI] = math.log(xi)
+        return "LC", Segment("NC", watch=dyn.bracket(y[BETA], xi)), y
+    if kind == "floor":
+        j = guard.bump
+        cs = small_only()
+        sol = dyn.solution(cs, y)
+        if dyn.bump_angle(j, y[BETA]) * (sol.omega1 - sol.omega) > 0.0:
+            return "CS", cs, y
+        return "CSL", dyn.choose_mode(Segment("CSL", bumps=(j,)), y), y
+    if kind in ("neighbour", "reach"):
+        j = guard.bump
+        up, pivot = climbs(dyn, j, y)
+        if up:
+            return "CL", pivot, y
+        if kind == "reach":
+            return "CSL", dyn.choose_mode(Segment("CSL", bumps=(j,)), y), y
+        pair = tuple(sorted((seg.bumps[0], j)))
+        return "C2L", dyn.choose_mode(Segment("C2L", bumps=pair), y), y
+    if kind == "small":
+        return "CS", small_only(), y
+    if kind == "touch":
+        pivot = dyn.choose_mode(Segment("L", bumps=(guard.bump,)), y)
+        if dyn.solution(pivot, y).f_n >= 0.0:
+            return "CL", pivot, y
+        # a receding bump the free gap overtakes without pressing on it: possible only
+        # when the squeeze term is not the profile's (the paper's closure); ignore it
+        return "", replace(seg, watch=tuple(w for w in seg.watch if w != guard.bump)), y
+    if kind == "release_small":
+        return "CL", dyn.choose_mode(Segment("L", bumps=seg.bumps), y), y
+    if kind == "release_large":
+        return "CS", small_only(), y
+    if kind in ("release_a", "release_b"):
+        other = seg.bumps[1] if kind == "release_a" else seg.bumps[0]
+        return "CL", dyn.choose_mode(Segment("L", bumps=(other,)), y), y
+    raise ValueError(f"unknown exit {kind!r}")

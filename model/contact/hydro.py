@@ -1,0 +1,119 @@
+"""The hydrodynamics as a closure sees it: k coefficients, normal load and squeeze.
+
+One :class:`Hydro` per parameter set evaluates, at a gap ξ (s = 2 + ξ), everything the
+stage solves need.  The mobility functions come from a *provider*: any object with
+``mobility_functions(lam, s)`` (returning the seventeen functions of eqs. 2.2–2.5 as
+attributes) and ``near_contact_constants(lam, gamma)`` (with attribute ``L1``); the
+default is :mod:`model.hydrodynamics`.  Tests inject others.
+
+Radial force balance (eqs. 2.18–2.19, 2.31–2.32).  With f_r the contact force on
+sphere 2 along e_r, the relative radial velocity is −(1−λ²γ)L cosθ + G f_r, and the
+gap moves as (1+λ)/2 · dξ/dT.  On a pivot ξ = ξL − β²/(κλ), so dξ/dT = −2β(ω̂1 − ω̂)/(κλ)
+and
+
+    f_r + q (ω̂1 − ω̂) = load · cosθ,   load = (1−λ²γ)L/G,   q = (1+λ)β/(κ_q λ G).
+
+At leading order (L = L1ξ, G = (1+λ)³ξ/(2λ²)) load = C = 2λ²(1−λ²γ)L1/(1+λ)³ and
+q = 2λβ/(κ_q(1+λ)²ξ): eq. (2.32) for κ_q = 1, the squeeze "as printed".  With the
+``profile`` squeeze κ_q = κ.  Without contact f_r = 0 and d ln ξ/dT =
+−2 (1−λ²γ)(L/ξ) cosθ/(1+λ) (eq. 2.12).
+
+Hot loops need the functions at a new gap on every right-hand-side call; with the
+default provider they come from its fast path (:func:`model.hydrodynamics.fast.fast_mobility`,
+per-λ interpolants agreeing with the reference to 1e-8), with any other provider from
+its ``mobility_functions`` directly.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+from functools import lru_cache
+from types import SimpleNamespace
+
+from model.contact.coefficients import MOBILITY_FIELDS, Coefficients, k_coefficients
+from model.contact.params import ContactParams
+
+#: Evaluations kept per Hydro (gaps on the fixed-gap stages repeat exactly).
+CACHE_SIZE = 4096
+
+
+@dataclass(frozen=True)
+class Local:
+    """What the stage solves need at one gap.
+
+    Attributes
+    ----------
+    coef : Coefficients
+        k1…k9 (ω̂ with the contact or the no-contact centre distance).
+    load : float
+        Normal load per cosθ at fixed gap, (1−λ²γ)L/G (C of eq. 2.32 at leading order).
+    squeeze : float
+        q/β: squeeze coefficient per unit pivot angle.
+    approach : float
+        (1−λ²γ)L/ξ, so that d ln ξ/dT = −2·approach·cosθ/(1+λ) without contact.
+    """
+
+    coef: Coefficients
+    load: float
+    squeeze: float
+    approach: float
+
+
+@lru_cache(maxsize=64)
+def _leading_l1(provider: object, lam: float, gamma: float) -> float:
+    """L1 of eq. (2.16) from the provider (costly; the same pair recurs in sweeps)."""
+    return float(provider.near_contact_constants(lam, gamma).L1)
+
+
+class Hydro:
+    """Closure-dependent hydrodynamics of one parameter set, cached by gap.
+
+    Parameters
+    ----------
+    params : ContactParams
+    provider : object, optional
+        Supplies ``mobility_functions`` and ``near_contact_constants``; default
+        :mod:`model.hydrodynamics` with its fast path.
+    """
+
+    def __init__(self, params: ContactParams, provider: object | None = None) -> None:
+        lam, gamma = params.lam, params.gamma
+        if provider is None:
+            provider = importlib.import_module("model.hydrodynamics")
+            fast = importlib.import_module("model.hydrodynamics.fast").fast_mobility(lam)
+            self.mobility = lambda xi: SimpleNamespace(
+                **dict(zip(MOBILITY_FIELDS, fast.scalar(2.0 + xi), strict=True)))
+        else:
+            self.mobility = lambda xi: provider.mobility_functions(lam, 2.0 + xi)
+        self.params = params
+        self.leading = params.order == "leading"
+        self.L1 = _leading_l1(provider, lam, gamma) if self.leading else None
+        self.kappa_q = params.kappa if params.squeeze == "profile" else 1.0
+        self._cache: dict[tuple[float, bool], Local] = {}
+
+    def at(self, xi: float, contact: bool = True) -> Local:
+        """Evaluate at gap ``xi``; ``contact`` selects the centre distance used in ω̂."""
+        key = (float(xi), bool(contact))
+        hit = self._cache.get(key)
+        if hit is not None:
+            return hit
+        p = self.params
+        lam = p.lam
+        r_hat = 1.0 + lam if (contact and self.leading) else (1.0 + lam) * (1.0 + xi / 2.0)
+        coef = k_coefficients(self.mobility(xi), lam, p.gamma, r_hat)
+        if self.leading:
+            approach = (1.0 - lam**2 * p.gamma) * self.L1
+            resistance = (1.0 + lam) ** 3 * xi / (2.0 * lam**2)
+            load = approach * xi / resistance
+        else:
+            approach = coef.drive / xi
+            resistance = coef.resistance
+            load = coef.drive / resistance
+        local = Local(coef=coef, load=load,
+                      squeeze=(1.0 + lam) / (self.kappa_q * lam * resistance),
+                      approach=approach)
+        if len(self._cache) >= CACHE_SIZE:
+            self._cache.clear()
+        self._cache[key] = local
+        return local
