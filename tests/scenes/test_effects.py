@@ -1,0 +1,113 @@
+"""Only named effects act, each by its own formula and from its own random stream."""
+
+import math
+
+import cv2
+import numpy as np
+import pytest
+
+from sedtrack.render import Camera, effect_streams, render_frame, scene_discs
+from sedtrack.scene import Blur, Interlacing, Noise, Vignetting, scene_from_dict
+from tests.scenes.conftest import make
+
+ALL = [{"kind": "shading", "light": [0.3, -1.0, 1.0], "ambient": 0.3},
+       {"kind": "noise", "sigma": 4.0}, {"kind": "blur", "sigma_px": 1.2},
+       {"kind": "vignetting", "strength": 0.4}, {"kind": "interlacing"},
+       {"kind": "pixel_aspect", "ratio": 0.9}]
+
+
+def _side_frame(effects, k=3):
+    doc = make()
+    doc["cameras"]["side"]["effects"] = effects
+    scene = scene_from_dict(doc)
+    spec = scene.camera("side")
+    times = spec.field_times(scene.duration_s)
+    traj = scene.trajectory(times.ravel())
+    cam = Camera(spec.resolution[::-1], spec.effects, scene.seed, "side")
+    n = times.shape[1]
+    fields = [scene_discs(scene, spec, traj, k * n + j) for j in range(n)]
+    clean = [render_frame(spec.resolution[::-1], f, scene.background.grey) for f in fields]
+    return cam.frame(fields, scene.background.grey), clean
+
+
+def _q(img):
+    return np.clip(np.rint(img), 0, 255).astype(np.uint8)
+
+
+def test_no_effect_named_is_the_exact_analytic_frame():
+    frame, (clean,) = _side_frame([])
+    assert np.array_equal(frame, _q(clean))  # not one grey level of noise, blur or shading
+
+
+@pytest.mark.parametrize("k", range(len(ALL)))
+def test_each_effect_in_the_full_list_leaves_a_trace(k):
+    with_all, _ = _side_frame(ALL)
+    without, _ = _side_frame(ALL[:k] + ALL[k + 1:])
+    assert not np.array_equal(with_all, without), ALL[k]["kind"]
+
+
+def test_noise_alone_is_gaussian_from_its_own_stream():
+    frame, (clean,) = _side_frame([{"kind": "noise", "sigma": 4.0}])
+    resid = frame.astype(float) - clean
+    # 6144 samples: the sample SD is within 4·σ/√(2n) ≈ 4.5% of σ; quantisation adds 1/12
+    assert resid.std() == pytest.approx(math.sqrt(16 + 1 / 12), rel=0.05)
+    assert abs(resid.mean()) < 4 * 4.0 / math.sqrt(resid.size)
+    # the stream is the noise effect's own: adding another effect leaves it unchanged
+    a = effect_streams(3, "side", [Noise(4.0)])["noise"].standard_normal(5)
+    b = effect_streams(3, "side", [Blur(1.0), Noise(4.0), Vignetting(0.2)])["noise"]
+    assert np.array_equal(a, b.standard_normal(5))
+    c = effect_streams(3, "top", [Noise(4.0)])["noise"].standard_normal(5)
+    assert not np.array_equal(a, c)  # each camera its own stream
+
+
+def test_blur_alone_is_a_gaussian_blur():
+    frame, (clean,) = _side_frame([{"kind": "blur", "sigma_px": 1.2}])
+    want = cv2.GaussianBlur(clean, (0, 0), 1.2, borderType=cv2.BORDER_REPLICATE)
+    assert np.array_equal(frame, _q(want))
+
+
+def test_vignetting_alone_darkens_the_corners_only_by_its_law():
+    frame, (clean,) = _side_frame([{"kind": "vignetting", "strength": 0.4}])
+    rows, cols = clean.shape
+    yy, xx = np.mgrid[0:rows, 0:cols]
+    rho2 = (xx - (cols - 1) / 2) ** 2 + (yy - (rows - 1) / 2) ** 2
+    assert np.array_equal(frame, _q(clean * (1 - 0.4 * rho2 / rho2.max())))
+
+
+def test_interlacing_alone_takes_rows_from_two_instants():
+    frame, (f0, f1) = _side_frame([{"kind": "interlacing", "field_order": "top"}])
+    assert np.array_equal(frame[0::2], _q(f0)[0::2])
+    assert np.array_equal(frame[1::2], _q(f1)[1::2])
+    assert not np.array_equal(_q(f0), _q(f1))  # the spheres moved between the fields
+
+
+def test_shading_alone_changes_only_the_spheres():
+    frame, _ = _side_frame([{"kind": "shading"}])
+    plain, _ = _side_frame([])
+    outside = plain == 20  # background pixels of the unshaded frame
+    assert np.array_equal(frame[outside], plain[outside])
+    assert (frame != plain).sum() > 100
+
+
+def test_pixel_aspect_alone_squeezes_columns():
+    doc = make()
+    doc["cameras"]["side"]["effects"] = [{"kind": "pixel_aspect", "ratio": 0.8}]
+    scene = scene_from_dict(doc)
+    spec = scene.camera("side")
+    disc = scene_discs(scene, spec, scene.trajectory([0.0]), 0)[0]
+    assert disc.rx == pytest.approx(0.8 * disc.ry)
+    plain = scene_from_dict(make())
+    ref = scene_discs(plain, plain.camera("side"), plain.trajectory([0.0]), 0)[0]
+    assert disc.ry == pytest.approx(ref.ry)
+    w = spec.resolution[0]
+    assert disc.x - (w - 1) / 2 == pytest.approx(0.8 * (ref.x - (w - 1) / 2))
+
+
+def test_effect_named_twice_is_refused():
+    with pytest.raises(ValueError, match=r"\['noise'\] named more than once"):
+        _side_frame([{"kind": "noise"}, {"kind": "noise", "sigma": 1.0}])
+
+
+def test_interlacing_field_order_is_validated():
+    with pytest.raises(ValueError, match="field_order = 'left'"):
+        Interlacing("left")
