@@ -1,0 +1,59 @@
+"""``sedtrack track DIR [-o OUT] [--overlay] [--force]``: video in, tracks and pair tables out.
+
+DIR is an experiment folder (``experiment.toml`` beside ``side.*`` and ``top.*``) or a
+folder of such folders, each tracked in turn; one folder's failure is reported and
+does not stop the others (the exit status is then 1).  Outputs go to
+``DIR/sedtrack/`` or, with ``-o OUT``, to ``OUT/<folder name>/``: ``tracks.csv``,
+``pair.csv``, ``track.json`` and, with ``--overlay``, ``overlay_side.mp4`` and
+``overlay_top.mp4``.  A folder whose outputs are current is skipped.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from sedtrack.tracking.run import output_dir, track_folder
+
+
+def experiment_folders(root: Path) -> list[Path]:
+    """``root`` itself if it is an experiment folder, else its experiment sub-folders."""
+    if (root / "experiment.toml").is_file():
+        return [root]
+    if not root.is_dir():
+        raise ValueError(f"{root}: no such folder")
+    found = sorted(p for p in root.iterdir() if (p / "experiment.toml").is_file())
+    if not found:
+        raise ValueError(f"{root}: neither an experiment folder nor a folder of them "
+                         "(no experiment.toml)")
+    return found
+
+
+def run(args) -> int:
+    """Track every experiment folder under ``args.dir``."""
+    failed = 0
+    out = Path(args.output) if args.output else None
+    for folder in experiment_folders(Path(args.dir)):
+        try:
+            summary = track_folder(folder, out, overlay=args.overlay, force=args.force)
+        except ValueError as err:
+            failed += 1
+            print(f"sedtrack track: {folder}: failed: {err}", file=sys.stderr)
+            continue
+        state = "current, skipped" if summary.get("skipped") else "tracked"
+        flags = ", ".join(f"{k} {v}" for k, v in summary.get("flags", {}).items()) or "none"
+        print(f"{folder}: {state} -> {output_dir(folder, out)} (flagged rows: {flags})")
+    return 1 if failed else 0
+
+
+def register(subparsers) -> None:
+    """Add the ``track`` subcommand."""
+    p = subparsers.add_parser("track", help="track both spheres in side and top video",
+                              description=__doc__)
+    p.add_argument("dir", help="experiment folder, or a folder of experiment folders")
+    p.add_argument("-o", "--output", metavar="OUT",
+                   help="write to OUT/<folder name>/ instead of <folder>/sedtrack/")
+    p.add_argument("--overlay", action="store_true",
+                   help="also write annotated videos (fitted circles, identities, flags)")
+    p.add_argument("--force", action="store_true", help="redo folders whose outputs are current")
+    p.set_defaults(func=run)

@@ -1,0 +1,276 @@
+"""Side and top tracks to the pair table: identities, synchronisation, scale, 3-D geometry.
+
+Both cameras see the world x coordinate (architecture.md: image column = +x in both),
+so the top camera's clock offset is the shift that best superposes its x(t) on the
+side camera's, for the assignment of top tracks to spheres that fits best
+(:func:`synchronise`).  The side view gives x and z, the top view y.
+
+Geometry, from the 3-D centres r1 (heavy) and r2 (light), d = r2 - r1, and h the
+run's median horizontal direction of d: ``theta = atan2(d.h, -d_z)`` (the line of
+centres from gravity, 0 with the heavy sphere straight above, positive towards h),
+``gap = |d| - (a1 + a2)`` and ``xi = 2 gap / (a1 + a2)`` (model.md, "Scales": xi =
+s - 2).  Rotation angles are about the normal of the plane of motion ``n = h x z``,
+positive in the sense of increasing theta (architecture.md).  The side camera's image
+angle is a rotation about +y, so ``phi = -sign(h_x) * angle``, zeroed at the first
+measured frame; rows whose plane of motion is more than 10 degrees off the side view
+get PLANE.  A row
+whose top-view y is unavailable (occluded, missing, no top video) gets DEPTH, y NaN,
+and theta and gap computed as if the pair lay in the side view's plane.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from sedtrack.schema import PAIR
+from sedtrack.tracking.flags import Quality
+
+#: Plane of motion further than this from the side view's plane: PLANE flag (degrees).
+MAX_PLANE_DEG = 10.0
+#: Track rows left out of the synchronisation.
+UNRELIABLE = int(Quality.MISSING | Quality.OCCLUDED | Quality.BORDER | Quality.RADIUS
+                 | Quality.FIT | Quality.IDENTITY)
+#: Visible rim fraction below which a row is left out of the synchronisation.
+FULL_RIM = 0.98
+
+
+@dataclass(frozen=True)
+class View:
+    """Where a camera's pixels sit in the world (orthographic, architecture.md).
+
+    ``scale_px_per_m`` is (column, row) pixels per metre; ``centre_m`` the world point
+    at the frame centre, pixel ((width - 1)/2, (height - 1)/2); ``time_offset_s`` the
+    experiment time of the container's time 0.
+    """
+
+    name: str
+    resolution: tuple[int, int]
+    scale_px_per_m: tuple[float, float]
+    centre_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    time_offset_s: float = 0.0
+
+    def __post_init__(self):
+        if self.name not in ("side", "top"):
+            raise ValueError(f"name: must be 'side' or 'top', got {self.name!r}")
+        if not all(s > 0 for s in self.scale_px_per_m):
+            raise ValueError(f"scale_px_per_m: must be > 0, got {self.scale_px_per_m}")
+
+    def world(self, col, row):
+        """(x, second coordinate) in metres: z for the side view, y for the top view."""
+        w, h = self.resolution
+        sx, sy = self.scale_px_per_m
+        x = self.centre_m[0] + (np.asarray(col) - (w - 1) / 2) / sx
+        other = self.centre_m[2] if self.name == "side" else self.centre_m[1]
+        return x, other - (np.asarray(row) - (h - 1) / 2) / sy
+
+
+def scale_from_radius(tracks: pd.DataFrame, radii_m: dict[int, float]) -> float:
+    """Column pixels per metre from the median fitted radius of each sphere."""
+    est = [np.nanmedian(g.r_px) / radii_m[s] for s, g in tracks.groupby("sphere")
+           if s in radii_m and np.isfinite(g.r_px).any()]
+    if not est:
+        raise ValueError("scale_from_radius: no fitted radius to calibrate from")
+    return float(np.mean(est))
+
+
+def _series(tracks: pd.DataFrame, key: str, col: str) -> dict[int, tuple[np.ndarray, ...]]:
+    out = {}
+    for k, g in tracks.groupby(key):
+        g = g[np.isfinite(g[col])].sort_values("t")
+        out[k] = (g.t.to_numpy(), g[col].to_numpy())
+    return out
+
+
+def synchronise(side: pd.DataFrame, top: pd.DataFrame, side_view: View, top_view: View,
+                max_offset_s: float | None = None) -> tuple[float, dict[int, int], float]:
+    """Top-camera clock offset and the sphere number of each top track.
+
+    Minimises, over the offset tau (top experiment time = its own time + tau) and the
+    assignment of top tracks to spheres, the mean squared difference of the x
+    coordinates after removing their mean (the cameras' x origins may disagree).
+    Rows flagged :data:`UNRELIABLE`, or with less than :data:`FULL_RIM` of the rim
+    visible (a disc partly hidden is fitted less well), are left out.  A
+    coarse grid of quarter frames is refined by a parabola through the best three.
+
+    Returns (tau, {top track: sphere}, rms x mismatch in metres); tau is NaN when x
+    does not vary enough to fix it.
+    """
+    all_spheres, all_tracks = sorted(side.sphere.unique()), sorted(top.track.unique())
+    side, top = (df[((df.quality & UNRELIABLE) == 0) & (df.get("rim", 1.0) >= FULL_RIM)]
+                 for df in (side, top))
+    sx = _series(side.assign(xm=side_view.world(side.x_px, side.y_px)[0]), "sphere", "xm")
+    tx = _series(top.assign(xm=top_view.world(top.x_px, top.y_px)[0]), "track", "xm")
+    spheres, tracks = sorted(sx), sorted(tx)
+    if not spheres or not tracks:
+        return np.nan, _complete({}, all_tracks, all_spheres), np.nan
+    t_all = np.concatenate([v[0] for v in sx.values()])
+    period = np.median(np.diff(np.unique(t_all))) if len(np.unique(t_all)) > 1 else 1.0
+    span = t_all.max() - t_all.min()
+    limit = 0.5 * span if max_offset_s is None else max_offset_s
+    taus = np.arange(-limit, limit + period / 8, period / 4)
+    best = (np.inf, 0.0, {})
+    perms = [dict(zip(tracks, p, strict=False)) for p in _perms(spheres, len(tracks))]
+    for mapping in perms:
+        errs = np.array([_mismatch(sx, tx, mapping, tau) for tau in taus])
+        if not np.isfinite(errs).any():
+            continue
+        i = int(np.nanargmin(errs))
+        tau = taus[i]
+        if 0 < i < len(taus) - 1 and np.isfinite(errs[i - 1:i + 2]).all():
+            a, b, c = errs[i - 1:i + 2]
+            den = a - 2 * b + c
+            if den > 0:
+                tau = taus[i] + 0.5 * (a - c) / den * (taus[1] - taus[0])
+        e = _mismatch(sx, tx, mapping, tau)
+        if e < best[0]:
+            best = (e, tau, mapping)
+    err, tau, mapping = best
+    spread = np.sqrt(np.mean([np.nanvar(v[1]) for v in sx.values()]))
+    if not np.isfinite(err) or spread < 2.0 / side_view.scale_px_per_m[0]:
+        tau = np.nan  # x hardly moves: the offset is not determined
+    mapping = _complete(mapping, all_tracks, all_spheres)
+    return float(tau), mapping, float(np.sqrt(err)) if np.isfinite(err) else np.nan
+
+
+def _complete(mapping: dict, tracks, spheres) -> dict:
+    """Give the top tracks left out of the matching the spheres left over, in order."""
+    free = [s for s in spheres if s not in mapping.values()]
+    out = dict(mapping)
+    for t in tracks:
+        if t not in out and free:
+            out[t] = free.pop(0)
+    return {int(k): int(v) for k, v in out.items()}
+
+
+def _perms(items, k):
+    from itertools import permutations
+
+    return list(permutations(items, k))
+
+
+def _mismatch(sx, tx, mapping, tau) -> float:
+    diffs = []
+    for track, sphere in mapping.items():
+        ts, xs = sx[sphere]
+        tt, xt = tx[track]
+        if len(tt) < 2:
+            continue
+        inside = (ts >= tt[0] + tau) & (ts <= tt[-1] + tau)
+        if inside.sum() < 3:
+            continue
+        diffs.append(xs[inside] - np.interp(ts[inside] - tau, tt, xt))
+    if not diffs:
+        return np.nan
+    d = np.concatenate(diffs)
+    if len(d) < 0.5 * sum(len(sx[s][0]) for s in mapping.values()):
+        return np.nan  # too little overlap in time to compare
+    return float(np.var(d))
+
+
+def pair_table(side: pd.DataFrame, side_view: View, radii_m: tuple[float, float],
+               top: pd.DataFrame | None = None, top_view: View | None = None,
+               time_offset_s: float | None = None):
+    """The pair table (schema.PAIR) at the side camera's instants.
+
+    Parameters
+    ----------
+    side : DataFrame
+        Side tracks with ``sphere`` (1 heavy, 2 light), ``t, x_px, y_px, angle, quality``.
+    side_view, top_view : View
+        Camera geometry.
+    radii_m : (a1, a2)
+        Known radii, metres.
+    top : DataFrame, optional
+        Top tracks with ``track`` ids; their spheres are found by :func:`synchronise`.
+    time_offset_s : float, optional
+        Top clock offset relative to the side camera (experiment time = container
+        time + offset); found from x when None.
+
+    Returns
+    -------
+    pair : DataFrame
+    info : dict
+        ``time_offset_s`` (used), ``time_offset_fit_s`` (from x, or NaN),
+        ``sync_rms_m``, ``top_spheres`` ({top track: sphere}).
+    """
+    a1, a2 = radii_m
+    info = {"time_offset_fit_s": np.nan, "sync_rms_m": np.nan, "top_spheres": {}}
+    s1, s2 = (side[side.sphere == k].set_index("frame").sort_index() for k in (1, 2))
+    frames = s1.index.intersection(s2.index)
+    s1, s2 = s1.loc[frames], s2.loc[frames]
+    t = s1.t.to_numpy() + side_view.time_offset_s
+    x1, z1 = side_view.world(s1.x_px.to_numpy(), s1.y_px.to_numpy())
+    x2, z2 = side_view.world(s2.x_px.to_numpy(), s2.y_px.to_numpy())
+    q = s1.quality.to_numpy() | s2.quality.to_numpy()
+    y1 = y2 = np.full(len(t), np.nan)
+    if top is not None and top_view is not None and len(top):
+        tau_fit, mapping, rms = synchronise(side.assign(t=side.t + side_view.time_offset_s),
+                                            top.assign(t=top.t + top_view.time_offset_s),
+                                            side_view, top_view)
+        info.update(time_offset_fit_s=tau_fit, sync_rms_m=rms, top_spheres=mapping)
+        tau = time_offset_s if time_offset_s is not None else (
+            tau_fit if np.isfinite(tau_fit) else 0.0)
+        info["time_offset_s"] = tau
+        top = top.assign(sphere=top.track.map(mapping), t=top.t + top_view.time_offset_s)
+        ys, qs = [], []
+        for k in (1, 2):
+            g = top[top.sphere == k].sort_values("t")
+            _, y = top_view.world(g.x_px.to_numpy(), g.y_px.to_numpy())
+            yk, qk = _sample(g.t.to_numpy() + tau, y, g.quality.to_numpy(), t)
+            ys.append(yk)
+            qs.append(qk)
+        y1, y2 = ys
+        q = q | qs[0] | qs[1]
+    else:
+        info["time_offset_s"] = np.nan
+    no_y = ~(np.isfinite(y1) & np.isfinite(y2))
+    q = q | np.where(no_y, int(Quality.DEPTH), 0)
+    dx, dz = x2 - x1, z2 - z1
+    dy = np.where(no_y, 0.0, y2 - y1)
+    dist = np.sqrt(dx * dx + dy * dy + dz * dz)
+    wide = np.hypot(dx, dy) > 0.1 * (a1 + a2)
+    if wide.any():  # the run's horizontal direction of the line of centres
+        hx, hy = np.nanmedian(dx[wide]), np.nanmedian(dy[wide])
+        hx, hy = hx / np.hypot(hx, hy), hy / np.hypot(hx, hy)
+    else:
+        hx, hy = 1.0, 0.0
+    theta = np.arctan2(dx * hx + dy * hy, -dz)
+    gap = dist - (a1 + a2)
+    off = np.degrees(np.arctan2(np.abs(dy), np.abs(dx)))
+    off = np.where(wide, off, np.degrees(np.arctan2(abs(hy), abs(hx))))
+    q = q | np.where(off > MAX_PLANE_DEG, int(Quality.PLANE), 0)
+    sign = -1.0 if hx >= 0 else 1.0
+    phi1, phi2 = (_zeroed(sign * s.angle.to_numpy()) for s in (s1, s2))
+    pair = pd.DataFrame(dict(t=t, x1=x1, y1=np.where(no_y, np.nan, y1), z1=z1, x2=x2,
+                             y2=np.where(no_y, np.nan, y2), z2=z2, theta=theta, gap=gap,
+                             xi=2 * gap / (a1 + a2), phi1=phi1, phi2=phi2,
+                             quality=q.astype("int64")))
+    return PAIR.validate(pair), info
+
+
+def _zeroed(a: np.ndarray) -> np.ndarray:
+    ok = np.isfinite(a)
+    return a - a[ok][0] if ok.any() else a
+
+
+def _sample(tk, y, qk, t):
+    """y and flags of one top track at side instants t; NaN + SYNC beyond one frame."""
+    ok = np.isfinite(y)
+    out = np.full(len(t), np.nan)
+    flags = np.zeros(len(t), dtype="int64")
+    if ok.sum() >= 2:
+        out = np.interp(t, tk[ok], y[ok], left=np.nan, right=np.nan)
+        period = np.median(np.diff(tk)) if len(tk) > 1 else np.inf
+        near = np.abs(tk[ok][np.clip(np.searchsorted(tk[ok], t), 0, ok.sum() - 1)] - t)
+        prev = np.abs(tk[ok][np.clip(np.searchsorted(tk[ok], t) - 1, 0, ok.sum() - 1)] - t)
+        far = np.minimum(near, prev) > period * 1.01
+        flags |= np.where(far, int(Quality.SYNC), 0)
+        out = np.where(far, np.nan, out)
+    # the top-view flags of the nearest top frame
+    if len(tk):
+        idx = np.clip(np.searchsorted(tk, t), 0, len(tk) - 1)
+        flags |= qk[idx] & int(Quality.OCCLUDED | Quality.MISSING | Quality.BORDER)
+    return out, flags

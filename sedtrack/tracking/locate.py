@@ -1,0 +1,188 @@
+"""Locate the spheres in one grey frame: detection, sub-pixel edge fit, flags.
+
+:func:`locate` is the whole-frame entry point: it estimates the background level and
+the disc contrast (:mod:`~sedtrack.tracking.detect`), finds blobs and their starting
+circles, and fits every blob's discs jointly (:mod:`~sedtrack.tracking.edgefit`), so
+touching or overlapping discs are separated by the fit, not by a cut.  For a blob
+with two overlapping discs both compositing orders are fitted and the better kept:
+the front disc is the sphere nearer the camera.  :func:`refine` re-fits discs from
+known starting circles (the previous frame's, when tracking).  The ``*_discs``
+variants return plain row dicts, for loops where a DataFrame per frame costs more
+than the fit.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import pandas as pd
+
+from sedtrack.tracking import detect, edgefit
+from sedtrack.tracking.flags import Quality
+
+#: Fitted radius more than this fraction away from the hint: the hint is wrong.
+RADIUS_TOLERANCE = 0.05
+
+#: A blob taken as one disc is re-fitted as two when that lowers the fit's score by this.
+SPLIT_GAIN = 0.8
+
+COLUMNS = ["x", "y", "r", "level", "rim", "rms", "blob", "front", "quality", "background"]
+
+
+def _rows(fit: edgefit.DiscFit, blob: int, radius_px) -> list[dict]:
+    rows = []
+    k = len(fit.params)
+    for m in range(k):
+        x, y, r, level = fit.params[m]
+        q = Quality(0)
+        if fit.border[m]:
+            q |= Quality.BORDER
+        if k > 1:
+            q |= Quality.CONTACT
+        if not fit.converged:
+            q |= Quality.FIT
+        if radius_px and abs(r / radius_px - 1.0) > RADIUS_TOLERANCE:
+            q |= Quality.RADIUS
+        if fit.rim[m] < edgefit.MIN_RIM:
+            q |= Quality.OCCLUDED
+            x = y = r = np.nan
+        elif k > 1 and np.any(np.delete(fit.rim, m) < edgefit.MIN_RIM):
+            q |= Quality.HIDING
+        rows.append(dict(x=x, y=y, r=r, level=level, rim=fit.rim[m], rms=fit.rms, blob=blob,
+                         front=fit.order.index(m) == 0, quality=int(q),
+                         background=fit.background))
+    return rows
+
+
+def _fit_blob(frame, circles, background, pixel_height, row_step, **kw):
+    """Fit a blob's discs; with two overlapping discs try both orders, keep the better."""
+    fit = edgefit.fit_discs(frame, circles, background, pixel_height=pixel_height,
+                            row_step=row_step, **kw)
+    if len(circles) == 2:
+        p = fit.params
+        dist = np.hypot(p[0, 0] - p[1, 0], (p[0, 1] - p[1, 1]) * pixel_height * row_step)
+        if dist < p[0, 2] + p[1, 2] - 0.5:
+            other = edgefit.fit_discs(frame, circles, background, order=(1, 0),
+                                      pixel_height=pixel_height, row_step=row_step, **kw)
+            if other.score < fit.score:
+                fit = other
+    return fit
+
+
+MISSING_ROW = dict(x=np.nan, y=np.nan, r=np.nan, level=np.nan, rim=0.0, rms=np.nan, blob=-1,
+                   front=False, quality=int(Quality.MISSING), background=np.nan)
+
+
+def as_frame(rows: list[dict]) -> pd.DataFrame:
+    """The rows of :func:`find_discs` or :func:`refine_discs` as a DataFrame."""
+    df = pd.DataFrame(rows, columns=COLUMNS)
+    return df.astype({"blob": "int64", "front": bool, "quality": "int64"})
+
+
+def find_discs(frame: np.ndarray, radius_px: float | None = None, n: int = 2,
+               background=None, pixel_height: float = 1.0, row_step: int = 1) -> list[dict]:
+    """:func:`locate` as a list of row dicts (with the fitted ``background`` level too)."""
+    frame = np.asarray(frame)
+    if frame.ndim != 2:
+        raise ValueError(f"frame: expected a 2-D grey image, got shape {frame.shape}")
+    if n < 1:
+        raise ValueError(f"n: must be at least 1, got {n}")
+    if radius_px is not None and not radius_px > 0:
+        raise ValueError(f"radius_px: must be > 0 or None, got {radius_px}")
+    lv = detect.levels(frame, background)
+    rows: list[dict] = []
+    if lv.contrast != 0.0:
+        mask = detect.foreground(frame, lv, background)
+        spacing = pixel_height * row_step
+        if spacing != 1.0:  # detect on square pixels, fit in the original frame
+            rows_sq = int(round(frame.shape[0] * spacing))
+            mask = cv2.resize(mask, (frame.shape[1], rows_sq), interpolation=cv2.INTER_NEAREST)
+        found = detect.blobs(mask, n, radius_px)
+        short = n - sum(len(c) for c, _ in found)  # discs not seen as blobs
+        for b, (circles, split) in enumerate(found):
+            fit = _fit_blob(frame, _rows_scaled(circles, spacing), background,
+                            pixel_height, row_step, noise=lv.noise)
+            if split is not None and short > 0:
+                # a sphere is missing: is it behind this one (two overlapping discs)?
+                two = _fit_blob(frame, _rows_scaled(split, spacing), background,
+                                pixel_height, row_step, noise=lv.noise)
+                if two.score < SPLIT_GAIN * fit.score:
+                    fit, short = two, short - 1
+            rows += _rows(fit, b, radius_px)
+            if len(rows) >= n:
+                break
+    return rows[:n] + [dict(MISSING_ROW) for _ in range(n - len(rows))]
+
+
+def _rows_scaled(circles: np.ndarray, spacing: float) -> np.ndarray:
+    out = circles.copy()
+    out[:, 1] /= spacing
+    return out
+
+
+def locate(frame: np.ndarray, radius_px: float | None = None, n: int = 2, background=None,
+           pixel_height: float = 1.0, row_step: int = 1) -> pd.DataFrame:
+    """Find up to ``n`` discs in a grey frame and fit their rims to sub-pixel accuracy.
+
+    Parameters
+    ----------
+    frame : 2-D array
+        One grey frame (any real dtype).  Pixel centres at integer coordinates.
+    radius_px : float, optional
+        Expected radius in column pixels.  Used to size the detection; the fitted
+        radius is free, and a fit more than 5 % from the hint sets the RADIUS flag.
+    n : int
+        Number of spheres expected.  Missing ones are rows with NaN and MISSING.
+    background : None, float or 2-D array
+        None: a constant background fitted around each blob; a number: that level;
+        an array: a per-pixel background model (:func:`detect.median_background`).
+    pixel_height : float
+        Pixel height over width (column scale over row scale).
+    row_step : int
+        2 for one field of an interlaced frame (every other row): its rows are whole
+        pixels two frame rows apart.  ``y`` is then in the field's own rows.
+
+    Returns
+    -------
+    DataFrame
+        ``n`` rows: ``x, y`` (column, row of the centre), ``r`` (column pixels),
+        ``level`` (disc grey level), ``rim`` (visible fraction of the rim), ``rms``
+        (fit residual, grey levels), ``blob`` (discs fitted together share it),
+        ``front`` (in front within its blob) and ``quality`` (bit flags).
+    """
+    return as_frame(find_discs(frame, radius_px, n, background, pixel_height, row_step))
+
+
+def refine_discs(frame: np.ndarray, circles: np.ndarray, radius_px: float | None = None,
+                 background=None, pixel_height: float = 1.0, row_step: int = 1,
+                 noise: float | None = None, bg_start: float | None = None) -> list[dict]:
+    """Re-fit discs from starting circles (k, 4: x, y, r, level) within about a pixel.
+
+    Discs whose starting images come within 3 px of each other are fitted jointly.
+    Only the exact-pixel stage runs on a 2-px band, to 1e-3 px: the fast path of
+    tracking.  Returns row dicts as :func:`find_discs`.
+    """
+    circles = np.asarray(circles, dtype=float)
+    k = len(circles)
+    blobs = list(range(k))
+    for i in range(k):
+        for j in range(i + 1, k):
+            d = np.hypot(circles[i, 0] - circles[j, 0],
+                         (circles[i, 1] - circles[j, 1]) * pixel_height * row_step)
+            if d < circles[i, 2] + circles[j, 2] + 3.0:
+                blobs = [blobs[i] if b == blobs[j] else b for b in blobs]
+    rows: list[dict] = [{}] * k
+    for b in sorted(set(blobs)):
+        idx = [i for i in range(k) if blobs[i] == b]
+        fit = _fit_blob(frame, circles[idx], background, pixel_height, row_step,
+                        stages=(1.0,), band=2.0, tol=1e-3, noise=noise, bg_start=bg_start)
+        for i, row in zip(idx, _rows(fit, b, radius_px), strict=True):
+            rows[i] = row
+    return rows
+
+
+def refine(frame: np.ndarray, circles: np.ndarray, radius_px: float | None = None,
+           background=None, pixel_height: float = 1.0, row_step: int = 1) -> pd.DataFrame:
+    """:func:`refine_discs` as a DataFrame."""
+    return as_frame(refine_discs(frame, circles, radius_px, background, pixel_height,
+                                 row_step))

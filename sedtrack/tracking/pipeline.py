@@ -1,0 +1,139 @@
+"""One camera's video to its tracks table: locate, refine, link, measure markers.
+
+The first frame, and any frame where refinement from the predicted circles fails, is
+searched whole (:func:`~sedtrack.tracking.locate.locate`); otherwise each frame's
+discs are re-fitted from the circles the tracks predict
+(:func:`~sedtrack.tracking.locate.refine`), the fast path.  Identities are kept by
+:class:`~sedtrack.tracking.identity.Linker`, and after the last frame the heavy sphere
+is named by :func:`~sedtrack.tracking.identity.heavy_first` (side view; the top view
+takes its names from the side view in :mod:`~sedtrack.tracking.fuse`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from sedtrack.tracking import detect, identity, rotation
+from sedtrack.tracking.flags import Quality
+from sedtrack.tracking.locate import find_discs, refine_discs
+from sedtrack.tracking.video import Frame
+
+#: A refined disc that moved more than this fraction of its radius from the prediction
+#: (or failed) sends the frame back to a whole-frame search.
+MAX_JUMP = 0.25
+
+
+@dataclass(frozen=True)
+class ViewSettings:
+    """How to track one camera's frames.
+
+    ``radius_px`` is the expected radius in column pixels (None: estimate it);
+    ``marker`` the marker kind ("stripe", "dot" or None for no rotation);
+    ``background`` None (constant, fitted locally) or "median" (a per-pixel model from
+    ``background_frames`` frames spread over the video); ``pixel_height`` the pixel
+    height over width of a whole frame.
+    """
+
+    radius_px: float | None = None
+    n: int = 2
+    marker: str | None = "stripe"
+    background: str | None = None
+    background_frames: int = 25
+    pixel_height: float = 1.0
+
+    def __post_init__(self):
+        if self.radius_px is not None and not self.radius_px > 0:
+            raise ValueError(f"radius_px: must be > 0 or None, got {self.radius_px}")
+        if self.n < 1:
+            raise ValueError(f"n: must be >= 1, got {self.n}")
+        if self.marker not in (None, "stripe", "dot"):
+            raise ValueError(f"marker: must be 'stripe', 'dot' or None, got {self.marker!r}")
+        if self.background not in (None, "median"):
+            raise ValueError(f"background: must be None or 'median', got {self.background!r}")
+        if not 0.1 <= self.pixel_height <= 10:
+            raise ValueError(f"pixel_height: must be in [0.1, 10], got {self.pixel_height}")
+
+
+def _usable(rows: list[dict], circles: np.ndarray) -> bool:
+    """Refinement succeeded: converged, visible, and near its prediction."""
+    bad = int(Quality.FIT | Quality.OCCLUDED | Quality.MISSING)
+    for row, c in zip(rows, circles, strict=True):
+        if row["quality"] & bad or not np.hypot(row["x"] - c[0], row["y"] - c[1]) < MAX_JUMP * c[2]:
+            return False
+    return True
+
+
+def track_view(frames: Iterable[Frame], settings: ViewSettings, camera: str = "side",
+               background: np.ndarray | None = None) -> pd.DataFrame:
+    """Track the spheres through ``frames`` (from :func:`video.read_frames`).
+
+    Returns the tracks of one camera: ``frame, t, camera, track, x_px, y_px, r_px,
+    angle, quality`` plus ``level, rim, rms``, one row per frame and track, with
+    ``y_px`` in whole-frame rows even for fields.  ``angle`` is the marker's image
+    angle (radians), unwrapped; ``track`` the linker's id, not yet a sphere number.
+    """
+    s = settings
+    linker = identity.Linker(s.n)
+    rows = []
+    last = None  # (k, 4) circles of the previous frame, in this stream's rows
+    noise = bg_level = None
+    for fr in frames:
+        h = s.pixel_height
+        img = fr.image
+        bg = background[fr.parity::fr.row_step] if background is not None else None
+        if noise is None:
+            noise = detect.levels(img, bg).noise
+        dets = None
+        if last is not None:
+            circles = np.column_stack([linker.predict(fr.index), last[:, 2:4]])
+            dets = refine_discs(img, circles, s.radius_px, bg, h, fr.row_step, noise, bg_level)
+            if not _usable(dets, circles):
+                dets = None
+        if dets is None:
+            dets = find_discs(img, s.radius_px, s.n, bg, h, fr.row_step)
+        ids, ambiguous = linker.assign(fr.index, dets)
+        known = sorted((i, d) for i, d in zip(ids, dets, strict=True) if i >= 0)
+        ok = len(known) == s.n and all(np.isfinite(d["x"]) for _, d in known)
+        last = np.array([[d["x"], d["y"], d["r"], d["level"]] for _, d in known]) if ok else None
+        bg_level = known[0][1]["background"] if ok else None
+        for tid, row in zip(ids, dets, strict=True):
+            if tid < 0 and np.isfinite(row["x"]):
+                continue  # an extra disc no track claimed
+            q = identity.flag_ambiguous(int(row["quality"]), ambiguous)
+            ang = np.nan
+            if s.marker and np.isfinite(row["x"]):
+                hide = [(o["x"], o["y"], o["r"]) for o in dets
+                        if o["blob"] == row["blob"] and o["front"] and not row["front"]]
+                ang = rotation.marker_angle(img, row["x"], row["y"], row["r"], row["level"],
+                                            s.marker, noise, hide, h * fr.row_step)
+                if not np.isfinite(ang):
+                    q |= int(Quality.MARKER)
+            rows.append((fr.index, fr.t, camera, int(tid), row["x"],
+                         row["y"] * fr.row_step + fr.parity, row["r"], ang, q, row["level"],
+                         row["rim"], row["rms"]))
+    out = pd.DataFrame(rows, columns=["frame", "t", "camera", "track", "x_px", "y_px", "r_px",
+                                      "angle", "quality", "level", "rim", "rms"])
+    if out.empty:
+        return out
+    out = _fill_unassigned(out, s.n)
+    for _, g in out.groupby("track"):
+        out.loc[g.index, "angle"] = rotation.unwrap_angles(g.angle.to_numpy(),
+                                                           s.marker or "stripe")
+    return out.sort_values(["frame", "track"]).reset_index(drop=True)
+
+
+def _fill_unassigned(out: pd.DataFrame, n: int) -> pd.DataFrame:
+    """Give rows of missing discs (track -1) the ids of the tracks absent that frame."""
+    out = out.copy()
+    for f, g in out[out.track < 0].groupby("frame"):
+        have = set(out.track[(out.frame == f) & (out.track >= 0)])
+        free = [i for i in range(n) if i not in have]
+        for idx, tid in zip(g.index, free, strict=False):
+            out.loc[idx, "track"] = tid
+            if not out.loc[idx, "quality"] & int(Quality.OCCLUDED):
+                out.loc[idx, "quality"] |= int(Quality.MISSING)
+    return out[out.track >= 0]

@@ -1,0 +1,146 @@
+"""Track one experiment folder: both cameras, the fusion, the tables, the overlay.
+
+Outputs go to ``<folder>/sedtrack/`` or ``OUT/<folder name>/`` (architecture.md,
+"Folders"): ``tracks.csv`` (schema.TRACKS plus ``level, rim, rms``), ``pair.csv``
+(schema.PAIR), ``track.json`` (time offset, identities, radius check, flag counts) and,
+on request, ``overlay_<camera>.mp4``.  Every file is written atomically, and a stamp
+(``track.stamp``) of the inputs and settings lets a rerun skip a current folder.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from tqdm import tqdm
+
+from sedtrack import io
+from sedtrack.schema import TRACKS
+from sedtrack.tracking import identity
+from sedtrack.tracking.experiment import TrackedCamera, TrackingSetup, read_setup
+from sedtrack.tracking.flags import Quality, describe
+from sedtrack.tracking.fuse import pair_table
+from sedtrack.tracking.locate import RADIUS_TOLERANCE
+from sedtrack.tracking.overlay import write_overlay
+from sedtrack.tracking.pipeline import ViewSettings, track_view
+from sedtrack.tracking.video import frame_count, read_frames
+
+
+def output_dir(folder: Path, out: Path | None) -> Path:
+    """``<folder>/sedtrack`` or ``OUT/<folder name>``."""
+    return folder / "sedtrack" if out is None else out / folder.name
+
+
+def _settings(setup: TrackingSetup, cam: TrackedCamera) -> ViewSettings:
+    n = 1 if setup.kind == "plane" or len(setup.radii_m) == 1 else 2
+    kinds = [k for s in sorted(setup.markers) for k in setup.markers[s]]
+    radius = float(np.mean(list(setup.radii_m.values()))) * cam.view.scale_px_per_m[0]
+    # markers turn about the plane's normal, seen face-on by the side camera only
+    marker = kinds[0] if kinds and cam.view.name == "side" else None
+    return ViewSettings(radius_px=radius, n=n, marker=marker, pixel_height=cam.pixel_height)
+
+
+def track_camera(cam: TrackedCamera, settings: ViewSettings, progress: bool) -> pd.DataFrame:
+    """Tracks of one camera with a progress bar on a terminal."""
+    total = frame_count(cam.file) * (2 if cam.field_order else 1)
+    frames = read_frames(cam.file, cam.frame_rate_hz, cam.field_order)
+    bar = tqdm(frames, total=total or None, desc=f"{cam.file.parent.name}/{cam.view.name}",
+               unit="frame", disable=not progress, leave=False)
+    return track_view(bar, settings, cam.view.name)
+
+
+def _radius_check(tracks: pd.DataFrame, hint: float) -> dict:
+    fitted = float(np.nanmedian(tracks.r_px)) if np.isfinite(tracks.r_px).any() else np.nan
+    ok = bool(np.isfinite(fitted) and abs(fitted / hint - 1) <= RADIUS_TOLERANCE)
+    return {"hint_px": hint, "fitted_px": fitted, "ok": ok}
+
+
+def track_folder(folder: str | Path, out: str | Path | None = None, overlay: bool = False,
+                 progress: bool | None = None, force: bool = False) -> dict:
+    """Track an experiment folder; returns the summary written to ``track.json``.
+
+    Skips the folder when its stamp is current (unless ``force``).  A wrong radius
+    hint (fitted radius more than 5 % from radius_m x scale) is reported in the
+    summary and on stderr.
+    """
+    folder = Path(folder)
+    dest = output_dir(folder, Path(out) if out is not None else None)
+    progress = sys.stderr.isatty() if progress is None else progress
+    setup = read_setup(folder)
+    if "side" not in setup.cameras:
+        raise ValueError(f"{folder}: experiment.toml names no side camera")
+    inputs = [folder / "experiment.toml"] + [c.file for c in setup.cameras.values()]
+    settings = {"overlay": overlay, "step": "track"}
+    summary: dict = {}
+
+    def step():
+        summary.update(_track(folder, setup, dest, overlay, progress))
+
+    if force:
+        (dest / "track.stamp").unlink(missing_ok=True)
+    if not io.run_step(dest / "track.stamp", inputs, settings, step):
+        summary.update(json.loads((dest / "track.json").read_text()))
+        summary["skipped"] = True
+    return summary
+
+
+def _track(folder: Path, setup: TrackingSetup, dest: Path, overlay: bool, progress: bool):
+    views, all_tracks, summary = {}, [], {"folder": str(folder), "radius": {}}
+    for name in ("side", "top"):
+        cam = setup.cameras.get(name)
+        if cam is None:
+            continue
+        s = _settings(setup, cam)
+        views[name] = (cam, s, track_camera(cam, s, progress))
+    side_cam, side_s, side = views["side"]
+    if side.empty:
+        raise ValueError(f"{side_cam.file}: no frames")
+    side = side.assign(sphere=side.track.map(identity.heavy_first(side)))
+    top = views["top"][2] if "top" in views else None
+    radii = tuple(setup.radii_m.get(k, np.nan) for k in (1, 2))
+    if side_s.n == 2:
+        pair, info = pair_table(side, side_cam.view, radii, top,
+                                views["top"][0].view if top is not None else None)
+        if top is not None:
+            top = top.assign(sphere=top.track.map(info["top_spheres"]).fillna(0).astype(int))
+    else:
+        pair, info = None, {}
+        if top is not None:
+            top = top.assign(sphere=1)
+    for name, tr in (("side", side), ("top", top)):
+        if tr is None:
+            continue
+        check = _radius_check(tr, views[name][1].radius_px)
+        summary["radius"][name] = check
+        if not check["ok"]:
+            print(f"sedtrack track: warning: {folder} {name}: radius hint "
+                  f"{check['hint_px']:.2f} px (radius_m x scale) but fitted "
+                  f"{check['fitted_px']:.2f} px: check experiment.toml", file=sys.stderr)
+        all_tracks.append(tr)
+    tracks = pd.concat(all_tracks, ignore_index=True)
+    tracks = TRACKS.validate(tracks.drop(columns=["track"]).astype({"quality": "int64"}))
+    io.write_csv(dest / "tracks.csv", tracks)
+    if pair is not None:
+        io.write_csv(dest / "pair.csv", pair)
+    flags = {describe(int(f)): int(np.sum(tracks.quality.to_numpy() & int(f) > 0))
+             for f in Quality if np.any(tracks.quality.to_numpy() & int(f))}
+    summary.update(
+        time_offset_s=_num(info.get("time_offset_s")),
+        time_offset_fit_s=_num(info.get("time_offset_fit_s")),
+        sync_rms_m=_num(info.get("sync_rms_m")),
+        top_spheres={str(k): int(v) for k, v in info.get("top_spheres", {}).items()},
+        frames={n: int(v[2].frame.nunique()) for n, v in views.items()}, flags=flags)
+    if overlay:
+        for name, (cam, _, _) in views.items():
+            tr = tracks[tracks.camera == name]
+            write_overlay(cam.file, tr, dest / f"overlay_{name}.mp4", cam.frame_rate_hz,
+                          cam.field_order)
+    io.write_text(dest / "track.json", json.dumps(summary, indent=2, sort_keys=True) + "\n")
+    return summary
+
+
+def _num(v):
+    return None if v is None or not np.isfinite(v) else float(v)
