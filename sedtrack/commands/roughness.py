@@ -1,0 +1,72 @@
+"""``sedtrack roughness``: hydrodynamic roughness δ0 from a sphere–plane fall (eq. 3.1)."""
+
+from __future__ import annotations
+
+import argparse
+
+from sedtrack.estimators import cliutil
+
+DESCRIPTION = """\
+Estimate the hydrodynamic roughness δ0 of a sphere that rested under a plane and fell
+away after the vessel was inverted (the paper's eq. 3.1), from the experiment folder's
+pair table (DIR/sedtrack/pair.csv) or a pair table given with --pair.
+
+Three estimators, each with its 1σ split into tracking noise and the inversion
+instant t0 (which cannot be fitted: give it, or it is read from experiment.toml):
+  paper        eq. (3.1) from the times to fall one radius and one diameter
+  lubrication  whole-track fit with the law U/U0 = δ/(a+δ) behind eq. (3.1)
+  exact        whole-track fit with Brenner's (1961) exact mobility (recommended)
+Eq. (3.1) is leading order in δ0/a and valid only for t_a < t_d < (2 + ln 2)·t_a; on
+exact falls it reads high (about +10% at δ0/a = 3e-3; see reports/accuracy/estimators.md).
+
+Results: printed, and written to DIR/sedtrack/roughness.json (or OUT/DIR-name/ with -o,
+or beside the --pair file).
+
+Examples:
+  sedtrack roughness lab/plane-01
+  sedtrack roughness --pair pair.csv --radius-m 3.18e-3 --t0 12.0 --t0-sigma 0.033
+"""
+
+METHODS = ("paper", "lubrication", "exact")
+
+
+def register(subparsers) -> None:
+    """Add ``roughness`` to the ``sedtrack`` command line."""
+    p = subparsers.add_parser(
+        "roughness", help="roughness δ0 from a sphere-plane fall after inversion (eq. 3.1)",
+        description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--radius-m", type=float, default=None, help="sphere radius a (m)")
+    p.add_argument("--noise-m", type=float, default=None,
+                   help="tracking noise of the centre height (m; default: estimated)")
+    p.add_argument("--u0-m-s", type=float, default=None,
+                   help="measured Stokes velocity U0 (m/s); fixes it in the fits (default free)")
+    cliutil.add_common_arguments(p, "plane", METHODS)
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the estimators, print them, write roughness.json."""
+    from sedtrack.estimators import falls, fits, tracks
+
+    methods = cliutil.parse_methods(args.methods, METHODS)
+    known = cliutil.command_inputs(args.folder, args.pair, "plane", "roughness")
+    radius = cliutil.pick("the sphere radius", args.radius_m, known.radius1_m, "--radius-m")
+    t0, sigma_t0 = cliutil.inversion(args, known)
+    pair_path = cliutil.pair_table_path(args)
+    table = cliutil.load_pair(pair_path)
+    t, z = table["t"].to_numpy(), table["z1"].to_numpy()
+    estimates = []
+    if "paper" in methods:
+        estimates.append(tracks.roughness_from_track(t, z, radius, t0, sigma_t0, args.noise_m))
+    for name, law in (("lubrication", falls.plane_lubrication), ("exact", falls.plane_brenner)):
+        if name in methods:
+            estimates.append(fits.fit_plane_fall(t, z, radius, t0, sigma_t0, law(),
+                                                 args.noise_m, args.u0_m_s))
+    for e in estimates:
+        print(cliutil.format_estimate(e, radius, "δ0/a"))
+    outdir = cliutil.output_folder(args.folder, args.pair, args.out)
+    path = cliutil.write_results(outdir, "roughness", estimates, radius, {
+        "pair_table": str(pair_path), "radius_m": radius, "t0_s": t0, "sigma_t0_s": sigma_t0,
+        "noise_m": args.noise_m, "u0_m_s": args.u0_m_s})
+    print(f"written {path}")
+    return 0

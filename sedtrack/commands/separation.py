@@ -1,0 +1,84 @@
+"""``sedtrack separation``: nominal separation ξ0 of an inverted pair (eq. 3.2)."""
+
+from __future__ import annotations
+
+import argparse
+
+from sedtrack.estimators import cliutil
+
+DESCRIPTION = """\
+Estimate the nominal separation ξ0 = 2δ0/(a1 + a2) of two spheres at the instant the
+vessel was inverted (heavy sphere below), from the fall apart that follows (the paper's
+eq. 3.2, corrected: ξ0 = exp[(t1 ln ξ2 − t2 ln ξ1)/(t1 − t2)]), using the experiment
+folder's pair table (DIR/sedtrack/pair.csv) or one given with --pair.
+
+Three estimators, each with its 1σ split into tracking noise and the inversion
+instant t0 (given, or read from experiment.toml):
+  paper    eq. (3.2) from the times to reach ξ1 and ξ2 (default 0.05 and 0.10)
+  leading  whole-track fit of ln ξ = ln ξ0 + c t up to ξ2 (the law behind eq. 3.2)
+  exact    whole-track fit with the exact two-sphere L(ξ) (needs a2/a1 and γ)
+Eq. (3.2) assumes L = L1 ξ, which is far from true at ξ = 0.05-0.1 (L/(L1 ξ) = 0.79 at
+0.05 for equal spheres): on exact falls it reads high by tens of per cent; see
+reports/accuracy/estimators.md.
+
+Results: printed, and written to DIR/sedtrack/separation.json (or OUT/DIR-name/ with
+-o, or beside the --pair file).
+
+Examples:
+  sedtrack separation lab/inverted-07
+  sedtrack separation --pair pair.csv --t0 3.5 --t0-sigma 0.033 --radii-m 3.18e-3 3.18e-3
+"""
+
+METHODS = ("paper", "leading", "exact")
+
+
+def register(subparsers) -> None:
+    """Add ``separation`` to the ``sedtrack`` command line."""
+    p = subparsers.add_parser(
+        "separation", help="nominal separation ξ0 of an inverted pair (eq. 3.2)",
+        description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--xi1", type=float, default=0.05, help="first level ξ1 (default 0.05)")
+    p.add_argument("--xi2", type=float, default=0.10, help="second level ξ2 (default 0.10)")
+    p.add_argument("--radii-m", type=float, nargs=2, metavar=("A1", "A2"), default=None,
+                   help="radii of the heavy and light sphere (m), for δ0 in metres")
+    p.add_argument("--lam", type=float, default=None, help="size ratio a2/a1 (exact law)")
+    p.add_argument("--gamma", type=float, default=None,
+                   help="density ratio γ = (ρ2 − ρ)/(ρ1 − ρ) (exact law)")
+    p.add_argument("--noise", type=float, default=None,
+                   help="tracking noise of ξ (default: estimated from the track)")
+    cliutil.add_common_arguments(p, "inverted-pair", METHODS)
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the estimators, print them, write separation.json."""
+    from sedtrack.estimators import falls, fits, tracks
+
+    methods = cliutil.parse_methods(args.methods, METHODS)
+    known = cliutil.command_inputs(args.folder, args.pair, "inverted-pair", "separation")
+    t0, sigma_t0 = cliutil.inversion(args, known)
+    a1, a2 = args.radii_m if args.radii_m else (known.radius1_m, known.radius2_m)
+    scale = (a1 + a2) / 2.0 if a1 is not None and a2 is not None else None
+    pair_path = cliutil.pair_table_path(args)
+    table = cliutil.load_pair(pair_path)
+    t, xi = table["t"].to_numpy(), table["xi"].to_numpy()
+    estimates = []
+    if "paper" in methods:
+        estimates.append(tracks.separation_from_track(t, xi, t0, sigma_t0, args.xi1, args.xi2,
+                                                      args.noise))
+    if "leading" in methods:
+        estimates.append(fits.fit_pair_fall(t, xi, t0, sigma_t0, falls.pair_leading_order(),
+                                            args.noise, xi_max=args.xi2))
+    if "exact" in methods:
+        lam = cliutil.pick("the size ratio a2/a1", args.lam, known.lam, "--lam")
+        gamma = cliutil.pick("the density ratio γ", args.gamma, known.gamma, "--gamma")
+        estimates.append(fits.fit_pair_fall(t, xi, t0, sigma_t0, falls.pair_exact(lam, gamma),
+                                            args.noise))
+    for e in estimates:
+        print(cliutil.format_estimate(e, scale, "ξ0"))
+    outdir = cliutil.output_folder(args.folder, args.pair, args.out)
+    path = cliutil.write_results(outdir, "separation", estimates, scale, {
+        "pair_table": str(pair_path), "t0_s": t0, "sigma_t0_s": sigma_t0, "xi1": args.xi1,
+        "xi2": args.xi2, "radii_m": [a1, a2], "noise": args.noise})
+    print(f"written {path}")
+    return 0

@@ -1,0 +1,160 @@
+"""The paper's closed-form estimators, eqs. (3.1) and (3.2), with their uncertainty.
+
+Eq. (3.1), roughness from a sphere–plane fall.  Under the lubrication mobility
+U/U0 = δ/(a + δ), the gap obeys a ln(δ/δ0) + (δ − δ0) = U0 t, so the times to fall one
+radius and one diameter (centre displacements a and 2a) are exactly
+
+    U0 t_a / a = ln(1 + a/δ0) + 1,      U0 t_d / a = ln(1 + 2a/δ0) + 2.
+
+To leading order in ε = δ0/a (ln(1 + c/ε) ≈ ln(c/ε)) their difference is a(1 + ln 2)/U0,
+which eliminates the unknown U0 and gives
+
+    δ0/a = exp(1 − (1 + ln 2) t_a/(t_d − t_a)),
+
+the printed (3.1), δ/a = 2 exp(2 − (1 + ln 2) t_d/(t_d − t_a)), rearranged (model.md).
+δ0 < a requires t_a < t_d < (2 + ln 2) t_a.  :func:`lubrication_bias` is the error this
+leading-order step makes on exact lubrication falls, computed from the exact times
+above: −0.333 % at ε = 1e-3, −2.61 % at 1e-2 (the log error is
+−ε(1 + (ln(1/ε) + 1)/(2(1 + ln 2))) + O(ε² ln ε)).
+
+Eq. (3.2), nominal separation from an inverted pair.  Near contact ln ξ = ln ξ0 + c t
+(eq. 2.31 integrated with L = L1 ξ), so the times t1, t2 to reach ξ1, ξ2 give
+
+    ξ0 = exp[(t1 ln ξ2 − t2 ln ξ1)/(t1 − t2)]
+
+(the printed form lacks the exponential).  It needs 0 < t1 < t2 and ξ1 < ξ2 < 1, and the
+result must satisfy ξ0 < ξ1.
+
+Uncertainty.  Both estimates are positive and their logarithms are smooth in the times,
+so errors are propagated to first order in log space.  Tracking noise enters each
+crossing time independently; an error Δ in the inversion instant t0 shifts every time
+by −Δ together, so it is propagated separately: σ_ln(t0) = (1 + ln 2)σ_t0/(t_d − t_a) for
+(3.1) and ln(ξ2/ξ1)σ_t0/(t2 − t1) for (3.2).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+#: 1 + ln 2, the dimensionless time between falling one radius and one diameter.
+K_31 = 1.0 + math.log(2.0)
+
+
+def _finite(name: str, value: float) -> float:
+    v = float(value)
+    if not math.isfinite(v):
+        raise ValueError(f"{name} = {value!r}: must be a finite number")
+    return v
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """One estimate with its 1σ uncertainty split by source.
+
+    ``value`` is dimensionless (δ0/a or ξ0); ``sigma_noise`` comes from tracking noise,
+    ``sigma_t0`` from the uncertainty of the inversion instant; ``method`` names the
+    estimator.  Extra information (times, rates, fit statistics) goes in ``details``.
+    """
+
+    quantity: str
+    value: float
+    sigma_noise: float
+    sigma_t0: float
+    method: str
+    details: tuple[tuple[str, float], ...] = ()
+
+    @property
+    def sigma(self) -> float:
+        """Total 1σ, the two sources combined in quadrature (they are independent)."""
+        return math.hypot(self.sigma_noise, self.sigma_t0)
+
+    def as_dict(self) -> dict:
+        """Plain dict for JSON output (details flattened)."""
+        out = asdict(self)
+        out.pop("details")
+        out["sigma"] = self.sigma
+        out.update(dict(self.details))
+        return out
+
+
+def roughness_from_fall_times(t_a: float, t_d: float) -> float:
+    """δ0/a from the times to fall one radius (t_a) and one diameter (t_d), eq. (3.1).
+
+    Both times are measured from the inversion instant t0 (s, or any common unit).
+
+    Raises
+    ------
+    ValueError
+        If a time is not finite or not positive, or outside t_a < t_d < (2 + ln 2)·t_a
+        (where δ0 ≥ a and the leading-order derivation is void).
+    """
+    t_a = _finite("t_a", t_a)
+    t_d = _finite("t_d", t_d)
+    if t_a <= 0:
+        raise ValueError(f"t_a = {t_a!r}: must be > 0 (time from the inversion)")
+    if not t_d > t_a:
+        raise ValueError(f"t_d = {t_d!r} must exceed t_a = {t_a!r}: a diameter takes longer")
+    if not t_d < (1.0 + K_31) * t_a:
+        raise ValueError(
+            f"t_d = {t_d!r} must be < (2 + ln 2)·t_a = {(1.0 + K_31) * t_a!r}: "
+            "beyond it eq. (3.1) gives δ0 ≥ a, outside its validity"
+        )
+    return math.exp(1.0 - K_31 * t_a / (t_d - t_a))
+
+
+def separation_from_times(t1: float, t2: float, xi1: float, xi2: float) -> float:
+    """ξ0 from the times t1 < t2 to reach ξ1 < ξ2 < 1 after inversion, eq. (3.2) corrected.
+
+    Raises
+    ------
+    ValueError
+        If any argument is not finite, t1 ≤ 0, t1 ≥ t2, ξ1 ≤ 0, ξ1 ≥ ξ2, ξ2 ≥ 1, or the
+        computed ξ0 is not below ξ1 (then the track cannot have started at ξ0).
+    """
+    t1, t2 = _finite("t1", t1), _finite("t2", t2)
+    xi1, xi2 = _finite("xi1", xi1), _finite("xi2", xi2)
+    if t1 <= 0:
+        raise ValueError(f"t1 = {t1!r}: must be > 0 (time from the inversion)")
+    if not t1 < t2:
+        raise ValueError(f"t1 = {t1!r} must be < t2 = {t2!r}")
+    if not 0 < xi1 < xi2:
+        raise ValueError(f"need 0 < xi1 < xi2, got xi1 = {xi1!r}, xi2 = {xi2!r}")
+    if not xi2 < 1:
+        raise ValueError(f"xi2 = {xi2!r}: must be < 1 (the near-contact law ln ξ ∝ t)")
+    xi0 = math.exp((t1 * math.log(xi2) - t2 * math.log(xi1)) / (t1 - t2))
+    if not xi0 < xi1:
+        raise ValueError(
+            f"computed xi0 = {xi0:.6g} is not below xi1 = {xi1!r}: the times do not "
+            "describe a fall starting below xi1"
+        )
+    return xi0
+
+
+def roughness_uncertainty(t_a, t_d, sigma_a, sigma_d, sigma_t0) -> tuple[float, float]:
+    """(σ_noise, σ_t0) of ln(δ0/a) by eq. (3.1), for independent crossing-time errors."""
+    w = (t_d - t_a) ** 2
+    noise = K_31 * math.hypot(t_d * sigma_a, t_a * sigma_d) / w
+    return noise, K_31 * sigma_t0 / (t_d - t_a)
+
+
+def separation_uncertainty(t1, t2, xi1, xi2, sigma1, sigma2, sigma_t0) -> tuple[float, float]:
+    """(σ_noise, σ_t0) of ln ξ0 by eq. (3.2), for independent crossing-time errors."""
+    g = math.log(xi2 / xi1)
+    w = (t2 - t1) ** 2
+    noise = g * math.hypot(t2 * sigma1, t1 * sigma2) / w
+    return noise, g * sigma_t0 / (t2 - t1)
+
+
+def lubrication_fall_times(delta0_over_a: float) -> tuple[float, float]:
+    """Exact U0 t_a/a and U0 t_d/a under U/U0 = δ/(a + δ) from gap δ0 (see module)."""
+    eps = _finite("delta0_over_a", delta0_over_a)
+    if eps <= 0:
+        raise ValueError(f"delta0_over_a = {eps!r}: must be > 0")
+    return math.log1p(1.0 / eps) + 1.0, math.log1p(2.0 / eps) + 2.0
+
+
+def lubrication_bias(delta0_over_a: float) -> float:
+    """Relative error of eq. (3.1) on an exact lubrication fall: (3.1)(t_a, t_d)/δ0 − 1."""
+    t_a, t_d = lubrication_fall_times(delta0_over_a)
+    return roughness_from_fall_times(t_a, t_d) / delta0_over_a - 1.0
