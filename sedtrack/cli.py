@@ -14,7 +14,8 @@ import sys
 from sedtrack import __version__
 
 #: Subcommand modules in :mod:`sedtrack.commands`, in the order ``--help`` lists them.
-COMMANDS: tuple[str, ...] = ()
+COMMANDS: tuple[str, ...] = ("run", "simulate", "roughness", "separation", "track", "model",
+                             "hydro")
 
 DESCRIPTION = """\
 Turn dual-camera video of two spheres settling through a viscous liquid into

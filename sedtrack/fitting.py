@@ -1,0 +1,352 @@
+"""Least-squares fits with honest uncertainties, on lmfit.
+
+The fits of the paper's figures 13-15 (Δŷ0 and ξ from a trajectory, β0, μf, ξL from
+the rotations, ξL, ξS, μf, ΦL from the separations of eq. (5.1)) share one machinery,
+built here independently of the contact model:
+
+- :func:`fit`: one least-squares fit returning a :class:`FitResult` with values,
+  standard errors, confidence intervals at a stated level, the correlation matrix,
+  which parameters were fixed, and whether the fit converged (a fit that did not
+  converge, or whose covariance could not be estimated, says so).
+- :func:`multistart`: several fits from a grid of starts of one parameter, for
+  objectives with several minima; β0 is periodic in ΦL, so its χ² has one minimum
+  per period and local fits started in the wrong one stay there.
+- :func:`profile`: the profile likelihood of one parameter (each other parameter
+  refitted at every fixed value), with the interval where Δχ² stays below the
+  threshold, for weakly constrained parameters (μf) whose covariance interval is
+  not to be trusted.
+
+Intervals.  With ``scale_covar=True`` (the noise level is estimated from the
+residuals, lmfit's default) the covariance interval is value ± t·stderr with Student's
+t on ndata − nvarys degrees of freedom, and the profile threshold on Δχ²/χ²_ν is t²
+(the F(1, ν) quantile); with ``scale_covar=False`` (residuals already divided by known
+standard deviations) they are z·stderr and Δχ² ≤ z².  For a model linear in its
+parameters both intervals are exact and equal; the tests check that.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import lmfit
+import numpy as np
+import pandas as pd
+from scipy import optimize, stats
+
+#: The default confidence level: one standard deviation of a normal distribution.
+ONE_SIGMA = float(stats.norm.cdf(1) - stats.norm.cdf(-1))
+
+Residual = Callable[..., np.ndarray]
+
+
+@dataclass(frozen=True)
+class FitSettings:
+    """How a fit is run.
+
+    Parameters
+    ----------
+    level : float
+        Confidence level of the intervals, in (0, 1); default one sigma (0.6827).
+    scale_covar : bool
+        True when the residuals are not divided by known standard deviations, so the
+        noise level is estimated from the fit (see the module docstring).
+    max_nfev : int or None
+        Stop after this many evaluations of the residual; the fit then reports that it
+        did not converge.
+    """
+
+    level: float = ONE_SIGMA
+    scale_covar: bool = True
+    max_nfev: int | None = None
+
+    def __post_init__(self):
+        if not 0 < self.level < 1:
+            raise ValueError(f"level = {self.level!r}: must be in (0, 1)")
+        if self.max_nfev is not None and self.max_nfev < 1:
+            raise ValueError(f"max_nfev = {self.max_nfev!r}: must be at least 1")
+
+    def quantile(self, dof: int) -> float:
+        """The two-sided multiplier of the standard error: t on ``dof``, or z."""
+        p = 0.5 + self.level / 2
+        if self.scale_covar:
+            if dof < 1:
+                raise ValueError(f"dof = {dof}: the noise cannot be estimated from the fit")
+            return float(stats.t.ppf(p, dof))
+        return float(stats.norm.ppf(p))
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """One parameter's estimate: value, standard error and interval (NaN if unknown)."""
+
+    name: str
+    value: float
+    stderr: float
+    lower: float
+    upper: float
+    fixed: bool
+    method: str  # "covariance", "profile" or "fixed"
+
+
+@dataclass(frozen=True)
+class FitResult:
+    """The outcome of a fit.
+
+    ``converged`` is False when the optimiser stopped early or failed; ``warnings``
+    says why, and also when the covariance (so every covariance interval) could not be
+    estimated.  ``correlations`` is the correlation matrix of the varied parameters.
+    """
+
+    estimates: tuple[Estimate, ...]
+    correlations: pd.DataFrame
+    converged: bool
+    message: str
+    chisqr: float
+    redchi: float
+    ndata: int
+    nvarys: int
+    nfev: int
+    settings: FitSettings
+    warnings: tuple[str, ...] = ()
+    starts: pd.DataFrame | None = None
+    raw: Any = field(default=None, repr=False, compare=False)
+
+    def __getitem__(self, name: str) -> Estimate:
+        for e in self.estimates:
+            if e.name == name:
+                return e
+        raise KeyError(name)
+
+    @property
+    def fixed(self) -> list[str]:
+        """The names of the parameters held fixed."""
+        return [e.name for e in self.estimates if e.fixed]
+
+    def table(self) -> pd.DataFrame:
+        """One row per parameter: value, stderr, interval, fixed, method; for reports."""
+        return pd.DataFrame([e.__dict__ for e in self.estimates])
+
+    def with_estimate(self, estimate: Estimate) -> FitResult:
+        """This result with one parameter's estimate replaced (e.g. by its profile)."""
+        return _replace(self, estimates=tuple(
+            estimate if e.name == estimate.name else e for e in self.estimates))
+
+
+def _replace(result: FitResult, **changes) -> FitResult:
+    return FitResult(**{**result.__dict__, **changes})
+
+
+def fit(
+    residual: Residual,
+    params: lmfit.Parameters,
+    args: Sequence[Any] = (),
+    settings: FitSettings | None = None,
+) -> FitResult:
+    """One least-squares fit (Levenberg-Marquardt) of ``residual(params, *args)``.
+
+    Parameters with ``vary=False`` are fixed and reported as such.  Covariance
+    intervals follow the module docstring.
+    """
+    settings = settings or FitSettings()
+    raw = lmfit.minimize(residual, params, args=tuple(args), method="leastsq",
+                         scale_covar=settings.scale_covar, max_nfev=settings.max_nfev)
+    notes = []
+    stopped = settings.max_nfev is not None and raw.nfev >= settings.max_nfev
+    converged = bool(raw.success) and not stopped
+    if stopped:
+        notes.append(f"did not converge: stopped after {raw.nfev} evaluations (max_nfev)")
+    elif not raw.success:
+        notes.append(f"did not converge: {raw.message}")
+    if not raw.errorbars:
+        notes.append("the covariance could not be estimated: no covariance intervals")
+    dof = raw.ndata - raw.nvarys
+    q = settings.quantile(dof) if raw.errorbars else np.nan
+    estimates = []
+    for name, p in raw.params.items():
+        if not p.vary:
+            estimates.append(Estimate(name, p.value, 0.0, p.value, p.value, True, "fixed"))
+            continue
+        se = p.stderr if raw.errorbars and p.stderr is not None else np.nan
+        estimates.append(
+            Estimate(name, p.value, se, p.value - q * se, p.value + q * se, False, "covariance")
+        )
+    names = list(raw.var_names)
+    if raw.errorbars and raw.covar is not None:
+        sd = np.sqrt(np.diag(raw.covar))
+        corr = raw.covar / np.outer(sd, sd)
+    else:
+        corr = np.full((len(names), len(names)), np.nan)
+    return FitResult(
+        estimates=tuple(estimates), correlations=pd.DataFrame(corr, index=names, columns=names),
+        converged=converged, message=str(raw.message), chisqr=float(raw.chisqr),
+        redchi=float(raw.redchi), ndata=int(raw.ndata), nvarys=int(raw.nvarys),
+        nfev=int(raw.nfev), settings=settings, warnings=tuple(notes), raw=raw,
+    )
+
+
+def wrap(value: float, period: float, origin: float = 0.0) -> float:
+    """``value`` moved by whole periods into [origin, origin + period)."""
+    return origin + (value - origin) % period
+
+
+def multistart(
+    residual: Residual,
+    params: lmfit.Parameters,
+    name: str,
+    starts: Sequence[float],
+    args: Sequence[Any] = (),
+    settings: FitSettings | None = None,
+    period: float | None = None,
+    origin: float = 0.0,
+) -> FitResult:
+    """The best of several fits started at ``params[name] = s`` for each ``s`` in ``starts``.
+
+    The converged fit with the smallest χ² wins (any fit, if none converged, with a
+    warning).  For a periodic parameter (``period``, e.g. β0 with period ΦL) the
+    reported value is wrapped into [origin, origin + period).  ``result.starts``
+    tabulates every start: its final value, χ², and whether it converged, so a
+    second minimum is visible.  A second minimum whose χ² is within the confidence
+    threshold of the best, at a value more than two intervals away, is a warning: the
+    data do not tell the two apart.
+    """
+    if len(starts) == 0:
+        raise ValueError("starts is empty: give at least one start value")
+    if name not in params or not params[name].vary:
+        raise ValueError(f"name = {name!r}: not a varied parameter of params")
+    fits = []
+    for s in starts:
+        p = params.copy()
+        p[name].set(value=s)
+        fits.append(fit(residual, p, args, settings))
+    values = [
+        wrap(f[name].value, period, origin) if period else f[name].value for f in fits
+    ]
+    table = pd.DataFrame({"start": list(starts), "value": values,
+                          "chisqr": [f.chisqr for f in fits],
+                          "converged": [f.converged for f in fits]})
+    pool = [i for i, f in enumerate(fits) if f.converged] or list(range(len(fits)))
+    best_i = min(pool, key=lambda i: fits[i].chisqr)
+    best = fits[best_i]
+    notes = list(best.warnings)
+    if not any(f.converged for f in fits):
+        notes.append(f"none of the {len(fits)} starts converged")
+    est = best[name]
+    if period:
+        shift = values[best_i] - est.value
+        est = Estimate(est.name, est.value + shift, est.stderr, est.lower + shift,
+                       est.upper + shift, est.fixed, est.method)
+    threshold = _threshold(best)
+    half = est.upper - est.lower
+    for i in pool:
+        gap = abs(values[i] - values[best_i])
+        if period:
+            gap = min(gap, period - gap)
+        if (fits[i].chisqr - best.chisqr) / _scale(best) < threshold and gap > 2 * half:
+            notes.append(
+                f"{name}: a second minimum at {values[i]:.6g} fits as well as "
+                f"{values[best_i]:.6g}; the data do not distinguish them"
+            )
+            break
+    return _replace(best.with_estimate(est), warnings=tuple(notes), starts=table)
+
+
+def _scale(result: FitResult) -> float:
+    """The χ² scale of Δχ²: the reduced χ² when the noise is estimated, else 1."""
+    return result.redchi if result.settings.scale_covar else 1.0
+
+
+def _threshold(result: FitResult) -> float:
+    """The Δχ² (scaled) bound of the confidence region of one parameter."""
+    return result.settings.quantile(result.ndata - result.nvarys) ** 2
+
+
+@dataclass(frozen=True)
+class Profile:
+    """A profile likelihood: χ² against one parameter, the others refitted.
+
+    ``curve`` has columns ``value, chisqr, delta`` (Δχ² scaled as in the module
+    docstring) and ``converged``; ``lower``/``upper`` bound the interval where
+    ``delta`` ≤ ``threshold`` (NaN and a warning where the scan did not reach it).
+    """
+
+    name: str
+    curve: pd.DataFrame
+    threshold: float
+    lower: float
+    upper: float
+    warnings: tuple[str, ...]
+
+    def estimate(self, best: FitResult) -> Estimate:
+        """The parameter's estimate in ``best`` with this profile's interval."""
+        e = best[self.name]
+        return Estimate(e.name, e.value, e.stderr, self.lower, self.upper, False, "profile")
+
+
+def profile(
+    residual: Residual,
+    best: FitResult,
+    name: str,
+    values: Sequence[float],
+    args: Sequence[Any] = (),
+) -> Profile:
+    """The profile likelihood of ``name`` around the fit ``best``, on the grid ``values``.
+
+    At each value the parameter is fixed and the others are refitted, each fit
+    started from its neighbour's on the way out from the best fit.  Where the scaled
+    Δχ² crosses the threshold between two grid values, the crossing is located to
+    round-off by root-finding on the refitted profile (brentq), not interpolated.
+    """
+    if best.raw is None or name not in best.raw.params or not best.raw.params[name].vary:
+        raise ValueError(f"name = {name!r}: not a varied parameter of the fit")
+    values = np.sort(np.asarray(values, dtype=float))
+    if values.size < 2:
+        raise ValueError("values: give at least two grid values")
+    v0 = best[name].value
+    scale, threshold = _scale(best), _threshold(best)
+    settings = best.settings
+
+    def refit(v: float, start: lmfit.Parameters) -> tuple[float, lmfit.Parameters, bool]:
+        p = start.copy()
+        p[name].set(value=v, vary=False)
+        r = lmfit.minimize(residual, p, args=tuple(args), method="leastsq",
+                           scale_covar=settings.scale_covar, max_nfev=settings.max_nfev)
+        return float(r.chisqr), r.params, bool(r.success)
+
+    rows: dict[float, tuple[float, bool]] = {}
+    starts: dict[float, lmfit.Parameters] = {v0: best.raw.params}
+    for side in (values[values >= v0], values[values < v0][::-1]):
+        start = best.raw.params
+        for v in side:
+            chi, start, ok = refit(float(v), start)
+            rows[float(v)], starts[float(v)] = (chi, ok), start
+    grid = sorted(rows)
+    curve = pd.DataFrame({
+        "value": grid, "chisqr": [rows[v][0] for v in grid],
+        "delta": [(rows[v][0] - best.chisqr) / scale for v in grid],
+        "converged": [rows[v][1] for v in grid],
+    })
+    notes = []
+    if not curve["converged"].all():
+        notes.append(f"{name}: {int((~curve['converged']).sum())} profile refits did not converge")
+    if (curve["delta"] < -1e-6 * threshold).any():
+        notes.append(f"{name}: the profile goes below the best fit: the fit was not at the minimum")
+
+    def crossing(inner: float, outer: float) -> float:
+        def g(v):
+            return (refit(v, starts[inner])[0] - best.chisqr) / scale - threshold
+        return float(optimize.brentq(g, inner, outer, xtol=1e-12 * max(1.0, abs(v0))))
+
+    bounds = []
+    for side, label in ((curve[curve.value <= v0][::-1], "lower"), (curve[curve.value >= v0],
+                                                                     "upper")):
+        out = side[side.delta > threshold]
+        if out.empty:
+            notes.append(f"{name}: the profile stays below the threshold up to the {label} end "
+                         f"of the scan ({side.value.iloc[-1]:.6g}): the {label} bound is open")
+            bounds.append(np.nan)
+            continue
+        k = side.index.get_loc(out.index[0])
+        bounds.append(crossing(side.value.iloc[k - 1] if k > 0 else v0, side.value.iloc[k]))
+    return Profile(name, curve, threshold, bounds[0], bounds[1], tuple(notes))

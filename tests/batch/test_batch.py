@@ -1,0 +1,255 @@
+"""The batch runner: dispatch, resumability, failure isolation, kills, and a Dask cluster."""
+
+from __future__ import annotations
+
+import os
+import re
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from sedtrack import batch
+from sedtrack.batch import default_steps, run_batch, scheduler_executor
+from sedtrack.cli import main
+from sedtrack.scene import (
+    KINDS,
+    SCHEMA_VERSION,
+    Experiment,
+    ExperimentCamera,
+    ExperimentFluid,
+    ExperimentSphere,
+    write_experiment,
+)
+from tests.batch.steps import echo_step, pair_table_step
+
+REPO = Path(__file__).resolve().parents[2]
+STEPS = {"pair": echo_step}
+
+
+def make_folder(root: Path, name: str, data: str, kind: str = "pair") -> Path:
+    """An experiment folder of ``kind`` whose data file the test steps read."""
+    folder = root / name
+    folder.mkdir(parents=True)
+    camera = ExperimentCamera("side", "side.mkv", (64, 48), 30.0, (1e4, 1e4), (0.0, 0.0, 0.0))
+    write_experiment(folder, Experiment(
+        SCHEMA_VERSION, kind, ExperimentFluid(1260.0, 1.0), (ExperimentSphere(1, 3e-3, 2500.0),),
+        (camera,), inversion_s=None if kind == "pair" else 0.5))
+    (folder / "data.txt").write_text(data)
+    return folder
+
+
+def calls(log: Path) -> list[str]:
+    return sorted(log.read_text().split()) if log.exists() else []
+
+
+@pytest.fixture
+def root(tmp_path):
+    root = tmp_path / "root"
+    for name, data in [("a", "1 2"), ("b", "3"), ("c", "4 5 6")]:
+        make_folder(root, name, data)
+    return root
+
+
+def run(root, out, log, **kw):
+    return run_batch(root, out, steps=STEPS, settings={"log": str(log)}, jobs=2, **kw)
+
+
+def test_outputs_summary_and_second_run_skips(root, tmp_path):
+    log, out = tmp_path / "log", tmp_path / "out"
+    first = run(root, out, log)
+    assert [m.status for m in first.members] == ["ran"] * 3
+    assert first.batch.status == "ran" and not first.failed
+    assert calls(log) == ["a", "b", "c"]
+    back = pd.read_csv(out / "c" / "result.csv")
+    assert back["twice"].tolist() == [8.0, 10.0, 12.0]
+    table = pd.read_csv(out / batch.BATCH_SUMMARY_CSV)
+    assert table["folder"].tolist() == ["a", "b", "c"]
+    assert table.loc[table.folder == "c", "total"].item() == 15.0
+    assert (out / batch.BATCH_REPORT).exists()
+
+    second = run(root, out, log)
+    assert [m.status for m in second.members] == ["current"] * 3
+    assert second.batch.status == "current"
+    assert calls(log) == ["a", "b", "c"]  # nothing redone
+    # a skipped member's summary is read back from its output folder
+    assert second.members[2].summary == {"n": 3, "total": 15.0}
+
+
+def test_changed_input_or_settings_reruns(root, tmp_path):
+    log, out = tmp_path / "log", tmp_path / "out"
+    run(root, out, log)
+    (root / "b" / "data.txt").write_text("7")
+    again = run(root, out, log)
+    assert {m.name: m.status for m in again.members} == {"a": "current", "b": "ran",
+                                                         "c": "current"}
+    assert again.batch.status == "ran"  # a member changed, so the batch step is redone
+    assert pd.read_csv(out / "b" / "result.csv")["twice"].tolist() == [14.0]
+    with open(root / "a" / "experiment.toml", "a") as fh:
+        fh.write("# edited\n")
+    assert [m.status for m in run(root, out, log).members] == ["ran", "current", "current"]
+    assert [m.status for m in run(root, out, log, force=True).members] == ["ran"] * 3
+    changed = run_batch(root, out, steps=STEPS, settings={"log": str(log), "k": 1}, jobs=1)
+    assert [m.status for m in changed.members] == ["ran"] * 3
+    assert calls(log) == sorted(["a", "b", "c", "b", "a", "a", "b", "c", "a", "b", "c"])
+
+
+def test_default_outputs_inside_each_folder_and_inputs_untouched(root, tmp_path):
+    log = tmp_path / "log"
+    before = {p: p.read_bytes() for p in root.rglob("*") if p.is_file()}
+    first = run(root, None, log)
+    assert not first.failed
+    assert (root / "a" / "sedtrack" / "result.csv").exists()
+    assert (root / "sedtrack" / batch.BATCH_SUMMARY_CSV).exists()
+    assert all(p.read_bytes() == b for p, b in before.items())
+    # the outputs inside a folder are not its inputs: the rerun is current
+    assert [m.status for m in run(root, None, log).members] == ["current"] * 3
+
+
+def test_one_failure_does_not_stop_the_others(root, tmp_path, monkeypatch, capsys):
+    make_folder(root, "d", "fail")
+    make_folder(root, "e", "1", kind="plane")  # no step registered for it
+    bad = root / "f"
+    bad.mkdir()
+    toml = (root / "a" / "experiment.toml").read_text().replace('"pair"', '"sphere"')
+    (bad / "experiment.toml").write_text(toml)
+    log, out = tmp_path / "log", tmp_path / "out"
+    res = run(root, out, log)
+    status = {m.name: (m.status, m.reason) for m in res.members}
+    assert [status[n][0] for n in "abc"] == ["ran"] * 3
+    assert status["d"] == ("failed", "RuntimeError: deliberate failure in d")
+    assert status["e"] == ("failed", "no step for kind 'plane' yet")
+    assert status["f"][0] == "failed" and "kind = 'sphere'" in status["f"][1]
+    assert not (out / "d").exists()  # a failed step leaves no output folder ...
+    assert not (out / ".d.partial").exists()  # ... nor its staging folder
+    assert res.batch.ok and res.batch.summary["failed"] == 3
+    page = (out / batch.BATCH_REPORT).read_text()
+    assert "deliberate failure in d" in page and "no step for kind &#x27;plane&#x27; yet" in page
+
+    # the command itself: the table names every failure and the exit status is 1
+    monkeypatch.setattr(batch, "default_steps", lambda: dict(STEPS))
+    capsys.readouterr()
+    assert main(["run", str(root), "-o", str(out), "--jobs", "1"]) == 1
+    printed = capsys.readouterr()
+    assert "deliberate failure in d" in printed.out
+    assert "3 failed: d, e, f" in printed.err
+
+
+def test_a_crashing_worker_takes_down_only_its_own_folder(root, tmp_path):
+    make_folder(root, "b2", "crash")
+    res = run(root, tmp_path / "out", tmp_path / "log")
+    status = {m.name: (m.status, m.reason) for m in res.members}
+    assert status.pop("b2") == ("failed", "its worker process died (a crash or a kill)")
+    assert {s for s, _ in status.values()} == {"ran"}
+    assert pd.read_csv(tmp_path / "out" / "c" / "result.csv")["x"].tolist() == [4.0, 5.0, 6.0]
+
+
+def test_batch_report_bins_the_pair_tables_by_theta(root, tmp_path):
+    out = tmp_path / "out"
+    res = run_batch(root, out, steps={"pair": pair_table_step}, jobs=1)
+    assert not res.failed
+    page = (out / batch.BATCH_REPORT).read_text()
+    assert "Separation against θ" in page and page.count("data:image/png;base64,") == 1
+    # every bin holds one row from each run: the runs' ξ are 1, 3 and 4
+    cells = re.findall(r"<td>(2\.66667)</td><td>(1\.52753)</td>", page)
+    assert len(cells) == 17  # mean 8/3 and SD of (1, 3, 4) in each of the 17 bins
+
+
+def test_kinds_without_a_step_say_so(tmp_path):
+    for k in KINDS:
+        make_folder(tmp_path / "root", k, "1", kind=k)
+    res = run_batch(tmp_path / "root", tmp_path / "out", steps={}, jobs=1)
+    assert {m.kind: m.reason for m in res.members} == {
+        k: f"no step for kind {k!r} yet" for k in KINDS}
+    assert set(default_steps()) <= set(KINDS)
+
+
+def test_bad_root_and_jobs_are_refused(tmp_path):
+    with pytest.raises(ValueError, match="no experiment folders"):
+        run_batch(tmp_path, steps=STEPS)
+    with pytest.raises(ValueError, match="not a folder"):
+        run_batch(tmp_path / "missing", steps=STEPS)
+    with pytest.raises(ValueError, match="jobs = 0"):
+        run_batch(tmp_path, steps=STEPS, jobs=0)
+
+
+def test_killed_run_restarts_without_corruption_or_redoing(root, tmp_path):
+    log, out, hold = tmp_path / "log", tmp_path / "out", tmp_path / "hold"
+    hold.write_text("b")  # folder b's step pauses after writing its first file
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "tests.batch.killable", str(root), str(out), str(log), str(hold)],
+        cwd=REPO, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+    )
+    try:
+        deadline = time.monotonic() + 60  # generous: two busy shared cores
+        while not (out / ".b.partial" / "result.csv").exists():
+            assert proc.poll() is None, proc.stderr.read().decode()
+            assert time.monotonic() < deadline, "the batch never reached folder b"
+            time.sleep(0.05)
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)  # the runner and its worker process
+        proc.wait()
+    assert calls(log) == ["a", "b"]
+    # a finished, whole and stamped; b was killed mid-step and shows nothing half-written
+    assert sorted(p.name for p in out.iterdir() if not p.name.startswith(".")) == ["a"]
+    assert sorted(p.name for p in (out / "a").iterdir()) == sorted(
+        ["result.csv", "report.html", batch.SUMMARY_FILE, batch.STAMP_FILE])
+    assert pd.read_csv(out / "a" / "result.csv")["twice"].tolist() == [2.0, 4.0]
+
+    hold.unlink()
+    res = run_batch(root, out, steps=STEPS, settings={"log": str(log), "hold": str(hold)},
+                    jobs=1)
+    assert {m.name: m.status for m in res.members} == {"a": "current", "b": "ran", "c": "ran"}
+    assert calls(log) == ["a", "b", "b", "c"]  # a is not redone
+    assert sorted(p.name for p in out.iterdir()) == sorted(
+        ["a", "b", "c", batch.BATCH_REPORT, batch.BATCH_SUMMARY_CSV, batch.BATCH_SUMMARY_JSON,
+         batch.BATCH_STAMP]
+    )  # the killed step's staging folder is gone
+    assert pd.read_csv(out / "b" / "result.csv")["twice"].tolist() == [6.0]
+
+
+def comparable(tree: Path) -> dict[str, str]:
+    """Every file's text with the run's own paths and volatile fields taken out."""
+    files = {}
+    for p in sorted(tree.rglob("*")):
+        if not p.is_file():
+            continue
+        text = p.read_text().replace(str(tree), "OUT")
+        text = re.sub(r'<span id="generated">[^<]*</span>', "", text)  # the time of the run
+        if p.name == batch.BATCH_SUMMARY_CSV:
+            text = pd.read_csv(p).drop(columns=["seconds"]).to_csv(index=False)
+        files[p.relative_to(tree).as_posix()] = text
+    return files
+
+
+def test_dask_cluster_gives_the_same_outputs_as_the_local_pool(root, tmp_path, monkeypatch):
+    from distributed import LocalCluster
+
+    make_folder(root, "d", "fail")  # failures travel back from the cluster too
+    monkeypatch.setattr(batch, "default_steps", lambda: dict(STEPS))
+    local, remote = tmp_path / "local", tmp_path / "dask"
+    assert main(["run", str(root), "-o", str(local), "--jobs", "2"]) == 1
+    # a real scheduler on loopback TCP (not the in-process transport), workers as threads
+    with LocalCluster(n_workers=1, threads_per_worker=2, processes=False, protocol="tcp",
+                      host="127.0.0.1", dashboard_address=None) as cluster:
+        assert main(["run", str(root), "-o", str(remote),
+                     "--scheduler", cluster.scheduler_address]) == 1
+    mine, theirs = comparable(local), comparable(remote)
+    assert "c/result.csv" in mine and "batch-report.html" in mine
+    assert mine == theirs
+
+
+def test_an_unreachable_scheduler_and_conflicting_options_are_errors(root, capsys):
+    with socket.socket() as sock:  # a loopback port that nothing listens on
+        sock.bind(("127.0.0.1", 0))
+        port = sock.getsockname()[1]
+    with pytest.raises(ValueError, match="cannot reach the scheduler"):
+        with scheduler_executor(f"tcp://127.0.0.1:{port}", timeout_s=1.0):
+            pass
+    assert main(["run", str(root), "--scheduler", "tcp://127.0.0.1:1", "--jobs", "2"]) == 2
+    assert "--jobs" in capsys.readouterr().err

@@ -1,0 +1,51 @@
+"""Named recovery scenes for the rotation fit (figure 14), made with the contact model.
+
+A scene is the model's φ1(θ), φ2(θ) from contact at θ0 on a grid of measured angles,
+plus the tracker's offsets and Gaussian angle noise from a seed; the fit then sees
+only (θ, φ1, φ2) and θ0.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from sedtrack.rotation_fit import FixedContact, model_rotations
+
+
+@dataclass(frozen=True)
+class RotationScene:
+    name: str
+    fixed: FixedContact
+    beta0: float
+    mu_f: float
+    xi_L: float
+    theta0: float
+    theta: np.ndarray
+    offsets: tuple[float, float]
+    noise: float  # rad
+
+    def data(self, seed: int, closure: str | None = None):
+        """(θ, φ1, φ2) with noise; ``closure`` generates with another closure than the fit's."""
+        fixed = self.fixed if closure is None else FixedContact(
+            self.fixed.xi_S, self.fixed.phi_L, self.fixed.gamma, self.fixed.lam, closure)
+        m1, m2 = model_rotations(fixed, self.beta0, self.mu_f, self.xi_L, self.theta0,
+                                 self.theta)
+        rng = np.random.default_rng(seed)
+        return (self.theta, m1 + self.offsets[0] + rng.normal(0, self.noise, m1.size),
+                m2 + self.offsets[1] + rng.normal(0, self.noise, m2.size))
+
+
+#: §4's figure-4 parameters (ξL = 0.06, ξS = 0.012, ΦL = 45°, γ = 0.02, λ = 1, μf = 0.15),
+#: contact at θ0 = 10° with β0 = −17°, 60 angles from 12° to 85° (a 30 Hz side camera sees
+#: about that many frames of contact), noise 0.5° (tracking's rotation target).
+FIGURE4 = RotationScene(
+    name="figure-4 parameters, 0.5° noise",
+    fixed=FixedContact(xi_S=0.012, phi_L=math.radians(45), gamma=0.02, lam=1.0,
+                       closure="paper"),
+    beta0=math.radians(-17.0), mu_f=0.15, xi_L=0.06, theta0=math.radians(10.0),
+    theta=np.radians(np.linspace(12.0, 85.0, 60)), offsets=(0.2, -0.1),
+    noise=math.radians(0.5),
+)
