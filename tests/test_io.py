@@ -46,3 +46,14 @@ def test_failed_step_writes_no_stamp(tmp_path):
     with pytest.raises(RuntimeError):
         io.run_step(stamp, [], {}, boom)
     assert not stamp.exists()
+
+
+def test_written_file_gets_the_umask_mode(tmp_path):
+    import os
+
+    mask = os.umask(0o022)
+    try:
+        path = io.write_text(tmp_path / "m.txt", "x")
+    finally:
+        os.umask(mask)
+    assert path.stat().st_mode & 0o777 == 0o644
