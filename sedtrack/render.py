@@ -6,15 +6,17 @@ exact area of the pixel square inside the ellipse, from a closed-form primitive 
 chord length (:func:`disc_coverage`).  A uniform disc therefore has the exact area
 π·rx·ry and the exact edge profile; nothing is sampled.  Markers and shading vary over
 the disc, so they are averaged over ``oversample²`` points per pixel and multiplied by
-the same coverage.
+the same coverage.  A pinhole camera sees a sphere as a rotated ellipse, for which this
+closed form does not apply: :class:`PinholeSphere` traces 16 × 16 rays through each
+pixel its rim crosses (accuracy in tests/scenes/test_pinhole.py).
 
 Pixel centres sit at integer coordinates (OpenCV, architecture.md): pixel (row i,
 column j) covers [j − ½, j + ½] × [i − ½, i + ½].
 
 Effects are composed from a list (architecture.md, "Conventions"): a camera renders
 only what it names (their parameters are defined in :mod:`sedtrack.scene`), each
-effect drawing from its own seeded random stream.  Whatever
-the order of the list, they act in the order light passes through a camera:
+effect drawing from its own seeded random stream.  Whatever the order of the list,
+they act in the order light passes through a camera:
 shading (on the sphere) → blur (optics) → vignetting (lens) → interlacing (fields
 captured at two instants) → sensor noise → 8-bit quantisation.  Pixel aspect changes
 the projection (:mod:`sedtrack.scene`), and the lossy codec and dropped frames act when
@@ -175,7 +177,6 @@ class Disc:
     depth: float = 0.0
     surface: Surface = field(default_factory=Surface)
 
-
     def paint(self, shape: tuple[int, int], oversample: int):
         """(box, coverage, value) over the bounding box: exact coverage, and the grey
         level times the surface factor averaged over ``oversample²`` points a pixel."""
@@ -210,7 +211,8 @@ class PinholeSphere:
     |r|²a² ≥ |r × P|², at the nearer root t = (r·P − √disc)/|r|², where the
     surface normal (t r − P)/a gives markers and shading.  The image is an ellipse (not
     axis-aligned in general), so the edge is sampled with ``samples²`` rays in each
-    pixel it crosses rather than computed in closed form.
+    pixel it crosses rather than computed in closed form.  The crossed pixels are found
+    from the pixel centres, which assumes an image several pixels across.
 
     Attributes
     ----------

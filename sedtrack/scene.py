@@ -18,9 +18,12 @@ Scene file (complete examples: ``data_samples/*.toml``)::
     video = "ffv1"                # lossless: "ffv1" (.mkv) or "png" (a folder of frames)
     [fluid]                       # density and a viscosity, or a table against temperature
     [heavy]  [light]              # radius, density, grey level, markers, roughness, friction
-    [motion]                      # kind-specific, see sedtrack.motion
+    [motion]                      # pair: PrescribedPath (knots), or ContactPath with
+                                  # model = "contact"; plane: PlaneFall; inverted-pair:
+                                  # InvertedPairFall (sedtrack.motion; keys = fields)
     [background]                  # grey level (and the plane's, for kind = "plane")
     [cameras.side]  [cameras.top] # resolution, frame rate, scale, centre, offset, effects
+                                  # = [{ kind = "noise", sigma = 3 }, ...] (EFFECTS)
 
 Every table is checked on reading: an unknown key is refused with the list of valid
 keys, a missing key or a bad value is refused with the key, the value and the allowed
@@ -45,8 +48,8 @@ import tomli_w
 
 from sedtrack import io
 from sedtrack.motion import (
-    G,
     ContactPath,
+    G,
     InvertedPairFall,
     PlaneFall,
     PrescribedPath,
@@ -153,7 +156,8 @@ class Fluid:
 class Roughness:
     """Bump heights (m) and the angle between neighbouring large bumps (degrees).
 
-    Kept for ``model.encounter``; the prescribed motions do not use it.
+    Used by the contact model (:class:`sedtrack.motion.ContactPath`, on the heavy
+    sphere, which carries the bumps in the paper's model); other motions ignore it.
     """
 
     small_m: float
@@ -447,7 +451,7 @@ class CameraSpec:
                 q[..., 2])
 
     def frame_times(self, duration_s: float) -> np.ndarray:
-        """Scene times of frames 0 … n − 1 recorded within [offset, duration] (s)."""
+        """Scene times offset + k/fps of frames k = 0 … ⌊duration·fps⌋ (s)."""
         n = int(math.floor(duration_s * self.frame_rate_hz + 1e-9)) + 1
         return self.time_offset_s + np.arange(n) / self.frame_rate_hz
 
@@ -696,6 +700,10 @@ class ExperimentFluid:
     viscosity_Pa_s: float
     temperature_C: float | None = None
 
+    def __post_init__(self):
+        _positive("fluid.density_kg_m3", self.density_kg_m3, "kg/m³")
+        _positive("fluid.viscosity_Pa_s", self.viscosity_Pa_s, "Pa s")
+
 
 @dataclass(frozen=True)
 class ExperimentSphere:
@@ -705,6 +713,16 @@ class ExperimentSphere:
     radius_m: float
     density_kg_m3: float
     markers: tuple[str, ...] = ()
+
+    def __post_init__(self):
+        if self.id not in (1, 2):
+            raise ValueError(f"spheres.id = {self.id!r}: must be 1 (heavy) or 2 (light)")
+        _positive(f"spheres[{self.id}].radius_m", self.radius_m, "m")
+        _positive(f"spheres[{self.id}].density_kg_m3", self.density_kg_m3, "kg/m³")
+        bad = [m for m in self.markers if m not in MARKER_KINDS]
+        if bad:
+            raise ValueError(f"spheres[{self.id}].markers = {self.markers!r}: kinds must be "
+                             f"in {MARKER_KINDS}")
 
 
 @dataclass(frozen=True)
@@ -735,13 +753,37 @@ class ExperimentCamera:
     field_order: str | None = None
     pinhole_distance_m: float | None = None
 
+    def __post_init__(self):
+        where = f"cameras.{self.name}"
+        if self.name not in CAMERA_BASES:
+            raise ValueError(f"camera name = {self.name!r}: must be one of "
+                             f"{sorted(CAMERA_BASES)}")
+        if len(self.resolution) != 2 or not all(isinstance(n, int) and n > 0
+                                                for n in self.resolution):
+            raise ValueError(f"{where}.resolution = {self.resolution!r}: must be "
+                             "[width, height] in pixels")
+        _positive(f"{where}.frame_rate_hz", self.frame_rate_hz, "Hz")
+        if len(self.scale_px_per_m) != 2:
+            raise ValueError(f"{where}.scale_px_per_m = {self.scale_px_per_m!r}: must be "
+                             "[column, row] in px/m")
+        for v in self.scale_px_per_m:
+            _positive(f"{where}.scale_px_per_m", v, "px/m")
+        if self.field_order not in (None, "top", "bottom"):
+            raise ValueError(f"{where}.field_order = {self.field_order!r}: must be 'top', "
+                             "'bottom' or absent")
+        if self.pinhole_distance_m is not None:
+            _positive(f"{where}.pinhole_distance_m", self.pinhole_distance_m, "m")
+
 
 @dataclass(frozen=True)
 class Experiment:
     """The contents of ``experiment.toml``: only what a lab knows.
 
     ``inversion_s`` is the inversion instant t0 for kinds plane and inverted-pair (None
-    for pair); ``plane_z_m`` the height of the plane's face for kind plane.
+    for pair): when the vessel starts to turn, which is when the fall starts for an
+    instantaneous inversion (a scene's finite ``inversion_duration_s`` τ delays the
+    start to t0 + τ/2, :mod:`sedtrack.motion`); ``plane_z_m`` is the height of the
+    plane's face for kind plane.
     """
 
     schema_version: int

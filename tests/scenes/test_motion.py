@@ -124,3 +124,45 @@ def test_truth_table_of_a_pair():
     assert d.gap.iloc[1] == pytest.approx(math.hypot(2.0, 0.3) * A - 2 * A, rel=1e-12)
     assert d.theta.iloc[1] == pytest.approx(math.atan2(2.0, 0.3), rel=1e-12)
     assert d.phi1.iloc[1] == pytest.approx(math.radians(10.0))
+
+
+def _contact_doc():
+    doc = make(duration_s=4.0)
+    # figure 4's pair (model.md): ξL = 0.06, ξS = 0.012, ΦL = 45°, μf = 0.15, γ = 0.02
+    doc["heavy"]["roughness"] = {"small_m": 0.012 * A, "large_m": 0.06 * A, "spacing_deg": 45.0}
+    doc["heavy"]["friction"] = 0.15
+    doc["light"]["density_kg_m3"] = 1112.0 + 0.02 * (2154.0 - 1112.0)
+    doc["motion"] = {"model": "contact", "theta0_deg": 10.0, "beta0_deg": 0.0,
+                     "contact_s": 0.5, "closure": "paper"}
+    return doc
+
+
+def test_contact_path_follows_the_contact_model():
+    from model.contact import simulate
+
+    scene = scene_from_dict(_contact_doc())
+    params = scene.contact_params()
+    assert params.xi_L == pytest.approx(0.06) and params.gamma == pytest.approx(0.02)
+    run = simulate(params, math.radians(10.0), 0.0)
+    k = len(run.path) // 2
+    row = run.path.iloc[k]
+    t = 0.5 + row["T"] * A / scene.stokes_velocity
+    d = truth_table(scene, np.array([0.0, t]))
+    # the pair table's geometry, recomputed from the centres, is the model's state
+    assert d.theta.iloc[1] == pytest.approx(row["theta"], abs=1e-9)
+    assert d.xi.iloc[1] == pytest.approx(row["xi"], rel=1e-9)
+    assert d.phi1.iloc[1] == pytest.approx(row["phi1"], abs=1e-9)
+    assert d.phi2.iloc[1] == pytest.approx(row["phi2"], abs=1e-9)
+    assert d.theta.iloc[0] == pytest.approx(math.radians(10.0))  # held before contact
+    assert d.xi.iloc[0] == pytest.approx(0.06)  # first contact on a large bump's apex
+
+
+def test_contact_path_needs_roughness_and_friction():
+    doc = _contact_doc()
+    del doc["heavy"]["friction"]
+    with pytest.raises(ValueError, match="needs heavy.roughness and heavy.friction"):
+        scene_from_dict(doc)
+    doc = _contact_doc()
+    doc["motion"]["theta0_deg"] = 95.0
+    with pytest.raises(ValueError, match=r"theta0_deg = 95.0: must be in \[0, 90\)"):
+        scene_from_dict(doc)

@@ -213,3 +213,15 @@ def test_reading_experiments_needs_neither_renderer_nor_model():
             "or m == 'sedtrack.render'))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
+
+
+def test_read_experiment_checks_values(tmp_path):
+    write_experiment(tmp_path, experiment_from_scene(scene_from_dict(make())))
+    path = tmp_path / "experiment.toml"
+    text = path.read_text()
+    path.write_text(text.replace("frame_rate_hz = 29.97", "frame_rate_hz = -29.97", 1))
+    with pytest.raises(ValueError, match=r"cameras.side.frame_rate_hz = -29.97: must be > 0"):
+        read_experiment(tmp_path)
+    path.write_text(text.replace("radius_m = 0.00318", "radius_m = -0.00318", 1))
+    with pytest.raises(ValueError, match=r"spheres\[1\].radius_m = -0.00318: must be > 0"):
+        read_experiment(tmp_path)
