@@ -135,10 +135,21 @@ class Dynamics:
         return np.array([sol.omega, sol.omega1 - sol.omega, dlogxi, sol.omega1, sol.omega2])
 
     def choose_mode(self, seg: Segment, y: np.ndarray) -> Segment:
-        """No-slip if its friction fits the cone |f_t| ≤ μf f_n, else the consistent slip.
+        """:meth:`consistent_mode`, or slipping with the no-slip friction's sign if none."""
+        mode = self.consistent_mode(seg, y)
+        if mode is not None:
+            return mode
+        sol = self.solution(seg.with_mode(True), y)
+        return seg.with_mode(False, 1 if sol.f_t >= 0 else -1)
+
+    def consistent_mode(self, seg: Segment, y: np.ndarray) -> Segment | None:
+        """No-slip if its friction fits the cone |f_t| ≤ μf f_n, else a consistent slip.
 
         A slipping mode of sign σ is consistent when its slip velocity has sign σ
-        (friction opposes slip); the sign of the no-slip friction is tried first.
+        (friction opposes slip) and its normal load is compressive; the sign of the
+        no-slip friction is tried first.  ``None`` when no mode is consistent: with a
+        large μf the lever and squeeze couplings can make Coulomb's quasi-static
+        problem have no solution (a Painlevé-like paradox; see model/README.md).
         """
         if seg.stage == "NC":
             return replace(seg, mode="none", sigma=0)
@@ -149,6 +160,7 @@ class Dynamics:
         first = 1 if sol.f_t >= 0 else -1
         for sigma in (first, -first):
             slip = seg.with_mode(False, sigma)
-            if sigma * self.solution(slip, y).slip >= 0.0:
+            trial = self.solution(slip, y)
+            if sigma * trial.slip >= 0.0 and trial.f_n >= 0.0:
                 return slip
-        return seg.with_mode(False, first)
+        return None

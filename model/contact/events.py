@@ -145,6 +145,42 @@ def climbs(dyn: Dynamics, j: int, y: np.ndarray) -> tuple[bool, Segment]:
     return dyn.bump_angle(j, y[BETA]) * (sol.omega1 - sol.omega) < 0.0, seg
 
 
+def _lift(dyn: Dynamics, seg: Segment, y: np.ndarray) -> tuple[str, Segment, np.ndarray]:
+    """Loss of contact with the pivot: free motion from the pivot's gap (LC)."""
+    xi = dyn.gap(seg, y)
+    y[LOGXI] = math.log(xi)
+    return "LC", Segment("NC", watch=dyn.bracket(y[BETA], xi)), y
+
+
+def _free_gap_opens(dyn: Dynamics, seg: Segment, y: np.ndarray) -> bool:
+    """Without contact the gap would close more slowly than the pivot's profile falls."""
+    p = dyn.params
+    free = Segment("NC")
+    y_free = np.array(y, dtype=float)
+    xi = dyn.gap(seg, y)
+    y_free[LOGXI] = math.log(xi)
+    rates = dyn.rates(free, y_free)
+    pivot = dyn.bump_angle(seg.bumps[0], y[BETA])
+    return rates[LOGXI] * xi >= -2.0 * pivot * rates[BETA] / (p.kappa * p.lam)
+
+
+def mode_ahead(dyn: Dynamics, seg: Segment, y: np.ndarray) -> Segment | None:
+    """The consistent mode just past a roll/slip threshold at y.
+
+    On the threshold the no-slip and slipping solutions coincide (v̂ = 0 and |f_t| =
+    μf f_n), so the choice is made a step of 1e-9 rad in θ further along the current
+    flow.  There the cone decides no-slip, and a slipping mode needs its own slip
+    velocity to have its sign: with a large μf the lever and squeeze couplings can make
+    the slip of the friction's own sign reverse at once, and the consistent motion then
+    slips the other way (friction jumps from +μf f_n to −μf f_n).  ``None`` if no mode
+    is consistent there; on a pivot the pair then leaves the bump when the free gap
+    would open against its profile (LC with f_n > 0 dropping to zero).
+    """
+    rates = dyn.rates(seg, y)
+    step = 1e-9 / max(abs(rates[THETA]), 1e-12)
+    return dyn.consistent_mode(seg, y + step * rates)
+
+
 def transition(dyn: Dynamics, seg: Segment, guard: Guard,
                y: np.ndarray) -> tuple[str, Segment | None, np.ndarray]:
     """Label of the exit ``guard`` taken at state y, the next segment and its state."""
@@ -152,18 +188,22 @@ def transition(dyn: Dynamics, seg: Segment, guard: Guard,
     kind = guard.kind
     if kind == "end":
         return "END", None, y
-    if kind == "slip":
-        return "S", seg.with_mode(False, guard.sign), y
-    if kind == "stick":
-        return "R", seg.with_mode(True), y
+    if kind in ("slip", "stick"):
+        nxt = mode_ahead(dyn, seg, y)
+        if nxt is None:
+            if seg.stage == "L" and _free_gap_opens(dyn, seg, y):
+                return _lift(dyn, seg, y)
+            raise RuntimeError(f"no consistent roll/slip mode past theta = {y[THETA]:g} in "
+                               f"{seg} (Coulomb friction without a quasi-static solution)")
+        if nxt.stick == seg.stick:  # the threshold is only grazed: flip as located
+            nxt = seg.with_mode(True) if kind == "stick" else seg.with_mode(False, guard.sign)
+        return ("R" if nxt.stick else "S"), nxt, y
     if kind == "apex":
         return "AL", seg, y
     small_only = lambda: dyn.choose_mode(  # noqa: E731
         Segment("CS", watch=dyn.bracket(y[BETA], dyn.params.xi_S)), y)
     if kind == "lift":
-        xi = dyn.gap(seg, y)
-        y[LOGXI] = math.log(xi)
-        return "LC", Segment("NC", watch=dyn.bracket(y[BETA], xi)), y
+        return _lift(dyn, seg, y)
     if kind == "floor":
         j = guard.bump
         cs = small_only()

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 import os
 import platform
+import statistics
 import sys
 import time
 from pathlib import Path
@@ -23,7 +24,7 @@ FIG4 = dict(xi_L=0.06, xi_S=0.012, phi_L=D(45), gamma=0.02, lam=1.0, mu_f=0.15)
 TOLERANCES = (1e-4, 1e-6, 1e-8, 1e-10, 1e-12)
 METHODS = ("RK45", "DOP853")
 BASELINE = ("RK45", 1e-8)
-REPEATS = 3
+REPEATS = 5
 
 
 def encounter(closure: str, method: str = "RK45", rtol: float = 1e-8):
@@ -32,14 +33,19 @@ def encounter(closure: str, method: str = "RK45", rtol: float = 1e-8):
     return simulate(params, D(10), 0.0, rtol=rtol, atol=rtol * 1e-3, method=method)
 
 
-def timed(closure: str, method: str, rtol: float) -> tuple[float, object]:
-    """Best of REPEATS wall times (s) and the result."""
-    best, result = math.inf, None
+def timed(closure: str, method: str, rtol: float) -> tuple[float, float, object]:
+    """Median wall times (s) of the configuration and of the baseline, interleaved.
+
+    Each repeat times the baseline right before the configuration, so load from other
+    work on the shared cores affects both alike and their ratio stays meaningful.
+    """
+    mine, base, result = [], [], None
     for _ in range(REPEATS):
-        start = time.perf_counter()
-        result = encounter(closure, method, rtol)
-        best = min(best, time.perf_counter() - start)
-    return best, result
+        for target, args in ((base, BASELINE), (mine, (method, rtol))):
+            start = time.perf_counter()
+            result = encounter(closure, *args)
+            target.append(time.perf_counter() - start)
+    return statistics.median(mine), statistics.median(base), result
 
 
 def event_error(result, reference) -> tuple[float, float, bool]:
@@ -60,23 +66,23 @@ def study() -> str:
              f"{platform.python_version()}.  Do not edit.", "",
              "Figure 4's encounter (θ0 = 10°, β0 = 0 to θ = 90°).  Error: the largest "
              "difference of any event angle from a reference run (DOP853, rtol 1e-13); "
-             "ΔT/T: relative error of the time to reach 90°.  Time: best of "
-             f"{REPEATS} runs, as a ratio to {BASELINE[0]} at rtol {BASELINE[1]:g} "
-             "(the default) timed in the same run; each run includes building its "
-             "mobility table.", ""]
+             "ΔT/T: relative error of the time to reach 90°.  Time: median of "
+             f"{REPEATS} runs as a ratio to the median of {BASELINE[0]} at rtol "
+             f"{BASELINE[1]:g} (the default), each baseline run timed right before the "
+             "run it is compared with.", ""]
     for closure in ("paper", "consistent"):
         reference = encounter(closure, "DOP853", 1e-13)
-        base_time, _ = timed(closure, *BASELINE)
+        base_time = timed(closure, *BASELINE)[1]
         lines += [f"### closure `{closure}` (baseline {base_time * 1e3:.0f} ms, "
                   f"{len(reference.events)} events)", "",
                   "| method | rtol | max event Δθ (deg) | ΔT/T | same events | time ratio |",
                   "|---|---|---|---|---|---|"]
         for method in METHODS:
             for rtol in TOLERANCES:
-                seconds, result = timed(closure, method, rtol)
+                seconds, base, result = timed(closure, method, rtol)
                 dtheta, dT, same = event_error(result, reference)
                 lines.append(f"| {method} | {rtol:.0e} | {dtheta:.2e} | {dT:.1e} | "
-                             f"{'yes' if same else 'no'} | {seconds / base_time:.2f} |")
+                             f"{'yes' if same else 'no'} | {seconds / base:.2f} |")
         lines.append("")
     return "\n".join(lines)
 

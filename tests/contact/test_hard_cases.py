@@ -118,3 +118,41 @@ def test_bad_initial_conditions():
         simulate(params(), D(10), D(5))
     with pytest.raises(ValueError, match="xi0"):
         simulate(params(), D(10), 0.0, xi0=0.01)  # inside the bump at β0 = 0
+
+
+def test_re_stick_event():
+    """Slipping returns to rolling (R) where the slip velocity changes sign."""
+    p = ContactParams(xi_L=0.04, xi_S=0.004, phi_L=D(30), gamma=-0.5, lam=0.3, mu_f=0.05,
+                      closure="paper")
+    result = simulate(p, D(5), 0.0)
+    labels = result.events.label.tolist()
+    assert "R" in labels
+    assert_sensible(result)
+    at = result.events[result.events.label == "R"].iloc[0]
+    before = result.path[(result.path["T"] == at["T"]) & (result.path["mode"] == "slipping")]
+    assert len(before) and abs(before.omega.iloc[0] * 1.3 - before.omega1.iloc[0]
+                               - 0.3 * before.omega2.iloc[0]) < 1e-9  # v̂ = 0 there
+
+
+def test_friction_paradox_leaves_the_bump():
+    """μf = 1 on a pivot: past the roll/slip threshold neither rolling nor either slip is
+    consistent (Painlevé-like); the free gap opens against the profile, so contact is
+    lost (LC) with f_n dropping from a positive value to zero."""
+    result = simulate(params(xi_L=0.02, mu_f=1.0), D(20), 0.0)
+    assert result.status == "separated"
+    assert_sensible(result)
+    lc = result.events[result.events.label == "LC"].iloc[0]
+    at = result.path[(result.path["T"] == lc["T"]) & (result.path.stage == "L")]
+    assert at.f_n.iloc[0] > 0.1
+
+
+@pytest.mark.parametrize("closure", ["paper", "consistent"])
+@pytest.mark.parametrize("mu_f, lam, theta0, beta0", [
+    (0.05, 0.3, 5, 0), (0.3, 3.0, 30, -10), (2.0, 1.0, 5, -10), (1.0, 1.0, 20, -5),
+    (0.3, 0.3, 30, 0), (2.0, 3.0, 5, 0)])
+def test_sweep_terminates_sensibly(closure, mu_f, lam, theta0, beta0):
+    p = ContactParams(xi_L=0.04, xi_S=0.006, phi_L=D(30), gamma=0.02 / lam**2, lam=lam,
+                      mu_f=mu_f, closure=closure)
+    result = simulate(p, D(theta0), D(beta0))
+    assert result.status == "separated"
+    assert_sensible(result)
