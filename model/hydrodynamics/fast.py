@@ -50,7 +50,8 @@ FAR_PANELS = 2
 #: y22b (~x⁷) are left out: the reference has only absolute accuracy (~1e-17) there.
 FAR_POWERS = {"x12a": 1, "y12a": 1, "y12b": 2, "y21b": 2,
               "x12c": 3, "y12c": 3, "y21c": 3}
-_FAR_POWER_VECTOR = np.array([FAR_POWERS.get(k, 0) for k in MOBILITY_NAMES], dtype=float)
+_FAR_POWER_INT = np.array([FAR_POWERS.get(k, 0) for k in MOBILITY_NAMES])
+_FAR_POWER_VECTOR = _FAR_POWER_INT.astype(float)
 #: Polynomial degree on every panel.
 DEGREE = 18
 
@@ -80,34 +81,44 @@ class FastMobility:
         """All seventeen functions at ``s`` as an array of shape (17,) + shape(s)."""
         arr = validate_s(s)
         flat = arr.ravel()
-        out = np.empty((len(MOBILITY_NAMES), flat.size))
+        out = np.empty((flat.size, len(MOBILITY_NAMES)))
         xi = flat - 2.0
-        near = xi < 1.0
-        tiny = xi < XI_MIN
         n_t = self.t_edges.size - 1
-        if np.any(near & ~tiny):
-            sel = near & ~tiny
-            t = np.log(xi[sel])
+        near = np.flatnonzero((xi < 1.0) & (xi >= XI_MIN))
+        if near.size:
+            t = np.log(xi[near])
             idx = np.clip(np.searchsorted(self.t_edges, t, side="right") - 1, 0, n_t - 1)
-            out[:, sel] = self._evaluate(idx, t, self.t_edges)
-        far = ~near
-        if np.any(far):
+            out[near] = self._evaluate(idx, t, self.t_edges)
+        far = np.flatnonzero(xi >= 1.0)
+        if far.size:
             x = 2.0 / flat[far]
             n_x = self.x_edges.size - 1
             idx = np.clip(np.searchsorted(self.x_edges, x, side="right") - 1, 0, n_x - 1)
-            out[:, far] = (self._evaluate(idx + n_t, x, self.x_edges, offset=n_t)
-                           * x[None, :] ** _FAR_POWER_VECTOR[:, None])
-        if np.any(tiny):
+            table = np.cumprod(np.repeat(x[:, None], _FAR_POWER_INT.max(), axis=1), axis=1)
+            table = np.concatenate([np.ones((x.size, 1)), table], axis=1)  # x⁰ … x^pmax
+            out[far] = (self._evaluate(idx + n_t, x, self.x_edges, offset=n_t)
+                        * table[:, _FAR_POWER_INT])
+        tiny = np.flatnonzero(xi < XI_MIN)
+        if tiny.size:
             ref = mobility_functions(self.lam, flat[tiny], self.terms)
-            out[:, tiny] = np.array([getattr(ref, k) for k in MOBILITY_NAMES])
-        return out.reshape((len(MOBILITY_NAMES),) + arr.shape)
+            out[tiny] = np.array([getattr(ref, k) for k in MOBILITY_NAMES]).T
+        return out.T.reshape((len(MOBILITY_NAMES),) + arr.shape)
 
     def _evaluate(self, idx, v, edges, offset: int = 0) -> np.ndarray:
-        lo = edges[idx - offset]
-        hi = edges[idx - offset + 1]
-        z = (2.0 * v - lo - hi) / (hi - lo)
-        powers = z[:, None] ** np.arange(self.coeffs.shape[1])[None, :]
-        return np.einsum("nk,nkf->fn", powers, self.coeffs[idx])
+        """Polynomials at v (rows: points), grouped by panel: one matrix product per panel."""
+        order = np.argsort(idx, kind="stable")
+        sorted_idx = idx[order]
+        panels = np.unique(sorted_idx)
+        starts = np.searchsorted(sorted_idx, panels, side="left")
+        stops = np.searchsorted(sorted_idx, panels, side="right")
+        out = np.empty((v.size, self.coeffs.shape[2]))
+        degree = self.coeffs.shape[1]
+        for panel, a, b in zip(panels, starts, stops, strict=True):
+            rows = order[a:b]
+            lo, hi = edges[panel - offset], edges[panel - offset + 1]
+            z = (2.0 * v[rows] - lo - hi) / (hi - lo)
+            out[rows] = np.vander(z, degree, increasing=True) @ self.coeffs[panel]
+        return out
 
     def scalar(self, s: float) -> np.ndarray:
         """All seventeen functions at one float ``s`` (the hot-loop form; no validation)."""
@@ -133,9 +144,11 @@ class FastMobility:
 
     def __call__(self, s) -> MobilityFunctions:
         """The seventeen functions at ``s`` (float or array), as the reference returns them."""
+        if isinstance(s, float | int) and math.isfinite(s) and s > 2.0:
+            return MobilityFunctions(*self.scalar(float(s)).tolist())
         vals = self.values(s)
         if vals.ndim == 1:
-            return MobilityFunctions(*(float(v) for v in vals))
+            return MobilityFunctions(*vals.tolist())
         return MobilityFunctions(*vals)
 
 

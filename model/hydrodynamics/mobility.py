@@ -135,6 +135,32 @@ def invert_resistance(lam: float, r) -> dict[str, np.ndarray]:
     return out
 
 
+def pair_mobility_blocks(lam: float, f: MobilityFunctions):
+    """Dimensional blocks (a1 = μ = 1) of the pair mobility matrix at one separation.
+
+    Returns the X^A block (U1, U2 along e_r from F1, F2), the X^C block (Ω1, Ω2 about e_r
+    from L1, L2) and the Y block ((U1, U2) normal to e_r and (Ω1, Ω2) about the normal of
+    the plane of motion, from the matching forces and torques), assembled from (2.2)–(2.5):
+    Ω_z = −y^b F_y/(π(a_α+a_β)²) since F × e_r = −F e_z for F along e_y, e_r = e_x.
+    Reciprocity makes each block symmetric; dissipation makes it positive definite.
+    """
+    p = 1 + lam
+    pi = np.pi
+    xa = np.array([[f.x11a / (6 * pi), f.x12a / (3 * pi * p)],
+                   [f.x12a / (3 * pi * p), f.x22a / (6 * pi * lam)]])
+    xc = np.array([[f.x11c / (8 * pi), f.x12c / (pi * p**3)],
+                   [f.x12c / (pi * p**3), f.x22c / (8 * pi * lam**3)]])
+    y = np.array([
+        [f.y11a / (6 * pi), f.y12a / (3 * pi * p), -f.y11b / (4 * pi), -f.y21b / (pi * p**2)],
+        [f.y12a / (3 * pi * p), f.y22a / (6 * pi * lam), -f.y12b / (pi * p**2),
+         -f.y22b / (4 * pi * lam**2)],
+        [-f.y11b / (4 * pi), -f.y12b / (pi * p**2), f.y11c / (8 * pi), f.y12c / (pi * p**3)],
+        [-f.y21b / (pi * p**2), -f.y22b / (4 * pi * lam**2), f.y21c / (pi * p**3),
+         f.y22c / (8 * pi * lam**3)],
+    ])
+    return xa, xc, y
+
+
 def mobility_functions(lam, s, terms: int = DEFAULT_TERMS) -> MobilityFunctions:
     """The seventeen two-sphere mobility functions of eqs. (2.2)–(2.5), reference path.
 

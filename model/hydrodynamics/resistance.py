@@ -11,7 +11,8 @@ multipole series (:mod:`.twin_multipole`) summed with its lubrication singularit
 subtracted (:mod:`.series`); below ξ = ``XI_LUBRICATION`` the near-contact forms
 g1/ξ + g2 ln ξ⁻¹ + A + g3 ξ ln ξ⁻¹ (J&O 3.17, 4.15, 5.5, 7.9) plus the O(ξ) term B ξ are
 returned, with A and B taken from the same series at contact
-(:func:`.series.contact_value`).  The 22 and 21 functions follow from the exchange relations X^A_22(λ) = X^A_11(1/λ), Y^B_22(λ) = −Y^B_11(1/λ),
+(:func:`.series.contact_value`).  The 22 and 21 functions follow from the exchange
+relations X^A_22(λ) = X^A_11(1/λ), Y^B_22(λ) = −Y^B_11(1/λ),
 Y^B_21(λ) = −Y^B_12(1/λ), … (J&O eq. 1.9).
 """
 

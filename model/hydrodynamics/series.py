@@ -77,8 +77,16 @@ def remainder_coefficients(coeffs: np.ndarray, parity: int, amplitudes) -> np.nd
     return np.where(on, coeffs - np.asarray(amplitudes, dtype=float) @ b, 0.0)
 
 
+#: Below this many points power_sum builds the power matrix (fast for few points);
+#: above it Horner's rule (one pass per coefficient over all points) is cheaper.
+_VANDER_MAX_POINTS = 512
+
+
 def power_sum(coeffs: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """Σ_m coeffs[m] x^m by Horner's rule, vectorised over x."""
+    """Σ_m coeffs[m] x^m, vectorised over x."""
+    x = np.asarray(x, dtype=float)
+    if x.size <= _VANDER_MAX_POINTS:
+        return (np.vander(x.ravel(), coeffs.size, increasing=True) @ coeffs).reshape(x.shape)
     out = np.zeros_like(x)
     for c in coeffs[::-1]:
         out = out * x + c

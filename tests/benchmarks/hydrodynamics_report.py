@@ -33,6 +33,7 @@ from model.hydrodynamics import (
     relative_mobility,
 )
 from model.hydrodynamics.fast import build_fast_mobility
+from model.hydrodynamics.mobility import pair_mobility_blocks
 from model.hydrodynamics.resistance import XI_LUBRICATION, near_contact_forms, resistance_functions
 from model.hydrodynamics.twin_multipole import DEFAULT_TERMS, twin_multipole_coefficients
 
@@ -99,10 +100,14 @@ def terms_study() -> list[str]:
                                                   for lam in per_function) + " |")
     lines += ["", "Far from the hard band the series converge geometrically: for s ≥ 2.1 "
               "the λ = 1 errors against the exact solutions are at round-off (≤ 3e-13).  "
-              "The error is largest at contact and grows with |ln λ| (the coefficients "
-              "approach their asymptotic form only for m ≫ max(λ, 1/λ)): full accuracy "
-              "(1e-8) is reached for λ = 1 only; λ = 0.1, 10 are good to ~1e-5 and "
-              "λ = 0.01, 100 to ~1e-2 near contact with the default K.", ""]
+              "In the hard band the error is that of the truncated remainder series "
+              "(coefficients falling like m⁻³, with a slow cos(c√m) oscillation), largest "
+              "at contact and growing with |ln λ| (the coefficients reach their asymptotic "
+              "form only for m ≫ max(λ, 1/λ)).  With the default K the issue's full "
+              "accuracy (≈1e-8) holds for the X^A functions at 0.1 ≤ λ ≤ 10 and for all "
+              "functions at λ = 1 to ~1e-7; the Y^B, Y^C and X^C functions at λ = 0.1, 10 are "
+              "good to ~1e-4 and all functions at λ = 0.01, 100 to ~1e-2 near contact.  "
+              "More terms help slowly (error ~K⁻²) at a cost ~K³.", ""]
     return lines
 
 
@@ -114,14 +119,16 @@ def speed_study() -> list[str]:
     s_many = np.linspace(2.0001, 6.0, 10_000)
     poly = np.linspace(-1.0, 1.0, 19)
     base = _best(lambda: np.polyval(poly, s_many), 200)
-    twin_multipole_coefficients.cache_clear()
-    start = time.perf_counter()
-    fm = build_fast_mobility(0.7)
-    build = time.perf_counter() - start
-    start = time.perf_counter()
-    twin_multipole_coefficients.cache_clear()
-    twin_multipole_coefficients(0.7)
-    recurrences = time.perf_counter() - start
+    build = recurrences = math.inf
+    for _ in range(3):  # best of 3: single wall times on a shared machine are noisy
+        twin_multipole_coefficients.cache_clear()
+        start = time.perf_counter()
+        fm = build_fast_mobility(0.7)
+        build = min(build, time.perf_counter() - start)
+        twin_multipole_coefficients.cache_clear()
+        start = time.perf_counter()
+        twin_multipole_coefficients(0.7)
+        recurrences = min(recurrences, time.perf_counter() - start)
     rows = [
         ("baseline: numpy polyval, degree 18, 10⁴ points", base),
         ("fast: all 17 at one s, `FastMobility.scalar` (array out)", _best(
@@ -136,8 +143,8 @@ def speed_study() -> list[str]:
             lambda: mobility_functions(0.7, s_many), 2)),
     ]
     lines = ["### Fast path and reference path: time", "",
-             "Best of 5 repeats; ratios to the baseline measured in the same run.  "
-             "Issue targets: one s ≤ 10 µs, 10⁴ values ≤ 5 ms, one λ ≤ 1 s.", "",
+             "Best of 5 repeats (builds: best of 3); ratios to the baseline measured in "
+             "the same run.  Issue targets: one s ≤ 10 µs, 10⁴ values ≤ 5 ms, one λ ≤ 1 s.", "",
              "| operation | time | ratio to baseline |", "|---|---|---|"]
     for label, t in rows:
         lines.append(f"| {label} | {t * 1e6:,.1f} µs | {t / base:.3g} |")
@@ -255,8 +262,6 @@ def validation_rows() -> list[tuple[str, str, str, str]]:
                           abs(m.x11a - m.x22a / lam) / m.x11a)
     rows.append(("touching identity x11a = 2x12a/(1+λ) = x22a/λ at ξ = 1e-9",
                  "rigid-body limit", f"{worst_touch:.1e}", "1e-5"))
-    from tests.hydrodynamics.test_mobility import pair_mobility_blocks
-
     s = 2.0 + np.concatenate([np.geomspace(1e-8, 1e-1, 15), [0.5, 2.0, 10.0, 100.0]])
     for lam in (0.01, 0.1, 1.0, 10.0, 100.0):
         f = mobility_functions(lam, s)

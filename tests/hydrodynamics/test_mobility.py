@@ -18,6 +18,7 @@ from scipy.special import zeta
 
 from model import approaching_spheres, sphere_plane, stimson_jeffery
 from model.hydrodynamics import MOBILITY_NAMES, mobility_functions
+from model.hydrodynamics.mobility import pair_mobility_blocks
 from model.hydrodynamics.resistance import near_contact_forms, resistance_functions
 
 LAMS = (0.1, 1.0, 10.0)
@@ -204,26 +205,6 @@ def test_touching_identity(lam):
                 np.abs(m.x11a - m.x22a / lam) / m.x11a):
         assert dev[0] <= 1e-5
         assert dev[1] <= 0.2 * dev[2] + 1e-15
-
-
-def pair_mobility_blocks(lam: float, f):
-    """Dimensional (a1 = μ = 1) X^A, X^C and Y blocks of the pair mobility matrix."""
-    p = 1 + lam
-    pi = np.pi
-    xa = np.array([[f.x11a / (6 * pi), f.x12a / (3 * pi * p)],
-                   [f.x12a / (3 * pi * p), f.x22a / (6 * pi * lam)]])
-    xc = np.array([[f.x11c / (8 * pi), f.x12c / (pi * p**3)],
-                   [f.x12c / (pi * p**3), f.x22c / (8 * pi * lam**3)]])
-    # (U1y, U2y, Ω1z, Ω2z) from (F1y, F2y, L1z, L2z): Ω_z = −y^b F_y/(π(aα+aβ)²)
-    y = np.array([
-        [f.y11a / (6 * pi), f.y12a / (3 * pi * p), -f.y11b / (4 * pi), -f.y21b / (pi * p**2)],
-        [f.y12a / (3 * pi * p), f.y22a / (6 * pi * lam), -f.y12b / (pi * p**2),
-         -f.y22b / (4 * pi * lam**2)],
-        [-f.y11b / (4 * pi), -f.y12b / (pi * p**2), f.y11c / (8 * pi), f.y12c / (pi * p**3)],
-        [-f.y21b / (pi * p**2), -f.y22b / (4 * pi * lam**2), f.y21c / (pi * p**3),
-         f.y22c / (8 * pi * lam**3)],
-    ])
-    return xa, xc, y
 
 
 @pytest.mark.parametrize("lam", (0.01, 0.1, 1.0, 10.0, 100.0))

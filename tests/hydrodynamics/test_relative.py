@@ -85,3 +85,8 @@ def test_bad_lam_and_s_raise():
         relative_mobility(-1.0, 0.5, 2.5)
     with pytest.raises(ValueError, match="s must"):
         relative_mobility(1.0, 0.5, 2.0)
+
+
+def test_contact_value_of_M_for_equal_spheres():
+    """M0 = M(ξ → 0) for λ = 1 is Batchelor's (1976) H(0) = 0.401 (to his 3 digits)."""
+    assert near_contact_constants(1.0, 0.0).M0 == pytest.approx(0.401, abs=1e-3)
