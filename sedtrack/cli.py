@@ -15,7 +15,7 @@ from sedtrack import __version__
 
 #: Subcommand modules in :mod:`sedtrack.commands`, in the order ``--help`` lists them.
 COMMANDS: tuple[str, ...] = ("run", "simulate", "roughness", "separation", "track", "model",
-                             "hydro")
+                             "hydro", "ensemble")
 
 DESCRIPTION = """\
 Turn dual-camera video of two spheres settling through a viscous liquid into
