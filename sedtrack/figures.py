@@ -351,10 +351,10 @@ Each figure is simulated with both closures of `model.contact` (see `model/READM
 - **consistent**: the two-sphere geometry (κ = 1, eq. 2.30), the full L(ξ) and the full
   radial resistance from the mobility functions in the normal force balance, the
   squeeze from the same profile, and the exact centre distance in the rotation rate
-  of the line of centres. At ξ = 0.05, L/ξ is 13% below L1 (λ = 1), and κ = 1 makes
-  the bumps half as wide in β1², so the stages come in a different order: the pair
-  descends sooner (LC at smaller θ), and with narrower bumps reaches the small bumps
-  more often and meets the next bump later.
+  of the line of centres. At ξ = 0.05, L/ξ is 21% below L1 (λ = 1, measured in
+  reports/hydrodynamics.md), and κ = 1 makes the bumps half as wide in β1², so the
+  stages come in a different order: the pair descends sooner (LC at smaller θ), and
+  with narrower bumps reaches the small bumps more often and meets the next bump later.
 
 The closures differ most where the bump geometry decides the order of stages
 (figures 8 for ξL = 0.05 and 10 for ΦL = 24°: C2L with κ = 2, small-bump contact with

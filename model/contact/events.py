@@ -18,8 +18,15 @@ NC     ξ reaches a bracketing bump's profile                       L (CL)
 CS     an approaching bump reaches the gap, β_j = ±√(κλ(ξL − ξS))   L (CL) or CSL
 CSL    f_n^S = 0 / f_n^L = 0                                        L (CL) / CS (CS)
 C2L    f_n^A = 0 / f_n^B = 0                                        L on B / on A (CL)
-any    θ = π/2                                                      end (END)
+CS     f_n = 0 (only past π/2, where P cosθ < 0)                   NC (LC)
+any    θ = θ_end (π/2 unless asked)                                 end (END)
+NC     past π/2 with ξ at the roughness envelope (θ_end > π/2)      end (END)
 =====  =========================================================  ==================
+
+Past π/2 every stage keeps its rows: the rates are ∝ sinθ > 0 up to π and the normal
+load P cosθ of (2.32)/(2.48) changes sign, so contact ends through the f_n ≥ 0 exits
+(LC from L and CS, the releases of CSL and C2L) and the friction cone, which shrinks
+with f_n (slip before lift-off).
 
 A bump met from NC whose pivot would pull (f_n < 0) is not a contact: with the
 squeeze term "as printed" and κ = 2 the free gap closes faster than a receding
@@ -71,11 +78,20 @@ def _shifted(guard: Guard, shift: float) -> Guard:
     return replace(guard, fun=lambda t, y: base(t, y) - shift)
 
 
-def guards(dyn: Dynamics, seg: Segment, y0: np.ndarray) -> list[Guard]:
-    """The exits of ``seg``, each ready for ``solve_ivp`` and armed against y0."""
+def guards(dyn: Dynamics, seg: Segment, y0: np.ndarray,
+           theta_end: float = math.pi / 2) -> list[Guard]:
+    """The exits of ``seg``, each ready for ``solve_ivp`` and armed against y0.
+
+    ``theta_end`` is that of :func:`model.contact.simulate`; past π/2 the run also ends
+    when free at the roughness envelope (module docstring).
+    """
     p = dyn.params
     force = dyn.hydro.at(dyn.gap(seg, y0), contact=True).load  # normal-load scale
-    out = [Guard("end", lambda t, y: y[THETA] - math.pi / 2, 1.0, 1.0)]
+    out = [Guard("end", lambda t, y: y[THETA] - theta_end, 1.0, 1.0)]
+    if theta_end > math.pi / 2 and seg.stage == "NC":
+        log_top = math.log(p.xi_L if p.has_large else p.floor)
+        out.append(Guard("end", lambda t, y: min(y[THETA] - math.pi / 2, y[LOGXI] - log_top),
+                         1.0, 1.0))
     sol = lambda y: dyn.solution(seg, y)  # noqa: E731
 
     if seg.stage != "NC":
@@ -111,8 +127,10 @@ def guards(dyn: Dynamics, seg: Segment, y0: np.ndarray) -> list[Guard]:
             out.append(Guard("neighbour", lambda t, y: pivot(y) + half, -1.0, 1.0, bump=j + 1))
         if j - 1 not in passed:
             out.append(Guard("neighbour", lambda t, y: pivot(y) - half, 1.0, 1.0, bump=j - 1))
-    elif seg.stage == "CS" and seg.watch:
-        gap_angle = p.beta_gap
+    elif seg.stage == "CS":
+        if theta_end > math.pi / 2:  # P cosθ < 0 past π/2: the small bumps let go
+            out.append(Guard("lift", lambda t, y: sol(y).f_n, -1.0, force))
+        gap_angle = p.beta_gap if seg.watch else 0.0
         for j in seg.watch:  # a bump ahead (> 0) meets the gap going down, one behind up
             side = 1.0 if dyn.bump_angle(j, y0[BETA]) > 0 else -1.0
             out.append(Guard("reach", lambda t, y, j=j, side=side: dyn.bump_angle(j, y[BETA])

@@ -1,4 +1,4 @@
-"""One encounter, from first contact to θ = π/2: event-driven integration of §2.
+"""One encounter, from first contact to θ = π/2 (or on): event-driven integration of §2.
 
 :func:`simulate` chains segments (one stage and mode each, :mod:`.dynamics`),
 integrating each with ``scipy.integrate.solve_ivp`` until one of its exits
@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
 
 from model.contact.dynamics import BETA, LOGXI, THETA, Dynamics, Segment
 from model.contact.events import guards, transition, violated
@@ -22,11 +23,15 @@ from model.contact.params import ContactParams
 
 PATH_COLUMNS = ("T", "theta", "beta1", "xi", "omega", "omega1", "omega2", "phi1", "phi2",
                 "stage", "mode", "f_n", "f_t", "f_n_A", "f_n_B")
+#: Columns of the path with ``record=False`` (read off the state alone, no stage solve).
+GAP_COLUMNS = ("T", "theta", "xi")
 EVENT_COLUMNS = ("label", "T", "theta", "beta1", "xi", "from_stage", "to_stage")
 #: Exits taken at one instant before the run is declared a Zeno loop.
 MAX_INSTANT = 12
 #: Output points per accepted solver step (dense output).
 SUBSTEPS = 4
+#: Root tolerance of located exits (that of solve_ivp's own event location).
+_EPS4 = 4.0 * np.finfo(float).eps
 
 
 @dataclass(frozen=True)
@@ -43,13 +48,14 @@ class Interaction:
         f_n, f_t`` (radians, paper scaling; f_n, f_t the totals over the contacts) and
         ``f_n_A, f_n_B``, the normal force at each contact (CSL: large bump, small
         bumps; C2L: the two bumps; NaN where there is no second contact).  At every
-        transition the instant appears twice, once for each side.
+        transition the instant appears twice, once for each side.  With
+        ``record=False`` only ``T, theta, xi``.
     events : pandas.DataFrame
         Columns ``label, T, theta, beta1, xi, from_stage, to_stage``; labels IC, S, R,
         LC, CS, CSL, CL, C2L, AL, END (model.md).
     status : str
-        ``"separated"`` (θ reached π/2), ``"fixed point"`` (θ0 = 0: every rate is
-        ∝ sinθ) or ``"max time"``.
+        ``"separated"`` (END: θ reached ``theta_end``, or the pair is free for good),
+        ``"fixed point"`` (θ0 = 0: every rate is ∝ sinθ) or ``"max time"``.
     """
 
     params: ContactParams
@@ -91,10 +97,16 @@ def _initial(dyn: Dynamics, theta0: float, beta0: float,
 
 
 class _Recorder:
-    """Collects path rows and events, with the paper's β1 reference (re-set at AL)."""
+    """Collects path rows and events, with the paper's β1 reference (re-set at AL).
 
-    def __init__(self, dyn: Dynamics) -> None:
+    With ``full`` false a row is (T, θ, ξ) only: read off the state, without the stage
+    solve that the forces and rates of a full row need at every output point.
+    """
+
+    def __init__(self, dyn: Dynamics, full: bool = True) -> None:
         self.dyn = dyn
+        self.full = full
+        self.columns = PATH_COLUMNS if full else GAP_COLUMNS
         self.ref = 0  # bump that beta1 is measured to
         self.rows: list[tuple] = []
         self.events: list[tuple] = []
@@ -103,6 +115,9 @@ class _Recorder:
         return self.dyn.bump_angle(self.ref, beta) if self.dyn.params.has_large else beta
 
     def row(self, seg: Segment, t: float, y: np.ndarray) -> None:
+        if not self.full:
+            self.rows.append((t, y[THETA], self.dyn.gap(seg, y)))
+            return
         sol = self.dyn.solution(seg, y)
         each = sol.f_n_each + (math.nan,) * (2 - len(sol.f_n_each))
         self.rows.append((t, y[THETA], self.beta1(y[BETA]), self.dyn.gap(seg, y), sol.omega,
@@ -115,10 +130,11 @@ class _Recorder:
 
 
 def simulate(params: ContactParams, theta0: float, beta0: float = 0.0, *,
-             xi0: float | None = None, max_time: float | None = None, rtol: float = 1e-8,
+             xi0: float | None = None, theta_end: float = math.pi / 2, record: bool = True,
+             max_time: float | None = None, rtol: float = 1e-8,
              atol: float = 1e-11, method: str = "RK45", max_events: int = 400,
              provider: object | None = None) -> Interaction:
-    """Integrate one encounter of two rough spheres from first contact to θ = π/2.
+    """Integrate one encounter of two rough spheres from first contact to ``theta_end``.
 
     Parameters
     ----------
@@ -130,6 +146,19 @@ def simulate(params: ContactParams, theta0: float, beta0: float = 0.0, *,
         candidates are the bumps at β0 and β0 + ΦL (ignored without large bumps).
     xi0 : float, optional
         Start without contact at this gap instead (needed for smooth spheres).
+    theta_end : float
+        End (event END) when θ reaches this angle, θ0 < theta_end ≤ π (default π/2,
+        where the paper stops).  Past π/2 the normal load P cosθ of (2.32) and (2.48)
+        pulls the spheres apart and every contact ends by lift-off (LC, also from the
+        small bumps) or release; the run then also ends (END) as soon as the pair is
+        free past π/2 with the gap at the roughness envelope (ξ ≥ ξL, or ξS without
+        large bumps): from there the gap only opens (d ln ξ/dT ∝ −cosθ > 0, eq. 2.12)
+        and no bump can reach it, so contact is over for good.  ``theta_end = π``:
+        run until contact ends.
+    record : bool
+        Build the full path (default).  When false the path has the columns
+        ``T, theta, xi`` only, at the same output points and bit-identical there, and
+        no stage solve is spent on forces and rates at the output points.
     max_time : float, optional
         Give up at this T (default 1000(1+λ)/(1−λ²γ), far beyond any encounter).
     rtol, atol, method :
@@ -142,6 +171,9 @@ def simulate(params: ContactParams, theta0: float, beta0: float = 0.0, *,
     """
     if not 0.0 <= float(theta0) < math.pi / 2:
         raise ValueError(f"theta0 = {theta0!r} is outside the allowed range [0, pi/2)")
+    if not float(theta0) < float(theta_end) <= math.pi:
+        raise ValueError(f"theta_end = {theta_end!r} is outside the allowed range "
+                         f"(theta0, pi] = ({float(theta0):g}, {math.pi:g}]")
     if params.has_large and not -params.phi_L <= float(beta0) <= 0.0:
         raise ValueError(f"beta0 = {beta0!r} is outside the allowed range [-phi_L, 0] = "
                          f"[{-params.phi_L:g}, 0]")
@@ -152,7 +184,7 @@ def simulate(params: ContactParams, theta0: float, beta0: float = 0.0, *,
                          "without contact")
     hydro = Hydro(params, provider)
     dyn = Dynamics(params, hydro)
-    rec = _Recorder(dyn)
+    rec = _Recorder(dyn, full=record)
     seg, y = _initial(dyn, float(theta0), float(beta0), xi0)
     t = 0.0
     rec.event("IC", t, y, dyn.gap(seg, y), "", seg.stage)
@@ -163,7 +195,7 @@ def simulate(params: ContactParams, theta0: float, beta0: float = 0.0, *,
         1 - params.lam**2 * params.gamma)
     instant, status = 0, "max time"
     while True:
-        exits = guards(dyn, seg, y)
+        exits = guards(dyn, seg, y, float(theta_end))
         now = next((g for g in exits if violated(g, y)), None)
         if now is None:
             sol = solve_ivp(lambda _t, yy, s=seg: dyn.rates(s, yy), (t, t_end), y,
@@ -171,11 +203,15 @@ def simulate(params: ContactParams, theta0: float, beta0: float = 0.0, *,
                             dense_output=True)
             if sol.status == -1:
                 raise RuntimeError(f"integration failed in stage {seg.stage}: {sol.message}")
-            _record_segment(rec, seg, sol)
-            if sol.status == 0:
+            now, t_stop = (None, float(sol.t[-1])) if sol.status == 0 else _first_exit(
+                exits, sol)
+            missed = _missed_exit(exits, now, sol, t, t_stop)
+            if missed is not None:
+                now, t_stop = missed
+            _record_segment(rec, seg, sol, t_stop)
+            if now is None:
                 break
-            now = _first_exit(exits, sol)
-            t, y = float(sol.t[-1]), sol.y[:, -1].copy()
+            t, y = t_stop, _state_at(sol, t_stop)
             instant = 0
         else:
             rec.row(seg, t, y)
@@ -199,32 +235,89 @@ def simulate(params: ContactParams, theta0: float, beta0: float = 0.0, *,
     return _finish(params, theta0, beta0, rec, status)
 
 
-def _first_exit(exits, sol):
+def _first_exit(exits, sol) -> tuple:
     """The terminal guard that stopped the integration (the first listed on ties)."""
-    t_stop = sol.t[-1]
+    t_stop = float(sol.t[-1])
     for g, times in zip(exits, sol.t_events, strict=True):
         if len(times) and times[-1] == t_stop:
-            return g
+            return g, t_stop
     raise RuntimeError("solver stopped without a located exit")
 
 
-def _record_segment(rec: _Recorder, seg: Segment, sol) -> None:
-    """Path rows at the solver steps and SUBSTEPS dense-output points between them."""
+def _state_at(sol, t: float) -> np.ndarray:
+    """State at T = t: the solver's own last state there, else its dense output."""
+    return sol.y[:, -1].copy() if t == sol.t[-1] else sol.sol(t)
+
+
+def _missed_exit(exits, taken, sol, t0: float, t_stop: float) -> tuple | None:
+    """The earliest exit that ``solve_ivp`` stepped over before ``t_stop``, if any.
+
+    ``solve_ivp`` looks for a guard's zero only where the guard's sign differs between
+    the ends of a step, so a guard that crosses and crosses back within one long step
+    (a pivot dipping below ξS and rising again, seen at rtol = 1e-5) is not seen; a
+    later exit located inside that step then leaves the state past the missed guard,
+    every following segment starts with that guard violated, and the stage entered
+    there (CSL) is violated at once too: a Zeno loop at a skipped transition.  A guard
+    that is past its crossing at ``t_stop`` (though armed on its near side at ``t0``)
+    crossed an odd number of times in between: its first crossing is bracketed on the
+    dense output (at the solver steps and :data:`SUBSTEPS` points between them) and
+    located by ``brentq``.  Returns ``(guard, T)`` of the earliest such crossing, or
+    None.  Guards located at ``t_stop`` itself are ties, left to :func:`_first_exit`.
+    (A guard crossing twice and back before ``t_stop`` stays unseen, as with any
+    step-based event location; the solver tolerance bounds how long such a dip lasts.)
+    """
+    y_stop = _state_at(sol, t_stop)
+    tied = {id(g) for g, times in zip(exits, sol.t_events, strict=True)
+            if len(times) and times[-1] == t_stop}  # located there too: a tie, not missed
+    late = [g for g in exits if g is not taken and id(g) not in tied
+            and g.direction * g.fun(t_stop, y_stop) > 0.0]
+    if not late:
+        return None
+    ts = sol.t[(sol.t > t0) & (sol.t < t_stop)]
+    knots = np.concatenate([[t0], ts, [t_stop]])
+    grid = _dense_grid(knots)
+    ys = sol.sol(grid)
+    ys[:, -1] = y_stop
+    best = None
+    for g in late:
+        past = np.array([g.direction * g.fun(tt, ys[:, i]) > 0.0 for i, tt in enumerate(grid)])
+        i = int(np.argmax(past))  # first point past the crossing (i >= 1: armed at t0)
+        lo, hi = float(grid[i - 1]), float(grid[i])
+        root = brentq(lambda tt, g=g: g.fun(tt, sol.sol(tt)), lo, hi, xtol=_EPS4, rtol=_EPS4)
+        if best is None or root < best[1]:
+            best = (g, root)
+    return best
+
+
+def _dense_grid(knots: np.ndarray) -> np.ndarray:
+    """The knots and :data:`SUBSTEPS` − 1 evenly spaced points inside each interval."""
+    if len(knots) < 2:
+        return knots
+    fine = np.linspace(0.0, 1.0, SUBSTEPS + 1)[:-1]
+    return np.concatenate([a + (b - a) * fine for a, b in zip(knots[:-1], knots[1:],
+                                                                strict=True)] + [knots[-1:]])
+
+
+def _record_segment(rec: _Recorder, seg: Segment, sol, t_stop: float) -> None:
+    """Path rows at the solver steps and SUBSTEPS dense-output points between them.
+
+    The segment ends at ``t_stop`` (the last step, or an exit found inside it by
+    :func:`_missed_exit`); its last row is the state the next segment starts from.
+    """
     ts = sol.t
     if len(ts) > 1:
-        fine = np.linspace(0.0, 1.0, SUBSTEPS + 1)[:-1]
-        grid = np.concatenate([a + (b - a) * fine for a, b in zip(ts[:-1], ts[1:],
-                                                                    strict=True)] + [ts[-1:]])
+        knots = ts if t_stop == ts[-1] else np.concatenate([ts[ts < t_stop], [t_stop]])
+        grid = _dense_grid(knots)
+        ys = sol.sol(grid)
+        ys[:, -1] = _state_at(sol, t_stop)
     else:
-        grid = ts
-    ys = sol.sol(grid) if len(ts) > 1 else sol.y
-    ys[:, -1] = sol.y[:, -1]
+        grid, ys = ts, sol.y
     for i, t in enumerate(grid):
         rec.row(seg, float(t), ys[:, i])
 
 
 def _finish(params, theta0, beta0, rec: _Recorder, status: str) -> Interaction:
-    path = pd.DataFrame(rec.rows, columns=list(PATH_COLUMNS))
+    path = pd.DataFrame(rec.rows, columns=list(rec.columns))
     events = pd.DataFrame(rec.events, columns=list(EVENT_COLUMNS))
     return Interaction(params=params, theta0=float(theta0), beta0=float(beta0), path=path,
                        events=events, status=status)

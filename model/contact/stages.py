@@ -29,7 +29,9 @@ motion.  Our closure is equal mobilisation, f_t,i/f_n,i = f_t/f_n for every cont
 (model.md): it is exact for one contact and for sliding (f_t,i = μf σ f_n,i), so in
 every case Σβ_i f_t,i/λ = f_t b/f_n.  In sliding that is μf σ b (linear).  In rigid
 motion f_n appears in the normal row alone, so the system is solved with that row at
-f_n = P cosθ and f_n is then the positive root of f_n² − P cosθ f_n − f_t b = 0.
+f_n = P cosθ and f_n is then the larger root of f_n² − P cosθ f_n − f_t b = 0: the one
+that tends to P cosθ as b → 0 while P cosθ > 0, and the one continuous in θ where
+P cosθ changes sign at π/2 (past π/2 the load pulls, and the releases end the hold).
 """
 
 from __future__ import annotations

@@ -5,12 +5,12 @@ The heavy sphere 1 starts far above the light sphere 2 with horizontal offset
 gap down to the bump envelope (ξL, or ξS without large bumps); there the contact model
 (:func:`model.contact.simulate`, started without contact at that gap, with the nearest
 large bump at ``beta0``) takes over with the closure's own near-contact forms and runs
-through the contact stages to θ = π/2; free motion then carries the pair apart.
-
-Known limitation (needs the contact model to run past θ = π/2, see the module
-``model/encounter/__init__``): the separation starts free at θ = π/2, which keeps ξ
-continuous and dξ/dT continuous when the pair is on the small bumps or force-free
-there (dξ/dT = 0 on both sides), but not when it is pivoting on a large bump at θ = π/2.
+through the contact stages past θ = π/2 until contact is over for good: free, past π/2,
+with the gap back at the bump envelope (``simulate(..., theta_end=π)``);
+free motion then carries the pair apart.  The hand-overs in and out are both at the
+envelope and without contact, so ξ is continuous at both, and so is dξ/dT with the
+consistent closure (both sides are the full eq. 2.12); with the paper closure the
+contact model's L = L1ξ makes dξ/dT jump there by the factor L(ξ)/(L1ξ) (tested).
 """
 
 from __future__ import annotations
@@ -171,7 +171,7 @@ def encounter(params: ContactParams, offset: float, beta0: float = 0.0, *,
     ref = (beta0, float(y_hand[free.PHI1]), theta_c)
     xi0 = envelope if params.has_large else None
     contact = simulate(params, min(theta_c, math.nextafter(math.pi / 2, 0.0)), beta0,
-                       xi0=xi0, rtol=rtol, atol=atol)
+                       xi0=xi0, theta_end=math.pi, rtol=rtol, atol=atol)
     touch = contact.events[contact.events.label.isin(CONTACT_LABELS)]
     t_touch = float(touch["T"].iloc[0]) if len(touch) else 0.0
     shift = -t_hand - t_touch

@@ -85,27 +85,27 @@ def separation_at(path, theta0: float, theta: np.ndarray) -> np.ndarray:
 
 
 def interaction(params: ContactParams, theta0: float, beta0: float, rtol: float,
-                atol: float):
-    """One first contact (:func:`model.contact.simulate`).
+                atol: float, record: bool = False):
+    """One first contact (:func:`model.contact.simulate`); a failure names its angles.
 
-    At loose tolerances the contact model can stop in a Zeno loop at a threshold that it
-    passes at tight ones (seen at rtol = 1e-5 for θ0 = 30°, β0 = −ΦL/4 at figure 15's
-    parameters); such an interaction is rerun at the :data:`REFERENCE` tolerances, and a
-    failure there is raised with its initial angles.
+    Only ξ(θ) is read, so by default the path is the contact model's ``record=False``
+    one (``T, theta, xi`` at the same output points, bit-identical to the full path's).
     """
     try:
-        return simulate(params, theta0, beta0, rtol=rtol, atol=atol)
+        return simulate(params, theta0, beta0, rtol=rtol, atol=atol, record=record)
     except RuntimeError as err:
-        if rtol > REFERENCE["rtol"]:
-            return interaction(params, theta0, beta0, **REFERENCE)
         raise RuntimeError(f"interaction theta0 = {theta0!r}, beta0 = {beta0!r}: {err}") from err
 
 
 def interaction_row(params: ContactParams, theta0: float, betas: np.ndarray,
-                    theta: np.ndarray, rtol: float, atol: float) -> np.ndarray:
-    """ξ(θ; β0, θ0) for one θ0 and every β0, shape (len(betas), len(theta)) (one task)."""
-    return np.array([separation_at(interaction(params, theta0, float(b), rtol, atol).path,
-                                   theta0, theta) for b in betas])
+                    theta: np.ndarray, rtol: float, atol: float,
+                    record: bool = False) -> np.ndarray:
+    """ξ(θ; β0, θ0) for one θ0 and every β0, shape (len(betas), len(theta)) (one task).
+
+    ``record`` is passed to :func:`interaction` (the full path gives identical values).
+    """
+    return np.array([separation_at(interaction(params, theta0, float(b), rtol, atol,
+                                               record).path, theta0, theta) for b in betas])
 
 
 @dataclass(frozen=True)

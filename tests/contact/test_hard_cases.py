@@ -156,3 +156,22 @@ def test_sweep_terminates_sensibly(closure, mu_f, lam, theta0, beta0):
     result = simulate(p, D(theta0), D(beta0))
     assert result.status == "separated"
     assert_sensible(result)
+
+
+def test_crossing_skipped_inside_a_long_step_is_taken():
+    """Regression: figure 15's parameters, θ0 = 30°, β0 = −ΦL/4 at rtol = 1e-5.  The
+    pivot's path dips below ξS (the CSL of the reference run, θ = 0.776–0.855) and rises
+    again within one solver step, so the step-end sign test missed the floor crossing;
+    the slip exit located later in that step left the state inside the small bumps and
+    L ↔ CSL chattered at one instant (a Zeno loop).  Now the skipped crossing is found
+    on the dense output and taken: the same events as at tight tolerances."""
+    p = ContactParams(xi_L=0.036, xi_S=0.0057, phi_L=D(29), gamma=0.02, lam=1.0, mu_f=0.25,
+                      closure="paper")
+    loose = simulate(p, math.pi / 6, -p.phi_L / 4, rtol=1e-5, atol=1e-8)
+    tight = simulate(p, math.pi / 6, -p.phi_L / 4, rtol=1e-10, atol=1e-13)
+    assert loose.status == "separated"
+    assert loose.events.label.tolist() == tight.events.label.tolist()
+    assert "CSL" in loose.events.label.tolist()
+    # event angles at rtol 1e-5 against 1e-10: measured ≤ 3e-5 rad; 10× rtol as margin
+    np.testing.assert_allclose(loose.events.theta, tight.events.theta, rtol=0.0, atol=1e-4)
+    assert_sensible(loose)

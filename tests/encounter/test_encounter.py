@@ -59,29 +59,58 @@ def test_paper_closure_rate_jump_is_the_leading_order_error():
     assert approach_rate / contact_rate == pytest.approx(big_l / (l1 * params.xi_L), rel=1e-7)
 
 
-def test_xi_and_rate_continuous_at_90_degrees_when_free():
-    params = ContactParams(**FIG15, closure="paper")
-    enc = encounter(params, 0.5, -0.25)  # lifts off its last bump before θ = π/2
+def _hand_over(params, enc):
+    """Rows either side of the hand-over to the separation, and dξ/dT on each side: the
+    contact model's own NC rate (2.12) before, the free motion's after."""
     last, first = _split(enc.path, "separation")
     a, b = enc.path.iloc[last], enc.path.iloc[first]
-    assert a.stage == "NC" and a.theta == pytest.approx(math.pi / 2, abs=1e-12)
-    assert b.xi == pytest.approx(a.xi, rel=1e-14)  # exp(ln ξ) round trip
-    # dξ/dT ∝ cosθ on both sides: zero at π/2 (to the rounding of θ = π/2)
-    rate_after = free.rates(params.lam, params.gamma, _state(b))[free.U] * b.xi
-    assert abs(rate_after) < 1e-12
+    local = Hydro(params).at(a.xi, contact=False)
+    before = -2.0 * local.approach * a.xi * math.cos(a.theta) / (1.0 + params.lam)
+    after = free.rates(params.lam, params.gamma, _state(b))[free.U] * b.xi
+    return a, b, before, after
 
 
-@pytest.mark.xfail(strict=True, reason="separation starts free at θ = π/2; a pair still "
-                   "pivoting on a large bump there has dξ/dT ≈ 1.5e-2 (here) against 0 "
-                   "after — needs the contact model to continue past π/2 until lift-off")
+@pytest.mark.parametrize("offset, beta0", [(0.28, math.radians(-6)), (0.5, -0.25)])
+def test_xi_and_rate_continuous_at_the_hand_over_past_90_degrees(offset, beta0):
+    """Contact runs past π/2 until the pair is free with the gap back at ξL (the mirror
+    of the hand-over at first contact); with the consistent closure both sides are the
+    full (2.12) from the same interpolants: agree to their 1e-8."""
+    params = ContactParams(**FIG15, closure="consistent")
+    enc = encounter(params, offset, beta0)
+    a, b, before, after = _hand_over(params, enc)
+    assert a.stage == "NC" and a.theta > math.pi / 2
+    assert a.xi == pytest.approx(params.xi_L, rel=1e-12) and b.xi == pytest.approx(a.xi,
+                                                                                 rel=1e-14)
+    assert after > 0.0  # past π/2 the gap opens
+    assert after == pytest.approx(before, rel=1e-7)
+
+
+def test_paper_closure_hand_over_jump_is_the_leading_order_error(rough):
+    """As at first contact: the contact model's NC uses L = L1ξ, so dξ/dT jumps at the
+    hand-over by exactly L(ξL)/(L1 ξL)."""
+    params = ContactParams(**FIG15, closure="paper")
+    a, b, before, after = _hand_over(params, rough)
+    assert a.stage == "NC" and a.theta > math.pi / 2 and b.xi == pytest.approx(a.xi, rel=1e-14)
+    big_l, _ = relative_mobility(params.lam, params.gamma, 2.0 + params.xi_L)
+    l1 = near_contact_constants(params.lam, params.gamma).L1
+    assert after / before == pytest.approx(big_l / (l1 * params.xi_L), rel=1e-7)
+
+
 def test_xi_rate_continuous_at_90_degrees_on_a_pivot(rough):
-    last, first = _split(rough.path, "separation")
-    a, b = rough.path.iloc[last], rough.path.iloc[first]
-    assert a.stage == "L"
-    before = np.polyfit(rough.path["T"].iloc[last - 2:last + 1], rough.path.xi.iloc[last - 2:
-                                                                                   last + 1], 1)[0]
-    after = free.rates(1.0, 0.02, _state(b))[free.U] * b.xi
-    assert before == pytest.approx(after, abs=1e-5)
+    """This pair pivots on a large bump at θ = π/2 with dξ/dT ≈ 1.5e-2; the contact model
+    now continues through π/2 (no event, no hand-over there) until lift-off past it."""
+    path, events = rough.path, rough.events
+    i = int(np.flatnonzero(path.theta.to_numpy() >= math.pi / 2)[0])
+    assert path.stage.iloc[i - 1] == path.stage.iloc[i] == "L"
+    t, xi = path["T"].to_numpy()[i - 2:i + 2], path.xi.to_numpy()[i - 2:i + 2]
+    slopes = np.diff(xi) / np.diff(t)  # one-sided differences just before and after π/2
+    assert np.all(slopes > 1e-2)
+    # the output points are ~0.04 apart in T and ξ'' ≈ −0.02 here: the difference
+    # quotients of neighbouring intervals may differ by ~1e-3, a jump of 1.5e-2 may not
+    assert np.all(np.abs(np.diff(slopes)) < 2e-3)
+    assert not np.any(np.abs(events.theta - math.pi / 2) < 1e-6)
+    lift = events[(events.label == "LC") & (events.theta > math.pi / 2)]
+    assert len(lift) and events.label.iloc[-1] == "END"
 
 
 def test_smooth_spheres_are_fore_aft_symmetric():

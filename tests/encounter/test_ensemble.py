@@ -9,9 +9,11 @@ import pytest
 from model.contact import ContactParams, simulate
 from model.encounter.ensemble import (
     FAST,
+    REFERENCE,
     average_separation,
     beta0_nodes,
     interaction,
+    interaction_row,
     sample_separations,
     separation_at,
     theta0_nodes,
@@ -129,9 +131,24 @@ def test_needs_large_bumps():
         average_separation(single, 1.0)
 
 
-def test_loose_tolerance_failure_is_rerun_tight(params):
-    """A contact the contact model cannot finish at rtol = 1e-5 (Zeno loop, reported to
-    the contact model) is rerun at the reference tolerances instead of sinking the
-    ensemble."""
-    result = interaction(params, math.pi / 6, -FIG15["phi_L"] / 4, **FAST)
-    assert result.status == "separated"
+def test_loose_tolerance_case_finishes_on_its_own(params):
+    """The contact that stopped in a Zeno loop at rtol = 1e-5 (a crossing of ξS skipped
+    inside one solver step; fixed in the contact model, regression test in
+    tests/contact/test_hard_cases.py) now finishes at FAST without a rerun, and its ξ(θ)
+    agrees with the reference tolerances to the issue's 1e-4 bound on ⟨ξ⟩ (measured
+    2.3e-5: the linear interpolation between the two runs' different output points)."""
+    theta0, beta0 = math.pi / 6, -FIG15["phi_L"] / 4
+    theta = np.radians([32.0, 50.0, 70.0, 90.0])
+    fast = separation_at(interaction(params, theta0, beta0, **FAST).path, theta0, theta)
+    ref = separation_at(interaction(params, theta0, beta0, **REFERENCE).path, theta0, theta)
+    np.testing.assert_allclose(fast, ref, rtol=0.0, atol=1e-4)
+
+
+def test_gap_only_path_gives_bit_identical_separations(params):
+    """record=False (the ensemble's default) reads ξ(θ) at the same output points as the
+    full path, so every separation is bit-identical."""
+    betas = beta0_nodes(params.phi_L, 3)
+    for theta0 in theta0_nodes(3):
+        full = interaction_row(params, float(theta0), betas, THETA, record=True, **FAST)
+        gap = interaction_row(params, float(theta0), betas, THETA, record=False, **FAST)
+        np.testing.assert_array_equal(gap, full)
