@@ -1,11 +1,12 @@
-"""``sedtrack track DIR [-o OUT] [--overlay] [--force]``: video in, tracks and pair tables out.
+"""``sedtrack track DIR``: side and top video in, tracks and pair tables out.
 
-DIR is an experiment folder (``experiment.toml`` beside ``side.*`` and ``top.*``) or a
-folder of such folders, each tracked in turn; one folder's failure is reported and
-does not stop the others (the exit status is then 1).  Outputs go to
-``DIR/sedtrack/`` or, with ``-o OUT``, to ``OUT/<folder name>/``: ``tracks.csv``,
-``pair.csv``, ``track.json`` and, with ``--overlay``, ``overlay_side.mp4`` and
-``overlay_top.mp4``.  A folder whose outputs are current is skipped.
+Options: ``-o OUT``, ``--overlay``, ``--force``, ``--scale-from-radius``.  DIR is an
+experiment folder (``experiment.toml`` beside ``side.*`` and ``top.*``) or a folder of
+such folders, each tracked in turn; one folder's failure is reported and does not stop
+the others (the exit status is then 1).  Outputs go to ``DIR/sedtrack/`` or, with
+``-o OUT``, to ``OUT/<folder name>/``: ``tracks.csv``, ``pair.csv``, ``track.json``
+and, with ``--overlay``, ``overlay_side.mp4`` and ``overlay_top.mp4``.  A folder whose
+outputs are current is skipped.
 """
 
 from __future__ import annotations
@@ -35,7 +36,8 @@ def run(args) -> int:
     out = Path(args.output) if args.output else None
     for folder in experiment_folders(Path(args.dir)):
         try:
-            summary = track_folder(folder, out, overlay=args.overlay, force=args.force)
+            summary = track_folder(folder, out, overlay=args.overlay, force=args.force,
+                                   scale_from_radius=args.scale_from_radius)
         except ValueError as err:
             failed += 1
             print(f"sedtrack track: {folder}: failed: {err}", file=sys.stderr)
@@ -56,4 +58,7 @@ def register(subparsers) -> None:
     p.add_argument("--overlay", action="store_true",
                    help="also write annotated videos (fitted circles, identities, flags)")
     p.add_argument("--force", action="store_true", help="redo folders whose outputs are current")
+    p.add_argument("--scale-from-radius", action="store_true",
+                   help="calibrate each camera's scale from the fitted and the known radii "
+                        "instead of experiment.toml's scale_px_per_m")
     p.set_defaults(func=run)

@@ -34,16 +34,23 @@ def edge_coverage(d: np.ndarray, cos_a: np.ndarray, sin_a: np.ndarray,
     cov, dcov : arrays
         Coverage in [0, 1] and d(cov)/d(d).
     """
+    hi, lo = footprint(cos_a, sin_a, width, height)
+    return coverage(d, hi, lo)
+
+
+def footprint(cos_a, sin_a, width: float = 1.0, height: float = 1.0):
+    """Longer and shorter widths (hi, lo) of the pixel's projection onto the normal."""
     a = np.abs(cos_a) * width
     b = np.abs(sin_a) * height
-    hi = np.maximum(a, b)
-    lo = np.maximum(np.minimum(a, b), 1e-6 * (width + height))
+    return np.maximum(a, b), np.maximum(np.minimum(a, b), 1e-6 * (width + height))
+
+
+def coverage(d: np.ndarray, hi: np.ndarray, lo: np.ndarray):
+    """Coverage and its derivative from the signed distance and the :func:`footprint`."""
     t = np.abs(d)
-    plateau = 0.5 * (hi - lo)
-    outer = 0.5 * (hi + lo)
-    u = np.clip(outer - t, 0.0, None)  # distance from the far end of the support
-    tail = u * u / (2.0 * hi * lo)  # area beyond t in the quadratic piece
-    half = np.where(t <= plateau, 0.5 - t / hi, tail)
-    dens = np.where(t <= plateau, 1.0 / hi, u / (hi * lo))
-    cov = np.where(d >= 0, 1.0 - half, half)
-    return cov, dens
+    u = np.clip(0.5 * (hi + lo) - t, 0.0, None)  # distance from the far end of the support
+    flat = t <= 0.5 * (hi - lo)
+    inv = 1.0 / hi
+    half = np.where(flat, 0.5 - t * inv, u * u * (0.5 * inv / lo))
+    dens = np.where(flat, inv, u * (inv / lo))
+    return np.where(d >= 0, 1.0 - half, half), dens

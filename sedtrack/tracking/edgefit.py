@@ -32,7 +32,7 @@ import cv2
 import numpy as np
 from scipy.optimize import least_squares
 
-from sedtrack.tracking.coverage import edge_coverage
+from sedtrack.tracking.coverage import coverage, footprint
 
 #: Blurred-pixel widths of the successive stages of a fit (the last is the exact pixel).
 STAGES = (4.0, 2.0, 1.0)
@@ -40,6 +40,10 @@ STAGES = (4.0, 2.0, 1.0)
 BAND = 3.0
 #: Fewer than this fraction of a disc's rim visible (in the frame and not hidden): occluded.
 MIN_RIM = 0.35
+#: A first step larger than this (px) shows a tracking start was not near.
+NEAR_LIMIT = 0.25
+#: A fit whose last step still exceeds this (px) has not converged.
+LOOSE_TOL = 1e-2
 #: A disc behind another showing a crescent narrower than this (pixels) is occluded.
 MIN_CLEARANCE = 2.0
 
@@ -51,10 +55,11 @@ class DiscFit:
     ``params`` is (k, 4): x, y, r, grey level; ``background`` the fitted (or mean
     given) background level; ``rim`` the visible fraction of each rim; ``rms`` the
     residual RMS of the pixels kept in the last stage; ``converged`` whether the last
-    stage met its step tolerance; ``order`` the compositing order, front first;
+    step of the last stage was below :data:`LOOSE_TOL` (or the tolerance asked);
+    ``order`` the compositing order, front first;
     ``score`` the RMS of the residuals truncated at the rejection threshold over every
     pixel of the band, which compares fits with different pixels rejected (the
-    objective of the rejection, a truncated quadratic).
+    objective of the rejection, a truncated quadratic); ``threshold`` that threshold.
     """
 
     params: np.ndarray
@@ -65,6 +70,22 @@ class DiscFit:
     converged: bool
     order: tuple[int, ...]
     score: float = np.nan
+    threshold: float = np.nan
+
+    @property
+    def poor(self) -> bool:
+        """Not converged, or a score above half the rejection threshold: the model does
+        not describe the band (a fit stuck off its discs has most band pixels rejected)."""
+        return not self.converged or not self.score <= 0.5 * self.threshold
+
+
+def edge_normals(px, py, p: np.ndarray, width: float = 1.0, height: float = 1.0):
+    """(cos, sin, hi, lo), each (k, N): each pixel's outward normal from each disc's
+    centre and the pixel's footprint along it (:func:`coverage.footprint`)."""
+    dx, dy = px[None, :] - p[:, 0:1], py[None, :] - p[:, 1:2]
+    rho = np.sqrt(dx * dx + dy * dy) + 1e-12
+    c, s = dx / rho, dy / rho
+    return (c, s, *footprint(c, s, width, height))
 
 
 def _overlaps(p: np.ndarray) -> np.ndarray:
@@ -76,27 +97,38 @@ def _overlaps(p: np.ndarray) -> np.ndarray:
 
 
 def model(px, py, p: np.ndarray, bg, order, width: float = 1.0, height: float = 1.0,
-          jacobian: bool = False):
+          jacobian: bool = False, normals=None):
     """Grey levels of discs ``p`` (k, 4) over background ``bg`` at pixels (px, py).
 
     Coordinates are in units of the pixel width, so a pixel is ``width`` x ``height``
     and rows sit at ``row * height * row_step`` (see :func:`fit_discs`).  ``bg`` is a
-    scalar or an array like ``px``.
-    With ``jacobian`` also returns the derivatives with respect to (x, y, r, level)
-    of each disc, columns in that order, then with respect to a scalar background.
+    scalar or an array like ``px``.  With ``jacobian`` also returns the derivatives
+    with respect to (x, y, r, level) of each disc, columns in that order, then with
+    respect to a scalar background.  ``normals`` (from :func:`normals`) reuses each
+    pixel's edge normal and pixel footprint from nearby centres: they change by
+    O(step / r), which moves neither the residual's zero nor the distances, computed
+    exactly here.
     """
     k = len(p)
     ov = _overlaps(p)
-    cov, dens, cos_a, sin_a = [], [], [], []
-    for m in range(k):
-        dx, dy = px - p[m, 0], py - p[m, 1]
-        rho = np.sqrt(dx * dx + dy * dy) + 1e-12
-        c, s = dx / rho, dy / rho
-        cv, dn = edge_coverage(p[m, 2] - rho, c, s, width, height)
-        cov.append(cv)
-        dens.append(dn)
-        cos_a.append(c)
-        sin_a.append(s)
+    if normals is None:
+        normals = edge_normals(px, py, p, width, height)
+    cos_a, sin_a, hi, lo = normals
+    rho = np.sqrt((px[None, :] - p[:, 0:1]) ** 2 + (py[None, :] - p[:, 1:2]) ** 2)
+    cov, dens = coverage(p[:, 2:3] - rho, hi, lo)
+    if not ov.any():  # disjoint discs: their areas add, all discs at once
+        amp = p[:, 3:4] - bg
+        out = bg + np.sum(amp * cov, axis=0)
+        if not jacobian:
+            return out
+        g = amp * dens
+        jac = np.empty((px.size, 4 * k + 1))
+        jac[:, 0:4 * k:4] = (g * cos_a).T
+        jac[:, 1:4 * k:4] = (g * sin_a).T
+        jac[:, 2:4 * k:4] = g.T
+        jac[:, 3:4 * k:4] = cov.T
+        jac[:, -1] = 1.0 - np.sum(cov, axis=0)
+        return out, jac
     rank = {m: i for i, m in enumerate(order)}
     front = [[j for j in range(k) if ov[j, m] and rank[j] < rank[m]] for m in range(k)]
     vis = []
@@ -129,22 +161,19 @@ def model(px, py, p: np.ndarray, bg, order, width: float = 1.0, height: float = 
     return out, jac
 
 
-def _band(px, py, p, band):
-    sel = np.zeros(px.shape, bool)
-    for m in range(len(p)):
-        d2 = (px - p[m, 0]) ** 2 + (py - p[m, 1]) ** 2
-        sel |= (d2 < (p[m, 2] + band) ** 2) & (d2 > max(p[m, 2] - band, 0.0) ** 2)
-    return sel
-
-
-def _rim_visibility(shape, p: np.ndarray, order, spacing: float, n_points: int = 180):
+def _rim_visibility(shape, p: np.ndarray, order, spacing: float, n_points: int = 120):
     """Visible fraction of each rim and whether the frame border cuts it (scaled units).
 
     A rim seen only as a crescent narrower than :data:`MIN_CLEARANCE` beside a disc in
     front counts as not visible: such a sliver does not fix a centre.
     """
-    t = np.linspace(0, 2 * np.pi, n_points, endpoint=False)
     ov = _overlaps(p)
+    x0, x1 = p[:, 0] - p[:, 2], p[:, 0] + p[:, 2]
+    y0, y1 = (p[:, 1] - p[:, 2]) / spacing, (p[:, 1] + p[:, 2]) / spacing
+    if not ov.any() and (x0 >= -0.5).all() and (x1 <= shape[1] - 0.5).all() and (
+            y0 >= -0.5).all() and (y1 <= shape[0] - 0.5).all():
+        return np.ones(len(p)), np.zeros(len(p), bool)  # whole rims in view
+    t = np.linspace(0, 2 * np.pi, n_points, endpoint=False)
     rank = {m: i for i, m in enumerate(order)}
     rim, border = np.zeros(len(p)), np.zeros(len(p), bool)
     for m in range(len(p)):
@@ -200,10 +229,44 @@ class _Window:
         i0 = int(max(np.floor((y - r / spacing).min() - m / spacing), 0))
         i1 = int(min(np.ceil((y + r / spacing).max() + m / spacing) + 1, frame.shape[0]))
         sl = (slice(i0, max(i1, i0)), slice(j0, max(j1, j0)))
-        self.img = frame[sl].astype(float)
-        self.x = np.arange(sl[1].start, sl[1].stop, dtype=float)[None, :] + 0 * self.img
-        self.y = np.arange(sl[0].start, sl[0].stop, dtype=float)[:, None] * spacing + 0 * self.img
+        self.raw = frame[sl]
+        self.spacing = spacing
+        self.xs = np.arange(sl[1].start, sl[1].stop, dtype=float)  # column coordinates
+        self.ys = np.arange(sl[0].start, sl[0].stop, dtype=float) * spacing  # row coordinates
+        self.origin = (j0, i0)
         self.bg = background[sl].astype(float) if isinstance(background, np.ndarray) else None
+
+    @property
+    def img(self) -> np.ndarray:
+        return self.raw.astype(float)
+
+    @property
+    def x(self) -> np.ndarray:
+        return np.broadcast_to(self.xs[None, :], self.raw.shape)
+
+    @property
+    def y(self) -> np.ndarray:
+        return np.broadcast_to(self.ys[:, None], self.raw.shape)
+
+    def band(self, p: np.ndarray, band: float):
+        """Mask, then x, y, grey and (rows, cols) of the pixels within ``band`` of a rim.
+
+        The ring of each disc is drawn by ``cv2.ellipse`` (sub-pixel, 1/16 px), a little
+        wider than asked (a superset does not bias the fit, only costs time).
+        """
+        sel = np.zeros(self.raw.shape, np.uint8)
+        j0, i0 = self.origin
+        one = 1 << 4
+        # OpenCV's thick rings reach about +-1.6 px at thickness 2 and +-(t/2 + 1) at odd t
+        thick = 2 if band <= 1.5 else 2 * int(np.ceil(band)) + 1
+        for m in range(len(p)):
+            centre = (int(round((p[m, 0] - j0) * one)),
+                      int(round((p[m, 1] / self.spacing - i0) * one)))
+            axes = (max(int(round(p[m, 2] * one)), 1),
+                    max(int(round(p[m, 2] / self.spacing * one)), 1))
+            cv2.ellipse(sel, centre, axes, 0, 0, 360, 1, thick, cv2.LINE_8, 4)
+        ii, jj = np.nonzero(sel)
+        return sel.astype(bool), self.xs[jj], self.ys[ii], self.raw[ii, jj].astype(float), (ii, jj)
 
 
 def _start(frame, discs, background, order, spacing, bg_start=None):
@@ -242,8 +305,9 @@ def _unscaled(p, spacing):
 
 def fit_discs(frame: np.ndarray, discs: np.ndarray, background=None, order=None,
               stages=STAGES, pixel_height: float = 1.0, row_step: int = 1,
-              max_iter: int = 15, tol: float = 1e-4, band: float = BAND, noise: float | None = None,
-              bg_start: float | None = None) -> DiscFit:
+              max_iter: int = 15, tol: float = 1e-4, band: float = BAND,
+              noise: float | None = None, bg_start: float | None = None,
+              near: bool = False) -> DiscFit:
     """Fit k discs jointly to ``frame`` by Gauss-Newton on the rim bands (fast path).
 
     Parameters
@@ -274,6 +338,10 @@ def fit_discs(frame: np.ndarray, discs: np.ndarray, background=None, order=None,
         Noise standard deviation for the rejection of outliers (else the MAD).
     bg_start : float, optional
         Starting constant background (else the median around the discs).
+    near : bool
+        The start is already within about 0.1 px (tracking): grow the rejected set
+        from the first iteration, and if the first step exceeds :data:`NEAR_LIMIT`
+        refit from the start through all of :data:`STAGES` instead.
     """
     h = float(pixel_height)
     spacing = h * row_step
@@ -284,20 +352,22 @@ def fit_discs(frame: np.ndarray, discs: np.ndarray, background=None, order=None,
     cols = slice(0, 4 * k + 1 if fit_bg else 4 * k)
     b = bg
     for width in stages:
-        sel = _band(win.x, win.y, p, band + (width if width != stages[-1] else 0.0))
-        px, py, obs = win.x[sel], win.y[sel], win.img[sel]
-        b = win.bg[sel] if win.bg is not None else bg
+        sel, px, py, obs, idx = win.band(p, band + (width if width != stages[-1] else 0.0))
+        b = win.bg[idx] if win.bg is not None else bg
         exact = width == stages[-1]
         w = np.ones(obs.shape)
-        converged = False
-        moved = np.inf  # largest step of the previous iteration, px
+        moved = 0.0 if near else np.inf  # largest step of the previous iteration, px
+        normals, anchor = None, p
         for _ in range(max_iter):
-            pred, jac = model(px, py, p, b, order, width, width * h, jacobian=True)
+            if normals is None or not exact or np.abs(p - anchor)[:, :3].max() > 0.3:
+                normals, anchor = edge_normals(px, py, p, width, width * h), p
+            pred, jac = model(px, py, p, b, order, width, width * h, True, normals)
             res = obs - pred
             if exact:  # reject marker pixels and outliers against the current fit
                 w = _robust_weights(res, _contrast(p, b), noise, sel, moved < 0.1)
-            jw = jac[:, cols] * w[:, None]
-            a = jw.T @ jac[:, cols]
+            jac = jac if fit_bg else jac[:, cols]
+            jw = jac * w[:, None]
+            a = jw.T @ jac
             a[np.diag_indices_from(a)] += 1e-9 * np.trace(a)
             try:
                 step = np.linalg.solve(a, jw.T @ res)
@@ -308,16 +378,21 @@ def fit_discs(frame: np.ndarray, discs: np.ndarray, background=None, order=None,
                 bg = bg + step[-1]
                 b = bg
             moved = np.max(np.abs(step[: 4 * k].reshape(k, 4)[:, :3]))
+            if near and moved > NEAR_LIMIT:  # the start was not near: refit from it, staged
+                return fit_discs(frame, discs, background, order, STAGES, pixel_height,
+                                 row_step, max_iter, tol, BAND, noise, bg_start)
+            near = False
             if moved < tol:
-                converged = True
                 break
-    res = obs - model(px, py, p, b, order, stages[-1], stages[-1] * h)
+        # pixels entering and leaving the rejected set can leave a tiny oscillation
+        converged = moved < max(tol, LOOSE_TOL)
+    # residuals of the last iteration: its step was below the tolerance
     rms = float(np.sqrt(np.sum(w * res * res) / max(np.sum(w), 1.0)))
     thr = _threshold(res, _contrast(p, b), noise)
     score = float(np.sqrt(np.mean(np.minimum(res * res, thr * thr))))
     rim, border = _rim_visibility(frame.shape, p, order, spacing)
     return DiscFit(_unscaled(p, spacing), float(np.mean(b)), rim, border, rms, converged, order,
-                   score)
+                   score, thr)
 
 
 def fit_discs_reference(frame: np.ndarray, discs: np.ndarray, background=None,

@@ -13,7 +13,7 @@ class Quality(IntFlag):
     OCCLUDED = 4       #: too little rim visible (hidden behind the other sphere): NaN
     CONTACT = 8        #: image touches or overlaps the other sphere's (jointly fitted)
     RADIUS = 16        #: fitted radius differs from the hint by more than 5 %
-    FIT = 32           #: edge fit did not converge or its residual is large
+    FIT = 32           #: edge fit did not converge or leaves much of its band unexplained
     IDENTITY = 64      #: identity assignment ambiguous in this frame
     MARKER = 128       #: marker angle not measurable (no marker contrast, occluded)
     PLANE = 256        #: plane of motion more than 10 degrees off the side view

@@ -2,11 +2,11 @@
 
 The paper's spheres have equal radii, so size cannot tell them apart.  Each track
 predicts its next centre by constant velocity from its last two measured centres;
-every assignment of the frame's discs to the tracks (a disc may also be left out, and
-a track unmatched) is scored by the squared prediction misses in units of a position
-tolerance, plus the squared differences of grey level and radius in units of theirs,
-and the cheapest wins.  When the second cheapest is within :data:`AMBIGUOUS` of it
-the frame's rows get the IDENTITY flag.
+every assignment of the frame's discs to the tracks (every disc found is used, up to
+the number of tracks; tracks left over go unmatched) is scored by the squared
+prediction misses in units of a position tolerance, plus the squared differences of
+grey level and radius in units of theirs, and the cheapest wins.  When the second
+cheapest is within :data:`AMBIGUOUS` of it the frame's rows get the IDENTITY flag.
 
 Which track is the heavy sphere is decided after linking, from the whole track
 (:func:`heavy_first`): it settles faster, so in the side view it descends faster.
@@ -21,7 +21,8 @@ import pandas as pd
 
 from sedtrack.tracking.flags import Quality
 
-#: Cost of leaving a track unmatched (a 4-sigma miss).
+#: Cost of leaving a track unmatched (a 4-sigma miss); a track is left unmatched only
+#: when fewer discs than tracks were found, since the number of spheres is known.
 UNMATCHED = 16.0
 #: Cost difference below which the best assignment is flagged as ambiguous.
 AMBIGUOUS = 4.0
@@ -59,6 +60,10 @@ class Linker:
                 out[i] = h[-1][1:]
         return out
 
+    def moving(self) -> bool:
+        """Every track has two past centres, so its prediction carries a velocity."""
+        return all(len(h) >= 2 for h in self.history)
+
     def _cost(self, i: int, det: dict, pred: np.ndarray) -> float:
         tp, tl, tr = self.tol
         if not np.isfinite(pred[i]).all():
@@ -79,8 +84,11 @@ class Linker:
         pred = self.predict(frame)
         valid = [j for j in range(len(dets)) if np.isfinite(dets[j]["x"])]
         slots = valid + [None] * self.n
+        used = min(len(valid), self.n)  # the number of spheres is known: use every disc
         costs = {}
         for perm in set(permutations(slots, self.n)):
+            if sum(j is not None for j in perm) != used:
+                continue
             c = sum(UNMATCHED if j is None else self._cost(i, dets[j], pred)
                     for i, j in enumerate(perm))
             costs[perm] = c

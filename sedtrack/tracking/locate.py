@@ -23,6 +23,10 @@ from sedtrack.tracking.flags import Quality
 #: Fitted radius more than this fraction away from the hint: the hint is wrong.
 RADIUS_TOLERANCE = 0.05
 
+#: A fitted disc this close to the background level (grey levels) is no disc: FIT.
+MIN_CONTRAST = 10.0
+#: With a sphere missing, a disc this much (px) larger than the hint may hide it: HIDING.
+HIDING_EXCESS = 0.1
 #: A blob taken as one disc is re-fitted as two when that lowers the fit's score by this.
 SPLIT_GAIN = 0.8
 
@@ -39,7 +43,7 @@ def _rows(fit: edgefit.DiscFit, blob: int, radius_px) -> list[dict]:
             q |= Quality.BORDER
         if k > 1:
             q |= Quality.CONTACT
-        if not fit.converged:
+        if fit.poor or abs(level - fit.background) < MIN_CONTRAST:
             q |= Quality.FIT
         if radius_px and abs(r / radius_px - 1.0) > RADIUS_TOLERANCE:
             q |= Quality.RADIUS
@@ -106,12 +110,23 @@ def find_discs(frame: np.ndarray, radius_px: float | None = None, n: int = 2,
                 # a sphere is missing: is it behind this one (two overlapping discs)?
                 two = _fit_blob(frame, _rows_scaled(split, spacing), background,
                                 pixel_height, row_step, noise=lv.noise)
-                if two.score < SPLIT_GAIN * fit.score:
+                if two.score < SPLIT_GAIN * fit.score and _plausible(two, fit.params[0, 2]):
                     fit, short = two, short - 1
-            rows += _rows(fit, b, radius_px)
+            new = _rows(fit, b, radius_px)
+            if short > 0 and len(new) == 1 and (
+                    radius_px is None or new[0]["r"] > radius_px + HIDING_EXCESS):
+                new[0]["quality"] |= int(Quality.HIDING)  # the missing one may be behind
+            rows += new
             if len(rows) >= n:
                 break
     return rows[:n] + [dict(MISSING_ROW) for _ in range(n - len(rows))]
+
+
+def _plausible(fit: edgefit.DiscFit, radius: float) -> bool:
+    """Converged, radii within a factor 1.5 of ``radius``, every disc off the background."""
+    r, level = fit.params[:, 2], fit.params[:, 3]
+    return not fit.poor and bool(np.all((r > radius / 1.5) & (r < radius * 1.5))) and bool(
+        np.all(np.abs(level - fit.background) >= MIN_CONTRAST))
 
 
 def _rows_scaled(circles: np.ndarray, spacing: float) -> np.ndarray:
@@ -155,12 +170,14 @@ def locate(frame: np.ndarray, radius_px: float | None = None, n: int = 2, backgr
 
 def refine_discs(frame: np.ndarray, circles: np.ndarray, radius_px: float | None = None,
                  background=None, pixel_height: float = 1.0, row_step: int = 1,
-                 noise: float | None = None, bg_start: float | None = None) -> list[dict]:
+                 noise: float | None = None, bg_start: float | None = None,
+                 near: bool = True) -> list[dict]:
     """Re-fit discs from starting circles (k, 4: x, y, r, level) within about a pixel.
 
     Discs whose starting images come within 3 px of each other are fitted jointly.
-    Only the exact-pixel stage runs on a 2-px band, to 1e-3 px: the fast path of
-    tracking.  Returns row dicts as :func:`find_discs`.
+    Only the exact-pixel stage runs on a 1.5-px band, to 1e-3 px: the fast path of
+    tracking.  ``near``: the circles are within about 0.1 px (see
+    :func:`edgefit.fit_discs`).  Returns row dicts as :func:`find_discs`.
     """
     circles = np.asarray(circles, dtype=float)
     k = len(circles)
@@ -175,7 +192,8 @@ def refine_discs(frame: np.ndarray, circles: np.ndarray, radius_px: float | None
     for b in sorted(set(blobs)):
         idx = [i for i in range(k) if blobs[i] == b]
         fit = _fit_blob(frame, circles[idx], background, pixel_height, row_step,
-                        stages=(1.0,), band=2.0, tol=1e-3, noise=noise, bg_start=bg_start)
+                        stages=(1.0,), band=1.5, tol=1e-3, noise=noise, bg_start=bg_start,
+                        near=near)
         for i, row in zip(idx, _rows(fit, b, radius_px), strict=True):
             rows[i] = row
     return rows

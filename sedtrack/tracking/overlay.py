@@ -1,8 +1,9 @@
 """An annotated copy of a camera's video: what was measured, drawn on what was seen.
 
-Each sphere's fitted circle (green when its row is clean, orange when flagged, red when
-its position is NaN at the last good place), its number (1 heavy, 2 light), its
-marker's direction, and the names of the flags set, frame by frame.  For interlaced
+Each sphere's fitted circle (green when its row is clean or only CONTACT, orange when
+otherwise flagged, red at the last good place when its position is NaN), its number
+(1 heavy, 2 light), its marker's direction, and the names of the flags set, frame by
+frame.  For interlaced
 video the first field's measurements are drawn on each frame.
 """
 
@@ -15,7 +16,7 @@ import numpy as np
 import pandas as pd
 
 from sedtrack.io import atomic_path
-from sedtrack.tracking.flags import describe
+from sedtrack.tracking.flags import Quality, describe
 from sedtrack.tracking.video import read_frames
 
 SHIFT = 4  # sub-pixel drawing: coordinates in 1/16 px
@@ -58,7 +59,8 @@ def _draw(img, row, last):
     if sphere not in last:
         return
     x, y, r = last[sphere]
-    colour = (0, 0, 255) if not ok else ((0, 200, 0) if row.quality == 0 else (0, 160, 255))
+    clean = not int(row.quality) & ~int(Quality.CONTACT)  # touching is measured well
+    colour = (0, 0, 255) if not ok else ((0, 200, 0) if clean else (0, 160, 255))
     cv2.circle(img, _pt(x, y), int(round(r * (1 << SHIFT))), colour, 1, cv2.LINE_AA, SHIFT)
     cv2.putText(img, str(sphere), (int(x) - 4, int(y) + 4), cv2.FONT_HERSHEY_SIMPLEX, 0.4,
                 colour, 1, cv2.LINE_AA)

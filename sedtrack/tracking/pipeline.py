@@ -19,7 +19,7 @@ import pandas as pd
 
 from sedtrack.tracking import detect, identity, rotation
 from sedtrack.tracking.flags import Quality
-from sedtrack.tracking.locate import find_discs, refine_discs
+from sedtrack.tracking.locate import MISSING_ROW, find_discs, refine_discs
 from sedtrack.tracking.video import Frame
 
 #: A refined disc that moved more than this fraction of its radius from the prediction
@@ -32,17 +32,14 @@ class ViewSettings:
     """How to track one camera's frames.
 
     ``radius_px`` is the expected radius in column pixels (None: estimate it);
-    ``marker`` the marker kind ("stripe", "dot" or None for no rotation);
-    ``background`` None (constant, fitted locally) or "median" (a per-pixel model from
-    ``background_frames`` frames spread over the video); ``pixel_height`` the pixel
-    height over width of a whole frame.
+    ``n`` the number of spheres; ``marker`` the marker kind ("stripe", "dot" or None
+    for no rotation); ``pixel_height`` the pixel height over width of a whole frame.
+    A per-pixel background model is passed to :func:`track_view` as an array.
     """
 
     radius_px: float | None = None
     n: int = 2
     marker: str | None = "stripe"
-    background: str | None = None
-    background_frames: int = 25
     pixel_height: float = 1.0
 
     def __post_init__(self):
@@ -52,24 +49,27 @@ class ViewSettings:
             raise ValueError(f"n: must be >= 1, got {self.n}")
         if self.marker not in (None, "stripe", "dot"):
             raise ValueError(f"marker: must be 'stripe', 'dot' or None, got {self.marker!r}")
-        if self.background not in (None, "median"):
-            raise ValueError(f"background: must be None or 'median', got {self.background!r}")
         if not 0.1 <= self.pixel_height <= 10:
             raise ValueError(f"pixel_height: must be in [0.1, 10], got {self.pixel_height}")
 
 
-def _usable(rows: list[dict], circles: np.ndarray) -> bool:
-    """Refinement succeeded: converged, visible, and near its prediction."""
+def _usable(rows: list[dict], circles: np.ndarray, bg: float) -> bool:
+    """Refinement succeeded: converged, visible, near its prediction, as contrasted."""
     bad = int(Quality.FIT | Quality.OCCLUDED | Quality.MISSING)
     for row, c in zip(rows, circles, strict=True):
         if row["quality"] & bad or not np.hypot(row["x"] - c[0], row["y"] - c[1]) < MAX_JUMP * c[2]:
             return False
+        if abs(row["level"] - row["background"]) < 0.5 * abs(c[3] - bg):
+            return False  # the fit slid off the sphere onto background
     return True
 
 
 def track_view(frames: Iterable[Frame], settings: ViewSettings, camera: str = "side",
                background: np.ndarray | None = None) -> pd.DataFrame:
     """Track the spheres through ``frames`` (from :func:`video.read_frames`).
+
+    ``background`` is None (a constant level fitted around each blob) or a per-pixel
+    model of the whole frame (:func:`detect.median_background`).
 
     Returns the tracks of one camera: ``frame, t, camera, track, x_px, y_px, r_px,
     angle, quality`` plus ``level, rim, rms``, one row per frame and track, with
@@ -88,22 +88,30 @@ def track_view(frames: Iterable[Frame], settings: ViewSettings, camera: str = "s
         if noise is None:
             noise = detect.levels(img, bg).noise
         dets = None
-        if last is not None:
-            circles = np.column_stack([linker.predict(fr.index), last[:, 2:4]])
-            dets = refine_discs(img, circles, s.radius_px, bg, h, fr.row_step, noise, bg_level)
-            if not _usable(dets, circles):
+        if last is not None:  # the linker works in whole-frame rows, the fit in this image's
+            pred = linker.predict(fr.index)
+            pred[:, 1] = (pred[:, 1] - fr.parity) / fr.row_step
+            circles = np.column_stack([pred, last[:, 2:4]])
+            dets = refine_discs(img, circles, s.radius_px, bg, h, fr.row_step, noise, bg_level,
+                                near=linker.moving())
+            if not _usable(dets, circles, bg_level):
                 dets = None
         if dets is None:
             dets = find_discs(img, s.radius_px, s.n, bg, h, fr.row_step)
-        ids, ambiguous = linker.assign(fr.index, dets)
+        ids, ambiguous = linker.assign(
+            fr.index, [d | {"y": d["y"] * fr.row_step + fr.parity} for d in dets])
         known = sorted((i, d) for i, d in zip(ids, dets, strict=True) if i >= 0)
         ok = len(known) == s.n and all(np.isfinite(d["x"]) for _, d in known)
         last = np.array([[d["x"], d["y"], d["r"], d["level"]] for _, d in known]) if ok else None
         bg_level = known[0][1]["background"] if ok else None
-        for tid, row in zip(ids, dets, strict=True):
-            if tid < 0 and np.isfinite(row["x"]):
-                continue  # an extra disc no track claimed
+        claimed = {int(t): d for t, d in zip(ids, dets, strict=True) if t >= 0}
+        hidden = [d for t, d in zip(ids, dets, strict=True)
+                  if t < 0 and not np.isfinite(d["x"])]  # occluded or missing discs
+        for tid in range(s.n):
+            row = claimed.get(tid) or (hidden.pop(0) if hidden else dict(MISSING_ROW))
             q = identity.flag_ambiguous(int(row["quality"]), ambiguous)
+            if not np.isfinite(row["x"]) and not q & int(Quality.OCCLUDED):
+                q |= int(Quality.MISSING)
             ang = np.nan
             if s.marker and np.isfinite(row["x"]):
                 hide = [(o["x"], o["y"], o["r"]) for o in dets
@@ -112,28 +120,14 @@ def track_view(frames: Iterable[Frame], settings: ViewSettings, camera: str = "s
                                             s.marker, noise, hide, h * fr.row_step)
                 if not np.isfinite(ang):
                     q |= int(Quality.MARKER)
-            rows.append((fr.index, fr.t, camera, int(tid), row["x"],
+            rows.append((fr.index, fr.t, camera, tid, row["x"],
                          row["y"] * fr.row_step + fr.parity, row["r"], ang, q, row["level"],
                          row["rim"], row["rms"]))
     out = pd.DataFrame(rows, columns=["frame", "t", "camera", "track", "x_px", "y_px", "r_px",
                                       "angle", "quality", "level", "rim", "rms"])
     if out.empty:
         return out
-    out = _fill_unassigned(out, s.n)
     for _, g in out.groupby("track"):
         out.loc[g.index, "angle"] = rotation.unwrap_angles(g.angle.to_numpy(),
                                                            s.marker or "stripe")
     return out.sort_values(["frame", "track"]).reset_index(drop=True)
-
-
-def _fill_unassigned(out: pd.DataFrame, n: int) -> pd.DataFrame:
-    """Give rows of missing discs (track -1) the ids of the tracks absent that frame."""
-    out = out.copy()
-    for f, g in out[out.track < 0].groupby("frame"):
-        have = set(out.track[(out.frame == f) & (out.track >= 0)])
-        free = [i for i in range(n) if i not in have]
-        for idx, tid in zip(g.index, free, strict=False):
-            out.loc[idx, "track"] = tid
-            if not out.loc[idx, "quality"] & int(Quality.OCCLUDED):
-                out.loc[idx, "quality"] |= int(Quality.MISSING)
-    return out[out.track >= 0]

@@ -5,7 +5,8 @@ through the disc centre; its image angle ``atan2(row, column)`` is the principal
 of the marker's second moments about the fitted centre, known modulo 180 degrees.  A
 dot projects to a spot whose direction from the centre is known modulo 360 degrees.
 Only pixels well inside the rim (``rho < 0.8 r``) and outside any disc in front are
-used, each weighted by how far its grey level departs from the disc's.
+used, each weighted by how far its grey level departs from the disc's by more than
+three noise standard deviations; the weighted moments come from ``cv2.moments``.
 
 The image angle increases with a right-handed rotation about the view direction (the
 side camera looks along +y, so about +y).  :func:`unwrap_angles` makes a series
@@ -15,6 +16,7 @@ frames a sphere is assumed to turn by less than 90 degrees (stripe) or 180 (dot)
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 
 #: Fraction of the radius inside which marker pixels are used.
@@ -57,21 +59,27 @@ def marker_angle(frame: np.ndarray, x: float, y: float, r: float, level: float,
     i0, i1 = max(int(y - ri / h), 0), min(int(y + ri / h) + 2, frame.shape[0])
     if j1 <= j0 or i1 <= i0:
         return np.nan
-    patch = frame[i0:i1, j0:j1].astype(float)
-    dx = np.arange(j0, j1, dtype=float)[None, :] - x
-    dy = (np.arange(i0, i1, dtype=float)[:, None] - y) * h
-    inside = dx * dx + dy * dy < ri * ri
+    patch = frame[i0:i1, j0:j1].astype(np.float32)
+    cx, cy = x - j0, y - i0  # centre in patch coordinates
+    jj = np.arange(j1 - j0, dtype=np.float32)[None, :] - cx
+    ii = (np.arange(i1 - i0, dtype=np.float32)[:, None] - cy) * h
+    inside = jj * jj + ii * ii < ri * ri
     for hx, hy, hr in hide:
-        inside &= (np.arange(j0, j1)[None, :] - hx) ** 2 + (
-            (np.arange(i0, i1)[:, None] - hy) * h) ** 2 > (hr + 1.0) ** 2
-    w = np.where(inside, np.clip(np.abs(patch - level) - 3.0 * noise, 0.0, None), 0.0)
-    total = w.sum()
-    if total <= 0 or np.count_nonzero(w) < MIN_AREA * np.count_nonzero(inside):
+        inside &= (jj + cx + j0 - hx) ** 2 + ((ii / h + cy + i0 - hy) * h) ** 2 > (hr + 1.0) ** 2
+    dev = np.abs(patch - np.float32(level)) - np.float32(3.0 * noise)
+    w = np.where(inside & (dev > 0), dev, np.float32(0.0))
+    if np.count_nonzero(w) < MIN_AREA * np.count_nonzero(inside):
+        return np.nan
+    mo = cv2.moments(w)  # raw moments about the patch origin, in C
+    m00 = mo["m00"]
+    if m00 <= 0:
         return np.nan
     if kind == "dot":
-        mx, my = (w * dx).sum() / total, (w * dy).sum() / total
+        mx, my = mo["m10"] / m00 - cx, h * (mo["m01"] / m00 - cy)
         return float(np.arctan2(my, mx)) if np.hypot(mx, my) > MIN_SIGNAL * r else np.nan
-    sxx, syy, sxy = (w * dx * dx).sum(), (w * dy * dy).sum(), (w * dx * dy).sum()
+    sxx = mo["m20"] - 2 * cx * mo["m10"] + cx * cx * m00
+    syy = h * h * (mo["m02"] - 2 * cy * mo["m01"] + cy * cy * m00)
+    sxy = h * (mo["m11"] - cx * mo["m01"] - cy * mo["m10"] + cx * cy * m00)
     aniso = np.hypot(sxx - syy, 2 * sxy) / (sxx + syy)
     if aniso < MIN_SIGNAL:
         return np.nan

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -22,7 +23,7 @@ from sedtrack.schema import TRACKS
 from sedtrack.tracking import identity
 from sedtrack.tracking.experiment import TrackedCamera, TrackingSetup, read_setup
 from sedtrack.tracking.flags import Quality, describe
-from sedtrack.tracking.fuse import pair_table
+from sedtrack.tracking.fuse import View, pair_table, scale_from_radius
 from sedtrack.tracking.locate import RADIUS_TOLERANCE
 from sedtrack.tracking.overlay import write_overlay
 from sedtrack.tracking.pipeline import ViewSettings, track_view
@@ -59,12 +60,15 @@ def _radius_check(tracks: pd.DataFrame, hint: float) -> dict:
 
 
 def track_folder(folder: str | Path, out: str | Path | None = None, overlay: bool = False,
-                 progress: bool | None = None, force: bool = False) -> dict:
+                 progress: bool | None = None, force: bool = False,
+                 scale_from_radius: bool = False) -> dict:
     """Track an experiment folder; returns the summary written to ``track.json``.
 
     Skips the folder when its stamp is current (unless ``force``).  A wrong radius
     hint (fitted radius more than 5 % from radius_m x scale) is reported in the
-    summary and on stderr.
+    summary and on stderr.  With ``scale_from_radius`` each camera's scale is
+    calibrated from the fitted radii and the known ones instead of read from the file
+    (the pixel aspect, column over row scale, is kept).
     """
     folder = Path(folder)
     dest = output_dir(folder, Path(out) if out is not None else None)
@@ -72,12 +76,16 @@ def track_folder(folder: str | Path, out: str | Path | None = None, overlay: boo
     setup = read_setup(folder)
     if "side" not in setup.cameras:
         raise ValueError(f"{folder}: experiment.toml names no side camera")
+    for name, cam in setup.cameras.items():
+        if not cam.file.exists():
+            raise ValueError(f"{cam.file}: frame 0: no such file or folder "
+                             f"(cameras.{name}.file in experiment.toml)")
     inputs = [folder / "experiment.toml"] + [c.file for c in setup.cameras.values()]
-    settings = {"overlay": overlay, "step": "track"}
+    settings = {"overlay": overlay, "step": "track", "scale_from_radius": scale_from_radius}
     summary: dict = {}
 
     def step():
-        summary.update(_track(folder, setup, dest, overlay, progress))
+        summary.update(_track(folder, setup, dest, overlay, progress, scale_from_radius))
 
     if force:
         (dest / "track.stamp").unlink(missing_ok=True)
@@ -87,7 +95,15 @@ def track_folder(folder: str | Path, out: str | Path | None = None, overlay: boo
     return summary
 
 
-def _track(folder: Path, setup: TrackingSetup, dest: Path, overlay: bool, progress: bool):
+def _calibrated(view: View, tracks: pd.DataFrame, radii: dict[int, float]) -> View:
+    """``view`` with its scale from the fitted and known radii, aspect kept."""
+    sx = scale_from_radius(tracks, radii)
+    aspect = view.scale_px_per_m[0] / view.scale_px_per_m[1]
+    return replace(view, scale_px_per_m=(sx, sx / aspect))
+
+
+def _track(folder: Path, setup: TrackingSetup, dest: Path, overlay: bool, progress: bool,
+           from_radius: bool = False):
     views, all_tracks, summary = {}, [], {"folder": str(folder), "radius": {}}
     for name in ("side", "top"):
         cam = setup.cameras.get(name)
@@ -101,9 +117,17 @@ def _track(folder: Path, setup: TrackingSetup, dest: Path, overlay: bool, progre
     side = side.assign(sphere=side.track.map(identity.heavy_first(side)))
     top = views["top"][2] if "top" in views else None
     radii = tuple(setup.radii_m.get(k, np.nan) for k in (1, 2))
+    side_view = side_cam.view
+    top_view = views["top"][0].view if top is not None else None
+    if from_radius:
+        side_view = _calibrated(side_view, side, setup.radii_m)
+        if top is not None:  # equal radii: any assignment of top tracks calibrates
+            mean_r = float(np.mean(list(setup.radii_m.values())))
+            top_view = _calibrated(top_view, top.assign(sphere=1), {1: mean_r})
+        summary["scale_px_per_m"] = {"side": list(side_view.scale_px_per_m)} | (
+            {"top": list(top_view.scale_px_per_m)} if top_view is not None else {})
     if side_s.n == 2:
-        pair, info = pair_table(side, side_cam.view, radii, top,
-                                views["top"][0].view if top is not None else None)
+        pair, info = pair_table(side, side_view, radii, top, top_view)
         if top is not None:
             top = top.assign(sphere=top.track.map(info["top_spheres"]).fillna(0).astype(int))
     else:

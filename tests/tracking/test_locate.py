@@ -13,7 +13,7 @@ import pytest
 from sedtrack.tracking import detect, edgefit
 from sedtrack.tracking.flags import Quality
 from sedtrack.tracking.locate import locate
-from tests.tracking.frames import Disc, draw
+from tests.tracking.frames import Disc, disc_coverage, draw
 
 SHAPE = (200, 260)
 
@@ -67,7 +67,9 @@ def test_a_nearly_hidden_sphere_is_flagged_not_guessed():
     hidden = df[(df.quality & int(Quality.OCCLUDED | Quality.MISSING)) > 0]
     assert len(hidden) == 1 and hidden[["x", "y"]].isna().all(axis=None)
     seen = df.drop(hidden.index).iloc[0]
-    assert np.hypot(seen.x - 121.5, seen.y - 100.7) < 0.05
+    # the one in front is either measured or flagged as possibly biased by the sliver
+    assert np.hypot(seen.x - 121.5, seen.y - 100.7) < 0.05 or seen.quality & Quality.HIDING
+    assert np.hypot(seen.x - 121.5, seen.y - 100.7) < 0.6  # at most half the separation
 
 
 def test_a_crescent_of_three_pixels_is_measured():
@@ -158,3 +160,36 @@ def test_bad_arguments_name_the_field():
     with pytest.raises(ValueError, match="radius_px"):
         locate(np.zeros((40, 40)), -1.0)
     assert isinstance(locate(np.zeros((40, 40)), None, 1), pd.DataFrame)
+
+
+def test_per_pixel_background_model(rng):
+    # a strong left-right illumination gradient; the median of frames in which the
+    # discs move more than a diameter recovers it, and the fit uses it pixel by pixel
+    yy, xx = np.mgrid[0:SHAPE[0], 0:SHAPE[1]]
+    ramp = 30.0 + 0.3 * xx + 0.1 * yy
+    frames, truth = [], []
+    for k in range(9):
+        x1, y1 = 40 + 15 * k + rng.random(), 50 + rng.random()
+        cov = [(x1, y1), (x1 + 61.0, y1 + 70.3)]
+        img = ramp.copy()
+        for cx, cy in cov:
+            c = disc_coverage(SHAPE, cx, cy, 30.0)
+            img = img * (1 - c) + 230.0 * c
+        frames.append(np.clip(np.rint(img + rng.normal(0, 2.0, SHAPE)), 0, 255).astype(np.uint8))
+        truth.append(np.array(cov))
+    model = detect.median_background(frames)
+    errs = [_errors(locate(f, 30.0, background=model), t) for f, t in zip(frames, truth,
+                                                                          strict=True)]
+    assert np.sqrt(np.mean(np.square(errs))) <= 0.05
+
+
+def test_a_tracking_start_that_is_not_near_is_refitted_in_stages():
+    # a start 2.5 px off claimed to be near (a sudden jump): without the staged refit
+    # this fit ends 8 px off; a start too far for any band to see is flagged as poor
+    frame, truth = _pair(np.random.default_rng(5), 0.5, 5.0, 9)
+    for off, found in ((2.5, True), (5.0, False)):
+        start = np.column_stack([truth + [[off, -off], [-off, off]], [30, 30], [200, 200]])
+        fit = edgefit.fit_discs(frame, start, stages=(1.0,), band=1.5, tol=1e-3, noise=5.0,
+                                near=True)
+        assert (np.abs(fit.params[:, :2] - truth).max() < 0.05) == found
+        assert fit.poor != found

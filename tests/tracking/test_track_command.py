@@ -124,3 +124,15 @@ def test_wrong_scale_is_reported_as_a_radius_mismatch(tmp_path, capsys):
     summary = json.loads((folder / "sedtrack" / "track.json").read_text())
     assert not summary["radius"]["side"]["ok"]
     assert summary["radius"]["side"]["fitted_px"] == pytest.approx(30.0, abs=0.05)
+
+
+def test_scale_from_radius_repairs_a_wrong_scale(tmp_path):
+    folder = tmp_path / "wrong"
+    make_folder(folder, scale=SCALE * 0.8)
+    assert main(["track", str(folder), "--scale-from-radius"]) == 0
+    summary = json.loads((folder / "sedtrack" / "track.json").read_text())
+    assert summary["scale_px_per_m"]["side"][0] == pytest.approx(SCALE, rel=2e-3)
+    pair = pd.read_csv(folder / "sedtrack" / "pair.csv")
+    # the fitted radii fix the scale to ~1e-4, i.e. 0.006 px over the 60-px distance,
+    # well inside the gap requirement of 0.05 px RMS
+    assert np.sqrt(np.mean((pair.gap.to_numpy() * SCALE - 0.4) ** 2)) <= 0.05
