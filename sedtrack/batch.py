@@ -4,7 +4,7 @@ An *experiment folder* is a folder holding ``experiment.toml`` (architecture.md,
 "Folders").  Each one is dispatched on its ``kind`` to a *step*, a plain function
 ``step(folder, outdir, settings) -> dict`` taken from a registry (kind -> step), and
 run on an injected :class:`concurrent.futures.Executor` (a local process pool by
-default, a Dask cluster's executor with ``scheduler=``).  After the members, a *batch
+default, or a Dask cluster's, :func:`scheduler_executor`).  After the members, a *batch
 step* ``batch_step(results, batch_dir, settings) -> dict`` sees every member's result.
 
 Guarantees:
@@ -64,6 +64,7 @@ PAIR_TABLE = "pair.csv"
 BATCH_SUMMARY_CSV = "batch-summary.csv"
 BATCH_SUMMARY_JSON = "batch.json"
 BATCH_STAMP = "batch-stamp.json"
+BATCH_REPORT = "batch-report.html"
 
 Step = Callable[[Path, Path, Mapping[str, Any]], Mapping[str, Any]]
 BatchStep = Callable[[Sequence["MemberResult"], Path, Mapping[str, Any]], Mapping[str, Any]]
@@ -299,10 +300,11 @@ def summary_table(members: Sequence[MemberResult]) -> pd.DataFrame:
 def _executor_failure(task: _Task, err: BaseException) -> MemberResult:
     reason = ("its worker process died (a crash or a kill)" if isinstance(err, BrokenProcessPool)
               else f"the executor could not run it: {type(err).__name__}: {err}")
-    return _failed_before_start(task.name, task.folder, task.outdir, task.kind, reason)
+    return _failed(task.name, task.folder, task.outdir, task.kind, reason)
 
 
-def _failed_before_start(name, folder, outdir, kind, reason) -> MemberResult:
+def _failed(name, folder, outdir, kind, reason) -> MemberResult:
+    """A member that failed outside its step (its experiment.toml, its kind, its worker)."""
     return MemberResult(name=name, folder=str(folder), outdir=str(outdir), kind=kind,
                         status="failed", reason=reason)
 
@@ -367,11 +369,11 @@ def run_batch(
         try:
             kind = read_experiment(folder).kind
         except (OSError, ValueError) as err:
-            results.append(_failed_before_start(name, folder, outdir, "?", str(err)))
+            results.append(_failed(name, folder, outdir, "?", str(err)))
             continue
         if kind not in steps:
             results.append(
-                _failed_before_start(name, folder, outdir, kind, f"no step for kind {kind!r} yet")
+                _failed(name, folder, outdir, kind, f"no step for kind {kind!r} yet")
             )
             continue
         tasks.append(_Task(name, str(folder), str(outdir), kind, steps[kind], settings, force))
@@ -406,10 +408,6 @@ def run_batch(
     table = summary_table(members)
     io.write_csv(batch_dir / BATCH_SUMMARY_CSV, table)
     return BatchResult(members=members, batch=batch, table=table, batch_dir=batch_dir)
-
-
-#: The batch report's file name, in the batch folder.
-BATCH_REPORT = "batch-report.html"
 
 
 def batch_report(

@@ -96,7 +96,9 @@ class FitResult:
 
     ``converged`` is False when the optimiser stopped early or failed; ``warnings``
     says why, and also when the covariance (so every covariance interval) could not be
-    estimated.  ``correlations`` is the correlation matrix of the varied parameters.
+    estimated.  ``notes`` state what a model held fixed beyond the parameters listed
+    (for example the contact parameters of a rotation fit).  ``correlations`` is the
+    correlation matrix of the varied parameters.
     """
 
     estimates: tuple[Estimate, ...]
@@ -110,6 +112,7 @@ class FitResult:
     nfev: int
     settings: FitSettings
     warnings: tuple[str, ...] = ()
+    notes: tuple[str, ...] = ()
     starts: pd.DataFrame | None = None
     raw: Any = field(default=None, repr=False, compare=False)
 

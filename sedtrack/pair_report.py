@@ -19,6 +19,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
+from sedtrack.fitting import FitResult
 from sedtrack.report import Report
 from sedtrack.theta_bins import XI_UNUSABLE
 from sedtrack.tracking.flags import Quality, describe
@@ -100,8 +101,13 @@ def write_pair_report(
     warnings: Sequence[str] = (),
     inputs: Sequence[str | os.PathLike] = (),
     parameters: Mapping[str, Any] | None = None,
+    fits: Sequence[tuple[str, FitResult | str]] = (),
 ) -> dict:
-    """Write the report of one pair experiment to ``path``; return its summary numbers."""
+    """Write the report of one pair experiment to ``path``; return its summary numbers.
+
+    ``fits`` are (title, result) pairs shown with their tables, notes and warnings; a
+    result that is a string is the reason the fit could not be made.
+    """
     rep = Report(title)
     good = int(usable(pair, "xi").sum())
     summary = {"rows": len(pair), "usable rows": good,
@@ -125,6 +131,18 @@ def write_pair_report(
         errors = truth_error(pair, truth)
         rep.table(errors, "Measured minus true (usable rows)")
         summary.update({f"rms {r.quantity}": float(r.rms) for r in errors.itertuples()})
+    if fits:
+        rep.section("Model fits")
+        for title, res in fits:
+            rep.text(title)
+            if isinstance(res, str):
+                rep.warning(f"not fitted: {res}")
+                continue
+            for w in res.warnings + (() if res.converged else ("the fit did not converge",)):
+                rep.warning(w)
+            for n in res.notes:
+                rep.text(n)
+            rep.table(res.table(), f"{title}: values and {res.settings.level:.4g} intervals")
     rep.provenance(inputs, parameters)
     rep.write(Path(path))
     return summary

@@ -8,11 +8,18 @@ contact instant t_c and the rate u1⁰/a1 of T = (t − t_c)·u1⁰/a1 (the visc
 moves 18% between 22 and 25 °C), which only stretch and shift the time axis.
 
 Free: β0 (periodic in ΦL, so fitted from several starts, :func:`sedtrack.fitting.
-multistart`, and reported in [−ΦL, 0)), μf, ξL, the contact angle θ0 (bounded by the
-first θ of the data) and the two angle offsets c1, c2 (the tracker zeroes each angle
-at its first frame, the model at contact).  Fixed, and stated in the result: ξS, ΦL, γ,
-λ and the closure.  Angles in radians inside, as :mod:`model` uses them; the caller
-converts degrees at the boundary.
+multistart`, and reported in [−ΦL, 0)), μf, ξL, and the two angle offsets c1, c2 (the
+tracker zeroes each angle at its first frame, the model at contact).  The contact
+angle θ0 should be given (then it is fixed): left free (bounded to the 20° before the
+first measured θ) it trades off against β0 and the offsets, and in the figure-4 scene
+β0 was then not identified at all (standard error above 2 rad).  Fixed, and stated in
+the result: ξS, ΦL, γ, λ, the closure (and θ0 when given).  Angles in radians, as
+:mod:`model` uses them; the caller converts degrees at the boundary.
+
+Measured (reports/fitting/rotations.md, 40 seeded repeats, 0.5° angle noise, θ0
+given): μf within 0.02 and ξL within 5% in every repeat; β0 within 1° in only 18 of
+40, and its covariance interval holds the truth in 25% of repeats against the nominal
+68%: use :func:`sedtrack.fitting.profile` with :class:`RotationResidual` for β0.
 """
 
 from __future__ import annotations
@@ -67,9 +74,14 @@ MODEL_PARAMS = ("beta0", "mu_f", "xi_L", "theta0")
 THETA0_WINDOW = math.radians(20.0)
 
 
-class _Residual:
-    """Residuals of both angles over their noise; the last simulation is cached, since
-    lmfit's finite differences in the offsets c1, c2 repeat it."""
+class RotationResidual:
+    """The fit's residual ``(params, theta, phi1, phi2, sigma)``: both angles over their noise.
+
+    Also what :func:`sedtrack.fitting.profile` takes to profile a parameter of a
+    :func:`fit_rotations` result.  The last simulation is cached, since lmfit's finite
+    differences in the offsets c1, c2 repeat it; ``failures`` lists the trial points
+    where the contact model raised (their residuals are a finite penalty).
+    """
 
     def __init__(self, fixed: FixedContact):
         self.fixed = fixed
@@ -140,12 +152,12 @@ def fit_rotations(
     p.add("c1", float(phi1[0]))
     p.add("c2", float(phi2[0]))
     starts = -fixed.phi_L + fixed.phi_L * (np.arange(beta0_starts) + 0.5) / beta0_starts
-    residual = _Residual(fixed)
+    residual = RotationResidual(fixed)
     res = multistart(residual, p, "beta0", starts, (theta, phi1, phi2, sigma),
                      settings, period=fixed.phi_L, origin=-fixed.phi_L)
-    notes = [f"fixed: xi_S = {fixed.xi_S:g}, phi_L = {math.degrees(fixed.phi_L):g}°, "
-             f"gamma = {fixed.gamma:g}, lam = {fixed.lam:g}, closure {fixed.closure!r}"]
-    if residual.failures:
-        notes.append(f"the contact model failed at {len(residual.failures)} trial points "
-                     f"(penalised), first: {residual.failures[0]}")
-    return FitResult(**{**res.__dict__, "warnings": res.warnings + tuple(notes)})
+    note = (f"fixed: xi_S = {fixed.xi_S:g}, phi_L = {math.degrees(fixed.phi_L):g}°, "
+            f"gamma = {fixed.gamma:g}, lam = {fixed.lam:g}, closure {fixed.closure!r}")
+    failed = () if not residual.failures else (
+        f"the contact model failed at {len(residual.failures)} trial points (penalised), "
+        f"first: {residual.failures[0]}",)
+    return FitResult(**{**res.__dict__, "warnings": res.warnings + failed, "notes": (note,)})

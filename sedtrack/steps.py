@@ -4,9 +4,9 @@ Each is ``step(folder, outdir, settings) -> dict`` (see :mod:`sedtrack.batch`), 
 only into ``outdir`` and ends with the experiment's report (``report.html``):
 
 - ``pair``: tracking (:func:`sedtrack.tracking.run.track_folder`: ``tracks.csv``,
-  ``pair.csv``, ``track.json``), then the pair report (:mod:`sedtrack.pair_report`).
-  The model fits of figures 13 and 14 (Δŷ0, ξ; β0, μf, ξL) are not part of this
-  version: the report says so.
+  ``pair.csv``, ``track.json``), figure 13's fits (:func:`trajectory_fits`: Δŷ0 and
+  ξ at 90°, which need only λ and γ), then the pair report (:mod:`sedtrack.pair_report`).
+  Figure 14's fit is not run (see :data:`NO_ROTATION_FIT`): the report says so.
 - ``plane``: tracking, the fall's pair table (:func:`plane_table_from_tracks`), then
   δ0/a by eq. (3.1) and the whole-track fits (:mod:`sedtrack.estimators`), into
   ``roughness.json``.
@@ -34,17 +34,38 @@ from sedtrack.batch import PAIR_TABLE, member_inputs
 from sedtrack.estimators import cliutil, falls, fits, tracks
 from sedtrack.estimators.formulas import Estimate
 from sedtrack.io import write_csv
-from sedtrack.pair_report import write_pair_report
+from sedtrack.pair_report import usable, write_pair_report
 from sedtrack.report import EXPERIMENT_REPORT, Report
 from sedtrack.tracking.experiment import read_setup
 from sedtrack.tracking.run import track_folder
+from sedtrack.trajectory_fit import fit_offset, fit_separation, relative_position
 
 #: The files tracking writes, moved into the step's output folder.
 TRACK_FILES = ("tracks.csv", PAIR_TABLE, "track.json")
 
-#: The note every pair report carries until the contact-model fits exist.
-NO_FITS = ("The model fits of figures 13 and 14 (Δŷ0 and ξ from the trajectory; β0, μf "
-           "and ξL from the rotations) are not part of this version of sedtrack.")
+#: The note every pair report carries while figure 14's fit is not run here.
+NO_ROTATION_FIT = ("Figure 14's fit (β0, μf, ξL from the rotations, sedtrack.rotation_fit) is "
+                   "not run: it needs ξS, ΦL and the contact angle θ0, which experiment.toml "
+                   "does not hold.")
+
+
+def trajectory_fits(pair: pd.DataFrame, a1: float, a2: float, lam: float, gamma: float):
+    """Figure 13's fits on a pair table: [(title, FitResult or the reason it failed)].
+
+    The noise of Δx̂ is not known beforehand: it is estimated from the residuals
+    (``scale_covar``), the nominal σ only sets the χ² scale.
+    """
+    good = pair[usable(pair, "xi")]
+    dx, dz = relative_position(good, a1, a2)
+    args = (dx, dz, good["xi"].to_numpy(), good["theta"].to_numpy(), lam, gamma, 1e-3)
+    out = []
+    for title, fn in (("Far-field offset Δŷ0 from the approach (figure 13)", fit_offset),
+                      ("ln ξ at θ = 90° from the separation (figure 13)", fit_separation)):
+        try:
+            out.append((title, fn(*args)))
+        except ValueError as err:
+            out.append((title, str(err)))
+    return out
 
 
 def track_into(folder: Path, outdir: Path) -> dict:
@@ -83,12 +104,18 @@ def pair_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) -> dict:
     known = cliutil.known_values(folder)
     truth_path = folder / "truth.csv"
     truth = pd.read_csv(truth_path) if truth_path.exists() else None
-    return write_pair_report(
+    fits = trajectory_fits(pair, known.radius1_m, known.radius2_m, known.lam, known.gamma)
+    summary = write_pair_report(
         outdir / EXPERIMENT_REPORT, f"Pair experiment {folder.name}", pair, known.radius1_m,
-        truth, warnings=tracked["warnings"] + [NO_FITS], inputs=member_inputs(folder, outdir),
+        truth, warnings=tracked["warnings"] + [NO_ROTATION_FIT],
+        inputs=member_inputs(folder, outdir),
         parameters={"time offset top (s)": tracked.get("time_offset_s"),
-                    "sync rms (m)": tracked.get("sync_rms_m"), **settings},
+                    "sync rms (m)": tracked.get("sync_rms_m"), **settings}, fits=fits,
     )
+    for (_, res), key in zip(fits, ("offset", "ln_xi90"), strict=True):
+        if not isinstance(res, str) and res.converged:
+            summary[key] = res[key].value
+    return summary
 
 
 def _run_estimators(jobs: Mapping[str, Callable[[], Estimate]]):

@@ -9,8 +9,10 @@ be off by far more than the tolerances).
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -60,3 +62,25 @@ def test_pair_step_tracks_and_reports_the_clean_sample(tmp_path):
     # against the synthetic truth: a time or frame mix-up would give degrees and ~0.01
     assert member.summary["rms theta"] < 0.1  # degrees
     assert member.summary["rms xi"] < 1e-3
+
+
+def test_trajectory_fits_read_a_pair_table_in_metres():
+    from sedtrack.steps import trajectory_fits
+    from tests.fitting.trajectory_scenes import FIGURE13
+
+    dx, dz, xi, theta = FIGURE13.data(seed=1)
+    a1 = a2 = 3.18e-3
+    n = dx.size
+    zeros = np.zeros(n)
+    pair = PAIR.validate(pd.DataFrame({
+        "t": np.arange(n) / 30.0, "x1": dx * a1, "y1": zeros, "z1": dz * a1, "x2": zeros,
+        "y2": zeros, "z2": zeros, "theta": theta, "gap": xi * a1, "xi": xi, "phi1": zeros,
+        "phi2": zeros, "quality": np.full(n, 8, dtype=np.int64)}))  # CONTACT: usable
+    (_, off), (_, sep) = trajectory_fits(pair, a1, a2, FIGURE13.params.lam,
+                                         FIGURE13.params.gamma)
+    assert abs(off["offset"].value - FIGURE13.offset) < 0.01
+    _, xi90 = FIGURE13.truth()
+    assert math.exp(sep["ln_xi90"].value) == pytest.approx(xi90, rel=0.02)
+    # no upstream points: the reason, not an exception
+    (_, reason), _ = trajectory_fits(pair[pair.theta > 1.0], a1, a2, 1.0, 0.02)
+    assert reason.startswith("only 0 upstream points")

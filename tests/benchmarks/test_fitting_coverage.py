@@ -13,20 +13,12 @@ import platform
 import time
 from pathlib import Path
 
-from scipy import stats
-
 from sedtrack.fitting import ONE_SIGMA
 from sedtrack.io import write_text
+from tests.benchmarks.coverage_table import clopper_pearson
 from tests.fitting.toys import WEAK, covariance_coverage, profile_coverage
 
 OUT = Path(__file__).resolve().parents[2] / "reports" / "fitting" / "toy_coverage.md"
-
-
-def clopper_pearson(k: int, n: int, conf: float = 0.95) -> tuple[float, float]:
-    a = (1 - conf) / 2
-    lo = stats.beta.ppf(a, k, n - k + 1) if k > 0 else 0.0
-    hi = stats.beta.ppf(1 - a, k + 1, n - k) if k < n else 1.0
-    return float(lo), float(hi)
 
 
 def test_toy_coverage(benchmark):
