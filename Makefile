@@ -4,7 +4,8 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 PY     := $(BIN)/python
 # Where `make demo` writes; each run gets a fresh directory so nothing is overwritten.
-DEMO_OUT ?= demo-output/$(shell date +%Y%m%d-%H%M%S)
+DEMO_STAMP := $(shell date +%Y%m%d-%H%M%S)
+DEMO_OUT ?= demo-output/$(DEMO_STAMP)
 
 .PHONY: demo test bench figures samples accuracy lint clean-venv
 
@@ -23,23 +24,33 @@ $(VENV)/.installed-bench: pyproject.toml | $(PY)
 	$(PY) -m pip install -q -e ".[test,dask,bench]"
 	touch $@
 
+# The main job: track, estimate and fit every sample folder, then the batch report.
 demo: $(VENV)/.installed-base
-	$(BIN)/sedtrack demo -o "$(DEMO_OUT)"
+	$(BIN)/sedtrack run data_samples -o "$(DEMO_OUT)"
+	@echo "open $(DEMO_OUT)/batch-report.html"
 
 test: $(VENV)/.installed-test
 	$(PY) -m pytest -q
 
+# Report writers, one per topic; each times its own baseline in the same run.
+REPORTS := tests.benchmarks.hydrodynamics_report tests.benchmarks.contact_report \
+           tests.benchmarks.render_report tests.benchmarks.tracking_report \
+           tests.benchmarks.ensembles_report sedtrack.estimators.study
+
 bench: $(VENV)/.installed-bench
-	$(PY) -m pytest -q tests/benchmarks --benchmark-only --benchmark-enable -p no:randomly
-	$(PY) -m tests.benchmarks.report
+	$(PY) -m pytest -q tests/benchmarks --benchmark-only --benchmark-enable
+	for m in $(REPORTS); do $(PY) -m $$m reports || exit 1; done
+	$(PY) -m sedtrack.accuracy reports
 
 figures: $(VENV)/.installed-base
 	$(PY) -m sedtrack.figures reports
+	$(PY) -m sedtrack.figures_encounter reports
 
 samples: $(VENV)/.installed-base
 	$(PY) -m sedtrack.samples data_samples
 
-accuracy: $(VENV)/.installed-test
+# Joins the sections that `make bench` wrote into reports/accuracy_vs_time.md.
+accuracy: $(VENV)/.installed-base
 	$(PY) -m sedtrack.accuracy reports
 
 lint: $(VENV)/.installed-test
