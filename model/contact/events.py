@@ -7,6 +7,9 @@ each exit leads and with which label:
 =====  =========================================================  ==================
 from   exit (guard)                                               to (label)
 =====  =========================================================  ==================
+start  tallest candidate bump(s) press, f_n ≥ 0 at each contact  L or C2L (IC)
+start  they would pull (f_n < 0): free at their gap (pressing)  NC (IC)
+start  no candidate above ξS                                        CS (IC)
 any    no-slip friction reaches the cone, μf f_n ∓ f_t = 0          slip (S)
 any    slip velocity changes sign, σ v̂ = 0                          no-slip (R)
 L      f_n = 0                                                     NC (LC)
@@ -31,7 +34,10 @@ with f_n (slip before lift-off).
 A bump met from NC whose pivot would pull (f_n < 0) is not a contact: with the
 squeeze term "as printed" and κ = 2 the free gap closes faster than a receding
 bump's profile, and the paper lets it pass; such a bump is dropped from the watch
-list (no event).
+list (no event).  The same rule (:func:`pressing`) makes the start: when the
+tallest bump at β0 or β0 + ΦL would pull at once, the pair starts free (NC) at that
+bump's gap, IC → NC, exactly as if the bump had been met from NC there; the next
+contact is a bump's profile (CL) or ξS (CS) reached from there.
 
 Where an exit offers two targets the single-bump solution decides: the pair climbs
 bump j when pivoting on it gives β_j(ω̂1 − ω̂) < 0 (the gap opens); leaving a pivot at
@@ -156,6 +162,17 @@ def violated(guard: Guard, y0: np.ndarray) -> bool:
     return guard.direction * guard.fun(0.0, y0) > 0.0
 
 
+def pressing(dyn: Dynamics, seg: Segment, y: np.ndarray) -> Segment | None:
+    """``seg`` in its mode of entry if every contact of it presses (f_n ≥ 0 at each).
+
+    A contact whose normal force would pull is not a contact (model.md, "physically
+    sensible"): ``None`` then, and the pair stays or starts free at that gap.  Used at
+    a bump met from NC (exit "touch") and at the start (IC).
+    """
+    mode = dyn.choose_mode(seg, y)
+    return mode if min(dyn.solution(mode, y).f_n_each) >= 0.0 else None
+
+
 def climbs(dyn: Dynamics, j: int, y: np.ndarray) -> tuple[bool, Segment]:
     """Whether pivoting on bump j opens the gap, β_j(ω̂1 − ω̂) < 0, and that segment."""
     seg = dyn.choose_mode(Segment("L", bumps=(j,)), y)
@@ -241,8 +258,8 @@ def transition(dyn: Dynamics, seg: Segment, guard: Guard,
     if kind == "small":
         return "CS", small_only(), y
     if kind == "touch":
-        pivot = dyn.choose_mode(Segment("L", bumps=(guard.bump,)), y)
-        if dyn.solution(pivot, y).f_n >= 0.0:
+        pivot = pressing(dyn, Segment("L", bumps=(guard.bump,)), y)
+        if pivot is not None:
             return "CL", pivot, y
         # a receding bump the free gap overtakes without pressing on it: possible only
         # when the squeeze term is not the profile's (the paper's closure); ignore it

@@ -17,7 +17,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from model.contact.dynamics import BETA, LOGXI, THETA, Dynamics, Segment
-from model.contact.events import guards, transition, violated
+from model.contact.events import guards, pressing, transition, violated
 from model.contact.hydro import Hydro
 from model.contact.params import ContactParams
 
@@ -72,7 +72,13 @@ class Interaction:
 
 def _initial(dyn: Dynamics, theta0: float, beta0: float,
              xi0: float | None) -> tuple[Segment, np.ndarray]:
-    """The first segment (the IC rule of model.md) and the initial state."""
+    """The first segment (the IC rule of model.md) and the initial state.
+
+    The tallest candidate bump (two tied: both, C2L, else either alone) is the start
+    only if it presses (:func:`model.contact.events.pressing`); if every candidate
+    would pull, the pair starts free (NC) at that bump's gap, as when such a bump is
+    met from NC (events.py): IC → NC, and no contact row with f_n < 0.
+    """
     p = dyn.params
     y = np.array([theta0, beta0, 0.0, 0.0, 0.0])
     candidates = {j: p.profile(dyn.bump_angle(j, beta0)) for j in (0, 1)} if p.has_large else {}
@@ -85,14 +91,19 @@ def _initial(dyn: Dynamics, theta0: float, beta0: float,
         return Segment("NC", watch=dyn.bracket(beta0, xi0)), y
     if top > p.floor * (1.0 + 1e-12):  # a bump exactly at the floor is not a pivot
         tied = [j for j, v in candidates.items() if math.isclose(v, top, rel_tol=1e-12)]
-        seg = Segment("C2L", bumps=(0, 1)) if len(tied) == 2 else Segment(
-            "L", bumps=(max(candidates, key=candidates.get),))
-    elif p.has_small:
-        seg = Segment("CS", watch=dyn.bracket(beta0, p.xi_S))
-    else:
+        y[LOGXI] = math.log(top)
+        options = [Segment("C2L", bumps=(0, 1))] if len(tied) == 2 else []
+        for seg in options + [Segment("L", bumps=(j,)) for j in tied]:
+            start = pressing(dyn, seg, y)
+            if start is not None:
+                return start, y
+        # every candidate would pull: not a contact (events.pressing), free at that gap
+        return Segment("NC", watch=dyn.bracket(beta0, top)), y
+    if not p.has_small:
         raise ValueError(f"beta0 = {beta0!r} puts no bump in reach without small bumps; "
                          "give the initial gap xi0 to start without contact")
-    y[LOGXI] = math.log(dyn.gap(seg, y))
+    seg = Segment("CS", watch=dyn.bracket(beta0, p.xi_S))
+    y[LOGXI] = math.log(p.xi_S)
     return dyn.choose_mode(seg, y), y
 
 

@@ -14,6 +14,8 @@ D = math.radians
 FIG6 = dict(xi_L=0.036, xi_S=0.008, phi_L=D(30), gamma=0.02, lam=1.0, mu_f=0.15)
 #: Figure 4 (§4.1).
 FIG4 = dict(xi_L=0.06, xi_S=0.012, phi_L=D(45), gamma=0.02, lam=1.0, mu_f=0.15)
+#: Figure 15 (§5, the parameters fitted to the experiments).
+FIG15 = dict(xi_L=0.036, xi_S=0.0057, phi_L=D(29), gamma=0.02, lam=1.0, mu_f=0.25)
 
 
 def params(base=FIG6, closure="paper", **changes) -> ContactParams:

@@ -8,7 +8,9 @@ import numpy as np
 import pytest
 
 from model.contact import ContactParams, simulate
-from tests.contact.helpers import D, assert_sensible, params
+from model.contact.dynamics import Dynamics, Segment
+from model.contact.hydro import Hydro
+from tests.contact.helpers import FIG15, D, assert_sensible, params
 
 
 def test_theta0_zero_is_a_fixed_point():
@@ -175,3 +177,35 @@ def test_crossing_skipped_inside_a_long_step_is_taken():
     # event angles at rtol 1e-5 against 1e-10: measured ≤ 3e-5 rad; 10× rtol as margin
     np.testing.assert_allclose(loose.events.theta, tight.events.theta, rtol=0.0, atol=1e-4)
     assert_sensible(loose)
+
+
+def test_a_bump_that_would_pull_at_the_start_is_not_a_contact():
+    """Figure 15's parameters at θ0 = 70°, β0 = −ΦL/4: the tallest bump (at β0) would
+    pull if pivoted on (f_n < 0), so the pair starts free at its gap (IC → NC), not
+    with a stage-L row of negative f_n and an immediate lift-off."""
+    p = params(FIG15)
+    theta0, beta0 = D(70), -p.phi_L / 4
+    dyn = Dynamics(p, Hydro(p))
+    y = np.array([theta0, beta0, math.log(p.profile(beta0)), 0.0, 0.0])
+    pivot = dyn.choose_mode(Segment("L", bumps=(0,)), y)
+    assert dyn.solution(pivot, y).f_n < 0.0  # the case is what it claims to be
+    result = simulate(p, theta0, beta0)
+    assert result.events.to_stage.iloc[0] == "NC" and result.path.stage.iloc[0] == "NC"
+    assert "LC" not in result.events.label.iloc[:2].tolist()
+    assert_sensible(result)
+    # the same as starting free at that gap (the xi0 branch): identical after IC
+    free = simulate(p, theta0, beta0, xi0=p.profile(beta0))
+    cols = ["label", "T", "theta", "beta1", "xi", "to_stage"]
+    assert result.events[cols].iloc[1:].equals(free.events[cols].iloc[1:])
+
+
+@pytest.mark.parametrize("closure", ["paper", "consistent"])
+def test_starts_are_sensible_at_large_theta0(closure):
+    """Every start of a (θ0, β0) grid at large θ0, where pulling bumps occur, including
+    the C2L tie at β0 = −ΦL/2, is compressive from the first row on."""
+    p = params(FIG15, closure=closure)
+    for theta0 in (D(50), D(70), D(85)):
+        for frac in (0.0, -0.25, -0.5, -0.75, -1.0):
+            result = simulate(p, theta0, frac * p.phi_L)
+            assert result.status == "separated"
+            assert_sensible(result)
