@@ -346,6 +346,10 @@ def fit_discs(frame: np.ndarray, discs: np.ndarray, background=None, order=None,
     h = float(pixel_height)
     spacing = h * row_step
     p, bg, order, win = _start(frame, discs, background, order, spacing, bg_start)
+    if win.raw.size == 0:  # a start wholly outside the frame (a prediction run off it)
+        k = len(p)
+        return DiscFit(_unscaled(p, spacing), bg, np.zeros(k), np.ones(k, bool), np.nan,
+                       False, order, np.inf, np.nan)
     fit_bg = background is None
     converged = False
     k = len(p)

@@ -43,8 +43,8 @@ def _rows(fit: edgefit.DiscFit, blob: int, radius_px) -> list[dict]:
             q |= Quality.BORDER
         if k > 1:
             q |= Quality.CONTACT
-        if fit.poor or abs(level - fit.background) < MIN_CONTRAST:
-            q |= Quality.FIT
+        if fit.poor or abs(level - fit.background) < MIN_CONTRAST or not r > 0:
+            q |= Quality.FIT  # a fit can run off to a radius through zero: no disc
         if radius_px and abs(r / radius_px - 1.0) > RADIUS_TOLERANCE:
             q |= Quality.RADIUS
         if fit.rim[m] < edgefit.MIN_RIM:

@@ -101,7 +101,7 @@ def track_view(frames: Iterable[Frame], settings: ViewSettings, camera: str = "s
         ids, ambiguous = linker.assign(
             fr.index, [d | {"y": d["y"] * fr.row_step + fr.parity} for d in dets])
         known = sorted((i, d) for i, d in zip(ids, dets, strict=True) if i >= 0)
-        ok = len(known) == s.n and all(np.isfinite(d["x"]) for _, d in known)
+        ok = len(known) == s.n and all(np.isfinite(d["x"]) and d["r"] > 0 for _, d in known)
         last = np.array([[d["x"], d["y"], d["r"], d["level"]] for _, d in known]) if ok else None
         bg_level = known[0][1]["background"] if ok else None
         claimed = {int(t): d for t, d in zip(ids, dets, strict=True) if t >= 0}
