@@ -14,6 +14,11 @@ returned, with A and B taken from the same series at contact
 (:func:`.series.contact_value`).  The 22 and 21 functions follow from the exchange
 relations X^A_22(λ) = X^A_11(1/λ), Y^B_22(λ) = −Y^B_11(1/λ),
 Y^B_21(λ) = −Y^B_12(1/λ), … (J&O eq. 1.9).
+
+Rotation about the line of centres (X^C) has, besides its series, an exact solution in
+bispherical coordinates (Jeffery 1915), summed by :func:`axial_rotation_exact` and used
+for s < ``SUBTRACT_BELOW`` (where the series converge slowly near contact); its X^C
+near-contact constants are taken from that sum at ξ = ``XI_LUBRICATION``.
 """
 
 from __future__ import annotations
@@ -23,11 +28,64 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from model.hydrodynamics.lubrication import amplitudes
-from model.hydrodynamics.series import contact_value, pole_basis, series_value
+from model.hydrodynamics.series import SUBTRACT_BELOW, contact_value, pole_basis, series_value
 from model.hydrodynamics.twin_multipole import DEFAULT_TERMS, twin_multipole_coefficients
 
 #: Below this gap ξ = s − 2 the lubrication forms replace the series.
 XI_LUBRICATION = 1e-6
+
+#: The functions of the exact axial-rotation solution, in the order it returns them.
+AXIAL_NAMES = ("X11C", "X12C", "X22C")
+#: Terms of the bispherical sums are summed directly while their argument is below this;
+#: the rest is summed in closed form (csch³ t = 8 Σ_k C(k+2, 2) e^(−(2k+3)t), k < 6:
+#: the first neglected term is below 1e-16 of the first kept one for t ≥ 4).
+_DIRECT_BELOW = 4.0
+_TAIL_ORDERS = 6
+_CHUNK = 256
+
+
+def _csch_cubed_sum(first: np.ndarray, step: np.ndarray) -> np.ndarray:
+    """Σ_(n≥0) csch³(first + n·step) for arrays of first > 0, step > 0 (one per point)."""
+    count = np.ceil(np.maximum(_DIRECT_BELOW - first, 0.0) / step).astype(int) + 1
+    order = np.argsort(count)
+    out = np.empty_like(first)
+    for lo in range(0, first.size, _CHUNK):
+        idx = order[lo: lo + _CHUNK]
+        n = np.arange(count[idx].max())[None, :]
+        arg = first[idx, None] + n * step[idx, None]
+        terms = np.where(n < count[idx, None], np.sinh(np.minimum(arg, 700.0)) ** -3.0, 0.0)
+        out[idx] = terms.sum(axis=1)
+    start = first + count * step  # the closed-form tail starts at n = count
+    k = np.arange(_TAIL_ORDERS)[:, None]
+    rate = 2.0 * k + 3.0
+    out += 8.0 * np.sum((k + 1.0) * (k + 2.0) / 2.0 * np.exp(-rate * start)
+                        / -np.expm1(-rate * step), axis=0)
+    return out
+
+
+def axial_rotation_exact(lam: float, xi: np.ndarray) -> tuple[np.ndarray, ...]:
+    """X11C, X12C, X22C from the exact bispherical solution (Jeffery 1915), any ξ > 0.
+
+    With the spheres the coordinate surfaces η = α and η = −β (c = a1 sinh α = a2 sinh β,
+    a1 = 1, a2 = λ, centre distance r = (1+λ)(1 + ξ/2)), the torques are
+
+        X11C = sinh³α Σ_(n≥0) csch³(nA + α),   X22C = sinh³β Σ_(n≥0) csch³(nA + β),
+        X12C = −8 c³/(1+λ)³ Σ_(n≥0) csch³((n+1)A),   A = α + β,
+
+    whose ξ → 0 limits are the contact values λ³ζ(3, λ/(1+λ))/(1+λ)³ and
+    −8λ³ζ(3)/(1+λ)⁶ of Jeffrey & Onishi (1984).  c is formed from ξ without
+    cancellation: c² = (r² − (1+λ)²)(r² − (1−λ)²)/(4r²), r² − (1+λ)² = (1+λ)²ξ(1 + ξ/4).
+    """
+    xi = np.asarray(xi, dtype=float)
+    p = 1.0 + lam
+    r = p * (1.0 + 0.5 * xi)
+    c = np.sqrt(p * p * xi * (1.0 + 0.25 * xi) * (r * r - (1.0 - lam) ** 2)) / (2.0 * r)
+    alpha, beta = np.arcsinh(c), np.arcsinh(c / lam)
+    step = alpha + beta
+    x11 = np.sinh(alpha) ** 3 * _csch_cubed_sum(alpha, step)
+    x22 = np.sinh(beta) ** 3 * _csch_cubed_sum(beta, step)
+    x12 = -8.0 * (c / p) ** 3 * _csch_cubed_sum(step, step)
+    return x11, x12, x22
 
 
 @dataclass(frozen=True)
@@ -127,6 +185,15 @@ def near_contact_forms(lam: float, terms: int = DEFAULT_TERMS) -> dict[str, Near
         fam = getattr(coeffs, family)
         const, linear = contact_value(fam.inv if at_inv else fam.lam, parity, amps)
         out[name] = NearContactForm(pref, amps, const, linear)
+    # X^C: constant and linear term matched to the exact sum at ξ0 and 2ξ0 (h1 = h2 = 0);
+    # the neglected O(ξ² ln ξ⁻¹) terms make them good to ~ξ0² ln ξ0⁻¹ and ~ξ0 ln ξ0⁻¹.
+    xi0 = np.array([XI_LUBRICATION, 2.0 * XI_LUBRICATION])
+    for name, exact in zip(AXIAL_NAMES, axial_rotation_exact(float(lam), xi0), strict=True):
+        form = out[name]
+        rest = exact / form.pref - form.amplitudes[2] * xi0 * -np.log(xi0)
+        linear = (rest[1] - rest[0]) / (xi0[1] - xi0[0])
+        out[name] = NearContactForm(form.pref, form.amplitudes,
+                                    float(rest[0] - linear * xi0[0]), float(linear))
     return out
 
 
@@ -165,6 +232,11 @@ def resistance_functions(lam: float, s, terms: int = DEFAULT_TERMS) -> Resistanc
                 x = xi[lub]
                 reg[lub] = forms[name].value(0.0, -np.log(x), -x * np.log(x), x) / pref
             regular[name] = reg
+    axial = np.flatnonzero(~lub & (s < SUBTRACT_BELOW))
+    if axial.size:
+        for name, exact in zip(AXIAL_NAMES, axial_rotation_exact(float(lam), xi[axial]),
+                               strict=True):
+            out[name][axial] = exact
     g1 = amplitudes(float(lam)).xa[0]
     b1e = np.empty_like(s)
     b1o = np.empty_like(s)

@@ -104,10 +104,14 @@ def terms_study() -> list[str]:
               "(coefficients falling like m⁻³, with a slow cos(c√m) oscillation), largest "
               "at contact and growing with |ln λ| (the coefficients reach their asymptotic "
               "form only for m ≫ max(λ, 1/λ)).  With the default K the issue's full "
-              "accuracy (≈1e-8) holds for the X^A functions at 0.1 ≤ λ ≤ 10 and for all "
-              "functions at λ = 1 to ~1e-7; the Y^B, Y^C and X^C functions at λ = 0.1, 10 are "
-              "good to ~1e-4 and all functions at λ = 0.01, 100 to ~1e-2 near contact.  "
-              "More terms help slowly (error ~K⁻²) at a cost ~K³.", ""]
+              "accuracy (≈1e-8) holds for the X^A functions at 0.1 ≤ λ ≤ 10, for the X^C "
+              "functions (x11c, x12c, x22c) at every λ (exact bispherical sum, so their "
+              "K-difference above is zero; checked against the series for s ≥ 2.2 and the "
+              "closed-form contact values in tests/hydrodynamics/test_near_contact_accuracy.py) "
+              "and for all functions at λ = 1 to ~1e-7; the Y^A functions at λ = 0.1, 10 are "
+              "good to ~1e-6, Y^B and Y^C to ~5e-5, and the "
+              "Y-functions at λ = 0.01, 100 to ~1e-2 near contact.  More terms help slowly "
+              "(error ~K⁻²) at a cost ~K³.", ""]
     return lines
 
 
@@ -157,8 +161,9 @@ def accuracy_section() -> str:
              "Do not edit.", "",
              "Reference path: Jeffrey & Onishi (1984) twin-multipole resistance series to "
              "power K of 2/s, with the near-contact singularities (ξ⁻¹, ln ξ⁻¹, ξ ln ξ⁻¹) "
-             "subtracted term by term, inverted to mobilities; lubrication forms below "
-             "ξ = 1e-6.  Fast path: per-λ Chebyshev interpolants in ln ξ and 2/s.", ""]
+             "subtracted term by term, inverted to mobilities; X^C for "
+             "s < 4 from the exact bispherical solution (Jeffery 1915); lubrication forms "
+             "below ξ = 1e-6.  Fast path: per-λ Chebyshev interpolants in ln ξ and 2/s.", ""]
     lines += terms_study()
     lines += speed_study()
     return "\n".join(lines)
