@@ -14,8 +14,10 @@ import sys
 from sedtrack import __version__
 
 #: Subcommand modules in :mod:`sedtrack.commands`, in the order ``--help`` lists them.
-COMMANDS: tuple[str, ...] = ("run", "simulate", "roughness", "separation", "track", "model",
-                             "hydro", "ensemble")
+COMMANDS: tuple[str, ...] = (
+    "run", "simulate", "track", "roughness", "separation",  # the experiment
+    "model", "ensemble", "hydro",  # the theory
+)
 
 DESCRIPTION = """\
 Turn dual-camera video of two spheres settling through a viscous liquid into
@@ -24,6 +26,13 @@ Zhao & Davis contact model for spheres with two scales of surface roughness.
 
 Units: SI on the command line and in files, angles in degrees.
 Run `sedtrack COMMAND --help` for the details of each command.
+
+A first session:
+  sedtrack simulate data_samples/pair_clean.toml -o /tmp/pair   # synthetic experiment
+  sedtrack track /tmp/pair                                       # -> /tmp/pair/sedtrack/
+  sedtrack run data_samples -o /tmp/batch                        # every folder + report
+  sedtrack model --xi-L 0.06 --xi-S 0.012 --phi-L 45 --gamma 0.02 --lam 1 \\
+                 --mu-f 0.15 --theta0 10 --beta0 0 --closure paper   # figure 4's events
 """
 
 
