@@ -27,11 +27,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from model.contact import ContactParams, simulate
+from model.encounter.fast_ensemble import BLOCKS, fast_block
 
 #: Solver tolerances of the reference path (those of the contact model's defaults).
 REFERENCE = {"rtol": 1e-8, "atol": 1e-11}
-#: Looser tolerances: the only speed-up of the "fast" setting (see reports/accuracy).
+#: Looser tolerances of the reference path (compared in reports/accuracy/ensembles.md).
 FAST = {"rtol": 1e-5, "atol": 1e-8}
+#: Ensemble methods: one solve_ivp run per interaction, or the batched fast path.
+METHODS = ("reference", "fast")
 #: Relative tolerance for "ξ sits on the small bumps" (the contact model sets ξ = ξS).
 ON_SMALL = 1e-12
 #: The contact model locates θ = π/2 to rounding; a path ending this close counts as
@@ -181,8 +184,17 @@ class Ensemble:
 
 def sample_separations(params: ContactParams, theta, n_theta0: int = 32, n_beta0: int = 32,
                        executor=None, rtol: float = REFERENCE["rtol"],
-                       atol: float = REFERENCE["atol"], theta0=None) -> Ensemble:
-    """Run the (θ0, β0) ensemble; ``theta0`` overrides the nodes (fixed-θ0 averages)."""
+                       atol: float = REFERENCE["atol"], theta0=None,
+                       method: str = "reference") -> Ensemble:
+    """Run the (θ0, β0) ensemble; ``theta0`` overrides the nodes (fixed-θ0 averages).
+
+    ``method="fast"`` integrates the interactions together
+    (:mod:`model.encounter.fast_ensemble`, :data:`~model.encounter.fast_ensemble.BLOCKS`
+    tasks of θ0 rows; ``rtol``, ``atol`` do not apply); ``"reference"`` runs one
+    :func:`model.contact.simulate` per interaction (one task per θ0 node).
+    """
+    if method not in METHODS:
+        raise ValueError(f"method = {method!r}; allowed: {', '.join(METHODS)}")
     params = _check_params(params)
     theta = _check_theta(theta)
     n_beta0 = _check_count("n_beta0", n_beta0)
@@ -193,19 +205,26 @@ def sample_separations(params: ContactParams, theta, n_theta0: int = 32, n_beta0
         if nodes.ndim != 1 or not np.all((nodes > 0.0) & (nodes < math.pi / 2)):
             raise ValueError(f"theta0 = {theta0!r} is outside the allowed range (0, pi/2)")
     betas = beta0_nodes(params.phi_L, n_beta0)
-    args = [(params, float(t0), betas, theta, rtol, atol) for t0 in nodes]
-    if executor is None:
-        rows = [interaction_row(*a) for a in args]
+    if method == "fast":
+        task = fast_block
+        args = [(params, block, betas, theta)
+                for block in np.array_split(nodes, min(BLOCKS, nodes.size))]
     else:
-        futures = [executor.submit(interaction_row, *a) for a in args]
+        task = interaction_row
+        args = [(params, float(t0), betas, theta, rtol, atol) for t0 in nodes]
+    if executor is None:
+        rows = [task(*a) for a in args]
+    else:
+        futures = [executor.submit(task, *a) for a in args]
         rows = [f.result() for f in futures]
-    return Ensemble(theta=theta, theta0=nodes, beta0=betas, xi=np.stack(rows),
+    xi = np.concatenate(rows) if method == "fast" else np.stack(rows)
+    return Ensemble(theta=theta, theta0=nodes, beta0=betas, xi=xi,
                     xi_S=params.xi_S, cells=theta0 is None)
 
 
 def average_separation(params: ContactParams, theta, n_theta0: int = 32, n_beta0: int = 32,
                        executor=None, rtol: float = REFERENCE["rtol"],
-                       atol: float = REFERENCE["atol"]) -> Ensemble:
+                       atol: float = REFERENCE["atol"], method: str = "reference") -> Ensemble:
     """⟨ξ(θ)⟩ of eq. (5.1) with its distribution; read ``.mean`` and ``.distribution``.
 
     Parameters
@@ -220,5 +239,9 @@ def average_separation(params: ContactParams, theta, n_theta0: int = 32, n_beta0
         Carries one task per θ0 node; serial in this process when omitted.
     rtol, atol : float
         Tolerances of every interaction (:data:`REFERENCE` by default, :data:`FAST`).
+    method : {"reference", "fast"}
+        One ``simulate`` per interaction, or all integrated together
+        (:mod:`model.encounter.fast_ensemble`; needs small bumps; tolerances do not apply).
     """
-    return sample_separations(params, theta, n_theta0, n_beta0, executor, rtol, atol)
+    return sample_separations(params, theta, n_theta0, n_beta0, executor, rtol, atol,
+                              method=method)

@@ -26,7 +26,7 @@ import numpy as np
 import pandas as pd
 
 from model.contact import CLOSURES, ContactParams
-from model.encounter.ensemble import FAST, REFERENCE, sample_separations
+from model.encounter.ensemble import REFERENCE, sample_separations
 
 #: Fields a sweep may vary (angles in degrees on the command line).
 SWEEPABLE = ("xi_L", "xi_S", "phi_L", "gamma", "lam", "mu_f")
@@ -121,7 +121,8 @@ def register(subparsers) -> None:
     p.add_argument("--distribution", type=float, metavar="THETA",
                    help="also write the distribution of ξ at this θ (deg)")
     p.add_argument("--fast", action="store_true",
-                   help=f"looser solver tolerances {FAST} (default {REFERENCE})")
+                   help="batched fast path (model.encounter.fast_ensemble; needs small "
+                   f"bumps) instead of one solver run per interaction at {REFERENCE}")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1,
                    help="local worker processes (default: all cores)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask scheduler")
@@ -139,12 +140,12 @@ def run(args: argparse.Namespace) -> int:
     theta0 = None if args.theta0 is None else np.radians(args.theta0)
     if args.distribution is not None:
         theta = np.unique(np.append(theta, math.radians(args.distribution)))
-    tol = FAST if args.fast else REFERENCE
     rows, samples = [], []
     with executor_for(args) as ex:
         for value in values:
             ens = sample_separations(params_for(args, name, value), theta, args.n_theta0,
-                                     args.n_beta0, executor=ex, theta0=theta0, **tol)
+                                     args.n_beta0, executor=ex, theta0=theta0, **REFERENCE,
+                                     method="fast" if args.fast else "reference")
             rows += table_rows(ens, name, value, fixed=theta0 is not None)
             if args.distribution is not None:
                 k = int(np.argmin(np.abs(ens.theta - math.radians(args.distribution))))

@@ -3,12 +3,13 @@
 ``python -m tests.benchmarks.ensembles_report [reports]`` writes
 ``reports/accuracy/ensembles.md``:
 
-* convergence: n × n (θ0, β0) ensembles, n = 4 … 64, with the loose ("fast")
-  tolerances on a local process pool; error of ⟨ξ(θ)⟩ against the 64 × 64 ensemble and
-  wall time;
-* fast against reference: the same 8 × 8 subsample at both tolerances, timed
-  interleaved in one process (time per interaction and their ratio) and the largest
-  difference in ⟨ξ⟩;
+* fast path against reference, serial in one process: the reference (one solve_ivp run
+  per interaction, rtol 1e-8) and the loose tolerances on an 8 × 8 subsample, the fast
+  path (model.encounter.fast_ensemble) on 8 × 8 and on the whole 64 × 64 ensemble
+  (tables included); time per interaction, ratios, and the largest difference in ⟨ξ⟩
+  against the reference on the subsample;
+* convergence: n × n (θ0, β0) ensembles, n = 4 … 64, on the fast path on a local
+  process pool; error of ⟨ξ(θ)⟩ against the 64 × 64 ensemble and wall time;
 * the figure-15 claims (⟨ξ(90°)⟩ against ξL, rise from 48° to 86°) at 64 × 64.
 """
 
@@ -34,11 +35,11 @@ SIZES = (4, 8, 16, 32, 64)
 SUBSAMPLE = 8
 
 
-def run(n: int, tol: dict, executor=None):
+def run(n: int, tol: dict, executor=None, method: str = "reference"):
     """(ensemble, wall seconds)."""
     start = time.perf_counter()
     ens = average_separation(ContactParams(**FIG15), np.radians(THETA_DEG), n, n,
-                             executor=executor, **tol)
+                             executor=executor, **tol, method=method)
     return ens, time.perf_counter() - start
 
 
@@ -50,26 +51,39 @@ def main(argv: list[str] | None = None) -> int:
              f"Machine: {platform.machine()}, {workers} cores (shared with other work), "
              f"Python {platform.python_version()}. Figure 15's parameters, closure "
              "\"paper\". Regenerate with `python -m tests.benchmarks.ensembles_report`.", ""]
-    # fast against reference on one subsample, interleaved in this process
+    # fast path against reference, serial in this process
     run(2, FAST)  # warm the interpolant caches
-    fast, t_fast = run(SUBSAMPLE, FAST)
     ref, t_ref = run(SUBSAMPLE, REFERENCE)
-    n_int = SUBSAMPLE**2
-    diff = float(np.nanmax(np.abs(fast.mean - ref.mean)))
-    lines += ["## Fast against reference (same process, serial)", "",
-              f"{SUBSAMPLE} × {SUBSAMPLE} subsample: reference (rtol {REFERENCE['rtol']:g}) "
-              f"{1e3 * t_ref / n_int:.1f} ms per interaction, fast (rtol {FAST['rtol']:g}) "
-              f"{1e3 * t_fast / n_int:.1f} ms per interaction: ratio "
-              f"**{t_ref / t_fast:.2f}×**; max |Δ⟨ξ⟩| = {diff:.2e}.", "",
-              "The \"fast\" setting is only looser tolerances on the same single-interaction "
-              "path; a batched/vectorised path is not built (see the issue report).", ""]
+    loose, t_loose = run(SUBSAMPLE, FAST)
+    fast, t_fast = run(SUBSAMPLE, REFERENCE, method="fast")
+    full, t_full = run(SIZES[-1], REFERENCE, method="fast")
+    n_sub, n_full = SUBSAMPLE**2, SIZES[-1] ** 2
+    per = {"ref": t_ref / n_sub, "loose": t_loose / n_sub, "fast": t_fast / n_sub,
+           "full": t_full / n_full}
+    lines += ["## Fast path against reference (same process, serial)", "",
+              "| path | ensemble | ms / interaction | reference / this | max \\|Δ⟨ξ⟩\\| vs "
+              "reference (8 × 8) |", "|---|---|---|---|---|",
+              f"| reference, rtol {REFERENCE['rtol']:g} | {SUBSAMPLE} × {SUBSAMPLE} | "
+              f"{1e3 * per['ref']:.2f} | 1 | 0 |",
+              f"| reference, rtol {FAST['rtol']:g} | {SUBSAMPLE} × {SUBSAMPLE} | "
+              f"{1e3 * per['loose']:.2f} | {per['ref'] / per['loose']:.1f}× | "
+              f"{np.nanmax(np.abs(loose.mean - ref.mean)):.2e} |",
+              f"| fast path | {SUBSAMPLE} × {SUBSAMPLE} | {1e3 * per['fast']:.2f} | "
+              f"{per['ref'] / per['fast']:.1f}× | {np.nanmax(np.abs(fast.mean - ref.mean)):.2e} |",
+              f"| fast path | {SIZES[-1]} × {SIZES[-1]} | {1e3 * per['full']:.2f} | "
+              f"**{per['ref'] / per['full']:.1f}×** | — |", "",
+              "The fast path's time includes building its tables (a fixed cost per task), "
+              "so its time per interaction falls with the ensemble size; the issue's "
+              "ratio is the 64 × 64 row (target ≥ 20×). Its difference from the reference "
+              "on the subsample is mostly the reference's own: ξ(θ) read linearly between "
+              "its output points (tests/encounter/test_fast_ensemble.py).", ""]
     # convergence with the process pool
     results = {}
     with ProcessPoolExecutor(max_workers=workers) as ex:
         for n in SIZES:
-            results[n] = run(n, FAST, ex)
+            results[n] = run(n, REFERENCE, ex, method="fast")
     best = results[SIZES[-1]][0].mean
-    lines += ["## Convergence (fast tolerances, process pool of "
+    lines += ["## Convergence (fast path, process pool of "
               f"{workers})", "",
               "| n × n | wall (s) | ms / interaction | " + " | ".join(
                   f"⟨ξ({t:g}°)⟩" for t in THETA_DEG) + " | max err vs 64² |",
@@ -86,7 +100,7 @@ def main(argv: list[str] | None = None) -> int:
               f"- ⟨ξ(48°)⟩ = {m[48.0]:.5f} < ⟨ξ(86°)⟩ = {m[86.0]:.5f}: "
               f"{'rises' if m[86.0] > m[48.0] else 'does NOT rise'}.",
               f"- Target: 64 × 64 in ≤ 10 s on 2 cores; measured "
-              f"{results[SIZES[-1]][1]:.1f} s ({workers} workers).", ""]
+              f"{results[SIZES[-1]][1]:.1f} s on the fast path ({workers} workers).", ""]
     out = root / "accuracy" / "ensembles.md"
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text("\n".join(lines) + "\n")
