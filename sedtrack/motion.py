@@ -9,8 +9,12 @@ Three motions, one per scene kind (architecture.md, "Folders"):
     The contact stage of an encounter from the two-roughness model
     (:func:`model.contact.simulate`, paper §2): from first contact at θ0, β0 to
     θ = π/2.  The model gives the relative motion (θ, ξ) and both rotation angles; the
-    light sphere is held at ``light_centre_m`` (the translation of the pair as a whole
-    needs ``model.encounter``, issue 4, which does not exist yet).
+    light sphere is held at ``light_centre_m``.
+``EncounterPath`` (kind ``pair``, ``model = "encounter"``)
+    A whole encounter from :func:`model.encounter.encounter` (paper §2, figure 13):
+    approach from far above, the contact stages, separation; both spheres move in the
+    lab frame (their settling and the drift of the light sphere, eqs. 2.8–2.11 and
+    2.25–2.26), converted to SI with :class:`sedtrack.units.PairScales`.
 ``PlaneFall`` (kind ``plane``)
     A sphere under a horizontal plane falls away after the vessel is inverted, the
     experiment behind eq. (3.1).  The gap δ obeys dδ/dt = U0·f(δ/a)·r(t), with U0 the
@@ -213,6 +217,162 @@ class ContactPath:
         heavy = light - ((a1 + a2) * (2.0 + x) / 2)[:, None] * e_r  # r = (a1+a2)s/2
         return Trajectory(t, heavy, light, np.interp(tt, big_t, phi1),
                           np.interp(tt, big_t, phi2), psi)
+
+
+def _smooth_pieces(big_t: np.ndarray) -> list[slice]:
+    """The runs of a model path between its events (rows repeated at an event's T)."""
+    cuts = [0, *(np.flatnonzero(np.diff(big_t) <= 0) + 1), len(big_t)]
+    return [slice(a, b) for a, b in zip(cuts[:-1], cuts[1:], strict=True) if b > a]
+
+
+def piecewise_cubic(big_t: np.ndarray, values: np.ndarray):
+    """Interpolate the columns of ``values`` over ``big_t``, one cubic spline per run.
+
+    Model paths are smooth between events and kinked at them (a stage change repeats
+    the event's T), so each run between repeats gets its own not-a-knot spline (error
+    O(h⁴) inside a run, h the output spacing) and a kink stays a kink; a run of one
+    point is a constant.  Returns f(T) → array (len(T), n_columns); outside ``big_t``
+    the end values are held.
+    """
+    big_t = np.asarray(big_t, dtype=float)
+    values = np.asarray(values, dtype=float)
+    pieces = [(big_t[p][0], big_t[p][-1],
+               CubicSpline(big_t[p], values[p], axis=0) if p.stop - p.start > 1 else None,
+               values[p][0]) for p in _smooth_pieces(big_t)]
+
+    def at(tt):
+        tt = np.clip(np.asarray(tt, dtype=float), big_t[0], big_t[-1])
+        out = np.empty((len(tt), values.shape[1]))
+        done = np.zeros(len(tt), dtype=bool)
+        for lo, hi, spline, const in pieces:
+            inside = ~done & (tt >= lo) & (tt <= hi)
+            out[inside] = spline(tt[inside]) if spline is not None else const
+            done |= inside
+        return out
+
+    return at
+
+
+@functools.lru_cache(maxsize=8)
+def _encounter_path(params, offset: float, beta0: float, start: float):
+    """(T, columns x1, z1, x2, z2, phi1, phi2, status) of one encounter (cached)."""
+    from model.encounter import encounter
+
+    run = encounter(params, offset, beta0, start=start)
+    p = run.path
+    return (p["T"].to_numpy(dtype=float),
+            p[["x1", "z1", "x2", "z2", "phi1", "phi2"]].to_numpy(dtype=float), run.status)
+
+
+@dataclass(frozen=True)
+class EncounterPath:
+    """A whole encounter from ``model.encounter`` (kind ``pair``, ``model = "encounter"``).
+
+    The heavy sphere starts far above the light one with a horizontal offset and falls
+    past it (paper §2, figure 13); roughness and friction come from the scene's heavy
+    sphere (its bumps, as in the paper's model; none: smooth spheres), λ and γ from both
+    spheres.  Scene time t maps to the model's T = (t − contact_s)·u1⁰/a1, T = 0 at first
+    contact (or at the closest approach without contact).  The model's lab frame (x, z),
+    x the side the heavy sphere passes on, is placed in the world with x along −e,
+    e = (cos ψ, sin ψ, 0), so that the pair table's θ (from e, architecture.md) is the
+    model's θ; rotation angles are the model's φ1, φ2.  Between the model's output
+    points the centres and angles are cubic splines of T, one per run between events
+    (:func:`piecewise_cubic`); the frames and truth.csv use the same values.
+
+    Attributes
+    ----------
+    offset_m : far-field horizontal offset Δy0 of the heavy sphere's centre (m), ≥ 0.
+    offset : the same as Δŷ0 = 2Δy0/(a1 + a2); give exactly one of the two.
+    beta0_deg : angle of the nearest large bump when the gap first meets the bump
+        envelope (degrees, −ΦL ≤ β0 ≤ 0; ignored without large bumps).
+    contact_s : scene time of T = 0 (s).
+    azimuth_deg : azimuth ψ of the plane of motion (degrees).
+    light_centre_m : the light sphere's centre at ``contact_s`` (m).
+    start_distance_m : centre distance at which the heavy sphere starts above the light
+        one (and where the path ends below it), between 4 and 1000 mean radii
+        (a1 + a2)/2; default 20 mean radii.
+    closure : 'consistent' or 'paper' (model.md, "Closures").
+    model : 'encounter' (selects this motion in a scene file).
+    """
+
+    offset_m: float | None = None
+    offset: float | None = None
+    beta0_deg: float = 0.0
+    contact_s: float = 0.0
+    azimuth_deg: float = 0.0
+    light_centre_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    start_distance_m: float | None = None
+    closure: str = "consistent"
+    model: str = "encounter"
+
+    def __post_init__(self):
+        if self.model != "encounter":
+            raise ValueError(f"motion.model = {self.model!r}: must be 'encounter'")
+        if (self.offset_m is None) == (self.offset is None):
+            raise ValueError("motion: give exactly one of offset_m (m) and offset (Δŷ0)")
+        for name in ("offset_m", "offset"):
+            v = getattr(self, name)
+            if v is not None and not (math.isfinite(v) and v >= 0):
+                raise ValueError(f"motion.{name} = {v!r}: must be ≥ 0 (the side the heavy "
+                                 "sphere passes on is set by azimuth_deg; add 180 to mirror)")
+        for name in ("beta0_deg", "contact_s", "azimuth_deg"):
+            if not math.isfinite(getattr(self, name)):
+                raise ValueError(f"motion.{name} = {getattr(self, name)!r}: must be finite")
+        d = self.start_distance_m
+        if d is not None and not (math.isfinite(d) and d > 0):
+            raise ValueError(f"motion.start_distance_m = {d!r}: must be > 0 m")
+        _vec3("motion.light_centre_m", self.light_centre_m)
+
+    def model_inputs(self, scales) -> tuple[float, float, float]:
+        """(offset Δŷ0, β0 in rad, start s) for :func:`model.encounter.encounter`.
+
+        ``scales`` is the pair's :class:`sedtrack.units.PairScales`; a value outside the
+        model's range raises ValueError naming the scene key.
+        """
+        mean = scales.mean_radius_m
+        start = 20.0 if self.start_distance_m is None else self.start_distance_m / mean
+        if not 4.0 <= start <= 1e3:
+            raise ValueError(f"motion.start_distance_m = {self.start_distance_m!r}: must be in "
+                             f"[{4 * mean:.6g}, {1e3 * mean:.6g}] m (4 to 1000 mean radii)")
+        offset = self.offset if self.offset is not None else self.offset_m / mean
+        if not offset < 0.5 * start:
+            key = "offset" if self.offset is not None else "offset_m"
+            raise ValueError(f"motion.{key} = {getattr(self, key)!r}: must be below half the "
+                             f"start distance ({0.5 * start:g} mean radii, "
+                             f"{0.5 * start * mean:.6g} m)")
+        return offset, math.radians(self.beta0_deg), start
+
+    def _path(self, scales, params):
+        offset, beta0, start = self.model_inputs(scales)
+        try:
+            return _encounter_path(params, offset, beta0, start)
+        except ValueError as err:  # the model names its own argument (beta0)
+            raise ValueError(f"motion (beta0_deg = {self.beta0_deg!r}): {err}") from None
+
+    def time_span(self, scales, params) -> tuple[float, float, str]:
+        """The scene times (s) the encounter covers, from its start to its end, and the
+        model's status ('separated', 'no contact', or why the encounter stopped early)."""
+        big_t, _, status = self._path(scales, params)
+        return (self.contact_s + scales.to_seconds(big_t[0]),
+                self.contact_s + scales.to_seconds(big_t[-1]), status)
+
+    def trajectory(self, t, scales, params) -> Trajectory:
+        """Centres and angles at ``t`` (s) for PairScales ``scales`` and ContactParams."""
+        big_t, cols, _ = self._path(scales, params)
+        at = piecewise_cubic(big_t, cols)
+        t = np.asarray(t, dtype=float)
+        x1, z1, x2, z2, phi1, phi2 = at(scales.to_T(t - self.contact_s)).T
+        x0, z0 = at(np.array([0.0]))[0, 2:4]  # the light sphere at T = 0
+        psi = math.radians(self.azimuth_deg)
+        e = np.array([math.cos(psi), math.sin(psi), 0.0])
+        up = np.array([0.0, 0.0, 1.0])
+        c = np.asarray(self.light_centre_m, dtype=float)
+
+        def world(x, z):
+            return (c - scales.to_metres(x - x0)[:, None] * e
+                    + scales.to_metres(z - z0)[:, None] * up)
+
+        return Trajectory(t, world(x1, z1), world(x2, z2), phi1, phi2, psi)
 
 
 # --------------------------------------------------------------------------- inversion

@@ -18,8 +18,9 @@ Scene file (complete examples: ``data_samples/*.toml``)::
     video = "ffv1"                # lossless: "ffv1" (.mkv) or "png" (a folder of frames)
     [fluid]                       # density and a viscosity, or a table against temperature
     [heavy]  [light]              # radius, density, grey level, markers, roughness, friction
-    [motion]                      # pair: PrescribedPath (knots), or ContactPath with
-                                  # model = "contact"; plane: PlaneFall; inverted-pair:
+    [motion]                      # pair: PrescribedPath (knots), ContactPath with
+                                  # model = "contact" or EncounterPath with
+                                  # model = "encounter"; plane: PlaneFall; inverted-pair:
                                   # InvertedPairFall (sedtrack.motion; keys = fields)
     [background]                  # grey level (and the plane's, for kind = "plane")
     [cameras.side]  [cameras.top] # resolution, frame rate, scale, centre, offset, effects
@@ -49,6 +50,7 @@ import tomli_w
 from sedtrack import io
 from sedtrack.motion import (
     ContactPath,
+    EncounterPath,
     G,
     InvertedPairFall,
     PlaneFall,
@@ -156,8 +158,9 @@ class Fluid:
 class Roughness:
     """Bump heights (m) and the angle between neighbouring large bumps (degrees).
 
-    Used by the contact model (:class:`sedtrack.motion.ContactPath`, on the heavy
-    sphere, which carries the bumps in the paper's model); other motions ignore it.
+    Used by the contact model (:class:`sedtrack.motion.ContactPath` and
+    :class:`sedtrack.motion.EncounterPath`, on the heavy sphere, which carries the bumps
+    in the paper's model); other motions ignore it.
     """
 
     small_m: float
@@ -478,7 +481,7 @@ class Scene:
     duration_s: float
     fluid: Fluid
     heavy: Sphere
-    motion: PrescribedPath | ContactPath | PlaneFall | InvertedPairFall
+    motion: PrescribedPath | ContactPath | EncounterPath | PlaneFall | InvertedPairFall
     cameras: tuple[CameraSpec, ...]
     light: Sphere | None = None
     seed: int = 0
@@ -495,7 +498,7 @@ class Scene:
             raise ValueError(f"video = {self.video!r}: must be one of {VIDEO_FORMATS}")
         if not self.cameras:
             raise ValueError("cameras: name at least one camera ('side' or 'top')")
-        want = {"pair": (PrescribedPath, ContactPath), "plane": (PlaneFall,),
+        want = {"pair": (PrescribedPath, ContactPath, EncounterPath), "plane": (PlaneFall,),
                 "inverted-pair": (InvertedPairFall,)}[self.kind]
         if not isinstance(self.motion, want):
             raise ValueError(f"motion: kind {self.kind!r} needs one of "
@@ -516,6 +519,8 @@ class Scene:
                     "'heavy' one; swap [heavy] and [light] (λ = a2/a1, γ = (ρ2−ρ)/(ρ1−ρ))")
         if isinstance(self.motion, ContactPath):
             self.contact_params()  # roughness and friction must suit the model
+        if isinstance(self.motion, EncounterPath):
+            self._check_encounter()
         if isinstance(self.motion, PrescribedPath):
             dist, when = self.motion.min_distance()
             if dist < self.heavy.radius_m + self.light.radius_m:
@@ -540,11 +545,42 @@ class Scene:
         return (2 * (self.heavy.density_kg_m3 - self.fluid.density_kg_m3) * G
                 * self.heavy.radius_m**2 / (9 * self.fluid.viscosity))
 
+    @property
+    def pair_scales(self):
+        """The pair's :class:`sedtrack.units.PairScales` (SI ↔ the model's scaling)."""
+        from sedtrack.units import PairScales
+
+        return PairScales(self.heavy.radius_m, self.light.radius_m, self.heavy.density_kg_m3,
+                          self.light.density_kg_m3, self.fluid.density_kg_m3,
+                          self.fluid.viscosity, G)
+
+    def _check_encounter(self) -> None:
+        """An EncounterPath's keys in the model's range, and its path covering every frame."""
+        for key in ("roughness", "friction"):
+            if getattr(self.light, key) is not None:
+                raise ValueError(f"light.{key}: the encounter model puts the bumps and the "
+                                 f"friction on the heavy sphere; give heavy.{key} instead")
+        lo, hi, status = self.motion.time_span(self.pair_scales, self.contact_params())
+        times = np.concatenate([c.field_times(self.duration_s).ravel() for c in self.cameras])
+        if times.min() < lo or times.max() > hi:
+            early = ("" if status in ("separated", "no contact") else
+                     f" (the model stopped early with status {status!r})")
+            raise ValueError(
+                f"motion: the encounter covers t = {lo:.6g} … {hi:.6g} s (from contact_s = "
+                f"{self.motion.contact_s!r} and start_distance_m){early}, the cameras need "
+                f"{times.min():.6g} … {times.max():.6g} s: shift motion.contact_s, raise "
+                "motion.start_distance_m or shorten duration_s")
+
     def contact_params(self):
-        """The :class:`model.contact.ContactParams` of the pair (for ``ContactPath``)."""
+        """The :class:`model.contact.ContactParams` of the pair (for ``ContactPath`` and
+        ``EncounterPath``; the encounter's spheres may be smooth: no heavy.roughness)."""
         from model.contact import ContactParams
 
         rough, mu = self.heavy.roughness, self.heavy.friction
+        if rough is None and isinstance(self.motion, EncounterPath):
+            return ContactParams(xi_L=None, xi_S=None, phi_L=None, gamma=self.gamma,
+                                 lam=self.lam, mu_f=0.0 if mu is None else mu,
+                                 closure=self.motion.closure)
         if rough is None or mu is None:
             raise ValueError("heavy: the contact model needs heavy.roughness and "
                              "heavy.friction")
@@ -570,6 +606,8 @@ class Scene:
         if isinstance(m, ContactPath):
             return m.trajectory(t, self.heavy.radius_m, self.light.radius_m,
                                 self.stokes_velocity, self.contact_params())
+        if isinstance(m, EncounterPath):
+            return m.trajectory(t, self.pair_scales, self.contact_params())
         if isinstance(m, PlaneFall):
             return m.trajectory(t, self.heavy.radius_m, self.stokes_velocity)
         return m.trajectory(t, self.heavy.radius_m, self.light.radius_m,
@@ -666,6 +704,21 @@ def _cameras(table, where):
 
 
 MOTIONS = {"pair": PrescribedPath, "plane": PlaneFall, "inverted-pair": InvertedPairFall}
+#: ``motion.model`` of kind pair → the model-driven motion it names.
+PAIR_MODELS = {"contact": ContactPath, "encounter": EncounterPath}
+
+
+def _motion(kind: str):
+    """The parser of a ``[motion]`` table for scene kind ``kind``."""
+    def run(table, where):
+        if kind != "pair" or not isinstance(table, dict) or "model" not in table:
+            return build(MOTIONS[kind], table, where)
+        model = table["model"]
+        if model not in PAIR_MODELS:
+            raise ValueError(f"{where}: model = {model!r}: must be one of {sorted(PAIR_MODELS)}"
+                             " (or no model key for a prescribed path)")
+        return build(PAIR_MODELS[model], table, where)
+    return run
 
 
 def scene_from_dict(data: dict, where: str = "scene") -> Scene:
@@ -677,9 +730,7 @@ def scene_from_dict(data: dict, where: str = "scene") -> Scene:
         "fluid": lambda v, w: build(Fluid, v, w, nested={
             "viscosity_table": lambda v2, w2: build(ViscosityTable, v2, w2)}),
         "heavy": _sphere, "light": _sphere,
-        "motion": lambda v, w: build(
-            ContactPath if kind == "pair" and isinstance(v, dict) and "model" in v
-            else MOTIONS[kind], v, w),
+        "motion": _motion(kind),
         "cameras": _cameras,
         "background": lambda v, w: build(Background, v, w)})
 
