@@ -18,6 +18,16 @@ which removes the pixels a marker only partly covers.  The first stages use a bl
 edge model (a pixel 4 and 2 pixels wide) to widen the basin of convergence; the last
 uses the exact pixel.
 
+A lamp beside the camera shades each sphere (Lambert: darker towards the limb and
+away from the lamp) and the optics blur it; a uniform sharp disc fitted to such an
+image is about 10 % small, its centre pulled towards the light.  With ``shaded``
+:func:`fit_discs` models each disc's grey level as ``level + max(s . n, 0)`` (``n``
+the sphere's surface normal, ``s`` a fitted shading vector) and the blur as a wider
+box pixel: each sphere is fitted alone first (the other's pixels left out), then the
+discs jointly with shading and blur held.  :func:`shading_evident` and
+:func:`prefers_shading` decide when that model is needed, so uniform discs keep the
+uniform fit.
+
 :func:`fit_discs` is the fast path (Gauss-Newton on the band with the analytic
 Jacobian); :func:`fit_discs_reference` minimises the same objective over every pixel
 of the window with :func:`scipy.optimize.least_squares` and a finite-difference
@@ -59,7 +69,10 @@ class DiscFit:
     ``order`` the compositing order, front first;
     ``score`` the RMS of the residuals truncated at the rejection threshold over every
     pixel of the band, which compares fits with different pixels rejected (the
-    objective of the rejection, a truncated quadratic); ``threshold`` that threshold.
+    objective of the rejection, a truncated quadratic); ``threshold`` that threshold;
+    ``shade`` the (k, 3) shading vectors of a shaded fit (column, row and camera
+    components, grey levels; see :func:`model`), None for uniform discs; ``edge`` the
+    width of the box pixel of the last stage (the blur a shaded fit found).
     """
 
     params: np.ndarray
@@ -71,6 +84,8 @@ class DiscFit:
     order: tuple[int, ...]
     score: float = np.nan
     threshold: float = np.nan
+    shade: np.ndarray | None = None
+    edge: float = 1.0
 
     @property
     def poor(self) -> bool:
@@ -96,18 +111,37 @@ def _overlaps(p: np.ndarray) -> np.ndarray:
     return ov
 
 
+def shading_basis(px, py, p: np.ndarray, normals):
+    """(3, k, N): the sphere's surface normal (u, v, w) under each pixel, per disc.
+
+    ``u, v`` are the normal's components along the column and row axes and ``w``
+    towards the camera, ``w = sqrt(1 - rho^2 / r^2)`` (0 outside the rim); a matte
+    sphere under a distant light ``l`` is ``ambient + max(l . (u, v, w), 0)`` times
+    its albedo (Lambert's law), which :func:`model` fits as ``level + max(s . (u, v,
+    w), 0)`` with ``s`` the disc's shading vector.
+    """
+    cos_a, sin_a = normals[0], normals[1]
+    rho = np.sqrt((px[None, :] - p[:, 0:1]) ** 2 + (py[None, :] - p[:, 1:2]) ** 2)
+    q = np.minimum(rho / np.abs(p[:, 2:3]), 1.0)
+    return np.stack([cos_a * q, sin_a * q, np.sqrt(1.0 - q * q)])
+
+
 def model(px, py, p: np.ndarray, bg, order, width: float = 1.0, height: float = 1.0,
-          jacobian: bool = False, normals=None):
+          jacobian: bool = False, normals=None, shade: np.ndarray | None = None):
     """Grey levels of discs ``p`` (k, 4) over background ``bg`` at pixels (px, py).
 
     Coordinates are in units of the pixel width, so a pixel is ``width`` x ``height``
     and rows sit at ``row * height * row_step`` (see :func:`fit_discs`).  ``bg`` is a
-    scalar or an array like ``px``.  With ``jacobian`` also returns the derivatives
-    with respect to (x, y, r, level) of each disc, columns in that order, then with
-    respect to a scalar background.  ``normals`` (from :func:`normals`) reuses each
-    pixel's edge normal and pixel footprint from nearby centres: they change by
-    O(step / r), which moves neither the residual's zero nor the distances, computed
-    exactly here.
+    scalar or an array like ``px``.  ``shade`` (k, 3), optional, makes each disc a
+    shaded sphere: its grey level under a pixel is ``level + max(shade . (u, v, w),
+    0)`` (:func:`shading_basis`) instead of the uniform ``level``.  With ``jacobian``
+    also returns the derivatives with respect to (x, y, r, level) of each disc,
+    columns in that order, then (with ``shade``) to the 3 k shading components, then
+    to a scalar background; the derivatives of the shading with respect to the
+    geometry are left out (zero at an exact fit, so they move no converged
+    solution).  ``normals`` (from :func:`edge_normals`) reuses each pixel's edge
+    normal and pixel footprint from nearby centres: they change by O(step / r), which
+    moves neither the residual's zero nor the distances, computed exactly here.
     """
     k = len(p)
     ov = _overlaps(p)
@@ -116,48 +150,60 @@ def model(px, py, p: np.ndarray, bg, order, width: float = 1.0, height: float = 
     cos_a, sin_a, hi, lo = normals
     rho = np.sqrt((px[None, :] - p[:, 0:1]) ** 2 + (py[None, :] - p[:, 1:2]) ** 2)
     cov, dens = coverage(p[:, 2:3] - rho, hi, lo)
+    amp = p[:, 3:4] - bg  # (k, 1) or (k, N): each disc's step over the background
+    if shade is not None:
+        basis = shading_basis(px, py, p, normals)
+        lit = np.einsum("km,mkn->kn", shade, basis)
+        on = lit >= 0.0  # at 0 (a start without shading) the light may still turn on
+        amp = amp + np.where(on, lit, 0.0)
+    amp = np.broadcast_to(amp, cov.shape)
+    n_shade = 3 * k if shade is not None else 0
     if not ov.any():  # disjoint discs: their areas add, all discs at once
-        amp = p[:, 3:4] - bg
         out = bg + np.sum(amp * cov, axis=0)
         if not jacobian:
             return out
         g = amp * dens
-        jac = np.empty((px.size, 4 * k + 1))
+        jac = np.empty((px.size, 4 * k + n_shade + 1))
         jac[:, 0:4 * k:4] = (g * cos_a).T
         jac[:, 1:4 * k:4] = (g * sin_a).T
         jac[:, 2:4 * k:4] = g.T
         jac[:, 3:4 * k:4] = cov.T
+        dlevel = cov
         jac[:, -1] = 1.0 - np.sum(cov, axis=0)
-        return out, jac
-    rank = {m: i for i, m in enumerate(order)}
-    front = [[j for j in range(k) if ov[j, m] and rank[j] < rank[m]] for m in range(k)]
-    vis = []
-    for m in range(k):
-        v = cov[m]
-        for j in front[m]:
-            v = v * (1.0 - cov[j])
-        vis.append(v)
-    out = bg + sum((p[m, 3] - bg) * vis[m] for m in range(k))
-    if not jacobian:
-        return out
-    jac = np.empty((px.size, 4 * k + 1))
-    for m in range(k):
-        dI_dcov = p[m, 3] - bg
-        for j in front[m]:
-            dI_dcov = dI_dcov * (1.0 - cov[j])
-        for n in range(k):  # discs behind m lose what m covers
-            if m in front[n]:
-                rest = (p[n, 3] - bg) * cov[n]
-                for j in front[n]:
-                    if j != m:
-                        rest = rest * (1.0 - cov[j])
-                dI_dcov = dI_dcov - rest
-        g = dI_dcov * dens[m]
-        jac[:, 4 * m] = g * cos_a[m]
-        jac[:, 4 * m + 1] = g * sin_a[m]
-        jac[:, 4 * m + 2] = g
-        jac[:, 4 * m + 3] = vis[m]
-    jac[:, -1] = 1.0 - sum(vis)
+    else:
+        rank = {m: i for i, m in enumerate(order)}
+        front = [[j for j in range(k) if ov[j, m] and rank[j] < rank[m]] for m in range(k)]
+        vis = []
+        for m in range(k):
+            v = cov[m]
+            for j in front[m]:
+                v = v * (1.0 - cov[j])
+            vis.append(v)
+        out = bg + sum(amp[m] * vis[m] for m in range(k))
+        if not jacobian:
+            return out
+        jac = np.empty((px.size, 4 * k + n_shade + 1))
+        for m in range(k):
+            dI_dcov = amp[m]
+            for j in front[m]:
+                dI_dcov = dI_dcov * (1.0 - cov[j])
+            for n in range(k):  # discs behind m lose what m covers
+                if m in front[n]:
+                    rest = amp[n] * cov[n]
+                    for j in front[n]:
+                        if j != m:
+                            rest = rest * (1.0 - cov[j])
+                    dI_dcov = dI_dcov - rest
+            g = dI_dcov * dens[m]
+            jac[:, 4 * m] = g * cos_a[m]
+            jac[:, 4 * m + 1] = g * sin_a[m]
+            jac[:, 4 * m + 2] = g
+            jac[:, 4 * m + 3] = vis[m]
+        dlevel = np.array(vis)
+        jac[:, -1] = 1.0 - sum(vis)
+    if shade is not None:
+        for c in range(3):
+            jac[:, 4 * k + c:4 * k + n_shade:3] = (dlevel * on * basis[c]).T
     return out, jac
 
 
@@ -214,8 +260,12 @@ def _threshold(res: np.ndarray, contrast: float, noise: float | None) -> float:
     return max(4.0 * noise, 0.2 * contrast)
 
 
-def _contrast(p, bg) -> float:
-    return float(np.min(np.abs(p[:, 3] - np.mean(bg))))
+def _contrast(p, bg, shade=None) -> float:
+    """The smallest disc's step over the background at its rim; a shaded sphere's
+    (``level + max(s . (u, v, 0), 0)`` there) averaged round the rim,
+    ``level + |(s_u, s_v)| / pi``."""
+    level = p[:, 3] if shade is None else p[:, 3] + np.hypot(shade[:, 0], shade[:, 1]) / np.pi
+    return float(np.min(np.abs(level - np.mean(bg))))
 
 
 class _Window:
@@ -307,7 +357,7 @@ def fit_discs(frame: np.ndarray, discs: np.ndarray, background=None, order=None,
               stages=STAGES, pixel_height: float = 1.0, row_step: int = 1,
               max_iter: int = 15, tol: float = 1e-4, band: float = BAND,
               noise: float | None = None, bg_start: float | None = None,
-              near: bool = False) -> DiscFit:
+              near: bool = False, shaded: bool = False) -> DiscFit:
     """Fit k discs jointly to ``frame`` by Gauss-Newton on the rim bands (fast path).
 
     Parameters
@@ -342,33 +392,135 @@ def fit_discs(frame: np.ndarray, discs: np.ndarray, background=None, order=None,
         The start is already within about 0.1 px (tracking): grow the rejected set
         from the first iteration, and if the first step exceeds :data:`NEAR_LIMIT`
         refit from the start through all of :data:`STAGES` instead.
+    shaded : bool
+        Fit each disc as a shaded, blurred sphere (:func:`model`'s ``shade``): a
+        Lambertian grey level across the disc, as a lamp beside the camera gives, seen
+        through optics that blur.  A uniform sharp disc fitted to such a sphere pulls
+        the rim in where it is dark (limb darkening lowers the rim's step), which makes
+        the radius small and biases the centre towards the light.  A uniform fit brings
+        the rims near; each disc is then fitted alone (the other discs' pixels left
+        out) with its shading vector and the width of a box pixel standing for the
+        blur (:func:`_fit_shading`); last all discs jointly, shading and width held.
     """
     h = float(pixel_height)
     spacing = h * row_step
+    flat = _fit(frame, discs, background, order, stages, h, spacing, max_iter, tol, band,
+                noise, bg_start, near)
+    if flat is None:  # a tracking start that was not near: refit from it, staged
+        flat = _fit(frame, discs, background, order, STAGES, h, spacing, max_iter, tol, BAND,
+                    noise, bg_start, False)
+    if not shaded:
+        return flat
+    start = _fit_shading(frame, flat, np.asarray(discs, dtype=float), background, h, spacing,
+                         noise)
+    if start is None:
+        return flat
+    p, shade, edge = start
+    return _fit(frame, p, background, flat.order, (edge,), h, spacing, max(max_iter, 30),
+                tol, SHADED_BAND, noise, flat.background, False, shade)
+
+
+#: Largest step (px) of x, y or r per iteration in the fits of shading (a damped
+#: Gauss-Newton: the shading and the rim trade off where the sphere is dark).
+SHADE_STEP = 1.0
+#: Half-width of the band (px) of the shaded fits: the shading is fixed by the disc's
+#: inside as much as by its rim.
+SHADED_BAND = 8.0
+#: Box-pixel width (px) a shaded fit starts from, and the range it may take.
+EDGE_START, EDGE_RANGE = 2.0, (1.0, 6.0)
+#: Iterations of a fit of shading before outliers are rejected.
+SHADE_FREE = 3
+#: A uniform fit's radius out of this range times the start's lost the disc.
+LOST_RADIUS = (0.8, 1.1)
+#: Range of the ratio of a shaded fit's radius to its start's: the uniform fit of a
+#: shaded sphere is up to about 15 % small (pair_camcorder: 17.2 px against 15.0).
+SHADED_RADIUS = (0.9, 1.3)
+
+
+def _fit_shading(frame, flat: DiscFit, discs, background, h, spacing, noise):
+    """Each disc of ``flat`` fitted alone as a shaded sphere, the other discs' pixels
+    (within 2 px of their rims) left out: the (k, 4) discs, (k, 3) shading vectors
+    and the mean edge width, or None when a fit fails (its radius out of
+    :data:`SHADED_RADIUS` times its start's, or its width out of
+    :data:`EDGE_RANGE`).  A disc the uniform fit lost (its radius out of
+    :data:`LOST_RADIUS` times the given start's, or its centre moved by more than half
+    the radius) starts from ``discs``."""
+    starts = []
+    for m, d in enumerate(discs):
+        q = flat.params[m]
+        kept = (LOST_RADIUS[0] * d[2] <= q[2] <= LOST_RADIUS[1] * d[2]
+                and np.hypot(q[0] - d[0], (q[1] - d[1]) * spacing) < 0.5 * d[2])
+        starts.append(q if kept else d)
+    out, shades, edges = [], [], []
+    for m, d in enumerate(starts):
+        others = np.array([s[:3] for j, s in enumerate(starts) if j != m]).reshape(-1, 3)
+        one = _fit(frame, d[None, :], background, None,
+                   (EDGE_START,), h, spacing, 50, 1e-4, SHADED_BAND, noise, flat.background,
+                   False, np.zeros((1, 3)), others)
+        # not asked to converge: pixels entering and leaving the rejected set can keep a
+        # step of a few hundredths; the joint fit from here must converge
+        if one is None or not (
+                SHADED_RADIUS[0] <= one.params[0, 2] / d[2] <= SHADED_RADIUS[1]
+                and EDGE_RANGE[0] < one.edge < EDGE_RANGE[1]):
+            return None
+        out.append(one.params[0])
+        shades.append(one.shade[0])
+        edges.append(one.edge)
+    return np.array(out), np.array(shades), float(np.mean(edges))
+
+
+def _fit(frame, discs, background, order, stages, h, spacing, max_iter, tol, band, noise,
+         bg_start, near, shade=None, exclude=None):
+    """The Gauss-Newton iterations of :func:`fit_discs`.
+
+    ``shade`` (k, 3), optional, models shaded spheres; with ``exclude`` (discs x, y, r
+    whose pixels are left out) the shading vectors and the pixel width (starting at
+    ``stages[0]``, one stage) are fitted too, else held.  Steps are damped to
+    :data:`SHADE_STEP` with shading.  Returns None when ``near`` and the first step
+    exceeds :data:`NEAR_LIMIT`.
+    """
     p, bg, order, win = _start(frame, discs, background, order, spacing, bg_start)
     if win.raw.size == 0:  # a start wholly outside the frame (a prediction run off it)
         k = len(p)
         return DiscFit(_unscaled(p, spacing), bg, np.zeros(k), np.ones(k, bool), np.nan,
-                       False, order, np.inf, np.nan)
+                       False, order, np.inf, np.nan, shade)
     fit_bg = background is None
+    fit_shade = shade is not None and exclude is not None
     converged = False
     k = len(p)
-    cols = slice(0, 4 * k + 1 if fit_bg else 4 * k)
+    n_par = 4 * k + (3 * k + 1 if fit_shade else 0)
+    cols = slice(0, n_par + 1 if fit_bg else n_par)
     b = bg
     for width in stages:
-        sel, px, py, obs, idx = win.band(p, band + (width if width != stages[-1] else 0.0))
-        b = win.bg[idx] if win.bg is not None else bg
         exact = width == stages[-1]
+        sel, px, py, obs, idx = win.band(p, band + (0.0 if exact else width))
+        if fit_shade and len(exclude):
+            keep = np.all(np.hypot(px[None, :] - exclude[:, 0:1],
+                                   py[None, :] - exclude[:, 1:2] * spacing)
+                          > exclude[:, 2:3] + 2.0, axis=0)
+            sel[idx[0][~keep], idx[1][~keep]] = False
+            px, py, obs, idx = px[keep], py[keep], obs[keep], (idx[0][keep], idx[1][keep])
+        b = win.bg[idx] if win.bg is not None else bg
         w = np.ones(obs.shape)
         moved = 0.0 if near else np.inf  # largest step of the previous iteration, px
         normals, anchor = None, p
-        for _ in range(max_iter):
-            if normals is None or not exact or np.abs(p - anchor)[:, :3].max() > 0.3:
+        for it in range(max_iter):
+            if (normals is None or not exact or fit_shade
+                    or np.abs(p - anchor)[:, :3].max() > 0.3):
                 normals, anchor = edge_normals(px, py, p, width, width * h), p
-            pred, jac = model(px, py, p, b, order, width, width * h, True, normals)
+            pred, jac = model(px, py, p, b, order, width, width * h, True, normals, shade)
             res = obs - pred
-            if exact:  # reject marker pixels and outliers against the current fit
-                w = _robust_weights(res, _contrast(p, b), noise, sel, moved < 0.1)
+            # reject marker pixels and outliers against the current fit; not while the
+            # shading is first fitted (a uniform start leaves all the shading as outliers)
+            if exact and not (fit_shade and it < SHADE_FREE):
+                w = _robust_weights(res, _contrast(p, b, shade), noise, sel, moved < 0.1)
+            if shade is not None and not fit_shade:
+                jac = np.delete(jac, np.s_[4 * k:7 * k], axis=1)
+            if fit_shade:  # the width by a forward difference
+                dw = 0.02
+                wider = model(px, py, p, b, order, width + dw, (width + dw) * h, False,
+                              edge_normals(px, py, p, width + dw, (width + dw) * h), shade)
+                jac = np.insert(jac, n_par - 1, (wider - pred) / dw, axis=1)
             jac = jac if fit_bg else jac[:, cols]
             jw = jac * w[:, None]
             a = jw.T @ jac
@@ -377,14 +529,20 @@ def fit_discs(frame: np.ndarray, discs: np.ndarray, background=None, order=None,
                 step = np.linalg.solve(a, jw.T @ res)
             except np.linalg.LinAlgError:  # a disc with no rim in the band
                 step = np.linalg.lstsq(a, jw.T @ res, rcond=1e-10)[0]
+            moved = np.max(np.abs(step[: 4 * k].reshape(k, 4)[:, :3]))
+            if fit_shade:
+                moved = max(moved, abs(step[n_par - 1]))
+            if shade is not None and moved > SHADE_STEP:
+                step, moved = step * (SHADE_STEP / moved), SHADE_STEP
             p = p + step[: 4 * k].reshape(k, 4)
+            if fit_shade:
+                shade = shade + step[4 * k:7 * k].reshape(k, 3)
+                width = float(np.clip(width + step[n_par - 1], *EDGE_RANGE))
             if fit_bg:
                 bg = bg + step[-1]
                 b = bg
-            moved = np.max(np.abs(step[: 4 * k].reshape(k, 4)[:, :3]))
-            if near and moved > NEAR_LIMIT:  # the start was not near: refit from it, staged
-                return fit_discs(frame, discs, background, order, STAGES, pixel_height,
-                                 row_step, max_iter, tol, BAND, noise, bg_start)
+            if near and moved > NEAR_LIMIT:
+                return None
             near = False
             if moved < tol:
                 break
@@ -392,11 +550,90 @@ def fit_discs(frame: np.ndarray, discs: np.ndarray, background=None, order=None,
         converged = moved < max(tol, LOOSE_TOL)
     # residuals of the last iteration: its step was below the tolerance
     rms = float(np.sqrt(np.sum(w * res * res) / max(np.sum(w), 1.0)))
-    thr = _threshold(res, _contrast(p, b), noise)
+    thr = _threshold(res, _contrast(p, b, shade), noise)
     score = float(np.sqrt(np.mean(np.minimum(res * res, thr * thr))))
     rim, border = _rim_visibility(frame.shape, p, order, spacing)
     return DiscFit(_unscaled(p, spacing), float(np.mean(b)), rim, border, rms, converged, order,
-                   score, thr)
+                   score, thr, shade, width)
+
+
+#: The inside of a uniform fit's disc varying along the surface normal (a linear
+#: gradient in u, v, w) by more than this fraction of its contrast shows shading.
+SHADING_EVIDENT = 0.25
+
+
+def shading_evident(frame: np.ndarray, fit: DiscFit, pixel_height: float = 1.0,
+                    row_step: int = 1) -> bool:
+    """Does a uniform fit's residual show shading: is the grey level inside a disc
+    (more than 2 px in from its rim and from other discs) a linear function of the
+    sphere's surface normal (:func:`shading_basis`), ``c + s . (u, v, w)``, with
+    ``|s|`` above :data:`SHADING_EVIDENT` times the disc's contrast?
+
+    The regression is repeated once without the pixels beyond three robust standard
+    deviations, which removes painted markers.
+    """
+    spacing = pixel_height * row_step
+    p = fit.params.copy()
+    p[:, 1] *= spacing
+    for m, d in enumerate(p):
+        if not (np.isfinite(d).all() and d[2] > 4.0):
+            continue
+        j0, j1 = max(int(d[0] - d[2]), 0), min(int(d[0] + d[2]) + 2, frame.shape[1])
+        i0 = max(int((d[1] - d[2]) / spacing), 0)
+        i1 = min(int((d[1] + d[2]) / spacing) + 2, frame.shape[0])
+        if j1 <= j0 or i1 <= i0:
+            continue
+        x = np.arange(j0, j1, dtype=float)[None, :]
+        y = np.arange(i0, i1, dtype=float)[:, None] * spacing
+        u, v = (x - d[0]) / d[2], (y - d[1]) / d[2]
+        inside = np.hypot(u, v) < 1.0 - 2.0 / d[2]
+        for j, o in enumerate(p):
+            if j != m and np.isfinite(o).all():
+                inside &= np.hypot(x - o[0], y - o[1]) > o[2] + 2.0
+        if inside.sum() < 20:
+            continue
+        uu, vv = np.broadcast_to(u, inside.shape)[inside], np.broadcast_to(v, inside.shape)[inside]
+        a = np.column_stack([np.ones(uu.size), uu, vv, np.sqrt(1.0 - uu * uu - vv * vv)])
+        obs = frame[i0:i1, j0:j1][inside].astype(float)
+        keep = np.ones(obs.size, bool)
+        for _ in range(2):
+            coef = np.linalg.lstsq(a[keep], obs[keep], rcond=None)[0]
+            res = obs - a @ coef
+            keep = np.abs(res) <= 3.0 * 1.4826 * np.median(np.abs(res[keep])) + 1e-9
+        if np.linalg.norm(coef[1:]) > SHADING_EVIDENT * abs(d[3] - fit.background):
+            return True
+    return False
+
+
+#: A shaded fit is preferred when its rim score is below this fraction of the uniform's.
+SHADING_GAIN = 0.7
+
+
+def prefers_shading(frame: np.ndarray, flat: DiscFit, shaded: DiscFit, background=None,
+                    pixel_height: float = 1.0, row_step: int = 1) -> bool:
+    """Does the shaded fit explain the rims clearly better than the uniform one?
+
+    Both fits' truncated residual RMS (the objective behind :attr:`DiscFit.score`) over
+    the same pixels, those within :data:`BAND` of either fit's rims, truncated at the
+    uniform fit's threshold; the shaded fit must bring it below :data:`SHADING_GAIN`
+    times the uniform fit's.  On uniform discs the two fits agree and the uniform one
+    is kept, unchanged.
+    """
+    if shaded.shade is None or not np.isfinite(flat.threshold):
+        return False
+    spacing = pixel_height * row_step
+    win = _Window(frame, np.vstack([flat.params[:, :3], shaded.params[:, :3]]), background,
+                  spacing)
+    ps = [_unscaled(f.params, 1.0 / spacing) for f in (flat, shaded)]
+    sel = win.band(ps[0], BAND)[0] | win.band(ps[1], BAND)[0]
+    ii, jj = np.nonzero(sel)
+    px, py, obs = win.xs[jj], win.ys[ii], win.raw[ii, jj].astype(float)
+    scores = []
+    for f, p in zip((flat, shaded), ps, strict=True):
+        b = win.bg[ii, jj] if win.bg is not None else f.background
+        res = obs - model(px, py, p, b, f.order, f.edge, f.edge * pixel_height, shade=f.shade)
+        scores.append(np.sqrt(np.mean(np.minimum(res * res, flat.threshold ** 2))))
+    return bool(scores[1] < SHADING_GAIN * scores[0])
 
 
 def fit_discs_reference(frame: np.ndarray, discs: np.ndarray, background=None,

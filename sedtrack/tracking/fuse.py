@@ -89,8 +89,10 @@ def synchronise(side: pd.DataFrame, top: pd.DataFrame, side_view: View, top_view
     """Top-camera clock offset and the sphere number of each top track.
 
     Minimises, over the offset tau (top experiment time = its own time + tau) and the
-    assignment of top tracks to spheres, the mean squared difference of the x
-    coordinates after removing their mean (the cameras' x origins may disagree).
+    assignment of top tracks to spheres, the variance of the difference of the x
+    coordinates (which ignores their mean: the cameras' x origins may disagree) over
+    the differences within three robust standard deviations of their median (which
+    ignores a minority of wrong rows).
     Rows flagged :data:`UNRELIABLE`, or with less than :data:`FULL_RIM` of the rim
     visible (a disc partly hidden is fitted less well), are left out.  A
     coarse grid of quarter frames is refined by a parabola through the best three.
@@ -167,7 +169,11 @@ def _mismatch(sx, tx, mapping, tau) -> float:
     d = np.concatenate(diffs)
     if len(d) < 0.5 * sum(len(sx[s][0]) for s in mapping.values()):
         return np.nan  # too little overlap in time to compare
-    return float(np.var(d))
+    # the variance of the differences within 3 robust standard deviations (from the
+    # MAD) of their median: rows whose top-view identities swapped, or whose fits failed
+    # unflagged, must not pull the offset
+    dev = np.abs(d - np.median(d))
+    return float(np.var(d[dev <= 3.0 * 1.4826 * np.median(dev)]))
 
 
 def pair_table(side: pd.DataFrame, side_view: View, radii_m: tuple[float, float],

@@ -54,27 +54,41 @@ def _rows(fit: edgefit.DiscFit, blob: int, radius_px) -> list[dict]:
             q |= Quality.HIDING
         rows.append(dict(x=x, y=y, r=r, level=level, rim=fit.rim[m], rms=fit.rms, blob=blob,
                          front=fit.order.index(m) == 0, quality=int(q),
-                         background=fit.background))
+                         background=fit.background,
+                         shade=None if fit.shade is None else fit.shade[m]))
     return rows
 
 
-def _fit_blob(frame, circles, background, pixel_height, row_step, **kw):
-    """Fit a blob's discs; with two overlapping discs try both orders, keep the better."""
+def _fit_blob(frame, circles, background, pixel_height, row_step, shaded=False, **kw):
+    """Fit a blob's discs; with two overlapping discs try both orders, keep the better.
+
+    ``shaded`` None: as uniform discs, unless the uniform fit shows shading
+    (:func:`edgefit.shading_evident`) and a shaded fit explains the rims clearly better
+    (:func:`edgefit.prefers_shading`).
+    """
+    if shaded is None:
+        flat = _fit_blob(frame, circles, background, pixel_height, row_step, False, **kw)
+        if not edgefit.shading_evident(frame, flat, pixel_height, row_step):
+            return flat
+        fit = _fit_blob(frame, circles, background, pixel_height, row_step, True, **kw)
+        better = edgefit.prefers_shading(frame, flat, fit, background, pixel_height, row_step)
+        return fit if better else flat
     fit = edgefit.fit_discs(frame, circles, background, pixel_height=pixel_height,
-                            row_step=row_step, **kw)
+                            row_step=row_step, shaded=shaded, **kw)
     if len(circles) == 2:
         p = fit.params
         dist = np.hypot(p[0, 0] - p[1, 0], (p[0, 1] - p[1, 1]) * pixel_height * row_step)
         if dist < p[0, 2] + p[1, 2] - 0.5:
             other = edgefit.fit_discs(frame, circles, background, order=(1, 0),
-                                      pixel_height=pixel_height, row_step=row_step, **kw)
+                                      pixel_height=pixel_height, row_step=row_step,
+                                      shaded=shaded, **kw)
             if other.score < fit.score:
                 fit = other
     return fit
 
 
 MISSING_ROW = dict(x=np.nan, y=np.nan, r=np.nan, level=np.nan, rim=0.0, rms=np.nan, blob=-1,
-                   front=False, quality=int(Quality.MISSING), background=np.nan)
+                   front=False, quality=int(Quality.MISSING), background=np.nan, shade=None)
 
 
 def as_frame(rows: list[dict]) -> pd.DataFrame:
@@ -84,8 +98,10 @@ def as_frame(rows: list[dict]) -> pd.DataFrame:
 
 
 def find_discs(frame: np.ndarray, radius_px: float | None = None, n: int = 2,
-               background=None, pixel_height: float = 1.0, row_step: int = 1) -> list[dict]:
-    """:func:`locate` as a list of row dicts (with the fitted ``background`` level too)."""
+               background=None, pixel_height: float = 1.0, row_step: int = 1,
+               shaded: bool | None = None) -> list[dict]:
+    """:func:`locate` as a list of row dicts (with the fitted ``background`` level, and
+    ``shade``, the shading vector of a shaded fit or None, too)."""
     frame = np.asarray(frame)
     if frame.ndim != 2:
         raise ValueError(f"frame: expected a 2-D grey image, got shape {frame.shape}")
@@ -105,11 +121,11 @@ def find_discs(frame: np.ndarray, radius_px: float | None = None, n: int = 2,
         short = n - sum(len(c) for c, _ in found)  # discs not seen as blobs
         for b, (circles, split) in enumerate(found):
             fit = _fit_blob(frame, _rows_scaled(circles, spacing), background,
-                            pixel_height, row_step, noise=lv.noise)
+                            pixel_height, row_step, shaded, noise=lv.noise)
             if split is not None and short > 0:
                 # a sphere is missing: is it behind this one (two overlapping discs)?
                 two = _fit_blob(frame, _rows_scaled(split, spacing), background,
-                                pixel_height, row_step, noise=lv.noise)
+                                pixel_height, row_step, shaded, noise=lv.noise)
                 if two.score < SPLIT_GAIN * fit.score and _plausible(two, fit.params[0, 2]):
                     fit, short = two, short - 1
             new = _rows(fit, b, radius_px)
@@ -136,7 +152,8 @@ def _rows_scaled(circles: np.ndarray, spacing: float) -> np.ndarray:
 
 
 def locate(frame: np.ndarray, radius_px: float | None = None, n: int = 2, background=None,
-           pixel_height: float = 1.0, row_step: int = 1) -> pd.DataFrame:
+           pixel_height: float = 1.0, row_step: int = 1,
+           shaded: bool | None = None) -> pd.DataFrame:
     """Find up to ``n`` discs in a grey frame and fit their rims to sub-pixel accuracy.
 
     Parameters
@@ -156,6 +173,10 @@ def locate(frame: np.ndarray, radius_px: float | None = None, n: int = 2, backgr
     row_step : int
         2 for one field of an interlaced frame (every other row): its rows are whole
         pixels two frame rows apart.  ``y`` is then in the field's own rows.
+    shaded : bool, optional
+        Fit shaded, blurred spheres (a Lambertian grey level across each disc, see
+        :func:`edgefit.fit_discs`) instead of uniform discs; None (default) decides
+        per blob, from whether the uniform fit shows shading.
 
     Returns
     -------
@@ -165,19 +186,21 @@ def locate(frame: np.ndarray, radius_px: float | None = None, n: int = 2, backgr
         (fit residual, grey levels), ``blob`` (discs fitted together share it),
         ``front`` (in front within its blob) and ``quality`` (bit flags).
     """
-    return as_frame(find_discs(frame, radius_px, n, background, pixel_height, row_step))
+    return as_frame(find_discs(frame, radius_px, n, background, pixel_height, row_step,
+                               shaded))
 
 
 def refine_discs(frame: np.ndarray, circles: np.ndarray, radius_px: float | None = None,
                  background=None, pixel_height: float = 1.0, row_step: int = 1,
                  noise: float | None = None, bg_start: float | None = None,
-                 near: bool = True) -> list[dict]:
+                 near: bool = True, shaded: bool = False) -> list[dict]:
     """Re-fit discs from starting circles (k, 4: x, y, r, level) within about a pixel.
 
     Discs whose starting images come within 3 px of each other are fitted jointly.
     Only the exact-pixel stage runs on a 1.5-px band, to 1e-3 px: the fast path of
     tracking.  ``near``: the circles are within about 0.1 px (see
-    :func:`edgefit.fit_discs`).  Returns row dicts as :func:`find_discs`.
+    :func:`edgefit.fit_discs`); ``shaded``: fit shaded spheres (from the uniform
+    refit, see :func:`edgefit.fit_discs`).  Returns row dicts as :func:`find_discs`.
     """
     circles = np.asarray(circles, dtype=float)
     k = len(circles)
@@ -191,7 +214,7 @@ def refine_discs(frame: np.ndarray, circles: np.ndarray, radius_px: float | None
     rows: list[dict] = [{}] * k
     for b in sorted(set(blobs)):
         idx = [i for i in range(k) if blobs[i] == b]
-        fit = _fit_blob(frame, circles[idx], background, pixel_height, row_step,
+        fit = _fit_blob(frame, circles[idx], background, pixel_height, row_step, shaded,
                         stages=(1.0,), band=1.5, tol=1e-3, noise=noise, bg_start=bg_start,
                         near=near)
         for i, row in zip(idx, _rows(fit, b, radius_px), strict=True):

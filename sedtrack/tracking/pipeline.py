@@ -81,6 +81,7 @@ def track_view(frames: Iterable[Frame], settings: ViewSettings, camera: str = "s
     rows = []
     last = None  # (k, 4) circles of the previous frame, in this stream's rows
     noise = bg_level = None
+    shaded = None  # decided by the first whole-frame search that finds the spheres
     for fr in frames:
         h = s.pixel_height
         img = fr.image
@@ -93,11 +94,13 @@ def track_view(frames: Iterable[Frame], settings: ViewSettings, camera: str = "s
             pred[:, 1] = (pred[:, 1] - fr.parity) / fr.row_step
             circles = np.column_stack([pred, last[:, 2:4]])
             dets = refine_discs(img, circles, s.radius_px, bg, h, fr.row_step, noise, bg_level,
-                                near=linker.moving())
+                                near=linker.moving(), shaded=bool(shaded))
             if not _usable(dets, circles, bg_level):
                 dets = None
         if dets is None:
-            dets = find_discs(img, s.radius_px, s.n, bg, h, fr.row_step)
+            dets = find_discs(img, s.radius_px, s.n, bg, h, fr.row_step, shaded)
+            if shaded is None and all(np.isfinite(d["x"]) for d in dets):
+                shaded = any(d["shade"] is not None for d in dets)
         ids, ambiguous = linker.assign(
             fr.index, [d | {"y": d["y"] * fr.row_step + fr.parity} for d in dets])
         known = sorted((i, d) for i, d in zip(ids, dets, strict=True) if i >= 0)
@@ -117,7 +120,8 @@ def track_view(frames: Iterable[Frame], settings: ViewSettings, camera: str = "s
                 hide = [(o["x"], o["y"], o["r"]) for o in dets
                         if o["blob"] == row["blob"] and o["front"] and not row["front"]]
                 ang = rotation.marker_angle(img, row["x"], row["y"], row["r"], row["level"],
-                                            s.marker, noise, hide, h * fr.row_step)
+                                            s.marker, noise, hide, h * fr.row_step,
+                                            row["shade"])
                 if not np.isfinite(ang):
                     q |= int(Quality.MARKER)
             rows.append((fr.index, fr.t, camera, tid, row["x"],

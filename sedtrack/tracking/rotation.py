@@ -30,7 +30,7 @@ MIN_AREA = 0.02
 
 def marker_angle(frame: np.ndarray, x: float, y: float, r: float, level: float,
                  kind: str = "stripe", noise: float = 0.0, hide=(),
-                 pixel_height: float = 1.0) -> float:
+                 pixel_height: float = 1.0, shade=None) -> float:
     """Image angle of the marker of the disc (x, y, r), radians, or NaN if unmeasurable.
 
     Parameters
@@ -48,6 +48,10 @@ def marker_angle(frame: np.ndarray, x: float, y: float, r: float, level: float,
     pixel_height : float
         Distance between rows over that between columns (pixel aspect, times 2 for
         a field of an interlaced frame).
+    shade : (3,) array, optional
+        Shading vector of a shaded fit: the disc's grey level under a pixel is then
+        ``level + max(shade . (u, v, w), 0)`` with (u, v, w) the surface normal
+        (:func:`edgefit.shading_basis`), not ``level``.
     """
     if kind not in ("stripe", "dot"):
         raise ValueError(f"kind: must be 'stripe' or 'dot', got {kind!r}")
@@ -66,7 +70,12 @@ def marker_angle(frame: np.ndarray, x: float, y: float, r: float, level: float,
     inside = jj * jj + ii * ii < ri * ri
     for hx, hy, hr in hide:
         inside &= (jj + cx + j0 - hx) ** 2 + ((ii / h + cy + i0 - hy) * h) ** 2 > (hr + 1.0) ** 2
-    dev = np.abs(patch - np.float32(level)) - np.float32(3.0 * noise)
+    expected = np.float32(level)
+    if shade is not None:
+        u, v = jj / np.float32(r), ii / np.float32(r)
+        w = np.sqrt(np.maximum(1.0 - u * u - v * v, 0.0))
+        expected = expected + np.maximum(shade[0] * u + shade[1] * v + shade[2] * w, 0.0)
+    dev = np.abs(patch - expected) - np.float32(3.0 * noise)
     w = np.where(inside & (dev > 0), dev, np.float32(0.0))
     if np.count_nonzero(w) < MIN_AREA * np.count_nonzero(inside):
         return np.nan

@@ -1,12 +1,14 @@
 """A camcorder-like scene (shading, blur, vignetting, noise, interlaced fields, pixel
 aspect 0.9, a late and lossy top camera), as data_samples/pair_camcorder.toml, small.
 
-Rendered on the fly by ``sedtrack simulate`` and tracked by ``sedtrack track``.  The
-tracker fits uniform discs; a Lambertian-shaded sphere's rim is darker away from the
-lamp, so the fit pulls that side in (radius about 10 % small, centres about 2 px
-towards the light).  Until the edge model knows shading the accuracy targets are not
-met (xfail, strict); what must hold now is that no row carrying wrong numbers is left
-unflagged.
+Rendered on the fly by ``sedtrack simulate`` and tracked by ``sedtrack track``.  A
+Lambertian-shaded, blurred sphere's rim is darker than its middle, and darker still
+away from the lamp: a uniform sharp disc fitted to it is about 10 % small with its
+centre about 2 px towards the light.  The tracker sees the shading in the uniform
+fit's residual and refits shaded, blurred spheres (edgefit.fit_discs, ``shaded``).
+The pair nearly touches (gap 0.4 px), so every row carries CONTACT, which marks a
+joint fit, not a doubtful number (sedtrack.tracking: "accurate"); "flagged" below means
+any other bit.
 """
 
 import numpy as np
@@ -15,6 +17,7 @@ import pytest
 
 pytest.importorskip("sedtrack.scene")
 from sedtrack.cli import main  # noqa: E402
+from sedtrack.tracking.flags import Quality  # noqa: E402
 
 SCENE = """
 schema_version = 1
@@ -100,7 +103,7 @@ def errors(tmp_path_factory):
     err = pd.DataFrame({c: (m[c] - m[c + "_true"]) * scale
                         for c in ("x1", "z1", "x2", "z2", "gap")})
     err["theta"] = np.degrees(m.theta - m.theta_true)
-    err["quality"] = m.quality
+    err["quality"] = m.quality & ~int(Quality.CONTACT)
     return err
 
 
@@ -112,9 +115,6 @@ def test_rows_with_wrong_numbers_are_flagged(errors):
     assert not (wrong & (errors.quality == 0)).any()
 
 
-@pytest.mark.xfail(reason="edge model fits uniform discs: Lambertian shading biases the "
-                          "rim (radius ~10 % small, centres ~2 px towards the light)",
-                   strict=True)
 def test_camcorder_accuracy(errors):
     good = errors[errors.quality == 0]
     assert len(good) >= 0.8 * len(errors)  # most rows measurable and unflagged
