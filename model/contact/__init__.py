@@ -8,7 +8,7 @@ closures and the misprints of the paper are in ``model/README.md``.
 """
 
 from model.contact.coefficients import Coefficients, k_coefficients
-from model.contact.params import CLOSURES, ContactParams
+from model.contact.params import CLOSURES, ContactParams, RangeError
 from model.contact.simulate import Interaction, simulate
 from model.contact.stages import Solution, solve
 
@@ -17,6 +17,7 @@ __all__ = [
     "Coefficients",
     "ContactParams",
     "Interaction",
+    "RangeError",
     "Solution",
     "k_coefficients",
     "simulate",

@@ -22,9 +22,13 @@ CS     an approaching bump reaches the gap, β_j = ±√(κλ(ξL − ξS))   L 
 CSL    f_n^S = 0 / f_n^L = 0                                        L (CL) / CS (CS)
 C2L    f_n^A = 0 / f_n^B = 0                                        L on B / on A (CL)
 CS     f_n = 0 (only past π/2, where P cosθ < 0)                   NC (LC)
-any    θ = θ_end (π/2 unless asked)                                 end (END)
-NC     past π/2 with ξ at the roughness envelope (θ_end > π/2)      end (END)
+any    |θ| = θ_end (π/2 unless asked)                               end (END)
+NC     past |θ| = π/2 with ξ at the roughness envelope (θ_end > π/2)  end (END)
 =====  =========================================================  ==================
+
+END is at |θ| = θ_end, because a slipping pivot off its apex can turn the line of
+centres back through θ = 0 at small θ (its contact terms in (2.29) are ∝ cosθ): the run
+is then the mirror image of an encounter and ends at θ = −θ_end.
 
 Past π/2 every stage keeps its rows: the rates are ∝ sinθ > 0 up to π and the normal
 load P cosθ of (2.32)/(2.48) changes sign, so contact ends through the f_n ≥ 0 exits
@@ -61,6 +65,8 @@ from model.contact.dynamics import BETA, LOGXI, THETA, Dynamics, Segment
 
 #: Relative shift of a guard that starts at zero (see module docstring).
 TOL = 1e-10
+#: Guard kinds that read the state alone (no stage solve): cheap to check anywhere.
+GEOMETRIC = frozenset({"end", "apex", "floor", "neighbour", "small", "touch", "reach"})
 
 
 @dataclass
@@ -74,6 +80,7 @@ class Guard:
     bump: int | None = None
     sign: int = 0
     terminal: bool = True
+    shifted: bool = False  # armed at zero and shifted by TOL (grazing at the start)
 
     def __call__(self, t: float, y: np.ndarray) -> float:
         return self.fun(t, y)
@@ -81,7 +88,7 @@ class Guard:
 
 def _shifted(guard: Guard, shift: float) -> Guard:
     base = guard.fun
-    return replace(guard, fun=lambda t, y: base(t, y) - shift)
+    return replace(guard, fun=lambda t, y: base(t, y) - shift, shifted=True)
 
 
 def guards(dyn: Dynamics, seg: Segment, y0: np.ndarray,
@@ -93,11 +100,12 @@ def guards(dyn: Dynamics, seg: Segment, y0: np.ndarray,
     """
     p = dyn.params
     force = dyn.hydro.at(dyn.gap(seg, y0), contact=True).load  # normal-load scale
-    out = [Guard("end", lambda t, y: y[THETA] - theta_end, 1.0, 1.0)]
+    # |θ|: the mirror image of theta_end when θ turned back through 0 (module docstring)
+    out = [Guard("end", lambda t, y: abs(y[THETA]) - theta_end, 1.0, 1.0)]
     if theta_end > math.pi / 2 and seg.stage == "NC":
         log_top = math.log(p.xi_L if p.has_large else p.floor)
-        out.append(Guard("end", lambda t, y: min(y[THETA] - math.pi / 2, y[LOGXI] - log_top),
-                         1.0, 1.0))
+        out.append(Guard("end", lambda t, y: min(abs(y[THETA]) - math.pi / 2,
+                                                 y[LOGXI] - log_top), 1.0, 1.0))
     sol = lambda y: dyn.solution(seg, y)  # noqa: E731
 
     if seg.stage != "NC":

@@ -44,19 +44,57 @@ LAM_RANGE = (0.01, 100.0)
 XI_MAX = 0.5
 
 
+def interval(low: float, high: float, low_open: bool = True, high_open: bool = False) -> str:
+    """``(low, high]`` and the like, bounds printed with ``:g``."""
+    return f"{'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}"
+
+
+class RangeError(ValueError):
+    """A number outside its allowed range: the ``ValueError`` of every range check here.
+
+    It carries the field, the value and the bounds (in the model's units: radians for
+    angles), so that a boundary which shows the field in other units (degrees on the
+    command line) can restate it with :meth:`restate` instead of parsing the message.
+
+    Parameters
+    ----------
+    field : str
+        Name of the field or argument.
+    value : object
+        The value given.
+    low, high : float
+        Bounds of the allowed range; ``low_open``/``high_open`` say whether each is
+        excluded.
+    allowed : str, optional
+        How the message spells the range (default :func:`interval` of the bounds).
+    """
+
+    def __init__(self, field: str, value: object, low: float, high: float,
+                 low_open: bool = True, high_open: bool = False,
+                 allowed: str | None = None) -> None:
+        self.field, self.value = field, value
+        self.low, self.high, self.low_open, self.high_open = low, high, low_open, high_open
+        allowed = allowed if allowed is not None else interval(low, high, low_open, high_open)
+        super().__init__(f"{field} = {value!r} is outside the allowed range {allowed}")
+
+    def restate(self, name: str, value: object, scale: float, unit: str) -> str:
+        """The message for ``name`` given as ``value`` in units where the bounds are × ``scale``."""
+        allowed = interval(self.low * scale, self.high * scale, self.low_open, self.high_open)
+        return f"{name} = {value!r} is outside the allowed range {allowed} {unit}"
+
+
 def _check_number(name: str, value: object, low: float, high: float,
                   low_open: bool = True, high_open: bool = False) -> float:
-    """Return ``value`` as a float or raise ``ValueError`` naming field and range."""
-    lo_b, hi_b = ("(" if low_open else "["), (")" if high_open else "]")
-    allowed = f"{lo_b}{low:g}, {high:g}{hi_b}"
+    """Return ``value`` as a float or raise :class:`RangeError` naming field and range."""
     try:
         x = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError):
+        allowed = interval(low, high, low_open, high_open)
         raise ValueError(f"{name} = {value!r} is not a number; allowed range {allowed}") from None
     ok = math.isfinite(x) or (math.isinf(high) and x == high and not high_open)
     ok = ok and (x > low if low_open else x >= low) and (x < high if high_open else x <= high)
     if not ok:
-        raise ValueError(f"{name} = {value!r} is outside the allowed range {allowed}")
+        raise RangeError(name, value, low, high, low_open, high_open)
     return x
 
 

@@ -17,9 +17,9 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from model.contact.dynamics import BETA, LOGXI, THETA, Dynamics, Segment
-from model.contact.events import guards, pressing, transition, violated
+from model.contact.events import GEOMETRIC, guards, pressing, transition, violated
 from model.contact.hydro import Hydro
-from model.contact.params import ContactParams
+from model.contact.params import ContactParams, RangeError
 
 PATH_COLUMNS = ("T", "theta", "beta1", "xi", "omega", "omega1", "omega2", "phi1", "phi2",
                 "stage", "mode", "f_n", "f_t", "f_n_A", "f_n_B")
@@ -55,7 +55,18 @@ class Interaction:
         LC, CS, CSL, CL, C2L, AL, END (model.md).
     status : str
         ``"separated"`` (END: θ reached ``theta_end``, or the pair is free for good),
-        ``"fixed point"`` (θ0 = 0: every rate is ∝ sinθ) or ``"max time"``.
+        ``"fixed point"`` (θ0 = 0: every gravity rate is ∝ sinθ; exact without a
+        lever, i.e. in NC, CS or on a pivot at its apex, see below) or ``"max time"``.
+
+    Notes
+    -----
+    θ need not be monotone.  On a pivot off its apex the contact terms of (2.29) are ∝
+    cosθ, not ∝ sinθ; rolling cancels them at θ = 0, slipping (friction capped at
+    μf f_n) does not, so at small θ the line of centres can turn back and even pass
+    through θ = 0 (``tests/contact/test_hard_cases.py``).  The run is then the mirror
+    image of an encounter, θ < 0, and ends at θ = −θ_end: END is |θ| = θ_end.  (So a
+    start at θ0 = 0 on an off-apex pivot is not truly a fixed point when it would slip;
+    it is still reported as one, as θ0 = 0 is outside the ensembles' support.)
     """
 
     params: ContactParams
@@ -158,7 +169,7 @@ def simulate(params: ContactParams, theta0: float, beta0: float = 0.0, *,
     xi0 : float, optional
         Start without contact at this gap instead (needed for smooth spheres).
     theta_end : float
-        End (event END) when θ reaches this angle, θ0 < theta_end ≤ π (default π/2,
+        End (event END) when |θ| reaches this angle, θ0 < theta_end ≤ π (default π/2,
         where the paper stops).  Past π/2 the normal load P cosθ of (2.32) and (2.48)
         pulls the spheres apart and every contact ends by lift-off (LC, also from the
         small bumps) or release; the run then also ends (END) as soon as the pair is
@@ -181,13 +192,14 @@ def simulate(params: ContactParams, theta0: float, beta0: float = 0.0, *,
         Source of the mobility functions (default :mod:`model.hydrodynamics`).
     """
     if not 0.0 <= float(theta0) < math.pi / 2:
-        raise ValueError(f"theta0 = {theta0!r} is outside the allowed range [0, pi/2)")
+        raise RangeError("theta0", theta0, 0.0, math.pi / 2, low_open=False, high_open=True,
+                         allowed="[0, pi/2)")
     if not float(theta0) < float(theta_end) <= math.pi:
         raise ValueError(f"theta_end = {theta_end!r} is outside the allowed range "
                          f"(theta0, pi] = ({float(theta0):g}, {math.pi:g}]")
     if params.has_large and not -params.phi_L <= float(beta0) <= 0.0:
-        raise ValueError(f"beta0 = {beta0!r} is outside the allowed range [-phi_L, 0] = "
-                         f"[{-params.phi_L:g}, 0]")
+        raise RangeError("beta0", beta0, -params.phi_L, 0.0, low_open=False,
+                         allowed=f"[-phi_L, 0] = [{-params.phi_L:g}, 0]")
     if xi0 is not None and not 0.0 < float(xi0) <= 1.0:
         raise ValueError(f"xi0 = {xi0!r} is outside the allowed range (0, 1]")
     if xi0 is None and not (params.has_large or params.has_small):
@@ -274,15 +286,26 @@ def _missed_exit(exits, taken, sol, t0: float, t_stop: float) -> tuple | None:
     dense output (at the solver steps and :data:`SUBSTEPS` points between them) and
     located by ``brentq``.  Returns ``(guard, T)`` of the earliest such crossing, or
     None.  Guards located at ``t_stop`` itself are ties, left to :func:`_first_exit`.
-    (A guard crossing twice and back before ``t_stop`` stays unseen, as with any
-    step-based event location; the solver tolerance bounds how long such a dip lasts.)
+
+    A guard that crosses twice and back within one step is not past its crossing at
+    ``t_stop``.  The geometric guards (:data:`~model.contact.events.GEOMETRIC`: no
+    stage solve) are therefore also checked at every point of that grid, except those
+    armed at zero (the exit just taken, grazing: a dip of more than their TOL shift right
+    after it, e.g. the free gap under the receding bump just after LC, is not a new
+    crossing but the threshold's own round-off, as in events.py): at rtol = 1e-5
+    (figure 15's parameters, θ0 = 17°, β0 = 0, paper closure) a pivot dipped 1.5e-4
+    below ξS and rose again within steps, skipping the CSL episode of θ = 44.8°–49.0°
+    that tight tolerances find.  A dip shorter than the grid spacing stays unseen, as
+    with any step-based event location; the solver tolerance bounds how long it lasts.
     """
     y_stop = _state_at(sol, t_stop)
     tied = {id(g) for g, times in zip(exits, sol.t_events, strict=True)
             if len(times) and times[-1] == t_stop}  # located there too: a tie, not missed
-    late = [g for g in exits if g is not taken and id(g) not in tied
-            and g.direction * g.fun(t_stop, y_stop) > 0.0]
-    if not late:
+    armed = [g for g in exits if g is not taken and id(g) not in tied]
+    late = [g for g in armed if g.direction * g.fun(t_stop, y_stop) > 0.0]
+    cheap = [g for g in armed if g.kind in GEOMETRIC and not g.shifted
+             and all(g is not h for h in late)]
+    if not late and not cheap:
         return None
     ts = sol.t[(sol.t > t0) & (sol.t < t_stop)]
     knots = np.concatenate([[t0], ts, [t_stop]])
@@ -290,9 +313,11 @@ def _missed_exit(exits, taken, sol, t0: float, t_stop: float) -> tuple | None:
     ys = sol.sol(grid)
     ys[:, -1] = y_stop
     best = None
-    for g in late:
+    for g in late + cheap:
         past = np.array([g.direction * g.fun(tt, ys[:, i]) > 0.0 for i, tt in enumerate(grid)])
-        i = int(np.argmax(past))  # first point past the crossing (i >= 1: armed at t0)
+        i = int(np.argmax(past))  # first point past the crossing (armed at t0)
+        if i == 0:  # never past it on the grid (a geometric guard that did not dip)
+            continue
         lo, hi = float(grid[i - 1]), float(grid[i])
         root = brentq(lambda tt, g=g: g.fun(tt, sol.sol(tt)), lo, hi, xtol=_EPS4, rtol=_EPS4)
         if best is None or root < best[1]:

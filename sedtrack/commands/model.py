@@ -38,7 +38,7 @@ import sys
 
 import pandas as pd
 
-from model.contact import CLOSURES, ContactParams, simulate
+from model.contact import CLOSURES, ContactParams, RangeError, simulate
 from sedtrack.units import G_STANDARD, PairScales
 
 #: Columns that hold angles (radians inside the model, degrees at this boundary).
@@ -66,6 +66,8 @@ DIMENSIONAL = {dest: flag for dest, flag, _, _ in SI_INPUTS}
 REQUIRED = {"dimensionless": ("lam", "gamma"),
             "dimensional": ("radius1_m", "radius2_m", "density1_kg_m3", "density2_kg_m3",
                             "fluid_density_kg_m3", "viscosity_pa_s")}
+#: Angles: radians in the model, degrees on these flags (ContactParams and simulate fields).
+ANGLE_FLAGS = {"phi_L": "--phi-L", "theta0": "--theta0", "beta0": "--beta0"}
 #: In the dimensional form, a ContactParams field's error is about these flags.
 DERIVED_FROM = {"lam": "--radius1/--radius2", "gamma": "--density1/--density2",
                 "xi_L": "--delta-L", "xi_S": "--delta-S"}
@@ -114,6 +116,15 @@ def _naming_flags(err: ValueError, flags: dict[str, str]) -> ValueError:
     return ValueError(f"{', '.join(dict.fromkeys(named))}: {err}") if named else err
 
 
+def _flag_error(err: ValueError, flags: dict[str, str], args: argparse.Namespace) -> ValueError:
+    """``err`` about the command line: an angle's range restated in the degrees of its flag
+    (the model checks radians), any other error prefixed with the flags it names."""
+    if isinstance(err, RangeError) and err.field in ANGLE_FLAGS:
+        return ValueError(err.restate(ANGLE_FLAGS[err.field], getattr(args, err.field),
+                                      math.degrees(1.0), "deg"))
+    return _naming_flags(err, flags)
+
+
 def scales_from_args(args: argparse.Namespace) -> PairScales:
     """PairScales from the dimensional flags (ValueError naming the flag on bad values)."""
     try:
@@ -143,7 +154,7 @@ def params_from_args(args: argparse.Namespace,
     try:
         return ContactParams(**base, phi_L=phi, mu_f=args.mu_f, closure=args.closure)
     except ValueError as err:
-        raise _naming_flags(err, {**flags, "phi_L": "--phi-L", "mu_f": "--mu-f"}) from None
+        raise _flag_error(err, {**flags, "phi_L": "--phi-L", "mu_f": "--mu-f"}, args) from None
 
 
 def register(subparsers) -> None:
@@ -201,10 +212,10 @@ def run(args: argparse.Namespace) -> int:
     try:
         result = simulate(params, math.radians(args.theta0), math.radians(args.beta0),
                           xi0=xi0, theta_end=theta_end)
-    except ValueError as err:  # simulate's ranges are in radians; name the flag
+    except ValueError as err:  # simulate's ranges are in radians; name the flag, in degrees
         start = {"theta0": "--theta0", "beta0": "--beta0",
                  "xi0": "--xi0" if scales is None else "--gap0"}
-        raise _naming_flags(err, start) from None
+        raise _flag_error(err, start, args) from None
     events, path = result.events, result.path
     fmt = lambda x: "none" if x is None else f"{x:.6g}"  # noqa: E731
     if scales is not None:

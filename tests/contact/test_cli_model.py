@@ -160,3 +160,26 @@ def test_gravity_sets_the_time_scale(tmp_path):
     half = _run(tmp_path, "g2", [*SI_ARGS, "--gravity", repr(G_STANDARD / 2)])
     assert half["T"].to_numpy() == pytest.approx(full["T"].to_numpy(), rel=0, abs=0)
     assert half.t_s.to_numpy() == pytest.approx(2 * full.t_s.to_numpy(), rel=1e-14)
+
+
+@pytest.mark.parametrize("flag, value, allowed", [
+    ("--phi-L", "100", "(0, 90] deg"), ("--phi-L", "0", "(0, 90] deg"),
+    ("--phi-L", "nan", "(0, 90] deg"), ("--theta0", "-5", "[0, 90) deg"),
+    ("--beta0", "5", "[-45, 0] deg"), ("--beta0", "-50", "[-45, 0] deg"),
+])
+def test_bad_angle_quotes_its_range_in_degrees(capsys, flag, value, allowed):
+    """Angles are degrees on the command line, so their ranges are quoted in degrees too
+    (the model checks radians: π/2 would read 1.5708, ΦL = 45° as 0.785398)."""
+    args = list(ARGS)
+    args[args.index(flag) + 1] = value
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert f"{flag} = {float(value)!r} is outside the allowed range {allowed}" in err
+    assert "1.5708" not in err and "0.785398" not in err
+
+
+def test_bad_angle_in_the_dimensional_form_quotes_degrees(capsys):
+    args = list(COMMON)
+    args[args.index("--phi-L") + 1] = "95"
+    assert main(["model", *SI_ARGS, *args]) == 2
+    assert "--phi-L = 95.0 is outside the allowed range (0, 90] deg" in capsys.readouterr().err

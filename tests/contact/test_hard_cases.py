@@ -7,10 +7,16 @@ import math
 import numpy as np
 import pytest
 
+import model.hydrodynamics as hydrodynamics
 from model.contact import ContactParams, simulate
 from model.contact.dynamics import Dynamics, Segment
 from model.contact.hydro import Hydro
+from tests.contact import oracles
 from tests.contact.helpers import FIG15, D, assert_sensible, params
+
+#: A reported case: figure 4's small bumps, ΦL = 45°, a lower large bump and μf.
+REVERSAL = dict(xi_L=0.044642066951629, xi_S=0.012, phi_L=D(45), gamma=0.02, lam=1.0,
+                mu_f=0.17366835387913815)
 
 
 def test_theta0_zero_is_a_fixed_point():
@@ -209,3 +215,89 @@ def test_starts_are_sensible_at_large_theta0(closure):
             result = simulate(p, theta0, frac * p.phi_L)
             assert result.status == "separated"
             assert_sensible(result)
+
+
+def test_slipping_on_a_pivot_turns_the_line_of_centres_back():
+    """θ0 = 0.0106 rad, β0 = −0.625 (REVERSAL): θ falls by ~6e-4 rad in stage L.  Physical.
+
+    The pivot is bump 1 at β1 = β0 + ΦL ≈ +9.2°, ahead of the line of centres.  By (2.21)
+    its normal force pushes the heavy sphere back along −e_θ (−F_n sinβ2) and by (2.29)
+    ω = k7 sinθ + k8 f_t + k9 β1 f_n/λ: the contact terms are ∝ cosθ, not ∝ sinθ.  Rolling
+    cancels them at θ = 0 exactly (ω = 0 there from (2.35)-(2.36)), but needs |f_t|/f_n ≈
+    0.25 > μf; so the pair slips almost at once (S), friction is capped at μf f_n, and
+    the uncancelled lever turns θ back.  Checked here independently of the stage solve:
+    (2.41) for f_n and (2.29) with the printed, corrected k's (2.38), from the reference
+    mobility functions (not the fast interpolants the run uses).
+    """
+    p = ContactParams(**REVERSAL, closure="paper")
+    result = simulate(p, 0.0106, -0.625)
+    assert_sensible(result)
+    stage_l = result.path[result.path.stage == "L"].iloc[: result.path.stage.ne("L").argmax()]
+    assert stage_l.theta.max() - stage_l.theta.iloc[-1] > 1e-4  # the reported decrease
+    rolling = stage_l[stage_l["mode"] == "rolling"]
+    assert len(rolling) and np.all(rolling.omega > 0)  # only slipping turns it back
+    row = stage_l.loc[stage_l.omega.idxmin()]
+    assert row["mode"] == "slipping" and row.omega < 0
+    lam, gamma, beta, xi, theta = p.lam, p.gamma, row.beta1 + p.phi_L, row.xi, row.theta
+    k = oracles.k_printed(hydrodynamics.mobility_functions(lam, 2 + xi), lam, gamma)
+    a = oracles.alphas(k, lam)
+    L1 = hydrodynamics.near_contact_constants(lam, gamma).L1
+    # the oracles carry the printed squeeze q ∝ β/ξ (κ_q = 1); the paper closure's
+    # profile squeeze is q ∝ β/(κξ), and ξ enters (2.35), (2.36), (2.41) only through q
+    xi_q = p.kappa * xi
+    mu = math.copysign(p.mu_f, row.f_t)  # f_t = σ μf f_n, σ = −1 here
+    f_n = oracles.large_slipping_fn(a, lam, gamma, L1, xi_q, beta, theta, mu)
+    gravity = k[2, 0] * math.sin(theta)
+    contact = k[2, 1] * mu * f_n + k[2, 2] * beta * f_n / lam
+    # fast interpolants agree with the reference functions to 1e-8 (hydrodynamics issue);
+    # ω is a well-conditioned rational function of them: 1e-7 relative (measured 4e-15)
+    assert row.f_n == pytest.approx(f_n, rel=1e-7)
+    assert row.omega == pytest.approx(gravity + contact, rel=1e-7)
+    assert gravity > 0 > contact and abs(contact) > gravity
+    # at θ = 0: slipping on the pivot still turns the line of centres (not a fixed point);
+    # rolling would not (ω = 0 to round-off), but it needs more friction than μf
+    f_n0 = oracles.large_slipping_fn(a, lam, gamma, L1, xi_q, beta, 0.0, mu)
+    assert f_n0 > 0 and f_n0 * (k[2, 1] * mu + k[2, 2] * beta / lam) < -1e-3
+    f_t_roll, f_n_roll = oracles.large_rolling(a, lam, gamma, L1, xi_q, beta, 0.0)
+    assert abs(k[2, 1] * f_t_roll + k[2, 2] * beta * f_n_roll / lam) < 1e-14
+    assert abs(f_t_roll) > p.mu_f * f_n_roll
+
+
+def test_turned_back_through_vertical_ends_at_the_mirror_angle():
+    """Regression: θ0 = 0.17° (REVERSAL, β0 = −0.6226) raised OverflowError in
+    ``Dynamics.gap``.  Slipping on the pivot turned θ back through 0 (see the test above);
+    the run is then the mirror image of an encounter, but END watched θ = +π/2 only, so it
+    went on past θ = −π/2, where cosθ < 0 opens the free gap without bound (ln ξ ≈ 1300).
+    END is at |θ| = θ_end now.  Checked against the mirror image: from the CS entry at
+    θ ≈ −0.07°, the run equals a forward run started at (−θ, −β) of that instant."""
+    p = ContactParams(**REVERSAL, closure="paper")
+    result = simulate(p, 0.002986464132074513, -0.6226308964925764)
+    assert result.status == "separated"
+    assert_sensible(result)
+    assert result.path.theta.iloc[-1] == pytest.approx(-math.pi / 2, abs=1e-12)
+    events = result.events
+    cs = events[events.label == "CS"].iloc[0]
+    assert cs.theta < 0  # the case is what it claims to be
+    mirror = simulate(p, -cs.theta, -(cs.beta1 + p.phi_L))  # the pivot, bump 1, mirrored
+    tail = events.iloc[int(np.flatnonzero(events.label == "CS")[0]) + 1:]
+    assert tail.label.tolist() == mirror.events.label.iloc[1:].tolist()
+    # two runs at rtol 1e-8 with different step histories: measured 3e-8 rad and 2e-7 in T
+    np.testing.assert_allclose(tail.theta, -mirror.events.theta.iloc[1:], rtol=0, atol=1e-6)
+    np.testing.assert_allclose(tail["T"] - cs["T"], mirror.events["T"].iloc[1:], rtol=0,
+                               atol=1e-5)
+
+
+def test_dip_below_the_floor_between_step_ends_is_taken():
+    """Regression: figure 15's parameters, θ0 = 17°, β0 = 0, paper closure, rtol = 1e-5.
+    After CL the pivot dipped 1.5e-4 below ξS and rose again with the floor guard on its
+    near side at every step end, so neither solve_ivp nor the odd-crossing check saw it:
+    the CSL episode (θ = 44.8°–49.0° at tight tolerances) was skipped and ξ < ξS in
+    contact.  The geometric guards are now also checked on the dense output grid."""
+    p = params(FIG15)
+    loose = simulate(p, D(17), 0.0, rtol=1e-5, atol=1e-8)
+    tight = simulate(p, D(17), 0.0, rtol=1e-10, atol=1e-13)
+    assert "CSL" in tight.events.label.tolist()  # the case is what it claims to be
+    assert loose.events.label.tolist() == tight.events.label.tolist()
+    # event angles at rtol 1e-5 against 1e-10: measured 1.9e-5 rad; 1e-4 as in the test above
+    np.testing.assert_allclose(loose.events.theta, tight.events.theta, rtol=0.0, atol=1e-4)
+    assert_sensible(loose)

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from model.contact import ContactParams
+from model.contact import ContactParams, RangeError, simulate
 
 BASE = dict(xi_L=0.036, xi_S=0.008, phi_L=math.radians(30), gamma=0.02, lam=1.0, mu_f=0.15)
 
@@ -65,3 +65,20 @@ def test_frozen():
     p = ContactParams(**BASE)
     with pytest.raises(AttributeError):
         p.mu_f = 0.3
+
+
+def test_range_errors_carry_their_bounds():
+    """A range error is a ValueError with the message as before, and the bounds in the
+    model's units (radians), for a boundary in degrees to restate (``sedtrack model``)."""
+    with pytest.raises(RangeError) as phi:
+        ContactParams(**{**BASE, "phi_L": 2.0})
+    assert str(phi.value) == "phi_L = 2.0 is outside the allowed range (0, 1.5708]"
+    assert (phi.value.field, phi.value.low, phi.value.high) == ("phi_L", 0.0, math.pi / 2)
+    assert phi.value.restate("--phi-L", 114.6, 180 / math.pi, "deg") == (
+        "--phi-L = 114.6 is outside the allowed range (0, 90] deg")
+    p = ContactParams(**BASE)
+    with pytest.raises(RangeError, match=r"theta0 = -0.1 is outside the allowed range \[0, pi/2\)"):
+        simulate(p, -0.1, 0.0)
+    with pytest.raises(RangeError) as beta:
+        simulate(p, 0.1, 0.1)
+    assert (beta.value.low, beta.value.high, beta.value.high_open) == (-p.phi_L, 0.0, False)
