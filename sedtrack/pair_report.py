@@ -29,9 +29,14 @@ COMPARED = {"theta": (np.degrees(1.0), "deg"), "xi": (1.0, ""), "phi1": (np.degr
             "phi2": (np.degrees(1.0), "deg"), "gap": (1e6, "µm")}
 
 
+#: Flags that spoil the rotation angles but not the centres: a marker not seen, or a plane
+#: of motion too far off the side view for its angle to be the rotation about its normal.
+PHI_UNUSABLE = Quality.MARKER | Quality.PLANE
+
+
 def usable(pair: pd.DataFrame, col: str) -> np.ndarray:
-    """Rows whose ``col`` is usable: no :data:`XI_UNUSABLE` flag (nor MARKER for φ)."""
-    bad = int(XI_UNUSABLE | (Quality.MARKER if col.startswith("phi") else 0))
+    """Rows whose ``col`` is usable: no :data:`XI_UNUSABLE` flag (nor PHI_UNUSABLE for φ)."""
+    bad = int(XI_UNUSABLE | (PHI_UNUSABLE if col.startswith("phi") else 0))
     return (pair["quality"].to_numpy() & bad) == 0
 
 
@@ -112,7 +117,7 @@ def write_pair_report(
     good = int(usable(pair, "xi").sum())
     summary = {"rows": len(pair), "usable rows": good,
                "theta max (deg)": float(np.degrees(pair["theta"].max())),
-               "xi min": float(pair["xi"].min())}
+               "xi min (usable rows)": float(pair["xi"][usable(pair, "xi")].min())}
     rep.section("Measurement")
     for w in warnings:
         rep.warning(w)
@@ -130,7 +135,8 @@ def write_pair_report(
         rep.section("Against the synthetic truth")
         errors = truth_error(pair, truth)
         rep.table(errors, "Measured minus true (usable rows)")
-        summary.update({f"rms {r.quantity}": float(r.rms) for r in errors.itertuples()})
+        summary.update({f"rms {r.quantity}" + (f" ({r.unit})" if r.unit else ""): float(r.rms)
+                        for r in errors.itertuples()})
     if fits:
         rep.section("Model fits")
         for title, res in fits:

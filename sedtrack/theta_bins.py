@@ -21,7 +21,7 @@ from sedtrack.tracking.flags import Quality
 #: Quality flags that make a row's ξ and θ unusable: no position, a cut or hidden
 #: disc, a failed fit, uncertain identities, or a plane of motion off the side view.
 XI_UNUSABLE = (Quality.MISSING | Quality.BORDER | Quality.OCCLUDED | Quality.FIT
-               | Quality.IDENTITY | Quality.PLANE)
+               | Quality.IDENTITY)
 
 #: Default bin edges in degrees: 5° bins from 0° to 90°.
 EDGES_DEG = np.arange(0.0, 95.0, 5.0)

@@ -56,5 +56,16 @@ def test_pair_report_is_a_valid_page(tmp_path):
     assert "run <1>" in "".join(checker.text) and "top view: <sphere hidden>" in page.replace(
         "&lt;", "<").replace("&gt;", ">")
     assert summary["rows"] == 50 and summary["usable rows"] == 49  # row 3 is BORDER
-    assert summary["rms theta"] == pytest.approx(0.0, abs=1e-12)
+    assert summary["rms theta (deg)"] == pytest.approx(0.0, abs=1e-12)
     assert "ξ &lt; 0 on 2 usable rows" in page
+
+
+def test_plane_off_the_side_view_spoils_rotations_not_centres():
+    """PLANE: the 3D centres (θ, ξ) stand, the side view's angle is not the rotation."""
+    truth = straight_pair()
+    pair = truth.copy()
+    pair.loc[3, ["phi1", "phi2", "quality"]] = [99.0, 99.0, 256]  # PLANE
+    err = truth_error(pair, truth).set_index("quantity")
+    assert err.loc["xi", "rows"] == err.loc["theta", "rows"] == len(pair)
+    assert err.loc["phi1", "rows"] == err.loc["phi2", "rows"] == len(pair) - 1
+    assert err.loc["phi1", "max abs"] == pytest.approx(0.0, abs=1e-9)

@@ -60,7 +60,7 @@ def test_pair_step_tracks_and_reports_the_clean_sample(tmp_path):
     pair = PAIR.validate(pd.read_csv(outdir / PAIR_TABLE))
     assert len(pair) == member.summary["rows"] > 100
     # against the synthetic truth: a time or frame mix-up would give degrees and ~0.01
-    assert member.summary["rms theta"] < 0.1  # degrees
+    assert member.summary["rms theta (deg)"] < 0.1  # degrees
     assert member.summary["rms xi"] < 1e-3
 
 
