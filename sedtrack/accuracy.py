@@ -10,6 +10,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from sedtrack.io import write_text
+
 #: The order the study reads in: the model first, then the measurement chain.
 ORDER = ("hydrodynamics", "contact", "ensembles", "tracking", "estimators")
 
@@ -30,11 +32,7 @@ def assemble(reports: Path) -> Path:
     if not sections:
         raise ValueError(f"no sections in {reports / 'accuracy'}: run `make bench` first")
     body = "\n\n".join(p.read_text().strip() for p in sections)
-    out = reports / "accuracy_vs_time.md"
-    tmp = out.with_suffix(".md.tmp")
-    tmp.write_text(HEADER + "\n" + body + "\n")
-    tmp.replace(out)
-    return out
+    return write_text(reports / "accuracy_vs_time.md", HEADER + "\n" + body + "\n")
 
 
 if __name__ == "__main__":

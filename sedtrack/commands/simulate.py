@@ -135,12 +135,21 @@ def _publishable(folder: Path) -> None:
         p.chmod((0o777 if p.is_dir() else 0o666) & ~umask)
 
 
+def is_simulated_folder(path: Path) -> bool:
+    """True for a folder holding what :func:`simulate` writes (so --force may replace it)."""
+    return path.is_dir() and (path / "truth.csv").is_file() and (
+        path / "experiment.toml").is_file()
+
+
 def simulate(scene: Scene, out: str | Path, force: bool = False,
              progress: bool = False) -> Path:
     """Write the experiment folder of ``scene`` to ``out``; return its path."""
     out = Path(out)
     if out.exists() and not force:
         raise ValueError(f"{out} exists; choose another -o or pass --force to replace it")
+    if out.exists() and not is_simulated_folder(out):
+        raise ValueError(f"{out} is not a folder `sedtrack simulate` wrote (no truth.csv and "
+                         "experiment.toml in it); --force replaces only such folders")
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
     try:

@@ -69,6 +69,17 @@ def test_existing_folder_is_refused_unless_forced(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["exp"]
 
 
+def test_force_replaces_only_a_simulated_folder(tmp_path):
+    """--force must never remove a folder of real experiments (inputs are never lost)."""
+    scene = scene_from_dict(make(duration_s=0.05))
+    real = tmp_path / "recordings"
+    (real / "run1").mkdir(parents=True)
+    (real / "run1" / "side.avi").write_bytes(b"precious")
+    with pytest.raises(ValueError, match="not a folder `sedtrack simulate` wrote"):
+        simulate(scene, real, force=True)
+    assert (real / "run1" / "side.avi").read_bytes() == b"precious"
+
+
 def test_lossy_codec_and_dropped_frames_act_only_when_named(tmp_path):
     doc = make(duration_s=1.0)
     doc["cameras"]["side"]["effects"] = [{"kind": "lossy_codec", "codec": "mp4v"},
