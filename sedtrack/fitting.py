@@ -7,7 +7,8 @@ built here independently of the contact model:
 - :func:`fit`: one least-squares fit returning a :class:`FitResult` with values,
   standard errors, confidence intervals at a stated level, the correlation matrix,
   which parameters were fixed, and whether the fit converged (a fit that did not
-  converge, or whose covariance could not be estimated, says so).
+  converge, ended on a parameter bound, or whose covariance could not be estimated,
+  says so).
 - :func:`multistart`: several fits from a grid of starts of one parameter, for
   objectives with several minima; β0 is periodic in ΦL, so its χ² has one minimum
   per period and local fits started in the wrong one stay there.
@@ -94,9 +95,11 @@ class Estimate:
 class FitResult:
     """The outcome of a fit.
 
-    ``converged`` is False when the optimiser stopped early or failed; ``warnings``
-    says why, and also when the covariance (so every covariance interval) could not be
-    estimated.  ``notes`` state what a model held fixed beyond the parameters listed
+    ``converged`` is False when the optimiser stopped early or failed, or when a varied
+    parameter ended on one of its bounds (``at_bound`` names them: the minimum lies
+    beyond the bound, or the model cannot fit the data); ``warnings`` says why, and also
+    when the covariance (so every covariance interval) could not be estimated.
+    ``notes`` state what a model held fixed beyond the parameters listed
     (for example the contact parameters of a rotation fit).  ``correlations`` is the
     correlation matrix of the varied parameters.
     """
@@ -113,6 +116,7 @@ class FitResult:
     settings: FitSettings
     warnings: tuple[str, ...] = ()
     notes: tuple[str, ...] = ()
+    at_bound: tuple[str, ...] = ()
     starts: pd.DataFrame | None = None
     raw: Any = field(default=None, repr=False, compare=False)
 
@@ -162,6 +166,10 @@ def fit(
         notes.append(f"did not converge: stopped after {raw.nfev} evaluations (max_nfev)")
     elif not raw.success:
         notes.append(f"did not converge: {raw.message}")
+    at_bound = _at_bound(raw.params)
+    converged = converged and not at_bound
+    notes += [f"did not converge: {name} ended at its {side} bound {b:.6g}"
+              for name, side, b in at_bound]
     if not raw.errorbars:
         notes.append("the covariance could not be estimated: no covariance intervals")
     dof = raw.ndata - raw.nvarys
@@ -185,8 +193,31 @@ def fit(
         estimates=tuple(estimates), correlations=pd.DataFrame(corr, index=names, columns=names),
         converged=converged, message=str(raw.message), chisqr=float(raw.chisqr),
         redchi=float(raw.redchi), ndata=int(raw.ndata), nvarys=int(raw.nvarys),
-        nfev=int(raw.nfev), settings=settings, warnings=tuple(notes), raw=raw,
+        nfev=int(raw.nfev), settings=settings, warnings=tuple(notes),
+        at_bound=tuple(name for name, _, _ in at_bound), raw=raw,
     )
+
+
+#: A varied parameter within this fraction of its bounded range (or, with one bound,
+#: of max(1, |bound|)) of a bound has ended there: lmfit's bounded transform reaches a
+#: bound only asymptotically, so an optimum pushed onto it stops a few 1e-9 away.
+BOUND_TOL = 1e-6
+
+
+def _at_bound(params: lmfit.Parameters) -> list[tuple[str, str, float]]:
+    """(name, 'lower' or 'upper', bound) of each varied parameter that ended on a bound."""
+    out = []
+    for name, p in params.items():
+        if not p.vary:
+            continue
+        lo, hi = p.min, p.max
+        span = hi - lo if np.isfinite(lo) and np.isfinite(hi) else None
+        for side, b in (("lower", lo), ("upper", hi)):
+            if np.isfinite(b):
+                tol = BOUND_TOL * (span if span is not None else max(1.0, abs(b)))
+                if abs(p.value - b) <= tol:
+                    out.append((name, side, float(b)))
+    return out
 
 
 def wrap(value: float, period: float, origin: float = 0.0) -> float:

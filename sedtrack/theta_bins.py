@@ -19,7 +19,9 @@ from matplotlib.figure import Figure
 from sedtrack.tracking.flags import Quality
 
 #: Quality flags that make a row's ξ and θ unusable: no position, a cut or hidden
-#: disc, a failed fit, uncertain identities, or a plane of motion off the side view.
+#: disc, a failed fit, or uncertain identities.  PLANE (a plane of motion off the side
+#: view) is not one: θ and ξ are 3-D (tracking.fuse); it spoils only φ
+#: (pair_report.PHI_UNUSABLE).
 XI_UNUSABLE = (Quality.MISSING | Quality.BORDER | Quality.OCCLUDED | Quality.FIT
                | Quality.IDENTITY)
 

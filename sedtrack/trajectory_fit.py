@@ -20,9 +20,14 @@ number, independently of the contact model:
 Both compare Δx̂ at the measured Δẑ (Δẑ decreases monotonically through an
 encounter, so it is a clean abscissa); only points with ξ above ``xi_min`` are used
 (default 0.1: well clear of any bump envelope the paper considers, ξL ≤ 0.06), and
-below START − 3 (the model's free path starts and ends at s = START).  The
-plane of motion must be the side view's (the x axis), as the pair table's PLANE flag
-checks.
+below START − 3 (the model's free path starts and ends at s = START).
+
+The measured (Δx̂, Δẑ) are those of the line of centres in the run's plane of motion,
+whatever its azimuth ψ: :func:`relative_position` takes them from the pair table's θ
+and ξ, which :func:`sedtrack.tracking.fuse.pair_table` builds from the projection of
+d = r2 − r1 on the run's horizontal direction h, θ = atan2(d·h, −d_z).  That is the
+model's θ (:class:`sedtrack.motion.EncounterPath` places the model's x along −e, and h
+is e), so Δx̂ = s sin θ has the model's sign; the world x1 − x2 is −cos ψ·Δx̂.
 """
 
 from __future__ import annotations
@@ -43,11 +48,17 @@ from sedtrack.fitting import FitResult, FitSettings, fit
 START = 20.0
 
 
-def relative_position(pair: pd.DataFrame, a1_m: float, a2_m: float):
-    """(Δx̂, Δẑ): sphere 1 relative to sphere 2 in units of (a1 + a2)/2, from a pair table."""
-    half = (a1_m + a2_m) / 2.0
-    return ((pair["x1"] - pair["x2"]).to_numpy() / half,
-            (pair["z1"] - pair["z2"]).to_numpy() / half)
+def relative_position(pair: pd.DataFrame):
+    """(Δx̂, Δẑ): sphere 1 relative to sphere 2 in the plane of motion, in (a1 + a2)/2.
+
+    With s = 2 + ξ the centre distance in mean radii (model.md, "Scales") and θ the
+    pair table's angle of the line of centres from gravity, Δx̂ = s sin θ and
+    Δẑ = s cos θ: the model's lab frame of eqs. (2.12)-(2.15) (x towards the side the
+    heavy sphere passes on, z up), the same for every azimuth of the plane of motion.
+    """
+    s = 2.0 + pair["xi"].to_numpy(dtype=float)
+    theta = pair["theta"].to_numpy(dtype=float)
+    return s * np.sin(theta), s * np.cos(theta)
 
 
 def _dx_at(dz_model: np.ndarray, dx_model: np.ndarray, dz: np.ndarray) -> np.ndarray:

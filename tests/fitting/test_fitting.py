@@ -105,6 +105,31 @@ def test_a_fit_that_does_not_converge_says_so():
     assert any("did not converge" in w for w in res.warnings)
 
 
+
+@pytest.mark.parametrize("lo, hi, side", [(-0.4, np.inf, "lower"), (-np.inf, -0.6, "upper")])
+def test_a_fit_ending_on_a_bound_is_not_converged(lo, hi, side):
+    # the line's least-squares slope is -0.441 ± 0.047 (line_data, closed form); a bound
+    # at -0.4 from above or -0.6 from below holds the fit there (the residual is convex in
+    # b): the fit must say so, not report success
+    t, y = line_data()
+    p = line_params()
+    p["b"].set(value=0.0 if side == "lower" else -1.0, min=lo, max=hi)
+    res = fit(line_residual, p, (t, y))
+    assert res.at_bound == ("b",)
+    assert not res.converged
+    assert any(f"b ended at its {side} bound" in w for w in res.warnings)
+
+
+def test_a_bound_the_optimum_stays_clear_of_is_not_flagged():
+    t, y = line_data()
+    p = line_params()
+    # the optimum, -0.441 ± 0.047, is 7 SE from either bound
+    p["b"].set(value=-0.3, min=-0.9, max=-0.1)
+    res = fit(line_residual, p, (t, y))
+    assert res.converged and res.at_bound == ()
+    (a, b), *_ = ols(t, y, ONE_SIGMA)
+    assert res["b"].value == pytest.approx(b, abs=1e-6)  # lmfit's own tolerance ~1e-8
+
 def test_unidentifiable_parameters_have_no_covariance_intervals():
     t = np.linspace(0, 1, 20)
     y = 2 * t
