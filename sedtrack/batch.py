@@ -47,11 +47,9 @@ import pandas as pd
 from tqdm import tqdm
 
 from sedtrack import io, theta_bins
+from sedtrack.io import OUTPUT_NAME
 from sedtrack.report import EXPERIMENT_REPORT, Report
 from sedtrack.scene import read_experiment
-
-#: The name of the output folder inside an experiment folder when no ``out`` is given.
-OUTPUT_NAME = "sedtrack"
 
 #: Files the runner itself writes into every member's output folder.
 SUMMARY_FILE = "summary.json"
@@ -146,11 +144,14 @@ def find_experiments(root: str | os.PathLike, exclude: Sequence[Path] = ()) -> l
 
 
 def output_dir(folder: Path, root: Path, out: Path | None) -> Path:
-    """Where a member's outputs go: ``folder/sedtrack`` or ``out/<folder relative to root>``."""
-    if out is None:
-        return folder / OUTPUT_NAME
+    """Where a member's outputs go: ``folder/sedtrack`` or ``out/<folder relative to root>``.
+
+    ``root`` itself goes to ``out/<its name>`` (:func:`sedtrack.io.output_folder`).
+    """
     rel = folder.relative_to(root)
-    return out / (rel if rel.parts else folder.name)
+    if out is None or not rel.parts:
+        return io.output_folder(folder, out)
+    return out / rel
 
 
 def member_inputs(folder: Path, outdir: Path) -> list[Path]:
@@ -171,17 +172,6 @@ def default_steps() -> dict[str, Step]:
     from sedtrack.steps import STEPS  # imported here: the steps import this module
 
     return dict(STEPS)
-
-
-def _jsonable(obj: Any) -> Any:
-    """numpy scalars to Python numbers for ``json.dumps``; anything else is refused."""
-    if hasattr(obj, "item"):
-        return obj.item()
-    raise TypeError(f"a step summary holds {type(obj).__name__!r}, not a JSON value")
-
-
-def _write_json(path: Path, obj: Mapping[str, Any]) -> None:
-    io.write_text(path, json.dumps(obj, indent=2, sort_keys=True, default=_jsonable) + "\n")
 
 
 def _step_name(fn: Callable) -> str:
@@ -210,7 +200,7 @@ def _staged(task: _Task) -> Callable[[], dict]:
             if not isinstance(summary, Mapping):
                 raise TypeError(f"the step returned {type(summary).__name__}, not a dict")
             summary = dict(summary)
-            _write_json(staging / SUMMARY_FILE, summary)
+            io.write_json(staging / SUMMARY_FILE, summary)
         except BaseException:
             shutil.rmtree(staging, ignore_errors=True)  # a failed step leaves nothing
             raise
@@ -265,7 +255,7 @@ def _run_batch_step(
 
     def step() -> None:
         summary = dict(batch_step(members, batch_dir, settings))
-        _write_json(batch_dir / BATCH_SUMMARY_JSON, summary)
+        io.write_json(batch_dir / BATCH_SUMMARY_JSON, summary)
         holder.update(summary)
 
     try:

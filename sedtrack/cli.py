@@ -62,3 +62,7 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as err:  # bad input: say what and why, no traceback
         print(f"sedtrack: error: {err}", file=sys.stderr)
         return 2
+    except OSError as err:  # a file that cannot be read or written: name it
+        where = f"{err.filename}: " if err.filename is not None else ""
+        print(f"sedtrack: error: {where}{err.strerror or err}", file=sys.stderr)
+        return 2

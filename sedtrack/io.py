@@ -3,13 +3,16 @@
 architecture.md, "Folders": writes are atomic (a temporary file in the same folder,
 then an ``os.replace``), inputs are never overwritten, and a *stamp* holding the hash
 of a step's inputs, settings and the sedtrack version marks the step as finished, so
-a rerun skips what is current and redoes what is not.
+a rerun skips what is current and redoes what is not.  Results go to an experiment
+folder's ``sedtrack/`` subfolder or to ``OUT/<folder name>/`` (:func:`output_folder`), and
+result JSON is strict JSON (:func:`write_json`).
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
 import tempfile
 from collections.abc import Callable, Iterable, Mapping
@@ -17,9 +20,25 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
 from sedtrack import __version__
+
+#: The output folder inside an experiment folder (architecture.md, "Folders").
+OUTPUT_NAME = "sedtrack"
+
+
+def output_folder(folder: str | os.PathLike, out: str | os.PathLike | None = None) -> Path:
+    """Where an experiment folder's outputs go: ``folder/sedtrack`` or ``OUT/<folder name>``.
+
+    The name is the resolved folder's, so ``.`` and ``..`` give the real folder name and
+    never write straight into ``OUT`` or above it.
+    """
+    folder = Path(folder)
+    if out is None:
+        return folder / OUTPUT_NAME
+    return Path(out) / folder.resolve().name
 
 
 @contextmanager
@@ -72,6 +91,29 @@ def write_csv(path: str | os.PathLike, df: pd.DataFrame) -> Path:
     with atomic_path(path) as tmp:
         df.to_csv(tmp, index=False, float_format="%.17g")
     return Path(path)
+
+
+def write_json(path: str | os.PathLike, obj: Any) -> Path:
+    """Write ``obj`` as strict JSON (indented, sorted keys) atomically; return the path.
+
+    NaN and ±inf, which JSON cannot hold, become ``null``; numpy scalars become Python
+    numbers; any other value JSON cannot hold is a TypeError.
+    """
+    text = json.dumps(_strict(obj), indent=2, sort_keys=True, allow_nan=False)
+    return write_text(path, text + "\n")
+
+
+def _strict(obj: Any) -> Any:
+    """``obj`` with numpy scalars as Python ones and non-finite floats as None."""
+    if isinstance(obj, Mapping):
+        return {k: _strict(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_strict(v) for v in obj]
+    if isinstance(obj, np.generic):
+        obj = obj.item()
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
 
 
 def file_digest(path: str | os.PathLike, chunk: int = 1 << 20) -> str:

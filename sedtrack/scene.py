@@ -85,13 +85,17 @@ def _check_header(schema_version, kind) -> None:
 
 
 def load_toml(path: str | Path, missing: str | None = None) -> dict:
-    """Parse a TOML file; a missing file (with ``missing`` as the message) or bad TOML
-    raises ValueError naming the file."""
+    """Parse a TOML file; a missing file (with ``missing`` as the message), one that
+    cannot be read (a folder, no permission) or bad TOML raises ValueError naming the file."""
     path = Path(path)
     try:
         return tomllib.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise ValueError(missing or f"{path}: no such file") from None
+    except OSError as err:
+        raise ValueError(f"{path}: cannot read it ({err.strerror or err})") from None
+    except UnicodeDecodeError:
+        raise ValueError(f"{path}: not a UTF-8 text file") from None
     except tomllib.TOMLDecodeError as err:
         raise ValueError(f"{path}: not valid TOML: {err}") from None
 

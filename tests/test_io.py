@@ -57,3 +57,36 @@ def test_written_file_gets_the_umask_mode(tmp_path):
     finally:
         os.umask(mask)
     assert path.stat().st_mode & 0o777 == 0o644
+
+
+def test_write_json_maps_non_finite_floats_to_null(tmp_path):
+    import json
+
+    import numpy as np
+
+    obj = {"rms gap": float("nan"), "up": np.float32("inf"), "down": [-np.inf, 1.5],
+           "n": np.int64(3), "nested": {"x": np.float64("nan")}}
+    text = io.write_json(tmp_path / "s.json", obj).read_text()
+
+    def refuse(name):
+        raise ValueError(f"non-standard JSON constant {name}")
+
+    back = json.loads(text, parse_constant=refuse)  # strict: NaN/Infinity would raise
+    assert back == {"rms gap": None, "up": None, "down": [None, 1.5], "n": 3,
+                    "nested": {"x": None}}
+
+
+def test_write_json_refuses_what_json_cannot_hold(tmp_path):
+    with pytest.raises(TypeError):
+        io.write_json(tmp_path / "s.json", {"when": object()})
+    assert not (tmp_path / "s.json").exists()
+
+
+@pytest.mark.parametrize("name", [".", ".."])
+def test_output_folder_uses_the_real_folder_name(tmp_path, monkeypatch, name):
+    inner = tmp_path / "exp" / "run1"
+    inner.mkdir(parents=True)
+    monkeypatch.chdir(inner)
+    want = {".": "run1", "..": "exp"}[name]
+    assert io.output_folder(name, tmp_path / "OUT") == tmp_path / "OUT" / want
+    assert io.output_folder(name) == io.Path(name) / io.OUTPUT_NAME

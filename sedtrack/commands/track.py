@@ -1,8 +1,9 @@
 """``sedtrack track DIR``: side and top video in, tracks and pair tables out.
 
 Options: ``-o OUT``, ``--overlay``, ``--force``, ``--scale-from-radius``.  DIR is an
-experiment folder (``experiment.toml`` beside ``side.*`` and ``top.*``) or a folder of
-such folders, each tracked in turn; one folder's failure is reported and does not stop
+experiment folder (``experiment.toml`` beside ``side.*`` and ``top.*``) or a folder
+holding such folders at any depth, found as ``sedtrack run`` finds them and each tracked
+in turn; one folder's failure is reported and does not stop
 the others (the exit status is then 1).  Outputs go to ``DIR/sedtrack/`` or, with
 ``-o OUT``, to ``OUT/<folder name>/``: ``tracks.csv``, ``pair.csv``, ``track.json``
 and, with ``--overlay``, ``overlay_side.mp4`` and ``overlay_top.mp4``.  A folder whose
@@ -14,16 +15,14 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from sedtrack.tracking.run import output_dir, track_folder
+from sedtrack.batch import find_experiments
+from sedtrack.io import output_folder
+from sedtrack.tracking.run import track_folder
 
 
 def experiment_folders(root: Path) -> list[Path]:
-    """``root`` itself if it is an experiment folder, else its experiment sub-folders."""
-    if (root / "experiment.toml").is_file():
-        return [root]
-    if not root.is_dir():
-        raise ValueError(f"{root}: no such folder")
-    found = sorted(p for p in root.iterdir() if (p / "experiment.toml").is_file())
+    """The experiment folders under ``root`` (:func:`sedtrack.batch.find_experiments`)."""
+    found = find_experiments(root)
     if not found:
         raise ValueError(f"{root}: neither an experiment folder nor a folder of them "
                          "(no experiment.toml)")
@@ -38,13 +37,13 @@ def run(args) -> int:
         try:
             summary = track_folder(folder, out, overlay=args.overlay, force=args.force,
                                    scale_from_radius=args.scale_from_radius)
-        except ValueError as err:
+        except (OSError, ValueError) as err:
             failed += 1
             print(f"sedtrack track: {folder}: failed: {err}", file=sys.stderr)
             continue
         state = "current, skipped" if summary.get("skipped") else "tracked"
         flags = ", ".join(f"{k} {v}" for k, v in summary.get("flags", {}).items()) or "none"
-        print(f"{folder}: {state} -> {output_dir(folder, out)} (flagged rows: {flags})")
+        print(f"{folder}: {state} -> {output_folder(folder, out)} (flagged rows: {flags})")
     return 1 if failed else 0
 
 

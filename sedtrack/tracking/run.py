@@ -30,11 +30,6 @@ from sedtrack.tracking.pipeline import ViewSettings, track_view
 from sedtrack.tracking.video import frame_count, read_frames
 
 
-def output_dir(folder: Path, out: Path | None) -> Path:
-    """``<folder>/sedtrack`` or ``OUT/<folder name>``."""
-    return folder / "sedtrack" if out is None else out / folder.name
-
-
 def _settings(setup: TrackingSetup, cam: TrackedCamera) -> ViewSettings:
     n = 1 if setup.kind == "plane" or len(setup.radii_m) == 1 else 2
     kinds = [k for s in sorted(setup.markers) for k in setup.markers[s]]
@@ -71,7 +66,7 @@ def track_folder(folder: str | Path, out: str | Path | None = None, overlay: boo
     (the pixel aspect, column over row scale, is kept).
     """
     folder = Path(folder)
-    dest = output_dir(folder, Path(out) if out is not None else None)
+    dest = io.output_folder(folder, out)
     progress = sys.stderr.isatty() if progress is None else progress
     setup = read_setup(folder)
     if "side" not in setup.cameras:
@@ -162,7 +157,7 @@ def _track(folder: Path, setup: TrackingSetup, dest: Path, overlay: bool, progre
             tr = tracks[tracks.camera == name]
             write_overlay(cam.file, tr, dest / f"overlay_{name}.mp4", cam.frame_rate_hz,
                           cam.field_order)
-    io.write_text(dest / "track.json", json.dumps(summary, indent=2, sort_keys=True) + "\n")
+    io.write_json(dest / "track.json", summary)
     return summary
 
 

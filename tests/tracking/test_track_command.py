@@ -136,3 +136,29 @@ def test_scale_from_radius_repairs_a_wrong_scale(tmp_path):
     # the fitted radii fix the scale to ~1e-4, i.e. 0.006 px over the 60-px distance,
     # well inside the gap requirement of 0.05 px RMS
     assert np.sqrt(np.mean((pair.gap.to_numpy() * SCALE - 0.4) ** 2)) <= 0.05
+
+
+@pytest.mark.parametrize("where, name", [(".", "."), ("side", "..")])
+def test_relative_folder_goes_to_its_real_name_under_out(tracked, tmp_path, monkeypatch,
+                                                        where, name):
+    # review B3/D1: ``track . -o OUT`` once wrote straight into OUT, ``..`` into OUT/..
+    folder, _ = tracked
+    monkeypatch.chdir(folder / where)
+    out = tmp_path / "OUT"
+    assert main(["track", name, "-o", str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir()) == [folder.name]
+    assert (out / folder.name / "pair.csv").is_file()
+    assert (out / folder.name / "track.json").is_file()
+
+
+def test_unwritable_output_is_reported_and_the_others_go_on(tmp_path, capsys):
+    # review C1: an OSError in one folder (its output folder is a file) must not stop the rest
+    make_folder(tmp_path / "lab" / "good")
+    make_folder(tmp_path / "lab" / "blocked")
+    out = tmp_path / "OUT"
+    out.mkdir()
+    (out / "blocked").write_text("a file where the output folder should go\n")
+    assert main(["track", str(tmp_path / "lab"), "-o", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert "blocked: failed:" in err and "Traceback" not in err
+    assert (out / "good" / "pair.csv").is_file()
