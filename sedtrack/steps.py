@@ -19,10 +19,9 @@ its reason is kept; the step fails only when no estimator succeeds.
 
 from __future__ import annotations
 
-import math
 import os
 import shutil
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -31,8 +30,9 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from sedtrack.batch import PAIR_TABLE, member_inputs
-from sedtrack.estimators import cliutil, falls, fits, tracks
+from sedtrack.estimators import cliutil, falls, workflow
 from sedtrack.estimators.formulas import Estimate
+from sedtrack.fitting import FitResult
 from sedtrack.io import write_csv
 from sedtrack.pair_report import usable, write_pair_report
 from sedtrack.report import EXPERIMENT_REPORT, Report
@@ -53,10 +53,12 @@ def trajectory_fits(pair: pd.DataFrame, a1: float, a2: float, lam: float, gamma:
     """Figure 13's fits on a pair table: [(title, FitResult or the reason it failed)].
 
     The noise of Δx̂ is not known beforehand: it is estimated from the residuals
-    (``scale_covar``), the nominal σ only sets the χ² scale.
+    (``scale_covar``), the nominal σ only sets the χ² scale.  Δx̂ and Δẑ come from the
+    table's θ and ξ (:func:`~sedtrack.trajectory_fit.relative_position`), already in
+    mean radii, so the radii ``a1, a2`` (m) are not used.
     """
     good = pair[usable(pair, "xi")]
-    dx, dz = relative_position(good, a1, a2)
+    dx, dz = relative_position(good)
     args = (dx, dz, good["xi"].to_numpy(), good["theta"].to_numpy(), lam, gamma, 1e-3)
     out = []
     for title, fn in (("Far-field offset Δŷ0 from the approach (figure 13)", fit_offset),
@@ -113,20 +115,19 @@ def pair_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) -> dict:
                     "sync rms (m)": tracked.get("sync_rms_m"), **settings}, fits=fits,
     )
     for (_, res), key in zip(fits, ("offset", "ln_xi90"), strict=True):
-        if not isinstance(res, str) and res.converged:
+        summary[f"{key} status"] = fit_status(res)
+        if summary[f"{key} status"] == "converged":
             summary[key] = res[key].value
     return summary
 
 
-def _run_estimators(jobs: Mapping[str, Callable[[], Estimate]]):
-    """Run every estimator: ({name: estimate} of those that worked, [failure reasons])."""
-    done, failed = {}, []
-    for name, job in jobs.items():
-        try:
-            done[name] = job()
-        except ValueError as err:
-            failed.append(f"{name}: {err}")
-    return done, failed
+def fit_status(res: FitResult | str) -> str:
+    """'converged', 'at bound: NAMES', 'not converged', or 'failed: REASON' (a string)."""
+    if isinstance(res, str):
+        return f"failed: {res}"
+    if res.at_bound:
+        return f"at bound: {', '.join(res.at_bound)}"
+    return "converged" if res.converged else "not converged"
 
 
 def _estimates_table(estimates: list[Estimate], scale_m: float | None) -> pd.DataFrame:
@@ -146,28 +147,41 @@ def _fall_figure(t, y, t0: float, ylabel: str, log: bool) -> Figure:
     ax = fig.add_subplot()
     ax.plot(t - t0, y, ".", ms=3)
     ax.axvline(0.0, color="grey", lw=0.8)
-    ax.set(xlabel="t − t0 (s)", ylabel=ylabel, yscale="log" if log else "linear")
+    ax.set(xlabel="t − t0 (s)", ylabel=ylabel,
+           yscale="log" if log and np.size(y) else "linear")  # no usable row: no log axis
     return fig
 
 
 def _estimator_step(folder: Path, outdir: Path, settings: Mapping[str, Any], *, name: str,
-                    title: str, scale_m: float | None, jobs, figure: Figure, inputs: dict,
-                    warnings: list[str]) -> dict:
-    estimates, failed = _run_estimators(jobs)
+                    title: str, scale_m: float | None, outcome: workflow.Outcome,
+                    figure: Figure, inputs: dict, warnings: list[str]) -> dict:
+    """Report and ``name``.json of a :mod:`sedtrack.estimators.workflow` outcome; its summary.
+
+    The summary has ``"<quantity> <method>"`` for each estimate (the methods of
+    ``sedtrack roughness``/``separation``), the failures and the rows dropped.
+    """
+    estimates = list(outcome.estimates.values())
+    inputs = {**inputs, **outcome.record()}
     rep = Report(f"{title} {folder.name}")
     rep.section("Estimates")
-    for w in warnings + [f"estimator failed: {f}" for f in failed]:
+    notes = [f"estimator {m} failed: {why}" for m, why in outcome.failed.items()]
+    if outcome.rows_dropped:
+        notes.append(f"{outcome.rows_dropped} of {outcome.rows_used + outcome.rows_dropped} "
+                     "rows dropped (unusable quality flags or no value)")
+    for w in warnings + notes:
         rep.warning(w)
     if estimates:
-        rep.table(_estimates_table(list(estimates.values()), scale_m), "Estimates with their 1σ")
-        cliutil.write_results(outdir, name, list(estimates.values()), scale_m, inputs)
+        rep.table(_estimates_table(estimates, scale_m), "Estimates with their 1σ")
+        cliutil.write_results(outdir, name, outcome.estimates, scale_m, inputs)
     rep.figure(figure, "The fall after the inversion instant t0")
     rep.provenance(member_inputs(folder, outdir), {**inputs, **settings})
     rep.write(outdir / EXPERIMENT_REPORT)
     if not estimates:
-        raise ValueError("no estimator succeeded: " + "; ".join(failed))
-    summary = {f"{e.quantity} {method}": e.value for method, e in estimates.items()}
-    summary["estimators failed"] = len(failed)
+        raise ValueError("no estimator succeeded: " + "; ".join(
+            f"{m}: {why}" for m, why in outcome.failed.items()))
+    summary = {f"{e.quantity} {method}": e.value for method, e in outcome.estimates.items()}
+    summary["estimators failed"] = len(outcome.failed)
+    summary["rows dropped"] = outcome.rows_dropped
     return summary
 
 
@@ -190,7 +204,8 @@ def plane_table_from_tracks(folder: Path, outdir: Path) -> pd.DataFrame:
 
 
 def plane_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) -> dict:
-    """A sphere-plane fall: tracking, then δ0/a by eq. (3.1) and the whole-track fits."""
+    """A sphere-plane fall: tracking, then δ0/a by eq. (3.1) and the whole-track fits
+    (:func:`sedtrack.estimators.workflow.roughness`, as ``sedtrack roughness`` runs them)."""
     tracked = track_into(folder, outdir)
     table = plane_table_from_tracks(folder, outdir)
     write_csv(outdir / PAIR_TABLE, table)
@@ -198,21 +213,18 @@ def plane_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) -> dict:
     a = cliutil.pick("the sphere radius", None, known.radius1_m, "radius_m")
     t0 = cliutil.pick("the inversion instant t0", None, known.t0_s, "inversion_s")
     s0 = cliutil.pick("the uncertainty of t0", None, known.sigma_t0_s, "a side camera")
-    t, z = table["t"].to_numpy(), table["z1"].to_numpy()
-    jobs = {
-        "eq. (3.1)": lambda: tracks.roughness_from_track(t, z, a, t0, s0),
-        "lubrication fit": lambda: fits.fit_plane_fall(t, z, a, t0, s0,
-                                                       falls.plane_lubrication()),
-        "exact fit": lambda: fits.fit_plane_fall(t, z, a, t0, s0, falls.plane_brenner()),
-    }
+    outcome = workflow.roughness(table, a, t0, s0)
+    t, z, _ = workflow.usable_track(table, "z1")
     return _estimator_step(
         folder, outdir, settings, name="roughness", title="Sphere–plane fall", scale_m=a,
-        jobs=jobs, figure=_fall_figure(t, z, t0, "z1 (m)", log=False),
-        inputs={"radius_m": a, "t0_s": t0, "sigma_t0_s": s0}, warnings=tracked["warnings"])
+        outcome=outcome, figure=_fall_figure(t, z, t0, "z1 (m)", log=False),
+        inputs={"radius_m": a, "t0_s": t0, "sigma_t0_s": s0, "noise_m": None,
+                "u0_m_s": None}, warnings=tracked["warnings"])
 
 
 def inverted_pair_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) -> dict:
-    """An inverted pair: tracking, then ξ0 by eq. (3.2) and the whole-track fits."""
+    """An inverted pair: tracking, then ξ0 by eq. (3.2) and the whole-track fits
+    (:func:`sedtrack.estimators.workflow.separation`, as ``sedtrack separation`` runs them)."""
     tracked = track_into(folder, outdir)
     table = _pair_of(folder, outdir)
     known = cliutil.known_values(folder)
@@ -220,21 +232,13 @@ def inverted_pair_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) 
     s0 = cliutil.pick("the uncertainty of t0", None, known.sigma_t0_s, "a side camera")
     a1, a2 = known.radius1_m, known.radius2_m
     scale = (a1 + a2) / 2.0 if a1 is not None and a2 is not None else None
-    t, xi = table["t"].to_numpy(), table["xi"].to_numpy()
-    xi1, xi2 = 0.05, 0.10  # the paper's levels
-    jobs = {
-        "eq. (3.2)": lambda: tracks.separation_from_track(t, xi, t0, s0, xi1, xi2),
-        "leading-order fit": lambda: fits.fit_pair_fall(t, xi, t0, s0,
-                                                        falls.pair_leading_order(), xi_max=xi2),
-    }
-    if known.lam is not None and known.gamma is not None and math.isfinite(known.lam):
-        jobs["exact fit"] = lambda: fits.fit_pair_fall(
-            t, xi, t0, s0, falls.pair_exact(known.lam, known.gamma))
+    outcome = workflow.separation(table, t0, s0, lam=known.lam, gamma=known.gamma)
+    t, xi, _ = workflow.usable_track(table, "xi")
     return _estimator_step(
         folder, outdir, settings, name="separation", title="Inverted pair", scale_m=scale,
-        jobs=jobs, figure=_fall_figure(t, np.clip(xi, 1e-6, None), t0, "ξ", log=True),
-        inputs={"t0_s": t0, "sigma_t0_s": s0, "xi1": xi1, "xi2": xi2},
-        warnings=tracked["warnings"])
+        outcome=outcome, figure=_fall_figure(t, np.clip(xi, 1e-6, None), t0, "ξ", log=True),
+        inputs={"t0_s": t0, "sigma_t0_s": s0, "xi1": workflow.XI1, "xi2": workflow.XI2,
+                "radii_m": [a1, a2], "noise": None}, warnings=tracked["warnings"])
 
 
 #: The registry of :func:`sedtrack.batch.default_steps`.

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from sedtrack.estimators import cliutil
+from sedtrack.estimators import cliutil, workflow
 
 DESCRIPTION = """\
 Estimate the hydrodynamic roughness δ0 of a sphere that rested under a plane and fell
@@ -19,6 +19,11 @@ instant t0 (which cannot be fitted: give it, or it is read from experiment.toml)
 Eq. (3.1) is leading order in δ0/a and valid only for t_a < t_d < (2 + ln 2)·t_a; on
 exact falls it reads high (about +10% at δ0/a = 3e-3; see reports/accuracy/estimators.md).
 
+Rows whose quality flags spoil the centres (MISSING, BORDER, OCCLUDED, FIT, IDENTITY)
+or that have no value are dropped first; the count is printed and kept in the results.
+An estimator that refuses the track is reported and the others still run (the same
+workflow as `sedtrack run`: sedtrack.estimators.workflow).
+
 Results: printed, and written to DIR/sedtrack/roughness.json (or OUT/DIR-name/ with -o,
 or beside the --pair file).
 
@@ -27,7 +32,7 @@ Examples:
   sedtrack roughness --pair pair.csv --radius-m 3.18e-3 --t0 12.0 --t0-sigma 0.033
 """
 
-METHODS = ("paper", "lubrication", "exact")
+METHODS = workflow.ROUGHNESS_METHODS
 
 
 def register(subparsers) -> None:
@@ -45,28 +50,20 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run the estimators, print them, write roughness.json."""
-    from sedtrack.estimators import falls, fits, tracks
-
+    """Run the estimators (:func:`sedtrack.estimators.workflow.roughness`), print them,
+    write roughness.json."""
     methods = cliutil.parse_methods(args.methods, METHODS)
     known = cliutil.command_inputs(args.folder, args.pair, "plane", "roughness")
     radius = cliutil.pick("the sphere radius", args.radius_m, known.radius1_m, "--radius-m")
     t0, sigma_t0 = cliutil.inversion(args, known)
     pair_path = cliutil.pair_table_path(args)
     table = cliutil.load_pair(pair_path)
-    t, z = table["t"].to_numpy(), table["z1"].to_numpy()
-    estimates = []
-    if "paper" in methods:
-        estimates.append(tracks.roughness_from_track(t, z, radius, t0, sigma_t0, args.noise_m))
-    for name, law in (("lubrication", falls.plane_lubrication), ("exact", falls.plane_brenner)):
-        if name in methods:
-            estimates.append(fits.fit_plane_fall(t, z, radius, t0, sigma_t0, law(),
-                                                 args.noise_m, args.u0_m_s))
-    for e in estimates:
-        print(cliutil.format_estimate(e, radius, "δ0/a"))
+    result = workflow.roughness(table, radius, t0, sigma_t0, methods, args.noise_m,
+                                args.u0_m_s)
+    cliutil.report_outcome(result, radius, "δ0/a")
     outdir = cliutil.output_folder(args.folder, args.pair, args.out)
-    path = cliutil.write_results(outdir, "roughness", estimates, radius, {
+    path = cliutil.write_results(outdir, "roughness", result.estimates, radius, {
         "pair_table": str(pair_path), "radius_m": radius, "t0_s": t0, "sigma_t0_s": sigma_t0,
-        "noise_m": args.noise_m, "u0_m_s": args.u0_m_s})
+        "noise_m": args.noise_m, "u0_m_s": args.u0_m_s, **result.record()})
     print(f"written {path}")
     return 0

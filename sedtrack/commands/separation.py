@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from sedtrack.estimators import cliutil
+from sedtrack.estimators import cliutil, workflow
 
 DESCRIPTION = """\
 Estimate the nominal separation ξ0 = 2δ0/(a1 + a2) of two spheres at the instant the
@@ -21,6 +21,11 @@ Eq. (3.2) assumes L = L1 ξ, which is far from true at ξ = 0.05-0.1 (L/(L1 ξ) 
 0.05 for equal spheres): on exact falls it reads high by tens of per cent; see
 reports/accuracy/estimators.md.
 
+Rows whose quality flags spoil the centres (MISSING, BORDER, OCCLUDED, FIT, IDENTITY)
+or that have no value are dropped first; the count is printed and kept in the results.
+An estimator that refuses the track is reported and the others still run (the same
+workflow as `sedtrack run`: sedtrack.estimators.workflow).
+
 Results: printed, and written to DIR/sedtrack/separation.json (or OUT/DIR-name/ with
 -o, or beside the --pair file).
 
@@ -29,7 +34,7 @@ Examples:
   sedtrack separation --pair pair.csv --t0 3.5 --t0-sigma 0.033 --radii-m 3.18e-3 3.18e-3
 """
 
-METHODS = ("paper", "leading", "exact")
+METHODS = workflow.SEPARATION_METHODS
 
 
 def register(subparsers) -> None:
@@ -37,8 +42,10 @@ def register(subparsers) -> None:
     p = subparsers.add_parser(
         "separation", help="nominal separation ξ0 of an inverted pair (eq. 3.2)",
         description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--xi1", type=float, default=0.05, help="first level ξ1 (default 0.05)")
-    p.add_argument("--xi2", type=float, default=0.10, help="second level ξ2 (default 0.10)")
+    p.add_argument("--xi1", type=float, default=workflow.XI1,
+                   help=f"first level ξ1 (default {workflow.XI1})")
+    p.add_argument("--xi2", type=float, default=workflow.XI2,
+                   help=f"second level ξ2 (default {workflow.XI2})")
     p.add_argument("--radii-m", type=float, nargs=2, metavar=("A1", "A2"), default=None,
                    help="radii of the heavy and light sphere (m), for δ0 in metres")
     p.add_argument("--lam", type=float, default=None, help="size ratio a2/a1 (exact law)")
@@ -51,34 +58,25 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run the estimators, print them, write separation.json."""
-    from sedtrack.estimators import falls, fits, tracks
-
+    """Run the estimators (:func:`sedtrack.estimators.workflow.separation`), print them,
+    write separation.json."""
     methods = cliutil.parse_methods(args.methods, METHODS)
     known = cliutil.command_inputs(args.folder, args.pair, "inverted-pair", "separation")
     t0, sigma_t0 = cliutil.inversion(args, known)
     a1, a2 = args.radii_m if args.radii_m else (known.radius1_m, known.radius2_m)
     scale = (a1 + a2) / 2.0 if a1 is not None and a2 is not None else None
-    pair_path = cliutil.pair_table_path(args)
-    table = cliutil.load_pair(pair_path)
-    t, xi = table["t"].to_numpy(), table["xi"].to_numpy()
-    estimates = []
-    if "paper" in methods:
-        estimates.append(tracks.separation_from_track(t, xi, t0, sigma_t0, args.xi1, args.xi2,
-                                                      args.noise))
-    if "leading" in methods:
-        estimates.append(fits.fit_pair_fall(t, xi, t0, sigma_t0, falls.pair_leading_order(),
-                                            args.noise, xi_max=args.xi2))
+    lam = gamma = None
     if "exact" in methods:
         lam = cliutil.pick("the size ratio a2/a1", args.lam, known.lam, "--lam")
         gamma = cliutil.pick("the density ratio γ", args.gamma, known.gamma, "--gamma")
-        estimates.append(fits.fit_pair_fall(t, xi, t0, sigma_t0, falls.pair_exact(lam, gamma),
-                                            args.noise))
-    for e in estimates:
-        print(cliutil.format_estimate(e, scale, "ξ0"))
+    pair_path = cliutil.pair_table_path(args)
+    table = cliutil.load_pair(pair_path)
+    result = workflow.separation(table, t0, sigma_t0, methods, args.xi1, args.xi2, args.noise,
+                                 lam, gamma)
+    cliutil.report_outcome(result, scale, "ξ0")
     outdir = cliutil.output_folder(args.folder, args.pair, args.out)
-    path = cliutil.write_results(outdir, "separation", estimates, scale, {
+    path = cliutil.write_results(outdir, "separation", result.estimates, scale, {
         "pair_table": str(pair_path), "t0_s": t0, "sigma_t0_s": sigma_t0, "xi1": args.xi1,
-        "xi2": args.xi2, "radii_m": [a1, a2], "noise": args.noise})
+        "xi2": args.xi2, "radii_m": [a1, a2], "noise": args.noise, **result.record()})
     print(f"written {path}")
     return 0

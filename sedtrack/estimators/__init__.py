@@ -12,6 +12,9 @@ tracks
     (3.1) and (3.2) on measured tracks: crossing times with their uncertainty.
 fits
     Whole-track lmfit estimators with t0 given and the rate as a nuisance.
+workflow
+    One call per estimate (flag filtering, every method), shared by the commands and the
+    batch steps.
 cliutil
     Inputs and outputs of ``sedtrack roughness`` and ``sedtrack separation``.
 study

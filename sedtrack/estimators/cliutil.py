@@ -13,8 +13,9 @@ it was recorded in), or must be given with ``--t0-sigma``.
 
 from __future__ import annotations
 
-import json
 import math
+import sys
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -22,11 +23,8 @@ import pandas as pd
 
 from sedtrack import io
 from sedtrack.estimators.formulas import Estimate
-from sedtrack.motion import G
+from sedtrack.io import OUTPUT_NAME
 from sedtrack.schema import PAIR
-
-#: Output folder inside an experiment folder (architecture.md, "Folders").
-OUTPUT_NAME = "sedtrack"
 
 
 @dataclass(frozen=True)
@@ -40,7 +38,6 @@ class Known:
     sigma_t0_s: float | None
     lam: float | None
     gamma: float | None
-    u1_m_s: float | None
 
 
 def load_pair(path: str | Path) -> pd.DataFrame:
@@ -51,6 +48,11 @@ def load_pair(path: str | Path) -> pd.DataFrame:
     except FileNotFoundError:
         raise ValueError(f"{path}: no pair table (run the tracking step, or give --pair)") \
             from None
+    except OSError as err:  # a folder, no permission
+        raise ValueError(f"{path}: cannot read the pair table ({err.strerror or err})") \
+            from None
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as err:
+        raise ValueError(f"{path}: not a pair table CSV ({err})") from None
     try:
         return PAIR.validate(df)
     except ValueError as err:
@@ -58,26 +60,31 @@ def load_pair(path: str | Path) -> pd.DataFrame:
 
 
 def known_values(folder: Path | None) -> Known:
-    """Known values from ``folder/experiment.toml`` (all None without a folder)."""
+    """Known values from ``folder/experiment.toml`` (all None without a folder).
+
+    λ = a2/a1 and γ = (ρ2 − ρ)/(ρ1 − ρ) are :class:`sedtrack.units.PairScales`'s (a pair
+    only; a plane fall has no sphere 2).
+    """
     if folder is None:
-        return Known(None, None, None, None, None, None, None, None)
+        return Known(None, None, None, None, None, None, None)
     from sedtrack.scene import read_experiment
+    from sedtrack.units import PairScales
 
     exp = read_experiment(folder)
     heavy = exp.sphere(1)
     light = next((s for s in exp.spheres if s.id == 2), None)
-    rho, mu = exp.fluid.density_kg_m3, exp.fluid.viscosity_Pa_s
-    u1 = 2.0 * (heavy.density_kg_m3 - rho) * G * heavy.radius_m**2 / (9.0 * mu)
     frame = None
     for cam in exp.cameras:
         if cam.name == "side":
             frame = 1.0 / cam.frame_rate_hz
     lam = gamma = None
     if light is not None:
-        lam = light.radius_m / heavy.radius_m
-        gamma = (light.density_kg_m3 - rho) / (heavy.density_kg_m3 - rho)
+        scales = PairScales(heavy.radius_m, light.radius_m, heavy.density_kg_m3,
+                            light.density_kg_m3, exp.fluid.density_kg_m3,
+                            exp.fluid.viscosity_Pa_s)
+        lam, gamma = scales.lam, scales.gamma
     return Known(exp.kind, heavy.radius_m, light.radius_m if light else None,
-                 exp.inversion_s, frame, lam, gamma, u1)
+                 exp.inversion_s, frame, lam, gamma)
 
 
 def add_common_arguments(p, kind: str, methods: tuple[str, ...]) -> None:
@@ -137,13 +144,30 @@ def pick(name: str, given, known, option: str) -> float:
 
 
 def output_folder(folder: Path | None, pair: Path | None, out: Path | None) -> Path:
-    """Where results go: ``OUT/<folder name>``, else ``folder/sedtrack``, else beside --pair."""
+    """Where results go: :func:`sedtrack.io.output_folder` of DIR, else OUT, else beside --pair."""
     if folder is not None:
-        return (out / folder.resolve().name) if out is not None else folder / OUTPUT_NAME
+        return io.output_folder(folder, out)
     if out is not None:
         return out
     assert pair is not None
     return pair.parent
+
+
+def report_outcome(outcome, scale_m: float | None, symbol: str) -> None:
+    """Print an :class:`~sedtrack.estimators.workflow.Outcome`: its estimates, the rows
+    dropped by their quality flags and each failure (on stderr).
+
+    Raises ValueError with every reason when no estimator succeeded.
+    """
+    if not outcome.estimates:
+        raise ValueError("no estimator succeeded: " + "; ".join(
+            f"{name}: {why}" for name, why in outcome.failed.items()))
+    for e in outcome.estimates.values():
+        print(format_estimate(e, scale_m, symbol))
+    print(f"{outcome.rows_used} rows used, {outcome.rows_dropped} dropped "
+          "(unusable quality flags or no value)")
+    for name, why in outcome.failed.items():
+        print(f"estimator {name} failed: {why}", file=sys.stderr)
 
 
 def format_estimate(e: Estimate, scale_m: float | None, symbol: str) -> str:
@@ -155,15 +179,16 @@ def format_estimate(e: Estimate, scale_m: float | None, symbol: str) -> str:
     return f"{line}   [{e.method}]"
 
 
-def write_results(outdir: Path, name: str, estimates: list[Estimate], scale_m: float | None,
-                  inputs: dict) -> Path:
-    """Write ``outdir/name.json`` atomically: the inputs used and every estimate."""
+def write_results(outdir: Path, name: str, estimates: Mapping[str, Estimate],
+                  scale_m: float | None, inputs: dict) -> Path:
+    """Write ``outdir/name.json`` atomically (:func:`sedtrack.io.write_json`): the inputs
+    used and every estimate, each with its method's name (``"method_name"``, as
+    ``--methods`` spells it)."""
     rows = []
-    for e in estimates:
-        row = e.as_dict()
+    for method, e in estimates.items():
+        row = {"method_name": method, **e.as_dict()}
         if scale_m is not None:
             row["value_m"] = e.value * scale_m
             row["sigma_m"] = e.sigma * scale_m
         rows.append(row)
-    text = json.dumps({"inputs": inputs, "estimates": rows}, indent=2, sort_keys=True)
-    return io.write_text(outdir / f"{name}.json", text + "\n")
+    return io.write_json(outdir / f"{name}.json", {"inputs": inputs, "estimates": rows})

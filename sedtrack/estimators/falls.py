@@ -9,8 +9,8 @@ estimators):
   (:func:`model.sphere_plane.normal_mobility`);
 * inverted pair (eq. 3.2): x = ξ, k = 2(1 − λ²γ)u1⁰/((1 + λ)a1) (eq. 2.12 at θ = π), m = L —
   the leading-order L = L1 ξ of (3.2) (with L1 absorbed into k), or the exact L(ξ):
-  :func:`model.hydrodynamics.relative_mobility` when it exists, and for λ = 1 the exact
-  equal-sphere L = x11a − x12a of :mod:`model.approaching_spheres` (any γ).
+  :func:`model.hydrodynamics.relative_mobility` (for λ = 1 it is checked in the tests
+  against the equal-sphere L = x11a − x12a of :mod:`model.approaching_spheres`).
 
 The fall is k(t − t0) = G(x) − G(x0) with G(x) = ∫ dx/m(x).  A :class:`FallLaw`
 tabulates G once on a grid in u = ln x (six-point Gauss–Legendre panels,
@@ -147,25 +147,12 @@ def pair_leading_order() -> FallLaw:
 
 def exact_pair_mobility(lam: float, gamma: float):
     """(L(ξ) vectorised, source name) for the exact inverted-pair law at size ratio λ, γ."""
-    try:
-        from model.hydrodynamics import relative_mobility
-    except ImportError:
-        relative_mobility = None
-    if relative_mobility is not None:
-        def mob(xi):
-            return np.asarray(relative_mobility(lam, gamma, 2.0 + np.asarray(xi)))[0]
+    from model.hydrodynamics import relative_mobility
 
-        return mob, "model.hydrodynamics.relative_mobility"
-    if abs(lam - 1.0) > 1e-12:
-        raise ValueError(
-            f"the exact two-sphere L(ξ) for lam = {lam:g} needs "
-            "model.hydrodynamics.relative_mobility, which is not available yet; "
-            "only lam = 1 (model.approaching_spheres) can be used now"
-        )
-    from model.approaching_spheres import relative_mobility as equal_l
+    def mob(xi):
+        return np.asarray(relative_mobility(lam, gamma, 2.0 + np.asarray(xi)))[0]
 
-    return (lambda xi: equal_l(np.asarray(xi, dtype=float), rtol=1e-12),
-            "model.approaching_spheres (λ = 1, exact)")
+    return mob, "model.hydrodynamics.relative_mobility"
 
 
 @functools.cache

@@ -45,14 +45,15 @@ def test_plane_step_recovers_the_sample_roughness(tmp_path):
     assert {e["method"] for e in estimates} >= {"eq. (3.1) crossing times"}
     # truth.csv's xi is gap/a for a plane fall: δ0/a at rest.  The exact whole-track
     # estimator recovers δ0 within 2% on clean falls (issue 7's acceptance)
-    exact = member.summary["delta0_over_a exact fit"]
+    exact = member.summary["delta0_over_a exact"]
     assert exact == pytest.approx(truth_xi0("plane_fall"), rel=0.02)
 
 
+#: Why the inverted-pair sample has no usable ξ row now that the estimators honour the flags.
 def test_inverted_pair_step_recovers_the_sample_separation(tmp_path):
     member, outdir = run_one("inverted_pair", tmp_path)
     assert (outdir / "separation.json").exists()
-    assert member.summary["xi0 exact fit"] == pytest.approx(truth_xi0("inverted_pair"), rel=0.02)
+    assert member.summary["xi0 exact"] == pytest.approx(truth_xi0("inverted_pair"), rel=0.02)
 
 
 def test_pair_step_tracks_and_reports_the_clean_sample(tmp_path):
@@ -84,3 +85,124 @@ def test_trajectory_fits_read_a_pair_table_in_metres():
     # no upstream points: the reason, not an exception
     (_, reason), _ = trajectory_fits(pair[pair.theta > 1.0], a1, a2, 1.0, 0.02)
     assert reason.startswith("only 0 upstream points")
+
+
+def pair_encounter_fits():
+    from sedtrack.estimators import cliutil
+    from sedtrack.steps import trajectory_fits
+
+    folder = SAMPLES / "pair_encounter"
+    known = cliutil.known_values(folder)
+    truth = PAIR.validate(pd.read_csv(folder / "truth.csv"))  # the pipeline's conventions
+    return truth, known, trajectory_fits(truth, known.radius1_m, known.radius2_m, known.lam,
+                                         known.gamma)
+
+
+def test_trajectory_fits_recover_the_offset_of_a_plane_of_motion_off_the_side_view():
+    from sedtrack.trajectory_fit import relative_position
+
+    truth, known, ((_, off), (_, sep)) = pair_encounter_fits()
+    # the sample's scene: Δŷ0 = 0.5, plane of motion at azimuth ψ = 20°, the model's x along
+    # -e (motion.EncounterPath).  The measured Δx̂ is the model's, checked against the world
+    # centres independently of θ: r1 - r2 = -Δx̂ e (a1 + a2)/2, to rounding
+    half = (known.radius1_m + known.radius2_m) / 2
+    psi = math.radians(20.0)
+    dx, dz = relative_position(truth)
+    np.testing.assert_allclose(truth.x1 - truth.x2, -math.cos(psi) * dx * half, atol=1e-12)
+    np.testing.assert_allclose(truth.y1 - truth.y2, -math.sin(psi) * dx * half, atol=1e-12)
+    np.testing.assert_allclose(truth.z1 - truth.z2, dz * half, atol=1e-12)
+    assert off.converged, off.warnings
+    assert abs(off["offset"].value - 0.5) < 0.01  # issue 8: Δŷ0 within 0.01
+    # the truth has no noise: the free separation fits it to far below a pixel (1/3000 m
+    # = 0.1 mean radius); the residue is the model's interpolation and tolerances
+    assert sep.converged, sep.warnings
+    assert math.sqrt(sep.chisqr / sep.ndata) * 1e-3 < 1e-3  # rms of Δx̂ (σ = 1e-3)
+
+
+def test_a_fit_on_a_bound_is_not_put_into_the_summary_as_converged():
+    from sedtrack.steps import fit_status, trajectory_fits
+
+    truth, known, ((_, off), _) = pair_encounter_fits()
+    assert fit_status(off) == "converged"
+    # mirrored (the old sign error): no Δŷ0 ≥ 0 fits the approach, the offset ends on its
+    # lower bound; pair_step copies only "converged" values into the summary
+    mirrored = truth.assign(theta=-truth.theta)
+    (_, bad), _ = trajectory_fits(mirrored, known.radius1_m, known.radius2_m, known.lam,
+                                  known.gamma)
+    assert not isinstance(bad, str)
+    assert bad.at_bound == ("offset",) and not bad.converged
+    assert fit_status(bad) == "at bound: offset"
+    assert fit_status("only 0 upstream points") == "failed: only 0 upstream points"
+
+
+def test_roughness_command_and_step_agree_on_the_same_folder(tmp_path, capsys):
+    # review D3: `sedtrack run` and `sedtrack roughness` run one workflow
+    # (sedtrack.estimators.workflow): same methods, same defaults, the same numbers
+    from sedtrack.cli import main
+
+    member, outdir = run_one("plane_fall", tmp_path / "run")
+    assert main(["roughness", str(SAMPLES / "plane_fall"), "--pair", str(outdir / PAIR_TABLE),
+                 "-o", str(tmp_path / "cli")]) == 0
+    written = capsys.readouterr().out.strip().splitlines()[-1]
+    assert written.startswith("written ")
+    cli = json.loads(Path(written.removeprefix("written ")).read_text())
+    step = json.loads((outdir / "roughness.json").read_text())
+    # every method runs on this folder, and each gives the step's number exactly
+    methods = {e["method_name"]: e for e in cli["estimates"]}
+    assert set(methods) == {"paper", "lubrication", "exact"}
+    for method, e in methods.items():
+        assert member.summary[f"{e['quantity']} {method}"] == e["value"]
+    assert cli["estimates"] == step["estimates"]
+    # the same inputs and defaults (ξ1, ξ2, noise, t0, σ_t0, rows dropped), bar the path
+    assert {k: v for k, v in cli["inputs"].items() if k != "pair_table"} == step["inputs"]
+    assert member.summary["rows dropped"] == cli["inputs"]["rows_dropped"]
+
+
+def test_separation_command_and_step_agree_on_a_synthetic_pair_table(tmp_path, capsys,
+                                                                     monkeypatch):
+    # D3 for the inverted pair: the step on a pair table already in place (tracking
+    # replaced by a no-op), with a MISSING row and a FIT-flagged wild row that both paths
+    # must drop
+    from sedtrack import steps
+    from sedtrack.cli import main
+    from sedtrack.estimators import falls
+    from sedtrack.scene import ExperimentSphere, write_experiment
+    from sedtrack.tracking.flags import Quality
+    from tests.estimators.conftest import (
+        GAMMA,
+        PX_M,
+        RADIUS_M,
+        RHO_HEAVY,
+        RHO_LIGHT,
+        U0_M_S,
+        pair_track,
+    )
+    from tests.estimators.test_commands import _experiment
+
+    folder, outdir = tmp_path / "inverted-01", tmp_path / "out"
+    write_experiment(folder, _experiment(
+        "inverted-pair", (ExperimentSphere(1, RADIUS_M, RHO_HEAVY),
+                          ExperimentSphere(2, RADIUS_M, RHO_LIGHT)), 5.0))
+    t, xi = pair_track(0.0057, falls.pair_exact(1.0, GAMMA),
+                       falls.pair_rate(1.0, GAMMA, U0_M_S, RADIUS_M),
+                       noise=0.05 * PX_M / RADIUS_M, seed=5)
+    table = falls.inverted_pair_table(t, xi, RADIUS_M, RADIUS_M)
+    table.loc[80, ["xi", "quality"]] = [math.nan, int(Quality.MISSING)]
+    table.loc[90, ["xi", "quality"]] = [0.9, int(Quality.FIT)]
+    outdir.mkdir()
+    table.to_csv(outdir / PAIR_TABLE, index=False)
+    monkeypatch.setattr(steps, "track_into", lambda folder, outdir: {"warnings": []})
+    summary = steps.inverted_pair_step(folder, outdir, {})
+    assert main(["separation", str(folder), "--pair", str(outdir / PAIR_TABLE),
+                 "-o", str(tmp_path / "cli")]) == 0
+    written = capsys.readouterr().out.strip().splitlines()[-1]
+    cli = json.loads(Path(written.removeprefix("written ")).read_text())
+    step = json.loads((outdir / "separation.json").read_text())
+    assert {e["method_name"] for e in cli["estimates"]} == {"paper", "leading", "exact"}
+    for e in cli["estimates"]:
+        assert summary[f"xi0 {e['method_name']}"] == e["value"]
+    assert cli["estimates"] == step["estimates"]
+    assert {k: v for k, v in cli["inputs"].items() if k != "pair_table"} == step["inputs"]
+    assert summary["rows dropped"] == cli["inputs"]["rows_dropped"] == 2
+    # the exact law on an exact fall: ξ0 within 2% (issue 7's acceptance)
+    assert summary["xi0 exact"] == pytest.approx(0.0057, rel=0.02)

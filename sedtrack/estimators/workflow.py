@@ -1,0 +1,154 @@
+"""The two estimates as one call each, shared by ``sedtrack roughness``/``separation``
+and the batch steps (``sedtrack run``), so both use the same methods and defaults.
+
+Each takes a pair table (:data:`sedtrack.schema.PAIR`), keeps only the rows whose
+quality flags leave the estimated column usable (:func:`sedtrack.pair_report.usable`:
+no MISSING, BORDER, OCCLUDED, FIT or IDENTITY flag) and whose value is finite, and runs
+the chosen estimators on them:
+
+- :func:`roughness`: δ0/a of a sphere–plane fall from z1(t) — ``paper`` (eq. 3.1
+  crossing times), ``lubrication`` and ``exact`` (whole-track fits with the law behind
+  eq. 3.1 and Brenner's 1961 mobility);
+- :func:`separation`: ξ0 of an inverted pair from ξ(t) — ``paper`` (eq. 3.2 at the levels
+  ξ1, ξ2, default the paper's 0.05 and 0.10), ``leading`` (fit of the law behind eq. 3.2
+  up to ξ2) and ``exact`` (fit with the exact two-sphere L(ξ), needs λ and γ).
+
+An estimator that refuses the track (ValueError) is recorded with its reason instead
+of stopping the others.  The estimator modules are imported when an estimate is made,
+so the command line can read the method names without loading lmfit.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from sedtrack.estimators.formulas import Estimate
+
+#: Estimators of :func:`roughness`, in the order they run.
+ROUGHNESS_METHODS = ("paper", "lubrication", "exact")
+#: Estimators of :func:`separation`, in the order they run.
+SEPARATION_METHODS = ("paper", "leading", "exact")
+#: The paper's levels of eq. (3.2).
+XI1, XI2 = 0.05, 0.10
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """Estimates by method, the reasons of those that failed, and the rows used/dropped."""
+
+    estimates: dict[str, Estimate]
+    failed: dict[str, str]
+    rows_used: int
+    rows_dropped: int
+
+    def record(self) -> dict:
+        """What the result files keep besides the estimates: rows and failures."""
+        return {"rows_used": self.rows_used, "rows_dropped": self.rows_dropped,
+                "failed": dict(self.failed)}
+
+
+def usable_track(table: pd.DataFrame, col: str) -> tuple[np.ndarray, np.ndarray, int]:
+    """(t, ``col``, rows dropped): the rows with usable flags and a finite value."""
+    from sedtrack.pair_report import usable
+
+    keep = usable(table, col) & np.isfinite(table[col].to_numpy(dtype=float))
+    return (table["t"].to_numpy()[keep], table[col].to_numpy(dtype=float)[keep],
+            int(keep.size - np.count_nonzero(keep)))
+
+
+def _run(jobs: Mapping[str, Callable[[], Estimate]], methods: Sequence[str],
+         allowed: tuple[str, ...], table: pd.DataFrame, rows_used: int
+         ) -> tuple[dict[str, Estimate], dict[str, str]]:
+    unknown = sorted(set(methods) - set(allowed))
+    if unknown or not methods:
+        raise ValueError(f"methods = {list(methods)!r}: choose from {', '.join(allowed)}")
+    done, failed = {}, {}
+    for name in allowed:
+        if name in methods:
+            try:
+                done[name] = jobs[name]()
+            except ValueError as err:
+                failed[name] = str(err)
+                if rows_used == 0:
+                    from sedtrack.tracking.flags import describe
+
+                    flags = describe(int(np.bitwise_or.reduce(table["quality"].to_numpy())))
+                    failed[name] += (f" (no usable row: all {len(table)} dropped; flags "
+                                     f"seen: {flags or 'none'})")
+    return done, failed
+
+
+def roughness(table: pd.DataFrame, radius_m: float, t0: float, sigma_t0: float,
+              methods: Sequence[str] = ROUGHNESS_METHODS, noise_m: float | None = None,
+              u0_m_s: float | None = None) -> Outcome:
+    """δ0/a of a sphere–plane fall (eq. 3.1 and the whole-track fits) from a pair table.
+
+    Parameters
+    ----------
+    table : DataFrame
+        Pair table; its ``z1`` column (m) and ``quality`` flags are read.
+    radius_m, t0, sigma_t0 : float
+        Sphere radius (m), inversion instant and its 1σ (s).
+    methods : sequence of str
+        Subset of :data:`ROUGHNESS_METHODS`.
+    noise_m, u0_m_s : float, optional
+        Tracking noise of z1 (m; estimated when omitted) and a measured Stokes velocity
+        (m/s; fixes it in the fits, free when omitted).
+    """
+    from sedtrack.estimators import falls, fits, tracks
+
+    t, z, dropped = usable_track(table, "z1")
+    jobs = {
+        "paper": lambda: tracks.roughness_from_track(t, z, radius_m, t0, sigma_t0, noise_m),
+        "lubrication": lambda: fits.fit_plane_fall(t, z, radius_m, t0, sigma_t0,
+                                                   falls.plane_lubrication(), noise_m, u0_m_s),
+        "exact": lambda: fits.fit_plane_fall(t, z, radius_m, t0, sigma_t0,
+                                             falls.plane_brenner(), noise_m, u0_m_s),
+    }
+    done, failed = _run(jobs, methods, ROUGHNESS_METHODS, table, int(t.size))
+    return Outcome(done, failed, int(t.size), dropped)
+
+
+def separation(table: pd.DataFrame, t0: float, sigma_t0: float,
+               methods: Sequence[str] = SEPARATION_METHODS, xi1: float = XI1,
+               xi2: float = XI2, noise: float | None = None, lam: float | None = None,
+               gamma: float | None = None) -> Outcome:
+    """ξ0 of an inverted pair (eq. 3.2, corrected, and the whole-track fits) from a pair table.
+
+    Parameters
+    ----------
+    table : DataFrame
+        Pair table; its ``xi`` column and ``quality`` flags are read.
+    t0, sigma_t0 : float
+        Inversion instant and its 1σ (s).
+    methods : sequence of str
+        Subset of :data:`SEPARATION_METHODS`.
+    xi1, xi2 : float
+        Levels of eq. (3.2) (the paper's 0.05, 0.10); ξ2 also ends the leading-order fit.
+    noise : float, optional
+        Tracking noise of ξ (estimated when omitted).
+    lam, gamma : float, optional
+        λ = a2/a1 and γ = (ρ2 − ρ)/(ρ1 − ρ); without them ``exact`` fails with a reason.
+    """
+    from sedtrack.estimators import falls, fits, tracks
+
+    t, xi, dropped = usable_track(table, "xi")
+
+    def exact() -> Estimate:
+        if lam is None or gamma is None or not (np.isfinite(lam) and np.isfinite(gamma)):
+            raise ValueError(f"the exact law needs finite lam and gamma, got lam = {lam!r}, "
+                             f"gamma = {gamma!r} (experiment.toml, or --lam/--gamma)")
+        return fits.fit_pair_fall(t, xi, t0, sigma_t0, falls.pair_exact(lam, gamma), noise)
+
+    jobs = {
+        "paper": lambda: tracks.separation_from_track(t, xi, t0, sigma_t0, xi1, xi2, noise),
+        "leading": lambda: fits.fit_pair_fall(t, xi, t0, sigma_t0, falls.pair_leading_order(),
+                                              noise, xi_max=xi2),
+        "exact": exact,
+    }
+    done, failed = _run(jobs, methods, SEPARATION_METHODS, table, int(t.size))
+    return Outcome(done, failed, int(t.size), dropped)
