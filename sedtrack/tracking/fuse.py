@@ -275,8 +275,12 @@ def _sample(tk, y, qk, t):
         far = np.minimum(near, prev) > period * 1.01
         flags |= np.where(far, int(Quality.SYNC), 0)
         out = np.where(far, np.nan, out)
-    # the top-view flags of the nearest top frame
+    # where the top view lost this sphere in its nearest frame there is no y (the caller
+    # flags DEPTH), but the side view's x and z still stand: no MISSING on the pair row
     if len(tk):
-        idx = np.clip(np.searchsorted(tk, t), 0, len(tk) - 1)
-        flags |= qk[idx] & int(Quality.OCCLUDED | Quality.MISSING | Quality.BORDER)
+        after = np.clip(np.searchsorted(tk, t), 0, len(tk) - 1)
+        before = np.clip(after - 1, 0, len(tk) - 1)
+        idx = np.where(np.abs(tk[before] - t) < np.abs(tk[after] - t), before, after)
+        lost = (qk[idx] & int(Quality.OCCLUDED | Quality.MISSING | Quality.BORDER)) != 0
+        out = np.where(lost, np.nan, out)
     return out, flags

@@ -92,6 +92,25 @@ def test_without_top_view_depth_is_flagged():
     assert np.isnan(info["time_offset_s"])
 
 
+def test_a_sphere_the_top_view_lost_spoils_only_y():
+    """A top-view loss (a vertical pair hides the lower sphere) gives DEPTH, never MISSING:
+    x and z come from the side view, which still sees both spheres."""
+    t = np.arange(60) / 30.0
+    heavy, light, th = _motion(t)
+    top = _tracks(TOP, (heavy, light), t, key="track", ids=(0, 1))
+    hidden = (top.track == 1) & (top.frame >= 40)
+    top.loc[hidden, ["x_px", "y_px"]] = np.nan
+    top.loc[hidden, "quality"] = int(Quality.MISSING)
+    pair, _ = pair_table(_tracks(SIDE, (heavy, light), t), SIDE, (A, A), top, TOP,
+                         time_offset_s=0.0)
+    lost = pair.t >= t[40]
+    assert not (pair.quality & int(Quality.MISSING)).any()
+    assert (pair.quality[lost] & int(Quality.DEPTH) > 0).all() and pair.y2[lost].isna().all()
+    assert (pair.quality[~lost] == 0).all()
+    np.testing.assert_allclose(pair.gap, 5e-5, atol=1e-9)
+    np.testing.assert_allclose(pair.theta, th, atol=1e-9)
+
+
 def test_view_validation_names_the_field():
     with pytest.raises(ValueError, match="scale_px_per_m"):
         View("side", (10, 10), (0.0, 1.0))
