@@ -73,7 +73,7 @@ def validate_s(s) -> np.ndarray:
         raise ValueError(f"s must be finite and > 2 (s = 2r/(a1+a2)), got {s!r}") from None
     if arr.size == 0 or not np.all(np.isfinite(arr)) or np.any(arr <= 2.0):
         bad = arr[~(np.isfinite(arr) & (arr > 2.0))] if arr.size else arr
-        shown = bad.ravel()[0] if bad.size else s
+        shown = float(bad.ravel()[0]) if bad.size else s
         raise ValueError(f"s must be finite and > 2 (s = 2r/(a1+a2)), got {shown!r}")
     return arr
 

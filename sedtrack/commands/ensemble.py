@@ -103,7 +103,9 @@ def register(subparsers) -> None:
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--xi-L", dest="xi_L", type=float, required=True,
                    help="large bump height 2δL/(a1+a2)")
-    p.add_argument("--xi-S", dest="xi_S", type=float, help="small bump height 2δS/(a1+a2)")
+    p.add_argument("--xi-S", dest="xi_S", type=float, required=True,
+                   help="small bump height 2δS/(a1+a2) (the ensemble starts every run from "
+                        "the bump envelope, which needs it)")
     p.add_argument("--phi-L", dest="phi_L", type=float, required=True,
                    help="large bump spacing (deg)")
     p.add_argument("--gamma", type=float, required=True, help="(ρ2 − ρ)/(ρ1 − ρ)")
