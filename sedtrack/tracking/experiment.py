@@ -55,6 +55,12 @@ def read_setup(folder: str | Path) -> TrackingSetup:
     """Read what tracking needs from ``folder/experiment.toml``."""
     folder = Path(folder)
     exp = read_experiment(folder)
+    for c in exp.cameras:
+        if c.pinhole_distance_m is not None:
+            raise ValueError(
+                f"{folder / 'experiment.toml'}: cameras.{c.name}.pinhole_distance_m is set, "
+                "but tracking converts pixels to metres for orthographic cameras only; "
+                "a pinhole view would be measured as if orthographic")
     cams = {
         c.name: TrackedCamera(
             View(c.name, tuple(int(v) for v in c.resolution),

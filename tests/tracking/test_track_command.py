@@ -162,3 +162,14 @@ def test_unwritable_output_is_reported_and_the_others_go_on(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "blocked: failed:" in err and "Traceback" not in err
     assert (out / "good" / "pair.csv").is_file()
+
+
+def test_a_pinhole_camera_is_refused_not_measured_as_orthographic(tmp_path, capsys):
+    folder = tmp_path / "pinhole"
+    make_folder(folder)
+    toml = (folder / "experiment.toml").read_text()
+    (folder / "experiment.toml").write_text(
+        toml.replace("[cameras.side]\n", "[cameras.side]\npinhole_distance_m = 0.5\n"))
+    assert main(["track", str(folder)]) == 1
+    assert "pinhole_distance_m" in capsys.readouterr().err
+    assert not (folder / "sedtrack" / "pair.csv").exists()
