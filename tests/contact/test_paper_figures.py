@@ -6,6 +6,7 @@ Every simulation here is also checked to be physically sensible (helpers.assert_
 from __future__ import annotations
 
 import math
+import sys
 
 import pytest
 
@@ -68,6 +69,20 @@ def test_fig4_squeeze_as_printed_misses_the_printed_triples():
     assert abs(row.xi - 0.015) > 0.008
 
 
+def test_fig4_free_flight(fig4):
+    """Figure 4's one free flight (LC → CS) spans the printed Δθ = 1.0° and Δβ1 = −0.6°.
+
+    This is the only printed check of the NC rates (eq. 2.12 and ω̂1 − ω̂), which decide
+    figure 12's threshold.  Tolerance: each printed angle is rounded to 0.1°, so a
+    difference of two carries up to 0.1°; 0.05° more for the paper's integration.
+    """
+    ev = fig4.events.set_index("label")
+    d_theta = math.degrees(ev.theta["CS"] - ev.theta["LC"])
+    d_beta = math.degrees(ev.beta1["CS"] - ev.beta1["LC"])
+    assert abs(d_theta - 1.0) <= 0.15
+    assert abs(d_beta - (-0.6)) <= 0.15
+
+
 def test_fig4_omega1_negative_band(fig4):
     """§4.1: ω1 < 0 for 17.6° < θ < 26.4°; within 1° (read from a printed figure)."""
     path = fig4.path
@@ -107,6 +122,32 @@ def test_fig6_friction_raises_every_transition():
     for label in ("LC", "CS", "CSL", "CL"):
         angles = [first(ev, label) for ev in runs]
         assert angles == sorted(angles), label
+
+
+@pytest.mark.parametrize("mu_f", [0.15, 0.20])
+def test_fig6_held_slip_angle_is_corrected_2_51(mu_f):
+    """The rigid → sliding angle of CSL is (2.51) with numerator C, not C·μf.
+
+    (2.51) has no β1, so it holds wherever the bump is held; figure 6's slip inside CSL
+    must sit at the corrected closed form evaluated at ξS with the paper closure's own
+    k's (an independent formula, not the stage solve), while the printed form puts it
+    some 30° too early (6.5° at μf = 0.15, before CSL begins at 34°).  Event location
+    is exact to the solver tolerance (rtol 1e-8): 1e-6 degree is ample.
+    """
+    from model.contact.hydro import Hydro
+    from tests.contact.oracles import alphas, theta_slip_held
+
+    result = run(mu_f=mu_f)
+    ev = result.events
+    slip = ev[(ev.label == "S") & (ev.from_stage == "CSL")]
+    assert len(slip) == 1
+    p = result.params
+    hydro = Hydro(p)
+    a = alphas(hydro.at(p.xi_S).coef.k, p.lam)
+    closed = math.degrees(theta_slip_held(a, p.lam, p.gamma, hydro.L1, p.mu_f))
+    printed = math.degrees(theta_slip_held(a, p.lam, p.gamma, hydro.L1, p.mu_f, printed=True))
+    assert abs(math.degrees(slip.theta.iloc[0]) - closed) <= 1e-6
+    assert closed - printed > 25.0
 
 
 def test_fig8_large_bump_height():
@@ -152,13 +193,36 @@ def _small_bump_contact(theta0):
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "figure 12: the paper closure loses small-bump contact above θ0 ≈ 36°, not 46°: "
-    "after LC the approaching second bump is met from NC at ξ just above ξS (0.0089 "
-    "at θ0 = 40°); ignoring that bump in NC would give ≈ 46–50° but lets it pass "
-    "through sphere 2, and figure 9's ξS = 0.002 case shows the paper does meet bumps "
-    "from NC. See reports/paper/README.md."))
+    "figure 12: the paper closure loses small-bump contact above θ0 = 36.2°, not 46° "
+    "(42° fails): after LC the next bump meets the free pair before the gap reaches ξS "
+    "(least ξ = 1.11 ξS at θ0 = 40°, 1.18 at 42°; the gap would have to close 20% "
+    "faster in ln ξ at 42°). No reading that keeps figures 4, 6, 8-11 reaches 42-50°: "
+    "μf 0.10-0.20 gives 35.5-36.6°, full lubrication order 33.8° (breaks fig 4), the "
+    "printed squeeze 39.9° (breaks figs 4, 6, 8), κ = 1.75 41.3° (breaks fig 4), "
+    "κ = 1.5 45.1° (breaks figs 4, 8, 9, 10), ignoring bumps met from NC ≈ 49° (bump "
+    "inside sphere 2; breaks fig 9); 'ξ within 20% of ξS' 42.6° is no contact. "
+    "reports/paper/README.md, 'Figure 12's threshold'."))
 def test_fig12_threshold_46_degrees():
     assert _small_bump_contact(42.0) and not _small_bump_contact(50.0)
+
+
+def test_fig12_ignoring_bumps_met_from_nc_is_not_a_reading(monkeypatch):
+    """Dropping the NC → bump exit would let figure 12 keep small-bump contact to θ0 ≈ 49°,
+    but only by passing the approaching bump through the light sphere: at θ0 = 46° the
+    pair lands on the small bumps (CS) where that bump's profile is ≈ 3 ξS, and figure
+    9's ξS = 0.002 run (LC, then a bump met from NC: CL) loses its CL."""
+    module = sys.modules["model.contact.simulate"]
+    exits = module.guards
+    monkeypatch.setattr(module, "guards", lambda *a, **k: [
+        g for g in exits(*a, **k) if g.kind != "touch"])
+    result = simulate(params(), D(46), 0.0)
+    p = result.params
+    cs = result.events[result.events.label == "CS"]
+    assert len(cs) == 1  # small-bump contact now, where the closure has none
+    inside = p.profile(cs.beta1.iloc[0] + p.phi_L)  # the next bump, at β1 + ΦL
+    assert inside > 2.5 * p.xi_S  # ≈ 0.025 against ξS = 0.008
+    low = simulate(params(xi_S=0.002), D(10), 0.0).stage_sequence()
+    assert "CL" not in low[: low.index("CS")]
 
 
 def test_fig12_small_bump_contact_disappears_with_theta0():
