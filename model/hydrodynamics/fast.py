@@ -173,10 +173,13 @@ def _panel_coefficients(lam: float, terms: int, edges: np.ndarray, to_s, from_s,
     out = np.empty((edges.size - 1, DEGREE + 1, len(MOBILITY_NAMES)))
     for p in range(edges.size - 1):
         block = vals[p * (DEGREE + 1): (p + 1) * (DEGREE + 1)]
-        cheb = chebyshev.chebfit(z[p], block, DEGREE)
-        for f in range(block.shape[1]):
-            out[p, :, f] = chebyshev.cheb2poly(cheb[:, f])
+        out[p] = _CHEB_TO_MONOMIAL @ chebyshev.chebfit(z[p], block, DEGREE)
     return out
+
+
+#: Chebyshev-to-monomial coefficient map of degree DEGREE (column k: T_k in powers of z).
+_CHEB_TO_MONOMIAL = np.array([np.pad(chebyshev.cheb2poly(row), (0, DEGREE - k))
+                              for k, row in enumerate(np.eye(DEGREE + 1))]).T
 
 
 def build_fast_mobility(lam, terms: int = DEFAULT_TERMS) -> FastMobility:

@@ -8,9 +8,11 @@ Normalisation (J&O eqs. 1.6–1.8): with d the unit vector from sphere 1 to sphe
 
 F, L the force and torque the spheres exert on the fluid.  Each function is a twin-
 multipole series (:mod:`.twin_multipole`) summed with its lubrication singularity
-subtracted (:mod:`.series`); below ξ = ``XI_LUBRICATION`` the near-contact forms
+subtracted (:mod:`.series`), and in the hard band, below ξ ≈ 22.5/K, its remainder from
+the near-contact expansion matched to the converged series (:func:`.series.remainder_expansion`);
+below ξ = ``XI_LUBRICATION`` the near-contact forms
 g1/ξ + g2 ln ξ⁻¹ + A + g3 ξ ln ξ⁻¹ (J&O 3.17, 4.15, 5.5, 7.9) plus the O(ξ) term B ξ are
-returned, with A and B taken from the same series at contact
+returned, with A and B taken from the same matched expansion
 (:func:`.series.contact_value`).  The 22 and 21 functions follow from the exchange
 relations X^A_22(λ) = X^A_11(1/λ), Y^B_22(λ) = −Y^B_11(1/λ),
 Y^B_21(λ) = −Y^B_12(1/λ), … (J&O eq. 1.9).
@@ -24,12 +26,25 @@ near-contact constants are taken from that sum at ξ = ``XI_LUBRICATION``.
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
+from functools import lru_cache
 
 import numpy as np
 
 from model.hydrodynamics.lubrication import amplitudes
-from model.hydrodynamics.series import SUBTRACT_BELOW, contact_value, pole_basis, series_value
-from model.hydrodynamics.twin_multipole import DEFAULT_TERMS, twin_multipole_coefficients
+from model.hydrodynamics.series import (
+    SUBTRACT_BELOW,
+    RemainderExpansion,
+    contact_value,
+    match_weight,
+    pole_basis,
+    remainder_expansion,
+    series_value,
+)
+from model.hydrodynamics.twin_multipole import (
+    DEFAULT_TERMS,
+    clear_cache,
+    twin_multipole_coefficients,
+)
 
 #: Below this gap ξ = s − 2 the lubrication forms replace the series.
 XI_LUBRICATION = 1e-6
@@ -158,6 +173,36 @@ def _table(lam: float) -> dict[str, tuple[float, str, bool, int, tuple]]:
     }
 
 
+@lru_cache(maxsize=64)
+def remainder_expansions(lam: float, terms: int = DEFAULT_TERMS
+                         ) -> dict[str, RemainderExpansion]:
+    """Matched near-contact expansion of every resistance series (cached per λ, K)."""
+    coeffs = twin_multipole_coefficients(float(lam), terms)
+    weight = match_weight(float(lam), terms)
+    out = {}
+    for name, (_, family, at_inv, parity, amps) in _table(float(lam)).items():
+        fam = getattr(coeffs, family)
+        out[name] = remainder_expansion(fam.inv if at_inv else fam.lam, parity, amps, weight)
+    return out
+
+
+def clear_caches() -> None:
+    """Forget cached coefficients and matched expansions (for timing a cold build)."""
+    clear_cache()
+    remainder_expansions.cache_clear()
+
+
+def _series_inputs(lam: float, terms: int, matched: bool):
+    """name → (pref, coefficients, parity, amplitudes, expansion or None)."""
+    coeffs = twin_multipole_coefficients(float(lam), terms)
+    expansions = remainder_expansions(float(lam), terms) if matched else {}
+    out = {}
+    for name, (pref, family, at_inv, parity, amps) in _table(float(lam)).items():
+        fam = getattr(coeffs, family)
+        out[name] = (pref, fam.inv if at_inv else fam.lam, parity, amps, expansions.get(name))
+    return out
+
+
 @dataclass(frozen=True)
 class NearContactForm:
     """pref·(h1/ξ + h2 ln ξ⁻¹ + A + h3 ξ ln ξ⁻¹ + Bξ): one resistance function near contact.
@@ -177,13 +222,16 @@ class NearContactForm:
                             + h3 * xi_log_inv_xi + self.linear * xi)
 
 
-def near_contact_forms(lam: float, terms: int = DEFAULT_TERMS) -> dict[str, NearContactForm]:
-    """Near-contact forms of all resistance functions (J&O 3.17, 4.15, 5.5, 7.9)."""
-    coeffs = twin_multipole_coefficients(float(lam), terms)
+def near_contact_forms(lam: float, terms: int = DEFAULT_TERMS,
+                       matched: bool = True) -> dict[str, NearContactForm]:
+    """Near-contact forms of all resistance functions (J&O 3.17, 4.15, 5.5, 7.9).
+
+    ``matched=False`` takes A and B from the truncated sums instead of the matched
+    expansion (for the convergence study only).
+    """
     out = {}
-    for name, (pref, family, at_inv, parity, amps) in _table(float(lam)).items():
-        fam = getattr(coeffs, family)
-        const, linear = contact_value(fam.inv if at_inv else fam.lam, parity, amps)
+    for name, (pref, c, parity, amps, expansion) in _series_inputs(lam, terms, matched).items():
+        const, linear = contact_value(c, parity, amps, expansion)
         out[name] = NearContactForm(pref, amps, const, linear)
     # X^C: constant and linear term matched to the exact sum at ξ0 and 2ξ0 (h1 = h2 = 0);
     # the neglected O(ξ² ln ξ⁻¹) terms make them good to ~ξ0² ln ξ0⁻¹ and ~ξ0 ln ξ0⁻¹.
@@ -197,37 +245,38 @@ def near_contact_forms(lam: float, terms: int = DEFAULT_TERMS) -> dict[str, Near
     return out
 
 
-def _value(pref, c, parity, amps, s, xi, lub, form) -> np.ndarray:
+def _value(pref, c, parity, amps, expansion, s, xi, lub, form) -> np.ndarray:
     """One resistance function: series where ξ ≥ XI_LUBRICATION, near-contact form below."""
     val = np.empty_like(s)
     if np.any(~lub):
-        val[~lub] = pref * series_value(c, parity, amps, s[~lub])
+        val[~lub] = pref * series_value(c, parity, amps, s[~lub], expansion=expansion)
     if np.any(lub):
         x = xi[lub]
         val[lub] = form.value(1.0 / x, -np.log(x), -x * np.log(x), x)
     return val
 
 
-def resistance_functions(lam: float, s, terms: int = DEFAULT_TERMS) -> ResistanceFunctions:
+def resistance_functions(lam: float, s, terms: int = DEFAULT_TERMS,
+                         matched: bool = True) -> ResistanceFunctions:
     """All resistance functions at size ratio ``lam`` and separations ``s`` (array, s > 2).
 
     Inputs are assumed validated (see :func:`model.hydrodynamics.mobility_functions`).
+    ``matched=False`` sums the truncated series down to ξ = XI_LUBRICATION instead of
+    using the matched near-contact expansion (for the convergence study only).
     """
     s = np.atleast_1d(np.asarray(s, dtype=float))
-    coeffs = twin_multipole_coefficients(float(lam), terms)
     xi = s - 2.0
     lub = xi < XI_LUBRICATION
-    forms = near_contact_forms(lam, terms) if np.any(lub) else {}
+    forms = near_contact_forms(lam, terms, matched) if np.any(lub) else {}
     out = {}
     regular = {}
-    for name, (pref, family, at_inv, parity, amps) in _table(float(lam)).items():
-        fam = getattr(coeffs, family)
-        c = fam.inv if at_inv else fam.lam
-        out[name] = _value(pref, c, parity, amps, s, xi, lub, forms.get(name))
-        if family == "xa":  # the same without the ξ⁻¹ part, for XAPole
+    for name, (pref, c, parity, amps, expansion) in _series_inputs(lam, terms, matched).items():
+        out[name] = _value(pref, c, parity, amps, expansion, s, xi, lub, forms.get(name))
+        if name.endswith("A") and name.startswith("X"):  # without the ξ⁻¹ part, for XAPole
             reg = np.empty_like(s)
             if np.any(~lub):
-                reg[~lub] = series_value(c, parity, amps, s[~lub], without_pole=True)
+                reg[~lub] = series_value(c, parity, amps, s[~lub], without_pole=True,
+                                         expansion=expansion)
             if np.any(lub):
                 x = xi[lub]
                 reg[lub] = forms[name].value(0.0, -np.log(x), -x * np.log(x), x) / pref

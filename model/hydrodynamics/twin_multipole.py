@@ -124,7 +124,10 @@ class _Recurrence:
         h_f = np.zeros(self.k + 2)
         h_g[1: t + 1] = self.G[source][s, t - s]
         h_f[1: t + 1] = self.F[source][s, t - s]
-        rows = min(self.k - t - shift, self.k + 1) + 1  # targets n with column ≤ K
+        # Only entries (n, c) with n + c ≤ K + 1 can reach the outputs F_1m, m ≤ K: every
+        # push raises n + c by 2n' + shift ≥ 1.  Targets (n, t + n + shift) qualify for
+        # n ≤ (K + 1 − t − shift)/2 (also column ≤ K).
+        rows = min((self.k + 1 - t - shift) // 2, self.k + 1) + 1
         if rows <= 1:
             return
         cols = t + self.rows[1:rows] + shift
@@ -204,23 +207,30 @@ def _xc_family(lam: float, terms: int) -> tuple[FamilyCoefficients, FamilyCoeffi
     """X^C from the swirl reflection equations of the module docstring."""
 
     def solve(mu: float, nu: float) -> tuple[np.ndarray, np.ndarray]:
+        # A^(i)_m at power c is stored skewed, at [m, c + m + off], so that the sum over m
+        # for target (n, j) reads one column, j − 3 − n + off, of the skewed array.
         k = terms
         nmax = k // 3 + 2
-        a_one = np.zeros((nmax, k + 1))
-        a_two = np.zeros((nmax, k + 1))
-        a_one[0, 0] = nu**3
-        n = np.arange(nmax)[:, None]
-        m = np.arange(nmax)[None, :]
+        off = nmax + 3
+        rows = np.arange(nmax)
+        skew_one = np.zeros((nmax, k + 1 + nmax + off))
+        skew_two = np.zeros_like(skew_one)
+        skew_one[0, off] = nu**3
+        n = rows[:, None]
+        m = rows[None, :]
         lb = _log_binomial(m + n + 2.0, m.astype(float))
-        w_one = -np.exp(lb + (2 * n + 3) * np.log(nu)) * (-1.0) ** m
-        w_two = -np.exp(lb + (2 * n + 3) * np.log(mu)) * (-1.0) ** n
+        with np.errstate(over="ignore", invalid="ignore"):
+            w_one = -np.exp(lb + (2 * n + 3) * np.log(nu)) * (-1.0) ** m
+            w_two = -np.exp(lb + (2 * n + 3) * np.log(mu)) * (-1.0) ** n
+        w_one = np.where(np.isfinite(w_one), w_one, 0.0)
+        w_two = np.where(np.isfinite(w_two), w_two, 0.0)
         for j in range(1, k + 1):
-            jp = j - m - n - 3
-            ok = jp >= 0
-            jp = np.where(ok, jp, 0)
-            a_one[:, j] = np.sum(np.where(ok, w_one * a_two[m, jp], 0.0), axis=1)
-            a_two[:, j] = np.sum(np.where(ok, w_two * a_one[m, jp], 0.0), axis=1)
-        return a_one[0] / nu**3, 8.0 * a_two[0]
+            cols = j - 3 - rows + off
+            col_one = np.einsum("nm,mn->n", w_one, skew_two[:, cols])
+            col_two = np.einsum("nm,mn->n", w_two, skew_one[:, cols])
+            skew_one[rows, j + rows + off] = col_one
+            skew_two[rows, j + rows + off] = col_two
+        return skew_one[0, off: off + k + 1] / nu**3, 8.0 * skew_two[0, off: off + k + 1]
 
     mu, nu = lam / (1.0 + lam), 1.0 / (1.0 + lam)
     x11, x21 = solve(mu, nu)
@@ -234,7 +244,6 @@ def _readonly(family: FamilyCoefficients) -> FamilyCoefficients:
     return family
 
 
-@lru_cache(maxsize=64)
 def twin_multipole_coefficients(lam: float, terms: int = DEFAULT_TERMS
                                 ) -> TwinMultipoleCoefficients:
     """Series coefficients of all resistance functions for size ratio ``lam``.
@@ -244,14 +253,19 @@ def twin_multipole_coefficients(lam: float, terms: int = DEFAULT_TERMS
     lam : float
         Size ratio λ = a2/a1 > 0.
     terms : int
-        Highest power K of x = 2/s kept (default 450: about 1e-7 at s = 2.0001).
+        Highest power K of x = 2/s kept (default 450; with the matched near-contact
+        expansion of :mod:`.series`, 2e-8 at s = 2.0001 for λ = 1, ≤ 1e-5 for λ = 0.1, 10).
 
     Returns
     -------
     TwinMultipoleCoefficients
-        Cached per (λ, K); the arrays are read-only.
+        Cached per (λ, K) (however the arguments are passed); the arrays are read-only.
     """
-    lam = float(lam)
+    return _cached_coefficients(float(lam), int(terms))
+
+
+@lru_cache(maxsize=64)
+def _cached_coefficients(lam: float, terms: int) -> TwinMultipoleCoefficients:
     xa = _xa_family(lam, terms)
     pa_f, pa_g, qa_f, qa_g = _y_family(lam, terms, translation=True)
     _, _, qc_f, qc_g = _y_family(lam, terms, translation=False)
@@ -263,3 +277,8 @@ def twin_multipole_coefficients(lam: float, terms: int = DEFAULT_TERMS
         ya=_readonly(FamilyCoefficients(pa_f, pa_g)),
         yb=_readonly(FamilyCoefficients(2.0 * qa_f, 2.0 * qa_g)),
         yc=_readonly(yc), xc11=_readonly(xc11), xc21=_readonly(xc21))
+
+
+def clear_cache() -> None:
+    """Forget every cached coefficient set (for timing studies of a cold build)."""
+    _cached_coefficients.cache_clear()

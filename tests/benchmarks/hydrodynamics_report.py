@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 import os
 import platform
+import subprocess
 import sys
 import time
 import timeit
@@ -33,12 +34,18 @@ from model.hydrodynamics import (
     relative_mobility,
 )
 from model.hydrodynamics.fast import build_fast_mobility
-from model.hydrodynamics.mobility import pair_mobility_blocks
-from model.hydrodynamics.resistance import XI_LUBRICATION, near_contact_forms, resistance_functions
+from model.hydrodynamics.mobility import invert_resistance, pair_mobility_blocks
+from model.hydrodynamics.resistance import (
+    XI_LUBRICATION,
+    clear_caches,
+    near_contact_forms,
+    resistance_functions,
+)
+from model.hydrodynamics.series import MATCH_WINDOW
 from model.hydrodynamics.twin_multipole import DEFAULT_TERMS, twin_multipole_coefficients
 
 HARD_BAND = 2.0 + np.array([1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2, 0.1])
-TERMS = (100, 150, 200, 300, 450, 600)
+TERMS = (150, 300, 450, 600)
 REFERENCE_TERMS = 900
 STUDY_LAMS = (0.01, 0.1, 1.0, 10.0, 100.0)
 PLOT_LAMS = (0.1, 1.0, 10.0)
@@ -49,74 +56,146 @@ def machine() -> str:
             f"Python {platform.python_version()}")
 
 
-def _matrix(lam: float, s: np.ndarray, terms: int) -> np.ndarray:
-    m = mobility_functions(lam, s, terms)
-    return np.array([np.atleast_1d(getattr(m, k)) for k in MOBILITY_NAMES])
+def _matrix(lam: float, s: np.ndarray, terms: int, matched: bool = True) -> np.ndarray:
+    """The 17 mobility functions (rows) at ``s``: reference path, or the plain K-term sums."""
+    if matched:
+        m = mobility_functions(lam, s, terms)
+        return np.array([np.atleast_1d(getattr(m, k)) for k in MOBILITY_NAMES])
+    values = invert_resistance(lam, resistance_functions(lam, s, terms, matched=False))
+    return np.array([values[k] for k in MOBILITY_NAMES])
 
 
 def _coefficient_time(lam: float, terms: int) -> float:
     best = math.inf
     for _ in range(2):
-        twin_multipole_coefficients.cache_clear()
+        clear_caches()
         start = time.perf_counter()
         twin_multipole_coefficients(lam, terms)
         best = min(best, time.perf_counter() - start)
     return best
 
 
+def _equal_sphere_errors(terms: int, matched: bool) -> tuple[float, float]:
+    m = _matrix(1.0, HARD_BAND, terms, matched)
+    x11, x12 = m[MOBILITY_NAMES.index("x11a")], m[MOBILITY_NAMES.index("x12a")]
+    sj = np.max(np.abs((x11 + x12) * stimson_jeffery.drag_factor(HARD_BAND) - 1))
+    ap = np.max(np.abs((x11 - x12) / approaching_spheres.relative_mobility(HARD_BAND - 2.0) - 1))
+    return sj, ap
+
+
+def _relative_error(value: np.ndarray, ref: np.ndarray) -> np.ndarray:
+    """Per function: max over the band of |f − f_ref| / max|f_ref|."""
+    return np.abs(value - ref).max(axis=1) / np.abs(ref).max(axis=1)
+
+
 def terms_study() -> list[str]:
     lines = ["### Reference path: series terms K against error and time", "",
              "Error of the mobility functions over the hard band s − 2 = 1e-4 … 0.1 "
-             "(7 points).  λ = 1: relative error of x11a + x12a against Stimson & Jeffery "
-             "(1926) and of x11a − x12a against the Brenner/Maude approach solution, both "
-             "exact.  Other λ: largest |f_K − f_900| / max|f| over the 17 functions "
-             "(an estimate: the 900-term run has its own, smaller, error).  Time: the "
-             "recurrences for one λ (all families), best of 2; evaluating 10⁴ separations "
-             "then takes a further ~0.1 s.", "",
-             "| K | time (s) | λ=1 SJ | λ=1 approach | " +
-             " | ".join(f"λ={lam:g} vs 900" for lam in STUDY_LAMS if lam != 1.0) + " |",
-             "|---|---|---|---|" + "---|" * (len(STUDY_LAMS) - 1)]
-    sj = stimson_jeffery.drag_factor(HARD_BAND)
-    ap = approaching_spheres.relative_mobility(HARD_BAND - 2.0)
-    refs = {lam: _matrix(lam, HARD_BAND, REFERENCE_TERMS) for lam in STUDY_LAMS if lam != 1.0}
+             "(7 points), for the plain K-term sums (\"plain\") and for the reference "
+             "path, whose remainder below ξ = 22.5/K is the matched near-contact expansion "
+             "(\"matched\"; `model/hydrodynamics/series.py`).  λ = 1: relative error of "
+             "x11a + x12a against Stimson & Jeffery (1926) and of x11a − x12a against the "
+             "Brenner/Maude approach solution, both exact.  Other λ: largest "
+             f"|f_K − f_{REFERENCE_TERMS}| / max|f| over the 17 functions against the "
+             f"matched {REFERENCE_TERMS}-term run (an estimate: that run has its own error; "
+             "against a 1800-term run, measured once, it is 3e-7 at λ = 0.1, 10).  "
+             "Time: the recurrences for one λ (all families), best of 2.", ""]
+    head = "| K | time (s) | λ=1 SJ plain / matched | λ=1 approach plain / matched | "
+    head += " | ".join(f"λ={lam:g} plain / matched" for lam in STUDY_LAMS if lam != 1.0)
+    lines += [head + " |", "|---|---|---|---|" + "---|" * (len(STUDY_LAMS) - 1)]
+    lams = [lam for lam in STUDY_LAMS if lam != 1.0]
+    refs = {lam: _matrix(lam, HARD_BAND, REFERENCE_TERMS) for lam in STUDY_LAMS}
     per_function = {}
     for k in TERMS:
         t = _coefficient_time(1.0, k)
-        m = mobility_functions(1.0, HARD_BAND, k)
-        e_sj = np.max(np.abs((m.x11a + m.x12a) * sj - 1))
-        e_ap = np.max(np.abs((m.x11a - m.x12a) / ap - 1))
+        (sj_p, ap_p), (sj_m, ap_m) = _equal_sphere_errors(k, False), _equal_sphere_errors(k, True)
         cells = []
-        for lam, ref in refs.items():
-            err = np.abs(_matrix(lam, HARD_BAND, k) - ref).max(axis=1) / np.abs(ref).max(axis=1)
-            if k == DEFAULT_TERMS:
-                per_function[lam] = err
-            cells.append(f"{err.max():.1e}")
-        lines.append(f"| {k} | {t:.2f} | {e_sj:.1e} | {e_ap:.1e} | " + " | ".join(cells) + " |")
-    lines += ["", f"Per function at the default K = {DEFAULT_TERMS} (same measure, hard band):",
-              "", "| function | " + " | ".join(f"λ={lam:g}" for lam in per_function) + " |",
+        for lam in lams:
+            plain = _relative_error(_matrix(lam, HARD_BAND, k, False), refs[lam])
+            matched = _relative_error(_matrix(lam, HARD_BAND, k), refs[lam])
+            cells.append(f"{plain.max():.1e} / {matched.max():.1e}")
+        lines.append(f"| {k} | {t:.2f} | {sj_p:.1e} / {sj_m:.1e} | {ap_p:.1e} / {ap_m:.1e} | "
+                     + " | ".join(cells) + " |")
+    for lam in STUDY_LAMS:
+        per_function[lam] = (_relative_error(_matrix(lam, HARD_BAND, DEFAULT_TERMS, False),
+                                             refs[lam]),
+                             _relative_error(_matrix(lam, HARD_BAND, DEFAULT_TERMS), refs[lam]))
+    lines += ["", f"Per function at the default K = {DEFAULT_TERMS} (same measure, hard band; "
+              f"plain / matched, against the matched {REFERENCE_TERMS}-term run; at λ = 0.01 "
+              "and 100 the matched expansion has weight 0, see `match_weight`):", "",
+              "| function | " + " | ".join(f"λ={lam:g}" for lam in per_function) + " |",
               "|---|" + "---|" * len(per_function)]
     for i, name in enumerate(MOBILITY_NAMES):
-        lines.append(f"| {name} | " + " | ".join(f"{per_function[lam][i]:.1e}"
-                                                  for lam in per_function) + " |")
-    lines += ["", "Far from the hard band the series converge geometrically: for s ≥ 2.1 "
-              "the λ = 1 errors against the exact solutions are at round-off (≤ 3e-13).  "
-              "In the hard band the error is that of the truncated remainder series "
-              "(coefficients falling like m⁻³, with a slow cos(c√m) oscillation), largest "
-              "at contact and growing with |ln λ| (the coefficients reach their asymptotic "
-              "form only for m ≫ max(λ, 1/λ)).  With the default K the issue's full "
-              "accuracy (≈1e-8) holds for the X^A functions at 0.1 ≤ λ ≤ 10, for the X^C "
-              "functions (x11c, x12c, x22c) at every λ (exact bispherical sum, so their "
-              "K-difference above is zero; checked against the series for s ≥ 2.2 and the "
-              "closed-form contact values in tests/hydrodynamics/test_near_contact_accuracy.py) "
-              "and for all functions at λ = 1 to ~1e-7; the Y^A functions at λ = 0.1, 10 are "
-              "good to ~1e-6, Y^B and Y^C to ~5e-5, and the "
-              "Y-functions at λ = 0.01, 100 to ~1e-2 near contact.  More terms help slowly "
-              "(error ~K⁻²) at a cost ~K³.", ""]
+        lines.append(f"| {name} | " + " | ".join(
+            f"{per_function[lam][0][i]:.1e} / {per_function[lam][1][i]:.1e}"
+            for lam in per_function) + " |")
+    lines += ["", "Independent check of the matched expansion: the X^C series (derived here, "
+              "not used by the reference path near contact) run through the same expansion, "
+              "against the exact bispherical X^C (Jeffery 1915), hard band, K = "
+              f"{DEFAULT_TERMS}; largest relative error of X11C, X12C, X22C:", "",
+              "| λ | plain | matched |", "|---|---|---|"]
+    for lam in STUDY_LAMS:
+        plain, matched = _axial_series_errors(lam)
+        lines.append(f"| {lam:g} | {plain:.1e} | {matched:.1e} |")
+    lines += ["", "Reading.  Far from the hard band the series converge geometrically (for "
+              "s ≥ 2.1 the λ = 1 errors against the exact solutions are at round-off, "
+              "≤ 3e-13).  In the hard band the plain sums converge like K⁻² at a cost ~K³.  "
+              "The remainder coefficients carry, besides the rational-in-m image of the "
+              "ξ^k ln ξ terms, a slowly oscillating part ∝ exp(κ m^(1/3)) (the image of an "
+              "exponentially small exp(−C/√ξ) term), so a tail extrapolated in 1/m does not "
+              "work; the matched expansion instead fits the lubrication structure "
+              "Σ a_k ξ^k + ln ξ Σ d_k ξ^k to the converged sum on 22.5/K ≤ ξ ≤ 45/K and "
+              "converges roughly like K⁻⁵ (λ = 0.1, 300 → 600) and K⁻⁴…K⁻⁵ (λ = 1, exact oracle).  "
+              "With K = 450: λ = 1 at ≲ 2e-8 (exact oracle), the X^A functions and most Y "
+              "functions at λ = 0.1, 10 to ≲ 1e-7, the worst Y^B/Y^C ones (y12c, y21b at "
+              "λ = 0.1; their mirrors at 10) to ~1e-5, ten times better than the plain sums "
+              "but short of the 1e-8 goal; the X^C functions are exact (bispherical) at "
+              "every λ.  At λ = 0.01 and 100 the window is no longer thin compared with the "
+              "small sphere and the plain sums are kept (~5e-3 near contact).", ""]
     return lines
+
+
+def _axial_series_errors(lam: float) -> tuple[float, float]:
+    """X^C from its series (plain and matched) against the exact bispherical sum."""
+    from model.hydrodynamics.resistance import AXIAL_NAMES, _table, axial_rotation_exact
+    from model.hydrodynamics.series import match_weight, remainder_expansion, series_value
+
+    xi = HARD_BAND - 2.0
+    coeffs = twin_multipole_coefficients(lam)
+    worst_plain = worst_matched = 0.0
+    for name, exact in zip(AXIAL_NAMES, axial_rotation_exact(lam, xi), strict=True):
+        pref, family, at_inv, parity, amps = _table(lam)[name]
+        c = getattr(coeffs, family).inv if at_inv else getattr(coeffs, family).lam
+        expansion = remainder_expansion(c, parity, amps, match_weight(lam, coeffs.terms))
+        plain = pref * series_value(c, parity, amps, HARD_BAND)
+        matched = pref * series_value(c, parity, amps, HARD_BAND, expansion=expansion)
+        worst_plain = max(worst_plain, float(np.max(np.abs(plain / exact - 1))))
+        worst_matched = max(worst_matched, float(np.max(np.abs(matched / exact - 1))))
+    return worst_plain, worst_matched
 
 
 def _best(stmt, number: int) -> float:
     return min(timeit.repeat(stmt, number=number, repeat=5)) / number
+
+
+_SINGLE_THREAD_PROBE = """
+import timeit, numpy as np
+from model.hydrodynamics.fast import build_fast_mobility
+s = np.linspace(2.0001, 6.0, 10_000)
+poly = np.linspace(-1.0, 1.0, 19)
+fm = build_fast_mobility(0.7)
+best = lambda f, n: min(timeit.repeat(f, number=n, repeat=5)) / n
+print(best(lambda: np.polyval(poly, s), 200), best(lambda: fm.values(s), 20))
+"""
+
+
+def _single_thread_many() -> tuple[float, float]:
+    """(baseline, 10⁴-point fast evaluation) in a fresh process with one BLAS thread."""
+    env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
+    out = subprocess.run([sys.executable, "-c", _SINGLE_THREAD_PROBE], env=env, check=True,
+                         capture_output=True, text=True, cwd=Path(__file__).resolve().parents[2])
+    base, many = (float(v) for v in out.stdout.split())
+    return base, many
 
 
 def speed_study() -> list[str]:
@@ -125,11 +204,11 @@ def speed_study() -> list[str]:
     base = _best(lambda: np.polyval(poly, s_many), 200)
     build = recurrences = math.inf
     for _ in range(3):  # best of 3: single wall times on a shared machine are noisy
-        twin_multipole_coefficients.cache_clear()
+        clear_caches()
         start = time.perf_counter()
         fm = build_fast_mobility(0.7)
         build = min(build, time.perf_counter() - start)
-        twin_multipole_coefficients.cache_clear()
+        clear_caches()
         start = time.perf_counter()
         twin_multipole_coefficients(0.7)
         recurrences = min(recurrences, time.perf_counter() - start)
@@ -152,7 +231,14 @@ def speed_study() -> list[str]:
              "| operation | time | ratio to baseline |", "|---|---|---|"]
     for label, t in rows:
         lines.append(f"| {label} | {t * 1e6:,.1f} µs | {t / base:.3g} |")
-    return lines + [""]
+    st_base, st_many = _single_thread_many()
+    lines += [f"| fast: all 17 at 10⁴ values of s, one BLAS thread (own process; its baseline "
+              f"{st_base * 1e6:,.1f} µs) | {st_many * 1e6:,.1f} µs | {st_many / st_base:.3g} |",
+              "", "The 10⁴-point evaluation is one small matrix product per panel; on a "
+              "shared machine a multithreaded BLAS makes those products contend for the "
+              "cores (the last row runs the same code with OPENBLAS_NUM_THREADS=1).  Hot "
+              "loops fanned out over processes want one BLAS thread per process.", ""]
+    return lines
 
 
 def accuracy_section() -> str:
@@ -161,9 +247,11 @@ def accuracy_section() -> str:
              "Do not edit.", "",
              "Reference path: Jeffrey & Onishi (1984) twin-multipole resistance series to "
              "power K of 2/s, with the near-contact singularities (ξ⁻¹, ln ξ⁻¹, ξ ln ξ⁻¹) "
-             "subtracted term by term, inverted to mobilities; X^C for "
-             "s < 4 from the exact bispherical solution (Jeffery 1915); lubrication forms "
-             "below ξ = 1e-6.  Fast path: per-λ Chebyshev interpolants in ln ξ and 2/s.", ""]
+             "subtracted term by term and, below ξ = 22.5/K, the remainder from its "
+             "near-contact expansion matched to the converged sum; inverted to mobilities; "
+             "X^C for s < 4 from the exact bispherical solution (Jeffery 1915); lubrication "
+             "forms below ξ = 1e-6.  Fast path: per-λ Chebyshev interpolants in ln ξ and "
+             "2/s.", ""]
     lines += terms_study()
     lines += speed_study()
     return "\n".join(lines)
@@ -221,7 +309,7 @@ def validation_rows() -> list[tuple[str, str, str, str]]:
     m = mobility_functions(1.0, 2.0 + xi)
     err = np.max(np.abs((m.x11a - m.x12a) / approaching_spheres.relative_mobility(xi) - 1))
     rows.append(("L = x11a − x12a, λ = 1, ξ ∈ [1e-4, 8]", "Brenner/Maude 1961 approach (exact)",
-                 f"{err:.1e}", "3e-7"))
+                 f"{err:.1e}", "3e-11"))
     for lam in (0.1, 1.0, 10.0):
         forms = near_contact_forms(lam)
         x11 = lam**3 / (1 + lam) ** 3 * zeta(3, lam / (1 + lam))
@@ -319,6 +407,11 @@ def hand_over_rows() -> list[str]:
     lines.append("| plain ↔ singular-subtracted series sum | s = 4 | ≤ 1e-12 (test) | "
                  "both exact: smooth |")
     for lam in (0.1, 1.0, 10.0):
+        value, slope = _matched_hand_over(lam)
+        lines.append(f"| matched near-contact expansion ↔ truncated remainder sum, λ = {lam:g} | "
+                     f"ξ = 22.5/K = {MATCH_WINDOW[0] / DEFAULT_TERMS:g} (fit on [ξ, 2ξ]) | "
+                     f"{value:.1e} of the remainder | {slope:.1e} · remainder/ξ |")
+    for lam in (0.1, 1.0, 10.0):
         fm = build_fast_mobility(lam)
         edges = np.concatenate([2.0 + np.exp(fm.t_edges[1:-1]), 2.0 / fm.x_edges[1:]])
         s = np.concatenate([edges * (1 - 1e-12), edges * (1 + 1e-12)])
@@ -330,6 +423,30 @@ def hand_over_rows() -> list[str]:
                      f"{edges.size} panel edges | {err:.1e} vs reference | continuous to "
                      "the same order |")
     return lines
+
+
+def _matched_hand_over(lam: float) -> tuple[float, float]:
+    """Largest misfit of the matched expansion on its window, and its slope jump at ξ_m,
+    over all series (relative to the remainder's size on the window)."""
+    from model.hydrodynamics.resistance import _table
+    from model.hydrodynamics.series import power_sum, remainder_coefficients, remainder_expansion
+
+    coeffs = twin_multipole_coefficients(lam)
+    xi_m = MATCH_WINDOW[0] / coeffs.terms
+    window = np.geomspace(xi_m, 2.0 * xi_m, 57)
+    around = xi_m * (1.0 + 1e-6 * np.array([-1.0, 1.0]))
+    worst_value = worst_slope = 0.0
+    for _, family, at_inv, parity, amps in _table(lam).values():
+        c = getattr(coeffs, family).inv if at_inv else getattr(coeffs, family).lam
+        expansion = remainder_expansion(c, parity, amps)
+        r = remainder_coefficients(c, parity, amps)
+        summed = power_sum(r, 2.0 / (2.0 + window))
+        scale = np.max(np.abs(summed))
+        worst_value = max(worst_value, float(np.max(np.abs(expansion.value(window) - summed))
+                                             / scale))
+        jump = np.diff(expansion.value(around) - power_sum(r, 2.0 / (2.0 + around)))[0]
+        worst_slope = max(worst_slope, abs(jump) / (2e-6 * xi_m) * xi_m / scale)
+    return worst_value, worst_slope
 
 
 def validation_report(reports: Path) -> str:

@@ -14,6 +14,7 @@ import pytest
 
 from model.hydrodynamics import mobility_functions
 from model.hydrodynamics.fast import build_fast_mobility, fast_mobility
+from model.hydrodynamics.resistance import clear_caches
 from model.hydrodynamics.twin_multipole import twin_multipole_coefficients
 
 S_MANY = np.linspace(2.0001, 6.0, 10_000)
@@ -46,7 +47,7 @@ def test_fast_many(benchmark):
 @pytest.mark.benchmark(group="hydrodynamics")
 def test_fast_build_one_lambda(benchmark):
     def build():
-        twin_multipole_coefficients.cache_clear()
+        clear_caches()
         return build_fast_mobility(0.7)
 
     benchmark.pedantic(build, rounds=2, iterations=1)

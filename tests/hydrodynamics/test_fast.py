@@ -19,7 +19,7 @@ def test_fast_agrees_with_reference(lam):
     """≤ 1e-8 relative wherever |f| ≥ 1e-6, ≤ 1e-14 absolute below (issue: ≤ 1e-8).
 
     Random points cover every panel: ξ log-uniform in [1e-12, 1] and s log-uniform in
-    [3, 1e4].  Measured: ≤ 1e-12 relative (near), 2e-11 (far).  Values below 1e-6 are the
+    [3, 1e4].  Measured: ≤ 3.4e-12 relative (near), 1.5e-11 (far).  Values below 1e-6 are the
     far tails of y11b, y22b (~s⁻⁷), which the reference itself knows only to ~1e-17
     absolute, so they are compared absolutely.
     """

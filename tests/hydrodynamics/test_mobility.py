@@ -20,6 +20,8 @@ from model import approaching_spheres, sphere_plane, stimson_jeffery
 from model.hydrodynamics import MOBILITY_NAMES, mobility_functions
 from model.hydrodynamics.mobility import pair_mobility_blocks
 from model.hydrodynamics.resistance import near_contact_forms, resistance_functions
+from model.hydrodynamics.series import MATCH_WINDOW
+from model.hydrodynamics.twin_multipole import DEFAULT_TERMS
 
 LAMS = (0.1, 1.0, 10.0)
 
@@ -28,13 +30,13 @@ LAMS = (0.1, 1.0, 10.0)
 def test_stimson_jeffery_moving_together():
     """x11a + x12a = 1/λ_SJ (λ = 1): issue bound 1e-5 on [2.01, 10], 1e-4 below.
 
-    Measured: ≤ 2e-8 for s ≥ 2.01 and ≤ 1.1e-7 down to 2.0001 (the truncated
-    remainder of the subtracted series, ~K⁻² near contact); the test also asserts the
-    tighter bounds 1e-7 and 3e-7 (a factor ~3 above the measurement).
+    Measured: ≤ 4.3e-9 for s ≥ 2.01 and ≤ 2.0e-8 down to 2.0001 (the matched
+    near-contact expansion; the plain truncated series gave 2e-8 and 1.1e-7); the test
+    also asserts the tighter bounds 1e-8 and 5e-8 (a factor ~2.5 above the measurement).
     """
     far = np.concatenate([np.geomspace(0.01, 0.1, 8) + 2.0, np.linspace(2.2, 10.0, 9)])
     near = 2.0 + np.geomspace(1e-4, 1e-2, 9)
-    for s, issue_tol, tight_tol in ((far, 1e-5, 1e-7), (near, 1e-4, 3e-7)):
+    for s, issue_tol, tight_tol in ((far, 1e-5, 1e-8), (near, 1e-4, 5e-8)):
         m = mobility_functions(1.0, s)
         err = np.abs((m.x11a + m.x12a) * stimson_jeffery.drag_factor(s) - 1.0)
         assert err.max() <= issue_tol
@@ -44,13 +46,14 @@ def test_stimson_jeffery_moving_together():
 def test_equal_spheres_approaching_give_L():
     """x11a − x12a = 1/λ_A (Brenner/Maude approach solution), the L of (2.13) at λ = 1.
 
-    Tolerance 3e-7 relative: same series truncation as the Stimson–Jeffery test; far from
-    contact the agreement is at round-off (asserted 1e-11 for s ≥ 2.5).
+    Measured 1.1e-11 relative (matched near-contact expansion; the plain truncated
+    series gave 4.8e-10): tolerance 3e-11.  Far from contact the agreement is at
+    round-off (measured 9e-16, asserted 1e-11 for s ≥ 2.5).
     """
     xi = np.concatenate([np.geomspace(1e-4, 0.5, 15), [1.0, 3.0, 8.0]])
     m = mobility_functions(1.0, 2.0 + xi)
     err = np.abs((m.x11a - m.x12a) / approaching_spheres.relative_mobility(xi) - 1.0)
-    assert err.max() <= 3e-7
+    assert err.max() <= 3e-11
     assert err[xi >= 0.5].max() <= 1e-11
 
 
@@ -119,8 +122,8 @@ def test_sphere_plane_parallel_limits():
     """y-functions in the wall limit: the only independent check of Y^A, Y^B, Y^C.
 
     Near the wall (δ/a = 1e-4, 1e-3) against Goldman–Cox–Brenner (error O(δ ln δ)):
-    tolerance 1e-3 for translation (measured 3.5e-4) and 1e-2 for rotation (measured
-    3.6e-3: the Y^C series converges slowest at large λ near contact).  Far from the
+    tolerance 1e-3 for translation (measured 3.3e-4) and 1e-2 for rotation (measured
+    4.0e-3: the Y^C series converges slowest at large λ near contact).  Far from the
     wall (δ/a = 3) against the reflection expansions, whose first neglected orders are
     (a/l)⁶ ≈ 2.4e-4 (translation, measured 1.1e-3 with its coefficient) and (a/l)⁵ ≈ 1e-3
     (rotation, measured 4e-6): tolerances 2e-3 and 1e-3.
@@ -178,9 +181,17 @@ def test_exchange_relations(lam):
     """22/21 functions from λ agree with 11/12 ones from an independent run at 1/λ.
 
     x22a(λ) = x11a(1/λ), y22b(λ) = −y11b(1/λ), y21b(λ) = −y12b(1/λ), …; the 12-functions
-    are symmetric.  Both runs are separate recurrence evaluations: round-off tolerance.
+    are symmetric.  Both runs are separate recurrence evaluations: round-off tolerance,
+    1e-9 relative where the series is summed (ξ ≥ 22.5/K, and everywhere at λ = 0.01,
+    100, where the matched expansion has weight 0).  Below, for 0.1 ≤ λ ≤ 10, the matched
+    near-contact expansion extrapolates from its window, which amplifies the
+    coefficients' round-off (≤ 4e-16 relative between the two runs) by its extrapolation
+    gain (Σ|pinv row| ≈ 1.2e6 at ξ → 0), and the 4×4 inversion amplifies it further:
+    measured ≤ 9.7e-11 absolute (y12c, y21b; the functions are O(1e-2…1)).  Bound in
+    that band only: 1e-9 absolute.
     """
     s = 2.0 + np.geomspace(1e-5, 10.0, 12)
+    matched = s - 2.0 < MATCH_WINDOW[0] / DEFAULT_TERMS
     a, b = mobility_functions(lam, s), mobility_functions(1.0 / lam, s)
     pairs = [("x22a", "x11a", 1), ("y22a", "y11a", 1), ("x22c", "x11c", 1),
              ("y22c", "y11c", 1), ("y22b", "y11b", -1), ("y21b", "y12b", -1),
@@ -188,7 +199,8 @@ def test_exchange_relations(lam):
              ("y12c", "y12c", 1)]
     for mine, theirs, sign in pairs:
         va, vb = getattr(a, mine), sign * getattr(b, theirs)
-        assert np.allclose(va, vb, rtol=1e-9, atol=1e-12), mine
+        assert np.allclose(va[~matched], vb[~matched], rtol=1e-9, atol=1e-12), mine
+        assert np.allclose(va[matched], vb[matched], rtol=1e-9, atol=1e-9), mine
     assert np.allclose(a.y21c, a.y12c, rtol=1e-9, atol=1e-14)
 
 
@@ -277,7 +289,7 @@ def test_lubrication_hand_over(lam):
     """At ξ = 1e-6 the lubrication forms replace the series: agreement and slope jump.
 
     The forms keep terms to O(ξ) (error O(ξ² ln ξ⁻¹)), so the values agree to ~1e-10
-    (measured 2.4e-10; bound 1e-8, tighter than the issue's 1e-5), compared by
+    (measured 7.7e-11; bound 1e-8, tighter than the issue's 1e-5), compared by
     extrapolating each side to ξ = 1e-6 with second-order one-sided differences over
     h = 1e-9.  The slopes d/ds so estimated differ by at most 0.11 |f| (measured; the
     dropped O(ξ² ln ξ) terms and the 1/K-accurate O(ξ) coefficient) against slopes of up
