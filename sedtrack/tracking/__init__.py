@@ -8,10 +8,12 @@ Pipeline, one DataFrame or frozen dataclass per arrow (architecture.md):
   their rims to a hundredth of a pixel (:mod:`~sedtrack.tracking.edgefit`, exact
   pixel coverage of the edge), touching and overlapping discs jointly;
 - :mod:`~sedtrack.tracking.pipeline` follows them through a video (a fast re-fit from
-  the predicted circles, a whole-frame search when that fails), keeping identities by
-  motion and appearance (:mod:`~sedtrack.tracking.identity`) and measuring the marker
-  angles (:mod:`~sedtrack.tracking.rotation`);
-- :mod:`~sedtrack.tracking.fuse` synchronises the cameras from x, and builds the pair
+  the predicted circles, with the previous frame's depth order and, for shaded
+  spheres, its shading held; a whole-frame search when that fails), keeping
+  identities by motion and appearance (:mod:`~sedtrack.tracking.identity`) and
+  measuring the marker angles (:mod:`~sedtrack.tracking.rotation`);
+- :mod:`~sedtrack.tracking.fuse` synchronises the cameras from x, names each top-view
+  disc from the side view (:mod:`~sedtrack.tracking.crossview`), and builds the pair
   table (schema.PAIR); :mod:`~sedtrack.tracking.run` does a whole experiment folder
   (``sedtrack track``), :mod:`~sedtrack.tracking.overlay` the annotated video.
 
@@ -44,7 +46,8 @@ bit   name        meaning
                   rotation angles are then not about its normal
 512   SYNC        no top-view sample within one frame of this instant
 1024  DEPTH       y unavailable (no top view, or hidden there): y NaN, theta
-                  and gap computed as if the pair lay in the side view's plane
+                  and gap computed as if the pair lay in the run's plane of
+                  motion (the side view's without a top view; see fuse)
 2048  HIDING      the other sphere is hidden behind this one; its sliver may
                   bias this centre by up to half their separation
 ====  ==========  ===========================================================

@@ -46,11 +46,15 @@ def footprint(cos_a, sin_a, width: float = 1.0, height: float = 1.0):
 
 
 def coverage(d: np.ndarray, hi: np.ndarray, lo: np.ndarray):
-    """Coverage and its derivative from the signed distance and the :func:`footprint`."""
+    """Coverage and its derivative from the signed distance and the :func:`footprint`.
+
+    The projected density is flat, ``1 / hi``, for ``|d| <= (hi - lo) / 2`` and falls
+    linearly to 0 at ``|d| = (hi + lo) / 2``; the covered fraction is its integral.
+    """
     t = np.abs(d)
-    u = np.clip(0.5 * (hi + lo) - t, 0.0, None)  # distance from the far end of the support
-    flat = t <= 0.5 * (hi - lo)
     inv = 1.0 / hi
-    half = np.where(flat, 0.5 - t * inv, u * u * (0.5 * inv / lo))
-    dens = np.where(flat, inv, u * (inv / lo))
+    u = np.maximum(0.5 * (hi + lo) - t, 0.0)  # distance from the far end of the support
+    ramp = u * (inv / lo)
+    dens = np.minimum(ramp, inv)  # the ramp reaches the flat density where the flat part starts
+    half = np.where(ramp < inv, 0.5 * u * ramp, 0.5 - t * inv)
     return np.where(d >= 0, 1.0 - half, half), dens

@@ -36,6 +36,7 @@ Jacobian, for testing the fast path.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import cv2
@@ -94,40 +95,56 @@ class DiscFit:
         return not self.converged or not self.score <= 0.5 * self.threshold
 
 
-def edge_normals(px, py, p: np.ndarray, width: float = 1.0, height: float = 1.0):
-    """(cos, sin, hi, lo), each (k, N): each pixel's outward normal from each disc's
-    centre and the pixel's footprint along it (:func:`coverage.footprint`)."""
+def offsets(px, py, p: np.ndarray):
+    """(dx, dy, rho), each (k, N): each pixel's offset from each disc's centre, and
+    its distance."""
     dx, dy = px[None, :] - p[:, 0:1], py[None, :] - p[:, 1:2]
-    rho = np.sqrt(dx * dx + dy * dy) + 1e-12
-    c, s = dx / rho, dy / rho
+    return dx, dy, np.sqrt(dx * dx + dy * dy)
+
+
+def edge_normals(px, py, p: np.ndarray, width: float = 1.0, height: float = 1.0,
+                 offset=None):
+    """(cos, sin, hi, lo), each (k, N): each pixel's outward normal from each disc's
+    centre and the pixel's footprint along it (:func:`coverage.footprint`);
+    ``offset``, optional, is :func:`offsets` of the same pixels and discs."""
+    dx, dy, rho = offsets(px, py, p) if offset is None else offset
+    inv = 1.0 / (rho + 1e-12)
+    c, s = dx * inv, dy * inv
     return (c, s, *footprint(c, s, width, height))
 
 
 def _overlaps(p: np.ndarray) -> np.ndarray:
     """(k, k) boolean: do the discs' images overlap (centre distance < sum of radii)."""
-    d = np.hypot(p[:, None, 0] - p[None, :, 0], p[:, None, 1] - p[None, :, 1])
-    ov = d < p[:, None, 2] + p[None, :, 2]
-    np.fill_diagonal(ov, False)
+    k = len(p)
+    ov = np.zeros((k, k), bool)
+    q = p[:, :3].tolist()  # a few discs: plain floats cost less than (k, k) arrays
+    for i in range(k):
+        for j in range(i + 1, k):
+            d = math.hypot(q[i][0] - q[j][0], q[i][1] - q[j][1])
+            ov[i, j] = ov[j, i] = d < q[i][2] + q[j][2]
     return ov
 
 
-def shading_basis(px, py, p: np.ndarray, normals):
+def shading_basis(px, py, p: np.ndarray, normals, rho=None):
     """(3, k, N): the sphere's surface normal (u, v, w) under each pixel, per disc.
 
     ``u, v`` are the normal's components along the column and row axes and ``w``
     towards the camera, ``w = sqrt(1 - rho^2 / r^2)`` (0 outside the rim); a matte
     sphere under a distant light ``l`` is ``ambient + max(l . (u, v, w), 0)`` times
     its albedo (Lambert's law), which :func:`model` fits as ``level + max(s . (u, v,
-    w), 0)`` with ``s`` the disc's shading vector.
+    w), 0)`` with ``s`` the disc's shading vector.  ``rho``, optional: the pixels'
+    distances from the centres (:func:`offsets`).
     """
     cos_a, sin_a = normals[0], normals[1]
-    rho = np.sqrt((px[None, :] - p[:, 0:1]) ** 2 + (py[None, :] - p[:, 1:2]) ** 2)
+    if rho is None:
+        rho = offsets(px, py, p)[2]
     q = np.minimum(rho / np.abs(p[:, 2:3]), 1.0)
     return np.stack([cos_a * q, sin_a * q, np.sqrt(1.0 - q * q)])
 
 
 def model(px, py, p: np.ndarray, bg, order, width: float = 1.0, height: float = 1.0,
-          jacobian: bool = False, normals=None, shade: np.ndarray | None = None):
+          jacobian: bool = False, normals=None, shade: np.ndarray | None = None,
+          rho: np.ndarray | None = None):
     """Grey levels of discs ``p`` (k, 4) over background ``bg`` at pixels (px, py).
 
     Coordinates are in units of the pixel width, so a pixel is ``width`` x ``height``
@@ -141,18 +158,22 @@ def model(px, py, p: np.ndarray, bg, order, width: float = 1.0, height: float = 
     geometry are left out (zero at an exact fit, so they move no converged
     solution).  ``normals`` (from :func:`edge_normals`) reuses each pixel's edge
     normal and pixel footprint from nearby centres: they change by O(step / r), which
-    moves neither the residual's zero nor the distances, computed exactly here.
+    moves neither the residual's zero nor the distances, computed exactly here or
+    given as ``rho`` (k, N), the pixels' distances from the centres of ``p``
+    (:func:`offsets`).
     """
     k = len(p)
     ov = _overlaps(p)
-    if normals is None:
-        normals = edge_normals(px, py, p, width, height)
+    if normals is None or rho is None:
+        offset = offsets(px, py, p)
+        rho = offset[2]
+        if normals is None:
+            normals = edge_normals(px, py, p, width, height, offset)
     cos_a, sin_a, hi, lo = normals
-    rho = np.sqrt((px[None, :] - p[:, 0:1]) ** 2 + (py[None, :] - p[:, 1:2]) ** 2)
     cov, dens = coverage(p[:, 2:3] - rho, hi, lo)
     amp = p[:, 3:4] - bg  # (k, 1) or (k, N): each disc's step over the background
     if shade is not None:
-        basis = shading_basis(px, py, p, normals)
+        basis = shading_basis(px, py, p, normals, rho)
         lit = np.einsum("km,mkn->kn", shade, basis)
         on = lit >= 0.0  # at 0 (a start without shading) the light may still turn on
         amp = amp + np.where(on, lit, 0.0)
@@ -163,13 +184,13 @@ def model(px, py, p: np.ndarray, bg, order, width: float = 1.0, height: float = 
         if not jacobian:
             return out
         g = amp * dens
-        jac = np.empty((px.size, 4 * k + n_shade + 1))
-        jac[:, 0:4 * k:4] = (g * cos_a).T
-        jac[:, 1:4 * k:4] = (g * sin_a).T
-        jac[:, 2:4 * k:4] = g.T
-        jac[:, 3:4 * k:4] = cov.T
+        jac_t = np.empty((4 * k + n_shade + 1, px.size))  # rows: contiguous writes
+        jac_t[0:4 * k:4] = g * cos_a
+        jac_t[1:4 * k:4] = g * sin_a
+        jac_t[2:4 * k:4] = g
+        jac_t[3:4 * k:4] = cov
         dlevel = cov
-        jac[:, -1] = 1.0 - np.sum(cov, axis=0)
+        np.subtract(1.0, np.sum(cov, axis=0), out=jac_t[-1])
     else:
         rank = {m: i for i, m in enumerate(order)}
         front = [[j for j in range(k) if ov[j, m] and rank[j] < rank[m]] for m in range(k)]
@@ -182,7 +203,7 @@ def model(px, py, p: np.ndarray, bg, order, width: float = 1.0, height: float = 
         out = bg + sum(amp[m] * vis[m] for m in range(k))
         if not jacobian:
             return out
-        jac = np.empty((px.size, 4 * k + n_shade + 1))
+        jac_t = np.empty((4 * k + n_shade + 1, px.size))
         for m in range(k):
             dI_dcov = amp[m]
             for j in front[m]:
@@ -195,16 +216,16 @@ def model(px, py, p: np.ndarray, bg, order, width: float = 1.0, height: float = 
                             rest = rest * (1.0 - cov[j])
                     dI_dcov = dI_dcov - rest
             g = dI_dcov * dens[m]
-            jac[:, 4 * m] = g * cos_a[m]
-            jac[:, 4 * m + 1] = g * sin_a[m]
-            jac[:, 4 * m + 2] = g
-            jac[:, 4 * m + 3] = vis[m]
+            jac_t[4 * m] = g * cos_a[m]
+            jac_t[4 * m + 1] = g * sin_a[m]
+            jac_t[4 * m + 2] = g
+            jac_t[4 * m + 3] = vis[m]
         dlevel = np.array(vis)
-        jac[:, -1] = 1.0 - sum(vis)
+        jac_t[-1] = 1.0 - sum(vis)
     if shade is not None:
         for c in range(3):
-            jac[:, 4 * k + c:4 * k + n_shade:3] = (dlevel * on * basis[c]).T
-    return out, jac
+            jac_t[4 * k + c:4 * k + n_shade:3] = dlevel * on * basis[c]
+    return out, jac_t.T
 
 
 def _rim_visibility(shape, p: np.ndarray, order, spacing: float, n_points: int = 120):
@@ -214,10 +235,9 @@ def _rim_visibility(shape, p: np.ndarray, order, spacing: float, n_points: int =
     front counts as not visible: such a sliver does not fix a centre.
     """
     ov = _overlaps(p)
-    x0, x1 = p[:, 0] - p[:, 2], p[:, 0] + p[:, 2]
-    y0, y1 = (p[:, 1] - p[:, 2]) / spacing, (p[:, 1] + p[:, 2]) / spacing
-    if not ov.any() and (x0 >= -0.5).all() and (x1 <= shape[1] - 0.5).all() and (
-            y0 >= -0.5).all() and (y1 <= shape[0] - 0.5).all():
+    if not ov.any() and all(  # plain floats: a few discs
+            x - r >= -0.5 and x + r <= shape[1] - 0.5 and (y - r) / spacing >= -0.5
+            and (y + r) / spacing <= shape[0] - 0.5 for x, y, r in p[:, :3].tolist()):
         return np.ones(len(p)), np.zeros(len(p), bool)  # whole rims in view
     t = np.linspace(0, 2 * np.pi, n_points, endpoint=False)
     rank = {m: i for i, m in enumerate(order)}
@@ -239,8 +259,8 @@ def _rim_visibility(shape, p: np.ndarray, order, spacing: float, n_points: int =
     return rim, border
 
 
-def _robust_weights(res: np.ndarray, contrast: float, noise: float | None, sel: np.ndarray,
-                    grow: bool) -> np.ndarray:
+def _robust_weights(res: np.ndarray, contrast: float, noise: float | None, shape,
+                    idx: tuple[np.ndarray, np.ndarray], grow: bool) -> np.ndarray:
     """Zero weight beyond max(4 noise, contrast / 5), and (``grow``) next to such pixels.
 
     Growing the rejected set by one pixel (8-neighbours) also drops the pixels only
@@ -248,10 +268,13 @@ def _robust_weights(res: np.ndarray, contrast: float, noise: float | None, sel: 
     """
     bad = np.abs(res) > _threshold(res, contrast, noise)
     if grow and bad.any():
-        img = np.zeros(sel.shape, np.uint8)
-        img[sel] = bad
-        bad = cv2.dilate(img, np.ones((3, 3), np.uint8))[sel].astype(bool)
+        img = np.zeros(shape, np.uint8)  # the band's pixels at ``idx`` (rows, columns)
+        img[idx] = bad
+        bad = cv2.dilate(img, _NEIGHBOURS)[idx].astype(bool)
     return (~bad).astype(float)
+
+
+_NEIGHBOURS = np.ones((3, 3), np.uint8)
 
 
 def _threshold(res: np.ndarray, contrast: float, noise: float | None) -> float:
@@ -265,7 +288,8 @@ def _contrast(p, bg, shade=None) -> float:
     (``level + max(s . (u, v, 0), 0)`` there) averaged round the rim,
     ``level + |(s_u, s_v)| / pi``."""
     level = p[:, 3] if shade is None else p[:, 3] + np.hypot(shade[:, 0], shade[:, 1]) / np.pi
-    return float(np.min(np.abs(level - np.mean(bg))))
+    mean = float(bg) if np.ndim(bg) == 0 else float(np.mean(bg))
+    return min(abs(v - mean) for v in level.tolist())
 
 
 class _Window:
@@ -299,7 +323,8 @@ class _Window:
         return np.broadcast_to(self.ys[:, None], self.raw.shape)
 
     def band(self, p: np.ndarray, band: float):
-        """Mask, then x, y, grey and (rows, cols) of the pixels within ``band`` of a rim.
+        """Mask (uint8), then x, y, grey and (rows, cols) of the pixels within ``band`` of
+        a rim.
 
         The ring of each disc is drawn by ``cv2.ellipse`` (sub-pixel, 1/16 px), a little
         wider than asked (a superset does not bias the fit, only costs time).
@@ -315,8 +340,18 @@ class _Window:
             axes = (max(int(round(p[m, 2] * one)), 1),
                     max(int(round(p[m, 2] / self.spacing * one)), 1))
             cv2.ellipse(sel, centre, axes, 0, 0, 360, 1, thick, cv2.LINE_8, 4)
-        ii, jj = np.nonzero(sel)
-        return sel.astype(bool), self.xs[jj], self.ys[ii], self.raw[ii, jj].astype(float), (ii, jj)
+        ii, jj = _nonzero(sel)
+        return sel, self.xs[jj], self.ys[ii], self.raw[ii, jj].astype(float), (ii, jj)
+
+
+def _nonzero(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``np.nonzero`` of a uint8 mask (rows, columns, row-major order), by
+    ``cv2.findNonZero``: about ten times faster on a fit's window."""
+    pts = cv2.findNonZero(mask)
+    if pts is None:
+        return np.empty(0, np.intp), np.empty(0, np.intp)
+    pts = pts.reshape(-1, 2).astype(np.intp)
+    return pts[:, 1], pts[:, 0]
 
 
 def _start(frame, discs, background, order, spacing, bg_start=None):
@@ -357,7 +392,8 @@ def fit_discs(frame: np.ndarray, discs: np.ndarray, background=None, order=None,
               stages=STAGES, pixel_height: float = 1.0, row_step: int = 1,
               max_iter: int = 15, tol: float = 1e-4, band: float = BAND,
               noise: float | None = None, bg_start: float | None = None,
-              near: bool = False, shaded: bool = False) -> DiscFit:
+              near: bool = False, shaded: bool = False,
+              held: tuple[np.ndarray, float] | None = None) -> DiscFit:
     """Fit k discs jointly to ``frame`` by Gauss-Newton on the rim bands (fast path).
 
     Parameters
@@ -401,9 +437,23 @@ def fit_discs(frame: np.ndarray, discs: np.ndarray, background=None, order=None,
         the rims near; each disc is then fitted alone (the other discs' pixels left
         out) with its shading vector and the width of a box pixel standing for the
         blur (:func:`_fit_shading`); last all discs jointly, shading and width held.
+    held : ((k, 3) array, float), optional
+        With ``shaded``: shading vectors and box-pixel width known already (the
+        previous frame's fit, when tracking), so only the last, joint stage runs, from
+        ``discs`` with these held (the fast path of shaded tracking: the light and the
+        optics do not change from frame to frame).  If that fit does not converge, or
+        (``near``) its first step exceeds :data:`NEAR_LIMIT`, the whole shaded fit
+        above runs instead.
     """
     h = float(pixel_height)
     spacing = h * row_step
+    if shaded and held is not None:
+        shade, edge = held
+        fit = _fit(frame, discs, background, order, (float(edge),), h, spacing,
+                   max(max_iter, 30), tol, SHADED_BAND, noise, bg_start, near,
+                   np.asarray(shade, dtype=float).reshape(len(discs), 3))
+        if fit is not None and fit.converged:
+            return fit
     flat = _fit(frame, discs, background, order, stages, h, spacing, max_iter, tol, band,
                 noise, bg_start, near)
     if flat is None:  # a tracking start that was not near: refit from it, staged
@@ -493,27 +543,30 @@ def _fit(frame, discs, background, order, stages, h, spacing, max_iter, tol, ban
     b = bg
     for width in stages:
         exact = width == stages[-1]
-        sel, px, py, obs, idx = win.band(p, band + (0.0 if exact else width))
+        _, px, py, obs, idx = win.band(p, band + (0.0 if exact else width))
         if fit_shade and len(exclude):
             keep = np.all(np.hypot(px[None, :] - exclude[:, 0:1],
                                    py[None, :] - exclude[:, 1:2] * spacing)
                           > exclude[:, 2:3] + 2.0, axis=0)
-            sel[idx[0][~keep], idx[1][~keep]] = False
             px, py, obs, idx = px[keep], py[keep], obs[keep], (idx[0][keep], idx[1][keep])
         b = win.bg[idx] if win.bg is not None else bg
         w = np.ones(obs.shape)
         moved = 0.0 if near else np.inf  # largest step of the previous iteration, px
         normals, anchor = None, p
         for it in range(max_iter):
+            rho = None  # the distances, when the normals are computed at p
             if (normals is None or not exact or fit_shade
                     or np.abs(p - anchor)[:, :3].max() > 0.3):
-                normals, anchor = edge_normals(px, py, p, width, width * h), p
-            pred, jac = model(px, py, p, b, order, width, width * h, True, normals, shade)
+                offset = offsets(px, py, p)
+                normals, anchor, rho = edge_normals(px, py, p, width, width * h,
+                                                    offset), p, offset[2]
+            pred, jac = model(px, py, p, b, order, width, width * h, True, normals, shade, rho)
             res = obs - pred
             # reject marker pixels and outliers against the current fit; not while the
             # shading is first fitted (a uniform start leaves all the shading as outliers)
             if exact and not (fit_shade and it < SHADE_FREE):
-                w = _robust_weights(res, _contrast(p, b, shade), noise, sel, moved < 0.1)
+                w = _robust_weights(res, _contrast(p, b, shade), noise, win.raw.shape, idx,
+                                      moved < 0.1)
             if shade is not None and not fit_shade:
                 jac = np.delete(jac, np.s_[4 * k:7 * k], axis=1)
             if fit_shade:  # the width by a forward difference
@@ -521,15 +574,16 @@ def _fit(frame, discs, background, order, stages, h, spacing, max_iter, tol, ban
                 wider = model(px, py, p, b, order, width + dw, (width + dw) * h, False,
                               edge_normals(px, py, p, width + dw, (width + dw) * h), shade)
                 jac = np.insert(jac, n_par - 1, (wider - pred) / dw, axis=1)
-            jac = jac if fit_bg else jac[:, cols]
-            jw = jac * w[:, None]
-            a = jw.T @ jac
-            a[np.diag_indices_from(a)] += 1e-9 * np.trace(a)
+            jac_t = jac.T if fit_bg else jac.T[cols]  # (parameters, pixels)
+            jw_t = jac_t * w
+            a = jw_t @ jac_t.T
+            a.flat[::len(a) + 1] += 1e-9 * a.trace()
+            rhs = jw_t @ res
             try:
-                step = np.linalg.solve(a, jw.T @ res)
+                step = np.linalg.solve(a, rhs)
             except np.linalg.LinAlgError:  # a disc with no rim in the band
-                step = np.linalg.lstsq(a, jw.T @ res, rcond=1e-10)[0]
-            moved = np.max(np.abs(step[: 4 * k].reshape(k, 4)[:, :3]))
+                step = np.linalg.lstsq(a, rhs, rcond=1e-10)[0]
+            moved = float(np.abs(step[: 4 * k].reshape(k, 4)[:, :3]).max())
             if fit_shade:
                 moved = max(moved, abs(step[n_par - 1]))
             if shade is not None and moved > SHADE_STEP:
@@ -549,9 +603,10 @@ def _fit(frame, discs, background, order, stages, h, spacing, max_iter, tol, ban
         # pixels entering and leaving the rejected set can leave a tiny oscillation
         converged = moved < max(tol, LOOSE_TOL)
     # residuals of the last iteration: its step was below the tolerance
-    rms = float(np.sqrt(np.sum(w * res * res) / max(np.sum(w), 1.0)))
+    r2 = res * res
+    rms = math.sqrt(float(w @ r2) / max(float(w.sum()), 1.0))
     thr = _threshold(res, _contrast(p, b, shade), noise)
-    score = float(np.sqrt(np.mean(np.minimum(res * res, thr * thr))))
+    score = math.sqrt(float(np.minimum(r2, thr * thr, out=r2).mean()))
     rim, border = _rim_visibility(frame.shape, p, order, spacing)
     return DiscFit(_unscaled(p, spacing), float(np.mean(b)), rim, border, rms, converged, order,
                    score, thr, shade, width)
@@ -560,6 +615,8 @@ def _fit(frame, discs, background, order, stages, h, spacing, max_iter, tol, ban
 #: The inside of a uniform fit's disc varying along the surface normal (a linear
 #: gradient in u, v, w) by more than this fraction of its contrast shows shading.
 SHADING_EVIDENT = 0.25
+#: Most regressions of :func:`shading_evident` (each without the previous outliers).
+SHADING_REJECTIONS = 8
 
 
 def shading_evident(frame: np.ndarray, fit: DiscFit, pixel_height: float = 1.0,
@@ -569,8 +626,11 @@ def shading_evident(frame: np.ndarray, fit: DiscFit, pixel_height: float = 1.0,
     sphere's surface normal (:func:`shading_basis`), ``c + s . (u, v, w)``, with
     ``|s|`` above :data:`SHADING_EVIDENT` times the disc's contrast?
 
-    The regression is repeated once without the pixels beyond three robust standard
-    deviations, which removes painted markers.
+    The regression is repeated without the pixels beyond three robust standard
+    deviations until that set stops changing (at most :data:`SHADING_REJECTIONS`
+    fits), which removes painted markers: a dark stripe across the middle of a
+    uniform disc takes four fits to shed (tests/tracking/test_shading.py), and left
+    in it reads as shading (the w term peaks where the stripe lies).
     """
     spacing = pixel_height * row_step
     p = fit.params.copy()
@@ -596,10 +656,13 @@ def shading_evident(frame: np.ndarray, fit: DiscFit, pixel_height: float = 1.0,
         a = np.column_stack([np.ones(uu.size), uu, vv, np.sqrt(1.0 - uu * uu - vv * vv)])
         obs = frame[i0:i1, j0:j1][inside].astype(float)
         keep = np.ones(obs.size, bool)
-        for _ in range(2):
+        for _ in range(SHADING_REJECTIONS):
             coef = np.linalg.lstsq(a[keep], obs[keep], rcond=None)[0]
             res = obs - a @ coef
-            keep = np.abs(res) <= 3.0 * 1.4826 * np.median(np.abs(res[keep])) + 1e-9
+            kept = np.abs(res) <= 3.0 * 1.4826 * np.median(np.abs(res[keep])) + 1e-9
+            if np.array_equal(kept, keep):
+                break
+            keep = kept
         if np.linalg.norm(coef[1:]) > SHADING_EVIDENT * abs(d[3] - fit.background):
             return True
     return False

@@ -18,7 +18,7 @@ class Quality(IntFlag):
     MARKER = 128       #: marker angle not measurable (no marker contrast, occluded)
     PLANE = 256        #: plane of motion more than 10 degrees off the side view
     SYNC = 512         #: no top-view sample within one frame of this instant
-    DEPTH = 1024       #: y from the top view unavailable: y of this row is NaN
+    DEPTH = 1024       #: y unavailable: NaN; theta, gap in the run's plane of motion
     HIDING = 2048      #: another sphere is hidden behind this one, which may bias it
 
 

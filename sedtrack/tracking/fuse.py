@@ -3,7 +3,8 @@
 Both cameras see the world x coordinate (architecture.md: image column = +x in both),
 so the top camera's clock offset is the shift that best superposes its x(t) on the
 side camera's, for the assignment of top tracks to spheres that fits best
-(:func:`synchronise`).  The side view gives x and z, the top view y.
+(:func:`synchronise`); then each top frame's discs are named from the side view
+(:func:`crossview.name_top_rows`).  The side view gives x and z, the top view y.
 
 Geometry, from the 3-D centres r1 (heavy) and r2 (light), d = r2 - r1, and h the
 run's median horizontal direction of d: ``theta = atan2(d.h, -d_z)`` (the line of
@@ -14,8 +15,11 @@ positive in the sense of increasing theta (architecture.md).  The side camera's 
 angle is a rotation about +y, so ``phi = -sign(h_x) * angle``, zeroed at the first
 measured frame; rows whose plane of motion is more than 10 degrees off the side view
 get PLANE.  A row
-whose top-view y is unavailable (occluded, missing, no top video) gets DEPTH, y NaN,
-and theta and gap computed as if the pair lay in the side view's plane.
+whose top-view y is unavailable (occluded, missing, no top video) gets DEPTH and y
+NaN; its theta and gap are computed as if the pair lay in the run's plane of motion
+(the median azimuth psi of the rows with y, so dy = dx tan psi; the side view's plane,
+dy = 0, without any), and are NaN when that plane is within 30 degrees of facing the
+side camera (:data:`MIN_COS_PSI`).
 """
 
 from __future__ import annotations
@@ -26,15 +30,28 @@ import numpy as np
 import pandas as pd
 
 from sedtrack.schema import PAIR
+from sedtrack.tracking import crossview
 from sedtrack.tracking.flags import Quality
 
 #: Plane of motion further than this from the side view's plane: PLANE flag (degrees).
 MAX_PLANE_DEG = 10.0
+#: A DEPTH row (no y) is placed in the run's plane of motion only while that plane's
+#: azimuth psi has |cos psi| at least this (within 60 degrees of the side view's
+#: plane); nearer face-on the side view's dx = d_h cos psi says too little about the
+#: horizontal separation d_h, and theta and gap are NaN.
+MIN_COS_PSI = 0.5
 #: Track rows left out of the synchronisation.
 UNRELIABLE = int(Quality.MISSING | Quality.OCCLUDED | Quality.BORDER | Quality.RADIUS
                  | Quality.FIT | Quality.IDENTITY)
 #: Visible rim fraction below which a row is left out of the synchronisation.
 FULL_RIM = 0.98
+#: A disc whose image overlaps another's deeper than this fraction of its radius is
+#: left out of the synchronisation: the rim it shares with the disc behind sits on
+#: that disc's shading, not on the background, and its x is biased.  On pair_camcorder
+#: (shaded, blurred, mp4v top view) the front disc's x is off by 0.1-0.4 px (mean, per
+#: bin) where the images overlap by more than 3/4 of a radius, and within 0.03 px RMS
+#: where they overlap less; half a radius keeps a margin.
+DEEP_OVERLAP = 0.5
 
 
 @dataclass(frozen=True)
@@ -93,16 +110,18 @@ def synchronise(side: pd.DataFrame, top: pd.DataFrame, side_view: View, top_view
     coordinates (which ignores their mean: the cameras' x origins may disagree) over
     the differences within three robust standard deviations of their median (which
     ignores a minority of wrong rows).
-    Rows flagged :data:`UNRELIABLE`, or with less than :data:`FULL_RIM` of the rim
-    visible (a disc partly hidden is fitted less well), are left out.  A
+    Rows flagged :data:`UNRELIABLE`, with less than :data:`FULL_RIM` of the rim
+    visible (a disc partly hidden is fitted less well), or overlapping another disc
+    of their frame deeper than :data:`DEEP_OVERLAP` of the radius, are left out.  A
     coarse grid of quarter frames is refined by a parabola through the best three.
 
     Returns (tau, {top track: sphere}, rms x mismatch in metres); tau is NaN when x
     does not vary enough to fix it.
     """
     all_spheres, all_tracks = sorted(side.sphere.unique()), sorted(top.track.unique())
-    side, top = (df[((df.quality & UNRELIABLE) == 0) & (df.get("rim", 1.0) >= FULL_RIM)]
-                 for df in (side, top))
+    side, top = (df[((df.quality & UNRELIABLE) == 0) & (df.get("rim", 1.0) >= FULL_RIM)
+                    & ~_deeply_overlapped(df, view)]
+                 for df, view in ((side, side_view), (top, top_view)))
     sx = _series(side.assign(xm=side_view.world(side.x_px, side.y_px)[0]), "sphere", "xm")
     tx = _series(top.assign(xm=top_view.world(top.x_px, top.y_px)[0]), "track", "xm")
     spheres, tracks = sorted(sx), sorted(tx)
@@ -116,7 +135,9 @@ def synchronise(side: pd.DataFrame, top: pd.DataFrame, side_view: View, top_view
     best = (np.inf, 0.0, {})
     perms = [dict(zip(tracks, p, strict=False)) for p in _perms(spheres, len(tracks))]
     for mapping in perms:
-        errs = np.array([_mismatch(sx, tx, mapping, tau) for tau in taus])
+        # half the samples compared without an offset must stay compared
+        need = 0.5 * len(_differences(sx, tx, mapping, 0.0))
+        errs = np.array([_mismatch(sx, tx, mapping, tau, need) for tau in taus])
         if not np.isfinite(errs).any():
             continue
         i = int(np.nanargmin(errs))
@@ -126,7 +147,7 @@ def synchronise(side: pd.DataFrame, top: pd.DataFrame, side_view: View, top_view
             den = a - 2 * b + c
             if den > 0:
                 tau = taus[i] + 0.5 * (a - c) / den * (taus[1] - taus[0])
-        e = _mismatch(sx, tx, mapping, tau)
+        e = _mismatch(sx, tx, mapping, tau, need)
         if e < best[0]:
             best = (e, tau, mapping)
     err, tau, mapping = best
@@ -135,6 +156,21 @@ def synchronise(side: pd.DataFrame, top: pd.DataFrame, side_view: View, top_view
         tau = np.nan  # x hardly moves: the offset is not determined
     mapping = _complete(mapping, all_tracks, all_spheres)
     return float(tau), mapping, float(np.sqrt(err)) if np.isfinite(err) else np.nan
+
+
+def _deeply_overlapped(df: pd.DataFrame, view: View) -> np.ndarray:
+    """Rows whose disc overlaps another of the same frame deeper than
+    :data:`DEEP_OVERLAP` times its radius (distances in metres: any pixel aspect)."""
+    x, v = view.world(df.x_px.to_numpy(), df.y_px.to_numpy())
+    r = df.r_px.to_numpy() / view.scale_px_per_m[0]
+    frame = df.frame.to_numpy()
+    deep = np.zeros(len(df), bool)
+    for idx in pd.Series(np.arange(len(df))).groupby(frame).indices.values():
+        for i in idx:
+            d = np.hypot(x[idx] - x[i], v[idx] - v[i])
+            depth = r[idx] + r[i] - d
+            deep[i] = bool(np.any((depth > DEEP_OVERLAP * r[i]) & (idx != i)))
+    return deep
 
 
 def _complete(mapping: dict, tracks, spheres) -> dict:
@@ -153,21 +189,27 @@ def _perms(items, k):
     return list(permutations(items, k))
 
 
-def _mismatch(sx, tx, mapping, tau) -> float:
-    diffs = []
+def _differences(sx, tx, mapping, tau) -> np.ndarray:
+    """Side x minus the top x interpolated to the side instants, where a top sample
+    lies within one top frame of the instant (no interpolation across gaps)."""
+    diffs = [np.empty(0)]
     for track, sphere in mapping.items():
         ts, xs = sx[sphere]
         tt, xt = tx[track]
         if len(tt) < 2:
             continue
-        inside = (ts >= tt[0] + tau) & (ts <= tt[-1] + tau)
-        if inside.sum() < 3:
-            continue
-        diffs.append(xs[inside] - np.interp(ts[inside] - tau, tt, xt))
-    if not diffs:
-        return np.nan
-    d = np.concatenate(diffs)
-    if len(d) < 0.5 * sum(len(sx[s][0]) for s in mapping.values()):
+        tq = ts - tau
+        j = np.clip(np.searchsorted(tt, tq), 1, len(tt) - 1)
+        near = np.minimum(np.abs(tt[j] - tq), np.abs(tt[j - 1] - tq))
+        inside = (tq >= tt[0]) & (tq <= tt[-1]) & (near <= 1.01 * np.median(np.diff(tt)))
+        if inside.sum() >= 3:
+            diffs.append(xs[inside] - np.interp(tq[inside], tt, xt))
+    return np.concatenate(diffs)
+
+
+def _mismatch(sx, tx, mapping, tau, need: float) -> float:
+    d = _differences(sx, tx, mapping, tau)
+    if len(d) < max(need, 3):
         return np.nan  # too little overlap in time to compare
     # the variance of the differences within 3 robust standard deviations (from the
     # MAD) of their median: rows whose top-view identities swapped, or whose fits failed
@@ -200,7 +242,9 @@ def pair_table(side: pd.DataFrame, side_view: View, radii_m: tuple[float, float]
     pair : DataFrame
     info : dict
         ``time_offset_s`` (used), ``time_offset_fit_s`` (from x, or NaN),
-        ``sync_rms_m``, ``top_spheres`` ({top track: sphere}).
+        ``sync_rms_m``, ``top_spheres`` ({top track: sphere} over the run) and
+        ``top_named`` (``top`` with each row's ``sphere`` from the side view,
+        :func:`crossview.name_top_rows`; only with a top view).
     """
     a1, a2 = radii_m
     info = {"time_offset_fit_s": np.nan, "sync_rms_m": np.nan, "top_spheres": {}}
@@ -220,7 +264,11 @@ def pair_table(side: pd.DataFrame, side_view: View, radii_m: tuple[float, float]
         tau = time_offset_s if time_offset_s is not None else (
             tau_fit if np.isfinite(tau_fit) else 0.0)
         info["time_offset_s"] = tau
-        top = top.assign(sphere=top.track.map(mapping), t=top.t + top_view.time_offset_s)
+        named = crossview.name_top_rows(
+            top.assign(t=top.t + top_view.time_offset_s + tau),
+            side.assign(t=side.t + side_view.time_offset_s), side_view, top_view, mapping)
+        info["top_named"] = named.assign(t=top.t)
+        top = named.assign(t=top.t + top_view.time_offset_s)
         ys, qs = [], []
         for k in (1, 2):
             g = top[top.sphere == k].sort_values("t")
@@ -235,14 +283,17 @@ def pair_table(side: pd.DataFrame, side_view: View, radii_m: tuple[float, float]
     no_y = ~(np.isfinite(y1) & np.isfinite(y2))
     q = q | np.where(no_y, int(Quality.DEPTH), 0)
     dx, dz = x2 - x1, z2 - z1
-    dy = np.where(no_y, 0.0, y2 - y1)
-    dist = np.sqrt(dx * dx + dy * dy + dz * dz)
-    wide = np.hypot(dx, dy) > 0.1 * (a1 + a2)
+    dy = y2 - y1
+    wide = (np.hypot(dx, dy) > 0.1 * (a1 + a2)) & ~no_y
     if wide.any():  # the run's horizontal direction of the line of centres
         hx, hy = np.nanmedian(dx[wide]), np.nanmedian(dy[wide])
         hx, hy = hx / np.hypot(hx, hy), hy / np.hypot(hx, hy)
     else:
         hx, hy = 1.0, 0.0
+    # without y the pair is taken in the run's plane of motion: dy = dx tan(psi)
+    dy = np.where(no_y, dx * hy / hx if abs(hx) >= MIN_COS_PSI else np.nan, dy)
+    dist = np.sqrt(dx * dx + dy * dy + dz * dz)
+    wide = np.hypot(dx, dy) > 0.1 * (a1 + a2)
     theta = np.arctan2(dx * hx + dy * hy, -dz)
     gap = dist - (a1 + a2)
     off = np.degrees(np.arctan2(np.abs(dy), np.abs(dx)))

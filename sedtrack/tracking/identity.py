@@ -14,6 +14,7 @@ Which track is the heavy sphere is decided after linking, from the whole track
 
 from __future__ import annotations
 
+import math
 from itertools import permutations
 
 import numpy as np
@@ -66,9 +67,10 @@ class Linker:
 
     def _cost(self, i: int, det: dict, pred: np.ndarray) -> float:
         tp, tl, tr = self.tol
-        if not np.isfinite(pred[i]).all():
+        px, py = pred[i].tolist()
+        if not (math.isfinite(px) and math.isfinite(py)):
             return 0.0
-        c = ((det["x"] - pred[i, 0]) ** 2 + (det["y"] - pred[i, 1]) ** 2) / tp ** 2
+        c = ((det["x"] - px) ** 2 + (det["y"] - py) ** 2) / tp ** 2
         if self.appearance[i] is not None:
             lv, r = self.appearance[i]
             c += ((det["level"] - lv) / tl) ** 2 + ((det["r"] - r) / tr) ** 2
@@ -82,20 +84,25 @@ class Linker:
         never assigned.  The tracks are updated.
         """
         pred = self.predict(frame)
-        valid = [j for j in range(len(dets)) if np.isfinite(dets[j]["x"])]
+        valid = [j for j in range(len(dets)) if math.isfinite(dets[j]["x"])]
         slots = valid + [None] * self.n
         used = min(len(valid), self.n)  # the number of spheres is known: use every disc
+        predicted = bool(np.isfinite(pred).all())
+        # with a disc for every track the candidates are the permutations of the discs:
+        # the same set as below in another order, which only exactly equal costs see
+        # (and their order is arbitrary there too)
+        perms = permutations(valid, self.n) if used == self.n and predicted else (
+            perm for perm in set(permutations(slots, self.n))
+            if sum(j is not None for j in perm) == used)
         costs = {}
-        for perm in set(permutations(slots, self.n)):
-            if sum(j is not None for j in perm) != used:
-                continue
+        for perm in perms:
             c = sum(UNMATCHED if j is None else self._cost(i, dets[j], pred)
                     for i, j in enumerate(perm))
             costs[perm] = c
         ranked = sorted(costs.items(), key=lambda kv: kv[1])
         best, cbest = ranked[0]
         ambiguous = (len(ranked) > 1 and ranked[1][1] - cbest < AMBIGUOUS and len(valid) > 1
-                     and np.isfinite(pred).all())
+                     and predicted)
         ids = np.full(len(dets), -1)
         for i, j in enumerate(best):
             if j is None:

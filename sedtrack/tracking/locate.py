@@ -30,56 +30,91 @@ HIDING_EXCESS = 0.1
 #: A blob taken as one disc is re-fitted as two when that lowers the fit's score by this.
 SPLIT_GAIN = 0.8
 
+#: Step (px) that ends a re-fit of uniform discs.  Gauss-Newton on the rim band
+#: contracts the error by a factor of about 0.05 per step there (the second step over
+#: the first, tracking noisy frames), so stopping after a step below this leaves about
+#: 0.05 x its size, ~1e-3 px (tests/tracking/test_fast_path.py); a tracking start is
+#: within about 0.03 px, so most re-fits take one step.
+REFINE_TOL = 0.03
+#: Step (px) that ends a re-fit of shaded spheres: their steps are damped and the
+#: Jacobian leaves out the shading's dependence on the geometry, so they converge
+#: more slowly and are run to a tighter step.
+SHADED_REFINE_TOL = 1e-3
+
 COLUMNS = ["x", "y", "r", "level", "rim", "rms", "blob", "front", "quality", "background"]
+
+
+_BORDER, _CONTACT, _FIT, _RADIUS, _OCCLUDED, _HIDING = (
+    int(f) for f in (Quality.BORDER, Quality.CONTACT, Quality.FIT, Quality.RADIUS,
+                     Quality.OCCLUDED, Quality.HIDING))
+
+
+def hints(radius_px) -> tuple[float, ...]:
+    """The radius hints (column pixels) of ``radius_px``: None, a number, or one per
+    sphere (unequal spheres); each must be > 0."""
+    if radius_px is None:
+        return ()
+    out = tuple(float(r) for r in np.atleast_1d(radius_px))
+    if not out or not all(r > 0 for r in out):
+        raise ValueError(f"radius_px: must be > 0 (one number or one per sphere) or None, "
+                         f"got {radius_px}")
+    return out
 
 
 def _rows(fit: edgefit.DiscFit, blob: int, radius_px) -> list[dict]:
     rows = []
+    expected = hints(radius_px)
     k = len(fit.params)
     for m in range(k):
-        x, y, r, level = fit.params[m]
-        q = Quality(0)
+        x, y, r, level = (float(v) for v in fit.params[m])
+        q = 0  # plain ints: IntFlag arithmetic costs more than the rest of a row
         if fit.border[m]:
-            q |= Quality.BORDER
+            q |= _BORDER
         if k > 1:
-            q |= Quality.CONTACT
+            q |= _CONTACT
         if fit.poor or abs(level - fit.background) < MIN_CONTRAST or not r > 0:
-            q |= Quality.FIT  # a fit can run off to a radius through zero: no disc
-        if radius_px and abs(r / radius_px - 1.0) > RADIUS_TOLERANCE:
-            q |= Quality.RADIUS
+            q |= _FIT  # a fit can run off to a radius through zero: no disc
+        if expected and min(abs(r / e - 1.0) for e in expected) > RADIUS_TOLERANCE:
+            q |= _RADIUS  # no sphere has this radius
         if fit.rim[m] < edgefit.MIN_RIM:
-            q |= Quality.OCCLUDED
+            q |= _OCCLUDED
             x = y = r = np.nan
-        elif k > 1 and np.any(np.delete(fit.rim, m) < edgefit.MIN_RIM):
-            q |= Quality.HIDING
+        elif k > 1 and any(fit.rim[j] < edgefit.MIN_RIM for j in range(k) if j != m):
+            q |= _HIDING
         rows.append(dict(x=x, y=y, r=r, level=level, rim=fit.rim[m], rms=fit.rms, blob=blob,
-                         front=fit.order.index(m) == 0, quality=int(q),
+                         front=fit.order.index(m) == 0, quality=q,
                          background=fit.background,
-                         shade=None if fit.shade is None else fit.shade[m]))
+                         shade=None if fit.shade is None else fit.shade[m], edge=fit.edge))
     return rows
 
 
-def _fit_blob(frame, circles, background, pixel_height, row_step, shaded=False, **kw):
+def _fit_blob(frame, circles, background, pixel_height, row_step, shaded=False,
+              order=None, **kw):
     """Fit a blob's discs; with two overlapping discs try both orders, keep the better.
 
+    ``order`` (front first), optional: the order the discs had in the previous frame.
+    Two spheres whose images overlap cannot change places in depth without
+    interpenetrating, so that order is fitted first and kept unless its fit is poor.
     ``shaded`` None: as uniform discs, unless the uniform fit shows shading
     (:func:`edgefit.shading_evident`) and a shaded fit explains the rims clearly better
     (:func:`edgefit.prefers_shading`).
     """
     if shaded is None:
-        flat = _fit_blob(frame, circles, background, pixel_height, row_step, False, **kw)
+        flat = _fit_blob(frame, circles, background, pixel_height, row_step, False, order,
+                         **kw)
         if not edgefit.shading_evident(frame, flat, pixel_height, row_step):
             return flat
-        fit = _fit_blob(frame, circles, background, pixel_height, row_step, True, **kw)
+        fit = _fit_blob(frame, circles, background, pixel_height, row_step, True, order, **kw)
         better = edgefit.prefers_shading(frame, flat, fit, background, pixel_height, row_step)
         return fit if better else flat
-    fit = edgefit.fit_discs(frame, circles, background, pixel_height=pixel_height,
-                            row_step=row_step, shaded=shaded, **kw)
-    if len(circles) == 2:
+    first = (0, 1) if order is None else tuple(order)
+    fit = edgefit.fit_discs(frame, circles, background, order=first,
+                            pixel_height=pixel_height, row_step=row_step, shaded=shaded, **kw)
+    if len(circles) == 2 and (order is None or fit.poor):
         p = fit.params
         dist = np.hypot(p[0, 0] - p[1, 0], (p[0, 1] - p[1, 1]) * pixel_height * row_step)
         if dist < p[0, 2] + p[1, 2] - 0.5:
-            other = edgefit.fit_discs(frame, circles, background, order=(1, 0),
+            other = edgefit.fit_discs(frame, circles, background, order=first[::-1],
                                       pixel_height=pixel_height, row_step=row_step,
                                       shaded=shaded, **kw)
             if other.score < fit.score:
@@ -88,7 +123,8 @@ def _fit_blob(frame, circles, background, pixel_height, row_step, shaded=False, 
 
 
 MISSING_ROW = dict(x=np.nan, y=np.nan, r=np.nan, level=np.nan, rim=0.0, rms=np.nan, blob=-1,
-                   front=False, quality=int(Quality.MISSING), background=np.nan, shade=None)
+                   front=False, quality=int(Quality.MISSING), background=np.nan, shade=None,
+                   edge=np.nan)
 
 
 def as_frame(rows: list[dict]) -> pd.DataFrame:
@@ -100,15 +136,16 @@ def as_frame(rows: list[dict]) -> pd.DataFrame:
 def find_discs(frame: np.ndarray, radius_px: float | None = None, n: int = 2,
                background=None, pixel_height: float = 1.0, row_step: int = 1,
                shaded: bool | None = None) -> list[dict]:
-    """:func:`locate` as a list of row dicts (with the fitted ``background`` level, and
-    ``shade``, the shading vector of a shaded fit or None, too)."""
+    """:func:`locate` as a list of row dicts (with the fitted ``background`` level,
+    ``shade``, the shading vector of a shaded fit or None, and ``edge``, the fit's
+    box-pixel width, too)."""
     frame = np.asarray(frame)
     if frame.ndim != 2:
         raise ValueError(f"frame: expected a 2-D grey image, got shape {frame.shape}")
     if n < 1:
         raise ValueError(f"n: must be at least 1, got {n}")
-    if radius_px is not None and not radius_px > 0:
-        raise ValueError(f"radius_px: must be > 0 or None, got {radius_px}")
+    expected = hints(radius_px)
+    size = float(np.mean(expected)) if expected else None  # sizes the detection
     lv = detect.levels(frame, background)
     rows: list[dict] = []
     if lv.contrast != 0.0:
@@ -117,7 +154,7 @@ def find_discs(frame: np.ndarray, radius_px: float | None = None, n: int = 2,
         if spacing != 1.0:  # detect on square pixels, fit in the original frame
             rows_sq = int(round(frame.shape[0] * spacing))
             mask = cv2.resize(mask, (frame.shape[1], rows_sq), interpolation=cv2.INTER_NEAREST)
-        found = detect.blobs(mask, n, radius_px)
+        found = detect.blobs(mask, n, size)
         short = n - sum(len(c) for c, _ in found)  # discs not seen as blobs
         for b, (circles, split) in enumerate(found):
             fit = _fit_blob(frame, _rows_scaled(circles, spacing), background,
@@ -130,7 +167,7 @@ def find_discs(frame: np.ndarray, radius_px: float | None = None, n: int = 2,
                     fit, short = two, short - 1
             new = _rows(fit, b, radius_px)
             if short > 0 and len(new) == 1 and (
-                    radius_px is None or new[0]["r"] > radius_px + HIDING_EXCESS):
+                    not expected or new[0]["r"] > max(expected) + HIDING_EXCESS):
                 new[0]["quality"] |= int(Quality.HIDING)  # the missing one may be behind
             rows += new
             if len(rows) >= n:
@@ -160,9 +197,10 @@ def locate(frame: np.ndarray, radius_px: float | None = None, n: int = 2, backgr
     ----------
     frame : 2-D array
         One grey frame (any real dtype).  Pixel centres at integer coordinates.
-    radius_px : float, optional
-        Expected radius in column pixels.  Used to size the detection; the fitted
-        radius is free, and a fit more than 5 % from the hint sets the RADIUS flag.
+    radius_px : float or sequence of float, optional
+        Expected radius in column pixels, or one per sphere when they differ.  Used to
+        size the detection (their mean); the fitted radius is free, and a fit more than
+        5 % from every hint sets the RADIUS flag.
     n : int
         Number of spheres expected.  Missing ones are rows with NaN and MISSING.
     background : None, float or 2-D array
@@ -193,14 +231,22 @@ def locate(frame: np.ndarray, radius_px: float | None = None, n: int = 2, backgr
 def refine_discs(frame: np.ndarray, circles: np.ndarray, radius_px: float | None = None,
                  background=None, pixel_height: float = 1.0, row_step: int = 1,
                  noise: float | None = None, bg_start: float | None = None,
-                 near: bool = True, shaded: bool = False) -> list[dict]:
+                 near: bool = True, shaded: bool = False,
+                 held: tuple[np.ndarray, float] | None = None,
+                 front: np.ndarray | None = None) -> list[dict]:
     """Re-fit discs from starting circles (k, 4: x, y, r, level) within about a pixel.
 
     Discs whose starting images come within 3 px of each other are fitted jointly.
-    Only the exact-pixel stage runs on a 1.5-px band, to 1e-3 px: the fast path of
-    tracking.  ``near``: the circles are within about 0.1 px (see
+    Only the exact-pixel stage runs on a 1.5-px band, to a last step below
+    :data:`REFINE_TOL` (:data:`SHADED_REFINE_TOL` for shaded spheres): the fast path
+    of tracking.  ``near``: the circles are within about 0.1 px (see
     :func:`edgefit.fit_discs`); ``shaded``: fit shaded spheres (from the uniform
-    refit, see :func:`edgefit.fit_discs`).  Returns row dicts as :func:`find_discs`.
+    refit, see :func:`edgefit.fit_discs`); ``held``: with ``shaded``, the (k, 3)
+    shading vectors of ``circles`` and the box-pixel width to hold (the previous
+    frame's), which skips the fits of shading (:func:`edgefit.fit_discs`); ``front``
+    (k booleans): which circles were in front in the previous frame, so that two
+    fitted together keep their depth order (see :func:`_fit_blob`).  Returns row dicts
+    as :func:`find_discs`.
     """
     circles = np.asarray(circles, dtype=float)
     k = len(circles)
@@ -214,9 +260,14 @@ def refine_discs(frame: np.ndarray, circles: np.ndarray, radius_px: float | None
     rows: list[dict] = [{}] * k
     for b in sorted(set(blobs)):
         idx = [i for i in range(k) if blobs[i] == b]
+        order = None  # known when exactly one of two was in front of the other
+        if front is not None and len(idx) == 2 and front[idx[0]] != front[idx[1]]:
+            order = (0, 1) if front[idx[0]] else (1, 0)
         fit = _fit_blob(frame, circles[idx], background, pixel_height, row_step, shaded,
-                        stages=(1.0,), band=1.5, tol=1e-3, noise=noise, bg_start=bg_start,
-                        near=near)
+                        order, stages=(1.0,), band=1.5, noise=noise,
+                        tol=SHADED_REFINE_TOL if shaded else REFINE_TOL,
+                        bg_start=bg_start, near=near,
+                        held=None if held is None else (held[0][idx], held[1]))
         for i, row in zip(idx, _rows(fit, b, radius_px), strict=True):
             rows[i] = row
     return rows

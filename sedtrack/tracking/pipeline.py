@@ -3,7 +3,8 @@
 The first frame, and any frame where refinement from the predicted circles fails, is
 searched whole (:func:`~sedtrack.tracking.locate.locate`); otherwise each frame's
 discs are re-fitted from the circles the tracks predict
-(:func:`~sedtrack.tracking.locate.refine`), the fast path.  Identities are kept by
+(:func:`~sedtrack.tracking.locate.refine`), the fast path, shaded spheres with the
+previous frame's shading vectors and blur held.  Identities are kept by
 :class:`~sedtrack.tracking.identity.Linker`, and after the last frame the heavy sphere
 is named by :func:`~sedtrack.tracking.identity.heavy_first` (side view; the top view
 takes its names from the side view in :mod:`~sedtrack.tracking.fuse`).
@@ -11,6 +12,7 @@ takes its names from the side view in :mod:`~sedtrack.tracking.fuse`).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable
 from dataclasses import dataclass
 
@@ -19,7 +21,7 @@ import pandas as pd
 
 from sedtrack.tracking import detect, identity, rotation
 from sedtrack.tracking.flags import Quality
-from sedtrack.tracking.locate import MISSING_ROW, find_discs, refine_discs
+from sedtrack.tracking.locate import MISSING_ROW, find_discs, hints, refine_discs
 from sedtrack.tracking.video import Frame
 
 #: A refined disc that moved more than this fraction of its radius from the prediction
@@ -31,20 +33,20 @@ MAX_JUMP = 0.25
 class ViewSettings:
     """How to track one camera's frames.
 
-    ``radius_px`` is the expected radius in column pixels (None: estimate it);
+    ``radius_px`` is the expected radius in column pixels, or a tuple of one per
+    sphere when they differ (None: estimate it);
     ``n`` the number of spheres; ``marker`` the marker kind ("stripe", "dot" or None
     for no rotation); ``pixel_height`` the pixel height over width of a whole frame.
     A per-pixel background model is passed to :func:`track_view` as an array.
     """
 
-    radius_px: float | None = None
+    radius_px: float | tuple[float, ...] | None = None
     n: int = 2
     marker: str | None = "stripe"
     pixel_height: float = 1.0
 
     def __post_init__(self):
-        if self.radius_px is not None and not self.radius_px > 0:
-            raise ValueError(f"radius_px: must be > 0 or None, got {self.radius_px}")
+        hints(self.radius_px)  # each > 0
         if self.n < 1:
             raise ValueError(f"n: must be >= 1, got {self.n}")
         if self.marker not in (None, "stripe", "dot"):
@@ -57,7 +59,8 @@ def _usable(rows: list[dict], circles: np.ndarray, bg: float) -> bool:
     """Refinement succeeded: converged, visible, near its prediction, as contrasted."""
     bad = int(Quality.FIT | Quality.OCCLUDED | Quality.MISSING)
     for row, c in zip(rows, circles, strict=True):
-        if row["quality"] & bad or not np.hypot(row["x"] - c[0], row["y"] - c[1]) < MAX_JUMP * c[2]:
+        jump = math.hypot(row["x"] - c[0], row["y"] - c[1])
+        if row["quality"] & bad or not jump < MAX_JUMP * c[2]:
             return False
         if abs(row["level"] - row["background"]) < 0.5 * abs(c[3] - bg):
             return False  # the fit slid off the sphere onto background
@@ -80,6 +83,8 @@ def track_view(frames: Iterable[Frame], settings: ViewSettings, camera: str = "s
     linker = identity.Linker(s.n)
     rows = []
     last = None  # (k, 4) circles of the previous frame, in this stream's rows
+    held = None  # their shading vectors and box-pixel width, when fitted shaded
+    front = None  # which of them was in front, when fitted together
     noise = bg_level = None
     shaded = None  # decided by the first whole-frame search that finds the spheres
     for fr in frames:
@@ -94,7 +99,8 @@ def track_view(frames: Iterable[Frame], settings: ViewSettings, camera: str = "s
             pred[:, 1] = (pred[:, 1] - fr.parity) / fr.row_step
             circles = np.column_stack([pred, last[:, 2:4]])
             dets = refine_discs(img, circles, s.radius_px, bg, h, fr.row_step, noise, bg_level,
-                                near=linker.moving(), shaded=bool(shaded))
+                                near=linker.moving(), shaded=bool(shaded), held=held,
+                                front=front)
             if not _usable(dets, circles, bg_level):
                 dets = None
         if dets is None:
@@ -106,6 +112,13 @@ def track_view(frames: Iterable[Frame], settings: ViewSettings, camera: str = "s
         known = sorted((i, d) for i, d in zip(ids, dets, strict=True) if i >= 0)
         ok = len(known) == s.n and all(np.isfinite(d["x"]) and d["r"] > 0 for _, d in known)
         last = np.array([[d["x"], d["y"], d["r"], d["level"]] for _, d in known]) if ok else None
+        # fitted together, they keep their depth order (locate._fit_blob)
+        front = np.array([d["front"] for _, d in known]) if ok and len(
+            {d["blob"] for _, d in known}) == 1 else None
+        # a shaded fit's light and blur carry over to the next frame's re-fit
+        held = (np.array([d["shade"] for _, d in known]),
+                float(np.mean([d["edge"] for _, d in known]))) if ok and all(
+            d["shade"] is not None for _, d in known) else None
         bg_level = known[0][1]["background"] if ok else None
         claimed = {int(t): d for t, d in zip(ids, dets, strict=True) if t >= 0}
         hidden = [d for t, d in zip(ids, dets, strict=True)

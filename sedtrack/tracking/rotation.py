@@ -16,6 +16,8 @@ frames a sphere is assumed to turn by less than 90 degrees (stripe) or 180 (dot)
 
 from __future__ import annotations
 
+import math
+
 import cv2
 import numpy as np
 
@@ -55,7 +57,7 @@ def marker_angle(frame: np.ndarray, x: float, y: float, r: float, level: float,
     """
     if kind not in ("stripe", "dot"):
         raise ValueError(f"kind: must be 'stripe' or 'dot', got {kind!r}")
-    if not np.isfinite([x, y, r, level]).all():
+    if not all(math.isfinite(v) for v in (x, y, r, level)):
         return np.nan
     h = pixel_height
     ri = INNER * r
@@ -69,14 +71,18 @@ def marker_angle(frame: np.ndarray, x: float, y: float, r: float, level: float,
     ii = (np.arange(i1 - i0, dtype=np.float32)[:, None] - cy) * h
     inside = jj * jj + ii * ii < ri * ri
     for hx, hy, hr in hide:
+        if math.hypot(x - hx, (y - hy) * h) >= ri + hr + 1.0:
+            continue  # that disc (and 1 px around it) does not reach the inner disc
         inside &= (jj + cx + j0 - hx) ** 2 + ((ii / h + cy + i0 - hy) * h) ** 2 > (hr + 1.0) ** 2
     expected = np.float32(level)
     if shade is not None:
         u, v = jj / np.float32(r), ii / np.float32(r)
         w = np.sqrt(np.maximum(1.0 - u * u - v * v, 0.0))
         expected = expected + np.maximum(shade[0] * u + shade[1] * v + shade[2] * w, 0.0)
-    dev = np.abs(patch - expected) - np.float32(3.0 * noise)
-    w = np.where(inside & (dev > 0), dev, np.float32(0.0))
+    w = np.abs(patch - expected)
+    w -= np.float32(3.0 * noise)
+    np.maximum(w, np.float32(0.0), out=w)
+    w *= inside  # the departure beyond 3 noise, inside the inner disc only
     if np.count_nonzero(w) < MIN_AREA * np.count_nonzero(inside):
         return np.nan
     mo = cv2.moments(w)  # raw moments about the patch origin, in C
@@ -85,14 +91,14 @@ def marker_angle(frame: np.ndarray, x: float, y: float, r: float, level: float,
         return np.nan
     if kind == "dot":
         mx, my = mo["m10"] / m00 - cx, h * (mo["m01"] / m00 - cy)
-        return float(np.arctan2(my, mx)) if np.hypot(mx, my) > MIN_SIGNAL * r else np.nan
+        return math.atan2(my, mx) if math.hypot(mx, my) > MIN_SIGNAL * r else np.nan
     sxx = mo["m20"] - 2 * cx * mo["m10"] + cx * cx * m00
     syy = h * h * (mo["m02"] - 2 * cy * mo["m01"] + cy * cy * m00)
     sxy = h * (mo["m11"] - cx * mo["m01"] - cy * mo["m10"] + cx * cy * m00)
-    aniso = np.hypot(sxx - syy, 2 * sxy) / (sxx + syy)
+    aniso = math.hypot(sxx - syy, 2 * sxy) / (sxx + syy)
     if aniso < MIN_SIGNAL:
         return np.nan
-    return float(np.mod(0.5 * np.arctan2(2 * sxy, sxx - syy), np.pi))
+    return (0.5 * math.atan2(2 * sxy, sxx - syy)) % math.pi
 
 
 def unwrap_angles(angles, kind: str = "stripe") -> np.ndarray:

@@ -33,10 +33,16 @@ from sedtrack.tracking.video import frame_count, read_frames
 def _settings(setup: TrackingSetup, cam: TrackedCamera) -> ViewSettings:
     n = 1 if setup.kind == "plane" or len(setup.radii_m) == 1 else 2
     kinds = [k for s in sorted(setup.markers) for k in setup.markers[s]]
-    radius = float(np.mean(list(setup.radii_m.values()))) * cam.view.scale_px_per_m[0]
+    radii = _hints(setup, cam.view)
     # markers turn about the plane's normal, seen face-on by the side camera only
     marker = kinds[0] if kinds and cam.view.name == "side" else None
-    return ViewSettings(radius_px=radius, n=n, marker=marker, pixel_height=cam.pixel_height)
+    return ViewSettings(radius_px=tuple(sorted(set(radii.values()))), n=n, marker=marker,
+                        pixel_height=cam.pixel_height)
+
+
+def _hints(setup: TrackingSetup, view: View) -> dict[int, float]:
+    """Each sphere's radius in ``view``'s column pixels (radius_m x scale)."""
+    return {k: a * view.scale_px_per_m[0] for k, a in sorted(setup.radii_m.items())}
 
 
 def track_camera(cam: TrackedCamera, settings: ViewSettings, progress: bool) -> pd.DataFrame:
@@ -48,10 +54,28 @@ def track_camera(cam: TrackedCamera, settings: ViewSettings, progress: bool) -> 
     return track_view(bar, settings, cam.view.name)
 
 
-def _radius_check(tracks: pd.DataFrame, hint: float) -> dict:
-    fitted = float(np.nanmedian(tracks.r_px)) if np.isfinite(tracks.r_px).any() else np.nan
-    ok = bool(np.isfinite(fitted) and abs(fitted / hint - 1) <= RADIUS_TOLERANCE)
-    return {"hint_px": hint, "fitted_px": fitted, "ok": ok}
+def _radius_check(tracks: pd.DataFrame, expected: dict[int, float]) -> dict:
+    """Each sphere's median fitted radius against its own hint (``expected``, px).
+
+    ``spheres`` holds one check per sphere; a sphere the view never located (the one
+    hidden behind the other in the top view of a vertical pair: DEPTH rows) has
+    ``seen`` False and is no evidence about the hint.  ``hint_px``, ``fitted_px`` are
+    those of the seen sphere furthest from its hint; ``ok`` is whether every seen
+    sphere is within RADIUS_TOLERANCE of its own (False when none was seen)."""
+    checks = {}
+    for k, hint in expected.items():
+        r = tracks.r_px[tracks.sphere == k]
+        fitted = float(np.nanmedian(r)) if np.isfinite(r).any() else np.nan
+        ok = bool(np.isfinite(fitted) and abs(fitted / hint - 1) <= RADIUS_TOLERANCE)
+        checks[str(k)] = {"hint_px": hint, "fitted_px": fitted, "ok": ok,
+                          "seen": bool(np.isfinite(fitted))}
+    seen = [c for c in checks.values() if c["seen"]]
+    if not seen:
+        return {"hint_px": next(iter(checks.values()))["hint_px"], "fitted_px": np.nan,
+                "ok": False, "spheres": checks}
+    worst = max(seen, key=lambda c: abs(c["fitted_px"] / c["hint_px"] - 1))
+    return {"hint_px": worst["hint_px"], "fitted_px": worst["fitted_px"],
+            "ok": all(c["ok"] for c in seen), "spheres": checks}
 
 
 def track_folder(folder: str | Path, out: str | Path | None = None, overlay: bool = False,
@@ -91,7 +115,16 @@ def track_folder(folder: str | Path, out: str | Path | None = None, overlay: boo
 
 
 def _calibrated(view: View, tracks: pd.DataFrame, radii: dict[int, float]) -> View:
-    """``view`` with its scale from the fitted and known radii, aspect kept."""
+    """``view`` with its scale from the fitted and known radii, aspect kept.
+
+    Tracks without ``sphere`` (the top view, named only after the scale is known) are
+    matched to the spheres by size: the larger median fitted radius is the larger
+    sphere (for equal spheres either assignment calibrates alike)."""
+    if "sphere" not in tracks:
+        size = tracks.groupby("track").r_px.median().sort_values()
+        by_size = sorted(radii, key=lambda k: radii[k])
+        named = dict(zip(size.index, by_size, strict=False))  # extra tracks: no sphere
+        tracks = tracks.assign(sphere=tracks.track.map(named))
     sx = scale_from_radius(tracks, radii)
     aspect = view.scale_px_per_m[0] / view.scale_px_per_m[1]
     return replace(view, scale_px_per_m=(sx, sx / aspect))
@@ -116,15 +149,14 @@ def _track(folder: Path, setup: TrackingSetup, dest: Path, overlay: bool, progre
     top_view = views["top"][0].view if top is not None else None
     if from_radius:
         side_view = _calibrated(side_view, side, setup.radii_m)
-        if top is not None:  # equal radii: any assignment of top tracks calibrates
-            mean_r = float(np.mean(list(setup.radii_m.values())))
-            top_view = _calibrated(top_view, top.assign(sphere=1), {1: mean_r})
+        if top is not None:
+            top_view = _calibrated(top_view, top, setup.radii_m)
         summary["scale_px_per_m"] = {"side": list(side_view.scale_px_per_m)} | (
             {"top": list(top_view.scale_px_per_m)} if top_view is not None else {})
     if side_s.n == 2:
         pair, info = pair_table(side, side_view, radii, top, top_view)
         if top is not None:
-            top = top.assign(sphere=top.track.map(info["top_spheres"]).fillna(0).astype(int))
+            top = info["top_named"]
     else:
         pair, info = None, {}
         if top is not None:
@@ -132,7 +164,7 @@ def _track(folder: Path, setup: TrackingSetup, dest: Path, overlay: bool, progre
     for name, tr in (("side", side), ("top", top)):
         if tr is None:
             continue
-        check = _radius_check(tr, views[name][1].radius_px)
+        check = _radius_check(tr, _hints(setup, views[name][0].view))  # the file's scale
         summary["radius"][name] = check
         if not check["ok"]:
             print(f"sedtrack track: warning: {folder} {name}: radius hint "

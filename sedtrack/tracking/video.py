@@ -82,10 +82,18 @@ def _from_folder(path: Path, fps: float | None) -> Iterator[tuple[float, np.ndar
         yield i / fps, img
 
 
+def _open(path: Path) -> cv2.VideoCapture:
+    """The video, decoded in one thread where the backend allows it: the reading thread
+    of :func:`read_frames` runs beside the tracking, and the decoder's own threads only
+    compete with it for the cores (the decoded frames are the same)."""
+    cap = cv2.VideoCapture(str(path), cv2.CAP_ANY, [cv2.CAP_PROP_N_THREADS, 1])
+    return cap if cap.isOpened() else cv2.VideoCapture(str(path))
+
+
 def _from_video(path: Path) -> Iterator[tuple[float, np.ndarray]]:
     if not path.is_file():
         raise VideoError(f"{path}: frame 0: no such file")
-    cap = cv2.VideoCapture(str(path))
+    cap = _open(path)
     if not cap.isOpened():
         raise VideoError(f"{path}: frame 0: cannot be opened as a video (corrupt or truncated?)")
     announced = max(int(cap.get(cv2.CAP_PROP_FRAME_COUNT)), 0)
@@ -143,10 +151,10 @@ def read_frames(path, fps: float | None = None, fields: str | None = None,
         period = 1.0 / fps if fps else (np.nan if path.is_dir() else frame_period(path))
         if not np.isfinite(period):
             raise VideoError(f"{path}: frame 0: the frame rate is needed to split fields")
-    stream = _prefetched(source, prefetch) if prefetch > 0 else source
+    grey_source = ((t, _grey(img)) for t, img in source)  # in the reading thread too
+    stream = _prefetched(grey_source, prefetch) if prefetch > 0 else grey_source
     k = 0
-    for t, img in stream:
-        grey = _grey(img)
+    for t, grey in stream:
         if fields is None:
             yield Frame(k, t, grey)
             k += 1

@@ -1,7 +1,8 @@
 """Tracking: method against error against time → ``reports/accuracy/tracking.md``.
 
-Run ``python -m tests.benchmarks.tracking_report [reports]``; ``test_tracking_bench.py``
-times the same functions under pytest-benchmark.  Two studies, one run, one machine:
+Run ``python -m tests.benchmarks.tracking_report [reports] [--baseline ROOT]``;
+``test_tracking_bench.py`` times the same functions under pytest-benchmark.  Two studies,
+one run, one machine:
 
 * Centre error and time per frame of three locators on the same exactly drawn frames
   (tests/tracking/frames.py: radius 30 px, contrast 160, noise 5, striped markers),
@@ -10,26 +11,39 @@ times the same functions under pytest-benchmark.  Two studies, one run, one mach
   ``trackpy.locate`` when the ``bench`` extra is installed.
 * Whole-pipeline speed (decode, locate, link, markers) as a ratio to bare decoding
   (``cv2.VideoCapture.read``) of the same MPEG-4 (mp4v) 640 x 480 file, each the best
-  of several interleaved rounds so that load from other processes hits both alike.
+  of several interleaved rounds so that load from other processes hits both alike;
+  with ``--baseline ROOT`` the pipeline of another checkout (the code before a change)
+  is timed in the same run, its rounds interleaved with ours.
+* ``sedtrack track`` on data_samples/pair_camcorder against its truth: top-view
+  identities, the synchronisation offset, the pair table's errors.
 """
 
 from __future__ import annotations
 
+import argparse
+import json
 import os
 import platform
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
 import cv2
 import numpy as np
+import pandas as pd
 
+from sedtrack.tracking.flags import Quality
 from sedtrack.tracking.locate import locate
 from sedtrack.tracking.pipeline import ViewSettings, track_view
+from sedtrack.tracking.run import track_folder
 from sedtrack.tracking.video import read_frames
 from tests.tracking.frames import Disc, draw, pair_sequence
+from tests.tracking.sample_truth import SAMPLE, misnamed, top_truth, true_offset
 
 N_VIDEO = 300
+ROOT = Path(__file__).resolve().parents[2]  # this checkout
 N_STILL = 20
 SHAPE = (480, 640)
 
@@ -124,22 +138,57 @@ def method_table(frames):
     return out
 
 
-def speed(path: Path, rounds: int = 3):
-    """Best-of-``rounds`` seconds of bare decoding, of the whole pipeline, and of the
-    pipeline on frames already decoded (tracking alone), interleaved."""
-    decoded = list(read_frames(path))
-    bare, full, alone = [], [], []
+#: One round of the speed study in a fresh process, for the sedtrack found at
+#: ``sys.argv[1]`` (this checkout, or an older one to compare with): (wall, CPU)
+#: seconds of bare decoding, of the whole pipeline and of tracking alone (frames
+#: decoded beforehand), as JSON.  Only public API that every version has.
+_ROUND = """
+import json, sys, time
+sys.path.insert(0, sys.argv[1])
+import cv2
+from sedtrack.tracking.pipeline import ViewSettings, track_view
+from sedtrack.tracking.video import read_frames
+path = sys.argv[2]
+
+def bare():
+    cap = cv2.VideoCapture(path)
+    while cap.read()[0]:
+        pass
+    cap.release()
+
+decoded = list(read_frames(path))
+steps = {"bare": bare,
+         "full": lambda: track_view(read_frames(path), ViewSettings(radius_px=30.0)),
+         "alone": lambda: track_view(decoded, ViewSettings(radius_px=30.0))}
+out = {}
+for name, step in steps.items():
+    w0, c0 = time.perf_counter(), time.process_time()
+    step()
+    out[name] = (time.perf_counter() - w0, time.process_time() - c0)
+print(json.dumps(out))
+"""
+
+
+def _round(root: Path, path: Path) -> dict:
+    done = subprocess.run([sys.executable, "-c", _ROUND, str(root), str(path)],
+                          capture_output=True, text=True, check=True)
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def speed(path: Path, rounds: int = 3, baseline: Path | None = None) -> dict:
+    """Best-of-``rounds`` (wall, CPU) seconds of bare decoding, the whole pipeline and
+    tracking alone, each round in a fresh process: {"ours": {step: (wall, CPU)}}, and
+    with ``baseline`` (the root of another checkout) {"baseline": ...} too, its rounds
+    interleaved with ours so that load from other processes hits both alike.  CPU time
+    (the process, all threads) is less moved by other processes' load than the wall
+    clock on a shared machine."""
+    roots = {"ours": ROOT} | ({"baseline": Path(baseline)} if baseline else {})
+    runs = {name: [] for name in roots}
     for _ in range(rounds):
-        t0 = time.perf_counter()
-        bare_decode(path)
-        bare.append(time.perf_counter() - t0)
-        t0 = time.perf_counter()
-        tracks = pipeline(path)
-        full.append(time.perf_counter() - t0)
-        t0 = time.perf_counter()
-        track_view(decoded, ViewSettings(radius_px=30.0))
-        alone.append(time.perf_counter() - t0)
-    return min(bare), min(full), min(alone), tracks
+        for name, root in roots.items():
+            runs[name].append(_round(root, path))
+    return {name: {step: tuple(min(r[step][i] for r in rs) for i in (0, 1))
+                   for step in rs[0]} for name, rs in runs.items()}
 
 
 def pipeline_error(tracks, truth) -> float:
@@ -154,16 +203,101 @@ def pipeline_error(tracks, truth) -> float:
     return float(np.sqrt(np.nanmean(np.square(np.concatenate(errs)))))
 
 
-def main(reports: Path) -> Path:
+def camcorder_study() -> list[str]:
+    """Lines of the pair_camcorder section (empty when the sample is not there)."""
+    if not (SAMPLE / "experiment.toml").exists():
+        return []
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        summary = track_folder(SAMPLE, tmp, progress=False, force=True)
+        seconds = time.perf_counter() - t0
+        tracks = pd.read_csv(Path(tmp) / SAMPLE.name / "tracks.csv")
+        pair = pd.read_csv(Path(tmp) / SAMPLE.name / "pair.csv")
+    top = top_truth(tracks)
+    undecided = (top.quality & int(Quality.IDENTITY)) > 0
+    located = np.isfinite(top.x_px)
+    wrong = int((misnamed(top) & ~undecided).sum())
+    period = 1 / 29.97
+    tau, true = summary["time_offset_fit_s"], true_offset(top)
+    truth = pd.read_csv(SAMPLE / "truth.csv").drop_duplicates("t").sort_values("t")
+    m = pd.merge_asof(pair.sort_values("t"), truth, on="t", suffixes=("", "_true"),
+                      direction="nearest", tolerance=1e-3)  # mp4 times: ms-rounded
+    clean = (m.quality & ~int(Quality.CONTACT)) == 0
+    scale = 5400.0  # side camera column px per metre (pixel aspect 0.9)
+    rms = {c: float(np.sqrt(np.mean(((m[c] - m[c + "_true"]) * scale)[clean] ** 2)))
+           for c in ("x1", "z1", "x2", "z2", "gap")}
+    theta = float(np.sqrt(np.mean(np.degrees(m.theta - m.theta_true)[clean] ** 2)))
+    depth = (m.quality & int(Quality.DEPTH)) > 0
+    n_frames = sum(summary["frames"].values())
+    return [
+        "",
+        "### The camcorder sample (data_samples/pair_camcorder), tracked whole",
+        "",
+        "Shaded, blurred, interlaced (fields), pixel aspect 0.9, mp4v; the top camera "
+        "20 ms late and dropping a frame that its constant-rate timestamps hide.  Seen "
+        "from above the spheres overlap for most of the run.  Truth: truth.csv and "
+        "truth_frames.csv (every frame's true instant).",
+        "",
+        "| quantity | value |",
+        "|---|---|",
+        f"| top-view rows located | {int(located.sum())} of {len(top)} |",
+        f"| located top rows named the sphere they are further from | {wrong} "
+        f"({int((undecided & located).sum())} more flagged IDENTITY) |",
+        f"| time offset from x, beyond experiment.toml's | {tau * 1e3:.1f} ms |",
+        f"| true offset (median over frames) | {true * 1e3:.1f} ms |",
+        f"| offset error | {(tau - true) * 1e3:+.1f} ms = {(tau - true) / period:+.2f} "
+        "frame |",
+        f"| pair rows unflagged (CONTACT aside) | {clean.mean():.1%} of {len(m)} |",
+        "| centre RMS x1, z1, x2, z2 (side px) | "
+        + ", ".join(f"{rms[c]:.3f}" for c in ("x1", "z1", "x2", "z2")) + " |",
+        f"| gap RMS (side px) | {rms['gap']:.3f} |",
+        f"| theta RMS | {theta:.3f} deg |",
+        f"| DEPTH rows (a top sphere hidden or unsampled): theta, gap in the run's plane "
+        f"| {int(depth.sum())} |",
+        f"| sedtrack track, whole folder | {n_frames / seconds:.0f} frames or fields / s "
+        f"({seconds:.1f} s) |",
+        "",
+        "Top-view names come from the side view through x after synchronisation "
+        "(sedtrack/tracking/crossview.py); the offset leaves out discs overlapping "
+        "another deeper than half a radius (beyond 3/4 of a radius the front disc's x is "
+        "biased by the shading of the disc behind, 0.1-0.4 px here; below, 0.03 px RMS).",
+    ]
+
+
+def speed_lines(times: dict, n: int, label: str | None) -> list[str]:
+    """The rows of the pipeline-against-decoding table (and, with a baseline, how much
+    faster the whole pipeline and tracking alone are now)."""
+    names = {"ours": "this code"} | ({"baseline": label} if "baseline" in times else {})
+    steps = {"bare": "bare decoding (cv2.VideoCapture.read)", "full": "whole pipeline",
+             "alone": "tracking alone (frames decoded beforehand)"}
+    lines = ["| code | step | frames / s (wall) | ratio to bare decoding (wall) | "
+             "ratio (CPU time) |", "|---|---|---|---|---|"]
+    for key, name in names.items():
+        t = times[key]
+        for step, what in steps.items():
+            lines.append(f"| {name} | {what} | {n / t[step][0]:.0f} | "
+                         f"{t['bare'][0] / t[step][0]:.2f} | {t['bare'][1] / t[step][1]:.2f} |")
+    if "baseline" in times:
+        b, o = times["baseline"], times["ours"]
+        lines += ["", "Speed-up over the baseline, same run: whole pipeline "
+                  f"{b['full'][0] / o['full'][0]:.2f}x (wall), {b['full'][1] / o['full'][1]:.2f}x "
+                  f"(CPU); tracking alone {b['alone'][0] / o['alone'][0]:.2f}x (wall), "
+                  f"{b['alone'][1] / o['alone'][1]:.2f}x (CPU)."]
+    return lines
+
+
+def main(reports: Path, baseline: Path | None = None, label: str | None = None,
+         rounds: int = 3) -> Path:
     tmp = Path(os.environ.get("TMPDIR", "/tmp")) / f"sedtrack_bench_{os.getpid()}.mp4"
     truth = make_video(tmp)
     try:
         load = os.getloadavg()[0]
-        t_bare, t_full, t_alone, tracks = speed(tmp)
+        times = speed(tmp, rounds, baseline)
         n = bare_decode(tmp)
-        err_video = pipeline_error(tracks, truth)
+        err_video = pipeline_error(pipeline(tmp), truth)
     finally:
         tmp.unlink(missing_ok=True)
+    t_bare, t_full = times["ours"]["bare"], times["ours"]["full"]
     tables = {gap: method_table(still_frames(gap)) for gap in (25.0, 0.3)}
     lines = [
         "## Tracking: centre error against time, and the pipeline against bare decoding",
@@ -185,9 +319,9 @@ def main(reports: Path) -> Path:
     ]
     for gap, table in tables.items():
         ref = table["ours (sedtrack.tracking.locate)"][3]
-        label = "apart (gap 25 px)" if gap > 1 else "touching (gap 0.3 px)"
+        case = "apart (gap 25 px)" if gap > 1 else "touching (gap 0.3 px)"
         for name, (rms, worst, found, ms) in table.items():
-            lines.append(f"| {name} | {label} | {rms:.4f} | {worst:.3f} | {found:.2f} | "
+            lines.append(f"| {name} | {case} | {rms:.4f} | {worst:.3f} | {found:.2f} | "
                          f"{ms:.2f} | {ms / ref:.2f} |")
     if trackpy is None:
         lines += ["", "trackpy is not installed (it is the `bench` extra: "
@@ -197,23 +331,22 @@ def main(reports: Path) -> Path:
         "### Whole pipeline against bare decoding of the same file",
         "",
         f"{n} frames of MPEG-4 Part 2 (mp4v) 640 x 480 (a rolling striped pair, radius "
-        "30 px, gap 0.4 px, noise 3).  Pipeline = decode in a read-ahead thread, grey, "
-        "locate or refine, link, marker angles.  Best of 3 interleaved rounds each.",
+        "30 px, gap 0.4 px, noise 3).  Pipeline = decode (one decoder thread) and grey in a "
+        "read-ahead thread, locate or refine, link, marker angles.  Each round runs bare "
+        "decoding, the whole pipeline and tracking alone in a fresh process; best of "
+        f"{rounds} rounds each" + (", the baseline's rounds interleaved with ours." if
+                                   baseline else "."),
         "",
-        "| step | frames / s | ratio to bare decoding |",
-        "|---|---|---|",
-        f"| bare decoding (cv2.VideoCapture.read) | {n / t_bare:.0f} | 1.00 |",
-        f"| whole pipeline | {n / t_full:.0f} | {t_bare / t_full:.2f} |",
-        f"| tracking alone (frames decoded beforehand) | {n / t_alone:.0f} | "
-        f"{t_bare / t_alone:.2f} |",
+        *speed_lines(times, n, label or (str(baseline) if baseline else None)),
         "",
         f"Centre RMS of the pipeline on this lossy file: {err_video:.4f} px per coordinate "
         "(mp4v's compression, not the fit, dominates; lossless input gives the accuracies "
         "of the first table).  The issue asks for a whole-pipeline ratio of at least 0.50"
-        f": {'met' if t_bare / t_full >= 0.5 else 'not met'} in this run.  Whole-frame "
+        f" (wall clock): {'met' if t_bare[0] / t_full[0] >= 0.5 else 'not met'} in this "
+        "run.  Whole-frame "
         "search (the first table's ms / frame) runs only on the first frame and when "
         "re-fitting from the predicted circles fails; every other frame is a re-fit.",
-    ]
+    ] + camcorder_study()
     out = reports / "accuracy" / "tracking.md"
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text("\n".join(lines) + "\n")
@@ -221,4 +354,11 @@ def main(reports: Path) -> Path:
 
 
 if __name__ == "__main__":
-    print(main(Path(sys.argv[1] if len(sys.argv) > 1 else "reports")))
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("reports", nargs="?", default="reports", type=Path)
+    parser.add_argument("--baseline", type=Path,
+                        help="root of another checkout whose pipeline is timed beside this one")
+    parser.add_argument("--label", help="how the report names the baseline")
+    parser.add_argument("--rounds", type=int, default=3)
+    a = parser.parse_args()
+    print(main(a.reports, a.baseline, a.label, a.rounds))

@@ -92,18 +92,24 @@ def test_without_top_view_depth_is_flagged():
     assert np.isnan(info["time_offset_s"])
 
 
-def test_a_sphere_the_top_view_lost_spoils_only_y():
-    """A top-view loss (a vertical pair hides the lower sphere) gives DEPTH, never MISSING:
-    x and z come from the side view, which still sees both spheres."""
+def _light_hidden_from_frame_40(azimuth_deg, flag):
+    """Pair table of 60 frames whose top view loses the light sphere (``flag``) from
+    frame 40: (pair, true theta, rows from frame 40)."""
     t = np.arange(60) / 30.0
-    heavy, light, th = _motion(t)
+    heavy, light, th = _motion(t, azimuth_deg=azimuth_deg)
     top = _tracks(TOP, (heavy, light), t, key="track", ids=(0, 1))
     hidden = (top.track == 1) & (top.frame >= 40)
     top.loc[hidden, ["x_px", "y_px"]] = np.nan
-    top.loc[hidden, "quality"] = int(Quality.MISSING)
+    top.loc[hidden, "quality"] = int(flag)
     pair, _ = pair_table(_tracks(SIDE, (heavy, light), t), SIDE, (A, A), top, TOP,
                          time_offset_s=0.0)
-    lost = pair.t >= t[40]
+    return pair, th, (pair.t >= t[40]).to_numpy()
+
+
+def test_a_sphere_the_top_view_lost_spoils_only_y():
+    """A top-view loss (a vertical pair hides the lower sphere) gives DEPTH, never MISSING:
+    x and z come from the side view, which still sees both spheres."""
+    pair, th, lost = _light_hidden_from_frame_40(0.0, Quality.MISSING)
     assert not (pair.quality & int(Quality.MISSING)).any()
     assert (pair.quality[lost] & int(Quality.DEPTH) > 0).all() and pair.y2[lost].isna().all()
     assert (pair.quality[~lost] == 0).all()
@@ -116,3 +122,19 @@ def test_view_validation_names_the_field():
         View("side", (10, 10), (0.0, 1.0))
     with pytest.raises(ValueError, match="name"):
         View("front", (10, 10), (1.0, 1.0))
+
+
+@pytest.mark.parametrize("azimuth_deg", [20.0, 70.0])
+def test_depth_rows_lie_in_the_runs_plane_of_motion(azimuth_deg):
+    """A row without y takes dy = dx tan(psi) from the run's plane of motion (exact for a
+    pair moving in one vertical plane); with that plane within 30 degrees of facing the
+    side camera, dx says too little and theta and gap are NaN, not a guess."""
+    pair, th, hidden = _light_hidden_from_frame_40(azimuth_deg, Quality.OCCLUDED)
+    lost = (pair.quality & int(Quality.DEPTH)) > 0
+    assert (lost == hidden).all()
+    if azimuth_deg < 60:
+        np.testing.assert_allclose(pair.gap, 5e-5, atol=1e-9)
+        np.testing.assert_allclose(pair.theta, th, atol=1e-9)
+    else:
+        assert pair.gap[lost].isna().all() and pair.theta[lost].isna().all()
+        np.testing.assert_allclose(pair.gap[~lost], 5e-5, atol=1e-9)

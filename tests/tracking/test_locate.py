@@ -193,3 +193,12 @@ def test_a_tracking_start_that_is_not_near_is_refitted_in_stages():
                                 near=True)
         assert (np.abs(fit.params[:, :2] - truth).max() < 0.05) == found
         assert fit.poor != found
+
+
+def test_fast_nonzero_matches_numpy(rng):
+    from sedtrack.tracking.edgefit import _nonzero
+
+    for density in (0.0, 0.01, 0.5):
+        mask = (rng.random((37, 53)) < density).astype(np.uint8)
+        got, want = _nonzero(mask), np.nonzero(mask)
+        assert all(np.array_equal(g, w) for g, w in zip(got, want, strict=True))

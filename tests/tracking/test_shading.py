@@ -83,3 +83,13 @@ def test_shading_is_seen_in_the_uniform_residual():
     img = shaded_frame(PAIR)
     fit = edgefit.fit_discs(img, np.array([[x, y, R] for x, y in PAIR]), noise=3.0)
     assert edgefit.shading_evident(img, fit)
+
+
+def test_a_stripe_across_a_uniform_disc_is_not_shading():
+    """The check must shed a dark stripe through the middle (a quarter of the inside),
+    where the w term of the regression peaks, before it judges the gradient; else every
+    whole-frame search of striped uniform discs pays for a shaded fit."""
+    discs = [Disc(60.3, 50.2, R, 200, "stripe", 30.0), Disc(130.6, 60.7, R, 200, "stripe", 100.0)]
+    img = draw(SHAPE, discs, 40, 5.0, seed=4)
+    fit = edgefit.fit_discs(img, np.array([[d.x, d.y, d.r] for d in discs]), noise=5.0)
+    assert not edgefit.shading_evident(img, fit)

@@ -14,6 +14,7 @@ import pytest
 
 scene = pytest.importorskip("sedtrack.scene")
 from sedtrack.cli import main  # noqa: E402
+from sedtrack.experiment_file import read_experiment  # noqa: E402
 from sedtrack.tracking.experiment import read_setup  # noqa: E402
 
 SAMPLE = Path(__file__).resolve().parents[2] / "data_samples" / "pair_clean.toml"
@@ -29,7 +30,7 @@ def simulated(tmp_path_factory):
 
 
 def test_reader_agrees_with_read_experiment(simulated):
-    full = scene.read_experiment(simulated)
+    full = read_experiment(simulated)
     mine = read_setup(simulated)
     assert mine.kind == full.kind
     for s in full.spheres:
