@@ -15,7 +15,7 @@ from sedtrack import __version__
 
 #: Subcommand modules in :mod:`sedtrack.commands`, in the order ``--help`` lists them.
 COMMANDS: tuple[str, ...] = (
-    "run", "simulate", "track", "roughness", "separation",  # the experiment
+    "run", "simulate", "track", "compare", "roughness", "separation",  # the experiment
     "model", "ensemble", "hydro",  # the theory
 )
 

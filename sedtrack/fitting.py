@@ -27,7 +27,7 @@ parameters both intervals are exact and equal; the tests check that.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -234,8 +234,12 @@ def multistart(
     settings: FitSettings | None = None,
     period: float | None = None,
     origin: float = 0.0,
+    others: Sequence[Mapping[str, float]] | None = None,
 ) -> FitResult:
     """The best of several fits started at ``params[name] = s`` for each ``s`` in ``starts``.
+
+    ``others``, one mapping per start, sets other parameters' start values with it
+    (e.g. the best points of a coarse scan, :func:`sedtrack.rotation_fit.scan_starts`).
 
     The converged fit with the smallest χ² wins (any fit, if none converged, with a
     warning).  For a periodic parameter (``period``, e.g. β0 with period ΦL) the
@@ -249,10 +253,15 @@ def multistart(
         raise ValueError("starts is empty: give at least one start value")
     if name not in params or not params[name].vary:
         raise ValueError(f"name = {name!r}: not a varied parameter of params")
+    others = [{}] * len(starts) if others is None else list(others)
+    if len(others) != len(starts):
+        raise ValueError(f"others: {len(others)} mappings for {len(starts)} starts")
     fits = []
-    for s in starts:
+    for s, more in zip(starts, others, strict=True):
         p = params.copy()
         p[name].set(value=s)
+        for k, v in more.items():
+            p[k].set(value=v)
         fits.append(fit(residual, p, args, settings))
     values = [
         wrap(f[name].value, period, origin) if period else f[name].value for f in fits
@@ -324,14 +333,23 @@ def profile(
     name: str,
     values: Sequence[float],
     args: Sequence[Any] = (),
+    *,
+    stop_beyond: bool = False,
+    xtol: float | None = None,
 ) -> Profile:
     """The profile likelihood of ``name`` around the fit ``best``, on the grid ``values``.
 
     At each value the parameter is fixed and the others are refitted, each fit
     started from its neighbour's on the way out from the best fit.  Where the scaled
-    Δχ² crosses the threshold between two grid values, the crossing is located to
-    round-off by root-finding on the refitted profile (brentq), not interpolated.
+    Δχ² crosses the threshold between two grid values, the crossing is located by
+    root-finding on the refitted profile (brentq), not interpolated: to round-off by
+    default, to ``xtol`` (absolute, in the parameter's unit) when given.  With
+    ``stop_beyond`` each side of the scan stops at its first grid value beyond the
+    threshold (the interval needs no more; a costly model is refitted less), so the
+    curve does not show a second dip further out.
     """
+    if xtol is not None and not xtol > 0:
+        raise ValueError(f"xtol = {xtol!r}: must be > 0")
     if best.raw is None or name not in best.raw.params or not best.raw.params[name].vary:
         raise ValueError(f"name = {name!r}: not a varied parameter of the fit")
     values = np.sort(np.asarray(values, dtype=float))
@@ -355,6 +373,8 @@ def profile(
         for v in side:
             chi, start, ok = refit(float(v), start)
             rows[float(v)], starts[float(v)] = (chi, ok), start
+            if stop_beyond and (chi - best.chisqr) / scale > threshold:
+                break
     grid = sorted(rows)
     curve = pd.DataFrame({
         "value": grid, "chisqr": [rows[v][0] for v in grid],
@@ -370,7 +390,8 @@ def profile(
     def crossing(inner: float, outer: float) -> float:
         def g(v):
             return (refit(v, starts[inner])[0] - best.chisqr) / scale - threshold
-        return float(optimize.brentq(g, inner, outer, xtol=1e-12 * max(1.0, abs(v0))))
+        tol = xtol if xtol is not None else 1e-12 * max(1.0, abs(v0))
+        return float(optimize.brentq(g, inner, outer, xtol=tol))
 
     bounds = []
     for side, label in ((curve[curve.value <= v0][::-1], "lower"), (curve[curve.value >= v0],

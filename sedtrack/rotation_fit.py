@@ -7,33 +7,63 @@ an encounter, and using it as the abscissa removes the two time nuisances, the
 contact instant t_c and the rate u1⁰/a1 of T = (t − t_c)·u1⁰/a1 (the viscosity, which
 moves 18% between 22 and 25 °C), which only stretch and shift the time axis.
 
-Free: β0 (periodic in ΦL, so fitted from several starts, :func:`sedtrack.fitting.
-multistart`, and reported in [−ΦL, 0)), μf, ξL, and the two angle offsets c1, c2 (the
-tracker zeroes each angle at its first frame, the model at contact).  The contact
-angle θ0 should be given (then it is fixed): left free (bounded to the 20° before the
-first measured θ) it trades off against β0 and the offsets, and in the figure-4 scene
-β0 was then not identified at all (standard error above 2 rad).  Fixed, and stated in
-the result: ξS, ΦL, γ, λ, the closure (and θ0 when given).  Angles in radians, as
-:mod:`model` uses them; the caller converts degrees at the boundary.
+Free: β0 (periodic in ΦL, reported in [−ΦL, 0)), μf, ξL, and the two angle offsets
+c1, c2 (the tracker zeroes each angle at its first frame, the model at contact).  The
+contact angle θ0 should be given (then it is fixed): left free (bounded to the 20°
+before the first measured θ) it trades off against β0 and the offsets, and in the
+figure-4 scene β0 was then not identified at all (standard error above 2 rad).  Fixed,
+and stated in the result: ξS, ΦL, γ, λ, the closure (and θ0 when given).  Angles in
+radians, as :mod:`model` uses them; the caller converts degrees at the boundary.
 
-Measured (reports/fitting/rotations.md, 40 seeded repeats, 0.5° angle noise, θ0
-given): μf within 0.02 and ξL within 5% in every repeat; β0 within 1° in only 18 of
-40, and its covariance interval holds the truth in 25% of repeats against the nominal
-68%: use :func:`sedtrack.fitting.profile` with :class:`RotationResidual` for β0.
+Why β0 is hard, and what is done about it (reports/fitting/rotations*.md):
+
+- β0 is mostly an offset.  Moving the bump shifts φ1, φ2 by nearly a constant, which
+  c1, c2 absorb; only the part of ∂φ/∂β0 that varies along θ (the stage changes it
+  moves) identifies β0, so β0 correlates strongly with c1 and with ξL.
+- χ² has a kink in β0 where the start changes stage: at β0 = −√(κλ(ξL − ξS)) the
+  candidate bump no longer reaches above ξS and contact begins on the small bumps.
+  The varying part of ∂φ1/∂β0 jumps there by a factor of about 4; in the figure-4
+  scene the truth (−17°) lies 0.75° from it, within one standard error at 0.5° noise,
+  so the curvature at the minimum (the covariance) describes one side of the kink only.
+  β0's interval is therefore its profile likelihood's by default (``profiled``,
+  :func:`profile_interval`), which follows χ² across the kink.
+- The objective has several minima, and from ξL = 3 ξS local fits from a few β0 starts
+  can end in a wrong one that reports success (figure 14's scene: ξL −50%).  The local
+  fits start from the best distinct points of a coarse (β0, ξL) scan
+  (:func:`scan_starts`), in which c1, c2 are solved exactly.
+- Noise: 0.5° is four times the tracker's measured rotation RMS on rendered samples
+  (0.12°; 0.04° clean, 0.10° on the camcorder sample).
+
+Measured, 40 seeded repeats each, θ0 given, 2 local fits:
+
+- figure 14's conditions at 0.12° (reports/fitting/rotations.md): β0 within 1° in 40/40
+  (largest error 0.29°), μf within 0.02 and ξL within 5% in 40/40; the profile interval
+  of β0 holds the truth in 22/40 (Clopper–Pearson 95% [0.38, 0.71], consistent with the
+  nominal 0.683 but on its low side), its covariance interval in 20/40 ([0.34, 0.66]);
+  μf 28/40, ξL 26/40 (covariance).  Generated with the `consistent` closure and fitted
+  with `paper`: ξL −41%, μf +0.03 (the closure's bias).
+- the figure-4 scene at 0.5° (reports/fitting/rotations_profile.md): β0 within 1° in
+  only 18/40 (mean error +0.76°: the estimate leans to the weakly constrained side of
+  the kink); the profile interval holds the truth in 23/40 ([0.41, 0.73]) where the
+  covariance interval held it in 9/40 ([0.11, 0.38]).  ξL, correlated with β0 at about
+  0.9, is affected too: covariance 19/40 ([0.32, 0.64]), profile 24/40 ([0.43, 0.75]);
+  profile it as well (``profiled=("beta0", "xi_L")``, one more fit's cost) when β0's
+  profile interval is lopsided about the estimate, the sign of a nearby kink.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import lmfit
 import numpy as np
+import pandas as pd
 
 from model.contact.params import ContactParams
 from model.contact.simulate import simulate
-from sedtrack.fitting import FitResult, FitSettings, multistart, wrap
+from sedtrack.fitting import FitResult, FitSettings, multistart, profile, wrap
 
 
 @dataclass(frozen=True)
@@ -105,10 +135,96 @@ class RotationResidual:
         return np.where(np.isfinite(r), r, 1e3)
 
 
+#: The coarse scan that seeds the local fits: β0 at this many points over one period,
+#: ξL at these multiples of ξS (with the given start), μf and θ0 at their starts.
+SCAN_BETA0 = 12
+SCAN_XI_L = (1.5, 2.5, 4.0, 6.0, 9.0)
+
+
+def scan_starts(residual: RotationResidual, params: lmfit.Parameters, theta: np.ndarray,
+                phi1: np.ndarray, phi2: np.ndarray, n: int) -> pd.DataFrame:
+    """The ``n`` best points of a coarse (β0, ξL) grid, as starts of the local fits.
+
+    Local fits from a few β0 starts alone end in the wrong minimum when ξL starts far
+    from the truth (figure 14's scene: ξL −50% from ξL = 3 ξS with two β0 starts).  On
+    the grid (:data:`SCAN_BETA0` × :data:`SCAN_XI_L`) the offsets c1, c2 enter linearly
+    and are solved exactly (each the mean of measured − model), so each point costs one
+    simulation.  The starts kept are the best grid points whose β0 lie at least two grid
+    steps apart (periodically), so that distinct minima are tried; columns
+    ``beta0, xi_L, chisqr``.
+    """
+    phi_L = residual.fixed.phi_L
+    p = params.copy()
+    betas = -phi_L + phi_L * (np.arange(SCAN_BETA0) + 0.5) / SCAN_BETA0
+    lo, hi = p["xi_L"].min, p["xi_L"].max
+    xis = sorted({float(np.clip(f * residual.fixed.xi_S, lo, hi)) for f in SCAN_XI_L}
+                 | {float(p["xi_L"].value)})
+    rows = []
+    for b in betas:
+        for x in xis:
+            p["beta0"].set(value=b)
+            p["xi_L"].set(value=x)
+            p["c1"].set(value=0.0)
+            p["c2"].set(value=0.0)
+            r = residual(p, theta, phi1, phi2, 1.0)  # model − measured, radians
+            r1, r2 = r[:theta.size], r[theta.size:]
+            chi = float(np.sum((r1 - r1.mean()) ** 2) + np.sum((r2 - r2.mean()) ** 2))
+            rows.append((b, x, chi))
+    grid = pd.DataFrame(rows, columns=["beta0", "xi_L", "chisqr"]).sort_values("chisqr")
+    kept: list[int] = []
+    for i, b in zip(grid.index, grid["beta0"], strict=True):
+        gaps = [abs(b - grid.at[j, "beta0"]) for j in kept]
+        if all(min(g, phi_L - g) >= 2 * phi_L / SCAN_BETA0 - 1e-12 for g in gaps):
+            kept.append(i)
+        if len(kept) == n:
+            break
+    return grid.loc[kept].reset_index(drop=True)
+
+
+#: The profile scan's steps, in units of the covariance standard error (each side).
+PROFILE_STEPS = (0.5, 1.0, 2.0, 3.0, 5.0, 8.0)
+#: The smallest and largest standard error the scan steps by, relative to the value's
+#: natural scale (β0: ΦL; μf: 1; ξL: ξL): a covariance that collapsed or blew up at a kink
+#: still gives a scan that resolves the interval and stays within a period.
+PROFILE_STEP_RANGE = (1e-3, 0.05)
+#: Crossings are located to this fraction of the scan step (so of a standard error):
+#: the interval's ends themselves vary from sample to sample by a fair fraction of a
+#: standard error, so 2% of one moves the measured coverage by well under 1%.
+PROFILE_XTOL = 0.02
+
+
+def profile_interval(residual: RotationResidual, best: FitResult, name: str, args,
+                     phi_L: float) -> FitResult:
+    """``best`` with the interval of ``name`` from its profile likelihood (fitting.profile).
+
+    The scan steps by the covariance standard error (:data:`PROFILE_STEPS`, the step
+    clipped to :data:`PROFILE_STEP_RANGE` of the value's scale) and stops on each side
+    at the first value beyond the threshold; the profile's warnings (an open end, a
+    refit below the best fit) are the result's.  β0's scan stays within ±ΦL/2, where
+    the neighbouring period's minimum begins.
+    """
+    e = best[name]
+    scale = {"beta0": phi_L, "mu_f": 1.0}.get(name, abs(e.value))
+    lo, hi = (f * scale for f in PROFILE_STEP_RANGE)
+    step = float(np.clip(e.stderr, lo, hi)) if np.isfinite(e.stderr) else hi
+    offsets = step * np.asarray(PROFILE_STEPS)
+    if name == "beta0":
+        offsets = offsets[offsets < phi_L / 2]
+    values = np.concatenate([e.value - offsets[::-1], e.value + offsets])
+    if name != "beta0":  # stay inside the parameter's bounds
+        p = best.raw.params[name]
+        values = values[(values > p.min) & (values < p.max)]
+    prof = profile(residual, best, name, values, args, stop_beyond=True,
+                   xtol=PROFILE_XTOL * step)
+    res = best.with_estimate(prof.estimate(best))
+    return replace(res, warnings=res.warnings + prof.warnings)
+
+
 def fit_rotations(
     theta: Sequence[float], phi1: Sequence[float], phi2: Sequence[float], sigma: float,
     fixed: FixedContact, theta0: float | None = None, mu_f: float = 0.1,
     xi_L: float | None = None, beta0_starts: int = 4, settings: FitSettings | None = None,
+    profiled: Sequence[str] = ("beta0",),
 ) -> FitResult:
     """Fit β0, μf, ξL (and θ0, c1, c2) to measured rotations against θ (radians).
 
@@ -127,7 +243,12 @@ def fit_rotations(
     mu_f, xi_L : float
         Starting values (ξL default: 3 ξS).
     beta0_starts : int
-        Starts of β0 spread over one period [−ΦL, 0).
+        Local fits, started from the best distinct points of a coarse (β0, ξL) scan
+        over one period of β0 (:func:`scan_starts`).
+    profiled : sequence of str
+        Parameters whose interval is their profile likelihood's (:func:`profile_interval`,
+        method "profile") instead of the covariance's; default β0, whose χ² is kinked
+        where the stage sequence changes (module docstring).  ``()``: covariance only.
     """
     theta, phi1, phi2 = (np.asarray(v, dtype=float) for v in (theta, phi1, phi2))
     if not (theta.shape == phi1.shape == phi2.shape) or theta.size < 8:
@@ -136,6 +257,9 @@ def fit_rotations(
         raise ValueError("theta: must increase and stay below pi/2 (90 degrees)")
     if not sigma > 0:
         raise ValueError(f"sigma = {sigma!r}: must be > 0 (radians)")
+    if unknown := set(profiled) - {"beta0", "mu_f", "xi_L"}:
+        raise ValueError(f"profiled = {tuple(profiled)!r}: {sorted(unknown)} not among "
+                         "beta0, mu_f, xi_L")
     if beta0_starts < 1:
         raise ValueError(f"beta0_starts = {beta0_starts!r}: must be at least 1")
     p = lmfit.Parameters()
@@ -151,13 +275,16 @@ def fit_rotations(
         p.add("theta0", theta0, vary=False)
     p.add("c1", float(phi1[0]))
     p.add("c2", float(phi2[0]))
-    starts = -fixed.phi_L + fixed.phi_L * (np.arange(beta0_starts) + 0.5) / beta0_starts
     residual = RotationResidual(fixed)
-    res = multistart(residual, p, "beta0", starts, (theta, phi1, phi2, sigma),
-                     settings, period=fixed.phi_L, origin=-fixed.phi_L)
+    starts = scan_starts(residual, p, theta, phi1, phi2, beta0_starts)
+    res = multistart(residual, p, "beta0", starts["beta0"].tolist(),
+                     (theta, phi1, phi2, sigma), settings, period=fixed.phi_L,
+                     origin=-fixed.phi_L, others=[{"xi_L": x} for x in starts["xi_L"]])
     note = (f"fixed: xi_S = {fixed.xi_S:g}, phi_L = {math.degrees(fixed.phi_L):g}°, "
             f"gamma = {fixed.gamma:g}, lam = {fixed.lam:g}, closure {fixed.closure!r}")
+    for name in profiled:
+        res = profile_interval(residual, res, name, (theta, phi1, phi2, sigma), fixed.phi_L)
     failed = () if not residual.failures else (
         f"the contact model failed at {len(residual.failures)} trial points (penalised), "
         f"first: {residual.failures[0]}",)
-    return FitResult(**{**res.__dict__, "warnings": res.warnings + failed, "notes": (note,)})
+    return replace(res, warnings=res.warnings + failed, notes=(note,))

@@ -49,3 +49,18 @@ FIGURE4 = RotationScene(
     theta=np.radians(np.linspace(12.0, 85.0, 60)), offsets=(0.2, -0.1),
     noise=math.radians(0.5),
 )
+
+#: Figure 14's own conditions (θ0 = 20°, β0 = −6°, ξL = 0.036, ξS = 0.0057, ΦL = 20°,
+#: γ = 0.02, λ = 1, μf = 0.15), 60 angles from 22° to 85°, noise 0.12°: the rotation RMS
+#: the tracker measures on rendered samples (issue 6; 0.04° on clean frames, 0.10° on the
+#: camcorder sample).  Its sequence IC → C2L → S → CL → AL → LC → CL → END (closure
+#: "paper") holds β0 on a pivot or between two bumps throughout, away from the start's
+#: L/CS threshold that the figure-4 scene sits 0.75° from (reports/fitting/).
+FIGURE14 = RotationScene(
+    name="figure-14 conditions, 0.12° noise",
+    fixed=FixedContact(xi_S=0.0057, phi_L=math.radians(20), gamma=0.02, lam=1.0,
+                       closure="paper"),
+    beta0=math.radians(-6.0), mu_f=0.15, xi_L=0.036, theta0=math.radians(20.0),
+    theta=np.radians(np.linspace(22.0, 85.0, 60)), offsets=(0.2, -0.1),
+    noise=math.radians(0.12),
+)

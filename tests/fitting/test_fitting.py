@@ -190,3 +190,39 @@ def test_wrap_moves_by_whole_periods():
     assert wrap(7.0, 2.0) == pytest.approx(1.0)
     assert wrap(-0.1, 1.0, origin=-1.0) == pytest.approx(-0.1)
     assert wrap(0.0, 1.0, origin=-1.0) == pytest.approx(-1.0)  # [origin, origin + period)
+
+
+def test_a_profile_that_stops_beyond_the_threshold_gives_the_same_interval_cheaper():
+    t, y = line_data()
+    best = fit(line_residual, line_params(), (t, y))
+    b, se = best["b"].value, best["b"].stderr
+    grid = b + se * np.linspace(-6, 6, 25)
+    full = profile(line_residual, best, "b", grid, (t, y))
+    short = profile(line_residual, best, "b", grid, (t, y), stop_beyond=True, xtol=1e-3 * se)
+    # each side stops at the first grid value past the 1σ threshold (|b − b̂| = q·se, q ≈ 1.02
+    # here): 3 values each side of b̂ (0.5, 1.0 → inside; 1.5 → beyond), plus b̂ itself
+    assert len(short.curve) == 7 < len(full.curve) == 25
+    # the crossing located to xtol = 1e-3 se instead of round-off
+    assert short.lower == pytest.approx(full.lower, abs=1e-3 * se)
+    assert short.upper == pytest.approx(full.upper, abs=1e-3 * se)
+    with pytest.raises(ValueError, match="xtol"):
+        profile(line_residual, best, "b", grid, (t, y), xtol=0.0)
+
+
+def test_multistart_sets_other_parameters_with_each_start():
+    t, y = wave_data(seed=1)
+    seen = []
+
+    def recording(p, t, y):  # the parameters each evaluation starts from
+        seen.append((p["phi"].value, p["tau"].value, p["a"].value))
+        return wave_residual(p, t, y)
+
+    res = multistart(recording, wave_params(), "phi", [-np.pi / 2, 1.2], (t, y),
+                     period=2 * np.pi, others=[{"tau": 3.0, "a": 1.5}, {"tau": 5.0}])
+    second = next(v for v in seen if v[0] == 1.2)
+    # lmfit's first evaluation of each fit is at its start: phi, and the others' values
+    assert seen[0] == pytest.approx((-np.pi / 2, 3.0, 1.5))
+    assert second == pytest.approx((1.2, 5.0, 1.0))  # a keeps the params' own start
+    assert res["phi"].value == pytest.approx(TRUTH["phi"], abs=0.05)
+    with pytest.raises(ValueError, match="others"):
+        multistart(wave_residual, wave_params(), "phi", [0.0, 1.0], (t, y), others=[{}])
