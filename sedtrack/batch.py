@@ -46,10 +46,14 @@ from typing import Any
 import pandas as pd
 from tqdm import tqdm
 
-from sedtrack import io, theta_bins
+from sedtrack import contact_fits, io, theta_bins
+from sedtrack.contact_fits import Skipped, fit_record, fit_status
+from sedtrack.experiment_file import read_experiment
+from sedtrack.fit_settings import ModelFitSettings, find_fit_settings
+from sedtrack.fitting import FitResult
 from sedtrack.io import OUTPUT_NAME
+from sedtrack.pair_report import estimates_table
 from sedtrack.report import EXPERIMENT_REPORT, Report
-from sedtrack.scene import read_experiment
 
 #: Files the runner itself writes into every member's output folder.
 SUMMARY_FILE = "summary.json"
@@ -299,6 +303,13 @@ def _failed(name, folder, outdir, kind, reason) -> MemberResult:
                         status="failed", reason=reason)
 
 
+def _with_fit(settings: dict, fit: ModelFitSettings, step: str, folder: str | None = None
+              ) -> dict:
+    """``settings`` plus the fit settings ``step`` on ``folder`` reads (none: unchanged)."""
+    sections = fit.for_step(step, folder)
+    return settings if sections is None else {**settings, "fit": sections}
+
+
 def run_batch(
     root: str | os.PathLike,
     out: str | os.PathLike | None = None,
@@ -309,6 +320,7 @@ def run_batch(
     executor: Executor | None = None,
     jobs: int | None = None,
     force: bool = False,
+    fit: ModelFitSettings | None = None,
 ) -> BatchResult:
     """Run every experiment folder under ``root``, then the batch step.
 
@@ -334,6 +346,14 @@ def run_batch(
         Worker processes of the default pool (default: the number of CPUs).
     force : bool
         Redo every step even when its stamp is current.
+    fit : ModelFitSettings, optional
+        The model-fit settings (:mod:`sedtrack.fit_settings`); default ``ROOT/fit.toml``
+        when it exists, else none (the fits that need them are skipped, saying so).
+        Each step gets the sections it reads as ``settings["fit"]``
+        (:meth:`~sedtrack.fit_settings.ModelFitSettings.for_step`), so they are in its
+        stamp: a changed section reruns the steps that read it (a pair folder that
+        ``[rotations] folders`` does not match keeps only that fact), and a rerun pair
+        step tracks again.
 
     Returns
     -------
@@ -347,6 +367,7 @@ def run_batch(
     steps = default_steps() if steps is None else dict(steps)
     batch_step = batch_report if batch_step is None else batch_step
     settings = dict(settings or {})
+    fit = find_fit_settings(root) if fit is None else fit
     batch_dir = out if out is not None else root / OUTPUT_NAME
     folders = find_experiments(root, exclude=[out] if out is not None else [])
     if not folders:
@@ -366,7 +387,8 @@ def run_batch(
                 _failed(name, folder, outdir, kind, f"no step for kind {kind!r} yet")
             )
             continue
-        tasks.append(_Task(name, str(folder), str(outdir), kind, steps[kind], settings, force))
+        tasks.append(_Task(name, str(folder), str(outdir), kind, steps[kind],
+                           _with_fit(settings, fit, kind, folder.name), force))
 
     with ExitStack() as stack:
         if executor is None and tasks:
@@ -394,7 +416,8 @@ def run_batch(
 
     members = tuple(sorted(results, key=lambda r: r.name))
     batch_dir.mkdir(parents=True, exist_ok=True)
-    batch = _run_batch_step(batch_step, members, batch_dir, settings, force)
+    batch = _run_batch_step(batch_step, members, batch_dir, _with_fit(settings, fit, "batch"),
+                            force)
     table = summary_table(members)
     io.write_csv(batch_dir / BATCH_SUMMARY_CSV, table)
     return BatchResult(members=members, batch=batch, table=table, batch_dir=batch_dir)
@@ -403,12 +426,13 @@ def run_batch(
 def batch_report(
     members: Sequence[MemberResult], batch_dir: Path, settings: Mapping[str, Any]
 ) -> dict:
-    """The default batch step: the batch report.
+    """The default batch step: the batch report, with figure 15's fit (c).
 
     A table of every member (kind, ok or failed with its reason, its summary), a
-    warning per failed folder, links to the members' own reports, ξ per θ bin across
-    the pair runs that wrote a pair table (:mod:`sedtrack.theta_bins`), and provenance
-    with the input hashes recorded in the members' stamps.
+    warning per failed folder, links to the members' own reports, fit (c) on the
+    inverted-pair members (:func:`separation_section`), ξ per θ bin across the pair runs
+    that wrote a pair table (:mod:`sedtrack.theta_bins`), and provenance with the input
+    hashes recorded in the members' stamps.
     """
     failed = [m for m in members if not m.ok]
     rep = Report("sedtrack batch report")
@@ -423,21 +447,68 @@ def batch_report(
         rep.section("Experiment reports")
         for m in reports:
             rep.link(m.name, os.path.relpath(Path(m.outdir) / EXPERIMENT_REPORT, batch_dir))
+    fit = ModelFitSettings.of_step(settings)
+    summary = separation_section(rep, members, fit)
     pairs = {m.name: pd.read_csv(Path(m.outdir) / PAIR_TABLE) for m in members
-             if m.ok and (Path(m.outdir) / PAIR_TABLE).exists()}
+             if m.ok and m.kind == "pair" and (Path(m.outdir) / PAIR_TABLE).exists()}
     if pairs:
-        rep.section("Separation against θ")
+        rep.section("Tracked ξ against θ over the pair runs")
         binned = theta_bins.xi_by_theta(pairs)
         rep.figure(theta_bins.figure(binned),
-                   f"ξ per θ bin over {len(pairs)} pair runs, each run counted once per bin")
+                   f"ξ per θ bin over {len(pairs)} pair runs, each run counted once per bin "
+                   "(the separation while the pair rolls; fit (c) uses the inverted pairs)")
         rep.table(binned, "ξ per θ bin (good rows only)")
     inputs: dict[str, str] = {}
     for m in members:
         if m.ok:
             inputs.update(json.loads((Path(m.outdir) / STAMP_FILE).read_text())["inputs"])
-    rep.provenance(inputs, settings)
+    rep.provenance(inputs, fit.provenance(settings))
     rep.write(batch_dir / BATCH_REPORT)
-    return {"report": BATCH_REPORT, "members": len(members), "failed": len(failed)}
+    return {"report": BATCH_REPORT, "members": len(members), "failed": len(failed),
+            **summary}
+
+
+#: Title of fit (c) in the batch report.
+SEPARATION_TITLE = "ξL, μf from ξ0 against θ over the inverted pairs (figure 15, fit c)"
+
+
+def separation_section(rep: Report, members: Sequence[MemberResult],
+                       fit: ModelFitSettings) -> dict:
+    """Fit (c) into the batch report (:func:`sedtrack.contact_fits.separation_fit`); its
+    summary: ``"separations status"``, the fitted values when converged, the record."""
+    rep.section(SEPARATION_TITLE)
+    reason = fit.separation_reason()
+    if reason is not None:
+        rep.warning(reason)
+        return {"separations status": fit_status(Skipped(reason))}
+    sep = fit.separations
+    points, left_out = contact_fits.inversion_points(members, sep.estimator)
+    for why in left_out:
+        rep.warning(f"left out of fit (c): {why}")
+    out = contact_fits.separation_fit(points, fit.contact, sep)
+    for w in out.warnings:
+        rep.warning(w)
+    if not points.empty:
+        rep.table(points, f"Inverted-pair runs: θ at inversion and ξ0 ({sep.estimator!r} "
+                          "estimator)")
+    if out.binned is not None:
+        rep.figure(contact_fits.separation_figure(out),
+                   "ξ0 per θ bin, mean ± 1 SD across runs (number of runs beside each), "
+                   "and the fitted (5.1) model's mean ± 1 SD (figure 15)")
+        rep.table(out.binned, f"ξ0 per {sep.bin_width_deg:g}° θ bin")
+    res = out.result
+    summary = {"separations status": fit_status(res), "separations": fit_record(res)}
+    if not isinstance(res, FitResult):
+        rep.warning(f"fit (c) not made: {res}")
+        return summary
+    for w in res.warnings + (() if res.converged else ("the fit did not converge",)):
+        rep.warning(w)
+    for n in res.notes:
+        rep.text(n)
+    rep.table(estimates_table(res), f"Fit (c): values and {res.settings.level:.4g} intervals")
+    if summary["separations status"] == "converged":
+        summary.update(contact_fits.summary_values(res, sep.free, "fit c"))
+    return summary
 
 
 @contextmanager

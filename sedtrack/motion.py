@@ -29,6 +29,20 @@ Three motions, one per scene kind (architecture.md, "Folders"):
     L(ξ) from :func:`model.hydrodynamics.relative_mobility` (2.13); ``law =
     "lubrication"`` the leading order L = L1 ξ (2.16) under which eq. (3.2) is exact.
     The speeds of the two centres use the exact x-functions either way.
+    ``theta_deg`` is the angle θ the pair had rolled to when the vessel was turned
+    (§5, figure 15): the cameras turn with the vessel, so in their frame the line of
+    centres keeps that angle and the fall runs along it (the whole motion is rotated
+    about the light sphere's rest centre in the x–z plane); 180° (the default) is the
+    heavy sphere straight below.  With ``theta_deg`` ≠ 180 the cameras' frame is
+    therefore not "world z up, gravity −z" (architecture.md) after t0: gravity lies
+    along the line of centres, and the heavy sphere moves along (−sin θ, 0, +cos θ),
+    i.e. *up* in the image for θ < 90°.  The tracker names the heavy sphere as the one
+    that descends faster in the image, so it names these spheres swapped and the pair
+    table reads θ as θ − 180° (e.g. −148° for 32°); ξ is symmetric and
+    :func:`sedtrack.contact_fits.theta_at_inversion` takes the acute angle, so fit (c)
+    is unaffected, but any consumer of x1…z2, and any such sample with λ ≠ 1 (where
+    the swap changes which radius and density belong to which track), would need the
+    tracker told that the cameras turn with the vessel.
 
 Inversion ramp.  An instantaneous inversion at ``inversion_s`` = t0 gives r = 1 after t0
 and 0 before (the sphere rests at its initial gap).  A finite ``inversion_duration_s`` τ
@@ -51,8 +65,6 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 from scipy.special import lambertw
-
-G = 9.80665  # standard gravity, m/s²
 
 
 def _vec3(name: str, v) -> tuple[float, float, float]:
@@ -203,12 +215,15 @@ class ContactPath:
             raise ValueError(f"motion.model = {self.model!r}: must be 'contact'")
         _vec3("motion.light_centre_m", self.light_centre_m)
 
-    def trajectory(self, t, a1: float, a2: float, u1: float, params) -> Trajectory:
-        """Centres and angles at ``t`` for radii a1, a2 (m), u1⁰ (m/s) and ContactParams."""
+    def trajectory(self, t, scales, params) -> Trajectory:
+        """Centres and angles at ``t`` (s) for PairScales ``scales`` and ContactParams."""
         big_t, theta, xi, phi1, phi2 = _contact_path(
             params, math.radians(self.theta0_deg), math.radians(self.beta0_deg))
+        a1, a2 = scales.radius1_m, scales.radius2_m
         t = np.asarray(t, dtype=float)
-        tt = (t - self.contact_s) * u1 / a1
+        # T = t·u1⁰/a1 in this order (scales.to_T divides by a1/u1⁰, which rounds
+        # differently and would move data_samples' committed truth in the last digit)
+        tt = (t - self.contact_s) * scales.u10_m_s / a1
         th, x = np.interp(tt, big_t, theta), np.interp(tt, big_t, xi)
         psi = math.radians(self.azimuth_deg)
         e = np.array([math.cos(psi), math.sin(psi), 0.0])
@@ -569,6 +584,8 @@ class InvertedPairFall:
     light_centre_m : the light sphere's centre at rest (m).
     inversion_duration_s : a finite inversion, or None.
     law : 'exact' (L from eq. 2.13) or 'lubrication' (L = L1 ξ, eq. 2.16).
+    theta_deg : θ of the line of centres in the cameras' frame (deg, (0, 180]; the
+        pair table's θ, whose 180° is the heavy sphere straight below the light one).
     """
 
     gap0_m: float
@@ -576,25 +593,31 @@ class InvertedPairFall:
     light_centre_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
     inversion_duration_s: float | None = None
     law: str = "exact"
+    theta_deg: float = 180.0
 
     def __post_init__(self):
         _check_fall(self)
         _vec3("motion.light_centre_m", self.light_centre_m)
+        if not (math.isfinite(self.theta_deg) and 0.0 < self.theta_deg <= 180.0):
+            raise ValueError(f"motion.theta_deg = {self.theta_deg!r}: must be in (0, 180] deg "
+                             "(180 = heavy sphere straight below the light one)")
 
-    def trajectory(self, t, a1: float, a2: float, u1: float, gamma: float) -> Trajectory:
-        """Both centres at ``t`` for radii a1, a2 (m), Stokes velocity u1 = u1⁰ (m/s), γ.
+    def trajectory(self, t, scales) -> Trajectory:
+        """Both centres at ``t`` (s) for the pair's PairScales ``scales`` (a1, a2, λ, γ, u1⁰).
 
         ξ follows dξ/dT = 2(1 − λ²γ)L(ξ)/(1 + λ) (eq. 2.12 at θ = π); the two centres
         follow from the growth of the gap, ∫(u1 − u2) dt, and the sum of the two
         downward speeds from eqs. (2.8)–(2.9), ∫(u1 + u2) dt, integrated alongside ξ:
         the heavy sphere drops by half their sum, the light one by half their difference.
         """
-        lam = a2 / a1
+        a1, a2, lam, gamma = scales.radius1_m, scales.radius2_m, scales.lam, scales.gamma
         c = 2 * (1 - lam**2 * gamma) / (1 + lam)
         t = np.asarray(t, dtype=float)
-        big_t = effective_time(t, self.inversion_s, self.inversion_duration_s) * u1 / a1
+        # T = t·u1⁰/a1 in this order, as in ContactPath.trajectory
+        big_t = (effective_time(t, self.inversion_s, self.inversion_duration_s)
+                 * scales.u10_m_s / a1)
         t_max = float(np.max(big_t, initial=0.0))
-        xi0 = 2 * self.gap0_m / (a1 + a2)
+        xi0 = scales.to_xi(self.gap0_m)
         mob = pair_mobility(lam, gamma, self.law)
         # bound ξ for the table: the exact L < 1 (it rises to 1 far apart), so
         # ξ ≤ ξ0 + cT; the leading-order L = L1 ξ gives ξ = ξ0 exp(c L1 T)
@@ -614,5 +637,22 @@ class InvertedPairFall:
         z1_rest = z2 - (a1 + a2) - self.gap0_m
         heavy = np.stack([np.full_like(t, x2), np.full_like(t, y2), z1_rest - drop1], -1)
         light = np.stack([np.full_like(t, x2), np.full_like(t, y2), z2 - drop2], -1)
+        if self.theta_deg != 180.0:
+            heavy, light = (_turned(c, self.light_centre_m, self.theta_deg) for c in (heavy, light))
         zero = np.zeros_like(t)
         return Trajectory(t, heavy, light, zero, zero)
+
+
+def _turned(centres: np.ndarray, pivot, theta_deg: float) -> np.ndarray:
+    """``centres`` (n × 3, m) rotated in the x–z plane about ``pivot`` by π − θ.
+
+    The rotation takes the straight-up direction (0, 0, 1) of the light sphere seen from
+    the heavy one to (sin θ, 0, −cos θ), which the pair table reads as θ.
+    """
+    phi = math.pi - math.radians(theta_deg)
+    c, s = math.cos(phi), math.sin(phi)
+    rel = centres - np.asarray(pivot, dtype=float)
+    out = centres.copy()
+    out[:, 0] = pivot[0] + c * rel[:, 0] + s * rel[:, 2]
+    out[:, 2] = pivot[2] - s * rel[:, 0] + c * rel[:, 2]
+    return out

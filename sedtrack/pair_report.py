@@ -40,6 +40,20 @@ def usable(pair: pd.DataFrame, col: str) -> np.ndarray:
     return (pair["quality"].to_numpy() & bad) == 0
 
 
+#: Fit parameters that are angles: radians in the fits, degrees (``NAME_deg``) in reports.
+ANGLES = ("beta0", "theta0", "c1", "c2", "phi_L")
+
+
+def estimates_table(res: FitResult) -> pd.DataFrame:
+    """A fit's estimates for people: angles (:data:`ANGLES`) in degrees, named ``*_deg``."""
+    table = res.table()
+    angle = table["name"].isin(ANGLES).to_numpy()
+    for col in ("value", "stderr", "lower", "upper"):
+        table[col] = np.where(angle, np.degrees(table[col].to_numpy(float)), table[col])
+    table["name"] = [f"{n}_deg" if a else n for n, a in zip(table["name"], angle, strict=True)]
+    return table
+
+
 def truth_error(pair: pd.DataFrame, truth: pd.DataFrame) -> pd.DataFrame:
     """Measured minus true on the usable rows, with the truth interpolated on ``t``.
 
@@ -106,12 +120,15 @@ def write_pair_report(
     warnings: Sequence[str] = (),
     inputs: Sequence[str | os.PathLike] = (),
     parameters: Mapping[str, Any] | None = None,
-    fits: Sequence[tuple[str, FitResult | str]] = (),
+    fits: Sequence[tuple[str, Any]] = (),
+    fit_figures: Mapping[str, Figure] | None = None,
 ) -> dict:
     """Write the report of one pair experiment to ``path``; return its summary numbers.
 
     ``fits`` are (title, result) pairs shown with their tables, notes and warnings; a
-    result that is a string is the reason the fit could not be made.
+    result that is not a :class:`~sedtrack.fitting.FitResult` (a reason string, or a
+    :class:`sedtrack.contact_fits.Skipped`) is shown as the reason the fit was not made.
+    ``fit_figures`` maps a fit's title to a figure drawn after its table.
     """
     rep = Report(title)
     good = int(usable(pair, "xi").sum())
@@ -141,14 +158,17 @@ def write_pair_report(
         rep.section("Model fits")
         for title, res in fits:
             rep.text(title)
-            if isinstance(res, str):
-                rep.warning(f"not fitted: {res}")
+            if not isinstance(res, FitResult):
+                rep.warning(f"not fitted: {getattr(res, 'reason', res)}")
                 continue
             for w in res.warnings + (() if res.converged else ("the fit did not converge",)):
                 rep.warning(w)
             for n in res.notes:
                 rep.text(n)
-            rep.table(res.table(), f"{title}: values and {res.settings.level:.4g} intervals")
+            rep.table(estimates_table(res),
+                      f"{title}: values and {res.settings.level:.4g} intervals")
+            if fit_figures and title in fit_figures:
+                rep.figure(fit_figures[title], f"{title}: measured and the fitted model")
     rep.provenance(inputs, parameters)
     rep.write(Path(path))
     return summary

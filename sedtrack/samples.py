@@ -1,6 +1,7 @@
 """Regenerate ``data_samples/``: ``python -m sedtrack.samples data_samples`` (``make samples``).
 
-Each scene file ``NAME.toml`` in the folder is simulated into the experiment folder
+Each scene file ``NAME.toml`` in the folder (all but the fit settings ``fit.toml`` that
+``sedtrack run`` reads, :mod:`sedtrack.fit_settings`) is simulated into the experiment folder
 ``NAME/`` beside it (replacing the old one), so the samples are always what their scene
 files say.  The demo runs on them; tests render their own scenes.  Limits (issue 5):
 each sample ≤ 2 MB and all of them ≤ 10 MB; a sample over its limit is an error, named
@@ -13,6 +14,7 @@ import sys
 from pathlib import Path
 
 from sedtrack.commands.simulate import simulate
+from sedtrack.fit_settings import FIT_FILE
 from sedtrack.scene import read_scene
 
 MAX_SAMPLE = 2_000_000
@@ -24,10 +26,15 @@ def folder_size(path: Path) -> int:
     return sum(p.stat().st_size for p in path.rglob("*") if p.is_file())
 
 
+def scene_files(folder: str | Path) -> list[Path]:
+    """The scene files of a samples folder: every ``*.toml`` but the fit settings."""
+    return sorted(p for p in Path(folder).glob("*.toml") if p.name != FIT_FILE)
+
+
 def regenerate(folder: str | Path) -> dict[str, int]:
-    """Simulate every ``*.toml`` in ``folder``; return each sample's size in bytes."""
+    """Simulate every scene file in ``folder``; return each sample's size in bytes."""
     folder = Path(folder)
-    scenes = sorted(folder.glob("*.toml"))
+    scenes = scene_files(folder)
     if not scenes:
         raise ValueError(f"{folder}: no scene files (*.toml)")
     sizes = {}

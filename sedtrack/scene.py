@@ -1,13 +1,11 @@
-"""Scene files (what to simulate) and experiment.toml (what a lab knows), in SI units.
+"""Scene files: what to simulate, in SI units.
 
 A *scene* (``scene.toml``) describes a synthetic experiment completely: fluid, the
 heavy and the light sphere, how they move (:mod:`sedtrack.motion`), the cameras and
-the effects each camera shows (defined here, applied by :mod:`sedtrack.render`).
-This module does not import the renderer, so tracking code may read
-``experiment.toml`` with :func:`read_experiment`.  ``sedtrack simulate`` turns it
-into an *experiment folder*, whose ``experiment.toml`` holds only what a lab would
-record (never a model parameter such as β0, μf, ξL or the offset); see
-:func:`experiment_from_scene`, :func:`write_experiment` and :func:`read_experiment`.
+the effects each camera shows (defined here, applied by :mod:`sedtrack.render`, which
+this module does not import).  ``sedtrack simulate`` turns it into an *experiment
+folder*, whose ``experiment.toml`` holds only what a lab would record
+(:func:`experiment_from_scene`; the file itself is :mod:`sedtrack.experiment_file`).
 
 Scene file (complete examples: ``data_samples/*.toml``)::
 
@@ -40,65 +38,34 @@ unless a camera names ``pinhole_distance_m`` (:class:`CameraSpec`).
 from __future__ import annotations
 
 import math
-import tomllib
-from dataclasses import MISSING, asdict, dataclass, fields
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import tomli_w
 
-from sedtrack import io
+from sedtrack import units
+from sedtrack.experiment_file import (
+    CAMERA_BASES,
+    KINDS,
+    MARKER_KINDS,
+    SCHEMA_VERSION,
+    Experiment,
+    ExperimentCamera,
+    ExperimentFluid,
+    ExperimentSphere,
+    check_header,
+)
 from sedtrack.motion import (
     ContactPath,
     EncounterPath,
-    G,
     InvertedPairFall,
     PlaneFall,
     PrescribedPath,
     Trajectory,
 )
+from sedtrack.toml_schema import build, in_range, list_of, load_toml, positive
 
-SCHEMA_VERSION = 1
-KINDS = ("pair", "plane", "inverted-pair")
 VIDEO_FORMATS = ("ffv1", "png")
-
-# --------------------------------------------------------------------------- checks
-
-
-def _positive(name: str, value, unit: str) -> None:
-    if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-        raise ValueError(f"{name} = {value!r}: must be > 0 {unit}".rstrip())
-
-
-def _in_range(name: str, value, lo: float, hi: float, unit: str = "") -> None:
-    if not (isinstance(value, int | float) and lo <= value <= hi):
-        raise ValueError(f"{name} = {value!r}: must be in [{lo:g}, {hi:g}] {unit}".rstrip())
-
-
-def _check_header(schema_version, kind) -> None:
-    """The two top-level keys a scene and an experiment.toml share."""
-    if schema_version != SCHEMA_VERSION:
-        raise ValueError(f"schema_version = {schema_version!r}: this sedtrack reads "
-                         f"version {SCHEMA_VERSION}")
-    if kind not in KINDS:
-        raise ValueError(f"kind = {kind!r}: must be one of {KINDS}")
-
-
-def load_toml(path: str | Path, missing: str | None = None) -> dict:
-    """Parse a TOML file; a missing file (with ``missing`` as the message), one that
-    cannot be read (a folder, no permission) or bad TOML raises ValueError naming the file."""
-    path = Path(path)
-    try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ValueError(missing or f"{path}: no such file") from None
-    except OSError as err:
-        raise ValueError(f"{path}: cannot read it ({err.strerror or err})") from None
-    except UnicodeDecodeError:
-        raise ValueError(f"{path}: not a UTF-8 text file") from None
-    except tomllib.TOMLDecodeError as err:
-        raise ValueError(f"{path}: not valid TOML: {err}") from None
-
 
 # --------------------------------------------------------------------------- parts
 
@@ -118,11 +85,11 @@ class ViscosityTable:
         if any(b <= a for a, b in zip(t, t[1:], strict=False)):
             raise ValueError(f"viscosity_table.temperature_C = {t!r}: must be increasing")
         for m in mu:
-            _positive("viscosity_table.viscosity_Pa_s entry", m, "Pa s")
+            positive("viscosity_table.viscosity_Pa_s entry", m, "Pa s")
 
     def at(self, temperature_C: float) -> float:
         """μ at ``temperature_C`` (inside the table's range)."""
-        _in_range("fluid.temperature_C", temperature_C, self.temperature_C[0],
+        in_range("fluid.temperature_C", temperature_C, self.temperature_C[0],
                   self.temperature_C[-1], "°C (the viscosity table's range)")
         return float(np.exp(np.interp(temperature_C, self.temperature_C,
                                       np.log(self.viscosity_Pa_s))))
@@ -138,13 +105,13 @@ class Fluid:
     viscosity_table: ViscosityTable | None = None
 
     def __post_init__(self):
-        _positive("fluid.density_kg_m3", self.density_kg_m3, "kg/m³")
+        positive("fluid.density_kg_m3", self.density_kg_m3, "kg/m³")
         if (self.viscosity_Pa_s is None) == (self.viscosity_table is None):
             raise ValueError("fluid: give exactly one of viscosity_Pa_s and viscosity_table")
         if self.viscosity_Pa_s is not None:
-            _positive("fluid.viscosity_Pa_s", self.viscosity_Pa_s, "Pa s")
+            positive("fluid.viscosity_Pa_s", self.viscosity_Pa_s, "Pa s")
         if self.temperature_C is not None:
-            _in_range("fluid.temperature_C", self.temperature_C, -50, 300, "°C")
+            in_range("fluid.temperature_C", self.temperature_C, -50, 300, "°C")
         if self.viscosity_table is not None:
             if self.temperature_C is None:
                 raise ValueError("fluid: a viscosity_table needs temperature_C")
@@ -172,17 +139,14 @@ class Roughness:
     spacing_deg: float | None = None
 
     def __post_init__(self):
-        _positive("roughness.small_m", self.small_m, "m")
+        positive("roughness.small_m", self.small_m, "m")
         if (self.large_m is None) != (self.spacing_deg is None):
             raise ValueError("roughness: large_m and spacing_deg go together")
         if self.large_m is not None:
             if not self.large_m > self.small_m:
                 raise ValueError(f"roughness.large_m = {self.large_m!r}: must be > small_m "
                                  f"= {self.small_m!r}")
-            _in_range("roughness.spacing_deg", self.spacing_deg, 1e-3, 180, "degrees")
-
-
-MARKER_KINDS = ("stripe", "dot")
+            in_range("roughness.spacing_deg", self.spacing_deg, 1e-3, 180, "degrees")
 
 
 @dataclass(frozen=True)
@@ -209,10 +173,10 @@ class Marker:
     def __post_init__(self):
         if self.kind not in MARKER_KINDS:
             raise ValueError(f"marker kind = {self.kind!r}: must be one of {MARKER_KINDS}")
-        _in_range("marker.width_deg", self.width_deg, 0.1, 90, "degrees")
-        _in_range("marker.radius_deg", self.radius_deg, 0.1, 90, "degrees")
-        _in_range("marker.elevation_deg", self.elevation_deg, -90, 90, "degrees")
-        _in_range("marker.level", self.level, 0, 10)
+        in_range("marker.width_deg", self.width_deg, 0.1, 90, "degrees")
+        in_range("marker.radius_deg", self.radius_deg, 0.1, 90, "degrees")
+        in_range("marker.elevation_deg", self.elevation_deg, -90, 90, "degrees")
+        in_range("marker.level", self.level, 0, 10)
 
 
 @dataclass(frozen=True)
@@ -227,11 +191,11 @@ class Sphere:
     friction: float | None = None
 
     def __post_init__(self):
-        _positive("radius_m", self.radius_m, "m")
-        _positive("density_kg_m3", self.density_kg_m3, "kg/m³")
-        _in_range("grey", self.grey, 0, 255, "grey levels")
+        positive("radius_m", self.radius_m, "m")
+        positive("density_kg_m3", self.density_kg_m3, "kg/m³")
+        in_range("grey", self.grey, 0, 255, "grey levels")
         if self.friction is not None:
-            _in_range("friction", self.friction, 0, 10)
+            in_range("friction", self.friction, 0, 10)
 
 
 @dataclass(frozen=True)
@@ -242,8 +206,8 @@ class Background:
     plane_grey: float = 120.0
 
     def __post_init__(self):
-        _in_range("background.grey", self.grey, 0, 255, "grey levels")
-        _in_range("background.plane_grey", self.plane_grey, 0, 255, "grey levels")
+        in_range("background.grey", self.grey, 0, 255, "grey levels")
+        in_range("background.plane_grey", self.plane_grey, 0, 255, "grey levels")
 
 
 # --------------------------------------------------------------------------- effects
@@ -366,12 +330,7 @@ def effect_name(effect) -> str:
     return next(k for k, v in EFFECTS.items() if isinstance(effect, v))
 
 
-
-#: Unit vectors (column axis, row axis, towards the camera) of each camera, world frame.
-CAMERA_BASES = {
-    "side": ((1.0, 0.0, 0.0), (0.0, 0.0, -1.0), (0.0, -1.0, 0.0)),
-    "top": ((1.0, 0.0, 0.0), (0.0, -1.0, 0.0), (0.0, 0.0, 1.0)),
-}
+# --------------------------------------------------------------------------- cameras
 
 
 @dataclass(frozen=True)
@@ -411,13 +370,13 @@ class CameraSpec:
                 isinstance(n, int) and 8 <= n <= 8192 for n in self.resolution):
             raise ValueError(f"cameras.{self.name}.resolution = {self.resolution!r}: must be "
                              "[width, height], integers in [8, 8192]")
-        _in_range(f"cameras.{self.name}.frame_rate_hz", self.frame_rate_hz, 0.1, 1e5, "Hz")
-        _positive(f"cameras.{self.name}.scale_px_per_m", self.scale_px_per_m, "px/m")
+        in_range(f"cameras.{self.name}.frame_rate_hz", self.frame_rate_hz, 0.1, 1e5, "Hz")
+        positive(f"cameras.{self.name}.scale_px_per_m", self.scale_px_per_m, "px/m")
         if len(self.centre_m) != 3:
             raise ValueError(f"cameras.{self.name}.centre_m = {self.centre_m!r}: must be "
                              "[x, y, z] in m")
         if self.pinhole_distance_m is not None:
-            _positive(f"cameras.{self.name}.pinhole_distance_m", self.pinhole_distance_m, "m")
+            positive(f"cameras.{self.name}.pinhole_distance_m", self.pinhole_distance_m, "m")
         names = [effect_name(e) for e in self.effects]
         dup = sorted({n for n in names if names.count(n) > 1})
         if dup:
@@ -494,8 +453,8 @@ class Scene:
     schema_version: int = SCHEMA_VERSION
 
     def __post_init__(self):
-        _check_header(self.schema_version, self.kind)
-        _in_range("duration_s", self.duration_s, 1e-6, 1e5, "s")
+        check_header(self.schema_version, self.kind)
+        in_range("duration_s", self.duration_s, 1e-6, 1e5, "s")
         if not (isinstance(self.seed, int) and self.seed >= 0):
             raise ValueError(f"seed = {self.seed!r}: must be an integer ≥ 0")
         if self.video not in VIDEO_FORMATS:
@@ -516,11 +475,11 @@ class Scene:
             raise ValueError(f"heavy.density_kg_m3 = {self.heavy.density_kg_m3!r}: must exceed "
                              f"the fluid's {rho!r} for the sphere to settle")
         if self.light is not None:
-            lg = self.lam**2 * self.gamma
-            if lg >= 1:
-                raise ValueError(
-                    f"λ²γ = {lg:.6g} ≥ 1: the 'light' sphere settles at least as fast as the "
-                    "'heavy' one; swap [heavy] and [light] (λ = a2/a1, γ = (ρ2−ρ)/(ρ1−ρ))")
+            try:
+                _ = self.pair_scales  # PairScales refuses λ²γ ≥ 1
+            except ValueError as err:
+                raise ValueError(f"[light] is sphere 2 and [heavy] sphere 1: {err}") \
+                    from None
         if isinstance(self.motion, ContactPath):
             self.contact_params()  # roughness and friction must suit the model
         if isinstance(self.motion, EncounterPath):
@@ -533,30 +492,19 @@ class Scene:
                     f"{self.heavy.radius_m + self.light.radius_m:.6g} m at t = {when:.6g} s)")
 
     @property
-    def lam(self) -> float:
-        """λ = a2/a1."""
-        return self.light.radius_m / self.heavy.radius_m
-
-    @property
-    def gamma(self) -> float:
-        """γ = (ρ2 − ρ)/(ρ1 − ρ)."""
-        rho = self.fluid.density_kg_m3
-        return (self.light.density_kg_m3 - rho) / (self.heavy.density_kg_m3 - rho)
-
-    @property
     def stokes_velocity(self) -> float:
-        """u1⁰ = 2(ρ1 − ρ)g a1²/(9μ), the isolated heavy sphere's settling speed (m/s)."""
-        return (2 * (self.heavy.density_kg_m3 - self.fluid.density_kg_m3) * G
-                * self.heavy.radius_m**2 / (9 * self.fluid.viscosity))
+        """u1⁰, the isolated heavy sphere's settling speed in standard gravity (m/s, eq. 2.6;
+        :func:`sedtrack.units.stokes_velocity`)."""
+        return units.stokes_velocity(self.heavy.radius_m, self.heavy.density_kg_m3,
+                                     self.fluid.density_kg_m3, self.fluid.viscosity)
 
     @property
-    def pair_scales(self):
-        """The pair's :class:`sedtrack.units.PairScales` (SI ↔ the model's scaling)."""
-        from sedtrack.units import PairScales
-
-        return PairScales(self.heavy.radius_m, self.light.radius_m, self.heavy.density_kg_m3,
-                          self.light.density_kg_m3, self.fluid.density_kg_m3,
-                          self.fluid.viscosity, G)
+    def pair_scales(self) -> units.PairScales:
+        """The pair's :class:`sedtrack.units.PairScales` in standard gravity: λ, γ, u1⁰ and
+        SI ↔ the model's scaling (not for kind plane, which has one sphere)."""
+        return units.PairScales(self.heavy.radius_m, self.light.radius_m,
+                                self.heavy.density_kg_m3, self.light.density_kg_m3,
+                                self.fluid.density_kg_m3, self.fluid.viscosity)
 
     def _check_encounter(self) -> None:
         """An EncounterPath's keys in the model's range, and its path covering every frame."""
@@ -582,18 +530,15 @@ class Scene:
 
         rough, mu = self.heavy.roughness, self.heavy.friction
         if rough is None and isinstance(self.motion, EncounterPath):
-            return ContactParams(xi_L=None, xi_S=None, phi_L=None, gamma=self.gamma,
-                                 lam=self.lam, mu_f=0.0 if mu is None else mu,
-                                 closure=self.motion.closure)
+            return ContactParams(**self.pair_scales.contact_inputs(), phi_L=None,
+                                 mu_f=0.0 if mu is None else mu, closure=self.motion.closure)
         if rough is None or mu is None:
             raise ValueError("heavy: the contact model needs heavy.roughness and "
                              "heavy.friction")
-        scale = 2 / (self.heavy.radius_m + self.light.radius_m)
         return ContactParams(
-            xi_L=None if rough.large_m is None else rough.large_m * scale,
-            xi_S=rough.small_m * scale,
+            **self.pair_scales.contact_inputs(rough.large_m, rough.small_m),
             phi_L=None if rough.spacing_deg is None else math.radians(rough.spacing_deg),
-            gamma=self.gamma, lam=self.lam, mu_f=mu, closure=self.motion.closure)
+            mu_f=mu, closure=self.motion.closure)
 
     def camera(self, name: str) -> CameraSpec:
         """The camera called ``name``."""
@@ -608,76 +553,15 @@ class Scene:
         if isinstance(m, PrescribedPath):
             return m.trajectory(t)
         if isinstance(m, ContactPath):
-            return m.trajectory(t, self.heavy.radius_m, self.light.radius_m,
-                                self.stokes_velocity, self.contact_params())
+            return m.trajectory(t, self.pair_scales, self.contact_params())
         if isinstance(m, EncounterPath):
             return m.trajectory(t, self.pair_scales, self.contact_params())
         if isinstance(m, PlaneFall):
             return m.trajectory(t, self.heavy.radius_m, self.stokes_velocity)
-        return m.trajectory(t, self.heavy.radius_m, self.light.radius_m,
-                            self.stokes_velocity, self.gamma)
+        return m.trajectory(t, self.pair_scales)
 
 
 # --------------------------------------------------------------------------- TOML reading
-
-
-def _check_type(where: str, key: str, value, annotation: str) -> None:
-    """Refuse a value whose TOML type cannot be what the field's annotation says."""
-    if value is None:
-        return
-    ann = annotation.replace(" ", "")
-    number = isinstance(value, int | float) and not isinstance(value, bool)
-    if ann.startswith(("float", "int")) and not number:
-        raise ValueError(f"{where}: {key} = {value!r}: must be a number")
-    if ann.startswith("str") and not isinstance(value, str):
-        raise ValueError(f"{where}: {key} = {value!r}: must be a string")
-    if ann.startswith("tuple") and not isinstance(value, list | tuple):
-        raise ValueError(f"{where}: {key} = {value!r}: must be an array")
-
-
-def _tuples(value):
-    if isinstance(value, list | tuple):
-        return tuple(_tuples(v) for v in value)
-    return value
-
-
-def build(cls, table, where: str, nested: dict | None = None, extra: dict | None = None):
-    """Make the dataclass ``cls`` from a TOML table, naming ``where`` in every error.
-
-    Unknown keys are refused with the list of valid ones; missing required keys are
-    named; ``nested`` maps a key to a function (value, where) → value for sub-tables;
-    ``extra`` supplies fields that are not read from the table (e.g. a camera's name).
-    """
-    if not isinstance(table, dict):
-        raise ValueError(f"{where}: must be a table, got {table!r}")
-    nested, extra = nested or {}, extra or {}
-    hints = {f.name: f for f in fields(cls) if f.name not in extra}
-    unknown = sorted(set(table) - set(hints))
-    if unknown:
-        raise ValueError(f"{where}: unknown key(s) {unknown}; valid keys: {sorted(hints)}")
-    missing = [n for n, f in hints.items()
-               if n not in table and f.default is MISSING and f.default_factory is MISSING]
-    if missing:
-        raise ValueError(f"{where}: missing key(s) {missing}")
-    kw = dict(extra)
-    for key, value in table.items():
-        if key in nested:
-            kw[key] = nested[key](value, f"{where}.{key}")
-        else:
-            _check_type(where, key, value, str(hints[key].type))
-            kw[key] = _tuples(value)
-    try:
-        return cls(**kw)
-    except (ValueError, TypeError) as err:
-        raise ValueError(f"{where}: {err}") from None
-
-
-def _list_of(parse):
-    def run(value, where):
-        if not isinstance(value, list):
-            raise ValueError(f"{where}: must be an array of tables, got {value!r}")
-        return tuple(parse(v, f"{where}[{i}]") for i, v in enumerate(value))
-    return run
 
 
 def _effect(table, where):
@@ -693,7 +577,7 @@ def _effect(table, where):
 
 def _sphere(table, where):
     return build(Sphere, table, where, nested={
-        "markers": _list_of(lambda v, w: build(Marker, v, w)),
+        "markers": list_of(lambda v, w: build(Marker, v, w)),
         "roughness": lambda v, w: build(Roughness, v, w)})
 
 
@@ -703,7 +587,7 @@ def _cameras(table, where):
     unknown = sorted(set(table) - set(CAMERA_BASES))
     if unknown:
         raise ValueError(f"{where}: unknown camera(s) {unknown}; valid: {sorted(CAMERA_BASES)}")
-    return tuple(build(CameraSpec, v, f"{where}.{k}", nested={"effects": _list_of(_effect)},
+    return tuple(build(CameraSpec, v, f"{where}.{k}", nested={"effects": list_of(_effect)},
                        extra={"name": k}) for k, v in table.items())
 
 
@@ -744,131 +628,7 @@ def read_scene(path: str | Path) -> Scene:
     return scene_from_dict(load_toml(path), str(path))
 
 
-# --------------------------------------------------------------------------- experiment.toml
-
-
-@dataclass(frozen=True)
-class ExperimentFluid:
-    """What the lab knows of the liquid: temperature, density, the table's viscosity."""
-
-    density_kg_m3: float
-    viscosity_Pa_s: float
-    temperature_C: float | None = None
-
-    def __post_init__(self):
-        _positive("fluid.density_kg_m3", self.density_kg_m3, "kg/m³")
-        _positive("fluid.viscosity_Pa_s", self.viscosity_Pa_s, "Pa s")
-
-
-@dataclass(frozen=True)
-class ExperimentSphere:
-    """A sphere as the lab measured it; ``id`` 1 = heavy, 2 = light (schema.TRACKS)."""
-
-    id: int
-    radius_m: float
-    density_kg_m3: float
-    markers: tuple[str, ...] = ()
-
-    def __post_init__(self):
-        if self.id not in (1, 2):
-            raise ValueError(f"spheres.id = {self.id!r}: must be 1 (heavy) or 2 (light)")
-        _positive(f"spheres[{self.id}].radius_m", self.radius_m, "m")
-        _positive(f"spheres[{self.id}].density_kg_m3", self.density_kg_m3, "kg/m³")
-        bad = [m for m in self.markers if m not in MARKER_KINDS]
-        if bad:
-            raise ValueError(f"spheres[{self.id}].markers = {self.markers!r}: kinds must be "
-                             f"in {MARKER_KINDS}")
-
-
-@dataclass(frozen=True)
-class ExperimentCamera:
-    """A recorded view.
-
-    Attributes
-    ----------
-    name : 'side' or 'top' (architecture.md's frames).
-    file : the video file or frame folder, relative to the experiment folder.
-    resolution : (width, height) px.
-    frame_rate_hz : nominal frame rate.
-    scale_px_per_m : (column, row) scale; unequal when pixels are not square.
-    centre_m : world point at the frame centre ((w − 1)/2, (h − 1)/2).
-    time_offset_s : experiment time of frame 0.
-    field_order : 'top' or 'bottom' for interlaced video, else None.
-    pinhole_distance_m : distance of a pinhole camera's optical centre from
-        ``centre_m`` (absent: orthographic).
-    """
-
-    name: str
-    file: str
-    resolution: tuple[int, int]
-    frame_rate_hz: float
-    scale_px_per_m: tuple[float, float]
-    centre_m: tuple[float, float, float]
-    time_offset_s: float = 0.0
-    field_order: str | None = None
-    pinhole_distance_m: float | None = None
-
-    def __post_init__(self):
-        where = f"cameras.{self.name}"
-        if self.name not in CAMERA_BASES:
-            raise ValueError(f"camera name = {self.name!r}: must be one of "
-                             f"{sorted(CAMERA_BASES)}")
-        if len(self.resolution) != 2 or not all(isinstance(n, int) and n > 0
-                                                for n in self.resolution):
-            raise ValueError(f"{where}.resolution = {self.resolution!r}: must be "
-                             "[width, height] in pixels")
-        _positive(f"{where}.frame_rate_hz", self.frame_rate_hz, "Hz")
-        if len(self.scale_px_per_m) != 2:
-            raise ValueError(f"{where}.scale_px_per_m = {self.scale_px_per_m!r}: must be "
-                             "[column, row] in px/m")
-        for v in self.scale_px_per_m:
-            _positive(f"{where}.scale_px_per_m", v, "px/m")
-        if self.field_order not in (None, "top", "bottom"):
-            raise ValueError(f"{where}.field_order = {self.field_order!r}: must be 'top', "
-                             "'bottom' or absent")
-        if self.pinhole_distance_m is not None:
-            _positive(f"{where}.pinhole_distance_m", self.pinhole_distance_m, "m")
-
-
-@dataclass(frozen=True)
-class Experiment:
-    """The contents of ``experiment.toml``: only what a lab knows.
-
-    ``inversion_s`` is the inversion instant t0 for kinds plane and inverted-pair (None
-    for pair): when the vessel starts to turn, which is when the fall starts for an
-    instantaneous inversion (a scene's finite ``inversion_duration_s`` τ delays the
-    start to t0 + τ/2, :mod:`sedtrack.motion`); ``plane_z_m`` is the height of the
-    plane's face for kind plane.
-    """
-
-    schema_version: int
-    kind: str
-    fluid: ExperimentFluid
-    spheres: tuple[ExperimentSphere, ...]
-    cameras: tuple[ExperimentCamera, ...]
-    inversion_s: float | None = None
-    plane_z_m: float | None = None
-
-    def __post_init__(self):
-        _check_header(self.schema_version, self.kind)
-        if (self.inversion_s is None) != (self.kind == "pair"):
-            raise ValueError(f"inversion_s: {'not allowed' if self.kind == 'pair' else 'required'}"
-                             f" for kind {self.kind!r}")
-
-    def camera(self, name: str) -> ExperimentCamera:
-        """The camera called ``name``."""
-        for cam in self.cameras:
-            if cam.name == name:
-                return cam
-        have = [c.name for c in self.cameras]
-        raise ValueError(f"experiment has no camera {name!r} (has {have})")
-
-    def sphere(self, sphere_id: int) -> ExperimentSphere:
-        """Sphere 1 (heavy) or 2 (light)."""
-        for s in self.spheres:
-            if s.id == sphere_id:
-                return s
-        raise ValueError(f"experiment has no sphere {sphere_id!r}")
+# --------------------------------------------------------------------------- experiment
 
 
 def video_name(scene: Scene, camera: CameraSpec) -> str:
@@ -900,50 +660,3 @@ def experiment_from_scene(scene: Scene) -> Experiment:
         tuple(spheres), cams,
         inversion_s=getattr(m, "inversion_s", None),
         plane_z_m=m.plane_z_m if isinstance(m, PlaneFall) else None)
-
-
-def _drop_none(value):
-    if isinstance(value, dict):
-        return {k: _drop_none(v) for k, v in value.items() if v is not None}
-    if isinstance(value, list | tuple):
-        return [_drop_none(v) for v in value]
-    return value
-
-
-def experiment_toml(exp: Experiment) -> str:
-    """The text of ``experiment.toml`` (absent values are left out)."""
-    data = _drop_none(asdict(exp))
-    data["cameras"] = {c.pop("name"): c for c in data["cameras"]}
-    return ("# sedtrack experiment folder: what the lab recorded (SI units, seconds).\n"
-            + tomli_w.dumps(data))
-
-
-def write_experiment(folder: str | Path, exp: Experiment) -> Path:
-    """Write ``folder/experiment.toml`` atomically; return its path."""
-    return io.write_text(Path(folder) / "experiment.toml", experiment_toml(exp))
-
-
-def read_experiment(folder: str | Path) -> Experiment:
-    """Read ``folder/experiment.toml`` into an :class:`Experiment`.
-
-    The file has top-level ``schema_version``, ``kind`` and optionally ``inversion_s``
-    and ``plane_z_m``; a ``[fluid]`` table (density_kg_m3, viscosity_Pa_s,
-    temperature_C); ``[[spheres]]`` (id, radius_m, density_kg_m3, markers); and
-    ``[cameras.NAME]`` (file, resolution, frame_rate_hz, scale_px_per_m = [col, row],
-    centre_m, time_offset_s, field_order, pinhole_distance_m).  Errors name the file and
-    the key.
-    """
-    path = Path(folder) / "experiment.toml"
-    data = load_toml(path, f"{folder}: no experiment.toml (not an experiment folder)")
-
-    def cameras(table, where):
-        if not isinstance(table, dict):
-            raise ValueError(f"{where}: must be a table of cameras")
-        return tuple(build(ExperimentCamera, v, f"{where}.{k}", extra={"name": k})
-                     for k, v in table.items())
-
-    return build(Experiment, data, str(path), nested={
-        "fluid": lambda v, w: build(ExperimentFluid, v, w),
-        "spheres": _list_of(lambda v, w: build(ExperimentSphere, v, w)),
-        "cameras": cameras})
-

@@ -5,13 +5,21 @@ only into ``outdir`` and ends with the experiment's report (``report.html``):
 
 - ``pair``: tracking (:func:`sedtrack.tracking.run.track_folder`: ``tracks.csv``,
   ``pair.csv``, ``track.json``), figure 13's fits (:func:`trajectory_fits`: Δŷ0 and
-  ξ at 90°, which need only λ and γ), then the pair report (:mod:`sedtrack.pair_report`).
-  Figure 14's fit is not run (see :data:`NO_ROTATION_FIT`): the report says so.
+  ξ at 90°, which need only λ and γ), figure 14's fit (b) on the rotations
+  (:func:`sedtrack.contact_fits.rotation_fit`, with the ``[contact]`` and ``[rotations]``
+  sections of the fit settings, :mod:`sedtrack.fit_settings`; absent settings skip it,
+  saying why), then the pair report (:mod:`sedtrack.pair_report`) and ``fits.json``.
 - ``plane``: tracking, the fall's pair table (:func:`plane_table_from_tracks`), then
   δ0/a by eq. (3.1) and the whole-track fits (:mod:`sedtrack.estimators`), into
   ``roughness.json``.
 - ``inverted-pair``: tracking, then ξ0 by eq. (3.2) and the whole-track fits, into
-  ``separation.json``.
+  ``separation.json``, and θ at inversion (:func:`sedtrack.contact_fits.
+  theta_at_inversion`), the abscissa of figure 15's fit (c) in the batch step.
+
+The fit settings reach a step as ``settings["fit"]``, the dict of
+:meth:`sedtrack.fit_settings.ModelFitSettings.for_step` (so they are in its stamp;
+:meth:`~sedtrack.fit_settings.ModelFitSettings.of_step` reads them back).  A rerun pair
+step tracks again: tracking has no stamp of its own inside the step.
 
 An estimator that fails (a track outside its domain) is a warning in the report and
 its reason is kept; the step fails only when no estimator succeeds.
@@ -21,7 +29,7 @@ from __future__ import annotations
 
 import os
 import shutil
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -29,11 +37,13 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
+from sedtrack import contact_fits
 from sedtrack.batch import PAIR_TABLE, member_inputs
+from sedtrack.contact_fits import Skipped, fit_record, fit_status
 from sedtrack.estimators import cliutil, falls, workflow
 from sedtrack.estimators.formulas import Estimate
-from sedtrack.fitting import FitResult
-from sedtrack.io import write_csv
+from sedtrack.fit_settings import ModelFitSettings
+from sedtrack.io import output_folder, write_csv, write_json
 from sedtrack.pair_report import usable, write_pair_report
 from sedtrack.report import EXPERIMENT_REPORT, Report
 from sedtrack.tracking.experiment import read_setup
@@ -42,11 +52,12 @@ from sedtrack.trajectory_fit import fit_offset, fit_separation, relative_positio
 
 #: The files tracking writes, moved into the step's output folder.
 TRACK_FILES = ("tracks.csv", PAIR_TABLE, "track.json")
-
-#: The note every pair report carries while figure 14's fit is not run here.
-NO_ROTATION_FIT = ("Figure 14's fit (β0, μf, ξL from the rotations, sedtrack.rotation_fit) is "
-                   "not run: it needs ξS, ΦL and the contact angle θ0, which experiment.toml "
-                   "does not hold.")
+#: The pair step's record of every fit (:func:`sedtrack.contact_fits.fit_record`).
+FITS_FILE = "fits.json"
+#: The pair step's fits, as named in its summary and fits.json: figure 13's two, figure 14's.
+FIT_KEYS = ("offset", "ln_xi90", "rotations")
+#: Title of figure 14's fit in the pair report.
+ROTATION_TITLE = "β0, μf, ξL from the rotations (figure 14, fit b)"
 
 
 def trajectory_fits(pair: pd.DataFrame, a1: float, a2: float, lam: float, gamma: float):
@@ -78,7 +89,7 @@ def track_into(folder: Path, outdir: Path) -> dict:
     """
     scratch = outdir / ".tracking"
     summary = track_folder(folder, scratch, progress=False, force=True)
-    made = scratch / folder.name
+    made = output_folder(folder, scratch)
     for name in TRACK_FILES:
         if (made / name).exists():
             os.replace(made / name, outdir / name)
@@ -99,35 +110,74 @@ def _pair_of(folder: Path, outdir: Path) -> pd.DataFrame:
     return cliutil.load_pair(path)
 
 
+def pair_rotation_fit(pair: pd.DataFrame, fit: ModelFitSettings, lam: float | None,
+                      gamma: float | None, folder: str):
+    """Fit (b) on the pair folder named ``folder``, or why not: (result, θ0 in degrees or
+    None, figure or None).
+
+    The result is a :class:`~sedtrack.contact_fits.Skipped` without settings, the reason
+    (a string) when the track or the model refuses, else the FitResult.
+    """
+    reason = fit.rotation_reason(folder)
+    if reason is not None:
+        return Skipped(reason), None, None
+    if lam is None or gamma is None:
+        return "λ and γ are unknown: experiment.toml needs both spheres", None, None
+    try:
+        res, theta0, rows = contact_fits.rotation_fit(pair, fit.contact, fit.rotations, lam,
+                                                      gamma)
+    except ValueError as err:  # the track: no contact, too few rows
+        return str(err), None, None
+    except (ArithmeticError, RuntimeError) as err:  # the contact model
+        return f"{type(err).__name__}: {err}", None, None
+    figure = contact_fits.rotation_figure(rows, res, fit.contact, lam, gamma)
+    return res, float(np.degrees(theta0)), figure
+
+
 def pair_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) -> dict:
-    """A pair experiment: tracking, the pair table, the report."""
+    """A pair experiment: tracking, the pair table, fits (a) and (b), the report."""
     tracked = track_into(folder, outdir)
-    pair = _pair_of(folder, outdir)
+    return pair_analysis(folder, outdir, settings, _pair_of(folder, outdir), tracked)
+
+
+def pair_analysis(folder: Path, outdir: Path, settings: Mapping[str, Any],
+                  pair: pd.DataFrame, tracked: Mapping[str, Any]) -> dict:
+    """The pair step after tracking: fits (a) and (b) on ``pair``, the report, fits.json.
+
+    ``tracked`` is tracking's summary (:func:`track_into`: its ``warnings``, the time
+    offset and sync residual of the top camera when known).
+    """
     known = cliutil.known_values(folder)
     truth_path = folder / "truth.csv"
     truth = pd.read_csv(truth_path) if truth_path.exists() else None
+    fit = ModelFitSettings.of_step(settings)
     fits = trajectory_fits(pair, known.radius1_m, known.radius2_m, known.lam, known.gamma)
+    rotations, theta0_deg, figure = pair_rotation_fit(pair, fit, known.lam, known.gamma,
+                                                      folder.name)
+    fits.append((ROTATION_TITLE, rotations))
     summary = write_pair_report(
         outdir / EXPERIMENT_REPORT, f"Pair experiment {folder.name}", pair, known.radius1_m,
-        truth, warnings=tracked["warnings"] + [NO_ROTATION_FIT],
-        inputs=member_inputs(folder, outdir),
+        truth, warnings=tracked["warnings"], inputs=member_inputs(folder, outdir),
         parameters={"time offset top (s)": tracked.get("time_offset_s"),
-                    "sync rms (m)": tracked.get("sync_rms_m"), **settings}, fits=fits,
+                    "sync rms (m)": tracked.get("sync_rms_m"),
+                    **fit.provenance(settings)},
+        fits=fits, fit_figures={ROTATION_TITLE: figure} if figure is not None else {},
     )
-    for (_, res), key in zip(fits, ("offset", "ln_xi90"), strict=True):
+    results = dict(zip(FIT_KEYS, (res for _, res in fits), strict=True))
+    for key, res in results.items():
         summary[f"{key} status"] = fit_status(res)
+    for key in ("offset", "ln_xi90"):
         if summary[f"{key} status"] == "converged":
-            summary[key] = res[key].value
+            summary[key] = results[key][key].value
+    if theta0_deg is not None:
+        summary["theta0 (deg)"] = theta0_deg
+    if summary["rotations status"] == "converged":
+        summary.update(contact_fits.summary_values(rotations, ("beta0", "mu_f", "xi_L")))
+    write_json(outdir / FITS_FILE, {
+        "settings": fit.for_step("pair", folder.name), "theta0_deg": theta0_deg,
+        "fits": {key: fit_record(res) for key, res in results.items()},
+    })
     return summary
-
-
-def fit_status(res: FitResult | str) -> str:
-    """'converged', 'at bound: NAMES', 'not converged', or 'failed: REASON' (a string)."""
-    if isinstance(res, str):
-        return f"failed: {res}"
-    if res.at_bound:
-        return f"at bound: {', '.join(res.at_bound)}"
-    return "converged" if res.converged else "not converged"
 
 
 def _estimates_table(estimates: list[Estimate], scale_m: float | None) -> pd.DataFrame:
@@ -154,7 +204,8 @@ def _fall_figure(t, y, t0: float, ylabel: str, log: bool) -> Figure:
 
 def _estimator_step(folder: Path, outdir: Path, settings: Mapping[str, Any], *, name: str,
                     title: str, scale_m: float | None, outcome: workflow.Outcome,
-                    figure: Figure, inputs: dict, warnings: list[str]) -> dict:
+                    figure: Figure, inputs: dict, warnings: list[str],
+                    texts: Sequence[str] = ()) -> dict:
     """Report and ``name``.json of a :mod:`sedtrack.estimators.workflow` outcome; its summary.
 
     The summary has ``"<quantity> <method>"`` for each estimate (the methods of
@@ -170,6 +221,8 @@ def _estimator_step(folder: Path, outdir: Path, settings: Mapping[str, Any], *, 
                      "rows dropped (unusable quality flags or no value)")
     for w in warnings + notes:
         rep.warning(w)
+    for text in texts:
+        rep.text(text)
     if estimates:
         rep.table(_estimates_table(estimates, scale_m), "Estimates with their 1σ")
         cliutil.write_results(outdir, name, outcome.estimates, scale_m, inputs)
@@ -224,9 +277,16 @@ def plane_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) -> dict:
 
 def inverted_pair_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) -> dict:
     """An inverted pair: tracking, then ξ0 by eq. (3.2) and the whole-track fits
-    (:func:`sedtrack.estimators.workflow.separation`, as ``sedtrack separation`` runs them)."""
+    (:func:`sedtrack.estimators.workflow.separation`, as ``sedtrack separation`` runs them),
+    θ at inversion and λ, γ (for fit (c) in the batch step)."""
     tracked = track_into(folder, outdir)
-    table = _pair_of(folder, outdir)
+    return inverted_pair_analysis(folder, outdir, settings, _pair_of(folder, outdir),
+                                  tracked["warnings"])
+
+
+def inverted_pair_analysis(folder: Path, outdir: Path, settings: Mapping[str, Any],
+                           table: pd.DataFrame, warnings: list[str]) -> dict:
+    """The inverted-pair step after tracking, on its pair table ``table``."""
     known = cliutil.known_values(folder)
     t0 = cliutil.pick("the inversion instant t0", None, known.t0_s, "inversion_s")
     s0 = cliutil.pick("the uncertainty of t0", None, known.sigma_t0_s, "a side camera")
@@ -234,11 +294,22 @@ def inverted_pair_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) 
     scale = (a1 + a2) / 2.0 if a1 is not None and a2 is not None else None
     outcome = workflow.separation(table, t0, s0, lam=known.lam, gamma=known.gamma)
     t, xi, _ = workflow.usable_track(table, "xi")
-    return _estimator_step(
+    try:
+        theta_deg, why = float(np.degrees(contact_fits.theta_at_inversion(table, t0))), None
+    except ValueError as err:
+        theta_deg, why = None, str(err)
+    summary = _estimator_step(
         folder, outdir, settings, name="separation", title="Inverted pair", scale_m=scale,
         outcome=outcome, figure=_fall_figure(t, np.clip(xi, 1e-6, None), t0, "ξ", log=True),
         inputs={"t0_s": t0, "sigma_t0_s": s0, "xi1": workflow.XI1, "xi2": workflow.XI2,
-                "radii_m": [a1, a2], "noise": None}, warnings=tracked["warnings"])
+                "radii_m": [a1, a2], "noise": None},
+        warnings=warnings + ([f"θ at inversion not measured: {why}"] if why else []),
+        texts=[f"θ at inversion: {theta_deg:.4g}° (median θ of the last usable rows at or "
+               f"before t0 = {t0:g} s)"] if why is None else [])
+    summary.update({"lambda": known.lam, "gamma": known.gamma,
+                    contact_fits.THETA_INVERSION: theta_deg,
+                    contact_fits.THETA_INVERSION_STATUS: why or "measured"})
+    return summary
 
 
 #: The registry of :func:`sedtrack.batch.default_steps`.

@@ -5,7 +5,13 @@ consecutive frames), so a run counts once per bin: each run's rows whose ξ is u
 (no :data:`XI_UNUSABLE` flag; CONTACT, discs touching in the image, is kept: it is
 where contact is measured) are averaged within the bin first, then the bin's mean and
 standard deviation are taken across runs.  The ±1 SD of figure 15 is this spread
-between runs.  :func:`figure` draws it, each point labelled with its number of runs.
+between runs.  Bins are ``[lo, hi)``, the last closed (``[lo, hi]``), so a run at
+exactly the last edge (θ = 90°) is counted.  :func:`points_by_theta` bins one (θ, ξ)
+point per run the same way: an inverted pair's θ at inversion and its ξ0 of the chosen
+estimator (eq. (3.2), or the whole-track fit: ``SeparationSettings.estimator``), the
+paper's own measured points and the input of figure 15's fit
+(:mod:`sedtrack.separation_fit`).  :func:`figure` draws
+either, each point labelled with its number of runs, with the fitted model's band.
 """
 
 from __future__ import annotations
@@ -29,28 +35,31 @@ XI_UNUSABLE = (Quality.MISSING | Quality.BORDER | Quality.OCCLUDED | Quality.FIT
 EDGES_DEG = np.arange(0.0, 95.0, 5.0)
 
 
-def xi_by_theta(runs: Mapping[str, pd.DataFrame], edges_deg=EDGES_DEG) -> pd.DataFrame:
-    """Per θ bin: ``theta_lo, theta_hi, theta_mid`` (deg), ``runs``, ``mean_xi``, ``sd_xi``.
-
-    ``runs`` maps a run's name to its pair table (schema.PAIR; ``theta`` in radians).
-    ``sd_xi`` is the sample standard deviation across runs (NaN with fewer than two);
-    bins no run reaches are left out.
-    """
+def _edges(edges_deg) -> np.ndarray:
     edges = np.asarray(edges_deg, dtype=float)
     if edges.ndim != 1 or edges.size < 2 or np.any(np.diff(edges) <= 0):
         raise ValueError(f"edges_deg = {edges_deg!r}: must be increasing, at least two edges")
-    per_run = []
-    for name, df in runs.items():
-        good = df[(df["quality"].to_numpy() & int(XI_UNUSABLE)) == 0]
-        k = np.digitize(np.degrees(good["theta"].to_numpy()), edges) - 1
-        inside = (k >= 0) & (k < edges.size - 1)
-        means = good["xi"][inside].groupby(k[inside]).mean()
-        per_run.append(pd.DataFrame({"bin": means.index, "xi": means.to_numpy(), "run": name}))
-    if not per_run:
-        raise ValueError("runs is empty: give at least one pair table")
-    long = pd.concat(per_run, ignore_index=True)
+    return edges
+
+
+def outside_edges(theta_deg, edges_deg) -> np.ndarray:
+    """Whether each angle (deg) lies outside ``[edges[0], edges[-1]]``, in no bin."""
+    edges = _edges(edges_deg)
+    theta = np.asarray(theta_deg, dtype=float)
+    return ~((theta >= edges[0]) & (theta <= edges[-1]))
+
+
+def _bin_index(theta_deg: np.ndarray, edges: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each angle's bin (``[lo, hi)``, the last closed: ``[lo, hi]``, so θ = 90° at an
+    edge of 90° counts) and whether it falls inside the edges."""
+    k = np.minimum(np.digitize(theta_deg, edges) - 1, edges.size - 2)
+    return k, ~outside_edges(theta_deg, edges)
+
+
+def _across_runs(long: pd.DataFrame, edges: np.ndarray) -> pd.DataFrame:
+    """Per bin, from one value per run and bin (columns ``bin``, ``xi``): runs, mean, SD."""
     stats = long.groupby("bin")["xi"].agg(runs="count", mean_xi="mean", sd_xi="std")
-    b = stats.index.to_numpy()
+    b = stats.index.to_numpy(dtype=int)
     return pd.DataFrame({
         "theta_lo": edges[b], "theta_hi": edges[b + 1], "theta_mid": (edges[b] + edges[b + 1]) / 2,
         "runs": stats["runs"].to_numpy(), "mean_xi": stats["mean_xi"].to_numpy(),
@@ -58,12 +67,57 @@ def xi_by_theta(runs: Mapping[str, pd.DataFrame], edges_deg=EDGES_DEG) -> pd.Dat
     })
 
 
-def figure(table: pd.DataFrame) -> Figure:
-    """Mean ξ per θ bin with ±1 SD across runs (figure 15's measured points)."""
+def xi_by_theta(runs: Mapping[str, pd.DataFrame], edges_deg=EDGES_DEG) -> pd.DataFrame:
+    """Per θ bin: ``theta_lo, theta_hi, theta_mid`` (deg), ``runs``, ``mean_xi``, ``sd_xi``.
+
+    ``runs`` maps a run's name to its pair table (schema.PAIR; ``theta`` in radians).
+    ``sd_xi`` is the sample standard deviation across runs (NaN with fewer than two);
+    bins no run reaches are left out.
+    """
+    edges = _edges(edges_deg)
+    per_run = []
+    for name, df in runs.items():
+        good = df[(df["quality"].to_numpy() & int(XI_UNUSABLE)) == 0]
+        k, inside = _bin_index(np.degrees(good["theta"].to_numpy()), edges)
+        means = good["xi"][inside].groupby(k[inside]).mean()
+        per_run.append(pd.DataFrame({"bin": means.index, "xi": means.to_numpy(), "run": name}))
+    if not per_run:
+        raise ValueError("runs is empty: give at least one pair table")
+    return _across_runs(pd.concat(per_run, ignore_index=True), edges)
+
+
+def points_by_theta(points: pd.DataFrame, edges_deg=EDGES_DEG) -> pd.DataFrame:
+    """The columns of :func:`xi_by_theta` from one (θ, ξ) point per run.
+
+    ``points`` has ``theta_deg`` and ``xi``, one row per run: an inverted pair's θ at
+    inversion and its ξ0 (of the chosen estimator: eq. (3.2) or the whole-track fit),
+    the measured points of figure 15.  Points outside the edges are left out
+    (:func:`outside_edges` counts them for a warning).
+    """
+    edges = _edges(edges_deg)
+    if points.empty:
+        raise ValueError("points is empty: give at least one (theta_deg, xi) point")
+    k, inside = _bin_index(points["theta_deg"].to_numpy(dtype=float), edges)
+    long = pd.DataFrame({"bin": k[inside], "xi": points["xi"].to_numpy(dtype=float)[inside]})
+    return _across_runs(long, edges)
+
+
+def figure(table: pd.DataFrame, band: pd.DataFrame | None = None,
+           label: str = "measured, mean ± 1 SD across runs") -> Figure:
+    """Mean ξ per θ bin with ±1 SD across runs (figure 15's measured points).
+
+    ``band`` (columns ``theta_deg, mean, sd``), when given, is the model's mean ⟨ξ⟩ of
+    eq. (5.1) drawn as a line with its ±1 SD across the ensemble shaded.
+    """
     fig = Figure(figsize=(5, 3.5))
     ax = fig.add_subplot()
+    if band is not None:
+        ax.plot(band["theta_deg"], band["mean"], "-", color="C1", lw=1,
+                label="model ⟨ξ⟩, eq. (5.1), fitted")
+        ax.fill_between(band["theta_deg"], band["mean"] - band["sd"], band["mean"] + band["sd"],
+                        color="C1", alpha=0.2, lw=0, label="model ± 1 SD across the ensemble")
     ax.errorbar(table["theta_mid"], table["mean_xi"], yerr=table["sd_xi"].fillna(0.0),
-                fmt="o", capsize=3, label="measured, mean ± 1 SD across runs")
+                fmt="o", color="C0", capsize=3, label=label)
     for row in table.itertuples():
         ax.annotate(str(row.runs), (row.theta_mid, row.mean_xi), textcoords="offset points",
                     xytext=(4, 4), fontsize="x-small")

@@ -27,6 +27,17 @@ def _positive(name: str, value: object) -> float:
     return x
 
 
+def stokes_velocity(radius_m: float, density_kg_m3: float, fluid_density_kg_m3: float,
+                    viscosity_pa_s: float, gravity_m_s2: float = G_STANDARD) -> float:
+    """Settling speed (m/s) of an isolated sphere, u⁰ = 2(ρs − ρ)g a²/(9μ).
+
+    From the balance of Stokes drag and buoyant weight, 6πμa u⁰ = (4/3)πa³(ρs − ρ)g
+    (eq. 2.6 for sphere 1, 2.7 for sphere 2); sphere 1's is the model's velocity scale u1⁰.
+    """
+    return (2.0 * (density_kg_m3 - fluid_density_kg_m3) * gravity_m_s2 * radius_m**2
+            / (9.0 * viscosity_pa_s))
+
+
 @dataclass(frozen=True)
 class PairScales:
     """Radii (m), densities (kg/m³), viscosity (Pa s) and gravity (m/s²) of one pair.
@@ -52,9 +63,9 @@ class PairScales:
                              "(sphere 1 must settle)")
         if self.lam**2 * self.gamma >= 1.0:
             raise ValueError(f"density2_kg_m3 = {self.density2_kg_m3!r} with radius2_m = "
-                             f"{self.radius2_m!r} gives lam²·gamma = "
-                             f"{self.lam**2 * self.gamma:g}; allowed range < 1 (sphere 1 "
-                             "must settle faster: swap the spheres)")
+                             f"{self.radius2_m!r} gives λ²γ = {self.lam**2 * self.gamma:.6g}"
+                             " ≥ 1 (λ = a2/a1, γ = (ρ2 − ρ)/(ρ1 − ρ)); allowed range < 1 "
+                             "(sphere 1 must settle faster: swap the spheres)")
 
     @property
     def lam(self) -> float:
@@ -70,8 +81,8 @@ class PairScales:
     @property
     def u10_m_s(self) -> float:
         """Stokes velocity of sphere 1, u1⁰ = 2(ρ1 − ρ)g a1²/(9μ) (eq. 2.6)."""
-        return (2.0 * (self.density1_kg_m3 - self.fluid_density_kg_m3) * self.gravity_m_s2
-                * self.radius1_m**2 / (9.0 * self.viscosity_pa_s))
+        return stokes_velocity(self.radius1_m, self.density1_kg_m3, self.fluid_density_kg_m3,
+                               self.viscosity_pa_s, self.gravity_m_s2)
 
     @property
     def time_scale_s(self) -> float:

@@ -69,3 +69,32 @@ def test_plane_off_the_side_view_spoils_rotations_not_centres():
     assert err.loc["xi", "rows"] == err.loc["theta", "rows"] == len(pair)
     assert err.loc["phi1", "rows"] == err.loc["phi2", "rows"] == len(pair) - 1
     assert err.loc["phi1", "max abs"] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_fit_tables_show_angles_in_degrees_and_reasons_for_fits_not_made(tmp_path):
+    import lmfit
+
+    from sedtrack.contact_fits import Skipped
+    from sedtrack.fitting import fit
+    from sedtrack.pair_report import estimates_table
+
+    # a straight line in a radian-valued parameter named as an angle of the rotation fit
+    x = np.linspace(0, 1, 20)
+    y = 0.5 + 0.25 * x + np.random.default_rng(1).normal(0, 0.01, x.size)
+    p = lmfit.Parameters()
+    p.add("beta0", 0.1)
+    p.add("slope", 0.0)
+    res = fit(lambda q, x, y: q["beta0"] + q["slope"] * x - y, p, (x, y))
+    table = estimates_table(res).set_index("name")
+    assert list(table.index) == ["beta0_deg", "slope"]
+    for col in ("value", "stderr", "lower", "upper"):
+        assert table.loc["beta0_deg", col] == pytest.approx(
+            np.degrees(getattr(res["beta0"], col)), rel=1e-12)
+        assert table.loc["slope", col] == getattr(res["slope"], col)
+    write_pair_report(tmp_path / "r.html", "run", straight_pair(), 3e-3,
+                      fits=[("A fit", res), ("Not made", "too few rows"),
+                            ("Skipped", Skipped("no settings"))])
+    page = (tmp_path / "r.html").read_text()
+    parse(page)
+    assert "beta0_deg" in page
+    assert "not fitted: too few rows" in page and "not fitted: no settings" in page

@@ -10,15 +10,39 @@ from pathlib import Path
 import pandas as pd
 
 from sedtrack.batch import BATCH_REPORT, BATCH_SUMMARY_CSV, run_batch, scheduler_executor
+from sedtrack.fit_settings import FIT_FILE, find_fit_settings
 
 DESCRIPTION = f"""\
 Find every experiment folder under ROOT (a folder holding experiment.toml), run the
 step its `kind` names, then the batch step, and print a summary table:
-  pair           track both spheres; the pair table; the experiment's report
+  pair           track both spheres; the pair table; figure 13's fits (Δŷ0, ξ at 90°);
+                 figure 14's fit (b): β0, μf, ξL from the rotations; the report
   plane          track; roughness δ0/a by eq. (3.1) and whole-track fits
-  inverted-pair  track; nominal separation ξ0 by eq. (3.2) and whole-track fits
-The batch step writes the batch report: every folder, ξ against θ over the pair runs
-(figure 15's points), provenance.
+  inverted-pair  track; nominal separation ξ0 by eq. (3.2) and whole-track fits;
+                 θ at inversion (the line of centres from the vertical just before t0)
+The batch step writes the batch report: every folder, figure 15's fit (c) (ξL, μf from
+ξ0 against θ at inversion over the inverted pairs, through eq. (5.1)), ξ against θ over
+the pair runs, provenance.
+
+Fits (b) and (c) need what no single run can fit and experiment.toml does not hold:
+ξS, ΦL and the closure.  They come from ROOT/{FIT_FILE} (or --fit-settings FILE); without
+it, or without a fit's section, that fit is skipped and the reports say why:
+  schema_version = 1
+  [contact]                # held fixed by fits (b) and (c)
+  xi_S = 0.0057            # small bumps, 2 δS/(a1 + a2)
+  phi_L_deg = 29.0         # angle between neighbouring large bumps
+  closure = "paper"        # or "consistent" (default)
+  [rotations]              # fit (b), in each pair folder
+  contact_xi = 0.045       # first contact (θ0): first usable row with ξ ≤ this
+  sigma_deg = 0.1          # rotation noise; mu_f_start, xi_L_start, beta0_starts, folders,
+                           # profile = ["beta0"] (profile-likelihood intervals)
+  [separations]            # fit (c), in the batch step
+  free = ["xi_L", "mu_f"]  # of xi_L, xi_S, mu_f, phi_L
+  xi_L = 0.036             # starts (free) or values (fixed)
+  mu_f = 0.25              # bin_width_deg, n_theta0, n_beta0, estimator = "paper"
+Unknown keys are errors.  A changed [separations] reruns the batch step, a changed
+[rotations] the pair folders its folders patterns match (and the batch step), a changed
+[contact] both; a rerun pair folder is tracked again.
 
 Outputs go to FOLDER/sedtrack/ for each folder, or with -o OUT to OUT/FOLDER/ (the
 folder's path relative to ROOT); the batch report and the summary table
@@ -56,6 +80,9 @@ def register(subparsers) -> None:
                         "needs the dask extra")
     p.add_argument("--jobs", "-j", metavar="N", type=int, default=None,
                    help="worker processes of the local pool (default: one per CPU)")
+    p.add_argument("--fit-settings", metavar="FILE", type=Path, default=None,
+                   help=f"model-fit settings for fits (b) and (c) (default ROOT/{FIT_FILE} "
+                        "when it exists)")
     p.add_argument("--force", action="store_true",
                    help="redo every step even when its stamp is current")
     p.set_defaults(func=run)
@@ -65,15 +92,18 @@ def run(args: argparse.Namespace) -> int:
     """Run the batch; print the summary table; 1 when anything failed."""
     if args.scheduler is not None and args.jobs is not None:
         raise ValueError("--jobs sets the local pool; with --scheduler the cluster decides")
+    fit = find_fit_settings(args.root, args.fit_settings)
     where = scheduler_executor(args.scheduler) if args.scheduler else nullcontext(None)
     with where as executor:
         result = run_batch(args.root, args.out, executor=executor, jobs=args.jobs,
-                           force=args.force)
+                           force=args.force, fit=fit)
     with pd.option_context("display.max_colwidth", 100, "display.width", 200):
         print(result.table[["folder", "kind", "status", "seconds", "reason"]]
               .to_string(index=False))
     batch = result.batch
     print(f"\nbatch step: {batch.status}" + (f" ({batch.reason})" if batch.reason else ""))
+    if batch.ok:
+        print(f"fit (c): {batch.summary.get('separations status', 'not run')}")
     print(f"summary: {result.batch_dir / BATCH_SUMMARY_CSV}")
     if batch.ok:
         print(f"report:  {result.batch_dir / BATCH_REPORT}")

@@ -32,6 +32,7 @@ import pandas as pd
 from tqdm import tqdm
 
 from sedtrack import io
+from sedtrack.experiment_file import write_experiment
 from sedtrack.render import Camera, scene_background, scene_discs
 from sedtrack.scene import (
     LossyCodec,
@@ -39,7 +40,6 @@ from sedtrack.scene import (
     experiment_from_scene,
     read_scene,
     video_name,
-    write_experiment,
 )
 from sedtrack.schema import PAIR
 
@@ -57,7 +57,7 @@ def truth_table(scene: Scene, t: np.ndarray) -> pd.DataFrame:
         a2 = scene.light.radius_m
         d = li - h
         gap = np.linalg.norm(d, axis=1) - (a1 + a2)
-        xi = 2 * gap / (a1 + a2)
+        xi = scene.pair_scales.to_xi(gap)
         e = np.array([math.cos(traj.azimuth), math.sin(traj.azimuth), 0.0])
         theta = np.arctan2(d @ e, -d[:, 2])
     df = pd.DataFrame({

@@ -2,9 +2,9 @@
 
 The pair table is ``DIR/sedtrack/pair.csv`` (architecture.md; written by the tracking
 step) or any CSV in the :data:`sedtrack.schema.PAIR` columns given with ``--pair``.
-``experiment.toml`` is read with :func:`sedtrack.scene.read_experiment`; every value the
-estimators take from it can be given on the command line instead, and a value that is
-neither in the file nor given is refused with a message naming the option to use.
+``experiment.toml`` is read with :func:`sedtrack.experiment_file.read_experiment`; every
+value the estimators take from it can be given on the command line instead, and a value
+that is neither in the file nor given is refused with a message naming the option to use.
 
 The inversion instant t0 is ``inversion_s``.  The file records no uncertainty for it, so
 σ_t0 defaults to one frame period of the side camera (the instant is known to the frame
@@ -67,7 +67,7 @@ def known_values(folder: Path | None) -> Known:
     """
     if folder is None:
         return Known(None, None, None, None, None, None, None)
-    from sedtrack.scene import read_experiment
+    from sedtrack.experiment_file import read_experiment
     from sedtrack.units import PairScales
 
     exp = read_experiment(folder)

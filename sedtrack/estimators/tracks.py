@@ -69,7 +69,23 @@ def noise_level(y) -> float:
     return mad / (0.6744897501960817 * math.sqrt(6.0))
 
 
+def _median3(y: np.ndarray) -> np.ndarray:
+    """Running median of three samples (the two end samples kept)."""
+    if y.size < 3:
+        return y
+    out = y.copy()
+    out[1:-1] = np.median(np.stack([y[:-2], y[1:-1], y[2:]]), axis=0)
+    return out
+
+
 def _check_monotone(name: str, y: np.ndarray, sigma: float) -> None:
+    """Refuse a track that goes back by more than its noise allows: not a fall from rest.
+
+    The check reads the running median of three samples, so one isolated tracking
+    outlier (a single frame off by many σ, as a one-frame fit glitch gives) does not
+    refuse a fall; a reversal that lasts two samples or more still does.
+    """
+    y = _median3(y)
     drop = float(np.max(np.maximum.accumulate(y) - y))
     sigmas = 2.0 * math.sqrt(2.0 * math.log(max(y.size, 2))) + MONOTONE_MARGIN
     tol = sigmas * sigma + 1e-12 * float(np.max(np.abs(y)) or 1.0)

@@ -72,3 +72,99 @@ def pair_table_step(folder: Path, outdir: Path, settings) -> dict:
         "phi1": zeros, "phi2": zeros, "quality": np.zeros(n, dtype=np.int64)}))
     write_csv(outdir / PAIR_TABLE, table)
     return {"rows": n}
+
+
+# --------------------------------------------------- the real fits, tracking replaced
+
+#: The pair of the fit tests: figure 4's spheres (γ = 0.02, λ = 1, paper §3's radius and
+#: fluid), as experiment.toml records them (:func:`write_pair_folder`).
+RADIUS_M, RHO_FLUID, MU_PA_S = 3.18e-3, 1112.0, 40.37
+RHO_HEAVY, RHO_LIGHT = 2154.0, 1112.0 + 0.02 * (2154.0 - 1112.0)
+#: Figure 4's contact parameters (model.md), the truth of :func:`contact_pair_step`.
+CONTACT = {"xi_L": 0.06, "xi_S": 0.012, "phi_L_deg": 45.0, "mu_f": 0.15, "closure": "paper"}
+#: Rotation noise added to the model's angles (deg): the tracker's 0.12° on rendered samples.
+PHI_NOISE_DEG = 0.12
+
+
+def write_pair_folder(folder: Path, kind: str, data: str) -> Path:
+    """An experiment folder of two spheres (γ = 0.02, λ = 1) whose data file the steps read."""
+    from sedtrack.experiment_file import (
+        SCHEMA_VERSION,
+        Experiment,
+        ExperimentCamera,
+        ExperimentFluid,
+        ExperimentSphere,
+        write_experiment,
+    )
+
+    folder.mkdir(parents=True)
+    camera = ExperimentCamera("side", "side.mkv", (64, 48), 30.0, (1e4, 1e4), (0.0, 0.0, 0.0))
+    write_experiment(folder, Experiment(
+        SCHEMA_VERSION, kind, ExperimentFluid(RHO_FLUID, MU_PA_S),
+        (ExperimentSphere(1, RADIUS_M, RHO_HEAVY), ExperimentSphere(2, RADIUS_M, RHO_LIGHT)),
+        (camera,), inversion_s=None if kind == "pair" else 1.0))
+    (folder / "data.txt").write_text(data)
+    return folder
+
+
+def contact_pair_table(theta0_deg: float, beta0_deg: float, seed: int) -> pd.DataFrame:
+    """A pair table of one contact from the model (:data:`CONTACT`), φ with noise."""
+    import math
+
+    from model.contact.params import ContactParams
+    from model.contact.simulate import simulate
+
+    p = ContactParams(xi_L=CONTACT["xi_L"], xi_S=CONTACT["xi_S"],
+                      phi_L=math.radians(CONTACT["phi_L_deg"]), gamma=0.02, lam=1.0,
+                      mu_f=CONTACT["mu_f"], closure=CONTACT["closure"])
+    path = simulate(p, math.radians(theta0_deg), math.radians(beta0_deg)).path
+    path = path[path["theta"] < math.pi / 2].drop_duplicates("T")
+    th, xi = path["theta"].to_numpy(), path["xi"].to_numpy()
+    r = (2.0 + xi) * RADIUS_M  # centre distance, (a1 + a2)/2 = a
+    zeros = np.zeros(th.size)
+    rng = np.random.default_rng(seed)
+    noise = np.radians(PHI_NOISE_DEG)
+    return PAIR.validate(pd.DataFrame({
+        "t": path["T"].to_numpy(), "x1": -r * np.sin(th), "y1": zeros, "z1": r * np.cos(th),
+        "x2": zeros, "y2": zeros, "z2": zeros, "theta": th, "gap": xi * RADIUS_M, "xi": xi,
+        "phi1": path["phi1"].to_numpy() + rng.normal(0.0, noise, th.size),
+        "phi2": path["phi2"].to_numpy() + rng.normal(0.0, noise, th.size),
+        "quality": np.zeros(th.size, dtype=np.int64)}))
+
+
+def contact_pair_step(folder: Path, outdir: Path, settings) -> dict:
+    """The real pair step on a model contact (``data.txt``: θ0 β0 in degrees, seed)
+    instead of a tracked one: :func:`sedtrack.steps.pair_analysis`."""
+    from sedtrack import steps
+
+    theta0, beta0, seed = (folder / "data.txt").read_text().split()
+    pair = contact_pair_table(float(theta0), float(beta0), int(seed))
+    write_csv(outdir / PAIR_TABLE, pair)
+    return steps.pair_analysis(folder, outdir, settings, pair, {"warnings": []})
+
+
+def inverted_pair_table(theta_deg: float, xi0: float) -> pd.DataFrame:
+    """An exact inverted-pair fall from ``xi0`` at 30 frames/s, inverted at t0 = 1 s, whose
+    line of centres stays at ``theta_deg`` (the cameras turn with the vessel)."""
+    import math
+
+    from sedtrack.estimators import falls
+    from sedtrack.units import PairScales
+
+    scales = PairScales(RADIUS_M, RADIUS_M, RHO_HEAVY, RHO_LIGHT, RHO_FLUID, MU_PA_S)
+    law = falls.pair_exact(1.0, scales.gamma)
+    rate = falls.pair_rate(1.0, scales.gamma, scales.u10_m_s, RADIUS_M)
+    fall = falls.SyntheticFall(xi0, rate, 1.0, 30.0, float(law.elapsed(xi0, 0.3)) / rate)
+    table = falls.inverted_pair_table(fall.times(), fall.positions(law), RADIUS_M, RADIUS_M)
+    return table.assign(theta=math.radians(theta_deg))
+
+
+def inverted_table_step(folder: Path, outdir: Path, settings) -> dict:
+    """The real inverted-pair step on a synthetic fall (``data.txt``: θ in degrees, ξ0)
+    instead of a tracked one: :func:`sedtrack.steps.inverted_pair_analysis`."""
+    from sedtrack import steps
+
+    theta, xi0 = (float(v) for v in (folder / "data.txt").read_text().split())
+    table = inverted_pair_table(theta, xi0)
+    write_csv(outdir / PAIR_TABLE, table)
+    return steps.inverted_pair_analysis(folder, outdir, settings, table, [])

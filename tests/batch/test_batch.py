@@ -17,7 +17,7 @@ import pytest
 from sedtrack import batch
 from sedtrack.batch import default_steps, run_batch, scheduler_executor
 from sedtrack.cli import main
-from sedtrack.scene import (
+from sedtrack.experiment_file import (
     KINDS,
     SCHEMA_VERSION,
     Experiment,
@@ -37,8 +37,10 @@ def make_folder(root: Path, name: str, data: str, kind: str = "pair") -> Path:
     folder = root / name
     folder.mkdir(parents=True)
     camera = ExperimentCamera("side", "side.mkv", (64, 48), 30.0, (1e4, 1e4), (0.0, 0.0, 0.0))
+    spheres = (ExperimentSphere(1, 3e-3, 2500.0),) + (
+        () if kind == "plane" else (ExperimentSphere(2, 3e-3, 1300.0),))
     write_experiment(folder, Experiment(
-        SCHEMA_VERSION, kind, ExperimentFluid(1260.0, 1.0), (ExperimentSphere(1, 3e-3, 2500.0),),
+        SCHEMA_VERSION, kind, ExperimentFluid(1260.0, 1.0), spheres,
         (camera,), inversion_s=None if kind == "pair" else 0.5))
     (folder / "data.txt").write_text(data)
     return folder
@@ -154,7 +156,11 @@ def test_batch_report_bins_the_pair_tables_by_theta(root, tmp_path):
     res = run_batch(root, out, steps={"pair": pair_table_step}, jobs=1)
     assert not res.failed
     page = (out / batch.BATCH_REPORT).read_text()
-    assert "Separation against θ" in page and page.count("data:image/png;base64,") == 1
+    assert "Tracked ξ against θ over the pair runs" in page
+    assert page.count("data:image/png;base64,") == 1
+    # no fit settings: fit (c) is skipped, and the report says why
+    assert "figure 15&#x27;s fit (c, separations) not run: no fit settings" in page
+    assert res.batch.summary["separations status"].startswith("skipped: ")
     # every bin holds one row from each run: the runs' ξ are 1, 3 and 4
     cells = re.findall(r"<td>(2\.66667)</td><td>(1\.52753)</td>", page)
     assert len(cells) == 17  # mean 8/3 and SD of (1, 3, 4) in each of the 17 bins

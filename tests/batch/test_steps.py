@@ -166,7 +166,7 @@ def test_separation_command_and_step_agree_on_a_synthetic_pair_table(tmp_path, c
     from sedtrack import steps
     from sedtrack.cli import main
     from sedtrack.estimators import falls
-    from sedtrack.scene import ExperimentSphere, write_experiment
+    from sedtrack.experiment_file import ExperimentSphere, write_experiment
     from sedtrack.tracking.flags import Quality
     from tests.estimators.conftest import (
         GAMMA,
@@ -206,3 +206,15 @@ def test_separation_command_and_step_agree_on_a_synthetic_pair_table(tmp_path, c
     assert summary["rows dropped"] == cli["inputs"]["rows_dropped"] == 2
     # the exact law on an exact fall: ξ0 within 2% (issue 7's acceptance)
     assert summary["xi0 exact"] == pytest.approx(0.0057, rel=0.02)
+
+
+def test_inverted_pair_step_measures_theta_at_inversion_on_a_rolled_sample(tmp_path):
+    # inverted_theta38: figure 4's pair rolled to 38° (cameras turning with the vessel),
+    # ξ0 = 0.033385; tracked at 3400 px/m (0.29 mm/px, a radius of 10.8 px)
+    member, outdir = run_one("inverted_theta38", tmp_path)
+    # θ from the tracked centres (the acute angle: identities do not matter); x and z
+    # swapped would give 52°, not 38° ± 0.2° (centres good to ~0.05 px over the 22 px
+    # between them: 0.13° a frame, ~0.06° for the median of five)
+    assert member.summary["theta at inversion (deg)"] == pytest.approx(38.0, abs=0.2)
+    # the exact whole-track fit at this resolution: within 2% (issue 7's acceptance)
+    assert member.summary["xi0 exact"] == pytest.approx(truth_xi0("inverted_theta38"), rel=0.02)

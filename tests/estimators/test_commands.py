@@ -6,7 +6,7 @@ import pytest
 
 from sedtrack.cli import main
 from sedtrack.estimators import falls
-from sedtrack.scene import (
+from sedtrack.experiment_file import (
     SCHEMA_VERSION,
     Experiment,
     ExperimentCamera,

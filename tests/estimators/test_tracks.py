@@ -101,6 +101,21 @@ def test_refuses_non_monotone_track():
         tracks.roughness_from_track(t, z, RADIUS_M, 10.0, 0.0)
 
 
+def test_one_isolated_outlier_frame_does_not_refuse_a_fall():
+    """A single frame off by 25σ (a one-frame fit glitch, as tracked on inverted_theta32)
+    is not a reversal of the fall; two consecutive frames back by as much are."""
+    t, z = plane_track(3e-3, falls.plane_lubrication(), noise_m=0.05 * PX_M)
+    after = np.flatnonzero(t > 10.0)
+    glitch = z.copy()
+    glitch[after[5]] += 2.0 * PX_M  # up by 2 px = 40 noise levels, one frame
+    est = tracks.roughness_from_track(t, glitch, RADIUS_M, 10.0, 0.0)
+    assert math.isfinite(est.value)
+    back = z.copy()
+    back[after[5]:after[5] + 2] += 2.0 * PX_M
+    with pytest.raises(ValueError, match="non-monotone"):
+        tracks.roughness_from_track(t, back, RADIUS_M, 10.0, 0.0)
+
+
 @pytest.mark.parametrize(("t0", "sigma"), [(float("nan"), 0.0), (10.0, -1.0), (10.0, math.inf)])
 def test_refuses_bad_t0(t0, sigma):
     t, z = plane_track(3e-3, falls.plane_lubrication())

@@ -67,8 +67,9 @@ def test_inverted_pair_gap_against_quadrature_of_the_mobility(law):
     doc = make("inverted-pair")
     doc["motion"]["law"] = law
     scene = scene_from_dict(doc)
-    L, _ = pair_mobility(scene.lam, scene.gamma, law)  # the direct functions, no table
-    c = 2 * (1 - scene.lam**2 * scene.gamma) / (1 + scene.lam)
+    lam, gamma = scene.pair_scales.lam, scene.pair_scales.gamma
+    L, _ = pair_mobility(lam, gamma, law)  # the direct functions, no table
+    c = 2 * (1 - lam**2 * gamma) / (1 + lam)
     truth = truth_table(scene, np.array([0.0, 0.3, 1.0, 2.0]))
     xi0 = 2 * scene.motion.gap0_m / (2 * A)
     assert truth.xi.iloc[0] == pytest.approx(xi0, rel=1e-12)
@@ -93,6 +94,24 @@ def test_inverted_pair_recovers_xi0_by_eq_3_2_under_the_leading_order_law():
     # eq. (3.2) with its missing logarithm restored (model.md); exact for L = L1 ξ
     xi0 = math.exp((t1 * math.log(xi2) - t2 * math.log(xi1)) / (t1 - t2))
     assert xi0 == pytest.approx(d.xi.iloc[0], rel=1e-9)
+
+
+@pytest.mark.parametrize("theta_deg", [22.0, 86.0, 150.0])
+def test_inverted_pair_turned_with_the_vessel_keeps_its_angle_and_its_gaps(theta_deg):
+    """θ at inversion (figure 15's abscissa): a rigid rotation of the straight-below fall."""
+    doc = make("inverted-pair")
+    below = truth_table(scene_from_dict(doc), T := np.array([0.0, 0.3, 1.0, 2.0]))
+    doc["motion"]["theta_deg"] = theta_deg
+    turned = truth_table(scene_from_dict(doc), T)
+    # a rotation preserves every distance: the gaps agree to round-off of the centres
+    assert np.allclose(turned.gap, below.gap, rtol=0, atol=1e-15)
+    assert np.allclose(turned.theta, math.radians(theta_deg), rtol=0, atol=1e-12)
+    # the light sphere's rest centre is the pivot; the heavy one sits along the line
+    light0 = turned[["x2", "y2", "z2"]].iloc[0].to_numpy()
+    assert np.allclose(light0, below[["x2", "y2", "z2"]].iloc[0], atol=1e-15)
+    with pytest.raises(ValueError, match="theta_deg"):
+        doc["motion"]["theta_deg"] = 0.0
+        scene_from_dict(doc)
 
 
 def test_prescribed_path_interpolates_and_finds_closest_approach():

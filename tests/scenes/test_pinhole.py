@@ -5,8 +5,9 @@ import math
 import numpy as np
 import pytest
 
+from sedtrack.experiment_file import read_experiment
 from sedtrack.render import Disc, PinholeSphere, render_frame, scene_discs
-from sedtrack.scene import read_experiment, scene_from_dict
+from sedtrack.scene import scene_from_dict
 from tests.scenes.conftest import make
 
 

@@ -29,7 +29,7 @@ def test_shipped_samples_are_within_limits():
     from pathlib import Path
 
     root = Path(__file__).resolve().parents[2] / "data_samples"
-    scenes = sorted(root.glob("*.toml"))
+    scenes = samples.scene_files(root)
     kinds = set()
     for path in scenes:
         assert (root / path.stem / "experiment.toml").exists(), path.stem

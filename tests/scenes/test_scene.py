@@ -4,16 +4,11 @@ import math
 
 import pytest
 
+from sedtrack.experiment_file import experiment_toml, read_experiment, write_experiment
 from sedtrack.motion import InvertedPairFall, PlaneFall
 from sedtrack.render import scene_background
-from sedtrack.scene import (
-    experiment_from_scene,
-    experiment_toml,
-    read_experiment,
-    read_scene,
-    scene_from_dict,
-    write_experiment,
-)
+from sedtrack.scene import experiment_from_scene, read_scene, scene_from_dict
+from sedtrack.units import G_STANDARD
 from tests.scenes.conftest import A, make
 
 
@@ -77,6 +72,24 @@ def test_light_faster_than_heavy_is_refused():
     doc["motion"]["light_m"] = [[0.0, 0.0, -20 * A], [0.0, 0.0, -20 * A]]
     with pytest.raises(ValueError, match=r"λ²γ = 1.35.* ≥ 1.*swap"):
         scene_from_dict(doc)
+
+
+@pytest.mark.parametrize("kind", ["pair", "plane", "inverted-pair"])
+def test_scales_come_from_the_spheres_and_standard_gravity(kind):
+    scene = scene_from_dict(make(kind))
+    a1, rho1 = scene.heavy.radius_m, scene.heavy.density_kg_m3
+    rho, mu = scene.fluid.density_kg_m3, scene.fluid.viscosity
+    # Stokes drag balances buoyant weight in standard gravity, eq. (2.6); a few roundings
+    # of numbers of order 1 apart, so 1e-14
+    weight = 4.0 / 3.0 * math.pi * a1**3 * (rho1 - rho) * G_STANDARD
+    assert 6.0 * math.pi * mu * a1 * scene.stokes_velocity == pytest.approx(weight, rel=1e-14)
+    if scene.light is None:
+        return
+    scales = scene.pair_scales  # λ, γ: the definitions, equal up to one rounding
+    assert scales.u10_m_s == scene.stokes_velocity and scales.gravity_m_s2 == G_STANDARD
+    assert scales.lam == pytest.approx(scene.light.radius_m / a1, rel=1e-15)
+    assert scales.gamma == pytest.approx((scene.light.density_kg_m3 - rho) / (rho1 - rho),
+                                         rel=1e-15)
 
 
 @pytest.mark.parametrize("where, key, value, pattern", [
@@ -202,15 +215,21 @@ def test_plane_band_has_an_exact_edge():
     assert scene_background(pair, pair.camera("side")) == 20
 
 
-def test_reading_experiments_needs_neither_renderer_nor_model():
-    # sedtrack.tracking may read experiment.toml with read_experiment (architecture.md:
-    # tracking imports neither model nor the renderer)
+@pytest.mark.parametrize(("module", "forbidden"), [
+    # sedtrack.tracking reads experiment.toml with read_experiment (architecture.md:
+    # tracking imports neither model nor the renderer), nor the scene machinery
+    ("sedtrack.experiment_file", ("model", "cv2", "scipy", "sedtrack.render",
+                                  "sedtrack.motion", "sedtrack.scene")),
+    # the scene file's schema does not draw: the renderer is imported only to render
+    ("sedtrack.scene", ("model", "cv2", "sedtrack.render")),
+])
+def test_what_reading_a_file_imports(module, forbidden):
     import subprocess
     import sys
 
-    code = ("import sys, sedtrack.scene; "
-            "print(sorted(m for m in sys.modules if m.split('.')[0] in ('model', 'cv2') "
-            "or m == 'sedtrack.render'))")
+    code = (f"import sys, {module}; "
+            f"print(sorted(m for m in sys.modules if m.split('.')[0] in {forbidden!r} "
+            f"or m in {forbidden!r}))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
 

@@ -8,8 +8,9 @@ import tomli_w
 
 from sedtrack.cli import main
 from sedtrack.commands.simulate import simulate
+from sedtrack.experiment_file import read_experiment
 from sedtrack.render import render_frame, scene_background, scene_discs
-from sedtrack.scene import read_experiment, scene_from_dict
+from sedtrack.scene import scene_from_dict
 from sedtrack.schema import PAIR
 from tests.scenes.conftest import make
 

@@ -1,0 +1,57 @@
+"""experiment.toml values a lab could type that no experiment can have are refused, each
+with a message naming the field, the value and what is allowed."""
+
+from dataclasses import replace
+
+import pytest
+
+from sedtrack.experiment_file import read_experiment, write_experiment
+from sedtrack.scene import experiment_from_scene, scene_from_dict
+from tests.scenes.conftest import make
+
+
+def experiment(kind="pair"):
+    return experiment_from_scene(scene_from_dict(make(kind)))
+
+
+def test_sphere_ids_are_distinct_and_pairs_have_two_spheres():
+    exp = experiment()
+    heavy = exp.sphere(1)
+    with pytest.raises(ValueError, match=r"spheres.id = \[1, 1\]: each id .* at most once"):
+        replace(exp, spheres=(heavy, heavy))
+    for kind in ("pair", "inverted-pair"):
+        exp = experiment(kind)
+        with pytest.raises(ValueError, match=rf"spheres: 1 sphere\(s\) for kind '{kind}': "
+                                             "must be exactly 2"):
+            replace(exp, spheres=(exp.sphere(1),))
+
+
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), -float("inf")])
+def test_times_must_be_finite(value):
+    exp = experiment("inverted-pair")
+    with pytest.raises(ValueError, match=rf"inversion_s = {value!r}: must be a finite number "
+                                         r"\(s\), in \(-inf, inf\)"):
+        replace(exp, inversion_s=value)
+    side = exp.camera("side")
+    with pytest.raises(ValueError, match=rf"cameras.side.time_offset_s = {value!r}: must be a "
+                                         "finite number"):
+        replace(side, time_offset_s=value)
+
+
+def test_camera_centre_is_three_finite_metres():
+    side = experiment().camera("side")
+    with pytest.raises(ValueError, match=r"cameras.side.centre_m = \(0.001,\): must be "
+                                         r"\[x, y, z\] in m"):
+        replace(side, centre_m=(0.001,))
+    with pytest.raises(ValueError, match="cameras.side.centre_m = nan: must be a finite"):
+        replace(side, centre_m=(0.0, float("nan"), 0.0))
+
+
+def test_a_nan_in_the_file_is_refused_on_reading(tmp_path):
+    write_experiment(tmp_path, experiment("inverted-pair"))
+    path = tmp_path / "experiment.toml"
+    text = path.read_text()
+    key = next(line for line in text.splitlines() if line.startswith("inversion_s"))
+    path.write_text(text.replace(key, "inversion_s = nan"))
+    with pytest.raises(ValueError, match="inversion_s = nan: must be a finite number"):
+        read_experiment(tmp_path)
