@@ -441,9 +441,10 @@ def fit_discs(frame: np.ndarray, discs: np.ndarray, background=None, order=None,
         With ``shaded``: shading vectors and box-pixel width known already (the
         previous frame's fit, when tracking), so only the last, joint stage runs, from
         ``discs`` with these held (the fast path of shaded tracking: the light and the
-        optics do not change from frame to frame).  If that fit does not converge, or
-        (``near``) its first step exceeds :data:`NEAR_LIMIT`, the whole shaded fit
-        above runs instead.
+        optics do not change from frame to frame).  If that fit is poor
+        (:attr:`DiscFit.poor`: not converged, or the held shading no longer describes
+        the band), or (``near``) its first step exceeds :data:`NEAR_LIMIT`, the whole
+        shaded fit above runs instead.
     """
     h = float(pixel_height)
     spacing = h * row_step
@@ -452,7 +453,7 @@ def fit_discs(frame: np.ndarray, discs: np.ndarray, background=None, order=None,
         fit = _fit(frame, discs, background, order, (float(edge),), h, spacing,
                    max(max_iter, 30), tol, SHADED_BAND, noise, bg_start, near,
                    np.asarray(shade, dtype=float).reshape(len(discs), 3))
-        if fit is not None and fit.converged:
+        if fit is not None and not fit.poor:  # held light and blur still describe it
             return fit
     flat = _fit(frame, discs, background, order, stages, h, spacing, max_iter, tol, band,
                 noise, bg_start, near)

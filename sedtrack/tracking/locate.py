@@ -88,6 +88,20 @@ def _rows(fit: edgefit.DiscFit, blob: int, radius_px) -> list[dict]:
     return rows
 
 
+#: Two discs whose images overlap by more than this (px) have a depth order the fit
+#: can tell (:func:`_fit_blob` tries both); less, and the order is the default.
+MIN_OVERLAP = 0.5
+
+
+def overlapping(circles, spacing: float = 1.0) -> bool:
+    """Do the first two ``circles`` (x, y, r, ... in column pixels and this image's
+    rows, ``spacing`` the rows' height over the columns') overlap by more than
+    :data:`MIN_OVERLAP`?"""
+    p = np.asarray(circles, dtype=float)
+    dist = np.hypot(p[0, 0] - p[1, 0], (p[0, 1] - p[1, 1]) * spacing)
+    return bool(dist < p[0, 2] + p[1, 2] - MIN_OVERLAP)
+
+
 def _fit_blob(frame, circles, background, pixel_height, row_step, shaded=False,
               order=None, **kw):
     """Fit a blob's discs; with two overlapping discs try both orders, keep the better.
@@ -111,9 +125,7 @@ def _fit_blob(frame, circles, background, pixel_height, row_step, shaded=False,
     fit = edgefit.fit_discs(frame, circles, background, order=first,
                             pixel_height=pixel_height, row_step=row_step, shaded=shaded, **kw)
     if len(circles) == 2 and (order is None or fit.poor):
-        p = fit.params
-        dist = np.hypot(p[0, 0] - p[1, 0], (p[0, 1] - p[1, 1]) * pixel_height * row_step)
-        if dist < p[0, 2] + p[1, 2] - 0.5:
+        if overlapping(fit.params, pixel_height * row_step):
             other = edgefit.fit_discs(frame, circles, background, order=first[::-1],
                                       pixel_height=pixel_height, row_step=row_step,
                                       shaded=shaded, **kw)
@@ -245,8 +257,9 @@ def refine_discs(frame: np.ndarray, circles: np.ndarray, radius_px: float | None
     shading vectors of ``circles`` and the box-pixel width to hold (the previous
     frame's), which skips the fits of shading (:func:`edgefit.fit_discs`); ``front``
     (k booleans): which circles were in front in the previous frame, so that two
-    fitted together keep their depth order (see :func:`_fit_blob`).  Returns row dicts
-    as :func:`find_discs`.
+    fitted together keep their depth order (see :func:`_fit_blob`); give it only when
+    they overlapped there (:func:`overlapping`), else the order is only the default.
+    Returns row dicts as :func:`find_discs`.
     """
     circles = np.asarray(circles, dtype=float)
     k = len(circles)

@@ -21,7 +21,7 @@ import pandas as pd
 
 from sedtrack.tracking import detect, identity, rotation
 from sedtrack.tracking.flags import Quality
-from sedtrack.tracking.locate import MISSING_ROW, find_discs, hints, refine_discs
+from sedtrack.tracking.locate import MISSING_ROW, find_discs, hints, overlapping, refine_discs
 from sedtrack.tracking.video import Frame
 
 #: A refined disc that moved more than this fraction of its radius from the prediction
@@ -84,7 +84,7 @@ def track_view(frames: Iterable[Frame], settings: ViewSettings, camera: str = "s
     rows = []
     last = None  # (k, 4) circles of the previous frame, in this stream's rows
     held = None  # their shading vectors and box-pixel width, when fitted shaded
-    front = None  # which of them was in front, when fitted together
+    front = None  # which of them was in front, when fitted together and overlapping
     noise = bg_level = None
     shaded = None  # decided by the first whole-frame search that finds the spheres
     for fr in frames:
@@ -112,9 +112,11 @@ def track_view(frames: Iterable[Frame], settings: ViewSettings, camera: str = "s
         known = sorted((i, d) for i, d in zip(ids, dets, strict=True) if i >= 0)
         ok = len(known) == s.n and all(np.isfinite(d["x"]) and d["r"] > 0 for _, d in known)
         last = np.array([[d["x"], d["y"], d["r"], d["level"]] for _, d in known]) if ok else None
-        # fitted together, they keep their depth order (locate._fit_blob)
-        front = np.array([d["front"] for _, d in known]) if ok and len(
-            {d["blob"] for _, d in known}) == 1 else None
+        # fitted together and overlapping, they keep their depth order (locate._fit_blob);
+        # apart, the order fitted is only the default, and the next frame tries both
+        front = np.array([d["front"] for _, d in known]) if ok and len(known) == 2 and len(
+            {d["blob"] for _, d in known}) == 1 and overlapping(
+            last, h * fr.row_step) else None
         # a shaded fit's light and blur carry over to the next frame's re-fit
         held = (np.array([d["shade"] for _, d in known]),
                 float(np.mean([d["edge"] for _, d in known]))) if ok and all(

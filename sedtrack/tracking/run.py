@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import sys
 from dataclasses import replace
+from itertools import combinations, permutations
 from pathlib import Path
 
 import numpy as np
@@ -118,16 +119,41 @@ def _calibrated(view: View, tracks: pd.DataFrame, radii: dict[int, float]) -> Vi
     """``view`` with its scale from the fitted and known radii, aspect kept.
 
     Tracks without ``sphere`` (the top view, named only after the scale is known) are
-    matched to the spheres by size: the larger median fitted radius is the larger
-    sphere (for equal spheres either assignment calibrates alike)."""
+    matched to the spheres by size (:func:`_match_by_size`); tracks never fitted
+    (a sphere the view never located) are left out."""
     if "sphere" not in tracks:
-        size = tracks.groupby("track").r_px.median().sort_values()
-        by_size = sorted(radii, key=lambda k: radii[k])
-        named = dict(zip(size.index, by_size, strict=False))  # extra tracks: no sphere
+        size = tracks.groupby("track").r_px.median()
+        size = size[size > 0]  # NaN: never fitted
+        named = _match_by_size(size.to_dict(), radii, view.scale_px_per_m[0])
         tracks = tracks.assign(sphere=tracks.track.map(named))
     sx = scale_from_radius(tracks, radii)
     aspect = view.scale_px_per_m[0] / view.scale_px_per_m[1]
     return replace(view, scale_px_per_m=(sx, sx / aspect))
+
+
+def _match_by_size(size_px: dict, radii: dict[int, float], scale: float) -> dict:
+    """{track: sphere}, one to one, matching each track's median fitted radius
+    (``size_px``, column pixels) to a sphere's radius at the file's ``scale``.
+
+    The match minimises the sum of the squared logarithms of fitted over expected
+    radius.  With every sphere seen that is the match by rank (the rearrangement
+    inequality), whatever the error of the file's scale; with one track it is the
+    sphere whose radius is nearest.  Extra tracks get no sphere; for equal spheres
+    every match calibrates alike.
+    """
+    tracks, spheres = sorted(size_px), sorted(radii)
+    n = min(len(tracks), len(spheres))
+    if n == 0:
+        return {}
+    log_r = {t: np.log(size_px[t]) for t in tracks}
+    log_a = {k: np.log(radii[k] * scale) for k in spheres}
+
+    def cost(pairs):
+        return sum((log_r[t] - log_a[k]) ** 2 for t, k in pairs)
+
+    best = min((list(zip(ts, ks, strict=True)) for ts in combinations(tracks, n)
+                for ks in permutations(spheres, n)), key=cost)
+    return dict(best)
 
 
 def _track(folder: Path, setup: TrackingSetup, dest: Path, overlay: bool, progress: bool,

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pandas as pd
+import pytest
 
 from sedtrack.tracking.crossview import name_top_rows
 from sedtrack.tracking.fuse import View
@@ -57,3 +58,31 @@ def test_a_lone_disc_at_equal_x_is_the_higher_sphere():
     first = top[top.frame == 0]
     assert (first.sphere[np.isfinite(first.x_px)] == 1).all()
     assert (first.sphere[~np.isfinite(first.x_px)] == 2).all()
+
+
+def _stacked_pair(rims, linker):
+    """Side: the heavy sphere (1) 38 px above the light one (2) at the same x, for N
+    frames.  Top: both discs visible at that x, overlapping (centres 12 px apart in y),
+    with visible rim fractions ``rims`` and linker tracks ``linker`` (rows in that
+    order in every frame)."""
+    f = np.arange(N)
+    side = pd.concat([pd.DataFrame({"frame": f, "t": f / 30.0, "sphere": k, "x_px": 159.5,
+                                    "y_px": 119.5 - (38.0 if k == 1 else 0.0)})
+                      for k in (1, 2)], ignore_index=True)
+    top = pd.concat([pd.DataFrame({"frame": f, "t": f / 30.0, "track": linker[m],
+                                   "x_px": 166.5, "y_px": 113.5 + 12.0 * m, "rim": rims[m],
+                                   "quality": 0}) for m in (0, 1)], ignore_index=True)
+    return side, top.sort_values(["frame", "y_px"], kind="stable").reset_index(drop=True)
+
+
+@pytest.mark.parametrize("rims", [(1.0, 0.7), (0.7, 1.0)])
+@pytest.mark.parametrize("linker", [(0, 1), (1, 0)])
+def test_two_visible_overlapping_discs_are_named_by_their_rims(rims, linker):
+    # x cannot tell them apart (equal x in both views); the top camera looks down, so
+    # the disc with its whole rim (1.0) is in front, the higher sphere (1), and the
+    # one 30 % hidden is the light sphere (2) below it, whatever the linker called them
+    side, top = _stacked_pair(rims, linker)
+    named = name_top_rows(top, side, SIDE, TOP, {0: 1, 1: 2})
+    front = named.rim == 1.0
+    assert (named.sphere[front] == 1).all() and (named.sphere[~front] == 2).all()
+    assert front.sum() == N

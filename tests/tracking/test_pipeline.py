@@ -2,6 +2,7 @@
 
 import cv2
 import numpy as np
+import pytest
 
 from sedtrack.tracking.flags import Quality
 from sedtrack.tracking.identity import heavy_first
@@ -54,3 +55,25 @@ def test_a_sphere_leaving_the_field_gives_flagged_rows_not_a_crash():
     np.testing.assert_allclose(seen.x_px, 230.0 + 12.0 * seen.frame, atol=0.05)
     kept = out[out.track == staying]
     np.testing.assert_allclose(kept.x_px, 100.3, atol=0.05)
+
+
+@pytest.mark.parametrize("drawn_front", [0, 1])
+def test_depth_order_of_an_approach_from_apart_into_overlap(drawn_front):
+    # disc 1 moves from a 6 px gap to a 20 px overlap with disc 0; the disc drawn in
+    # front keeps its whole rim (1.0) and the one behind loses up to a quarter.  While
+    # apart the fits' depth order means nothing and must not be carried into the
+    # overlap (review 3, item 2).
+    r = 30.0
+    frames = []
+    for i, gap in enumerate(np.linspace(6.0, -20.0, 27)):
+        discs = [Disc(60.3, 70.2, r, 200.0), Disc(60.3 + 2 * r + gap, 71.1, r, 150.0)]
+        frames.append(Frame(i, i / 30, draw((150, 200), discs, 40.0, 3.0, seed=i,
+                                            front=drawn_front)))
+    out = track_view(frames, ViewSettings(radius_px=r, n=2, marker=None))
+    late = out[out.frame >= 12]  # overlaps of 6 px and more
+    assert late.frame.nunique() == 15 and late.x_px.notna().all()
+    for _, g in late.groupby("frame"):
+        g = g.sort_values("x_px")  # row 0 is disc 0 (left), row 1 disc 1
+        rims = g.rim.to_numpy()
+        # the rim of the disc behind: 1 - arc hidden / 2 pi, at most 0.86 from 6 px overlap
+        assert rims[drawn_front] == 1.0 and rims[1 - drawn_front] < 0.9

@@ -3,7 +3,7 @@
 The frames are drawn here, independently of the renderer and of the fit's model: a
 matte sphere's grey level ``albedo (ambient + (1 - ambient) max(n . l, 0))`` (Lambert)
 is averaged over 8 x 8 points per pixel, then blurred by a Gaussian (cv2.GaussianBlur,
-sigma 0.8 px); the fit models the blur as a box pixel, so it is approximate here.
+sigma 0.8 px unless asked); the fit models the blur as a box pixel, so it is approximate here.
 """
 
 import cv2
@@ -12,6 +12,9 @@ import pandas as pd
 import pytest
 
 from sedtrack.tracking import edgefit, locate
+from sedtrack.tracking.locate import SHADED_REFINE_TOL
+from sedtrack.tracking.pipeline import ViewSettings, track_view
+from sedtrack.tracking.video import Frame
 from tests.tracking.frames import Disc, draw
 
 SHAPE = (120, 160)
@@ -20,7 +23,7 @@ R = 20.0
 
 
 def shaded_frame(centres, albedo=(230.0, 200.0), ambient=0.35, background=25.0, noise=3.0,
-                 seed=0):
+                 seed=0, blur=0.8):
     ss = 8
     off = (np.arange(ss) + 0.5) / ss - 0.5
     ys = (np.arange(SHAPE[0])[:, None] + off[None, :]).ravel()
@@ -34,7 +37,7 @@ def shaded_frame(centres, albedo=(230.0, 200.0), ambient=0.35, background=25.0, 
                                                          + LIGHT[2] * w, 0.0))
         img = np.where(q < 1.0, lit, img)
     img = img.reshape(SHAPE[0], ss, SHAPE[1], ss).mean(axis=(1, 3))
-    img = cv2.GaussianBlur(img, (0, 0), 0.8)
+    img = cv2.GaussianBlur(img, (0, 0), blur)
     img = img + np.random.default_rng(seed).normal(0.0, noise, SHAPE)
     return np.clip(np.rint(img), 0, 255).astype(np.uint8)
 
@@ -93,3 +96,54 @@ def test_a_stripe_across_a_uniform_disc_is_not_shading():
     img = draw(SHAPE, discs, 40, 5.0, seed=4)
     fit = edgefit.fit_discs(img, np.array([[d.x, d.y, d.r] for d in discs]), noise=5.0)
     assert not edgefit.shading_evident(img, fit)
+
+
+@pytest.mark.parametrize("dim", [0.0, 0.3])
+def test_a_poor_held_shading_falls_back_to_the_full_shaded_fit(dim):
+    # the fast path of shaded tracking holds the previous frame's shading and blur; if
+    # the light changed (here held at 0 or 0.3 times the true shading), the held fit
+    # converges but does not describe the band (DiscFit.poor: its truncated residual
+    # above half the rejection threshold, measured 7.2 and 7.7 against 12 and 13), and
+    # the full shaded fit must run instead (review 3, item 8)
+    img = shaded_frame([PAIR[0]], albedo=(230.0,))
+    start = np.array([[PAIR[0][0] + 0.05, PAIR[0][1] - 0.05, R, 150.0]])
+    full = edgefit.fit_discs(img, start, shaded=True, noise=3.0)
+    assert not full.poor
+    kw = dict(shaded=True, noise=3.0, stages=(1.0,), band=1.5, near=True,
+              tol=SHADED_REFINE_TOL)  # as locate.refine_discs calls it
+    same = edgefit.fit_discs(img, full.params, held=(full.shade, full.edge), **kw)
+    np.testing.assert_array_equal(same.shade, full.shade)  # a good held fit is kept
+    got = edgefit.fit_discs(img, full.params, held=(dim * full.shade, full.edge), **kw)
+    assert not got.poor
+    # the shading refitted from the frame, not the held one: the full fit's own (it
+    # starts nearer, so stops a little elsewhere: measured 0.01 grey levels of the ~150
+    # of |shade|, 1e-4 px), far from the held (a difference of 100 or more)
+    np.testing.assert_allclose(got.shade, full.shade, atol=0.5)
+    np.testing.assert_allclose(got.params[:, :3], full.params[:, :3], atol=0.01)
+
+
+@pytest.mark.xfail(reason="the held fast path keeps the first search's blur while the blur "
+                   "changes; no re-fit of shading when the residual rises yet (review 3, "
+                   "item 8). Refitting every 2nd/3rd frame passes this scene (0.073/0.077 "
+                   "px) but then pair_camcorder's overlapping top discs are misnamed in "
+                   "frames 3-12 and its sync is 1.2 s off: the full shaded refit of "
+                   "overlapping discs needs work first", strict=True)
+def test_held_shading_tracks_a_changing_blur_as_the_full_fit_does():
+    # the reference beside the fast path: a pair apart, moving, its blur (sigma) rising
+    # from 0.6 to 1.4 px and back over 16 frames, tracked (shading and blur held from
+    # frame to frame) against the full shaded fit of every frame.  Measured: the full
+    # fit within 0.08 px of the truth in every frame; the tracked centres up to 0.58 px
+    # off (frames 3-7 and 12-13, the held blur stale by 0.3-0.8 px sigma)
+    n = 16
+    sigma = np.concatenate([np.linspace(0.6, 1.4, n // 2), np.linspace(1.4, 0.6, n // 2)])
+    truth = [np.array([(35.0 + 1.3 * i, 40.0 + 0.7 * i), (110.0 - 0.9 * i, 75.0 - 0.4 * i)])
+             for i in range(n)]
+    frames = [Frame(i, i / 30, shaded_frame(c, seed=i, blur=b))
+              for i, (c, b) in enumerate(zip(truth, sigma, strict=True))]
+    tracked = track_view(frames, ViewSettings(radius_px=R, n=2, marker=None))
+    for f, c in zip(frames, truth, strict=True):
+        full = locate(f.image, R, shaded=True).sort_values("x")[["x", "y"]].to_numpy()
+        got = tracked[tracked.frame == f.index].sort_values("x_px")[["x_px", "y_px"]]
+        # 0.15 px: the accuracy of a shaded fit to these frames (see the first test)
+        assert np.abs(full - c).max() < 0.15
+        assert np.abs(got.to_numpy() - c).max() < 0.15, f.index

@@ -54,3 +54,24 @@ def test_top_scale_from_unequal_radii_matches_tracks_by_size():
     tracks = _tracks(32.0, 20.0, key="track", ids=(0, 1))
     got = _calibrated(view, tracks, {1: 4e-3, 2: 6.4e-3})  # 20 and 32 px at 5000 px/m
     assert got.scale_px_per_m == pytest.approx((5000.0, 5000.0))
+
+
+@pytest.mark.parametrize("seen", [(32.0, np.nan), (np.nan, 32.0), (20.0, np.nan)])
+def test_top_scale_from_the_one_sphere_the_view_located(seen):
+    """A vertical pair seen from above: one track has no radius (review 3, item 4).  The
+    seen one is the sphere whose radius at the file's scale is nearest its own, so the
+    scale is exact (20 px is the 4 mm sphere, 32 px the 6.4 mm one, at 5000 px/m), not
+    off by the ratio of the radii (8000 or 3125 px/m)."""
+    view = View("top", (240, 160), (5000.0, 2500.0))
+    got = _calibrated(view, _tracks(*seen, key="track", ids=(0, 1)), {1: 4e-3, 2: 6.4e-3})
+    assert got.scale_px_per_m == pytest.approx((5000.0, 2500.0))
+
+
+def test_top_scale_from_radius_when_the_file_scale_is_wrong():
+    """Both spheres seen, the file's scale twice the true one (40 and 64 px expected for
+    20 and 32 px fitted): both fitted radii are nearest the 4 mm sphere's 40 px, yet the
+    one-to-one match keeps the larger track the larger sphere."""
+    view = View("top", (240, 160), (10000.0, 10000.0))
+    got = _calibrated(view, _tracks(20.0, 32.0, key="track", ids=(0, 1)),
+                      {1: 4e-3, 2: 6.4e-3})
+    assert got.scale_px_per_m == pytest.approx((5000.0, 5000.0))
