@@ -34,7 +34,9 @@ from matplotlib.figure import Figure
 
 from model.contact.simulate import simulate
 from sedtrack.batch import PAIR_TABLE
+from sedtrack.contact_fits import first_contact
 from sedtrack.estimators.cliutil import load_pair
+from sedtrack.fit_settings import ContactSettings
 from sedtrack.fitting import wrap
 from sedtrack.io import output_folder
 from sedtrack.pair_report import truth_error, usable
@@ -163,11 +165,21 @@ def tracked_folder(pair_path: Path) -> Path | None:
     return Path(folder) if isinstance(folder, str) else None
 
 
-def overlap(pair: pd.DataFrame, sim: pd.DataFrame, time_offset_s: float = 0.0):
+#: What to check when no measured instant lies in a reference's interval, by its label.
+NO_OVERLAP_HINT = {
+    "simulation": "check the simulation's --time-offset",
+    "contact model": "the model's contact instant t_c is aligned with the track by θ (its "
+                     "note states t_c): check fits.json and experiment.toml's viscosity",
+}
+
+
+def overlap(pair: pd.DataFrame, sim: pd.DataFrame, time_offset_s: float = 0.0,
+            label: str = "simulation"):
     """The measured rows inside the reference's interval, and the shifted reference.
 
-    The simulation's time is moved by ``time_offset_s`` (its t = 0 is then measured
-    t = time_offset_s).  Raises when no measured row lies in the simulated interval.
+    The reference's time is moved by ``time_offset_s`` (its t = 0 is then measured
+    t = time_offset_s).  Raises when no measured row lies in its interval, with what to
+    check for the reference named ``label`` (:data:`NO_OVERLAP_HINT`).
     """
     sim = sim.assign(t=sim["t"] + time_offset_s)
     t = pair["t"].to_numpy()
@@ -175,8 +187,8 @@ def overlap(pair: pd.DataFrame, sim: pd.DataFrame, time_offset_s: float = 0.0):
     if not inside.any():
         raise ValueError(
             f"no measured instant lies in the compared interval [{sim['t'].iloc[0]:g}, "
-            f"{sim['t'].iloc[-1]:g}] s (measured {t.min():g} to {t.max():g} s): check "
-            "the simulation's --time-offset")
+            f"{sim['t'].iloc[-1]:g}] s of the {label} (measured {t.min():g} to "
+            f"{t.max():g} s): {NO_OVERLAP_HINT[label]}")
     return pair[inside].reset_index(drop=True), sim
 
 
@@ -189,8 +201,9 @@ def residual_table(pair: pd.DataFrame, sim: pd.DataFrame) -> pd.DataFrame:
 
     θ, ξ, φ1, φ2 and the gap as :func:`sedtrack.pair_report.truth_error` has them, and
     the relative position r1 − r2 (µm): the length of its residual vector, so its
-    "bias" is the mean length (3D, independent of the plane of motion).  ``pair`` must
-    lie inside the simulated interval (:func:`overlap`).
+    "bias" is the mean length (3D, independent of the plane of motion); rows without a
+    3D position (no y: DEPTH) are left out of it, :func:`no_3d_rows` counts them.
+    ``pair`` must lie inside the simulated interval (:func:`overlap`).
     """
     table = truth_error(pair, sim)
     good = pair[usable(pair, "xi")]
@@ -203,6 +216,13 @@ def residual_table(pair: pd.DataFrame, sim: pd.DataFrame) -> pd.DataFrame:
            "rms": np.sqrt(np.mean(err**2)) if err.size else np.nan,
            "max abs": err.max() if err.size else np.nan}
     return pd.concat([table, pd.DataFrame([row])], ignore_index=True)
+
+
+def no_3d_rows(pair: pd.DataFrame) -> int:
+    """The rows whose centres are usable but not known in 3D (no y without a top view:
+    DEPTH), which the r1 − r2 statistics of :func:`residual_table` leave out."""
+    good = pair[usable(pair, "xi")]
+    return int((~np.all(np.isfinite(_relative(good)), axis=1)).sum())
 
 
 def _in_plane(df: pd.DataFrame, e: np.ndarray, a1: float) -> tuple[np.ndarray, np.ndarray]:
@@ -285,6 +305,8 @@ class ModelRun:
 
     ``c1``, ``c2`` are the angle offsets of fit (b): the model's φ plus them is the
     measured φ (the tracker zeroes each angle at its first frame, the model at contact).
+    ``contact_xi`` is fit (b)'s first-contact threshold, which chose the rows it fitted
+    (:func:`sedtrack.contact_fits.first_contact`).
     """
 
     fixed: FixedContact
@@ -294,20 +316,27 @@ class ModelRun:
     theta0: float
     c1: float
     c2: float
+    contact_xi: float
     source: Path
+
+
+#: The estimates of fit (b) a model run needs, as fits.json names them.
+MODEL_ESTIMATES = ("beta0_deg", "mu_f", "xi_L", "theta0_deg", "c1_deg", "c2_deg")
 
 
 def fitted_model(pair_path: Path, scales: PairScales) -> ModelRun:
     """Fit (b)'s parameters from the ``fits.json`` that ``sedtrack run`` wrote beside the
-    pair table (its converged rotation fit and the [contact] settings it held fixed);
-    λ, γ from ``scales``."""
+    pair table (its converged rotation fit and the [contact] and [rotations] settings it
+    used, [contact] validated as :class:`sedtrack.fit_settings.ContactSettings`); λ, γ
+    from ``scales``."""
     path = pair_path.parent / FITS_FILE
     why = ("--model runs the contact model with figure 14's fit (b): run `sedtrack run` "
            "with fit settings holding [contact] and [rotations] (sedtrack run --help)")
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
         rot = data["fits"]["rotations"]
-        contact = data["settings"]["contact"]
+        settings = data["settings"]
+        contact, contact_xi = settings["contact"], settings["rotations"]["contact_xi"]
     except FileNotFoundError:
         raise ValueError(f"{path}: no fit results; {why}") from None
     except (OSError, ValueError, KeyError, TypeError) as err:
@@ -316,35 +345,60 @@ def fitted_model(pair_path: Path, scales: PairScales) -> ModelRun:
     if rot.get("status") != "converged":
         raise ValueError(f"{path}: fit (b) is {rot.get('status')!r}, not converged: no "
                          "parameters to run the model with")
-    est = {e["name"]: e["value"] for e in rot["estimates"]}
+    try:
+        est = {e["name"]: e["value"] for e in rot["estimates"]}
+        values = [est[k] for k in MODEL_ESTIMATES]
+    except (KeyError, TypeError) as err:
+        raise ValueError(f"{path}: fit (b)'s estimates lack {err} (needed: "
+                         f"{', '.join(MODEL_ESTIMATES)}); {why}") from None
+    try:
+        fixed = ContactSettings(**contact).fixed(scales.gamma, scales.lam)
+    except (TypeError, ValueError) as err:
+        raise ValueError(f"{path}: settings [contact]: {err}") from None
+    beta0, mu_f, xi_L, theta0, c1, c2 = values
     rad = math.radians
-    fixed = FixedContact(xi_S=contact["xi_S"], phi_L=rad(contact["phi_L_deg"]),
-                         gamma=scales.gamma, lam=scales.lam,
-                         closure=contact.get("closure", "consistent"))
-    return ModelRun(fixed, rad(est["beta0_deg"]), est["mu_f"], est["xi_L"],
-                    rad(est["theta0_deg"]), rad(est["c1_deg"]), rad(est["c2_deg"]), path)
+    return ModelRun(fixed, rad(beta0), mu_f, xi_L, rad(theta0), rad(c1), rad(c2),
+                    contact_xi, path)
 
 
-def contact_time(pair: pd.DataFrame, path: pd.DataFrame, time_scale_s: float) -> float:
+def contact_time(pair: pd.DataFrame, path: pd.DataFrame, time_scale_s: float,
+                 contact_xi: float) -> float:
     """The lab time t_c of the model's contact, aligning the model with the track by θ.
 
-    Fit (b) compares angles as functions of θ, not of time, so it fixes no clock.  Each
-    usable measured row with θ inside the model's range gives t − T(θ)·a1/u1⁰ (T(θ) the
-    model's time at that θ); t_c is their median, robust to the few rows held at θ0
-    before the motion starts and to outliers.  The time scale a1/u1⁰ is not fitted: a
-    wrong viscosity shows as a trend in the θ(t) residuals.
+    Fit (b) compares angles as functions of θ, not of time, so it fixes no clock.  The
+    rows aligned are those fit (b) fitted (:func:`sedtrack.contact_fits.first_contact`
+    with its ``contact_xi``: from first contact on, not the approach, whose θ sweeps the
+    same range before contact); each with θ inside the model's range gives
+    t − T(θ)·a1/u1⁰ (T(θ) the model's time at that θ), and t_c is their median, robust
+    to the rows held at θ0 before the motion starts and to outliers.  The time scale
+    a1/u1⁰ is not fitted: a wrong viscosity shows as a trend in the θ(t) residuals.
     """
     th, T = path["theta"].to_numpy(), path["T"].to_numpy()
     if np.any(np.diff(th) < 0):
         raise ValueError("the model's θ decreases during the contact: it cannot be aligned "
                          "with the track by θ")
-    good = pair[usable(pair, "xi")]
+    _, good = first_contact(pair, contact_xi)
     good = good[(good["theta"] >= th[0]) & (good["theta"] <= th[-1])]
     if good.empty:
-        raise ValueError(f"no usable measured row has θ in the model's range "
-                         f"[{math.degrees(th[0]):.4g}°, {math.degrees(th[-1]):.4g}°]")
+        raise ValueError(f"no measured row in contact (fit (b)'s rows) has θ in the model's "
+                         f"range [{math.degrees(th[0]):.4g}°, {math.degrees(th[-1]):.4g}°]")
     T_at = np.interp(good["theta"].to_numpy(), th, T)
     return float(np.median(good["t"].to_numpy() - T_at * time_scale_s))
+
+
+def plane_direction(rows: pd.DataFrame) -> tuple[np.ndarray, str]:
+    """The unit horizontal direction of r2 − r1 and how it was found: the mean over the
+    rows with both horizontal components (a row without y, DEPTH, has none), else +x
+    (no top view: the side view's plane)."""
+    d = rows[["x2", "y2"]].to_numpy() - rows[["x1", "y1"]].to_numpy()
+    d = d[np.all(np.isfinite(d), axis=1)]
+    if len(d) == 0:
+        return np.array([1.0, 0.0]), "along +x (no row with y: the side view's plane)"
+    d_h = d.mean(axis=0)
+    if np.hypot(*d_h) == 0:
+        raise ValueError("the measured r2 − r1 has no mean horizontal direction during the "
+                         "modelled contact: cannot place the plane of motion")
+    return d_h / np.hypot(*d_h), f"through the mean horizontal r2 − r1 of {len(d)} rows"
 
 
 def model_reference(run: ModelRun, scales: PairScales, pair: pd.DataFrame) -> Reference:
@@ -352,22 +406,21 @@ def model_reference(run: ModelRun, scales: PairScales, pair: pd.DataFrame) -> Re
 
     From contact at θ0 to θ = 90°, on the lab clock t = t_c + T·a1/u1⁰ (u1⁰ from
     experiment.toml's viscosity, eq. 2.6; t_c aligned by θ, :func:`contact_time`), so
-    θ(t) here tests that time scale.  The line of centres
-    lies in the vertical plane through the measured mean horizontal direction of r2 − r1
-    over the contact; φ1, φ2 carry the fit's offsets c1, c2.  Lengths are relative:
-    sphere 2 sits at the origin.
+    θ(t) here tests that time scale.  The line of centres lies in the vertical plane
+    through the measured mean horizontal direction of r2 − r1 over the contact
+    (:func:`plane_direction`); φ1, φ2 carry the fit's offsets c1, c2.  Lengths are
+    relative: sphere 2 sits at the origin.
     """
     b = wrap(run.beta0, run.fixed.phi_L, -run.fixed.phi_L)
     path = simulate(run.fixed.params(run.mu_f, run.xi_L), run.theta0, b).path
     path = path.drop_duplicates("T", keep="last")  # a transition's instant appears twice
-    t_c = contact_time(pair, path, scales.time_scale_s)
+    t_c = contact_time(pair, path, scales.time_scale_s, run.contact_xi)
     t = t_c + scales.to_seconds(path["T"].to_numpy())
     during = pair[usable(pair, "xi") & (pair["t"] >= t_c) & (pair["t"] <= t[-1])]
-    d_h = (during[["x2", "y2"]].to_numpy() - during[["x1", "y1"]].to_numpy()).mean(axis=0)
-    if not np.all(np.isfinite(d_h)) or np.hypot(*d_h) == 0:
+    if during.empty:
         raise ValueError("no usable measured row during the modelled contact: cannot place "
                          "the plane of motion")
-    e = d_h / np.hypot(*d_h)
+    e, plane = plane_direction(during)
     theta, xi = path["theta"].to_numpy(), path["xi"].to_numpy()
     gap = scales.to_gap_m(xi)
     dist = scales.radius1_m + scales.radius2_m + gap
@@ -384,8 +437,9 @@ def model_reference(run: ModelRun, scales: PairScales, pair: pd.DataFrame) -> Re
             f"{deg(b):.4g}°, μf = {run.mu_f:.4g}, ξL = {run.xi_L:.4g}, θ0 = "
             f"{deg(run.theta0):.4g}° (measured), ξS = {run.fixed.xi_S:g}, ΦL = "
             f"{deg(run.fixed.phi_L):g}°, γ = {run.fixed.gamma:.4g}, λ = {run.fixed.lam:.4g}, "
-            f"closure {run.fixed.closure!r}; contact at t_c = {t_c:.4g} s (aligned by θ), "
-            f"a1/u1⁰ = {scales.time_scale_s:.4g} s (not fitted)")
+            f"closure {run.fixed.closure!r}; contact at t_c = {t_c:.4g} s (aligned by θ on "
+            f"fit (b)'s rows, contact_xi = {run.contact_xi:g}), a1/u1⁰ = "
+            f"{scales.time_scale_s:.4g} s (not fitted); the plane of motion {plane}")
     return Reference("contact model", table, run.source, note)
 
 
@@ -395,15 +449,16 @@ def write_compare_report(path: str | os.PathLike, inputs: Inputs, time_offset_s:
     of each reference, by label.
 
     ``time_offset_s`` shifts the simulation (the model is anchored at the measured
-    contact).  An existing ``path`` is an error unless ``force`` (then it is replaced).
+    contact: an offset without a simulation is refused, :func:`check_request`).  An
+    existing ``path`` is an error unless ``force`` (then it is replaced).
     """
     path = Path(path)
-    if path.exists() and not force:
-        raise ValueError(f"{path} exists: give another path with -o, or --force to replace it")
+    check_request(path, force, any(r.label == "simulation" for r in inputs.references),
+                  time_offset_s)
     joined = []
     for ref in inputs.references:
         shift = time_offset_s if ref.label == "simulation" else 0.0
-        pair, table = overlap(inputs.pair, ref.table, shift)
+        pair, table = overlap(inputs.pair, ref.table, shift, ref.label)
         joined.append((ref, pair, table, shift))
     labels = " and ".join(ref.label for ref in inputs.references)
     rep = Report(f"{inputs.pair_path.parent.name}: experiment against {labels}")
@@ -430,11 +485,24 @@ def write_compare_report(path: str | os.PathLike, inputs: Inputs, time_offset_s:
     return out
 
 
+def check_request(path: Path, force: bool, simulation: bool, time_offset_s: float) -> None:
+    """Refuse, before anything is computed, a report that would replace ``path`` without
+    ``force``, and a time offset with no simulation to shift (``simulation`` False)."""
+    if path.exists() and not force:
+        raise ValueError(f"{path} exists: give another path with -o, or --force to replace it")
+    if time_offset_s and not simulation:
+        raise ValueError(f"--time-offset {time_offset_s:g}: shifts a simulation (SIM) only; "
+                         "the model's clock is aligned with the track by θ")
+
+
 def _warnings(measured: pd.DataFrame, pair: pd.DataFrame) -> list[str]:
     out = []
     if (unused := int((~usable(pair, "xi")).sum())):
         out.append(f"{unused} of {len(pair)} compared rows carry flags that spoil the centres "
                    "(θ, ξ, the gap and r1 − r2 leave them out)")
+    if (flat := no_3d_rows(pair)):
+        out.append(f"{flat} of {len(pair)} compared rows have no y (no top view: DEPTH) and "
+                   f"are left out of {RELATIVE}")
     if len(pair) < len(measured):
         out.append(f"{len(measured) - len(pair)} measured rows lie outside the compared "
                    "interval and are not compared")

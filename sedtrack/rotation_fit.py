@@ -110,13 +110,15 @@ class RotationResidual:
     Also what :func:`sedtrack.fitting.profile` takes to profile a parameter of a
     :func:`fit_rotations` result.  The last simulation is cached, since lmfit's finite
     differences in the offsets c1, c2 repeat it; ``failures`` lists the trial points
-    where the contact model raised (their residuals are a finite penalty).
+    where the contact model raised (their residuals are a finite penalty), and
+    ``last_failed`` says whether the last point evaluated was one (or gave no value).
     """
 
     def __init__(self, fixed: FixedContact):
         self.fixed = fixed
         self._key, self._value = None, None
         self.failures: list[str] = []
+        self.last_failed = False
 
     def __call__(self, p, theta, phi1, phi2, sigma):
         key = tuple(float(p[k]) for k in MODEL_PARAMS)
@@ -129,16 +131,26 @@ class RotationResidual:
                 nan = np.full(theta.shape, np.nan)
                 value = (nan, nan)
             self._key, self._value = key, value
+            # failed, or nothing at all to compare (the model ended before the data began)
+            self.last_failed = bool(np.isnan(value[0]).all() and np.isnan(value[1]).all())
         m1, m2 = self._value
         r = np.concatenate([m1 + p["c1"] - phi1, m2 + p["c2"] - phi2]) / sigma
         # past the model's θ = π/2 there is nothing to compare: a large, finite penalty
         return np.where(np.isfinite(r), r, 1e3)
 
 
-#: The coarse scan that seeds the local fits: β0 at this many points over one period,
-#: ξL at these multiples of ξS (with the given start), μf and θ0 at their starts.
+#: The coarse scan that seeds the local fits: β0 at this many points over one period
+#: (at least twice the starts asked for, :func:`scan_grid`), ξL at these multiples of ξS
+#: (with the given start), μf and θ0 at their starts.
 SCAN_BETA0 = 12
 SCAN_XI_L = (1.5, 2.5, 4.0, 6.0, 9.0)
+
+
+def scan_grid(phi_L: float, n: int) -> np.ndarray:
+    """The scan's β0 values: ``max(SCAN_BETA0, 2 n)`` cell centres over [−ΦL, 0), so that
+    ``n`` starts two grid steps apart exist."""
+    m = max(SCAN_BETA0, 2 * n)
+    return -phi_L + phi_L * (np.arange(m) + 0.5) / m
 
 
 def scan_starts(residual: RotationResidual, params: lmfit.Parameters, theta: np.ndarray,
@@ -147,15 +159,18 @@ def scan_starts(residual: RotationResidual, params: lmfit.Parameters, theta: np.
 
     Local fits from a few β0 starts alone end in the wrong minimum when ξL starts far
     from the truth (figure 14's scene: ξL −50% from ξL = 3 ξS with two β0 starts).  On
-    the grid (:data:`SCAN_BETA0` × :data:`SCAN_XI_L`) the offsets c1, c2 enter linearly
+    the grid (:func:`scan_grid` × :data:`SCAN_XI_L`) the offsets c1, c2 enter linearly
     and are solved exactly (each the mean of measured − model), so each point costs one
-    simulation.  The starts kept are the best grid points whose β0 lie at least two grid
-    steps apart (periodically), so that distinct minima are tried; columns
-    ``beta0, xi_L, chisqr``.
+    simulation.  A point where the contact model failed (``residual.last_failed``) has
+    no χ²: it scores +inf and is dropped, since its constant penalty would otherwise be
+    absorbed by the offsets and score 0.  The starts kept are the best remaining points
+    whose β0 lie at least two grid steps apart (periodically), so that distinct minima
+    are tried; fewer than ``n`` when failures leave fewer; columns ``beta0, xi_L,
+    chisqr``.  Raises ValueError when the model failed at every point.
     """
     phi_L = residual.fixed.phi_L
     p = params.copy()
-    betas = -phi_L + phi_L * (np.arange(SCAN_BETA0) + 0.5) / SCAN_BETA0
+    betas = scan_grid(phi_L, n)
     lo, hi = p["xi_L"].min, p["xi_L"].max
     xis = sorted({float(np.clip(f * residual.fixed.xi_S, lo, hi)) for f in SCAN_XI_L}
                  | {float(p["xi_L"].value)})
@@ -169,12 +184,17 @@ def scan_starts(residual: RotationResidual, params: lmfit.Parameters, theta: np.
             r = residual(p, theta, phi1, phi2, 1.0)  # model − measured, radians
             r1, r2 = r[:theta.size], r[theta.size:]
             chi = float(np.sum((r1 - r1.mean()) ** 2) + np.sum((r2 - r2.mean()) ** 2))
-            rows.append((b, x, chi))
-    grid = pd.DataFrame(rows, columns=["beta0", "xi_L", "chisqr"]).sort_values("chisqr")
+            rows.append((b, x, math.inf if residual.last_failed else chi))
+    grid = pd.DataFrame(rows, columns=["beta0", "xi_L", "chisqr"])
+    grid = grid[np.isfinite(grid["chisqr"])].sort_values("chisqr")
+    if grid.empty:
+        raise ValueError(f"the contact model failed at all {len(rows)} points of the start "
+                         f"scan, first: {residual.failures[0]}")
+    step = phi_L / betas.size
     kept: list[int] = []
     for i, b in zip(grid.index, grid["beta0"], strict=True):
         gaps = [abs(b - grid.at[j, "beta0"]) for j in kept]
-        if all(min(g, phi_L - g) >= 2 * phi_L / SCAN_BETA0 - 1e-12 for g in gaps):
+        if all(min(g, phi_L - g) >= 2 * step - 1e-12 for g in gaps):
             kept.append(i)
         if len(kept) == n:
             break
@@ -244,7 +264,11 @@ def fit_rotations(
         Starting values (ξL default: 3 ξS).
     beta0_starts : int
         Local fits, started from the best distinct points of a coarse (β0, ξL) scan
-        over one period of β0 (:func:`scan_starts`).
+        over one period of β0 (:func:`scan_starts`, its β0 grid grown to give this
+        many); the notes state how many starts were used (fewer where the contact model
+        failed on the scan).  Failures of the contact model are warnings when the local
+        fits met them, notes when only the scan (its points dropped) or the profile
+        refits did.
     profiled : sequence of str
         Parameters whose interval is their profile likelihood's (:func:`profile_interval`,
         method "profile") instead of the covariance's; default β0, whose χ² is kinked
@@ -277,14 +301,22 @@ def fit_rotations(
     p.add("c2", float(phi2[0]))
     residual = RotationResidual(fixed)
     starts = scan_starts(residual, p, theta, phi1, phi2, beta0_starts)
+    scanned, residual.failures = residual.failures, []  # the scan's failures were dropped
     res = multistart(residual, p, "beta0", starts["beta0"].tolist(),
                      (theta, phi1, phi2, sigma), settings, period=fixed.phi_L,
                      origin=-fixed.phi_L, others=[{"xi_L": x} for x in starts["xi_L"]])
-    note = (f"fixed: xi_S = {fixed.xi_S:g}, phi_L = {math.degrees(fixed.phi_L):g}°, "
-            f"gamma = {fixed.gamma:g}, lam = {fixed.lam:g}, closure {fixed.closure!r}")
+    local, residual.failures = residual.failures, []
     for name in profiled:
         res = profile_interval(residual, res, name, (theta, phi1, phi2, sigma), fixed.phi_L)
-    failed = () if not residual.failures else (
-        f"the contact model failed at {len(residual.failures)} trial points (penalised), "
-        f"first: {residual.failures[0]}",)
-    return replace(res, warnings=res.warnings + failed, notes=(note,))
+    notes = [f"fixed: xi_S = {fixed.xi_S:g}, phi_L = {math.degrees(fixed.phi_L):g}°, "
+             f"gamma = {fixed.gamma:g}, lam = {fixed.lam:g}, closure {fixed.closure!r}",
+             f"local fits from {len(starts)} scan starts ({beta0_starts} asked for; "
+             f"{scan_grid(fixed.phi_L, beta0_starts).size} β0 values scanned)"]
+    for count, where in ((len(scanned), "start-scan points (dropped from the scan)"),
+                         (len(residual.failures), "profile refit points (penalised)")):
+        if count:
+            notes.append(f"the contact model failed at {count} {where}")
+    failed = () if not local else (
+        f"the contact model failed at {len(local)} trial points of the local fits "
+        f"(penalised), first: {local[0]}",)
+    return replace(res, warnings=res.warnings + failed, notes=tuple(notes))

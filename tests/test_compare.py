@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import shutil
 import tomllib
 from pathlib import Path
@@ -14,6 +15,7 @@ from sedtrack.cli import main
 from sedtrack.commands.simulate import truth_table
 from sedtrack.compare import (
     REPORT_FILE,
+    contact_time,
     load_inputs,
     overlap,
     residual_table,
@@ -21,6 +23,7 @@ from sedtrack.compare import (
 )
 from sedtrack.io import write_csv, write_json
 from sedtrack.scene import scene_from_dict
+from sedtrack.tracking.flags import Quality
 
 SAMPLES = Path(__file__).resolve().parents[1] / "data_samples"
 SAMPLE = SAMPLES / "pair_contact"
@@ -131,20 +134,36 @@ def test_help_teaches(capsys):
         main(["compare", "--help"])
     text = capsys.readouterr().out
     for needed in ("sedtrack track", "sedtrack simulate", "truth.csv", "--time-offset",
-                   "--force", "Examples"):
+                   "--force", "Examples", "SIM only"):
         assert needed in text
+    # `sedtrack run ROOT` reads ROOT/fit.toml itself; there is no ./fit.toml to name
+    assert "--fit-settings fit.toml" not in text
+    assert "sedtrack run data_samples -o /tmp/r" in text
 
 
-def fits_json(outdir: Path, status: str = "converged", **values) -> None:
-    """A fits.json as `sedtrack run` writes it (sedtrack.steps), with fit (b)'s values."""
+def fits_json(outdir: Path, status: str = "converged", xi_S: float = 0.012,
+              drop: str | None = None, **values) -> None:
+    """A fits.json as `sedtrack run` writes it (sedtrack.steps), with fit (b)'s values
+    (data_samples/fit.toml's [contact] and contact_xi), the estimate ``drop`` left out."""
     est = {"beta0_deg": 0.0, "mu_f": 0.15, "xi_L": 0.06, "theta0_deg": 10.0, "c1_deg": 0.0,
            "c2_deg": 0.0, **values}
+    est.pop(drop, None)
     write_json(outdir / "fits.json", {
         "settings": {"schema_version": 1, "source": "fit.toml",
-                     "contact": {"xi_S": 0.012, "phi_L_deg": 45.0, "closure": "paper"}},
+                     "contact": {"xi_S": xi_S, "phi_L_deg": 45.0, "closure": "paper"},
+                     "rotations": {"contact_xi": 0.065}},
         "theta0_deg": est["theta0_deg"],
         "fits": {"rotations": {"status": status, "estimates": [
             {"name": k, "value": v} for k, v in est.items()]}}})
+
+
+def model_folder(tracked: Path, out: Path) -> Path:
+    """An output folder holding the tracked pair table and a fits.json of its truth."""
+    out.mkdir()
+    for name in ("pair.csv", "track.json"):
+        shutil.copy(tracked / name, out / name)
+    fits_json(out)
+    return out
 
 
 def test_the_model_with_the_true_parameters_matches_and_with_wrong_ones_does_not(tracked,
@@ -153,11 +172,7 @@ def test_the_model_with_the_true_parameters_matches_and_with_wrong_ones_does_not
     # file): fit (b)'s values set to that truth must reproduce the track to tracking
     # noise, once the clock is aligned by θ (the scene holds the pair still at θ0 for
     # its first second: t_c = 1 s)
-    out = tmp_path / "out"
-    out.mkdir()
-    for name in ("pair.csv", "track.json"):
-        shutil.copy(tracked / name, out / name)
-    fits_json(out)
+    out = model_folder(tracked, tmp_path / "out")
     inputs = load_inputs(out, model=True)
     (ref,) = inputs.references
     assert ref.label == "contact model" and "t_c = 1 s" in ref.note
@@ -172,3 +187,103 @@ def test_the_model_with_the_true_parameters_matches_and_with_wrong_ones_does_not
     fits_json(out, status="at bound: xi_L")
     with pytest.raises(ValueError, match="not converged"):
         load_inputs(out, model=True)
+
+
+def test_rows_without_y_are_counted_and_the_plane_comes_from_the_rows_with_y(tracked,
+                                                                              tmp_path):
+    # a DEPTH row (no top view at that frame: y NaN) used to make the plane's direction
+    # NaN and refuse --model; now the direction comes from the rows with y, and r1 − r2
+    # leaves that row out and the report says so
+    out = model_folder(tracked, tmp_path / "out")
+    pair = pd.read_csv(out / "pair.csv")
+    before = load_inputs(out, model=True)
+    truth = before.references[0]
+    rows_before = write_compare_report(tmp_path / "before.html", before)["contact model"]
+    t_ref = truth.table["t"]
+    inside = np.flatnonzero(np.isfinite(pair["y1"]) & (pair["t"] > t_ref.iloc[0])
+                            & (pair["t"] < t_ref.iloc[-1]))
+    mid = int(inside[inside.size // 2])  # a row with y, in the middle of the contact
+    pair.loc[mid, ["y1", "y2"]] = np.nan
+    pair.loc[mid, "quality"] = int(Quality.DEPTH)
+    write_csv(out / "pair.csv", pair)
+    inputs = load_inputs(out, model=True)
+    (ref,) = inputs.references
+    assert "mean horizontal r2 − r1" in ref.note
+    # one row in 385 moves the mean direction by well under 1e-3 rad, so the model's
+    # table is the same to 1e-9 m (a 6 mm sphere: 1e-3 rad would be 6 µm)
+    for col in ("x1", "y1", "z1"):
+        assert np.allclose(ref.table[col], truth.table[col], atol=1e-9, rtol=0)
+    report = tmp_path / "depth.html"
+    stats = write_compare_report(report, inputs)["contact model"]
+    def rows(table):
+        return dict(zip(table["quantity"], table["rows"], strict=True))
+
+    assert rows(stats)["r1 - r2"] == rows(rows_before)["r1 - r2"] - 1
+    assert rows(stats)["theta"] == rows(rows_before)["theta"]  # θ is still measured there
+    def no_y(page: Path) -> int:  # the report's count of rows left out of r1 − r2
+        found = re.search(r"(\d+) of \d+ compared rows have no y \(no top view: DEPTH\)",
+                          page.read_text())
+        return int(found.group(1)) if found else 0
+
+    assert no_y(report) == no_y(tmp_path / "before.html") + 1
+    # a side-only folder (no y anywhere): the side view's plane, +x, is stated
+    pair.loc[:, ["y1", "y2"]] = np.nan
+    pair["quality"] = pair["quality"] | int(Quality.DEPTH)
+    write_csv(out / "pair.csv", pair)
+    (ref,) = load_inputs(out, model=True).references
+    assert "along +x" in ref.note and np.all(ref.table["y1"] == 0)
+
+
+def test_the_model_clock_is_aligned_on_the_contact_rows_only():
+    # a model running 0.2 → 1.4 rad in T = 0..12, on a clock of 0.5 s per unit, in contact
+    # from t_c = 3 s; before it 300 approach rows (ξ > contact_xi) sweep the same θ range
+    # at other instants.  A median over every row in the θ range is theirs (t ≈ 0.4 s)
+    path = pd.DataFrame({"theta": np.linspace(0.2, 1.4, 50), "T": np.linspace(0, 12, 50)})
+    approach_theta = np.linspace(0.25, 1.35, 300)
+    contact_T = np.linspace(0, 12, 40)
+    theta = np.concatenate([approach_theta, np.interp(contact_T, path["T"], path["theta"])])
+    t = np.concatenate([np.linspace(0.0, 2.9, 300), 3.0 + 0.5 * contact_T])
+    xi = np.concatenate([np.full(300, 0.5), np.full(40, 0.01)])
+    zero = np.zeros(t.size)
+    pair = pd.DataFrame({"t": t, "theta": theta, "xi": xi, "phi1": zero, "phi2": zero,
+                         "quality": np.zeros(t.size, dtype=np.int64)})
+    # exact data: the aligned instant is exact to round-off
+    assert contact_time(pair, path, 0.5, contact_xi=0.065) == pytest.approx(3.0, abs=1e-9)
+
+
+def test_fits_json_problems_name_the_file_and_the_key(tracked, tmp_path):
+    out = model_folder(tracked, tmp_path / "out")
+    fits_json(out, drop="c2_deg")
+    with pytest.raises(ValueError, match=r"fits\.json: fit \(b\)'s estimates lack 'c2_deg'"):
+        load_inputs(out, model=True)
+    fits_json(out, xi_S=0.7)  # validated as fit.toml's [contact] is
+    with pytest.raises(ValueError, match=r"fits\.json: settings \[contact\]: xi_S = 0.7"):
+        load_inputs(out, model=True)
+
+
+def test_requests_are_refused_before_the_model_runs(tracked, tmp_path, capsys):
+    out = tmp_path / "out"
+    out.mkdir()
+    for name in ("pair.csv", "track.json"):  # no fits.json: loading would fail
+        shutil.copy(tracked / name, out / name)
+    report = tmp_path / "exists.html"
+    report.write_text("kept")
+    cases = [
+        (["-o", str(report), "--model"], "exists"),
+        (["--model", "--time-offset", "0.5"], "shifts a simulation (SIM) only"),
+    ]
+    for argv, message in cases:
+        assert main(["compare", str(out), *argv]) == 2, argv
+        err = capsys.readouterr().err
+        assert message in err and "no fit results" not in err, (argv, err)
+    assert report.read_text() == "kept"
+
+
+def test_no_overlap_blames_the_offset_only_for_a_simulation():
+    pair = pd.DataFrame({"t": [10.0, 11.0]})
+    ref = pd.DataFrame({"t": [0.0, 1.0]})
+    with pytest.raises(ValueError, match="--time-offset"):
+        overlap(pair, ref)
+    with pytest.raises(ValueError, match="aligned with the track by θ") as err:
+        overlap(pair, ref, label="contact model")
+    assert "--time-offset" not in str(err.value)

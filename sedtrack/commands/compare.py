@@ -6,7 +6,13 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from sedtrack.compare import REPORT_FILE, find_pair_table, load_inputs, write_compare_report
+from sedtrack.compare import (
+    REPORT_FILE,
+    check_request,
+    find_pair_table,
+    load_inputs,
+    write_compare_report,
+)
 from sedtrack.report import format_cell
 
 DESCRIPTION = """\
@@ -31,12 +37,14 @@ Compare it with either or both of
            shows as a trend in the θ(t) residuals).
 
 Each reference is interpolated at the measured instants (a simulation after
---time-offset); measured rows outside its interval are not compared, rows whose
-quality flags spoil a quantity are left out of it.  The report is one
-self-contained HTML page: θ(t), ξ(θ), φ1(t), φ2(t) and the heavy sphere's path
-relative to the light one overlaid, the residuals against time, and per
-quantity (θ, φ1, φ2 in degrees, ξ, the gap and r1 − r2 in µm) the rows
-compared, the bias, the RMS and the largest residual, also printed here.
+--time-offset; the model, aligned by θ, takes none); measured rows outside
+its interval are not compared, rows whose quality flags spoil a quantity are
+left out of it (rows without y, no top view, out of r1 − r2: the report
+counts them).  The report is one self-contained HTML page: θ(t), ξ(θ), φ1(t),
+φ2(t) and the heavy sphere's path relative to the light one overlaid, the
+residuals against time, and per quantity (θ, φ1, φ2 in degrees, ξ, the gap
+and r1 − r2 in µm) the rows compared, the bias, the RMS and the largest
+residual, also printed here.
 
 A simulation of the very scene a synthetic folder was rendered from leaves
 residuals at the tracker's noise (data_samples/pair_contact: θ 0.0005°, ξ 1e-4,
@@ -48,7 +56,7 @@ Examples:
   sedtrack compare /tmp/t/pair_contact data_samples/pair_contact
   sedtrack simulate my_guess.toml -o /tmp/guess
   sedtrack compare /tmp/t/pair_contact /tmp/guess -o /tmp/guess.html
-  sedtrack run data_samples -o /tmp/r --fit-settings fit.toml
+  sedtrack run data_samples -o /tmp/r      # reads data_samples/fit.toml
   sedtrack compare /tmp/r/pair_contact --model
 """
 
@@ -73,14 +81,16 @@ def register(subparsers) -> None:
     p.add_argument("--force", action="store_true", help="replace an existing report")
     p.add_argument("--time-offset", type=float, default=0.0, metavar="SECONDS",
                    help="measured time of the simulation's t = 0 (default 0: the same "
-                        "clock, as for a folder rendered from the scene)")
+                        "clock, as for a folder rendered from the scene); SIM only: "
+                        "refused with --model alone, whose clock is aligned by θ")
     p.set_defaults(func=_run)
 
 
 def _run(args) -> int:
-    inputs = load_inputs(args.dir, args.sim, args.pair, args.model)
-    out = args.out if args.out is not None else (
-        find_pair_table(args.dir, args.pair).parent / REPORT_FILE)
+    pair_path = find_pair_table(args.dir, args.pair)
+    out = args.out if args.out is not None else pair_path.parent / REPORT_FILE
+    check_request(out, args.force, args.sim is not None, args.time_offset)  # before the model
+    inputs = load_inputs(args.dir, args.sim, pair_path, args.model)
     tables = write_compare_report(out, inputs, args.time_offset, args.force)
     for label, table in tables.items():
         width = max(len(q) for q in table["quantity"])
