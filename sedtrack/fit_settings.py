@@ -7,12 +7,23 @@ between large bumps and the closure (model.md).  This batch-level file holds the
 how each fit is run.  An absent file, or an absent section, skips that fit with a stated
 reason (:meth:`ModelFitSettings.rotation_reason`, :meth:`~ModelFitSettings.
 separation_reason`); unknown keys are errors.  Degrees at this boundary (``*_deg``),
-radians inside.  The sections a step reads (:meth:`ModelFitSettings.for_step`) are part
-of its stamp, with the file's resolved path, so a changed section reruns the steps that
-read it: the batch step for ``[separations]``, the pair folders that ``[rotations]
-folders`` matches for ``[rotations]``, and both for ``[contact]``.  A pair folder fit (b)
-does not run on keeps only that fact in its stamp.  A rerun pair step tracks its videos
-again (tracking has no stamp of its own inside the step)::
+radians inside.
+
+Gaps are the one exception to "SI units and degrees at every boundary a person touches":
+``xi_S``, ``xi_L``, ``xi_L_start`` and ``contact_xi`` are ξ = 2δ/(a1 + a2),
+dimensionless, as the paper reports them (ξL = 0.036, ξS = 0.0057 in figures 14 and 15)
+and as eq. (5.1) and the contact model take them, whereas the scene file gives the same
+roughness in metres (``roughness.small_m``).  The reason: they are the model's
+parameters, held fixed or fitted across the whole batch, and the fits compare ξ with ξ.
+The cost: a value suits one pair of radii, so convert a bump height δ (m) by hand,
+ξ = 2δ/(a1 + a2) (:meth:`sedtrack.units.PairScales.to_xi`).
+
+The sections a step reads (:meth:`ModelFitSettings.for_step`) are part of its stamp,
+with the file's resolved path, so a changed section reruns the steps that read it: the
+batch step for ``[separations]``, the pair folders that ``[rotations] folders`` matches
+for ``[rotations]``, and both for ``[contact]``.  A pair folder fit (b) does not run on
+keeps only that fact in its stamp.  A rerun pair step tracks its videos again (tracking
+has no stamp of its own inside the step)::
 
     schema_version = 1
 
@@ -49,7 +60,7 @@ from fnmatch import fnmatchcase
 from pathlib import Path
 from typing import Any
 
-from sedtrack.toml_schema import build, in_range, load_toml, positive
+from sedtrack.toml_schema import build, in_range, integer, load_toml, positive
 
 #: The file ``sedtrack run ROOT`` reads when no ``--fit-settings`` is given.
 FIT_FILE = "fit.toml"
@@ -64,16 +75,6 @@ ROTATION_PARAMS = ("beta0", "mu_f", "xi_L")
 SEPARATION_PARAMS = ("xi_L", "xi_S", "mu_f", "phi_L")
 
 
-def _open_range(name: str, value, lo: float, hi: float) -> None:
-    if not (isinstance(value, int | float) and not isinstance(value, bool) and lo < value < hi):
-        raise ValueError(f"{name} = {value!r}: must be in ({lo:g}, {hi:g})")
-
-
-def _count(name: str, value, lo: int, hi: int) -> None:
-    if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
-        raise ValueError(f"{name} = {value!r}: must be an integer in [{lo}, {hi}]")
-
-
 @dataclass(frozen=True)
 class ContactSettings:
     """What fits (b) and (c) hold fixed: ξS, ΦL (degrees) and the closure (model.md)."""
@@ -83,9 +84,8 @@ class ContactSettings:
     closure: str = "consistent"
 
     def __post_init__(self):
-        _open_range("xi_S", self.xi_S, 0.0, 0.5)
-        if not (isinstance(self.phi_L_deg, int | float) and 0 < self.phi_L_deg <= 90):
-            raise ValueError(f"phi_L_deg = {self.phi_L_deg!r}: must be in (0, 90] degrees")
+        in_range("xi_S", self.xi_S, 0.0, 0.5, ends="()")
+        in_range("phi_L_deg", self.phi_L_deg, 0.0, 90.0, "degrees", ends="(]")
         if self.closure not in CLOSURES:
             raise ValueError(f"closure = {self.closure!r}: must be one of {', '.join(CLOSURES)}")
 
@@ -129,11 +129,11 @@ class RotationSettings:
 
     def __post_init__(self):
         positive("sigma_deg", self.sigma_deg, "degrees")
-        _open_range("contact_xi", self.contact_xi, 0.0, 1.0)
+        in_range("contact_xi", self.contact_xi, 0.0, 1.0, ends="()")
         in_range("mu_f_start", self.mu_f_start, 0.0, 2.0)
         if self.xi_L_start is not None:
-            _open_range("xi_L_start", self.xi_L_start, 0.0, 0.5)
-        _count("beta0_starts", self.beta0_starts, 1, 64)
+            in_range("xi_L_start", self.xi_L_start, 0.0, 0.5, ends="()")
+        integer("beta0_starts", self.beta0_starts, 1, 64)
         bad = [k for k in self.profile if k not in ROTATION_PARAMS]
         if bad or len(set(self.profile)) != len(self.profile):
             raise ValueError(f"profile = {list(self.profile)!r}: must be distinct names from "
@@ -171,13 +171,11 @@ class SeparationSettings:
                 or any(k not in SEPARATION_PARAMS for k in free)):
             raise ValueError(f"free = {list(free)!r}: must be distinct names from "
                              f"{', '.join(SEPARATION_PARAMS)}, at least one")
-        _open_range("xi_L", self.xi_L, 0.0, 0.5)
+        in_range("xi_L", self.xi_L, 0.0, 0.5, ends="()")
         in_range("mu_f", self.mu_f, 0.0, 2.0)
-        if not (isinstance(self.bin_width_deg, int | float) and 0 < self.bin_width_deg <= 45):
-            raise ValueError(f"bin_width_deg = {self.bin_width_deg!r}: must be in (0, 45] "
-                             "degrees")
-        _count("n_theta0", self.n_theta0, 2, 1024)
-        _count("n_beta0", self.n_beta0, 2, 1024)
+        in_range("bin_width_deg", self.bin_width_deg, 0.0, 45.0, "degrees", ends="(]")
+        integer("n_theta0", self.n_theta0, 2, 1024)
+        integer("n_beta0", self.n_beta0, 2, 1024)
         if self.estimator not in ESTIMATORS:
             raise ValueError(f"estimator = {self.estimator!r}: must be one of "
                              f"{', '.join(ESTIMATORS)}")

@@ -63,7 +63,7 @@ from sedtrack.motion import (
     PrescribedPath,
     Trajectory,
 )
-from sedtrack.toml_schema import build, in_range, list_of, load_toml, positive
+from sedtrack.toml_schema import build, in_range, integer, list_of, load_toml, positive
 
 VIDEO_FORMATS = ("ffv1", "png")
 
@@ -88,9 +88,12 @@ class ViscosityTable:
             positive("viscosity_table.viscosity_Pa_s entry", m, "Pa s")
 
     def at(self, temperature_C: float) -> float:
-        """μ at ``temperature_C`` (inside the table's range)."""
+        """μ at ``temperature_C`` (inside the table's range); at a node, the node's value
+        exactly (exp of the interpolated ln μ would round it in the last digit)."""
         in_range("fluid.temperature_C", temperature_C, self.temperature_C[0],
                   self.temperature_C[-1], "°C (the viscosity table's range)")
+        if temperature_C in self.temperature_C:
+            return float(self.viscosity_Pa_s[self.temperature_C.index(temperature_C)])
         return float(np.exp(np.interp(temperature_C, self.temperature_C,
                                       np.log(self.viscosity_Pa_s))))
 
@@ -455,8 +458,7 @@ class Scene:
     def __post_init__(self):
         check_header(self.schema_version, self.kind)
         in_range("duration_s", self.duration_s, 1e-6, 1e5, "s")
-        if not (isinstance(self.seed, int) and self.seed >= 0):
-            raise ValueError(f"seed = {self.seed!r}: must be an integer ≥ 0")
+        integer("seed", self.seed, 0)
         if self.video not in VIDEO_FORMATS:
             raise ValueError(f"video = {self.video!r}: must be one of {VIDEO_FORMATS}")
         if not self.cameras:
@@ -475,11 +477,7 @@ class Scene:
             raise ValueError(f"heavy.density_kg_m3 = {self.heavy.density_kg_m3!r}: must exceed "
                              f"the fluid's {rho!r} for the sphere to settle")
         if self.light is not None:
-            try:
-                _ = self.pair_scales  # PairScales refuses λ²γ ≥ 1
-            except ValueError as err:
-                raise ValueError(f"[light] is sphere 2 and [heavy] sphere 1: {err}") \
-                    from None
+            self._check_settling_order()
         if isinstance(self.motion, ContactPath):
             self.contact_params()  # roughness and friction must suit the model
         if isinstance(self.motion, EncounterPath):
@@ -501,10 +499,30 @@ class Scene:
     @property
     def pair_scales(self) -> units.PairScales:
         """The pair's :class:`sedtrack.units.PairScales` in standard gravity: λ, γ, u1⁰ and
-        SI ↔ the model's scaling (not for kind plane, which has one sphere)."""
+        SI ↔ the model's scaling.  ValueError for kind plane, which has one sphere."""
+        if self.light is None:
+            raise ValueError(f"pair_scales: kind {self.kind!r} has one sphere; λ, γ and the "
+                             "pair's scaling need kind 'pair' or 'inverted-pair'")
         return units.PairScales(self.heavy.radius_m, self.light.radius_m,
                                 self.heavy.density_kg_m3, self.light.density_kg_m3,
                                 self.fluid.density_kg_m3, self.fluid.viscosity)
+
+    def _check_settling_order(self) -> None:
+        """[heavy] must settle faster than [light]: λ²γ = u2⁰/u1⁰ < 1, which
+        :class:`sedtrack.units.PairScales` refuses otherwise; said in the scene's keys."""
+        try:
+            _ = self.pair_scales
+        except ValueError:
+            ratio = units.stokes_velocity(self.light.radius_m, self.light.density_kg_m3,
+                                          self.fluid.density_kg_m3,
+                                          self.fluid.viscosity) / self.stokes_velocity
+            raise ValueError(
+                f"light.radius_m = {self.light.radius_m!r} and light.density_kg_m3 = "
+                f"{self.light.density_kg_m3!r} with heavy.radius_m = {self.heavy.radius_m!r} "
+                f"and heavy.density_kg_m3 = {self.heavy.density_kg_m3!r} give λ²γ = "
+                f"{ratio:.6g} ≥ 1 (λ = a2/a1, γ = (ρ2 − ρ)/(ρ1 − ρ): the light sphere's Stokes "
+                "velocity over the heavy one's); allowed range < 1: [heavy] is sphere 1 and "
+                "must settle faster, so swap [heavy] and [light]") from None
 
     def _check_encounter(self) -> None:
         """An EncounterPath's keys in the model's range, and its path covering every frame."""

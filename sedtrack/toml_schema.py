@@ -3,29 +3,59 @@
 Shared by the scene file (:mod:`sedtrack.scene`) and ``experiment.toml``
 (:mod:`sedtrack.experiment_file`): :func:`load_toml` parses a file, :func:`build` makes a
 dataclass from a table (unknown keys refused with the valid ones, missing keys named,
-TOML types checked against the field annotations), and :func:`positive` /
-:func:`in_range` are the checks the dataclasses run on construction.  Standard library
-only, so reading a file imports nothing else.
+TOML types checked against the field annotations), and :func:`positive`,
+:func:`in_range` and :func:`integer` are the checks every validated dataclass runs on
+construction (these files', :mod:`sedtrack.units`' and :mod:`sedtrack.fit_settings`'); each
+error names the field, the value and the allowed range.  Standard library only, so reading a file
+imports nothing else.
 """
 
 from __future__ import annotations
 
 import math
+import numbers
 import tomllib
 from dataclasses import MISSING, fields
 from pathlib import Path
 
 
-def positive(name: str, value, unit: str) -> None:
-    """Refuse ``value`` unless it is a finite number > 0 (``unit`` names its unit)."""
-    if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+def _is_number(value) -> bool:
+    """True for a real number (numpy's too), False for a bool or anything else."""
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)
+
+
+def positive(name: str, value, unit: str = "") -> float:
+    """Refuse ``value`` unless it is a finite number > 0 (``unit`` names its unit); return
+    it as a float."""
+    if not (_is_number(value) and math.isfinite(value) and value > 0):
         raise ValueError(f"{name} = {value!r}: must be > 0 {unit}".rstrip())
+    return float(value)
 
 
-def in_range(name: str, value, lo: float, hi: float, unit: str = "") -> None:
-    """Refuse ``value`` unless it is a number in [lo, hi]."""
-    if not (isinstance(value, int | float) and lo <= value <= hi):
-        raise ValueError(f"{name} = {value!r}: must be in [{lo:g}, {hi:g}] {unit}".rstrip())
+#: The ends :func:`in_range` may include: both, neither, the upper, the lower.
+ENDS = ("[]", "()", "(]", "[)")
+
+
+def in_range(name: str, value, lo: float, hi: float, unit: str = "", ends: str = "[]"
+             ) -> None:
+    """Refuse ``value`` unless it is a number between ``lo`` and ``hi``; ``ends`` says
+    which ends are allowed, as interval brackets (``"[]"``: both, ``"()"``: neither, …)."""
+    if ends not in ENDS:
+        raise ValueError(f"ends = {ends!r}: must be one of {ENDS}")
+    ok = _is_number(value) and (lo <= value if ends[0] == "[" else lo < value) and (
+        value <= hi if ends[1] == "]" else value < hi)
+    if not ok:
+        raise ValueError(f"{name} = {value!r}: must be in {ends[0]}{lo:g}, {hi:g}{ends[1]} "
+                         f"{unit}".rstrip())
+
+
+def integer(name: str, value, lo: int, hi: int | None = None) -> None:
+    """Refuse ``value`` unless it is an integer in [lo, hi] (``hi`` None: ≥ lo)."""
+    ok = isinstance(value, numbers.Integral) and not isinstance(value, bool) and lo <= value
+    if hi is None and not ok:
+        raise ValueError(f"{name} = {value!r}: must be an integer ≥ {lo}")
+    if hi is not None and not (ok and value <= hi):
+        raise ValueError(f"{name} = {value!r}: must be an integer in [{lo}, {hi}]")
 
 
 def load_toml(path: str | Path, missing: str | None = None) -> dict:

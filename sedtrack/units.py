@@ -8,23 +8,14 @@ and size ratios are γ = (ρ2 − ρ)/(ρ1 − ρ) and λ = a2/a1.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import pandas as pd
 
+from sedtrack.toml_schema import positive
+
 #: Standard gravity (m/s²).
 G_STANDARD = 9.80665
-
-
-def _positive(name: str, value: object) -> float:
-    try:
-        x = float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} = {value!r} is not a number; allowed range (0, inf)") from None
-    if not (math.isfinite(x) and x > 0.0):
-        raise ValueError(f"{name} = {value!r} is outside the allowed range (0, inf)")
-    return x
 
 
 def stokes_velocity(radius_m: float, density_kg_m3: float, fluid_density_kg_m3: float,
@@ -54,9 +45,10 @@ class PairScales:
     gravity_m_s2: float = G_STANDARD
 
     def __post_init__(self) -> None:
-        for name in ("radius1_m", "radius2_m", "density1_kg_m3", "density2_kg_m3",
-                     "fluid_density_kg_m3", "viscosity_pa_s", "gravity_m_s2"):
-            object.__setattr__(self, name, _positive(name, getattr(self, name)))
+        for name, unit in (("radius1_m", "m"), ("radius2_m", "m"), ("density1_kg_m3", "kg/m³"),
+                           ("density2_kg_m3", "kg/m³"), ("fluid_density_kg_m3", "kg/m³"),
+                           ("viscosity_pa_s", "Pa s"), ("gravity_m_s2", "m/s²")):
+            object.__setattr__(self, name, positive(name, getattr(self, name), unit))
         if self.density1_kg_m3 <= self.fluid_density_kg_m3:
             raise ValueError(f"density1_kg_m3 = {self.density1_kg_m3!r} must exceed "
                              f"fluid_density_kg_m3 = {self.fluid_density_kg_m3!r} "
@@ -124,9 +116,9 @@ class PairScales:
         in metres (``None``: that roughness scale is absent)."""
         return {"lam": self.lam, "gamma": self.gamma,
                 "xi_L": None if delta_L_m is None else self.to_xi(
-                    _positive("delta_L_m", delta_L_m)),
+                    positive("delta_L_m", delta_L_m, "m")),
                 "xi_S": None if delta_S_m is None else self.to_xi(
-                    _positive("delta_S_m", delta_S_m))}
+                    positive("delta_S_m", delta_S_m, "m"))}
 
     def path_in_si(self, path: pd.DataFrame) -> pd.DataFrame:
         """A copy of a model path with SI columns added: ``t_s`` from ``T``, ``gap_m`` from

@@ -40,9 +40,12 @@ it, or without a fit's section, that fit is skipped and the reports say why:
   free = ["xi_L", "mu_f"]  # of xi_L, xi_S, mu_f, phi_L
   xi_L = 0.036             # starts (free) or values (fixed)
   mu_f = 0.25              # bin_width_deg, n_theta0, n_beta0, estimator = "paper"
-Unknown keys are errors.  A changed [separations] reruns the batch step, a changed
-[rotations] the pair folders its folders patterns match (and the batch step), a changed
-[contact] both; a rerun pair folder is tracked again.
+Unknown keys are errors.  Unlike the SI of the scene and experiment files, the gaps
+here (xi_S, xi_L, xi_L_start, contact_xi) are ξ = 2δ/(a1 + a2), dimensionless, as the
+paper reports them (ξL = 0.036, ξS = 0.0057) and as the model's fits use them: convert a
+bump height δ in metres with the pair's radii a1, a2.  A changed [separations] reruns
+the batch step, a changed [rotations] the pair folders its folders patterns match (and
+the batch step), a changed [contact] both; a rerun pair folder is tracked again.
 
 Outputs go to FOLDER/sedtrack/ for each folder, or with -o OUT to OUT/FOLDER/ (the
 folder's path relative to ROOT); the batch report and the summary table

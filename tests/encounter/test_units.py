@@ -31,11 +31,15 @@ def test_ratios_and_round_trips():
     assert p.to_metres(p.to_T(2.0)) == pytest.approx(p.u10_m_s * 2.0, rel=1e-14)
 
 
-@pytest.mark.parametrize("field, value", [("radius1_m", 0.0), ("viscosity_pa_s", -1.0),
-                                          ("density2_kg_m3", math.nan)])
-def test_bad_values_name_the_field(field, value):
-    with pytest.raises(ValueError, match=field):
+@pytest.mark.parametrize("field, value, unit", [("radius1_m", 0.0, "m"),
+                                                ("viscosity_pa_s", -1.0, "Pa s"),
+                                                ("density2_kg_m3", math.nan, "kg/m³"),
+                                                ("radius2_m", "2.5e-3", "m"),  # not a number
+                                                ("gravity_m_s2", True, "m/s²")])
+def test_bad_values_name_the_field_value_and_range(field, value, unit):
+    with pytest.raises(ValueError) as err:
         PairScales(**{**PAIR, field: value})
+    assert str(err.value) == f"{field} = {value!r}: must be > 0 {unit}"
 
 
 def test_light_sphere_must_be_sphere_2():

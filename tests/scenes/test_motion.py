@@ -100,9 +100,9 @@ def test_inverted_pair_recovers_xi0_by_eq_3_2_under_the_leading_order_law():
 def test_inverted_pair_turned_with_the_vessel_keeps_its_angle_and_its_gaps(theta_deg):
     """θ at inversion (figure 15's abscissa): a rigid rotation of the straight-below fall."""
     doc = make("inverted-pair")
-    below = truth_table(scene_from_dict(doc), T := np.array([0.0, 0.3, 1.0, 2.0]))
+    below = truth_table(scene_from_dict(doc), t := np.array([0.0, 0.3, 1.0, 2.0]))
     doc["motion"]["theta_deg"] = theta_deg
-    turned = truth_table(scene_from_dict(doc), T)
+    turned = truth_table(scene_from_dict(doc), t)
     # a rotation preserves every distance: the gaps agree to round-off of the centres
     assert np.allclose(turned.gap, below.gap, rtol=0, atol=1e-15)
     assert np.allclose(turned.theta, math.radians(theta_deg), rtol=0, atol=1e-12)

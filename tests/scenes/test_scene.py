@@ -70,8 +70,16 @@ def test_light_faster_than_heavy_is_refused():
     scene_from_dict(doc)
     doc["light"]["radius_m"] = 8 * A  # λ²γ = 64·0.0211 = 1.35 ≥ 1
     doc["motion"]["light_m"] = [[0.0, 0.0, -20 * A], [0.0, 0.0, -20 * A]]
-    with pytest.raises(ValueError, match=r"λ²γ = 1.35.* ≥ 1.*swap"):
+    # named by the scene file's keys, not PairScales' fields
+    with pytest.raises(ValueError, match=r"light.radius_m = 0.02544 and light.density_kg_m3 = "
+                       r".* heavy.radius_m = .* give λ²γ = 1.35.* ≥ 1.*swap \[heavy\] and "
+                       r"\[light\]"):
         scene_from_dict(doc)
+
+
+def test_pair_scales_of_a_plane_scene_is_a_value_error_naming_the_kind():
+    with pytest.raises(ValueError, match=r"kind 'plane' has one sphere"):
+        _ = scene_from_dict(make("plane")).pair_scales
 
 
 @pytest.mark.parametrize("kind", ["pair", "plane", "inverted-pair"])
@@ -138,6 +146,10 @@ def test_viscosity_table_interpolates_in_log_and_checks_range():
                                         "viscosity_Pa_s": [40.37, 34.22]}}
     mu = scene_from_dict(doc).fluid.viscosity
     assert mu == pytest.approx(math.sqrt(40.37 * 34.22), rel=1e-12)  # midpoint in ln μ
+    # at a node, the node's value to the last digit (exp(ln 40.37) is 40.370000000000005)
+    for node, value in ((22.0, 40.37), (25.0, 34.22)):
+        doc["fluid"]["temperature_C"] = node
+        assert scene_from_dict(doc).fluid.viscosity == value
     doc["fluid"]["temperature_C"] = 30.0
     with pytest.raises(ValueError, match=r"temperature_C = 30.0: must be in \[22, 25\]"):
         scene_from_dict(doc)
