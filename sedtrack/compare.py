@@ -122,13 +122,6 @@ def experiment_of(*folders: Path | None):
                      "needed")
 
 
-def pair_scales(exp) -> PairScales:
-    """The pair's scales (radii, densities, viscosity) from an experiment."""
-    heavy, light = exp.sphere(1), exp.sphere(2)
-    return PairScales(heavy.radius_m, light.radius_m, heavy.density_kg_m3,
-                      light.density_kg_m3, exp.fluid.density_kg_m3, exp.fluid.viscosity_Pa_s)
-
-
 def load_inputs(folder: str | os.PathLike, simulation: str | os.PathLike | None = None,
                 pair: str | os.PathLike | None = None, model: bool = False) -> Inputs:
     """Read the measured table, and the simulation and/or the fitted model to compare with.
@@ -150,7 +143,7 @@ def load_inputs(folder: str | os.PathLike, simulation: str | os.PathLike | None 
             raise ValueError(f"{sim_path}: needs at least two rows in increasing t")
         refs.append(Reference("simulation", sim, sim_path, f"the simulation's table {sim_path}"))
     if model:
-        scales = pair_scales(exp)
+        scales = exp.pair_scales()
         refs.append(model_reference(fitted_model(pair_path, scales), scales, measured))
     return Inputs(measured, pair_path, exp.sphere(1).radius_m, tuple(refs))
 

@@ -31,6 +31,7 @@ import tomli_w
 
 from sedtrack import io
 from sedtrack.toml_schema import build, list_of, load_toml, positive
+from sedtrack.units import PairScales
 
 SCHEMA_VERSION = 1
 KINDS = ("pair", "plane", "inverted-pair")
@@ -199,6 +200,13 @@ class Experiment:
             if s.id == sphere_id:
                 return s
         raise ValueError(f"experiment has no sphere {sphere_id!r}")
+
+    def pair_scales(self) -> PairScales:
+        """λ, γ, u1⁰ and the unit conversions of the pair (kinds pair, inverted-pair)."""
+        heavy, light = self.sphere(1), self.sphere(2)
+        return PairScales(heavy.radius_m, light.radius_m, heavy.density_kg_m3,
+                          light.density_kg_m3, self.fluid.density_kg_m3,
+                          self.fluid.viscosity_Pa_s)
 
 
 def _drop_none(value):

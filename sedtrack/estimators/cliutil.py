@@ -68,7 +68,6 @@ def known_values(folder: Path | None) -> Known:
     if folder is None:
         return Known(None, None, None, None, None, None, None)
     from sedtrack.experiment_file import read_experiment
-    from sedtrack.units import PairScales
 
     exp = read_experiment(folder)
     heavy = exp.sphere(1)
@@ -79,9 +78,7 @@ def known_values(folder: Path | None) -> Known:
             frame = 1.0 / cam.frame_rate_hz
     lam = gamma = None
     if light is not None:
-        scales = PairScales(heavy.radius_m, light.radius_m, heavy.density_kg_m3,
-                            light.density_kg_m3, exp.fluid.density_kg_m3,
-                            exp.fluid.viscosity_Pa_s)
+        scales = exp.pair_scales()
         lam, gamma = scales.lam, scales.gamma
     return Known(exp.kind, heavy.radius_m, light.radius_m if light else None,
                  exp.inversion_s, frame, lam, gamma)
