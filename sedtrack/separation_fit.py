@@ -47,6 +47,7 @@ from model.contact.params import ContactParams
 from model.encounter import sample_separations
 from model.encounter.ensemble import theta0_nodes
 from sedtrack.fitting import FitResult, FitSettings, fit
+from sedtrack.toml_schema import integer
 
 #: The contact parameters eq. (5.1) depends on that a separation fit may vary.
 PARAMS = ("xi_L", "xi_S", "mu_f", "phi_L")
@@ -87,14 +88,6 @@ class Distribution:
         return float(math.sqrt(max(var, 0.0)))
 
 
-def _check_count(name: str, value: object) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not (
-            2 <= value <= 1024):
-        raise ValueError(f"{name} = {value!r} is outside the allowed range: an integer in "
-                         "[2, 1024]")
-    return int(value)
-
-
 @dataclass(frozen=True)
 class SeparationModel:
     """What a separation fit always holds fixed: γ, λ, the closure and the ensemble size.
@@ -116,8 +109,8 @@ class SeparationModel:
     n_beta0: int = 16
 
     def __post_init__(self) -> None:
-        _check_count("n_theta0", self.n_theta0)
-        _check_count("n_beta0", self.n_beta0)
+        integer("n_theta0", self.n_theta0, 2, 1024)
+        integer("n_beta0", self.n_beta0, 2, 1024)
         # γ, λ and the closure are validated by the contact model's own checks
         ContactParams(xi_L=0.05, xi_S=0.01, phi_L=0.5, gamma=self.gamma, lam=self.lam,
                       mu_f=0.1, closure=self.closure)

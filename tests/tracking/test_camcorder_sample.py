@@ -18,8 +18,7 @@ from tests.tracking.sample_truth import SAMPLE, misnamed, top_truth, true_offset
 
 @pytest.fixture(scope="module")
 def tracked(tmp_path_factory):
-    if not (SAMPLE / "experiment.toml").exists():
-        pytest.skip("data_samples/pair_camcorder is not there")
+    assert (SAMPLE / "experiment.toml").exists(), f"{SAMPLE}: the committed sample is missing"
     out = tmp_path_factory.mktemp("camcorder_sample")
     summary = track_folder(SAMPLE, out, progress=False, force=True)
     tracks = pd.read_csv(out / SAMPLE.name / "tracks.csv")

@@ -22,8 +22,7 @@ SAMPLE = Path(__file__).resolve().parents[2] / "data_samples" / "pair_clean.toml
 
 @pytest.fixture(scope="module")
 def simulated(tmp_path_factory):
-    if not SAMPLE.is_file():
-        pytest.skip("data_samples/pair_clean.toml is not there")
+    assert SAMPLE.is_file(), f"{SAMPLE}: the committed scene is missing"
     folder = tmp_path_factory.mktemp("sim") / "pair_clean"
     assert main(["simulate", str(SAMPLE), "-o", str(folder)]) == 0
     return folder
