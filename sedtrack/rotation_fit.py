@@ -45,8 +45,8 @@ Measured, 40 seeded repeats each, θ0 given, 2 local fits:
 - the figure-4 scene at 0.5° (reports/fitting/rotations_profile.md): β0 within 1° in
   only 18/40 (mean error +0.76°: the estimate leans to the weakly constrained side of
   the kink); the profile interval holds the truth in 23/40 ([0.41, 0.73]) where the
-  covariance interval held it in 9/40 ([0.11, 0.38]).  ξL, correlated with β0 at about
-  0.9, is affected too: covariance 19/40 ([0.32, 0.64]), profile 24/40 ([0.43, 0.75]);
+  covariance interval held it in 9/40 ([0.11, 0.38]).  ξL, strongly correlated with
+  β0, is affected too: covariance 19/40 ([0.32, 0.64]), profile 24/40 ([0.43, 0.75]);
   profile it as well (``profiled=("beta0", "xi_L")``, one more fit's cost) when β0's
   profile interval is lopsided about the estimate, the sign of a nearby kink.
 """
@@ -209,7 +209,8 @@ PROFILE_STEPS = (0.5, 1.0, 2.0, 3.0, 5.0, 8.0)
 PROFILE_STEP_RANGE = (1e-3, 0.05)
 #: Crossings are located to this fraction of the scan step (so of a standard error):
 #: the interval's ends themselves vary from sample to sample by a fair fraction of a
-#: standard error, so 2% of one moves the measured coverage by well under 1%.
+#: standard error, so 2% of one should move the coverage by well under 1% (argued,
+#: not measured).
 PROFILE_XTOL = 0.02
 
 

@@ -42,7 +42,7 @@ from sedtrack.batch import PAIR_TABLE, member_inputs
 from sedtrack.contact_fits import Skipped, fit_record, fit_status
 from sedtrack.estimators import cliutil, falls, workflow
 from sedtrack.estimators.formulas import Estimate
-from sedtrack.fit_settings import ModelFitSettings
+from sedtrack.fit_settings import ROTATION_PARAMS, ModelFitSettings
 from sedtrack.io import output_folder, write_csv, write_json
 from sedtrack.pair_report import usable, write_pair_report
 from sedtrack.report import EXPERIMENT_REPORT, Report
@@ -60,13 +60,13 @@ FIT_KEYS = ("offset", "ln_xi90", "rotations")
 ROTATION_TITLE = "β0, μf, ξL from the rotations (figure 14, fit b)"
 
 
-def trajectory_fits(pair: pd.DataFrame, a1: float, a2: float, lam: float, gamma: float):
+def trajectory_fits(pair: pd.DataFrame, lam: float, gamma: float):
     """Figure 13's fits on a pair table: [(title, FitResult or the reason it failed)].
 
     The noise of Δx̂ is not known beforehand: it is estimated from the residuals
     (``scale_covar``), the nominal σ only sets the χ² scale.  Δx̂ and Δẑ come from the
     table's θ and ξ (:func:`~sedtrack.trajectory_fit.relative_position`), already in
-    mean radii, so the radii ``a1, a2`` (m) are not used.
+    mean radii, so the radii are not needed.
     """
     good = pair[usable(pair, "xi")]
     dx, dz = relative_position(good)
@@ -151,7 +151,7 @@ def pair_analysis(folder: Path, outdir: Path, settings: Mapping[str, Any],
     truth_path = folder / "truth.csv"
     truth = pd.read_csv(truth_path) if truth_path.exists() else None
     fit = ModelFitSettings.of_step(settings)
-    fits = trajectory_fits(pair, known.radius1_m, known.radius2_m, known.lam, known.gamma)
+    fits = trajectory_fits(pair, known.lam, known.gamma)
     rotations, theta0_deg, figure = pair_rotation_fit(pair, fit, known.lam, known.gamma,
                                                       folder.name)
     fits.append((ROTATION_TITLE, rotations))
@@ -172,7 +172,7 @@ def pair_analysis(folder: Path, outdir: Path, settings: Mapping[str, Any],
     if theta0_deg is not None:
         summary["theta0 (deg)"] = theta0_deg
     if summary["rotations status"] == "converged":
-        summary.update(contact_fits.summary_values(rotations, ("beta0", "mu_f", "xi_L")))
+        summary.update(contact_fits.summary_values(rotations, ROTATION_PARAMS))
     write_json(outdir / FITS_FILE, {
         "settings": fit.for_step("pair", folder.name), "theta0_deg": theta0_deg,
         "fits": {key: fit_record(res) for key, res in results.items()},

@@ -190,8 +190,9 @@ class ContactParams:
         """Smallest gap the roughness allows: ξS, or 0 without small bumps."""
         return self.xi_S if self.xi_S is not None else 0.0
 
-    def profile(self, beta: float) -> float:
-        """Gap when pivoting on a large bump at angle β, ξ = ξL − β²/(κλ) (eq. 2.30, κ)."""
+    def profile(self, beta):
+        """Gap when pivoting on a large bump at angle β, ξ = ξL − β²/(κλ) (eq. 2.30, κ);
+        β a float or an array."""
         return self.xi_L - beta * beta / (self.kappa * self.lam)
 
     @property

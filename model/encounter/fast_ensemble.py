@@ -170,8 +170,7 @@ def gap(seg: Segment, params: ContactParams, x):
     if seg.stage == "NC":
         return np.exp(x)
     if seg.stage in ("L", "C2L"):
-        profile = params.xi_L - x * x / (params.kappa * params.lam)
-        return np.maximum(profile, max(0.5 * params.floor, 1e-9))
+        return np.maximum(params.profile(x), max(0.5 * params.floor, 1e-9))
     return params.xi_S + 0.0 * x
 
 
@@ -256,7 +255,7 @@ def exit_value(ex: Exit, params: ContactParams, q: dict, beta, logxi):
         value = logxi + ex.offset
     elif ex.quantity == "touch":
         angle = beta + ex.at * params.phi_L
-        value = np.exp(logxi) - (params.xi_L - angle * angle / (params.kappa * params.lam))
+        value = np.exp(logxi) - params.profile(angle)
     else:
         value = ex.factor * q[ex.quantity]
     return value

@@ -20,7 +20,8 @@ uses the exact pixel.
 
 A lamp beside the camera shades each sphere (Lambert: darker towards the limb and
 away from the lamp) and the optics blur it; a uniform sharp disc fitted to such an
-image is about 10 % small, its centre pulled towards the light.  With ``shaded``
+image is about 13 % small (pair_camcorder: 15.0 px against 17.2), its centre pulled
+towards the light.  With ``shaded``
 :func:`fit_discs` models each disc's grey level as ``level + max(s . n, 0)`` (``n``
 the sphere's surface normal, ``s`` a fitted shading vector) and the blur as a wider
 box pixel: each sphere is fitted alone first (the other's pixels left out), then the
@@ -144,7 +145,7 @@ def shading_basis(px, py, p: np.ndarray, normals, rho=None):
 
 def model(px, py, p: np.ndarray, bg, order, width: float = 1.0, height: float = 1.0,
           jacobian: bool = False, normals=None, shade: np.ndarray | None = None,
-          rho: np.ndarray | None = None):
+          rho: np.ndarray | None = None, shade_jacobian: bool = True):
     """Grey levels of discs ``p`` (k, 4) over background ``bg`` at pixels (px, py).
 
     Coordinates are in units of the pixel width, so a pixel is ``width`` x ``height``
@@ -153,8 +154,9 @@ def model(px, py, p: np.ndarray, bg, order, width: float = 1.0, height: float = 
     shaded sphere: its grey level under a pixel is ``level + max(shade . (u, v, w),
     0)`` (:func:`shading_basis`) instead of the uniform ``level``.  With ``jacobian``
     also returns the derivatives with respect to (x, y, r, level) of each disc,
-    columns in that order, then (with ``shade``) to the 3 k shading components, then
-    to a scalar background; the derivatives of the shading with respect to the
+    columns in that order, then (with ``shade`` and ``shade_jacobian``; left out
+    when the shading is held) to the 3 k shading components, then to a scalar
+    background; the derivatives of the shading with respect to the
     geometry are left out (zero at an exact fit, so they move no converged
     solution).  ``normals`` (from :func:`edge_normals`) reuses each pixel's edge
     normal and pixel footprint from nearby centres: they change by O(step / r), which
@@ -178,7 +180,7 @@ def model(px, py, p: np.ndarray, bg, order, width: float = 1.0, height: float = 
         on = lit >= 0.0  # at 0 (a start without shading) the light may still turn on
         amp = amp + np.where(on, lit, 0.0)
     amp = np.broadcast_to(amp, cov.shape)
-    n_shade = 3 * k if shade is not None else 0
+    n_shade = 3 * k if shade is not None and shade_jacobian else 0
     if not ov.any():  # disjoint discs: their areas add, all discs at once
         out = bg + np.sum(amp * cov, axis=0)
         if not jacobian:
@@ -222,7 +224,7 @@ def model(px, py, p: np.ndarray, bg, order, width: float = 1.0, height: float = 
             jac_t[4 * m + 3] = vis[m]
         dlevel = np.array(vis)
         jac_t[-1] = 1.0 - sum(vis)
-    if shade is not None:
+    if n_shade:
         for c in range(3):
             jac_t[4 * k + c:4 * k + n_shade:3] = dlevel * on * basis[c]
     return out, jac_t.T
@@ -484,7 +486,7 @@ SHADE_FREE = 3
 #: A uniform fit's radius out of this range times the start's lost the disc.
 LOST_RADIUS = (0.8, 1.1)
 #: Range of the ratio of a shaded fit's radius to its start's: the uniform fit of a
-#: shaded sphere is up to about 15 % small (pair_camcorder: 17.2 px against 15.0).
+#: shaded sphere is about 13 % small (pair_camcorder: 15.0 px against 17.2).
 SHADED_RADIUS = (0.9, 1.3)
 
 
@@ -561,15 +563,14 @@ def _fit(frame, discs, background, order, stages, h, spacing, max_iter, tol, ban
                 offset = offsets(px, py, p)
                 normals, anchor, rho = edge_normals(px, py, p, width, width * h,
                                                     offset), p, offset[2]
-            pred, jac = model(px, py, p, b, order, width, width * h, True, normals, shade, rho)
+            pred, jac = model(px, py, p, b, order, width, width * h, True, normals, shade, rho,
+                              shade_jacobian=fit_shade)
             res = obs - pred
             # reject marker pixels and outliers against the current fit; not while the
             # shading is first fitted (a uniform start leaves all the shading as outliers)
             if exact and not (fit_shade and it < SHADE_FREE):
                 w = _robust_weights(res, _contrast(p, b, shade), noise, win.raw.shape, idx,
                                       moved < 0.1)
-            if shade is not None and not fit_shade:
-                jac = np.delete(jac, np.s_[4 * k:7 * k], axis=1)
             if fit_shade:  # the width by a forward difference
                 dw = 0.02
                 wider = model(px, py, p, b, order, width + dw, (width + dw) * h, False,

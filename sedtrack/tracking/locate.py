@@ -249,7 +249,8 @@ def refine_discs(frame: np.ndarray, circles: np.ndarray, radius_px: float | None
     """Re-fit discs from starting circles (k, 4: x, y, r, level) within about a pixel.
 
     Discs whose starting images come within 3 px of each other are fitted jointly.
-    Only the exact-pixel stage runs on a 1.5-px band, to a last step below
+    Only the exact-pixel stage runs, on a 1.5-px band (:data:`edgefit.SHADED_BAND` for shaded
+    spheres), to a last step below
     :data:`REFINE_TOL` (:data:`SHADED_REFINE_TOL` for shaded spheres): the fast path
     of tracking.  ``near``: the circles are within about 0.1 px (see
     :func:`edgefit.fit_discs`); ``shaded``: fit shaded spheres (from the uniform

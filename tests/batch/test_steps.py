@@ -70,20 +70,19 @@ def test_trajectory_fits_read_a_pair_table_in_metres():
     from tests.fitting.trajectory_scenes import FIGURE13
 
     dx, dz, xi, theta = FIGURE13.data(seed=1)
-    a1 = a2 = 3.18e-3
+    a1 = 3.18e-3
     n = dx.size
     zeros = np.zeros(n)
     pair = PAIR.validate(pd.DataFrame({
         "t": np.arange(n) / 30.0, "x1": dx * a1, "y1": zeros, "z1": dz * a1, "x2": zeros,
         "y2": zeros, "z2": zeros, "theta": theta, "gap": xi * a1, "xi": xi, "phi1": zeros,
         "phi2": zeros, "quality": np.full(n, 8, dtype=np.int64)}))  # CONTACT: usable
-    (_, off), (_, sep) = trajectory_fits(pair, a1, a2, FIGURE13.params.lam,
-                                         FIGURE13.params.gamma)
+    (_, off), (_, sep) = trajectory_fits(pair, FIGURE13.params.lam, FIGURE13.params.gamma)
     assert abs(off["offset"].value - FIGURE13.offset) < 0.01
     _, xi90 = FIGURE13.truth()
     assert math.exp(sep["ln_xi90"].value) == pytest.approx(xi90, rel=0.02)
     # no upstream points: the reason, not an exception
-    (_, reason), _ = trajectory_fits(pair[pair.theta > 1.0], a1, a2, 1.0, 0.02)
+    (_, reason), _ = trajectory_fits(pair[pair.theta > 1.0], 1.0, 0.02)
     assert reason.startswith("only 0 upstream points")
 
 
@@ -94,8 +93,7 @@ def pair_encounter_fits():
     folder = SAMPLES / "pair_encounter"
     known = cliutil.known_values(folder)
     truth = PAIR.validate(pd.read_csv(folder / "truth.csv"))  # the pipeline's conventions
-    return truth, known, trajectory_fits(truth, known.radius1_m, known.radius2_m, known.lam,
-                                         known.gamma)
+    return truth, known, trajectory_fits(truth, known.lam, known.gamma)
 
 
 def test_trajectory_fits_recover_the_offset_of_a_plane_of_motion_off_the_side_view():
@@ -127,8 +125,7 @@ def test_a_fit_on_a_bound_is_not_put_into_the_summary_as_converged():
     # mirrored (the old sign error): no Δŷ0 ≥ 0 fits the approach, the offset ends on its
     # lower bound; pair_step copies only "converged" values into the summary
     mirrored = truth.assign(theta=-truth.theta)
-    (_, bad), _ = trajectory_fits(mirrored, known.radius1_m, known.radius2_m, known.lam,
-                                  known.gamma)
+    (_, bad), _ = trajectory_fits(mirrored, known.lam, known.gamma)
     assert not isinstance(bad, str)
     assert bad.at_bound == ("offset",) and not bad.converged
     assert fit_status(bad) == "at bound: offset"

@@ -3,7 +3,7 @@ aspect 0.9, a late and lossy top camera), as data_samples/pair_camcorder.toml, s
 
 Rendered on the fly by ``sedtrack simulate`` and tracked by ``sedtrack track``.  A
 Lambertian-shaded, blurred sphere's rim is darker than its middle, and darker still
-away from the lamp: a uniform sharp disc fitted to it is about 10 % small with its
+away from the lamp: a uniform sharp disc fitted to it is about 13 % small with its
 centre about 2 px towards the light.  The tracker sees the shading in the uniform
 fit's residual and refits shaded, blurred spheres (edgefit.fit_discs, ``shaded``).
 The pair nearly touches (gap 0.4 px), so every row carries CONTACT, which marks a
