@@ -46,14 +46,14 @@ REPORTS := tests.benchmarks.hydrodynamics_report tests.benchmarks.contact_report
 bench: $(VENV)/.installed-bench
 	$(PY) -m pytest -q tests/benchmarks --benchmark-only --benchmark-enable
 	for m in $(REPORTS); do $(PY) -m $$m reports || exit 1; done
-	$(PY) -m sedtrack.accuracy reports
+	$(PY) -m sedtrack.reporting.accuracy reports
 
 figures: $(VENV)/.installed-base
-	$(PY) -m sedtrack.figures reports
-	$(PY) -m sedtrack.figures_encounter reports
+	$(PY) -m sedtrack.reporting.paper_figures reports
+	$(PY) -m sedtrack.reporting.encounter_figures reports
 
 samples: $(VENV)/.installed-base
-	$(PY) -m sedtrack.samples data_samples
+	$(PY) -m sedtrack.scenes.samples data_samples
 
 # The collocation oracle's table for the transverse tests (~17 min, ~3.5 GB of memory).
 oracle: $(VENV)/.installed-base
@@ -61,7 +61,7 @@ oracle: $(VENV)/.installed-base
 
 # Joins the sections that `make bench` wrote into reports/accuracy_vs_time.md.
 accuracy: $(VENV)/.installed-base
-	$(PY) -m sedtrack.accuracy reports
+	$(PY) -m sedtrack.reporting.accuracy reports
 
 lint: $(VENV)/.installed-test
 	$(BIN)/ruff check model sedtrack tests

@@ -5,14 +5,14 @@ heavy sphere, forces by 6πμa1u1⁰; angles are radians.  This package never im
 :mod:`sedtrack` and reads or writes no files.
 """
 
-from model.hydrodynamics import (  # re-exports: two-sphere hydrodynamics (issue 2)
+from .hydrodynamics import (  # re-exports: two-sphere hydrodynamics (issue 2)
     MobilityFunctions,
     NearContactConstants,
     mobility_functions,
     near_contact_constants,
     relative_mobility,
 )
-from model.hydrodynamics.fast import FastMobility, fast_mobility
+from .hydrodynamics.fast import FastMobility, fast_mobility
 
 __all__ = [
     "FastMobility",

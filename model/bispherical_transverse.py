@@ -57,7 +57,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from model.bispherical_axisymmetric import check_finite_above
+from .bispherical_axisymmetric import check_finite_above
 
 #: The ten independent transverse resistance functions (Y21C = Y12C by reciprocity).
 TRANSVERSE_NAMES = ("Y11A", "Y12A", "Y22A", "Y11B", "Y12B", "Y21B", "Y22B",

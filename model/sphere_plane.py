@@ -18,7 +18,7 @@ Contents
       f = (4/3) sinh α Σ_{n≥1} n(n+1)/((2n−1)(2n+3))
             · [(2 sinh((2n+1)α) + (2n+1) sinh 2α) / (4 sinh²((n+½)α) − (2n+1)² sinh²α) − 1],
 
-  summed with the cancellation-free terms of :mod:`model.bispherical_axisymmetric`.
+  summed with the cancellation-free terms of :mod:`sedtrack.model.bispherical_axisymmetric`.
   :func:`normal_mobility` is 1/f.
 * :func:`normal_lubrication` — the small-gap form of Cox & Brenner (1967),
   f ≈ a/δ + (1/5) ln(a/δ) + 0.971; the tests extract the constant from Brenner's series
@@ -43,8 +43,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from model.bispherical_axisymmetric import RTOL, bispherical_sums
-from model.bispherical_axisymmetric import alpha_from_gap as _alpha
+from .bispherical_axisymmetric import RTOL, bispherical_sums
+from .bispherical_axisymmetric import alpha_from_gap as _alpha
 
 #: Cox & Brenner (1967): constant of the small-gap expansion of Brenner's factor,
 #: f = a/δ + (1/5) ln(a/δ) + LUBRICATION_CONSTANT + O(δ ln δ).

@@ -12,7 +12,7 @@ and the force on each is F = 6πμaU·λ_SJ with (Stimson & Jeffery 1926; Happel
                         · [1 − (4 sinh²((n+½)α) − (2n+1)² sinh²α)
                                / (2 sinh((2n+1)α) + (2n+1) sinh 2α)],
 
-summed by :mod:`model.bispherical_axisymmetric`.  Equal forces on equal spheres give
+summed by :mod:`sedtrack.model.bispherical_axisymmetric`.  Equal forces on equal spheres give
 equal velocities, so in the Jeffrey & Onishi (1984) normalisation of the paper's eqs.
 (2.2)–(2.3)
 
@@ -34,7 +34,7 @@ import math
 
 import numpy as np
 
-from model.bispherical_axisymmetric import (
+from .bispherical_axisymmetric import (
     RTOL,
     alpha_from_gap,
     bispherical_sums,

@@ -2,7 +2,7 @@
 
 import pytest
 
-from sedtrack.accuracy import assemble
+from sedtrack.reporting.accuracy import assemble
 
 
 def test_sections_in_order_unknown_last(tmp_path):

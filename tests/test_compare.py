@@ -12,18 +12,12 @@ import pandas as pd
 import pytest
 
 from sedtrack.cli import main
-from sedtrack.commands.simulate import truth_table
-from sedtrack.compare import (
-    REPORT_FILE,
-    contact_time,
-    load_inputs,
-    overlap,
-    residual_table,
-    write_compare_report,
-)
-from sedtrack.io import write_csv, write_json
-from sedtrack.scene import scene_from_dict
-from sedtrack.tracking.flags import Quality
+from sedtrack.scenes.simulate import truth_table
+from sedtrack.files.names import COMPARE_REPORT
+from sedtrack.reporting.compare import contact_time, load_inputs, overlap, residual_table, write_compare_report
+from sedtrack.files.io import write_csv, write_json
+from sedtrack.scenes.scene import scene_from_dict
+from sedtrack.files.quality import Quality
 
 SAMPLES = Path(__file__).resolve().parents[1] / "data_samples"
 SAMPLE = SAMPLES / "pair_contact"
@@ -98,7 +92,7 @@ def test_a_simulation_of_the_scene_matches_and_a_wrong_one_does_not(tracked, tmp
 
 
 def test_the_default_report_sits_beside_the_pair_table_and_is_never_overwritten(tracked):
-    default = tracked / REPORT_FILE
+    default = tracked / COMPARE_REPORT
     try:
         assert main(["compare", str(tracked), str(SAMPLE / "truth.csv")]) == 0
         assert default.is_file()
@@ -143,7 +137,7 @@ def test_help_teaches(capsys):
 
 def fits_json(outdir: Path, status: str = "converged", xi_S: float = 0.012,
               drop: str | None = None, **values) -> None:
-    """A fits.json as `sedtrack run` writes it (sedtrack.steps), with fit (b)'s values
+    """A fits.json as `sedtrack run` writes it (sedtrack.pipeline.steps), with fit (b)'s values
     (data_samples/fit.toml's [contact] and contact_xi), the estimate ``drop`` left out."""
     est = {"beta0_deg": 0.0, "mu_f": 0.15, "xi_L": 0.06, "theta0_deg": 10.0, "c1_deg": 0.0,
            "c2_deg": 0.0, **values}

@@ -3,7 +3,7 @@
 import pandas as pd
 import pytest
 
-from sedtrack import io
+from sedtrack.files import io
 
 
 def test_failed_write_leaves_old_file(tmp_path):

@@ -6,8 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sedtrack.pair_report import truth_error, write_pair_report
-from sedtrack.schema import PAIR
+from sedtrack.reporting.pair import truth_error, write_pair_report
+from sedtrack.files.schema import PAIR
 from tests.test_report import parse
 
 
@@ -74,9 +74,9 @@ def test_plane_off_the_side_view_spoils_rotations_not_centres():
 def test_fit_tables_show_angles_in_degrees_and_reasons_for_fits_not_made(tmp_path):
     import lmfit
 
-    from sedtrack.contact_fits import Skipped
-    from sedtrack.fitting import fit
-    from sedtrack.pair_report import estimates_table
+    from sedtrack.fits.records import Skipped
+    from sedtrack.fits.engine import fit
+    from sedtrack.fits.records import estimates_table
 
     # a straight line in a radian-valued parameter named as an angle of the rotation fit
     x = np.linspace(0, 1, 20)

@@ -11,8 +11,8 @@ import pandas as pd
 import pytest
 from matplotlib.figure import Figure
 
-from sedtrack import io
-from sedtrack.report import Report, format_cell, versions
+from sedtrack.files import io
+from sedtrack.reporting.html import Report, format_cell, versions
 
 HOSTILE = '<script>alert("x")</script>&'
 #: Elements HTML defines as empty: they have no end tag.

@@ -3,7 +3,7 @@
 import pandas as pd
 import pytest
 
-from sedtrack.schema import PAIR, TRACKS
+from sedtrack.files.schema import PAIR, TRACKS
 
 
 def test_empty_tables_validate():

@@ -4,7 +4,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sedtrack.theta_bins import figure, outside_edges, points_by_theta, xi_by_theta
+from sedtrack.reporting.fit_figures import binned_figure
+from sedtrack.fits.theta_bins import outside_edges, points_by_theta, xi_by_theta
 
 
 def run(theta_deg, xi, quality=None):
@@ -58,8 +59,8 @@ def test_one_point_per_run_bins_as_the_tables_do():
 def test_the_figure_draws_the_model_band_when_given():
     table = points_by_theta(pd.DataFrame({"theta_deg": [33.0, 37.0], "xi": [0.02, 0.03]}))
     band = pd.DataFrame({"theta_deg": [20.0, 90.0], "mean": [0.02, 0.03], "sd": [0.01, 0.01]})
-    assert len(figure(table).axes[0].collections) == 1  # the error bars only
-    ax = figure(table, band).axes[0]
+    assert len(binned_figure(table).axes[0].collections) == 1  # the error bars only
+    ax = binned_figure(table, band).axes[0]
     assert len(ax.collections) == 2 and len(ax.get_legend().texts) == 3
 
 

@@ -7,10 +7,10 @@ returns an :class:`Interaction` with the path and the events.  Derivations, the
 closures and the misprints of the paper are in ``model/README.md``.
 """
 
-from model.contact.coefficients import Coefficients, k_coefficients
-from model.contact.params import CLOSURES, ContactParams, RangeError
-from model.contact.simulate import Interaction, simulate
-from model.contact.stages import Solution, solve
+from .coefficients import Coefficients, k_coefficients
+from .params import CLOSURES, ContactParams, RangeError
+from .simulate import Interaction, simulate
+from .stages import Solution, solve
 
 __all__ = [
     "CLOSURES",

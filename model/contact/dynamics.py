@@ -18,9 +18,9 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from model.contact.hydro import Hydro
-from model.contact.params import ContactParams
-from model.contact.stages import MODES, Solution, solve
+from .hydro import Hydro
+from .params import ContactParams
+from .stages import MODES, Solution, solve
 
 THETA, BETA, LOGXI, PHI1, PHI2 = range(5)
 

@@ -61,7 +61,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from model.contact.dynamics import BETA, LOGXI, THETA, Dynamics, Segment
+from .dynamics import BETA, LOGXI, THETA, Dynamics, Segment
 
 #: Relative shift of a guard that starts at zero (see module docstring).
 TOL = 1e-10
@@ -95,7 +95,7 @@ def guards(dyn: Dynamics, seg: Segment, y0: np.ndarray,
            theta_end: float = math.pi / 2) -> list[Guard]:
     """The exits of ``seg``, each ready for ``solve_ivp`` and armed against y0.
 
-    ``theta_end`` is that of :func:`model.contact.simulate`; past π/2 the run also ends
+    ``theta_end`` is that of :func:`sedtrack.model.contact.simulate`; past π/2 the run also ends
     when free at the roughness envelope (module docstring).
     """
     p = dyn.params

@@ -4,7 +4,7 @@ One :class:`Hydro` per parameter set evaluates, at a gap ξ (s = 2 + ξ), everyt
 stage solves need.  The mobility functions come from a *provider*: any object with
 ``mobility_functions(lam, s)`` (returning the seventeen functions of eqs. 2.2–2.5 as
 attributes) and ``near_contact_constants(lam, gamma)`` (with attribute ``L1``); the
-default is :mod:`model.hydrodynamics`.  Tests inject others.
+default is :mod:`sedtrack.model.hydrodynamics`.  Tests inject others.
 
 Radial force balance (eqs. 2.18–2.19, 2.31–2.32).  With f_r the contact force on
 sphere 2 along e_r, the relative radial velocity is −(1−λ²γ)L cosθ + G f_r, and the
@@ -19,20 +19,19 @@ q = 2λβ/(κ_q(1+λ)²ξ): eq. (2.32) for κ_q = 1, the squeeze "as printed".  
 −2 (1−λ²γ)(L/ξ) cosθ/(1+λ) (eq. 2.12).
 
 Hot loops need the functions at a new gap on every right-hand-side call; with the
-default provider they come from its fast path (:func:`model.hydrodynamics.fast.fast_mobility`,
+default provider they come from its fast path (:func:`sedtrack.model.hydrodynamics.fast.fast_mobility`,
 per-λ interpolants agreeing with the reference to 1e-8), with any other provider from
 its ``mobility_functions`` directly.
 """
 
 from __future__ import annotations
 
-import importlib
 from dataclasses import dataclass
 from functools import lru_cache
 from types import SimpleNamespace
 
-from model.contact.coefficients import MOBILITY_FIELDS, Coefficients, k_coefficients
-from model.contact.params import ContactParams
+from .coefficients import MOBILITY_FIELDS, Coefficients, k_coefficients
+from .params import ContactParams
 
 #: Evaluations kept per Hydro (gaps on the fixed-gap stages repeat exactly).
 CACHE_SIZE = 4096
@@ -74,14 +73,16 @@ class Hydro:
     params : ContactParams
     provider : object, optional
         Supplies ``mobility_functions`` and ``near_contact_constants``; default
-        :mod:`model.hydrodynamics` with its fast path.
+        :mod:`sedtrack.model.hydrodynamics` with its fast path.
     """
 
     def __init__(self, params: ContactParams, provider: object | None = None) -> None:
         lam, gamma = params.lam, params.gamma
         if provider is None:
-            provider = importlib.import_module("model.hydrodynamics")
-            fast = importlib.import_module("model.hydrodynamics.fast").fast_mobility(lam)
+            from .. import hydrodynamics as provider
+            from ..hydrodynamics.fast import fast_mobility
+
+            fast = fast_mobility(lam)
             self.mobility = lambda xi: SimpleNamespace(
                 **dict(zip(MOBILITY_FIELDS, fast.scalar(2.0 + xi), strict=True)))
         else:

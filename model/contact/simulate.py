@@ -16,10 +16,10 @@ import pandas as pd
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from model.contact.dynamics import BETA, LOGXI, THETA, Dynamics, Segment
-from model.contact.events import GEOMETRIC, guards, pressing, transition, violated
-from model.contact.hydro import Hydro
-from model.contact.params import ContactParams, RangeError
+from .dynamics import BETA, LOGXI, THETA, Dynamics, Segment
+from .events import GEOMETRIC, guards, pressing, transition, violated
+from .hydro import Hydro
+from .params import ContactParams, RangeError
 
 PATH_COLUMNS = ("T", "theta", "beta1", "xi", "omega", "omega1", "omega2", "phi1", "phi2",
                 "stage", "mode", "f_n", "f_t", "f_n_A", "f_n_B")
@@ -86,7 +86,7 @@ def _initial(dyn: Dynamics, theta0: float, beta0: float,
     """The first segment (the IC rule of model.md) and the initial state.
 
     The tallest candidate bump (two tied: both, C2L, else either alone) is the start
-    only if it presses (:func:`model.contact.events.pressing`); if every candidate
+    only if it presses (:func:`sedtrack.model.contact.events.pressing`); if every candidate
     would pull, the pair starts free (NC) at that bump's gap, as when such a bump is
     met from NC (events.py): IC → NC, and no contact row with f_n < 0.
     """
@@ -189,7 +189,7 @@ def simulate(params: ContactParams, theta0: float, beta0: float = 0.0, *,
         Refuse to continue past this many events (a bounded number is part of being
         physically sensible).
     provider : object, optional
-        Source of the mobility functions (default :mod:`model.hydrodynamics`).
+        Source of the mobility functions (default :mod:`sedtrack.model.hydrodynamics`).
     """
     if not 0.0 <= float(theta0) < math.pi / 2:
         raise RangeError("theta0", theta0, 0.0, math.pi / 2, low_open=False, high_open=True,
@@ -288,7 +288,7 @@ def _missed_exit(exits, taken, sol, t0: float, t_stop: float) -> tuple | None:
     None.  Guards located at ``t_stop`` itself are ties, left to :func:`_first_exit`.
 
     A guard that crosses twice and back within one step is not past its crossing at
-    ``t_stop``.  The geometric guards (:data:`~model.contact.events.GEOMETRIC`: no
+    ``t_stop``.  The geometric guards (:data:`~sedtrack.model.contact.events.GEOMETRIC`: no
     stage solve) are therefore also checked at every point of that grid, except those
     armed at zero (the exit just taken, grazing: a dip of more than their TOL shift right
     after it, e.g. the free gap under the receding bump just after LC, is not a new

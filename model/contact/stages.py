@@ -41,7 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from model.contact.hydro import Local
+from .hydro import Local
 
 W1, W2, W, FT, B, FN = range(6)
 

@@ -3,7 +3,7 @@
 The heavy sphere 1 starts far above the light sphere 2 with horizontal offset
 Δŷ0 = 2Δy0/(a1 + a2) (``offset``).  Free motion (2.12)–(2.15) (:mod:`.free`) brings the
 gap down to the bump envelope (ξL, or ξS without large bumps); there the contact model
-(:func:`model.contact.simulate`, started without contact at that gap, with the nearest
+(:func:`sedtrack.model.contact.simulate`, started without contact at that gap, with the nearest
 large bump at ``beta0``) takes over with the closure's own near-contact forms and runs
 through the contact stages past θ = π/2 until contact is over for good: free, past π/2,
 with the gap back at the bump envelope (``simulate(..., theta_end=π)``);
@@ -22,10 +22,10 @@ import numpy as np
 import pandas as pd
 from scipy.integrate import cumulative_trapezoid
 
-from model.contact import ContactParams, simulate
-from model.contact.simulate import EVENT_COLUMNS
-from model.encounter import free
-from model.encounter.lab_frame import contact_velocities, lab_velocity
+from ..contact import ContactParams, simulate
+from ..contact.simulate import EVENT_COLUMNS
+from . import free
+from .lab_frame import contact_velocities, lab_velocity
 
 PATH_COLUMNS = ("T", "dx", "dz", "xi", "theta", "beta1", "stage", "mode", "x1", "z1", "x2",
                 "z2", "phi1", "phi2")

@@ -11,7 +11,7 @@ the cell containing U counts with the fraction of it below U when its node θ0 �
 not at all: ξ(θ) does not exist before first contact), and the normalisation
 ΦL sin²θ/2 of eq. (5.1) becomes the sum of the weights used (exact for the weight; the
 truncation error is at most half a u-cell).  Interactions start at first
-contact (:func:`model.contact.simulate`) and ξ(θ) is read off the path by linear
+contact (:func:`sedtrack.model.contact.simulate`) and ξ(θ) is read off the path by linear
 interpolation in θ.
 
 Any ``concurrent.futures.Executor`` may carry the work: one task per θ0 node (all its
@@ -26,8 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from model.contact import ContactParams, simulate
-from model.encounter.fast_ensemble import BLOCKS, fast_block
+from ..contact import ContactParams, simulate
+from .fast_ensemble import BLOCKS, fast_block
 
 #: Solver tolerances of the reference path (those of the contact model's defaults).
 REFERENCE = {"rtol": 1e-8, "atol": 1e-11}
@@ -89,7 +89,7 @@ def separation_at(path, theta0: float, theta: np.ndarray) -> np.ndarray:
 
 def interaction(params: ContactParams, theta0: float, beta0: float, rtol: float,
                 atol: float, record: bool = False):
-    """One first contact (:func:`model.contact.simulate`); a failure names its angles.
+    """One first contact (:func:`sedtrack.model.contact.simulate`); a failure names its angles.
 
     Only ξ(θ) is read, so by default the path is the contact model's ``record=False``
     one (``T, theta, xi`` at the same output points, bit-identical to the full path's).
@@ -189,9 +189,9 @@ def sample_separations(params: ContactParams, theta, n_theta0: int = 32, n_beta0
     """Run the (θ0, β0) ensemble; ``theta0`` overrides the nodes (fixed-θ0 averages).
 
     ``method="fast"`` integrates the interactions together
-    (:mod:`model.encounter.fast_ensemble`, :data:`~model.encounter.fast_ensemble.BLOCKS`
+    (:mod:`sedtrack.model.encounter.fast_ensemble`, :data:`~sedtrack.model.encounter.fast_ensemble.BLOCKS`
     tasks of θ0 rows; ``rtol``, ``atol`` do not apply); ``"reference"`` runs one
-    :func:`model.contact.simulate` per interaction (one task per θ0 node).
+    :func:`sedtrack.model.contact.simulate` per interaction (one task per θ0 node).
     """
     if method not in METHODS:
         raise ValueError(f"method = {method!r}; allowed: {', '.join(METHODS)}")
@@ -241,7 +241,7 @@ def average_separation(params: ContactParams, theta, n_theta0: int = 32, n_beta0
         Tolerances of every interaction (:data:`REFERENCE` by default, :data:`FAST`).
     method : {"reference", "fast"}
         One ``simulate`` per interaction, or all integrated together
-        (:mod:`model.encounter.fast_ensemble`; needs small bumps; tolerances do not apply).
+        (:mod:`sedtrack.model.encounter.fast_ensemble`; needs small bumps; tolerances do not apply).
     """
     return sample_separations(params, theta, n_theta0, n_beta0, executor, rtol, atol,
                               method=method)

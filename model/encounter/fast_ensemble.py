@@ -1,8 +1,8 @@
 """Fast path of the (5.1) ensemble: many interactions integrated together, in θ.
 
-Three facts of the contact model (:mod:`model.contact`) make it possible.
+Three facts of the contact model (:mod:`sedtrack.model.contact`) make it possible.
 
-1. *Homogeneity.*  Every stage solve (:func:`model.contact.stages.solve`) is
+1. *Homogeneity.*  Every stage solve (:func:`sedtrack.model.contact.stages.solve`) is
    A z = sinθ c_s + cosθ c_c, with A, c_s, c_c fixed by the contact angles and the gap
    alone, so z = (ω̂1, ω̂2, ω̂, f_t, b, f_n) = sinθ U(x) + cosθ V(x) (eqs. 2.27–2.29 with
    2.32/2.34 or 2.48), where x is the one number that fixes a segment's gap and contact
@@ -17,10 +17,10 @@ Three facts of the contact model (:mod:`model.contact`) make it possible.
 
 All interactions then advance together: classical RK4 steps in θ of at most
 :data:`STEP`, vectorised over the interactions that share a segment and exit list;
-exits are the guards of :func:`model.contact.events.guards` (same kinds, directions,
+exits are the guards of :func:`sedtrack.model.contact.events.guards` (same kinds, directions,
 scales and arming shift), evaluated on arrays and located by regula falsi on the step's
-cubic Hermite interpolant.  At the start (:func:`model.contact.simulate._initial`) and
-at every exit the reference takes over: :func:`model.contact.events.transition` on the
+cubic Hermite interpolant.  At the start (:func:`sedtrack.model.contact.simulate._initial`) and
+at every exit the reference takes over: :func:`sedtrack.model.contact.events.transition` on the
 reference stage solve says where the exit leads, and the next segment's guards are
 armed on exact values, so the stage logic and its knife-edge mode choices (a step of
 1e-9 rad past a roll/slip threshold) are the reference's; the tables only carry the
@@ -37,12 +37,12 @@ from functools import lru_cache
 
 import numpy as np
 
-from model.contact.dynamics import BETA, LOGXI, THETA, Dynamics, Segment
-from model.contact.events import TOL, transition
-from model.contact.hydro import Hydro
-from model.contact.params import ContactParams
-from model.contact.simulate import MAX_INSTANT, _initial
-from model.contact.stages import MODES, Solution
+from ..contact.dynamics import BETA, LOGXI, THETA, Dynamics, Segment
+from ..contact.events import TOL, transition
+from ..contact.hydro import Hydro
+from ..contact.params import ContactParams
+from ..contact.simulate import MAX_INSTANT, _initial
+from ..contact.stages import MODES, Solution
 
 #: Table nodes per segment kind (linear interpolation; see the accuracy test).
 N_NODES = 1001
@@ -176,9 +176,9 @@ def gap(seg: Segment, params: ContactParams, x):
 
 @dataclass(frozen=True)
 class Exit:
-    """One guard of :func:`model.contact.events.guards` in array form.
+    """One guard of :func:`sedtrack.model.contact.events.guards` in array form.
 
-    ``kind, bump, sign`` are what :func:`model.contact.events.transition` reads;
+    ``kind, bump, sign`` are what :func:`sedtrack.model.contact.events.transition` reads;
     ``quantity`` names the guarded function (a key of :func:`derived`, ``"cone"``:
     μf f_n + factor·f_t, ``"angle"``: angle of bump ``at`` plus ``offset``, ``"logxi"``:
     ln ξ + offset, ``"touch"``: ξ − profile of bump ``at``; else factor·quantity).
@@ -299,7 +299,7 @@ class Batch:
         events.mode_ahead, far below table error) has it, and a guard that starts at
         zero is not crossed again by table error.  A guard
         within TOL of its scale of zero is shifted as in
-        :func:`model.contact.events.guards`.
+        :func:`sedtrack.model.contact.events.guards`.
         """
         for _ in range(MAX_INSTANT + 1):
             x = float(coordinate(seg, self.params.phi_L, y[BETA], y[LOGXI]))
@@ -475,8 +475,8 @@ def fast_rows(params: ContactParams, theta0: np.ndarray, betas: np.ndarray,
     """ξ(θ; β0, θ0) for every θ0 × β0 pair, shape (len(theta0), len(betas), len(theta)).
 
     Also the stage sequences (event labels without S, R; like
-    :meth:`model.contact.Interaction.stage_sequence`), in the same (θ0, β0) order.
-    NaN for θ < θ0.  One task of :func:`model.encounter.ensemble.sample_separations`.
+    :meth:`sedtrack.model.contact.Interaction.stage_sequence`), in the same (θ0, β0) order.
+    NaN for θ < θ0.  One task of :func:`sedtrack.model.encounter.ensemble.sample_separations`.
     """
     theta = np.asarray(theta, dtype=float)
     order = np.argsort(theta)

@@ -4,7 +4,7 @@ State y = (u, θ, φ1, φ2, x2, z2): u = ln ξ (ξ = s − 2; ln ξ keeps the ex
 approach near contact resolved, eq. 2.12 with L = L1ξ + …), θ the angle of the line of
 centres from gravity, φi = ∫ω̂i dT and (x2, z2) the lab position of the light sphere
 over a1.  With r̂ = (1+λ)s/2 the centre distance over a1 and the velocities of
-:func:`model.encounter.lab_frame.pair_velocities`,
+:func:`sedtrack.model.encounter.lab_frame.pair_velocities`,
 
     ds/dT = 2(û2r − û1r)/(1+λ) = −2(1−λ²γ)L cosθ/(1+λ)          (2.12, 2.13)
     dθ/dT = (û1θ − û2θ)/r̂   = 2(1−λ²γ)M sinθ/((1+λ)s)          (2.14, 2.15)
@@ -26,9 +26,9 @@ import math
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from model.encounter.lab_frame import lab_velocity, pair_velocities
-from model.hydrodynamics.fast import fast_mobility
-from model.hydrodynamics.relative import combine
+from .lab_frame import lab_velocity, pair_velocities
+from ..hydrodynamics.fast import fast_mobility
+from ..hydrodynamics.relative import combine
 
 U, THETA, PHI1, PHI2, X2, Z2 = range(6)
 #: Gauss–Legendre nodes of the tail quadrature in x = 2/s (the integrand is analytic).

@@ -9,7 +9,7 @@ is the rate of increase of θ.  Velocities are in units of u1⁰, lengths in a1.
 
 Tangential velocities and rotation rates come from the mobility map of (2.2)–(2.5)
 applied to gravity (per sinθ), friction (per f_t) and the lever of the normal force
-(per b = β1 f_n/λ) (:func:`model.contact.coefficients.tangential_mobility` and
+(per b = β1 f_n/λ) (:func:`sedtrack.model.contact.coefficients.tangential_mobility` and
 ``load_vectors``): with f_t = b = 0 this is (2.8)–(2.11), otherwise (2.25)–(2.26).
 Radial velocities carry gravity only, as in (2.25)–(2.26): at contact the normal force
 moves the touching pair as one body (x11a = 2x12a/(1+λ) = x22a/λ to O(ξ)).  Their
@@ -23,13 +23,13 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from model.contact.coefficients import (
+from ..contact.coefficients import (
     MOBILITY_FIELDS,
     load_vectors,
     radial_mobility,
     tangential_mobility,
 )
-from model.hydrodynamics.fast import fast_mobility
+from ..hydrodynamics.fast import fast_mobility
 
 
 def mobility_at(lam: float, s: float) -> SimpleNamespace:

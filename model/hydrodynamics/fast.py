@@ -1,6 +1,6 @@
 """Fast path: per-λ piecewise-polynomial interpolants of all seventeen mobility functions.
 
-The reference path (:func:`model.hydrodynamics.mobility_functions`) sums ~450-term series
+The reference path (:func:`sedtrack.model.hydrodynamics.mobility_functions`) sums ~450-term series
 and inverts 4×4 matrices; hot loops instead build one :class:`FastMobility` per λ and
 evaluate all functions fused: at one s, the powers of the panel's local variable times the
 panel's coefficient matrix; at many, the points sorted by panel and each panel's run
@@ -31,15 +31,15 @@ from functools import lru_cache
 import numpy as np
 from numpy.polynomial import chebyshev
 
-from model.hydrodynamics.mobility import (
+from .mobility import (
     MOBILITY_NAMES,
     MobilityFunctions,
     mobility_functions,
     validate_lam,
     validate_s,
 )
-from model.hydrodynamics.resistance import XI_LUBRICATION
-from model.hydrodynamics.twin_multipole import DEFAULT_TERMS
+from .resistance import XI_LUBRICATION
+from .twin_multipole import DEFAULT_TERMS
 
 #: Smallest gap covered by the interpolants (below it: the reference lubrication forms).
 XI_MIN = 1e-12

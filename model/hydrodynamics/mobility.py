@@ -21,8 +21,8 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from model.hydrodynamics.resistance import resistance_functions
-from model.hydrodynamics.twin_multipole import DEFAULT_TERMS
+from .resistance import resistance_functions
+from .twin_multipole import DEFAULT_TERMS
 
 
 @dataclass(frozen=True)

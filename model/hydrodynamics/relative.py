@@ -7,7 +7,7 @@ L and M are the relative mobilities along and normal to the line of centres (2.1
 
 Near contact (2.16)–(2.17), L = L1 ξ + O(ξ² ln ξ⁻¹) and M is a ratio of quadratics in
 ln ξ⁻¹.  The constants are computed here from the near-contact resistance forms
-(:func:`model.hydrodynamics.resistance.near_contact_forms`), not typed in:
+(:func:`sedtrack.model.hydrodynamics.resistance.near_contact_forms`), not typed in:
 
 * X block.  With a1 = 1 the 2×2 resistance is 6π(σ J + A) + O(ξ ln ξ), σ = g1/ξ + g2 ln ξ⁻¹,
   J = e eᵀ, e = (−1, 1) (the singular terms of X11A, X12A, X22A are one rank-one matrix
@@ -27,14 +27,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from model.hydrodynamics.mobility import (
+from .mobility import (
     invert_resistance,
     mobility_functions,
     validate_lam,
     validate_s,
 )
-from model.hydrodynamics.resistance import RESISTANCE_NAMES, ResistanceFunctions, near_contact_forms
-from model.hydrodynamics.twin_multipole import DEFAULT_TERMS
+from .resistance import RESISTANCE_NAMES, ResistanceFunctions, near_contact_forms
+from .twin_multipole import DEFAULT_TERMS
 
 
 def validate_gamma(lam: float, gamma) -> float:

@@ -23,7 +23,7 @@ for s < ``SUBTRACT_BELOW`` (where the series converge slowly near contact); its 
 near-contact constants are taken from that sum at ξ = ``XI_LUBRICATION``.
 
 The transverse functions (Y^A, Y^B, Y^C) are taken from the exact bispherical solution
-(:mod:`model.bispherical_transverse`, tabulated per λ in :mod:`.transverse`) on
+(:mod:`sedtrack.model.bispherical_transverse`, tabulated per λ in :mod:`.transverse`) on
 ξ_lo ≤ ξ < ``XI_TOP`` = 0.1, where the series are short of 1e-8 at λ ≠ 1 (3.8e-6 at
 λ = 0.1, measured), and below ξ_lo from their near-contact forms extended to ξ³ terms and
 fitted to that solution (:data:`FORM_ORDER`).
@@ -36,9 +36,9 @@ from functools import lru_cache
 
 import numpy as np
 
-from model.bispherical_transverse import TRANSVERSE_NAMES
-from model.hydrodynamics.lubrication import amplitudes
-from model.hydrodynamics.series import (
+from ..bispherical_transverse import TRANSVERSE_NAMES
+from .lubrication import amplitudes
+from .series import (
     SUBTRACT_BELOW,
     RemainderExpansion,
     contact_value,
@@ -47,8 +47,8 @@ from model.hydrodynamics.series import (
     remainder_expansion,
     series_value,
 )
-from model.hydrodynamics.transverse import XI_TOP, transverse_table
-from model.hydrodynamics.twin_multipole import (
+from .transverse import XI_TOP, transverse_table
+from .twin_multipole import (
     DEFAULT_TERMS,
     clear_cache,
     twin_multipole_coefficients,
@@ -320,7 +320,7 @@ def resistance_functions(lam: float, s, terms: int = DEFAULT_TERMS, matched: boo
                          exact_transverse: bool = True) -> ResistanceFunctions:
     """All resistance functions at size ratio ``lam`` and separations ``s`` (array, s > 2).
 
-    Inputs are assumed validated (see :func:`model.hydrodynamics.mobility_functions`).
+    Inputs are assumed validated (see :func:`sedtrack.model.hydrodynamics.mobility_functions`).
     Per function and gap ξ = s − 2:
 
     * X^A: series (matched near-contact expansion below ξ = 22.5/K), near-contact form

@@ -2,12 +2,12 @@
 
 The ten Y functions (translation normal to the line of centres, rotation about the normal
 of the plane of motion) are solved exactly in bispherical coordinates
-(:mod:`model.bispherical_transverse`, ~0.02–0.6 s per gap).  Reference-path callers want
+(:mod:`sedtrack.model.bispherical_transverse`, ~0.02–0.6 s per gap).  Reference-path callers want
 many gaps per λ, so the exact solution is taken at ``NODES`` Chebyshev points in ln ξ on
 [ξ_lo, ``XI_TOP``] and interpolated (measured error ≤ 2.4e-11 at λ = 0.1, 10 and
 4e-15 at λ = 1, tested against direct solves); above ``XI_TOP`` the twin-multipole
 series are converged to round-off, below ξ_lo
-:func:`model.hydrodynamics.resistance.near_contact_forms` fits the lubrication form to
+:func:`sedtrack.model.hydrodynamics.resistance.near_contact_forms` fits the lubrication form to
 this table.
 
 ξ_lo is ``FLOOR_SCALE`` times the smaller radius in units of (a1 + a2)/2 (the form needs
@@ -25,7 +25,7 @@ from functools import lru_cache
 import numpy as np
 from numpy.polynomial import chebyshev
 
-from model.bispherical_transverse import TRANSVERSE_NAMES, TransverseGeometry, transverse_exact
+from ..bispherical_transverse import TRANSVERSE_NAMES, TransverseGeometry, transverse_exact
 
 #: Above this gap the series are used (measured: series and exact solution agree to
 #: ≤ 1e-13 at λ = 0.1, 1, 10 and 1e-10 at λ = 0.01, 100).

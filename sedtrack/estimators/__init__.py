@@ -15,8 +15,8 @@ fits
 workflow
     One call per estimate (flag filtering, every method), shared by the commands and the
     batch steps.
-cliutil
-    Inputs and outputs of ``sedtrack roughness`` and ``sedtrack separation``.
+results
+    An outcome printed and written (``roughness.json``, ``separation.json``).
 study
     The bias and cost study behind ``reports/accuracy/estimators.md``.
 """

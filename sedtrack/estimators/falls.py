@@ -6,11 +6,11 @@ estimators):
 
 * sphere–plane (eq. 3.1): x = δ/a, k = U0/a, m = U/U0 the normal mobility — the
   lubrication law m = x/(1 + x) of (3.1), or Brenner's (1961) exact m = 1/f
-  (:func:`model.sphere_plane.normal_mobility`);
+  (:func:`sedtrack.model.sphere_plane.normal_mobility`);
 * inverted pair (eq. 3.2): x = ξ, k = 2(1 − λ²γ)u1⁰/((1 + λ)a1) (eq. 2.12 at θ = π), m = L —
   the leading-order L = L1 ξ of (3.2) (with L1 absorbed into k), or the exact L(ξ):
-  :func:`model.hydrodynamics.relative_mobility` (for λ = 1 it is checked in the tests
-  against the equal-sphere L = x11a − x12a of :mod:`model.approaching_spheres`).
+  :func:`sedtrack.model.hydrodynamics.relative_mobility` (for λ = 1 it is checked in the tests
+  against the equal-sphere L = x11a − x12a of :mod:`sedtrack.model.approaching_spheres`).
 
 The fall is k(t − t0) = G(x) − G(x0) with G(x) = ∫ dx/m(x).  A :class:`FallLaw`
 tabulates G once on a grid in u = ln x (six-point Gauss–Legendre panels,
@@ -121,7 +121,7 @@ def plane_lubrication() -> FallLaw:
 
 
 def _brenner_mobility(h: np.ndarray) -> np.ndarray:
-    from model.sphere_plane import LUBRICATION_CONSTANT, normal_mobility
+    from sedtrack.model.sphere_plane import LUBRICATION_CONSTANT, normal_mobility
 
     h = np.asarray(h, dtype=float)
     out = np.empty_like(h)
@@ -147,12 +147,12 @@ def pair_leading_order() -> FallLaw:
 
 def exact_pair_mobility(lam: float, gamma: float):
     """(L(ξ) vectorised, source name) for the exact inverted-pair law at size ratio λ, γ."""
-    from model.hydrodynamics import relative_mobility
+    from sedtrack.model.hydrodynamics import relative_mobility
 
     def mob(xi):
         return np.asarray(relative_mobility(lam, gamma, 2.0 + np.asarray(xi)))[0]
 
-    return mob, "model.hydrodynamics.relative_mobility"
+    return mob, "sedtrack.model.hydrodynamics.relative_mobility"
 
 
 @functools.cache
@@ -212,7 +212,7 @@ class SyntheticFall:
 
 def plane_table(t, z1_m, x1_m: float = 0.0, y1_m: float = 0.0) -> pd.DataFrame:
     """A pair table (schema PAIR) for a plane fall: sphere 1 only, the rest NaN."""
-    from sedtrack.schema import PAIR
+    from sedtrack.files.schema import PAIR
 
     t = np.asarray(t, dtype=float)
     nan = np.full_like(t, np.nan)
@@ -227,7 +227,7 @@ def plane_table(t, z1_m, x1_m: float = 0.0, y1_m: float = 0.0) -> pd.DataFrame:
 
 def inverted_pair_table(t, xi, a1_m: float, a2_m: float) -> pd.DataFrame:
     """A pair table for an inverted pair along the vertical: light sphere fixed at 0."""
-    from sedtrack.schema import PAIR
+    from sedtrack.files.schema import PAIR
 
     t = np.asarray(t, dtype=float)
     xi = np.asarray(xi, dtype=float)

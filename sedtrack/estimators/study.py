@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sedtrack import io
+from sedtrack.files import io
 from sedtrack.estimators import falls, fits, tracks
 from sedtrack.estimators.formulas import (
     lubrication_bias,

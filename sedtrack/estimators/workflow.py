@@ -1,8 +1,8 @@
 """The two estimates as one call each, shared by ``sedtrack roughness``/``separation``
 and the batch steps (``sedtrack run``), so both use the same methods and defaults.
 
-Each takes a pair table (:data:`sedtrack.schema.PAIR`), keeps only the rows whose
-quality flags leave the estimated column usable (:func:`sedtrack.pair_report.usable`:
+Each takes a pair table (:data:`sedtrack.files.schema.PAIR`), keeps only the rows whose
+quality flags leave the estimated column usable (:func:`sedtrack.reporting.pair.usable`:
 no MISSING, BORDER, OCCLUDED, FIT or IDENTITY flag) and whose value is finite, and runs
 the chosen estimators on them:
 
@@ -27,6 +27,7 @@ import numpy as np
 import pandas as pd
 
 from sedtrack.estimators.formulas import Estimate
+from sedtrack.files.quality import describe, usable
 
 #: Estimators of :func:`roughness`, in the order they run.
 ROUGHNESS_METHODS = ("paper", "lubrication", "exact")
@@ -53,8 +54,6 @@ class Outcome:
 
 def usable_track(table: pd.DataFrame, col: str) -> tuple[np.ndarray, np.ndarray, int]:
     """(t, ``col``, rows dropped): the rows with usable flags and a finite value."""
-    from sedtrack.pair_report import usable
-
     keep = usable(table, col) & np.isfinite(table[col].to_numpy(dtype=float))
     return (table["t"].to_numpy()[keep], table[col].to_numpy(dtype=float)[keep],
             int(keep.size - np.count_nonzero(keep)))
@@ -74,8 +73,6 @@ def _run(jobs: Mapping[str, Callable[[], Estimate]], methods: Sequence[str],
             except ValueError as err:
                 failed[name] = str(err)
                 if rows_used == 0:
-                    from sedtrack.tracking.flags import describe
-
                     flags = describe(int(np.bitwise_or.reduce(table["quality"].to_numpy())))
                     failed[name] += (f" (no usable row: all {len(table)} dropped; flags "
                                      f"seen: {flags or 'none'})")

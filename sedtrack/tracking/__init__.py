@@ -17,13 +17,13 @@ Pipeline, one DataFrame or frozen dataclass per arrow (architecture.md):
   table (schema.PAIR); :mod:`~sedtrack.tracking.run` does a whole experiment folder
   (``sedtrack track``), :mod:`~sedtrack.tracking.overlay` the annotated video.
 
-This package imports neither :mod:`model` nor the renderer: a measurement must not
+This package imports neither :mod:`sedtrack.model` nor the renderer: a measurement must not
 lean on the model it tests, nor on the code that drew its test frames.
 
 Quality flags
 -------------
 The ``quality`` column of the tracks and pair tables is a sum of bits
-(:class:`~sedtrack.tracking.flags.Quality`); 0 means nothing to report.  A pair row
+(:class:`~sedtrack.files.quality.Quality`); 0 means nothing to report.  A pair row
 carries the bits of both spheres' side rows and the top rows it used.
 
 ====  ==========  ===========================================================
@@ -53,7 +53,7 @@ bit   name        meaning
 ====  ==========  ===========================================================
 """
 
-from sedtrack.tracking.flags import Quality, describe
+from sedtrack.files.quality import Quality, describe
 from sedtrack.tracking.locate import locate, refine
 
 __all__ = ["Quality", "describe", "locate", "refine"]

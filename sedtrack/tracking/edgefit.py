@@ -73,7 +73,7 @@ class DiscFit:
     pixel of the band, which compares fits with different pixels rejected (the
     objective of the rejection, a truncated quadratic); ``threshold`` that threshold;
     ``shade`` the (k, 3) shading vectors of a shaded fit (column, row and camera
-    components, grey levels; see :func:`model`), None for uniform discs; ``edge`` the
+    components, grey levels; see :func:`sedtrack.model`), None for uniform discs; ``edge`` the
     width of the box pixel of the last stage (the blur a shaded fit found).
     """
 
@@ -132,7 +132,7 @@ def shading_basis(px, py, p: np.ndarray, normals, rho=None):
     ``u, v`` are the normal's components along the column and row axes and ``w``
     towards the camera, ``w = sqrt(1 - rho^2 / r^2)`` (0 outside the rim); a matte
     sphere under a distant light ``l`` is ``ambient + max(l . (u, v, w), 0)`` times
-    its albedo (Lambert's law), which :func:`model` fits as ``level + max(s . (u, v,
+    its albedo (Lambert's law), which :func:`sedtrack.model` fits as ``level + max(s . (u, v,
     w), 0)`` with ``s`` the disc's shading vector.  ``rho``, optional: the pixels'
     distances from the centres (:func:`offsets`).
     """
@@ -440,7 +440,7 @@ def fit_discs(frame: np.ndarray, discs: np.ndarray, background=None, order=None,
         from the first iteration, and if the first step exceeds :data:`NEAR_LIMIT`
         refit from the start through all of :data:`STAGES` instead.
     shaded : bool
-        Fit each disc as a shaded, blurred sphere (:func:`model`'s ``shade``): a
+        Fit each disc as a shaded, blurred sphere (:func:`sedtrack.model`'s ``shade``): a
         Lambertian grey level across the disc, as a lamp beside the camera gives, seen
         through optics that blur.  A uniform sharp disc fitted to such a sphere pulls
         the rim in where it is dark (limb darkening lowers the rim's step), which makes
@@ -546,7 +546,7 @@ def _fit(frame, discs, background, order, stages, h, spacing, max_iter, tol, ban
     ``shade`` (k, 3), optional, models shaded spheres; with ``exclude`` (discs x, y, r
     whose pixels are left out) the shading vectors and the pixel width (starting at
     ``stages[0]``, one stage) are fitted too, else held; with ``free_width`` (and
-    ``shade``) the width alone is fitted (its analytic derivative, :func:`model`), the
+    ``shade``) the width alone is fitted (its analytic derivative, :func:`sedtrack.model`), the
     shading held, and the iterations stop on the discs' step alone.  Steps are damped to
     :data:`SHADE_STEP` with shading.  Returns None when ``near`` and the first step
     exceeds :data:`NEAR_LIMIT`.

@@ -1,9 +1,9 @@
-"""What tracking needs from ``experiment.toml`` (:mod:`sedtrack.experiment_file`).
+"""What tracking needs from ``experiment.toml`` (:mod:`sedtrack.files.experiment`).
 
-The file is read and validated by :func:`sedtrack.experiment_file.read_experiment` (errors name
+The file is read and validated by :func:`sedtrack.files.experiment.read_experiment` (errors name
 the file and the key); :func:`read_setup` keeps what tracking uses: the spheres'
 radii and marker kinds, and each camera's file, scale, centre, time offset, frame
-rate and field order.  :mod:`sedtrack.experiment_file` imports neither the renderer nor
+rate and field order.  :mod:`sedtrack.files.experiment` imports neither the renderer nor
 the model (tests/tracking/test_isolation.py checks that importing tracking pulls in
 neither).
 """
@@ -13,7 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from sedtrack.experiment_file import read_experiment
+from sedtrack.files.experiment import read_experiment
 from sedtrack.tracking.fuse import View
 
 

@@ -29,9 +29,9 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from sedtrack.schema import PAIR
+from sedtrack.files.schema import PAIR
 from sedtrack.tracking import crossview
-from sedtrack.tracking.flags import Quality
+from sedtrack.files.quality import Quality
 
 #: Plane of motion further than this from the side view's plane: PLANE flag (degrees).
 MAX_PLANE_DEG = 10.0

@@ -20,7 +20,7 @@ from itertools import permutations
 import numpy as np
 import pandas as pd
 
-from sedtrack.tracking.flags import Quality
+from sedtrack.files.quality import Quality
 
 #: Cost of leaving a track unmatched (a 4-sigma miss); a track is left unmatched only
 #: when fewer discs than tracks were found, since the number of spheres is known.

@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 
 from sedtrack.tracking import detect, edgefit
-from sedtrack.tracking.flags import Quality
+from sedtrack.files.quality import Quality
 
 #: Fitted radius more than this fraction away from the hint: the hint is wrong.
 RADIUS_TOLERANCE = 0.05

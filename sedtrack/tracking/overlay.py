@@ -15,8 +15,8 @@ import cv2
 import numpy as np
 import pandas as pd
 
-from sedtrack.io import atomic_path
-from sedtrack.tracking.flags import Quality, describe
+from sedtrack.files.io import atomic_path
+from sedtrack.files.quality import Quality, describe
 from sedtrack.tracking.video import read_frames
 
 SHIFT = 4  # sub-pixel drawing: coordinates in 1/16 px

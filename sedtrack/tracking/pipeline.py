@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 
 from sedtrack.tracking import detect, identity, rotation
-from sedtrack.tracking.flags import Quality
+from sedtrack.files.quality import Quality
 from sedtrack.tracking.locate import MISSING_ROW, find_discs, hints, overlapping, refine_discs
 from sedtrack.tracking.video import Frame
 

@@ -19,11 +19,11 @@ import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
-from sedtrack import io
-from sedtrack.schema import TRACKS
+from sedtrack.files import io
+from sedtrack.files.schema import TRACKS
 from sedtrack.tracking import identity
 from sedtrack.tracking.experiment import TrackedCamera, TrackingSetup, read_setup
-from sedtrack.tracking.flags import Quality, describe
+from sedtrack.files.quality import Quality, describe
 from sedtrack.tracking.fuse import View, pair_table, scale_from_radius
 from sedtrack.tracking.locate import RADIUS_TOLERANCE
 from sedtrack.tracking.overlay import write_overlay

@@ -7,7 +7,7 @@ stamps current.
 
 import sys
 
-from sedtrack.batch import run_batch
+from sedtrack.pipeline.batch import run_batch
 from tests.batch.steps import echo_step
 
 if __name__ == "__main__":

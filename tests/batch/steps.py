@@ -17,10 +17,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from sedtrack.batch import PAIR_TABLE
-from sedtrack.io import write_csv
-from sedtrack.report import EXPERIMENT_REPORT, Report
-from sedtrack.schema import PAIR
+from sedtrack.files.names import PAIR_TABLE
+from sedtrack.files.io import write_csv
+from sedtrack.files.names import EXPERIMENT_REPORT
+from sedtrack.reporting.html import Report
+from sedtrack.files.schema import PAIR
 
 
 def _log(settings, folder: Path) -> None:
@@ -89,7 +90,7 @@ PHI_NOISE_DEG = 0.12
 def write_experiment_folder(folder: Path, kind: str, data: str) -> Path:
     """An experiment folder of ``kind`` whose data file the steps read: two spheres
     (γ = 0.02, λ = 1), or the heavy one alone for a sphere-plane fall (``plane``)."""
-    from sedtrack.experiment_file import (
+    from sedtrack.files.experiment import (
         SCHEMA_VERSION,
         Experiment,
         ExperimentCamera,
@@ -113,8 +114,8 @@ def contact_pair_table(theta0_deg: float, beta0_deg: float, seed: int) -> pd.Dat
     """A pair table of one contact from the model (:data:`CONTACT`), φ with noise."""
     import math
 
-    from model.contact.params import ContactParams
-    from model.contact.simulate import simulate
+    from sedtrack.model.contact.params import ContactParams
+    from sedtrack.model.contact.simulate import simulate
 
     p = ContactParams(xi_L=CONTACT["xi_L"], xi_S=CONTACT["xi_S"],
                       phi_L=math.radians(CONTACT["phi_L_deg"]), gamma=0.02, lam=1.0,
@@ -136,8 +137,8 @@ def contact_pair_table(theta0_deg: float, beta0_deg: float, seed: int) -> pd.Dat
 
 def contact_pair_step(folder: Path, outdir: Path, settings) -> dict:
     """The real pair step on a model contact (``data.txt``: θ0 β0 in degrees, seed)
-    instead of a tracked one: :func:`sedtrack.steps.pair_analysis`."""
-    from sedtrack import steps
+    instead of a tracked one: :func:`sedtrack.pipeline.steps.pair_analysis`."""
+    from sedtrack.pipeline import steps
 
     theta0, beta0, seed = (folder / "data.txt").read_text().split()
     pair = contact_pair_table(float(theta0), float(beta0), int(seed))
@@ -151,7 +152,7 @@ def inverted_pair_table(theta_deg: float, xi0: float) -> pd.DataFrame:
     import math
 
     from sedtrack.estimators import falls
-    from sedtrack.units import PairScales
+    from sedtrack.files.units import PairScales
 
     scales = PairScales(RADIUS_M, RADIUS_M, RHO_HEAVY, RHO_LIGHT, RHO_FLUID, MU_PA_S)
     law = falls.pair_exact(1.0, scales.gamma)
@@ -163,8 +164,8 @@ def inverted_pair_table(theta_deg: float, xi0: float) -> pd.DataFrame:
 
 def inverted_table_step(folder: Path, outdir: Path, settings) -> dict:
     """The real inverted-pair step on a synthetic fall (``data.txt``: θ in degrees, ξ0)
-    instead of a tracked one: :func:`sedtrack.steps.inverted_pair_analysis`."""
-    from sedtrack import steps
+    instead of a tracked one: :func:`sedtrack.pipeline.steps.inverted_pair_analysis`."""
+    from sedtrack.pipeline import steps
 
     theta, xi0 = (float(v) for v in (folder / "data.txt").read_text().split())
     table = inverted_pair_table(theta, xi0)

@@ -14,10 +14,11 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from sedtrack import batch
-from sedtrack.batch import default_steps, run_batch, scheduler_executor
+from sedtrack.files import names
+from sedtrack.pipeline import batch
+from sedtrack.pipeline.batch import default_steps, run_batch, scheduler_executor
 from sedtrack.cli import main
-from sedtrack.experiment_file import KINDS
+from sedtrack.files.experiment import KINDS
 from tests.batch.steps import echo_step, pair_table_step, write_experiment_folder
 
 REPO = Path(__file__).resolve().parents[2]
@@ -48,10 +49,10 @@ def test_outputs_summary_and_second_run_skips(root, tmp_path):
     assert calls(log) == ["a", "b", "c"]
     back = pd.read_csv(out / "c" / "result.csv")
     assert back["twice"].tolist() == [8.0, 10.0, 12.0]
-    table = pd.read_csv(out / batch.BATCH_SUMMARY_CSV)
+    table = pd.read_csv(out / names.BATCH_SUMMARY_CSV)
     assert table["folder"].tolist() == ["a", "b", "c"]
     assert table.loc[table.folder == "c", "total"].item() == 15.0
-    assert (out / batch.BATCH_REPORT).exists()
+    assert (out / names.BATCH_REPORT).exists()
 
     second = run(root, out, log)
     assert [m.status for m in second.members] == ["current"] * 3
@@ -85,7 +86,7 @@ def test_default_outputs_inside_each_folder_and_inputs_untouched(root, tmp_path)
     first = run(root, None, log)
     assert not first.failed
     assert (root / "a" / "sedtrack" / "result.csv").exists()
-    assert (root / "sedtrack" / batch.BATCH_SUMMARY_CSV).exists()
+    assert (root / "sedtrack" / names.BATCH_SUMMARY_CSV).exists()
     assert all(p.read_bytes() == b for p, b in before.items())
     # the outputs inside a folder are not its inputs: the rerun is current
     assert [m.status for m in run(root, None, log).members] == ["current"] * 3
@@ -108,7 +109,7 @@ def test_one_failure_does_not_stop_the_others(root, tmp_path, monkeypatch, capsy
     assert not (out / "d").exists()  # a failed step leaves no output folder ...
     assert not (out / ".d.partial").exists()  # ... nor its staging folder
     assert res.batch.ok and res.batch.summary["failed"] == 3
-    page = (out / batch.BATCH_REPORT).read_text()
+    page = (out / names.BATCH_REPORT).read_text()
     assert "deliberate failure in d" in page and "no step for kind &#x27;plane&#x27; yet" in page
 
     # the command itself: the table names every failure and the exit status is 1
@@ -133,7 +134,7 @@ def test_batch_report_bins_the_pair_tables_by_theta(root, tmp_path):
     out = tmp_path / "out"
     res = run_batch(root, out, steps={"pair": pair_table_step}, jobs=1)
     assert not res.failed
-    page = (out / batch.BATCH_REPORT).read_text()
+    page = (out / names.BATCH_REPORT).read_text()
     assert "Tracked ξ against θ over the pair runs" in page
     assert page.count("data:image/png;base64,") == 1
     # no fit settings: fit (c) is skipped, and the report says why
@@ -182,7 +183,7 @@ def test_killed_run_restarts_without_corruption_or_redoing(root, tmp_path):
     # a finished, whole and stamped; b was killed mid-step and shows nothing half-written
     assert sorted(p.name for p in out.iterdir() if not p.name.startswith(".")) == ["a"]
     assert sorted(p.name for p in (out / "a").iterdir()) == sorted(
-        ["result.csv", "report.html", batch.SUMMARY_FILE, batch.STAMP_FILE])
+        ["result.csv", "report.html", names.SUMMARY_FILE, names.STAMP_FILE])
     assert pd.read_csv(out / "a" / "result.csv")["twice"].tolist() == [2.0, 4.0]
 
     hold.unlink()
@@ -191,8 +192,8 @@ def test_killed_run_restarts_without_corruption_or_redoing(root, tmp_path):
     assert {m.name: m.status for m in res.members} == {"a": "current", "b": "ran", "c": "ran"}
     assert calls(log) == ["a", "b", "b", "c"]  # a is not redone
     assert sorted(p.name for p in out.iterdir()) == sorted(
-        ["a", "b", "c", batch.BATCH_REPORT, batch.BATCH_SUMMARY_CSV, batch.BATCH_SUMMARY_JSON,
-         batch.BATCH_STAMP]
+        ["a", "b", "c", names.BATCH_REPORT, names.BATCH_SUMMARY_CSV, names.BATCH_SUMMARY_JSON,
+         names.BATCH_STAMP]
     )  # the killed step's staging folder is gone
     assert pd.read_csv(out / "b" / "result.csv")["twice"].tolist() == [6.0]
 
@@ -205,7 +206,7 @@ def comparable(tree: Path) -> dict[str, str]:
             continue
         text = p.read_text().replace(str(tree), "OUT")
         text = re.sub(r'<span id="generated">[^<]*</span>', "", text)  # the time of the run
-        if p.name == batch.BATCH_SUMMARY_CSV:
+        if p.name == names.BATCH_SUMMARY_CSV:
             text = pd.read_csv(p).drop(columns=["seconds"]).to_csv(index=False)
         files[p.relative_to(tree).as_posix()] = text
     return files

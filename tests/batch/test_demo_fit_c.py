@@ -11,8 +11,10 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
-from sedtrack.batch import BATCH_REPORT, run_batch
-from sedtrack.fit_settings import FIT_FILE, find_fit_settings
+from sedtrack.files.names import BATCH_REPORT
+from sedtrack.pipeline.batch import run_batch
+from sedtrack.files.names import FIT_FILE
+from sedtrack.fits.settings import find_fit_settings
 
 SAMPLES = Path(__file__).resolve().parents[2] / "data_samples"
 RUNS = ("inverted_theta32", "inverted_theta38", "inverted_theta52", "inverted_theta58",

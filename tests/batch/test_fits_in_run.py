@@ -3,7 +3,7 @@ as the direct calls.
 
 Tracking is replaced by the steps of :mod:`tests.batch.steps` that write a pair table
 from the contact model (fit b) or an exact inverted-pair fall (fit c) and then run the
-real analysis (:func:`sedtrack.steps.pair_analysis`, :func:`~sedtrack.steps.
+real analysis (:func:`sedtrack.pipeline.steps.pair_analysis`, :func:`~sedtrack.pipeline.steps.
 inverted_pair_analysis`); tracking on video is tested in test_steps.py.
 """
 
@@ -17,23 +17,17 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sedtrack import contact_fits, theta_bins
-from sedtrack.batch import BATCH_REPORT, run_batch
+from sedtrack.fits import contact_fits, theta_bins
+from sedtrack.files.names import BATCH_REPORT
+from sedtrack.pipeline.batch import run_batch
 from sedtrack.cli import main
-from sedtrack.estimators import cliutil
-from sedtrack.fit_settings import (
-    FIT_FILE,
-    UNMATCHED,
-    ModelFitSettings,
-    RotationSettings,
-    SeparationSettings,
-    find_fit_settings,
-    read_fit_settings,
-)
-from sedtrack.report import EXPERIMENT_REPORT
-from sedtrack.schema import PAIR
-from sedtrack.separation_fit import SeparationModel, fit_separations
-from sedtrack.tracking.flags import Quality
+from sedtrack.files.experiment import known_values
+from sedtrack.files.names import FIT_FILE
+from sedtrack.fits.settings import UNMATCHED, ModelFitSettings, RotationSettings, SeparationSettings, find_fit_settings, read_fit_settings
+from sedtrack.files.names import EXPERIMENT_REPORT
+from sedtrack.files.schema import PAIR
+from sedtrack.fits.separations import SeparationModel, fit_separations
+from sedtrack.files.quality import Quality
 from tests.batch.steps import (
     CONTACT,
     contact_pair_step,
@@ -167,7 +161,7 @@ def test_fit_b_inside_run_is_the_direct_call_and_recovers_the_contact(tmp_path):
     outdir = Path(member.outdir)
     # the direct call on the pair table the step wrote gives the step's numbers exactly
     pair = PAIR.validate(pd.read_csv(outdir / "pair.csv"))
-    known = cliutil.known_values(root / "contact")  # γ as experiment.toml's densities give it
+    known = known_values(root / "contact")  # γ as experiment.toml's densities give it
     direct, theta0, _ = contact_fits.rotation_fit(pair, fit.contact, fit.rotations, known.lam,
                                                   known.gamma)
     assert s["theta0 (deg)"] == math.degrees(theta0) == pytest.approx(55.0)

@@ -17,9 +17,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sedtrack.batch import PAIR_TABLE, run_batch
-from sedtrack.report import EXPERIMENT_REPORT
-from sedtrack.schema import PAIR
+from sedtrack.files.names import PAIR_TABLE
+from sedtrack.pipeline.batch import run_batch
+from sedtrack.files.names import EXPERIMENT_REPORT
+from sedtrack.files.schema import PAIR
 from tests.test_report import parse
 
 SAMPLES = Path(__file__).resolve().parents[2] / "data_samples"
@@ -67,7 +68,7 @@ def test_pair_step_tracks_and_reports_the_clean_sample(tmp_path):
 
 
 def test_trajectory_fits_read_a_pair_table_in_metres():
-    from sedtrack.steps import trajectory_fits
+    from sedtrack.pipeline.steps import trajectory_fits
     from tests.fitting.trajectory_scenes import FIGURE13
 
     dx, dz, xi, theta = FIGURE13.data(seed=1)
@@ -88,17 +89,17 @@ def test_trajectory_fits_read_a_pair_table_in_metres():
 
 
 def pair_encounter_fits():
-    from sedtrack.estimators import cliutil
-    from sedtrack.steps import trajectory_fits
+    from sedtrack.files.experiment import known_values
+    from sedtrack.pipeline.steps import trajectory_fits
 
     folder = SAMPLES / "pair_encounter"
-    known = cliutil.known_values(folder)
+    known = known_values(folder)
     truth = PAIR.validate(pd.read_csv(folder / "truth.csv"))  # the pipeline's conventions
     return truth, known, trajectory_fits(truth, known.lam, known.gamma)
 
 
 def test_trajectory_fits_recover_the_offset_of_a_plane_of_motion_off_the_side_view():
-    from sedtrack.trajectory_fit import relative_position
+    from sedtrack.fits.trajectory import relative_position
 
     truth, known, ((_, off), (_, sep)) = pair_encounter_fits()
     # the sample's scene: Δŷ0 = 0.5, plane of motion at azimuth ψ = 20°, the model's x along
@@ -119,7 +120,7 @@ def test_trajectory_fits_recover_the_offset_of_a_plane_of_motion_off_the_side_vi
 
 
 def test_a_fit_on_a_bound_is_not_put_into_the_summary_as_converged():
-    from sedtrack.steps import fit_status, trajectory_fits
+    from sedtrack.pipeline.steps import fit_status, trajectory_fits
 
     truth, known, ((_, off), _) = pair_encounter_fits()
     assert fit_status(off) == "converged"
@@ -161,11 +162,11 @@ def test_separation_command_and_step_agree_on_a_synthetic_pair_table(tmp_path, c
     # D3 for the inverted pair: the step on a pair table already in place (tracking
     # replaced by a no-op), with a MISSING row and a FIT-flagged wild row that both paths
     # must drop
-    from sedtrack import steps
+    from sedtrack.pipeline import steps
     from sedtrack.cli import main
     from sedtrack.estimators import falls
-    from sedtrack.experiment_file import ExperimentSphere, write_experiment
-    from sedtrack.tracking.flags import Quality
+    from sedtrack.files.experiment import ExperimentSphere, write_experiment
+    from sedtrack.files.quality import Quality
     from tests.estimators.conftest import (
         GAMMA,
         PX_M,

@@ -21,8 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from model.contact import ContactParams, simulate
-from model.encounter.ensemble import FAST, REFERENCE, beta0_nodes, interaction_row, theta0_nodes
+from sedtrack.model.contact import ContactParams, simulate
+from sedtrack.model.encounter.ensemble import FAST, REFERENCE, beta0_nodes, interaction_row, theta0_nodes
 
 D = math.radians
 FIG4 = dict(xi_L=0.06, xi_S=0.012, phi_L=D(45), gamma=0.02, lam=1.0, mu_f=0.15)

@@ -25,8 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
-from model.contact import ContactParams
-from model.encounter.ensemble import FAST, REFERENCE, average_separation
+from sedtrack.model.contact import ContactParams
+from sedtrack.model.encounter.ensemble import FAST, REFERENCE, average_separation
 
 FIG15 = dict(xi_L=0.036, xi_S=0.0057, phi_L=math.radians(29), gamma=0.02, lam=1.0,
              mu_f=0.25, closure="paper")

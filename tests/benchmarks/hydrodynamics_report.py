@@ -31,8 +31,8 @@ from pathlib import Path
 
 import numpy as np
 
-from model import approaching_spheres, sphere_plane, stimson_jeffery
-from model.bispherical_transverse import (
+from sedtrack.model import approaching_spheres, sphere_plane, stimson_jeffery
+from sedtrack.model.bispherical_transverse import (
     TERMS_FACTOR,
     TERMS_MIN,
     TRANSVERSE_NAMES,
@@ -41,15 +41,15 @@ from model.bispherical_transverse import (
     transverse_exact,
     transverse_resistance_matrix,
 )
-from model.hydrodynamics import (
+from sedtrack.model.hydrodynamics import (
     MOBILITY_NAMES,
     mobility_functions,
     near_contact_constants,
     relative_mobility,
 )
-from model.hydrodynamics.fast import build_fast_mobility
-from model.hydrodynamics.mobility import invert_resistance, pair_mobility_blocks
-from model.hydrodynamics.resistance import (
+from sedtrack.model.hydrodynamics.fast import build_fast_mobility
+from sedtrack.model.hydrodynamics.mobility import invert_resistance, pair_mobility_blocks
+from sedtrack.model.hydrodynamics.resistance import (
     FORM_ORDER,
     FORM_WINDOW,
     XI_LUBRICATION,
@@ -57,15 +57,15 @@ from model.hydrodynamics.resistance import (
     near_contact_forms,
     resistance_functions,
 )
-from model.hydrodynamics.series import MATCH_WINDOW
-from model.hydrodynamics.transverse import (
+from sedtrack.model.hydrodynamics.series import MATCH_WINDOW
+from sedtrack.model.hydrodynamics.transverse import (
     FLOOR_SCALE,
     MAX_TERMS,
     NODES,
     XI_TOP,
     transverse_table,
 )
-from model.hydrodynamics.twin_multipole import DEFAULT_TERMS, twin_multipole_coefficients
+from sedtrack.model.hydrodynamics.twin_multipole import DEFAULT_TERMS, twin_multipole_coefficients
 
 HARD_BAND = 2.0 + np.array([1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2, 0.1])
 TERMS = (150, 300, 450, 600)
@@ -255,8 +255,8 @@ def terms_study() -> list[str]:
 
 def _axial_series_errors(lam: float) -> tuple[float, float]:
     """X^C from its series (plain and matched) against the exact bispherical sum."""
-    from model.hydrodynamics.resistance import AXIAL_NAMES, _table, axial_rotation_exact
-    from model.hydrodynamics.series import match_weight, remainder_expansion, series_value
+    from sedtrack.model.hydrodynamics.resistance import AXIAL_NAMES, _table, axial_rotation_exact
+    from sedtrack.model.hydrodynamics.series import match_weight, remainder_expansion, series_value
 
     xi = HARD_BAND - 2.0
     coeffs = twin_multipole_coefficients(lam)
@@ -462,7 +462,7 @@ def baseline() -> float:
 
 _SINGLE_THREAD_PROBE = """
 import timeit, numpy as np
-from model.hydrodynamics.fast import build_fast_mobility
+from sedtrack.model.hydrodynamics.fast import build_fast_mobility
 s = np.linspace(2.0001, 6.0, 10_000)
 poly = np.linspace(-1.0, 1.0, 19)
 fm = build_fast_mobility(1.0)
@@ -873,8 +873,8 @@ def hand_over_rows() -> list[str]:
 def _matched_hand_over(lam: float) -> tuple[float, float]:
     """Largest misfit of the matched expansion on its window, and its slope jump at ξ_m,
     over the X^A series (relative to the remainder's size on the window)."""
-    from model.hydrodynamics.resistance import _table
-    from model.hydrodynamics.series import power_sum, remainder_coefficients, remainder_expansion
+    from sedtrack.model.hydrodynamics.resistance import _table
+    from sedtrack.model.hydrodynamics.series import power_sum, remainder_coefficients, remainder_expansion
 
     coeffs = twin_multipole_coefficients(lam)
     xi_m = MATCH_WINDOW[0] / coeffs.terms

@@ -18,8 +18,8 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from sedtrack.render import Camera, Disc, render_frame, scene_discs
-from sedtrack.scene import scene_from_dict
+from sedtrack.scenes.render import Camera, Disc, render_frame, scene_discs
+from sedtrack.scenes.scene import scene_from_dict
 
 A = 3.18e-3
 N_FRAMES = 30

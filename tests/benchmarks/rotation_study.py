@@ -2,7 +2,7 @@
 
 Shared by tests/benchmarks/test_rotation_fit_study.py and test_rotation_profile_study.py:
 each repeat fits with the covariance intervals (``profiled=()``) and then profiles the
-parameters asked for with :func:`sedtrack.rotation_fit.profile_interval` (what
+parameters asked for with :func:`sedtrack.fits.rotations.profile_interval` (what
 ``fit_rotations`` does for β0 by default), so both intervals of one repeat come from
 the same fit.  The fits assume independent errors (``errors="white"``, as the scenes'
 noise is); the AR(1) error model is studied in test_rotation_ar1_study.py.
@@ -16,9 +16,9 @@ from dataclasses import replace
 
 import numpy as np
 
-from model.contact.simulate import simulate
-from sedtrack.fitting import ONE_SIGMA
-from sedtrack.rotation_fit import RotationResidual, fit_rotations, profile_interval
+from sedtrack.model.contact.simulate import simulate
+from sedtrack.fits.engine import ONE_SIGMA
+from sedtrack.fits.rotations import RotationResidual, fit_rotations, profile_interval
 from tests.benchmarks import coverage_table
 
 REPEATS = 40

@@ -7,7 +7,7 @@ same run, is written to ``reports/accuracy/contact.md`` by
 
 import pytest
 
-from model.encounter.ensemble import FAST
+from sedtrack.model.encounter.ensemble import FAST
 from tests.benchmarks.contact_report import encounter, ensemble
 
 

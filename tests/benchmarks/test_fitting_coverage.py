@@ -13,8 +13,8 @@ import platform
 import time
 from pathlib import Path
 
-from sedtrack.fitting import ONE_SIGMA
-from sedtrack.io import write_text
+from sedtrack.fits.engine import ONE_SIGMA
+from sedtrack.files.io import write_text
 from tests.benchmarks.coverage_table import clopper_pearson
 from tests.fitting.toys import WEAK, covariance_coverage, profile_coverage
 

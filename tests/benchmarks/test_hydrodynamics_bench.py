@@ -12,10 +12,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from model.hydrodynamics import mobility_functions
-from model.hydrodynamics.fast import build_fast_mobility, fast_mobility
-from model.hydrodynamics.resistance import clear_caches
-from model.hydrodynamics.twin_multipole import twin_multipole_coefficients
+from sedtrack.model.hydrodynamics import mobility_functions
+from sedtrack.model.hydrodynamics.fast import build_fast_mobility, fast_mobility
+from sedtrack.model.hydrodynamics.resistance import clear_caches
+from sedtrack.model.hydrodynamics.twin_multipole import twin_multipole_coefficients
 
 S_MANY = np.linspace(2.0001, 6.0, 10_000)
 #: The same points in random order: the evaluation sorts them by panel first.

@@ -6,7 +6,7 @@ angle errors, ρ = 0.7, marginal 0.12°; tests/fitting/rotation_scenes.py) is ge
 40 times with seeds 0–39 and fitted with θ0 known.  Each repeat gives, from one white
 fit: its independent-error covariance intervals and β0's profile interval ("before",
 what ``fit_rotations(errors="white")`` reports), then the AR(1) refit
-(sedtrack.rotation_fit.ar1_rotations, what ``fit_rotations`` does by default) with its
+(sedtrack.fits.rotations.ar1_rotations, what ``fit_rotations`` does by default) with its
 covariance intervals and β0's profile interval on the prewhitened residual ("after",
 the intervals ``fit_rotations`` reports).  Then the same with independent errors
 (FIGURE14, covariance intervals only, to keep ``make bench`` short) ->
@@ -21,9 +21,9 @@ from pathlib import Path
 
 import numpy as np
 
-from sedtrack.fitting import WHITE_Z
-from sedtrack.io import write_text
-from sedtrack.rotation_fit import RotationResidual, ar1_rotations, fit_rotations, profile_interval
+from sedtrack.fits.engine import WHITE_Z
+from sedtrack.files.io import write_text
+from sedtrack.fits.rotations import RotationResidual, ar1_rotations, fit_rotations, profile_interval
 from tests.benchmarks import coverage_table, rotation_study
 from tests.benchmarks.rotation_study import REPEATS, SHOWN, STARTS
 from tests.fitting.rotation_scenes import FIGURE14, FIGURE14_AR1
@@ -104,7 +104,7 @@ def write_study(scene, rows: list[dict], title: str, path: Path) -> None:
         "Before: the independent-error fit (coarse scan, 2 local fits), its covariance "
         "intervals" + (" and β0's profile interval" if sec.size == 4 else "") + ".  After: "
         "the same fit refitted with AR(1) errors along each sphere's angles, prewhitened "
-        "(sedtrack.rotation_fit.ar1_rotations, ρ per sphere from the first fit's "
+        "(sedtrack.fits.rotations.ar1_rotations, ρ per sphere from the first fit's "
         "residuals), its covariance intervals" + (" and β0's profile interval (the one "
         "`fit_rotations` reports)" if sec.size == 4 else "") + ".", "",
         f"{len(rows)} repeats, {failed} did not converge, {sum(r['warned'] for r in rows)} "

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from sedtrack.io import write_text
+from sedtrack.files.io import write_text
 from tests.benchmarks import coverage_table, rotation_study
 from tests.fitting.rotation_scenes import FIGURE14
 
@@ -29,7 +29,7 @@ def test_rotation_fit_study(benchmark):
         rotation_study.describe(FIGURE14), "",
         "The fit: a coarse scan of β0 (12 points over one period ΦL) × ξL (5 multiples of "
         "ξS) with the offsets c1, c2 solved exactly, then local Levenberg–Marquardt fits "
-        "from its 2 best distinct points (sedtrack.rotation_fit.scan_starts), then the "
+        "from its 2 best distinct points (sedtrack.fits.rotations.scan_starts), then the "
         "profile likelihood of β0 (profile_interval).", "",
     ]
     lines += rotation_study.section("Generated with the fit's closure (paper)", FIGURE14, own)

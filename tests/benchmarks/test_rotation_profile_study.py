@@ -18,8 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from sedtrack.io import write_text
-from sedtrack.rotation_fit import model_rotations
+from sedtrack.files.io import write_text
+from sedtrack.fits.rotations import model_rotations
 from tests.benchmarks import coverage_table, rotation_study
 from tests.fitting.rotation_scenes import FIGURE4
 

@@ -16,9 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-from sedtrack.fitting import ONE_SIGMA
-from sedtrack.io import write_text
-from sedtrack.separation_fit import fit_separations
+from sedtrack.fits.engine import ONE_SIGMA
+from sedtrack.files.io import write_text
+from sedtrack.fits.separations import fit_separations
 from tests.benchmarks import coverage_table
 from tests.fitting.separation_scenes import FIGURE15, START
 

@@ -14,9 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
-from sedtrack.fitting import ONE_SIGMA
-from sedtrack.io import write_text
-from sedtrack.trajectory_fit import fit_offset, fit_separation
+from sedtrack.fits.engine import ONE_SIGMA
+from sedtrack.files.io import write_text
+from sedtrack.fits.trajectory import fit_offset, fit_separation
 from tests.benchmarks import coverage_table
 from tests.fitting.trajectory_scenes import FIGURE13
 
@@ -71,7 +71,7 @@ def test_trajectory_fit_study(benchmark):
         "on Δx̂ (units (a1 + a2)/2).  Points with ξ > 0.1 only.  The fits use free motion "
         "only (no closure); the closure changes the truth's contact and so ξ90.  ξ90 of "
         "the truth: the encounter's free separation traced back to θ = π/2 (contact may "
-        "last past π/2; see sedtrack.trajectory_fit).  Nominal level "
+        "last past π/2; see sedtrack.fits.trajectory).  Nominal level "
         f"{ONE_SIGMA:.4f}.", ""]
     lines += section("Encounter made with the paper closure", *own)
     lines += section("Encounter made with the consistent closure", *other)

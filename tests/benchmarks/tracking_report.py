@@ -34,7 +34,7 @@ import cv2
 import numpy as np
 import pandas as pd
 
-from sedtrack.tracking.flags import Quality
+from sedtrack.files.quality import Quality
 from sedtrack.tracking.locate import locate
 from sedtrack.tracking.pipeline import ViewSettings, track_view
 from sedtrack.tracking.run import track_folder

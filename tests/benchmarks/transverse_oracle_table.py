@@ -3,7 +3,7 @@
     python -m tests.benchmarks.transverse_oracle_table [--lam ...] [--xi ...] [--merge]
 
 For each λ ∈ {0.1, 1, 10} and gap ξ, the ten transverse functions (and Y21C, computed
-from the other torque) from :mod:`model.transverse_collocation` at ``scale`` times its
+from the other torque) from :mod:`sedtrack.model.transverse_collocation` at ``scale`` times its
 default terms (1, or ``SCALE_BELOW`` below ξ = 1e-3, lowered further where the dense
 matrix would exceed ``MAX_UNKNOWNS``), and the achieved accuracy from a convergence
 study at that point:
@@ -17,7 +17,7 @@ geometrically; (b) checks the traction quadrature.  ``reciprocity`` is the
 largest reciprocity defect (Y12C − Y21C, Y12A − Y21A, forces due to rotation against
 torques due to translation) relative to the largest matrix entry; ``reference_rel_diff`` the
 largest relative difference from the project's reference path as it stands when the table
-is generated (:func:`model.hydrodynamics.resistance.resistance_functions`), for
+is generated (:func:`sedtrack.model.hydrodynamics.resistance.resistance_functions`), for
 information only: the table's values do not depend on it.  A markdown
 summary with timings (as ratios to a 2000 × 2000 LU measured in the same run) goes to
 stdout.
@@ -35,8 +35,8 @@ from pathlib import Path
 import numpy as np
 import scipy.linalg
 
-from model.hydrodynamics.resistance import resistance_functions
-from model.transverse_collocation import NAMES, TwoSphereGeometry, default_terms, solve_transverse
+from sedtrack.model.hydrodynamics.resistance import resistance_functions
+from sedtrack.model.transverse_collocation import NAMES, TwoSphereGeometry, default_terms, solve_transverse
 
 OUT = Path(__file__).resolve().parents[1] / "hydrodynamics" / "data" / "transverse_oracle.csv"
 LAMBDAS = (0.1, 1.0, 10.0)

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from model import approaching_spheres as ap
+from sedtrack.model import approaching_spheres as ap
 
 
 def test_lubrication_limit_and_log_coefficient():

@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from model import sphere_plane as sp
-from model.bispherical_axisymmetric import bispherical_sums
+from sedtrack.model import sphere_plane as sp
+from sedtrack.model.bispherical_axisymmetric import bispherical_sums
 
 
 @pytest.mark.parametrize("gap", [1e-4, 1e-2, 0.5, 5.0])

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from model import stimson_jeffery as sj
+from sedtrack.model import stimson_jeffery as sj
 
 S_GRID = [2.0001, 2.001, 2.01, 2.1, 2.5, 3.0, 5.0, 10.0]
 

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from model.contact import ContactParams
+from sedtrack.model.contact import ContactParams
 
 D = math.radians
 

@@ -12,7 +12,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from model.contact.coefficients import MOBILITY_FIELDS
+from sedtrack.model.contact.coefficients import MOBILITY_FIELDS
 
 
 def random_mobility(rng: np.random.Generator) -> SimpleNamespace:

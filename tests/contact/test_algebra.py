@@ -16,9 +16,9 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from model.contact.coefficients import k_coefficients, tangential_mobility
-from model.contact.hydro import Local
-from model.contact.stages import solve
+from sedtrack.model.contact.coefficients import k_coefficients, tangential_mobility
+from sedtrack.model.contact.hydro import Local
+from sedtrack.model.contact.stages import solve
 from tests.contact import oracles
 
 RTOL = 1e-8

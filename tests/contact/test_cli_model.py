@@ -6,7 +6,7 @@ import pandas as pd
 import pytest
 
 from sedtrack.cli import main
-from sedtrack.units import G_STANDARD, PairScales
+from sedtrack.files.units import G_STANDARD, PairScales
 
 ARGS = ["model", "--xi-L", "0.06", "--xi-S", "0.012", "--phi-L", "45", "--gamma", "0.02",
         "--lam", "1", "--mu-f", "0.15", "--theta0", "10", "--beta0", "0", "--closure", "paper"]

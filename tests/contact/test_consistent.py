@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from model.contact import simulate
+from sedtrack.model.contact import simulate
 from tests.contact.helpers import FIG4, FIG6, D, assert_sensible, params
 
 CASES = [(FIG4, {}, 10, 0)] + [(FIG6, ch, t0, b0) for ch, t0, b0 in [

@@ -1,4 +1,4 @@
-"""The paper-figure plots (sedtrack.figures): event labels stay legible."""
+"""The paper-figure plots (sedtrack.reporting.paper_figures): event labels stay legible."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import matplotlib.pyplot as plt
 import pytest
 from matplotlib.text import Annotation, Text
 
-from sedtrack import figures
+from sedtrack.reporting import paper_figures as figures
 
 
 def _labels(number: int, closure: str = "paper"):

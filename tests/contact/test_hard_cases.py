@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-import model.hydrodynamics as hydrodynamics
-from model.contact import ContactParams, simulate
-from model.contact.dynamics import Dynamics, Segment
-from model.contact.hydro import Hydro
+import sedtrack.model.hydrodynamics as hydrodynamics
+from sedtrack.model.contact import ContactParams, simulate
+from sedtrack.model.contact.dynamics import Dynamics, Segment
+from sedtrack.model.contact.hydro import Hydro
 from tests.contact import oracles
 from tests.contact.helpers import FIG15, D, assert_sensible, params
 

@@ -6,10 +6,10 @@ import math
 
 import pytest
 
-from model.contact import ContactParams
-from model.contact.coefficients import MOBILITY_FIELDS
-from model.contact.hydro import Hydro
-from model.hydrodynamics import mobility_functions, near_contact_constants, relative_mobility
+from sedtrack.model.contact import ContactParams
+from sedtrack.model.contact.coefficients import MOBILITY_FIELDS
+from sedtrack.model.contact.hydro import Hydro
+from sedtrack.model.hydrodynamics import mobility_functions, near_contact_constants, relative_mobility
 
 BASE = dict(xi_L=0.06, xi_S=0.004, phi_L=math.radians(30), gamma=0.02, mu_f=0.15)
 

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from model.contact import simulate
-from model.contact.simulate import GAP_COLUMNS
+from sedtrack.model.contact import simulate
+from sedtrack.model.contact.simulate import GAP_COLUMNS
 from tests.contact.helpers import FIG4, D, assert_sensible, params
 
 FIG15 = dict(xi_L=0.036, xi_S=0.0057, phi_L=D(29), gamma=0.02, lam=1.0, mu_f=0.25)

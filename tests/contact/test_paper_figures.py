@@ -10,7 +10,7 @@ import sys
 
 import pytest
 
-from model.contact import simulate
+from sedtrack.model.contact import simulate
 from tests.contact.helpers import FIG4, FIG6, D, assert_sensible, first, params
 from tests.contact.oracles import theta_slip_small
 
@@ -94,8 +94,8 @@ def test_fig4_omega1_negative_band(fig4):
 def test_small_bump_slip_angle_is_20_degrees_and_tan_theta_s():
     """§4.1: on the small bumps alone slipping begins at about 20°, and this is the
     closed form tanθs = 2λ²(1−λ²γ)L1 μf α2/((1+λ)³α1) of model.md."""
-    from model.contact.coefficients import k_coefficients
-    from model.contact.hydro import Hydro
+    from sedtrack.model.contact.coefficients import k_coefficients
+    from sedtrack.model.contact.hydro import Hydro
     from tests.contact.oracles import alphas
 
     p = params(FIG4, xi_L=None, phi_L=None)
@@ -134,7 +134,7 @@ def test_fig6_held_slip_angle_is_corrected_2_51(mu_f):
     some 30° too early (6.5° at μf = 0.15, before CSL begins at 34°).  Event location
     is exact to the solver tolerance (rtol 1e-8): 1e-6 degree is ample.
     """
-    from model.contact.hydro import Hydro
+    from sedtrack.model.contact.hydro import Hydro
     from tests.contact.oracles import alphas, theta_slip_held
 
     result = run(mu_f=mu_f)
@@ -211,7 +211,7 @@ def test_fig12_ignoring_bumps_met_from_nc_is_not_a_reading(monkeypatch):
     but only by passing the approaching bump through the light sphere: at θ0 = 46° the
     pair lands on the small bumps (CS) where that bump's profile is ≈ 3 ξS, and figure
     9's ξS = 0.002 run (LC, then a bump met from NC: CL) loses its CL."""
-    module = sys.modules["model.contact.simulate"]
+    module = sys.modules["sedtrack.model.contact.simulate"]
     exits = module.guards
     monkeypatch.setattr(module, "guards", lambda *a, **k: [
         g for g in exits(*a, **k) if g.kind != "touch"])

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from model.contact import ContactParams, RangeError, simulate
+from sedtrack.model.contact import ContactParams, RangeError, simulate
 
 BASE = dict(xi_L=0.036, xi_S=0.008, phi_L=math.radians(30), gamma=0.02, lam=1.0, mu_f=0.15)
 

@@ -10,8 +10,8 @@ import math
 import pytest
 from scipy.integrate import quad
 
-from model.contact import ContactParams, simulate
-from model.hydrodynamics import mobility_functions, near_contact_constants
+from sedtrack.model.contact import ContactParams, simulate
+from sedtrack.model.hydrodynamics import mobility_functions, near_contact_constants
 from tests.contact import oracles
 from tests.contact.helpers import assert_sensible
 

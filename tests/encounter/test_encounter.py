@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 from scipy.integrate import cumulative_trapezoid
 
-from model.contact import ContactParams
-from model.contact.hydro import Hydro
-from model.encounter import encounter, free
-from model.encounter.lab_frame import contact_velocities, lab_velocity, pair_velocities
-from model.hydrodynamics import near_contact_constants, relative_mobility
+from sedtrack.model.contact import ContactParams
+from sedtrack.model.contact.hydro import Hydro
+from sedtrack.model.encounter import encounter, free
+from sedtrack.model.encounter.lab_frame import contact_velocities, lab_velocity, pair_velocities
+from sedtrack.model.hydrodynamics import near_contact_constants, relative_mobility
 
 FIG15 = dict(xi_L=0.036, xi_S=0.0057, phi_L=math.radians(29), gamma=0.02, lam=1.0, mu_f=0.25)
 SMOOTH = dict(xi_L=None, xi_S=None, phi_L=None, gamma=0.02, lam=1.0, mu_f=0.25)

@@ -6,8 +6,8 @@ from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 import numpy as np
 import pytest
 
-from model.contact import ContactParams, simulate
-from model.encounter.ensemble import (
+from sedtrack.model.contact import ContactParams, simulate
+from sedtrack.model.encounter.ensemble import (
     FAST,
     REFERENCE,
     average_separation,

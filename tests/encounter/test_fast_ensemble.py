@@ -11,17 +11,17 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 import pytest
 
-from model.contact import ContactParams, simulate
-from model.contact.dynamics import Dynamics, Segment
-from model.contact.hydro import Hydro
-from model.encounter.ensemble import (
+from sedtrack.model.contact import ContactParams, simulate
+from sedtrack.model.contact.dynamics import Dynamics, Segment
+from sedtrack.model.contact.hydro import Hydro
+from sedtrack.model.encounter.ensemble import (
     average_separation,
     beta0_nodes,
     sample_separations,
     separation_at,
     theta0_nodes,
 )
-from model.encounter.fast_ensemble import Tables, fast_rows
+from sedtrack.model.encounter.fast_ensemble import Tables, fast_rows
 
 FIG15 = ContactParams(xi_L=0.036, xi_S=0.0057, phi_L=math.radians(29), gamma=0.02, lam=1.0,
                       mu_f=0.25, closure="paper")

@@ -1,11 +1,11 @@
-"""SI ↔ dimensionless conversion (sedtrack.units)."""
+"""SI ↔ dimensionless conversion (sedtrack.files.units)."""
 
 import math
 
 import pandas as pd
 import pytest
 
-from sedtrack.units import PairScales
+from sedtrack.files.units import PairScales
 
 # 3 mm and 2.5 mm spheres, Delrin-like and nylon-like, in a glycerol-water mixture.
 PAIR = dict(radius1_m=3e-3, radius2_m=2.5e-3, density1_kg_m3=1400.0, density2_kg_m3=1150.0,

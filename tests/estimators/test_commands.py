@@ -6,7 +6,7 @@ import pytest
 
 from sedtrack.cli import main
 from sedtrack.estimators import falls
-from sedtrack.experiment_file import (
+from sedtrack.files.experiment import (
     SCHEMA_VERSION,
     Experiment,
     ExperimentCamera,

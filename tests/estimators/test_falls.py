@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from model import approaching_spheres, sphere_plane
+from sedtrack.model import approaching_spheres, sphere_plane
 from sedtrack.estimators import falls
 
 

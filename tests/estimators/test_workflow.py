@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from sedtrack.estimators import falls, workflow
-from sedtrack.tracking.flags import Quality
+from sedtrack.files.quality import Quality
 from tests.estimators.conftest import GAMMA, PX_M, RADIUS_M, U0_M_S, pair_track, plane_track
 
 

@@ -12,7 +12,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from sedtrack.rotation_fit import FixedContact, model_rotations
+from sedtrack.fits.settings import FixedContact
+from sedtrack.fits.rotations import model_rotations
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from sedtrack.separation_fit import SeparationModel
+from sedtrack.fits.separations import SeparationModel
 
 
 @dataclass(frozen=True)
@@ -27,7 +27,7 @@ class SeparationScene:
     se: float  # standard error of each bin's mean, SD/√runs
 
     def table(self, seed: int, model: SeparationModel | None = None) -> pd.DataFrame:
-        """Binned (θ, runs, mean ± SD) as :func:`sedtrack.theta_bins.xi_by_theta` gives."""
+        """Binned (θ, runs, mean ± SD) as :func:`sedtrack.fits.theta_bins.xi_by_theta` gives."""
         mean = (model or self.model).means(self.truth, np.radians(self.theta_mid))
         rng = np.random.default_rng(seed)
         return pd.DataFrame({"theta_mid": self.theta_mid, "runs": self.runs,

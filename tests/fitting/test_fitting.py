@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from sedtrack.fitting import ONE_SIGMA, FitSettings, fit, multistart, profile, wrap
+from sedtrack.fits.engine import ONE_SIGMA, FitSettings, fit, multistart, profile, wrap
 from tests.fitting.toys import (
     TRUTH,
     covariance_coverage,

@@ -12,12 +12,14 @@ from pathlib import Path
 
 import pytest
 
-from sedtrack import contact_fits
+from sedtrack.fits import contact_fits
+from sedtrack.fits.records import fit_record
 from sedtrack.cli import main
-from sedtrack.estimators import cliutil
-from sedtrack.fit_settings import read_fit_settings
-from sedtrack.fitting import wrap
-from sedtrack.rotation_fit import fit_rotations
+from sedtrack.files.experiment import known_values
+from sedtrack.files.schema import load_pair
+from sedtrack.fits.settings import read_fit_settings
+from sedtrack.fits.engine import wrap
+from sedtrack.fits.rotations import fit_rotations
 from tests.fitting.rotation_scenes import FIGURE14, FIGURE14_AR1
 
 SAMPLES = Path(__file__).resolve().parents[2] / "data_samples"
@@ -56,9 +58,9 @@ def pair_contact_fit(tmp_path_factory):
     """Fit (b) as `sedtrack run` makes it on data_samples/pair_contact, tracked here."""
     out = tmp_path_factory.mktemp("tracked")
     assert main(["track", str(SAMPLES / "pair_contact"), "-o", str(out)]) == 0
-    pair = cliutil.load_pair(out / "pair_contact" / "pair.csv")
+    pair = load_pair(out / "pair_contact" / "pair.csv")
     fit = read_fit_settings(SAMPLES / "fit.toml")
-    known = cliutil.known_values(SAMPLES / "pair_contact")
+    known = known_values(SAMPLES / "pair_contact")
     res, _, _ = contact_fits.rotation_fit(pair, fit.contact, fit.rotations, known.lam,
                                           known.gamma)
     return res
@@ -90,6 +92,6 @@ def test_pair_contact_estimates_lie_within_three_half_widths_of_the_truth(pair_c
     # (τ_int 20–35 over lag windows of 20–60 frames against truth.csv; AR(1) reads 12).
     assert pair_contact_fit.converged
     assert half_widths_off(pair_contact_fit, name) <= 3.0
-    record = json.loads(json.dumps(contact_fits.fit_record(pair_contact_fit), allow_nan=False))
+    record = json.loads(json.dumps(fit_record(pair_contact_fit), allow_nan=False))
     seg = record["serial_correlation"]["segments"]
     assert set(seg) == {"phi1", "phi2"} and all(s["tau_int"] > 1.5 for s in seg.values())

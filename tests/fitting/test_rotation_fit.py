@@ -9,13 +9,8 @@ import lmfit
 import numpy as np
 import pytest
 
-from sedtrack.rotation_fit import (
-    FixedContact,
-    RotationResidual,
-    fit_rotations,
-    scan_grid,
-    scan_starts,
-)
+from sedtrack.fits.settings import FixedContact
+from sedtrack.fits.rotations import RotationResidual, fit_rotations, scan_grid, scan_starts
 from tests.fitting.rotation_scenes import FIGURE4, FIGURE14
 
 
@@ -131,7 +126,7 @@ def toy_params() -> lmfit.Parameters:
 def test_scan_drops_points_where_the_model_failed(monkeypatch):
     # ΦL = 24° in 12 cells: the three lowest β0 (−0.401, −0.366, −0.332 rad) fail.  Their
     # constant penalty, absorbed by the offsets, used to score χ² = 0 and take both starts
-    monkeypatch.setattr("sedtrack.rotation_fit.model_rotations", toy_rotations)
+    monkeypatch.setattr("sedtrack.fits.rotations.model_rotations", toy_rotations)
     theta = np.linspace(0.3, 1.4, 10)
     zero = np.zeros_like(theta)
     residual = RotationResidual(TOY_FIXED)
@@ -146,7 +141,7 @@ def test_scan_failing_everywhere_is_an_error(monkeypatch):
     def fails(*args):
         raise ArithmeticError("toy model: never runs")
 
-    monkeypatch.setattr("sedtrack.rotation_fit.model_rotations", fails)
+    monkeypatch.setattr("sedtrack.fits.rotations.model_rotations", fails)
     theta = np.linspace(0.3, 1.4, 10)
     with pytest.raises(ValueError, match="failed at all"):
         scan_starts(RotationResidual(TOY_FIXED), toy_params(), theta, theta, theta, 2)
@@ -175,7 +170,7 @@ def test_only_the_local_fits_failures_are_warnings(monkeypatch):
     # meet β0 < −0.3; only the start scan does: a note, not a warning.  The notes also say
     # how many starts were used: 10 asked for grow the grid to 20 β0 values, of which the
     # model runs at 14, two steps apart at most 7
-    monkeypatch.setattr("sedtrack.rotation_fit.model_rotations", toy_rotations)
+    monkeypatch.setattr("sedtrack.fits.rotations.model_rotations", toy_rotations)
     theta = np.linspace(0.3, 1.4, 12)
     noise = np.random.default_rng(1).normal(0, 1e-3, (2, theta.size))
     phi1, phi2 = 0.4 + noise[0], -0.2 + noise[1]  # offsets c1 = 0.4, c2 = −0.2

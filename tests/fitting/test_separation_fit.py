@@ -9,9 +9,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from model.encounter import sample_separations
-from sedtrack.fitting import FitSettings
-from sedtrack.separation_fit import SeparationModel, fit_separations
+from sedtrack.model.encounter import sample_separations
+from sedtrack.fits.engine import FitSettings
+from sedtrack.fits.separations import SeparationModel, fit_separations
 from tests.fitting.separation_scenes import FIGURE15, START
 
 #: A 4 × 4 ensemble: enough for checks that do not measure accuracy.

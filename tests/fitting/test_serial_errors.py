@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy import linalg, stats
 
-from sedtrack.fitting import (
+from sedtrack.fits.engine import (
     ONE_SIGMA,
     Prewhitened,
     ar1_coefficient,

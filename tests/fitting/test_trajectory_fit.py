@@ -8,7 +8,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from sedtrack.trajectory_fit import fit_offset, fit_separation
+from sedtrack.fits.trajectory import fit_offset, fit_separation
 from tests.fitting.trajectory_scenes import FIGURE13
 
 LAM, GAMMA = FIGURE13.params.lam, FIGURE13.params.gamma

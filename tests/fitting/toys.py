@@ -57,7 +57,7 @@ WEAK = {"truth": {"a": 2.0, "tau": 10.0, "phi": 1.0}, "sigma": 0.2, "n": 60, "du
 
 def covariance_coverage(repeats: int, level=None) -> dict[str, int]:
     """How many of ``repeats`` seeded covariance intervals hold the truth, per parameter."""
-    from sedtrack.fitting import FitSettings, fit
+    from sedtrack.fits.engine import FitSettings, fit
 
     settings = FitSettings() if level is None else FitSettings(level=level)
     hits = dict.fromkeys(TRUTH, 0)
@@ -76,7 +76,7 @@ def profile_coverage(repeats: int) -> dict[str, int]:
 
     Also counts the lopsided profiles (upper half-width > 1.1 × lower half-width).
     """
-    from sedtrack.fitting import fit, profile
+    from sedtrack.fits.engine import fit, profile
 
     truth = WEAK["truth"]
     out = {"profile": 0, "covariance": 0, "lopsided": 0}

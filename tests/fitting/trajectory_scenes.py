@@ -1,4 +1,4 @@
-"""Named recovery scenes for figure 13's fits, made with :func:`model.encounter.encounter`.
+"""Named recovery scenes for figure 13's fits, made with :func:`sedtrack.model.encounter.encounter`.
 
 A scene is one whole encounter sampled at evenly spaced instants (like video frames),
 with Gaussian noise on Δx̂ from a seed; the fits see (Δx̂, Δẑ, ξ, θ) only.
@@ -11,9 +11,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from model.contact import ContactParams
-from model.encounter import free
-from model.encounter.encounter import encounter
+from sedtrack.model.contact import ContactParams
+from sedtrack.model.encounter import free
+from sedtrack.model.encounter.encounter import encounter
 
 
 @dataclass(frozen=True)

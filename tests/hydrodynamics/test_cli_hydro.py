@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from model.hydrodynamics import MOBILITY_NAMES, mobility_functions, relative_mobility
+from sedtrack.model.hydrodynamics import MOBILITY_NAMES, mobility_functions, relative_mobility
 from sedtrack.cli import main
 
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from model.hydrodynamics import MOBILITY_NAMES, mobility_functions
-from model.hydrodynamics.fast import BLOCK, FAR_POWERS, XI_MIN, fast_mobility
+from sedtrack.model.hydrodynamics import MOBILITY_NAMES, mobility_functions
+from sedtrack.model.hydrodynamics.fast import BLOCK, FAR_POWERS, XI_MIN, fast_mobility
 
 
 def _reference(lam, s):

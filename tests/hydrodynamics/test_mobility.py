@@ -16,13 +16,13 @@ import numpy as np
 import pytest
 from scipy.special import zeta
 
-from model import approaching_spheres, sphere_plane, stimson_jeffery
-from model.hydrodynamics import MOBILITY_NAMES, mobility_functions
-from model.hydrodynamics.mobility import pair_mobility_blocks
-from model.hydrodynamics.resistance import near_contact_forms, resistance_functions
-from model.hydrodynamics.series import MATCH_WINDOW
-from model.hydrodynamics.transverse import transverse_table
-from model.hydrodynamics.twin_multipole import DEFAULT_TERMS
+from sedtrack.model import approaching_spheres, sphere_plane, stimson_jeffery
+from sedtrack.model.hydrodynamics import MOBILITY_NAMES, mobility_functions
+from sedtrack.model.hydrodynamics.mobility import pair_mobility_blocks
+from sedtrack.model.hydrodynamics.resistance import near_contact_forms, resistance_functions
+from sedtrack.model.hydrodynamics.series import MATCH_WINDOW
+from sedtrack.model.hydrodynamics.transverse import transverse_table
+from sedtrack.model.hydrodynamics.twin_multipole import DEFAULT_TERMS
 
 LAMS = (0.1, 1.0, 10.0)
 
@@ -258,10 +258,10 @@ def test_remainder_coefficients_decay(lam):
     ~1/m² (h3); the measured decay is ~m⁻³.  Test: max |r_m| m² over the last quarter
     of the terms is below half its value over the second quarter.
     """
-    from model.hydrodynamics.lubrication import amplitudes
-    from model.hydrodynamics.resistance import _table
-    from model.hydrodynamics.series import remainder_coefficients
-    from model.hydrodynamics.twin_multipole import twin_multipole_coefficients
+    from sedtrack.model.hydrodynamics.lubrication import amplitudes
+    from sedtrack.model.hydrodynamics.resistance import _table
+    from sedtrack.model.hydrodynamics.series import remainder_coefficients
+    from sedtrack.model.hydrodynamics.twin_multipole import twin_multipole_coefficients
 
     coeffs = twin_multipole_coefficients(lam)
     k = coeffs.terms
@@ -280,9 +280,9 @@ def test_series_hand_over_at_subtraction_switch():
 
     Tolerance 1e-12 relative on either side of the switch (round-off of ~450-term sums).
     """
-    from model.hydrodynamics.resistance import _table
-    from model.hydrodynamics.series import basis_functions, power_sum, remainder_coefficients
-    from model.hydrodynamics.twin_multipole import twin_multipole_coefficients
+    from sedtrack.model.hydrodynamics.resistance import _table
+    from sedtrack.model.hydrodynamics.series import basis_functions, power_sum, remainder_coefficients
+    from sedtrack.model.hydrodynamics.twin_multipole import twin_multipole_coefficients
 
     lam = 0.3
     coeffs = twin_multipole_coefficients(lam)

@@ -1,11 +1,11 @@
 """Near-contact accuracy of the resistance functions in the hard band 2.0001 ≤ s ≤ 2.1.
 
 X^C (rotation about the line of centres) is summed from the exact bispherical solution
-  (:func:`model.hydrodynamics.resistance.axial_rotation_exact`): it must agree with the
+  (:func:`sedtrack.model.hydrodynamics.resistance.axial_rotation_exact`): it must agree with the
   twin-multipole X^C series where that converges fast (s ≥ 2.2) and tend to the
   closed-form contact values λ³ζ(3, λ/(1+λ))/(1+λ)³ and −8λ³ζ(3)/(1+λ)⁶ (J&O 1984).
 
-The other families use the matched near-contact expansion of :mod:`model.hydrodynamics.series`
+The other families use the matched near-contact expansion of :mod:`sedtrack.model.hydrodynamics.series`
 (the remainder's lubrication structure fitted to the converged series on 22.5/K ≤ ξ ≤ 45/K).
 It is checked here against exact solutions it never saw: the X^C series run through the
 same expansion against the bispherical sum (any λ), and x11a ± x12a at λ = 1 against
@@ -22,17 +22,17 @@ import numpy as np
 import pytest
 from scipy.special import zeta
 
-from model import approaching_spheres, stimson_jeffery
-from model.hydrodynamics.lubrication import amplitudes
-from model.hydrodynamics.mobility import invert_resistance
-from model.hydrodynamics.resistance import (
+from sedtrack.model import approaching_spheres, stimson_jeffery
+from sedtrack.model.hydrodynamics.lubrication import amplitudes
+from sedtrack.model.hydrodynamics.mobility import invert_resistance
+from sedtrack.model.hydrodynamics.resistance import (
     AXIAL_NAMES,
     _table,
     axial_rotation_exact,
     near_contact_forms,
     resistance_functions,
 )
-from model.hydrodynamics.series import (
+from sedtrack.model.hydrodynamics.series import (
     MATCH_WINDOW,
     match_weight,
     power_sum,
@@ -40,7 +40,7 @@ from model.hydrodynamics.series import (
     remainder_expansion,
     series_value,
 )
-from model.hydrodynamics.twin_multipole import twin_multipole_coefficients
+from sedtrack.model.hydrodynamics.twin_multipole import twin_multipole_coefficients
 
 
 def _series(lam: float, name: str, s: np.ndarray, terms: int = 450) -> np.ndarray:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from model.hydrodynamics import mobility_functions, near_contact_constants, relative_mobility
+from sedtrack.model.hydrodynamics import mobility_functions, near_contact_constants, relative_mobility
 
 
 @pytest.mark.parametrize("gamma", (-0.5, 0.0, 0.3, 0.9, 0.999))

@@ -17,15 +17,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from model.bispherical_transverse import (
+from sedtrack.model.bispherical_transverse import (
     TRANSVERSE_NAMES,
     TransverseGeometry,
     far_field,
     transverse_exact,
     transverse_resistance_matrix,
 )
-from model.hydrodynamics.resistance import near_contact_forms, resistance_functions
-from model.hydrodynamics.transverse import XI_TOP, transverse_table
+from sedtrack.model.hydrodynamics.resistance import near_contact_forms, resistance_functions
+from sedtrack.model.hydrodynamics.transverse import XI_TOP, transverse_table
 
 
 @pytest.mark.parametrize("lam", (0.1, 1.0, 10.0))

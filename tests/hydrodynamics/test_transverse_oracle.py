@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 import scipy.special
 
-from model.hydrodynamics.resistance import resistance_functions
-from model.transverse_collocation import (
+from sedtrack.model.hydrodynamics.resistance import resistance_functions
+from sedtrack.model.transverse_collocation import (
     NAMES,
     TwoSphereGeometry,
     default_terms,

@@ -6,8 +6,8 @@ import cv2
 import numpy as np
 import pytest
 
-from sedtrack.render import Camera, effect_streams, render_frame, scene_discs
-from sedtrack.scene import Blur, Interlacing, Noise, Vignetting, scene_from_dict
+from sedtrack.scenes.render import Camera, effect_streams, render_frame, scene_discs
+from sedtrack.scenes.scene import Blur, Interlacing, Noise, Vignetting, scene_from_dict
 from tests.scenes.conftest import make
 
 ALL = [{"kind": "shading", "light": [0.3, -1.0, 1.0], "ambient": 0.3},

@@ -1,4 +1,4 @@
-"""EncounterPath: kind ``pair`` moved by ``model.encounter`` (sedtrack.motion)."""
+"""EncounterPath: kind ``pair`` moved by ``model.encounter`` (sedtrack.scenes.motion)."""
 
 import math
 import re
@@ -7,11 +7,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from model.contact import ContactParams
-from model.encounter import encounter
-from sedtrack.commands.simulate import simulate, truth_table
-from sedtrack.motion import _smooth_pieces, piecewise_cubic
-from sedtrack.scene import scene_from_dict
+from sedtrack.model.contact import ContactParams
+from sedtrack.model.encounter import encounter
+from sedtrack.scenes.simulate import simulate, truth_table
+from sedtrack.scenes.motion import _smooth_pieces, piecewise_cubic
+from sedtrack.scenes.scene import scene_from_dict
 from tests.scenes.conftest import A, make
 
 MU = 0.05  # Pa s: a1/u1⁰ ≈ 6.9 ms, so a whole encounter at start s = 20 lasts ≈ 0.34 s

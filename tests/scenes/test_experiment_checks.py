@@ -5,8 +5,8 @@ from dataclasses import replace
 
 import pytest
 
-from sedtrack.experiment_file import read_experiment, write_experiment
-from sedtrack.scene import experiment_from_scene, scene_from_dict
+from sedtrack.files.experiment import read_experiment, write_experiment
+from sedtrack.scenes.scene import experiment_from_scene, scene_from_dict
 from tests.scenes.conftest import make
 
 

@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from sedtrack.render import render_frame, scene_discs
-from sedtrack.scene import scene_from_dict
+from sedtrack.scenes.render import render_frame, scene_discs
+from sedtrack.scenes.scene import scene_from_dict
 from tests.scenes.conftest import A, make
 
 

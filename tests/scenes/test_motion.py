@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from sedtrack.commands.simulate import truth_table
-from sedtrack.motion import (
+from sedtrack.scenes.simulate import truth_table
+from sedtrack.scenes.motion import (
     PlaneFall,
     PrescribedPath,
     effective_time,
@@ -15,7 +15,7 @@ from sedtrack.motion import (
     pair_mobility,
     plane_mobility,
 )
-from sedtrack.scene import scene_from_dict
+from sedtrack.scenes.scene import scene_from_dict
 from tests.scenes.conftest import A, make
 
 
@@ -157,7 +157,7 @@ def _contact_doc():
 
 
 def test_contact_path_follows_the_contact_model():
-    from model.contact import simulate
+    from sedtrack.model.contact import simulate
 
     scene = scene_from_dict(_contact_doc())
     params = scene.contact_params()

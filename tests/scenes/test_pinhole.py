@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from sedtrack.experiment_file import read_experiment
-from sedtrack.render import Disc, PinholeSphere, render_frame, scene_discs
-from sedtrack.scene import scene_from_dict
+from sedtrack.files.experiment import read_experiment
+from sedtrack.scenes.render import Disc, PinholeSphere, render_frame, scene_discs
+from sedtrack.scenes.scene import scene_from_dict
 from tests.scenes.conftest import make
 
 
@@ -76,7 +76,7 @@ def test_pinhole_scene_and_its_experiment_file(tmp_path):
     # 5 cm away the tangent cone is wider: the images are larger
     assert (near - 20).sum() > (plain - 20).sum() * (1 + 1e-3)
 
-    from sedtrack.commands.simulate import simulate
+    from sedtrack.scenes.simulate import simulate
 
     doc = make(duration_s=0.05)
     doc["cameras"]["side"]["pinhole_distance_m"] = 0.05

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from sedtrack.render import Camera, Disc, Surface, disc_coverage, render_frame
+from sedtrack.scenes.render import Camera, Disc, Surface, disc_coverage, render_frame
 
 
 def _moments(frame, background=0.0):

@@ -1,9 +1,9 @@
-"""`python -m sedtrack.samples` regenerates the sample folders from their scene files."""
+"""`python -m sedtrack.scenes.samples` regenerates the sample folders from their scene files."""
 
 import pytest
 import tomli_w
 
-from sedtrack import samples
+from sedtrack.scenes import samples
 from tests.scenes.conftest import make
 
 

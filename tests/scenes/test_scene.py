@@ -4,11 +4,11 @@ import math
 
 import pytest
 
-from sedtrack.experiment_file import experiment_toml, read_experiment, write_experiment
-from sedtrack.motion import InvertedPairFall, PlaneFall
-from sedtrack.render import scene_background
-from sedtrack.scene import experiment_from_scene, read_scene, scene_from_dict
-from sedtrack.units import G_STANDARD
+from sedtrack.files.experiment import experiment_toml, read_experiment, write_experiment
+from sedtrack.scenes.motion import InvertedPairFall, PlaneFall
+from sedtrack.scenes.render import scene_background
+from sedtrack.scenes.scene import experiment_from_scene, read_scene, scene_from_dict
+from sedtrack.files.units import G_STANDARD
 from tests.scenes.conftest import A, make
 
 
@@ -230,10 +230,10 @@ def test_plane_band_has_an_exact_edge():
 @pytest.mark.parametrize(("module", "forbidden"), [
     # sedtrack.tracking reads experiment.toml with read_experiment (architecture.md:
     # tracking imports neither model nor the renderer), nor the scene machinery
-    ("sedtrack.experiment_file", ("model", "cv2", "scipy", "sedtrack.render",
-                                  "sedtrack.motion", "sedtrack.scene")),
+    ("sedtrack.files.experiment", ("model", "cv2", "scipy", "sedtrack.scenes.render",
+                                  "sedtrack.scenes.motion", "sedtrack.scenes.scene")),
     # the scene file's schema does not draw: the renderer is imported only to render
-    ("sedtrack.scene", ("model", "cv2", "sedtrack.render")),
+    ("sedtrack.scenes.scene", ("model", "cv2", "sedtrack.scenes.render")),
 ])
 def test_what_reading_a_file_imports(module, forbidden):
     import subprocess

@@ -7,11 +7,11 @@ import pytest
 import tomli_w
 
 from sedtrack.cli import main
-from sedtrack.commands.simulate import simulate
-from sedtrack.experiment_file import read_experiment
-from sedtrack.render import render_frame, scene_background, scene_discs
-from sedtrack.scene import scene_from_dict
-from sedtrack.schema import PAIR
+from sedtrack.scenes.simulate import simulate
+from sedtrack.files.experiment import read_experiment
+from sedtrack.scenes.render import render_frame, scene_background, scene_discs
+from sedtrack.scenes.scene import scene_from_dict
+from sedtrack.files.schema import PAIR
 from tests.scenes.conftest import make
 
 

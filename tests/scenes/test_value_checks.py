@@ -1,11 +1,11 @@
-"""The one set of value checks every validated dataclass runs (sedtrack.toml_schema)."""
+"""The one set of value checks every validated dataclass runs (sedtrack.files.toml_schema)."""
 
 import math
 
 import numpy as np
 import pytest
 
-from sedtrack.toml_schema import in_range, integer, positive
+from sedtrack.files.toml_schema import in_range, integer, positive
 
 
 def test_positive_returns_a_float_and_names_field_value_and_range():

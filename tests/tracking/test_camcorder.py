@@ -15,9 +15,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-pytest.importorskip("sedtrack.scene")
+pytest.importorskip("sedtrack.scenes.scene")
 from sedtrack.cli import main  # noqa: E402
-from sedtrack.tracking.flags import Quality  # noqa: E402
+from sedtrack.files.quality import Quality  # noqa: E402
 
 SCENE = """
 schema_version = 1

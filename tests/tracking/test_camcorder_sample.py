@@ -11,7 +11,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sedtrack.tracking.flags import Quality
+from sedtrack.files.quality import Quality
 from sedtrack.tracking.run import track_folder
 from tests.tracking.sample_truth import SAMPLE, misnamed, top_truth, true_offset
 

@@ -4,8 +4,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sedtrack.schema import PAIR
-from sedtrack.tracking.flags import Quality
+from sedtrack.files.schema import PAIR
+from sedtrack.files.quality import Quality
 from sedtrack.tracking.fuse import View, pair_table, synchronise
 
 A = 3.18e-3  # m, both radii

@@ -3,7 +3,7 @@
 import numpy as np
 import pandas as pd
 
-from sedtrack.tracking.flags import Quality
+from sedtrack.files.quality import Quality
 from sedtrack.tracking.identity import Linker, heavy_first
 from sedtrack.tracking.pipeline import ViewSettings, track_view
 from sedtrack.tracking.video import Frame

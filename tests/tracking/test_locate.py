@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 
 from sedtrack.tracking import detect, edgefit
-from sedtrack.tracking.flags import Quality
+from sedtrack.files.quality import Quality
 from sedtrack.tracking.locate import locate
 from tests.tracking.frames import Disc, disc_coverage, draw
 

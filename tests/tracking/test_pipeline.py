@@ -4,7 +4,7 @@ import cv2
 import numpy as np
 import pytest
 
-from sedtrack.tracking.flags import Quality
+from sedtrack.files.quality import Quality
 from sedtrack.tracking.identity import heavy_first
 from sedtrack.tracking.pipeline import ViewSettings, track_view
 from sedtrack.tracking.video import Frame, read_frames

@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 
 from sedtrack.cli import main
-from sedtrack.schema import PAIR, TRACKS
+from sedtrack.files.schema import PAIR, TRACKS
 from tests.tracking.frames import Disc, draw, pair_sequence
 
 SCALE = 9000.0  # px/m: radius 30 px for a = 3.333 mm

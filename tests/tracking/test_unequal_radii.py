@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sedtrack.tracking.flags import Quality
+from sedtrack.files.quality import Quality
 from sedtrack.tracking.fuse import View
 from sedtrack.tracking.locate import locate
 from sedtrack.tracking.run import _calibrated, _radius_check

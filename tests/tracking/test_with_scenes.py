@@ -12,9 +12,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-scene = pytest.importorskip("sedtrack.scene")
+scene = pytest.importorskip("sedtrack.scenes.scene")
 from sedtrack.cli import main  # noqa: E402
-from sedtrack.experiment_file import read_experiment  # noqa: E402
+from sedtrack.files.experiment import read_experiment  # noqa: E402
 from sedtrack.tracking.experiment import read_setup  # noqa: E402
 
 SAMPLE = Path(__file__).resolve().parents[2] / "data_samples" / "pair_clean.toml"

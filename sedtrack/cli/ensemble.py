@@ -1,0 +1,167 @@
+"""``sedtrack ensemble``: ensemble-averaged separation ⟨ξ(θ)⟩, eq. (5.1), and sweeps.
+
+    sedtrack ensemble --xi-L 0.036 --xi-S 0.0057 --phi-L 29 --gamma 0.02 --lam 1 \\
+        --mu-f 0.25 --closure paper --theta 20 48 86 90 --n-theta0 32 --n-beta0 32 \\
+        -o averages.csv [--plot averages.png] [--theta0 5 10 20] [--sweep xi_S=0.0057,0.0034]
+        [--distribution 86] [--workers 2 | --scheduler tcp://HOST:PORT] [--fast]
+
+Angles are degrees here and in every table; ξ = 2δ/(a1+a2).  The CSV has one row per
+(sweep value, θ0 set, θ): ``sweep, value, theta0_deg`` ("all" for the (5.1) average,
+else the fixed θ0 averaged over β0), ``theta_deg, mean_xi, p_small`` (the weight of the
+point mass at ξS) and ``n`` (interactions averaged).  ``--distribution THETA`` also
+writes the weighted samples (ξ_i, w_i) at that θ beside the CSV.  The work runs on a
+local process pool (``--workers``), or on a Dask cluster with ``--scheduler``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+from concurrent.futures import ProcessPoolExecutor
+from contextlib import contextmanager
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from sedtrack.model.contact import CLOSURES, ContactParams
+from sedtrack.model.encounter.ensemble import REFERENCE, sample_separations
+
+#: Fields a sweep may vary (angles in degrees on the command line).
+SWEEPABLE = ("xi_L", "xi_S", "phi_L", "gamma", "lam", "mu_f")
+DEFAULT_THETA = tuple(range(5, 91, 5))
+
+
+def parse_sweep(text: str | None) -> tuple[str, list[float]]:
+    """``NAME=v1,v2,...`` → (name, values); no sweep → ("", [nan])."""
+    if text is None:
+        return "", [math.nan]
+    name, _, values = text.partition("=")
+    if name not in SWEEPABLE or not values:
+        raise ValueError(f"sweep = {text!r}; allowed: NAME=v1,v2,... with NAME one of "
+                         f"{', '.join(SWEEPABLE)}")
+    try:
+        return name, [float(v) for v in values.split(",")]
+    except ValueError:
+        raise ValueError(f"sweep = {text!r}: values must be numbers") from None
+
+
+def params_for(args: argparse.Namespace, name: str, value: float) -> ContactParams:
+    """ContactParams from the command line with one swept field replaced."""
+    fields = {k: getattr(args, k) for k in SWEEPABLE}
+    if name:
+        fields[name] = value
+    if fields["phi_L"] is not None:
+        fields["phi_L"] = math.radians(fields["phi_L"])
+    return ContactParams(**fields, closure=args.closure)
+
+
+@contextmanager
+def executor_for(args: argparse.Namespace):
+    """A Dask cluster's executor with ``--scheduler``, else a local process pool."""
+    if args.scheduler:
+        try:
+            import distributed
+        except ImportError:
+            raise ValueError("scheduler: --scheduler needs the dask extra "
+                             "(pip install 'sedtrack[dask]')") from None
+        with distributed.Client(args.scheduler) as client:
+            yield client.get_executor()
+    else:
+        if args.workers < 1:
+            raise ValueError(f"workers = {args.workers!r} is outside the allowed range >= 1")
+        with ProcessPoolExecutor(max_workers=args.workers) as pool:
+            yield pool
+
+
+def table_rows(ens, name: str, value: float, fixed: bool) -> list[dict]:
+    """CSV rows of one ensemble: the (5.1) average, or each fixed θ0 over β0."""
+    rows = []
+    sets = range(ens.theta0.size) if fixed else [None]
+    for i in sets:
+        mean = ens.mean if i is None else ens.mean_fixed(i)
+        for k, th in enumerate(ens.theta):
+            if i is None:
+                _, _, p_small = ens.distribution(k)
+                n = int(np.sum(ens.weights()[:, k] > 0)) * ens.beta0.size
+            else:
+                x = ens.xi[i, :, k]
+                p_small = float(np.mean(x == ens.xi_S)) if th >= ens.theta0[i] else math.nan
+                n = ens.beta0.size if th >= ens.theta0[i] else 0
+            rows.append({"sweep": name, "value": value,
+                         "theta0_deg": "all" if i is None else math.degrees(ens.theta0[i]),
+                         "theta_deg": math.degrees(th), "mean_xi": mean[k],
+                         "p_small": p_small, "n": n})
+    return rows
+
+
+def register(subparsers) -> None:
+    """Add the ``ensemble`` subcommand."""
+    p = subparsers.add_parser(
+        "ensemble", help="ensemble-averaged separation <xi(theta)>, eq. (5.1), and sweeps",
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--xi-L", dest="xi_L", type=float, required=True,
+                   help="large bump height 2δL/(a1+a2)")
+    p.add_argument("--xi-S", dest="xi_S", type=float, required=True,
+                   help="small bump height 2δS/(a1+a2) (the ensemble starts every run from "
+                        "the bump envelope, which needs it)")
+    p.add_argument("--phi-L", dest="phi_L", type=float, required=True,
+                   help="large bump spacing (deg)")
+    p.add_argument("--gamma", type=float, required=True, help="(ρ2 − ρ)/(ρ1 − ρ)")
+    p.add_argument("--lam", type=float, required=True, help="size ratio a2/a1")
+    p.add_argument("--mu-f", dest="mu_f", type=float, required=True, help="friction coefficient")
+    p.add_argument("--closure", choices=tuple(CLOSURES), default="consistent")
+    p.add_argument("--theta", type=float, nargs="+", default=list(DEFAULT_THETA),
+                   help="angles θ (deg) to average at (default 5, 10, …, 90)")
+    p.add_argument("--theta0", type=float, nargs="+",
+                   help="fixed first-contact angles θ0 (deg): average over β0 only")
+    p.add_argument("--n-theta0", dest="n_theta0", type=int, default=32)
+    p.add_argument("--n-beta0", dest="n_beta0", type=int, default=32)
+    p.add_argument("--sweep", help="NAME=v1,v2,...: repeat for each value of one parameter "
+                   f"({', '.join(SWEEPABLE)}; phi_L in deg)")
+    p.add_argument("--distribution", type=float, metavar="THETA",
+                   help="also write the distribution of ξ at this θ (deg)")
+    p.add_argument("--fast", action="store_true",
+                   help="batched fast path (model.encounter.fast_ensemble; needs small "
+                   f"bumps) instead of one solver run per interaction at {REFERENCE}")
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1,
+                   help="local worker processes (default: all cores)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask scheduler")
+    p.add_argument("-o", "--output", required=True, help="CSV file to write")
+    p.add_argument("--plot", help="PNG file: <xi> against θ")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the ensembles, write the CSV (and plot, distribution) atomically."""
+    from sedtrack.files import io
+
+    name, values = parse_sweep(args.sweep)
+    theta = np.radians(args.theta)
+    theta0 = None if args.theta0 is None else np.radians(args.theta0)
+    if args.distribution is not None:
+        theta = np.unique(np.append(theta, math.radians(args.distribution)))
+    rows, samples = [], []
+    with executor_for(args) as ex:
+        for value in values:
+            ens = sample_separations(params_for(args, name, value), theta, args.n_theta0,
+                                     args.n_beta0, executor=ex, theta0=theta0, **REFERENCE,
+                                     method="fast" if args.fast else "reference")
+            rows += table_rows(ens, name, value, fixed=theta0 is not None)
+            if args.distribution is not None:
+                k = int(np.argmin(np.abs(ens.theta - math.radians(args.distribution))))
+                xi, w, p_small = ens.distribution(k)
+                samples.append(pd.DataFrame({"sweep": name, "value": value, "xi": xi, "w": w,
+                                             "p_small": p_small}))
+    table = pd.DataFrame(rows)
+    io.write_csv(args.output, table)
+    if samples:
+        out = Path(args.output)
+        io.write_csv(out.with_name(f"{out.stem}_distribution.csv"), pd.concat(samples))
+    if args.plot:
+        from sedtrack.reporting.encounter_figures import plot_averages
+
+        plot_averages(table, args.plot)
+    print(table.to_string(index=False, float_format=lambda x: f"{x:.6g}"))
+    return 0

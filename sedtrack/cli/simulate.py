@@ -1,0 +1,34 @@
+"""``sedtrack simulate SCENE.toml -o DIR``: a synthetic experiment folder with its truth.
+
+What it writes is :func:`sedtrack.scenes.simulate.simulate`'s: ``experiment.toml``, one
+video per camera, ``truth.csv`` and ``truth_frames.csv``.  An existing folder is refused
+unless ``--force``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+def register(subparsers) -> None:
+    """Add ``sedtrack simulate``."""
+    p = subparsers.add_parser(
+        "simulate", help="render a scene file into an experiment folder with its truth",
+        description=__doc__.split("\n\n")[0] + "\n\nThe scene file format is described in "
+        "sedtrack.scenes.scene; data_samples/*.toml are complete examples.")
+    p.add_argument("scene", type=Path, help="scene file (TOML, SI units)")
+    p.add_argument("-o", "--out", type=Path, required=True,
+                   help="experiment folder to create")
+    p.add_argument("--force", action="store_true", help="replace an existing folder")
+    p.set_defaults(func=_run)
+
+
+def _run(args) -> int:
+    import sys
+
+    from sedtrack.scenes.scene import read_scene
+    from sedtrack.scenes.simulate import simulate
+
+    out = simulate(read_scene(args.scene), args.out, args.force, progress=sys.stderr.isatty())
+    print(out)
+    return 0

@@ -1,0 +1,64 @@
+"""``sedtrack track DIR``: side and top video in, tracks and pair tables out.
+
+Options: ``-o OUT``, ``--overlay``, ``--force``, ``--scale-from-radius``.  DIR is an
+experiment folder (``experiment.toml`` beside ``side.*`` and ``top.*``) or a folder
+holding such folders at any depth, found as ``sedtrack run`` finds them and each tracked
+in turn; one folder's failure is reported and does not stop
+the others (the exit status is then 1).  Outputs go to ``DIR/sedtrack/`` or, with
+``-o OUT``, to ``OUT/<folder name>/``: ``tracks.csv``, ``pair.csv``, ``track.json``
+and, with ``--overlay``, ``overlay_side.mp4`` and ``overlay_top.mp4``.  A folder whose
+outputs are current is skipped.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from sedtrack.files.io import output_folder
+from sedtrack.pipeline.folders import find_experiments
+
+
+def experiment_folders(root: Path) -> list[Path]:
+    """The experiment folders under ``root`` (:func:`sedtrack.pipeline.folders.find_experiments`)."""
+    found = find_experiments(root)
+    if not found:
+        raise ValueError(f"{root}: neither an experiment folder nor a folder of them "
+                         "(no experiment.toml)")
+    return found
+
+
+def run(args) -> int:
+    """Track every experiment folder under ``args.dir``."""
+    from sedtrack.tracking.run import track_folder
+
+    failed = 0
+    out = Path(args.output) if args.output else None
+    for folder in experiment_folders(Path(args.dir)):
+        try:
+            summary = track_folder(folder, out, overlay=args.overlay, force=args.force,
+                                   scale_from_radius=args.scale_from_radius)
+        except (OSError, ValueError) as err:
+            failed += 1
+            print(f"sedtrack track: {folder}: failed: {err}", file=sys.stderr)
+            continue
+        state = "current, skipped" if summary.get("skipped") else "tracked"
+        flags = ", ".join(f"{k} {v}" for k, v in summary.get("flags", {}).items()) or "none"
+        print(f"{folder}: {state} -> {output_folder(folder, out)} (flagged rows: {flags})")
+    return 1 if failed else 0
+
+
+def register(subparsers) -> None:
+    """Add the ``track`` subcommand."""
+    p = subparsers.add_parser("track", help="track both spheres in side and top video",
+                              description=__doc__)
+    p.add_argument("dir", help="experiment folder, or a folder of experiment folders")
+    p.add_argument("-o", "--output", metavar="OUT",
+                   help="write to OUT/<folder name>/ instead of <folder>/sedtrack/")
+    p.add_argument("--overlay", action="store_true",
+                   help="also write annotated videos (fitted circles, identities, flags)")
+    p.add_argument("--force", action="store_true", help="redo folders whose outputs are current")
+    p.add_argument("--scale-from-radius", action="store_true",
+                   help="calibrate each camera's scale from the fitted and the known radii "
+                        "instead of experiment.toml's scale_px_per_m")
+    p.set_defaults(func=run)

@@ -1,1 +1,0 @@
-"""One module per ``sedtrack`` subcommand; each exposes ``register(subparsers)``."""

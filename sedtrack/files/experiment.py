@@ -1,0 +1,295 @@
+"""``experiment.toml``: what a lab knows of one experiment, in SI units (architecture.md).
+
+An *experiment folder* holds ``experiment.toml`` and one video per camera.  The file
+records only what a lab would (never a model parameter such as β0, μf, ξL or an offset):
+the kind of experiment, the fluid, the spheres as measured and the cameras.  A recorded
+folder and one made by ``sedtrack simulate`` (:func:`sedtrack.scenes.scene.experiment_from_scene`)
+read the same way, with :func:`read_experiment`.  This module imports neither the scene
+machinery, nor the renderer, nor the model, so tracking may read a lab's folder without
+them (tests/scenes/test_scene.py checks it).
+
+File layout::
+
+    schema_version = 1
+    kind = "plane"                # pair | plane | inverted-pair
+    inversion_s = 0.5             # kinds plane and inverted-pair only
+    plane_z_m = 0.004             # kind plane only
+    [fluid]                       # density_kg_m3, viscosity_Pa_s, temperature_C
+    [[spheres]]                   # id (1 heavy, 2 light), radius_m, density_kg_m3, markers
+    [cameras.side]  [cameras.top] # file, resolution, frame_rate_hz, scale_px_per_m =
+                                  # [col, row], centre_m, time_offset_s, field_order,
+                                  # pinhole_distance_m
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import tomli_w
+
+from sedtrack.files import io
+from sedtrack.files.toml_schema import build, list_of, load_toml, positive
+from sedtrack.files.units import PairScales
+
+SCHEMA_VERSION = 1
+KINDS = ("pair", "plane", "inverted-pair")
+#: Kinds of mark painted on a sphere (:class:`sedtrack.scenes.scene.Marker` draws them).
+MARKER_KINDS = ("stripe", "dot")
+
+#: The views an experiment records: unit vectors (column axis, row axis, towards the
+#: camera) in the world frame, z up (architecture.md, "Frames, signs and units").
+CAMERA_BASES = {
+    "side": ((1.0, 0.0, 0.0), (0.0, 0.0, -1.0), (0.0, -1.0, 0.0)),
+    "top": ((1.0, 0.0, 0.0), (0.0, -1.0, 0.0), (0.0, 0.0, 1.0)),
+}
+
+
+def _finite(name: str, value, unit: str) -> None:
+    """Refuse ``value`` unless it is a finite number (TOML allows nan and inf)."""
+    if isinstance(value, bool) or not (isinstance(value, int | float) and math.isfinite(value)):
+        raise ValueError(f"{name} = {value!r}: must be a finite number ({unit}), "
+                         "in (-inf, inf)")
+
+
+def _components(name: str, value, layout: str, unit: str, check) -> None:
+    """Refuse ``value`` unless it has the components ``layout`` names, each passing
+    ``check(name, component, unit)``."""
+    if len(value) != layout.count(",") + 1:
+        raise ValueError(f"{name} = {value!r}: must be {layout} in {unit}")
+    for v in value:
+        check(name, v, unit)
+
+
+def check_header(schema_version, kind) -> None:
+    """The two top-level keys a scene file and an experiment.toml share."""
+    if schema_version != SCHEMA_VERSION:
+        raise ValueError(f"schema_version = {schema_version!r}: this sedtrack reads "
+                         f"version {SCHEMA_VERSION}")
+    if kind not in KINDS:
+        raise ValueError(f"kind = {kind!r}: must be one of {KINDS}")
+
+
+@dataclass(frozen=True)
+class ExperimentFluid:
+    """What the lab knows of the liquid: temperature, density, the table's viscosity."""
+
+    density_kg_m3: float
+    viscosity_Pa_s: float
+    temperature_C: float | None = None
+
+    def __post_init__(self):
+        positive("fluid.density_kg_m3", self.density_kg_m3, "kg/m³")
+        positive("fluid.viscosity_Pa_s", self.viscosity_Pa_s, "Pa s")
+
+
+@dataclass(frozen=True)
+class ExperimentSphere:
+    """A sphere as the lab measured it; ``id`` 1 = heavy, 2 = light (schema.TRACKS)."""
+
+    id: int
+    radius_m: float
+    density_kg_m3: float
+    markers: tuple[str, ...] = ()
+
+    def __post_init__(self):
+        if self.id not in (1, 2):
+            raise ValueError(f"spheres.id = {self.id!r}: must be 1 (heavy) or 2 (light)")
+        positive(f"spheres[{self.id}].radius_m", self.radius_m, "m")
+        positive(f"spheres[{self.id}].density_kg_m3", self.density_kg_m3, "kg/m³")
+        bad = [m for m in self.markers if m not in MARKER_KINDS]
+        if bad:
+            raise ValueError(f"spheres[{self.id}].markers = {self.markers!r}: kinds must be "
+                             f"in {MARKER_KINDS}")
+
+
+@dataclass(frozen=True)
+class ExperimentCamera:
+    """A recorded view.
+
+    Attributes
+    ----------
+    name : 'side' or 'top' (:data:`CAMERA_BASES`).
+    file : the video file or frame folder, relative to the experiment folder.
+    resolution : (width, height) px.
+    frame_rate_hz : nominal frame rate.
+    scale_px_per_m : (column, row) scale; unequal when pixels are not square.
+    centre_m : world point at the frame centre ((w − 1)/2, (h − 1)/2).
+    time_offset_s : experiment time of frame 0.
+    field_order : 'top' or 'bottom' for interlaced video, else None.
+    pinhole_distance_m : distance of a pinhole camera's optical centre from
+        ``centre_m`` (absent: orthographic).
+    """
+
+    name: str
+    file: str
+    resolution: tuple[int, int]
+    frame_rate_hz: float
+    scale_px_per_m: tuple[float, float]
+    centre_m: tuple[float, float, float]
+    time_offset_s: float = 0.0
+    field_order: str | None = None
+    pinhole_distance_m: float | None = None
+
+    def __post_init__(self):
+        where = f"cameras.{self.name}"
+        if self.name not in CAMERA_BASES:
+            raise ValueError(f"camera name = {self.name!r}: must be one of "
+                             f"{sorted(CAMERA_BASES)}")
+        if len(self.resolution) != 2 or not all(isinstance(n, int) and n > 0
+                                                for n in self.resolution):
+            raise ValueError(f"{where}.resolution = {self.resolution!r}: must be "
+                             "[width, height] in pixels")
+        positive(f"{where}.frame_rate_hz", self.frame_rate_hz, "Hz")
+        _components(f"{where}.scale_px_per_m", self.scale_px_per_m, "[column, row]", "px/m",
+                    positive)
+        if self.field_order not in (None, "top", "bottom"):
+            raise ValueError(f"{where}.field_order = {self.field_order!r}: must be 'top', "
+                             "'bottom' or absent")
+        if self.pinhole_distance_m is not None:
+            positive(f"{where}.pinhole_distance_m", self.pinhole_distance_m, "m")
+        _components(f"{where}.centre_m", self.centre_m, "[x, y, z]", "m", _finite)
+        _finite(f"{where}.time_offset_s", self.time_offset_s, "s")
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """The contents of ``experiment.toml``: only what a lab knows.
+
+    ``inversion_s`` is the inversion instant t0 for kinds plane and inverted-pair (None
+    for pair): when the vessel starts to turn, which is when the fall starts for an
+    instantaneous inversion (a scene's finite ``inversion_duration_s`` τ delays the
+    start to t0 + τ/2, :mod:`sedtrack.scenes.motion`); ``plane_z_m`` is the height of the
+    plane's face for kind plane.
+    """
+
+    schema_version: int
+    kind: str
+    fluid: ExperimentFluid
+    spheres: tuple[ExperimentSphere, ...]
+    cameras: tuple[ExperimentCamera, ...]
+    inversion_s: float | None = None
+    plane_z_m: float | None = None
+
+    def __post_init__(self):
+        check_header(self.schema_version, self.kind)
+        if (self.inversion_s is None) != (self.kind == "pair"):
+            raise ValueError(f"inversion_s: {'not allowed' if self.kind == 'pair' else 'required'}"
+                             f" for kind {self.kind!r}")
+        if self.inversion_s is not None:
+            _finite("inversion_s", self.inversion_s, "s")
+        ids = [sp.id for sp in self.spheres]
+        if len(set(ids)) != len(ids):
+            raise ValueError(f"spheres.id = {ids!r}: each id (1 heavy, 2 light) at most once")
+        if self.kind in ("pair", "inverted-pair") and len(ids) != 2:
+            raise ValueError(f"spheres: {len(ids)} sphere(s) for kind {self.kind!r}: must be "
+                             "exactly 2 (ids 1 and 2)")
+
+    def camera(self, name: str) -> ExperimentCamera:
+        """The camera called ``name``."""
+        for cam in self.cameras:
+            if cam.name == name:
+                return cam
+        have = [c.name for c in self.cameras]
+        raise ValueError(f"experiment has no camera {name!r} (has {have})")
+
+    def sphere(self, sphere_id: int) -> ExperimentSphere:
+        """Sphere 1 (heavy) or 2 (light)."""
+        for s in self.spheres:
+            if s.id == sphere_id:
+                return s
+        raise ValueError(f"experiment has no sphere {sphere_id!r}")
+
+    def pair_scales(self) -> PairScales:
+        """λ, γ, u1⁰ and the unit conversions of the pair (kinds pair, inverted-pair)."""
+        heavy, light = self.sphere(1), self.sphere(2)
+        return PairScales(heavy.radius_m, light.radius_m, heavy.density_kg_m3,
+                          light.density_kg_m3, self.fluid.density_kg_m3,
+                          self.fluid.viscosity_Pa_s)
+
+
+def _drop_none(value):
+    if isinstance(value, dict):
+        return {k: _drop_none(v) for k, v in value.items() if v is not None}
+    if isinstance(value, list | tuple):
+        return [_drop_none(v) for v in value]
+    return value
+
+
+def experiment_toml(exp: Experiment) -> str:
+    """The text of ``experiment.toml`` (absent values are left out)."""
+    data = _drop_none(asdict(exp))
+    data["cameras"] = {c.pop("name"): c for c in data["cameras"]}
+    return ("# sedtrack experiment folder: what the lab recorded (SI units, seconds).\n"
+            + tomli_w.dumps(data))
+
+
+def write_experiment(folder: str | Path, exp: Experiment) -> Path:
+    """Write ``folder/experiment.toml`` atomically; return its path."""
+    return io.write_text(Path(folder) / "experiment.toml", experiment_toml(exp))
+
+
+def read_experiment(folder: str | Path) -> Experiment:
+    """Read ``folder/experiment.toml`` into an :class:`Experiment` (layout: module
+    docstring).  Errors name the file and the key."""
+    path = Path(folder) / "experiment.toml"
+    data = load_toml(path, f"{folder}: no experiment.toml (not an experiment folder)")
+
+    def cameras(table, where):
+        if not isinstance(table, dict):
+            raise ValueError(f"{where}: must be a table of cameras")
+        return tuple(build(ExperimentCamera, v, f"{where}.{k}", extra={"name": k})
+                     for k, v in table.items())
+
+    return build(Experiment, data, str(path), nested={
+        "fluid": lambda v, w: build(ExperimentFluid, v, w),
+        "spheres": list_of(lambda v, w: build(ExperimentSphere, v, w)),
+        "cameras": cameras})
+
+
+@dataclass(frozen=True)
+class Known:
+    """Values a lab knows, gathered from experiment.toml and the command line (SI)."""
+
+    kind: str | None
+    radius1_m: float | None
+    radius2_m: float | None
+    t0_s: float | None
+    sigma_t0_s: float | None
+    lam: float | None
+    gamma: float | None
+
+
+def known_values(folder: Path | None) -> Known:
+    """Known values from ``folder/experiment.toml`` (all None without a folder).
+
+    λ = a2/a1 and γ = (ρ2 − ρ)/(ρ1 − ρ) are :class:`sedtrack.files.units.PairScales`'s (a pair
+    only; a plane fall has no sphere 2).
+    """
+    if folder is None:
+        return Known(None, None, None, None, None, None, None)
+    exp = read_experiment(folder)
+    heavy = exp.sphere(1)
+    light = next((s for s in exp.spheres if s.id == 2), None)
+    frame = None
+    for cam in exp.cameras:
+        if cam.name == "side":
+            frame = 1.0 / cam.frame_rate_hz
+    lam = gamma = None
+    if light is not None:
+        scales = exp.pair_scales()
+        lam, gamma = scales.lam, scales.gamma
+    return Known(exp.kind, heavy.radius_m, light.radius_m if light else None,
+                 exp.inversion_s, frame, lam, gamma)
+
+
+def pick(name: str, given, known, option: str) -> float:
+    """The command-line value if given, else the experiment's, else a ValueError."""
+    value = given if given is not None else known
+    if value is None:
+        raise ValueError(f"{name} is not in experiment.toml: give it with {option}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise ValueError(f"{name} = {value!r}: must be finite ({option})")
+    return v

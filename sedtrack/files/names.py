@@ -1,0 +1,54 @@
+"""The name of every file sedtrack reads or writes, each defined once (docs/files.md).
+
+An *experiment folder* holds :data:`EXPERIMENT_FILE` and one video per camera (and, when
+``sedtrack simulate`` made it, :data:`TRUTH_FILE` and :data:`TRUTH_FRAMES_FILE`).  Its
+outputs go to the folder's :data:`OUTPUT_NAME` subfolder or to ``OUT/<folder name>/``.
+"""
+
+#: What a lab knows of one experiment (:mod:`sedtrack.files.experiment`).
+EXPERIMENT_FILE = "experiment.toml"
+#: The exact pair table of a synthetic experiment (:mod:`sedtrack.scenes.simulate`).
+TRUTH_FILE = "truth.csv"
+#: The true instant of every frame and field of a synthetic experiment.
+TRUTH_FRAMES_FILE = "truth_frames.csv"
+#: The model-fit settings ``sedtrack run ROOT`` reads from ROOT (:mod:`sedtrack.fits.settings`).
+FIT_FILE = "fit.toml"
+
+#: The output folder inside an experiment folder.
+OUTPUT_NAME = "sedtrack"
+
+#: Tracking's outputs (:mod:`sedtrack.tracking.run`): the tracks table (schema.TRACKS),
+#: the pair table (schema.PAIR), the summary, and the stamp of ``sedtrack track``.
+TRACKS_TABLE = "tracks.csv"
+PAIR_TABLE = "pair.csv"
+TRACK_SUMMARY = "track.json"
+TRACK_STAMP = "track.stamp"
+#: Tracking's outputs that a pipeline step moves into its output folder.
+TRACK_FILES = (TRACKS_TABLE, PAIR_TABLE, TRACK_SUMMARY)
+
+
+def overlay_video(camera: str) -> str:
+    """The annotated video of one camera (``sedtrack track --overlay``)."""
+    return f"overlay_{camera}.mp4"
+
+
+#: The pair step's record of every fit (:func:`sedtrack.fits.records.fit_record`).
+FITS_FILE = "fits.json"
+#: The estimator results (:mod:`sedtrack.estimators.results`) of a sphere–plane fall and
+#: of an inverted pair.
+ROUGHNESS_FILE = "roughness.json"
+SEPARATION_FILE = "separation.json"
+
+#: Files the batch runner writes into every member's output folder.
+SUMMARY_FILE = "summary.json"
+STAMP_FILE = "stamp.json"
+#: The per-experiment report, in each member's output folder.
+EXPERIMENT_REPORT = "report.html"
+#: The report of ``sedtrack compare`` (beside the pair table by default).
+COMPARE_REPORT = "compare.html"
+
+#: Files of the batch step, in the batch folder (``OUT`` or ``ROOT/sedtrack``).
+BATCH_SUMMARY_CSV = "batch-summary.csv"
+BATCH_SUMMARY_JSON = "batch.json"
+BATCH_STAMP = "batch-stamp.json"
+BATCH_REPORT = "batch-report.html"

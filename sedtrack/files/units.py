@@ -1,0 +1,148 @@
+"""SI ↔ the model's dimensionless scaling (paper §2).
+
+Lengths are scaled by a1, velocities by the Stokes velocity of the heavy sphere,
+u1⁰ = 2(ρ1 − ρ)g a1²/(9μ) (from eq. 2.6, 6πμa1u1⁰ = (4/3)πa1³(ρ1 − ρ)g), time by
+a1/u1⁰ (T = t·u1⁰/a1) and gaps by the mean radius, ξ = 2δ/(a1 + a2).  The two density
+and size ratios are γ = (ρ2 − ρ)/(ρ1 − ρ) and λ = a2/a1.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import pandas as pd
+
+from sedtrack.files.toml_schema import positive
+
+#: Standard gravity (m/s²).
+G_STANDARD = 9.80665
+
+
+def stokes_velocity(radius_m: float, density_kg_m3: float, fluid_density_kg_m3: float,
+                    viscosity_pa_s: float, gravity_m_s2: float = G_STANDARD) -> float:
+    """Settling speed (m/s) of an isolated sphere, u⁰ = 2(ρs − ρ)g a²/(9μ).
+
+    From the balance of Stokes drag and buoyant weight, 6πμa u⁰ = (4/3)πa³(ρs − ρ)g
+    (eq. 2.6 for sphere 1, 2.7 for sphere 2); sphere 1's is the model's velocity scale u1⁰.
+    """
+    return (2.0 * (density_kg_m3 - fluid_density_kg_m3) * gravity_m_s2 * radius_m**2
+            / (9.0 * viscosity_pa_s))
+
+
+@dataclass(frozen=True)
+class PairScales:
+    """Radii (m), densities (kg/m³), viscosity (Pa s) and gravity (m/s²) of one pair.
+
+    Sphere 1 is the heavy one (larger Stokes velocity); ρ1 > ρ is required.
+    """
+
+    radius1_m: float
+    radius2_m: float
+    density1_kg_m3: float
+    density2_kg_m3: float
+    fluid_density_kg_m3: float
+    viscosity_pa_s: float
+    gravity_m_s2: float = G_STANDARD
+
+    def __post_init__(self) -> None:
+        for name, unit in (("radius1_m", "m"), ("radius2_m", "m"), ("density1_kg_m3", "kg/m³"),
+                           ("density2_kg_m3", "kg/m³"), ("fluid_density_kg_m3", "kg/m³"),
+                           ("viscosity_pa_s", "Pa s"), ("gravity_m_s2", "m/s²")):
+            object.__setattr__(self, name, positive(name, getattr(self, name), unit))
+        if self.density1_kg_m3 <= self.fluid_density_kg_m3:
+            raise ValueError(f"density1_kg_m3 = {self.density1_kg_m3!r} must exceed "
+                             f"fluid_density_kg_m3 = {self.fluid_density_kg_m3!r} "
+                             "(sphere 1 must settle)")
+        if self.lam**2 * self.gamma >= 1.0:
+            raise ValueError(f"density2_kg_m3 = {self.density2_kg_m3!r} with radius2_m = "
+                             f"{self.radius2_m!r} gives λ²γ = {self.lam**2 * self.gamma:.6g}"
+                             " ≥ 1 (λ = a2/a1, γ = (ρ2 − ρ)/(ρ1 − ρ)); allowed range < 1 "
+                             "(sphere 1 must settle faster: swap the spheres)")
+
+    @property
+    def lam(self) -> float:
+        """λ = a2/a1."""
+        return self.radius2_m / self.radius1_m
+
+    @property
+    def gamma(self) -> float:
+        """γ = (ρ2 − ρ)/(ρ1 − ρ)."""
+        rho = self.fluid_density_kg_m3
+        return (self.density2_kg_m3 - rho) / (self.density1_kg_m3 - rho)
+
+    @property
+    def u10_m_s(self) -> float:
+        """Stokes velocity of sphere 1, u1⁰ = 2(ρ1 − ρ)g a1²/(9μ) (eq. 2.6)."""
+        return stokes_velocity(self.radius1_m, self.density1_kg_m3, self.fluid_density_kg_m3,
+                               self.viscosity_pa_s, self.gravity_m_s2)
+
+    @property
+    def time_scale_s(self) -> float:
+        """a1/u1⁰: seconds per unit of T."""
+        return self.radius1_m / self.u10_m_s
+
+    @property
+    def mean_radius_m(self) -> float:
+        """(a1 + a2)/2, the length that scales ξ and s."""
+        return 0.5 * (self.radius1_m + self.radius2_m)
+
+    def to_T(self, t_s):
+        """T = t·u1⁰/a1."""
+        return t_s / self.time_scale_s
+
+    def to_seconds(self, T):
+        """t = T·a1/u1⁰."""
+        return T * self.time_scale_s
+
+    def to_xi(self, delta_m):
+        """ξ = 2δ/(a1 + a2)."""
+        return delta_m / self.mean_radius_m
+
+    def to_gap_m(self, xi):
+        """δ = ξ(a1 + a2)/2."""
+        return xi * self.mean_radius_m
+
+    def to_metres(self, length_over_a1):
+        """A length in units of a1 (the model's lab frame) in metres."""
+        return length_over_a1 * self.radius1_m
+
+    def to_m_s(self, velocity_over_u10):
+        """A velocity in units of u1⁰ in m/s."""
+        return velocity_over_u10 * self.u10_m_s
+
+    def contact_inputs(self, delta_L_m: float | None = None,
+                       delta_S_m: float | None = None) -> dict[str, float | None]:
+        """``lam, gamma, xi_L, xi_S`` for ``model.contact.ContactParams`` from bump heights
+        in metres (``None``: that roughness scale is absent)."""
+        return {"lam": self.lam, "gamma": self.gamma,
+                "xi_L": None if delta_L_m is None else self.to_xi(
+                    positive("delta_L_m", delta_L_m, "m")),
+                "xi_S": None if delta_S_m is None else self.to_xi(
+                    positive("delta_S_m", delta_S_m, "m"))}
+
+    def path_in_si(self, path: pd.DataFrame) -> pd.DataFrame:
+        """A copy of a model path with SI columns added: ``t_s`` from ``T``, ``gap_m`` from
+        ``xi`` and, for lab positions over a1 (``x1, z1, x2, z2``), ``*_m``."""
+        out = path.copy()
+        if "T" in out:
+            out["t_s"] = self.to_seconds(out["T"])
+        if "xi" in out:
+            out["gap_m"] = self.to_gap_m(out["xi"])
+        for col in ("x1", "z1", "x2", "z2"):
+            if col in out:
+                out[f"{col}_m"] = self.to_metres(out[col])
+        return out
+
+
+#: Columns of a model path or event table that hold angles (radians inside the model).
+ANGLE_COLUMNS = ("theta", "beta1", "phi1", "phi2")
+
+
+def to_degrees(table: pd.DataFrame) -> pd.DataFrame:
+    """A copy of a path or event table with its angle columns in degrees, renamed ``*_deg``."""
+    out = table.copy()
+    for col in ANGLE_COLUMNS:
+        if col in out:
+            out[col] = out[col].map(math.degrees)
+    return out.rename(columns={c: f"{c}_deg" for c in ANGLE_COLUMNS if c in out})

@@ -1,0 +1,247 @@
+"""Figure 15's fit: ξL, ξS, μf, ΦL from separations measured at several θ across many runs.
+
+The measured points are the per-θ-bin mean and standard deviation of ξ0 across
+inverted-pair runs (each ξ0 from the fall time of eq. (3.2); binned by
+:func:`sedtrack.fits.theta_bins.xi_by_theta`).  The model is the distribution of ξ at each θ
+over the first-contact ensemble of eq. (5.1): β0 uniform on [−ΦL, 0], θ0 weighted by
+sinθ0 cosθ0 on [0, θ], as weighted samples plus a point mass at ξS
+(:func:`sedtrack.model.encounter.sample_separations`, its batched ``method="fast"``, which needs
+small bumps).  The fit matches the distribution's mean to each bin's mean, weighted by
+the bin's standard error SD/√n (n runs), so ``scale_covar=False`` by default: the
+errors are known, and χ²_ν ≈ 1 checks them.
+
+Which parameters are free is the caller's choice and is stated in the result (the
+``fixed`` estimates and ``notes``): by default ξL and μf are free, while ξS and ΦL are
+held fixed (paper §5: ξS from eq. (3.2) at small θ, ΦL from micrographs), as are γ, λ
+and the closure always.  The time scale u1⁰/a1 does not enter: ξ is read as a function
+of θ.
+
+Approximations, stated: the model is evaluated at each bin's midpoint θ, not averaged
+over the bin's unknown spread of θ; the ensemble is a finite quadrature
+(``n_theta0 × n_beta0`` interactions) whose error against the converged average is
+measured in reports/accuracy/ensembles.md, not removed here.
+
+Measured (reports/fitting/separations.md; figure 15's parameters, 14 bins of 5°, an
+8 × 8 ensemble for data and fit, ξL and μf free from one start 17% and 0.1 off):
+at a standard error of 2e-4 per bin all 40 seeded repeats converge with ξL within 5%
+(largest error 0.5%) and μf within 0.02 (largest 0.016); the 1σ intervals hold the
+truth in 33/40 (ξL) and 29/40 (μf) repeats, consistent with 0.68.  ⟨ξ⟩ moves by only
+~0.005–0.02 per unit μf, so μf's standard error is ~27 times the bins' (0.04 at an
+assumed 1.5e-3): with realistic spreads read μf's interval, or profile it
+(:func:`sedtrack.fits.engine.profile` with :class:`SeparationResidual`).  Data made with
+the other closure ("consistent") and fitted with "paper" are biased by −12% in ξL and
+−0.12 in μf.  One start sufficed in every repeat; no multi-start is offered.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import lmfit
+import numpy as np
+import pandas as pd
+
+from sedtrack.model.contact.params import ContactParams
+from sedtrack.model.encounter import sample_separations
+from sedtrack.model.encounter.ensemble import theta0_nodes
+from sedtrack.fits.engine import FitResult, FitSettings, fit
+from sedtrack.files.toml_schema import integer
+
+#: The contact parameters eq. (5.1) depends on that a separation fit may vary.
+PARAMS = ("xi_L", "xi_S", "mu_f", "phi_L")
+#: Free by default (§5: ξS from (3.2) at small θ, ΦL from micrographs).
+DEFAULT_FREE = ("xi_L", "mu_f")
+#: Bounds of each parameter during a fit (dimensionless; ΦL in radians).
+BOUNDS = {"xi_L": (1e-4, 0.5), "xi_S": (1e-5, 0.5), "mu_f": (0.0, 2.0),
+          "phi_L": (math.radians(1.0), math.pi / 2)}
+#: Residual of a trial point where the contact model failed: large, finite.
+PENALTY = 1e3
+#: Columns a binned table must have (those of :func:`sedtrack.fits.theta_bins.xi_by_theta`).
+COLUMNS = ("theta_mid", "runs", "mean_xi", "sd_xi")
+
+
+@dataclass(frozen=True)
+class Distribution:
+    """The distribution of ξ at one θ: weighted samples plus a point mass at ξS.
+
+    ``weights`` and ``p_S`` sum to 1 (:meth:`sedtrack.model.encounter.Ensemble.distribution`).
+    """
+
+    theta: float
+    samples: np.ndarray
+    weights: np.ndarray
+    p_S: float
+    xi_S: float
+
+    @property
+    def mean(self) -> float:
+        """⟨ξ(θ)⟩ of eq. (5.1)."""
+        return float(np.dot(self.weights, self.samples) + self.p_S * self.xi_S)
+
+    @property
+    def sd(self) -> float:
+        """Standard deviation of ξ across the ensemble (figure 15's model spread)."""
+        m = self.mean
+        var = np.dot(self.weights, (self.samples - m) ** 2) + self.p_S * (self.xi_S - m) ** 2
+        return float(math.sqrt(max(var, 0.0)))
+
+
+@dataclass(frozen=True)
+class SeparationModel:
+    """What a separation fit always holds fixed: γ, λ, the closure and the ensemble size.
+
+    Parameters
+    ----------
+    gamma, lam : float
+        Density ratio γ and size ratio λ (validated as :class:`ContactParams` does).
+    closure : {"paper", "consistent"}
+        The contact model's closure.
+    n_theta0, n_beta0 : int
+        Quadrature nodes of eq. (5.1) in u = sin²θ0 and in β0, in [2, 1024].
+    """
+
+    gamma: float
+    lam: float
+    closure: str = "consistent"
+    n_theta0: int = 16
+    n_beta0: int = 16
+
+    def __post_init__(self) -> None:
+        integer("n_theta0", self.n_theta0, 2, 1024)
+        integer("n_beta0", self.n_beta0, 2, 1024)
+        # γ, λ and the closure are validated by the contact model's own checks
+        ContactParams(xi_L=0.05, xi_S=0.01, phi_L=0.5, gamma=self.gamma, lam=self.lam,
+                      mu_f=0.1, closure=self.closure)
+
+    def params(self, xi_L: float, xi_S: float, mu_f: float, phi_L: float) -> ContactParams:
+        """The full contact parameters (validated; ΦL in radians)."""
+        return ContactParams(xi_L=xi_L, xi_S=xi_S, phi_L=phi_L, gamma=self.gamma,
+                             lam=self.lam, mu_f=mu_f, closure=self.closure)
+
+    def distributions(self, values: Mapping[str, float], theta) -> tuple[Distribution, ...]:
+        """The distribution of ξ at each θ (rad, in (0, π/2]) over the (5.1) ensemble."""
+        p = self.params(**{k: float(values[k]) for k in PARAMS})
+        ens = sample_separations(p, theta, n_theta0=self.n_theta0, n_beta0=self.n_beta0,
+                                 method="fast")
+        return tuple(Distribution(float(t), *ens.distribution(i), xi_S=p.xi_S)
+                     for i, t in enumerate(ens.theta))
+
+    def means(self, values: Mapping[str, float], theta) -> np.ndarray:
+        """⟨ξ(θ)⟩ of eq. (5.1) at each θ (rad), from :meth:`distributions`."""
+        return np.array([d.mean for d in self.distributions(values, theta)])
+
+
+class SeparationResidual:
+    """The fit's residual ``(params, theta, mean_xi, se)``: (⟨ξ⟩ − mean)/se per bin.
+
+    Also what :func:`sedtrack.fits.engine.profile` takes to profile a parameter of a
+    :func:`fit_separations` result.  The last ensemble is cached; ``failures`` lists the
+    trial points where the contact model raised (their residuals are :data:`PENALTY`).
+    """
+
+    def __init__(self, model: SeparationModel):
+        self.model = model
+        self._key, self._value = None, None
+        self.failures: list[str] = []
+
+    def __call__(self, p, theta, mean_xi, se):
+        key = tuple(float(p[k]) for k in PARAMS)
+        if key != self._key:
+            try:
+                value = self.model.means(dict(zip(PARAMS, key, strict=True)), theta)
+            except (ArithmeticError, ValueError, RuntimeError) as err:  # say where, go on
+                at = ", ".join(f"{k} = {v:.6g}" for k, v in zip(PARAMS, key, strict=True))
+                self.failures.append(f"{at}: {type(err).__name__}: {err}")
+                value = np.full(theta.shape, np.nan)
+            self._key, self._value = key, value
+        r = (self._value - mean_xi) / se
+        return np.where(np.isfinite(r), r, PENALTY)
+
+
+def measured_bins(table: pd.DataFrame) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """θ (rad), mean ξ and its standard error SD/√n per usable bin, and bins dropped.
+
+    A bin is usable with at least two runs and a finite, positive SD (one run has no
+    spread to weight it by).
+    """
+    if not isinstance(table, pd.DataFrame) or any(c not in table for c in COLUMNS):
+        raise ValueError(f"table: must be a DataFrame with columns {', '.join(COLUMNS)} "
+                         "(sedtrack.fits.theta_bins.xi_by_theta)")
+    theta_deg = table["theta_mid"].to_numpy(dtype=float)
+    if not np.all((theta_deg > 0) & (theta_deg <= 90)):
+        raise ValueError(f"table: theta_mid = {theta_deg.tolist()!r} must be in (0, 90] degrees")
+    runs = table["runs"].to_numpy(dtype=float)
+    mean, sd = table["mean_xi"].to_numpy(dtype=float), table["sd_xi"].to_numpy(dtype=float)
+    use = (runs >= 2) & np.isfinite(sd) & (sd > 0) & np.isfinite(mean)
+    return (np.radians(theta_deg[use]), mean[use], sd[use] / np.sqrt(runs[use]),
+            int((~use).sum()))
+
+
+def fit_separations(
+    table: pd.DataFrame, model: SeparationModel, values: Mapping[str, float],
+    free: Sequence[str] = DEFAULT_FREE, settings: FitSettings | None = None,
+) -> FitResult:
+    """Fit the (5.1) means to measured per-θ-bin means of ξ (figure 15).
+
+    Parameters
+    ----------
+    table : DataFrame
+        Per θ bin: ``theta_mid`` (deg), ``runs``, ``mean_xi``, ``sd_xi``
+        (:func:`sedtrack.fits.theta_bins.xi_by_theta`).  Bins with fewer than two runs are
+        dropped, and the result says how many.
+    model : SeparationModel
+        γ, λ, the closure and the ensemble size, always fixed.
+    values : mapping
+        ``xi_L, xi_S, mu_f, phi_L`` (ΦL in radians): starting values of the free
+        parameters, the values of the fixed ones.
+    free : sequence of str
+        The parameters to vary (default ξL, μf); the others are fixed, and reported so.
+    settings : FitSettings, optional
+        Default ``scale_covar=False``: the standard errors SD/√n are taken as known.
+    """
+    missing = [k for k in PARAMS if k not in values]
+    if missing:
+        raise ValueError(f"values: missing {', '.join(missing)}; give all of {PARAMS}")
+    free = tuple(free)
+    if not free or len(set(free)) != len(free) or any(k not in PARAMS for k in free):
+        raise ValueError(f"free = {free!r}: a non-empty set of distinct names from {PARAMS}")
+    theta, mean, se, dropped = measured_bins(table)
+    if theta.size <= len(free):
+        raise ValueError(f"table: {theta.size} usable bins (≥ 2 runs, SD > 0) for "
+                         f"{len(free)} free parameters; need more bins than parameters")
+    first = float(theta0_nodes(model.n_theta0)[0])
+    if theta.min() < first:  # no first contact of the ensemble precedes such a bin
+        raise ValueError(f"table: a bin at theta = {math.degrees(theta.min()):.4g}° lies "
+                         f"below the ensemble's first contact angle {math.degrees(first):.4g}°"
+                         f" (n_theta0 = {model.n_theta0}); drop it or raise n_theta0")
+    settings = settings or FitSettings(scale_covar=False)
+    p = lmfit.Parameters()
+    for k in PARAMS:
+        low, high = BOUNDS[k]
+        v = float(values[k])
+        if not low <= v <= high:
+            raise ValueError(f"values[{k!r}] = {v!r} is outside the allowed range "
+                             f"[{low:g}, {high:g}]")
+        if k == "xi_L" and "xi_S" not in free:  # ξL > ξS, ξS fixed
+            low = max(low, float(values["xi_S"]) * (1 + 1e-6))
+        p.add(k, v, vary=k in free, min=low, max=high)
+    residual = SeparationResidual(model)
+    res = fit(residual, p, (theta, mean, se), settings)
+    fixed = [f"{k} = {math.degrees(values[k]):g}°" if k == "phi_L" else f"{k} = {values[k]:g}"
+             for k in PARAMS if k not in free]
+    notes = [f"fixed: {', '.join(fixed + [f'gamma = {model.gamma:g}', f'lam = {model.lam:g}'])}"
+             f", closure {model.closure!r}",
+             f"model: eq. (5.1) ensemble of {model.n_theta0} x {model.n_beta0} first contacts "
+             "(fast path), evaluated at each bin's midpoint theta"]
+    warnings = list(res.warnings)
+    if dropped:
+        warnings.append(f"{dropped} bins dropped: fewer than two runs or no spread")
+    if residual.failures:
+        warnings.append(f"the contact model failed at {len(residual.failures)} trial points "
+                        f"(penalised), first: {residual.failures[0]}")
+    if not res.converged:
+        warnings.insert(0, "the separation fit did not converge: its values and intervals "
+                           "are not estimates")
+    return FitResult(**{**res.__dict__, "warnings": tuple(warnings), "notes": tuple(notes)})

@@ -1,0 +1,349 @@
+"""The model-fit settings of ``sedtrack run``: ``ROOT/fit.toml`` or ``--fit-settings FILE``.
+
+experiment.toml holds only what a lab knows, never a model parameter (architecture.md,
+"Folders").  The fits of figure 14 (b, in each pair folder's step) and figure 15 (c, in
+the batch step) need what one run cannot fit: the small-bump height ξS, the angle ΦL
+between large bumps and the closure (model.md).  This batch-level file holds them and
+how each fit is run.  An absent file, or an absent section, skips that fit with a stated
+reason (:meth:`ModelFitSettings.rotation_reason`, :meth:`~ModelFitSettings.
+separation_reason`); unknown keys are errors.  Degrees at this boundary (``*_deg``),
+radians inside.
+
+Gaps are the one exception to "SI units and degrees at every boundary a person touches":
+``xi_S``, ``xi_L``, ``xi_L_start`` and ``contact_xi`` are ξ = 2δ/(a1 + a2),
+dimensionless, as the paper reports them (ξL = 0.036, ξS = 0.0057 in figures 14 and 15)
+and as eq. (5.1) and the contact model take them, whereas the scene file gives the same
+roughness in metres (``roughness.small_m``).  The reason: they are the model's
+parameters, held fixed or fitted across the whole batch, and the fits compare ξ with ξ.
+The cost: a value suits one pair of radii, so convert a bump height δ (m) by hand,
+ξ = 2δ/(a1 + a2) (:meth:`sedtrack.files.units.PairScales.to_xi`).
+
+The sections a step reads (:meth:`ModelFitSettings.for_step`) are part of its stamp,
+with the file's resolved path, so a changed section reruns the steps that read it: the
+batch step for ``[separations]``, the pair folders that ``[rotations] folders`` matches
+for ``[rotations]``, and both for ``[contact]``.  A pair folder fit (b) does not run on
+keeps only that fact in its stamp.  A rerun pair step tracks its videos again (tracking
+has no stamp of its own inside the step)::
+
+    schema_version = 1
+
+    [contact]               # held fixed by fits (b) and (c)
+    xi_S = 0.0057           # 2 δS/(a1 + a2)
+    phi_L_deg = 29.0
+    closure = "paper"       # or "consistent" (the default)
+
+    [rotations]             # fit (b), figure 14
+    sigma_deg = 0.1         # rotation-angle noise (χ² scale; intervals rescaled by χ²_ν)
+    contact_xi = 0.07       # first contact: the first usable row with ξ ≤ contact_xi
+    mu_f_start = 0.1
+    beta0_starts = 4        # local fits (xi_L_start optional: default 3 ξS)
+    profile = ["beta0"]     # profile-likelihood intervals for these
+    errors = "ar1"          # angle errors correlated frame to frame; "white": independent
+    folders = ["*"]         # glob patterns on the pair folders' names it runs on
+
+    [separations]           # fit (c), figure 15
+    free = ["xi_L", "mu_f"]
+    xi_L = 0.036            # start (free) or value (fixed); ξS and ΦL come from [contact]
+    mu_f = 0.25
+    bin_width_deg = 5.0
+    n_theta0 = 16
+    n_beta0 = 16
+    estimator = "paper"     # ξ0 by eq. (3.2); "exact": the whole-track fit
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass
+from fnmatch import fnmatchcase
+from pathlib import Path
+from typing import Any
+
+from sedtrack.files.names import FIT_FILE
+from sedtrack.files.toml_schema import build, in_range, integer, load_toml, positive
+from sedtrack.model.contact.params import CLOSURES, ContactParams
+
+SCHEMA_VERSION = 1
+#: The inverted-pair estimators of ξ0 fit (c) may bin (sedtrack.estimators.workflow).
+ESTIMATORS = ("paper", "exact")
+#: The fitted contact parameters of a rotation fit (the ones a profile may scan).
+ROTATION_PARAMS = ("beta0", "mu_f", "xi_L")
+#: The angle-error models of :func:`sedtrack.fits.rotations.fit_rotations` (it imports them).
+ROTATION_ERRORS = ("ar1", "white")
+#: Parameters of eq. (5.1) a separation fit may leave free.
+SEPARATION_PARAMS = ("xi_L", "xi_S", "mu_f", "phi_L")
+
+
+@dataclass(frozen=True)
+class FixedContact:
+    """The contact parameters a rotation fit holds fixed (dimensionless, radians)."""
+
+    xi_S: float
+    phi_L: float
+    gamma: float
+    lam: float
+    closure: str = "consistent"
+
+    def params(self, mu_f: float, xi_L: float) -> ContactParams:
+        """The full parameter set with the fitted μf and ξL."""
+        return ContactParams(xi_L=xi_L, xi_S=self.xi_S, phi_L=self.phi_L, gamma=self.gamma,
+                             lam=self.lam, mu_f=mu_f, closure=self.closure)
+
+
+@dataclass(frozen=True)
+class ContactSettings:
+    """What fits (b) and (c) hold fixed: ξS, ΦL (degrees) and the closure (model.md)."""
+
+    xi_S: float
+    phi_L_deg: float
+    closure: str = "consistent"
+
+    def __post_init__(self):
+        in_range("xi_S", self.xi_S, 0.0, 0.5, ends="()")
+        in_range("phi_L_deg", self.phi_L_deg, 0.0, 90.0, "degrees", ends="(]")
+        if self.closure not in CLOSURES:
+            raise ValueError(f"closure = {self.closure!r}: must be one of {', '.join(CLOSURES)}")
+
+    @property
+    def phi_L(self) -> float:
+        """ΦL in radians."""
+        return math.radians(self.phi_L_deg)
+
+    def fixed(self, gamma: float, lam: float) -> FixedContact:
+        """The :class:`FixedContact` of a pair (radians)."""
+        return FixedContact(xi_S=self.xi_S, phi_L=self.phi_L, gamma=gamma, lam=lam,
+                            closure=self.closure)
+
+
+@dataclass(frozen=True)
+class RotationSettings:
+    """How fit (b), figure 14 (:func:`sedtrack.fits.rotations.fit_rotations`), is run.
+
+    ``contact_xi`` (required: no value suits every pair) defines first contact on the
+    track: the first usable row whose ξ is at most ``contact_xi``; its θ is the fit's
+    θ0 and the rows from there to θ = 90° are fitted.  Set it just above the large
+    bumps' height plus the tracking noise of ξ (the bump size from eq. (3.1) gives it):
+    too high starts contact early, during the approach.  ``sigma_deg`` is the angles'
+    noise; it sets the χ² scale only, since the intervals are rescaled by the fit's
+    reduced χ².  ``profile`` names the parameters whose interval is their profile
+    likelihood's rather than the covariance's (default β0, whose χ² is kinked where
+    the stage sequence changes; each costs some tens of extra fits).  ``errors``: the
+    angles' errors as an AR(1) series per sphere, estimated and prewhitened (default;
+    tracked angles are correlated frame to frame) or independent ("white").  ``folders`` are
+    glob patterns (:func:`fnmatch.fnmatchcase`) on a pair folder's name: fit (b) runs on
+    the folders that match one (default every pair folder), and says so on the others.
+    """
+
+    contact_xi: float
+    sigma_deg: float = 0.1
+    mu_f_start: float = 0.1
+    xi_L_start: float | None = None
+    beta0_starts: int = 4
+    profile: tuple[str, ...] = ("beta0",)
+    errors: str = "ar1"
+    folders: tuple[str, ...] = ("*",)
+
+    def __post_init__(self):
+        positive("sigma_deg", self.sigma_deg, "degrees")
+        in_range("contact_xi", self.contact_xi, 0.0, 1.0, ends="()")
+        in_range("mu_f_start", self.mu_f_start, 0.0, 2.0)
+        if self.xi_L_start is not None:
+            in_range("xi_L_start", self.xi_L_start, 0.0, 0.5, ends="()")
+        integer("beta0_starts", self.beta0_starts, 1, 64)
+        bad = [k for k in self.profile if k not in ROTATION_PARAMS]
+        if bad or len(set(self.profile)) != len(self.profile):
+            raise ValueError(f"profile = {list(self.profile)!r}: must be distinct names from "
+                             f"{', '.join(ROTATION_PARAMS)}")
+        if self.errors not in ROTATION_ERRORS:
+            raise ValueError(f"errors = {self.errors!r}: must be one of "
+                             f"{', '.join(ROTATION_ERRORS)}")
+        if not self.folders or not all(isinstance(f, str) and f for f in self.folders):
+            raise ValueError(f"folders = {list(self.folders)!r}: must be a non-empty list of "
+                             "glob patterns (strings)")
+
+    def applies_to(self, name: str) -> bool:
+        """True when the pair folder named ``name`` matches one of :attr:`folders`."""
+        return any(fnmatchcase(name, pattern) for pattern in self.folders)
+
+
+@dataclass(frozen=True)
+class SeparationSettings:
+    """How fit (c), figure 15 (:func:`sedtrack.fits.separations.fit_separations`), is run.
+
+    ``xi_L`` and ``mu_f`` are starting values when free, values when fixed; ξS and ΦL
+    are those of :class:`ContactSettings`.  θ bins are ``bin_width_deg`` wide from 0°.
+    ``estimator`` names the inverted-pair ξ0 binned: ``paper`` (eq. 3.2, as the paper
+    measured it) or ``exact`` (the whole-track fit with the exact L(ξ)).
+    """
+
+    free: tuple[str, ...] = ("xi_L", "mu_f")
+    estimator: str = "paper"
+    xi_L: float = 0.036
+    mu_f: float = 0.25
+    bin_width_deg: float = 5.0
+    n_theta0: int = 16
+    n_beta0: int = 16
+
+    def __post_init__(self):
+        free = tuple(self.free)
+        if (not free or len(set(free)) != len(free)
+                or any(k not in SEPARATION_PARAMS for k in free)):
+            raise ValueError(f"free = {list(free)!r}: must be distinct names from "
+                             f"{', '.join(SEPARATION_PARAMS)}, at least one")
+        in_range("xi_L", self.xi_L, 0.0, 0.5, ends="()")
+        in_range("mu_f", self.mu_f, 0.0, 2.0)
+        in_range("bin_width_deg", self.bin_width_deg, 0.0, 45.0, "degrees", ends="(]")
+        integer("n_theta0", self.n_theta0, 2, 1024)
+        integer("n_beta0", self.n_beta0, 2, 1024)
+        if self.estimator not in ESTIMATORS:
+            raise ValueError(f"estimator = {self.estimator!r}: must be one of "
+                             f"{', '.join(ESTIMATORS)}")
+
+    @property
+    def edges_deg(self) -> list[float]:
+        """Bin edges from 0° in steps of ``bin_width_deg``, the last at or beyond 90°."""
+        n = math.ceil(90.0 / self.bin_width_deg - 1e-9)
+        return [i * self.bin_width_deg for i in range(n + 1)]
+
+
+#: The sections each step reads (the rest of the file is kept out of its stamp).
+STEP_SECTIONS = {"pair": ("contact", "rotations"), "batch": ("contact", "separations")}
+#: The key a step's settings hold instead of ``[contact]`` and ``[rotations]`` for a pair
+#: folder that ``[rotations] folders`` does not match (:meth:`ModelFitSettings.for_step`).
+UNMATCHED = "rotations not run here"
+
+#: Why a fit is skipped when its section (or the file) is absent.
+NO_FILE = (f"no fit settings: put {FIT_FILE} in ROOT or give --fit-settings FILE "
+           "(sedtrack run --help shows the format)")
+
+
+@dataclass(frozen=True)
+class ModelFitSettings:
+    """The whole settings file: each section, or None when absent.  ``source`` (the
+    file's resolved path) and ``unmatched`` come from the program, never from the file:
+    a ``source`` key in it is refused as unknown."""
+
+    contact: ContactSettings | None = None
+    rotations: RotationSettings | None = None
+    separations: SeparationSettings | None = None
+    source: str | None = None  # the file read (None: no file), named in the reasons
+    #: the pair folder a step runs on matches none of ``[rotations] folders`` (the
+    #: sections were left out of its stamp, :meth:`for_step`)
+    unmatched: bool = False
+
+    def __post_init__(self):
+        if (self.rotations or self.separations) and self.contact is None:
+            raise ValueError("[contact] is missing: fits (b) and (c) need xi_S, phi_L_deg "
+                             "and the closure")
+
+    def _reason(self, section: str, fit: str) -> str | None:
+        if self.source is None:
+            return f"{fit} not run: {NO_FILE}"
+        if getattr(self, section) is None:
+            return f"{fit} not run: {self.source} has no [{section}] section"
+        return None
+
+    def rotation_reason(self, folder: str | None = None) -> str | None:
+        """Why fit (b) is skipped (on the pair folder named ``folder``), or None when it
+        can run."""
+        if self.unmatched:
+            return (f"figure 14's fit (b, rotations) not run: {folder!r} matches none of the "
+                    f"[rotations] folders patterns in {self.source}")
+        reason = self._reason("rotations", "figure 14's fit (b, rotations)")
+        if reason is None and folder is not None and not self.rotations.applies_to(folder):
+            return (f"figure 14's fit (b, rotations) not run: {folder!r} matches none of "
+                    f"folders = {list(self.rotations.folders)!r} in {self.source}")
+        return reason
+
+    def separation_reason(self) -> str | None:
+        """Why fit (c) is skipped, or None when it can run."""
+        return self._reason("separations", "figure 15's fit (c, separations)")
+
+    def to_dict(self) -> dict[str, Any]:
+        """The file's content as a JSON-able dict (TOML keys, degrees), absent sections
+        out, and its ``source`` (:meth:`of_step` reads it back)."""
+        out: dict[str, Any] = {"schema_version": SCHEMA_VERSION}
+        for name in ("contact", "rotations", "separations"):
+            section = getattr(self, name)
+            if section is not None:
+                d = asdict(section)
+                out[name] = {k: list(v) if isinstance(v, tuple) else v for k, v in d.items()
+                             if v is not None}
+        out["source"] = self.source
+        return out
+
+    def for_step(self, step: str, folder: str | None = None) -> dict[str, Any] | None:
+        """What the step ``step`` (a kind, or ``"batch"``) on the folder named ``folder``
+        depends on, for its settings and stamp: the sections of :data:`STEP_SECTIONS`;
+        None for a step that uses none.  A pair folder that ``[rotations] folders`` does
+        not match gets only that fact (:data:`UNMATCHED`), so the sections' values stay
+        out of its stamp."""
+        sections = STEP_SECTIONS.get(step)
+        if sections is None:
+            return None
+        d = self.to_dict()
+        if step == "pair" and (self.unmatched or (folder is not None and self.rotations is not
+                                                  None and not self.rotations.applies_to(folder))):
+            return {"schema_version": SCHEMA_VERSION, "source": self.source, UNMATCHED: True}
+        return {k: d[k] for k in ("schema_version", "source", *sections) if k in d}
+
+    @classmethod
+    def of_step(cls, settings: Mapping[str, Any]) -> ModelFitSettings:
+        """The settings a step was given (``settings["fit"]``, :meth:`for_step`; none when
+        absent), with the ``source`` and :data:`UNMATCHED` a settings file may not hold."""
+        d = settings.get("fit")
+        if d is None:
+            return cls()
+        d = dict(d)
+        source = d.pop("source", None)
+        if d.pop(UNMATCHED, False):
+            return cls(source=source, unmatched=True)
+        return cls.from_dict(d, source)
+
+    def provenance(self, settings: Mapping[str, Any]) -> dict[str, Any]:
+        """A step's settings for its report's provenance: the fit settings named by their
+        file (the sections are in the step's fits record)."""
+        return {**{k: v for k, v in settings.items() if k != "fit"},
+                "fit settings": self.source or "none"}
+
+    @classmethod
+    def from_dict(cls, table: dict[str, Any], source: str | None = None) -> ModelFitSettings:
+        """Settings from a parsed file (``source``: its path); errors name ``source``."""
+        where = source or "fit settings"
+        if not isinstance(table, dict):
+            raise ValueError(f"{where}: must be a table")
+        table = dict(table)
+        version = table.pop("schema_version", None)
+        if version != SCHEMA_VERSION:
+            raise ValueError(f"{where}: schema_version = {version!r}: must be {SCHEMA_VERSION}")
+        allowed = ("contact", "rotations", "separations")
+        unknown = sorted(set(table) - set(allowed))
+        if unknown:
+            raise ValueError(f"{where}: unknown key(s) {unknown}; valid: schema_version, "
+                             f"{', '.join(allowed)}")
+        classes = {"contact": ContactSettings, "rotations": RotationSettings,
+                   "separations": SeparationSettings}
+        sections = {k: build(classes[k], v, f"{where} [{k}]") for k, v in table.items()}
+        try:
+            return cls(**sections, source=source)
+        except ValueError as err:
+            raise ValueError(f"{where}: {err}") from None
+
+
+def read_fit_settings(path: str | os.PathLike) -> ModelFitSettings:
+    """Read and validate a settings file (format in the module docstring); its source is
+    the resolved path, so the stamps do not depend on how the path was spelled."""
+    path = Path(path)
+    return ModelFitSettings.from_dict(load_toml(path), source=str(path.resolve()))
+
+
+def find_fit_settings(root: str | os.PathLike, path: str | os.PathLike | None = None
+                      ) -> ModelFitSettings:
+    """``path`` when given (it must exist), else ``ROOT/fit.toml`` when it exists, else
+    no settings (every fit skipped, saying why)."""
+    if path is not None:
+        return read_fit_settings(path)
+    default = Path(root) / FIT_FILE
+    return read_fit_settings(default) if default.is_file() else ModelFitSettings()

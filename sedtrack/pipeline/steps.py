@@ -1,0 +1,288 @@
+"""The steps ``sedtrack run`` dispatches to, one per kind of experiment folder.
+
+Each is ``step(folder, outdir, settings) -> dict`` (see :mod:`sedtrack.pipeline.batch`), writes
+only into ``outdir`` and ends with the experiment's report (``report.html``):
+
+- ``pair``: tracking (:func:`sedtrack.tracking.run.track_folder`: ``tracks.csv``,
+  ``pair.csv``, ``track.json``), figure 13's fits (:func:`trajectory_fits`: Δŷ0 and
+  ξ at 90°, which need only λ and γ), figure 14's fit (b) on the rotations
+  (:func:`sedtrack.fits.contact_fits.rotation_fit`, with the ``[contact]`` and ``[rotations]``
+  sections of the fit settings, :mod:`sedtrack.fits.settings`; absent settings skip it,
+  saying why), then the pair report (:mod:`sedtrack.reporting.pair`) and ``fits.json``.
+- ``plane``: tracking, the fall's pair table (:func:`plane_table_from_tracks`), then
+  δ0/a by eq. (3.1) and the whole-track fits (:mod:`sedtrack.estimators`), into
+  ``roughness.json``.
+- ``inverted-pair``: tracking, then ξ0 by eq. (3.2) and the whole-track fits, into
+  ``separation.json``, and θ at inversion (:func:`sedtrack.fits.contact_fits.
+  theta_at_inversion`), the abscissa of figure 15's fit (c) in the batch step.
+
+The fit settings reach a step as ``settings["fit"]``, the dict of
+:meth:`sedtrack.fits.settings.ModelFitSettings.for_step` (so they are in its stamp;
+:meth:`~sedtrack.fits.settings.ModelFitSettings.of_step` reads them back).  A rerun pair
+step tracks again: tracking has no stamp of its own inside the step.
+
+An estimator that fails (a track outside its domain) is a warning in the report and
+its reason is kept; the step fails only when no estimator succeeds.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from sedtrack.estimators import falls, workflow
+from sedtrack.estimators.results import require_estimates, write_results
+from sedtrack.files.experiment import known_values, pick
+from sedtrack.files.io import output_folder, write_csv, write_json
+from sedtrack.files.names import (
+    EXPERIMENT_REPORT,
+    FITS_FILE,
+    PAIR_TABLE,
+    ROUGHNESS_FILE,
+    SEPARATION_FILE,
+    TRACK_FILES,
+    TRACKS_TABLE,
+    TRUTH_FILE,
+)
+from sedtrack.files.quality import usable
+from sedtrack.files.schema import load_pair
+from sedtrack.fits import contact_fits
+from sedtrack.fits.records import Skipped, fit_record, fit_status, summary_values
+from sedtrack.fits.settings import ROTATION_PARAMS, ModelFitSettings
+from sedtrack.fits.trajectory import fit_offset, fit_separation, relative_position
+from sedtrack.pipeline.folders import member_inputs
+from sedtrack.reporting.estimates import fall_figure, write_estimator_report
+from sedtrack.reporting.fit_figures import rotation_figure
+from sedtrack.reporting.pair import write_pair_report
+from sedtrack.tracking.experiment import read_setup
+from sedtrack.tracking.run import track_folder
+#: The pair step's fits, as named in its summary and fits.json: figure 13's two, figure 14's.
+FIT_KEYS = ("offset", "ln_xi90", "rotations")
+#: Title of figure 14's fit in the pair report.
+ROTATION_TITLE = "β0, μf, ξL from the rotations (figure 14, fit b)"
+
+
+def trajectory_fits(pair: pd.DataFrame, lam: float, gamma: float):
+    """Figure 13's fits on a pair table: [(title, FitResult or the reason it failed)].
+
+    The noise of Δx̂ is not known beforehand: it is estimated from the residuals
+    (``scale_covar``), the nominal σ only sets the χ² scale.  Δx̂ and Δẑ come from the
+    table's θ and ξ (:func:`~sedtrack.fits.trajectory.relative_position`), already in
+    mean radii, so the radii are not needed.
+    """
+    good = pair[usable(pair, "xi")]
+    dx, dz = relative_position(good)
+    args = (dx, dz, good["xi"].to_numpy(), good["theta"].to_numpy(), lam, gamma, 1e-3)
+    out = []
+    for title, fn in (("Far-field offset Δŷ0 from the approach (figure 13)", fit_offset),
+                      ("ln ξ at θ = 90° from the separation (figure 13)", fit_separation)):
+        try:
+            out.append((title, fn(*args)))
+        except ValueError as err:
+            out.append((title, str(err)))
+    return out
+
+
+def track_into(folder: Path, outdir: Path) -> dict:
+    """Track ``folder`` with :func:`~sedtrack.tracking.run.track_folder` into ``outdir``.
+
+    Returns tracking's summary; a radius hint that tracking found wrong is a warning
+    in the summary's ``warnings`` list.
+    """
+    scratch = outdir / ".tracking"
+    summary = track_folder(folder, scratch, progress=False, force=True)
+    made = output_folder(folder, scratch)
+    for name in TRACK_FILES:
+        if (made / name).exists():
+            os.replace(made / name, outdir / name)
+    shutil.rmtree(scratch)
+    summary["warnings"] = [
+        f"{cam} view: fitted radius {r['fitted_px']:.2f} px, but radius_m × scale gives "
+        f"{r['hint_px']:.2f} px: check experiment.toml"
+        for cam, r in summary.get("radius", {}).items() if not r["ok"]
+    ]
+    return summary
+
+
+def _pair_of(folder: Path, outdir: Path) -> pd.DataFrame:
+    path = outdir / PAIR_TABLE
+    if not path.exists():
+        raise ValueError(f"{folder}: tracking wrote no pair table ({PAIR_TABLE}); "
+                         "it makes one only when it tracks two spheres")
+    return load_pair(path)
+
+
+def pair_rotation_fit(pair: pd.DataFrame, fit: ModelFitSettings, lam: float | None,
+                      gamma: float | None, folder: str):
+    """Fit (b) on the pair folder named ``folder``, or why not: (result, θ0 in degrees or
+    None, figure or None).
+
+    The result is a :class:`~sedtrack.fits.contact_fits.Skipped` without settings, the reason
+    (a string) when the track or the model refuses, else the FitResult.
+    """
+    reason = fit.rotation_reason(folder)
+    if reason is not None:
+        return Skipped(reason), None, None
+    if lam is None or gamma is None:
+        return "λ and γ are unknown: experiment.toml needs both spheres", None, None
+    try:
+        res, theta0, rows = contact_fits.rotation_fit(pair, fit.contact, fit.rotations, lam,
+                                                      gamma)
+    except ValueError as err:  # the track: no contact, too few rows
+        return str(err), None, None
+    except (ArithmeticError, RuntimeError) as err:  # the contact model
+        return f"{type(err).__name__}: {err}", None, None
+    figure = rotation_figure(rows, res, fit.contact, lam, gamma)
+    return res, float(np.degrees(theta0)), figure
+
+
+def pair_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) -> dict:
+    """A pair experiment: tracking, the pair table, fits (a) and (b), the report."""
+    tracked = track_into(folder, outdir)
+    return pair_analysis(folder, outdir, settings, _pair_of(folder, outdir), tracked)
+
+
+def pair_analysis(folder: Path, outdir: Path, settings: Mapping[str, Any],
+                  pair: pd.DataFrame, tracked: Mapping[str, Any]) -> dict:
+    """The pair step after tracking: fits (a) and (b) on ``pair``, the report, fits.json.
+
+    ``tracked`` is tracking's summary (:func:`track_into`: its ``warnings``, the time
+    offset and sync residual of the top camera when known).
+    """
+    known = known_values(folder)
+    truth_path = folder / TRUTH_FILE
+    truth = pd.read_csv(truth_path) if truth_path.exists() else None
+    fit = ModelFitSettings.of_step(settings)
+    fits = trajectory_fits(pair, known.lam, known.gamma)
+    rotations, theta0_deg, figure = pair_rotation_fit(pair, fit, known.lam, known.gamma,
+                                                      folder.name)
+    fits.append((ROTATION_TITLE, rotations))
+    summary = write_pair_report(
+        outdir / EXPERIMENT_REPORT, f"Pair experiment {folder.name}", pair, known.radius1_m,
+        truth, warnings=tracked["warnings"], inputs=member_inputs(folder, outdir),
+        parameters={"time offset top (s)": tracked.get("time_offset_s"),
+                    "sync rms (m)": tracked.get("sync_rms_m"),
+                    **fit.provenance(settings)},
+        fits=fits, fit_figures={ROTATION_TITLE: figure} if figure is not None else {},
+    )
+    results = dict(zip(FIT_KEYS, (res for _, res in fits), strict=True))
+    for key, res in results.items():
+        summary[f"{key} status"] = fit_status(res)
+    for key in ("offset", "ln_xi90"):
+        if summary[f"{key} status"] == "converged":
+            summary[key] = results[key][key].value
+    if theta0_deg is not None:
+        summary["theta0 (deg)"] = theta0_deg
+    if summary["rotations status"] == "converged":
+        summary.update(summary_values(rotations, ROTATION_PARAMS))
+    write_json(outdir / FITS_FILE, {
+        "settings": fit.for_step("pair", folder.name), "theta0_deg": theta0_deg,
+        "fits": {key: fit_record(res) for key, res in results.items()},
+    })
+    return summary
+
+
+def _estimator_step(folder: Path, outdir: Path, settings: Mapping[str, Any], *,
+                    results_file: str, title: str, scale_m: float | None,
+                    outcome: workflow.Outcome, figure, inputs: dict, warnings: list[str],
+                    texts: Sequence[str] = ()) -> dict:
+    """Report and results file of a :mod:`sedtrack.estimators.workflow` outcome; its summary.
+
+    The summary has ``"<quantity> <method>"`` for each estimate (the methods of
+    ``sedtrack roughness``/``separation``), the failures and the rows dropped.
+    """
+    inputs = {**inputs, **outcome.record()}
+    if outcome.estimates:
+        write_results(outdir / results_file, outcome.estimates, scale_m, inputs)
+    write_estimator_report(outdir / EXPERIMENT_REPORT, f"{title} {folder.name}", outcome,
+                           scale_m, figure, warnings, texts, member_inputs(folder, outdir),
+                           {**inputs, **settings})
+    require_estimates(outcome)
+    summary = {f"{e.quantity} {method}": e.value for method, e in outcome.estimates.items()}
+    summary["estimators failed"] = len(outcome.failed)
+    summary["rows dropped"] = outcome.rows_dropped
+    return summary
+
+
+def plane_table_from_tracks(folder: Path, outdir: Path) -> pd.DataFrame:
+    """The pair table of a sphere-plane fall from the side camera's track of sphere 1.
+
+    Tracking writes a pair table only for two spheres; a plane fall has one, so its
+    centre is placed in the world here with the side camera's geometry
+    (:meth:`sedtrack.tracking.fuse.View.world`; t is container time + the camera's
+    offset), in the :data:`sedtrack.files.schema.PAIR` columns the estimators read, with the
+    track's quality flags.
+    """
+    view = read_setup(folder).cameras["side"].view
+    tr = pd.read_csv(outdir / TRACKS_TABLE)
+    side = tr[(tr["camera"] == "side") & (tr["sphere"] == 1)].sort_values("t")
+    x, z = view.world(side["x_px"].to_numpy(), side["y_px"].to_numpy())
+    table = falls.plane_table(side["t"].to_numpy() + view.time_offset_s, z,
+                              float(np.nanmedian(x)))
+    return table.assign(x1=x, quality=side["quality"].to_numpy().astype(np.int64))
+
+
+def plane_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) -> dict:
+    """A sphere-plane fall: tracking, then δ0/a by eq. (3.1) and the whole-track fits
+    (:func:`sedtrack.estimators.workflow.roughness`, as ``sedtrack roughness`` runs them)."""
+    tracked = track_into(folder, outdir)
+    table = plane_table_from_tracks(folder, outdir)
+    write_csv(outdir / PAIR_TABLE, table)
+    known = known_values(folder)
+    a = pick("the sphere radius", None, known.radius1_m, "radius_m")
+    t0 = pick("the inversion instant t0", None, known.t0_s, "inversion_s")
+    s0 = pick("the uncertainty of t0", None, known.sigma_t0_s, "a side camera")
+    outcome = workflow.roughness(table, a, t0, s0)
+    t, z, _ = workflow.usable_track(table, "z1")
+    return _estimator_step(
+        folder, outdir, settings, results_file=ROUGHNESS_FILE, title="Sphere–plane fall", scale_m=a,
+        outcome=outcome, figure=fall_figure(t, z, t0, "z1 (m)", log=False),
+        inputs={"radius_m": a, "t0_s": t0, "sigma_t0_s": s0, "noise_m": None,
+                "u0_m_s": None}, warnings=tracked["warnings"])
+
+
+def inverted_pair_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) -> dict:
+    """An inverted pair: tracking, then ξ0 by eq. (3.2) and the whole-track fits
+    (:func:`sedtrack.estimators.workflow.separation`, as ``sedtrack separation`` runs them),
+    θ at inversion and λ, γ (for fit (c) in the batch step)."""
+    tracked = track_into(folder, outdir)
+    return inverted_pair_analysis(folder, outdir, settings, _pair_of(folder, outdir),
+                                  tracked["warnings"])
+
+
+def inverted_pair_analysis(folder: Path, outdir: Path, settings: Mapping[str, Any],
+                           table: pd.DataFrame, warnings: list[str]) -> dict:
+    """The inverted-pair step after tracking, on its pair table ``table``."""
+    known = known_values(folder)
+    t0 = pick("the inversion instant t0", None, known.t0_s, "inversion_s")
+    s0 = pick("the uncertainty of t0", None, known.sigma_t0_s, "a side camera")
+    a1, a2 = known.radius1_m, known.radius2_m
+    scale = (a1 + a2) / 2.0 if a1 is not None and a2 is not None else None
+    outcome = workflow.separation(table, t0, s0, lam=known.lam, gamma=known.gamma)
+    t, xi, _ = workflow.usable_track(table, "xi")
+    try:
+        theta_deg, why = float(np.degrees(contact_fits.theta_at_inversion(table, t0))), None
+    except ValueError as err:
+        theta_deg, why = None, str(err)
+    summary = _estimator_step(
+        folder, outdir, settings, results_file=SEPARATION_FILE, title="Inverted pair", scale_m=scale,
+        outcome=outcome, figure=fall_figure(t, np.clip(xi, 1e-6, None), t0, "ξ", log=True),
+        inputs={"t0_s": t0, "sigma_t0_s": s0, "xi1": workflow.XI1, "xi2": workflow.XI2,
+                "radii_m": [a1, a2], "noise": None},
+        warnings=warnings + ([f"θ at inversion not measured: {why}"] if why else []),
+        texts=[f"θ at inversion: {theta_deg:.4g}° (median θ of the last usable rows at or "
+               f"before t0 = {t0:g} s)"] if why is None else [])
+    summary.update({"lambda": known.lam, "gamma": known.gamma,
+                    contact_fits.THETA_INVERSION: theta_deg,
+                    contact_fits.THETA_INVERSION_STATUS: why or "measured"})
+    return summary
+
+
+#: The registry of :func:`sedtrack.pipeline.batch.default_steps`.
+STEPS = {"pair": pair_step, "plane": plane_step, "inverted-pair": inverted_pair_step}

@@ -1,0 +1,13 @@
+"""The one thing pyproject.toml cannot say: the theory, kept in the top-level folder
+``model/``, is installed as the subpackage ``sedtrack.model`` (docs/architecture.md), so
+that no top-level package named ``model`` is installed.  Everything else is in
+pyproject.toml."""
+
+from setuptools import find_packages, setup
+
+THEORY = [f"sedtrack.{name}" for name in find_packages(include=["model", "model.*"])]
+
+setup(
+    packages=find_packages(include=["sedtrack", "sedtrack.*"]) + THEORY,
+    package_dir={"sedtrack.model": "model"},
+)
