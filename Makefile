@@ -29,6 +29,9 @@ $(VENV)/.installed-test: pyproject.toml | $(PY)
 $(VENV)/.installed-bench: pyproject.toml | $(PY)
 	$(PY) -m pip install -q -e ".[test,dask,bench]"
 	touch $@
+$(VENV)/.installed-lint: pyproject.toml | $(PY)
+	$(PY) -m pip install -q -e ".[test,lint]"
+	touch $@
 
 # The main job: track, estimate and fit every sample folder, then the batch report.
 demo: $(VENV)/.installed-base
@@ -63,8 +66,12 @@ oracle: $(VENV)/.installed-base
 accuracy: $(VENV)/.installed-base
 	$(PY) -m sedtrack.reporting.accuracy reports
 
-lint: $(VENV)/.installed-test
-	$(BIN)/ruff check model sedtrack tests
+# Style (ruff check, ruff format) and the import contracts of docs/architecture.md.
+LINTED := model sedtrack tests setup.py
+lint: $(VENV)/.installed-lint
+	$(BIN)/ruff check $(LINTED)
+	$(BIN)/ruff format --check $(LINTED)
+	$(PY) -m tests.architecture
 
 clean-venv:
 	rm -rf $(VENV)

@@ -60,8 +60,7 @@ import scipy.sparse.linalg as spla
 from .bispherical_axisymmetric import check_finite_above
 
 #: The ten independent transverse resistance functions (Y21C = Y12C by reciprocity).
-TRANSVERSE_NAMES = ("Y11A", "Y12A", "Y22A", "Y11B", "Y12B", "Y21B", "Y22B",
-                    "Y11C", "Y12C", "Y22C")
+TRANSVERSE_NAMES = ("Y11A", "Y12A", "Y22A", "Y11B", "Y12B", "Y21B", "Y22B", "Y11C", "Y12C", "Y22C")
 #: Legendre orders kept on sphere b: N_b = TERMS_FACTOR / τ_b + TERMS_MIN.  Its
 #: coefficients fall at least like e^{−nτ_b} (the small sphere's faster: N_2 ≈ λN_1 for
 #: λ < 1); measured against 60: 26, 32 and 40 all agree to round-off (≤ 1e-10 of the
@@ -95,8 +94,10 @@ class TransverseGeometry:
 
     def terms(self) -> tuple[int, int]:
         """Legendre orders kept on sphere 1 and on sphere 2 (see TERMS_FACTOR)."""
-        return (int(TERMS_FACTOR / float(self.tau1)) + TERMS_MIN,
-                int(TERMS_FACTOR / float(self.tau2)) + TERMS_MIN)
+        return (
+            int(TERMS_FACTOR / float(self.tau1)) + TERMS_MIN,
+            int(TERMS_FACTOR / float(self.tau2)) + TERMS_MIN,
+        )
 
 
 class _Band:
@@ -142,15 +143,18 @@ class _Band:
             out = np.zeros_like(other)
             for d, v in self.bands.items():
                 lo, hi = max(0, -d), min(n, n - d)
-                out[lo:hi] += v[lo:hi, None] * other[lo + d: hi + d] if other.ndim > 1 \
-                    else v[lo:hi] * other[lo + d: hi + d]
+                out[lo:hi] += (
+                    v[lo:hi, None] * other[lo + d : hi + d]
+                    if other.ndim > 1
+                    else v[lo:hi] * other[lo + d : hi + d]
+                )
             return out
         out: dict[int, np.ndarray] = {}
         for a, va in self.bands.items():
             for b, vb in other.bands.items():
                 shifted = np.zeros_like(vb)
                 lo, hi = max(0, -a), min(n, n - a)
-                shifted[lo:hi] = vb[lo + a: hi + a]
+                shifted[lo:hi] = vb[lo + a : hi + a]
                 term = va * shifted
                 out[a + b] = out[a + b] + term if a + b in out else term
         return _Band(n, out)
@@ -160,8 +164,13 @@ class _Band:
         rows, cols, vals = [], [], []
         i = np.arange(self.size)
         for d, v in self.bands.items():
-            keep = ((i >= rows_from) & (i <= rows_to) & (i + d >= cols_from)
-                    & (i + d <= cols_to) & (v != 0))
+            keep = (
+                (i >= rows_from)
+                & (i <= rows_to)
+                & (i + d >= cols_from)
+                & (i + d <= cols_to)
+                & (v != 0)
+            )
             rows.append(i[keep])
             cols.append(i[keep] + d)
             vals.append(v[keep])
@@ -202,8 +211,7 @@ class _Legendre:
     def sin_down(self, m: int) -> _Band:
         """Multiplication by sin η, order m → m − 1."""
         k = self.k
-        return self._tri(-(k - m) * (k - m + 1) / (2 * k - 1),
-                         (k + m + 1) * (k + m) / (2 * k + 3))
+        return self._tri(-(k - m) * (k - m + 1) / (2 * k - 1), (k + m + 1) * (k + m) / (2 * k + 3))
 
     def lam(self, m: int) -> _Band:
         """(1 − μ²) d/dμ within order m (= −sin η ∂η)."""
@@ -229,7 +237,7 @@ def _assemble(geo: TransverseGeometry, terms: tuple[int, int]):
     c, t1, t2 = geo.c, geo.tau1, geo.tau2
     kk = leg.k + _LD(0.5)
     e2 = np.exp(-2 * kk * (t1 + t2))
-    dcoth = leg.diag(kk * (1 + e2) / (1 - e2))                     # k coth kT
+    dcoth = leg.diag(kk * (1 + e2) / (1 - e2))  # k coth kT
     dcsch = leg.diag(kk * 2 * np.exp(-kk * (t1 + t2)) / (1 - e2))  # k csch kT
     mu = {m: leg.mu(m) for m in (0, 1, 2)}
     s_up, s10, s21 = leg.sin_up(), leg.sin_down(1), leg.sin_down(2)
@@ -255,7 +263,7 @@ def _assemble(geo: TransverseGeometry, terms: tuple[int, int]):
         k = np.arange(m_row, terms[b] + 1)
         row_keys.append(8 * k + group)
         rhs_rows.append(8 * k + group)
-        rhs_vals.append(rhs[m_row: terms[b] + 1])
+        rhs_vals.append(rhs[m_row : terms[b] + 1])
         group += 1
 
     for b in (0, 1):
@@ -263,7 +271,7 @@ def _assemble(geo: TransverseGeometry, terms: tuple[int, int]):
         ch, sh = np.cosh(tau), np.sinh(tau)
         z_b = c * ch / sh
         g = np.sqrt(_LD(2)) * np.exp(-kk * abs(tau))  # D^{-1/2} = Σ g_n P_n
-        d = {m: ch * eye - mu[m] for m in (0, 1, 2)}    # multiplication by D
+        d = {m: ch * eye - mu[m] for m in (0, 1, 2)}  # multiplication by D
         # τ-derivative on sphere b from the values on both spheres
         d_self, d_other = (dcoth, -dcsch) if b == 0 else (-dcoth, dcsch)
         other = 1 - b
@@ -281,18 +289,23 @@ def _assemble(geo: TransverseGeometry, terms: tuple[int, int]):
         rhs[:, j_w] = -c * (s_up @ g)
         add_rows({(b, "q"): (c / 2) * sh * eye, (b, "w"): d[1]}, b, 1, rhs)
         # continuity, D^{1/2} ∇·v / cos φ = 0 (order 1): value and τ-derivative parts
-        lever = ch * mu[1] - eye                          # cosh τ μ − 1
+        lever = ch * mu[1] - eye  # cosh τ μ − 1
         parts = {
-            "q": (1.5 * d[1] - 0.5 * ch * (0.5 * one_minus_mu2 - d[1] @ lam1)
-                  - 0.25 * sh * sh * mu[1],
-                  -0.5 * sh * mu[1] @ d[1]),
-            "u0": ((lever @ (0.5 * s_up - d[1]) - 0.5 * sh * sh * s_up) / c,
-                   -sh * s_up @ d[0] / c),
-            "u2": ((lever @ (0.5 * s21 + d[1] @ k21) + 2 * ch * d[1] @ s21
-                    - 0.5 * sh * sh * s21) / c,
-                   -sh * s21 @ d[2] / c),
-            "w": (-(0.5 * sh * lever + sh * (0.5 * one_minus_mu2 - d[1] @ lam1)) / c,
-                  -(lever @ d[1]) / c),
+            "q": (
+                1.5 * d[1]
+                - 0.5 * ch * (0.5 * one_minus_mu2 - d[1] @ lam1)
+                - 0.25 * sh * sh * mu[1],
+                -0.5 * sh * mu[1] @ d[1],
+            ),
+            "u0": ((lever @ (0.5 * s_up - d[1]) - 0.5 * sh * sh * s_up) / c, -sh * s_up @ d[0] / c),
+            "u2": (
+                (lever @ (0.5 * s21 + d[1] @ k21) + 2 * ch * d[1] @ s21 - 0.5 * sh * sh * s21) / c,
+                -sh * s21 @ d[2] / c,
+            ),
+            "w": (
+                -(0.5 * sh * lever + sh * (0.5 * one_minus_mu2 - d[1] @ lam1)) / c,
+                -(lever @ d[1]) / c,
+            ),
         }
         entries = {}
         for name, (value, slope) in parts.items():
@@ -301,19 +314,23 @@ def _assemble(geo: TransverseGeometry, terms: tuple[int, int]):
         add_rows(entries, b, 1, zero)
     # number rows and columns consecutively in key order (interleaved by n)
     row_all = np.sort(np.concatenate(row_keys))
-    col_all = np.sort(np.concatenate([8 * np.arange(m, terms[b] + 1) + j
-                                      for j, (b, _, m) in enumerate(blocks)]))
+    col_all = np.sort(
+        np.concatenate([8 * np.arange(m, terms[b] + 1) + j for j, (b, _, m) in enumerate(blocks)])
+    )
     row_index = np.full(8 * size, -1)
     row_index[row_all] = np.arange(row_all.size)
     col_index = np.full(8 * size, -1)
     col_index[col_all] = np.arange(col_all.size)
-    matrix = sp.coo_matrix((np.concatenate(vals),
-                            (row_index[np.concatenate(rows)], col_index[np.concatenate(cols)])),
-                           shape=(row_all.size, col_all.size)).tocsr()
+    matrix = sp.coo_matrix(
+        (np.concatenate(vals), (row_index[np.concatenate(rows)], col_index[np.concatenate(cols)])),
+        shape=(row_all.size, col_all.size),
+    ).tocsr()
     rhs = np.zeros((row_all.size, 4), dtype=_LD)
     rhs[row_index[np.concatenate(rhs_rows)]] = np.concatenate(rhs_vals)
-    positions = {(b, name): col_index[8 * np.arange(m, terms[b] + 1) + j]
-                 for j, (b, name, m) in enumerate(blocks)}
+    positions = {
+        (b, name): col_index[8 * np.arange(m, terms[b] + 1) + j]
+        for j, (b, name, m) in enumerate(blocks)
+    }
     return matrix, rhs, positions
 
 
@@ -378,7 +395,7 @@ def far_field(lam: float, xi: float, terms: tuple[int, int] | None = None) -> Fa
     def values(b: int, name: str) -> np.ndarray:
         m = orders[name]
         full = np.zeros((n_max + 1, 4), dtype=_LD)
-        full[m: terms[b] + 1] = sol[positions[(b, name)]]
+        full[m : terms[b] + 1] = sol[positions[(b, name)]]
         return full
 
     c, t1, t2 = geo.c, geo.tau1, geo.tau2
@@ -395,19 +412,23 @@ def far_field(lam: float, xi: float, terms: tuple[int, int] | None = None) -> Fa
     root2c = np.sqrt(_LD(2)) * c
     out = {key: np.empty((2, 4)) for key in ("p", "u", "u0", "w")}
     for b, sign in ((0, 1), (1, -1)):
-        out["p"][b] = (4 * np.pi * root2c * c * np.sum(n * (n + 1) * singular(b, "q"), axis=0)
-                       ).astype(float)
+        out["p"][b] = (
+            4 * np.pi * root2c * c * np.sum(n * (n + 1) * singular(b, "q"), axis=0)
+        ).astype(float)
         out["u"][b] = (8 * np.pi * root2c * np.sum(singular(b, "u0"), axis=0)).astype(float)
-        out["u0"][b] = (8 * np.pi * sign * root2c * c
-                        * np.sum((2 * n + 1) * singular(b, "u0"), axis=0)).astype(float)
-        out["w"][b] = (-8 * np.pi * root2c * c * np.sum(n * (n + 1) * singular(b, "w"), axis=0)
-                       ).astype(float)
+        out["u0"][b] = (
+            8 * np.pi * sign * root2c * c * np.sum((2 * n + 1) * singular(b, "u0"), axis=0)
+        ).astype(float)
+        out["w"][b] = (
+            -8 * np.pi * root2c * c * np.sum(n * (n + 1) * singular(b, "w"), axis=0)
+        ).astype(float)
     centres = (float(c * np.cosh(t1) / np.sinh(t1)), float(-c * np.cosh(t2) / np.sinh(t2)))
     return FarField(out["p"], out["u"], out["u0"], out["w"], centres)
 
 
-def transverse_resistance_matrix(lam: float, xi: float,
-                                 terms: tuple[int, int] | None = None) -> np.ndarray:
+def transverse_resistance_matrix(
+    lam: float, xi: float, terms: tuple[int, int] | None = None
+) -> np.ndarray:
     """Forces and torques on the fluid for unit motions of either sphere (μ = 1, a1 = 1).
 
     Returns a 4×4 array: rows f1_x, L1_y, f2_x, L2_y (torques about each sphere's centre,

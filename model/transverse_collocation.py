@@ -111,8 +111,9 @@ class TwoSphereGeometry:
         """Focal distance, c² = (r² − (1+λ)²)(r² − (1−λ)²)/(4r²), r² − (1+λ)² = (1+λ)²ξ(1+ξ/4)."""
         p = 1.0 + self.lam
         r = p * (1.0 + 0.5 * self.xi)
-        return math.sqrt(p * p * self.xi * (1.0 + 0.25 * self.xi)
-                         * (r * r - (1.0 - self.lam) ** 2)) / (2.0 * r)
+        return math.sqrt(
+            p * p * self.xi * (1.0 + 0.25 * self.xi) * (r * r - (1.0 - self.lam) ** 2)
+        ) / (2.0 * r)
 
     @property
     def taus(self) -> tuple[float, float]:
@@ -128,8 +129,7 @@ class TwoSphereGeometry:
 
 def default_terms(geom: TwoSphereGeometry, scale: float = 1.0) -> tuple[int, int]:
     """Terms per family of each sphere, scale · TERMS_PER_INVERSE_TAU/τ_α (≥ MIN_TERMS)."""
-    return tuple(max(MIN_TERMS, math.ceil(scale * TERMS_PER_INVERSE_TAU / t))
-                 for t in geom.taus)
+    return tuple(max(MIN_TERMS, math.ceil(scale * TERMS_PER_INVERSE_TAU / t)) for t in geom.taus)
 
 
 def legendre_table(eta: np.ndarray, n_max: int, m_max: int = 3) -> np.ndarray:
@@ -142,17 +142,17 @@ def legendre_table(eta: np.ndarray, n_max: int, m_max: int = 3) -> np.ndarray:
     out = np.zeros((m_max + 1, eta.size, n_max + 1))
     for m in range(min(m_max, n_max) + 1):
         t = out[m]
-        t[:, m] = math.prod(range(1, 2 * m, 2)) * sn ** m
+        t[:, m] = math.prod(range(1, 2 * m, 2)) * sn**m
         if m + 1 <= n_max:
             t[:, m + 1] = (2 * m + 1) * mu * t[:, m]
         for deg in range(m + 1, n_max):
-            t[:, deg + 1] = ((2 * deg + 1) * mu * t[:, deg] - (deg + m) * t[:, deg - 1]) \
-                / (deg - m + 1)
+            t[:, deg + 1] = ((2 * deg + 1) * mu * t[:, deg] - (deg + m) * t[:, deg - 1]) / (
+                deg - m + 1
+            )
     return out
 
 
-def legendre_columns(table: np.ndarray, m: int, n: np.ndarray
-                     ) -> tuple[np.ndarray, np.ndarray]:
+def legendre_columns(table: np.ndarray, m: int, n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """P_n^m(cos η) and ∂η P_n^m(cos η) from :func:`legendre_table` (needs m + 1 ≤ m_max).
 
     ∂η P_n^m = ½[(n+m)(n−m+1) P_n^(m−1) − P_n^(m+1)] for m ≥ 1 and ∂η P_n = −P_n^1 (no
@@ -160,8 +160,7 @@ def legendre_columns(table: np.ndarray, m: int, n: np.ndarray
     """
     if m == 0:
         return table[0][:, n], -table[1][:, n]
-    return table[m][:, n], 0.5 * ((n + m) * (n - m + 1) * table[m - 1][:, n]
-                                  - table[m + 1][:, n])
+    return table[m][:, n], 0.5 * ((n + m) * (n - m + 1) * table[m - 1][:, n] - table[m + 1][:, n])
 
 
 def _norm(m: int, n: np.ndarray) -> np.ndarray:
@@ -222,8 +221,16 @@ def _surface(c: float, tau: float, nodes: int, n_max: int) -> _Surface:
     d2 = denom * denom
     z_tau = c * (s2 - sh2 * mu) / d2  # 1 − cosh τ cos η = 2 sin²(η/2) − 2 sinh²(τ/2) cos η
     z_eta = -c * math.sinh(tau) * np.sin(eta) / d2
-    return _Surface(tau, eta, w, c * np.sin(eta) / denom, c * math.sinh(tau) / denom,
-                    (z_eta, -z_tau, z_tau, z_eta), denom, legendre_table(eta, n_max))
+    return _Surface(
+        tau,
+        eta,
+        w,
+        c * np.sin(eta) / denom,
+        c * math.sinh(tau) / denom,
+        (z_eta, -z_tau, z_tau, z_eta),
+        denom,
+        legendre_table(eta, n_max),
+    )
 
 
 def _radial(total: float, owner: int, own: bool, k: np.ndarray):
@@ -251,8 +258,11 @@ def _basis(surf: _Surface, total: float, own: bool, m: int, owner: int, n_terms:
     f_eta = (root * p_eta + root_eta * p) * g
     rho_tau, rho_eta, z_tau, z_eta = (a[:, None] for a in surf.jacobian)
     det = z_tau * rho_eta - z_eta * rho_tau  # = −c²/(cosh τ − cos η)²
-    return root * g * p, (z_tau * f_eta - z_eta * f_tau) / det, \
-        (f_tau * rho_eta - f_eta * rho_tau) / det
+    return (
+        root * g * p,
+        (z_tau * f_eta - z_eta * f_tau) / det,
+        (f_tau * rho_eta - f_eta * rho_tau) / det,
+    )
 
 
 def _layout(n_terms: tuple[int, int]) -> list[tuple[str, int, slice]]:
@@ -272,12 +282,16 @@ def _blocks(surf: _Surface, geom: TwoSphereGeometry, sphere: int, n_terms):
     """
     total = sum(geom.taus)
     for fam, owner, cols in _layout(n_terms):
-        yield fam, cols, _basis(surf, total, owner == sphere, ORDERS[fam], owner,
-                                n_terms[owner - 1])
+        yield (
+            fam,
+            cols,
+            _basis(surf, total, owner == sphere, ORDERS[fam], owner, n_terms[owner - 1]),
+        )
 
 
-def _collocation_rows(surf: _Surface, geom: TwoSphereGeometry, sphere: int, n_terms,
-                      out: np.ndarray) -> None:
+def _collocation_rows(
+    surf: _Surface, geom: TwoSphereGeometry, sphere: int, n_terms, out: np.ndarray
+) -> None:
     """Write the conditions A, B, C and ∇·v (cos φ part) on one sphere into ``out``.
 
     ``out`` (4·nodes × unknowns, zeroed) holds the four conditions one after the other.
@@ -330,7 +344,7 @@ def _conditions(geom: TwoSphereGeometry, n_terms, nodes: tuple[int, int]):
         stop = start + 4 * nodes[sphere - 1]
         _collocation_rows(surf, geom, sphere, n_terms, matrix[start:stop])
         for col in range(4):  # unit motions U1, Ω1, U2, Ω2
-            u, om = np.eye(4)[col, 2 * sphere - 2: 2 * sphere]
+            u, om = np.eye(4)[col, 2 * sphere - 2 : 2 * sphere]
             data[start:stop, col] = _rigid_data(surf, geom.centres[sphere - 1], u, om)
         start = stop
     return matrix, data
@@ -374,9 +388,18 @@ class TransverseResistance:
     def values(self) -> dict[str, float]:
         """The ten functions: Y^A from forces, Y^B from torques due to translation, Y^C."""
         m = self.matrix
-        return {"Y11A": m[0, 0], "Y12A": m[0, 2], "Y22A": m[2, 2],
-                "Y11B": m[1, 0], "Y12B": m[1, 2], "Y21B": m[3, 0], "Y22B": m[3, 2],
-                "Y11C": m[1, 1], "Y12C": m[1, 3], "Y22C": m[3, 3]}
+        return {
+            "Y11A": m[0, 0],
+            "Y12A": m[0, 2],
+            "Y22A": m[2, 2],
+            "Y11B": m[1, 0],
+            "Y12B": m[1, 2],
+            "Y21B": m[3, 0],
+            "Y22B": m[3, 2],
+            "Y11C": m[1, 1],
+            "Y12C": m[1, 3],
+            "Y22C": m[3, 3],
+        }
 
     @property
     def y21c(self) -> float:
@@ -387,9 +410,14 @@ class TransverseResistance:
     def reciprocity(self) -> dict[str, float]:
         """Differences of entries equal by reciprocity (each vanishes for the exact solution)."""
         m = self.matrix
-        return {"Y12C-Y21C": m[1, 3] - m[3, 1], "Y12A-Y21A": m[0, 2] - m[2, 0],
-                "Y11B force-torque": m[0, 1] - m[1, 0], "Y12B force-torque": m[2, 1] - m[1, 2],
-                "Y21B force-torque": m[0, 3] - m[3, 0], "Y22B force-torque": m[2, 3] - m[3, 2]}
+        return {
+            "Y12C-Y21C": m[1, 3] - m[3, 1],
+            "Y12A-Y21A": m[0, 2] - m[2, 0],
+            "Y11B force-torque": m[0, 1] - m[1, 0],
+            "Y12B force-torque": m[2, 1] - m[1, 2],
+            "Y21B force-torque": m[0, 3] - m[3, 0],
+            "Y22B force-torque": m[2, 3] - m[3, 2],
+        }
 
 
 @dataclass(frozen=True)
@@ -414,17 +442,17 @@ class TransverseSolution:
         for sphere in (1, 2):
             surf = _sphere_surface(geom, sphere, n_quad[sphere - 1], self.n_terms)
             fields = _fields(surf, geom, sphere, self.n_terms, self.coefficients)
-            force, torque = _traction_moments(geom.c, surf, fields, geom.centres[sphere - 1],
-                                              radii[sphere - 1])
+            force, torque = _traction_moments(
+                geom.c, surf, fields, geom.centres[sphere - 1], radii[sphere - 1]
+            )
             out[2 * sphere - 2] = force
             out[2 * sphere - 1] = torque
         for i in range(4):
             for j in range(4):
                 a_sum = radii[i // 2] + radii[j // 2]
                 power = 1 + (i % 2) + (j % 2)  # A: (a+a), B: (a+a)², C: (a+a)³
-                out[i, j] /= (3.0 if power == 1 else 1.0) * math.pi * a_sum ** power
+                out[i, j] /= (3.0 if power == 1 else 1.0) * math.pi * a_sum**power
         return TransverseResistance(geom.lam, geom.xi + 2.0, self.n_terms, n_quad, out)
-
 
     def boundary_residual(self, nodes: tuple[int, int]) -> float:
         """Largest scaled residual of A, B, C and ∇·v at ``nodes`` other Gauss nodes per sphere.
@@ -443,8 +471,9 @@ def _check_pair(name: str, value) -> tuple[int, int]:
     return pair
 
 
-def _fields(surf: _Surface, geom: TwoSphereGeometry, sphere: int, n_terms,
-            coefficients: np.ndarray) -> dict[str, list[np.ndarray]]:
+def _fields(
+    surf: _Surface, geom: TwoSphereGeometry, sphere: int, n_terms, coefficients: np.ndarray
+) -> dict[str, list[np.ndarray]]:
     """family → [value, ∂ρ, ∂z] at the nodes of one sphere, shape (nodes, 4 motions)."""
     out = {fam: [0.0, 0.0, 0.0] for fam in ORDERS}
     for fam, cols, mats in _blocks(surf, geom, sphere, n_terms):
@@ -464,32 +493,41 @@ def _traction_moments(c: float, surf: _Surface, fields, centre: float, radius: f
     quarter = [0.25 * rho * q, 0.25 * (q + rho * q_r), 0.25 * rho * q_z]  # ¼ρQ, ∂ρ, ∂z
     a = [quarter[i] + fields["U0"][i] for i in range(3)]
     b = [quarter[i] + fields["U2"][i] for i in range(3)]
-    cc = [0.5 * z * q + fields["W"][0], 0.5 * z * q_r + fields["W"][1],
-          0.5 * (q + z * q_z) + fields["W"][2]]
+    cc = [
+        0.5 * z * q + fields["W"][0],
+        0.5 * z * q_r + fields["W"][1],
+        0.5 * (q + z * q_z) + fields["W"][2],
+    ]
     phi = 2.0 * math.pi * np.arange(PHI_NODES) / PHI_NODES
-    cp, sp, c2, s2 = (x[None, None, :] for x in (np.cos(phi), np.sin(phi), np.cos(2 * phi),
-                                                 np.sin(2 * phi)))
+    cp, sp, c2, s2 = (
+        x[None, None, :] for x in (np.cos(phi), np.sin(phi), np.cos(2 * phi), np.sin(2 * phi))
+    )
     a, b, cc = ([x[:, :, None] for x in y] for y in (a, b, cc))
     d_rho = [a[1] + b[1] * c2, b[1] * s2, cc[1] * cp]
     d_phi = [-2.0 * b[0] * s2, 2.0 * b[0] * c2, -cc[0] * sp]
     d_z = [a[2] + b[2] * c2, b[2] * s2, cc[2] * cp]
     inv_rho = 1.0 / rho[:, :, None]
-    grad = [[cp * d_rho[j] - sp * inv_rho * d_phi[j] for j in range(3)],
-            [sp * d_rho[j] + cp * inv_rho * d_phi[j] for j in range(3)],
-            d_z]  # grad[i][j] = ∂_i v_j
+    grad = [
+        [cp * d_rho[j] - sp * inv_rho * d_phi[j] for j in range(3)],
+        [sp * d_rho[j] + cp * inv_rho * d_phi[j] for j in range(3)],
+        d_z,
+    ]  # grad[i][j] = ∂_i v_j
     pressure = q[:, :, None] * cp
     rel = [rho[:, :, None] * cp, rho[:, :, None] * sp, (z - centre)[:, :, None] + 0.0 * cp]
-    traction = [-pressure * rel[i] / radius
-                + sum((grad[i][j] + grad[j][i]) * rel[j] for j in range(3)) / radius
-                for i in range(3)]
-    ds = (c * c * surf.weight / surf.denom ** 2)[:, None, None] * (2.0 * math.pi / PHI_NODES)
+    traction = [
+        -pressure * rel[i] / radius
+        + sum((grad[i][j] + grad[j][i]) * rel[j] for j in range(3)) / radius
+        for i in range(3)
+    ]
+    ds = (c * c * surf.weight / surf.denom**2)[:, None, None] * (2.0 * math.pi / PHI_NODES)
     force = -np.sum(traction[0] * ds, axis=(0, 2))
     torque = -np.sum((rel[2] * traction[0] - rel[0] * traction[2]) * ds, axis=(0, 2))
     return force, torque
 
 
-def solve_transverse(lam: float, s: float, n_terms: tuple[int, int] | None = None
-                     ) -> TransverseSolution:
+def solve_transverse(
+    lam: float, s: float, n_terms: tuple[int, int] | None = None
+) -> TransverseSolution:
     """Collocate the four unit motions U1x, Ω1y, U2x, Ω2y of the pair (one LU solve).
 
     Parameters
@@ -510,8 +548,12 @@ def solve_transverse(lam: float, s: float, n_terms: tuple[int, int] | None = Non
     return TransverseSolution(geom, n_terms, coefficients)
 
 
-def transverse_resistance(lam: float, s: float, n_terms: tuple[int, int] | None = None,
-                          n_quad: tuple[int, int] | None = None) -> TransverseResistance:
+def transverse_resistance(
+    lam: float,
+    s: float,
+    n_terms: tuple[int, int] | None = None,
+    n_quad: tuple[int, int] | None = None,
+) -> TransverseResistance:
     """The transverse resistance functions at (λ, s): :func:`solve_transverse`, then the
     traction integrals (:meth:`TransverseSolution.resistance`)."""
     return solve_transverse(lam, s, n_terms).resistance(n_quad)

@@ -27,6 +27,7 @@ def test_console_script_runs():
 
 # --- a file where a folder is expected and a folder where a file is expected (review C1/C2)
 
+
 def _error(capsys, argv):
     """Exit status and stderr of ``main(argv)``; a traceback would fail the test."""
     status = main(argv)
@@ -47,16 +48,30 @@ def test_file_given_as_experiment_folder(tmp_path, capsys):
 def test_folder_given_as_scene_or_pair_table(tmp_path, capsys):
     status, err = _error(capsys, ["simulate", str(tmp_path), "-o", str(tmp_path / "x")])
     assert status == 2 and f"{tmp_path}: cannot read it" in err
-    status, err = _error(capsys, ["roughness", "--pair", str(tmp_path), "--t0", "1",
-                                  "--t0-sigma", "0.1", "--radius-m", "0.003"])
+    status, err = _error(
+        capsys,
+        [
+            "roughness",
+            "--pair",
+            str(tmp_path),
+            "--t0",
+            "1",
+            "--t0-sigma",
+            "0.1",
+            "--radius-m",
+            "0.003",
+        ],
+    )
     assert status == 2 and f"{tmp_path}: cannot read the pair table" in err
 
 
 def test_unparsable_pair_table_names_the_file(tmp_path, capsys):
     bad = tmp_path / "bad.csv"
     bad.write_text("a,b\n1,2\n1,2,3,4\n")  # pandas: "Expected 2 fields in line 3, saw 4"
-    status, err = _error(capsys, ["roughness", "--pair", str(bad), "--t0", "1",
-                                  "--t0-sigma", "0.1", "--radius-m", "0.003"])
+    status, err = _error(
+        capsys,
+        ["roughness", "--pair", str(bad), "--t0", "1", "--t0-sigma", "0.1", "--radius-m", "0.003"],
+    )
     assert status == 2 and f"{bad}: not a pair table CSV" in err
 
 

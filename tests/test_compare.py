@@ -12,12 +12,18 @@ import pandas as pd
 import pytest
 
 from sedtrack.cli import main
-from sedtrack.scenes.simulate import truth_table
-from sedtrack.files.names import COMPARE_REPORT
-from sedtrack.reporting.compare import contact_time, load_inputs, overlap, residual_table, write_compare_report
 from sedtrack.files.io import write_csv, write_json
-from sedtrack.scenes.scene import scene_from_dict
+from sedtrack.files.names import COMPARE_REPORT
 from sedtrack.files.quality import Quality
+from sedtrack.reporting.compare import (
+    contact_time,
+    load_inputs,
+    overlap,
+    residual_table,
+    write_compare_report,
+)
+from sedtrack.scenes.scene import scene_from_dict
+from sedtrack.scenes.simulate import truth_table
 
 SAMPLES = Path(__file__).resolve().parents[1] / "data_samples"
 SAMPLE = SAMPLES / "pair_contact"
@@ -26,8 +32,7 @@ SCENE = SAMPLES / "pair_contact.toml"
 #: The tracker's noise on this sample is θ 0.0005°, ξ 9e-5, φ 0.13°, r1 − r2 0.29 µm RMS
 #: (measured against its truth.csv); the bounds leave a factor of about 4 for codec and
 #: platform differences and are still 10–1000× below what a wrong scene leaves (below).
-NOISE_BOUND = {"theta": 0.005, "xi": 5e-4, "phi1": 0.5, "phi2": 0.5, "gap": 1.5,
-               "r1 - r2": 1.5}
+NOISE_BOUND = {"theta": 0.005, "xi": 5e-4, "phi1": 0.5, "phi2": 0.5, "gap": 1.5, "r1 - r2": 1.5}
 
 
 @pytest.fixture(scope="module")
@@ -75,15 +80,21 @@ def test_the_sample_against_its_own_truth_is_at_tracking_noise(tracked, tmp_path
 
 def test_a_simulation_of_the_scene_matches_and_a_wrong_one_does_not(tracked, tmp_path):
     t = load_inputs(tracked, SAMPLE).references[0].table["t"].to_numpy()
-    same = rms(write_compare_report(tmp_path / "same.html", load_inputs(
-        tracked, scene_truth(tmp_path / "same", t)))["simulation"])
+    same = rms(
+        write_compare_report(
+            tmp_path / "same.html", load_inputs(tracked, scene_truth(tmp_path / "same", t))
+        )["simulation"]
+    )
     for quantity, bound in NOISE_BOUND.items():
         assert same[quantity] < bound, (quantity, same[quantity])
-    for name, change in (("beta0", {"motion.beta0_deg": -20.0}),
-                         ("friction", {"heavy.friction": 0.3})):
+    for name, change in (
+        ("beta0", {"motion.beta0_deg": -20.0}),
+        ("friction", {"heavy.friction": 0.3}),
+    ):
         sim = scene_truth(tmp_path / name, t, **change)
-        wrong = rms(write_compare_report(tmp_path / f"{name}.html",
-                                         load_inputs(tracked, sim))["simulation"])
+        wrong = rms(
+            write_compare_report(tmp_path / f"{name}.html", load_inputs(tracked, sim))["simulation"]
+        )
         # a wrong contact scene moves θ by degrees and the pair by hundreds of µm (β0 −20°:
         # θ 6.2°, φ1 9.0°, φ2 4.7°, r1 − r2 700 µm; μf 0.3: θ 4.0°, φ1 2.1°, φ2 3.4°,
         # 450 µm RMS): every one more than 4× the noise bound, so ≥ 16× the noise itself
@@ -111,8 +122,10 @@ def test_bad_input_gives_messages(tracked, tmp_path, capsys):
         ([str(tracked), str(tmp_path)], "no truth.csv"),
         ([str(tracked), str(tmp_path / "missing.csv")], "no such simulation"),
         ([str(tracked), str(SAMPLE / "experiment.toml")], "experiment.toml"),
-        ([str(tracked), str(SAMPLE), "--time-offset", "1000", "-o", str(tmp_path / "x.html")],
-         "no measured instant"),
+        (
+            [str(tracked), str(SAMPLE), "--time-offset", "1000", "-o", str(tmp_path / "x.html")],
+            "no measured instant",
+        ),
         ([str(tracked)], "nothing to compare with"),
         ([str(tracked), "--model"], "no fit results"),
     ]
@@ -127,28 +140,54 @@ def test_help_teaches(capsys):
     with pytest.raises(SystemExit):
         main(["compare", "--help"])
     text = capsys.readouterr().out
-    for needed in ("sedtrack track", "sedtrack simulate", "truth.csv", "--time-offset",
-                   "--force", "Examples", "SIM only"):
+    for needed in (
+        "sedtrack track",
+        "sedtrack simulate",
+        "truth.csv",
+        "--time-offset",
+        "--force",
+        "Examples",
+        "SIM only",
+    ):
         assert needed in text
     # `sedtrack run ROOT` reads ROOT/fit.toml itself; there is no ./fit.toml to name
     assert "--fit-settings fit.toml" not in text
     assert "sedtrack run data_samples -o /tmp/r" in text
 
 
-def fits_json(outdir: Path, status: str = "converged", xi_S: float = 0.012,
-              drop: str | None = None, **values) -> None:
+def fits_json(
+    outdir: Path, status: str = "converged", xi_S: float = 0.012, drop: str | None = None, **values
+) -> None:
     """A fits.json as `sedtrack run` writes it (sedtrack.pipeline.steps), with fit (b)'s values
     (data_samples/fit.toml's [contact] and contact_xi), the estimate ``drop`` left out."""
-    est = {"beta0_deg": 0.0, "mu_f": 0.15, "xi_L": 0.06, "theta0_deg": 10.0, "c1_deg": 0.0,
-           "c2_deg": 0.0, **values}
+    est = {
+        "beta0_deg": 0.0,
+        "mu_f": 0.15,
+        "xi_L": 0.06,
+        "theta0_deg": 10.0,
+        "c1_deg": 0.0,
+        "c2_deg": 0.0,
+        **values,
+    }
     est.pop(drop, None)
-    write_json(outdir / "fits.json", {
-        "settings": {"schema_version": 1, "source": "fit.toml",
-                     "contact": {"xi_S": xi_S, "phi_L_deg": 45.0, "closure": "paper"},
-                     "rotations": {"contact_xi": 0.065}},
-        "theta0_deg": est["theta0_deg"],
-        "fits": {"rotations": {"status": status, "estimates": [
-            {"name": k, "value": v} for k, v in est.items()]}}})
+    write_json(
+        outdir / "fits.json",
+        {
+            "settings": {
+                "schema_version": 1,
+                "source": "fit.toml",
+                "contact": {"xi_S": xi_S, "phi_L_deg": 45.0, "closure": "paper"},
+                "rotations": {"contact_xi": 0.065},
+            },
+            "theta0_deg": est["theta0_deg"],
+            "fits": {
+                "rotations": {
+                    "status": status,
+                    "estimates": [{"name": k, "value": v} for k, v in est.items()],
+                }
+            },
+        },
+    )
 
 
 def model_folder(tracked: Path, out: Path) -> Path:
@@ -160,8 +199,7 @@ def model_folder(tracked: Path, out: Path) -> Path:
     return out
 
 
-def test_the_model_with_the_true_parameters_matches_and_with_wrong_ones_does_not(tracked,
-                                                                                 tmp_path):
+def test_the_model_with_the_true_parameters_matches_and_with_wrong_ones_does_not(tracked, tmp_path):
     # pair_contact was rendered from the contact model with figure 4's pair (its scene
     # file): fit (b)'s values set to that truth must reproduce the track to tracking
     # noise, once the clock is aligned by θ (the scene holds the pair still at θ0 for
@@ -174,8 +212,9 @@ def test_the_model_with_the_true_parameters_matches_and_with_wrong_ones_does_not
     for quantity, bound in NOISE_BOUND.items():
         assert good[quantity] < bound, (quantity, good[quantity])
     fits_json(out, beta0_deg=-20.0)
-    bad = rms(write_compare_report(tmp_path / "bad.html",
-                                   load_inputs(out, model=True))["contact model"])
+    bad = rms(
+        write_compare_report(tmp_path / "bad.html", load_inputs(out, model=True))["contact model"]
+    )
     for quantity in ("theta", "phi1", "r1 - r2"):
         assert bad[quantity] > 4 * NOISE_BOUND[quantity], (quantity, bad)
     fits_json(out, status="at bound: xi_L")
@@ -183,8 +222,7 @@ def test_the_model_with_the_true_parameters_matches_and_with_wrong_ones_does_not
         load_inputs(out, model=True)
 
 
-def test_rows_without_y_are_counted_and_the_plane_comes_from_the_rows_with_y(tracked,
-                                                                              tmp_path):
+def test_rows_without_y_are_counted_and_the_plane_comes_from_the_rows_with_y(tracked, tmp_path):
     # a DEPTH row (no top view at that frame: y NaN) used to make the plane's direction
     # NaN and refuse --model; now the direction comes from the rows with y, and r1 − r2
     # leaves that row out and the report says so
@@ -194,8 +232,9 @@ def test_rows_without_y_are_counted_and_the_plane_comes_from_the_rows_with_y(tra
     truth = before.references[0]
     rows_before = write_compare_report(tmp_path / "before.html", before)["contact model"]
     t_ref = truth.table["t"]
-    inside = np.flatnonzero(np.isfinite(pair["y1"]) & (pair["t"] > t_ref.iloc[0])
-                            & (pair["t"] < t_ref.iloc[-1]))
+    inside = np.flatnonzero(
+        np.isfinite(pair["y1"]) & (pair["t"] > t_ref.iloc[0]) & (pair["t"] < t_ref.iloc[-1])
+    )
     mid = int(inside[inside.size // 2])  # a row with y, in the middle of the contact
     pair.loc[mid, ["y1", "y2"]] = np.nan
     pair.loc[mid, "quality"] = int(Quality.DEPTH)
@@ -209,14 +248,17 @@ def test_rows_without_y_are_counted_and_the_plane_comes_from_the_rows_with_y(tra
         assert np.allclose(ref.table[col], truth.table[col], atol=1e-9, rtol=0)
     report = tmp_path / "depth.html"
     stats = write_compare_report(report, inputs)["contact model"]
+
     def rows(table):
         return dict(zip(table["quantity"], table["rows"], strict=True))
 
     assert rows(stats)["r1 - r2"] == rows(rows_before)["r1 - r2"] - 1
     assert rows(stats)["theta"] == rows(rows_before)["theta"]  # θ is still measured there
+
     def no_y(page: Path) -> int:  # the report's count of rows left out of r1 − r2
-        found = re.search(r"(\d+) of \d+ compared rows have no y \(no top view: DEPTH\)",
-                          page.read_text())
+        found = re.search(
+            r"(\d+) of \d+ compared rows have no y \(no top view: DEPTH\)", page.read_text()
+        )
         return int(found.group(1)) if found else 0
 
     assert no_y(report) == no_y(tmp_path / "before.html") + 1
@@ -239,8 +281,16 @@ def test_the_model_clock_is_aligned_on_the_contact_rows_only():
     t = np.concatenate([np.linspace(0.0, 2.9, 300), 3.0 + 0.5 * contact_T])
     xi = np.concatenate([np.full(300, 0.5), np.full(40, 0.01)])
     zero = np.zeros(t.size)
-    pair = pd.DataFrame({"t": t, "theta": theta, "xi": xi, "phi1": zero, "phi2": zero,
-                         "quality": np.zeros(t.size, dtype=np.int64)})
+    pair = pd.DataFrame(
+        {
+            "t": t,
+            "theta": theta,
+            "xi": xi,
+            "phi1": zero,
+            "phi2": zero,
+            "quality": np.zeros(t.size, dtype=np.int64),
+        }
+    )
     # exact data: the aligned instant is exact to round-off
     assert contact_time(pair, path, 0.5, contact_xi=0.065) == pytest.approx(3.0, abs=1e-9)
 

@@ -64,16 +64,20 @@ def test_write_json_maps_non_finite_floats_to_null(tmp_path):
 
     import numpy as np
 
-    obj = {"rms gap": float("nan"), "up": np.float32("inf"), "down": [-np.inf, 1.5],
-           "n": np.int64(3), "nested": {"x": np.float64("nan")}}
+    obj = {
+        "rms gap": float("nan"),
+        "up": np.float32("inf"),
+        "down": [-np.inf, 1.5],
+        "n": np.int64(3),
+        "nested": {"x": np.float64("nan")},
+    }
     text = io.write_json(tmp_path / "s.json", obj).read_text()
 
     def refuse(name):
         raise ValueError(f"non-standard JSON constant {name}")
 
     back = json.loads(text, parse_constant=refuse)  # strict: NaN/Infinity would raise
-    assert back == {"rms gap": None, "up": None, "down": [None, 1.5], "n": 3,
-                    "nested": {"x": None}}
+    assert back == {"rms gap": None, "up": None, "down": [None, 1.5], "n": 3, "nested": {"x": None}}
 
 
 def test_write_json_refuses_what_json_cannot_hold(tmp_path):

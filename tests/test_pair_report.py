@@ -6,8 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sedtrack.reporting.pair import truth_error, write_pair_report
 from sedtrack.files.schema import PAIR
+from sedtrack.reporting.pair import truth_error, write_pair_report
 from tests.test_report import parse
 
 
@@ -17,10 +17,25 @@ def straight_pair(n=50) -> pd.DataFrame:
     theta = np.radians(5 + 40 * t)
     a, xi = 3e-3, 0.02 + 0.001 * np.sin(t)
     d = a * (2 + xi)
-    return PAIR.validate(pd.DataFrame({
-        "t": t, "x1": -d * np.sin(theta), "y1": 0.0, "z1": d * np.cos(theta),
-        "x2": 0.0, "y2": 0.0, "z2": 0.0, "theta": theta, "gap": a * xi, "xi": xi,
-        "phi1": 0.3 * t, "phi2": -0.1 * t, "quality": np.zeros(n, dtype=np.int64)}))
+    return PAIR.validate(
+        pd.DataFrame(
+            {
+                "t": t,
+                "x1": -d * np.sin(theta),
+                "y1": 0.0,
+                "z1": d * np.cos(theta),
+                "x2": 0.0,
+                "y2": 0.0,
+                "z2": 0.0,
+                "theta": theta,
+                "gap": a * xi,
+                "xi": xi,
+                "phi1": 0.3 * t,
+                "phi2": -0.1 * t,
+                "quality": np.zeros(n, dtype=np.int64),
+            }
+        )
+    )
 
 
 def test_truth_error_sees_a_known_offset_and_skips_flagged_rows():
@@ -47,14 +62,15 @@ def test_pair_report_is_a_valid_page(tmp_path):
     pair = truth.copy()
     pair.loc[3, "quality"] = 2
     pair.loc[[5, 6], "xi"] = -0.5  # overlapping surfaces: impossible, warned
-    summary = write_pair_report(tmp_path / "r.html", "run <1>", pair, 3e-3, truth,
-                                warnings=["top view: <sphere hidden>"])
+    summary = write_pair_report(
+        tmp_path / "r.html", "run <1>", pair, 3e-3, truth, warnings=["top view: <sphere hidden>"]
+    )
     page = (tmp_path / "r.html").read_text()
     checker = parse(page)
-    assert sum(v.startswith("data:image/png;base64,") for k, v in checker.attrs
-               if k == "src") == 3
+    assert sum(v.startswith("data:image/png;base64,") for k, v in checker.attrs if k == "src") == 3
     assert "run <1>" in "".join(checker.text) and "top view: <sphere hidden>" in page.replace(
-        "&lt;", "<").replace("&gt;", ">")
+        "&lt;", "<"
+    ).replace("&gt;", ">")
     assert summary["rows"] == 50 and summary["usable rows"] == 49  # row 3 is BORDER
     assert summary["rms theta (deg)"] == pytest.approx(0.0, abs=1e-12)
     assert "ξ &lt; 0 on 2 usable rows" in page
@@ -74,9 +90,8 @@ def test_plane_off_the_side_view_spoils_rotations_not_centres():
 def test_fit_tables_show_angles_in_degrees_and_reasons_for_fits_not_made(tmp_path):
     import lmfit
 
-    from sedtrack.fits.records import Skipped
     from sedtrack.fits.engine import fit
-    from sedtrack.fits.records import estimates_table
+    from sedtrack.fits.records import Skipped, estimates_table
 
     # a straight line in a radian-valued parameter named as an angle of the rotation fit
     x = np.linspace(0, 1, 20)
@@ -89,11 +104,16 @@ def test_fit_tables_show_angles_in_degrees_and_reasons_for_fits_not_made(tmp_pat
     assert list(table.index) == ["beta0_deg", "slope"]
     for col in ("value", "stderr", "lower", "upper"):
         assert table.loc["beta0_deg", col] == pytest.approx(
-            np.degrees(getattr(res["beta0"], col)), rel=1e-12)
+            np.degrees(getattr(res["beta0"], col)), rel=1e-12
+        )
         assert table.loc["slope", col] == getattr(res["slope"], col)
-    write_pair_report(tmp_path / "r.html", "run", straight_pair(), 3e-3,
-                      fits=[("A fit", res), ("Not made", "too few rows"),
-                            ("Skipped", Skipped("no settings"))])
+    write_pair_report(
+        tmp_path / "r.html",
+        "run",
+        straight_pair(),
+        3e-3,
+        fits=[("A fit", res), ("Not made", "too few rows"), ("Skipped", Skipped("no settings"))],
+    )
     page = (tmp_path / "r.html").read_text()
     parse(page)
     assert "beta0_deg" in page

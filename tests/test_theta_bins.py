@@ -4,15 +4,19 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sedtrack.reporting.fit_figures import binned_figure
 from sedtrack.fits.theta_bins import outside_edges, points_by_theta, xi_by_theta
+from sedtrack.reporting.fit_figures import binned_figure
 
 
 def run(theta_deg, xi, quality=None):
     theta_deg = np.asarray(theta_deg, float)
-    return pd.DataFrame({"theta": np.radians(theta_deg), "xi": np.asarray(xi, float),
-                         "quality": np.zeros(theta_deg.size, int) if quality is None
-                         else np.asarray(quality)})
+    return pd.DataFrame(
+        {
+            "theta": np.radians(theta_deg),
+            "xi": np.asarray(xi, float),
+            "quality": np.zeros(theta_deg.size, int) if quality is None else np.asarray(quality),
+        }
+    )
 
 
 def test_each_run_counts_once_per_bin():
@@ -47,8 +51,10 @@ def test_one_point_per_run_bins_as_the_tables_do():
     thetas, xis = [33.0, 37.0, 52.0, 95.0, -1.0], [0.02, 0.03, 0.05, 0.9, 0.9]
     points = pd.DataFrame({"theta_deg": thetas, "xi": xis})
     table = points_by_theta(points, edges_deg=[0, 10, 20, 30, 40, 50, 60, 70, 80, 90])
-    tables = xi_by_theta({str(i): run([t], [x]) for i, (t, x) in enumerate(zip(
-        thetas, xis, strict=True))}, edges_deg=[0, 10, 20, 30, 40, 50, 60, 70, 80, 90])
+    tables = xi_by_theta(
+        {str(i): run([t], [x]) for i, (t, x) in enumerate(zip(thetas, xis, strict=True))},
+        edges_deg=[0, 10, 20, 30, 40, 50, 60, 70, 80, 90],
+    )
     pd.testing.assert_frame_equal(table, tables)
     assert table["theta_lo"].tolist() == [30.0, 50.0]  # 95° and −1° fall outside the edges
     assert table["sd_xi"].iloc[0] == pytest.approx(np.std([0.02, 0.03], ddof=1))
@@ -73,6 +79,7 @@ def test_the_last_edge_is_in_the_last_bin_and_points_outside_are_counted():
     table = points_by_theta(points, edges_deg=edges)
     assert table["runs"].tolist() == [2] and table["mean_xi"].tolist() == pytest.approx([0.15])
     assert outside_edges(points["theta_deg"], edges).tolist() == [False, False, True, True]
-    runs = {"a": pd.DataFrame({"theta": np.radians([89.0, 90.0]), "xi": [0.1, 0.3],
-                               "quality": [0, 0]})}
+    runs = {
+        "a": pd.DataFrame({"theta": np.radians([89.0, 90.0]), "xi": [0.1, 0.3], "quality": [0, 0]})
+    }
     assert xi_by_theta(runs, edges_deg=edges)["mean_xi"].tolist() == pytest.approx([0.2])

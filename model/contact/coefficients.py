@@ -41,9 +41,23 @@ import numpy as np
 
 #: The seventeen mobility functions of eqs. (2.2)–(2.5), in Jeffrey & Onishi's names.
 MOBILITY_FIELDS = (
-    "x11a", "x12a", "x22a", "y11a", "y12a", "y22a",
-    "y11b", "y12b", "y21b", "y22b",
-    "x11c", "x12c", "x22c", "y11c", "y12c", "y21c", "y22c",
+    "x11a",
+    "x12a",
+    "x22a",
+    "y11a",
+    "y12a",
+    "y22a",
+    "y11b",
+    "y12b",
+    "y21b",
+    "y22b",
+    "x11c",
+    "x12c",
+    "x22c",
+    "y11c",
+    "y12c",
+    "y21c",
+    "y22c",
 )
 
 
@@ -69,20 +83,26 @@ class MobilityFunctions(Protocol):
 def tangential_mobility(mob: MobilityFunctions, lam: float) -> np.ndarray:
     """4×4 map (F1θ, F2θ, L1, L2) → (û1θ, û2θ, ω̂1, ω̂2), from eqs. (2.2)–(2.5)."""
     p = 1.0 + lam
-    return np.array([
-        [mob.y11a, 2 / p * mob.y12a, 1.5 * mob.y11b, 6 / p**2 * mob.y21b],
-        [2 / p * mob.y12a, mob.y22a / lam, 6 / p**2 * mob.y12b, 1.5 / lam**2 * mob.y22b],
-        [1.5 * mob.y11b, 6 / p**2 * mob.y12b, 0.75 * mob.y11c, 6 / p**3 * mob.y12c],
-        [6 / p**2 * mob.y21b, 1.5 / lam**2 * mob.y22b, 6 / p**3 * mob.y21c,
-         0.75 / lam**3 * mob.y22c],
-    ], dtype=float)
+    return np.array(
+        [
+            [mob.y11a, 2 / p * mob.y12a, 1.5 * mob.y11b, 6 / p**2 * mob.y21b],
+            [2 / p * mob.y12a, mob.y22a / lam, 6 / p**2 * mob.y12b, 1.5 / lam**2 * mob.y22b],
+            [1.5 * mob.y11b, 6 / p**2 * mob.y12b, 0.75 * mob.y11c, 6 / p**3 * mob.y12c],
+            [
+                6 / p**2 * mob.y21b,
+                1.5 / lam**2 * mob.y22b,
+                6 / p**3 * mob.y21c,
+                0.75 / lam**3 * mob.y22c,
+            ],
+        ],
+        dtype=float,
+    )
 
 
 def radial_mobility(mob: MobilityFunctions, lam: float) -> np.ndarray:
     """2×2 map (F1r, F2r) → (û1r, û2r), from eqs. (2.2)–(2.3)."""
     p = 1.0 + lam
-    return np.array([[mob.x11a, 2 / p * mob.x12a], [2 / p * mob.x12a, mob.x22a / lam]],
-                    dtype=float)
+    return np.array([[mob.x11a, 2 / p * mob.x12a], [2 / p * mob.x12a, mob.x22a / lam]], dtype=float)
 
 
 def load_vectors(lam: float, gamma: float) -> np.ndarray:
@@ -90,12 +110,14 @@ def load_vectors(lam: float, gamma: float) -> np.ndarray:
 
     Eqs. (2.21)–(2.24) with the small-angle approximations of §2.2.
     """
-    return np.array([
-        [1.0, -1.0, -1.0],
-        [lam**3 * gamma, 1.0, 1.0],
-        [0.0, 1.0, 1.0 + lam],
-        [0.0, lam, 0.0],
-    ])
+    return np.array(
+        [
+            [1.0, -1.0, -1.0],
+            [lam**3 * gamma, 1.0, 1.0],
+            [0.0, 1.0, 1.0 + lam],
+            [0.0, lam, 0.0],
+        ]
+    )
 
 
 @dataclass(frozen=True)
@@ -121,24 +143,27 @@ class Coefficients:
         raise AttributeError(name)
 
     def alphas(self) -> np.ndarray:
-        """α1…α9 of eq. (2.37), with α3 = k6 − k3 (printed k6 − k4; model.md)."""
+        """α1…α9 of eq. (2.37), with α3 = k6 − k3 (printed k6 − k4; docs/model.md)."""
         k1, k2, k3, k4, k5, k6, k7, k8, k9 = self.k.ravel()
         lam = self.lam
-        return np.array([
-            (1 + lam) * k7 - k1 - lam * k4,
-            k2 + lam * k5 - (1 + lam) * k8,
-            k6 - k3,
-            k2 - k5,
-            k3 + lam * k6 - (1 + lam) * k9,
-            k1 - k7,
-            k8 - k2,
-            k3 - k9,
-            k4 - k1,
-        ])
+        return np.array(
+            [
+                (1 + lam) * k7 - k1 - lam * k4,
+                k2 + lam * k5 - (1 + lam) * k8,
+                k6 - k3,
+                k2 - k5,
+                k3 + lam * k6 - (1 + lam) * k9,
+                k1 - k7,
+                k8 - k2,
+                k3 - k9,
+                k4 - k1,
+            ]
+        )
 
 
-def k_coefficients(mob: MobilityFunctions, lam: float, gamma: float,
-                   r_hat: float | None = None) -> Coefficients:
+def k_coefficients(
+    mob: MobilityFunctions, lam: float, gamma: float, r_hat: float | None = None
+) -> Coefficients:
     """k1…k9 and the radial mobilities from the mobility functions (eqs. 2.2–2.5, 2.21–2.29).
 
     Parameters

@@ -90,8 +90,11 @@ class Dynamics:
         if not self.params.has_large:
             return set()
         lo = math.floor(-beta / self.params.phi_L)
-        return {j for j in (lo, lo + 1)
-                if self.params.profile(self.bump_angle(j, beta)) > xi * (1.0 + 1e-9)}
+        return {
+            j
+            for j in (lo, lo + 1)
+            if self.params.profile(self.bump_angle(j, beta)) > xi * (1.0 + 1e-9)
+        }
 
     def gap(self, seg: Segment, y: np.ndarray) -> float:
         """Current ξ: free (NC), the pivot's profile (L, C2L) or the small bumps (CS, CSL)."""
@@ -119,8 +122,15 @@ class Dynamics:
             return self._memo[1]
         p = self.params
         local = self.hydro.at(self.gap(seg, y), contact=seg.stage != "NC")
-        sol = solve(local, p.lam, p.mu_f, float(y[THETA]), self.angles(seg, y),
-                    stick=seg.stick, sigma=seg.sigma)
+        sol = solve(
+            local,
+            p.lam,
+            p.mu_f,
+            float(y[THETA]),
+            self.angles(seg, y),
+            stick=seg.stick,
+            sigma=seg.sigma,
+        )
         self._memo = (key, sol)
         return sol
 

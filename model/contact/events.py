@@ -1,4 +1,4 @@
-"""The exits of every stage (model.md, "Stages and their exits") as located events.
+"""The exits of every stage (docs/model.md, "Stages and their exits") as located events.
 
 Each stage exposes guards g(T, y) whose zero crossing in a given direction is an
 exit; :func:`guards` builds them for a segment and :func:`transition` says where
@@ -91,8 +91,9 @@ def _shifted(guard: Guard, shift: float) -> Guard:
     return replace(guard, fun=lambda t, y: base(t, y) - shift, shifted=True)
 
 
-def guards(dyn: Dynamics, seg: Segment, y0: np.ndarray,
-           theta_end: float = math.pi / 2) -> list[Guard]:
+def guards(
+    dyn: Dynamics, seg: Segment, y0: np.ndarray, theta_end: float = math.pi / 2
+) -> list[Guard]:
     """The exits of ``seg``, each ready for ``solve_ivp`` and armed against y0.
 
     ``theta_end`` is that of :func:`sedtrack.model.contact.simulate`; past π/2 the run also ends
@@ -104,15 +105,25 @@ def guards(dyn: Dynamics, seg: Segment, y0: np.ndarray,
     out = [Guard("end", lambda t, y: abs(y[THETA]) - theta_end, 1.0, 1.0)]
     if theta_end > math.pi / 2 and seg.stage == "NC":
         log_top = math.log(p.xi_L if p.has_large else p.floor)
-        out.append(Guard("end", lambda t, y: min(abs(y[THETA]) - math.pi / 2,
-                                                 y[LOGXI] - log_top), 1.0, 1.0))
+        out.append(
+            Guard(
+                "end", lambda t, y: min(abs(y[THETA]) - math.pi / 2, y[LOGXI] - log_top), 1.0, 1.0
+            )
+        )
     sol = lambda y: dyn.solution(seg, y)  # noqa: E731
 
     if seg.stage != "NC":
         if seg.stick:
             for sign in (1, -1):
-                out.append(Guard("slip", lambda t, y, s=sign: p.mu_f * sol(y).f_n - s * sol(y).f_t,
-                                 -1.0, force, sign=sign))
+                out.append(
+                    Guard(
+                        "slip",
+                        lambda t, y, s=sign: p.mu_f * sol(y).f_n - s * sol(y).f_t,
+                        -1.0,
+                        force,
+                        sign=sign,
+                    )
+                )
         else:
             out.append(Guard("stick", lambda t, y: seg.sigma * sol(y).slip, -1.0, 1.0))
 
@@ -121,16 +132,24 @@ def guards(dyn: Dynamics, seg: Segment, y0: np.ndarray,
             log_floor = math.log(p.xi_S)
             out.append(Guard("small", lambda t, y: y[LOGXI] - log_floor, -1.0, 1.0))
         for j in seg.watch:
-            out.append(Guard("touch", lambda t, y, j=j: math.exp(y[LOGXI])
-                             - p.profile(dyn.bump_angle(j, y[BETA])), -1.0, p.xi_L, bump=j))
+            out.append(
+                Guard(
+                    "touch",
+                    lambda t, y, j=j: math.exp(y[LOGXI]) - p.profile(dyn.bump_angle(j, y[BETA])),
+                    -1.0,
+                    p.xi_L,
+                    bump=j,
+                )
+            )
     elif seg.stage == "L":
         j = seg.bumps[0]
         pivot = lambda y: dyn.bump_angle(j, y[BETA])  # noqa: E731
         out.append(Guard("lift", lambda t, y: sol(y).f_n, -1.0, force))
         beta0 = pivot(y0)
         if abs(beta0) > TOL:
-            out.append(Guard("apex", lambda t, y: pivot(y), -math.copysign(1.0, beta0), 1.0,
-                             bump=j))
+            out.append(
+                Guard("apex", lambda t, y: pivot(y), -math.copysign(1.0, beta0), 1.0, bump=j)
+            )
         if p.has_small:
             gap_angle = p.beta_gap
             out.append(Guard("floor", lambda t, y: pivot(y) + gap_angle, -1.0, 1.0, bump=j))
@@ -147,11 +166,19 @@ def guards(dyn: Dynamics, seg: Segment, y0: np.ndarray,
         gap_angle = p.beta_gap if seg.watch else 0.0
         for j in seg.watch:  # a bump ahead (> 0) meets the gap going down, one behind up
             side = 1.0 if dyn.bump_angle(j, y0[BETA]) > 0 else -1.0
-            out.append(Guard("reach", lambda t, y, j=j, side=side: dyn.bump_angle(j, y[BETA])
-                             - side * gap_angle, -side, 1.0, bump=j))
+            out.append(
+                Guard(
+                    "reach",
+                    lambda t, y, j=j, side=side: dyn.bump_angle(j, y[BETA]) - side * gap_angle,
+                    -side,
+                    1.0,
+                    bump=j,
+                )
+            )
     elif seg.stage in ("CSL", "C2L"):
-        names = ("release_large", "release_small") if seg.stage == "CSL" else (
-            "release_a", "release_b")
+        names = (
+            ("release_large", "release_small") if seg.stage == "CSL" else ("release_a", "release_b")
+        )
         for i, name in enumerate(names):
             out.append(Guard(name, lambda t, y, i=i: sol(y).f_n_each[i], -1.0, force))
 
@@ -173,7 +200,7 @@ def violated(guard: Guard, y0: np.ndarray) -> bool:
 def pressing(dyn: Dynamics, seg: Segment, y: np.ndarray) -> Segment | None:
     """``seg`` in its mode of entry if every contact of it presses (f_n ≥ 0 at each).
 
-    A contact whose normal force would pull is not a contact (model.md, "physically
+    A contact whose normal force would pull is not a contact (docs/model.md, "physically
     sensible"): ``None`` then, and the pair stays or starts free at that gap.  Used at
     a bump met from NC (exit "touch") and at the start (IC).
     """
@@ -224,8 +251,9 @@ def mode_ahead(dyn: Dynamics, seg: Segment, y: np.ndarray) -> Segment | None:
     return dyn.consistent_mode(seg, y + step * rates)
 
 
-def transition(dyn: Dynamics, seg: Segment, guard: Guard,
-               y: np.ndarray) -> tuple[str, Segment | None, np.ndarray]:
+def transition(
+    dyn: Dynamics, seg: Segment, guard: Guard, y: np.ndarray
+) -> tuple[str, Segment | None, np.ndarray]:
     """Label of the exit ``guard`` taken at state y, the next segment and its state."""
     y = np.array(y, dtype=float)
     kind = guard.kind
@@ -236,15 +264,18 @@ def transition(dyn: Dynamics, seg: Segment, guard: Guard,
         if nxt is None:
             if seg.stage == "L" and _free_gap_opens(dyn, seg, y):
                 return _lift(dyn, seg, y)
-            raise RuntimeError(f"no consistent roll/slip mode past theta = {y[THETA]:g} in "
-                               f"{seg} (Coulomb friction without a quasi-static solution)")
+            raise RuntimeError(
+                f"no consistent roll/slip mode past theta = {y[THETA]:g} in "
+                f"{seg} (Coulomb friction without a quasi-static solution)"
+            )
         if nxt.stick == seg.stick:  # the threshold is only grazed: flip as located
             nxt = seg.with_mode(True) if kind == "stick" else seg.with_mode(False, guard.sign)
         return ("R" if nxt.stick else "S"), nxt, y
     if kind == "apex":
         return "AL", seg, y
     small_only = lambda: dyn.choose_mode(  # noqa: E731
-        Segment("CS", watch=dyn.bracket(y[BETA], dyn.params.xi_S)), y)
+        Segment("CS", watch=dyn.bracket(y[BETA], dyn.params.xi_S)), y
+    )
     if kind == "lift":
         return _lift(dyn, seg, y)
     if kind == "floor":

@@ -19,9 +19,9 @@ q = 2λβ/(κ_q(1+λ)²ξ): eq. (2.32) for κ_q = 1, the squeeze "as printed".  
 −2 (1−λ²γ)(L/ξ) cosθ/(1+λ) (eq. 2.12).
 
 Hot loops need the functions at a new gap on every right-hand-side call; with the
-default provider they come from its fast path (:func:`sedtrack.model.hydrodynamics.fast.fast_mobility`,
-per-λ interpolants agreeing with the reference to 1e-8), with any other provider from
-its ``mobility_functions`` directly.
+default provider they come from its fast path
+(:func:`~sedtrack.model.hydrodynamics.fast.fast_mobility`, per-λ interpolants agreeing with
+the reference to 1e-8), with any other provider from its ``mobility_functions`` directly.
 """
 
 from __future__ import annotations
@@ -84,7 +84,8 @@ class Hydro:
 
             fast = fast_mobility(lam)
             self.mobility = lambda xi: SimpleNamespace(
-                **dict(zip(MOBILITY_FIELDS, fast.scalar(2.0 + xi), strict=True)))
+                **dict(zip(MOBILITY_FIELDS, fast.scalar(2.0 + xi), strict=True))
+            )
         else:
             self.mobility = lambda xi: provider.mobility_functions(lam, 2.0 + xi)
         self.params = params
@@ -111,9 +112,12 @@ class Hydro:
             approach = coef.drive / xi
             resistance = coef.resistance
             load = coef.drive / resistance
-        local = Local(coef=coef, load=load,
-                      squeeze=(1.0 + lam) / (self.kappa_q * lam * resistance),
-                      approach=approach)
+        local = Local(
+            coef=coef,
+            load=load,
+            squeeze=(1.0 + lam) / (self.kappa_q * lam * resistance),
+            approach=approach,
+        )
         if len(self._cache) >= CACHE_SIZE:
             self._cache.clear()
         self._cache[key] = local

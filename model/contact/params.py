@@ -69,9 +69,16 @@ class RangeError(ValueError):
         How the message spells the range (default :func:`interval` of the bounds).
     """
 
-    def __init__(self, field: str, value: object, low: float, high: float,
-                 low_open: bool = True, high_open: bool = False,
-                 allowed: str | None = None) -> None:
+    def __init__(
+        self,
+        field: str,
+        value: object,
+        low: float,
+        high: float,
+        low_open: bool = True,
+        high_open: bool = False,
+        allowed: str | None = None,
+    ) -> None:
         self.field, self.value = field, value
         self.low, self.high, self.low_open, self.high_open = low, high, low_open, high_open
         allowed = allowed if allowed is not None else interval(low, high, low_open, high_open)
@@ -83,8 +90,14 @@ class RangeError(ValueError):
         return f"{name} = {value!r} is outside the allowed range {allowed} {unit}"
 
 
-def _check_number(name: str, value: object, low: float, high: float,
-                  low_open: bool = True, high_open: bool = False) -> float:
+def _check_number(
+    name: str,
+    value: object,
+    low: float,
+    high: float,
+    low_open: bool = True,
+    high_open: bool = False,
+) -> float:
     """Return ``value`` as a float or raise :class:`RangeError` naming field and range."""
     try:
         x = float(value)  # type: ignore[arg-type]
@@ -163,16 +176,19 @@ class ContactParams:
         if self.xi_L is not None:
             set_("xi_L", _check_number("xi_L", self.xi_L, 0.0, XI_MAX))
             if self.phi_L is None:
-                raise ValueError("phi_L = None: large bumps (xi_L) need their spacing phi_L "
-                                 "in (0, pi/2]")
+                raise ValueError(
+                    "phi_L = None: large bumps (xi_L) need their spacing phi_L in (0, pi/2]"
+                )
             set_("phi_L", _check_number("phi_L", self.phi_L, 0.0, math.pi / 2))
         elif self.phi_L is not None:
-            raise ValueError(f"phi_L = {self.phi_L!r} given without large bumps; allowed: "
-                             "None when xi_L is None")
+            raise ValueError(
+                f"phi_L = {self.phi_L!r} given without large bumps; allowed: None when xi_L is None"
+            )
         if self.xi_S is not None:
             high = XI_MAX if self.xi_L is None else self.xi_L
-            set_("xi_S", _check_number("xi_S", self.xi_S, 0.0, high, high_open=self.xi_L
-                                       is not None))
+            set_(
+                "xi_S", _check_number("xi_S", self.xi_S, 0.0, high, high_open=self.xi_L is not None)
+            )
 
     # -- roughness composition -------------------------------------------------
     @property

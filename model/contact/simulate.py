@@ -21,8 +21,23 @@ from .events import GEOMETRIC, guards, pressing, transition, violated
 from .hydro import Hydro
 from .params import ContactParams, RangeError
 
-PATH_COLUMNS = ("T", "theta", "beta1", "xi", "omega", "omega1", "omega2", "phi1", "phi2",
-                "stage", "mode", "f_n", "f_t", "f_n_A", "f_n_B")
+PATH_COLUMNS = (
+    "T",
+    "theta",
+    "beta1",
+    "xi",
+    "omega",
+    "omega1",
+    "omega2",
+    "phi1",
+    "phi2",
+    "stage",
+    "mode",
+    "f_n",
+    "f_t",
+    "f_n_A",
+    "f_n_B",
+)
 #: Columns of the path with ``record=False`` (read off the state alone, no stage solve).
 GAP_COLUMNS = ("T", "theta", "xi")
 EVENT_COLUMNS = ("label", "T", "theta", "beta1", "xi", "from_stage", "to_stage")
@@ -52,7 +67,7 @@ class Interaction:
         ``record=False`` only ``T, theta, xi``.
     events : pandas.DataFrame
         Columns ``label, T, theta, beta1, xi, from_stage, to_stage``; labels IC, S, R,
-        LC, CS, CSL, CL, C2L, AL, END (model.md).
+        LC, CS, CSL, CL, C2L, AL, END (docs/model.md).
     status : str
         ``"separated"`` (END: θ reached ``theta_end``, or the pair is free for good),
         ``"fixed point"`` (θ0 = 0: every gravity rate is ∝ sinθ; exact without a
@@ -81,9 +96,10 @@ class Interaction:
         return [lab for lab in self.events["label"] if lab not in ("S", "R")]
 
 
-def _initial(dyn: Dynamics, theta0: float, beta0: float,
-             xi0: float | None) -> tuple[Segment, np.ndarray]:
-    """The first segment (the IC rule of model.md) and the initial state.
+def _initial(
+    dyn: Dynamics, theta0: float, beta0: float, xi0: float | None
+) -> tuple[Segment, np.ndarray]:
+    """The first segment (the IC rule of docs/model.md) and the initial state.
 
     The tallest candidate bump (two tied: both, C2L, else either alone) is the start
     only if it presses (:func:`sedtrack.model.contact.events.pressing`); if every candidate
@@ -96,8 +112,9 @@ def _initial(dyn: Dynamics, theta0: float, beta0: float,
     top = max(candidates.values(), default=-math.inf)
     if xi0 is not None:
         if xi0 < max(top, p.floor):
-            raise ValueError(f"xi0 = {xi0!r} is inside the roughness; allowed range "
-                             f"xi0 >= {max(top, p.floor):g}")
+            raise ValueError(
+                f"xi0 = {xi0!r} is inside the roughness; allowed range xi0 >= {max(top, p.floor):g}"
+            )
         y[LOGXI] = math.log(xi0)
         return Segment("NC", watch=dyn.bracket(beta0, xi0)), y
     if top > p.floor * (1.0 + 1e-12):  # a bump exactly at the floor is not a pivot
@@ -111,8 +128,10 @@ def _initial(dyn: Dynamics, theta0: float, beta0: float,
         # every candidate would pull: not a contact (events.pressing), free at that gap
         return Segment("NC", watch=dyn.bracket(beta0, top)), y
     if not p.has_small:
-        raise ValueError(f"beta0 = {beta0!r} puts no bump in reach without small bumps; "
-                         "give the initial gap xi0 to start without contact")
+        raise ValueError(
+            f"beta0 = {beta0!r} puts no bump in reach without small bumps; "
+            "give the initial gap xi0 to start without contact"
+        )
     seg = Segment("CS", watch=dyn.bracket(beta0, p.xi_S))
     y[LOGXI] = math.log(p.xi_S)
     return dyn.choose_mode(seg, y), y
@@ -142,20 +161,47 @@ class _Recorder:
             return
         sol = self.dyn.solution(seg, y)
         each = sol.f_n_each + (math.nan,) * (2 - len(sol.f_n_each))
-        self.rows.append((t, y[THETA], self.beta1(y[BETA]), self.dyn.gap(seg, y), sol.omega,
-                          sol.omega1, sol.omega2, y[3], y[4], seg.stage, seg.mode, sol.f_n,
-                          sol.f_t, each[0], each[1]))
+        self.rows.append(
+            (
+                t,
+                y[THETA],
+                self.beta1(y[BETA]),
+                self.dyn.gap(seg, y),
+                sol.omega,
+                sol.omega1,
+                sol.omega2,
+                y[3],
+                y[4],
+                seg.stage,
+                seg.mode,
+                sol.f_n,
+                sol.f_t,
+                each[0],
+                each[1],
+            )
+        )
 
-    def event(self, label: str, t: float, y: np.ndarray, xi: float, before: str,
-              after: str) -> None:
+    def event(
+        self, label: str, t: float, y: np.ndarray, xi: float, before: str, after: str
+    ) -> None:
         self.events.append((label, t, y[THETA], self.beta1(y[BETA]), xi, before, after))
 
 
-def simulate(params: ContactParams, theta0: float, beta0: float = 0.0, *,
-             xi0: float | None = None, theta_end: float = math.pi / 2, record: bool = True,
-             max_time: float | None = None, rtol: float = 1e-8,
-             atol: float = 1e-11, method: str = "RK45", max_events: int = 400,
-             provider: object | None = None) -> Interaction:
+def simulate(
+    params: ContactParams,
+    theta0: float,
+    beta0: float = 0.0,
+    *,
+    xi0: float | None = None,
+    theta_end: float = math.pi / 2,
+    record: bool = True,
+    max_time: float | None = None,
+    rtol: float = 1e-8,
+    atol: float = 1e-11,
+    method: str = "RK45",
+    max_events: int = 400,
+    provider: object | None = None,
+) -> Interaction:
     """Integrate one encounter of two rough spheres from first contact to ``theta_end``.
 
     Parameters
@@ -192,19 +238,29 @@ def simulate(params: ContactParams, theta0: float, beta0: float = 0.0, *,
         Source of the mobility functions (default :mod:`sedtrack.model.hydrodynamics`).
     """
     if not 0.0 <= float(theta0) < math.pi / 2:
-        raise RangeError("theta0", theta0, 0.0, math.pi / 2, low_open=False, high_open=True,
-                         allowed="[0, pi/2)")
+        raise RangeError(
+            "theta0", theta0, 0.0, math.pi / 2, low_open=False, high_open=True, allowed="[0, pi/2)"
+        )
     if not float(theta0) < float(theta_end) <= math.pi:
-        raise ValueError(f"theta_end = {theta_end!r} is outside the allowed range "
-                         f"(theta0, pi] = ({float(theta0):g}, {math.pi:g}]")
+        raise ValueError(
+            f"theta_end = {theta_end!r} is outside the allowed range "
+            f"(theta0, pi] = ({float(theta0):g}, {math.pi:g}]"
+        )
     if params.has_large and not -params.phi_L <= float(beta0) <= 0.0:
-        raise RangeError("beta0", beta0, -params.phi_L, 0.0, low_open=False,
-                         allowed=f"[-phi_L, 0] = [{-params.phi_L:g}, 0]")
+        raise RangeError(
+            "beta0",
+            beta0,
+            -params.phi_L,
+            0.0,
+            low_open=False,
+            allowed=f"[-phi_L, 0] = [{-params.phi_L:g}, 0]",
+        )
     if xi0 is not None and not 0.0 < float(xi0) <= 1.0:
         raise ValueError(f"xi0 = {xi0!r} is outside the allowed range (0, 1]")
     if xi0 is None and not (params.has_large or params.has_small):
-        raise ValueError("smooth spheres never touch: give the initial gap xi0 to start "
-                         "without contact")
+        raise ValueError(
+            "smooth spheres never touch: give the initial gap xi0 to start without contact"
+        )
     hydro = Hydro(params, provider)
     dyn = Dynamics(params, hydro)
     rec = _Recorder(dyn, full=record)
@@ -214,20 +270,29 @@ def simulate(params: ContactParams, theta0: float, beta0: float = 0.0, *,
     if theta0 == 0.0:  # θ = 0 is a fixed point: every rate is proportional to sinθ
         rec.row(seg, t, y)
         return _finish(params, theta0, beta0, rec, "fixed point")
-    t_end = max_time if max_time is not None else 1e3 * (1 + params.lam) / (
-        1 - params.lam**2 * params.gamma)
+    t_end = (
+        max_time
+        if max_time is not None
+        else 1e3 * (1 + params.lam) / (1 - params.lam**2 * params.gamma)
+    )
     instant, status = 0, "max time"
     while True:
         exits = guards(dyn, seg, y, float(theta_end))
         now = next((g for g in exits if violated(g, y)), None)
         if now is None:
-            sol = solve_ivp(lambda _t, yy, s=seg: dyn.rates(s, yy), (t, t_end), y,
-                            method=method, rtol=rtol, atol=atol, events=exits,
-                            dense_output=True)
+            sol = solve_ivp(
+                lambda _t, yy, s=seg: dyn.rates(s, yy),
+                (t, t_end),
+                y,
+                method=method,
+                rtol=rtol,
+                atol=atol,
+                events=exits,
+                dense_output=True,
+            )
             if sol.status == -1:
                 raise RuntimeError(f"integration failed in stage {seg.stage}: {sol.message}")
-            now, t_stop = (None, float(sol.t[-1])) if sol.status == 0 else _first_exit(
-                exits, sol)
+            now, t_stop = (None, float(sol.t[-1])) if sol.status == 0 else _first_exit(exits, sol)
             missed = _missed_exit(exits, now, sol, t, t_stop)
             if missed is not None:
                 now, t_stop = missed
@@ -299,12 +364,16 @@ def _missed_exit(exits, taken, sol, t0: float, t_stop: float) -> tuple | None:
     with any step-based event location; the solver tolerance bounds how long it lasts.
     """
     y_stop = _state_at(sol, t_stop)
-    tied = {id(g) for g, times in zip(exits, sol.t_events, strict=True)
-            if len(times) and times[-1] == t_stop}  # located there too: a tie, not missed
+    tied = {
+        id(g)
+        for g, times in zip(exits, sol.t_events, strict=True)
+        if len(times) and times[-1] == t_stop
+    }  # located there too: a tie, not missed
     armed = [g for g in exits if g is not taken and id(g) not in tied]
     late = [g for g in armed if g.direction * g.fun(t_stop, y_stop) > 0.0]
-    cheap = [g for g in armed if g.kind in GEOMETRIC and not g.shifted
-             and all(g is not h for h in late)]
+    cheap = [
+        g for g in armed if g.kind in GEOMETRIC and not g.shifted and all(g is not h for h in late)
+    ]
     if not late and not cheap:
         return None
     ts = sol.t[(sol.t > t0) & (sol.t < t_stop)]
@@ -330,8 +399,9 @@ def _dense_grid(knots: np.ndarray) -> np.ndarray:
     if len(knots) < 2:
         return knots
     fine = np.linspace(0.0, 1.0, SUBSTEPS + 1)[:-1]
-    return np.concatenate([a + (b - a) * fine for a, b in zip(knots[:-1], knots[1:],
-                                                                strict=True)] + [knots[-1:]])
+    return np.concatenate(
+        [a + (b - a) * fine for a, b in zip(knots[:-1], knots[1:], strict=True)] + [knots[-1:]]
+    )
 
 
 def _record_segment(rec: _Recorder, seg: Segment, sol, t_stop: float) -> None:
@@ -355,5 +425,11 @@ def _record_segment(rec: _Recorder, seg: Segment, sol, t_stop: float) -> None:
 def _finish(params, theta0, beta0, rec: _Recorder, status: str) -> Interaction:
     path = pd.DataFrame(rec.rows, columns=list(rec.columns))
     events = pd.DataFrame(rec.events, columns=list(EVENT_COLUMNS))
-    return Interaction(params=params, theta0=float(theta0), beta0=float(beta0), path=path,
-                       events=events, status=status)
+    return Interaction(
+        params=params,
+        theta0=float(theta0),
+        beta0=float(beta0),
+        path=path,
+        events=events,
+        status=status,
+    )

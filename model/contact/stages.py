@@ -26,7 +26,7 @@ sphere 2's along e_θ, over a1), which friction opposes.
 
 Held contacts leave the split of friction between the two contacts open in rigid
 motion.  Our closure is equal mobilisation, f_t,i/f_n,i = f_t/f_n for every contact
-(model.md): it is exact for one contact and for sliding (f_t,i = μf σ f_n,i), so in
+(docs/model.md): it is exact for one contact and for sliding (f_t,i = μf σ f_n,i), so in
 every case Σβ_i f_t,i/λ = f_t b/f_n.  In sliding that is μf σ b (linear).  In rigid
 motion f_n appears in the normal row alone, so the system is solved with that row at
 f_n = P cosθ and f_n is then the larger root of f_n² − P cosθ f_n − f_t b = 0: the one
@@ -73,8 +73,15 @@ class Solution:
     slip: float
 
 
-def solve(local: Local, lam: float, mu_f: float, theta: float,
-          betas: tuple[float, ...], stick: bool = True, sigma: int = 0) -> Solution:
+def solve(
+    local: Local,
+    lam: float,
+    mu_f: float,
+    theta: float,
+    betas: tuple[float, ...],
+    stick: bool = True,
+    sigma: int = 0,
+) -> Solution:
     """Solve one stage/mode at angle ``theta``.
 
     Parameters
@@ -135,13 +142,19 @@ def solve(local: Local, lam: float, mu_f: float, theta: float,
         f_n = 0.5 * (load + math.sqrt(max(load * load + 4.0 * z[FT] * z[B], 0.0)))
     f_n_each = split_normal(f_n, float(z[B]), betas, lam)
     slip = (1.0 + lam) * z[W] - z[W1] - lam * z[W2]
-    return Solution(omega1=float(z[W1]), omega2=float(z[W2]), omega=float(z[W]),
-                    f_t=float(z[FT]), b=float(z[B]), f_n=f_n, f_n_each=f_n_each,
-                    slip=float(slip))
+    return Solution(
+        omega1=float(z[W1]),
+        omega2=float(z[W2]),
+        omega=float(z[W]),
+        f_t=float(z[FT]),
+        b=float(z[B]),
+        f_n=f_n,
+        f_n_each=f_n_each,
+        slip=float(slip),
+    )
 
 
-def split_normal(f_n: float, b: float, betas: tuple[float, ...],
-                 lam: float) -> tuple[float, ...]:
+def split_normal(f_n: float, b: float, betas: tuple[float, ...], lam: float) -> tuple[float, ...]:
     """Normal force at each contact from the total f_n and the lever b = Σβ_i f_n,i/λ.
 
     For two contacts f_n,A + f_n,B = f_n and (β_A f_n,A + β_B f_n,B)/λ = b; for the

@@ -16,5 +16,12 @@ from .ensemble import (
     sample_separations,
 )
 
-__all__ = ["FAST", "REFERENCE", "Encounter", "Ensemble", "average_separation", "encounter",
-           "sample_separations"]
+__all__ = [
+    "FAST",
+    "REFERENCE",
+    "Encounter",
+    "Ensemble",
+    "average_separation",
+    "encounter",
+    "sample_separations",
+]

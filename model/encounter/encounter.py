@@ -27,8 +27,22 @@ from ..contact.simulate import EVENT_COLUMNS
 from . import free
 from .lab_frame import contact_velocities, lab_velocity
 
-PATH_COLUMNS = ("T", "dx", "dz", "xi", "theta", "beta1", "stage", "mode", "x1", "z1", "x2",
-                "z2", "phi1", "phi2")
+PATH_COLUMNS = (
+    "T",
+    "dx",
+    "dz",
+    "xi",
+    "theta",
+    "beta1",
+    "stage",
+    "mode",
+    "x1",
+    "z1",
+    "x2",
+    "z2",
+    "phi1",
+    "phi2",
+)
 #: Smallest gap followed without contact (smooth spheres head-on approach it forever).
 XI_FLOOR = 1e-10
 #: Labels of the events that make the first physical contact.
@@ -79,44 +93,72 @@ def _check(params: ContactParams, offset: float, beta0: float, start: float) -> 
     if not (math.isfinite(start) and 4.0 <= start <= 1e3):
         raise ValueError(f"start = {start!r} is outside the allowed range [4, 1000]")
     if not (math.isfinite(offset) and abs(offset) < 0.5 * start):
-        raise ValueError(f"offset = {offset!r} is outside the allowed range "
-                         f"(-{0.5 * start:g}, {0.5 * start:g}) (|offset| < start/2)")
+        raise ValueError(
+            f"offset = {offset!r} is outside the allowed range "
+            f"(-{0.5 * start:g}, {0.5 * start:g}) (|offset| < start/2)"
+        )
     if params.has_large and not -params.phi_L <= beta0 <= 0.0:
-        raise ValueError(f"beta0 = {beta0!r} is outside the allowed range [-phi_L, 0] = "
-                         f"[{-params.phi_L:g}, 0]")
+        raise ValueError(
+            f"beta0 = {beta0!r} is outside the allowed range [-phi_L, 0] = [{-params.phi_L:g}, 0]"
+        )
 
 
 def _free_frame(T, ys, stage: str, beta_ref: tuple[float, float, float]) -> pd.DataFrame:
     """Path rows of a free segment; β1 follows dβ1/dT = ω̂1 − ω̂ from a reference state."""
     beta_c, phi1_c, theta_c = beta_ref
-    return pd.DataFrame({"T": T, "xi": np.exp(ys[:, free.U]), "theta": ys[:, free.THETA],
-                         "beta1": beta_c + (ys[:, free.PHI1] - phi1_c)
-                         - (ys[:, free.THETA] - theta_c),
-                         "stage": stage, "mode": "none", "x2": ys[:, free.X2],
-                         "z2": ys[:, free.Z2], "phi1": ys[:, free.PHI1],
-                         "phi2": ys[:, free.PHI2]})
+    return pd.DataFrame(
+        {
+            "T": T,
+            "xi": np.exp(ys[:, free.U]),
+            "theta": ys[:, free.THETA],
+            "beta1": beta_c + (ys[:, free.PHI1] - phi1_c) - (ys[:, free.THETA] - theta_c),
+            "stage": stage,
+            "mode": "none",
+            "x2": ys[:, free.X2],
+            "z2": ys[:, free.Z2],
+            "phi1": ys[:, free.PHI1],
+            "phi2": ys[:, free.PHI2],
+        }
+    )
 
 
-def _contact_frame(params: ContactParams, path: pd.DataFrame, y_hand: np.ndarray,
-                   t_hand: float) -> pd.DataFrame:
+def _contact_frame(
+    params: ContactParams, path: pd.DataFrame, y_hand: np.ndarray, t_hand: float
+) -> pd.DataFrame:
     """Contact-model rows in the encounter's frame, sphere 2 moved by (2.25)–(2.26)."""
     lam, gamma = params.lam, params.gamma
     v = np.empty((len(path), 2))
-    for i, (th, xi, f_t, w1) in enumerate(zip(path.theta, path.xi, path.f_t, path.omega1,
-                                              strict=True)):
+    for i, (th, xi, f_t, w1) in enumerate(
+        zip(path.theta, path.xi, path.f_t, path.omega1, strict=True)
+    ):
         u = contact_velocities(lam, gamma, 2.0 + xi, th, f_t, w1)
         v[i] = lab_velocity(u[2], u[3], th)
     T = path["T"].to_numpy()
-    return pd.DataFrame({
-        "T": T + t_hand, "xi": path.xi, "theta": path.theta, "beta1": path.beta1,
-        "stage": path.stage, "mode": path["mode"],
-        "x2": y_hand[free.X2] + cumulative_trapezoid(v[:, 0], T, initial=0.0),
-        "z2": y_hand[free.Z2] + cumulative_trapezoid(v[:, 1], T, initial=0.0),
-        "phi1": y_hand[free.PHI1] + path.phi1, "phi2": y_hand[free.PHI2] + path.phi2})
+    return pd.DataFrame(
+        {
+            "T": T + t_hand,
+            "xi": path.xi,
+            "theta": path.theta,
+            "beta1": path.beta1,
+            "stage": path.stage,
+            "mode": path["mode"],
+            "x2": y_hand[free.X2] + cumulative_trapezoid(v[:, 0], T, initial=0.0),
+            "z2": y_hand[free.Z2] + cumulative_trapezoid(v[:, 1], T, initial=0.0),
+            "phi1": y_hand[free.PHI1] + path.phi1,
+            "phi2": y_hand[free.PHI2] + path.phi2,
+        }
+    )
 
 
-def encounter(params: ContactParams, offset: float, beta0: float = 0.0, *,
-              start: float = 20.0, rtol: float = 1e-8, atol: float = 1e-11) -> Encounter:
+def encounter(
+    params: ContactParams,
+    offset: float,
+    beta0: float = 0.0,
+    *,
+    start: float = 20.0,
+    rtol: float = 1e-8,
+    atol: float = 1e-11,
+) -> Encounter:
     """The relative trajectory of figure 13 and the lab-frame motion of both spheres.
 
     Parameters
@@ -158,40 +200,71 @@ def encounter(params: ContactParams, offset: float, beta0: float = 0.0, *,
         t0 = float(np.interp(math.pi / 2, ys[:, free.THETA], T))
         approach = _free_frame(T - t0, ys, "separation", (beta0, 0.0, 0.0))
         approach.loc[approach.theta < math.pi / 2, "stage"] = "approach"
-        return _result(params, offset, beta0, side, [approach], _no_events(), "no contact",
-                       rho_in, start, math.nan)
+        return _result(
+            params,
+            offset,
+            beta0,
+            side,
+            [approach],
+            _no_events(),
+            "no contact",
+            rho_in,
+            start,
+            math.nan,
+        )
     y_hand, t_hand = ys[-1].copy(), float(T[-1])
     theta_c = float(y_hand[free.THETA])
     if not rough:  # smooth and head-on: the gap closes forever at θ = 0
         frame = _free_frame(T - t_hand, ys, "approach", (beta0, 0.0, theta_c))
-        return _result(params, offset, beta0, side, [frame], _no_events(), "fixed point",
-                       rho_in, start, theta_c)
+        return _result(
+            params,
+            offset,
+            beta0,
+            side,
+            [frame],
+            _no_events(),
+            "fixed point",
+            rho_in,
+            start,
+            theta_c,
+        )
     ref = (beta0, float(y_hand[free.PHI1]), theta_c)
     xi0 = envelope if params.has_large else None
-    contact = simulate(params, min(theta_c, math.nextafter(math.pi / 2, 0.0)), beta0,
-                       xi0=xi0, theta_end=math.pi, rtol=rtol, atol=atol)
+    contact = simulate(
+        params,
+        min(theta_c, math.nextafter(math.pi / 2, 0.0)),
+        beta0,
+        xi0=xi0,
+        theta_end=math.pi,
+        rtol=rtol,
+        atol=atol,
+    )
     touch = contact.events[contact.events.label.isin(CONTACT_LABELS)]
     t_touch = float(touch["T"].iloc[0]) if len(touch) else 0.0
     shift = -t_hand - t_touch
-    frames = [_free_frame(T + shift, ys, "approach", ref),
-              _contact_frame(params, contact.path, y_hand, shift + t_hand)]
+    frames = [
+        _free_frame(T + shift, ys, "approach", ref),
+        _contact_frame(params, contact.path, y_hand, shift + t_hand),
+    ]
     events = contact.events.assign(T=contact.events["T"] + shift + t_hand)
     if contact.status != "separated":
-        return _result(params, offset, beta0, side, frames, events, contact.status, rho_in,
-                       start, theta_c)
+        return _result(
+            params, offset, beta0, side, frames, events, contact.status, rho_in, start, theta_c
+        )
     last = frames[-1].iloc[-1]
     y1 = np.array([math.log(last.xi), last.theta, last.phi1, last.phi2, last.x2, last.z2])
     T2, ys2, hit2 = free.integrate(lam, gamma, y1, float(last["T"]), [far], t_max, **kw)
     if hit2 is None:
         raise RuntimeError(f"separation did not finish by T = {t_max:g}")
-    frames.append(_free_frame(T2, ys2, "separation",
-                              (float(last.beta1), float(last.phi1), float(last.theta))))
-    return _result(params, offset, beta0, side, frames, events, "separated", rho_in, start,
-                   theta_c)
+    frames.append(
+        _free_frame(T2, ys2, "separation", (float(last.beta1), float(last.phi1), float(last.theta)))
+    )
+    return _result(params, offset, beta0, side, frames, events, "separated", rho_in, start, theta_c)
 
 
-def _result(params, offset, beta0, side, frames, events, status, rho_in, start,
-            theta_c) -> Encounter:
+def _result(
+    params, offset, beta0, side, frames, events, status, rho_in, start, theta_c
+) -> Encounter:
     path = pd.concat(frames, ignore_index=True)
     s = 2.0 + path.xi.to_numpy()
     theta = path.theta.to_numpy()
@@ -206,6 +279,13 @@ def _result(params, offset, beta0, side, frames, events, status, rho_in, start,
     else:
         rho_out = abs(path.dx.iloc[-1]) / free.tail_factor(params.lam, params.gamma, start)
         shift = side * (rho_out - rho_in)
-    return Encounter(params=params, offset=offset, beta0=beta0,
-                     path=path[list(PATH_COLUMNS)], events=events, status=status,
-                     lateral_displacement=shift, theta_contact=theta_c)
+    return Encounter(
+        params=params,
+        offset=offset,
+        beta0=beta0,
+        path=path[list(PATH_COLUMNS)],
+        events=events,
+        status=status,
+        lateral_displacement=shift,
+        theta_contact=theta_c,
+    )

@@ -43,10 +43,14 @@ END_SLACK = 1e-9
 
 
 def _check_count(name: str, value: object) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not (
-            1 <= value <= 100_000):
-        raise ValueError(f"{name} = {value!r} is outside the allowed range: an integer in "
-                         "[1, 100000]")
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, (int, np.integer))
+        or not (1 <= value <= 100_000)
+    ):
+        raise ValueError(
+            f"{name} = {value!r} is outside the allowed range: an integer in [1, 100000]"
+        )
     return int(value)
 
 
@@ -59,8 +63,9 @@ def _check_theta(theta) -> np.ndarray:
 
 def _check_params(params: object) -> ContactParams:
     if not isinstance(params, ContactParams) or not params.has_large:
-        raise ValueError(f"params = {params!r}: eq. (5.1) needs ContactParams with large "
-                         "bumps (xi_L, phi_L)")
+        raise ValueError(
+            f"params = {params!r}: eq. (5.1) needs ContactParams with large bumps (xi_L, phi_L)"
+        )
     return params
 
 
@@ -79,16 +84,24 @@ def separation_at(path, theta0: float, theta: np.ndarray) -> np.ndarray:
     """ξ at each θ from one interaction's path (NaN before θ0 and after the path)."""
     th, xi = path["theta"].to_numpy(), path["xi"].to_numpy()
     if np.any(np.diff(th) < 0.0):
-        raise RuntimeError(f"theta is not monotone along the interaction from theta0 = "
-                           f"{theta0:g}; cannot read xi(theta)")
+        raise RuntimeError(
+            f"theta is not monotone along the interaction from theta0 = "
+            f"{theta0:g}; cannot read xi(theta)"
+        )
     right = xi[-1] if th[-1] >= math.pi / 2 - END_SLACK else math.nan
     out = np.interp(np.minimum(theta, th[-1]), th, xi, left=math.nan)
     out = np.where(theta > th[-1], right, out)
     return np.where(theta < theta0, math.nan, out)
 
 
-def interaction(params: ContactParams, theta0: float, beta0: float, rtol: float,
-                atol: float, record: bool = False):
+def interaction(
+    params: ContactParams,
+    theta0: float,
+    beta0: float,
+    rtol: float,
+    atol: float,
+    record: bool = False,
+):
     """One first contact (:func:`sedtrack.model.contact.simulate`); a failure names its angles.
 
     Only ξ(θ) is read, so by default the path is the contact model's ``record=False``
@@ -100,15 +113,27 @@ def interaction(params: ContactParams, theta0: float, beta0: float, rtol: float,
         raise RuntimeError(f"interaction theta0 = {theta0!r}, beta0 = {beta0!r}: {err}") from err
 
 
-def interaction_row(params: ContactParams, theta0: float, betas: np.ndarray,
-                    theta: np.ndarray, rtol: float, atol: float,
-                    record: bool = False) -> np.ndarray:
+def interaction_row(
+    params: ContactParams,
+    theta0: float,
+    betas: np.ndarray,
+    theta: np.ndarray,
+    rtol: float,
+    atol: float,
+    record: bool = False,
+) -> np.ndarray:
     """ξ(θ; β0, θ0) for one θ0 and every β0, shape (len(betas), len(theta)) (one task).
 
     ``record`` is passed to :func:`interaction` (the full path gives identical values).
     """
-    return np.array([separation_at(interaction(params, theta0, float(b), rtol, atol,
-                                               record).path, theta0, theta) for b in betas])
+    return np.array(
+        [
+            separation_at(
+                interaction(params, theta0, float(b), rtol, atol, record).path, theta0, theta
+            )
+            for b in betas
+        ]
+    )
 
 
 @dataclass(frozen=True)
@@ -162,8 +187,7 @@ class Ensemble:
         """⟨ξ(θ)⟩ over β0 alone for the θ0 node ``i_theta0`` (figure 15's solid curves)."""
         row = self.xi[i_theta0]
         started = self.theta0[i_theta0] <= self.theta
-        return np.where(started, row.sum(axis=0, where=started[None, :]) / row.shape[0],
-                        math.nan)
+        return np.where(started, row.sum(axis=0, where=started[None, :]) / row.shape[0], math.nan)
 
     def distribution(self, i_theta: int) -> tuple[np.ndarray, np.ndarray, float]:
         """Distribution of ξ at ``theta[i_theta]``: samples, weights and the point mass.
@@ -177,20 +201,31 @@ class Ensemble:
             return np.empty(0), np.empty(0), math.nan
         x = self.xi[use, :, i_theta].ravel()
         w = np.repeat(node_w[use] / (node_w.sum() * self.beta0.size), self.beta0.size)
-        on = (np.abs(x - self.xi_S) <= ON_SMALL * self.xi_S if self.xi_S is not None
-              else np.zeros(x.size, bool))
+        on = (
+            np.abs(x - self.xi_S) <= ON_SMALL * self.xi_S
+            if self.xi_S is not None
+            else np.zeros(x.size, bool)
+        )
         return x[~on], w[~on], float(w[on].sum())
 
 
-def sample_separations(params: ContactParams, theta, n_theta0: int = 32, n_beta0: int = 32,
-                       executor=None, rtol: float = REFERENCE["rtol"],
-                       atol: float = REFERENCE["atol"], theta0=None,
-                       method: str = "reference") -> Ensemble:
+def sample_separations(
+    params: ContactParams,
+    theta,
+    n_theta0: int = 32,
+    n_beta0: int = 32,
+    executor=None,
+    rtol: float = REFERENCE["rtol"],
+    atol: float = REFERENCE["atol"],
+    theta0=None,
+    method: str = "reference",
+) -> Ensemble:
     """Run the (θ0, β0) ensemble; ``theta0`` overrides the nodes (fixed-θ0 averages).
 
     ``method="fast"`` integrates the interactions together
-    (:mod:`sedtrack.model.encounter.fast_ensemble`, :data:`~sedtrack.model.encounter.fast_ensemble.BLOCKS`
-    tasks of θ0 rows; ``rtol``, ``atol`` do not apply); ``"reference"`` runs one
+    (:mod:`sedtrack.model.encounter.fast_ensemble`,
+    :data:`~sedtrack.model.encounter.fast_ensemble.BLOCKS` tasks of θ0 rows; ``rtol``, ``atol``
+    do not apply); ``"reference"`` runs one
     :func:`sedtrack.model.contact.simulate` per interaction (one task per θ0 node).
     """
     if method not in METHODS:
@@ -207,8 +242,10 @@ def sample_separations(params: ContactParams, theta, n_theta0: int = 32, n_beta0
     betas = beta0_nodes(params.phi_L, n_beta0)
     if method == "fast":
         task = fast_block
-        args = [(params, block, betas, theta)
-                for block in np.array_split(nodes, min(BLOCKS, nodes.size))]
+        args = [
+            (params, block, betas, theta)
+            for block in np.array_split(nodes, min(BLOCKS, nodes.size))
+        ]
     else:
         task = interaction_row
         args = [(params, float(t0), betas, theta, rtol, atol) for t0 in nodes]
@@ -218,13 +255,21 @@ def sample_separations(params: ContactParams, theta, n_theta0: int = 32, n_beta0
         futures = [executor.submit(task, *a) for a in args]
         rows = [f.result() for f in futures]
     xi = np.concatenate(rows) if method == "fast" else np.stack(rows)
-    return Ensemble(theta=theta, theta0=nodes, beta0=betas, xi=xi,
-                    xi_S=params.xi_S, cells=theta0 is None)
+    return Ensemble(
+        theta=theta, theta0=nodes, beta0=betas, xi=xi, xi_S=params.xi_S, cells=theta0 is None
+    )
 
 
-def average_separation(params: ContactParams, theta, n_theta0: int = 32, n_beta0: int = 32,
-                       executor=None, rtol: float = REFERENCE["rtol"],
-                       atol: float = REFERENCE["atol"], method: str = "reference") -> Ensemble:
+def average_separation(
+    params: ContactParams,
+    theta,
+    n_theta0: int = 32,
+    n_beta0: int = 32,
+    executor=None,
+    rtol: float = REFERENCE["rtol"],
+    atol: float = REFERENCE["atol"],
+    method: str = "reference",
+) -> Ensemble:
     """⟨ξ(θ)⟩ of eq. (5.1) with its distribution; read ``.mean`` and ``.distribution``.
 
     Parameters
@@ -243,5 +288,4 @@ def average_separation(params: ContactParams, theta, n_theta0: int = 32, n_beta0
         One ``simulate`` per interaction, or all integrated together
         (:mod:`sedtrack.model.encounter.fast_ensemble`; needs small bumps; tolerances do not apply).
     """
-    return sample_separations(params, theta, n_theta0, n_beta0, executor, rtol, atol,
-                              method=method)
+    return sample_separations(params, theta, n_theta0, n_beta0, executor, rtol, atol, method=method)

@@ -111,7 +111,7 @@ class Tables:
                 y[THETA] = theta
                 with np.errstate(divide="ignore", invalid="ignore"):
                     s = self.exact.solution(seg, y)
-                rows[i, half:half + 6] = (s.omega1, s.omega2, s.omega, s.f_t, s.b, s.f_n)
+                rows[i, half : half + 6] = (s.omega1, s.omega2, s.omega, s.f_t, s.b, s.f_n)
             gap = self.exact.gap(seg, y)
             rows[i, LOAD] = self.exact.hydro.at(gap, contact=True).load
             rows[i, APPROACH] = self.exact.hydro.at(gap, contact=False).approach
@@ -160,9 +160,18 @@ def derived(seg: Segment, params: ContactParams, x, row, theta) -> dict:
         beta_b = 0.0 if seg.stage == "CSL" else x + params.phi_L
         f_a = (lam * b - beta_b * fn) / (x - beta_b)
         f_b = fn - f_a
-    return {"omega1": w1, "omega2": w2, "omega": w, "f_t": ft, "b": b, "f_n": fn,
-            "f_a": f_a, "f_b": f_b, "slip": (1.0 + lam) * w - w1 - lam * w2,
-            "approach": row[..., APPROACH]}
+    return {
+        "omega1": w1,
+        "omega2": w2,
+        "omega": w,
+        "f_t": ft,
+        "b": b,
+        "f_n": fn,
+        "f_a": f_a,
+        "f_b": f_b,
+        "slip": (1.0 + lam) * w - w1 - lam * w2,
+        "approach": row[..., APPROACH],
+    }
 
 
 def gap(seg: Segment, params: ContactParams, x):
@@ -227,21 +236,23 @@ def exits_of(params: ContactParams, seg: Segment, sig: tuple) -> tuple[Exit, ...
         out.append(Exit("lift", "f_n", -1.0, scale=0.0))
         if apex:
             out.append(Exit("apex", "angle", -apex, at=j, bump=j))
-        out += [Exit("floor", "angle", d, offset=-d * p.beta_gap, at=j, bump=j)
-                for d in (-1.0, 1.0)]
+        out += [
+            Exit("floor", "angle", d, offset=-d * p.beta_gap, at=j, bump=j) for d in (-1.0, 1.0)
+        ]
         for d, other in ((-1.0, j + 1), (1.0, j - 1)):
             if other not in passed:
-                out.append(Exit("neighbour", "angle", d, offset=-d * p.phi_L / 2, at=j,
-                                bump=other))
+                out.append(Exit("neighbour", "angle", d, offset=-d * p.phi_L / 2, at=j, bump=other))
     elif seg.stage == "CS":
         for j, ahead in zip(seg.watch, sig, strict=True):
             side = 1.0 if ahead else -1.0
             out.append(Exit("reach", "angle", -side, offset=-side * p.beta_gap, at=j, bump=j))
     else:
-        names = ("release_large", "release_small") if seg.stage == "CSL" else (
-            "release_a", "release_b")
-        out += [Exit(name, q, -1.0, scale=0.0) for name, q in zip(names, ("f_a", "f_b"),
-                                                                 strict=True)]
+        names = (
+            ("release_large", "release_small") if seg.stage == "CSL" else ("release_a", "release_b")
+        )
+        out += [
+            Exit(name, q, -1.0, scale=0.0) for name, q in zip(names, ("f_a", "f_b"), strict=True)
+        ]
     return tuple(out)
 
 
@@ -264,8 +275,9 @@ def exit_value(ex: Exit, params: ContactParams, q: dict, beta, logxi):
 class Batch:
     """The state of every interaction of one ensemble block, advanced together."""
 
-    def __init__(self, tables: Tables, theta0: np.ndarray, beta0: np.ndarray,
-                 theta: np.ndarray) -> None:
+    def __init__(
+        self, tables: Tables, theta0: np.ndarray, beta0: np.ndarray, theta: np.ndarray
+    ) -> None:
         self.tables = tables
         self.params = tables.params
         self.dyn = tables.exact
@@ -303,8 +315,7 @@ class Batch:
         """
         for _ in range(MAX_INSTANT + 1):
             x = float(coordinate(seg, self.params.phi_L, y[BETA], y[LOGXI]))
-            table = derived(seg, self.params, x, self.tables.rows(_key(seg), x),
-                            float(y[THETA]))
+            table = derived(seg, self.params, x, self.tables.rows(_key(seg), x), float(y[THETA]))
             exact_q = _exact(self.dyn.solution(seg, y))
             memo = (seg, signature(self.dyn, seg, y))
             gid = self.groups.get(memo)
@@ -327,7 +338,7 @@ class Batch:
             if now is None:
                 self.gid[i] = gid
                 self.shift[i] = 0.0
-                self.shift[i, :len(shifts)] = shifts
+                self.shift[i, : len(shifts)] = shifts
                 self.th[i], self.beta[i], self.logxi[i] = y[THETA], y[BETA], y[LOGXI]
                 return
             label, nxt, y = transition(self.dyn, seg, now, y)
@@ -340,8 +351,10 @@ class Batch:
         x = coordinate(seg, self.params.phi_L, beta, logxi)
         q = derived(seg, self.params, x, self.tables.rows(_key(seg), x), th)
         if np.any(q["omega"] <= 0.0):
-            raise RuntimeError(f"theta does not increase in {seg} (omega <= 0): θ cannot "
-                               "be the independent variable of the fast path")
+            raise RuntimeError(
+                f"theta does not increase in {seg} (omega <= 0): θ cannot "
+                "be the independent variable of the fast path"
+            )
         dbeta = (q["omega1"] - q["omega"]) / q["omega"]
         if seg.stage == "NC":
             dlog = -2.0 * q["approach"] * np.cos(th) / ((1.0 + self.params.lam) * q["omega"])
@@ -353,8 +366,10 @@ class Batch:
         """direction · guard of every exit at the elements ``idx``, shape (M, n_exits)."""
         x = coordinate(seg, self.params.phi_L, beta, logxi)
         q = derived(seg, self.params, x, self.tables.rows(_key(seg), x), th)
-        values = np.stack([exit_value(ex, self.params, q, beta, logxi) for ex in exits],
-                          axis=-1) - self.shift[idx, :len(exits)]
+        values = (
+            np.stack([exit_value(ex, self.params, q, beta, logxi) for ex in exits], axis=-1)
+            - self.shift[idx, : len(exits)]
+        )
         return values * np.array([ex.direction for ex in exits])
 
     def _record(self, idx: np.ndarray, seg: Segment) -> None:
@@ -388,14 +403,19 @@ class Batch:
         k2 = self._slope(seg, th + h / 2, beta + h / 2 * k1[0], lx + h / 2 * k1[1])
         k3 = self._slope(seg, th + h / 2, beta + h / 2 * k2[0], lx + h / 2 * k2[1])
         k4 = self._slope(seg, th + h, beta + h * k3[0], lx + h * k3[1])
-        ends = [y + h / 6 * (a + 2 * b + 2 * c + d)
-                for y, a, b, c, d in zip((beta, lx), k1, k2, k3, k4, strict=True)]
+        ends = [
+            y + h / 6 * (a + 2 * b + 2 * c + d)
+            for y, a, b, c, d in zip((beta, lx), k1, k2, k3, k4, strict=True)
+        ]
         th_end = np.where(h == target - th, target, th + h)
         g1 = self._values(idx, seg, exits, th_end, *ends)
         crossed = np.any(g1 > 0.0, axis=1)
         go = ~crossed
         self.th[idx[go]], self.beta[idx[go]], self.logxi[idx[go]] = (
-            th_end[go], ends[0][go], ends[1][go])
+            th_end[go],
+            ends[0][go],
+            ends[1][go],
+        )
         self._record(idx[go], seg)
         if np.any(crossed):
             c = crossed
@@ -427,8 +447,9 @@ class Batch:
             t = (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
             t = np.where((t > lo) & (t < hi), t, 0.5 * (lo + hi))
             beta, lx = _hermite(t.ravel(), h[rep], start, stop, rep)
-            g = self._values(idx[rep], seg, exits, th[rep] + t.ravel() * h[rep], beta,
-                             lx)[np.arange(m * e), col].reshape(m, e)
+            g = self._values(idx[rep], seg, exits, th[rep] + t.ravel() * h[rep], beta, lx)[
+                np.arange(m * e), col
+            ].reshape(m, e)
             past = g > 0.0
             hi, g_hi = np.where(past, t, hi), np.where(past, g, g_hi)
             lo, g_lo = np.where(past, lo, t), np.where(past, g_lo, g)
@@ -453,8 +474,10 @@ def _hermite(t, h, start, stop, rows) -> list[np.ndarray]:
     """Cubic Hermite interpolant of a step at fractions t (rows pick each t's element)."""
     h00, h10 = 2 * t**3 - 3 * t**2 + 1, t**3 - 2 * t**2 + t
     h01, h11 = -2 * t**3 + 3 * t**2, t**3 - t**2
-    return [h00 * ya[rows] + h10 * h * fa[rows] + h01 * yb[rows] + h11 * h * fb[rows]
-            for (ya, fa), (yb, fb) in zip(start, stop, strict=True)]
+    return [
+        h00 * ya[rows] + h10 * h * fa[rows] + h01 * yb[rows] + h11 * h * fb[rows]
+        for (ya, fa), (yb, fb) in zip(start, stop, strict=True)
+    ]
 
 
 @lru_cache(maxsize=8)
@@ -466,12 +489,22 @@ def tables_for(params: ContactParams) -> Tables:
 def _exact(sol: Solution) -> dict:
     """A reference stage solve in the form of :func:`derived`."""
     each = sol.f_n_each if len(sol.f_n_each) == 2 else (sol.f_n, sol.f_n)
-    return {"omega1": sol.omega1, "omega2": sol.omega2, "omega": sol.omega, "f_t": sol.f_t,
-            "b": sol.b, "f_n": sol.f_n, "f_a": each[0], "f_b": each[1], "slip": sol.slip}
+    return {
+        "omega1": sol.omega1,
+        "omega2": sol.omega2,
+        "omega": sol.omega,
+        "f_t": sol.f_t,
+        "b": sol.b,
+        "f_n": sol.f_n,
+        "f_a": each[0],
+        "f_b": each[1],
+        "slip": sol.slip,
+    }
 
 
-def fast_rows(params: ContactParams, theta0: np.ndarray, betas: np.ndarray,
-              theta: np.ndarray) -> tuple[np.ndarray, list[list[str]]]:
+def fast_rows(
+    params: ContactParams, theta0: np.ndarray, betas: np.ndarray, theta: np.ndarray
+) -> tuple[np.ndarray, list[list[str]]]:
     """ξ(θ; β0, θ0) for every θ0 × β0 pair, shape (len(theta0), len(betas), len(theta)).
 
     Also the stage sequences (event labels without S, R; like
@@ -486,12 +519,12 @@ def fast_rows(params: ContactParams, theta0: np.ndarray, betas: np.ndarray,
     batch.run()
     xi = np.empty_like(batch.xi)
     xi[:, order] = batch.xi
-    seqs = [[lab for lab in labels if lab not in ("S", "R")] + ["END"]
-            for labels in batch.labels]
+    seqs = [[lab for lab in labels if lab not in ("S", "R")] + ["END"] for labels in batch.labels]
     return xi.reshape(len(theta0), len(betas), theta.size), seqs
 
 
-def fast_block(params: ContactParams, theta0: np.ndarray, betas: np.ndarray,
-               theta: np.ndarray) -> np.ndarray:
+def fast_block(
+    params: ContactParams, theta0: np.ndarray, betas: np.ndarray, theta: np.ndarray
+) -> np.ndarray:
     """ξ(θ; β0, θ0) of :func:`fast_rows` alone (one task of the ensemble)."""
     return fast_rows(params, theta0, betas, theta)[0]

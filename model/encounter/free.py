@@ -26,9 +26,9 @@ import math
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .lab_frame import lab_velocity, pair_velocities
 from ..hydrodynamics.fast import fast_mobility
 from ..hydrodynamics.relative import combine
+from .lab_frame import lab_velocity, pair_velocities
 
 U, THETA, PHI1, PHI2, X2, Z2 = range(6)
 #: Gauss–Legendre nodes of the tail quadrature in x = 2/s (the integrand is analytic).
@@ -39,10 +39,17 @@ SUBSTEPS = 8
 
 def relative_mobilities(lam: float, gamma: float, s) -> tuple[np.ndarray, np.ndarray]:
     """(L, M) of eqs. (2.13)–(2.14) from the fast interpolants (``s`` an array)."""
-    v = dict(zip(("x11a", "x12a", "x22a", "y11a", "y12a", "y22a"),
-                 fast_mobility(lam).values(np.asarray(s, dtype=float))[:6], strict=True))
-    return (combine(lam, gamma, v["x11a"], v["x12a"], v["x22a"]),
-            combine(lam, gamma, v["y11a"], v["y12a"], v["y22a"]))
+    v = dict(
+        zip(
+            ("x11a", "x12a", "x22a", "y11a", "y12a", "y22a"),
+            fast_mobility(lam).values(np.asarray(s, dtype=float))[:6],
+            strict=True,
+        )
+    )
+    return (
+        combine(lam, gamma, v["x11a"], v["x12a"], v["x22a"]),
+        combine(lam, gamma, v["y11a"], v["y12a"], v["y22a"]),
+    )
 
 
 def tail_factor(lam: float, gamma: float, s: float) -> float:
@@ -61,25 +68,45 @@ def rates(lam: float, gamma: float, y: np.ndarray) -> np.ndarray:
     u1r, u1t, u2r, u2t, w1, w2 = pair_velocities(lam, gamma, s, theta)
     r_hat = 0.5 * (1.0 + lam) * s
     vx, vz = lab_velocity(u2r, u2t, theta)
-    return np.array([2.0 * (u2r - u1r) / ((1.0 + lam) * xi), (u1t - u2t) / r_hat, w1, w2,
-                     vx, vz])
+    return np.array([2.0 * (u2r - u1r) / ((1.0 + lam) * xi), (u1t - u2t) / r_hat, w1, w2, vx, vz])
 
 
-def integrate(lam: float, gamma: float, y0: np.ndarray, t0: float, events: list,
-              t_max: float, rtol: float = 1e-9, atol: float = 1e-12):
+def integrate(
+    lam: float,
+    gamma: float,
+    y0: np.ndarray,
+    t0: float,
+    events: list,
+    t_max: float,
+    rtol: float = 1e-9,
+    atol: float = 1e-12,
+):
     """Integrate free motion from (t0, y0) until a terminal event or ``t_max``.
 
     Returns ``(T, Y, hit)``: output times, states (rows) and the index of the event
     that stopped it (None at ``t_max``).
     """
-    sol = solve_ivp(lambda _t, y: rates(lam, gamma, y), (t0, t_max), y0, method="DOP853",
-                    rtol=rtol, atol=atol, events=events, dense_output=True)
+    sol = solve_ivp(
+        lambda _t, y: rates(lam, gamma, y),
+        (t0, t_max),
+        y0,
+        method="DOP853",
+        rtol=rtol,
+        atol=atol,
+        events=events,
+        dense_output=True,
+    )
     if sol.status == -1:
         raise RuntimeError(f"free motion failed: {sol.message}")
     ts = sol.t
     fine = np.linspace(0.0, 1.0, SUBSTEPS + 1)[:-1]
-    grid = np.concatenate([a + (b - a) * fine for a, b in zip(ts[:-1], ts[1:], strict=True)]
-                          + [ts[-1:]]) if len(ts) > 1 else ts
+    grid = (
+        np.concatenate(
+            [a + (b - a) * fine for a, b in zip(ts[:-1], ts[1:], strict=True)] + [ts[-1:]]
+        )
+        if len(ts) > 1
+        else ts
+    )
     ys = sol.sol(grid).T if len(ts) > 1 else sol.y.T
     ys[-1] = sol.y[:, -1]
     hit = None
@@ -90,8 +117,10 @@ def integrate(lam: float, gamma: float, y0: np.ndarray, t0: float, events: list,
 
 def event(fun, direction: float):
     """A terminal ``solve_ivp`` event from ``fun(y)``."""
+
     def g(_t, y):
         return fun(y)
+
     g.terminal = True
     g.direction = direction
     return g

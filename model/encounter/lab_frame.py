@@ -34,24 +34,26 @@ from ..hydrodynamics.fast import fast_mobility
 
 def mobility_at(lam: float, s: float) -> SimpleNamespace:
     """The seventeen mobility functions at one ``s`` from the per-λ fast interpolants."""
-    return SimpleNamespace(**dict(zip(MOBILITY_FIELDS, fast_mobility(lam).scalar(s),
-                                      strict=True)))
+    return SimpleNamespace(**dict(zip(MOBILITY_FIELDS, fast_mobility(lam).scalar(s), strict=True)))
 
 
-def pair_velocities(lam: float, gamma: float, s: float, theta: float, f_t: float = 0.0,
-                    b: float = 0.0) -> np.ndarray:
+def pair_velocities(
+    lam: float, gamma: float, s: float, theta: float, f_t: float = 0.0, b: float = 0.0
+) -> np.ndarray:
     """(û1r, û1θ, û2r, û2θ, ω̂1, ω̂2) at separation ``s`` and angle ``theta``.
 
     Eqs. (2.8)–(2.11) without contact forces; (2.25)–(2.26) with friction ``f_t`` and
     lever ``b`` (scaled by 6πμa1u1⁰).
     """
     mob = mobility_at(lam, s)
-    return _velocities(tangential_mobility(mob, lam), radial_mobility(mob, lam), lam, gamma,
-                       theta, f_t, b)
+    return _velocities(
+        tangential_mobility(mob, lam), radial_mobility(mob, lam), lam, gamma, theta, f_t, b
+    )
 
 
-def contact_velocities(lam: float, gamma: float, s: float, theta: float, f_t: float,
-                       omega1: float) -> np.ndarray:
+def contact_velocities(
+    lam: float, gamma: float, s: float, theta: float, f_t: float, omega1: float
+) -> np.ndarray:
     """:func:`pair_velocities` on a contact model's path, which reports ω̂1 and f_t.
 
     The lever b = β1 f_n/λ is recovered from ω̂1 = k1 sinθ + k2 f_t + k3 b (eq. 2.27),
@@ -65,8 +67,15 @@ def contact_velocities(lam: float, gamma: float, s: float, theta: float, f_t: fl
     return _velocities(tangential, radial_mobility(mob, lam), lam, gamma, theta, f_t, b)
 
 
-def _velocities(tangential: np.ndarray, radial: np.ndarray, lam: float, gamma: float,
-                theta: float, f_t: float, b: float) -> np.ndarray:
+def _velocities(
+    tangential: np.ndarray,
+    radial: np.ndarray,
+    lam: float,
+    gamma: float,
+    theta: float,
+    f_t: float,
+    b: float,
+) -> np.ndarray:
     """(2.25)–(2.26) from the tangential (4×4) and radial (2×2) mobility maps."""
     u_t = tangential @ (load_vectors(lam, gamma) @ np.array([math.sin(theta), f_t, b]))
     u_r = radial @ (math.cos(theta) * np.array([1.0, lam**3 * gamma]))

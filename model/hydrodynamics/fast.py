@@ -50,8 +50,7 @@ FAR_PANELS = 2
 #: Leading power of x = 2/s of each function that vanishes far apart (x12a ~ 3x/4, …);
 #: the far panels interpolate f/x^p so that relative accuracy holds as s → ∞.  y11b and
 #: y22b (~x⁷) are left out: the reference has only absolute accuracy (~1e-17) there.
-FAR_POWERS = {"x12a": 1, "y12a": 1, "y12b": 2, "y21b": 2,
-              "x12c": 3, "y12c": 3, "y21c": 3}
+FAR_POWERS = {"x12a": 1, "y12a": 1, "y12b": 2, "y21b": 2, "x12c": 3, "y12c": 3, "y21c": 3}
 _FAR_POWER_INT = np.array([FAR_POWERS.get(k, 0) for k in MOBILITY_NAMES])
 _FAR_POWER_VECTOR = _FAR_POWER_INT.astype(float)
 #: Polynomial degree on every panel.
@@ -100,8 +99,12 @@ class FastMobility:
         mirror = (-1.0) ** np.arange(self.coeffs.shape[1])[:, None]  # p(z) = p_mirrored(−z)
         derived = {
             "_near_panels": self.t_edges.size - 1,
-            "_inner": inner, "_inner_list": inner.tolist(),
-            "_lo": lo, "_hi": hi, "_lo_list": lo.tolist(), "_hi_list": hi.tolist(),
+            "_inner": inner,
+            "_inner_list": inner.tolist(),
+            "_lo": lo,
+            "_hi": hi,
+            "_lo_list": lo.tolist(),
+            "_hi_list": hi.tolist(),
             "_blocks": tuple(np.ascontiguousarray(c) for c in self.coeffs),
             "_blocks_mirrored": tuple(np.ascontiguousarray(c * mirror) for c in self.coeffs),
             "_blocks_t": tuple(np.ascontiguousarray(c.T) for c in self.coeffs),
@@ -188,9 +191,9 @@ class FastMobility:
         if z < 0.0:
             out = ((-z) ** self._powers).dot(self._blocks_mirrored[panel])
         else:
-            out = (z ** self._powers).dot(self._blocks[panel])
+            out = (z**self._powers).dot(self._blocks[panel])
         if xi >= 1.0:
-            out *= v ** _FAR_POWER_VECTOR
+            out *= v**_FAR_POWER_VECTOR
         return out
 
     def __call__(self, s) -> MobilityFunctions:
@@ -203,8 +206,9 @@ class FastMobility:
         return MobilityFunctions(*vals)
 
 
-def _panel_coefficients(lam: float, terms: int, edges: np.ndarray, to_s, from_s,
-                        far: bool) -> np.ndarray:
+def _panel_coefficients(
+    lam: float, terms: int, edges: np.ndarray, to_s, from_s, far: bool
+) -> np.ndarray:
     """Monomial (in z) coefficients of the interpolants on the panels between ``edges``.
 
     The nodes are Chebyshev points mapped to s; the fit uses the variable recomputed
@@ -213,34 +217,38 @@ def _panel_coefficients(lam: float, terms: int, edges: np.ndarray, to_s, from_s,
     nodes = chebyshev.chebpts1(DEGREE + 1)
     lo, hi = edges[:-1, None], edges[1:, None]
     s = to_s(lo + (hi - lo) * (nodes[None, :] + 1.0) / 2.0).ravel()
-    z = ((2.0 * from_s(s).reshape(lo.shape[0], -1) - lo - hi) / (hi - lo))
+    z = (2.0 * from_s(s).reshape(lo.shape[0], -1) - lo - hi) / (hi - lo)
     ref = mobility_functions(lam, s, terms)
     vals = np.array([getattr(ref, k) for k in MOBILITY_NAMES]).T
     if far:
         vals = vals / (2.0 / s[:, None]) ** _FAR_POWER_VECTOR[None, :]
     out = np.empty((edges.size - 1, DEGREE + 1, len(MOBILITY_NAMES)))
     for p in range(edges.size - 1):
-        block = vals[p * (DEGREE + 1): (p + 1) * (DEGREE + 1)]
+        block = vals[p * (DEGREE + 1) : (p + 1) * (DEGREE + 1)]
         out[p] = _CHEB_TO_MONOMIAL @ chebyshev.chebfit(z[p], block, DEGREE)
     return out
 
 
 #: Chebyshev-to-monomial coefficient map of degree DEGREE (column k: T_k in powers of z).
-_CHEB_TO_MONOMIAL = np.array([np.pad(chebyshev.cheb2poly(row), (0, DEGREE - k))
-                              for k, row in enumerate(np.eye(DEGREE + 1))]).T
+_CHEB_TO_MONOMIAL = np.array(
+    [np.pad(chebyshev.cheb2poly(row), (0, DEGREE - k)) for k, row in enumerate(np.eye(DEGREE + 1))]
+).T
 
 
 def build_fast_mobility(lam, terms: int = DEFAULT_TERMS) -> FastMobility:
     """Build the interpolants for one λ (≈ 17 reference evaluations per panel)."""
     lam = validate_lam(lam)
-    t_edges = np.concatenate([
-        np.linspace(math.log(XI_MIN), math.log(XI_LUBRICATION), LUBRICATION_PANELS + 1)[:-1],
-        np.linspace(math.log(XI_LUBRICATION), 0.0, NEAR_PANELS + 1)])
+    t_edges = np.concatenate(
+        [
+            np.linspace(math.log(XI_MIN), math.log(XI_LUBRICATION), LUBRICATION_PANELS + 1)[:-1],
+            np.linspace(math.log(XI_LUBRICATION), 0.0, NEAR_PANELS + 1),
+        ]
+    )
     x_edges = np.linspace(0.0, 2.0 / 3.0, FAR_PANELS + 1)
-    near = _panel_coefficients(lam, terms, t_edges, lambda t: 2.0 + np.exp(t),
-                               lambda s: np.log(s - 2.0), far=False)
-    far = _panel_coefficients(lam, terms, x_edges, lambda x: 2.0 / x, lambda s: 2.0 / s,
-                              far=True)
+    near = _panel_coefficients(
+        lam, terms, t_edges, lambda t: 2.0 + np.exp(t), lambda s: np.log(s - 2.0), far=False
+    )
+    far = _panel_coefficients(lam, terms, x_edges, lambda x: 2.0 / x, lambda s: 2.0 / s, far=True)
     coeffs = np.concatenate([near, far])
     for arr in (t_edges, x_edges, coeffs):
         arr.setflags(write=False)

@@ -94,18 +94,29 @@ def invert_resistance(lam: float, r) -> dict[str, np.ndarray]:
         det = a11 * a22 - a12 * a12
     else:  # without cancelling the (g1/ξ)² terms, see XAPole
         q = r.pole
-        det = (6 * pi) ** 2 * (q.g1**2 * q.b1_diff + q.g1 * (q.b1_even * (q.q11 + q.q22)
-                                                           - 2 * q.b1_odd * q.q12)
-                               + q.q11 * q.q22 - q.q12**2)
-    out = {"x11a": 6 * pi * a22 / det, "x12a": -3 * pi * p * a12 / det,
-           "x22a": 6 * pi * lam * a11 / det}
+        det = (6 * pi) ** 2 * (
+            q.g1**2 * q.b1_diff
+            + q.g1 * (q.b1_even * (q.q11 + q.q22) - 2 * q.b1_odd * q.q12)
+            + q.q11 * q.q22
+            - q.q12**2
+        )
+    out = {
+        "x11a": 6 * pi * a22 / det,
+        "x12a": -3 * pi * p * a12 / det,
+        "x22a": 6 * pi * lam * a11 / det,
+    }
     # X^C block: (Ω1, Ω2) about e_r.
     c11 = 8 * pi * r.X11C
     c12 = pi * p**3 * r.X12C
     c22 = 8 * pi * lam**3 * r.X22C
     det = c11 * c22 - c12 * c12
-    out.update({"x11c": 8 * pi * c22 / det, "x12c": -pi * p**3 * c12 / det,
-                "x22c": 8 * pi * lam**3 * c11 / det})
+    out.update(
+        {
+            "x11c": 8 * pi * c22 / det,
+            "x12c": -pi * p**3 * c12 / det,
+            "x22c": 8 * pi * lam**3 * c11 / det,
+        }
+    )
     # Y block: (U1, U2, Ω1, Ω2), U normal to e_r, Ω about the normal of the plane.
     big = np.empty(r.Y11A.shape + (4, 4))
     big[..., 0, 0] = 6 * pi * r.Y11A
@@ -119,19 +130,21 @@ def invert_resistance(lam: float, r) -> dict[str, np.ndarray]:
     big[..., 2, 3] = big[..., 3, 2] = pi * p**3 * r.Y12C
     big[..., 3, 3] = 8 * pi * lam**3 * r.Y22C
     mob = np.linalg.inv(big)
-    out.update({
-        "y11a": 6 * pi * mob[..., 0, 0],
-        "y12a": 3 * pi * p * mob[..., 0, 1],
-        "y22a": 6 * pi * lam * mob[..., 1, 1],
-        "y11b": -4 * pi * mob[..., 2, 0],
-        "y12b": -pi * p**2 * mob[..., 2, 1],
-        "y21b": -pi * p**2 * mob[..., 3, 0],
-        "y22b": -4 * pi * lam**2 * mob[..., 3, 1],
-        "y11c": 8 * pi * mob[..., 2, 2],
-        "y12c": pi * p**3 * mob[..., 2, 3],
-        "y21c": pi * p**3 * mob[..., 3, 2],
-        "y22c": 8 * pi * lam**3 * mob[..., 3, 3],
-    })
+    out.update(
+        {
+            "y11a": 6 * pi * mob[..., 0, 0],
+            "y12a": 3 * pi * p * mob[..., 0, 1],
+            "y22a": 6 * pi * lam * mob[..., 1, 1],
+            "y11b": -4 * pi * mob[..., 2, 0],
+            "y12b": -pi * p**2 * mob[..., 2, 1],
+            "y21b": -pi * p**2 * mob[..., 3, 0],
+            "y22b": -4 * pi * lam**2 * mob[..., 3, 1],
+            "y11c": 8 * pi * mob[..., 2, 2],
+            "y12c": pi * p**3 * mob[..., 2, 3],
+            "y21c": pi * p**3 * mob[..., 3, 2],
+            "y22c": 8 * pi * lam**3 * mob[..., 3, 3],
+        }
+    )
     return out
 
 
@@ -146,18 +159,36 @@ def pair_mobility_blocks(lam: float, f: MobilityFunctions):
     """
     p = 1 + lam
     pi = np.pi
-    xa = np.array([[f.x11a / (6 * pi), f.x12a / (3 * pi * p)],
-                   [f.x12a / (3 * pi * p), f.x22a / (6 * pi * lam)]])
-    xc = np.array([[f.x11c / (8 * pi), f.x12c / (pi * p**3)],
-                   [f.x12c / (pi * p**3), f.x22c / (8 * pi * lam**3)]])
-    y = np.array([
-        [f.y11a / (6 * pi), f.y12a / (3 * pi * p), -f.y11b / (4 * pi), -f.y21b / (pi * p**2)],
-        [f.y12a / (3 * pi * p), f.y22a / (6 * pi * lam), -f.y12b / (pi * p**2),
-         -f.y22b / (4 * pi * lam**2)],
-        [-f.y11b / (4 * pi), -f.y12b / (pi * p**2), f.y11c / (8 * pi), f.y12c / (pi * p**3)],
-        [-f.y21b / (pi * p**2), -f.y22b / (4 * pi * lam**2), f.y21c / (pi * p**3),
-         f.y22c / (8 * pi * lam**3)],
-    ])
+    xa = np.array(
+        [
+            [f.x11a / (6 * pi), f.x12a / (3 * pi * p)],
+            [f.x12a / (3 * pi * p), f.x22a / (6 * pi * lam)],
+        ]
+    )
+    xc = np.array(
+        [
+            [f.x11c / (8 * pi), f.x12c / (pi * p**3)],
+            [f.x12c / (pi * p**3), f.x22c / (8 * pi * lam**3)],
+        ]
+    )
+    y = np.array(
+        [
+            [f.y11a / (6 * pi), f.y12a / (3 * pi * p), -f.y11b / (4 * pi), -f.y21b / (pi * p**2)],
+            [
+                f.y12a / (3 * pi * p),
+                f.y22a / (6 * pi * lam),
+                -f.y12b / (pi * p**2),
+                -f.y22b / (4 * pi * lam**2),
+            ],
+            [-f.y11b / (4 * pi), -f.y12b / (pi * p**2), f.y11c / (8 * pi), f.y12c / (pi * p**3)],
+            [
+                -f.y21b / (pi * p**2),
+                -f.y22b / (4 * pi * lam**2),
+                f.y21c / (pi * p**3),
+                f.y22c / (8 * pi * lam**3),
+            ],
+        ]
+    )
     return xa, xc, y
 
 

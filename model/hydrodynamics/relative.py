@@ -42,19 +42,23 @@ def validate_gamma(lam: float, gamma) -> float:
     try:
         value = float(gamma)
     except (TypeError, ValueError):
-        raise ValueError(f"gamma must be a finite number with lam**2*gamma < 1, "
-                         f"got {gamma!r}") from None
+        raise ValueError(
+            f"gamma must be a finite number with lam**2*gamma < 1, got {gamma!r}"
+        ) from None
     if not math.isfinite(value) or lam * lam * value >= 1.0:
-        raise ValueError(f"gamma must be finite with lam**2*gamma < 1 (else sphere 2 falls "
-                         f"at least as fast: swap the spheres), got gamma={gamma!r}, "
-                         f"lam={lam!r}")
+        raise ValueError(
+            f"gamma must be finite with lam**2*gamma < 1 (else sphere 2 falls "
+            f"at least as fast: swap the spheres), got gamma={gamma!r}, "
+            f"lam={lam!r}"
+        )
     return value
 
 
 def combine(lam: float, gamma: float, f11, f12, f22):
     """(f11 − 2(1−λ³γ)/(1+λ) f12 − λ²γ f22)/(1 − λ²γ): the form of (2.13) and (2.14)."""
-    return (f11 - 2.0 * (1.0 - lam**3 * gamma) / (1.0 + lam) * f12
-            - lam**2 * gamma * f22) / (1.0 - lam**2 * gamma)
+    return (f11 - 2.0 * (1.0 - lam**3 * gamma) / (1.0 + lam) * f12 - lam**2 * gamma * f22) / (
+        1.0 - lam**2 * gamma
+    )
 
 
 def relative_mobility(lam, gamma, s, terms: int = DEFAULT_TERMS):
@@ -76,8 +80,10 @@ def relative_mobility(lam, gamma, s, terms: int = DEFAULT_TERMS):
     lam = validate_lam(lam)
     gamma = validate_gamma(lam, gamma)
     f = mobility_functions(lam, s, terms)
-    return (combine(lam, gamma, f.x11a, f.x12a, f.x22a),
-            combine(lam, gamma, f.y11a, f.y12a, f.y22a))
+    return (
+        combine(lam, gamma, f.x11a, f.x12a, f.x22a),
+        combine(lam, gamma, f.y11a, f.y12a, f.y22a),
+    )
 
 
 @dataclass(frozen=True)
@@ -142,9 +148,15 @@ def near_contact_constants(lam, gamma, terms: int = DEFAULT_TERMS) -> NearContac
     (m0, m1, m2, e1, e2), *_ = np.linalg.lstsq(design, m * ell**2, rcond=None)
     fit = (m0 * ell**2 + m1 * ell + m2) / (ell**2 + e1 * ell + e2)
     residual = float(np.max(np.abs(fit / m - 1.0)))
-    return NearContactConstants(lam, gamma, L1, float(m0), float(m1), float(m2), float(e1),
-                                float(e2), residual)
+    return NearContactConstants(
+        lam, gamma, L1, float(m0), float(m1), float(m2), float(e1), float(e2), residual
+    )
 
 
-__all__ = ["NearContactConstants", "near_contact_constants", "relative_mobility",
-           "validate_gamma", "validate_s"]
+__all__ = [
+    "NearContactConstants",
+    "near_contact_constants",
+    "relative_mobility",
+    "validate_gamma",
+    "validate_s",
+]

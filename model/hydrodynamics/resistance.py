@@ -73,7 +73,7 @@ def _csch_cubed_sum(first: np.ndarray, step: np.ndarray) -> np.ndarray:
     order = np.argsort(count)
     out = np.empty_like(first)
     for lo in range(0, first.size, _CHUNK):
-        idx = order[lo: lo + _CHUNK]
+        idx = order[lo : lo + _CHUNK]
         n = np.arange(count[idx].max())[None, :]
         arg = first[idx, None] + n * step[idx, None]
         terms = np.where(n < count[idx, None], np.sinh(np.minimum(arg, 700.0)) ** -3.0, 0.0)
@@ -81,8 +81,9 @@ def _csch_cubed_sum(first: np.ndarray, step: np.ndarray) -> np.ndarray:
     start = first + count * step  # the closed-form tail starts at n = count
     k = np.arange(_TAIL_ORDERS)[:, None]
     rate = 2.0 * k + 3.0
-    out += 8.0 * np.sum((k + 1.0) * (k + 2.0) / 2.0 * np.exp(-rate * start)
-                        / -np.expm1(-rate * step), axis=0)
+    out += 8.0 * np.sum(
+        (k + 1.0) * (k + 2.0) / 2.0 * np.exp(-rate * start) / -np.expm1(-rate * step), axis=0
+    )
     return out
 
 
@@ -182,8 +183,7 @@ def _table(lam: float) -> dict[str, tuple[float, str, bool, int, tuple]]:
 
 
 @lru_cache(maxsize=64)
-def remainder_expansions(lam: float, terms: int = DEFAULT_TERMS
-                         ) -> dict[str, RemainderExpansion]:
+def remainder_expansions(lam: float, terms: int = DEFAULT_TERMS) -> dict[str, RemainderExpansion]:
     """Matched near-contact expansion of every resistance series (cached per λ, K)."""
     coeffs = twin_multipole_coefficients(float(lam), terms)
     weight = match_weight(float(lam), terms)
@@ -230,15 +230,15 @@ class NearContactForm:
         """The leading terms with 1/ξ, ln ξ⁻¹, ξ ln ξ⁻¹ and ξ given separately (they may be
         free, as in the ℓ-forms of :mod:`.relative`); ``higher`` is left out."""
         h1, h2, h3 = self.amplitudes
-        return self.pref * (h1 * inv_xi + h2 * log_inv_xi + self.constant
-                            + h3 * xi_log_inv_xi + self.linear * xi)
+        return self.pref * (
+            h1 * inv_xi + h2 * log_inv_xi + self.constant + h3 * xi_log_inv_xi + self.linear * xi
+        )
 
     def at(self, xi: np.ndarray) -> np.ndarray:
         """The whole form at gaps ``xi``."""
         log_inv = -np.log(xi)
         out = self.value(1.0 / xi, log_inv, xi * log_inv, xi)
-        for k, (c, d) in enumerate(zip(self.higher[::2], self.higher[1::2], strict=True),
-                                   start=2):
+        for k, (c, d) in enumerate(zip(self.higher[::2], self.higher[1::2], strict=True), start=2):
             out = out + self.pref * xi**k * (c * log_inv + d)
         return out
 
@@ -251,8 +251,9 @@ FORM_WINDOW = 4.0
 FORM_POINTS = 12
 
 
-def _fit_transverse_form(form: NearContactForm, xi: np.ndarray, exact: np.ndarray
-                         ) -> NearContactForm:
+def _fit_transverse_form(
+    form: NearContactForm, xi: np.ndarray, exact: np.ndarray
+) -> NearContactForm:
     """A, B, c_k, d_k of one Y form by least squares on exact values (scaled by ξ_lo)."""
     h1, h2, h3 = form.amplitudes
     log_inv = -np.log(xi)
@@ -262,16 +263,21 @@ def _fit_transverse_form(form: NearContactForm, xi: np.ndarray, exact: np.ndarra
     columns = [np.ones_like(t), t]
     for k in range(2, FORM_ORDER + 1):
         columns += [t**k * log_inv, t**k]
-    coef, *_ = np.linalg.lstsq(np.stack(columns, axis=1), exact / form.pref - known,
-                               rcond=None)
+    coef, *_ = np.linalg.lstsq(np.stack(columns, axis=1), exact / form.pref - known, rcond=None)
     powers = np.array([0, 1] + [k for k in range(2, FORM_ORDER + 1) for _ in (0, 1)])
     coef = coef / scale**powers
-    return NearContactForm(form.pref, form.amplitudes, float(coef[0]), float(coef[1]),
-                           tuple(float(c) for c in coef[2:]))
+    return NearContactForm(
+        form.pref,
+        form.amplitudes,
+        float(coef[0]),
+        float(coef[1]),
+        tuple(float(c) for c in coef[2:]),
+    )
 
 
-def near_contact_forms(lam: float, terms: int = DEFAULT_TERMS, matched: bool = True,
-                       exact_transverse: bool = True) -> dict[str, NearContactForm]:
+def near_contact_forms(
+    lam: float, terms: int = DEFAULT_TERMS, matched: bool = True, exact_transverse: bool = True
+) -> dict[str, NearContactForm]:
     """Near-contact forms of all resistance functions (J&O 3.17, 4.15, 5.5, 7.9).
 
     The amplitudes h1, h2, h3 are the lubrication ones (:mod:`.lubrication`); A and B come
@@ -291,8 +297,9 @@ def near_contact_forms(lam: float, terms: int = DEFAULT_TERMS, matched: bool = T
         form = out[name]
         rest = exact / form.pref - form.amplitudes[2] * xi0 * -np.log(xi0)
         linear = (rest[1] - rest[0]) / (xi0[1] - xi0[0])
-        out[name] = NearContactForm(form.pref, form.amplitudes,
-                                    float(rest[0] - linear * xi0[0]), float(linear))
+        out[name] = NearContactForm(
+            form.pref, form.amplitudes, float(rest[0] - linear * xi0[0]), float(linear)
+        )
     if not exact_transverse:
         return out
     # Y: fitted to the exact solution just above ξ_lo (:mod:`.transverse`).
@@ -316,8 +323,9 @@ def _value(pref, c, parity, amps, expansion, s, xi, lub, form, elsewhere) -> np.
     return val
 
 
-def resistance_functions(lam: float, s, terms: int = DEFAULT_TERMS, matched: bool = True,
-                         exact_transverse: bool = True) -> ResistanceFunctions:
+def resistance_functions(
+    lam: float, s, terms: int = DEFAULT_TERMS, matched: bool = True, exact_transverse: bool = True
+) -> ResistanceFunctions:
     """All resistance functions at size ratio ``lam`` and separations ``s`` (array, s > 2).
 
     Inputs are assumed validated (see :func:`sedtrack.model.hydrodynamics.mobility_functions`).
@@ -342,19 +350,18 @@ def resistance_functions(lam: float, s, terms: int = DEFAULT_TERMS, matched: boo
         table = transverse_table(float(lam))
         y_lub = xi < table.xi_lo
         band = ~y_lub & (xi < XI_TOP)
-    forms = (near_contact_forms(lam, terms, matched, exact_transverse)
-             if np.any(lub | y_lub) else {})
+    forms = near_contact_forms(lam, terms, matched, exact_transverse) if np.any(lub | y_lub) else {}
     out = {}
     regular = {}
     for name, (pref, c, parity, amps, expansion) in _series_inputs(lam, terms, matched).items():
         near, other = (y_lub, band) if name in TRANSVERSE_NAMES else (lub, none)
-        out[name] = _value(pref, c, parity, amps, expansion, s, xi, near, forms.get(name),
-                           other)
+        out[name] = _value(pref, c, parity, amps, expansion, s, xi, near, forms.get(name), other)
         if name.endswith("A") and name.startswith("X"):  # without the ξ⁻¹ part, for XAPole
             reg = np.empty_like(s)
             if np.any(~lub):
-                reg[~lub] = series_value(c, parity, amps, s[~lub], without_pole=True,
-                                         expansion=expansion)
+                reg[~lub] = series_value(
+                    c, parity, amps, s[~lub], without_pole=True, expansion=expansion
+                )
             if np.any(lub):
                 x = xi[lub]
                 reg[lub] = forms[name].value(0.0, -np.log(x), -x * np.log(x), x) / pref
@@ -364,8 +371,9 @@ def resistance_functions(lam: float, s, terms: int = DEFAULT_TERMS, matched: boo
             out[name][band] = exact
     axial = np.flatnonzero(~lub & (s < SUBTRACT_BELOW))
     if axial.size:
-        for name, exact in zip(AXIAL_NAMES, axial_rotation_exact(float(lam), xi[axial]),
-                               strict=True):
+        for name, exact in zip(
+            AXIAL_NAMES, axial_rotation_exact(float(lam), xi[axial]), strict=True
+        ):
             out[name][axial] = exact
     g1 = amplitudes(float(lam)).xa[0]
     b1e = np.empty_like(s)
@@ -373,8 +381,15 @@ def resistance_functions(lam: float, s, terms: int = DEFAULT_TERMS, matched: boo
     b1e[~lub] = pole_basis(s[~lub], 0)
     b1o[~lub] = pole_basis(s[~lub], 1)
     b1e[lub] = b1o[lub] = 1.0 / xi[lub]
-    pole = XAPole(g1, b1e, b1o, np.where(lub, 0.0, b1e), regular["X11A"], regular["X12A"],
-                  lam * regular["X22A"])
+    pole = XAPole(
+        g1,
+        b1e,
+        b1o,
+        np.where(lub, 0.0, b1e),
+        regular["X11A"],
+        regular["X12A"],
+        lam * regular["X22A"],
+    )
     return ResistanceFunctions(**out, pole=pole)
 
 

@@ -169,8 +169,9 @@ def match_weight(lam: float, terms: int) -> float:
     return float(np.clip(2.0 - ratio, 0.0, 1.0))
 
 
-def remainder_expansion(coeffs: np.ndarray, parity: int, amplitudes,
-                        weight: float = 1.0) -> RemainderExpansion:
+def remainder_expansion(
+    coeffs: np.ndarray, parity: int, amplitudes, weight: float = 1.0
+) -> RemainderExpansion:
     """Fit the near-contact expansion of the remainder to its converged sum (see module)."""
     terms = coeffs.size - 1
     lo, hi = MATCH_WINDOW[0] / terms, MATCH_WINDOW[1] / terms
@@ -197,9 +198,14 @@ def power_sum(coeffs: np.ndarray, x: np.ndarray) -> np.ndarray:
     return out
 
 
-def series_value(coeffs: np.ndarray, parity: int, amplitudes, s: np.ndarray,
-                 without_pole: bool = False,
-                 expansion: RemainderExpansion | None = None) -> np.ndarray:
+def series_value(
+    coeffs: np.ndarray,
+    parity: int,
+    amplitudes,
+    s: np.ndarray,
+    without_pole: bool = False,
+    expansion: RemainderExpansion | None = None,
+) -> np.ndarray:
     """Σ_m c_m x^m over one parity, with the singular subtraction where s < SUBTRACT_BELOW.
 
     Parameters
@@ -248,8 +254,9 @@ def series_value(coeffs: np.ndarray, parity: int, amplitudes, s: np.ndarray,
     return out
 
 
-def contact_value(coeffs: np.ndarray, parity: int, amplitudes,
-                  expansion: RemainderExpansion | None = None) -> tuple[float, float]:
+def contact_value(
+    coeffs: np.ndarray, parity: int, amplitudes, expansion: RemainderExpansion | None = None
+) -> tuple[float, float]:
     """Near-contact expansion Σ c_m x^m = h1/ξ + h2 ln ξ⁻¹ + A + h3 ξ ln ξ⁻¹ + Bξ + O(ξ² ln ξ).
 
     Returns ``(A, B)``, from the expansions of the B_i at ξ → 0 (x = 2/(2+ξ), dx/dξ = −1/2)

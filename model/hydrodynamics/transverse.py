@@ -56,8 +56,11 @@ def exact_floor(lam: float) -> float:
     lo, hi = math.log(xi), math.log(XI_TOP)  # terms() falls as ξ grows: bisect in ln ξ
     for _ in range(40):
         mid = 0.5 * (lo + hi)
-        lo, hi = (lo, mid) if sum(TransverseGeometry.of(lam, math.exp(mid)).terms()) <= MAX_TERMS \
+        lo, hi = (
+            (lo, mid)
+            if sum(TransverseGeometry.of(lam, math.exp(mid)).terms()) <= MAX_TERMS
             else (mid, hi)
+        )
     return math.exp(hi)
 
 
@@ -73,8 +76,10 @@ class TransverseTable:
         """The ten functions at gaps ``xi`` (array, ξ_lo ≤ ξ ≤ XI_TOP; else ValueError)."""
         xi = np.asarray(xi, dtype=float)
         if np.any(xi < self.xi_lo * (1 - 1e-12)) or np.any(xi > XI_TOP * (1 + 1e-12)):
-            raise ValueError(f"xi must lie in the table's range [{self.xi_lo:.3g}, {XI_TOP:g}]"
-                             f" (λ = {self.lam:g}), got {xi.min():.3g} … {xi.max():.3g}")
+            raise ValueError(
+                f"xi must lie in the table's range [{self.xi_lo:.3g}, {XI_TOP:g}]"
+                f" (λ = {self.lam:g}), got {xi.min():.3g} … {xi.max():.3g}"
+            )
         t = np.log(xi)
         lo, hi = math.log(self.xi_lo), math.log(XI_TOP)
         z = (2.0 * t - lo - hi) / (hi - lo)

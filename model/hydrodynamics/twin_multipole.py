@@ -122,8 +122,8 @@ class _Recurrence:
         s = np.arange(1, t + 1)
         h_g = np.zeros(self.k + 2)
         h_f = np.zeros(self.k + 2)
-        h_g[1: t + 1] = self.G[source][s, t - s]
-        h_f[1: t + 1] = self.F[source][s, t - s]
+        h_g[1 : t + 1] = self.G[source][s, t - s]
+        h_f[1 : t + 1] = self.F[source][s, t - s]
         # Only entries (n, c) with n + c ≤ K + 1 can reach the outputs F_1m, m ≤ K: every
         # push raises n + c by 2n' + shift ≥ 1.  Targets (n, t + n + shift) qualify for
         # n ≤ (K + 1 − t − shift)/2 (also column ≤ K).
@@ -149,8 +149,7 @@ class _Recurrence:
         meaning target = base + Σ terms (V_npq = P_npq + … in J&O).
         """
         everything = [(tgt, src, term) for tgt, lst in first.items() for src, term in lst]
-        everything += [(tgt, src, term) for tgt, (_, lst) in derived.items()
-                       for src, term in lst]
+        everything += [(tgt, src, term) for tgt, (_, lst) in derived.items() for src, term in lst]
         for j in range(1, self.k + 1):
             for target, source, term in everything:
                 self.push(j, target, source, term)
@@ -172,9 +171,16 @@ def _xa_family(lam: float, terms: int) -> FamilyCoefficients:
         v1 = -2 * n / ((n + 1) * (2 * n + 3)) + 0 * s
     rec.init("P", 1.0)
     rec.init("V", 1.0)
-    rec.run({"P": [("P", rec.weights(a1, lb, 0, 1)), ("P", rec.weights(a2, lb, 0, -1)),
-                   ("V", rec.weights(a3, lb, 2, 1))]},
-            {"V": ("P", [("P", rec.weights(v1, lb, 0, -1))])})
+    rec.run(
+        {
+            "P": [
+                ("P", rec.weights(a1, lb, 0, 1)),
+                ("P", rec.weights(a2, lb, 0, -1)),
+                ("V", rec.weights(a3, lb, 2, 1)),
+            ]
+        },
+        {"V": ("P", [("P", rec.weights(v1, lb, 0, -1))])},
+    )
     return FamilyCoefficients(rec.F["P"][1].copy(), rec.G["P"][1].copy())
 
 
@@ -184,9 +190,12 @@ def _y_family(lam: float, terms: int, translation: bool) -> tuple[np.ndarray, ..
     n, s = rec.n, rec.s
     with np.errstate(divide="ignore", invalid="ignore"):
         lb = _log_binomial(n + s, n + 1)
-        b1 = ((2 * n + 1) / (2 * (n + 1))
-              * (3 * (n + s) - (n * s + 1) * (2 * n * s - s - n + 2))
-              / (s * (n + s) * (2 * s - 1)))
+        b1 = (
+            (2 * n + 1)
+            / (2 * (n + 1))
+            * (3 * (n + s) - (n * s + 1) * (2 * n * s - s - n + 2))
+            / (s * (n + s) * (2 * s - 1))
+        )
         b2 = n * (2 * n - 1) / (2 * (n + 1)) + 0 * s
         b3 = n * (4 * n**2 - 1) / (2 * (n + 1) * (2 * s + 1))
         b4 = -2 * (4 * n**2 - 1) / (3 * (n + 1)) + 0 * s
@@ -196,10 +205,18 @@ def _y_family(lam: float, terms: int, translation: bool) -> tuple[np.ndarray, ..
     rec.init("P", 1.0 if translation else 0.0)
     rec.init("V", 1.0 if translation else 0.0)
     rec.init("Q", 0.0 if translation else 1.0)
-    rec.run({"P": [("P", rec.weights(b1, lb, 0, 1)), ("P", rec.weights(b2, lb, 0, -1)),
-                   ("V", rec.weights(b3, lb, 2, 1)), ("Q", rec.weights(b4, lb, 1, 1))],
-             "Q": [("Q", rec.weights(q1, lb, 1, 0)), ("P", rec.weights(q2, lb, 0, 0))]},
-            {"V": ("P", [("P", rec.weights(v1, lb, 0, -1))])})
+    rec.run(
+        {
+            "P": [
+                ("P", rec.weights(b1, lb, 0, 1)),
+                ("P", rec.weights(b2, lb, 0, -1)),
+                ("V", rec.weights(b3, lb, 2, 1)),
+                ("Q", rec.weights(b4, lb, 1, 1)),
+            ],
+            "Q": [("Q", rec.weights(q1, lb, 1, 0)), ("P", rec.weights(q2, lb, 0, 0))],
+        },
+        {"V": ("P", [("P", rec.weights(v1, lb, 0, -1))])},
+    )
     return rec.F["P"][1].copy(), rec.G["P"][1].copy(), rec.F["Q"][1].copy(), rec.G["Q"][1].copy()
 
 
@@ -230,7 +247,7 @@ def _xc_family(lam: float, terms: int) -> tuple[FamilyCoefficients, FamilyCoeffi
             col_two = np.einsum("nm,mn->n", w_two, skew_one[:, cols])
             skew_one[rows, j + rows + off] = col_one
             skew_two[rows, j + rows + off] = col_two
-        return skew_one[0, off: off + k + 1] / nu**3, 8.0 * skew_two[0, off: off + k + 1]
+        return skew_one[0, off : off + k + 1] / nu**3, 8.0 * skew_two[0, off : off + k + 1]
 
     mu, nu = lam / (1.0 + lam), 1.0 / (1.0 + lam)
     x11, x21 = solve(mu, nu)
@@ -244,8 +261,9 @@ def _readonly(family: FamilyCoefficients) -> FamilyCoefficients:
     return family
 
 
-def twin_multipole_coefficients(lam: float, terms: int = DEFAULT_TERMS
-                                ) -> TwinMultipoleCoefficients:
+def twin_multipole_coefficients(
+    lam: float, terms: int = DEFAULT_TERMS
+) -> TwinMultipoleCoefficients:
     """Series coefficients of all resistance functions for size ratio ``lam``.
 
     Parameters
@@ -273,10 +291,15 @@ def _cached_coefficients(lam: float, terms: int) -> TwinMultipoleCoefficients:
     yc = FamilyCoefficients(qc_f * lam**parity, qc_g * lam ** (-parity))
     xc11, xc21 = _xc_family(lam, terms)
     return TwinMultipoleCoefficients(
-        lam=lam, terms=terms, xa=_readonly(xa),
+        lam=lam,
+        terms=terms,
+        xa=_readonly(xa),
         ya=_readonly(FamilyCoefficients(pa_f, pa_g)),
         yb=_readonly(FamilyCoefficients(2.0 * qa_f, 2.0 * qa_g)),
-        yc=_readonly(yc), xc11=_readonly(xc11), xc21=_readonly(xc21))
+        yc=_readonly(yc),
+        xc11=_readonly(xc11),
+        xc21=_readonly(xc21),
+    )
 
 
 def clear_cache() -> None:

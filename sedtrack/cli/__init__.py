@@ -15,8 +15,15 @@ from sedtrack import __version__
 
 #: Subcommand modules in :mod:`sedtrack.cli`, in the order ``--help`` lists them.
 COMMANDS: tuple[str, ...] = (
-    "run", "simulate", "track", "compare", "roughness", "separation",  # the experiment
-    "model", "ensemble", "hydro",  # the theory
+    "run",
+    "simulate",
+    "track",
+    "compare",
+    "roughness",
+    "separation",  # the experiment
+    "model",
+    "ensemble",
+    "hydro",  # the theory
 )
 
 DESCRIPTION = """\

@@ -57,25 +57,53 @@ Examples:
 def register(subparsers) -> None:
     """Add ``sedtrack compare``."""
     p = subparsers.add_parser(
-        "compare", help="overlay a tracked experiment and a simulation, with residuals",
-        description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("dir", type=Path, help="experiment folder already tracked (or its output "
-                                          "folder holding pair.csv)")
-    p.add_argument("sim", type=Path, nargs="?", default=None,
-                   help="simulation folder (sedtrack simulate) or its truth.csv")
-    p.add_argument("--model", action="store_true",
-                   help="also (or instead) compare with the contact model run with fit (b)'s "
-                        "parameters (fits.json beside the pair table)")
-    p.add_argument("--pair", type=Path, default=None,
-                   help="the measured pair table, if not in DIR's output folder")
-    p.add_argument("-o", "--out", type=Path, default=None,
-                   help=f"report to write (default: {COMPARE_REPORT} beside the pair table); "
-                        "an existing file is refused unless --force")
+        "compare",
+        help="overlay a tracked experiment and a simulation, with residuals",
+        description=DESCRIPTION,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument(
+        "dir",
+        type=Path,
+        help="experiment folder already tracked (or its output folder holding pair.csv)",
+    )
+    p.add_argument(
+        "sim",
+        type=Path,
+        nargs="?",
+        default=None,
+        help="simulation folder (sedtrack simulate) or its truth.csv",
+    )
+    p.add_argument(
+        "--model",
+        action="store_true",
+        help="also (or instead) compare with the contact model run with fit (b)'s "
+        "parameters (fits.json beside the pair table)",
+    )
+    p.add_argument(
+        "--pair",
+        type=Path,
+        default=None,
+        help="the measured pair table, if not in DIR's output folder",
+    )
+    p.add_argument(
+        "-o",
+        "--out",
+        type=Path,
+        default=None,
+        help=f"report to write (default: {COMPARE_REPORT} beside the pair table); "
+        "an existing file is refused unless --force",
+    )
     p.add_argument("--force", action="store_true", help="replace an existing report")
-    p.add_argument("--time-offset", type=float, default=0.0, metavar="SECONDS",
-                   help="measured time of the simulation's t = 0 (default 0: the same "
-                        "clock, as for a folder rendered from the scene); SIM only: "
-                        "refused with --model alone, whose clock is aligned by θ")
+    p.add_argument(
+        "--time-offset",
+        type=float,
+        default=0.0,
+        metavar="SECONDS",
+        help="measured time of the simulation's t = 0 (default 0: the same "
+        "clock, as for a folder rendered from the scene); SIM only: "
+        "refused with --model alone, whose clock is aligned by θ",
+    )
     p.set_defaults(func=_run)
 
 
@@ -98,7 +126,9 @@ def _run(args) -> int:
         print(f"measured − {label}")
         print(f"  {'quantity':<{width}}  unit  rows  {'bias':>11}  {'rms':>11}  {'max abs':>11}")
         for row in table.to_dict("records"):
-            print(f"  {row['quantity']:<{width}}  {row['unit']:<4}  {row['rows']:>4}  "
-                  + "  ".join(f"{format_cell(row[k]):>11}" for k in ("bias", "rms", "max abs")))
+            print(
+                f"  {row['quantity']:<{width}}  {row['unit']:<4}  {row['rows']:>4}  "
+                + "  ".join(f"{format_cell(row[k]):>11}" for k in ("bias", "rms", "max abs"))
+            )
     print(f"report: {out}")
     return 0

@@ -39,8 +39,9 @@ def parse_sweep(text: str | None) -> tuple[str, list[float]]:
         return "", [math.nan]
     name, _, values = text.partition("=")
     if name not in SWEEPABLE or not values:
-        raise ValueError(f"sweep = {text!r}; allowed: NAME=v1,v2,... with NAME one of "
-                         f"{', '.join(SWEEPABLE)}")
+        raise ValueError(
+            f"sweep = {text!r}; allowed: NAME=v1,v2,... with NAME one of {', '.join(SWEEPABLE)}"
+        )
     try:
         return name, [float(v) for v in values.split(",")]
     except ValueError:
@@ -64,8 +65,9 @@ def executor_for(args: argparse.Namespace):
         try:
             import distributed
         except ImportError:
-            raise ValueError("scheduler: --scheduler needs the dask extra "
-                             "(pip install 'sedtrack[dask]')") from None
+            raise ValueError(
+                "scheduler: --scheduler needs the dask extra (pip install 'sedtrack[dask]')"
+            ) from None
         with distributed.Client(args.scheduler) as client:
             yield client.get_executor()
     else:
@@ -89,44 +91,84 @@ def table_rows(ens, name: str, value: float, fixed: bool) -> list[dict]:
                 x = ens.xi[i, :, k]
                 p_small = float(np.mean(x == ens.xi_S)) if th >= ens.theta0[i] else math.nan
                 n = ens.beta0.size if th >= ens.theta0[i] else 0
-            rows.append({"sweep": name, "value": value,
-                         "theta0_deg": "all" if i is None else math.degrees(ens.theta0[i]),
-                         "theta_deg": math.degrees(th), "mean_xi": mean[k],
-                         "p_small": p_small, "n": n})
+            rows.append(
+                {
+                    "sweep": name,
+                    "value": value,
+                    "theta0_deg": "all" if i is None else math.degrees(ens.theta0[i]),
+                    "theta_deg": math.degrees(th),
+                    "mean_xi": mean[k],
+                    "p_small": p_small,
+                    "n": n,
+                }
+            )
     return rows
 
 
 def register(subparsers) -> None:
     """Add the ``ensemble`` subcommand."""
     p = subparsers.add_parser(
-        "ensemble", help="ensemble-averaged separation <xi(theta)>, eq. (5.1), and sweeps",
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--xi-L", dest="xi_L", type=float, required=True,
-                   help="large bump height 2δL/(a1+a2)")
-    p.add_argument("--xi-S", dest="xi_S", type=float, required=True,
-                   help="small bump height 2δS/(a1+a2) (the ensemble starts every run from "
-                        "the bump envelope, which needs it)")
-    p.add_argument("--phi-L", dest="phi_L", type=float, required=True,
-                   help="large bump spacing (deg)")
+        "ensemble",
+        help="ensemble-averaged separation <xi(theta)>, eq. (5.1), and sweeps",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument(
+        "--xi-L", dest="xi_L", type=float, required=True, help="large bump height 2δL/(a1+a2)"
+    )
+    p.add_argument(
+        "--xi-S",
+        dest="xi_S",
+        type=float,
+        required=True,
+        help="small bump height 2δS/(a1+a2) (the ensemble starts every run from "
+        "the bump envelope, which needs it)",
+    )
+    p.add_argument(
+        "--phi-L", dest="phi_L", type=float, required=True, help="large bump spacing (deg)"
+    )
     p.add_argument("--gamma", type=float, required=True, help="(ρ2 − ρ)/(ρ1 − ρ)")
     p.add_argument("--lam", type=float, required=True, help="size ratio a2/a1")
     p.add_argument("--mu-f", dest="mu_f", type=float, required=True, help="friction coefficient")
     p.add_argument("--closure", choices=tuple(CLOSURES), default="consistent")
-    p.add_argument("--theta", type=float, nargs="+", default=list(DEFAULT_THETA),
-                   help="angles θ (deg) to average at (default 5, 10, …, 90)")
-    p.add_argument("--theta0", type=float, nargs="+",
-                   help="fixed first-contact angles θ0 (deg): average over β0 only")
+    p.add_argument(
+        "--theta",
+        type=float,
+        nargs="+",
+        default=list(DEFAULT_THETA),
+        help="angles θ (deg) to average at (default 5, 10, …, 90)",
+    )
+    p.add_argument(
+        "--theta0",
+        type=float,
+        nargs="+",
+        help="fixed first-contact angles θ0 (deg): average over β0 only",
+    )
     p.add_argument("--n-theta0", dest="n_theta0", type=int, default=32)
     p.add_argument("--n-beta0", dest="n_beta0", type=int, default=32)
-    p.add_argument("--sweep", help="NAME=v1,v2,...: repeat for each value of one parameter "
-                   f"({', '.join(SWEEPABLE)}; phi_L in deg)")
-    p.add_argument("--distribution", type=float, metavar="THETA",
-                   help="also write the distribution of ξ at this θ (deg)")
-    p.add_argument("--fast", action="store_true",
-                   help="batched fast path (model.encounter.fast_ensemble; needs small "
-                   f"bumps) instead of one solver run per interaction at {REFERENCE}")
-    p.add_argument("--workers", type=int, default=os.cpu_count() or 1,
-                   help="local worker processes (default: all cores)")
+    p.add_argument(
+        "--sweep",
+        help="NAME=v1,v2,...: repeat for each value of one parameter "
+        f"({', '.join(SWEEPABLE)}; phi_L in deg)",
+    )
+    p.add_argument(
+        "--distribution",
+        type=float,
+        metavar="THETA",
+        help="also write the distribution of ξ at this θ (deg)",
+    )
+    p.add_argument(
+        "--fast",
+        action="store_true",
+        help="batched fast path (model.encounter.fast_ensemble; needs small "
+        f"bumps) instead of one solver run per interaction at {REFERENCE}",
+    )
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=os.cpu_count() or 1,
+        help="local worker processes (default: all cores)",
+    )
     p.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask scheduler")
     p.add_argument("-o", "--output", required=True, help="CSV file to write")
     p.add_argument("--plot", help="PNG file: <xi> against θ")
@@ -145,15 +187,25 @@ def run(args: argparse.Namespace) -> int:
     rows, samples = [], []
     with executor_for(args) as ex:
         for value in values:
-            ens = sample_separations(params_for(args, name, value), theta, args.n_theta0,
-                                     args.n_beta0, executor=ex, theta0=theta0, **REFERENCE,
-                                     method="fast" if args.fast else "reference")
+            ens = sample_separations(
+                params_for(args, name, value),
+                theta,
+                args.n_theta0,
+                args.n_beta0,
+                executor=ex,
+                theta0=theta0,
+                **REFERENCE,
+                method="fast" if args.fast else "reference",
+            )
             rows += table_rows(ens, name, value, fixed=theta0 is not None)
             if args.distribution is not None:
                 k = int(np.argmin(np.abs(ens.theta - math.radians(args.distribution))))
                 xi, w, p_small = ens.distribution(k)
-                samples.append(pd.DataFrame({"sweep": name, "value": value, "xi": xi, "w": w,
-                                             "p_small": p_small}))
+                samples.append(
+                    pd.DataFrame(
+                        {"sweep": name, "value": value, "xi": xi, "w": w, "p_small": p_small}
+                    )
+                )
     table = pd.DataFrame(rows)
     io.write_csv(args.output, table)
     if samples:

@@ -25,15 +25,30 @@ from sedtrack.files.names import OUTPUT_NAME, PAIR_TABLE
 
 def add_common_arguments(p, kind: str, methods: tuple[str, ...]) -> None:
     """The arguments both commands share: DIR, --pair, t0 and its σ, --methods, -o."""
-    p.add_argument("folder", metavar="DIR", type=Path, nargs="?", default=None,
-                   help=f"experiment folder (kind = {kind})")
-    p.add_argument("--pair", metavar="FILE", type=Path, default=None,
-                   help="pair table CSV (default DIR/sedtrack/pair.csv)")
+    p.add_argument(
+        "folder",
+        metavar="DIR",
+        type=Path,
+        nargs="?",
+        default=None,
+        help=f"experiment folder (kind = {kind})",
+    )
+    p.add_argument(
+        "--pair",
+        metavar="FILE",
+        type=Path,
+        default=None,
+        help="pair table CSV (default DIR/sedtrack/pair.csv)",
+    )
     p.add_argument("--t0", type=float, default=None, help="inversion instant t0 (s)")
-    p.add_argument("--t0-sigma", type=float, default=None,
-                   help="1σ of t0 (s; default one side-camera frame)")
-    p.add_argument("--methods", default=",".join(methods),
-                   help=f"comma-separated subset of {','.join(methods)} (default all)")
+    p.add_argument(
+        "--t0-sigma", type=float, default=None, help="1σ of t0 (s; default one side-camera frame)"
+    )
+    p.add_argument(
+        "--methods",
+        default=",".join(methods),
+        help=f"comma-separated subset of {','.join(methods)} (default all)",
+    )
     p.add_argument("-o", "--out", metavar="OUT", type=Path, default=None, help="output root")
 
 
@@ -69,7 +84,8 @@ def command_inputs(folder: Path | None, pair: Path | None, kind: str, command: s
 
 
 def output_folder(folder: Path | None, pair: Path | None, out: Path | None) -> Path:
-    """Where results go: :func:`sedtrack.files.io.output_folder` of DIR, else OUT, else beside --pair."""
+    """Where results go: :func:`sedtrack.files.io.output_folder` of DIR, else OUT, else
+    beside --pair."""
     if folder is not None:
         return io.output_folder(folder, out)
     if out is not None:

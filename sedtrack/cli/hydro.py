@@ -32,17 +32,27 @@ Examples:
 def register(subparsers) -> None:
     """Add ``hydro`` to the ``sedtrack`` command line."""
     p = subparsers.add_parser(
-        "hydro", help="two-sphere mobility functions (eqs. 2.2-2.5) and L, M (2.13-2.14)",
-        description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
+        "hydro",
+        help="two-sphere mobility functions (eqs. 2.2-2.5) and L, M (2.13-2.14)",
+        description=DESCRIPTION,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     p.add_argument("--lam", type=float, required=True, help="size ratio a2/a1 (> 0)")
-    p.add_argument("--gamma", type=float, default=0.0,
-                   help="reduced density ratio (rho2-rho)/(rho1-rho), lam^2 gamma < 1 "
-                        "(default 0, a neutrally buoyant sphere 2; used for L, M only)")
+    p.add_argument(
+        "--gamma",
+        type=float,
+        default=0.0,
+        help="reduced density ratio (rho2-rho)/(rho1-rho), lam^2 gamma < 1 "
+        "(default 0, a neutrally buoyant sphere 2; used for L, M only)",
+    )
     where = p.add_mutually_exclusive_group(required=True)
     where.add_argument("--s", type=float, nargs="+", help="centre separations s = 2r/(a1+a2) > 2")
     where.add_argument("--xi", type=float, nargs="+", help="scaled gaps xi = s - 2 > 0")
-    p.add_argument("--constants", action="store_true",
-                   help="also print L1, M0, M1, M2, e1, e2 of eqs. (2.16)-(2.17)")
+    p.add_argument(
+        "--constants",
+        action="store_true",
+        help="also print L1, M0, M1, M2, e1, e2 of eqs. (2.16)-(2.17)",
+    )
     p.set_defaults(func=run)
 
 
@@ -72,6 +82,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"{name:6s}" + "".join(f"{v:22.14e}" for v in np.atleast_1d(values)))
     if args.constants:
         c = near_contact_constants(args.lam, args.gamma)
-        print(f"L1 = {c.L1:.12g}  M0 = {c.M0:.12g}  M1 = {c.M1:.12g}  M2 = {c.M2:.12g}  "
-              f"e1 = {c.e1:.12g}  e2 = {c.e2:.12g}")
+        print(
+            f"L1 = {c.L1:.12g}  M0 = {c.M0:.12g}  M1 = {c.M1:.12g}  M2 = {c.M2:.12g}  "
+            f"e1 = {c.e1:.12g}  e2 = {c.e2:.12g}"
+        )
     return 0

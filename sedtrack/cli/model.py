@@ -25,7 +25,7 @@ the two-sphere geometry of eq. (2.30) (κ = 1) with the full lubrication functio
 
 Angles are degrees on the command line and in every table (θ from gravity, β1 from
 the line of centres to the nearest large bump, in [−ΦL, 0]).  Prints the event table
-(IC, S, R, LC, CS, CSL, CL, C2L, AL, END; model.md); --path writes the path as CSV and
+(IC, S, R, LC, CS, CSL, CL, C2L, AL, END; docs/model.md); --path writes the path as CSV and
 --plot draws ξ and β1 against θ.  With dimensional inputs both tables also get t_s
 (seconds) and gap_m (metres), and the path CSV every SI column of PairScales.path_in_si.
 """
@@ -36,14 +36,17 @@ import argparse
 import math
 import sys
 
-import pandas as pd
-
-from sedtrack.model.contact import CLOSURES, ContactParams, RangeError, simulate
 from sedtrack.files.units import G_STANDARD, PairScales, to_degrees
+from sedtrack.model.contact import CLOSURES, ContactParams, RangeError, simulate
 
 #: The dimensionless inputs: attribute → flag (ContactParams field names).
-DIMENSIONLESS = {"lam": "--lam", "gamma": "--gamma", "xi_L": "--xi-L", "xi_S": "--xi-S",
-                 "xi0": "--xi0"}
+DIMENSIONLESS = {
+    "lam": "--lam",
+    "gamma": "--gamma",
+    "xi_L": "--xi-L",
+    "xi_S": "--xi-S",
+    "xi0": "--xi0",
+}
 #: The dimensional inputs: attribute (PairScales fields, bump heights, gap), flag,
 #: metavar and help.
 SI_INPUTS = (
@@ -56,19 +59,35 @@ SI_INPUTS = (
     ("delta_L_m", "--delta-L", "M", "large bump height δL (m)"),
     ("delta_S_m", "--delta-S", "M", "small bump height δS (m)"),
     ("gap0_m", "--gap0", "M", "start without contact at this surface gap δ (m)"),
-    ("gravity_m_s2", "--gravity", "M_S2", f"gravitational acceleration (m/s², default "
-                                          f"{G_STANDARD})"),
+    (
+        "gravity_m_s2",
+        "--gravity",
+        "M_S2",
+        f"gravitational acceleration (m/s², default {G_STANDARD})",
+    ),
 )
 DIMENSIONAL = {dest: flag for dest, flag, _, _ in SI_INPUTS}
 #: Required in each form (the roughness scales and the initial gap are optional).
-REQUIRED = {"dimensionless": ("lam", "gamma"),
-            "dimensional": ("radius1_m", "radius2_m", "density1_kg_m3", "density2_kg_m3",
-                            "fluid_density_kg_m3", "viscosity_pa_s")}
+REQUIRED = {
+    "dimensionless": ("lam", "gamma"),
+    "dimensional": (
+        "radius1_m",
+        "radius2_m",
+        "density1_kg_m3",
+        "density2_kg_m3",
+        "fluid_density_kg_m3",
+        "viscosity_pa_s",
+    ),
+}
 #: Angles: radians in the model, degrees on these flags (ContactParams and simulate fields).
 ANGLE_FLAGS = {"phi_L": "--phi-L", "theta0": "--theta0", "beta0": "--beta0"}
 #: In the dimensional form, a ContactParams field's error is about these flags.
-DERIVED_FROM = {"lam": "--radius1/--radius2", "gamma": "--density1/--density2",
-                "xi_L": "--delta-L", "xi_S": "--delta-S"}
+DERIVED_FROM = {
+    "lam": "--radius1/--radius2",
+    "gamma": "--density1/--density2",
+    "xi_L": "--delta-L",
+    "xi_S": "--delta-S",
+}
 
 
 def _given(args: argparse.Namespace, names) -> list[str]:
@@ -85,14 +104,18 @@ def input_form(args: argparse.Namespace) -> str:
     if both["dimensionless"] and both["dimensional"]:
         raise ValueError(
             "give the pair either dimensionless or dimensional, not both: got "
-            + ", ".join(flags[n] for n in both["dimensionless"]) + " and "
-            + ", ".join(flags[n] for n in both["dimensional"]))
+            + ", ".join(flags[n] for n in both["dimensionless"])
+            + " and "
+            + ", ".join(flags[n] for n in both["dimensional"])
+        )
     form = next((f for f, given in both.items() if given), None)
     if form is None:
-        raise ValueError("give the pair: dimensionless (--lam, --gamma, optionally --xi-L, "
-                         "--xi-S) or dimensional (--radius1, --radius2, --density1, "
-                         "--density2, --fluid-density, --viscosity, optionally --delta-L, "
-                         "--delta-S); see --help")
+        raise ValueError(
+            "give the pair: dimensionless (--lam, --gamma, optionally --xi-L, "
+            "--xi-S) or dimensional (--radius1, --radius2, --density1, "
+            "--density2, --fluid-density, --viscosity, optionally --delta-L, "
+            "--delta-S); see --help"
+        )
     missing = [flags[n] for n in REQUIRED[form] if getattr(args, n) is None]
     if missing:
         raise ValueError(f"{form} input is missing {', '.join(missing)}")
@@ -109,23 +132,29 @@ def _flag_error(err: ValueError, flags: dict[str, str], args: argparse.Namespace
     """``err`` about the command line: an angle's range restated in the degrees of its flag
     (the model checks radians), any other error prefixed with the flags it names."""
     if isinstance(err, RangeError) and err.field in ANGLE_FLAGS:
-        return ValueError(err.restate(ANGLE_FLAGS[err.field], getattr(args, err.field),
-                                      math.degrees(1.0), "deg"))
+        return ValueError(
+            err.restate(ANGLE_FLAGS[err.field], getattr(args, err.field), math.degrees(1.0), "deg")
+        )
     return _naming_flags(err, flags)
 
 
 def scales_from_args(args: argparse.Namespace) -> PairScales:
     """PairScales from the dimensional flags (ValueError naming the flag on bad values)."""
     try:
-        return PairScales(args.radius1_m, args.radius2_m, args.density1_kg_m3,
-                          args.density2_kg_m3, args.fluid_density_kg_m3, args.viscosity_pa_s,
-                          G_STANDARD if args.gravity_m_s2 is None else args.gravity_m_s2)
+        return PairScales(
+            args.radius1_m,
+            args.radius2_m,
+            args.density1_kg_m3,
+            args.density2_kg_m3,
+            args.fluid_density_kg_m3,
+            args.viscosity_pa_s,
+            G_STANDARD if args.gravity_m_s2 is None else args.gravity_m_s2,
+        )
     except ValueError as err:
         raise _naming_flags(err, DIMENSIONAL) from None
 
 
-def params_from_args(args: argparse.Namespace,
-                     scales: PairScales | None = None) -> ContactParams:
+def params_from_args(args: argparse.Namespace, scales: PairScales | None = None) -> ContactParams:
     """ContactParams from the command line (degrees converted to radians).
 
     With ``scales`` (the dimensional form) λ, γ, ξL and ξS come from the SI inputs.
@@ -149,33 +178,64 @@ def params_from_args(args: argparse.Namespace,
 def register(subparsers) -> None:
     """Add the ``model`` subcommand."""
     p = subparsers.add_parser(
-        "model", help="simulate one contact encounter of the two-roughness model",
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    nd = p.add_argument_group(
-        "dimensionless pair (either this group or the dimensional one)")
+        "model",
+        help="simulate one contact encounter of the two-roughness model",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    nd = p.add_argument_group("dimensionless pair (either this group or the dimensional one)")
     nd.add_argument("--lam", type=float, help="size ratio a2/a1 (sphere 1 heavy)")
     nd.add_argument("--gamma", type=float, help="density ratio (ρ2 − ρ)/(ρ1 − ρ); λ²γ < 1")
     nd.add_argument("--xi-L", dest="xi_L", type=float, help="large bump height 2δL/(a1+a2)")
     nd.add_argument("--xi-S", dest="xi_S", type=float, help="small bump height 2δS/(a1+a2)")
     nd.add_argument("--xi0", type=float, help="start without contact at this gap 2δ/(a1+a2)")
-    si = p.add_argument_group(
-        "dimensional pair, SI (either this group or the dimensionless one)")
+    si = p.add_argument_group("dimensional pair, SI (either this group or the dimensionless one)")
     for dest, flag, metavar, text in SI_INPUTS:
         si.add_argument(flag, dest=dest, type=float, metavar=metavar, help=text)
-    p.add_argument("--phi-L", dest="phi_L", type=float, metavar="DEG",
-                   help="angle between neighbouring large bumps on sphere 1's equator (deg)")
-    p.add_argument("--mu-f", dest="mu_f", type=float, required=True,
-                   help="Coulomb friction coefficient of the contacts")
-    p.add_argument("--theta0", type=float, required=True, metavar="DEG",
-                   help="initial angle of the line of centres from gravity (deg), [0, 90)")
-    p.add_argument("--beta0", type=float, default=0.0, metavar="DEG",
-                   help="initial angle of the nearest large bump (deg), in [-ΦL, 0]")
-    p.add_argument("--theta-end", dest="theta_end", type=float, default=90.0, metavar="DEG",
-                   help="stop when θ reaches this angle (deg), (θ0, 180]; default 90, where "
-                        "the paper stops; 180 runs until contact is over")
-    p.add_argument("--closure", choices=tuple(CLOSURES), default="consistent",
-                   help="paper: the paper's leading-order model (κ = 2, reproduces its "
-                        "figures); consistent: eq. (2.30) geometry and full lubrication")
+    p.add_argument(
+        "--phi-L",
+        dest="phi_L",
+        type=float,
+        metavar="DEG",
+        help="angle between neighbouring large bumps on sphere 1's equator (deg)",
+    )
+    p.add_argument(
+        "--mu-f",
+        dest="mu_f",
+        type=float,
+        required=True,
+        help="Coulomb friction coefficient of the contacts",
+    )
+    p.add_argument(
+        "--theta0",
+        type=float,
+        required=True,
+        metavar="DEG",
+        help="initial angle of the line of centres from gravity (deg), [0, 90)",
+    )
+    p.add_argument(
+        "--beta0",
+        type=float,
+        default=0.0,
+        metavar="DEG",
+        help="initial angle of the nearest large bump (deg), in [-ΦL, 0]",
+    )
+    p.add_argument(
+        "--theta-end",
+        dest="theta_end",
+        type=float,
+        default=90.0,
+        metavar="DEG",
+        help="stop when θ reaches this angle (deg), (θ0, 180]; default 90, where "
+        "the paper stops; 180 runs until contact is over",
+    )
+    p.add_argument(
+        "--closure",
+        choices=tuple(CLOSURES),
+        default="consistent",
+        help="paper: the paper's leading-order model (κ = 2, reproduces its "
+        "figures); consistent: eq. (2.30) geometry and full lubrication",
+    )
     p.add_argument("--path", help="write the path to this CSV file")
     p.add_argument("--plot", help="write a plot of ξ and β1 against θ to this PNG file")
     p.set_defaults(func=run)
@@ -184,8 +244,10 @@ def register(subparsers) -> None:
 def _theta_end(args: argparse.Namespace) -> float:
     """``--theta-end`` in radians, checked in the degrees it was given in."""
     if not args.theta0 < args.theta_end <= 180.0:
-        raise ValueError(f"--theta-end = {args.theta_end!r} is outside the allowed range "
-                         f"(theta0, 180] = ({args.theta0:g}, 180] deg")
+        raise ValueError(
+            f"--theta-end = {args.theta_end!r} is outside the allowed range "
+            f"(theta0, 180] = ({args.theta0:g}, 180] deg"
+        )
     return math.radians(args.theta_end)
 
 
@@ -199,20 +261,30 @@ def run(args: argparse.Namespace) -> int:
     xi0 = args.xi0 if scales is None or args.gap0_m is None else scales.to_xi(args.gap0_m)
     theta_end = _theta_end(args)
     try:
-        result = simulate(params, math.radians(args.theta0), math.radians(args.beta0),
-                          xi0=xi0, theta_end=theta_end)
+        result = simulate(
+            params,
+            math.radians(args.theta0),
+            math.radians(args.beta0),
+            xi0=xi0,
+            theta_end=theta_end,
+        )
     except ValueError as err:  # simulate's ranges are in radians; name the flag, in degrees
-        start = {"theta0": "--theta0", "beta0": "--beta0",
-                 "xi0": "--xi0" if scales is None else "--gap0"}
+        start = {
+            "theta0": "--theta0",
+            "beta0": "--beta0",
+            "xi0": "--xi0" if scales is None else "--gap0",
+        }
         raise _flag_error(err, start, args) from None
     events, path = result.events, result.path
     fmt = lambda x: "none" if x is None else f"{x:.6g}"  # noqa: E731
     if scales is not None:
         events, path = scales.path_in_si(events), scales.path_in_si(path)
-        sys.stdout.write(f"# lam = {fmt(params.lam)}, gamma = {fmt(params.gamma)}, xi_L = "
-                         f"{fmt(params.xi_L)}, xi_S = {fmt(params.xi_S)}; u1_0 = "
-                         f"{fmt(scales.u10_m_s)} m/s, a1/u1_0 = {fmt(scales.time_scale_s)} s "
-                         "per unit T\n")
+        sys.stdout.write(
+            f"# lam = {fmt(params.lam)}, gamma = {fmt(params.gamma)}, xi_L = "
+            f"{fmt(params.xi_L)}, xi_S = {fmt(params.xi_S)}; u1_0 = "
+            f"{fmt(scales.u10_m_s)} m/s, a1/u1_0 = {fmt(scales.time_scale_s)} s "
+            "per unit T\n"
+        )
     sys.stdout.write(to_degrees(events).to_string(index=False, float_format=fmt) + "\n")
     sys.stdout.write(f"status: {result.status}\n")
     if args.path:

@@ -39,13 +39,24 @@ METHODS = workflow.ROUGHNESS_METHODS
 def register(subparsers) -> None:
     """Add ``roughness`` to the ``sedtrack`` command line."""
     p = subparsers.add_parser(
-        "roughness", help="roughness δ0 from a sphere-plane fall after inversion (eq. 3.1)",
-        description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
+        "roughness",
+        help="roughness δ0 from a sphere-plane fall after inversion (eq. 3.1)",
+        description=DESCRIPTION,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     p.add_argument("--radius-m", type=float, default=None, help="sphere radius a (m)")
-    p.add_argument("--noise-m", type=float, default=None,
-                   help="tracking noise of the centre height (m; default: estimated)")
-    p.add_argument("--u0-m-s", type=float, default=None,
-                   help="measured Stokes velocity U0 (m/s); fixes it in the fits (default free)")
+    p.add_argument(
+        "--noise-m",
+        type=float,
+        default=None,
+        help="tracking noise of the centre height (m; default: estimated)",
+    )
+    p.add_argument(
+        "--u0-m-s",
+        type=float,
+        default=None,
+        help="measured Stokes velocity U0 (m/s); fixes it in the fits (default free)",
+    )
     estimator_args.add_common_arguments(p, "plane", METHODS)
     p.set_defaults(func=run)
 
@@ -64,12 +75,22 @@ def run(args: argparse.Namespace) -> int:
     t0, sigma_t0 = estimator_args.inversion(args, known)
     pair_path = estimator_args.pair_table_path(args)
     table = load_pair(pair_path)
-    result = workflow.roughness(table, radius, t0, sigma_t0, methods, args.noise_m,
-                                args.u0_m_s)
+    result = workflow.roughness(table, radius, t0, sigma_t0, methods, args.noise_m, args.u0_m_s)
     estimator_args.report_outcome(result, radius, "δ0/a")
     outdir = estimator_args.output_folder(args.folder, args.pair, args.out)
-    path = write_results(outdir / ROUGHNESS_FILE, result.estimates, radius, {
-        "pair_table": str(pair_path), "radius_m": radius, "t0_s": t0, "sigma_t0_s": sigma_t0,
-        "noise_m": args.noise_m, "u0_m_s": args.u0_m_s, **result.record()})
+    path = write_results(
+        outdir / ROUGHNESS_FILE,
+        result.estimates,
+        radius,
+        {
+            "pair_table": str(pair_path),
+            "radius_m": radius,
+            "t0_s": t0,
+            "sigma_t0_s": sigma_t0,
+            "noise_m": args.noise_m,
+            "u0_m_s": args.u0_m_s,
+            **result.record(),
+        },
+    )
     print(f"written {path}")
     return 0

@@ -69,23 +69,46 @@ Examples:
 def register(subparsers) -> None:
     """Add ``run`` to the ``sedtrack`` command line."""
     p = subparsers.add_parser(
-        "run", help="run every experiment folder under ROOT, then the batch report",
-        description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter,
+        "run",
+        help="run every experiment folder under ROOT, then the batch report",
+        description=DESCRIPTION,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("root", metavar="ROOT", type=Path, help="folder to search for experiments")
-    p.add_argument("-o", "--out", metavar="OUT", type=Path, default=None,
-                   help="output root (default: a sedtrack/ folder inside each experiment)")
-    p.add_argument("--scheduler", metavar="ADDRESS", default=None,
-                   help="run on the Dask scheduler at ADDRESS (e.g. tcp://host:8786); "
-                        "workers must see ROOT and OUT under the same paths; "
-                        "needs the dask extra")
-    p.add_argument("--jobs", "-j", metavar="N", type=int, default=None,
-                   help="worker processes of the local pool (default: one per CPU)")
-    p.add_argument("--fit-settings", metavar="FILE", type=Path, default=None,
-                   help=f"model-fit settings for fits (b) and (c) (default ROOT/{FIT_FILE} "
-                        "when it exists)")
-    p.add_argument("--force", action="store_true",
-                   help="redo every step even when its stamp is current")
+    p.add_argument(
+        "-o",
+        "--out",
+        metavar="OUT",
+        type=Path,
+        default=None,
+        help="output root (default: a sedtrack/ folder inside each experiment)",
+    )
+    p.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        default=None,
+        help="run on the Dask scheduler at ADDRESS (e.g. tcp://host:8786); "
+        "workers must see ROOT and OUT under the same paths; "
+        "needs the dask extra",
+    )
+    p.add_argument(
+        "--jobs",
+        "-j",
+        metavar="N",
+        type=int,
+        default=None,
+        help="worker processes of the local pool (default: one per CPU)",
+    )
+    p.add_argument(
+        "--fit-settings",
+        metavar="FILE",
+        type=Path,
+        default=None,
+        help=f"model-fit settings for fits (b) and (c) (default ROOT/{FIT_FILE} when it exists)",
+    )
+    p.add_argument(
+        "--force", action="store_true", help="redo every step even when its stamp is current"
+    )
     p.set_defaults(func=run)
 
 
@@ -101,11 +124,13 @@ def run(args: argparse.Namespace) -> int:
     fit = find_fit_settings(args.root, args.fit_settings)
     where = scheduler_executor(args.scheduler) if args.scheduler else nullcontext(None)
     with where as executor:
-        result = run_batch(args.root, args.out, executor=executor, jobs=args.jobs,
-                           force=args.force, fit=fit)
+        result = run_batch(
+            args.root, args.out, executor=executor, jobs=args.jobs, force=args.force, fit=fit
+        )
     with pd.option_context("display.max_colwidth", 100, "display.width", 200):
-        print(result.table[["folder", "kind", "status", "seconds", "reason"]]
-              .to_string(index=False))
+        print(
+            result.table[["folder", "kind", "status", "seconds", "reason"]].to_string(index=False)
+        )
     batch = result.batch
     print(f"\nbatch step: {batch.status}" + (f" ({batch.reason})" if batch.reason else ""))
     if batch.ok:
@@ -115,6 +140,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"report:  {result.batch_dir / BATCH_REPORT}")
     failed = result.failed
     if failed:
-        print(f"sedtrack run: {len(failed)} failed: {', '.join(r.name for r in failed)}",
-              file=sys.stderr)
+        print(
+            f"sedtrack run: {len(failed)} failed: {', '.join(r.name for r in failed)}",
+            file=sys.stderr,
+        )
     return 1 if failed else 0

@@ -41,19 +41,35 @@ METHODS = workflow.SEPARATION_METHODS
 def register(subparsers) -> None:
     """Add ``separation`` to the ``sedtrack`` command line."""
     p = subparsers.add_parser(
-        "separation", help="nominal separation ξ0 of an inverted pair (eq. 3.2)",
-        description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--xi1", type=float, default=workflow.XI1,
-                   help=f"first level ξ1 (default {workflow.XI1})")
-    p.add_argument("--xi2", type=float, default=workflow.XI2,
-                   help=f"second level ξ2 (default {workflow.XI2})")
-    p.add_argument("--radii-m", type=float, nargs=2, metavar=("A1", "A2"), default=None,
-                   help="radii of the heavy and light sphere (m), for δ0 in metres")
+        "separation",
+        help="nominal separation ξ0 of an inverted pair (eq. 3.2)",
+        description=DESCRIPTION,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument(
+        "--xi1", type=float, default=workflow.XI1, help=f"first level ξ1 (default {workflow.XI1})"
+    )
+    p.add_argument(
+        "--xi2", type=float, default=workflow.XI2, help=f"second level ξ2 (default {workflow.XI2})"
+    )
+    p.add_argument(
+        "--radii-m",
+        type=float,
+        nargs=2,
+        metavar=("A1", "A2"),
+        default=None,
+        help="radii of the heavy and light sphere (m), for δ0 in metres",
+    )
     p.add_argument("--lam", type=float, default=None, help="size ratio a2/a1 (exact law)")
-    p.add_argument("--gamma", type=float, default=None,
-                   help="density ratio γ = (ρ2 − ρ)/(ρ1 − ρ) (exact law)")
-    p.add_argument("--noise", type=float, default=None,
-                   help="tracking noise of ξ (default: estimated from the track)")
+    p.add_argument(
+        "--gamma", type=float, default=None, help="density ratio γ = (ρ2 − ρ)/(ρ1 − ρ) (exact law)"
+    )
+    p.add_argument(
+        "--noise",
+        type=float,
+        default=None,
+        help="tracking noise of ξ (default: estimated from the track)",
+    )
     estimator_args.add_common_arguments(p, "inverted-pair", METHODS)
     p.set_defaults(func=run)
 
@@ -77,12 +93,25 @@ def run(args: argparse.Namespace) -> int:
         gamma = pick("the density ratio γ", args.gamma, known.gamma, "--gamma")
     pair_path = estimator_args.pair_table_path(args)
     table = load_pair(pair_path)
-    result = workflow.separation(table, t0, sigma_t0, methods, args.xi1, args.xi2, args.noise,
-                                 lam, gamma)
+    result = workflow.separation(
+        table, t0, sigma_t0, methods, args.xi1, args.xi2, args.noise, lam, gamma
+    )
     estimator_args.report_outcome(result, scale, "ξ0")
     outdir = estimator_args.output_folder(args.folder, args.pair, args.out)
-    path = write_results(outdir / SEPARATION_FILE, result.estimates, scale, {
-        "pair_table": str(pair_path), "t0_s": t0, "sigma_t0_s": sigma_t0, "xi1": args.xi1,
-        "xi2": args.xi2, "radii_m": [a1, a2], "noise": args.noise, **result.record()})
+    path = write_results(
+        outdir / SEPARATION_FILE,
+        result.estimates,
+        scale,
+        {
+            "pair_table": str(pair_path),
+            "t0_s": t0,
+            "sigma_t0_s": sigma_t0,
+            "xi1": args.xi1,
+            "xi2": args.xi2,
+            "radii_m": [a1, a2],
+            "noise": args.noise,
+            **result.record(),
+        },
+    )
     print(f"written {path}")
     return 0

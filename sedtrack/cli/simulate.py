@@ -13,12 +13,13 @@ from pathlib import Path
 def register(subparsers) -> None:
     """Add ``sedtrack simulate``."""
     p = subparsers.add_parser(
-        "simulate", help="render a scene file into an experiment folder with its truth",
+        "simulate",
+        help="render a scene file into an experiment folder with its truth",
         description=__doc__.split("\n\n")[0] + "\n\nThe scene file format is described in "
-        "sedtrack.scenes.scene; data_samples/*.toml are complete examples.")
+        "sedtrack.scenes.scene; data_samples/*.toml are complete examples.",
+    )
     p.add_argument("scene", type=Path, help="scene file (TOML, SI units)")
-    p.add_argument("-o", "--out", type=Path, required=True,
-                   help="experiment folder to create")
+    p.add_argument("-o", "--out", type=Path, required=True, help="experiment folder to create")
     p.add_argument("--force", action="store_true", help="replace an existing folder")
     p.set_defaults(func=_run)
 

@@ -20,11 +20,13 @@ from sedtrack.pipeline.folders import find_experiments
 
 
 def experiment_folders(root: Path) -> list[Path]:
-    """The experiment folders under ``root`` (:func:`sedtrack.pipeline.folders.find_experiments`)."""
+    """The experiment folders under ``root``
+    (:func:`sedtrack.pipeline.folders.find_experiments`)."""
     found = find_experiments(root)
     if not found:
-        raise ValueError(f"{root}: neither an experiment folder nor a folder of them "
-                         "(no experiment.toml)")
+        raise ValueError(
+            f"{root}: neither an experiment folder nor a folder of them (no experiment.toml)"
+        )
     return found
 
 
@@ -36,8 +38,13 @@ def run(args) -> int:
     out = Path(args.output) if args.output else None
     for folder in experiment_folders(Path(args.dir)):
         try:
-            summary = track_folder(folder, out, overlay=args.overlay, force=args.force,
-                                   scale_from_radius=args.scale_from_radius)
+            summary = track_folder(
+                folder,
+                out,
+                overlay=args.overlay,
+                force=args.force,
+                scale_from_radius=args.scale_from_radius,
+            )
         except (OSError, ValueError) as err:
             failed += 1
             print(f"sedtrack track: {folder}: failed: {err}", file=sys.stderr)
@@ -50,15 +57,26 @@ def run(args) -> int:
 
 def register(subparsers) -> None:
     """Add the ``track`` subcommand."""
-    p = subparsers.add_parser("track", help="track both spheres in side and top video",
-                              description=__doc__)
+    p = subparsers.add_parser(
+        "track", help="track both spheres in side and top video", description=__doc__
+    )
     p.add_argument("dir", help="experiment folder, or a folder of experiment folders")
-    p.add_argument("-o", "--output", metavar="OUT",
-                   help="write to OUT/<folder name>/ instead of <folder>/sedtrack/")
-    p.add_argument("--overlay", action="store_true",
-                   help="also write annotated videos (fitted circles, identities, flags)")
+    p.add_argument(
+        "-o",
+        "--output",
+        metavar="OUT",
+        help="write to OUT/<folder name>/ instead of <folder>/sedtrack/",
+    )
+    p.add_argument(
+        "--overlay",
+        action="store_true",
+        help="also write annotated videos (fitted circles, identities, flags)",
+    )
     p.add_argument("--force", action="store_true", help="redo folders whose outputs are current")
-    p.add_argument("--scale-from-radius", action="store_true",
-                   help="calibrate each camera's scale from the fitted and the known radii "
-                        "instead of experiment.toml's scale_px_per_m")
+    p.add_argument(
+        "--scale-from-radius",
+        action="store_true",
+        help="calibrate each camera's scale from the fitted and the known radii "
+        "instead of experiment.toml's scale_px_per_m",
+    )
     p.set_defaults(func=run)

@@ -84,8 +84,11 @@ class FallLaw:
         if not clip and np.any(g > g_max + 1e-9):
             raise ValueError(f"{self.name}: the fall leaves the tabulated range x ≤ {self.x_max:g}")
         below = g < g0
-        u = np.where(below, math.log(self.x_min) + (g - g0) * self.slope0,
-                     self._u_of_g(np.clip(g, g0, g_max)))
+        u = np.where(
+            below,
+            math.log(self.x_min) + (g - g0) * self.slope0,
+            self._u_of_g(np.clip(g, g0, g_max)),
+        )
         return np.exp(u)
 
 
@@ -216,12 +219,23 @@ def plane_table(t, z1_m, x1_m: float = 0.0, y1_m: float = 0.0) -> pd.DataFrame:
 
     t = np.asarray(t, dtype=float)
     nan = np.full_like(t, np.nan)
-    df = pd.DataFrame({
-        "t": t, "x1": np.full_like(t, x1_m), "y1": np.full_like(t, y1_m),
-        "z1": np.asarray(z1_m, dtype=float), "x2": nan, "y2": nan, "z2": nan,
-        "theta": nan, "gap": nan, "xi": nan, "phi1": nan, "phi2": nan,
-        "quality": np.zeros(t.shape, dtype=np.int64),
-    })
+    df = pd.DataFrame(
+        {
+            "t": t,
+            "x1": np.full_like(t, x1_m),
+            "y1": np.full_like(t, y1_m),
+            "z1": np.asarray(z1_m, dtype=float),
+            "x2": nan,
+            "y2": nan,
+            "z2": nan,
+            "theta": nan,
+            "gap": nan,
+            "xi": nan,
+            "phi1": nan,
+            "phi2": nan,
+            "quality": np.zeros(t.shape, dtype=np.int64),
+        }
+    )
     return PAIR.validate(df)
 
 
@@ -233,9 +247,21 @@ def inverted_pair_table(t, xi, a1_m: float, a2_m: float) -> pd.DataFrame:
     xi = np.asarray(xi, dtype=float)
     gap = xi * (a1_m + a2_m) / 2.0
     zeros = np.zeros_like(t)
-    df = pd.DataFrame({
-        "t": t, "x1": zeros, "y1": zeros, "z1": -(a1_m + a2_m) - gap, "x2": zeros,
-        "y2": zeros, "z2": zeros, "theta": np.full_like(t, math.pi), "gap": gap, "xi": xi,
-        "phi1": zeros, "phi2": zeros, "quality": np.zeros(t.shape, dtype=np.int64),
-    })
+    df = pd.DataFrame(
+        {
+            "t": t,
+            "x1": zeros,
+            "y1": zeros,
+            "z1": -(a1_m + a2_m) - gap,
+            "x2": zeros,
+            "y2": zeros,
+            "z2": zeros,
+            "theta": np.full_like(t, math.pi),
+            "gap": gap,
+            "xi": xi,
+            "phi1": zeros,
+            "phi2": zeros,
+            "quality": np.zeros(t.shape, dtype=np.int64),
+        }
+    )
     return PAIR.validate(df)

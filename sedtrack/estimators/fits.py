@@ -11,7 +11,7 @@ leading-order law or the exact mobility — instead of reading two crossing time
   the rate k (a nuisance, or fixed from the known u1⁰, λ, γ).
 
 t0 is not a parameter: the fall is autonomous, so a shift of t0 trades against x0 with no
-trace in the track's shape (model.md).  Its uncertainty is propagated by refitting at
+trace in the track's shape (docs/model.md).  Its uncertainty is propagated by refitting at
 t0 ± σ_t0; the noise part is lmfit's standard error (covariance scaled by the reduced χ²,
 so it holds when σ is unknown).  Intervals are reported as value·exp(±1.96σ_ln).
 Samples are used up to a fall of ``max_fall`` (2.5 radii for the plane; ξ ≤ 0.5 for the
@@ -32,8 +32,9 @@ from sedtrack.estimators.tracks import check_radius, crossing, prepare, rest_hei
 Z95 = 1.959963984540054
 
 
-def _initial_rate(law: FallLaw, x0: float, t: np.ndarray, x: np.ndarray, sigma: float,
-                  levels: tuple[float, float]) -> float:
+def _initial_rate(
+    law: FallLaw, x0: float, t: np.ndarray, x: np.ndarray, sigma: float, levels: tuple[float, float]
+) -> float:
     """k from two crossing times of the (estimated) track, for a starting value."""
     c1 = crossing(t, x, levels[0], sigma)
     c2 = crossing(t, x, levels[1], sigma)
@@ -51,22 +52,34 @@ def _fit(t, y, t0, model, params, sigma):
     return out
 
 
-def _estimate(quantity: str, method: str, results: list, key: str, sigma_t0: float,
-              extra: tuple) -> Estimate:
+def _estimate(
+    quantity: str, method: str, results: list, key: str, sigma_t0: float, extra: tuple
+) -> Estimate:
     best = results[0]
     ln_x0 = best.params[key].value
     stderr = best.params[key].stderr
     if stderr is None or not math.isfinite(stderr):
         raise ValueError(f"{method}: the fit cannot resolve {quantity} (singular covariance)")
-    s_t0 = (abs(results[1].params[key].value - results[2].params[key].value) / 2.0
-            if sigma_t0 > 0 else 0.0)
+    s_t0 = (
+        abs(results[1].params[key].value - results[2].params[key].value) / 2.0
+        if sigma_t0 > 0
+        else 0.0
+    )
     value = math.exp(ln_x0)
     total = math.hypot(stderr, s_t0)
     return Estimate(
-        quantity, value, value * stderr, value * s_t0, method,
-        extra + (("ci95_low", value * math.exp(-Z95 * total)),
-                 ("ci95_high", value * math.exp(Z95 * total)),
-                 ("redchi", float(best.redchi)), ("n_points", float(best.ndata))),
+        quantity,
+        value,
+        value * stderr,
+        value * s_t0,
+        method,
+        extra
+        + (
+            ("ci95_low", value * math.exp(-Z95 * total)),
+            ("ci95_high", value * math.exp(Z95 * total)),
+            ("redchi", float(best.redchi)),
+            ("n_points", float(best.ndata)),
+        ),
     )
 
 
@@ -75,13 +88,22 @@ def _fit_with_t0(t, y, t0, sigma_t0, model, params, sigma):
     best = _fit(t, y, t0, model(t0), params, sigma)
     if sigma_t0 <= 0:
         return [best, best, best]
-    return [best] + [_fit(t, y, t0 + d, model(t0 + d), best.params, sigma)
-                     for d in (sigma_t0, -sigma_t0)]
+    return [best] + [
+        _fit(t, y, t0 + d, model(t0 + d), best.params, sigma) for d in (sigma_t0, -sigma_t0)
+    ]
 
 
-def fit_plane_fall(t, z1, radius_m: float, t0: float, sigma_t0: float, law: FallLaw,
-                   noise_m: float | None = None, u0_m_s: float | None = None,
-                   max_fall: float = 2.5) -> Estimate:
+def fit_plane_fall(
+    t,
+    z1,
+    radius_m: float,
+    t0: float,
+    sigma_t0: float,
+    law: FallLaw,
+    noise_m: float | None = None,
+    u0_m_s: float | None = None,
+    max_fall: float = 2.5,
+) -> Estimate:
     """δ0/a from the whole plane fall z1(t) (m) with ``law`` (whole-track estimator).
 
     Parameters as :func:`sedtrack.estimators.tracks.roughness_from_track`, plus the
@@ -94,10 +116,12 @@ def fit_plane_fall(t, z1, radius_m: float, t0: float, sigma_t0: float, law: Fall
     z_rest = rest_height(t, z, t0)
     d = (z_rest - z) / radius_m
     if d[after].max() < 2.0:
-        raise ValueError(f"the track falls only {d[after].max():.3g} radii; a whole-track fit "
-                         "needs at least 2")
-    stop = int(np.flatnonzero(after & (d > max_fall))[0]) if np.any(after & (d > max_fall)) \
-        else t.size
+        raise ValueError(
+            f"the track falls only {d[after].max():.3g} radii; a whole-track fit needs at least 2"
+        )
+    stop = (
+        int(np.flatnonzero(after & (d > max_fall))[0]) if np.any(after & (d > max_fall)) else t.size
+    )
     tt, zz = t[:stop], z[:stop]
     sig = max(sigma, 1e-9 * radius_m)
     # Starting values: x0 = 1e-3 (the fit is insensitive to it), k from two crossings.
@@ -115,19 +139,35 @@ def fit_plane_fall(t, z1, radius_m: float, t0: float, sigma_t0: float, law: Fall
             x0 = math.exp(p["ln_x0"].value)
             x = law.position(x0, p["rate"].value * (times - t0_), clip=True)
             return p["z_rest"].value - radius_m * (x - x0)
+
         return f
 
     results = _fit_with_t0(tt, zz, t0, sigma_t0, model, params, sig)
     best = results[0]
     return _estimate(
-        "delta0_over_a", f"whole-track fit, {law.name}", results, "ln_x0", sigma_t0,
-        (("rate_per_s", float(best.params["rate"].value)),
-         ("z_rest_m", float(best.params["z_rest"].value)), ("noise_m", sigma)),
+        "delta0_over_a",
+        f"whole-track fit, {law.name}",
+        results,
+        "ln_x0",
+        sigma_t0,
+        (
+            ("rate_per_s", float(best.params["rate"].value)),
+            ("z_rest_m", float(best.params["z_rest"].value)),
+            ("noise_m", sigma),
+        ),
     )
 
 
-def fit_pair_fall(t, xi, t0: float, sigma_t0: float, law: FallLaw, noise: float | None = None,
-                  rate_per_s: float | None = None, xi_max: float = 0.5) -> Estimate:
+def fit_pair_fall(
+    t,
+    xi,
+    t0: float,
+    sigma_t0: float,
+    law: FallLaw,
+    noise: float | None = None,
+    rate_per_s: float | None = None,
+    xi_max: float = 0.5,
+) -> Estimate:
     """ξ0 from the whole inverted-pair track ξ(t) with ``law`` (whole-track estimator).
 
     ``rate_per_s`` fixes k (known u1⁰, λ, γ; see :func:`falls.pair_rate`); free otherwise.
@@ -146,20 +186,25 @@ def fit_pair_fall(t, xi, t0: float, sigma_t0: float, law: FallLaw, noise: float 
     lo = max(x0_guess, 0.0) + 0.3 * (hi - max(x0_guess, 0.0))
     rate0 = _initial_rate(law, 1e-3, t[after] - t0, x[after], sig, (lo, hi))
     params = lmfit.Parameters()
-    params.add("ln_x0", value=math.log(max(x0_guess, 1e-7)), min=math.log(1e-8),
-               max=math.log(0.5))
+    params.add("ln_x0", value=math.log(max(x0_guess, 1e-7)), min=math.log(1e-8), max=math.log(0.5))
     params.add("rate", value=rate0, min=rate0 * 1e-3, vary=rate_per_s is None)
     if rate_per_s is not None:
         params["rate"].set(value=rate_per_s, min=-np.inf)
 
     def model(t0_):
         def f(p, times):
-            return law.position(math.exp(p["ln_x0"].value), p["rate"].value * (times - t0_),
-                                clip=True)
+            return law.position(
+                math.exp(p["ln_x0"].value), p["rate"].value * (times - t0_), clip=True
+            )
+
         return f
 
     results = _fit_with_t0(tt, xx, t0, sigma_t0, model, params, sig)
     return _estimate(
-        "xi0", f"whole-track fit, {law.name}", results, "ln_x0", sigma_t0,
+        "xi0",
+        f"whole-track fit, {law.name}",
+        results,
+        "ln_x0",
+        sigma_t0,
         (("rate_per_s", float(results[0].params["rate"].value)), ("noise", sigma)),
     )

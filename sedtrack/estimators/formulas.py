@@ -11,7 +11,7 @@ which eliminates the unknown U0 and gives
 
     δ0/a = exp(1 − (1 + ln 2) t_a/(t_d − t_a)),
 
-the printed (3.1), δ/a = 2 exp(2 − (1 + ln 2) t_d/(t_d − t_a)), rearranged (model.md).
+the printed (3.1), δ/a = 2 exp(2 − (1 + ln 2) t_d/(t_d − t_a)), rearranged (docs/model.md).
 δ0 < a requires t_a < t_d < (2 + ln 2) t_a.  :func:`lubrication_bias` is the error this
 leading-order step makes on exact lubrication falls, computed from the exact times
 above: −0.333 % at ε = 1e-3, −2.61 % at 1e-2 (the log error is

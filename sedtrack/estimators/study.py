@@ -20,13 +20,13 @@ from pathlib import Path
 
 import numpy as np
 
-from sedtrack.files import io
 from sedtrack.estimators import falls, fits, tracks
 from sedtrack.estimators.formulas import (
     lubrication_bias,
     roughness_from_fall_times,
     separation_from_times,
 )
+from sedtrack.files import io
 
 # The paper's experiment (§3): a = 0.318 cm, ρ1 = 2.154, ρ2 = 1.134, ρ = 1.112 g/cm³,
 # ν = 363 cm²/s (22 °C); the side camera at 29.97 frames/s and, as an assumption, 20 px/mm.
@@ -81,10 +81,23 @@ def method_bias_section() -> str:
     brenner, lub = falls.plane_brenner(), falls.plane_lubrication()
     rows = []
     for eps in (1e-4, 3e-4, 1e-3, 3.1e-3, 1e-2, 3e-2, 1e-1):
-        rows.append([f"{eps:g}", _pct(lubrication_bias(eps)), _pct(bias_31(eps, lub)),
-                     _pct(bias_31(eps, brenner))])
-    t31 = _table(["δ0/a", "on lubrication falls (closed form)", "same, tabulated law",
-                  "on Brenner (1961) exact falls"], rows)
+        rows.append(
+            [
+                f"{eps:g}",
+                _pct(lubrication_bias(eps)),
+                _pct(bias_31(eps, lub)),
+                _pct(bias_31(eps, brenner)),
+            ]
+        )
+    t31 = _table(
+        [
+            "δ0/a",
+            "on lubrication falls (closed form)",
+            "same, tabulated law",
+            "on Brenner (1961) exact falls",
+        ],
+        rows,
+    )
     exact = falls.pair_exact(1.0, GAMMA)
     rows = []
     for xi0 in (0.0034, 0.0057, 0.01, 0.036):
@@ -158,21 +171,48 @@ def monte_carlo_section(reps: int) -> str:
     rows = []
     for k, eps_m in enumerate((10e-6, 95e-6)):
         for j, (fps, noise_px, t0_frames) in enumerate(
-                ((FPS, 0.05, 1.0), (FPS, 0.5, 1.0), (15.0, 0.05, 1.0), (60.0, 0.05, 1.0),
-                 (FPS, 0.05, 5.0))):
-            rows.append([f"{eps_m * 1e6:g} µm", f"{fps:g}", f"{noise_px:g}", f"±{t0_frames:g}"]
-                        + _plane_row(eps_m / RADIUS_M, fps, noise_px, t0_frames, reps,
-                                     seed=100 * k + j))
-    plane = _table(["δ0 (a = 3.18 mm)", "frames/s", "noise (px)", "t0 error (frames)",
-                    "(3.1)", "whole-track, lubrication law", "whole-track, Brenner exact"],
-                   rows)
+            (
+                (FPS, 0.05, 1.0),
+                (FPS, 0.5, 1.0),
+                (15.0, 0.05, 1.0),
+                (60.0, 0.05, 1.0),
+                (FPS, 0.05, 5.0),
+            )
+        ):
+            rows.append(
+                [f"{eps_m * 1e6:g} µm", f"{fps:g}", f"{noise_px:g}", f"±{t0_frames:g}"]
+                + _plane_row(eps_m / RADIUS_M, fps, noise_px, t0_frames, reps, seed=100 * k + j)
+            )
+    plane = _table(
+        [
+            "δ0 (a = 3.18 mm)",
+            "frames/s",
+            "noise (px)",
+            "t0 error (frames)",
+            "(3.1)",
+            "whole-track, lubrication law",
+            "whole-track, Brenner exact",
+        ],
+        rows,
+    )
     rows = []
     for k, xi0 in enumerate((0.0034, 0.036)):
         for j, (noise_px, t0_frames) in enumerate(((0.05, 1.0), (0.5, 1.0), (0.05, 5.0))):
-            rows.append([f"{xi0:g}", f"{noise_px:g}", f"±{t0_frames:g}"]
-                        + _pair_row(xi0, noise_px, t0_frames, reps, seed=1000 + 100 * k + j))
-    pair = _table(["ξ0", "noise (px)", "t0 error (frames)", "(3.2) ξ1, ξ2 = 0.05, 0.10",
-                   "whole-track, ln ξ ∝ t to ξ = 0.10", "whole-track, exact L(ξ)"], rows)
+            rows.append(
+                [f"{xi0:g}", f"{noise_px:g}", f"±{t0_frames:g}"]
+                + _pair_row(xi0, noise_px, t0_frames, reps, seed=1000 + 100 * k + j)
+            )
+    pair = _table(
+        [
+            "ξ0",
+            "noise (px)",
+            "t0 error (frames)",
+            "(3.2) ξ1, ξ2 = 0.05, 0.10",
+            "whole-track, ln ξ ∝ t to ξ = 0.10",
+            "whole-track, exact L(ξ)",
+        ],
+        rows,
+    )
     return (
         f"### Monte Carlo on sampled exact falls ({reps} tracks per row)\n\n"
         "Mean relative error ± its standard deviation.  Falls made with the exact laws "
@@ -199,18 +239,23 @@ def cost_section(repeats: int) -> str:
     base = timed(lambda: tracks.roughness_from_track(t, z, RADIUS_M, 10.0, 1 / FPS))
     rows = [["(3.1) crossing times (baseline)", f"{base * 1e3:.2f} ms", "1"]]
     for name, fn in (
-        ("whole-track fit, lubrication law",
-         lambda: fits.fit_plane_fall(t, z, RADIUS_M, 10.0, 1 / FPS, lub)),
-        ("whole-track fit, Brenner exact",
-         lambda: fits.fit_plane_fall(t, z, RADIUS_M, 10.0, 1 / FPS, brenner)),
+        (
+            "whole-track fit, lubrication law",
+            lambda: fits.fit_plane_fall(t, z, RADIUS_M, 10.0, 1 / FPS, lub),
+        ),
+        (
+            "whole-track fit, Brenner exact",
+            lambda: fits.fit_plane_fall(t, z, RADIUS_M, 10.0, 1 / FPS, brenner),
+        ),
     ):
         s = timed(fn)
         rows.append([name, f"{s * 1e3:.1f} ms", f"{s / base:.0f}"])
     start = time.perf_counter()
     falls.build_law("Brenner, rebuilt for timing", falls._brenner_mobility, 1e-9, 20.0)
     build = time.perf_counter() - start
-    rows.append(["tabulating Brenner's law (once per process)", f"{build:.2f} s",
-                 f"{build / base:.0f}"])
+    rows.append(
+        ["tabulating Brenner's law (once per process)", f"{build:.2f} s", f"{build / base:.0f}"]
+    )
     return (
         f"### Cost (one track of {t.size} frames, best of {repeats})\n\n"
         + _table(["estimator", "time", "ratio to (3.1)"], rows)

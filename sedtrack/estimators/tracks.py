@@ -103,7 +103,7 @@ def _crossing_in_window(t, y, level, sigma, w) -> Crossing | None:
     if above.size == 0:
         return None
     i = int(above[0]) + w  # index in y of the window centre
-    tc, yc = t[i - w:i + w + 1], y[i - w:i + w + 1]
+    tc, yc = t[i - w : i + w + 1], y[i - w : i + w + 1]
     centre = float(tc.mean())
     scale = float(np.ptp(tc)) or 1.0
     s = (tc - centre) / scale
@@ -145,8 +145,10 @@ def crossing(t: np.ndarray, y: np.ndarray, level: float, sigma: float) -> Crossi
         found = _crossing_in_window(t, y, level, sigma, w)
         if found is not None:
             return found
-    raise ValueError(f"cannot locate the crossing of {level:.6g}: the track is too noisy "
-                     "around it, or does not rise there")
+    raise ValueError(
+        f"cannot locate the crossing of {level:.6g}: the track is too noisy "
+        "around it, or does not rise there"
+    )
 
 
 def _after(t: np.ndarray, t0: float) -> np.ndarray:
@@ -173,8 +175,9 @@ class Prepared:
     sigma: float
 
 
-def prepare(t, y, name: str, t0: float, sigma_t0: float, noise: float | None,
-            rising: bool = True) -> Prepared:
+def prepare(
+    t, y, name: str, t0: float, sigma_t0: float, noise: float | None, rising: bool = True
+) -> Prepared:
     """Check a track and its t0; estimate the noise; refuse a non-monotone fall.
 
     ``rising``: the fall increases ``y`` (ξ) or, if False, decreases it (z1).
@@ -205,8 +208,9 @@ def rest_height(t: np.ndarray, z: np.ndarray, t0: float) -> float:
     return float(np.median(z[before])) if np.any(before) else float(z[0])
 
 
-def roughness_from_track(t, z1, radius_m: float, t0: float, sigma_t0: float,
-                         noise_m: float | None = None) -> Estimate:
+def roughness_from_track(
+    t, z1, radius_m: float, t0: float, sigma_t0: float, noise_m: float | None = None
+) -> Estimate:
     """δ0/a by eq. (3.1) from a plane fall's centre height z1(t) (m, z up).
 
     Parameters
@@ -230,13 +234,24 @@ def roughness_from_track(t, z1, radius_m: float, t0: float, sigma_t0: float,
     value = roughness_from_fall_times(ca.time, cd.time)
     s_noise, s_t0 = roughness_uncertainty(ca.time, cd.time, ca.sigma, cd.sigma, sigma_t0)
     return Estimate(
-        "delta0_over_a", value, value * s_noise, value * s_t0, "eq. (3.1) crossing times",
+        "delta0_over_a",
+        value,
+        value * s_noise,
+        value * s_t0,
+        "eq. (3.1) crossing times",
         (("t_a_s", ca.time), ("t_d_s", cd.time), ("noise_m", sigma)),
     )
 
 
-def separation_from_track(t, xi, t0: float, sigma_t0: float, xi1: float = 0.05,
-                          xi2: float = 0.10, noise: float | None = None) -> Estimate:
+def separation_from_track(
+    t,
+    xi,
+    t0: float,
+    sigma_t0: float,
+    xi1: float = 0.05,
+    xi2: float = 0.10,
+    noise: float | None = None,
+) -> Estimate:
     """ξ0 by eq. (3.2) from an inverted pair's ξ(t) and the levels ξ1 < ξ2 (paper: 0.05, 0.10)."""
     p = prepare(t, xi, "xi", t0, sigma_t0, noise)
     tk, xk, sigma = p.t[p.after] - t0, p.y[p.after], p.sigma
@@ -245,9 +260,12 @@ def separation_from_track(t, xi, t0: float, sigma_t0: float, xi1: float = 0.05,
     c1 = crossing(tk, xk, xi1, sigma)
     c2 = crossing(tk, xk, xi2, sigma)
     value = separation_from_times(c1.time, c2.time, xi1, xi2)
-    s_noise, s_t0 = separation_uncertainty(c1.time, c2.time, xi1, xi2, c1.sigma, c2.sigma,
-                                           sigma_t0)
+    s_noise, s_t0 = separation_uncertainty(c1.time, c2.time, xi1, xi2, c1.sigma, c2.sigma, sigma_t0)
     return Estimate(
-        "xi0", value, value * s_noise, value * s_t0, "eq. (3.2) crossing times",
+        "xi0",
+        value,
+        value * s_noise,
+        value * s_t0,
+        "eq. (3.2) crossing times",
         (("t1_s", c1.time), ("t2_s", c2.time), ("noise", sigma)),
     )

@@ -48,20 +48,30 @@ class Outcome:
 
     def record(self) -> dict:
         """What the result files keep besides the estimates: rows and failures."""
-        return {"rows_used": self.rows_used, "rows_dropped": self.rows_dropped,
-                "failed": dict(self.failed)}
+        return {
+            "rows_used": self.rows_used,
+            "rows_dropped": self.rows_dropped,
+            "failed": dict(self.failed),
+        }
 
 
 def usable_track(table: pd.DataFrame, col: str) -> tuple[np.ndarray, np.ndarray, int]:
     """(t, ``col``, rows dropped): the rows with usable flags and a finite value."""
     keep = usable(table, col) & np.isfinite(table[col].to_numpy(dtype=float))
-    return (table["t"].to_numpy()[keep], table[col].to_numpy(dtype=float)[keep],
-            int(keep.size - np.count_nonzero(keep)))
+    return (
+        table["t"].to_numpy()[keep],
+        table[col].to_numpy(dtype=float)[keep],
+        int(keep.size - np.count_nonzero(keep)),
+    )
 
 
-def _run(jobs: Mapping[str, Callable[[], Estimate]], methods: Sequence[str],
-         allowed: tuple[str, ...], table: pd.DataFrame, rows_used: int
-         ) -> tuple[dict[str, Estimate], dict[str, str]]:
+def _run(
+    jobs: Mapping[str, Callable[[], Estimate]],
+    methods: Sequence[str],
+    allowed: tuple[str, ...],
+    table: pd.DataFrame,
+    rows_used: int,
+) -> tuple[dict[str, Estimate], dict[str, str]]:
     unknown = sorted(set(methods) - set(allowed))
     if unknown or not methods:
         raise ValueError(f"methods = {list(methods)!r}: choose from {', '.join(allowed)}")
@@ -74,14 +84,21 @@ def _run(jobs: Mapping[str, Callable[[], Estimate]], methods: Sequence[str],
                 failed[name] = str(err)
                 if rows_used == 0:
                     flags = describe(int(np.bitwise_or.reduce(table["quality"].to_numpy())))
-                    failed[name] += (f" (no usable row: all {len(table)} dropped; flags "
-                                     f"seen: {flags or 'none'})")
+                    failed[name] += (
+                        f" (no usable row: all {len(table)} dropped; flags seen: {flags or 'none'})"
+                    )
     return done, failed
 
 
-def roughness(table: pd.DataFrame, radius_m: float, t0: float, sigma_t0: float,
-              methods: Sequence[str] = ROUGHNESS_METHODS, noise_m: float | None = None,
-              u0_m_s: float | None = None) -> Outcome:
+def roughness(
+    table: pd.DataFrame,
+    radius_m: float,
+    t0: float,
+    sigma_t0: float,
+    methods: Sequence[str] = ROUGHNESS_METHODS,
+    noise_m: float | None = None,
+    u0_m_s: float | None = None,
+) -> Outcome:
     """δ0/a of a sphere–plane fall (eq. 3.1 and the whole-track fits) from a pair table.
 
     Parameters
@@ -101,19 +118,28 @@ def roughness(table: pd.DataFrame, radius_m: float, t0: float, sigma_t0: float,
     t, z, dropped = usable_track(table, "z1")
     jobs = {
         "paper": lambda: tracks.roughness_from_track(t, z, radius_m, t0, sigma_t0, noise_m),
-        "lubrication": lambda: fits.fit_plane_fall(t, z, radius_m, t0, sigma_t0,
-                                                   falls.plane_lubrication(), noise_m, u0_m_s),
-        "exact": lambda: fits.fit_plane_fall(t, z, radius_m, t0, sigma_t0,
-                                             falls.plane_brenner(), noise_m, u0_m_s),
+        "lubrication": lambda: fits.fit_plane_fall(
+            t, z, radius_m, t0, sigma_t0, falls.plane_lubrication(), noise_m, u0_m_s
+        ),
+        "exact": lambda: fits.fit_plane_fall(
+            t, z, radius_m, t0, sigma_t0, falls.plane_brenner(), noise_m, u0_m_s
+        ),
     }
     done, failed = _run(jobs, methods, ROUGHNESS_METHODS, table, int(t.size))
     return Outcome(done, failed, int(t.size), dropped)
 
 
-def separation(table: pd.DataFrame, t0: float, sigma_t0: float,
-               methods: Sequence[str] = SEPARATION_METHODS, xi1: float = XI1,
-               xi2: float = XI2, noise: float | None = None, lam: float | None = None,
-               gamma: float | None = None) -> Outcome:
+def separation(
+    table: pd.DataFrame,
+    t0: float,
+    sigma_t0: float,
+    methods: Sequence[str] = SEPARATION_METHODS,
+    xi1: float = XI1,
+    xi2: float = XI2,
+    noise: float | None = None,
+    lam: float | None = None,
+    gamma: float | None = None,
+) -> Outcome:
     """ξ0 of an inverted pair (eq. 3.2, corrected, and the whole-track fits) from a pair table.
 
     Parameters
@@ -137,14 +163,17 @@ def separation(table: pd.DataFrame, t0: float, sigma_t0: float,
 
     def exact() -> Estimate:
         if lam is None or gamma is None or not (np.isfinite(lam) and np.isfinite(gamma)):
-            raise ValueError(f"the exact law needs finite lam and gamma, got lam = {lam!r}, "
-                             f"gamma = {gamma!r} (experiment.toml, or --lam/--gamma)")
+            raise ValueError(
+                f"the exact law needs finite lam and gamma, got lam = {lam!r}, "
+                f"gamma = {gamma!r} (experiment.toml, or --lam/--gamma)"
+            )
         return fits.fit_pair_fall(t, xi, t0, sigma_t0, falls.pair_exact(lam, gamma), noise)
 
     jobs = {
         "paper": lambda: tracks.separation_from_track(t, xi, t0, sigma_t0, xi1, xi2, noise),
-        "leading": lambda: fits.fit_pair_fall(t, xi, t0, sigma_t0, falls.pair_leading_order(),
-                                              noise, xi_max=xi2),
+        "leading": lambda: fits.fit_pair_fall(
+            t, xi, t0, sigma_t0, falls.pair_leading_order(), noise, xi_max=xi2
+        ),
         "exact": exact,
     }
     done, failed = _run(jobs, methods, SEPARATION_METHODS, table, int(t.size))

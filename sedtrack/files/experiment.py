@@ -1,4 +1,4 @@
-"""``experiment.toml``: what a lab knows of one experiment, in SI units (architecture.md).
+"""``experiment.toml``: what a lab knows of one experiment, in SI units (docs/architecture.md).
 
 An *experiment folder* holds ``experiment.toml`` and one video per camera.  The file
 records only what a lab would (never a model parameter such as β0, μf, ξL or an offset):
@@ -39,7 +39,7 @@ KINDS = ("pair", "plane", "inverted-pair")
 MARKER_KINDS = ("stripe", "dot")
 
 #: The views an experiment records: unit vectors (column axis, row axis, towards the
-#: camera) in the world frame, z up (architecture.md, "Frames, signs and units").
+#: camera) in the world frame, z up (docs/architecture.md, "Frames, signs and units").
 CAMERA_BASES = {
     "side": ((1.0, 0.0, 0.0), (0.0, 0.0, -1.0), (0.0, -1.0, 0.0)),
     "top": ((1.0, 0.0, 0.0), (0.0, -1.0, 0.0), (0.0, 0.0, 1.0)),
@@ -49,8 +49,7 @@ CAMERA_BASES = {
 def _finite(name: str, value, unit: str) -> None:
     """Refuse ``value`` unless it is a finite number (TOML allows nan and inf)."""
     if isinstance(value, bool) or not (isinstance(value, int | float) and math.isfinite(value)):
-        raise ValueError(f"{name} = {value!r}: must be a finite number ({unit}), "
-                         "in (-inf, inf)")
+        raise ValueError(f"{name} = {value!r}: must be a finite number ({unit}), in (-inf, inf)")
 
 
 def _components(name: str, value, layout: str, unit: str, check) -> None:
@@ -65,8 +64,9 @@ def _components(name: str, value, layout: str, unit: str, check) -> None:
 def check_header(schema_version, kind) -> None:
     """The two top-level keys a scene file and an experiment.toml share."""
     if schema_version != SCHEMA_VERSION:
-        raise ValueError(f"schema_version = {schema_version!r}: this sedtrack reads "
-                         f"version {SCHEMA_VERSION}")
+        raise ValueError(
+            f"schema_version = {schema_version!r}: this sedtrack reads version {SCHEMA_VERSION}"
+        )
     if kind not in KINDS:
         raise ValueError(f"kind = {kind!r}: must be one of {KINDS}")
 
@@ -100,8 +100,9 @@ class ExperimentSphere:
         positive(f"spheres[{self.id}].density_kg_m3", self.density_kg_m3, "kg/m³")
         bad = [m for m in self.markers if m not in MARKER_KINDS]
         if bad:
-            raise ValueError(f"spheres[{self.id}].markers = {self.markers!r}: kinds must be "
-                             f"in {MARKER_KINDS}")
+            raise ValueError(
+                f"spheres[{self.id}].markers = {self.markers!r}: kinds must be in {MARKER_KINDS}"
+            )
 
 
 @dataclass(frozen=True)
@@ -135,18 +136,21 @@ class ExperimentCamera:
     def __post_init__(self):
         where = f"cameras.{self.name}"
         if self.name not in CAMERA_BASES:
-            raise ValueError(f"camera name = {self.name!r}: must be one of "
-                             f"{sorted(CAMERA_BASES)}")
-        if len(self.resolution) != 2 or not all(isinstance(n, int) and n > 0
-                                                for n in self.resolution):
-            raise ValueError(f"{where}.resolution = {self.resolution!r}: must be "
-                             "[width, height] in pixels")
+            raise ValueError(f"camera name = {self.name!r}: must be one of {sorted(CAMERA_BASES)}")
+        if len(self.resolution) != 2 or not all(
+            isinstance(n, int) and n > 0 for n in self.resolution
+        ):
+            raise ValueError(
+                f"{where}.resolution = {self.resolution!r}: must be [width, height] in pixels"
+            )
         positive(f"{where}.frame_rate_hz", self.frame_rate_hz, "Hz")
-        _components(f"{where}.scale_px_per_m", self.scale_px_per_m, "[column, row]", "px/m",
-                    positive)
+        _components(
+            f"{where}.scale_px_per_m", self.scale_px_per_m, "[column, row]", "px/m", positive
+        )
         if self.field_order not in (None, "top", "bottom"):
-            raise ValueError(f"{where}.field_order = {self.field_order!r}: must be 'top', "
-                             "'bottom' or absent")
+            raise ValueError(
+                f"{where}.field_order = {self.field_order!r}: must be 'top', 'bottom' or absent"
+            )
         if self.pinhole_distance_m is not None:
             positive(f"{where}.pinhole_distance_m", self.pinhole_distance_m, "m")
         _components(f"{where}.centre_m", self.centre_m, "[x, y, z]", "m", _finite)
@@ -175,16 +179,20 @@ class Experiment:
     def __post_init__(self):
         check_header(self.schema_version, self.kind)
         if (self.inversion_s is None) != (self.kind == "pair"):
-            raise ValueError(f"inversion_s: {'not allowed' if self.kind == 'pair' else 'required'}"
-                             f" for kind {self.kind!r}")
+            raise ValueError(
+                f"inversion_s: {'not allowed' if self.kind == 'pair' else 'required'}"
+                f" for kind {self.kind!r}"
+            )
         if self.inversion_s is not None:
             _finite("inversion_s", self.inversion_s, "s")
         ids = [sp.id for sp in self.spheres]
         if len(set(ids)) != len(ids):
             raise ValueError(f"spheres.id = {ids!r}: each id (1 heavy, 2 light) at most once")
         if self.kind in ("pair", "inverted-pair") and len(ids) != 2:
-            raise ValueError(f"spheres: {len(ids)} sphere(s) for kind {self.kind!r}: must be "
-                             "exactly 2 (ids 1 and 2)")
+            raise ValueError(
+                f"spheres: {len(ids)} sphere(s) for kind {self.kind!r}: must be "
+                "exactly 2 (ids 1 and 2)"
+            )
 
     def camera(self, name: str) -> ExperimentCamera:
         """The camera called ``name``."""
@@ -204,9 +212,14 @@ class Experiment:
     def pair_scales(self) -> PairScales:
         """λ, γ, u1⁰ and the unit conversions of the pair (kinds pair, inverted-pair)."""
         heavy, light = self.sphere(1), self.sphere(2)
-        return PairScales(heavy.radius_m, light.radius_m, heavy.density_kg_m3,
-                          light.density_kg_m3, self.fluid.density_kg_m3,
-                          self.fluid.viscosity_Pa_s)
+        return PairScales(
+            heavy.radius_m,
+            light.radius_m,
+            heavy.density_kg_m3,
+            light.density_kg_m3,
+            self.fluid.density_kg_m3,
+            self.fluid.viscosity_Pa_s,
+        )
 
 
 def _drop_none(value):
@@ -221,8 +234,10 @@ def experiment_toml(exp: Experiment) -> str:
     """The text of ``experiment.toml`` (absent values are left out)."""
     data = _drop_none(asdict(exp))
     data["cameras"] = {c.pop("name"): c for c in data["cameras"]}
-    return ("# sedtrack experiment folder: what the lab recorded (SI units, seconds).\n"
-            + tomli_w.dumps(data))
+    return (
+        "# sedtrack experiment folder: what the lab recorded (SI units, seconds).\n"
+        + tomli_w.dumps(data)
+    )
 
 
 def write_experiment(folder: str | Path, exp: Experiment) -> Path:
@@ -239,13 +254,20 @@ def read_experiment(folder: str | Path) -> Experiment:
     def cameras(table, where):
         if not isinstance(table, dict):
             raise ValueError(f"{where}: must be a table of cameras")
-        return tuple(build(ExperimentCamera, v, f"{where}.{k}", extra={"name": k})
-                     for k, v in table.items())
+        return tuple(
+            build(ExperimentCamera, v, f"{where}.{k}", extra={"name": k}) for k, v in table.items()
+        )
 
-    return build(Experiment, data, str(path), nested={
-        "fluid": lambda v, w: build(ExperimentFluid, v, w),
-        "spheres": list_of(lambda v, w: build(ExperimentSphere, v, w)),
-        "cameras": cameras})
+    return build(
+        Experiment,
+        data,
+        str(path),
+        nested={
+            "fluid": lambda v, w: build(ExperimentFluid, v, w),
+            "spheres": list_of(lambda v, w: build(ExperimentSphere, v, w)),
+            "cameras": cameras,
+        },
+    )
 
 
 @dataclass(frozen=True)
@@ -280,8 +302,15 @@ def known_values(folder: Path | None) -> Known:
     if light is not None:
         scales = exp.pair_scales()
         lam, gamma = scales.lam, scales.gamma
-    return Known(exp.kind, heavy.radius_m, light.radius_m if light else None,
-                 exp.inversion_s, frame, lam, gamma)
+    return Known(
+        exp.kind,
+        heavy.radius_m,
+        light.radius_m if light else None,
+        exp.inversion_s,
+        frame,
+        lam,
+        gamma,
+    )
 
 
 def pick(name: str, given, known, option: str) -> float:

@@ -1,6 +1,6 @@
 """Safe file output: atomic writes and the stamps that mark a finished step.
 
-architecture.md, "Folders": writes are atomic (a temporary file in the same folder,
+docs/architecture.md, "Folders": writes are atomic (a temporary file in the same folder,
 then an ``os.replace``), inputs are never overwritten, and a *stamp* holding the hash
 of a step's inputs, settings and the sedtrack version marks the step as finished, so
 a rerun skips what is current and redoes what is not.  Results go to an experiment
@@ -50,7 +50,8 @@ def atomic_path(path: str | os.PathLike, suffix: str | None = None):
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(
-        prefix=f".{path.name}.", suffix=suffix if suffix is not None else path.suffix,
+        prefix=f".{path.name}.",
+        suffix=suffix if suffix is not None else path.suffix,
         dir=path.parent,
     )
     os.close(fd)

@@ -1,4 +1,4 @@
-"""The tables that pass between the steps of sedtrack (architecture.md, "Tables").
+"""The tables that pass between the steps of sedtrack (docs/architecture.md, "Tables").
 
 Each table is a :class:`Table`: its columns in order, with unit, dtype and meaning.
 Every step that writes a table checks it with :meth:`Table.validate`, so a column
@@ -116,11 +116,9 @@ def load_pair(path: str | Path) -> pd.DataFrame:
     try:
         df = pd.read_csv(path)
     except FileNotFoundError:
-        raise ValueError(f"{path}: no pair table (run the tracking step, or give --pair)") \
-            from None
+        raise ValueError(f"{path}: no pair table (run the tracking step, or give --pair)") from None
     except OSError as err:  # a folder, no permission
-        raise ValueError(f"{path}: cannot read the pair table ({err.strerror or err})") \
-            from None
+        raise ValueError(f"{path}: cannot read the pair table ({err.strerror or err})") from None
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as err:
         raise ValueError(f"{path}: not a pair table CSV ({err})") from None
     try:

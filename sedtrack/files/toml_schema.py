@@ -36,17 +36,20 @@ def positive(name: str, value, unit: str = "") -> float:
 ENDS = ("[]", "()", "(]", "[)")
 
 
-def in_range(name: str, value, lo: float, hi: float, unit: str = "", ends: str = "[]"
-             ) -> None:
+def in_range(name: str, value, lo: float, hi: float, unit: str = "", ends: str = "[]") -> None:
     """Refuse ``value`` unless it is a number between ``lo`` and ``hi``; ``ends`` says
     which ends are allowed, as interval brackets (``"[]"``: both, ``"()"``: neither, …)."""
     if ends not in ENDS:
         raise ValueError(f"ends = {ends!r}: must be one of {ENDS}")
-    ok = _is_number(value) and (lo <= value if ends[0] == "[" else lo < value) and (
-        value <= hi if ends[1] == "]" else value < hi)
+    ok = (
+        _is_number(value)
+        and (lo <= value if ends[0] == "[" else lo < value)
+        and (value <= hi if ends[1] == "]" else value < hi)
+    )
     if not ok:
-        raise ValueError(f"{name} = {value!r}: must be in {ends[0]}{lo:g}, {hi:g}{ends[1]} "
-                         f"{unit}".rstrip())
+        raise ValueError(
+            f"{name} = {value!r}: must be in {ends[0]}{lo:g}, {hi:g}{ends[1]} {unit}".rstrip()
+        )
 
 
 def integer(name: str, value, lo: int, hi: int | None = None) -> None:
@@ -108,8 +111,11 @@ def build(cls, table, where: str, nested: dict | None = None, extra: dict | None
     unknown = sorted(set(table) - set(hints))
     if unknown:
         raise ValueError(f"{where}: unknown key(s) {unknown}; valid keys: {sorted(hints)}")
-    missing = [n for n, f in hints.items()
-               if n not in table and f.default is MISSING and f.default_factory is MISSING]
+    missing = [
+        n
+        for n, f in hints.items()
+        if n not in table and f.default is MISSING and f.default_factory is MISSING
+    ]
     if missing:
         raise ValueError(f"{where}: missing key(s) {missing}")
     kw = dict(extra)
@@ -127,8 +133,10 @@ def build(cls, table, where: str, nested: dict | None = None, extra: dict | None
 
 def list_of(parse):
     """A parser of an array of tables, each parsed by ``parse(value, where)``."""
+
     def run(value, where):
         if not isinstance(value, list):
             raise ValueError(f"{where}: must be an array of tables, got {value!r}")
         return tuple(parse(v, f"{where}[{i}]") for i, v in enumerate(value))
+
     return run

@@ -19,15 +19,25 @@ from sedtrack.files.toml_schema import positive
 G_STANDARD = 9.80665
 
 
-def stokes_velocity(radius_m: float, density_kg_m3: float, fluid_density_kg_m3: float,
-                    viscosity_pa_s: float, gravity_m_s2: float = G_STANDARD) -> float:
+def stokes_velocity(
+    radius_m: float,
+    density_kg_m3: float,
+    fluid_density_kg_m3: float,
+    viscosity_pa_s: float,
+    gravity_m_s2: float = G_STANDARD,
+) -> float:
     """Settling speed (m/s) of an isolated sphere, u⁰ = 2(ρs − ρ)g a²/(9μ).
 
     From the balance of Stokes drag and buoyant weight, 6πμa u⁰ = (4/3)πa³(ρs − ρ)g
     (eq. 2.6 for sphere 1, 2.7 for sphere 2); sphere 1's is the model's velocity scale u1⁰.
     """
-    return (2.0 * (density_kg_m3 - fluid_density_kg_m3) * gravity_m_s2 * radius_m**2
-            / (9.0 * viscosity_pa_s))
+    return (
+        2.0
+        * (density_kg_m3 - fluid_density_kg_m3)
+        * gravity_m_s2
+        * radius_m**2
+        / (9.0 * viscosity_pa_s)
+    )
 
 
 @dataclass(frozen=True)
@@ -46,19 +56,29 @@ class PairScales:
     gravity_m_s2: float = G_STANDARD
 
     def __post_init__(self) -> None:
-        for name, unit in (("radius1_m", "m"), ("radius2_m", "m"), ("density1_kg_m3", "kg/m³"),
-                           ("density2_kg_m3", "kg/m³"), ("fluid_density_kg_m3", "kg/m³"),
-                           ("viscosity_pa_s", "Pa s"), ("gravity_m_s2", "m/s²")):
+        for name, unit in (
+            ("radius1_m", "m"),
+            ("radius2_m", "m"),
+            ("density1_kg_m3", "kg/m³"),
+            ("density2_kg_m3", "kg/m³"),
+            ("fluid_density_kg_m3", "kg/m³"),
+            ("viscosity_pa_s", "Pa s"),
+            ("gravity_m_s2", "m/s²"),
+        ):
             object.__setattr__(self, name, positive(name, getattr(self, name), unit))
         if self.density1_kg_m3 <= self.fluid_density_kg_m3:
-            raise ValueError(f"density1_kg_m3 = {self.density1_kg_m3!r} must exceed "
-                             f"fluid_density_kg_m3 = {self.fluid_density_kg_m3!r} "
-                             "(sphere 1 must settle)")
+            raise ValueError(
+                f"density1_kg_m3 = {self.density1_kg_m3!r} must exceed "
+                f"fluid_density_kg_m3 = {self.fluid_density_kg_m3!r} "
+                "(sphere 1 must settle)"
+            )
         if self.lam**2 * self.gamma >= 1.0:
-            raise ValueError(f"density2_kg_m3 = {self.density2_kg_m3!r} with radius2_m = "
-                             f"{self.radius2_m!r} gives λ²γ = {self.lam**2 * self.gamma:.6g}"
-                             " ≥ 1 (λ = a2/a1, γ = (ρ2 − ρ)/(ρ1 − ρ)); allowed range < 1 "
-                             "(sphere 1 must settle faster: swap the spheres)")
+            raise ValueError(
+                f"density2_kg_m3 = {self.density2_kg_m3!r} with radius2_m = "
+                f"{self.radius2_m!r} gives λ²γ = {self.lam**2 * self.gamma:.6g}"
+                " ≥ 1 (λ = a2/a1, γ = (ρ2 − ρ)/(ρ1 − ρ)); allowed range < 1 "
+                "(sphere 1 must settle faster: swap the spheres)"
+            )
 
     @property
     def lam(self) -> float:
@@ -74,8 +94,13 @@ class PairScales:
     @property
     def u10_m_s(self) -> float:
         """Stokes velocity of sphere 1, u1⁰ = 2(ρ1 − ρ)g a1²/(9μ) (eq. 2.6)."""
-        return stokes_velocity(self.radius1_m, self.density1_kg_m3, self.fluid_density_kg_m3,
-                               self.viscosity_pa_s, self.gravity_m_s2)
+        return stokes_velocity(
+            self.radius1_m,
+            self.density1_kg_m3,
+            self.fluid_density_kg_m3,
+            self.viscosity_pa_s,
+            self.gravity_m_s2,
+        )
 
     @property
     def time_scale_s(self) -> float:
@@ -111,15 +136,21 @@ class PairScales:
         """A velocity in units of u1⁰ in m/s."""
         return velocity_over_u10 * self.u10_m_s
 
-    def contact_inputs(self, delta_L_m: float | None = None,
-                       delta_S_m: float | None = None) -> dict[str, float | None]:
+    def contact_inputs(
+        self, delta_L_m: float | None = None, delta_S_m: float | None = None
+    ) -> dict[str, float | None]:
         """``lam, gamma, xi_L, xi_S`` for ``model.contact.ContactParams`` from bump heights
         in metres (``None``: that roughness scale is absent)."""
-        return {"lam": self.lam, "gamma": self.gamma,
-                "xi_L": None if delta_L_m is None else self.to_xi(
-                    positive("delta_L_m", delta_L_m, "m")),
-                "xi_S": None if delta_S_m is None else self.to_xi(
-                    positive("delta_S_m", delta_S_m, "m"))}
+        return {
+            "lam": self.lam,
+            "gamma": self.gamma,
+            "xi_L": None
+            if delta_L_m is None
+            else self.to_xi(positive("delta_L_m", delta_L_m, "m")),
+            "xi_S": None
+            if delta_S_m is None
+            else self.to_xi(positive("delta_S_m", delta_S_m, "m")),
+        }
 
     def path_in_si(self, path: pd.DataFrame) -> pd.DataFrame:
         """A copy of a model path with SI columns added: ``t_s`` from ``T``, ``gap_m`` from

@@ -61,24 +61,29 @@ def first_contact(pair: pd.DataFrame, contact_xi: float) -> tuple[float, pd.Data
     good = pair[ok].sort_values("t", kind="stable")
     if good.empty:
         flags = describe(int(np.bitwise_or.reduce(pair["quality"].to_numpy(), initial=0)))
-        raise ValueError(f"none of the {len(pair)} rows has usable θ, ξ, φ1 and φ2 (flags "
-                         f"seen: {flags or 'none'})")
+        raise ValueError(
+            f"none of the {len(pair)} rows has usable θ, ξ, φ1 and φ2 (flags "
+            f"seen: {flags or 'none'})"
+        )
     touching = (good["xi"] <= contact_xi).to_numpy()
     if not touching.any():
-        raise ValueError(f"no usable row with xi <= contact_xi = {contact_xi:g} (smallest "
-                         f"usable xi: {good['xi'].min():.4g}): the track shows no contact")
+        raise ValueError(
+            f"no usable row with xi <= contact_xi = {contact_xi:g} (smallest "
+            f"usable xi: {good['xi'].min():.4g}): the track shows no contact"
+        )
     start = int(np.argmax(touching))
     theta0 = float(good["theta"].iloc[start])
     after = good.iloc[start:]
     past = (after["theta"] >= math.pi / 2).to_numpy()
     if past.any():
-        after = after.iloc[:int(np.argmax(past))]
+        after = after.iloc[: int(np.argmax(past))]
     rows = after[after["theta"] >= theta0].sort_values("theta", kind="stable")
     return theta0, rows.drop_duplicates("theta")
 
 
-def rotation_fit(pair: pd.DataFrame, contact: ContactSettings, rot: RotationSettings,
-                 lam: float, gamma: float) -> tuple[FitResult, float, pd.DataFrame]:
+def rotation_fit(
+    pair: pd.DataFrame, contact: ContactSettings, rot: RotationSettings, lam: float, gamma: float
+) -> tuple[FitResult, float, pd.DataFrame]:
     """Fit (b) on a pair table: the result, the measured θ0 (rad) and the rows fitted.
 
     Calls :func:`sedtrack.fits.rotations.fit_rotations` with θ0 fixed at the measured
@@ -88,13 +93,23 @@ def rotation_fit(pair: pd.DataFrame, contact: ContactSettings, rot: RotationSett
     from sedtrack.fits.rotations import fit_rotations
 
     theta0, rows = first_contact(pair, rot.contact_xi)
-    res = fit_rotations(rows["theta"].to_numpy(), rows["phi1"].to_numpy(),
-                        rows["phi2"].to_numpy(), math.radians(rot.sigma_deg),
-                        contact.fixed(gamma, lam), theta0=theta0, mu_f=rot.mu_f_start,
-                        xi_L=rot.xi_L_start, beta0_starts=rot.beta0_starts,
-                        profiled=rot.profile, errors=rot.errors)
-    note = (f"theta0 = {math.degrees(theta0):.4g}° measured (fixed): the θ of the first usable "
-            f"row with xi <= {rot.contact_xi:g}; {len(rows)} rows from there to 90° fitted")
+    res = fit_rotations(
+        rows["theta"].to_numpy(),
+        rows["phi1"].to_numpy(),
+        rows["phi2"].to_numpy(),
+        math.radians(rot.sigma_deg),
+        contact.fixed(gamma, lam),
+        theta0=theta0,
+        mu_f=rot.mu_f_start,
+        xi_L=rot.xi_L_start,
+        beta0_starts=rot.beta0_starts,
+        profiled=rot.profile,
+        errors=rot.errors,
+    )
+    note = (
+        f"theta0 = {math.degrees(theta0):.4g}° measured (fixed): the θ of the first usable "
+        f"row with xi <= {rot.contact_xi:g}; {len(rows)} rows from there to 90° fitted"
+    )
     return replace(res, notes=res.notes + (note,)), theta0, rows
 
 
@@ -123,10 +138,13 @@ def theta_at_inversion(table: pd.DataFrame, t0: float) -> float:
     ok = usable(table, "theta") & np.isfinite(th) & (table["t"].to_numpy() <= t0)
     before = table[ok].sort_values("t", kind="stable")
     if before.empty:
-        raise ValueError(f"no usable row at or before the inversion instant t0 = {t0:g} s: "
-                         "the track does not show the pair before the inversion")
-    folded = np.abs(np.remainder(before["theta"].to_numpy()[-INVERSION_ROWS:] + math.pi,
-                                 2 * math.pi) - math.pi)  # |θ| in [0, π]
+        raise ValueError(
+            f"no usable row at or before the inversion instant t0 = {t0:g} s: "
+            "the track does not show the pair before the inversion"
+        )
+    folded = np.abs(
+        np.remainder(before["theta"].to_numpy()[-INVERSION_ROWS:] + math.pi, 2 * math.pi) - math.pi
+    )  # |θ| in [0, π]
     return float(np.median(np.minimum(folded, math.pi - folded)))
 
 
@@ -151,13 +169,22 @@ def inversion_points(members: Sequence, estimator: str) -> tuple[pd.DataFrame, l
         elif not isinstance(theta, float | int):
             why = f"no θ at inversion ({s.get(THETA_INVERSION_STATUS, 'not measured')})"
         elif not 0 < theta <= 90:
-            why = (f"θ at inversion {theta:.4g}°: the pair was not rolled before the "
-                   "inversion (straight above or below)")
+            why = (
+                f"θ at inversion {theta:.4g}°: the pair was not rolled before the "
+                "inversion (straight above or below)"
+            )
         elif not (isinstance(xi, float | int) and math.isfinite(xi) and xi > 0):
             why = f"no ξ0 from the {estimator!r} estimator"
         else:
-            rows.append({"name": m.name, "theta_deg": float(theta), "xi": float(xi),
-                         "lam": s.get("lambda"), "gamma": s.get("gamma")})
+            rows.append(
+                {
+                    "name": m.name,
+                    "theta_deg": float(theta),
+                    "xi": float(xi),
+                    "lam": s.get("lambda"),
+                    "gamma": s.get("gamma"),
+                }
+            )
             continue
         left_out.append(f"{m.name}: {why}")
     cols = ["name", "theta_deg", "xi", "lam", "gamma"]
@@ -167,12 +194,15 @@ def inversion_points(members: Sequence, estimator: str) -> tuple[pd.DataFrame, l
 def _one_pair(points: pd.DataFrame) -> tuple[float, float]:
     """The λ, γ every member shares; ValueError when they differ or are unknown."""
     if points[["lam", "gamma"]].isna().to_numpy().any():
-        raise ValueError("λ or γ unknown for some runs (experiment.toml needs both spheres' "
-                         "radii and densities)")
+        raise ValueError(
+            "λ or γ unknown for some runs (experiment.toml needs both spheres' radii and densities)"
+        )
     lam, gamma = points["lam"].to_numpy(float), points["gamma"].to_numpy(float)
     if np.ptp(lam) > 1e-9 * lam.max() or np.ptp(gamma) > 1e-9 * np.abs(gamma).max():
-        raise ValueError(f"the runs have different spheres (λ {lam.min():g}…{lam.max():g}, "
-                         f"γ {gamma.min():g}…{gamma.max():g}): fit (c) fits one pair")
+        raise ValueError(
+            f"the runs have different spheres (λ {lam.min():g}…{lam.max():g}, "
+            f"γ {gamma.min():g}…{gamma.max():g}): fit (c) fits one pair"
+        )
     return float(lam[0]), float(gamma[0])
 
 
@@ -188,8 +218,9 @@ class SeparationOutcome:
     values: Mapping[str, float] | None = None
 
 
-def separation_fit(points: pd.DataFrame, contact: ContactSettings,
-                   sep: SeparationSettings) -> SeparationOutcome:
+def separation_fit(
+    points: pd.DataFrame, contact: ContactSettings, sep: SeparationSettings
+) -> SeparationOutcome:
     """Fit (c) on the inverted-pair points of :func:`inversion_points`.
 
     The points are binned by θ (:func:`sedtrack.fits.theta_bins.points_by_theta`, edges
@@ -199,47 +230,66 @@ def separation_fit(points: pd.DataFrame, contact: ContactSettings,
     bins (≥ 2 runs and a spread each) for the free parameters is a reason, naming how
     many runs and bins it has and needs, not a fit.
     """
-    from sedtrack.model.encounter.ensemble import theta0_nodes
     from sedtrack.fits.separations import SeparationModel, fit_separations, measured_bins
+    from sedtrack.model.encounter.ensemble import theta0_nodes
 
     need = len(sep.free) + 1
     first = math.degrees(float(theta0_nodes(sep.n_theta0)[0]))
     early = points["theta_deg"] < first
-    warnings = [f"{r.name}: θ at inversion {r.theta_deg:.4g}° lies below the ensemble's first "
-                f"contact angle {first:.3g}° (n_theta0 = {sep.n_theta0}): left out"
-                for r in points[early].itertuples()]
+    warnings = [
+        f"{r.name}: θ at inversion {r.theta_deg:.4g}° lies below the ensemble's first "
+        f"contact angle {first:.3g}° (n_theta0 = {sep.n_theta0}): left out"
+        for r in points[early].itertuples()
+    ]
     points = points[~early].reset_index(drop=True)
     if points.empty:
-        return SeparationOutcome(points, None, "no inverted-pair run with a θ at inversion "
-                                 f"in ({first:.3g}°, 90°] and a ξ0: it needs runs in at least "
-                                 f"{need} θ bins, two or more per bin", tuple(warnings))
+        return SeparationOutcome(
+            points,
+            None,
+            "no inverted-pair run with a θ at inversion "
+            f"in ({first:.3g}°, 90°] and a ξ0: it needs runs in at least "
+            f"{need} θ bins, two or more per bin",
+            tuple(warnings),
+        )
     try:
         lam, gamma = _one_pair(points)
     except ValueError as err:
         return SeparationOutcome(points, None, str(err), tuple(warnings))
     outside = theta_bins.outside_edges(points["theta_deg"], sep.edges_deg)
     if outside.any():
-        warnings.append(f"{int(outside.sum())} run(s) with θ at inversion outside the bin "
-                        f"edges {sep.edges_deg[0]:g}°…{sep.edges_deg[-1]:g}°, left out: "
-                        f"{', '.join(points['name'][outside])}")
+        warnings.append(
+            f"{int(outside.sum())} run(s) with θ at inversion outside the bin "
+            f"edges {sep.edges_deg[0]:g}°…{sep.edges_deg[-1]:g}°, left out: "
+            f"{', '.join(points['name'][outside])}"
+        )
     binned = theta_bins.points_by_theta(points, sep.edges_deg)
     below = binned["theta_mid"] < first
     if below.any():
-        warnings.append(f"{int(below.sum())} θ bins below {first:.3g}°, the ensemble's first "
-                        f"contact angle (n_theta0 = {sep.n_theta0}), left out")
+        warnings.append(
+            f"{int(below.sum())} θ bins below {first:.3g}°, the ensemble's first "
+            f"contact angle (n_theta0 = {sep.n_theta0}), left out"
+        )
     kept = binned[~below].reset_index(drop=True)
     usable_bins = len(measured_bins(kept)[0]) if len(kept) else 0
     if usable_bins < need:
-        return SeparationOutcome(points, binned, (
-            f"{len(points)} inverted-pair runs give {usable_bins} usable θ bin(s) (≥ 2 runs "
-            f"and a spread each; {len(binned)} reached); {len(sep.free)} free "
-            f"parameters ({', '.join(sep.free)}) need at least {need}"), tuple(warnings))
-    model = SeparationModel(gamma=gamma, lam=lam, closure=contact.closure,
-                            n_theta0=sep.n_theta0, n_beta0=sep.n_beta0)
+        return SeparationOutcome(
+            points,
+            binned,
+            (
+                f"{len(points)} inverted-pair runs give {usable_bins} usable θ bin(s) (≥ 2 runs "
+                f"and a spread each; {len(binned)} reached); {len(sep.free)} free "
+                f"parameters ({', '.join(sep.free)}) need at least {need}"
+            ),
+            tuple(warnings),
+        )
+    model = SeparationModel(
+        gamma=gamma, lam=lam, closure=contact.closure, n_theta0=sep.n_theta0, n_beta0=sep.n_beta0
+    )
     values = {"xi_L": sep.xi_L, "xi_S": contact.xi_S, "mu_f": sep.mu_f, "phi_L": contact.phi_L}
     try:
-        res = fit_separations(kept, model, values, free=sep.free,
-                              settings=FitSettings(scale_covar=False))
+        res = fit_separations(
+            kept, model, values, free=sep.free, settings=FitSettings(scale_covar=False)
+        )
     except (ValueError, ArithmeticError, RuntimeError) as err:  # the bins or the model
         return SeparationOutcome(points, binned, str(err), tuple(warnings))
     fitted = {k: res[k].value for k in values}

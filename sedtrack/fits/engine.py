@@ -163,8 +163,10 @@ class FitResult:
 
     def with_estimate(self, estimate: Estimate) -> FitResult:
         """This result with one parameter's estimate replaced (e.g. by its profile)."""
-        return _replace(self, estimates=tuple(
-            estimate if e.name == estimate.name else e for e in self.estimates))
+        return _replace(
+            self,
+            estimates=tuple(estimate if e.name == estimate.name else e for e in self.estimates),
+        )
 
 
 def _replace(result: FitResult, **changes) -> FitResult:
@@ -183,8 +185,14 @@ def fit(
     intervals follow the module docstring.
     """
     settings = settings or FitSettings()
-    raw = lmfit.minimize(residual, params, args=tuple(args), method="leastsq",
-                         scale_covar=settings.scale_covar, max_nfev=settings.max_nfev)
+    raw = lmfit.minimize(
+        residual,
+        params,
+        args=tuple(args),
+        method="leastsq",
+        scale_covar=settings.scale_covar,
+        max_nfev=settings.max_nfev,
+    )
     notes = []
     stopped = settings.max_nfev is not None and raw.nfev >= settings.max_nfev
     converged = bool(raw.success) and not stopped
@@ -194,8 +202,9 @@ def fit(
         notes.append(f"did not converge: {raw.message}")
     at_bound = _at_bound(raw.params)
     converged = converged and not at_bound
-    notes += [f"did not converge: {name} ended at its {side} bound {b:.6g}"
-              for name, side, b in at_bound]
+    notes += [
+        f"did not converge: {name} ended at its {side} bound {b:.6g}" for name, side, b in at_bound
+    ]
     if not raw.errorbars:
         notes.append("the covariance could not be estimated: no covariance intervals")
     dof = raw.ndata - raw.nvarys
@@ -216,11 +225,19 @@ def fit(
     else:
         corr = np.full((len(names), len(names)), np.nan)
     return FitResult(
-        estimates=tuple(estimates), correlations=pd.DataFrame(corr, index=names, columns=names),
-        converged=converged, message=str(raw.message), chisqr=float(raw.chisqr),
-        redchi=float(raw.redchi), ndata=int(raw.ndata), nvarys=int(raw.nvarys),
-        nfev=int(raw.nfev), settings=settings, warnings=tuple(notes),
-        at_bound=tuple(name for name, _, _ in at_bound), raw=raw,
+        estimates=tuple(estimates),
+        correlations=pd.DataFrame(corr, index=names, columns=names),
+        converged=converged,
+        message=str(raw.message),
+        chisqr=float(raw.chisqr),
+        redchi=float(raw.redchi),
+        ndata=int(raw.ndata),
+        nvarys=int(raw.nvarys),
+        nfev=int(raw.nfev),
+        settings=settings,
+        warnings=tuple(notes),
+        at_bound=tuple(name for name, _, _ in at_bound),
+        raw=raw,
     )
 
 
@@ -289,12 +306,15 @@ def multistart(
         for k, v in more.items():
             p[k].set(value=v)
         fits.append(fit(residual, p, args, settings))
-    values = [
-        wrap(f[name].value, period, origin) if period else f[name].value for f in fits
-    ]
-    table = pd.DataFrame({"start": list(starts), "value": values,
-                          "chisqr": [f.chisqr for f in fits],
-                          "converged": [f.converged for f in fits]})
+    values = [wrap(f[name].value, period, origin) if period else f[name].value for f in fits]
+    table = pd.DataFrame(
+        {
+            "start": list(starts),
+            "value": values,
+            "chisqr": [f.chisqr for f in fits],
+            "converged": [f.converged for f in fits],
+        }
+    )
     pool = [i for i, f in enumerate(fits) if f.converged] or list(range(len(fits)))
     best_i = min(pool, key=lambda i: fits[i].chisqr)
     best = fits[best_i]
@@ -304,8 +324,15 @@ def multistart(
     est = best[name]
     if period:
         shift = values[best_i] - est.value
-        est = Estimate(est.name, est.value + shift, est.stderr, est.lower + shift,
-                       est.upper + shift, est.fixed, est.method)
+        est = Estimate(
+            est.name,
+            est.value + shift,
+            est.stderr,
+            est.lower + shift,
+            est.upper + shift,
+            est.fixed,
+            est.method,
+        )
     threshold = _threshold(best)
     half = est.upper - est.lower
     for i in pool:
@@ -388,8 +415,14 @@ def profile(
     def refit(v: float, start: lmfit.Parameters) -> tuple[float, lmfit.Parameters, bool]:
         p = start.copy()
         p[name].set(value=v, vary=False)
-        r = lmfit.minimize(residual, p, args=tuple(args), method="leastsq",
-                           scale_covar=settings.scale_covar, max_nfev=settings.max_nfev)
+        r = lmfit.minimize(
+            residual,
+            p,
+            args=tuple(args),
+            method="leastsq",
+            scale_covar=settings.scale_covar,
+            max_nfev=settings.max_nfev,
+        )
         return float(r.chisqr), r.params, bool(r.success)
 
     rows: dict[float, tuple[float, bool]] = {}
@@ -402,11 +435,14 @@ def profile(
             if stop_beyond and (chi - best.chisqr) / scale > threshold:
                 break
     grid = sorted(rows)
-    curve = pd.DataFrame({
-        "value": grid, "chisqr": [rows[v][0] for v in grid],
-        "delta": [(rows[v][0] - best.chisqr) / scale for v in grid],
-        "converged": [rows[v][1] for v in grid],
-    })
+    curve = pd.DataFrame(
+        {
+            "value": grid,
+            "chisqr": [rows[v][0] for v in grid],
+            "delta": [(rows[v][0] - best.chisqr) / scale for v in grid],
+            "converged": [rows[v][1] for v in grid],
+        }
+    )
     notes = []
     if not curve["converged"].all():
         notes.append(f"{name}: {int((~curve['converged']).sum())} profile refits did not converge")
@@ -416,16 +452,21 @@ def profile(
     def crossing(inner: float, outer: float) -> float:
         def g(v):
             return (refit(v, starts[inner])[0] - best.chisqr) / scale - threshold
+
         tol = xtol if xtol is not None else 1e-12 * max(1.0, abs(v0))
         return float(optimize.brentq(g, inner, outer, xtol=tol))
 
     bounds = []
-    for side, label in ((curve[curve.value <= v0][::-1], "lower"), (curve[curve.value >= v0],
-                                                                     "upper")):
+    for side, label in (
+        (curve[curve.value <= v0][::-1], "lower"),
+        (curve[curve.value >= v0], "upper"),
+    ):
         out = side[side.delta > threshold]
         if out.empty:
-            notes.append(f"{name}: the profile stays below the threshold up to the {label} end "
-                         f"of the scan ({side.value.iloc[-1]:.6g}): the {label} bound is open")
+            notes.append(
+                f"{name}: the profile stays below the threshold up to the {label} end "
+                f"of the scan ({side.value.iloc[-1]:.6g}): the {label} bound is open"
+            )
             bounds.append(np.nan)
             continue
         k = side.index.get_loc(out.index[0])
@@ -506,19 +547,27 @@ class SerialCorrelation:
 
     def describe(self) -> str:
         """One line for a report: ρ and τ_int per segment."""
-        parts = [f"{s}: rho = {r:.3f}, tau_int = {t:.2f} (n = {n}, whitened lag-1 "
-                 f"{w:+.3f})" for s, n, r, t, w in zip(self.segments, self.n, self.rho,
-                                                       self.tau_int, self.whitened_rho,
-                                                       strict=True)]
-        return "errors AR(1) along each segment, fit prewhitened (Prais–Winsten): " + \
-            "; ".join(parts)
+        parts = [
+            f"{s}: rho = {r:.3f}, tau_int = {t:.2f} (n = {n}, whitened lag-1 {w:+.3f})"
+            for s, n, r, t, w in zip(
+                self.segments, self.n, self.rho, self.tau_int, self.whitened_rho, strict=True
+            )
+        ]
+        return "errors AR(1) along each segment, fit prewhitened (Prais–Winsten): " + "; ".join(
+            parts
+        )
 
     def record(self) -> dict:
         """Strict-JSON-able: the model and, per segment, n, ρ, τ_int and the whitened lag-1."""
-        return {"model": "AR(1) per segment, prewhitened (Prais-Winsten)", "segments": {
-            s: {"n": n, "rho": r, "tau_int": t, "whitened_lag1": w}
-            for s, n, r, t, w in zip(self.segments, self.n, self.rho, self.tau_int,
-                                     self.whitened_rho, strict=True)}}
+        return {
+            "model": "AR(1) per segment, prewhitened (Prais-Winsten)",
+            "segments": {
+                s: {"n": n, "rho": r, "tau_int": t, "whitened_lag1": w}
+                for s, n, r, t, w in zip(
+                    self.segments, self.n, self.rho, self.tau_int, self.whitened_rho, strict=True
+                )
+            },
+        }
 
 
 class Prewhitened:
@@ -534,8 +583,9 @@ class Prewhitened:
     def split(self, r: np.ndarray) -> list[np.ndarray]:
         """``r`` cut into the segments (ValueError when the sizes do not fill it)."""
         if r.size != sum(self.sizes):
-            raise ValueError(f"residual of {r.size} points; segments {self.sizes} "
-                             f"sum to {sum(self.sizes)}")
+            raise ValueError(
+                f"residual of {r.size} points; segments {self.sizes} sum to {sum(self.sizes)}"
+            )
         return np.split(r, self._cuts)
 
     def __call__(self, params, *args):
@@ -574,12 +624,19 @@ def ar1_refit(
     else:
         res = refit(whitened, best.raw.params)
     left = [ar1_coefficient(r) for r in whitened.split(whitened(res.raw.params, *args))]
-    serial = SerialCorrelation(names, sizes, tuple(rho),
-                               tuple(integrated_time(c) for c in rho), tuple(left))
-    notes = [f"{s}: estimated rho = {c:.3f} clipped to {k:+.2f} (RHO_MAX)"
-             for s, c, k in zip(names, raw_rho, rho, strict=True) if c != k]
-    notes += [f"{s}: the whitened residuals keep a lag-1 autocorrelation {w:+.3f} (more "
-              f"than {WHITE_Z:g}/sqrt({n})): the errors are not AR(1)-like, the intervals "
-              "may still be too narrow"
-              for s, n, w in zip(names, sizes, left, strict=True) if abs(w) > WHITE_Z / n**0.5]
+    serial = SerialCorrelation(
+        names, sizes, tuple(rho), tuple(integrated_time(c) for c in rho), tuple(left)
+    )
+    notes = [
+        f"{s}: estimated rho = {c:.3f} clipped to {k:+.2f} (RHO_MAX)"
+        for s, c, k in zip(names, raw_rho, rho, strict=True)
+        if c != k
+    ]
+    notes += [
+        f"{s}: the whitened residuals keep a lag-1 autocorrelation {w:+.3f} (more "
+        f"than {WHITE_Z:g}/sqrt({n})): the errors are not AR(1)-like, the intervals "
+        "may still be too narrow"
+        for s, n, w in zip(names, sizes, left, strict=True)
+        if abs(w) > WHITE_Z / n**0.5
+    ]
     return _replace(res, warnings=res.warnings + tuple(notes), serial=serial), whitened

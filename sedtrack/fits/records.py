@@ -60,11 +60,18 @@ def fit_record(res: FitResult | str | Skipped) -> dict:
     if not isinstance(res, FitResult):
         return out
     corr = res.correlations
-    out.update(estimates=estimates_table(res).to_dict("records"), notes=list(res.notes),
-               warnings=list(res.warnings), chisqr=res.chisqr, redchi=res.redchi,
-               ndata=res.ndata, level=res.settings.level,
-               correlations={str(i): {str(j): float(corr.loc[i, j]) for j in corr.columns}
-                             for i in corr.index})
+    out.update(
+        estimates=estimates_table(res).to_dict("records"),
+        notes=list(res.notes),
+        warnings=list(res.warnings),
+        chisqr=res.chisqr,
+        redchi=res.redchi,
+        ndata=res.ndata,
+        level=res.settings.level,
+        correlations={
+            str(i): {str(j): float(corr.loc[i, j]) for j in corr.columns} for i in corr.index
+        },
+    )
     if res.serial is not None:
         out["serial_correlation"] = res.serial.record()
     return out

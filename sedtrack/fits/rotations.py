@@ -79,14 +79,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import lmfit
 import numpy as np
 import pandas as pd
 
-from sedtrack.fits.settings import ROTATION_ERRORS, FixedContact
-from sedtrack.model.contact.simulate import simulate
 from sedtrack.fits.engine import (
     FitResult,
     FitSettings,
@@ -97,10 +95,13 @@ from sedtrack.fits.engine import (
     profile,
     wrap,
 )
+from sedtrack.fits.settings import ROTATION_ERRORS, FixedContact
+from sedtrack.model.contact.simulate import simulate
 
 
-def model_rotations(fixed: FixedContact, beta0: float, mu_f: float, xi_L: float,
-                    theta0: float, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def model_rotations(
+    fixed: FixedContact, beta0: float, mu_f: float, xi_L: float, theta0: float, theta: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """φ1(θ) and φ2(θ) of the model from contact at ``theta0``, at the angles ``theta``.
 
     ``beta0`` is wrapped into [−ΦL, 0) first (the bumps repeat every ΦL).
@@ -110,8 +111,10 @@ def model_rotations(fixed: FixedContact, beta0: float, mu_f: float, xi_L: float,
     th = path["theta"].to_numpy()
     if np.any(np.diff(th) < 0):
         raise ValueError("the model's θ decreases during the encounter: θ is no abscissa")
-    return (np.interp(theta, th, path["phi1"].to_numpy(), right=np.nan),
-            np.interp(theta, th, path["phi2"].to_numpy(), right=np.nan))
+    return (
+        np.interp(theta, th, path["phi1"].to_numpy(), right=np.nan),
+        np.interp(theta, th, path["phi2"].to_numpy(), right=np.nan),
+    )
 
 
 #: The parameters that need a new simulation (the offsets c1, c2 do not).
@@ -170,8 +173,14 @@ def scan_grid(phi_L: float, n: int) -> np.ndarray:
     return -phi_L + phi_L * (np.arange(m) + 0.5) / m
 
 
-def scan_starts(residual: RotationResidual, params: lmfit.Parameters, theta: np.ndarray,
-                phi1: np.ndarray, phi2: np.ndarray, n: int) -> pd.DataFrame:
+def scan_starts(
+    residual: RotationResidual,
+    params: lmfit.Parameters,
+    theta: np.ndarray,
+    phi1: np.ndarray,
+    phi2: np.ndarray,
+    n: int,
+) -> pd.DataFrame:
     """The ``n`` best points of a coarse (β0, ξL) grid, as starts of the local fits.
 
     Local fits from a few β0 starts alone end in the wrong minimum when ξL starts far
@@ -189,8 +198,10 @@ def scan_starts(residual: RotationResidual, params: lmfit.Parameters, theta: np.
     p = params.copy()
     betas = scan_grid(phi_L, n)
     lo, hi = p["xi_L"].min, p["xi_L"].max
-    xis = sorted({float(np.clip(f * residual.fixed.xi_S, lo, hi)) for f in SCAN_XI_L}
-                 | {float(p["xi_L"].value)})
+    xis = sorted(
+        {float(np.clip(f * residual.fixed.xi_S, lo, hi)) for f in SCAN_XI_L}
+        | {float(p["xi_L"].value)}
+    )
     rows = []
     for b in betas:
         for x in xis:
@@ -199,14 +210,16 @@ def scan_starts(residual: RotationResidual, params: lmfit.Parameters, theta: np.
             p["c1"].set(value=0.0)
             p["c2"].set(value=0.0)
             r = residual(p, theta, phi1, phi2, 1.0)  # model − measured, radians
-            r1, r2 = r[:theta.size], r[theta.size:]
+            r1, r2 = r[: theta.size], r[theta.size :]
             chi = float(np.sum((r1 - r1.mean()) ** 2) + np.sum((r2 - r2.mean()) ** 2))
             rows.append((b, x, math.inf if residual.last_failed else chi))
     grid = pd.DataFrame(rows, columns=["beta0", "xi_L", "chisqr"])
     grid = grid[np.isfinite(grid["chisqr"])].sort_values("chisqr")
     if grid.empty:
-        raise ValueError(f"the contact model failed at all {len(rows)} points of the start "
-                         f"scan, first: {residual.failures[0]}")
+        raise ValueError(
+            f"the contact model failed at all {len(rows)} points of the start "
+            f"scan, first: {residual.failures[0]}"
+        )
     step = phi_L / betas.size
     kept: list[int] = []
     for i, b in zip(grid.index, grid["beta0"], strict=True):
@@ -231,8 +244,9 @@ PROFILE_STEP_RANGE = (1e-3, 0.05)
 PROFILE_XTOL = 0.02
 
 
-def profile_interval(residual: Residual, best: FitResult, name: str, args,
-                     phi_L: float) -> FitResult:
+def profile_interval(
+    residual: Residual, best: FitResult, name: str, args, phi_L: float
+) -> FitResult:
     """``best`` with the interval of ``name`` from its profile likelihood (fitting.profile).
 
     The scan steps by the covariance standard error (:data:`PROFILE_STEPS`, the step
@@ -254,8 +268,7 @@ def profile_interval(residual: Residual, best: FitResult, name: str, args,
     if name != "beta0":  # stay inside the parameter's bounds
         p = best.raw.params[name]
         values = values[(values > p.min) & (values < p.max)]
-    prof = profile(residual, best, name, values, args, stop_beyond=True,
-                   xtol=PROFILE_XTOL * step)
+    prof = profile(residual, best, name, values, args, stop_beyond=True, xtol=PROFILE_XTOL * step)
     res = best.with_estimate(prof.estimate(best))
     return replace(res, warnings=res.warnings + prof.warnings)
 
@@ -263,8 +276,9 @@ def profile_interval(residual: Residual, best: FitResult, name: str, args,
 #: The error models of :func:`fit_rotations`.
 
 
-def ar1_rotations(residual: RotationResidual, white: FitResult,
-                  args: tuple) -> tuple[FitResult, Prewhitened]:
+def ar1_rotations(
+    residual: RotationResidual, white: FitResult, args: tuple
+) -> tuple[FitResult, Prewhitened]:
     """The independent-error fit ``white`` refitted with AR(1) errors along each sphere's
     angles (:func:`sedtrack.fits.engine.ar1_refit`, segments "phi1", "phi2" of the residual
     :class:`RotationResidual`); the result and its prewhitened residual (for
@@ -275,18 +289,34 @@ def ar1_rotations(residual: RotationResidual, white: FitResult,
     phi_L = residual.fixed.phi_L
 
     def refit(whitened, params):
-        return multistart(whitened, params, "beta0", [params["beta0"].value], args,
-                          white.settings, period=phi_L, origin=-phi_L)
+        return multistart(
+            whitened,
+            params,
+            "beta0",
+            [params["beta0"].value],
+            args,
+            white.settings,
+            period=phi_L,
+            origin=-phi_L,
+        )
 
     res, whitened = ar1_refit(residual, white, {"phi1": n, "phi2": n}, args, refit)
     return replace(res, starts=white.starts), whitened
 
 
 def fit_rotations(
-    theta: Sequence[float], phi1: Sequence[float], phi2: Sequence[float], sigma: float,
-    fixed: FixedContact, theta0: float | None = None, mu_f: float = 0.1,
-    xi_L: float | None = None, beta0_starts: int = 4, settings: FitSettings | None = None,
-    profiled: Sequence[str] = ("beta0",), errors: str = "ar1",
+    theta: Sequence[float],
+    phi1: Sequence[float],
+    phi2: Sequence[float],
+    sigma: float,
+    fixed: FixedContact,
+    theta0: float | None = None,
+    mu_f: float = 0.1,
+    xi_L: float | None = None,
+    beta0_starts: int = 4,
+    settings: FitSettings | None = None,
+    profiled: Sequence[str] = ("beta0",),
+    errors: str = "ar1",
 ) -> FitResult:
     """Fit β0, μf, ξL (and θ0, c1, c2) to measured rotations against θ (radians).
 
@@ -328,8 +358,9 @@ def fit_rotations(
     if not sigma > 0:
         raise ValueError(f"sigma = {sigma!r}: must be > 0 (radians)")
     if unknown := set(profiled) - {"beta0", "mu_f", "xi_L"}:
-        raise ValueError(f"profiled = {tuple(profiled)!r}: {sorted(unknown)} not among "
-                         "beta0, mu_f, xi_L")
+        raise ValueError(
+            f"profiled = {tuple(profiled)!r}: {sorted(unknown)} not among beta0, mu_f, xi_L"
+        )
     if beta0_starts < 1:
         raise ValueError(f"beta0_starts = {beta0_starts!r}: must be at least 1")
     if errors not in ROTATION_ERRORS:
@@ -351,26 +382,43 @@ def fit_rotations(
     starts = scan_starts(residual, p, theta, phi1, phi2, beta0_starts)
     scanned, residual.failures = residual.failures, []  # the scan's failures were dropped
     args = (theta, phi1, phi2, sigma)
-    res = multistart(residual, p, "beta0", starts["beta0"].tolist(), args, settings,
-                     period=fixed.phi_L, origin=-fixed.phi_L,
-                     others=[{"xi_L": x} for x in starts["xi_L"]])
+    res = multistart(
+        residual,
+        p,
+        "beta0",
+        starts["beta0"].tolist(),
+        args,
+        settings,
+        period=fixed.phi_L,
+        origin=-fixed.phi_L,
+        others=[{"xi_L": x} for x in starts["xi_L"]],
+    )
     fitted: Residual = residual
     if errors == "ar1":
         res, fitted = ar1_rotations(residual, res, args)
     local, residual.failures = residual.failures, []
     for name in profiled:
         res = profile_interval(fitted, res, name, args, fixed.phi_L)
-    notes = [f"fixed: xi_S = {fixed.xi_S:g}, phi_L = {math.degrees(fixed.phi_L):g}°, "
-             f"gamma = {fixed.gamma:g}, lam = {fixed.lam:g}, closure {fixed.closure!r}",
-             f"local fits from {len(starts)} scan starts ({beta0_starts} asked for; "
-             f"{scan_grid(fixed.phi_L, beta0_starts).size} β0 values scanned)"]
+    notes = [
+        f"fixed: xi_S = {fixed.xi_S:g}, phi_L = {math.degrees(fixed.phi_L):g}°, "
+        f"gamma = {fixed.gamma:g}, lam = {fixed.lam:g}, closure {fixed.closure!r}",
+        f"local fits from {len(starts)} scan starts ({beta0_starts} asked for; "
+        f"{scan_grid(fixed.phi_L, beta0_starts).size} β0 values scanned)",
+    ]
     if res.serial is not None:
         notes.append(res.serial.describe())
-    for count, where in ((len(scanned), "start-scan points (dropped from the scan)"),
-                         (len(residual.failures), "profile refit points (penalised)")):
+    for count, where in (
+        (len(scanned), "start-scan points (dropped from the scan)"),
+        (len(residual.failures), "profile refit points (penalised)"),
+    ):
         if count:
             notes.append(f"the contact model failed at {count} {where}")
-    failed = () if not local else (
-        f"the contact model failed at {len(local)} trial points of the local fits "
-        f"(penalised), first: {local[0]}",)
+    failed = (
+        ()
+        if not local
+        else (
+            f"the contact model failed at {len(local)} trial points of the local fits "
+            f"(penalised), first: {local[0]}",
+        )
+    )
     return replace(res, warnings=res.warnings + failed, notes=tuple(notes))

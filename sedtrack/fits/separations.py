@@ -43,19 +43,23 @@ import lmfit
 import numpy as np
 import pandas as pd
 
+from sedtrack.files.toml_schema import integer
+from sedtrack.fits.engine import FitResult, FitSettings, fit
 from sedtrack.model.contact.params import ContactParams
 from sedtrack.model.encounter import sample_separations
 from sedtrack.model.encounter.ensemble import theta0_nodes
-from sedtrack.fits.engine import FitResult, FitSettings, fit
-from sedtrack.files.toml_schema import integer
 
 #: The contact parameters eq. (5.1) depends on that a separation fit may vary.
 PARAMS = ("xi_L", "xi_S", "mu_f", "phi_L")
 #: Free by default (§5: ξS from (3.2) at small θ, ΦL from micrographs).
 DEFAULT_FREE = ("xi_L", "mu_f")
 #: Bounds of each parameter during a fit (dimensionless; ΦL in radians).
-BOUNDS = {"xi_L": (1e-4, 0.5), "xi_S": (1e-5, 0.5), "mu_f": (0.0, 2.0),
-          "phi_L": (math.radians(1.0), math.pi / 2)}
+BOUNDS = {
+    "xi_L": (1e-4, 0.5),
+    "xi_S": (1e-5, 0.5),
+    "mu_f": (0.0, 2.0),
+    "phi_L": (math.radians(1.0), math.pi / 2),
+}
 #: Residual of a trial point where the contact model failed: large, finite.
 PENALTY = 1e3
 #: Columns a binned table must have (those of :func:`sedtrack.fits.theta_bins.xi_by_theta`).
@@ -112,21 +116,38 @@ class SeparationModel:
         integer("n_theta0", self.n_theta0, 2, 1024)
         integer("n_beta0", self.n_beta0, 2, 1024)
         # γ, λ and the closure are validated by the contact model's own checks
-        ContactParams(xi_L=0.05, xi_S=0.01, phi_L=0.5, gamma=self.gamma, lam=self.lam,
-                      mu_f=0.1, closure=self.closure)
+        ContactParams(
+            xi_L=0.05,
+            xi_S=0.01,
+            phi_L=0.5,
+            gamma=self.gamma,
+            lam=self.lam,
+            mu_f=0.1,
+            closure=self.closure,
+        )
 
     def params(self, xi_L: float, xi_S: float, mu_f: float, phi_L: float) -> ContactParams:
         """The full contact parameters (validated; ΦL in radians)."""
-        return ContactParams(xi_L=xi_L, xi_S=xi_S, phi_L=phi_L, gamma=self.gamma,
-                             lam=self.lam, mu_f=mu_f, closure=self.closure)
+        return ContactParams(
+            xi_L=xi_L,
+            xi_S=xi_S,
+            phi_L=phi_L,
+            gamma=self.gamma,
+            lam=self.lam,
+            mu_f=mu_f,
+            closure=self.closure,
+        )
 
     def distributions(self, values: Mapping[str, float], theta) -> tuple[Distribution, ...]:
         """The distribution of ξ at each θ (rad, in (0, π/2]) over the (5.1) ensemble."""
         p = self.params(**{k: float(values[k]) for k in PARAMS})
-        ens = sample_separations(p, theta, n_theta0=self.n_theta0, n_beta0=self.n_beta0,
-                                 method="fast")
-        return tuple(Distribution(float(t), *ens.distribution(i), xi_S=p.xi_S)
-                     for i, t in enumerate(ens.theta))
+        ens = sample_separations(
+            p, theta, n_theta0=self.n_theta0, n_beta0=self.n_beta0, method="fast"
+        )
+        return tuple(
+            Distribution(float(t), *ens.distribution(i), xi_S=p.xi_S)
+            for i, t in enumerate(ens.theta)
+        )
 
     def means(self, values: Mapping[str, float], theta) -> np.ndarray:
         """⟨ξ(θ)⟩ of eq. (5.1) at each θ (rad), from :meth:`distributions`."""
@@ -167,21 +188,25 @@ def measured_bins(table: pd.DataFrame) -> tuple[np.ndarray, np.ndarray, np.ndarr
     spread to weight it by).
     """
     if not isinstance(table, pd.DataFrame) or any(c not in table for c in COLUMNS):
-        raise ValueError(f"table: must be a DataFrame with columns {', '.join(COLUMNS)} "
-                         "(sedtrack.fits.theta_bins.xi_by_theta)")
+        raise ValueError(
+            f"table: must be a DataFrame with columns {', '.join(COLUMNS)} "
+            "(sedtrack.fits.theta_bins.xi_by_theta)"
+        )
     theta_deg = table["theta_mid"].to_numpy(dtype=float)
     if not np.all((theta_deg > 0) & (theta_deg <= 90)):
         raise ValueError(f"table: theta_mid = {theta_deg.tolist()!r} must be in (0, 90] degrees")
     runs = table["runs"].to_numpy(dtype=float)
     mean, sd = table["mean_xi"].to_numpy(dtype=float), table["sd_xi"].to_numpy(dtype=float)
     use = (runs >= 2) & np.isfinite(sd) & (sd > 0) & np.isfinite(mean)
-    return (np.radians(theta_deg[use]), mean[use], sd[use] / np.sqrt(runs[use]),
-            int((~use).sum()))
+    return (np.radians(theta_deg[use]), mean[use], sd[use] / np.sqrt(runs[use]), int((~use).sum()))
 
 
 def fit_separations(
-    table: pd.DataFrame, model: SeparationModel, values: Mapping[str, float],
-    free: Sequence[str] = DEFAULT_FREE, settings: FitSettings | None = None,
+    table: pd.DataFrame,
+    model: SeparationModel,
+    values: Mapping[str, float],
+    free: Sequence[str] = DEFAULT_FREE,
+    settings: FitSettings | None = None,
 ) -> FitResult:
     """Fit the (5.1) means to measured per-θ-bin means of ξ (figure 15).
 
@@ -209,39 +234,52 @@ def fit_separations(
         raise ValueError(f"free = {free!r}: a non-empty set of distinct names from {PARAMS}")
     theta, mean, se, dropped = measured_bins(table)
     if theta.size <= len(free):
-        raise ValueError(f"table: {theta.size} usable bins (≥ 2 runs, SD > 0) for "
-                         f"{len(free)} free parameters; need more bins than parameters")
+        raise ValueError(
+            f"table: {theta.size} usable bins (≥ 2 runs, SD > 0) for "
+            f"{len(free)} free parameters; need more bins than parameters"
+        )
     first = float(theta0_nodes(model.n_theta0)[0])
     if theta.min() < first:  # no first contact of the ensemble precedes such a bin
-        raise ValueError(f"table: a bin at theta = {math.degrees(theta.min()):.4g}° lies "
-                         f"below the ensemble's first contact angle {math.degrees(first):.4g}°"
-                         f" (n_theta0 = {model.n_theta0}); drop it or raise n_theta0")
+        raise ValueError(
+            f"table: a bin at theta = {math.degrees(theta.min()):.4g}° lies "
+            f"below the ensemble's first contact angle {math.degrees(first):.4g}°"
+            f" (n_theta0 = {model.n_theta0}); drop it or raise n_theta0"
+        )
     settings = settings or FitSettings(scale_covar=False)
     p = lmfit.Parameters()
     for k in PARAMS:
         low, high = BOUNDS[k]
         v = float(values[k])
         if not low <= v <= high:
-            raise ValueError(f"values[{k!r}] = {v!r} is outside the allowed range "
-                             f"[{low:g}, {high:g}]")
+            raise ValueError(
+                f"values[{k!r}] = {v!r} is outside the allowed range [{low:g}, {high:g}]"
+            )
         if k == "xi_L" and "xi_S" not in free:  # ξL > ξS, ξS fixed
             low = max(low, float(values["xi_S"]) * (1 + 1e-6))
         p.add(k, v, vary=k in free, min=low, max=high)
     residual = SeparationResidual(model)
     res = fit(residual, p, (theta, mean, se), settings)
-    fixed = [f"{k} = {math.degrees(values[k]):g}°" if k == "phi_L" else f"{k} = {values[k]:g}"
-             for k in PARAMS if k not in free]
-    notes = [f"fixed: {', '.join(fixed + [f'gamma = {model.gamma:g}', f'lam = {model.lam:g}'])}"
-             f", closure {model.closure!r}",
-             f"model: eq. (5.1) ensemble of {model.n_theta0} x {model.n_beta0} first contacts "
-             "(fast path), evaluated at each bin's midpoint theta"]
+    fixed = [
+        f"{k} = {math.degrees(values[k]):g}°" if k == "phi_L" else f"{k} = {values[k]:g}"
+        for k in PARAMS
+        if k not in free
+    ]
+    notes = [
+        f"fixed: {', '.join(fixed + [f'gamma = {model.gamma:g}', f'lam = {model.lam:g}'])}"
+        f", closure {model.closure!r}",
+        f"model: eq. (5.1) ensemble of {model.n_theta0} x {model.n_beta0} first contacts "
+        "(fast path), evaluated at each bin's midpoint theta",
+    ]
     warnings = list(res.warnings)
     if dropped:
         warnings.append(f"{dropped} bins dropped: fewer than two runs or no spread")
     if residual.failures:
-        warnings.append(f"the contact model failed at {len(residual.failures)} trial points "
-                        f"(penalised), first: {residual.failures[0]}")
+        warnings.append(
+            f"the contact model failed at {len(residual.failures)} trial points "
+            f"(penalised), first: {residual.failures[0]}"
+        )
     if not res.converged:
-        warnings.insert(0, "the separation fit did not converge: its values and intervals "
-                           "are not estimates")
+        warnings.insert(
+            0, "the separation fit did not converge: its values and intervals are not estimates"
+        )
     return FitResult(**{**res.__dict__, "warnings": tuple(warnings), "notes": tuple(notes)})

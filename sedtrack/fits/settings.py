@@ -1,9 +1,9 @@
 """The model-fit settings of ``sedtrack run``: ``ROOT/fit.toml`` or ``--fit-settings FILE``.
 
-experiment.toml holds only what a lab knows, never a model parameter (architecture.md,
+experiment.toml holds only what a lab knows, never a model parameter (docs/architecture.md,
 "Folders").  The fits of figure 14 (b, in each pair folder's step) and figure 15 (c, in
 the batch step) need what one run cannot fit: the small-bump height ξS, the angle ΦL
-between large bumps and the closure (model.md).  This batch-level file holds them and
+between large bumps and the closure (docs/model.md).  This batch-level file holds them and
 how each fit is run.  An absent file, or an absent section, skips that fit with a stated
 reason (:meth:`ModelFitSettings.rotation_reason`, :meth:`~ModelFitSettings.
 separation_reason`); unknown keys are errors.  Degrees at this boundary (``*_deg``),
@@ -88,13 +88,20 @@ class FixedContact:
 
     def params(self, mu_f: float, xi_L: float) -> ContactParams:
         """The full parameter set with the fitted μf and ξL."""
-        return ContactParams(xi_L=xi_L, xi_S=self.xi_S, phi_L=self.phi_L, gamma=self.gamma,
-                             lam=self.lam, mu_f=mu_f, closure=self.closure)
+        return ContactParams(
+            xi_L=xi_L,
+            xi_S=self.xi_S,
+            phi_L=self.phi_L,
+            gamma=self.gamma,
+            lam=self.lam,
+            mu_f=mu_f,
+            closure=self.closure,
+        )
 
 
 @dataclass(frozen=True)
 class ContactSettings:
-    """What fits (b) and (c) hold fixed: ξS, ΦL (degrees) and the closure (model.md)."""
+    """What fits (b) and (c) hold fixed: ξS, ΦL (degrees) and the closure (docs/model.md)."""
 
     xi_S: float
     phi_L_deg: float
@@ -113,8 +120,9 @@ class ContactSettings:
 
     def fixed(self, gamma: float, lam: float) -> FixedContact:
         """The :class:`FixedContact` of a pair (radians)."""
-        return FixedContact(xi_S=self.xi_S, phi_L=self.phi_L, gamma=gamma, lam=lam,
-                            closure=self.closure)
+        return FixedContact(
+            xi_S=self.xi_S, phi_L=self.phi_L, gamma=gamma, lam=lam, closure=self.closure
+        )
 
 
 @dataclass(frozen=True)
@@ -154,14 +162,19 @@ class RotationSettings:
         integer("beta0_starts", self.beta0_starts, 1, 64)
         bad = [k for k in self.profile if k not in ROTATION_PARAMS]
         if bad or len(set(self.profile)) != len(self.profile):
-            raise ValueError(f"profile = {list(self.profile)!r}: must be distinct names from "
-                             f"{', '.join(ROTATION_PARAMS)}")
+            raise ValueError(
+                f"profile = {list(self.profile)!r}: must be distinct names from "
+                f"{', '.join(ROTATION_PARAMS)}"
+            )
         if self.errors not in ROTATION_ERRORS:
-            raise ValueError(f"errors = {self.errors!r}: must be one of "
-                             f"{', '.join(ROTATION_ERRORS)}")
+            raise ValueError(
+                f"errors = {self.errors!r}: must be one of {', '.join(ROTATION_ERRORS)}"
+            )
         if not self.folders or not all(isinstance(f, str) and f for f in self.folders):
-            raise ValueError(f"folders = {list(self.folders)!r}: must be a non-empty list of "
-                             "glob patterns (strings)")
+            raise ValueError(
+                f"folders = {list(self.folders)!r}: must be a non-empty list of "
+                "glob patterns (strings)"
+            )
 
     def applies_to(self, name: str) -> bool:
         """True when the pair folder named ``name`` matches one of :attr:`folders`."""
@@ -188,18 +201,20 @@ class SeparationSettings:
 
     def __post_init__(self):
         free = tuple(self.free)
-        if (not free or len(set(free)) != len(free)
-                or any(k not in SEPARATION_PARAMS for k in free)):
-            raise ValueError(f"free = {list(free)!r}: must be distinct names from "
-                             f"{', '.join(SEPARATION_PARAMS)}, at least one")
+        if not free or len(set(free)) != len(free) or any(k not in SEPARATION_PARAMS for k in free):
+            raise ValueError(
+                f"free = {list(free)!r}: must be distinct names from "
+                f"{', '.join(SEPARATION_PARAMS)}, at least one"
+            )
         in_range("xi_L", self.xi_L, 0.0, 0.5, ends="()")
         in_range("mu_f", self.mu_f, 0.0, 2.0)
         in_range("bin_width_deg", self.bin_width_deg, 0.0, 45.0, "degrees", ends="(]")
         integer("n_theta0", self.n_theta0, 2, 1024)
         integer("n_beta0", self.n_beta0, 2, 1024)
         if self.estimator not in ESTIMATORS:
-            raise ValueError(f"estimator = {self.estimator!r}: must be one of "
-                             f"{', '.join(ESTIMATORS)}")
+            raise ValueError(
+                f"estimator = {self.estimator!r}: must be one of {', '.join(ESTIMATORS)}"
+            )
 
     @property
     def edges_deg(self) -> list[float]:
@@ -215,8 +230,10 @@ STEP_SECTIONS = {"pair": ("contact", "rotations"), "batch": ("contact", "separat
 UNMATCHED = "rotations not run here"
 
 #: Why a fit is skipped when its section (or the file) is absent.
-NO_FILE = (f"no fit settings: put {FIT_FILE} in ROOT or give --fit-settings FILE "
-           "(sedtrack run --help shows the format)")
+NO_FILE = (
+    f"no fit settings: put {FIT_FILE} in ROOT or give --fit-settings FILE "
+    "(sedtrack run --help shows the format)"
+)
 
 
 @dataclass(frozen=True)
@@ -235,8 +252,9 @@ class ModelFitSettings:
 
     def __post_init__(self):
         if (self.rotations or self.separations) and self.contact is None:
-            raise ValueError("[contact] is missing: fits (b) and (c) need xi_S, phi_L_deg "
-                             "and the closure")
+            raise ValueError(
+                "[contact] is missing: fits (b) and (c) need xi_S, phi_L_deg and the closure"
+            )
 
     def _reason(self, section: str, fit: str) -> str | None:
         if self.source is None:
@@ -249,12 +267,16 @@ class ModelFitSettings:
         """Why fit (b) is skipped (on the pair folder named ``folder``), or None when it
         can run."""
         if self.unmatched:
-            return (f"figure 14's fit (b, rotations) not run: {folder!r} matches none of the "
-                    f"[rotations] folders patterns in {self.source}")
+            return (
+                f"figure 14's fit (b, rotations) not run: {folder!r} matches none of the "
+                f"[rotations] folders patterns in {self.source}"
+            )
         reason = self._reason("rotations", "figure 14's fit (b, rotations)")
         if reason is None and folder is not None and not self.rotations.applies_to(folder):
-            return (f"figure 14's fit (b, rotations) not run: {folder!r} matches none of "
-                    f"folders = {list(self.rotations.folders)!r} in {self.source}")
+            return (
+                f"figure 14's fit (b, rotations) not run: {folder!r} matches none of "
+                f"folders = {list(self.rotations.folders)!r} in {self.source}"
+            )
         return reason
 
     def separation_reason(self) -> str | None:
@@ -269,8 +291,9 @@ class ModelFitSettings:
             section = getattr(self, name)
             if section is not None:
                 d = asdict(section)
-                out[name] = {k: list(v) if isinstance(v, tuple) else v for k, v in d.items()
-                             if v is not None}
+                out[name] = {
+                    k: list(v) if isinstance(v, tuple) else v for k, v in d.items() if v is not None
+                }
         out["source"] = self.source
         return out
 
@@ -284,8 +307,14 @@ class ModelFitSettings:
         if sections is None:
             return None
         d = self.to_dict()
-        if step == "pair" and (self.unmatched or (folder is not None and self.rotations is not
-                                                  None and not self.rotations.applies_to(folder))):
+        if step == "pair" and (
+            self.unmatched
+            or (
+                folder is not None
+                and self.rotations is not None
+                and not self.rotations.applies_to(folder)
+            )
+        ):
             return {"schema_version": SCHEMA_VERSION, "source": self.source, UNMATCHED: True}
         return {k: d[k] for k in ("schema_version", "source", *sections) if k in d}
 
@@ -305,8 +334,10 @@ class ModelFitSettings:
     def provenance(self, settings: Mapping[str, Any]) -> dict[str, Any]:
         """A step's settings for its report's provenance: the fit settings named by their
         file (the sections are in the step's fits record)."""
-        return {**{k: v for k, v in settings.items() if k != "fit"},
-                "fit settings": self.source or "none"}
+        return {
+            **{k: v for k, v in settings.items() if k != "fit"},
+            "fit settings": self.source or "none",
+        }
 
     @classmethod
     def from_dict(cls, table: dict[str, Any], source: str | None = None) -> ModelFitSettings:
@@ -321,10 +352,14 @@ class ModelFitSettings:
         allowed = ("contact", "rotations", "separations")
         unknown = sorted(set(table) - set(allowed))
         if unknown:
-            raise ValueError(f"{where}: unknown key(s) {unknown}; valid: schema_version, "
-                             f"{', '.join(allowed)}")
-        classes = {"contact": ContactSettings, "rotations": RotationSettings,
-                   "separations": SeparationSettings}
+            raise ValueError(
+                f"{where}: unknown key(s) {unknown}; valid: schema_version, {', '.join(allowed)}"
+            )
+        classes = {
+            "contact": ContactSettings,
+            "rotations": RotationSettings,
+            "separations": SeparationSettings,
+        }
         sections = {k: build(classes[k], v, f"{where} [{k}]") for k, v in table.items()}
         try:
             return cls(**sections, source=source)
@@ -339,8 +374,9 @@ def read_fit_settings(path: str | os.PathLike) -> ModelFitSettings:
     return ModelFitSettings.from_dict(load_toml(path), source=str(path.resolve()))
 
 
-def find_fit_settings(root: str | os.PathLike, path: str | os.PathLike | None = None
-                      ) -> ModelFitSettings:
+def find_fit_settings(
+    root: str | os.PathLike, path: str | os.PathLike | None = None
+) -> ModelFitSettings:
     """``path`` when given (it must exist), else ``ROOT/fit.toml`` when it exists, else
     no settings (every fit skipped, saying why)."""
     if path is not None:

@@ -10,7 +10,7 @@ exactly the last edge (θ = 90°) is counted.  :func:`points_by_theta` bins one 
 point per run the same way: an inverted pair's θ at inversion and its ξ0 of the chosen
 estimator (eq. (3.2), or the whole-track fit: ``SeparationSettings.estimator``), the
 paper's own measured points and the input of figure 15's fit
-(:mod:`sedtrack.fits.separations`).  
+(:mod:`sedtrack.fits.separations`).
 :func:`sedtrack.reporting.fit_figures.binned_figure` draws either.
 """
 
@@ -52,11 +52,16 @@ def _across_runs(long: pd.DataFrame, edges: np.ndarray) -> pd.DataFrame:
     """Per bin, from one value per run and bin (columns ``bin``, ``xi``): runs, mean, SD."""
     stats = long.groupby("bin")["xi"].agg(runs="count", mean_xi="mean", sd_xi="std")
     b = stats.index.to_numpy(dtype=int)
-    return pd.DataFrame({
-        "theta_lo": edges[b], "theta_hi": edges[b + 1], "theta_mid": (edges[b] + edges[b + 1]) / 2,
-        "runs": stats["runs"].to_numpy(), "mean_xi": stats["mean_xi"].to_numpy(),
-        "sd_xi": stats["sd_xi"].to_numpy(),
-    })
+    return pd.DataFrame(
+        {
+            "theta_lo": edges[b],
+            "theta_hi": edges[b + 1],
+            "theta_mid": (edges[b] + edges[b + 1]) / 2,
+            "runs": stats["runs"].to_numpy(),
+            "mean_xi": stats["mean_xi"].to_numpy(),
+            "sd_xi": stats["sd_xi"].to_numpy(),
+        }
+    )
 
 
 def xi_by_theta(runs: Mapping[str, pd.DataFrame], edges_deg=EDGES_DEG) -> pd.DataFrame:

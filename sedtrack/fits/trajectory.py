@@ -39,10 +39,10 @@ import lmfit
 import numpy as np
 import pandas as pd
 
+from sedtrack.fits.engine import FitResult, FitSettings, fit
 from sedtrack.model.contact import ContactParams
 from sedtrack.model.encounter import free
 from sedtrack.model.encounter.encounter import encounter
-from sedtrack.fits.engine import FitResult, FitSettings, fit
 
 #: Centre distance s where free motion starts and ends (as :func:`encounter`'s default).
 START = 20.0
@@ -51,7 +51,7 @@ START = 20.0
 def relative_position(pair: pd.DataFrame):
     """(Δx̂, Δẑ): sphere 1 relative to sphere 2 in the plane of motion, in (a1 + a2)/2.
 
-    With s = 2 + ξ the centre distance in mean radii (model.md, "Scales") and θ the
+    With s = 2 + ξ the centre distance in mean radii (docs/model.md, "Scales") and θ the
     pair table's angle of the line of centres from gravity, Δx̂ = s sin θ and
     Δẑ = s cos θ: the model's lab frame of eqs. (2.12)-(2.15) (x towards the side the
     heavy sphere passes on, z up), the same for every azimuth of the plane of motion.
@@ -91,8 +91,10 @@ def _points(dx, dz, xi, theta, upstream: bool, xi_min: float):
     # clear of contact, and inside the model's free path (which starts and ends at START)
     keep = side & (xi > xi_min) & (xi < START - 3.0) & np.isfinite(dx) & np.isfinite(dz)
     if keep.sum() < 5:
-        raise ValueError(f"only {int(keep.sum())} {'upstream' if upstream else 'downstream'} "
-                         f"points with xi > {xi_min:g}: need at least 5")
+        raise ValueError(
+            f"only {int(keep.sum())} {'upstream' if upstream else 'downstream'} "
+            f"points with xi > {xi_min:g}: need at least 5"
+        )
     return dx[keep], dz[keep]
 
 
@@ -101,9 +103,17 @@ def _penalised(model: np.ndarray, dx: np.ndarray, sigma: float) -> np.ndarray:
     return np.where(np.isfinite(r), r, 1e3)  # outside the model's path: a finite penalty
 
 
-def fit_offset(dx: Sequence[float], dz: Sequence[float], xi: Sequence[float],
-               theta: Sequence[float], lam: float, gamma: float, sigma: float,
-               xi_min: float = 0.1, settings: FitSettings | None = None) -> FitResult:
+def fit_offset(
+    dx: Sequence[float],
+    dz: Sequence[float],
+    xi: Sequence[float],
+    theta: Sequence[float],
+    lam: float,
+    gamma: float,
+    sigma: float,
+    xi_min: float = 0.1,
+    settings: FitSettings | None = None,
+) -> FitResult:
     """Δŷ0 (parameter ``offset``) from the upstream part of a relative trajectory.
 
     ``dx, dz`` in (a1 + a2)/2, ``theta`` in radians, ``sigma`` the noise of Δx̂.
@@ -121,9 +131,17 @@ def fit_offset(dx: Sequence[float], dz: Sequence[float], xi: Sequence[float],
     return fit(residual, p, (x, z), settings)
 
 
-def fit_separation(dx: Sequence[float], dz: Sequence[float], xi: Sequence[float],
-                   theta: Sequence[float], lam: float, gamma: float, sigma: float,
-                   xi_min: float = 0.1, settings: FitSettings | None = None) -> FitResult:
+def fit_separation(
+    dx: Sequence[float],
+    dz: Sequence[float],
+    xi: Sequence[float],
+    theta: Sequence[float],
+    lam: float,
+    gamma: float,
+    sigma: float,
+    xi_min: float = 0.1,
+    settings: FitSettings | None = None,
+) -> FitResult:
     """ln ξ90 (parameter ``ln_xi90``) from the downstream part of a relative trajectory."""
     if not sigma > 0:
         raise ValueError(f"sigma = {sigma!r}: must be > 0")

@@ -1,6 +1,6 @@
 """The batch runner behind ``sedtrack run``: every experiment folder under a root, then the batch.
 
-An *experiment folder* is a folder holding ``experiment.toml`` (architecture.md,
+An *experiment folder* is a folder holding ``experiment.toml`` (docs/architecture.md,
 "Folders").  Each one is dispatched on its ``kind`` to a *step*, a plain function
 ``step(folder, outdir, settings) -> dict`` taken from a registry (kind -> step), and
 run on an injected :class:`concurrent.futures.Executor` (a local process pool by
@@ -118,7 +118,8 @@ class _Task:
 
 
 def default_steps() -> dict[str, Step]:
-    """The registry of the kinds whose science exists: kind -> step (:mod:`sedtrack.pipeline.steps`).
+    """The registry of the kinds whose science exists: kind -> step
+    (:mod:`sedtrack.pipeline.steps`).
 
     A kind missing here is reported by :func:`run_batch` as failed with the reason
     "no step for kind ... yet".
@@ -178,29 +179,35 @@ def _run_member(task: _Task) -> MemberResult:
         settings = {"kind": task.kind, "step": _step_name(task.step), "settings": task.settings}
         ran = io.run_step(stamp, inputs, settings, _staged(task))
         return MemberResult(
-            **base, status="ran" if ran else "current",
-            seconds=time.perf_counter() - start, summary=_read_summary(outdir) or {},
+            **base,
+            status="ran" if ran else "current",
+            seconds=time.perf_counter() - start,
+            summary=_read_summary(outdir) or {},
         )
     except Exception as err:  # one folder's failure never stops the others
         return MemberResult(
-            **base, status="failed", reason=f"{type(err).__name__}: {err}",
+            **base,
+            status="failed",
+            reason=f"{type(err).__name__}: {err}",
             seconds=time.perf_counter() - start,
         )
 
 
 def _run_batch_step(
-    batch_step: BatchStep, members: Sequence[MemberResult], batch_dir: Path,
-    settings: Mapping[str, Any], force: bool,
+    batch_step: BatchStep,
+    members: Sequence[MemberResult],
+    batch_dir: Path,
+    settings: Mapping[str, Any],
+    force: bool,
 ) -> MemberResult:
     """The batch step, stamped by the members' stamps and summaries."""
     start = time.perf_counter()
     base = dict(name="(batch)", folder="", outdir=str(batch_dir), kind="batch")
     stamp = batch_dir / BATCH_STAMP
-    inputs = [
-        Path(m.outdir) / f for m in members if m.ok for f in (STAMP_FILE, SUMMARY_FILE)
-    ]
+    inputs = [Path(m.outdir) / f for m in members if m.ok for f in (STAMP_FILE, SUMMARY_FILE)]
     stamp_settings = {
-        "step": _step_name(batch_step), "settings": settings,
+        "step": _step_name(batch_step),
+        "settings": settings,
         "members": [[m.name, m.kind, m.status == "failed", m.reason] for m in members],
     }
     holder: dict = {}
@@ -216,30 +223,37 @@ def _run_batch_step(
         ran = io.run_step(stamp, inputs, stamp_settings, step)
         summary = holder if ran else json.loads((batch_dir / BATCH_SUMMARY_JSON).read_text())
         return MemberResult(
-            **base, status="ran" if ran else "current",
-            seconds=time.perf_counter() - start, summary=summary,
+            **base,
+            status="ran" if ran else "current",
+            seconds=time.perf_counter() - start,
+            summary=summary,
         )
     except Exception as err:
         return MemberResult(
-            **base, status="failed", reason=f"{type(err).__name__}: {err}",
+            **base,
+            status="failed",
+            reason=f"{type(err).__name__}: {err}",
             seconds=time.perf_counter() - start,
         )
 
 
 def _executor_failure(task: _Task, err: BaseException) -> MemberResult:
-    reason = ("its worker process died (a crash or a kill)" if isinstance(err, BrokenProcessPool)
-              else f"the executor could not run it: {type(err).__name__}: {err}")
+    reason = (
+        "its worker process died (a crash or a kill)"
+        if isinstance(err, BrokenProcessPool)
+        else f"the executor could not run it: {type(err).__name__}: {err}"
+    )
     return _failed(task.name, task.folder, task.outdir, task.kind, reason)
 
 
 def _failed(name, folder, outdir, kind, reason) -> MemberResult:
     """A member that failed outside its step (its experiment.toml, its kind, its worker)."""
-    return MemberResult(name=name, folder=str(folder), outdir=str(outdir), kind=kind,
-                        status="failed", reason=reason)
+    return MemberResult(
+        name=name, folder=str(folder), outdir=str(outdir), kind=kind, status="failed", reason=reason
+    )
 
 
-def _with_fit(settings: dict, fit: ModelFitSettings, step: str, folder: str | None = None
-              ) -> dict:
+def _with_fit(settings: dict, fit: ModelFitSettings, step: str, folder: str | None = None) -> dict:
     """``settings`` plus the fit settings ``step`` on ``folder`` reads (none: unchanged)."""
     sections = fit.for_step(step, folder)
     return settings if sections is None else {**settings, "fit": sections}
@@ -318,12 +332,19 @@ def run_batch(
             results.append(_failed(name, folder, outdir, "?", str(err)))
             continue
         if kind not in steps:
-            results.append(
-                _failed(name, folder, outdir, kind, f"no step for kind {kind!r} yet")
-            )
+            results.append(_failed(name, folder, outdir, kind, f"no step for kind {kind!r} yet"))
             continue
-        tasks.append(_Task(name, str(folder), str(outdir), kind, steps[kind],
-                           _with_fit(settings, fit, kind, folder.name), force))
+        tasks.append(
+            _Task(
+                name,
+                str(folder),
+                str(outdir),
+                kind,
+                steps[kind],
+                _with_fit(settings, fit, kind, folder.name),
+                force,
+            )
+        )
 
     with ExitStack() as stack:
         if executor is None and tasks:
@@ -331,8 +352,13 @@ def run_batch(
             executor = stack.enter_context(ProcessPoolExecutor(max_workers=workers))
         futures = {executor.submit(_run_member, t): t for t in tasks}
         lost = []
-        for fut in tqdm(as_completed(futures), total=len(futures), desc="sedtrack run",
-                        unit="folder", disable=None):
+        for fut in tqdm(
+            as_completed(futures),
+            total=len(futures),
+            desc="sedtrack run",
+            unit="folder",
+            disable=None,
+        ):
             try:
                 results.append(fut.result())
             except BrokenProcessPool:
@@ -351,8 +377,9 @@ def run_batch(
 
     members = tuple(sorted(results, key=lambda r: r.name))
     batch_dir.mkdir(parents=True, exist_ok=True)
-    batch = _run_batch_step(batch_step, members, batch_dir, _with_fit(settings, fit, "batch"),
-                            force)
+    batch = _run_batch_step(
+        batch_step, members, batch_dir, _with_fit(settings, fit, "batch"), force
+    )
     table = summary_table(members)
     io.write_csv(batch_dir / BATCH_SUMMARY_CSV, table)
     return BatchResult(members=members, batch=batch, table=table, batch_dir=batch_dir)

@@ -31,7 +31,8 @@ def find_experiments(root: str | os.PathLike, exclude: Sequence[Path] = ()) -> l
             dirs[:] = []
             continue
         dirs[:] = [
-            d for d in dirs
+            d
+            for d in dirs
             if d != OUTPUT_NAME and not d.startswith(".") and (Path(here) / d) not in skip
         ]
     return sorted(found)
@@ -51,7 +52,10 @@ def output_dir(folder: Path, root: Path, out: Path | None) -> Path:
 def member_inputs(folder: Path, outdir: Path) -> list[Path]:
     """A member's inputs: the entries of its folder but hidden ones and its outputs."""
     return sorted(
-        p for p in folder.iterdir()
-        if not p.name.startswith(".") and p.name != OUTPUT_NAME
-        and p != outdir and not outdir.is_relative_to(p)
+        p
+        for p in folder.iterdir()
+        if not p.name.startswith(".")
+        and p.name != OUTPUT_NAME
+        and p != outdir
+        and not outdir.is_relative_to(p)
     )

@@ -62,6 +62,7 @@ from sedtrack.reporting.fit_figures import rotation_figure
 from sedtrack.reporting.pair import write_pair_report
 from sedtrack.tracking.experiment import read_setup
 from sedtrack.tracking.run import track_folder
+
 #: The pair step's fits, as named in its summary and fits.json: figure 13's two, figure 14's.
 FIT_KEYS = ("offset", "ln_xi90", "rotations")
 #: Title of figure 14's fit in the pair report.
@@ -80,8 +81,10 @@ def trajectory_fits(pair: pd.DataFrame, lam: float, gamma: float):
     dx, dz = relative_position(good)
     args = (dx, dz, good["xi"].to_numpy(), good["theta"].to_numpy(), lam, gamma, 1e-3)
     out = []
-    for title, fn in (("Far-field offset Δŷ0 from the approach (figure 13)", fit_offset),
-                      ("ln ξ at θ = 90° from the separation (figure 13)", fit_separation)):
+    for title, fn in (
+        ("Far-field offset Δŷ0 from the approach (figure 13)", fit_offset),
+        ("ln ξ at θ = 90° from the separation (figure 13)", fit_separation),
+    ):
         try:
             out.append((title, fn(*args)))
         except ValueError as err:
@@ -105,7 +108,8 @@ def track_into(folder: Path, outdir: Path) -> dict:
     summary["warnings"] = [
         f"{cam} view: fitted radius {r['fitted_px']:.2f} px, but radius_m × scale gives "
         f"{r['hint_px']:.2f} px: check experiment.toml"
-        for cam, r in summary.get("radius", {}).items() if not r["ok"]
+        for cam, r in summary.get("radius", {}).items()
+        if not r["ok"]
     ]
     return summary
 
@@ -113,13 +117,16 @@ def track_into(folder: Path, outdir: Path) -> dict:
 def _pair_of(folder: Path, outdir: Path) -> pd.DataFrame:
     path = outdir / PAIR_TABLE
     if not path.exists():
-        raise ValueError(f"{folder}: tracking wrote no pair table ({PAIR_TABLE}); "
-                         "it makes one only when it tracks two spheres")
+        raise ValueError(
+            f"{folder}: tracking wrote no pair table ({PAIR_TABLE}); "
+            "it makes one only when it tracks two spheres"
+        )
     return load_pair(path)
 
 
-def pair_rotation_fit(pair: pd.DataFrame, fit: ModelFitSettings, lam: float | None,
-                      gamma: float | None, folder: str):
+def pair_rotation_fit(
+    pair: pd.DataFrame, fit: ModelFitSettings, lam: float | None, gamma: float | None, folder: str
+):
     """Fit (b) on the pair folder named ``folder``, or why not: (result, θ0 in degrees or
     None, figure or None).
 
@@ -132,8 +139,7 @@ def pair_rotation_fit(pair: pd.DataFrame, fit: ModelFitSettings, lam: float | No
     if lam is None or gamma is None:
         return "λ and γ are unknown: experiment.toml needs both spheres", None, None
     try:
-        res, theta0, rows = contact_fits.rotation_fit(pair, fit.contact, fit.rotations, lam,
-                                                      gamma)
+        res, theta0, rows = contact_fits.rotation_fit(pair, fit.contact, fit.rotations, lam, gamma)
     except ValueError as err:  # the track: no contact, too few rows
         return str(err), None, None
     except (ArithmeticError, RuntimeError) as err:  # the contact model
@@ -148,8 +154,13 @@ def pair_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) -> dict:
     return pair_analysis(folder, outdir, settings, _pair_of(folder, outdir), tracked)
 
 
-def pair_analysis(folder: Path, outdir: Path, settings: Mapping[str, Any],
-                  pair: pd.DataFrame, tracked: Mapping[str, Any]) -> dict:
+def pair_analysis(
+    folder: Path,
+    outdir: Path,
+    settings: Mapping[str, Any],
+    pair: pd.DataFrame,
+    tracked: Mapping[str, Any],
+) -> dict:
     """The pair step after tracking: fits (a) and (b) on ``pair``, the report, fits.json.
 
     ``tracked`` is tracking's summary (:func:`track_into`: its ``warnings``, the time
@@ -160,16 +171,25 @@ def pair_analysis(folder: Path, outdir: Path, settings: Mapping[str, Any],
     truth = pd.read_csv(truth_path) if truth_path.exists() else None
     fit = ModelFitSettings.of_step(settings)
     fits = trajectory_fits(pair, known.lam, known.gamma)
-    rotations, theta0_deg, figure = pair_rotation_fit(pair, fit, known.lam, known.gamma,
-                                                      folder.name)
+    rotations, theta0_deg, figure = pair_rotation_fit(
+        pair, fit, known.lam, known.gamma, folder.name
+    )
     fits.append((ROTATION_TITLE, rotations))
     summary = write_pair_report(
-        outdir / EXPERIMENT_REPORT, f"Pair experiment {folder.name}", pair, known.radius1_m,
-        truth, warnings=tracked["warnings"], inputs=member_inputs(folder, outdir),
-        parameters={"time offset top (s)": tracked.get("time_offset_s"),
-                    "sync rms (m)": tracked.get("sync_rms_m"),
-                    **fit.provenance(settings)},
-        fits=fits, fit_figures={ROTATION_TITLE: figure} if figure is not None else {},
+        outdir / EXPERIMENT_REPORT,
+        f"Pair experiment {folder.name}",
+        pair,
+        known.radius1_m,
+        truth,
+        warnings=tracked["warnings"],
+        inputs=member_inputs(folder, outdir),
+        parameters={
+            "time offset top (s)": tracked.get("time_offset_s"),
+            "sync rms (m)": tracked.get("sync_rms_m"),
+            **fit.provenance(settings),
+        },
+        fits=fits,
+        fit_figures={ROTATION_TITLE: figure} if figure is not None else {},
     )
     results = dict(zip(FIT_KEYS, (res for _, res in fits), strict=True))
     for key, res in results.items():
@@ -181,17 +201,31 @@ def pair_analysis(folder: Path, outdir: Path, settings: Mapping[str, Any],
         summary["theta0 (deg)"] = theta0_deg
     if summary["rotations status"] == "converged":
         summary.update(summary_values(rotations, ROTATION_PARAMS))
-    write_json(outdir / FITS_FILE, {
-        "settings": fit.for_step("pair", folder.name), "theta0_deg": theta0_deg,
-        "fits": {key: fit_record(res) for key, res in results.items()},
-    })
+    write_json(
+        outdir / FITS_FILE,
+        {
+            "settings": fit.for_step("pair", folder.name),
+            "theta0_deg": theta0_deg,
+            "fits": {key: fit_record(res) for key, res in results.items()},
+        },
+    )
     return summary
 
 
-def _estimator_step(folder: Path, outdir: Path, settings: Mapping[str, Any], *,
-                    results_file: str, title: str, scale_m: float | None,
-                    outcome: workflow.Outcome, figure, inputs: dict, warnings: list[str],
-                    texts: Sequence[str] = ()) -> dict:
+def _estimator_step(
+    folder: Path,
+    outdir: Path,
+    settings: Mapping[str, Any],
+    *,
+    results_file: str,
+    title: str,
+    scale_m: float | None,
+    outcome: workflow.Outcome,
+    figure,
+    inputs: dict,
+    warnings: list[str],
+    texts: Sequence[str] = (),
+) -> dict:
     """Report and results file of a :mod:`sedtrack.estimators.workflow` outcome; its summary.
 
     The summary has ``"<quantity> <method>"`` for each estimate (the methods of
@@ -200,9 +234,17 @@ def _estimator_step(folder: Path, outdir: Path, settings: Mapping[str, Any], *,
     inputs = {**inputs, **outcome.record()}
     if outcome.estimates:
         write_results(outdir / results_file, outcome.estimates, scale_m, inputs)
-    write_estimator_report(outdir / EXPERIMENT_REPORT, f"{title} {folder.name}", outcome,
-                           scale_m, figure, warnings, texts, member_inputs(folder, outdir),
-                           {**inputs, **settings})
+    write_estimator_report(
+        outdir / EXPERIMENT_REPORT,
+        f"{title} {folder.name}",
+        outcome,
+        scale_m,
+        figure,
+        warnings,
+        texts,
+        member_inputs(folder, outdir),
+        {**inputs, **settings},
+    )
     require_estimates(outcome)
     summary = {f"{e.quantity} {method}": e.value for method, e in outcome.estimates.items()}
     summary["estimators failed"] = len(outcome.failed)
@@ -223,8 +265,7 @@ def plane_table_from_tracks(folder: Path, outdir: Path) -> pd.DataFrame:
     tr = pd.read_csv(outdir / TRACKS_TABLE)
     side = tr[(tr["camera"] == "side") & (tr["sphere"] == 1)].sort_values("t")
     x, z = view.world(side["x_px"].to_numpy(), side["y_px"].to_numpy())
-    table = falls.plane_table(side["t"].to_numpy() + view.time_offset_s, z,
-                              float(np.nanmedian(x)))
+    table = falls.plane_table(side["t"].to_numpy() + view.time_offset_s, z, float(np.nanmedian(x)))
     return table.assign(x1=x, quality=side["quality"].to_numpy().astype(np.int64))
 
 
@@ -241,10 +282,17 @@ def plane_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) -> dict:
     outcome = workflow.roughness(table, a, t0, s0)
     t, z, _ = workflow.usable_track(table, "z1")
     return _estimator_step(
-        folder, outdir, settings, results_file=ROUGHNESS_FILE, title="Sphere–plane fall", scale_m=a,
-        outcome=outcome, figure=fall_figure(t, z, t0, "z1 (m)", log=False),
-        inputs={"radius_m": a, "t0_s": t0, "sigma_t0_s": s0, "noise_m": None,
-                "u0_m_s": None}, warnings=tracked["warnings"])
+        folder,
+        outdir,
+        settings,
+        results_file=ROUGHNESS_FILE,
+        title="Sphere–plane fall",
+        scale_m=a,
+        outcome=outcome,
+        figure=fall_figure(t, z, t0, "z1 (m)", log=False),
+        inputs={"radius_m": a, "t0_s": t0, "sigma_t0_s": s0, "noise_m": None, "u0_m_s": None},
+        warnings=tracked["warnings"],
+    )
 
 
 def inverted_pair_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) -> dict:
@@ -252,12 +300,18 @@ def inverted_pair_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) 
     (:func:`sedtrack.estimators.workflow.separation`, as ``sedtrack separation`` runs them),
     θ at inversion and λ, γ (for fit (c) in the batch step)."""
     tracked = track_into(folder, outdir)
-    return inverted_pair_analysis(folder, outdir, settings, _pair_of(folder, outdir),
-                                  tracked["warnings"])
+    return inverted_pair_analysis(
+        folder, outdir, settings, _pair_of(folder, outdir), tracked["warnings"]
+    )
 
 
-def inverted_pair_analysis(folder: Path, outdir: Path, settings: Mapping[str, Any],
-                           table: pd.DataFrame, warnings: list[str]) -> dict:
+def inverted_pair_analysis(
+    folder: Path,
+    outdir: Path,
+    settings: Mapping[str, Any],
+    table: pd.DataFrame,
+    warnings: list[str],
+) -> dict:
     """The inverted-pair step after tracking, on its pair table ``table``."""
     known = known_values(folder)
     t0 = pick("the inversion instant t0", None, known.t0_s, "inversion_s")
@@ -271,16 +325,38 @@ def inverted_pair_analysis(folder: Path, outdir: Path, settings: Mapping[str, An
     except ValueError as err:
         theta_deg, why = None, str(err)
     summary = _estimator_step(
-        folder, outdir, settings, results_file=SEPARATION_FILE, title="Inverted pair", scale_m=scale,
-        outcome=outcome, figure=fall_figure(t, np.clip(xi, 1e-6, None), t0, "ξ", log=True),
-        inputs={"t0_s": t0, "sigma_t0_s": s0, "xi1": workflow.XI1, "xi2": workflow.XI2,
-                "radii_m": [a1, a2], "noise": None},
+        folder,
+        outdir,
+        settings,
+        results_file=SEPARATION_FILE,
+        title="Inverted pair",
+        scale_m=scale,
+        outcome=outcome,
+        figure=fall_figure(t, np.clip(xi, 1e-6, None), t0, "ξ", log=True),
+        inputs={
+            "t0_s": t0,
+            "sigma_t0_s": s0,
+            "xi1": workflow.XI1,
+            "xi2": workflow.XI2,
+            "radii_m": [a1, a2],
+            "noise": None,
+        },
         warnings=warnings + ([f"θ at inversion not measured: {why}"] if why else []),
-        texts=[f"θ at inversion: {theta_deg:.4g}° (median θ of the last usable rows at or "
-               f"before t0 = {t0:g} s)"] if why is None else [])
-    summary.update({"lambda": known.lam, "gamma": known.gamma,
-                    contact_fits.THETA_INVERSION: theta_deg,
-                    contact_fits.THETA_INVERSION_STATUS: why or "measured"})
+        texts=[
+            f"θ at inversion: {theta_deg:.4g}° (median θ of the last usable rows at or "
+            f"before t0 = {t0:g} s)"
+        ]
+        if why is None
+        else [],
+    )
+    summary.update(
+        {
+            "lambda": known.lam,
+            "gamma": known.gamma,
+            contact_fits.THETA_INVERSION: theta_deg,
+            contact_fits.THETA_INVERSION_STATUS: why or "measured",
+        }
+    )
     return summary
 
 

@@ -28,9 +28,14 @@ from sedtrack.reporting.pair import report_fit
 def summary_table(members: Sequence) -> pd.DataFrame:
     """One row per member: name, kind, status, reason, seconds, then its summary's scalars."""
     rows = [
-        {"folder": r.name, "kind": r.kind, "status": r.status, "reason": r.reason,
-         "seconds": round(r.seconds, 3), **{k: v for k, v in r.summary.items()
-                                            if isinstance(v, (str, int, float, bool))}}
+        {
+            "folder": r.name,
+            "kind": r.kind,
+            "status": r.status,
+            "reason": r.reason,
+            "seconds": round(r.seconds, 3),
+            **{k: v for k, v in r.summary.items() if isinstance(v, (str, int, float, bool))},
+        }
         for r in members
     ]
     fixed = ["folder", "kind", "status", "reason", "seconds"]
@@ -38,9 +43,7 @@ def summary_table(members: Sequence) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=fixed + extra)
 
 
-def batch_report(
-    members: Sequence, batch_dir: Path, settings: Mapping[str, Any]
-) -> dict:
+def batch_report(members: Sequence, batch_dir: Path, settings: Mapping[str, Any]) -> dict:
     """The default batch step: the batch report, with figure 15's fit (c).
 
     A table of every member (kind, ok or failed with its reason, its summary), a
@@ -64,14 +67,19 @@ def batch_report(
             rep.link(m.name, os.path.relpath(Path(m.outdir) / EXPERIMENT_REPORT, batch_dir))
     fit = ModelFitSettings.of_step(settings)
     summary = separation_section(rep, members, fit)
-    pairs = {m.name: pd.read_csv(Path(m.outdir) / PAIR_TABLE) for m in members
-             if m.ok and m.kind == "pair" and (Path(m.outdir) / PAIR_TABLE).exists()}
+    pairs = {
+        m.name: pd.read_csv(Path(m.outdir) / PAIR_TABLE)
+        for m in members
+        if m.ok and m.kind == "pair" and (Path(m.outdir) / PAIR_TABLE).exists()
+    }
     if pairs:
         rep.section("Tracked ξ against θ over the pair runs")
         binned = theta_bins.xi_by_theta(pairs)
-        rep.figure(binned_figure(binned),
-                   f"ξ per θ bin over {len(pairs)} pair runs, each run counted once per bin "
-                   "(the separation while the pair rolls; fit (c) uses the inverted pairs)")
+        rep.figure(
+            binned_figure(binned),
+            f"ξ per θ bin over {len(pairs)} pair runs, each run counted once per bin "
+            "(the separation while the pair rolls; fit (c) uses the inverted pairs)",
+        )
         rep.table(binned, "ξ per θ bin (good rows only)")
     inputs: dict[str, str] = {}
     for m in members:
@@ -79,16 +87,14 @@ def batch_report(
             inputs.update(json.loads((Path(m.outdir) / STAMP_FILE).read_text())["inputs"])
     rep.provenance(inputs, fit.provenance(settings))
     rep.write(batch_dir / BATCH_REPORT)
-    return {"report": BATCH_REPORT, "members": len(members), "failed": len(failed),
-            **summary}
+    return {"report": BATCH_REPORT, "members": len(members), "failed": len(failed), **summary}
 
 
 #: Title of fit (c) in the batch report.
 SEPARATION_TITLE = "ξL, μf from ξ0 against θ over the inverted pairs (figure 15, fit c)"
 
 
-def separation_section(rep: Report, members: Sequence,
-                       fit: ModelFitSettings) -> dict:
+def separation_section(rep: Report, members: Sequence, fit: ModelFitSettings) -> dict:
     """Fit (c) into the batch report (:func:`sedtrack.fits.contact_fits.separation_fit`); its
     summary: ``"separations status"``, the fitted values when converged, the record."""
     rep.section(SEPARATION_TITLE)
@@ -104,12 +110,15 @@ def separation_section(rep: Report, members: Sequence,
     for w in out.warnings:
         rep.warning(w)
     if not points.empty:
-        rep.table(points, f"Inverted-pair runs: θ at inversion and ξ0 ({sep.estimator!r} "
-                          "estimator)")
+        rep.table(
+            points, f"Inverted-pair runs: θ at inversion and ξ0 ({sep.estimator!r} estimator)"
+        )
     if out.binned is not None:
-        rep.figure(separation_figure(out),
-                   "ξ0 per θ bin, mean ± 1 SD across runs (number of runs beside each), "
-                   "and the fitted (5.1) model's mean ± 1 SD (figure 15)")
+        rep.figure(
+            separation_figure(out),
+            "ξ0 per θ bin, mean ± 1 SD across runs (number of runs beside each), "
+            "and the fitted (5.1) model's mean ± 1 SD (figure 15)",
+        )
         rep.table(out.binned, f"ξ0 per {sep.bin_width_deg:g}° θ bin")
     res = out.result
     summary = {"separations status": fit_status(res), "separations": fit_record(res)}

@@ -13,7 +13,7 @@ and reports, on one self-contained HTML page (:class:`sedtrack.reporting.html.Re
 each other, the residuals against time, and per quantity the number of rows compared,
 the bias (mean of measured − reference), the RMS and the largest absolute residual.
 
-The tables are joined on time ("compare = join on t", architecture.md): the reference
+The tables are joined on time ("compare = join on t", docs/architecture.md): the reference
 is interpolated linearly at each measured instant (a simulation after a stated time
 offset); measured rows outside the reference's interval are not compared (and
 counted), never extrapolated.  Rows whose quality flags spoil a quantity are left out
@@ -87,14 +87,18 @@ def find_pair_table(folder: str | os.PathLike, pair: str | os.PathLike | None = 
         return Path(pair)
     folder = Path(folder)
     if not folder.is_dir():
-        raise ValueError(f"{folder}: not a folder (give an experiment folder tracked by "
-                         "`sedtrack track` or `sedtrack run`)")
+        raise ValueError(
+            f"{folder}: not a folder (give an experiment folder tracked by "
+            "`sedtrack track` or `sedtrack run`)"
+        )
     for path in (folder / PAIR_TABLE, output_folder(folder) / PAIR_TABLE):
         if path.is_file():
             return path
-    raise ValueError(f"{folder}: no pair table ({PAIR_TABLE} in the folder or in its "
-                     f"{output_folder(folder).name}/ output folder): run `sedtrack track "
-                     f"{folder}` first, or name the table with --pair")
+    raise ValueError(
+        f"{folder}: no pair table ({PAIR_TABLE} in the folder or in its "
+        f"{output_folder(folder).name}/ output folder): run `sedtrack track "
+        f"{folder}` first, or name the table with --pair"
+    )
 
 
 def find_simulation(path: str | os.PathLike) -> Path:
@@ -102,8 +106,10 @@ def find_simulation(path: str | os.PathLike) -> Path:
     path = Path(path)
     if path.is_dir():
         if not (path / TRUTH_FILE).is_file():
-            raise ValueError(f"{path}: no {TRUTH_FILE}: not a folder `sedtrack simulate` "
-                             "wrote (make one with `sedtrack simulate SCENE.toml -o DIR`)")
+            raise ValueError(
+                f"{path}: no {TRUTH_FILE}: not a folder `sedtrack simulate` "
+                "wrote (make one with `sedtrack simulate SCENE.toml -o DIR`)"
+            )
         return path / TRUTH_FILE
     if not path.exists():
         raise ValueError(f"{path}: no such simulation folder or {TRUTH_FILE} file")
@@ -117,12 +123,15 @@ def experiment_of(*folders: Path | None):
         if folder is not None and (folder / EXPERIMENT_FILE).is_file():
             return read_experiment(folder)
     names = ", ".join(str(f) for f in folders if f is not None)
-    raise ValueError(f"no experiment.toml in {names}: the spheres' radii and densities are "
-                     "needed")
+    raise ValueError(f"no experiment.toml in {names}: the spheres' radii and densities are needed")
 
 
-def load_inputs(folder: str | os.PathLike, simulation: str | os.PathLike | None = None,
-                pair: str | os.PathLike | None = None, model: bool = False) -> Inputs:
+def load_inputs(
+    folder: str | os.PathLike,
+    simulation: str | os.PathLike | None = None,
+    pair: str | os.PathLike | None = None,
+    model: bool = False,
+) -> Inputs:
     """Read the measured table, and the simulation and/or the fitted model to compare with.
 
     Tables are checked against schema.PAIR (errors name the file).  ``model``: the
@@ -133,8 +142,9 @@ def load_inputs(folder: str | os.PathLike, simulation: str | os.PathLike | None 
     pair_path = find_pair_table(folder, pair)
     measured = load_pair(pair_path)
     sim_path = None if simulation is None else find_simulation(simulation)
-    exp = experiment_of(Path(folder), tracked_folder(pair_path),
-                        None if sim_path is None else sim_path.parent)
+    exp = experiment_of(
+        Path(folder), tracked_folder(pair_path), None if sim_path is None else sim_path.parent
+    )
     refs = []
     if sim_path is not None:
         sim = load_pair(sim_path)
@@ -161,12 +171,13 @@ def tracked_folder(pair_path: Path) -> Path | None:
 NO_OVERLAP_HINT = {
     "simulation": "check the simulation's --time-offset",
     "contact model": "the model's contact instant t_c is aligned with the track by θ (its "
-                     "note states t_c): check fits.json and experiment.toml's viscosity",
+    "note states t_c): check fits.json and experiment.toml's viscosity",
 }
 
 
-def overlap(pair: pd.DataFrame, sim: pd.DataFrame, time_offset_s: float = 0.0,
-            label: str = "simulation"):
+def overlap(
+    pair: pd.DataFrame, sim: pd.DataFrame, time_offset_s: float = 0.0, label: str = "simulation"
+):
     """The measured rows inside the reference's interval, and the shifted reference.
 
     The reference's time is moved by ``time_offset_s`` (its t = 0 is then measured
@@ -180,7 +191,8 @@ def overlap(pair: pd.DataFrame, sim: pd.DataFrame, time_offset_s: float = 0.0,
         raise ValueError(
             f"no measured instant lies in the compared interval [{sim['t'].iloc[0]:g}, "
             f"{sim['t'].iloc[-1]:g}] s of the {label} (measured {t.min():g} to "
-            f"{t.max():g} s): {NO_OVERLAP_HINT[label]}")
+            f"{t.max():g} s): {NO_OVERLAP_HINT[label]}"
+        )
     return pair[inside].reset_index(drop=True), sim
 
 
@@ -229,8 +241,9 @@ def horizontal_axis(pair: pd.DataFrame) -> np.ndarray:
     return e if e[0] >= 0 else -e
 
 
-def figures(pair: pd.DataFrame, sim: pd.DataFrame, a1: float,
-            label: str = "simulation") -> list[tuple[Figure, str]]:
+def figures(
+    pair: pd.DataFrame, sim: pd.DataFrame, a1: float, label: str = "simulation"
+) -> list[tuple[Figure, str]]:
     """The overlays of ``sim`` (named ``label``) and the residuals, as (Figure, caption)."""
     meas = dict(ls="", marker=".", ms=3, label="measured")
     simu = dict(ls="-", lw=1.2, color="k", alpha=0.7, label=label)
@@ -266,16 +279,27 @@ def figures(pair: pd.DataFrame, sim: pd.DataFrame, a1: float,
     ax.plot(*_in_plane(sim, e, a1), **simu)
     ax.set(xlabel="horizontal Δ / a1", ylabel="Δz / a1", aspect="equal")
     ax.legend()
-    out.append((fig, "The heavy sphere relative to the light one (r1 − r2), in radii a1: "
-                     f"horizontal along ({e[0]:.3f}, {e[1]:.3f}), the direction it moves "
-                     "most"))
+    out.append(
+        (
+            fig,
+            "The heavy sphere relative to the light one (r1 − r2), in radii a1: "
+            f"horizontal along ({e[0]:.3f}, {e[1]:.3f}), the direction it moves "
+            "most",
+        )
+    )
 
     fig = Figure(figsize=(9, 5))
     axes = fig.subplots(2, 2, sharex=True).ravel()
-    for ax, (col, factor, name) in zip(axes, (
-            ("theta", np.degrees(1.0), "θ (deg)"), ("xi", 1.0, "ξ"),
-            ("phi1", np.degrees(1.0), "φ1 (deg)"), ("phi2", np.degrees(1.0), "φ2 (deg)")),
-            strict=True):
+    for ax, (col, factor, name) in zip(
+        axes,
+        (
+            ("theta", np.degrees(1.0), "θ (deg)"),
+            ("xi", 1.0, "ξ"),
+            ("phi1", np.degrees(1.0), "φ1 (deg)"),
+            ("phi2", np.degrees(1.0), "φ2 (deg)"),
+        ),
+        strict=True,
+    ):
         g = good["xi" if col in ("theta", "xi") else col]
         ax.plot(g.t, factor * (g[col] - np.interp(g.t, sim.t, sim[col])), ".", ms=3)
         ax.axhline(0.0, color="k", lw=0.8)
@@ -318,8 +342,10 @@ def fitted_model(pair_path: Path, scales: PairScales) -> ModelRun:
     used, [contact] validated as :class:`sedtrack.fits.settings.ContactSettings`); λ, γ
     from ``scales``."""
     path = pair_path.parent / FITS_FILE
-    why = ("--model runs the contact model with figure 14's fit (b): run `sedtrack run` "
-           "with fit settings holding [contact] and [rotations] (sedtrack run --help)")
+    why = (
+        "--model runs the contact model with figure 14's fit (b): run `sedtrack run` "
+        "with fit settings holding [contact] and [rotations] (sedtrack run --help)"
+    )
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
         rot = data["fits"]["rotations"]
@@ -328,29 +354,31 @@ def fitted_model(pair_path: Path, scales: PairScales) -> ModelRun:
     except FileNotFoundError:
         raise ValueError(f"{path}: no fit results; {why}") from None
     except (OSError, ValueError, KeyError, TypeError) as err:
-        raise ValueError(f"{path}: no fit (b) settings and results in it ({err}); {why}") \
-            from None
+        raise ValueError(f"{path}: no fit (b) settings and results in it ({err}); {why}") from None
     if rot.get("status") != "converged":
-        raise ValueError(f"{path}: fit (b) is {rot.get('status')!r}, not converged: no "
-                         "parameters to run the model with")
+        raise ValueError(
+            f"{path}: fit (b) is {rot.get('status')!r}, not converged: no "
+            "parameters to run the model with"
+        )
     try:
         est = {e["name"]: e["value"] for e in rot["estimates"]}
         values = [est[k] for k in MODEL_ESTIMATES]
     except (KeyError, TypeError) as err:
-        raise ValueError(f"{path}: fit (b)'s estimates lack {err} (needed: "
-                         f"{', '.join(MODEL_ESTIMATES)}); {why}") from None
+        raise ValueError(
+            f"{path}: fit (b)'s estimates lack {err} (needed: {', '.join(MODEL_ESTIMATES)}); {why}"
+        ) from None
     try:
         fixed = ContactSettings(**contact).fixed(scales.gamma, scales.lam)
     except (TypeError, ValueError) as err:
         raise ValueError(f"{path}: settings [contact]: {err}") from None
     beta0, mu_f, xi_L, theta0, c1, c2 = values
     rad = math.radians
-    return ModelRun(fixed, rad(beta0), mu_f, xi_L, rad(theta0), rad(c1), rad(c2),
-                    contact_xi, path)
+    return ModelRun(fixed, rad(beta0), mu_f, xi_L, rad(theta0), rad(c1), rad(c2), contact_xi, path)
 
 
-def contact_time(pair: pd.DataFrame, path: pd.DataFrame, time_scale_s: float,
-                 contact_xi: float) -> float:
+def contact_time(
+    pair: pd.DataFrame, path: pd.DataFrame, time_scale_s: float, contact_xi: float
+) -> float:
     """The lab time t_c of the model's contact, aligning the model with the track by θ.
 
     Fit (b) compares angles as functions of θ, not of time, so it fixes no clock.  The
@@ -363,13 +391,16 @@ def contact_time(pair: pd.DataFrame, path: pd.DataFrame, time_scale_s: float,
     """
     th, T = path["theta"].to_numpy(), path["T"].to_numpy()
     if np.any(np.diff(th) < 0):
-        raise ValueError("the model's θ decreases during the contact: it cannot be aligned "
-                         "with the track by θ")
+        raise ValueError(
+            "the model's θ decreases during the contact: it cannot be aligned with the track by θ"
+        )
     _, good = first_contact(pair, contact_xi)
     good = good[(good["theta"] >= th[0]) & (good["theta"] <= th[-1])]
     if good.empty:
-        raise ValueError(f"no measured row in contact (fit (b)'s rows) has θ in the model's "
-                         f"range [{math.degrees(th[0]):.4g}°, {math.degrees(th[-1]):.4g}°]")
+        raise ValueError(
+            f"no measured row in contact (fit (b)'s rows) has θ in the model's "
+            f"range [{math.degrees(th[0]):.4g}°, {math.degrees(th[-1]):.4g}°]"
+        )
     T_at = np.interp(good["theta"].to_numpy(), th, T)
     return float(np.median(good["t"].to_numpy() - T_at * time_scale_s))
 
@@ -384,13 +415,16 @@ def plane_direction(rows: pd.DataFrame) -> tuple[np.ndarray, str]:
         return np.array([1.0, 0.0]), "along +x (no row with y: the side view's plane)"
     d_h = d.mean(axis=0)
     if np.hypot(*d_h) == 0:
-        raise ValueError("the measured r2 − r1 has no mean horizontal direction during the "
-                         "modelled contact: cannot place the plane of motion")
+        raise ValueError(
+            "the measured r2 − r1 has no mean horizontal direction during the "
+            "modelled contact: cannot place the plane of motion"
+        )
     return d_h / np.hypot(*d_h), f"through the mean horizontal r2 − r1 of {len(d)} rows"
 
 
 def model_reference(run: ModelRun, scales: PairScales, pair: pd.DataFrame) -> Reference:
-    """The contact model (paper §2, :func:`sedtrack.model.contact.simulate.simulate`) as a pair table.
+    """The contact model (paper §2, :func:`sedtrack.model.contact.simulate.simulate`) as a pair
+    table.
 
     From contact at θ0 to θ = 90°, on the lab clock t = t_c + T·a1/u1⁰ (u1⁰ from
     experiment.toml's viscosity, eq. 2.6; t_c aligned by θ, :func:`contact_time`), so
@@ -406,33 +440,52 @@ def model_reference(run: ModelRun, scales: PairScales, pair: pd.DataFrame) -> Re
     t = t_c + scales.to_seconds(path["T"].to_numpy())
     during = pair[usable(pair, "xi") & (pair["t"] >= t_c) & (pair["t"] <= t[-1])]
     if during.empty:
-        raise ValueError("no usable measured row during the modelled contact: cannot place "
-                         "the plane of motion")
+        raise ValueError(
+            "no usable measured row during the modelled contact: cannot place the plane of motion"
+        )
     e, plane = plane_direction(during)
     theta, xi = path["theta"].to_numpy(), path["xi"].to_numpy()
     gap = scales.to_gap_m(xi)
     dist = scales.radius1_m + scales.radius2_m + gap
-    d = np.column_stack([dist * np.sin(theta) * e[0], dist * np.sin(theta) * e[1],
-                         -dist * np.cos(theta)])  # r2 − r1, θ = atan2(d·e, −d_z)
+    d = np.column_stack(
+        [dist * np.sin(theta) * e[0], dist * np.sin(theta) * e[1], -dist * np.cos(theta)]
+    )  # r2 − r1, θ = atan2(d·e, −d_z)
     zero = np.zeros(len(t))
-    table = PAIR.validate(pd.DataFrame({
-        "t": t, "x1": -d[:, 0], "y1": -d[:, 1], "z1": -d[:, 2], "x2": zero, "y2": zero,
-        "z2": zero, "theta": theta, "gap": gap, "xi": xi,
-        "phi1": path["phi1"].to_numpy() + run.c1, "phi2": path["phi2"].to_numpy() + run.c2,
-        "quality": np.zeros(len(t), dtype=np.int64)}))
+    table = PAIR.validate(
+        pd.DataFrame(
+            {
+                "t": t,
+                "x1": -d[:, 0],
+                "y1": -d[:, 1],
+                "z1": -d[:, 2],
+                "x2": zero,
+                "y2": zero,
+                "z2": zero,
+                "theta": theta,
+                "gap": gap,
+                "xi": xi,
+                "phi1": path["phi1"].to_numpy() + run.c1,
+                "phi2": path["phi2"].to_numpy() + run.c2,
+                "quality": np.zeros(len(t), dtype=np.int64),
+            }
+        )
+    )
     deg = math.degrees
-    note = (f"the contact model with fit (b)'s parameters from {run.source}: β0 = "
-            f"{deg(b):.4g}°, μf = {run.mu_f:.4g}, ξL = {run.xi_L:.4g}, θ0 = "
-            f"{deg(run.theta0):.4g}° (measured), ξS = {run.fixed.xi_S:g}, ΦL = "
-            f"{deg(run.fixed.phi_L):g}°, γ = {run.fixed.gamma:.4g}, λ = {run.fixed.lam:.4g}, "
-            f"closure {run.fixed.closure!r}; contact at t_c = {t_c:.4g} s (aligned by θ on "
-            f"fit (b)'s rows, contact_xi = {run.contact_xi:g}), a1/u1⁰ = "
-            f"{scales.time_scale_s:.4g} s (not fitted); the plane of motion {plane}")
+    note = (
+        f"the contact model with fit (b)'s parameters from {run.source}: β0 = "
+        f"{deg(b):.4g}°, μf = {run.mu_f:.4g}, ξL = {run.xi_L:.4g}, θ0 = "
+        f"{deg(run.theta0):.4g}° (measured), ξS = {run.fixed.xi_S:g}, ΦL = "
+        f"{deg(run.fixed.phi_L):g}°, γ = {run.fixed.gamma:.4g}, λ = {run.fixed.lam:.4g}, "
+        f"closure {run.fixed.closure!r}; contact at t_c = {t_c:.4g} s (aligned by θ on "
+        f"fit (b)'s rows, contact_xi = {run.contact_xi:g}), a1/u1⁰ = "
+        f"{scales.time_scale_s:.4g} s (not fitted); the plane of motion {plane}"
+    )
     return Reference("contact model", table, run.source, note)
 
 
-def write_compare_report(path: str | os.PathLike, inputs: Inputs, time_offset_s: float = 0.0,
-                         force: bool = False) -> dict[str, pd.DataFrame]:
+def write_compare_report(
+    path: str | os.PathLike, inputs: Inputs, time_offset_s: float = 0.0, force: bool = False
+) -> dict[str, pd.DataFrame]:
     """Compare, write the HTML report to ``path`` (atomically); return the residual table
     of each reference, by label.
 
@@ -441,8 +494,9 @@ def write_compare_report(path: str | os.PathLike, inputs: Inputs, time_offset_s:
     existing ``path`` is an error unless ``force`` (then it is replaced).
     """
     path = Path(path)
-    check_request(path, force, any(r.label == "simulation" for r in inputs.references),
-                  time_offset_s)
+    check_request(
+        path, force, any(r.label == "simulation" for r in inputs.references), time_offset_s
+    )
     joined = []
     for ref in inputs.references:
         shift = time_offset_s if ref.label == "simulation" else 0.0
@@ -455,20 +509,26 @@ def write_compare_report(path: str | os.PathLike, inputs: Inputs, time_offset_s:
         stats = residual_table(pair, table)
         out[ref.label] = stats
         rep.section(f"Against the {ref.label}")
-        rep.text(f"Measured {inputs.pair_path} ({len(inputs.pair)} rows) against {ref.note}"
-                 f"{f', shifted by {shift:g} s' if shift else ''}, interpolated at the "
-                 f"measured instants: {len(pair)} measured rows lie in its interval, "
-                 f"{len(inputs.pair) - len(pair)} outside it (not compared); rows whose "
-                 "quality flags spoil a quantity are left out of it.")
-        rep.table(stats, f"Measured − {ref.label}: bias (mean), RMS, largest absolute value; "
-                         f"for {RELATIVE} the length of the 3D residual vector")
+        rep.text(
+            f"Measured {inputs.pair_path} ({len(inputs.pair)} rows) against {ref.note}"
+            f"{f', shifted by {shift:g} s' if shift else ''}, interpolated at the "
+            f"measured instants: {len(pair)} measured rows lie in its interval, "
+            f"{len(inputs.pair) - len(pair)} outside it (not compared); rows whose "
+            "quality flags spoil a quantity are left out of it."
+        )
+        rep.table(
+            stats,
+            f"Measured − {ref.label}: bias (mean), RMS, largest absolute value; "
+            f"for {RELATIVE} the length of the 3D residual vector",
+        )
         for w in _warnings(inputs.pair, pair):
             rep.warning(w)
         for fig, caption in figures(pair, table, inputs.radius_m, ref.label):
             rep.figure(fig, caption)
-    rep.provenance([inputs.pair_path, *(ref.source for ref in inputs.references)],
-                   {"time offset of the simulation (s)": time_offset_s,
-                    "a1 (m)": inputs.radius_m})
+    rep.provenance(
+        [inputs.pair_path, *(ref.source for ref in inputs.references)],
+        {"time offset of the simulation (s)": time_offset_s, "a1 (m)": inputs.radius_m},
+    )
     rep.write(path)
     return out
 
@@ -479,19 +539,27 @@ def check_request(path: Path, force: bool, simulation: bool, time_offset_s: floa
     if path.exists() and not force:
         raise ValueError(f"{path} exists: give another path with -o, or --force to replace it")
     if time_offset_s and not simulation:
-        raise ValueError(f"--time-offset {time_offset_s:g}: shifts a simulation (SIM) only; "
-                         "the model's clock is aligned with the track by θ")
+        raise ValueError(
+            f"--time-offset {time_offset_s:g}: shifts a simulation (SIM) only; "
+            "the model's clock is aligned with the track by θ"
+        )
 
 
 def _warnings(measured: pd.DataFrame, pair: pd.DataFrame) -> list[str]:
     out = []
-    if (unused := int((~usable(pair, "xi")).sum())):
-        out.append(f"{unused} of {len(pair)} compared rows carry flags that spoil the centres "
-                   "(θ, ξ, the gap and r1 − r2 leave them out)")
-    if (flat := no_3d_rows(pair)):
-        out.append(f"{flat} of {len(pair)} compared rows have no y (no top view: DEPTH) and "
-                   f"are left out of {RELATIVE}")
+    if unused := int((~usable(pair, "xi")).sum()):
+        out.append(
+            f"{unused} of {len(pair)} compared rows carry flags that spoil the centres "
+            "(θ, ξ, the gap and r1 − r2 leave them out)"
+        )
+    if flat := no_3d_rows(pair):
+        out.append(
+            f"{flat} of {len(pair)} compared rows have no y (no top view: DEPTH) and "
+            f"are left out of {RELATIVE}"
+        )
     if len(pair) < len(measured):
-        out.append(f"{len(measured) - len(pair)} measured rows lie outside the compared "
-                   "interval and are not compared")
+        out.append(
+            f"{len(measured) - len(pair)} measured rows lie outside the compared "
+            "interval and are not compared"
+        )
     return out

@@ -22,13 +22,14 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from sedtrack.files import io  # noqa: E402
 from sedtrack.model.contact import ContactParams  # noqa: E402
 from sedtrack.model.encounter import encounter  # noqa: E402
 from sedtrack.model.encounter.ensemble import FAST, sample_separations  # noqa: E402
-from sedtrack.files import io  # noqa: E402
 
-FIG15 = dict(xi_L=0.036, xi_S=0.0057, phi_L=math.radians(29), gamma=0.02, lam=1.0,
-             mu_f=0.25, closure="paper")
+FIG15 = dict(
+    xi_L=0.036, xi_S=0.0057, phi_L=math.radians(29), gamma=0.02, lam=1.0, mu_f=0.25, closure="paper"
+)
 FIG13_OFFSETS = (0.26, 0.28, 0.48)
 FIG13_BETA0_DEG = -6.0
 FIG15_THETA0_DEG = (5, 10, 20, 30, 40, 50, 60, 70)
@@ -47,8 +48,9 @@ def _save(fig, path: str | Path) -> None:
 def plot_averages(table: pd.DataFrame, path: str | Path) -> None:
     """⟨ξ⟩ against θ, one line per (sweep value, θ0 set) of a ``sedtrack ensemble`` table."""
     fig, ax = plt.subplots(figsize=(6, 4))
-    for (name, value, t0), grp in table.groupby(["sweep", "value", "theta0_deg"],
-                                                dropna=False, sort=False):
+    for (name, value, t0), grp in table.groupby(
+        ["sweep", "value", "theta0_deg"], dropna=False, sort=False
+    ):
         label = "all θ0" if t0 == "all" else f"θ0 = {float(t0):.3g}°"
         if name:
             label += f", {name} = {value:g}"
@@ -80,8 +82,9 @@ def figure13(out: Path) -> pd.DataFrame:
     ax.legend(fontsize=7)
     fig.tight_layout()
     _save(fig, out / "fig13_model.png")
-    io.write_csv(out / "fig13_model.csv", table[["offset", "T", "dx", "dz", "xi", "theta",
-                                                 "stage"]])
+    io.write_csv(
+        out / "fig13_model.csv", table[["offset", "T", "dx", "dz", "xi", "theta", "stage"]]
+    )
     return table
 
 
@@ -90,21 +93,47 @@ def figure15(out: Path, executor=None) -> pd.DataFrame:
     theta = np.radians(np.arange(1.0, 90.5, 1.0))
     rows = []
     params = ContactParams(**FIG15)
-    fixed = sample_separations(params, theta, n_beta0=N_BETA0, executor=executor,
-                               theta0=np.radians(FIG15_THETA0_DEG), **FAST)
+    fixed = sample_separations(
+        params,
+        theta,
+        n_beta0=N_BETA0,
+        executor=executor,
+        theta0=np.radians(FIG15_THETA0_DEG),
+        **FAST,
+    )
     for i, t0 in enumerate(FIG15_THETA0_DEG):
-        rows.append(pd.DataFrame({"curve": f"theta0={t0}", "theta_deg": np.degrees(theta),
-                                  "mean_xi": fixed.mean_fixed(i)}))
+        rows.append(
+            pd.DataFrame(
+                {
+                    "curve": f"theta0={t0}",
+                    "theta_deg": np.degrees(theta),
+                    "mean_xi": fixed.mean_fixed(i),
+                }
+            )
+        )
     for xi_s in FIG15_XI_S:
-        ens = sample_separations(params.with_(xi_S=xi_s), theta, N_THETA0, N_BETA0,
-                                 executor=executor, **FAST)
-        rows.append(pd.DataFrame({"curve": f"average xi_S={xi_s}",
-                                  "theta_deg": np.degrees(theta), "mean_xi": ens.mean}))
+        ens = sample_separations(
+            params.with_(xi_S=xi_s), theta, N_THETA0, N_BETA0, executor=executor, **FAST
+        )
+        rows.append(
+            pd.DataFrame(
+                {
+                    "curve": f"average xi_S={xi_s}",
+                    "theta_deg": np.degrees(theta),
+                    "mean_xi": ens.mean,
+                }
+            )
+        )
     table = pd.concat(rows, ignore_index=True)
     fig, ax = plt.subplots(figsize=(6, 4))
     for name, grp in table.groupby("curve", sort=False):
-        ax.plot(grp.theta_deg, grp.mean_xi, "--" if name.startswith("average") else "-",
-                lw=1, label=name)
+        ax.plot(
+            grp.theta_deg,
+            grp.mean_xi,
+            "--" if name.startswith("average") else "-",
+            lw=1,
+            label=name,
+        )
     ax.axhline(FIG15["xi_L"], color="grey", lw=0.5)
     ax.set_xlabel("θ (deg)")
     ax.set_ylabel("⟨ξ⟩")

@@ -22,11 +22,18 @@ def estimates_table(estimates: list[Estimate], scale_m: float | None) -> pd.Data
     value and σ in µm when ``scale_m`` (the length the quantity is scaled by, m) is known."""
     rows = []
     for e in estimates:
-        row = {"method": e.method, "quantity": e.quantity, "value": e.value, "sigma": e.sigma,
-               "sigma noise": e.sigma_noise, "sigma t0": e.sigma_t0}
+        row = {
+            "method": e.method,
+            "quantity": e.quantity,
+            "value": e.value,
+            "sigma": e.sigma,
+            "sigma noise": e.sigma_noise,
+            "sigma t0": e.sigma_t0,
+        }
         if scale_m is not None:
-            row.update({"value (µm)": e.value * scale_m * 1e6,
-                        "sigma (µm)": e.sigma * scale_m * 1e6})
+            row.update(
+                {"value (µm)": e.value * scale_m * 1e6, "sigma (µm)": e.sigma * scale_m * 1e6}
+            )
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -37,15 +44,23 @@ def fall_figure(t, y, t0: float, ylabel: str, log: bool) -> Figure:
     ax = fig.add_subplot()
     ax.plot(t - t0, y, ".", ms=3)
     ax.axvline(0.0, color="grey", lw=0.8)
-    ax.set(xlabel="t − t0 (s)", ylabel=ylabel,
-           yscale="log" if log and np.size(y) else "linear")  # no usable row: no log axis
+    ax.set(
+        xlabel="t − t0 (s)", ylabel=ylabel, yscale="log" if log and np.size(y) else "linear"
+    )  # no usable row: no log axis
     return fig
 
 
-def write_estimator_report(path: str | os.PathLike, title: str, outcome, scale_m: float | None,
-                           figure: Figure, warnings: Sequence[str], texts: Sequence[str],
-                           inputs: Sequence[str | os.PathLike],
-                           parameters: Mapping[str, Any]) -> Path:
+def write_estimator_report(
+    path: str | os.PathLike,
+    title: str,
+    outcome,
+    scale_m: float | None,
+    figure: Figure,
+    warnings: Sequence[str],
+    texts: Sequence[str],
+    inputs: Sequence[str | os.PathLike],
+    parameters: Mapping[str, Any],
+) -> Path:
     """Write the report of an estimator :class:`~sedtrack.estimators.workflow.Outcome`.
 
     The warnings given, one per failed estimator and the rows dropped, then ``texts``, the
@@ -62,8 +77,9 @@ def write_estimator_report(path: str | os.PathLike, title: str, outcome, scale_m
     for text in texts:
         rep.text(text)
     if outcome.estimates:
-        rep.table(estimates_table(list(outcome.estimates.values()), scale_m),
-                  "Estimates with their 1σ")
+        rep.table(
+            estimates_table(list(outcome.estimates.values()), scale_m), "Estimates with their 1σ"
+        )
     rep.figure(figure, "The fall after the inversion instant t0")
     rep.provenance(inputs, parameters)
     return rep.write(path)

@@ -32,7 +32,13 @@ if TYPE_CHECKING:
 
 #: Distributions whose versions every report records, as pip names them.
 PROVENANCE_PACKAGES = (
-    "sedtrack", "numpy", "scipy", "pandas", "matplotlib", "lmfit", "opencv-python-headless",
+    "sedtrack",
+    "numpy",
+    "scipy",
+    "pandas",
+    "matplotlib",
+    "lmfit",
+    "opencv-python-headless",
 )
 
 STYLE = """
@@ -73,10 +79,7 @@ def table_html(df: pd.DataFrame, caption: str = "") -> str:
             cells.append(f"<td{cls}>{esc(format_cell(v))}</td>")
         rows.append(f"<tr>{''.join(cells)}</tr>")
     cap = f"<caption>{esc(caption)}</caption>" if caption else ""
-    return (
-        f"<table>{cap}<thead><tr>{head}</tr></thead>"
-        f"<tbody>{''.join(rows)}</tbody></table>"
-    )
+    return f"<table>{cap}<thead><tr>{head}</tr></thead><tbody>{''.join(rows)}</tbody></table>"
 
 
 def figure_png(fig: Figure, dpi: int = 100) -> bytes:
@@ -166,15 +169,20 @@ class Report:
             f'<p>Generated <span id="generated">{esc(datetime.now(UTC).isoformat())}</span>'
             " by sedtrack.</p>"
         )
-        self.table(pd.DataFrame(sorted(versions().items()), columns=["package", "version"]),
-                   "Versions")
+        self.table(
+            pd.DataFrame(sorted(versions().items()), columns=["package", "version"]), "Versions"
+        )
         if inputs:
-            self.table(pd.DataFrame(sorted(inputs.items()), columns=["input", "digest"]),
-                       "Inputs (SHA-256 of name and bytes, sedtrack.files.io.file_digest)")
+            self.table(
+                pd.DataFrame(sorted(inputs.items()), columns=["input", "digest"]),
+                "Inputs (SHA-256 of name and bytes, sedtrack.files.io.file_digest)",
+            )
         if parameters:
             self.table(
-                pd.DataFrame(sorted((str(k), format_cell(v)) for k, v in parameters.items()),
-                             columns=["parameter", "value"]),
+                pd.DataFrame(
+                    sorted((str(k), format_cell(v)) for k, v in parameters.items()),
+                    columns=["parameter", "value"],
+                ),
                 "Parameters",
             )
 
@@ -187,7 +195,7 @@ class Report:
         """The whole page."""
         self._close()
         return (
-            "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+            '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
             f"<title>{esc(self.title)}</title><style>{STYLE}</style></head>"
             f"<body><h1>{esc(self.title)}</h1>{''.join(self._parts)}</body></html>\n"
         )

@@ -25,8 +25,13 @@ from sedtrack.fits.records import estimates_table
 from sedtrack.reporting.html import Report
 
 #: Columns compared with the truth, with the factor and unit they are shown in.
-COMPARED = {"theta": (np.degrees(1.0), "deg"), "xi": (1.0, ""), "phi1": (np.degrees(1.0), "deg"),
-            "phi2": (np.degrees(1.0), "deg"), "gap": (1e6, "µm")}
+COMPARED = {
+    "theta": (np.degrees(1.0), "deg"),
+    "xi": (1.0, ""),
+    "phi1": (np.degrees(1.0), "deg"),
+    "phi2": (np.degrees(1.0), "deg"),
+    "gap": (1e6, "µm"),
+}
 
 
 def report_fit(rep: Report, res: FitResult, label: str) -> None:
@@ -61,10 +66,14 @@ def error_row(quantity: str, unit: str, err: np.ndarray) -> dict:
     """
     err = np.asarray(err, dtype=float)
     err = err[np.isfinite(err)]
-    return {"quantity": quantity, "unit": unit, "rows": err.size,
-            "bias": err.mean() if err.size else np.nan,
-            "rms": np.sqrt(np.mean(err**2)) if err.size else np.nan,
-            "max abs": np.abs(err).max() if err.size else np.nan}
+    return {
+        "quantity": quantity,
+        "unit": unit,
+        "rows": err.size,
+        "bias": err.mean() if err.size else np.nan,
+        "rms": np.sqrt(np.mean(err**2)) if err.size else np.nan,
+        "max abs": np.abs(err).max() if err.size else np.nan,
+    }
 
 
 def _plot(ax, x, y, label, truth=False):
@@ -73,8 +82,9 @@ def _plot(ax, x, y, label, truth=False):
 
 def figures(pair: pd.DataFrame, radius_m: float, truth: pd.DataFrame | None = None):
     """The report's figures as (Figure, caption) pairs."""
-    sets = [(pair, "measured", False)] + ([(truth, "truth (synthetic)", True)]
-                                          if truth is not None else [])
+    sets = [(pair, "measured", False)] + (
+        [(truth, "truth (synthetic)", True)] if truth is not None else []
+    )
     out = []
     fig = Figure(figsize=(4.5, 4.5))
     ax = fig.add_subplot()
@@ -127,19 +137,26 @@ def write_pair_report(
     """
     rep = Report(title)
     good = int(usable(pair, "xi").sum())
-    summary = {"rows": len(pair), "usable rows": good,
-               "theta max (deg)": float(np.degrees(pair["theta"].max())),
-               "xi min (usable rows)": float(pair["xi"][usable(pair, "xi")].min())}
+    summary = {
+        "rows": len(pair),
+        "usable rows": good,
+        "theta max (deg)": float(np.degrees(pair["theta"].max())),
+        "xi min (usable rows)": float(pair["xi"][usable(pair, "xi")].min()),
+    }
     rep.section("Measurement")
     for w in warnings:
         rep.warning(w)
     overlap = int((pair["xi"][usable(pair, "xi")] < 0).sum())
     if overlap:
-        rep.warning(f"ξ < 0 on {overlap} usable rows: the measured surfaces overlap, which "
-                    "solid spheres cannot; the tracking is wrong there")
+        rep.warning(
+            f"ξ < 0 on {overlap} usable rows: the measured surfaces overlap, which "
+            "solid spheres cannot; the tracking is wrong there"
+        )
     if good < len(pair):
-        rep.warning(f"{len(pair) - good} of {len(pair)} rows have flags that make ξ unusable "
-                    f"({describe(int(XI_UNUSABLE))})")
+        rep.warning(
+            f"{len(pair) - good} of {len(pair)} rows have flags that make ξ unusable "
+            f"({describe(int(XI_UNUSABLE))})"
+        )
     rep.table(pd.DataFrame([summary]), "Pair table")
     for fig, caption in figures(pair, radius_m, truth):
         rep.figure(fig, caption)
@@ -147,8 +164,12 @@ def write_pair_report(
         rep.section("Against the synthetic truth")
         errors = truth_error(pair, truth)
         rep.table(errors, "Measured minus true (usable rows)")
-        summary.update({f"rms {r.quantity}" + (f" ({r.unit})" if r.unit else ""): float(r.rms)
-                        for r in errors.itertuples()})
+        summary.update(
+            {
+                f"rms {r.quantity}" + (f" ({r.unit})" if r.unit else ""): float(r.rms)
+                for r in errors.itertuples()
+            }
+        )
     if fits:
         rep.section("Model fits")
         for title, res in fits:

@@ -1,4 +1,5 @@
-"""Reproductions of the paper's model figures (``python -m sedtrack.reporting.paper_figures reports``).
+"""Reproductions of the paper's model figures
+(``python -m sedtrack.reporting.paper_figures reports``).
 
 Each figure is a :class:`Figure` in :data:`FIGURES`: its parameters (§4 text and
 captions), the runs it overlays, how it is drawn (a key of :data:`PLOTTERS`), the
@@ -25,9 +26,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from sedtrack.model.contact import CLOSURES, ContactParams, Interaction, simulate  # noqa: E402
 from sedtrack.files import io  # noqa: E402
 from sedtrack.files.units import to_degrees  # noqa: E402
+from sedtrack.model.contact import CLOSURES, ContactParams, Interaction, simulate  # noqa: E402
 
 D = math.radians
 #: Figure 6's parameters (§4.2), the base of figures 6-12.
@@ -99,9 +100,13 @@ def before(items: list[str], a: str, b: str) -> bool:
 
 
 #: Figure 4's printed (θ, β1, ξ) at each event (§4.1, deg), the CSL sign misprint corrected.
-FIG4_TRIPLES = {"S": (14.6, -2.3, 0.059), "LC": (29.0, -17.3, 0.015),
-                "CS": (30.0, -17.9, 0.012), "CSL": (47.6, -27.3, 0.012),
-                "CL": (51.2, -27.3, 0.012)}
+FIG4_TRIPLES = {
+    "S": (14.6, -2.3, 0.059),
+    "LC": (29.0, -17.3, 0.015),
+    "CS": (30.0, -17.9, 0.012),
+    "CSL": (47.6, -27.3, 0.012),
+    "CL": (51.2, -27.3, 0.012),
+}
 
 
 def triples_match(result: Interaction) -> bool:
@@ -116,89 +121,173 @@ def triples_match(result: Interaction) -> bool:
         if not len(rows):
             return False
         row = rows.iloc[0]
-        if (abs(math.degrees(row.theta) - theta) > 1.0 or abs(math.degrees(row.beta1) - beta1)
-                > 1.0 or abs(row.xi - xi) > 0.001):
+        if (
+            abs(math.degrees(row.theta) - theta) > 1.0
+            or abs(math.degrees(row.beta1) - beta1) > 1.0
+            or abs(row.xi - xi) > 0.001
+        ):
             return False
     return True
 
 
 # -- the figures ----------------------------------------------------------------------
-register(Figure(
-    4, "two bump heights (thick) against one (thin, ξ = 0.012)", FIG4,
-    (Run("two scales"), Run("one scale", {"xi_L": None, "phi_L": None}, thin=True)),
-    "omega", marked=("two scales", "one scale"),
-    printed=tuple(("two scales", lab, th) for lab, th in
-                  (("S", 14.6), ("LC", 29.0), ("CS", 30.0), ("CSL", 47.6), ("CL", 51.2))),
-    claims=(
-        Claim("IC → S → LC → CS → CSL → CL, no apex before 90°",
-              lambda r: seq(r["two scales"]) == ["IC", "LC", "CS", "CSL", "CL", "END"]),
-        Claim("printed (θ, β1, ξ) of S, LC, CS, CSL, CL within 1°, 1°, 0.001",
-              lambda r: triples_match(r["two scales"])),
-        Claim("CSL is sliding (ω = ω1 ≠ ω2)",
-              lambda r: "sliding" in set(r["two scales"].path.query("stage == 'CSL'")["mode"])),
-        Claim("small bumps alone: slipping begins near 20° (18°-22°)",
-              lambda r: abs(math.degrees(r["one scale"].events.query("label == 'S'")
-                                         .theta.iloc[0]) - 20) <= 2),
-    )))
-register(Figure(
-    6, "friction coefficient", FIG6,
-    tuple(Run(f"μf = {m:.2f}", {"mu_f": m}) for m in (0.10, 0.15, 0.20)), "xi_beta",
-    marked=("μf = 0.15",),  # "the arrows are for μf = 0.15" (caption)
-    claims=(
-        Claim("five stages and the apex AL before 90° (μf = 0.15)",
-              lambda r: [s for s in seq(r["μf = 0.15"]) if s != "IC"][:4]
-              == ["LC", "CS", "CSL", "CL"] and "AL" in seq(r["μf = 0.15"])),
-    )))
-register(Figure(7, "rotation angles against time (μf = 0.15)", FIG6, (Run("μf = 0.15"),),
-                "rotation"))
-register(Figure(
-    8, "large bump height", FIG6,
-    (Run("ξL = 0.02", {"xi_L": 0.02}, thin=True), Run("ξL = 0.05", {"xi_L": 0.05})),
-    "xi_beta_omega", marked=("ξL = 0.02", "ξL = 0.05"),
-    claims=(
-        Claim("ξL = 0.02: no CSL", lambda r: "CSL" not in entered(r["ξL = 0.02"])),
-        Claim("ξL = 0.05: C2L and no CS",
-              lambda r: "C2L" in entered(r["ξL = 0.05"]) and "CS" not in entered(r["ξL = 0.05"])),
-    )))
-register(Figure(
-    9, "small bump height", FIG6,
-    (Run("ξS = 0.002", {"xi_S": 0.002}, thin=True), Run("ξS = 0.024", {"xi_S": 0.024})),
-    "xi_beta_omega", marked=("ξS = 0.002", "ξS = 0.024"),
-    claims=(
-        Claim("ξS = 0.024: no LC before CS", lambda r: before(seq(r["ξS = 0.024"]), "CS", "LC")),
-        Claim("ξS = 0.002: LC then CL before any CS",
-              lambda r: before(seq(r["ξS = 0.002"]), "LC", "CL")
-              and before(seq(r["ξS = 0.002"]), "CL", "CS")),
-    )))
-register(Figure(
-    10, "large bump spacing", FIG6,
-    (Run("ΦL = 24°", {"phi_L": D(24)}, thin=True), Run("ΦL = 36°", {"phi_L": D(36)})),
-    "xi_beta_omega", marked=("ΦL = 24°", "ΦL = 36°"),
-    claims=(
-        Claim("ΦL = 24°: no small-bump contact",
-              lambda r: not {"CS", "CSL"} & entered(r["ΦL = 24°"])),
-        Claim("ΦL = 36°: CS and no CSL",
-              lambda r: "CS" in entered(r["ΦL = 36°"]) and "CSL" not in entered(r["ΦL = 36°"])),
-    )))
-register(Figure(
-    11, "initial bump position β0", FIG6,
-    tuple(Run(f"β0 = {b}°", beta0=b) for b in (0, -5, -10, -15, -20, -25)), "xi_beta",
-    claims=(
-        Claim("only β0 = −15° starts on the small bumps",
-              lambda r: [k for k, v in r.items() if v.events.to_stage.iloc[0] == "CS"]
-              == ["β0 = -15°"]),
-        Claim("β0 = −25° never reaches the small bumps",
-              lambda r: not {"CS", "CSL"} & entered(r["β0 = -25°"])),
-    )))
-register(Figure(
-    12, "initial contact angle θ0", FIG6,
-    tuple(Run(f"θ0 = {t}°", theta0=t) for t in (10, 20, 30, 40, 50, 60, 70)), "xi_beta",
-    marked=("θ0 = 30°", "θ0 = 40°", "θ0 = 50°"),  # either side of the threshold
-    claims=(
-        Claim("small-bump contact for θ0 ≤ 40°, none for θ0 ≥ 50° (threshold ≈ 46°)",
-              lambda r: all(bool({"CS", "CSL"} & entered(v)) == (int(k[5:-1]) <= 40)
-                            for k, v in r.items())),
-    )))
+register(
+    Figure(
+        4,
+        "two bump heights (thick) against one (thin, ξ = 0.012)",
+        FIG4,
+        (Run("two scales"), Run("one scale", {"xi_L": None, "phi_L": None}, thin=True)),
+        "omega",
+        marked=("two scales", "one scale"),
+        printed=tuple(
+            ("two scales", lab, th)
+            for lab, th in (("S", 14.6), ("LC", 29.0), ("CS", 30.0), ("CSL", 47.6), ("CL", 51.2))
+        ),
+        claims=(
+            Claim(
+                "IC → S → LC → CS → CSL → CL, no apex before 90°",
+                lambda r: seq(r["two scales"]) == ["IC", "LC", "CS", "CSL", "CL", "END"],
+            ),
+            Claim(
+                "printed (θ, β1, ξ) of S, LC, CS, CSL, CL within 1°, 1°, 0.001",
+                lambda r: triples_match(r["two scales"]),
+            ),
+            Claim(
+                "CSL is sliding (ω = ω1 ≠ ω2)",
+                lambda r: "sliding" in set(r["two scales"].path.query("stage == 'CSL'")["mode"]),
+            ),
+            Claim(
+                "small bumps alone: slipping begins near 20° (18°-22°)",
+                lambda r: (
+                    abs(
+                        math.degrees(r["one scale"].events.query("label == 'S'").theta.iloc[0]) - 20
+                    )
+                    <= 2
+                ),
+            ),
+        ),
+    )
+)
+register(
+    Figure(
+        6,
+        "friction coefficient",
+        FIG6,
+        tuple(Run(f"μf = {m:.2f}", {"mu_f": m}) for m in (0.10, 0.15, 0.20)),
+        "xi_beta",
+        marked=("μf = 0.15",),  # "the arrows are for μf = 0.15" (caption)
+        claims=(
+            Claim(
+                "five stages and the apex AL before 90° (μf = 0.15)",
+                lambda r: (
+                    [s for s in seq(r["μf = 0.15"]) if s != "IC"][:4] == ["LC", "CS", "CSL", "CL"]
+                    and "AL" in seq(r["μf = 0.15"])
+                ),
+            ),
+        ),
+    )
+)
+register(
+    Figure(7, "rotation angles against time (μf = 0.15)", FIG6, (Run("μf = 0.15"),), "rotation")
+)
+register(
+    Figure(
+        8,
+        "large bump height",
+        FIG6,
+        (Run("ξL = 0.02", {"xi_L": 0.02}, thin=True), Run("ξL = 0.05", {"xi_L": 0.05})),
+        "xi_beta_omega",
+        marked=("ξL = 0.02", "ξL = 0.05"),
+        claims=(
+            Claim("ξL = 0.02: no CSL", lambda r: "CSL" not in entered(r["ξL = 0.02"])),
+            Claim(
+                "ξL = 0.05: C2L and no CS",
+                lambda r: "C2L" in entered(r["ξL = 0.05"]) and "CS" not in entered(r["ξL = 0.05"]),
+            ),
+        ),
+    )
+)
+register(
+    Figure(
+        9,
+        "small bump height",
+        FIG6,
+        (Run("ξS = 0.002", {"xi_S": 0.002}, thin=True), Run("ξS = 0.024", {"xi_S": 0.024})),
+        "xi_beta_omega",
+        marked=("ξS = 0.002", "ξS = 0.024"),
+        claims=(
+            Claim(
+                "ξS = 0.024: no LC before CS", lambda r: before(seq(r["ξS = 0.024"]), "CS", "LC")
+            ),
+            Claim(
+                "ξS = 0.002: LC then CL before any CS",
+                lambda r: (
+                    before(seq(r["ξS = 0.002"]), "LC", "CL")
+                    and before(seq(r["ξS = 0.002"]), "CL", "CS")
+                ),
+            ),
+        ),
+    )
+)
+register(
+    Figure(
+        10,
+        "large bump spacing",
+        FIG6,
+        (Run("ΦL = 24°", {"phi_L": D(24)}, thin=True), Run("ΦL = 36°", {"phi_L": D(36)})),
+        "xi_beta_omega",
+        marked=("ΦL = 24°", "ΦL = 36°"),
+        claims=(
+            Claim(
+                "ΦL = 24°: no small-bump contact",
+                lambda r: not {"CS", "CSL"} & entered(r["ΦL = 24°"]),
+            ),
+            Claim(
+                "ΦL = 36°: CS and no CSL",
+                lambda r: "CS" in entered(r["ΦL = 36°"]) and "CSL" not in entered(r["ΦL = 36°"]),
+            ),
+        ),
+    )
+)
+register(
+    Figure(
+        11,
+        "initial bump position β0",
+        FIG6,
+        tuple(Run(f"β0 = {b}°", beta0=b) for b in (0, -5, -10, -15, -20, -25)),
+        "xi_beta",
+        claims=(
+            Claim(
+                "only β0 = −15° starts on the small bumps",
+                lambda r: (
+                    [k for k, v in r.items() if v.events.to_stage.iloc[0] == "CS"] == ["β0 = -15°"]
+                ),
+            ),
+            Claim(
+                "β0 = −25° never reaches the small bumps",
+                lambda r: not {"CS", "CSL"} & entered(r["β0 = -25°"]),
+            ),
+        ),
+    )
+)
+register(
+    Figure(
+        12,
+        "initial contact angle θ0",
+        FIG6,
+        tuple(Run(f"θ0 = {t}°", theta0=t) for t in (10, 20, 30, 40, 50, 60, 70)),
+        "xi_beta",
+        marked=("θ0 = 30°", "θ0 = 40°", "θ0 = 50°"),  # either side of the threshold
+        claims=(
+            Claim(
+                "small-bump contact for θ0 ≤ 40°, none for θ0 ≥ 50° (threshold ≈ 46°)",
+                lambda r: all(
+                    bool({"CS", "CSL"} & entered(v)) == (int(k[5:-1]) <= 40) for k, v in r.items()
+                ),
+            ),
+        ),
+    )
+)
 
 
 # -- figure 12's threshold ----------------------------------------------------------------
@@ -243,8 +332,7 @@ READINGS = (
 )
 
 
-def small_bump_contact(params: ContactParams, theta0: float, margin: float | None = None
-                       ) -> bool:
+def small_bump_contact(params: ContactParams, theta0: float, margin: float | None = None) -> bool:
     """Whether the run from (θ0 in deg, β0 = 0) has small-bump contact (see :class:`Reading`)."""
     result = simulate(params, D(theta0), 0.0, record=False)
     if margin is None:
@@ -294,8 +382,14 @@ def threshold_study() -> pd.DataFrame:
         base = ContactParams(**{**FIGURES[12].base, **reading.changes}, closure="paper")
         params = base.with_(**reading.knobs) if reading.knobs else base
         theta, note = threshold(params, reading.margin)
-        rows.append(dict(reading=reading.text, threshold_deg=theta, note=note,
-                         failed_claims="; ".join(failed_claims(reading.knobs))))
+        rows.append(
+            dict(
+                reading=reading.text,
+                threshold_deg=theta,
+                note=note,
+                failed_claims="; ".join(failed_claims(reading.knobs)),
+            )
+        )
     return pd.DataFrame(rows)
 
 
@@ -314,26 +408,42 @@ def closest_approach(theta0s: tuple[float, ...] = tuple(range(34, 52, 2))) -> pd
         events = result.events.reset_index(drop=True)
         lc = int(events.index[events.label == "LC"][0])
         nxt, least = events.iloc[lc + 1], result.path.xi.min()
-        rows.append(dict(theta0_deg=theta0, xi_LC=events.xi.iloc[lc], next_event=nxt.label,
-                         theta_deg=math.degrees(nxt.theta), beta1_deg=math.degrees(nxt.beta1),
-                         xi=nxt.xi, least_xi_over_xi_S=least / params.xi_S,
-                         shortfall=math.log(least / params.xi_S)
-                         / math.log(events.xi.iloc[lc] / least)))
+        rows.append(
+            dict(
+                theta0_deg=theta0,
+                xi_LC=events.xi.iloc[lc],
+                next_event=nxt.label,
+                theta_deg=math.degrees(nxt.theta),
+                beta1_deg=math.degrees(nxt.beta1),
+                xi=nxt.xi,
+                least_xi_over_xi_S=least / params.xi_S,
+                shortfall=math.log(least / params.xi_S) / math.log(events.xi.iloc[lc] / least),
+            )
+        )
     return pd.DataFrame(rows)
 
 
 def squeeze_evidence() -> pd.DataFrame:
     """Figure 4's printed (θ, β1, ξ) beside the paper closure's with either squeeze of (2.32)."""
     fig = FIGURES[4]
-    runs = {sq: simulate_figure(fig, "paper", {"squeeze": sq})["two scales"].events
-            for sq in ("profile", "printed")}
+    runs = {
+        sq: simulate_figure(fig, "paper", {"squeeze": sq})["two scales"].events
+        for sq in ("profile", "printed")
+    }
     rows = []
     for label, printed in FIG4_TRIPLES.items():
         row = dict(event=label, printed=printed)
         for sq, events in runs.items():
             hit = events[events.label == label]
-            row[f"squeeze_{sq}"] = None if not len(hit) else (
-                math.degrees(hit.theta.iloc[0]), math.degrees(hit.beta1.iloc[0]), hit.xi.iloc[0])
+            row[f"squeeze_{sq}"] = (
+                None
+                if not len(hit)
+                else (
+                    math.degrees(hit.theta.iloc[0]),
+                    math.degrees(hit.beta1.iloc[0]),
+                    hit.xi.iloc[0],
+                )
+            )
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -361,8 +471,9 @@ def _mark_events(ax, marked: list[tuple[Interaction, str]], top=None) -> None:
     to_points = 72.0 / ax.figure.dpi
     row = LABEL_SIZE + LABEL_GAP
     placed: list[tuple[float, float, float]] = []  # (x, y of the label's centre, width)
-    events = pd.concat([res.events.assign(colour=colour) for res, colour in marked],
-                       ignore_index=True)
+    events = pd.concat(
+        [res.events.assign(colour=colour) for res, colour in marked], ignore_index=True
+    )
     events = events[~events.label.isin(["IC", "END"])]
     for ev in events.sort_values("theta", kind="stable").itertuples():
         point = (math.degrees(ev.theta), ev.xi)
@@ -374,23 +485,40 @@ def _mark_events(ax, marked: list[tuple[Interaction, str]], top=None) -> None:
         while True:
             dy = side * (LABEL_OFFSET + level * row)
             centre = y + dy + side * LABEL_SIZE / 2
-            if not any(abs(x - px) < (width + pw) / 2 + LABEL_GAP and abs(centre - py) < row
-                       for px, py, pw in placed):
+            if not any(
+                abs(x - px) < (width + pw) / 2 + LABEL_GAP and abs(centre - py) < row
+                for px, py, pw in placed
+            ):
                 break
             level += 1
         placed.append((x, centre, width))
         (top or ax).annotate(
-            ev.label, point, xycoords=ax.transData, xytext=(0, dy), textcoords="offset points",
-            ha="center", va="bottom" if side > 0 else "top", fontsize=LABEL_SIZE,
-            color=ev.colour, zorder=5,
+            ev.label,
+            point,
+            xycoords=ax.transData,
+            xytext=(0, dy),
+            textcoords="offset points",
+            ha="center",
+            va="bottom" if side > 0 else "top",
+            fontsize=LABEL_SIZE,
+            color=ev.colour,
+            zorder=5,
             bbox=dict(boxstyle="square,pad=0.1", fc="white", ec="none", alpha=0.8),
-            arrowprops=dict(arrowstyle="-", lw=0.5, color=ev.colour, shrinkA=0, shrinkB=0))
+            arrowprops=dict(arrowstyle="-", lw=0.5, color=ev.colour, shrinkA=0, shrinkB=0),
+        )
 
 
 def _legend(ax, ncol: int) -> None:
     """The panel's legend above it, clear of the curves and the event labels."""
-    ax.legend(fontsize=6.5, ncol=ncol, loc="lower left", bbox_to_anchor=(0.0, 1.01),
-              frameon=False, borderaxespad=0.0, columnspacing=1.2)
+    ax.legend(
+        fontsize=6.5,
+        ncol=ncol,
+        loc="lower left",
+        bbox_to_anchor=(0.0, 1.01),
+        frameon=False,
+        borderaxespad=0.0,
+        columnspacing=1.2,
+    )
 
 
 def _xi_beta(ax, results: dict[str, Interaction], fig: Figure) -> None:
@@ -482,8 +610,7 @@ def plot_single(result: Interaction, out: str | Path) -> Path:
 
 
 # -- running and reporting ----------------------------------------------------------------
-def simulate_figure(fig: Figure, closure: str, knobs: dict | None = None
-                    ) -> dict[str, Interaction]:
+def simulate_figure(fig: Figure, closure: str, knobs: dict | None = None) -> dict[str, Interaction]:
     """All runs of a figure with one closure (its knobs, or these ``knobs`` changed)."""
     out = {}
     for run in fig.runs:
@@ -496,11 +623,14 @@ def simulate_figure(fig: Figure, closure: str, knobs: dict | None = None
 
 def event_table(fig: Figure, closure: str, results: dict[str, Interaction]) -> pd.DataFrame:
     """Events of every run, angles in degrees, tagged with figure, closure and run."""
-    frames = [to_degrees(res.events).assign(figure=fig.number, closure=closure, run=label)
-              for label, res in results.items()]
+    frames = [
+        to_degrees(res.events).assign(figure=fig.number, closure=closure, run=label)
+        for label, res in results.items()
+    ]
     table = pd.concat(frames, ignore_index=True)
-    return table[["figure", "closure", "run", *[c for c in table if c not in
-                                                  ("figure", "closure", "run")]]]
+    return table[
+        ["figure", "closure", "run", *[c for c in table if c not in ("figure", "closure", "run")]]
+    ]
 
 
 def _first_theta(events: pd.DataFrame, run: str, label: str) -> float:
@@ -534,30 +664,38 @@ def generate(reports: Path, numbers: list[int] | None = None) -> Path:
 
 
 def _section(fig: Figure, events: pd.DataFrame, claims: list[list[bool]]) -> str:
-    lines = [f"## Figure {fig.number}: {fig.title}", "",
-             " ".join(f"![{c}](fig{fig.number:02d}_{c}.png)" for c in CLOSURES), "",
-             f"Events: `fig{fig.number:02d}_events.csv`.", ""]
+    lines = [
+        f"## Figure {fig.number}: {fig.title}",
+        "",
+        " ".join(f"![{c}](fig{fig.number:02d}_{c}.png)" for c in CLOSURES),
+        "",
+        f"Events: `fig{fig.number:02d}_events.csv`.",
+        "",
+    ]
     if fig.printed:
-        lines += ["| event | printed θ (deg) | " + " | ".join(f"{c} θ" for c in CLOSURES) + " |",
-                  "|---|---|" + "---|" * len(CLOSURES)]
+        lines += [
+            "| event | printed θ (deg) | " + " | ".join(f"{c} θ" for c in CLOSURES) + " |",
+            "|---|---|" + "---|" * len(CLOSURES),
+        ]
         for run, label, theta in fig.printed:
             ours = [_first_theta(events[events.closure == c], run, label) for c in CLOSURES]
-            lines.append(f"| {label} | {theta:.1f} | " + " | ".join(f"{t:.1f}" for t in ours)
-                         + " |")
+            lines.append(
+                f"| {label} | {theta:.1f} | " + " | ".join(f"{t:.1f}" for t in ours) + " |"
+            )
         lines.append("")
     if fig.claims:
-        lines += ["| statement of §4 | " + " | ".join(CLOSURES) + " |",
-                  "|---|" + "---|" * len(CLOSURES)]
+        lines += [
+            "| statement of §4 | " + " | ".join(CLOSURES) + " |",
+            "|---|" + "---|" * len(CLOSURES),
+        ]
         for i, claim in enumerate(fig.claims):
             marks = " | ".join("holds" if c[i] else "**fails**" for c in claims)
             lines.append(f"| {claim.text} | {marks} |")
         lines.append("")
-    sequences = events[events.label.isin(["IC", "S", "R", "LC", "CS", "CSL", "CL", "C2L",
-                                          "AL"])]
+    sequences = events[events.label.isin(["IC", "S", "R", "LC", "CS", "CSL", "CL", "C2L", "AL"])]
     lines += ["| closure | run | events (θ in deg) |", "|---|---|---|"]
     for (closure, run), grp in sequences.groupby(["closure", "run"], sort=False):
-        text = " ".join(f"{lab} {th:.1f}" for lab, th in zip(grp.label, grp.theta_deg,
-                                                             strict=True))
+        text = " ".join(f"{lab} {th:.1f}" for lab, th in zip(grp.label, grp.theta_deg, strict=True))
         lines.append(f"| {closure} | {run} | {text} |")
     return "\n".join(lines) + "\n"
 
@@ -572,51 +710,81 @@ def _threshold_section(study: pd.DataFrame, approach: pd.DataFrame) -> str:
     at46 = approach[approach.theta0_deg == 46].iloc[0]
     base = ContactParams(**FIGURES[12].base, closure="paper")
     window = math.degrees(base.phi_L - base.phi_L_min)
-    lines = ["## Figure 12's threshold: why 46° is not reproduced", "", THRESHOLD_TEXT.format(
-        paper=paper, window=window, least46=at46.least_xi_over_xi_S,
-        short46=100 * at46.shortfall), "",
+    lines = [
+        "## Figure 12's threshold: why 46° is not reproduced",
+        "",
+        THRESHOLD_TEXT.format(
+            paper=paper,
+            window=window,
+            least46=at46.least_xi_over_xi_S,
+            short46=100 * at46.shortfall,
+        ),
+        "",
         f"Each reading's threshold (θ0 bracketed on {THRESHOLD_GRID[0]}°, "
         f"{THRESHOLD_GRID[1]}°, …, {THRESHOLD_GRID[-1]}° and bisected to "
         f"{THRESHOLD_WIDTH}°; `fig12_threshold.csv`) and the §4 statements of figures "
-        + ", ".join(map(str, KEPT_FIGURES)) + " it breaks when its knobs are used there "
-        "(μf, the criterion and the sensitivity rows change figure 12 alone):", "",
+        + ", ".join(map(str, KEPT_FIGURES))
+        + " it breaks when its knobs are used there "
+        "(μf, the criterion and the sensitivity rows change figure 12 alone):",
+        "",
         "| reading | threshold θ0 (deg) | statements of figures 4, 6, 8–11 it breaks |",
-        "|---|---|---|"]
+        "|---|---|---|",
+    ]
     for row in study.itertuples():
         theta = f"{row.threshold_deg:.1f}" if math.isfinite(row.threshold_deg) else row.note
         lines.append(f"| {row.reading} | {theta} | {row.failed_claims or 'none'} |")
-    lines += ["", "The paper closure's free flight after the first loss of contact "
-              "(`fig12_approach.csv`; shortfall: how much faster the gap would have had to "
-              "close, in ln ξ, to reach ξS before the next bump):", "",
-              "| θ0 (deg) | ξ at LC | ends by | at θ, β1 (deg) | ξ there | least ξ/ξS | "
-              "shortfall |", "|---|---|---|---|---|---|---|"]
+    lines += [
+        "",
+        "The paper closure's free flight after the first loss of contact "
+        "(`fig12_approach.csv`; shortfall: how much faster the gap would have had to "
+        "close, in ln ξ, to reach ξS before the next bump):",
+        "",
+        "| θ0 (deg) | ξ at LC | ends by | at θ, β1 (deg) | ξ there | least ξ/ξS | shortfall |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for row in approach.itertuples():
-        lines.append(f"| {row.theta0_deg:g} | {row.xi_LC:.4f} | {row.next_event} | "
-                     f"{row.theta_deg:.1f}, {row.beta1_deg:.1f} | {row.xi:.4f} | "
-                     f"{row.least_xi_over_xi_S:.3f} | {max(100 * row.shortfall, 0.0):.0f}% |")
+        lines.append(
+            f"| {row.theta0_deg:g} | {row.xi_LC:.4f} | {row.next_event} | "
+            f"{row.theta_deg:.1f}, {row.beta1_deg:.1f} | {row.xi:.4f} | "
+            f"{row.least_xi_over_xi_S:.3f} | {max(100 * row.shortfall, 0.0):.0f}% |"
+        )
     return "\n".join(lines) + "\n"
 
 
 def _decisions_section(squeeze: pd.DataFrame) -> str:
     """The paper preset's squeeze, with its evidence, and the misprint of (2.51)."""
     failed = failed_claims({"squeeze": "printed"})
-    lines = ["## Decisions and misprints behind the paper closure", "",
-             "### The squeeze term of (2.32): derived from the κ = 2 profile, not as printed",
-             "", SQUEEZE_TEXT, "",
-             "| event | printed (θ, β1, ξ) | preset (squeeze from the profile) | "
-             "squeeze as printed |", "|---|---|---|---|"]
+    lines = [
+        "## Decisions and misprints behind the paper closure",
+        "",
+        "### The squeeze term of (2.32): derived from the κ = 2 profile, not as printed",
+        "",
+        SQUEEZE_TEXT,
+        "",
+        "| event | printed (θ, β1, ξ) | preset (squeeze from the profile) | squeeze as printed |",
+        "|---|---|---|---|",
+    ]
     for row in squeeze.itertuples():
-        lines.append(f"| {row.event} | {_triple(row.printed)} | "
-                     f"{_triple(row.squeeze_profile)} | {_triple(row.squeeze_printed)} |")
-    lines += ["", "With the squeeze as printed these statements of §4 fail (all hold with "
-              "the preset): " + ("; ".join(failed) or "none") + ".", "",
-              "### (2.51): the numerator is C, not C·μf", "", MISPRINT_251_TEXT]
+        lines.append(
+            f"| {row.event} | {_triple(row.printed)} | "
+            f"{_triple(row.squeeze_profile)} | {_triple(row.squeeze_printed)} |"
+        )
+    lines += [
+        "",
+        "With the squeeze as printed these statements of §4 fail (all hold with "
+        "the preset): " + ("; ".join(failed) or "none") + ".",
+        "",
+        "### (2.51): the numerator is C, not C·μf",
+        "",
+        MISPRINT_251_TEXT,
+    ]
     return "\n".join(lines) + "\n"
 
 
 README_HEAD = """# Paper figure reproductions (Zhao & Davis, figures 4 and 6–12)
 
-Generated by `python -m sedtrack.reporting.paper_figures reports` (`make figures`); do not edit by hand.
+Generated by `python -m sedtrack.reporting.paper_figures reports` (`make figures`); do not edit
+by hand.
 Each figure is simulated with both closures of `model.contact` (see `model/README.md`):
 
 - **paper**: the paper's leading-order model. Bump profile ξ = ξL − β1²/(κλ) with κ = 2
@@ -694,7 +862,7 @@ Readings examined (thresholds in the table below):
 - **Sensitivity** (against the caption): ξS = 0.010 or ΦL = 33° would each move the
   threshold to the mid forties; nothing in the paper points to such a misprint.
 
-So no reading consistent with model.md and with figures 4, 6 and 8–11 gives 46° ± 4°:
+So no reading consistent with docs/model.md and with figures 4, 6 and 8–11 gives 46° ± 4°:
 those that reach the band either change κ (against figure 4's triples and figures 8–10)
 or let a bump pass through the light sphere. The xfail stays."""
 
@@ -702,7 +870,7 @@ SQUEEZE_TEXT = """\
 On a pivot the gap follows the profile, so the squeeze resistance of (2.31) is set by
 dξ/dT = −2β1(ω̂1 − ω̂)/(κλ). The printed (2.32) (and (2.41), which follows from it) uses
 dδ/dt ≈ −a1β1(1 + 1/λ)(ω1 − ω), the rate of κ = 1, whereas the printed figures' profile
-is κ = 2 (model.md). The preset derives the squeeze from the κ = 2 profile (κ_q = κ);
+is κ = 2 (docs/model.md). The preset derives the squeeze from the κ = 2 profile (κ_q = κ);
 `squeeze="printed"` keeps the printed one. Evidence: (i) figure 4's printed triples
 (table) follow with the derived squeeze to within 0.6° and 0.0005, while with the printed
 one contact is lost 2.5° of β1 early at ξ = 0.027 instead of 0.015

@@ -1,6 +1,6 @@
 """How the spheres of a scene move: the exact truth behind every rendered frame.
 
-Three motions, one per scene kind (architecture.md, "Folders"):
+Three motions, one per scene kind (docs/architecture.md, "Folders"):
 
 ``PrescribedPath`` (kind ``pair``)
     Both centres and both rotation angles given at knots and interpolated linearly; a
@@ -34,7 +34,7 @@ Three motions, one per scene kind (architecture.md, "Folders"):
     centres keeps that angle and the fall runs along it (the whole motion is rotated
     about the light sphere's rest centre in the x–z plane); 180° (the default) is the
     heavy sphere straight below.  With ``theta_deg`` ≠ 180 the cameras' frame is
-    therefore not "world z up, gravity −z" (architecture.md) after t0: gravity lies
+    therefore not "world z up, gravity −z" (docs/architecture.md) after t0: gravity lies
     along the line of centres, and the heavy sphere moves along (−sin θ, 0, +cos θ),
     i.e. *up* in the image for θ < 90°.  The tracker names the heavy sphere as the one
     that descends faster in the image, so it names these spheres swapped and the pair
@@ -80,7 +80,7 @@ class Trajectory:
 
     ``light`` is all NaN for a plane fall.  ``azimuth`` is the plane of motion's azimuth
     ψ from +x (rad); rotations are about its normal n = (sin ψ, −cos ψ, 0), positive
-    in the sense of increasing θ (architecture.md).
+    in the sense of increasing θ (docs/architecture.md).
     """
 
     t: np.ndarray
@@ -123,8 +123,9 @@ class PrescribedPath:
         for name in ("heavy_m", "light_m", "phi1_deg", "phi2_deg"):
             val = getattr(self, name)
             if val is not None and len(val) != n:
-                raise ValueError(f"motion.{name} has {len(val)} rows: must have one per "
-                                 f"knot of motion.t_s ({n})")
+                raise ValueError(
+                    f"motion.{name} has {len(val)} rows: must have one per knot of motion.t_s ({n})"
+                )
         for name in ("heavy_m", "light_m"):
             for row in getattr(self, name):
                 _vec3(f"motion.{name} row", row)
@@ -141,9 +142,14 @@ class PrescribedPath:
         zero = np.zeros(len(knots))
         phi1 = np.radians(self.phi1_deg if self.phi1_deg is not None else zero)
         phi2 = np.radians(self.phi2_deg if self.phi2_deg is not None else zero)
-        return Trajectory(t, lerp(self.heavy_m), lerp(self.light_m),
-                          np.interp(t, knots, phi1), np.interp(t, knots, phi2),
-                          math.radians(self.azimuth_deg))
+        return Trajectory(
+            t,
+            lerp(self.heavy_m),
+            lerp(self.light_m),
+            np.interp(t, knots, phi1),
+            np.interp(t, knots, phi2),
+            math.radians(self.azimuth_deg),
+        )
 
     def min_distance(self) -> tuple[float, float]:
         """Exact minimum centre distance over the path and the time it occurs (m, s).
@@ -170,8 +176,10 @@ def _contact_path(params, theta0: float, beta0: float) -> tuple[np.ndarray, ...]
 
     run = simulate(params, theta0, beta0)
     if run.status != "separated":
-        raise ValueError(f"motion: the contact model stopped with status {run.status!r} "
-                         f"(θ0 = {math.degrees(theta0):g}°)")
+        raise ValueError(
+            f"motion: the contact model stopped with status {run.status!r} "
+            f"(θ0 = {math.degrees(theta0):g}°)"
+        )
     p = run.path
     return tuple(p[c].to_numpy(dtype=float) for c in ("T", "theta", "xi", "phi1", "phi2"))
 
@@ -181,7 +189,7 @@ class ContactPath:
     """One contact from the two-roughness model (kind ``pair``, ``model = "contact"``).
 
     The roughness (heavy sphere's bumps: small_m, large_m, spacing_deg) and friction
-    come from the scene's heavy sphere, λ and γ from both spheres (model.md's ξS, ξL =
+    come from the scene's heavy sphere, λ and γ from both spheres (docs/model.md's ξS, ξL =
     2δ/(a1 + a2), ΦL, μf).  Scene time t maps to the model's T = (t − contact_s)·u1⁰/a1;
     before contact and after θ = π/2 the path holds still.  Between the model's dense
     output points θ, ξ, φ1, φ2 are interpolated linearly (the frames and truth.csv use
@@ -194,7 +202,7 @@ class ContactPath:
     contact_s : scene time of first contact (s).
     azimuth_deg : azimuth ψ of the plane of motion (degrees).
     light_centre_m : the light sphere's (fixed) centre (m).
-    closure : 'consistent' or 'paper' (model.md, "Closures").
+    closure : 'consistent' or 'paper' (docs/model.md, "Closures").
     model : 'contact' (selects this motion in a scene file).
     """
 
@@ -218,7 +226,8 @@ class ContactPath:
     def trajectory(self, t, scales, params) -> Trajectory:
         """Centres and angles at ``t`` (s) for PairScales ``scales`` and ContactParams."""
         big_t, theta, xi, phi1, phi2 = _contact_path(
-            params, math.radians(self.theta0_deg), math.radians(self.beta0_deg))
+            params, math.radians(self.theta0_deg), math.radians(self.beta0_deg)
+        )
         a1, a2 = scales.radius1_m, scales.radius2_m
         t = np.asarray(t, dtype=float)
         # T = t·u1⁰/a1 in this order (scales.to_T divides by a1/u1⁰, which rounds
@@ -230,8 +239,9 @@ class ContactPath:
         e_r = np.sin(th)[:, None] * e - np.cos(th)[:, None] * np.array([0.0, 0.0, 1.0])
         light = np.broadcast_to(np.asarray(self.light_centre_m, float), (len(t), 3)).copy()
         heavy = light - ((a1 + a2) * (2.0 + x) / 2)[:, None] * e_r  # r = (a1+a2)s/2
-        return Trajectory(t, heavy, light, np.interp(tt, big_t, phi1),
-                          np.interp(tt, big_t, phi2), psi)
+        return Trajectory(
+            t, heavy, light, np.interp(tt, big_t, phi1), np.interp(tt, big_t, phi2), psi
+        )
 
 
 def _smooth_pieces(big_t: np.ndarray) -> list[slice]:
@@ -251,9 +261,15 @@ def piecewise_cubic(big_t: np.ndarray, values: np.ndarray):
     """
     big_t = np.asarray(big_t, dtype=float)
     values = np.asarray(values, dtype=float)
-    pieces = [(big_t[p][0], big_t[p][-1],
-               CubicSpline(big_t[p], values[p], axis=0) if p.stop - p.start > 1 else None,
-               values[p][0]) for p in _smooth_pieces(big_t)]
+    pieces = [
+        (
+            big_t[p][0],
+            big_t[p][-1],
+            CubicSpline(big_t[p], values[p], axis=0) if p.stop - p.start > 1 else None,
+            values[p][0],
+        )
+        for p in _smooth_pieces(big_t)
+    ]
 
     def at(tt):
         tt = np.clip(np.asarray(tt, dtype=float), big_t[0], big_t[-1])
@@ -275,8 +291,11 @@ def _encounter_path(params, offset: float, beta0: float, start: float):
 
     run = encounter(params, offset, beta0, start=start)
     p = run.path
-    return (p["T"].to_numpy(dtype=float),
-            p[["x1", "z1", "x2", "z2", "phi1", "phi2"]].to_numpy(dtype=float), run.status)
+    return (
+        p["T"].to_numpy(dtype=float),
+        p[["x1", "z1", "x2", "z2", "phi1", "phi2"]].to_numpy(dtype=float),
+        run.status,
+    )
 
 
 @dataclass(frozen=True)
@@ -289,7 +308,7 @@ class EncounterPath:
     spheres.  Scene time t maps to the model's T = (t − contact_s)·u1⁰/a1, T = 0 at first
     contact (or at the closest approach without contact).  The model's lab frame (x, z),
     x the side the heavy sphere passes on, is placed in the world with x along −e,
-    e = (cos ψ, sin ψ, 0), so that the pair table's θ (from e, architecture.md) is the
+    e = (cos ψ, sin ψ, 0), so that the pair table's θ (from e, docs/architecture.md) is the
     model's θ; rotation angles are the model's φ1, φ2.  Between the model's output
     points the centres and angles are cubic splines of T, one per run between events
     (:func:`piecewise_cubic`); the frames and truth.csv use the same values.
@@ -306,7 +325,7 @@ class EncounterPath:
     start_distance_m : centre distance at which the heavy sphere starts above the light
         one (and where the path ends below it), between 4 and 1000 mean radii
         (a1 + a2)/2; default 20 mean radii.
-    closure : 'consistent' or 'paper' (model.md, "Closures").
+    closure : 'consistent' or 'paper' (docs/model.md, "Closures").
     model : 'encounter' (selects this motion in a scene file).
     """
 
@@ -328,8 +347,10 @@ class EncounterPath:
         for name in ("offset_m", "offset"):
             v = getattr(self, name)
             if v is not None and not (math.isfinite(v) and v >= 0):
-                raise ValueError(f"motion.{name} = {v!r}: must be ≥ 0 (the side the heavy "
-                                 "sphere passes on is set by azimuth_deg; add 180 to mirror)")
+                raise ValueError(
+                    f"motion.{name} = {v!r}: must be ≥ 0 (the side the heavy "
+                    "sphere passes on is set by azimuth_deg; add 180 to mirror)"
+                )
         for name in ("beta0_deg", "contact_s", "azimuth_deg"):
             if not math.isfinite(getattr(self, name)):
                 raise ValueError(f"motion.{name} = {getattr(self, name)!r}: must be finite")
@@ -347,14 +368,18 @@ class EncounterPath:
         mean = scales.mean_radius_m
         start = 20.0 if self.start_distance_m is None else self.start_distance_m / mean
         if not 4.0 <= start <= 1e3:
-            raise ValueError(f"motion.start_distance_m = {self.start_distance_m!r}: must be in "
-                             f"[{4 * mean:.6g}, {1e3 * mean:.6g}] m (4 to 1000 mean radii)")
+            raise ValueError(
+                f"motion.start_distance_m = {self.start_distance_m!r}: must be in "
+                f"[{4 * mean:.6g}, {1e3 * mean:.6g}] m (4 to 1000 mean radii)"
+            )
         offset = self.offset if self.offset is not None else self.offset_m / mean
         if not offset < 0.5 * start:
             key = "offset" if self.offset is not None else "offset_m"
-            raise ValueError(f"motion.{key} = {getattr(self, key)!r}: must be below half the "
-                             f"start distance ({0.5 * start:g} mean radii, "
-                             f"{0.5 * start * mean:.6g} m)")
+            raise ValueError(
+                f"motion.{key} = {getattr(self, key)!r}: must be below half the "
+                f"start distance ({0.5 * start:g} mean radii, "
+                f"{0.5 * start * mean:.6g} m)"
+            )
         return offset, math.radians(self.beta0_deg), start
 
     def _path(self, scales, params):
@@ -368,8 +393,11 @@ class EncounterPath:
         """The scene times (s) the encounter covers, from its start to its end, and the
         model's status ('separated', 'no contact', or why the encounter stopped early)."""
         big_t, _, status = self._path(scales, params)
-        return (self.contact_s + scales.to_seconds(big_t[0]),
-                self.contact_s + scales.to_seconds(big_t[-1]), status)
+        return (
+            self.contact_s + scales.to_seconds(big_t[0]),
+            self.contact_s + scales.to_seconds(big_t[-1]),
+            status,
+        )
 
     def trajectory(self, t, scales, params) -> Trajectory:
         """Centres and angles at ``t`` (s) for PairScales ``scales`` and ContactParams."""
@@ -384,8 +412,9 @@ class EncounterPath:
         c = np.asarray(self.light_centre_m, dtype=float)
 
         def world(x, z):
-            return (c - scales.to_metres(x - x0)[:, None] * e
-                    + scales.to_metres(z - z0)[:, None] * up)
+            return (
+                c - scales.to_metres(x - x0)[:, None] * e + scales.to_metres(z - z0)[:, None] * up
+            )
 
         return Trajectory(t, world(x1, z1), world(x2, z2), phi1, phi2, psi)
 
@@ -409,7 +438,7 @@ def _integrate_log_gap(rate, x0: float, r_max: float, r_eval: np.ndarray, carrie
 
     With ``carried`` also return C(R) = ∫_0^R carried(x) dR', integrated alongside.
     The logarithm keeps the near-contact start, where x grows exponentially, well
-    conditioned (model.md, "ξ → ξS in NC: integrate ln ξ").  Tolerances (rtol 1e-11) are
+    conditioned (docs/model.md, "ξ → ξS in NC: integrate ln ξ").  Tolerances (rtol 1e-11) are
     far below any pixel: the truth is exact to the precision of double arithmetic.
     """
     r_eval = np.asarray(r_eval, dtype=float)
@@ -425,8 +454,9 @@ def _integrate_log_gap(rate, x0: float, r_max: float, r_eval: np.ndarray, carrie
         return out
 
     y0 = [math.log(x0)] + ([0.0] if carried is not None else [])
-    sol = solve_ivp(rhs, (0.0, r_max), y0, method="DOP853", rtol=1e-11, atol=1e-13,
-                    dense_output=True)
+    sol = solve_ivp(
+        rhs, (0.0, r_max), y0, method="DOP853", rtol=1e-11, atol=1e-13, dense_output=True
+    )
     if not sol.success:
         raise RuntimeError(f"fall integration failed: {sol.message}")
     y = sol.sol(np.clip(r_eval, 0.0, r_max))
@@ -515,8 +545,9 @@ class PlaneFall:
         """The sphere's centre below the plane (``light`` is NaN, angles 0)."""
         t = np.asarray(t, dtype=float)
         z = self.plane_z_m - radius_m - self.gap(t, radius_m, u0)
-        heavy = np.stack([np.full_like(t, self.position_m[0]),
-                          np.full_like(t, self.position_m[1]), z], -1)
+        heavy = np.stack(
+            [np.full_like(t, self.position_m[0]), np.full_like(t, self.position_m[1]), z], -1
+        )
         zero = np.zeros_like(t)
         return Trajectory(t, heavy, np.full_like(heavy, np.nan), zero, zero)
 
@@ -545,14 +576,22 @@ def pair_mobility(lam: float, gamma: float, law: str = "exact"):
     S = x11a + 2λ³γ x12a/(1+λ) + 2 x21a/(1+λ) + λ²γ x22a, with x21a = x12a in the
     Jeffrey & Onishi normalisation.
     """
-    from sedtrack.model.hydrodynamics import mobility_functions, near_contact_constants, relative_mobility
+    from sedtrack.model.hydrodynamics import (
+        mobility_functions,
+        near_contact_constants,
+        relative_mobility,
+    )
 
     _check_law(law)
 
     def total(xi):
         m = mobility_functions(lam, 2.0 + np.asarray(xi, dtype=float))
-        return (m.x11a + m.x12a * 2 * lam**3 * gamma / (1 + lam)
-                + 2 / (1 + lam) * m.x12a + lam**2 * gamma * m.x22a)
+        return (
+            m.x11a
+            + m.x12a * 2 * lam**3 * gamma / (1 + lam)
+            + 2 / (1 + lam) * m.x12a
+            + lam**2 * gamma * m.x22a
+        )
 
     if law == "exact":
         return (lambda xi: relative_mobility(lam, gamma, 2.0 + np.asarray(xi, float))[0]), total
@@ -599,8 +638,10 @@ class InvertedPairFall:
         _check_fall(self)
         _vec3("motion.light_centre_m", self.light_centre_m)
         if not (math.isfinite(self.theta_deg) and 0.0 < self.theta_deg <= 180.0):
-            raise ValueError(f"motion.theta_deg = {self.theta_deg!r}: must be in (0, 180] deg "
-                             "(180 = heavy sphere straight below the light one)")
+            raise ValueError(
+                f"motion.theta_deg = {self.theta_deg!r}: must be in (0, 180] deg "
+                "(180 = heavy sphere straight below the light one)"
+            )
 
     def trajectory(self, t, scales) -> Trajectory:
         """Both centres at ``t`` (s) for the pair's PairScales ``scales`` (a1, a2, λ, γ, u1⁰).
@@ -614,8 +655,7 @@ class InvertedPairFall:
         c = 2 * (1 - lam**2 * gamma) / (1 + lam)
         t = np.asarray(t, dtype=float)
         # T = t·u1⁰/a1 in this order, as in ContactPath.trajectory
-        big_t = (effective_time(t, self.inversion_s, self.inversion_duration_s)
-                 * scales.u10_m_s / a1)
+        big_t = effective_time(t, self.inversion_s, self.inversion_duration_s) * scales.u10_m_s / a1
         t_max = float(np.max(big_t, initial=0.0))
         xi0 = scales.to_xi(self.gap0_m)
         mob = pair_mobility(lam, gamma, self.law)

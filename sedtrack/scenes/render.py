@@ -10,10 +10,10 @@ the same coverage.  A pinhole camera sees a sphere as a rotated ellipse, for whi
 closed form does not apply: :class:`PinholeSphere` traces 16 × 16 rays through each
 pixel its rim crosses (accuracy in tests/scenes/test_pinhole.py).
 
-Pixel centres sit at integer coordinates (OpenCV, architecture.md): pixel (row i,
+Pixel centres sit at integer coordinates (OpenCV, docs/architecture.md): pixel (row i,
 column j) covers [j − ½, j + ½] × [i − ½, i + ½].
 
-Effects are composed from a list (architecture.md, "Conventions"): a camera renders
+Effects are composed from a list (docs/architecture.md, "Conventions"): a camera renders
 only what it names (their parameters are defined in :mod:`sedtrack.scenes.scene`), each
 effect drawing from its own seeded random stream.  Whatever the order of the list,
 they act in the order light passes through a camera:
@@ -197,8 +197,10 @@ def _subsamples(box: tuple[slice, slice], n: int):
     cols = np.arange(box[1].start, box[1].stop, dtype=float)
     rows = np.arange(box[0].start, box[0].stop, dtype=float)
     shape = (len(rows), len(cols), n * n)
-    return (np.broadcast_to(cols[None, :, None] + du, shape),
-            np.broadcast_to(rows[:, None, None] + dv[None, None, :], shape))
+    return (
+        np.broadcast_to(cols[None, :, None] + du, shape),
+        np.broadcast_to(rows[:, None, None] + dv[None, None, :], shape),
+    )
 
 
 @dataclass(frozen=True)
@@ -238,8 +240,10 @@ class PinholeSphere:
 
     def __post_init__(self):
         if not self.centre[2] > self.radius > 0:
-            raise ValueError(f"pinhole sphere: centre depth {self.centre[2]!r} must exceed the "
-                             f"radius {self.radius!r} > 0 (the camera is outside the sphere)")
+            raise ValueError(
+                f"pinhole sphere: centre depth {self.centre[2]!r} must exceed the "
+                f"radius {self.radius!r} > 0 (the camera is outside the sphere)"
+            )
 
     def _box(self, shape: tuple[int, int]) -> tuple[slice, slice]:
         """Pixels that can see the sphere: the projected tangent circle, plus one pixel."""
@@ -252,7 +256,8 @@ class PinholeSphere:
         e2 = np.cross(axis, e1)
         ang = np.linspace(0, 2 * np.pi, 721)
         rim = (p * k)[:, None] + self.radius * math.sqrt(k) * (
-            np.outer(e1, np.cos(ang)) + np.outer(e2, np.sin(ang)))
+            np.outer(e1, np.cos(ang)) + np.outer(e2, np.sin(ang))
+        )
         cols = self.cx + self.fx * rim[0] / rim[2]
         rows = self.cy + self.fy * rim[1] / rim[2]
         n_rows, n_cols = shape
@@ -267,12 +272,16 @@ class PinholeSphere:
         rr = rx * rx + ry * ry + 1.0
         # (r·P)² − |r|²(|P|² − a²) = |r|²a² − |r × P|², free of the cancellation of the
         # first form when the sphere is far away
-        disc = rr * self.radius**2 - ((ry * pz - py) ** 2 + (px - rx * pz) ** 2
-                                      + (rx * py - ry * px) ** 2)
+        disc = rr * self.radius**2 - (
+            (ry * pz - py) ** 2 + (px - rx * pz) ** 2 + (rx * py - ry * px) ** 2
+        )
         hit = disc >= 0
         t = (rx * px + ry * py + pz - np.sqrt(np.clip(disc, 0.0, None))) / rr
-        normal = ((t * rx - px) / self.radius, (t * ry - py) / self.radius,
-                  (pz - t) / self.radius)  # last component: towards the camera
+        normal = (
+            (t * rx - px) / self.radius,
+            (t * ry - py) / self.radius,
+            (pz - t) / self.radius,
+        )  # last component: towards the camera
         return hit, normal
 
     def paint(self, shape: tuple[int, int], oversample: int):
@@ -286,13 +295,14 @@ class PinholeSphere:
         inside = self._rays(u[..., 0], v[..., 0])[0]
         pad = np.pad(inside, 1, mode="edge")
         n_r, n_c = inside.shape
-        near = [pad[a:a + n_r, b:b + n_c] for a in range(3) for b in range(3)]
+        near = [pad[a : a + n_r, b : b + n_c] for a in range(3) for b in range(3)]
         rim = np.logical_or.reduce(near) & ~np.logical_and.reduce(near)
         cov = inside.astype(float)
         ri, ci = np.nonzero(rim)
         offs = _subsamples((slice(0, 1), slice(0, 1)), self.samples)
-        hit, _ = self._rays(ci[:, None] + box[1].start + offs[0][0, 0],
-                            ri[:, None] + box[0].start + offs[1][0, 0])
+        hit, _ = self._rays(
+            ci[:, None] + box[1].start + offs[0][0, 0], ri[:, None] + box[0].start + offs[1][0, 0]
+        )
         cov[ri, ci] = hit.mean(axis=-1)
         if self.surface.uniform:
             return box, cov, self.level
@@ -397,8 +407,9 @@ class Camera:
         """
         if len(fields) != self.n_fields:
             raise ValueError(f"expected {self.n_fields} field(s), got {len(fields)}")
-        imgs = [self._blurred(render_frame(self.shape, f, background, self.oversample))
-                for f in fields]
+        imgs = [
+            self._blurred(render_frame(self.shape, f, background, self.oversample)) for f in fields
+        ]
         img = imgs[0]
         if self.interlacing:
             second = 1 if self.interlacing.field_order == "top" else 0
@@ -407,7 +418,8 @@ class Camera:
             img *= self.vignette
         if self.noise:
             img += self.noise.sigma * self.streams["noise"].standard_normal(
-                self.shape, dtype=np.float32)
+                self.shape, dtype=np.float32
+            )
         np.rint(img, out=img)
         np.clip(img, 0, 255, out=img)
         return img.astype(np.uint8)
@@ -416,8 +428,7 @@ class Camera:
         """The field as float32 (ample for 8-bit output), blurred if blur is named."""
         img = img.astype(np.float32)
         if self.blur:
-            img = cv2.GaussianBlur(img, (0, 0), self.blur.sigma_px,
-                                   borderType=cv2.BORDER_REPLICATE)
+            img = cv2.GaussianBlur(img, (0, 0), self.blur.sigma_px, borderType=cv2.BORDER_REPLICATE)
         return img
 
     def dropped(self, n_frames: int) -> np.ndarray:
@@ -443,23 +454,43 @@ def scene_discs(scene: Scene, camera: CameraSpec, traj: Trajectory, k: int) -> l
         lv = np.asarray(shading.light, float)
         light = (camera.in_camera_basis(lv / np.linalg.norm(lv)), shading.ambient)
     out = []
-    for sphere, centre, phi in ((scene.heavy, traj.heavy[k], traj.phi1[k]),
-                                (scene.light, traj.light[k], traj.phi2[k])):
+    for sphere, centre, phi in (
+        (scene.heavy, traj.heavy[k], traj.phi1[k]),
+        (scene.light, traj.light[k], traj.phi2[k]),
+    ):
         if sphere is None:
             continue
-        surface = Surface(*_marker_geometry(sphere.markers, phi, traj.azimuth, camera),
-                          light=light)
+        surface = Surface(*_marker_geometry(sphere.markers, phi, traj.azimuth, camera), light=light)
         if camera.pinhole_distance_m is not None:
             w, h = camera.resolution
             q = camera.camera_frame(centre)
             dist = camera.pinhole_distance_m
-            out.append(PinholeSphere(tuple(map(float, q)), sphere.radius_m, sx * dist,
-                                     sy * dist, (w - 1) / 2, (h - 1) / 2, sphere.grey,
-                                     float(q[2]), surface))
+            out.append(
+                PinholeSphere(
+                    tuple(map(float, q)),
+                    sphere.radius_m,
+                    sx * dist,
+                    sy * dist,
+                    (w - 1) / 2,
+                    (h - 1) / 2,
+                    sphere.grey,
+                    float(q[2]),
+                    surface,
+                )
+            )
             continue
         col, row, depth = camera.project(centre)
-        out.append(Disc(float(col), float(row), sphere.radius_m * sx, sphere.radius_m * sy,
-                        sphere.grey, float(depth), surface))
+        out.append(
+            Disc(
+                float(col),
+                float(row),
+                sphere.radius_m * sx,
+                sphere.radius_m * sy,
+                sphere.grey,
+                float(depth),
+                surface,
+            )
+        )
     return out
 
 
@@ -494,11 +525,13 @@ def _marker_geometry(markers, phi: float, azimuth: float, camera: CameraSpec):
         a = math.radians(mk.angle_deg) + phi
         if mk.kind == "stripe":
             m = math.cos(a) * e + math.sin(a) * z
-            stripes.append((camera.in_camera_basis(m), math.sin(math.radians(mk.width_deg) / 2),
-                            mk.level))
+            stripes.append(
+                (camera.in_camera_basis(m), math.sin(math.radians(mk.width_deg) / 2), mk.level)
+            )
         else:
             el = math.radians(mk.elevation_deg)
             d = math.cos(el) * (math.cos(a) * z - math.sin(a) * e) + math.sin(el) * n
-            dots.append((camera.in_camera_basis(d), math.cos(math.radians(mk.radius_deg)),
-                         mk.level))
+            dots.append(
+                (camera.in_camera_basis(d), math.cos(math.radians(mk.radius_deg)), mk.level)
+            )
     return tuple(stripes), tuple(dots)

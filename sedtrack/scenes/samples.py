@@ -1,4 +1,5 @@
-"""Regenerate ``data_samples/``: ``python -m sedtrack.scenes.samples data_samples`` (``make samples``).
+"""Regenerate ``data_samples/``: ``python -m sedtrack.scenes.samples data_samples``
+(``make samples``).
 
 Each scene file ``NAME.toml`` in the folder (all but the fit settings ``fit.toml`` that
 ``sedtrack run`` reads, :mod:`sedtrack.fits.settings`) is simulated into the experiment folder
@@ -39,12 +40,15 @@ def regenerate(folder: str | Path) -> dict[str, int]:
         raise ValueError(f"{folder}: no scene files (*.toml)")
     sizes = {}
     for path in scenes:
-        out = simulate(read_scene(path), folder / path.stem, force=True,
-                       progress=sys.stderr.isatty())
+        out = simulate(
+            read_scene(path), folder / path.stem, force=True, progress=sys.stderr.isatty()
+        )
         sizes[path.stem] = folder_size(out) + path.stat().st_size
         if sizes[path.stem] > MAX_SAMPLE:
-            raise ValueError(f"sample {path.stem} is {sizes[path.stem]} bytes, over the "
-                             f"{MAX_SAMPLE}-byte limit: shorten or shrink its scene")
+            raise ValueError(
+                f"sample {path.stem} is {sizes[path.stem]} bytes, over the "
+                f"{MAX_SAMPLE}-byte limit: shorten or shrink its scene"
+            )
     if sum(sizes.values()) > MAX_TOTAL:
         raise ValueError(f"samples total {sum(sizes.values())} bytes, over {MAX_TOTAL}")
     return sizes

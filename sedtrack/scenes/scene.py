@@ -29,7 +29,7 @@ keys, a missing key or a bad value is refused with the key, the value and the al
 range, and physically impossible scenes (overlapping spheres, λ²γ ≥ 1, sizes ≤ 0, a
 sphere lighter than the fluid) are refused with the reason.
 
-Frames (architecture.md): world z up, gravity −z.  ``side`` looks along +y (column =
+Frames (docs/architecture.md): world z up, gravity −z.  ``side`` looks along +y (column =
 +x, row = −z); ``top`` looks down −z (column = +x, row = −y).  Both are orthographic,
 column = (w − 1)/2 + sx·(p − centre)·col_axis, row = (h − 1)/2 + sy·(p − centre)·row_axis,
 unless a camera names ``pinhole_distance_m`` (:class:`CameraSpec`).
@@ -55,6 +55,7 @@ from sedtrack.files.experiment import (
     ExperimentSphere,
     check_header,
 )
+from sedtrack.files.toml_schema import build, in_range, integer, list_of, load_toml, positive
 from sedtrack.scenes.motion import (
     ContactPath,
     EncounterPath,
@@ -63,7 +64,6 @@ from sedtrack.scenes.motion import (
     PrescribedPath,
     Trajectory,
 )
-from sedtrack.files.toml_schema import build, in_range, integer, list_of, load_toml, positive
 
 VIDEO_FORMATS = ("ffv1", "png")
 
@@ -80,8 +80,10 @@ class ViscosityTable:
     def __post_init__(self):
         t, mu = self.temperature_C, self.viscosity_Pa_s
         if len(t) < 2 or len(t) != len(mu):
-            raise ValueError("viscosity_table: temperature_C and viscosity_Pa_s need the same "
-                             f"length ≥ 2, got {len(t)} and {len(mu)}")
+            raise ValueError(
+                "viscosity_table: temperature_C and viscosity_Pa_s need the same "
+                f"length ≥ 2, got {len(t)} and {len(mu)}"
+            )
         if any(b <= a for a, b in zip(t, t[1:], strict=False)):
             raise ValueError(f"viscosity_table.temperature_C = {t!r}: must be increasing")
         for m in mu:
@@ -90,12 +92,18 @@ class ViscosityTable:
     def at(self, temperature_C: float) -> float:
         """μ at ``temperature_C`` (inside the table's range); at a node, the node's value
         exactly (exp of the interpolated ln μ would round it in the last digit)."""
-        in_range("fluid.temperature_C", temperature_C, self.temperature_C[0],
-                  self.temperature_C[-1], "°C (the viscosity table's range)")
+        in_range(
+            "fluid.temperature_C",
+            temperature_C,
+            self.temperature_C[0],
+            self.temperature_C[-1],
+            "°C (the viscosity table's range)",
+        )
         if temperature_C in self.temperature_C:
             return float(self.viscosity_Pa_s[self.temperature_C.index(temperature_C)])
-        return float(np.exp(np.interp(temperature_C, self.temperature_C,
-                                      np.log(self.viscosity_Pa_s))))
+        return float(
+            np.exp(np.interp(temperature_C, self.temperature_C, np.log(self.viscosity_Pa_s)))
+        )
 
 
 @dataclass(frozen=True)
@@ -147,8 +155,9 @@ class Roughness:
             raise ValueError("roughness: large_m and spacing_deg go together")
         if self.large_m is not None:
             if not self.large_m > self.small_m:
-                raise ValueError(f"roughness.large_m = {self.large_m!r}: must be > small_m "
-                                 f"= {self.small_m!r}")
+                raise ValueError(
+                    f"roughness.large_m = {self.large_m!r}: must be > small_m = {self.small_m!r}"
+                )
             in_range("roughness.spacing_deg", self.spacing_deg, 1e-3, 180, "degrees")
 
 
@@ -235,8 +244,9 @@ class Shading:
     def __post_init__(self):
         _check("shading.ambient", self.ambient, 0.0 <= self.ambient <= 1.0, "in [0, 1]")
         norm = float(np.linalg.norm(self.light))
-        _check("shading.light", self.light, len(self.light) == 3 and norm > 0,
-               "a non-zero 3-vector")
+        _check(
+            "shading.light", self.light, len(self.light) == 3 and norm > 0, "a non-zero 3-vector"
+        )
 
 
 @dataclass(frozen=True)
@@ -276,8 +286,12 @@ class Interlacing:
     field_order: str = "top"
 
     def __post_init__(self):
-        _check("interlacing.field_order", self.field_order,
-               self.field_order in ("top", "bottom"), "'top' or 'bottom'")
+        _check(
+            "interlacing.field_order",
+            self.field_order,
+            self.field_order in ("top", "bottom"),
+            "'top' or 'bottom'",
+        )
 
 
 @dataclass(frozen=True)
@@ -297,8 +311,12 @@ class LossyCodec:
     codec: str = "mp4v"
 
     def __post_init__(self):
-        _check("lossy_codec.codec", self.codec, self.codec in LOSSY_CODECS,
-               f"one of {sorted(LOSSY_CODECS)}")
+        _check(
+            "lossy_codec.codec",
+            self.codec,
+            self.codec in LOSSY_CODECS,
+            f"one of {sorted(LOSSY_CODECS)}",
+        )
 
 
 @dataclass(frozen=True)
@@ -308,8 +326,9 @@ class DroppedFrames:
     probability: float = 0.02
 
     def __post_init__(self):
-        _check("dropped_frames.probability", self.probability,
-               0 < self.probability < 1, "in (0, 1)")
+        _check(
+            "dropped_frames.probability", self.probability, 0 < self.probability < 1, "in (0, 1)"
+        )
 
 
 #: Lossy FourCCs this OpenCV build writes, and the file suffix each goes in.
@@ -367,17 +386,20 @@ class CameraSpec:
 
     def __post_init__(self):
         if self.name not in CAMERA_BASES:
-            raise ValueError(f"camera name = {self.name!r}: must be one of "
-                             f"{sorted(CAMERA_BASES)}")
+            raise ValueError(f"camera name = {self.name!r}: must be one of {sorted(CAMERA_BASES)}")
         if len(self.resolution) != 2 or not all(
-                isinstance(n, int) and 8 <= n <= 8192 for n in self.resolution):
-            raise ValueError(f"cameras.{self.name}.resolution = {self.resolution!r}: must be "
-                             "[width, height], integers in [8, 8192]")
+            isinstance(n, int) and 8 <= n <= 8192 for n in self.resolution
+        ):
+            raise ValueError(
+                f"cameras.{self.name}.resolution = {self.resolution!r}: must be "
+                "[width, height], integers in [8, 8192]"
+            )
         in_range(f"cameras.{self.name}.frame_rate_hz", self.frame_rate_hz, 0.1, 1e5, "Hz")
         positive(f"cameras.{self.name}.scale_px_per_m", self.scale_px_per_m, "px/m")
         if len(self.centre_m) != 3:
-            raise ValueError(f"cameras.{self.name}.centre_m = {self.centre_m!r}: must be "
-                             "[x, y, z] in m")
+            raise ValueError(
+                f"cameras.{self.name}.centre_m = {self.centre_m!r}: must be [x, y, z] in m"
+            )
         if self.pinhole_distance_m is not None:
             positive(f"cameras.{self.name}.pinhole_distance_m", self.pinhole_distance_m, "m")
         names = [effect_name(e) for e in self.effects]
@@ -416,8 +438,11 @@ class CameraSpec:
         lateral = 1.0
         if self.pinhole_distance_m is not None:
             lateral = self.pinhole_distance_m / q[..., 2]
-        return ((w - 1) / 2 + sx * q[..., 0] * lateral, (h - 1) / 2 + sy * q[..., 1] * lateral,
-                q[..., 2])
+        return (
+            (w - 1) / 2 + sx * q[..., 0] * lateral,
+            (h - 1) / 2 + sy * q[..., 1] * lateral,
+            q[..., 2],
+        )
 
     def frame_times(self, duration_s: float) -> np.ndarray:
         """Scene times offset + k/fps of frames k = 0 … ⌊duration·fps⌋ (s)."""
@@ -463,19 +488,30 @@ class Scene:
             raise ValueError(f"video = {self.video!r}: must be one of {VIDEO_FORMATS}")
         if not self.cameras:
             raise ValueError("cameras: name at least one camera ('side' or 'top')")
-        want = {"pair": (PrescribedPath, ContactPath, EncounterPath), "plane": (PlaneFall,),
-                "inverted-pair": (InvertedPairFall,)}[self.kind]
+        want = {
+            "pair": (PrescribedPath, ContactPath, EncounterPath),
+            "plane": (PlaneFall,),
+            "inverted-pair": (InvertedPairFall,),
+        }[self.kind]
         if not isinstance(self.motion, want):
-            raise ValueError(f"motion: kind {self.kind!r} needs one of "
-                             f"{[w.__name__ for w in want]}")
+            raise ValueError(
+                f"motion: kind {self.kind!r} needs one of {[w.__name__ for w in want]}"
+            )
         if (self.light is None) != (self.kind == "plane"):
-            raise ValueError(f"light: kind {self.kind!r} "
-                             + ("has one sphere; remove [light]" if self.kind == "plane"
-                                else "needs a [light] sphere"))
+            raise ValueError(
+                f"light: kind {self.kind!r} "
+                + (
+                    "has one sphere; remove [light]"
+                    if self.kind == "plane"
+                    else "needs a [light] sphere"
+                )
+            )
         rho = self.fluid.density_kg_m3
         if self.heavy.density_kg_m3 <= rho:
-            raise ValueError(f"heavy.density_kg_m3 = {self.heavy.density_kg_m3!r}: must exceed "
-                             f"the fluid's {rho!r} for the sphere to settle")
+            raise ValueError(
+                f"heavy.density_kg_m3 = {self.heavy.density_kg_m3!r}: must exceed "
+                f"the fluid's {rho!r} for the sphere to settle"
+            )
         if self.light is not None:
             self._check_settling_order()
         if isinstance(self.motion, ContactPath):
@@ -487,25 +523,37 @@ class Scene:
             if dist < self.heavy.radius_m + self.light.radius_m:
                 raise ValueError(
                     f"motion: the spheres overlap (centre distance {dist:.6g} m < a1 + a2 = "
-                    f"{self.heavy.radius_m + self.light.radius_m:.6g} m at t = {when:.6g} s)")
+                    f"{self.heavy.radius_m + self.light.radius_m:.6g} m at t = {when:.6g} s)"
+                )
 
     @property
     def stokes_velocity(self) -> float:
         """u1⁰, the isolated heavy sphere's settling speed in standard gravity (m/s, eq. 2.6;
         :func:`sedtrack.files.units.stokes_velocity`)."""
-        return units.stokes_velocity(self.heavy.radius_m, self.heavy.density_kg_m3,
-                                     self.fluid.density_kg_m3, self.fluid.viscosity)
+        return units.stokes_velocity(
+            self.heavy.radius_m,
+            self.heavy.density_kg_m3,
+            self.fluid.density_kg_m3,
+            self.fluid.viscosity,
+        )
 
     @property
     def pair_scales(self) -> units.PairScales:
         """The pair's :class:`sedtrack.files.units.PairScales` in standard gravity: λ, γ, u1⁰ and
         SI ↔ the model's scaling.  ValueError for kind plane, which has one sphere."""
         if self.light is None:
-            raise ValueError(f"pair_scales: kind {self.kind!r} has one sphere; λ, γ and the "
-                             "pair's scaling need kind 'pair' or 'inverted-pair'")
-        return units.PairScales(self.heavy.radius_m, self.light.radius_m,
-                                self.heavy.density_kg_m3, self.light.density_kg_m3,
-                                self.fluid.density_kg_m3, self.fluid.viscosity)
+            raise ValueError(
+                f"pair_scales: kind {self.kind!r} has one sphere; λ, γ and the "
+                "pair's scaling need kind 'pair' or 'inverted-pair'"
+            )
+        return units.PairScales(
+            self.heavy.radius_m,
+            self.light.radius_m,
+            self.heavy.density_kg_m3,
+            self.light.density_kg_m3,
+            self.fluid.density_kg_m3,
+            self.fluid.viscosity,
+        )
 
     def _check_settling_order(self) -> None:
         """[heavy] must settle faster than [light]: λ²γ = u2⁰/u1⁰ < 1, which
@@ -513,33 +561,46 @@ class Scene:
         try:
             _ = self.pair_scales
         except ValueError:
-            ratio = units.stokes_velocity(self.light.radius_m, self.light.density_kg_m3,
-                                          self.fluid.density_kg_m3,
-                                          self.fluid.viscosity) / self.stokes_velocity
+            ratio = (
+                units.stokes_velocity(
+                    self.light.radius_m,
+                    self.light.density_kg_m3,
+                    self.fluid.density_kg_m3,
+                    self.fluid.viscosity,
+                )
+                / self.stokes_velocity
+            )
             raise ValueError(
                 f"light.radius_m = {self.light.radius_m!r} and light.density_kg_m3 = "
                 f"{self.light.density_kg_m3!r} with heavy.radius_m = {self.heavy.radius_m!r} "
                 f"and heavy.density_kg_m3 = {self.heavy.density_kg_m3!r} give λ²γ = "
                 f"{ratio:.6g} ≥ 1 (λ = a2/a1, γ = (ρ2 − ρ)/(ρ1 − ρ): the light sphere's Stokes "
                 "velocity over the heavy one's); allowed range < 1: [heavy] is sphere 1 and "
-                "must settle faster, so swap [heavy] and [light]") from None
+                "must settle faster, so swap [heavy] and [light]"
+            ) from None
 
     def _check_encounter(self) -> None:
         """An EncounterPath's keys in the model's range, and its path covering every frame."""
         for key in ("roughness", "friction"):
             if getattr(self.light, key) is not None:
-                raise ValueError(f"light.{key}: the encounter model puts the bumps and the "
-                                 f"friction on the heavy sphere; give heavy.{key} instead")
+                raise ValueError(
+                    f"light.{key}: the encounter model puts the bumps and the "
+                    f"friction on the heavy sphere; give heavy.{key} instead"
+                )
         lo, hi, status = self.motion.time_span(self.pair_scales, self.contact_params())
         times = np.concatenate([c.field_times(self.duration_s).ravel() for c in self.cameras])
         if times.min() < lo or times.max() > hi:
-            early = ("" if status in ("separated", "no contact") else
-                     f" (the model stopped early with status {status!r})")
+            early = (
+                ""
+                if status in ("separated", "no contact")
+                else f" (the model stopped early with status {status!r})"
+            )
             raise ValueError(
                 f"motion: the encounter covers t = {lo:.6g} … {hi:.6g} s (from contact_s = "
                 f"{self.motion.contact_s!r} and start_distance_m){early}, the cameras need "
                 f"{times.min():.6g} … {times.max():.6g} s: shift motion.contact_s, raise "
-                "motion.start_distance_m or shorten duration_s")
+                "motion.start_distance_m or shorten duration_s"
+            )
 
     def contact_params(self):
         """The :class:`sedtrack.model.contact.ContactParams` of the pair (for ``ContactPath`` and
@@ -548,15 +609,20 @@ class Scene:
 
         rough, mu = self.heavy.roughness, self.heavy.friction
         if rough is None and isinstance(self.motion, EncounterPath):
-            return ContactParams(**self.pair_scales.contact_inputs(), phi_L=None,
-                                 mu_f=0.0 if mu is None else mu, closure=self.motion.closure)
+            return ContactParams(
+                **self.pair_scales.contact_inputs(),
+                phi_L=None,
+                mu_f=0.0 if mu is None else mu,
+                closure=self.motion.closure,
+            )
         if rough is None or mu is None:
-            raise ValueError("heavy: the contact model needs heavy.roughness and "
-                             "heavy.friction")
+            raise ValueError("heavy: the contact model needs heavy.roughness and heavy.friction")
         return ContactParams(
             **self.pair_scales.contact_inputs(rough.large_m, rough.small_m),
             phi_L=None if rough.spacing_deg is None else math.radians(rough.spacing_deg),
-            mu_f=mu, closure=self.motion.closure)
+            mu_f=mu,
+            closure=self.motion.closure,
+        )
 
     def camera(self, name: str) -> CameraSpec:
         """The camera called ``name``."""
@@ -587,16 +653,21 @@ def _effect(table, where):
         raise ValueError(f"{where}: an effect is a table with kind = one of {sorted(EFFECTS)}")
     kind = table["kind"]
     if kind not in EFFECTS:
-        raise ValueError(f"{where}: unknown effect kind {kind!r}; valid kinds: "
-                         f"{sorted(EFFECTS)}")
+        raise ValueError(f"{where}: unknown effect kind {kind!r}; valid kinds: {sorted(EFFECTS)}")
     rest = {k: v for k, v in table.items() if k != "kind"}
     return build(EFFECTS[kind], rest, f"{where} ({kind})")
 
 
 def _sphere(table, where):
-    return build(Sphere, table, where, nested={
-        "markers": list_of(lambda v, w: build(Marker, v, w)),
-        "roughness": lambda v, w: build(Roughness, v, w)})
+    return build(
+        Sphere,
+        table,
+        where,
+        nested={
+            "markers": list_of(lambda v, w: build(Marker, v, w)),
+            "roughness": lambda v, w: build(Roughness, v, w),
+        },
+    )
 
 
 def _cameras(table, where):
@@ -605,8 +676,12 @@ def _cameras(table, where):
     unknown = sorted(set(table) - set(CAMERA_BASES))
     if unknown:
         raise ValueError(f"{where}: unknown camera(s) {unknown}; valid: {sorted(CAMERA_BASES)}")
-    return tuple(build(CameraSpec, v, f"{where}.{k}", nested={"effects": list_of(_effect)},
-                       extra={"name": k}) for k, v in table.items())
+    return tuple(
+        build(
+            CameraSpec, v, f"{where}.{k}", nested={"effects": list_of(_effect)}, extra={"name": k}
+        )
+        for k, v in table.items()
+    )
 
 
 MOTIONS = {"pair": PrescribedPath, "plane": PlaneFall, "inverted-pair": InvertedPairFall}
@@ -616,14 +691,18 @@ PAIR_MODELS = {"contact": ContactPath, "encounter": EncounterPath}
 
 def _motion(kind: str):
     """The parser of a ``[motion]`` table for scene kind ``kind``."""
+
     def run(table, where):
         if kind != "pair" or not isinstance(table, dict) or "model" not in table:
             return build(MOTIONS[kind], table, where)
         model = table["model"]
         if model not in PAIR_MODELS:
-            raise ValueError(f"{where}: model = {model!r}: must be one of {sorted(PAIR_MODELS)}"
-                             " (or no model key for a prescribed path)")
+            raise ValueError(
+                f"{where}: model = {model!r}: must be one of {sorted(PAIR_MODELS)}"
+                " (or no model key for a prescribed path)"
+            )
         return build(PAIR_MODELS[model], table, where)
+
     return run
 
 
@@ -632,13 +711,24 @@ def scene_from_dict(data: dict, where: str = "scene") -> Scene:
     kind = data.get("kind")
     if kind not in KINDS:
         raise ValueError(f"{where}: kind = {kind!r}: must be one of {KINDS}")
-    return build(Scene, data, where, nested={
-        "fluid": lambda v, w: build(Fluid, v, w, nested={
-            "viscosity_table": lambda v2, w2: build(ViscosityTable, v2, w2)}),
-        "heavy": _sphere, "light": _sphere,
-        "motion": _motion(kind),
-        "cameras": _cameras,
-        "background": lambda v, w: build(Background, v, w)})
+    return build(
+        Scene,
+        data,
+        where,
+        nested={
+            "fluid": lambda v, w: build(
+                Fluid,
+                v,
+                w,
+                nested={"viscosity_table": lambda v2, w2: build(ViscosityTable, v2, w2)},
+            ),
+            "heavy": _sphere,
+            "light": _sphere,
+            "motion": _motion(kind),
+            "cameras": _cameras,
+            "background": lambda v, w: build(Background, v, w),
+        },
+    )
 
 
 def read_scene(path: str | Path) -> Scene:
@@ -659,22 +749,46 @@ def video_name(scene: Scene, camera: CameraSpec) -> str:
 
 def experiment_from_scene(scene: Scene) -> Experiment:
     """What a lab running ``scene`` would record (no model parameter, no motion truth)."""
-    spheres = [ExperimentSphere(1, scene.heavy.radius_m, scene.heavy.density_kg_m3,
-                                tuple(m.kind for m in scene.heavy.markers))]
+    spheres = [
+        ExperimentSphere(
+            1,
+            scene.heavy.radius_m,
+            scene.heavy.density_kg_m3,
+            tuple(m.kind for m in scene.heavy.markers),
+        )
+    ]
     if scene.light is not None:
-        spheres.append(ExperimentSphere(2, scene.light.radius_m, scene.light.density_kg_m3,
-                                        tuple(m.kind for m in scene.light.markers)))
+        spheres.append(
+            ExperimentSphere(
+                2,
+                scene.light.radius_m,
+                scene.light.density_kg_m3,
+                tuple(m.kind for m in scene.light.markers),
+            )
+        )
     cams = tuple(
-        ExperimentCamera(c.name, video_name(scene, c), c.resolution, c.frame_rate_hz,
-                         c.scale_xy, tuple(c.centre_m), c.time_offset_s,
-                         c.effect(Interlacing).field_order if c.effect(Interlacing) else None,
-                         c.pinhole_distance_m)
-        for c in scene.cameras)
+        ExperimentCamera(
+            c.name,
+            video_name(scene, c),
+            c.resolution,
+            c.frame_rate_hz,
+            c.scale_xy,
+            tuple(c.centre_m),
+            c.time_offset_s,
+            c.effect(Interlacing).field_order if c.effect(Interlacing) else None,
+            c.pinhole_distance_m,
+        )
+        for c in scene.cameras
+    )
     m = scene.motion
     return Experiment(
-        SCHEMA_VERSION, scene.kind,
-        ExperimentFluid(scene.fluid.density_kg_m3, scene.fluid.viscosity,
-                        scene.fluid.temperature_C),
-        tuple(spheres), cams,
+        SCHEMA_VERSION,
+        scene.kind,
+        ExperimentFluid(
+            scene.fluid.density_kg_m3, scene.fluid.viscosity, scene.fluid.temperature_C
+        ),
+        tuple(spheres),
+        cams,
         inversion_s=getattr(m, "inversion_s", None),
-        plane_z_m=m.plane_z_m if isinstance(m, PlaneFall) else None)
+        plane_z_m=m.plane_z_m if isinstance(m, PlaneFall) else None,
+    )

@@ -1,6 +1,6 @@
 """A synthetic experiment folder with its truth (``sedtrack simulate SCENE.toml -o DIR``).
 
-The folder is what a real experiment would have (architecture.md, "Folders"):
+The folder is what a real experiment would have (docs/architecture.md, "Folders"):
 ``experiment.toml`` with only what a lab knows (:func:`sedtrack.scenes.scene.experiment_from_scene`)
 and one video per camera, lossless unless the camera names the ``lossy_codec`` effect
 (FFV1 in ``NAME.mkv``, or PNG frames in ``NAME/000000.png`` … with ``video = "png"``),
@@ -34,15 +34,14 @@ from tqdm import tqdm
 from sedtrack.files import io
 from sedtrack.files.experiment import write_experiment
 from sedtrack.files.names import EXPERIMENT_FILE, TRUTH_FILE, TRUTH_FRAMES_FILE
+from sedtrack.files.schema import PAIR
 from sedtrack.scenes.render import Camera, scene_background, scene_discs
 from sedtrack.scenes.scene import (
     LossyCodec,
     Scene,
     experiment_from_scene,
-    read_scene,
     video_name,
 )
-from sedtrack.files.schema import PAIR
 
 
 def truth_table(scene: Scene, t: np.ndarray) -> pd.DataFrame:
@@ -61,12 +60,23 @@ def truth_table(scene: Scene, t: np.ndarray) -> pd.DataFrame:
         xi = scene.pair_scales.to_xi(gap)
         e = np.array([math.cos(traj.azimuth), math.sin(traj.azimuth), 0.0])
         theta = np.arctan2(d @ e, -d[:, 2])
-    df = pd.DataFrame({
-        "t": t, "x1": h[:, 0], "y1": h[:, 1], "z1": h[:, 2],
-        "x2": li[:, 0], "y2": li[:, 1], "z2": li[:, 2],
-        "theta": theta, "gap": gap, "xi": xi, "phi1": traj.phi1, "phi2": traj.phi2,
-        "quality": np.zeros(len(t), dtype=np.int64),
-    })
+    df = pd.DataFrame(
+        {
+            "t": t,
+            "x1": h[:, 0],
+            "y1": h[:, 1],
+            "z1": h[:, 2],
+            "x2": li[:, 0],
+            "y2": li[:, 1],
+            "z2": li[:, 2],
+            "theta": theta,
+            "gap": gap,
+            "xi": xi,
+            "phi1": traj.phi1,
+            "phi2": traj.phi2,
+            "quality": np.zeros(len(t), dtype=np.int64),
+        }
+    )
     return PAIR.validate(df)
 
 
@@ -79,8 +89,9 @@ class _Sink:
         if fourcc is None:
             path.mkdir()
         else:
-            self.writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*fourcc), fps,
-                                          size, isColor=False)
+            self.writer = cv2.VideoWriter(
+                str(path), cv2.VideoWriter_fourcc(*fourcc), fps, size, isColor=False
+            )
             if not self.writer.isOpened():
                 raise RuntimeError(f"OpenCV cannot write {fourcc} to {path.name}")
 
@@ -113,18 +124,29 @@ def render_camera(scene: Scene, name: str, folder: Path, progress: bool = False)
     dropped = cam.dropped(len(times))
     n_f = times.shape[1]
     try:
-        for k in tqdm(range(len(times)), desc=f"render {name}", unit="frame",
-                      disable=not progress, leave=False):
-            frame = cam.frame([scene_discs(scene, spec, traj, k * n_f + j) for j in range(n_f)],
-                              background)
+        for k in tqdm(
+            range(len(times)),
+            desc=f"render {name}",
+            unit="frame",
+            disable=not progress,
+            leave=False,
+        ):
+            frame = cam.frame(
+                [scene_discs(scene, spec, traj, k * n_f + j) for j in range(n_f)], background
+            )
             if not dropped[k]:
                 sink.write(frame)
     finally:
         sink.close()
     written = np.where(dropped, -1, np.cumsum(~dropped) - 1)
-    return pd.DataFrame({
-        "camera": name, "frame": np.repeat(written, n_f),
-        "field": np.tile(np.arange(n_f), len(times)), "t": times.ravel()})
+    return pd.DataFrame(
+        {
+            "camera": name,
+            "frame": np.repeat(written, n_f),
+            "field": np.tile(np.arange(n_f), len(times)),
+            "t": times.ravel(),
+        }
+    )
 
 
 def _publishable(folder: Path) -> None:
@@ -138,24 +160,25 @@ def _publishable(folder: Path) -> None:
 
 def is_simulated_folder(path: Path) -> bool:
     """True for a folder holding what :func:`simulate` writes (so --force may replace it)."""
-    return path.is_dir() and (path / TRUTH_FILE).is_file() and (
-        path / EXPERIMENT_FILE).is_file()
+    return path.is_dir() and (path / TRUTH_FILE).is_file() and (path / EXPERIMENT_FILE).is_file()
 
 
-def simulate(scene: Scene, out: str | Path, force: bool = False,
-             progress: bool = False) -> Path:
+def simulate(scene: Scene, out: str | Path, force: bool = False, progress: bool = False) -> Path:
     """Write the experiment folder of ``scene`` to ``out``; return its path."""
     out = Path(out)
     if out.exists() and not force:
         raise ValueError(f"{out} exists; choose another -o or pass --force to replace it")
     if out.exists() and not is_simulated_folder(out):
-        raise ValueError(f"{out} is not a folder `sedtrack simulate` wrote (no truth.csv and "
-                         "experiment.toml in it); --force replaces only such folders")
+        raise ValueError(
+            f"{out} is not a folder `sedtrack simulate` wrote (no truth.csv and "
+            "experiment.toml in it); --force replaces only such folders"
+        )
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
     try:
-        frames = pd.concat([render_camera(scene, c.name, tmp, progress) for c in scene.cameras],
-                           ignore_index=True)
+        frames = pd.concat(
+            [render_camera(scene, c.name, tmp, progress) for c in scene.cameras], ignore_index=True
+        )
         io.write_csv(tmp / TRUTH_FILE, truth_table(scene, np.unique(frames.t.to_numpy())))
         io.write_csv(tmp / TRUTH_FRAMES_FILE, frames)
         write_experiment(tmp, experiment_from_scene(scene))

@@ -1,6 +1,6 @@
 """Tracking: both spheres' centres, gap and rotations from side and top video (paper §3).
 
-Pipeline, one DataFrame or frozen dataclass per arrow (architecture.md):
+Pipeline, one DataFrame or frozen dataclass per arrow (docs/architecture.md):
 
 - :mod:`~sedtrack.tracking.video` reads any video OpenCV decodes, or a folder of
   images, with the container's timestamps, optionally split into fields;

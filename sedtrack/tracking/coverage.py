@@ -14,8 +14,9 @@ from __future__ import annotations
 import numpy as np
 
 
-def edge_coverage(d: np.ndarray, cos_a: np.ndarray, sin_a: np.ndarray,
-                  width: float = 1.0, height: float = 1.0):
+def edge_coverage(
+    d: np.ndarray, cos_a: np.ndarray, sin_a: np.ndarray, width: float = 1.0, height: float = 1.0
+):
     """Covered fraction of a ``width`` x ``height`` pixel and its derivative along ``d``.
 
     Parameters

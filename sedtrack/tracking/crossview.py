@@ -5,7 +5,7 @@ and appearance, but two equal spheres seen from above overlap for most of a roll
 round each other: one hides the other, a disc is lost and found again, and motion
 alone can hand the visible disc to the wrong track.  The side view sees both spheres
 apart, so once the clocks are matched (:func:`~sedtrack.tracking.fuse.synchronise`)
-it says, at every top frame's instant, where each sphere is in x (architecture.md:
+it says, at every top frame's instant, where each sphere is in x (docs/architecture.md:
 image column = +x in both views) and which one is higher (z).
 
 Each top frame's discs are named by the assignment whose x agrees best with the side
@@ -34,22 +34,28 @@ X_TOL_PX = 1.0
 RIM_MARGIN = 0.05
 
 
-def _side_at(side: pd.DataFrame, t: np.ndarray, side_view
-             ) -> tuple[dict[int, np.ndarray], dict[int, np.ndarray]]:
+def _side_at(
+    side: pd.DataFrame, t: np.ndarray, side_view
+) -> tuple[dict[int, np.ndarray], dict[int, np.ndarray]]:
     """Each side sphere's x and z in metres at instants ``t``: ({sphere: x}, {sphere: z}),
     NaN outside its track (a sphere seen in fewer than two frames is NaN throughout)."""
     xs, zs = {}, {}
     for k, g in side.groupby("sphere"):
         g = g[np.isfinite(g.x_px)].sort_values("t")
-        for out, v in zip((xs, zs), side_view.world(g.x_px.to_numpy(), g.y_px.to_numpy()),
-                          strict=True):
-            out[int(k)] = (np.interp(t, g.t, v, left=np.nan, right=np.nan) if len(g) >= 2
-                           else np.full(len(t), np.nan))
+        for out, v in zip(
+            (xs, zs), side_view.world(g.x_px.to_numpy(), g.y_px.to_numpy()), strict=True
+        ):
+            out[int(k)] = (
+                np.interp(t, g.t, v, left=np.nan, right=np.nan)
+                if len(g) >= 2
+                else np.full(len(t), np.nan)
+            )
     return xs, zs
 
 
-def name_top_rows(top: pd.DataFrame, side: pd.DataFrame, side_view, top_view,
-                  mapping: dict[int, int]) -> pd.DataFrame:
+def name_top_rows(
+    top: pd.DataFrame, side: pd.DataFrame, side_view, top_view, mapping: dict[int, int]
+) -> pd.DataFrame:
     """``top`` with a ``sphere`` for every row, from the side view (see module doc).
 
     Parameters
@@ -88,12 +94,13 @@ def name_top_rows(top: pd.DataFrame, side: pd.DataFrame, side_view, top_view,
         seen = [i for i in idx if np.isfinite(xt[i])]
         if not seen or not all(np.isfinite(xs[s][i0]) for s in spheres):
             continue
-        costs = {perm: sum((xt[i] - origin - xs[s][i0]) ** 2
-                           for i, s in zip(seen, perm, strict=True))
-                 for perm in permutations(spheres, len(seen))}
+        costs = {
+            perm: sum((xt[i] - origin - xs[s][i0]) ** 2 for i, s in zip(seen, perm, strict=True))
+            for perm in permutations(spheres, len(seen))
+        }
         ranked = sorted(costs, key=costs.get)
         best = ranked[0]
-        if (costs[ranked[1]] - costs[best]) / tol ** 2 < AMBIGUOUS:
+        if (costs[ranked[1]] - costs[best]) / tol**2 < AMBIGUOUS:
             best = _by_depth(seen, idx, rim, {s: zs[s][i0] for s in spheres})
         if best is None:  # e.g. discs apart in y with equal x: motion decided them
             continue
@@ -107,8 +114,9 @@ def name_top_rows(top: pd.DataFrame, side: pd.DataFrame, side_view, top_view,
 def _by_depth(seen, idx, rim, z) -> tuple[int, ...] | None:
     """Names of the visible discs ``seen`` by depth: the disc in front is the higher
     sphere; None when the rims do not say which disc is in front."""
-    high, low = sorted(z, key=lambda s: -z[s]) if np.isfinite(list(z.values())).all() else (
-        None, None)
+    high, low = (
+        sorted(z, key=lambda s: -z[s]) if np.isfinite(list(z.values())).all() else (None, None)
+    )
     if high is None:
         return None
     if len(seen) == 1:

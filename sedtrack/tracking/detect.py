@@ -93,7 +93,7 @@ def _regions_nd(mask: np.ndarray, min_area: int):
 
 def _close(mask, size, reference: bool):
     if reference:
-        yy, xx = np.mgrid[: size, : size] - (size - 1) / 2
+        yy, xx = np.mgrid[:size, :size] - (size - 1) / 2
         kern = xx * xx + yy * yy <= ((size - 1) / 2) ** 2 + 0.5
         return ndimage.binary_closing(mask, structure=kern, border_value=0).astype(np.uint8)
     kern = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (size, size))
@@ -121,7 +121,7 @@ def blobs(mask: np.ndarray, n: int, radius_px=None, reference: bool = False):
     along the blob's long axis (else None), to try when one disc fits badly.
     """
     closed = _close(mask, _closing_size(mask, radius_px, n), reference)
-    min_area = int(0.1 * np.pi * radius_px ** 2) if radius_px else 20
+    min_area = int(0.1 * np.pi * radius_px**2) if radius_px else 20
     regions = (_regions_nd if reference else _regions_cv)(closed, max(min_area, 4))
     out, left = [], n
     for pts in regions:

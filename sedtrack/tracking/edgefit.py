@@ -103,8 +103,7 @@ def offsets(px, py, p: np.ndarray):
     return dx, dy, np.sqrt(dx * dx + dy * dy)
 
 
-def edge_normals(px, py, p: np.ndarray, width: float = 1.0, height: float = 1.0,
-                 offset=None):
+def edge_normals(px, py, p: np.ndarray, width: float = 1.0, height: float = 1.0, offset=None):
     """(cos, sin, hi, lo), each (k, N): each pixel's outward normal from each disc's
     centre and the pixel's footprint along it (:func:`coverage.footprint`);
     ``offset``, optional, is :func:`offsets` of the same pixels and discs."""
@@ -143,10 +142,21 @@ def shading_basis(px, py, p: np.ndarray, normals, rho=None):
     return np.stack([cos_a * q, sin_a * q, np.sqrt(1.0 - q * q)])
 
 
-def model(px, py, p: np.ndarray, bg, order, width: float = 1.0, height: float = 1.0,
-          jacobian: bool = False, normals=None, shade: np.ndarray | None = None,
-          rho: np.ndarray | None = None, shade_jacobian: bool = True,
-          width_jacobian: bool = False):
+def model(
+    px,
+    py,
+    p: np.ndarray,
+    bg,
+    order,
+    width: float = 1.0,
+    height: float = 1.0,
+    jacobian: bool = False,
+    normals=None,
+    shade: np.ndarray | None = None,
+    rho: np.ndarray | None = None,
+    shade_jacobian: bool = True,
+    width_jacobian: bool = False,
+):
     """Grey levels of discs ``p`` (k, 4) over background ``bg`` at pixels (px, py).
 
     Coordinates are in units of the pixel width, so a pixel is ``width`` x ``height``
@@ -190,10 +200,10 @@ def model(px, py, p: np.ndarray, bg, order, width: float = 1.0, height: float = 
             return out
         g = amp * dens
         jac_t = np.empty((n_rows, px.size))  # rows: contiguous writes
-        jac_t[0:4 * k:4] = g * cos_a
-        jac_t[1:4 * k:4] = g * sin_a
-        jac_t[2:4 * k:4] = g
-        jac_t[3:4 * k:4] = cov
+        jac_t[0 : 4 * k : 4] = g * cos_a
+        jac_t[1 : 4 * k : 4] = g * sin_a
+        jac_t[2 : 4 * k : 4] = g
+        jac_t[3 : 4 * k : 4] = cov
         dlevel = cov
         np.subtract(1.0, np.sum(cov, axis=0), out=jac_t[-1])
     else:
@@ -229,13 +239,16 @@ def model(px, py, p: np.ndarray, bg, order, width: float = 1.0, height: float = 
         jac_t[-1] = 1.0 - sum(vis)
     if n_shade:
         for c in range(3):
-            jac_t[4 * k + c:4 * k + n_shade:3] = dlevel * on * basis[c]
+            jac_t[4 * k + c : 4 * k + n_shade : 3] = dlevel * on * basis[c]
     if width_jacobian:
         # the footprint scales with the width, so a coverage is a function of the
         # distance inside the rim over the width: d cov / d width = -dens (r - rho) / width,
         # each disc's radius column times -(r - rho) / width
-        np.divide(np.einsum("kn,kn->n", jac_t[2:4 * k:4], rho - p[:, 2:3]), width,
-                  out=jac_t[4 * k + n_shade])
+        np.divide(
+            np.einsum("kn,kn->n", jac_t[2 : 4 * k : 4], rho - p[:, 2:3]),
+            width,
+            out=jac_t[4 * k + n_shade],
+        )
     return out, jac_t.T
 
 
@@ -246,9 +259,16 @@ def _rim_visibility(shape, p: np.ndarray, order, spacing: float, n_points: int =
     front counts as not visible: such a sliver does not fix a centre.
     """
     ov = _overlaps(p)
-    if not ov.any() and all(  # plain floats: a few discs
-            x - r >= -0.5 and x + r <= shape[1] - 0.5 and (y - r) / spacing >= -0.5
-            and (y + r) / spacing <= shape[0] - 0.5 for x, y, r in p[:, :3].tolist()):
+    if (
+        not ov.any()
+        and all(  # plain floats: a few discs
+            x - r >= -0.5
+            and x + r <= shape[1] - 0.5
+            and (y - r) / spacing >= -0.5
+            and (y + r) / spacing <= shape[0] - 0.5
+            for x, y, r in p[:, :3].tolist()
+        )
+    ):
         return np.ones(len(p)), np.zeros(len(p), bool)  # whole rims in view
     t = np.linspace(0, 2 * np.pi, n_points, endpoint=False)
     rank = {m: i for i, m in enumerate(order)}
@@ -270,8 +290,14 @@ def _rim_visibility(shape, p: np.ndarray, order, spacing: float, n_points: int =
     return rim, border
 
 
-def _robust_weights(res: np.ndarray, contrast: float, noise: float | None, shape,
-                    idx: tuple[np.ndarray, np.ndarray], grow: bool) -> np.ndarray:
+def _robust_weights(
+    res: np.ndarray,
+    contrast: float,
+    noise: float | None,
+    shape,
+    idx: tuple[np.ndarray, np.ndarray],
+    grow: bool,
+) -> np.ndarray:
     """Zero weight beyond max(4 noise, contrast / 5), and (``grow``) next to such pixels.
 
     Growing the rejected set by one pixel (8-neighbours) also drops the pixels only
@@ -346,10 +372,14 @@ class _Window:
         # OpenCV's thick rings reach about +-1.6 px at thickness 2 and +-(t/2 + 1) at odd t
         thick = 2 if band <= 1.5 else 2 * int(np.ceil(band)) + 1
         for m in range(len(p)):
-            centre = (int(round((p[m, 0] - j0) * one)),
-                      int(round((p[m, 1] / self.spacing - i0) * one)))
-            axes = (max(int(round(p[m, 2] * one)), 1),
-                    max(int(round(p[m, 2] / self.spacing * one)), 1))
+            centre = (
+                int(round((p[m, 0] - j0) * one)),
+                int(round((p[m, 1] / self.spacing - i0) * one)),
+            )
+            axes = (
+                max(int(round(p[m, 2] * one)), 1),
+                max(int(round(p[m, 2] / self.spacing * one)), 1),
+            )
             cv2.ellipse(sel, centre, axes, 0, 0, 360, 1, thick, cv2.LINE_8, 4)
         ii, jj = _nonzero(sel)
         return sel, self.xs[jj], self.ys[ii], self.raw[ii, jj].astype(float), (ii, jj)
@@ -399,12 +429,23 @@ def _unscaled(p, spacing):
     return out
 
 
-def fit_discs(frame: np.ndarray, discs: np.ndarray, background=None, order=None,
-              stages=STAGES, pixel_height: float = 1.0, row_step: int = 1,
-              max_iter: int = 15, tol: float = 1e-4, band: float = BAND,
-              noise: float | None = None, bg_start: float | None = None,
-              near: bool = False, shaded: bool = False,
-              held: tuple[np.ndarray, float] | None = None) -> DiscFit:
+def fit_discs(
+    frame: np.ndarray,
+    discs: np.ndarray,
+    background=None,
+    order=None,
+    stages=STAGES,
+    pixel_height: float = 1.0,
+    row_step: int = 1,
+    max_iter: int = 15,
+    tol: float = 1e-4,
+    band: float = BAND,
+    noise: float | None = None,
+    bg_start: float | None = None,
+    near: bool = False,
+    shaded: bool = False,
+    held: tuple[np.ndarray, float] | None = None,
+) -> DiscFit:
     """Fit k discs jointly to ``frame`` by Gauss-Newton on the rim bands (fast path).
 
     Parameters
@@ -469,25 +510,78 @@ def fit_discs(frame: np.ndarray, discs: np.ndarray, background=None, order=None,
     if shaded and held is not None:
         shade, edge = held
         apart = not _overlaps(np.asarray(discs, dtype=float)[:, :3] * (1.0, spacing, 1.0)).any()
-        fit = _fit(frame, discs, background, order, (float(edge),), h, spacing,
-                   max(max_iter, 30), tol, SHADED_BAND, noise, bg_start, near,
-                   np.asarray(shade, dtype=float).reshape(len(discs), 3), free_width=apart)
+        fit = _fit(
+            frame,
+            discs,
+            background,
+            order,
+            (float(edge),),
+            h,
+            spacing,
+            max(max_iter, 30),
+            tol,
+            SHADED_BAND,
+            noise,
+            bg_start,
+            near,
+            np.asarray(shade, dtype=float).reshape(len(discs), 3),
+            free_width=apart,
+        )
         if fit is not None and not fit.poor:  # held light and blur still describe it
             return fit
-    flat = _fit(frame, discs, background, order, stages, h, spacing, max_iter, tol, band,
-                noise, bg_start, near)
+    flat = _fit(
+        frame,
+        discs,
+        background,
+        order,
+        stages,
+        h,
+        spacing,
+        max_iter,
+        tol,
+        band,
+        noise,
+        bg_start,
+        near,
+    )
     if flat is None:  # a tracking start that was not near: refit from it, staged
-        flat = _fit(frame, discs, background, order, STAGES, h, spacing, max_iter, tol, BAND,
-                    noise, bg_start, False)
+        flat = _fit(
+            frame,
+            discs,
+            background,
+            order,
+            STAGES,
+            h,
+            spacing,
+            max_iter,
+            tol,
+            BAND,
+            noise,
+            bg_start,
+            False,
+        )
     if not shaded:
         return flat
-    start = _fit_shading(frame, flat, np.asarray(discs, dtype=float), background, h, spacing,
-                         noise)
+    start = _fit_shading(frame, flat, np.asarray(discs, dtype=float), background, h, spacing, noise)
     if start is None:
         return flat
     p, shade, edge = start
-    return _fit(frame, p, background, flat.order, (edge,), h, spacing, max(max_iter, 30),
-                tol, SHADED_BAND, noise, flat.background, False, shade)
+    return _fit(
+        frame,
+        p,
+        background,
+        flat.order,
+        (edge,),
+        h,
+        spacing,
+        max(max_iter, 30),
+        tol,
+        SHADED_BAND,
+        noise,
+        flat.background,
+        False,
+        shade,
+    )
 
 
 #: Largest step (px) of x, y or r per iteration in the fits of shading (a damped
@@ -518,20 +612,37 @@ def _fit_shading(frame, flat: DiscFit, discs, background, h, spacing, noise):
     starts = []
     for m, d in enumerate(discs):
         q = flat.params[m]
-        kept = (LOST_RADIUS[0] * d[2] <= q[2] <= LOST_RADIUS[1] * d[2]
-                and np.hypot(q[0] - d[0], (q[1] - d[1]) * spacing) < 0.5 * d[2])
+        kept = (
+            LOST_RADIUS[0] * d[2] <= q[2] <= LOST_RADIUS[1] * d[2]
+            and np.hypot(q[0] - d[0], (q[1] - d[1]) * spacing) < 0.5 * d[2]
+        )
         starts.append(q if kept else d)
     out, shades, edges = [], [], []
     for m, d in enumerate(starts):
         others = np.array([s[:3] for j, s in enumerate(starts) if j != m]).reshape(-1, 3)
-        one = _fit(frame, d[None, :], background, None,
-                   (EDGE_START,), h, spacing, 50, 1e-4, SHADED_BAND, noise, flat.background,
-                   False, np.zeros((1, 3)), others)
+        one = _fit(
+            frame,
+            d[None, :],
+            background,
+            None,
+            (EDGE_START,),
+            h,
+            spacing,
+            50,
+            1e-4,
+            SHADED_BAND,
+            noise,
+            flat.background,
+            False,
+            np.zeros((1, 3)),
+            others,
+        )
         # not asked to converge: pixels entering and leaving the rejected set can keep a
         # step of a few hundredths; the joint fit from here must converge
         if one is None or not (
-                SHADED_RADIUS[0] <= one.params[0, 2] / d[2] <= SHADED_RADIUS[1]
-                and EDGE_RANGE[0] < one.edge < EDGE_RANGE[1]):
+            SHADED_RADIUS[0] <= one.params[0, 2] / d[2] <= SHADED_RADIUS[1]
+            and EDGE_RANGE[0] < one.edge < EDGE_RANGE[1]
+        ):
             return None
         out.append(one.params[0])
         shades.append(one.shade[0])
@@ -539,8 +650,24 @@ def _fit_shading(frame, flat: DiscFit, discs, background, h, spacing, noise):
     return np.array(out), np.array(shades), float(np.mean(edges))
 
 
-def _fit(frame, discs, background, order, stages, h, spacing, max_iter, tol, band, noise,
-         bg_start, near, shade=None, exclude=None, free_width=False):
+def _fit(
+    frame,
+    discs,
+    background,
+    order,
+    stages,
+    h,
+    spacing,
+    max_iter,
+    tol,
+    band,
+    noise,
+    bg_start,
+    near,
+    shade=None,
+    exclude=None,
+    free_width=False,
+):
     """The Gauss-Newton iterations of :func:`fit_discs`.
 
     ``shade`` (k, 3), optional, models shaded spheres; with ``exclude`` (discs x, y, r
@@ -554,8 +681,18 @@ def _fit(frame, discs, background, order, stages, h, spacing, max_iter, tol, ban
     p, bg, order, win = _start(frame, discs, background, order, spacing, bg_start)
     if win.raw.size == 0:  # a start wholly outside the frame (a prediction run off it)
         k = len(p)
-        return DiscFit(_unscaled(p, spacing), bg, np.zeros(k), np.ones(k, bool), np.nan,
-                       False, order, np.inf, np.nan, shade)
+        return DiscFit(
+            _unscaled(p, spacing),
+            bg,
+            np.zeros(k),
+            np.ones(k, bool),
+            np.nan,
+            False,
+            order,
+            np.inf,
+            np.nan,
+            shade,
+        )
     fit_bg = background is None
     fit_shade = shade is not None and exclude is not None
     fit_width = shade is not None and (fit_shade or free_width)
@@ -568,9 +705,11 @@ def _fit(frame, discs, background, order, stages, h, spacing, max_iter, tol, ban
         exact = width == stages[-1]
         _, px, py, obs, idx = win.band(p, band + (0.0 if exact else width))
         if fit_shade and len(exclude):
-            keep = np.all(np.hypot(px[None, :] - exclude[:, 0:1],
-                                   py[None, :] - exclude[:, 1:2] * spacing)
-                          > exclude[:, 2:3] + 2.0, axis=0)
+            keep = np.all(
+                np.hypot(px[None, :] - exclude[:, 0:1], py[None, :] - exclude[:, 1:2] * spacing)
+                > exclude[:, 2:3] + 2.0,
+                axis=0,
+            )
             px, py, obs, idx = px[keep], py[keep], obs[keep], (idx[0][keep], idx[1][keep])
         b = win.bg[idx] if win.bg is not None else bg
         w = np.ones(obs.shape)
@@ -578,36 +717,62 @@ def _fit(frame, discs, background, order, stages, h, spacing, max_iter, tol, ban
         normals, anchor = None, p
         for it in range(max_iter):
             rho = None  # the distances, when the normals are computed at p
-            if (normals is None or not exact or fit_shade
-                    or np.abs(p - anchor)[:, :3].max() > 0.3):
+            if normals is None or not exact or fit_shade or np.abs(p - anchor)[:, :3].max() > 0.3:
                 offset = offsets(px, py, p)
-                normals, anchor, rho = edge_normals(px, py, p, width, width * h,
-                                                    offset), p, offset[2]
+                normals, anchor, rho = (
+                    edge_normals(px, py, p, width, width * h, offset),
+                    p,
+                    offset[2],
+                )
                 anchor_width = width
             if width != anchor_width:  # the footprints scale with the width
                 f = width / anchor_width
                 normals = (*normals[:2], normals[2] * f, normals[3] * f)
                 anchor_width = width
-            pred, jac = model(px, py, p, b, order, width, width * h, True, normals, shade, rho,
-                              shade_jacobian=fit_shade, width_jacobian=fit_width and not fit_shade)
+            pred, jac = model(
+                px,
+                py,
+                p,
+                b,
+                order,
+                width,
+                width * h,
+                True,
+                normals,
+                shade,
+                rho,
+                shade_jacobian=fit_shade,
+                width_jacobian=fit_width and not fit_shade,
+            )
             if fit_shade:
                 # the width's column by a forward difference where the shading is fitted
                 # too: the analytic one (above) moves a knife-edge one-disc fit of a sphere
                 # hiding another (pair_camcorder's top frame 8) onto the sphere behind
                 dw = 0.02
-                wider = model(px, py, p, b, order, width + dw, (width + dw) * h, False,
-                              edge_normals(px, py, p, width + dw, (width + dw) * h), shade)
+                wider = model(
+                    px,
+                    py,
+                    p,
+                    b,
+                    order,
+                    width + dw,
+                    (width + dw) * h,
+                    False,
+                    edge_normals(px, py, p, width + dw, (width + dw) * h),
+                    shade,
+                )
                 jac = np.insert(jac, n_par - 1, (wider - pred) / dw, axis=1)
             res = obs - pred
             # reject marker pixels and outliers against the current fit; not while the
             # shading is first fitted (a uniform start leaves all the shading as outliers)
             if exact and not (fit_shade and it < SHADE_FREE):
-                w = _robust_weights(res, _contrast(p, b, shade), noise, win.raw.shape, idx,
-                                      moved < 0.1)
+                w = _robust_weights(
+                    res, _contrast(p, b, shade), noise, win.raw.shape, idx, moved < 0.1
+                )
             jac_t = jac.T if fit_bg else jac.T[cols]  # (parameters, pixels)
             jw_t = jac_t * w
             a = jw_t @ jac_t.T
-            a.flat[::len(a) + 1] += 1e-9 * a.trace()
+            a.flat[:: len(a) + 1] += 1e-9 * a.trace()
             rhs = jw_t @ res
             try:
                 step = np.linalg.solve(a, rhs)
@@ -623,7 +788,7 @@ def _fit(frame, discs, background, order, stages, h, spacing, max_iter, tol, ban
             moved = max(shift, wstep) if fit_shade else shift
             p = p + step[: 4 * k].reshape(k, 4)
             if fit_shade:
-                shade = shade + step[4 * k:7 * k].reshape(k, 3)
+                shade = shade + step[4 * k : 7 * k].reshape(k, 3)
             if fit_width:
                 width = float(np.clip(width + step[n_par - 1], *EDGE_RANGE))
             if fit_bg:
@@ -642,8 +807,19 @@ def _fit(frame, discs, background, order, stages, h, spacing, max_iter, tol, ban
     thr = _threshold(res, _contrast(p, b, shade), noise)
     score = math.sqrt(float(np.minimum(r2, thr * thr, out=r2).mean()))
     rim, border = _rim_visibility(frame.shape, p, order, spacing)
-    return DiscFit(_unscaled(p, spacing), float(np.mean(b)), rim, border, rms, converged, order,
-                   score, thr, shade, width)
+    return DiscFit(
+        _unscaled(p, spacing),
+        float(np.mean(b)),
+        rim,
+        border,
+        rms,
+        converged,
+        order,
+        score,
+        thr,
+        shade,
+        width,
+    )
 
 
 #: The inside of a uniform fit's disc varying along the surface normal (a linear
@@ -653,8 +829,9 @@ SHADING_EVIDENT = 0.25
 SHADING_REJECTIONS = 8
 
 
-def shading_evident(frame: np.ndarray, fit: DiscFit, pixel_height: float = 1.0,
-                    row_step: int = 1) -> bool:
+def shading_evident(
+    frame: np.ndarray, fit: DiscFit, pixel_height: float = 1.0, row_step: int = 1
+) -> bool:
     """Does a uniform fit's residual show shading: is the grey level inside a disc
     (more than 2 px in from its rim and from other discs) a linear function of the
     sphere's surface normal (:func:`shading_basis`), ``c + s . (u, v, w)``, with
@@ -706,8 +883,14 @@ def shading_evident(frame: np.ndarray, fit: DiscFit, pixel_height: float = 1.0,
 SHADING_GAIN = 0.7
 
 
-def prefers_shading(frame: np.ndarray, flat: DiscFit, shaded: DiscFit, background=None,
-                    pixel_height: float = 1.0, row_step: int = 1) -> bool:
+def prefers_shading(
+    frame: np.ndarray,
+    flat: DiscFit,
+    shaded: DiscFit,
+    background=None,
+    pixel_height: float = 1.0,
+    row_step: int = 1,
+) -> bool:
     """Does the shaded fit explain the rims clearly better than the uniform one?
 
     Both fits' truncated residual RMS (the objective behind :attr:`DiscFit.score`) over
@@ -719,8 +902,7 @@ def prefers_shading(frame: np.ndarray, flat: DiscFit, shaded: DiscFit, backgroun
     if shaded.shade is None or not np.isfinite(flat.threshold):
         return False
     spacing = pixel_height * row_step
-    win = _Window(frame, np.vstack([flat.params[:, :3], shaded.params[:, :3]]), background,
-                  spacing)
+    win = _Window(frame, np.vstack([flat.params[:, :3], shaded.params[:, :3]]), background, spacing)
     ps = [_unscaled(f.params, 1.0 / spacing) for f in (flat, shaded)]
     sel = win.band(ps[0], BAND)[0] | win.band(ps[1], BAND)[0]
     ii, jj = np.nonzero(sel)
@@ -729,12 +911,18 @@ def prefers_shading(frame: np.ndarray, flat: DiscFit, shaded: DiscFit, backgroun
     for f, p in zip((flat, shaded), ps, strict=True):
         b = win.bg[ii, jj] if win.bg is not None else f.background
         res = obs - model(px, py, p, b, f.order, f.edge, f.edge * pixel_height, shade=f.shade)
-        scores.append(np.sqrt(np.mean(np.minimum(res * res, flat.threshold ** 2))))
+        scores.append(np.sqrt(np.mean(np.minimum(res * res, flat.threshold**2))))
     return bool(scores[1] < SHADING_GAIN * scores[0])
 
 
-def fit_discs_reference(frame: np.ndarray, discs: np.ndarray, background=None,
-                        order=None, pixel_height: float = 1.0, row_step: int = 1) -> DiscFit:
+def fit_discs_reference(
+    frame: np.ndarray,
+    discs: np.ndarray,
+    background=None,
+    order=None,
+    pixel_height: float = 1.0,
+    row_step: int = 1,
+) -> DiscFit:
     """Same objective as :func:`fit_discs` over every window pixel, by scipy (reference).
 
     Starts from ``discs`` with the exact pixel model, a Cauchy loss standing in for the
@@ -759,10 +947,12 @@ def fit_discs_reference(frame: np.ndarray, discs: np.ndarray, background=None,
         return model(px, py, p, b, order, 1.0, h) - img
 
     v0 = np.concatenate([p0.ravel(), [bg0]]) if fit_bg else p0.ravel()
-    sol = least_squares(resid, v0, loss="cauchy", f_scale=scale,
-                        xtol=1e-12, ftol=1e-12, gtol=1e-12, diff_step=1e-7)
+    sol = least_squares(
+        resid, v0, loss="cauchy", f_scale=scale, xtol=1e-12, ftol=1e-12, gtol=1e-12, diff_step=1e-7
+    )
     p, b = unpack(sol.x)
     rim, border = _rim_visibility(frame.shape, p, order, spacing)
-    rms = float(np.sqrt(np.mean(sol.fun ** 2)))
-    return DiscFit(_unscaled(p, spacing), float(np.mean(b)), rim, border, rms, bool(sol.success),
-                   order)
+    rms = float(np.sqrt(np.mean(sol.fun**2)))
+    return DiscFit(
+        _unscaled(p, spacing), float(np.mean(b)), rim, border, rms, bool(sol.success), order
+    )

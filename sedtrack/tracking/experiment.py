@@ -28,11 +28,14 @@ class TrackedCamera:
 
     def __post_init__(self):
         if not self.frame_rate_hz > 0:
-            raise ValueError(f"cameras.{self.view.name}.frame_rate_hz: must be > 0, got "
-                             f"{self.frame_rate_hz}")
+            raise ValueError(
+                f"cameras.{self.view.name}.frame_rate_hz: must be > 0, got {self.frame_rate_hz}"
+            )
         if self.field_order not in (None, "top", "bottom"):
-            raise ValueError(f"cameras.{self.view.name}.field_order: must be 'top', 'bottom' "
-                             f"or absent, got {self.field_order!r}")
+            raise ValueError(
+                f"cameras.{self.view.name}.field_order: must be 'top', 'bottom' "
+                f"or absent, got {self.field_order!r}"
+            )
 
     @property
     def pixel_height(self) -> float:
@@ -60,13 +63,26 @@ def read_setup(folder: str | Path) -> TrackingSetup:
             raise ValueError(
                 f"{folder / 'experiment.toml'}: cameras.{c.name}.pinhole_distance_m is set, "
                 "but tracking converts pixels to metres for orthographic cameras only; "
-                "a pinhole view would be measured as if orthographic")
+                "a pinhole view would be measured as if orthographic"
+            )
     cams = {
         c.name: TrackedCamera(
-            View(c.name, tuple(int(v) for v in c.resolution),
-                 tuple(float(v) for v in c.scale_px_per_m),
-                 tuple(float(v) for v in c.centre_m), float(c.time_offset_s)),
-            folder / c.file, float(c.frame_rate_hz), c.field_order)
-        for c in exp.cameras}
-    return TrackingSetup(exp.kind, {s.id: float(s.radius_m) for s in exp.spheres},
-                         {s.id: tuple(s.markers) for s in exp.spheres}, cams)
+            View(
+                c.name,
+                tuple(int(v) for v in c.resolution),
+                tuple(float(v) for v in c.scale_px_per_m),
+                tuple(float(v) for v in c.centre_m),
+                float(c.time_offset_s),
+            ),
+            folder / c.file,
+            float(c.frame_rate_hz),
+            c.field_order,
+        )
+        for c in exp.cameras
+    }
+    return TrackingSetup(
+        exp.kind,
+        {s.id: float(s.radius_m) for s in exp.spheres},
+        {s.id: tuple(s.markers) for s in exp.spheres},
+        cams,
+    )

@@ -1,6 +1,6 @@
 """Side and top tracks to the pair table: identities, synchronisation, scale, 3-D geometry.
 
-Both cameras see the world x coordinate (architecture.md: image column = +x in both),
+Both cameras see the world x coordinate (docs/architecture.md: image column = +x in both),
 so the top camera's clock offset is the shift that best superposes its x(t) on the
 side camera's, for the assignment of top tracks to spheres that fits best
 (:func:`synchronise`); then each top frame's discs are named from the side view
@@ -9,9 +9,9 @@ side camera's, for the assignment of top tracks to spheres that fits best
 Geometry, from the 3-D centres r1 (heavy) and r2 (light), d = r2 - r1, and h the
 run's median horizontal direction of d: ``theta = atan2(d.h, -d_z)`` (the line of
 centres from gravity, 0 with the heavy sphere straight above, positive towards h),
-``gap = |d| - (a1 + a2)`` and ``xi = 2 gap / (a1 + a2)`` (model.md, "Scales": xi =
+``gap = |d| - (a1 + a2)`` and ``xi = 2 gap / (a1 + a2)`` (docs/model.md, "Scales": xi =
 s - 2).  Rotation angles are about the normal of the plane of motion ``n = h x z``,
-positive in the sense of increasing theta (architecture.md).  The side camera's image
+positive in the sense of increasing theta (docs/architecture.md).  The side camera's image
 angle is a rotation about +y, so ``phi = -sign(h_x) * angle``, zeroed at the first
 measured frame; rows whose plane of motion is more than 10 degrees off the side view
 get PLANE.  A row
@@ -29,9 +29,9 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from sedtrack.files.quality import Quality
 from sedtrack.files.schema import PAIR
 from sedtrack.tracking import crossview
-from sedtrack.files.quality import Quality
 
 #: Plane of motion further than this from the side view's plane: PLANE flag (degrees).
 MAX_PLANE_DEG = 10.0
@@ -41,8 +41,14 @@ MAX_PLANE_DEG = 10.0
 #: horizontal separation d_h, and theta and gap are NaN.
 MIN_COS_PSI = 0.5
 #: Track rows left out of the synchronisation.
-UNRELIABLE = int(Quality.MISSING | Quality.OCCLUDED | Quality.BORDER | Quality.RADIUS
-                 | Quality.FIT | Quality.IDENTITY)
+UNRELIABLE = int(
+    Quality.MISSING
+    | Quality.OCCLUDED
+    | Quality.BORDER
+    | Quality.RADIUS
+    | Quality.FIT
+    | Quality.IDENTITY
+)
 #: Visible rim fraction below which a row is left out of the synchronisation.
 FULL_RIM = 0.98
 #: A disc whose image overlaps another's deeper than this fraction of its radius is
@@ -56,7 +62,7 @@ DEEP_OVERLAP = 0.5
 
 @dataclass(frozen=True)
 class View:
-    """Where a camera's pixels sit in the world (orthographic, architecture.md).
+    """Where a camera's pixels sit in the world (orthographic, docs/architecture.md).
 
     ``scale_px_per_m`` is (column, row) pixels per metre; ``centre_m`` the world point
     at the frame centre, pixel ((width - 1)/2, (height - 1)/2); ``time_offset_s`` the
@@ -86,8 +92,11 @@ class View:
 
 def scale_from_radius(tracks: pd.DataFrame, radii_m: dict[int, float]) -> float:
     """Column pixels per metre from the median fitted radius of each sphere."""
-    est = [np.nanmedian(g.r_px) / radii_m[s] for s, g in tracks.groupby("sphere")
-           if s in radii_m and np.isfinite(g.r_px).any()]
+    est = [
+        np.nanmedian(g.r_px) / radii_m[s]
+        for s, g in tracks.groupby("sphere")
+        if s in radii_m and np.isfinite(g.r_px).any()
+    ]
     if not est:
         raise ValueError("scale_from_radius: no fitted radius to calibrate from")
     return float(np.mean(est))
@@ -101,8 +110,13 @@ def _series(tracks: pd.DataFrame, key: str, col: str) -> dict[int, tuple[np.ndar
     return out
 
 
-def synchronise(side: pd.DataFrame, top: pd.DataFrame, side_view: View, top_view: View,
-                max_offset_s: float | None = None) -> tuple[float, dict[int, int], float]:
+def synchronise(
+    side: pd.DataFrame,
+    top: pd.DataFrame,
+    side_view: View,
+    top_view: View,
+    max_offset_s: float | None = None,
+) -> tuple[float, dict[int, int], float]:
     """Top-camera clock offset and the sphere number of each top track.
 
     Minimises, over the offset tau (top experiment time = its own time + tau) and the
@@ -119,9 +133,14 @@ def synchronise(side: pd.DataFrame, top: pd.DataFrame, side_view: View, top_view
     does not vary enough to fix it.
     """
     all_spheres, all_tracks = sorted(side.sphere.unique()), sorted(top.track.unique())
-    side, top = (df[((df.quality & UNRELIABLE) == 0) & (df.get("rim", 1.0) >= FULL_RIM)
-                    & ~_deeply_overlapped(df, view)]
-                 for df, view in ((side, side_view), (top, top_view)))
+    side, top = (
+        df[
+            ((df.quality & UNRELIABLE) == 0)
+            & (df.get("rim", 1.0) >= FULL_RIM)
+            & ~_deeply_overlapped(df, view)
+        ]
+        for df, view in ((side, side_view), (top, top_view))
+    )
     sx = _series(side.assign(xm=side_view.world(side.x_px, side.y_px)[0]), "sphere", "xm")
     tx = _series(top.assign(xm=top_view.world(top.x_px, top.y_px)[0]), "track", "xm")
     spheres, tracks = sorted(sx), sorted(tx)
@@ -142,8 +161,8 @@ def synchronise(side: pd.DataFrame, top: pd.DataFrame, side_view: View, top_view
             continue
         i = int(np.nanargmin(errs))
         tau = taus[i]
-        if 0 < i < len(taus) - 1 and np.isfinite(errs[i - 1:i + 2]).all():
-            a, b, c = errs[i - 1:i + 2]
+        if 0 < i < len(taus) - 1 and np.isfinite(errs[i - 1 : i + 2]).all():
+            a, b, c = errs[i - 1 : i + 2]
             den = a - 2 * b + c
             if den > 0:
                 tau = taus[i] + 0.5 * (a - c) / den * (taus[1] - taus[0])
@@ -218,9 +237,14 @@ def _mismatch(sx, tx, mapping, tau, need: float) -> float:
     return float(np.var(d[dev <= 3.0 * 1.4826 * np.median(dev)]))
 
 
-def pair_table(side: pd.DataFrame, side_view: View, radii_m: tuple[float, float],
-               top: pd.DataFrame | None = None, top_view: View | None = None,
-               time_offset_s: float | None = None):
+def pair_table(
+    side: pd.DataFrame,
+    side_view: View,
+    radii_m: tuple[float, float],
+    top: pd.DataFrame | None = None,
+    top_view: View | None = None,
+    time_offset_s: float | None = None,
+):
     """The pair table (schema.PAIR) at the side camera's instants.
 
     Parameters
@@ -257,16 +281,26 @@ def pair_table(side: pd.DataFrame, side_view: View, radii_m: tuple[float, float]
     q = s1.quality.to_numpy() | s2.quality.to_numpy()
     y1 = y2 = np.full(len(t), np.nan)
     if top is not None and top_view is not None and len(top):
-        tau_fit, mapping, rms = synchronise(side.assign(t=side.t + side_view.time_offset_s),
-                                            top.assign(t=top.t + top_view.time_offset_s),
-                                            side_view, top_view)
+        tau_fit, mapping, rms = synchronise(
+            side.assign(t=side.t + side_view.time_offset_s),
+            top.assign(t=top.t + top_view.time_offset_s),
+            side_view,
+            top_view,
+        )
         info.update(time_offset_fit_s=tau_fit, sync_rms_m=rms, top_spheres=mapping)
-        tau = time_offset_s if time_offset_s is not None else (
-            tau_fit if np.isfinite(tau_fit) else 0.0)
+        tau = (
+            time_offset_s
+            if time_offset_s is not None
+            else (tau_fit if np.isfinite(tau_fit) else 0.0)
+        )
         info["time_offset_s"] = tau
         named = crossview.name_top_rows(
             top.assign(t=top.t + top_view.time_offset_s + tau),
-            side.assign(t=side.t + side_view.time_offset_s), side_view, top_view, mapping)
+            side.assign(t=side.t + side_view.time_offset_s),
+            side_view,
+            top_view,
+            mapping,
+        )
         info["top_named"] = named.assign(t=top.t)
         top = named.assign(t=top.t + top_view.time_offset_s)
         ys, qs = [], []
@@ -301,10 +335,23 @@ def pair_table(side: pd.DataFrame, side_view: View, radii_m: tuple[float, float]
     q = q | np.where(off > MAX_PLANE_DEG, int(Quality.PLANE), 0)
     sign = -1.0 if hx >= 0 else 1.0
     phi1, phi2 = (_zeroed(sign * s.angle.to_numpy()) for s in (s1, s2))
-    pair = pd.DataFrame(dict(t=t, x1=x1, y1=np.where(no_y, np.nan, y1), z1=z1, x2=x2,
-                             y2=np.where(no_y, np.nan, y2), z2=z2, theta=theta, gap=gap,
-                             xi=2 * gap / (a1 + a2), phi1=phi1, phi2=phi2,
-                             quality=q.astype("int64")))
+    pair = pd.DataFrame(
+        dict(
+            t=t,
+            x1=x1,
+            y1=np.where(no_y, np.nan, y1),
+            z1=z1,
+            x2=x2,
+            y2=np.where(no_y, np.nan, y2),
+            z2=z2,
+            theta=theta,
+            gap=gap,
+            xi=2 * gap / (a1 + a2),
+            phi1=phi1,
+            phi2=phi2,
+            quality=q.astype("int64"),
+        )
+    )
     return PAIR.validate(pair), info
 
 

@@ -42,8 +42,9 @@ class Linker:
         Appearance tolerances: grey levels and pixels.
     """
 
-    def __init__(self, n: int, position_tol: float = 2.0, level_tol: float = 10.0,
-                 radius_tol: float = 1.0):
+    def __init__(
+        self, n: int, position_tol: float = 2.0, level_tol: float = 10.0, radius_tol: float = 1.0
+    ):
         self.n = n
         self.tol = (position_tol, level_tol, radius_tol)
         self.history: list[list[tuple[int, float, float]]] = [[] for _ in range(n)]
@@ -70,7 +71,7 @@ class Linker:
         px, py = pred[i].tolist()
         if not (math.isfinite(px) and math.isfinite(py)):
             return 0.0
-        c = ((det["x"] - px) ** 2 + (det["y"] - py) ** 2) / tp ** 2
+        c = ((det["x"] - px) ** 2 + (det["y"] - py) ** 2) / tp**2
         if self.appearance[i] is not None:
             lv, r = self.appearance[i]
             c += ((det["level"] - lv) / tl) ** 2 + ((det["r"] - r) / tr) ** 2
@@ -93,19 +94,29 @@ class Linker:
         # Exact ties (no prediction yet, identical discs) go to the first candidate: discs
         # to tracks in order, unmatched tracks last.  The set is sorted for that (alone it
         # iterates in an order set by hash(None), which changes from process to process).
-        perms = permutations(valid, self.n) if used == self.n and predicted else sorted(
-            {perm for perm in permutations(slots, self.n)
-             if sum(j is not None for j in perm) == used},
-            key=lambda perm: tuple((1, 0) if j is None else (0, j) for j in perm))
+        perms = (
+            permutations(valid, self.n)
+            if used == self.n and predicted
+            else sorted(
+                {
+                    perm
+                    for perm in permutations(slots, self.n)
+                    if sum(j is not None for j in perm) == used
+                },
+                key=lambda perm: tuple((1, 0) if j is None else (0, j) for j in perm),
+            )
+        )
         costs = {}
         for perm in perms:
-            c = sum(UNMATCHED if j is None else self._cost(i, dets[j], pred)
-                    for i, j in enumerate(perm))
+            c = sum(
+                UNMATCHED if j is None else self._cost(i, dets[j], pred) for i, j in enumerate(perm)
+            )
             costs[perm] = c
         ranked = sorted(costs.items(), key=lambda kv: kv[1])
         best, cbest = ranked[0]
-        ambiguous = (len(ranked) > 1 and ranked[1][1] - cbest < AMBIGUOUS and len(valid) > 1
-                     and predicted)
+        ambiguous = (
+            len(ranked) > 1 and ranked[1][1] - cbest < AMBIGUOUS and len(valid) > 1 and predicted
+        )
         ids = np.full(len(dets), -1)
         for i, j in enumerate(best):
             if j is None:
@@ -118,8 +129,9 @@ class Linker:
                 continue
             old = self.appearance[i]
             new = (float(row["level"]), float(row["r"]))
-            self.appearance[i] = new if old is None else (
-                0.9 * old[0] + 0.1 * new[0], 0.9 * old[1] + 0.1 * new[1])
+            self.appearance[i] = (
+                new if old is None else (0.9 * old[0] + 0.1 * new[0], 0.9 * old[1] + 0.1 * new[1])
+            )
         return ids, ambiguous
 
 
@@ -132,8 +144,7 @@ def heavy_first(tracks: pd.DataFrame) -> dict[int, int]:
     speed = {}
     for tid, g in tracks.groupby("track"):
         g = g[np.isfinite(g.y_px)]
-        speed[tid] = np.polyfit(g.t, g.y_px, 1)[0] if len(g) >= 2 and g.t.nunique() > 1 \
-            else -np.inf
+        speed[tid] = np.polyfit(g.t, g.y_px, 1)[0] if len(g) >= 2 and g.t.nunique() > 1 else -np.inf
     ordered = sorted(speed, key=lambda k: (-speed[k], k))
     return {tid: k + 1 for k, tid in enumerate(ordered)}
 

@@ -17,8 +17,8 @@ import cv2
 import numpy as np
 import pandas as pd
 
-from sedtrack.tracking import detect, edgefit
 from sedtrack.files.quality import Quality
+from sedtrack.tracking import detect, edgefit
 
 #: Fitted radius more than this fraction away from the hint: the hint is wrong.
 RADIUS_TOLERANCE = 0.05
@@ -45,8 +45,16 @@ COLUMNS = ["x", "y", "r", "level", "rim", "rms", "blob", "front", "quality", "ba
 
 
 _BORDER, _CONTACT, _FIT, _RADIUS, _OCCLUDED, _HIDING = (
-    int(f) for f in (Quality.BORDER, Quality.CONTACT, Quality.FIT, Quality.RADIUS,
-                     Quality.OCCLUDED, Quality.HIDING))
+    int(f)
+    for f in (
+        Quality.BORDER,
+        Quality.CONTACT,
+        Quality.FIT,
+        Quality.RADIUS,
+        Quality.OCCLUDED,
+        Quality.HIDING,
+    )
+)
 
 
 def hints(radius_px) -> tuple[float, ...]:
@@ -56,8 +64,9 @@ def hints(radius_px) -> tuple[float, ...]:
         return ()
     out = tuple(float(r) for r in np.atleast_1d(radius_px))
     if not out or not all(r > 0 for r in out):
-        raise ValueError(f"radius_px: must be > 0 (one number or one per sphere) or None, "
-                         f"got {radius_px}")
+        raise ValueError(
+            f"radius_px: must be > 0 (one number or one per sphere) or None, got {radius_px}"
+        )
     return out
 
 
@@ -81,10 +90,22 @@ def _rows(fit: edgefit.DiscFit, blob: int, radius_px) -> list[dict]:
             x = y = r = np.nan
         elif k > 1 and any(fit.rim[j] < edgefit.MIN_RIM for j in range(k) if j != m):
             q |= _HIDING
-        rows.append(dict(x=x, y=y, r=r, level=level, rim=fit.rim[m], rms=fit.rms, blob=blob,
-                         front=fit.order.index(m) == 0, quality=q,
-                         background=fit.background,
-                         shade=None if fit.shade is None else fit.shade[m], edge=fit.edge))
+        rows.append(
+            dict(
+                x=x,
+                y=y,
+                r=r,
+                level=level,
+                rim=fit.rim[m],
+                rms=fit.rms,
+                blob=blob,
+                front=fit.order.index(m) == 0,
+                quality=q,
+                background=fit.background,
+                shade=None if fit.shade is None else fit.shade[m],
+                edge=fit.edge,
+            )
+        )
     return rows
 
 
@@ -102,8 +123,7 @@ def overlapping(circles, spacing: float = 1.0) -> bool:
     return bool(dist < p[0, 2] + p[1, 2] - MIN_OVERLAP)
 
 
-def _fit_blob(frame, circles, background, pixel_height, row_step, shaded=False,
-              order=None, **kw):
+def _fit_blob(frame, circles, background, pixel_height, row_step, shaded=False, order=None, **kw):
     """Fit a blob's discs; with two overlapping discs try both orders, keep the better.
 
     ``order`` (front first), optional: the order the discs had in the previous frame.
@@ -114,29 +134,54 @@ def _fit_blob(frame, circles, background, pixel_height, row_step, shaded=False,
     (:func:`edgefit.prefers_shading`).
     """
     if shaded is None:
-        flat = _fit_blob(frame, circles, background, pixel_height, row_step, False, order,
-                         **kw)
+        flat = _fit_blob(frame, circles, background, pixel_height, row_step, False, order, **kw)
         if not edgefit.shading_evident(frame, flat, pixel_height, row_step):
             return flat
         fit = _fit_blob(frame, circles, background, pixel_height, row_step, True, order, **kw)
         better = edgefit.prefers_shading(frame, flat, fit, background, pixel_height, row_step)
         return fit if better else flat
     first = (0, 1) if order is None else tuple(order)
-    fit = edgefit.fit_discs(frame, circles, background, order=first,
-                            pixel_height=pixel_height, row_step=row_step, shaded=shaded, **kw)
+    fit = edgefit.fit_discs(
+        frame,
+        circles,
+        background,
+        order=first,
+        pixel_height=pixel_height,
+        row_step=row_step,
+        shaded=shaded,
+        **kw,
+    )
     if len(circles) == 2 and (order is None or fit.poor):
         if overlapping(fit.params, pixel_height * row_step):
-            other = edgefit.fit_discs(frame, circles, background, order=first[::-1],
-                                      pixel_height=pixel_height, row_step=row_step,
-                                      shaded=shaded, **kw)
+            other = edgefit.fit_discs(
+                frame,
+                circles,
+                background,
+                order=first[::-1],
+                pixel_height=pixel_height,
+                row_step=row_step,
+                shaded=shaded,
+                **kw,
+            )
             if other.score < fit.score:
                 fit = other
     return fit
 
 
-MISSING_ROW = dict(x=np.nan, y=np.nan, r=np.nan, level=np.nan, rim=0.0, rms=np.nan, blob=-1,
-                   front=False, quality=int(Quality.MISSING), background=np.nan, shade=None,
-                   edge=np.nan)
+MISSING_ROW = dict(
+    x=np.nan,
+    y=np.nan,
+    r=np.nan,
+    level=np.nan,
+    rim=0.0,
+    rms=np.nan,
+    blob=-1,
+    front=False,
+    quality=int(Quality.MISSING),
+    background=np.nan,
+    shade=None,
+    edge=np.nan,
+)
 
 
 def as_frame(rows: list[dict]) -> pd.DataFrame:
@@ -145,9 +190,15 @@ def as_frame(rows: list[dict]) -> pd.DataFrame:
     return df.astype({"blob": "int64", "front": bool, "quality": "int64"})
 
 
-def find_discs(frame: np.ndarray, radius_px: float | None = None, n: int = 2,
-               background=None, pixel_height: float = 1.0, row_step: int = 1,
-               shaded: bool | None = None) -> list[dict]:
+def find_discs(
+    frame: np.ndarray,
+    radius_px: float | None = None,
+    n: int = 2,
+    background=None,
+    pixel_height: float = 1.0,
+    row_step: int = 1,
+    shaded: bool | None = None,
+) -> list[dict]:
     """:func:`locate` as a list of row dicts (with the fitted ``background`` level,
     ``shade``, the shading vector of a shaded fit or None, and ``edge``, the fit's
     box-pixel width, too)."""
@@ -169,17 +220,34 @@ def find_discs(frame: np.ndarray, radius_px: float | None = None, n: int = 2,
         found = detect.blobs(mask, n, size)
         short = n - sum(len(c) for c, _ in found)  # discs not seen as blobs
         for b, (circles, split) in enumerate(found):
-            fit = _fit_blob(frame, _rows_scaled(circles, spacing), background,
-                            pixel_height, row_step, shaded, noise=lv.noise)
+            fit = _fit_blob(
+                frame,
+                _rows_scaled(circles, spacing),
+                background,
+                pixel_height,
+                row_step,
+                shaded,
+                noise=lv.noise,
+            )
             if split is not None and short > 0:
                 # a sphere is missing: is it behind this one (two overlapping discs)?
-                two = _fit_blob(frame, _rows_scaled(split, spacing), background,
-                                pixel_height, row_step, shaded, noise=lv.noise)
+                two = _fit_blob(
+                    frame,
+                    _rows_scaled(split, spacing),
+                    background,
+                    pixel_height,
+                    row_step,
+                    shaded,
+                    noise=lv.noise,
+                )
                 if two.score < SPLIT_GAIN * fit.score and _plausible(two, fit.params[0, 2]):
                     fit, short = two, short - 1
             new = _rows(fit, b, radius_px)
-            if short > 0 and len(new) == 1 and (
-                    not expected or new[0]["r"] > max(expected) + HIDING_EXCESS):
+            if (
+                short > 0
+                and len(new) == 1
+                and (not expected or new[0]["r"] > max(expected) + HIDING_EXCESS)
+            ):
                 new[0]["quality"] |= int(Quality.HIDING)  # the missing one may be behind
             rows += new
             if len(rows) >= n:
@@ -190,8 +258,11 @@ def find_discs(frame: np.ndarray, radius_px: float | None = None, n: int = 2,
 def _plausible(fit: edgefit.DiscFit, radius: float) -> bool:
     """Converged, radii within a factor 1.5 of ``radius``, every disc off the background."""
     r, level = fit.params[:, 2], fit.params[:, 3]
-    return not fit.poor and bool(np.all((r > radius / 1.5) & (r < radius * 1.5))) and bool(
-        np.all(np.abs(level - fit.background) >= MIN_CONTRAST))
+    return (
+        not fit.poor
+        and bool(np.all((r > radius / 1.5) & (r < radius * 1.5)))
+        and bool(np.all(np.abs(level - fit.background) >= MIN_CONTRAST))
+    )
 
 
 def _rows_scaled(circles: np.ndarray, spacing: float) -> np.ndarray:
@@ -200,9 +271,15 @@ def _rows_scaled(circles: np.ndarray, spacing: float) -> np.ndarray:
     return out
 
 
-def locate(frame: np.ndarray, radius_px: float | None = None, n: int = 2, background=None,
-           pixel_height: float = 1.0, row_step: int = 1,
-           shaded: bool | None = None) -> pd.DataFrame:
+def locate(
+    frame: np.ndarray,
+    radius_px: float | None = None,
+    n: int = 2,
+    background=None,
+    pixel_height: float = 1.0,
+    row_step: int = 1,
+    shaded: bool | None = None,
+) -> pd.DataFrame:
     """Find up to ``n`` discs in a grey frame and fit their rims to sub-pixel accuracy.
 
     Parameters
@@ -236,16 +313,23 @@ def locate(frame: np.ndarray, radius_px: float | None = None, n: int = 2, backgr
         (fit residual, grey levels), ``blob`` (discs fitted together share it),
         ``front`` (in front within its blob) and ``quality`` (bit flags).
     """
-    return as_frame(find_discs(frame, radius_px, n, background, pixel_height, row_step,
-                               shaded))
+    return as_frame(find_discs(frame, radius_px, n, background, pixel_height, row_step, shaded))
 
 
-def refine_discs(frame: np.ndarray, circles: np.ndarray, radius_px: float | None = None,
-                 background=None, pixel_height: float = 1.0, row_step: int = 1,
-                 noise: float | None = None, bg_start: float | None = None,
-                 near: bool = True, shaded: bool = False,
-                 held: tuple[np.ndarray, float] | None = None,
-                 front: np.ndarray | None = None) -> list[dict]:
+def refine_discs(
+    frame: np.ndarray,
+    circles: np.ndarray,
+    radius_px: float | None = None,
+    background=None,
+    pixel_height: float = 1.0,
+    row_step: int = 1,
+    noise: float | None = None,
+    bg_start: float | None = None,
+    near: bool = True,
+    shaded: bool = False,
+    held: tuple[np.ndarray, float] | None = None,
+    front: np.ndarray | None = None,
+) -> list[dict]:
     """Re-fit discs from starting circles (k, 4: x, y, r, level) within about a pixel.
 
     Discs whose starting images come within 3 px of each other are fitted jointly.
@@ -267,8 +351,10 @@ def refine_discs(frame: np.ndarray, circles: np.ndarray, radius_px: float | None
     blobs = list(range(k))
     for i in range(k):
         for j in range(i + 1, k):
-            d = np.hypot(circles[i, 0] - circles[j, 0],
-                         (circles[i, 1] - circles[j, 1]) * pixel_height * row_step)
+            d = np.hypot(
+                circles[i, 0] - circles[j, 0],
+                (circles[i, 1] - circles[j, 1]) * pixel_height * row_step,
+            )
             if d < circles[i, 2] + circles[j, 2] + 3.0:
                 blobs = [blobs[i] if b == blobs[j] else b for b in blobs]
     rows: list[dict] = [{}] * k
@@ -277,18 +363,34 @@ def refine_discs(frame: np.ndarray, circles: np.ndarray, radius_px: float | None
         order = None  # known when exactly one of two was in front of the other
         if front is not None and len(idx) == 2 and front[idx[0]] != front[idx[1]]:
             order = (0, 1) if front[idx[0]] else (1, 0)
-        fit = _fit_blob(frame, circles[idx], background, pixel_height, row_step, shaded,
-                        order, stages=(1.0,), band=1.5, noise=noise,
-                        tol=SHADED_REFINE_TOL if shaded else REFINE_TOL,
-                        bg_start=bg_start, near=near,
-                        held=None if held is None else (held[0][idx], held[1]))
+        fit = _fit_blob(
+            frame,
+            circles[idx],
+            background,
+            pixel_height,
+            row_step,
+            shaded,
+            order,
+            stages=(1.0,),
+            band=1.5,
+            noise=noise,
+            tol=SHADED_REFINE_TOL if shaded else REFINE_TOL,
+            bg_start=bg_start,
+            near=near,
+            held=None if held is None else (held[0][idx], held[1]),
+        )
         for i, row in zip(idx, _rows(fit, b, radius_px), strict=True):
             rows[i] = row
     return rows
 
 
-def refine(frame: np.ndarray, circles: np.ndarray, radius_px: float | None = None,
-           background=None, pixel_height: float = 1.0, row_step: int = 1) -> pd.DataFrame:
+def refine(
+    frame: np.ndarray,
+    circles: np.ndarray,
+    radius_px: float | None = None,
+    background=None,
+    pixel_height: float = 1.0,
+    row_step: int = 1,
+) -> pd.DataFrame:
     """:func:`refine_discs` as a DataFrame."""
-    return as_frame(refine_discs(frame, circles, radius_px, background, pixel_height,
-                                 row_step))
+    return as_frame(refine_discs(frame, circles, radius_px, background, pixel_height, row_step))

@@ -20,8 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from sedtrack.tracking import detect, identity, rotation
 from sedtrack.files.quality import Quality
+from sedtrack.tracking import detect, identity, rotation
 from sedtrack.tracking.locate import MISSING_ROW, find_discs, hints, overlapping, refine_discs
 from sedtrack.tracking.video import Frame
 
@@ -68,8 +68,12 @@ def _usable(rows: list[dict], circles: np.ndarray, bg: float) -> bool:
     return True
 
 
-def track_view(frames: Iterable[Frame], settings: ViewSettings, camera: str = "side",
-               background: np.ndarray | None = None) -> pd.DataFrame:
+def track_view(
+    frames: Iterable[Frame],
+    settings: ViewSettings,
+    camera: str = "side",
+    background: np.ndarray | None = None,
+) -> pd.DataFrame:
     """Track the spheres through ``frames`` (from :func:`video.read_frames`).
 
     ``background`` is None (a constant level fitted around each blob) or a per-pixel
@@ -91,7 +95,7 @@ def track_view(frames: Iterable[Frame], settings: ViewSettings, camera: str = "s
     for fr in frames:
         h = s.pixel_height
         img = fr.image
-        bg = background[fr.parity::fr.row_step] if background is not None else None
+        bg = background[fr.parity :: fr.row_step] if background is not None else None
         if noise is None:
             noise = detect.levels(img, bg).noise
         dets = None
@@ -99,9 +103,20 @@ def track_view(frames: Iterable[Frame], settings: ViewSettings, camera: str = "s
             pred = linker.predict(fr.index)
             pred[:, 1] = (pred[:, 1] - fr.parity) / fr.row_step
             circles = np.column_stack([pred, last[:, 2:4]])
-            dets = refine_discs(img, circles, s.radius_px, bg, h, fr.row_step, noise, bg_level,
-                                near=linker.moving(), shaded=bool(shaded), held=held,
-                                front=front)
+            dets = refine_discs(
+                img,
+                circles,
+                s.radius_px,
+                bg,
+                h,
+                fr.row_step,
+                noise,
+                bg_level,
+                near=linker.moving(),
+                shaded=bool(shaded),
+                held=held,
+                front=front,
+            )
             if not _usable(dets, circles, bg_level):
                 dets = None
         if dets is None:
@@ -109,23 +124,35 @@ def track_view(frames: Iterable[Frame], settings: ViewSettings, camera: str = "s
             if shaded is None and all(np.isfinite(d["x"]) for d in dets):
                 shaded = any(d["shade"] is not None for d in dets)
         ids, ambiguous = linker.assign(
-            fr.index, [d | {"y": d["y"] * fr.row_step + fr.parity} for d in dets])
+            fr.index, [d | {"y": d["y"] * fr.row_step + fr.parity} for d in dets]
+        )
         known = sorted((i, d) for i, d in zip(ids, dets, strict=True) if i >= 0)
         ok = len(known) == s.n and all(np.isfinite(d["x"]) and d["r"] > 0 for _, d in known)
         last = np.array([[d["x"], d["y"], d["r"], d["level"]] for _, d in known]) if ok else None
         # fitted together and overlapping, they keep their depth order (locate._fit_blob);
         # apart, the order fitted is only the default, and the next frame tries both
-        front = np.array([d["front"] for _, d in known]) if ok and len(known) == 2 and len(
-            {d["blob"] for _, d in known}) == 1 and overlapping(
-            last, h * fr.row_step) else None
+        front = (
+            np.array([d["front"] for _, d in known])
+            if ok
+            and len(known) == 2
+            and len({d["blob"] for _, d in known}) == 1
+            and overlapping(last, h * fr.row_step)
+            else None
+        )
         # a shaded fit's light and blur carry over to the next frame's re-fit
-        held = (np.array([d["shade"] for _, d in known]),
-                float(np.mean([d["edge"] for _, d in known]))) if ok and all(
-            d["shade"] is not None for _, d in known) else None
+        held = (
+            (
+                np.array([d["shade"] for _, d in known]),
+                float(np.mean([d["edge"] for _, d in known])),
+            )
+            if ok and all(d["shade"] is not None for _, d in known)
+            else None
+        )
         bg_level = known[0][1]["background"] if ok else None
         claimed = {int(t): d for t, d in zip(ids, dets, strict=True) if t >= 0}
-        hidden = [d for t, d in zip(ids, dets, strict=True)
-                  if t < 0 and not np.isfinite(d["x"])]  # occluded or missing discs
+        hidden = [
+            d for t, d in zip(ids, dets, strict=True) if t < 0 and not np.isfinite(d["x"])
+        ]  # occluded or missing discs
         for tid in range(s.n):
             row = claimed.get(tid) or (hidden.pop(0) if hidden else dict(MISSING_ROW))
             q = identity.flag_ambiguous(int(row["quality"]), ambiguous)
@@ -133,21 +160,60 @@ def track_view(frames: Iterable[Frame], settings: ViewSettings, camera: str = "s
                 q |= int(Quality.MISSING)
             ang = np.nan
             if s.marker and np.isfinite(row["x"]):
-                hide = [(o["x"], o["y"], o["r"]) for o in dets
-                        if o["blob"] == row["blob"] and o["front"] and not row["front"]]
-                ang = rotation.marker_angle(img, row["x"], row["y"], row["r"], row["level"],
-                                            s.marker, noise, hide, h * fr.row_step,
-                                            row["shade"])
+                hide = [
+                    (o["x"], o["y"], o["r"])
+                    for o in dets
+                    if o["blob"] == row["blob"] and o["front"] and not row["front"]
+                ]
+                ang = rotation.marker_angle(
+                    img,
+                    row["x"],
+                    row["y"],
+                    row["r"],
+                    row["level"],
+                    s.marker,
+                    noise,
+                    hide,
+                    h * fr.row_step,
+                    row["shade"],
+                )
                 if not np.isfinite(ang):
                     q |= int(Quality.MARKER)
-            rows.append((fr.index, fr.t, camera, tid, row["x"],
-                         row["y"] * fr.row_step + fr.parity, row["r"], ang, q, row["level"],
-                         row["rim"], row["rms"]))
-    out = pd.DataFrame(rows, columns=["frame", "t", "camera", "track", "x_px", "y_px", "r_px",
-                                      "angle", "quality", "level", "rim", "rms"])
+            rows.append(
+                (
+                    fr.index,
+                    fr.t,
+                    camera,
+                    tid,
+                    row["x"],
+                    row["y"] * fr.row_step + fr.parity,
+                    row["r"],
+                    ang,
+                    q,
+                    row["level"],
+                    row["rim"],
+                    row["rms"],
+                )
+            )
+    out = pd.DataFrame(
+        rows,
+        columns=[
+            "frame",
+            "t",
+            "camera",
+            "track",
+            "x_px",
+            "y_px",
+            "r_px",
+            "angle",
+            "quality",
+            "level",
+            "rim",
+            "rms",
+        ],
+    )
     if out.empty:
         return out
     for _, g in out.groupby("track"):
-        out.loc[g.index, "angle"] = rotation.unwrap_angles(g.angle.to_numpy(),
-                                                           s.marker or "stripe")
+        out.loc[g.index, "angle"] = rotation.unwrap_angles(g.angle.to_numpy(), s.marker or "stripe")
     return out.sort_values(["frame", "track"]).reset_index(drop=True)

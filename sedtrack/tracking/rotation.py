@@ -30,9 +30,18 @@ MIN_SIGNAL = 0.05
 MIN_AREA = 0.02
 
 
-def marker_angle(frame: np.ndarray, x: float, y: float, r: float, level: float,
-                 kind: str = "stripe", noise: float = 0.0, hide=(),
-                 pixel_height: float = 1.0, shade=None) -> float:
+def marker_angle(
+    frame: np.ndarray,
+    x: float,
+    y: float,
+    r: float,
+    level: float,
+    kind: str = "stripe",
+    noise: float = 0.0,
+    hide=(),
+    pixel_height: float = 1.0,
+    shade=None,
+) -> float:
     """Image angle of the marker of the disc (x, y, r), radians, or NaN if unmeasurable.
 
     Parameters

@@ -1,6 +1,6 @@
 """Track one experiment folder: both cameras, the fusion, the tables, the overlay.
 
-Outputs go to ``<folder>/sedtrack/`` or ``OUT/<folder name>/`` (architecture.md,
+Outputs go to ``<folder>/sedtrack/`` or ``OUT/<folder name>/`` (docs/architecture.md,
 "Folders"): ``tracks.csv`` (schema.TRACKS plus ``level, rim, rms``), ``pair.csv``
 (schema.PAIR), ``track.json`` (time offset, identities, radius check, flag counts) and,
 on request, ``overlay_<camera>.mp4``.  Every file is written atomically, and a stamp
@@ -20,10 +20,10 @@ import pandas as pd
 from tqdm import tqdm
 
 from sedtrack.files import io
+from sedtrack.files.quality import Quality, describe
 from sedtrack.files.schema import TRACKS
 from sedtrack.tracking import identity
 from sedtrack.tracking.experiment import TrackedCamera, TrackingSetup, read_setup
-from sedtrack.files.quality import Quality, describe
 from sedtrack.tracking.fuse import View, pair_table, scale_from_radius
 from sedtrack.tracking.locate import RADIUS_TOLERANCE
 from sedtrack.tracking.overlay import write_overlay
@@ -37,8 +37,12 @@ def _settings(setup: TrackingSetup, cam: TrackedCamera) -> ViewSettings:
     radii = _hints(setup, cam.view)
     # markers turn about the plane's normal, seen face-on by the side camera only
     marker = kinds[0] if kinds and cam.view.name == "side" else None
-    return ViewSettings(radius_px=tuple(sorted(set(radii.values()))), n=n, marker=marker,
-                        pixel_height=cam.pixel_height)
+    return ViewSettings(
+        radius_px=tuple(sorted(set(radii.values()))),
+        n=n,
+        marker=marker,
+        pixel_height=cam.pixel_height,
+    )
 
 
 def _hints(setup: TrackingSetup, view: View) -> dict[int, float]:
@@ -50,8 +54,14 @@ def track_camera(cam: TrackedCamera, settings: ViewSettings, progress: bool) -> 
     """Tracks of one camera with a progress bar on a terminal."""
     total = frame_count(cam.file) * (2 if cam.field_order else 1)
     frames = read_frames(cam.file, cam.frame_rate_hz, cam.field_order)
-    bar = tqdm(frames, total=total or None, desc=f"{cam.file.parent.name}/{cam.view.name}",
-               unit="frame", disable=not progress, leave=False)
+    bar = tqdm(
+        frames,
+        total=total or None,
+        desc=f"{cam.file.parent.name}/{cam.view.name}",
+        unit="frame",
+        disable=not progress,
+        leave=False,
+    )
     return track_view(bar, settings, cam.view.name)
 
 
@@ -68,20 +78,37 @@ def _radius_check(tracks: pd.DataFrame, expected: dict[int, float]) -> dict:
         r = tracks.r_px[tracks.sphere == k]
         fitted = float(np.nanmedian(r)) if np.isfinite(r).any() else np.nan
         ok = bool(np.isfinite(fitted) and abs(fitted / hint - 1) <= RADIUS_TOLERANCE)
-        checks[str(k)] = {"hint_px": hint, "fitted_px": fitted, "ok": ok,
-                          "seen": bool(np.isfinite(fitted))}
+        checks[str(k)] = {
+            "hint_px": hint,
+            "fitted_px": fitted,
+            "ok": ok,
+            "seen": bool(np.isfinite(fitted)),
+        }
     seen = [c for c in checks.values() if c["seen"]]
     if not seen:
-        return {"hint_px": next(iter(checks.values()))["hint_px"], "fitted_px": np.nan,
-                "ok": False, "spheres": checks}
+        return {
+            "hint_px": next(iter(checks.values()))["hint_px"],
+            "fitted_px": np.nan,
+            "ok": False,
+            "spheres": checks,
+        }
     worst = max(seen, key=lambda c: abs(c["fitted_px"] / c["hint_px"] - 1))
-    return {"hint_px": worst["hint_px"], "fitted_px": worst["fitted_px"],
-            "ok": all(c["ok"] for c in seen), "spheres": checks}
+    return {
+        "hint_px": worst["hint_px"],
+        "fitted_px": worst["fitted_px"],
+        "ok": all(c["ok"] for c in seen),
+        "spheres": checks,
+    }
 
 
-def track_folder(folder: str | Path, out: str | Path | None = None, overlay: bool = False,
-                 progress: bool | None = None, force: bool = False,
-                 scale_from_radius: bool = False) -> dict:
+def track_folder(
+    folder: str | Path,
+    out: str | Path | None = None,
+    overlay: bool = False,
+    progress: bool | None = None,
+    force: bool = False,
+    scale_from_radius: bool = False,
+) -> dict:
     """Track an experiment folder; returns the summary written to ``track.json``.
 
     Skips the folder when its stamp is current (unless ``force``).  A wrong radius
@@ -98,8 +125,10 @@ def track_folder(folder: str | Path, out: str | Path | None = None, overlay: boo
         raise ValueError(f"{folder}: experiment.toml names no side camera")
     for name, cam in setup.cameras.items():
         if not cam.file.exists():
-            raise ValueError(f"{cam.file}: frame 0: no such file or folder "
-                             f"(cameras.{name}.file in experiment.toml)")
+            raise ValueError(
+                f"{cam.file}: frame 0: no such file or folder "
+                f"(cameras.{name}.file in experiment.toml)"
+            )
     inputs = [folder / "experiment.toml"] + [c.file for c in setup.cameras.values()]
     settings = {"overlay": overlay, "step": "track", "scale_from_radius": scale_from_radius}
     summary: dict = {}
@@ -151,13 +180,25 @@ def _match_by_size(size_px: dict, radii: dict[int, float], scale: float) -> dict
     def cost(pairs):
         return sum((log_r[t] - log_a[k]) ** 2 for t, k in pairs)
 
-    best = min((list(zip(ts, ks, strict=True)) for ts in combinations(tracks, n)
-                for ks in permutations(spheres, n)), key=cost)
+    best = min(
+        (
+            list(zip(ts, ks, strict=True))
+            for ts in combinations(tracks, n)
+            for ks in permutations(spheres, n)
+        ),
+        key=cost,
+    )
     return dict(best)
 
 
-def _track(folder: Path, setup: TrackingSetup, dest: Path, overlay: bool, progress: bool,
-           from_radius: bool = False):
+def _track(
+    folder: Path,
+    setup: TrackingSetup,
+    dest: Path,
+    overlay: bool,
+    progress: bool,
+    from_radius: bool = False,
+):
     views, all_tracks, summary = {}, [], {"folder": str(folder), "radius": {}}
     for name in ("side", "top"):
         cam = setup.cameras.get(name)
@@ -178,7 +219,8 @@ def _track(folder: Path, setup: TrackingSetup, dest: Path, overlay: bool, progre
         if top is not None:
             top_view = _calibrated(top_view, top, setup.radii_m)
         summary["scale_px_per_m"] = {"side": list(side_view.scale_px_per_m)} | (
-            {"top": list(top_view.scale_px_per_m)} if top_view is not None else {})
+            {"top": list(top_view.scale_px_per_m)} if top_view is not None else {}
+        )
     if side_s.n == 2:
         pair, info = pair_table(side, side_view, radii, top, top_view)
         if top is not None:
@@ -193,28 +235,37 @@ def _track(folder: Path, setup: TrackingSetup, dest: Path, overlay: bool, progre
         check = _radius_check(tr, _hints(setup, views[name][0].view))  # the file's scale
         summary["radius"][name] = check
         if not check["ok"]:
-            print(f"sedtrack track: warning: {folder} {name}: radius hint "
-                  f"{check['hint_px']:.2f} px (radius_m x scale) but fitted "
-                  f"{check['fitted_px']:.2f} px: check experiment.toml", file=sys.stderr)
+            print(
+                f"sedtrack track: warning: {folder} {name}: radius hint "
+                f"{check['hint_px']:.2f} px (radius_m x scale) but fitted "
+                f"{check['fitted_px']:.2f} px: check experiment.toml",
+                file=sys.stderr,
+            )
         all_tracks.append(tr)
     tracks = pd.concat(all_tracks, ignore_index=True)
     tracks = TRACKS.validate(tracks.drop(columns=["track"]).astype({"quality": "int64"}))
     io.write_csv(dest / "tracks.csv", tracks)
     if pair is not None:
         io.write_csv(dest / "pair.csv", pair)
-    flags = {describe(int(f)): int(np.sum(tracks.quality.to_numpy() & int(f) > 0))
-             for f in Quality if np.any(tracks.quality.to_numpy() & int(f))}
+    flags = {
+        describe(int(f)): int(np.sum(tracks.quality.to_numpy() & int(f) > 0))
+        for f in Quality
+        if np.any(tracks.quality.to_numpy() & int(f))
+    }
     summary.update(
         time_offset_s=_num(info.get("time_offset_s")),
         time_offset_fit_s=_num(info.get("time_offset_fit_s")),
         sync_rms_m=_num(info.get("sync_rms_m")),
         top_spheres={str(k): int(v) for k, v in info.get("top_spheres", {}).items()},
-        frames={n: int(v[2].frame.nunique()) for n, v in views.items()}, flags=flags)
+        frames={n: int(v[2].frame.nunique()) for n, v in views.items()},
+        flags=flags,
+    )
     if overlay:
         for name, (cam, _, _) in views.items():
             tr = tracks[tracks.camera == name]
-            write_overlay(cam.file, tr, dest / f"overlay_{name}.mp4", cam.frame_rate_hz,
-                          cam.field_order)
+            write_overlay(
+                cam.file, tr, dest / f"overlay_{name}.mp4", cam.frame_rate_hz, cam.field_order
+            )
     io.write_json(dest / "track.json", summary)
     return summary
 

@@ -105,7 +105,8 @@ def _from_video(path: Path) -> Iterator[tuple[float, np.ndarray]]:
                 if i == 0 or i < announced:
                     raise VideoError(
                         f"{path}: frame {i}: cannot be decoded; the container announces "
-                        f"{announced} frames (truncated or corrupt file?)")
+                        f"{announced} frames (truncated or corrupt file?)"
+                    )
                 return
             t = cap.get(cv2.CAP_PROP_POS_MSEC) / 1000.0
             if not t > last:
@@ -127,8 +128,9 @@ def frame_period(path) -> float:
     return 1.0 / fps if fps > 0 else np.nan
 
 
-def read_frames(path, fps: float | None = None, fields: str | None = None,
-                prefetch: int = 8) -> Iterator[Frame]:
+def read_frames(
+    path, fps: float | None = None, fields: str | None = None, prefetch: int = 8
+) -> Iterator[Frame]:
     """Grey frames (or fields) of a video file or image folder, with their times.
 
     Parameters

@@ -12,6 +12,7 @@ from tests.batch.steps import echo_step
 
 if __name__ == "__main__":
     root, out, log, hold = sys.argv[1:]
-    result = run_batch(root, out, steps={"pair": echo_step},
-                       settings={"log": log, "hold": hold}, jobs=1)
+    result = run_batch(
+        root, out, steps={"pair": echo_step}, settings={"log": log, "hold": hold}, jobs=1
+    )
     sys.exit(1 if result.failed else 0)

@@ -17,11 +17,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from sedtrack.files.names import PAIR_TABLE
 from sedtrack.files.io import write_csv
-from sedtrack.files.names import EXPERIMENT_REPORT
-from sedtrack.reporting.html import Report
+from sedtrack.files.names import EXPERIMENT_REPORT, PAIR_TABLE
 from sedtrack.files.schema import PAIR
+from sedtrack.reporting.html import Report
 
 
 def _log(settings, folder: Path) -> None:
@@ -67,10 +66,25 @@ def pair_table_step(folder: Path, outdir: Path, settings) -> dict:
     theta = np.radians(np.arange(5.0, 90.0, 5.0) + 1.0)
     n = theta.size
     zeros = np.zeros(n)
-    table = PAIR.validate(pd.DataFrame({
-        "t": np.arange(n) / 30.0, "x1": zeros, "y1": zeros, "z1": zeros, "x2": zeros,
-        "y2": zeros, "z2": zeros, "theta": theta, "gap": zeros, "xi": np.full(n, xi),
-        "phi1": zeros, "phi2": zeros, "quality": np.zeros(n, dtype=np.int64)}))
+    table = PAIR.validate(
+        pd.DataFrame(
+            {
+                "t": np.arange(n) / 30.0,
+                "x1": zeros,
+                "y1": zeros,
+                "z1": zeros,
+                "x2": zeros,
+                "y2": zeros,
+                "z2": zeros,
+                "theta": theta,
+                "gap": zeros,
+                "xi": np.full(n, xi),
+                "phi1": zeros,
+                "phi2": zeros,
+                "quality": np.zeros(n, dtype=np.int64),
+            }
+        )
+    )
     write_csv(outdir / PAIR_TABLE, table)
     return {"rows": n}
 
@@ -81,7 +95,7 @@ def pair_table_step(folder: Path, outdir: Path, settings) -> dict:
 #: fluid), as experiment.toml records them (:func:`write_experiment_folder`).
 RADIUS_M, RHO_FLUID, MU_PA_S = 3.18e-3, 1112.0, 40.37
 RHO_HEAVY, RHO_LIGHT = 2154.0, 1112.0 + 0.02 * (2154.0 - 1112.0)
-#: Figure 4's contact parameters (model.md), the truth of :func:`contact_pair_step`.
+#: Figure 4's contact parameters (docs/model.md), the truth of :func:`contact_pair_step`.
 CONTACT = {"xi_L": 0.06, "xi_S": 0.012, "phi_L_deg": 45.0, "mu_f": 0.15, "closure": "paper"}
 #: Rotation noise added to the model's angles (deg): the tracker's 0.12° on rendered samples.
 PHI_NOISE_DEG = 0.12
@@ -102,10 +116,19 @@ def write_experiment_folder(folder: Path, kind: str, data: str) -> Path:
     folder.mkdir(parents=True)
     camera = ExperimentCamera("side", "side.mkv", (64, 48), 30.0, (1e4, 1e4), (0.0, 0.0, 0.0))
     spheres = (ExperimentSphere(1, RADIUS_M, RHO_HEAVY),) + (
-        () if kind == "plane" else (ExperimentSphere(2, RADIUS_M, RHO_LIGHT),))
-    write_experiment(folder, Experiment(
-        SCHEMA_VERSION, kind, ExperimentFluid(RHO_FLUID, MU_PA_S), spheres, (camera,),
-        inversion_s=None if kind == "pair" else 1.0))
+        () if kind == "plane" else (ExperimentSphere(2, RADIUS_M, RHO_LIGHT),)
+    )
+    write_experiment(
+        folder,
+        Experiment(
+            SCHEMA_VERSION,
+            kind,
+            ExperimentFluid(RHO_FLUID, MU_PA_S),
+            spheres,
+            (camera,),
+            inversion_s=None if kind == "pair" else 1.0,
+        ),
+    )
     (folder / "data.txt").write_text(data)
     return folder
 
@@ -117,9 +140,15 @@ def contact_pair_table(theta0_deg: float, beta0_deg: float, seed: int) -> pd.Dat
     from sedtrack.model.contact.params import ContactParams
     from sedtrack.model.contact.simulate import simulate
 
-    p = ContactParams(xi_L=CONTACT["xi_L"], xi_S=CONTACT["xi_S"],
-                      phi_L=math.radians(CONTACT["phi_L_deg"]), gamma=0.02, lam=1.0,
-                      mu_f=CONTACT["mu_f"], closure=CONTACT["closure"])
+    p = ContactParams(
+        xi_L=CONTACT["xi_L"],
+        xi_S=CONTACT["xi_S"],
+        phi_L=math.radians(CONTACT["phi_L_deg"]),
+        gamma=0.02,
+        lam=1.0,
+        mu_f=CONTACT["mu_f"],
+        closure=CONTACT["closure"],
+    )
     path = simulate(p, math.radians(theta0_deg), math.radians(beta0_deg)).path
     path = path[path["theta"] < math.pi / 2].drop_duplicates("T")
     th, xi = path["theta"].to_numpy(), path["xi"].to_numpy()
@@ -127,12 +156,25 @@ def contact_pair_table(theta0_deg: float, beta0_deg: float, seed: int) -> pd.Dat
     zeros = np.zeros(th.size)
     rng = np.random.default_rng(seed)
     noise = np.radians(PHI_NOISE_DEG)
-    return PAIR.validate(pd.DataFrame({
-        "t": path["T"].to_numpy(), "x1": -r * np.sin(th), "y1": zeros, "z1": r * np.cos(th),
-        "x2": zeros, "y2": zeros, "z2": zeros, "theta": th, "gap": xi * RADIUS_M, "xi": xi,
-        "phi1": path["phi1"].to_numpy() + rng.normal(0.0, noise, th.size),
-        "phi2": path["phi2"].to_numpy() + rng.normal(0.0, noise, th.size),
-        "quality": np.zeros(th.size, dtype=np.int64)}))
+    return PAIR.validate(
+        pd.DataFrame(
+            {
+                "t": path["T"].to_numpy(),
+                "x1": -r * np.sin(th),
+                "y1": zeros,
+                "z1": r * np.cos(th),
+                "x2": zeros,
+                "y2": zeros,
+                "z2": zeros,
+                "theta": th,
+                "gap": xi * RADIUS_M,
+                "xi": xi,
+                "phi1": path["phi1"].to_numpy() + rng.normal(0.0, noise, th.size),
+                "phi2": path["phi2"].to_numpy() + rng.normal(0.0, noise, th.size),
+                "quality": np.zeros(th.size, dtype=np.int64),
+            }
+        )
+    )
 
 
 def contact_pair_step(folder: Path, outdir: Path, settings) -> dict:

@@ -14,11 +14,11 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from sedtrack.cli import main
 from sedtrack.files import names
+from sedtrack.files.experiment import KINDS
 from sedtrack.pipeline import batch
 from sedtrack.pipeline.batch import default_steps, run_batch, scheduler_executor
-from sedtrack.cli import main
-from sedtrack.files.experiment import KINDS
 from tests.batch.steps import echo_step, pair_table_step, write_experiment_folder
 
 REPO = Path(__file__).resolve().parents[2]
@@ -67,8 +67,7 @@ def test_changed_input_or_settings_reruns(root, tmp_path):
     run(root, out, log)
     (root / "b" / "data.txt").write_text("7")
     again = run(root, out, log)
-    assert {m.name: m.status for m in again.members} == {"a": "current", "b": "ran",
-                                                         "c": "current"}
+    assert {m.name: m.status for m in again.members} == {"a": "current", "b": "ran", "c": "current"}
     assert again.batch.status == "ran"  # a member changed, so the batch step is redone
     assert pd.read_csv(out / "b" / "result.csv")["twice"].tolist() == [14.0]
     with open(root / "a" / "experiment.toml", "a") as fh:
@@ -150,7 +149,8 @@ def test_kinds_without_a_step_say_so(tmp_path):
         write_experiment_folder(tmp_path / "root" / k, k, "1")
     res = run_batch(tmp_path / "root", tmp_path / "out", steps={}, jobs=1)
     assert {m.kind: m.reason for m in res.members} == {
-        k: f"no step for kind {k!r} yet" for k in KINDS}
+        k: f"no step for kind {k!r} yet" for k in KINDS
+    }
     assert set(default_steps()) <= set(KINDS)
 
 
@@ -168,7 +168,10 @@ def test_killed_run_restarts_without_corruption_or_redoing(root, tmp_path):
     hold.write_text("b")  # folder b's step pauses after writing its first file
     proc = subprocess.Popen(
         [sys.executable, "-m", "tests.batch.killable", str(root), str(out), str(log), str(hold)],
-        cwd=REPO, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+        cwd=REPO,
+        start_new_session=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
     )
     try:
         deadline = time.monotonic() + 60  # generous: two busy shared cores
@@ -183,17 +186,24 @@ def test_killed_run_restarts_without_corruption_or_redoing(root, tmp_path):
     # a finished, whole and stamped; b was killed mid-step and shows nothing half-written
     assert sorted(p.name for p in out.iterdir() if not p.name.startswith(".")) == ["a"]
     assert sorted(p.name for p in (out / "a").iterdir()) == sorted(
-        ["result.csv", "report.html", names.SUMMARY_FILE, names.STAMP_FILE])
+        ["result.csv", "report.html", names.SUMMARY_FILE, names.STAMP_FILE]
+    )
     assert pd.read_csv(out / "a" / "result.csv")["twice"].tolist() == [2.0, 4.0]
 
     hold.unlink()
-    res = run_batch(root, out, steps=STEPS, settings={"log": str(log), "hold": str(hold)},
-                    jobs=1)
+    res = run_batch(root, out, steps=STEPS, settings={"log": str(log), "hold": str(hold)}, jobs=1)
     assert {m.name: m.status for m in res.members} == {"a": "current", "b": "ran", "c": "ran"}
     assert calls(log) == ["a", "b", "b", "c"]  # a is not redone
     assert sorted(p.name for p in out.iterdir()) == sorted(
-        ["a", "b", "c", names.BATCH_REPORT, names.BATCH_SUMMARY_CSV, names.BATCH_SUMMARY_JSON,
-         names.BATCH_STAMP]
+        [
+            "a",
+            "b",
+            "c",
+            names.BATCH_REPORT,
+            names.BATCH_SUMMARY_CSV,
+            names.BATCH_SUMMARY_JSON,
+            names.BATCH_STAMP,
+        ]
     )  # the killed step's staging folder is gone
     assert pd.read_csv(out / "b" / "result.csv")["twice"].tolist() == [6.0]
 
@@ -220,10 +230,18 @@ def test_dask_cluster_gives_the_same_outputs_as_the_local_pool(root, tmp_path, m
     local, remote = tmp_path / "local", tmp_path / "dask"
     assert main(["run", str(root), "-o", str(local), "--jobs", "2"]) == 1
     # a real scheduler on loopback TCP (not the in-process transport), workers as threads
-    with LocalCluster(n_workers=1, threads_per_worker=2, processes=False, protocol="tcp",
-                      host="127.0.0.1", dashboard_address=None) as cluster:
-        assert main(["run", str(root), "-o", str(remote),
-                     "--scheduler", cluster.scheduler_address]) == 1
+    with LocalCluster(
+        n_workers=1,
+        threads_per_worker=2,
+        processes=False,
+        protocol="tcp",
+        host="127.0.0.1",
+        dashboard_address=None,
+    ) as cluster:
+        assert (
+            main(["run", str(root), "-o", str(remote), "--scheduler", cluster.scheduler_address])
+            == 1
+        )
     mine, theirs = comparable(local), comparable(remote)
     assert "c/result.csv" in mine and "batch-report.html" in mine
     assert mine == theirs

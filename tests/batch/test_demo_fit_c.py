@@ -11,14 +11,19 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
-from sedtrack.files.names import BATCH_REPORT
-from sedtrack.pipeline.batch import run_batch
-from sedtrack.files.names import FIT_FILE
+from sedtrack.files.names import BATCH_REPORT, FIT_FILE
 from sedtrack.fits.settings import find_fit_settings
+from sedtrack.pipeline.batch import run_batch
 
 SAMPLES = Path(__file__).resolve().parents[2] / "data_samples"
-RUNS = ("inverted_theta32", "inverted_theta38", "inverted_theta52", "inverted_theta58",
-        "inverted_theta72", "inverted_theta78")
+RUNS = (
+    "inverted_theta32",
+    "inverted_theta38",
+    "inverted_theta52",
+    "inverted_theta58",
+    "inverted_theta72",
+    "inverted_theta78",
+)
 #: ξL the runs were made with (data_samples/inverted_theta*.toml).
 XI_L_TRUE = 0.06
 

@@ -17,17 +17,22 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sedtrack.fits import contact_fits, theta_bins
-from sedtrack.files.names import BATCH_REPORT
-from sedtrack.pipeline.batch import run_batch
 from sedtrack.cli import main
 from sedtrack.files.experiment import known_values
-from sedtrack.files.names import FIT_FILE
-from sedtrack.fits.settings import UNMATCHED, ModelFitSettings, RotationSettings, SeparationSettings, find_fit_settings, read_fit_settings
-from sedtrack.files.names import EXPERIMENT_REPORT
-from sedtrack.files.schema import PAIR
-from sedtrack.fits.separations import SeparationModel, fit_separations
+from sedtrack.files.names import BATCH_REPORT, EXPERIMENT_REPORT, FIT_FILE
 from sedtrack.files.quality import Quality
+from sedtrack.files.schema import PAIR
+from sedtrack.fits import contact_fits, theta_bins
+from sedtrack.fits.separations import SeparationModel, fit_separations
+from sedtrack.fits.settings import (
+    UNMATCHED,
+    ModelFitSettings,
+    RotationSettings,
+    SeparationSettings,
+    find_fit_settings,
+    read_fit_settings,
+)
+from sedtrack.pipeline.batch import run_batch
 from tests.batch.steps import (
     CONTACT,
     contact_pair_step,
@@ -38,19 +43,29 @@ from tests.batch.steps import (
 )
 from tests.test_report import parse
 
-CONTACT_TOML = {"xi_S": CONTACT["xi_S"], "phi_L_deg": CONTACT["phi_L_deg"],
-                "closure": CONTACT["closure"]}
+CONTACT_TOML = {
+    "xi_S": CONTACT["xi_S"],
+    "phi_L_deg": CONTACT["phi_L_deg"],
+    "closure": CONTACT["closure"],
+}
 #: Fit (b) as cheap as it gets: one start, covariance intervals (the profile of β0 costs
 #: tens of fits; it is D2's and tested in tests/fitting).
 ROTATIONS = {"contact_xi": 0.065, "sigma_deg": 0.12, "beta0_starts": 1, "profile": []}
 #: Fit (c) on 10° bins with a 6 × 6 ensemble (its first contact angle is 16.8°).
-SEPARATIONS = {"xi_L": 0.05, "mu_f": 0.2, "n_theta0": 6, "n_beta0": 6, "bin_width_deg": 10.0,
-               "estimator": "exact"}
+SEPARATIONS = {
+    "xi_L": 0.05,
+    "mu_f": 0.2,
+    "n_theta0": 6,
+    "n_beta0": 6,
+    "bin_width_deg": 10.0,
+    "estimator": "exact",
+}
 
 
 def settings(**sections) -> ModelFitSettings:
-    return ModelFitSettings.from_dict({"schema_version": 1, "contact": CONTACT_TOML,
-                                       **sections}, "test settings")
+    return ModelFitSettings.from_dict(
+        {"schema_version": 1, "contact": CONTACT_TOML, **sections}, "test settings"
+    )
 
 
 def write_toml(path: Path, text: str) -> Path:
@@ -62,8 +77,11 @@ def write_toml(path: Path, text: str) -> Path:
 
 
 def test_settings_file_round_trips_and_refuses_what_it_does_not_know(tmp_path):
-    good = write_toml(tmp_path / FIT_FILE, '[contact]\nxi_S = 0.0057\nphi_L_deg = 29.0\n'
-                      '[rotations]\ncontact_xi = 0.045\n[separations]\nfree = ["xi_L"]\n')
+    good = write_toml(
+        tmp_path / FIT_FILE,
+        "[contact]\nxi_S = 0.0057\nphi_L_deg = 29.0\n"
+        '[rotations]\ncontact_xi = 0.045\n[separations]\nfree = ["xi_L"]\n',
+    )
     fit = read_fit_settings(good)
     assert fit.contact.phi_L == pytest.approx(math.radians(29.0))  # degrees at the boundary
     assert fit.separations.free == ("xi_L",) and fit.rotations.profile == ("beta0",)
@@ -77,15 +95,16 @@ def test_settings_file_round_trips_and_refuses_what_it_does_not_know(tmp_path):
     assert "separations" not in fit.for_step("pair") and "rotations" not in fit.for_step("batch")
     assert fit.for_step("inverted-pair") is None
     bad = {
-        '[contact]\nxi_S = 0.01\nphi_L_deg = 29.0\nfoo = 1\n': r"unknown key\(s\) \['foo'\]",
-        '[contact]\nxi_S = 0.01\nphi_L_deg = 120.0\n': r"phi_L_deg = 120.0: must be in \(0, 90\]",
-        '[rotations]\ncontact_xi = 0.05\n': r"\[contact\] is missing",
-        '[contact]\nxi_S = 0.01\nphi_L_deg = 29.0\n[rotations]\n': r"missing key\(s\) "
-                                                                    r"\['contact_xi'\]",
-        '[contact]\nxi_S = 0.01\nphi_L_deg = 29.0\n[separations]\nfree = ["beta0"]\n':
-            "free = \\['beta0'\\]",
+        "[contact]\nxi_S = 0.01\nphi_L_deg = 29.0\nfoo = 1\n": r"unknown key\(s\) \['foo'\]",
+        "[contact]\nxi_S = 0.01\nphi_L_deg = 120.0\n": r"phi_L_deg = 120.0: must be in \(0, 90\]",
+        "[rotations]\ncontact_xi = 0.05\n": r"\[contact\] is missing",
+        "[contact]\nxi_S = 0.01\nphi_L_deg = 29.0\n[rotations]\n": r"missing key\(s\) "
+        r"\['contact_xi'\]",
+        '[contact]\nxi_S = 0.01\nphi_L_deg = 29.0\n[separations]\nfree = ["beta0"]\n': (
+            "free = \\['beta0'\\]"
+        ),
         '[contact]\nxi_S = 0.01\nphi_L_deg = 29.0\nclosure = "exact"\n': "closure = 'exact'",
-        '[fits]\n': r"unknown key\(s\) \['fits'\]",
+        "[fits]\n": r"unknown key\(s\) \['fits'\]",
         'source = "elsewhere"\n': r"unknown key\(s\) \['source'\]",
     }
     for text, message in bad.items():
@@ -109,8 +128,11 @@ def test_settings_file_round_trips_and_refuses_what_it_does_not_know(tmp_path):
     assert only.rotation_reason("run-07") is None and only.rotation_reason("b1") is None
     assert "'b12' matches none of folders = ['run-*', 'b?']" in only.rotation_reason("b12")
     # a folder fit (b) does not run on gets only that fact, and says so in its step
-    assert only.for_step("pair", "b12") == {"schema_version": 1, "source": "test settings",
-                                            UNMATCHED: True}
+    assert only.for_step("pair", "b12") == {
+        "schema_version": 1,
+        "source": "test settings",
+        UNMATCHED: True,
+    }
     assert only.for_step("pair", "b1") == only.for_step("pair")
     skipped = ModelFitSettings.of_step({"fit": only.for_step("pair", "b12")})
     assert "'b12' matches none of the [rotations] folders" in skipped.rotation_reason("b12")
@@ -128,8 +150,9 @@ def test_the_command_line_refuses_a_bad_settings_file(tmp_path, capsys):
 
 
 def test_first_contact_is_the_first_usable_row_within_contact_xi():
-    pair = contact_fits_table(xi=[0.2, 0.08, 0.06, 0.05, 0.05, 0.04],
-                              theta_deg=[20, 25, 30, 36, 35.9, 91])
+    pair = contact_fits_table(
+        xi=[0.2, 0.08, 0.06, 0.05, 0.05, 0.04], theta_deg=[20, 25, 30, 36, 35.9, 91]
+    )
     pair.loc[2, "quality"] = int(Quality.MARKER)  # its φ is unusable: not first contact
     theta0, rows = contact_fits.first_contact(pair, 0.065)
     assert math.degrees(theta0) == pytest.approx(36.0)
@@ -142,11 +165,25 @@ def test_first_contact_is_the_first_usable_row_within_contact_xi():
 def contact_fits_table(xi, theta_deg) -> pd.DataFrame:
     n = len(xi)
     zeros = np.zeros(n)
-    return PAIR.validate(pd.DataFrame({
-        "t": np.arange(n, dtype=float), "x1": zeros, "y1": zeros, "z1": zeros, "x2": zeros,
-        "y2": zeros, "z2": zeros, "theta": np.radians(theta_deg), "gap": zeros,
-        "xi": np.asarray(xi, float), "phi1": zeros, "phi2": zeros,
-        "quality": np.zeros(n, dtype=np.int64)}))
+    return PAIR.validate(
+        pd.DataFrame(
+            {
+                "t": np.arange(n, dtype=float),
+                "x1": zeros,
+                "y1": zeros,
+                "z1": zeros,
+                "x2": zeros,
+                "y2": zeros,
+                "z2": zeros,
+                "theta": np.radians(theta_deg),
+                "gap": zeros,
+                "xi": np.asarray(xi, float),
+                "phi1": zeros,
+                "phi2": zeros,
+                "quality": np.zeros(n, dtype=np.int64),
+            }
+        )
+    )
 
 
 def test_fit_b_inside_run_is_the_direct_call_and_recovers_the_contact(tmp_path):
@@ -162,8 +199,9 @@ def test_fit_b_inside_run_is_the_direct_call_and_recovers_the_contact(tmp_path):
     # the direct call on the pair table the step wrote gives the step's numbers exactly
     pair = PAIR.validate(pd.read_csv(outdir / "pair.csv"))
     known = known_values(root / "contact")  # γ as experiment.toml's densities give it
-    direct, theta0, _ = contact_fits.rotation_fit(pair, fit.contact, fit.rotations, known.lam,
-                                                  known.gamma)
+    direct, theta0, _ = contact_fits.rotation_fit(
+        pair, fit.contact, fit.rotations, known.lam, known.gamma
+    )
     assert s["theta0 (deg)"] == math.degrees(theta0) == pytest.approx(55.0)
     assert s["mu_f"] == direct["mu_f"].value and s["xi_L"] == direct["xi_L"].value
     assert s["beta0 (deg)"] == math.degrees(direct["beta0"].value)
@@ -191,13 +229,16 @@ def test_absent_settings_skip_fits_b_and_c_with_the_reason(tmp_path):
     res = run_batch(root, tmp_path / "out", steps={"pair": contact_pair_step}, jobs=1)
     (member,) = res.members
     why = "figure 14's fit (b, rotations) not run: no fit settings"
-    assert member.summary["rotations status"] == f"skipped: {why}: put fit.toml in ROOT or " \
+    assert (
+        member.summary["rotations status"] == f"skipped: {why}: put fit.toml in ROOT or "
         "give --fit-settings FILE (sedtrack run --help shows the format)"
+    )
     assert "beta0 (deg)" not in member.summary
     page = (Path(member.outdir) / EXPERIMENT_REPORT).read_text()
     assert "not fitted: figure 14&#x27;s fit (b, rotations) not run" in page
     assert res.batch.summary["separations status"].startswith(
-        "skipped: figure 15's fit (c, separations) not run: no fit settings")
+        "skipped: figure 15's fit (c, separations) not run: no fit settings"
+    )
 
 
 # ---------------------------------------------------------------------------- fit (c)
@@ -216,8 +257,11 @@ def test_theta_at_inversion_is_the_median_of_the_last_usable_rows_before_t0():
     # and swapped identities (180° − θ), swapped identities (θ − 180°) read the same;
     # near ±180° (the atan2 branch cut) each row folds to near 0° before the median
     # (1°, 1°, 0.5°, 2°, 1.5°)
-    for angles in ([-41, -42, -43, -44, -45], [139, 138, 137, 136, 135],
-                   [-139, -138, -137, -136, -135]):
+    for angles in (
+        [-41, -42, -43, -44, -45],
+        [139, 138, 137, 136, 135],
+        [-139, -138, -137, -136, -135],
+    ):
         table.loc[before[-6:-1], "theta"] = np.radians(angles)
         assert math.degrees(contact_fits.theta_at_inversion(table, 1.0)) == pytest.approx(43.0)
     table.loc[before[-6:-1], "theta"] = np.radians([179.0, -179.0, 179.5, -178.0, 178.5])
@@ -226,8 +270,9 @@ def test_theta_at_inversion_is_the_median_of_the_last_usable_rows_before_t0():
         contact_fits.theta_at_inversion(table, float(t[0]) - 1.0)
 
 
-@pytest.mark.parametrize("angles", [[40, -140, 40, -140], [43, -43, 43, -43], [40, 140, 40, 140],
-                                    [-40, 140, -140, 40]])
+@pytest.mark.parametrize(
+    "angles", [[40, -140, 40, -140], [43, -43, 43, -43], [40, 140, 40, 140], [-40, 140, -140, 40]]
+)
 def test_theta_at_inversion_of_an_even_number_of_rows_folds_each_row_first(angles):
     # four usable rows (fewer than INVERSION_ROWS, an even count): the median of two
     # middle rows must not average two branches (swapped identities, the mirror side);
@@ -247,20 +292,30 @@ SPREAD = 0.003
 
 def inverted_root(tmp_path: Path, truth: dict) -> Path:
     """Inverted-pair folders whose ξ0 are the (5.1) means at each bin's middle ± SPREAD."""
-    model = SeparationModel(gamma=0.02, lam=1.0, closure=CONTACT["closure"],
-                            n_theta0=SEPARATIONS["n_theta0"], n_beta0=SEPARATIONS["n_beta0"])
+    model = SeparationModel(
+        gamma=0.02,
+        lam=1.0,
+        closure=CONTACT["closure"],
+        n_theta0=SEPARATIONS["n_theta0"],
+        n_beta0=SEPARATIONS["n_beta0"],
+    )
     means = model.means(truth, np.radians(MIDDLES))
     root = tmp_path / "root"
     for i, (mid, mean) in enumerate(zip(MIDDLES, means, strict=True)):
         for j, sign in enumerate((-1, 1)):
-            write_experiment_folder(root / f"inv{i}{j}", "inverted-pair",
-                              f"{mid + 2 * sign} {mean + sign * SPREAD}")
+            write_experiment_folder(
+                root / f"inv{i}{j}", "inverted-pair", f"{mid + 2 * sign} {mean + sign * SPREAD}"
+            )
     return root
 
 
 def test_fit_c_inside_run_is_the_direct_call_and_recovers_the_model(tmp_path):
-    truth = {"xi_L": CONTACT["xi_L"], "xi_S": CONTACT["xi_S"], "mu_f": CONTACT["mu_f"],
-             "phi_L": math.radians(CONTACT["phi_L_deg"])}
+    truth = {
+        "xi_L": CONTACT["xi_L"],
+        "xi_S": CONTACT["xi_S"],
+        "mu_f": CONTACT["mu_f"],
+        "phi_L": math.radians(CONTACT["phi_L_deg"]),
+    }
     root = inverted_root(tmp_path, truth)
     # ξL free alone: each trial point of fit (c) costs about a second here, and the
     # direct call repeats the fit; μf at its true value
@@ -272,14 +327,20 @@ def test_fit_c_inside_run_is_the_direct_call_and_recovers_the_model(tmp_path):
     assert s["separations status"] == "converged"
     # the direct path from each member's θ at inversion and ξ0 (exact law; the step's ξ0
     # is the estimator's, test_steps.py), binned and fitted
-    points = [{"theta_deg": m.summary["theta at inversion (deg)"], "xi": m.summary["xi0 exact"]}
-              for m in res.members]
+    points = [
+        {"theta_deg": m.summary["theta at inversion (deg)"], "xi": m.summary["xi0 exact"]}
+        for m in res.members
+    ]
     assert sorted(p["theta_deg"] for p in points) == pytest.approx([33, 37, 53, 57, 73, 77])
     binned = theta_bins.points_by_theta(pd.DataFrame(points), fit.separations.edges_deg)
-    model = SeparationModel(gamma=res.members[0].summary["gamma"], lam=1.0,
-                            closure=CONTACT["closure"], n_theta0=6, n_beta0=6)
-    direct = fit_separations(binned, model, {**truth, "xi_L": SEPARATIONS["xi_L"]},
-                             free=["xi_L"])
+    model = SeparationModel(
+        gamma=res.members[0].summary["gamma"],
+        lam=1.0,
+        closure=CONTACT["closure"],
+        n_theta0=6,
+        n_beta0=6,
+    )
+    direct = fit_separations(binned, model, {**truth, "xi_L": SEPARATIONS["xi_L"]}, free=["xi_L"])
     assert s["xi_L (fit c)"] == direct["xi_L"].value and "mu_f (fit c)" not in s
     # each bin's mean is the model's mean at its middle (the ± spreads cancel, the exact
     # estimator returns ξ0 of a noise-free exact fall to ~1e-6): the truth comes back to
@@ -297,13 +358,20 @@ def test_fit_c_with_too_few_runs_says_what_it_has_and_needs(tmp_path):
     write_experiment_folder(root / "a", "inverted-pair", "33 0.02")
     write_experiment_folder(root / "b", "inverted-pair", "37 0.03")
     write_experiment_folder(root / "c", "inverted-pair", "180 0.03")  # the pair was never rolled
-    res = run_batch(root, tmp_path / "out", steps={"inverted-pair": inverted_table_step},
-                    fit=settings(separations=SEPARATIONS), jobs=1)
+    res = run_batch(
+        root,
+        tmp_path / "out",
+        steps={"inverted-pair": inverted_table_step},
+        fit=settings(separations=SEPARATIONS),
+        jobs=1,
+    )
     assert not res.failed
     status = res.batch.summary["separations status"]
-    assert status == ("failed: 2 inverted-pair runs give 1 usable θ bin(s) (≥ 2 runs and a "
-                      "spread each; 1 reached); 2 free parameters (xi_L, mu_f) need at "
-                      "least 3")
+    assert status == (
+        "failed: 2 inverted-pair runs give 1 usable θ bin(s) (≥ 2 runs and a "
+        "spread each; 1 reached); 2 free parameters (xi_L, mu_f) need at "
+        "least 3"
+    )
     page = (tmp_path / "out" / BATCH_REPORT).read_text()
     assert "left out of fit (c): c: θ at inversion 0°: the pair was not rolled" in page
 
@@ -311,14 +379,22 @@ def test_fit_c_with_too_few_runs_says_what_it_has_and_needs(tmp_path):
 def test_fit_c_bins_a_run_at_90_degrees_and_warns_of_runs_outside_the_edges():
     # θ = 90° exactly is the last edge of 10° bins: it is in the closed last bin with
     # the 85° run (one usable bin, not zero); 95° lies outside every bin and is named
-    points = pd.DataFrame({"name": ["a", "b", "c"], "theta_deg": [85.0, 90.0, 95.0],
-                           "xi": [0.02, 0.03, 0.04], "lam": 1.0, "gamma": 0.02})
+    points = pd.DataFrame(
+        {
+            "name": ["a", "b", "c"],
+            "theta_deg": [85.0, 90.0, 95.0],
+            "xi": [0.02, 0.03, 0.04],
+            "lam": 1.0,
+            "gamma": 0.02,
+        }
+    )
     sep = settings(separations=SEPARATIONS).separations
     out = contact_fits.separation_fit(points, settings().contact, sep)
     assert out.result.startswith("3 inverted-pair runs give 1 usable θ bin(s)")
     assert out.binned["runs"].tolist() == [2]
     assert "1 run(s) with θ at inversion outside the bin edges 0°…90°, left out: c" in (
-        out.warnings)
+        out.warnings
+    )
 
 
 # ---------------------------------------------------------------------------- stamps
@@ -334,8 +410,9 @@ def test_a_changed_section_reruns_only_the_steps_that_read_it(tmp_path):
     def run(fit):
         if log.exists():
             log.unlink()
-        res = run_batch(root, tmp_path / "out", steps=steps, settings={"log": str(log)},
-                        fit=fit, jobs=1)
+        res = run_batch(
+            root, tmp_path / "out", steps=steps, settings={"log": str(log)}, fit=fit, jobs=1
+        )
         return sorted(log.read_text().split()) if log.exists() else [], res.batch.status
 
     rotations = {**ROTATIONS, "folders": ["p"]}  # fit (b) on p only, not on q
@@ -344,27 +421,38 @@ def test_a_changed_section_reruns_only_the_steps_that_read_it(tmp_path):
     assert run(settings(**base)) == ([], "current")
     assert run(settings(**{**base, "separations": {**SEPARATIONS, "mu_f": 0.3}})) == ([], "ran")
     assert run(settings(**{**base, "rotations": {**rotations, "sigma_deg": 0.2}})) == (
-        ["p"], "ran")  # the batch reruns too: a member's stamp changed
+        ["p"],
+        "ran",
+    )  # the batch reruns too: a member's stamp changed
     contact = {**CONTACT_TOML, "xi_S": 0.011}
-    assert run(ModelFitSettings.from_dict({"schema_version": 1, "contact": contact, **base},
-                                          "test settings")
-               ) == (["p"], "ran")  # q reads no [contact]: fit (b) does not run on it
+    assert run(
+        ModelFitSettings.from_dict(
+            {"schema_version": 1, "contact": contact, **base}, "test settings"
+        )
+    ) == (["p"], "ran")  # q reads no [contact]: fit (b) does not run on it
 
 
 def test_root_fit_toml_is_read_by_default_and_kept_out_of_other_kinds_stamps(tmp_path):
     root = tmp_path / "root"
     for name, kind in (("p", "pair"), ("v", "inverted-pair")):
         write_experiment_folder(root / name, kind, "1 2")
-    toml = write_toml(root / FIT_FILE, "[contact]\nxi_S = 0.01\nphi_L_deg = 30.0\n"
-                      "[rotations]\ncontact_xi = 0.05\n")
-    res = run_batch(root, tmp_path / "out", steps={"pair": echo_step, "inverted-pair": echo_step},
-                    jobs=1)
+    toml = write_toml(
+        root / FIT_FILE,
+        "[contact]\nxi_S = 0.01\nphi_L_deg = 30.0\n[rotations]\ncontact_xi = 0.05\n",
+    )
+    res = run_batch(
+        root, tmp_path / "out", steps={"pair": echo_step, "inverted-pair": echo_step}, jobs=1
+    )
     assert not res.failed
-    stamps = {m.name: json.loads((Path(m.outdir) / "stamp.json").read_text())["settings"]
-              for m in res.members}
+    stamps = {
+        m.name: json.loads((Path(m.outdir) / "stamp.json").read_text())["settings"]
+        for m in res.members
+    }
     assert stamps["p"]["settings"]["fit"] == read_fit_settings(toml).for_step("pair")
     assert stamps["p"]["settings"]["fit"]["source"] == str(toml.resolve())
     assert "fit" not in stamps["v"]["settings"]
     # fit.toml is no experiment folder's input: the folders' inputs are their own files
-    assert all(str(toml) not in json.loads((Path(m.outdir) / "stamp.json").read_text())[
-        "inputs"] for m in res.members)
+    assert all(
+        str(toml) not in json.loads((Path(m.outdir) / "stamp.json").read_text())["inputs"]
+        for m in res.members
+    )

@@ -17,10 +17,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sedtrack.files.names import PAIR_TABLE
-from sedtrack.pipeline.batch import run_batch
-from sedtrack.files.names import EXPERIMENT_REPORT
+from sedtrack.files.names import EXPERIMENT_REPORT, PAIR_TABLE
 from sedtrack.files.schema import PAIR
+from sedtrack.pipeline.batch import run_batch
 from tests.test_report import parse
 
 SAMPLES = Path(__file__).resolve().parents[2] / "data_samples"
@@ -75,10 +74,25 @@ def test_trajectory_fits_read_a_pair_table_in_metres():
     a1 = 3.18e-3
     n = dx.size
     zeros = np.zeros(n)
-    pair = PAIR.validate(pd.DataFrame({
-        "t": np.arange(n) / 30.0, "x1": dx * a1, "y1": zeros, "z1": dz * a1, "x2": zeros,
-        "y2": zeros, "z2": zeros, "theta": theta, "gap": xi * a1, "xi": xi, "phi1": zeros,
-        "phi2": zeros, "quality": np.full(n, 8, dtype=np.int64)}))  # CONTACT: usable
+    pair = PAIR.validate(
+        pd.DataFrame(
+            {
+                "t": np.arange(n) / 30.0,
+                "x1": dx * a1,
+                "y1": zeros,
+                "z1": dz * a1,
+                "x2": zeros,
+                "y2": zeros,
+                "z2": zeros,
+                "theta": theta,
+                "gap": xi * a1,
+                "xi": xi,
+                "phi1": zeros,
+                "phi2": zeros,
+                "quality": np.full(n, 8, dtype=np.int64),
+            }
+        )
+    )  # CONTACT: usable
     (_, off), (_, sep) = trajectory_fits(pair, FIGURE13.params.lam, FIGURE13.params.gamma)
     assert abs(off["offset"].value - FIGURE13.offset) < 0.01
     _, xi90 = FIGURE13.truth()
@@ -140,8 +154,19 @@ def test_roughness_command_and_step_agree_on_the_same_folder(tmp_path, capsys):
     from sedtrack.cli import main
 
     member, outdir = run_one("plane_fall", tmp_path / "run")
-    assert main(["roughness", str(SAMPLES / "plane_fall"), "--pair", str(outdir / PAIR_TABLE),
-                 "-o", str(tmp_path / "cli")]) == 0
+    assert (
+        main(
+            [
+                "roughness",
+                str(SAMPLES / "plane_fall"),
+                "--pair",
+                str(outdir / PAIR_TABLE),
+                "-o",
+                str(tmp_path / "cli"),
+            ]
+        )
+        == 0
+    )
     written = capsys.readouterr().out.strip().splitlines()[-1]
     assert written.startswith("written ")
     cli = json.loads(Path(written.removeprefix("written ")).read_text())
@@ -157,16 +182,15 @@ def test_roughness_command_and_step_agree_on_the_same_folder(tmp_path, capsys):
     assert member.summary["rows dropped"] == cli["inputs"]["rows_dropped"]
 
 
-def test_separation_command_and_step_agree_on_a_synthetic_pair_table(tmp_path, capsys,
-                                                                     monkeypatch):
+def test_separation_command_and_step_agree_on_a_synthetic_pair_table(tmp_path, capsys, monkeypatch):
     # D3 for the inverted pair: the step on a pair table already in place (tracking
     # replaced by a no-op), with a MISSING row and a FIT-flagged wild row that both paths
     # must drop
-    from sedtrack.pipeline import steps
     from sedtrack.cli import main
     from sedtrack.estimators import falls
     from sedtrack.files.experiment import ExperimentSphere, write_experiment
     from sedtrack.files.quality import Quality
+    from sedtrack.pipeline import steps
     from tests.estimators.conftest import (
         GAMMA,
         PX_M,
@@ -179,12 +203,21 @@ def test_separation_command_and_step_agree_on_a_synthetic_pair_table(tmp_path, c
     from tests.estimators.test_commands import _experiment
 
     folder, outdir = tmp_path / "inverted-01", tmp_path / "out"
-    write_experiment(folder, _experiment(
-        "inverted-pair", (ExperimentSphere(1, RADIUS_M, RHO_HEAVY),
-                          ExperimentSphere(2, RADIUS_M, RHO_LIGHT)), 5.0))
-    t, xi = pair_track(0.0057, falls.pair_exact(1.0, GAMMA),
-                       falls.pair_rate(1.0, GAMMA, U0_M_S, RADIUS_M),
-                       noise=0.05 * PX_M / RADIUS_M, seed=5)
+    write_experiment(
+        folder,
+        _experiment(
+            "inverted-pair",
+            (ExperimentSphere(1, RADIUS_M, RHO_HEAVY), ExperimentSphere(2, RADIUS_M, RHO_LIGHT)),
+            5.0,
+        ),
+    )
+    t, xi = pair_track(
+        0.0057,
+        falls.pair_exact(1.0, GAMMA),
+        falls.pair_rate(1.0, GAMMA, U0_M_S, RADIUS_M),
+        noise=0.05 * PX_M / RADIUS_M,
+        seed=5,
+    )
     table = falls.inverted_pair_table(t, xi, RADIUS_M, RADIUS_M)
     table.loc[80, ["xi", "quality"]] = [math.nan, int(Quality.MISSING)]
     table.loc[90, ["xi", "quality"]] = [0.9, int(Quality.FIT)]
@@ -192,8 +225,19 @@ def test_separation_command_and_step_agree_on_a_synthetic_pair_table(tmp_path, c
     table.to_csv(outdir / PAIR_TABLE, index=False)
     monkeypatch.setattr(steps, "track_into", lambda folder, outdir: {"warnings": []})
     summary = steps.inverted_pair_step(folder, outdir, {})
-    assert main(["separation", str(folder), "--pair", str(outdir / PAIR_TABLE),
-                 "-o", str(tmp_path / "cli")]) == 0
+    assert (
+        main(
+            [
+                "separation",
+                str(folder),
+                "--pair",
+                str(outdir / PAIR_TABLE),
+                "-o",
+                str(tmp_path / "cli"),
+            ]
+        )
+        == 0
+    )
     printed = capsys.readouterr().out.strip().splitlines()
     written = printed[-1]
     cli = json.loads(Path(written.removeprefix("written ")).read_text())

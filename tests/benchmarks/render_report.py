@@ -24,28 +24,46 @@ from sedtrack.scenes.scene import scene_from_dict
 A = 3.18e-3
 N_FRAMES = 30
 
-EFFECTS = [{"kind": "shading", "light": [0.3, -1.0, 1.0], "ambient": 0.3},
-           {"kind": "noise", "sigma": 3.0}, {"kind": "blur", "sigma_px": 1.0},
-           {"kind": "vignetting", "strength": 0.3}, {"kind": "interlacing"},
-           {"kind": "pixel_aspect", "ratio": 0.9},
-           {"kind": "dropped_frames", "probability": 0.01}]
+EFFECTS = [
+    {"kind": "shading", "light": [0.3, -1.0, 1.0], "ambient": 0.3},
+    {"kind": "noise", "sigma": 3.0},
+    {"kind": "blur", "sigma_px": 1.0},
+    {"kind": "vignetting", "strength": 0.3},
+    {"kind": "interlacing"},
+    {"kind": "pixel_aspect", "ratio": 0.9},
+    {"kind": "dropped_frames", "probability": 0.01},
+]
 
 
 def make_scene(effects=EFFECTS, pinhole_distance_m=None):
     """Two striped spheres of radius 30 px rolling past each other, one 640 × 480 camera."""
-    stripe = [{"kind": "stripe", "angle_deg": 0.0, "width_deg": 12.0},
-              {"kind": "dot", "angle_deg": 90.0, "elevation_deg": 40.0}]
+    stripe = [
+        {"kind": "stripe", "angle_deg": 0.0, "width_deg": 12.0},
+        {"kind": "dot", "angle_deg": 90.0, "elevation_deg": 40.0},
+    ]
     doc = {
-        "kind": "pair", "seed": 1, "duration_s": (N_FRAMES - 1) / 29.97,
+        "kind": "pair",
+        "seed": 1,
+        "duration_s": (N_FRAMES - 1) / 29.97,
         "fluid": {"density_kg_m3": 1112.0, "viscosity_Pa_s": 40.37},
         "heavy": {"radius_m": A, "density_kg_m3": 2154.0, "grey": 230, "markers": stripe},
         "light": {"radius_m": A, "density_kg_m3": 1134.0, "grey": 190, "markers": stripe},
-        "motion": {"t_s": [0.0, 1.0], "heavy_m": [[-2.2 * A, 0, 2 * A], [-2.0 * A, 0, 0.1 * A]],
-                   "light_m": [[0, 0, 0], [0, 0, -0.1 * A]], "phi1_deg": [0, 30],
-                   "phi2_deg": [0, 20]},
-        "cameras": {"side": {"resolution": [640, 480], "frame_rate_hz": 29.97,
-                             "scale_px_per_m": 30 / A, "centre_m": [-A, 0, 0],
-                             "effects": effects}},
+        "motion": {
+            "t_s": [0.0, 1.0],
+            "heavy_m": [[-2.2 * A, 0, 2 * A], [-2.0 * A, 0, 0.1 * A]],
+            "light_m": [[0, 0, 0], [0, 0, -0.1 * A]],
+            "phi1_deg": [0, 30],
+            "phi2_deg": [0, 20],
+        },
+        "cameras": {
+            "side": {
+                "resolution": [640, 480],
+                "frame_rate_hz": 29.97,
+                "scale_px_per_m": 30 / A,
+                "centre_m": [-A, 0, 0],
+                "effects": effects,
+            }
+        },
     }
     if pinhole_distance_m is not None:
         doc["cameras"]["side"]["pinhole_distance_m"] = pinhole_distance_m
@@ -59,8 +77,12 @@ def render_ours(scene, oversample: int = 3) -> list[np.ndarray]:
     traj = scene.trajectory(times.ravel())
     cam = Camera(spec.resolution[::-1], spec.effects, scene.seed, "side", oversample)
     n = times.shape[1]
-    return [cam.frame([scene_discs(scene, spec, traj, k * n + j) for j in range(n)],
-                      scene.background.grey) for k in range(len(times))]
+    return [
+        cam.frame(
+            [scene_discs(scene, spec, traj, k * n + j) for j in range(n)], scene.background.grey
+        )
+        for k in range(len(times))
+    ]
 
 
 def render_baseline(scene) -> list[np.ndarray]:
@@ -73,9 +95,18 @@ def render_baseline(scene) -> list[np.ndarray]:
     for k in range(len(times)):
         img = np.full((h, w), int(scene.background.grey), np.uint8)
         for d in sorted(scene_discs(scene, spec, traj, k), key=lambda d: -d.depth):
-            cv2.ellipse(img, (round(d.x * 16), round(d.y * 16)),
-                        (round(d.rx * 16), round(d.ry * 16)), 0, 0, 360, int(d.level), -1,
-                        cv2.LINE_AA, 4)
+            cv2.ellipse(
+                img,
+                (round(d.x * 16), round(d.y * 16)),
+                (round(d.rx * 16), round(d.ry * 16)),
+                0,
+                0,
+                360,
+                int(d.level),
+                -1,
+                cv2.LINE_AA,
+                4,
+            )
         out.append(img)
     return out
 
@@ -146,11 +177,14 @@ def write_report(rates: dict[str, float], out_dir: Path) -> Path:
 def measure() -> dict[str, float]:
     """Frame rates of ours at oversample 1–4 and of the baseline (frames/s)."""
     scene = make_scene()
-    rates = {f"sedtrack, all effects, oversample {k}": _best_rate(render_ours, scene, k)
-             for k in (1, 2, 3, 4)}
+    rates = {
+        f"sedtrack, all effects, oversample {k}": _best_rate(render_ours, scene, k)
+        for k in (1, 2, 3, 4)
+    }
     rates["sedtrack, no effects"] = _best_rate(render_ours, make_scene([]))
     rates["sedtrack, pinhole at 0.1 m, all effects"] = _best_rate(
-        render_ours, make_scene(pinhole_distance_m=0.1), repeats=2)
+        render_ours, make_scene(pinhole_distance_m=0.1), repeats=2
+    )
     rates["baseline"] = _best_rate(render_baseline, scene)
     return rates
 

@@ -16,45 +16,65 @@ from dataclasses import replace
 
 import numpy as np
 
-from sedtrack.model.contact.simulate import simulate
 from sedtrack.fits.engine import ONE_SIGMA
 from sedtrack.fits.rotations import RotationResidual, fit_rotations, profile_interval
+from sedtrack.model.contact.simulate import simulate
 from tests.benchmarks import coverage_table
 
 REPEATS = 40
 #: Local fits per repeat (from the best distinct points of the coarse scan).
 STARTS = 2
 #: Parameter: the factor it is shown with, its unit, issue 8's acceptance and its limit.
-SHOWN = {"beta0": (math.degrees(1), "deg", "within 1°", 1.0),
-         "mu_f": (1.0, "-", "within 0.02", 0.02),
-         "xi_L": (None, "% of ξL", "within 5%", 5.0)}
+SHOWN = {
+    "beta0": (math.degrees(1), "deg", "within 1°", 1.0),
+    "mu_f": (1.0, "-", "within 0.02", 0.02),
+    "xi_L": (None, "% of ξL", "within 5%", 5.0),
+}
 
 
 #: How the study names the profiled parameters in its text.
 SYMBOL = {"beta0": "β0", "mu_f": "μf", "xi_L": "ξL"}
 
 
-def repeats(scene, closure: str | None = None, profiled: tuple[str, ...] = ("beta0",),
-            n: int = REPEATS) -> list[dict]:
+def repeats(
+    scene, closure: str | None = None, profiled: tuple[str, ...] = ("beta0",), n: int = REPEATS
+) -> list[dict]:
     """One row per seed 0 … n−1: (value, lower, upper) per parameter (and per profiled
     parameter under ``profiles``), times, warnings."""
     rows = []
     for seed in range(n):
         theta, phi1, phi2 = scene.data(seed, closure)
         t0 = time.perf_counter()
-        res = fit_rotations(theta, phi1, phi2, scene.noise, scene.fixed,
-                            theta0=scene.theta0, beta0_starts=STARTS, profiled=(),
-                            errors="white")
+        res = fit_rotations(
+            theta,
+            phi1,
+            phi2,
+            scene.noise,
+            scene.fixed,
+            theta0=scene.theta0,
+            beta0_starts=STARTS,
+            profiled=(),
+            errors="white",
+        )
         row = {k: (res[k].value, res[k].lower, res[k].upper) for k in SHOWN}
-        row.update(seconds=time.perf_counter() - t0, converged=res.converged,
-                   warnings=res.warnings, profiles={})
+        row.update(
+            seconds=time.perf_counter() - t0,
+            converged=res.converged,
+            warnings=res.warnings,
+            profiles={},
+        )
         t0 = time.perf_counter()
         for name in profiled:
-            prof = profile_interval(RotationResidual(scene.fixed), res, name,
-                                    (theta, phi1, phi2, scene.noise), scene.fixed.phi_L)
+            prof = profile_interval(
+                RotationResidual(scene.fixed),
+                res,
+                name,
+                (theta, phi1, phi2, scene.noise),
+                scene.fixed.phi_L,
+            )
             e = prof[name]
             row["profiles"][name] = (e.value, e.lower, e.upper)
-            row["warnings"] += prof.warnings[len(res.warnings):]
+            row["warnings"] += prof.warnings[len(res.warnings) :]
         row["profile_seconds"] = time.perf_counter() - t0
         rows.append(row)
     return rows
@@ -64,13 +84,19 @@ def section(title: str, scene, rows: list[dict]) -> list[str]:
     """A recovery table: errors, acceptance, and each interval's coverage of the truth."""
     failed = sum(not r["converged"] for r in rows)
     fit_s = float(np.median([r["seconds"] for r in rows]))
-    out = [f"## {title}", "", f"{len(rows)} repeats, {failed} did not converge; median time "
-           f"per fit {fit_s:.1f} s ({STARTS} local fits from the coarse scan)."]
+    out = [
+        f"## {title}",
+        "",
+        f"{len(rows)} repeats, {failed} did not converge; median time "
+        f"per fit {fit_s:.1f} s ({STARTS} local fits from the coarse scan).",
+    ]
     if profiled := list(rows[0]["profiles"]):
         prof_s = float(np.median([r["profile_seconds"] for r in rows]))
         names = " and ".join(SYMBOL[k] for k in profiled)
-        out[-1] += (f"  The profile of {names} took {prof_s:.1f} s more (median), "
-                    f"{prof_s / fit_s:.1f}× the fit.")
+        out[-1] += (
+            f"  The profile of {names} took {prof_s:.1f} s more (median), "
+            f"{prof_s / fit_s:.1f}× the fit."
+        )
         nwarn = sum(bool(r["warnings"]) for r in rows)
         out[-1] += f"  Repeats with warnings: {nwarn}."
     out += ["", *coverage_table.HEADER]
@@ -90,15 +116,17 @@ def section(title: str, scene, rows: list[dict]) -> list[str]:
 def describe(scene) -> str:
     """The scene's parameters in one sentence."""
     deg = math.degrees
-    return (f"Scene `{scene.name}` (tests/fitting/rotation_scenes.py): ξL = {scene.xi_L}, "
-            f"ξS = {scene.fixed.xi_S}, ΦL = {deg(scene.fixed.phi_L):g}°, γ = "
-            f"{scene.fixed.gamma}, λ = {scene.fixed.lam}, μf = {scene.mu_f}, β0 = "
-            f"{deg(scene.beta0):g}°, contact at θ0 = {deg(scene.theta0):g}° (given to the "
-            f"fit), {scene.theta.size} angles {deg(scene.theta[0]):g}°–"
-            f"{deg(scene.theta[-1]):g}°, Gaussian noise {deg(scene.noise):g}° on each "
-            f"angle, offsets {scene.offsets} rad; seeds 0–{REPEATS - 1}.  Fixed in the fit: "
-            f"ξS, ΦL, γ, λ, closure \"{scene.fixed.closure}\", θ0.  Nominal level of every "
-            f"interval: {ONE_SIGMA:.4f}; coverage with its Clopper–Pearson 95% interval.")
+    return (
+        f"Scene `{scene.name}` (tests/fitting/rotation_scenes.py): ξL = {scene.xi_L}, "
+        f"ξS = {scene.fixed.xi_S}, ΦL = {deg(scene.fixed.phi_L):g}°, γ = "
+        f"{scene.fixed.gamma}, λ = {scene.fixed.lam}, μf = {scene.mu_f}, β0 = "
+        f"{deg(scene.beta0):g}°, contact at θ0 = {deg(scene.theta0):g}° (given to the "
+        f"fit), {scene.theta.size} angles {deg(scene.theta[0]):g}°–"
+        f"{deg(scene.theta[-1]):g}°, Gaussian noise {deg(scene.noise):g}° on each "
+        f"angle, offsets {scene.offsets} rad; seeds 0–{REPEATS - 1}.  Fixed in the fit: "
+        f'ξS, ΦL, γ, λ, closure "{scene.fixed.closure}", θ0.  Nominal level of every '
+        f"interval: {ONE_SIGMA:.4f}; coverage with its Clopper–Pearson 95% interval."
+    )
 
 
 def sequence(scene, closure: str | None = None, beta0: float | None = None) -> str:

@@ -13,8 +13,8 @@ import platform
 import time
 from pathlib import Path
 
-from sedtrack.fits.engine import ONE_SIGMA
 from sedtrack.files.io import write_text
+from sedtrack.fits.engine import ONE_SIGMA
 from tests.benchmarks.coverage_table import clopper_pearson
 from tests.fitting.toys import WEAK, covariance_coverage, profile_coverage
 
@@ -30,8 +30,10 @@ def test_toy_coverage(benchmark):
     prof = benchmark.pedantic(profile_coverage, args=(n_prof,), rounds=1, iterations=1)
     per_profile = (time.perf_counter() - t0) / n_prof
     rows = [(f"covariance, {k}", cov[k], n_cov) for k in cov]
-    rows += [("covariance, weak τ", prof["covariance"], n_prof),
-             ("profile, weak τ", prof["profile"], n_prof)]
+    rows += [
+        ("covariance, weak τ", prof["covariance"], n_prof),
+        ("profile, weak τ", prof["profile"], n_prof),
+    ]
     lines = [
         "# Coverage of the fit intervals on a toy model with known truth",
         "",

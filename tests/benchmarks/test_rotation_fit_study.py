@@ -25,17 +25,23 @@ def test_rotation_fit_study(benchmark):
     other = rotation_study.repeats(FIGURE14, "consistent", profiled=())
     lines = coverage_table.preamble(
         "Figure 14's fit: recovery of β0, μf, ξL and coverage of its intervals",
-        "tests/benchmarks/test_rotation_fit_study.py") + [
-        rotation_study.describe(FIGURE14), "",
+        "tests/benchmarks/test_rotation_fit_study.py",
+    ) + [
+        rotation_study.describe(FIGURE14),
+        "",
         "The fit: a coarse scan of β0 (12 points over one period ΦL) × ξL (5 multiples of "
         "ξS) with the offsets c1, c2 solved exactly, then local Levenberg–Marquardt fits "
         "from its 2 best distinct points (sedtrack.fits.rotations.scan_starts), then the "
-        "profile likelihood of β0 (profile_interval).", "",
+        "profile likelihood of β0 (profile_interval).",
+        "",
     ]
     lines += rotation_study.section("Generated with the fit's closure (paper)", FIGURE14, own)
     lines += rotation_study.section(
         "Generated with the other closure (consistent), fitted with paper: the closure's "
-        "bias (covariance intervals only)", FIGURE14, other)
+        "bias (covariance intervals only)",
+        FIGURE14,
+        other,
+    )
     lines += [
         "Reading: in the first table every error is noise; the profile row is the interval "
         "`fit_rotations` reports for β0.  In the second the errors are the bias of fitting "
@@ -44,5 +50,7 @@ def test_rotation_fit_study(benchmark):
         f"{rotation_study.sequence(FIGURE14, 'consistent')}), so an interval that ignores "
         "the model error cannot be expected to cover.  The figure-4 scene at 0.5° noise, "
         "where the truth sits next to a kink of χ² in β0: reports/fitting/"
-        "rotations_profile.md.", ""]
+        "rotations_profile.md.",
+        "",
+    ]
     write_text(OUT, "\n".join(lines))

@@ -71,8 +71,10 @@ def still_frames(gap: float, seed: int = 0):
         x1, y1 = 250 + rng.random(), 200 + rng.random()
         a = rng.uniform(-np.pi, np.pi)
         x2, y2 = x1 + (60 + gap) * np.cos(a), y1 + (60 + gap) * np.sin(a)
-        discs = [Disc(x1, y1, 30, 200, "stripe", rng.uniform(0, 180)),
-                 Disc(x2, y2, 30, 200, "stripe", rng.uniform(0, 180))]
+        discs = [
+            Disc(x1, y1, 30, 200, "stripe", rng.uniform(0, 180)),
+            Disc(x2, y2, 30, 200, "stripe", rng.uniform(0, 180)),
+        ]
         out.append((draw(SHAPE, discs, 40, 5.0, 100 + k), np.array([[x1, y1], [x2, y2]])))
     return out
 
@@ -97,8 +99,16 @@ def ours(frame):
 
 
 def hough(frame):
-    c = cv2.HoughCircles(frame, cv2.HOUGH_GRADIENT_ALT, dp=1.0, minDist=40, param1=100,
-                         param2=0.8, minRadius=25, maxRadius=35)
+    c = cv2.HoughCircles(
+        frame,
+        cv2.HOUGH_GRADIENT_ALT,
+        dp=1.0,
+        minDist=40,
+        param1=100,
+        param2=0.8,
+        minRadius=25,
+        maxRadius=35,
+    )
     return np.full((2, 2), np.nan) if c is None else c[0, :2, :2].astype(float)
 
 
@@ -133,7 +143,7 @@ def method_table(frames):
         dt = (time.perf_counter() - t0) / len(frames)
         e = np.array(errs)
         found = np.isfinite(e).all(axis=2).mean()
-        rms = float(np.sqrt(np.nanmean(e ** 2) * 2)) if found else np.nan
+        rms = float(np.sqrt(np.nanmean(e**2) * 2)) if found else np.nan
         out[name] = (rms, float(np.nanmax(np.hypot(e[..., 0], e[..., 1]))), found, 1e3 * dt)
     return out
 
@@ -170,8 +180,12 @@ print(json.dumps(out))
 
 
 def _round(root: Path, path: Path) -> dict:
-    done = subprocess.run([sys.executable, "-c", _ROUND, str(root), str(path)],
-                          capture_output=True, text=True, check=True)
+    done = subprocess.run(
+        [sys.executable, "-c", _ROUND, str(root), str(path)],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
@@ -187,8 +201,10 @@ def speed(path: Path, rounds: int = 3, baseline: Path | None = None) -> dict:
     for _ in range(rounds):
         for name, root in roots.items():
             runs[name].append(_round(root, path))
-    return {name: {step: tuple(min(r[step][i] for r in rs) for i in (0, 1))
-                   for step in rs[0]} for name, rs in runs.items()}
+    return {
+        name: {step: tuple(min(r[step][i] for r in rs) for i in (0, 1)) for step in rs[0]}
+        for name, rs in runs.items()
+    }
 
 
 def pipeline_error(tracks, truth) -> float:
@@ -198,7 +214,7 @@ def pipeline_error(tracks, truth) -> float:
         g = g.sort_values("frame")
         xy = g[["x_px", "y_px"]].to_numpy()
         t = truth[g.frame.to_numpy()]
-        e = min((xy - t[:, 0:2], xy - t[:, 2:4]), key=lambda d: np.nanmean(d ** 2))
+        e = min((xy - t[:, 0:2], xy - t[:, 2:4]), key=lambda d: np.nanmean(d**2))
         errs.append(e)
     return float(np.sqrt(np.nanmean(np.square(np.concatenate(errs)))))
 
@@ -220,12 +236,20 @@ def camcorder_study() -> list[str]:
     period = 1 / 29.97
     tau, true = summary["time_offset_fit_s"], true_offset(top)
     truth = pd.read_csv(SAMPLE / "truth.csv").drop_duplicates("t").sort_values("t")
-    m = pd.merge_asof(pair.sort_values("t"), truth, on="t", suffixes=("", "_true"),
-                      direction="nearest", tolerance=1e-3)  # mp4 times: ms-rounded
+    m = pd.merge_asof(
+        pair.sort_values("t"),
+        truth,
+        on="t",
+        suffixes=("", "_true"),
+        direction="nearest",
+        tolerance=1e-3,
+    )  # mp4 times: ms-rounded
     clean = (m.quality & ~int(Quality.CONTACT)) == 0
     scale = 5400.0  # side camera column px per metre (pixel aspect 0.9)
-    rms = {c: float(np.sqrt(np.mean(((m[c] - m[c + "_true"]) * scale)[clean] ** 2)))
-           for c in ("x1", "z1", "x2", "z2", "gap")}
+    rms = {
+        c: float(np.sqrt(np.mean(((m[c] - m[c + "_true"]) * scale)[clean] ** 2)))
+        for c in ("x1", "z1", "x2", "z2", "gap")
+    }
     theta = float(np.sqrt(np.mean(np.degrees(m.theta - m.theta_true)[clean] ** 2)))
     depth = (m.quality & int(Quality.DEPTH)) > 0
     n_frames = sum(summary["frames"].values())
@@ -245,11 +269,11 @@ def camcorder_study() -> list[str]:
         f"({int((undecided & located).sum())} more flagged IDENTITY) |",
         f"| time offset from x, beyond experiment.toml's | {tau * 1e3:.1f} ms |",
         f"| true offset (median over frames) | {true * 1e3:.1f} ms |",
-        f"| offset error | {(tau - true) * 1e3:+.1f} ms = {(tau - true) / period:+.2f} "
-        "frame |",
+        f"| offset error | {(tau - true) * 1e3:+.1f} ms = {(tau - true) / period:+.2f} frame |",
         f"| pair rows unflagged (CONTACT aside) | {clean.mean():.1%} of {len(m)} |",
         "| centre RMS x1, z1, x2, z2 (side px) | "
-        + ", ".join(f"{rms[c]:.3f}" for c in ("x1", "z1", "x2", "z2")) + " |",
+        + ", ".join(f"{rms[c]:.3f}" for c in ("x1", "z1", "x2", "z2"))
+        + " |",
         f"| gap RMS (side px) | {rms['gap']:.3f} |",
         f"| theta RMS | {theta:.3f} deg |",
         f"| DEPTH rows (a top sphere hidden or unsampled): theta, gap in the run's plane "
@@ -268,26 +292,37 @@ def speed_lines(times: dict, n: int, label: str | None) -> list[str]:
     """The rows of the pipeline-against-decoding table (and, with a baseline, how much
     faster the whole pipeline and tracking alone are now)."""
     names = {"ours": "this code"} | ({"baseline": label} if "baseline" in times else {})
-    steps = {"bare": "bare decoding (cv2.VideoCapture.read)", "full": "whole pipeline",
-             "alone": "tracking alone (frames decoded beforehand)"}
-    lines = ["| code | step | frames / s (wall) | ratio to bare decoding (wall) | "
-             "ratio (CPU time) |", "|---|---|---|---|---|"]
+    steps = {
+        "bare": "bare decoding (cv2.VideoCapture.read)",
+        "full": "whole pipeline",
+        "alone": "tracking alone (frames decoded beforehand)",
+    }
+    lines = [
+        "| code | step | frames / s (wall) | ratio to bare decoding (wall) | ratio (CPU time) |",
+        "|---|---|---|---|---|",
+    ]
     for key, name in names.items():
         t = times[key]
         for step, what in steps.items():
-            lines.append(f"| {name} | {what} | {n / t[step][0]:.0f} | "
-                         f"{t['bare'][0] / t[step][0]:.2f} | {t['bare'][1] / t[step][1]:.2f} |")
+            lines.append(
+                f"| {name} | {what} | {n / t[step][0]:.0f} | "
+                f"{t['bare'][0] / t[step][0]:.2f} | {t['bare'][1] / t[step][1]:.2f} |"
+            )
     if "baseline" in times:
         b, o = times["baseline"], times["ours"]
-        lines += ["", "Speed-up over the baseline, same run: whole pipeline "
-                  f"{b['full'][0] / o['full'][0]:.2f}x (wall), {b['full'][1] / o['full'][1]:.2f}x "
-                  f"(CPU); tracking alone {b['alone'][0] / o['alone'][0]:.2f}x (wall), "
-                  f"{b['alone'][1] / o['alone'][1]:.2f}x (CPU)."]
+        lines += [
+            "",
+            "Speed-up over the baseline, same run: whole pipeline "
+            f"{b['full'][0] / o['full'][0]:.2f}x (wall), {b['full'][1] / o['full'][1]:.2f}x "
+            f"(CPU); tracking alone {b['alone'][0] / o['alone'][0]:.2f}x (wall), "
+            f"{b['alone'][1] / o['alone'][1]:.2f}x (CPU).",
+        ]
     return lines
 
 
-def main(reports: Path, baseline: Path | None = None, label: str | None = None,
-         rounds: int = 3) -> Path:
+def main(
+    reports: Path, baseline: Path | None = None, label: str | None = None, rounds: int = 3
+) -> Path:
     tmp = Path(os.environ.get("TMPDIR", "/tmp")) / f"sedtrack_bench_{os.getpid()}.mp4"
     truth = make_video(tmp)
     try:
@@ -321,11 +356,16 @@ def main(reports: Path, baseline: Path | None = None, label: str | None = None,
         ref = table["ours (sedtrack.tracking.locate)"][3]
         case = "apart (gap 25 px)" if gap > 1 else "touching (gap 0.3 px)"
         for name, (rms, worst, found, ms) in table.items():
-            lines.append(f"| {name} | {case} | {rms:.4f} | {worst:.3f} | {found:.2f} | "
-                         f"{ms:.2f} | {ms / ref:.2f} |")
+            lines.append(
+                f"| {name} | {case} | {rms:.4f} | {worst:.3f} | {found:.2f} | "
+                f"{ms:.2f} | {ms / ref:.2f} |"
+            )
     if trackpy is None:
-        lines += ["", "trackpy is not installed (it is the `bench` extra: "
-                  "`pip install -e '.[bench]'`), so its row is missing from this run."]
+        lines += [
+            "",
+            "trackpy is not installed (it is the `bench` extra: "
+            "`pip install -e '.[bench]'`), so its row is missing from this run.",
+        ]
     lines += [
         "",
         "### Whole pipeline against bare decoding of the same file",
@@ -334,8 +374,8 @@ def main(reports: Path, baseline: Path | None = None, label: str | None = None,
         "30 px, gap 0.4 px, noise 3).  Pipeline = decode (one decoder thread) and grey in a "
         "read-ahead thread, locate or refine, link, marker angles.  Each round runs bare "
         "decoding, the whole pipeline and tracking alone in a fresh process; best of "
-        f"{rounds} rounds each" + (", the baseline's rounds interleaved with ours." if
-                                   baseline else "."),
+        f"{rounds} rounds each"
+        + (", the baseline's rounds interleaved with ours." if baseline else "."),
         "",
         *speed_lines(times, n, label or (str(baseline) if baseline else None)),
         "",
@@ -356,8 +396,11 @@ def main(reports: Path, baseline: Path | None = None, label: str | None = None,
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("reports", nargs="?", default="reports", type=Path)
-    parser.add_argument("--baseline", type=Path,
-                        help="root of another checkout whose pipeline is timed beside this one")
+    parser.add_argument(
+        "--baseline",
+        type=Path,
+        help="root of another checkout whose pipeline is timed beside this one",
+    )
     parser.add_argument("--label", help="how the report names the baseline")
     parser.add_argument("--rounds", type=int, default=3)
     a = parser.parse_args()

@@ -32,7 +32,7 @@ def test_far_field():
 
 
 def test_ratio_at_paper_separation():
-    # L/(L1 ξ) at ξ = 0.05 (model.md quotes "about 13% below L1" from the log term alone;
+    # L/(L1 ξ) at ξ = 0.05 (docs/model.md quotes "about 13% below L1" from the log term alone;
     # the exact value with the O(ξ) constant is 0.787).
     r = ap.relative_mobility(0.05) / (2 * 0.05)
     assert r == pytest.approx(1.0 / (1.0 + 0.9 * 0.05 * math.log(20.0) + 2.69 * 0.05), abs=0.01)

@@ -29,7 +29,7 @@ def first(events, label):
 
 
 def assert_sensible(result, max_per_degree=8):
-    """model.md's "physically sensible": compressive contacts inside the friction cone,
+    """docs/model.md's "physically sensible": compressive contacts inside the friction cone,
     ξ ≥ ξS in contact, continuous θ, φ1, φ2, and a bounded number of events per degree.
 
     Tolerances: guards are located to round-off and a guard starting at zero is

@@ -1,8 +1,8 @@
-"""Closed forms of the paper, typed in as independent test oracles (corrected per model.md).
+"""Closed forms of the paper, typed in as independent test oracles (corrected per docs/model.md).
 
 Nothing in ``model.contact`` imports this module: the library builds the k coefficients
 from the mobility map and solves each stage as a linear system; these are the paper's
-printed results for the same quantities, with the misprints of model.md corrected.
+printed results for the same quantities, with the misprints of docs/model.md corrected.
 """
 
 from __future__ import annotations
@@ -27,14 +27,19 @@ def k_printed(m, lam: float, gamma: float) -> np.ndarray:
     k2 = -1.5 * m.y11b + 6 / p**2 * m.y12b + 0.75 * m.y11c + 6 * lam / p**3 * m.y12c
     k3 = -1.5 * m.y11b + 6 / p**2 * m.y12b + 0.75 * p * m.y11c
     k4 = 6 / p**2 * m.y21b + 1.5 * lam * gamma * m.y22b
-    k5 = (-6 / p**2 * m.y21b + 1.5 / lam**2 * m.y22b + 6 / p**3 * m.y21c
-          + 0.75 / lam**2 * m.y22c)
+    k5 = -6 / p**2 * m.y21b + 1.5 / lam**2 * m.y22b + 6 / p**3 * m.y21c + 0.75 / lam**2 * m.y22c
     k6 = -6 / p**2 * m.y21b + 1.5 / lam**2 * m.y22b + 6 / p**2 * m.y21c
     k7 = (m.y11a - 2 / p * (1 - lam**3 * gamma) * m.y12a - lam**2 * gamma * m.y22a) / p
-    k8 = (-m.y11a + 4 / p * m.y12a + 1.5 * m.y11b + 6 * lam / p**2 * m.y21b
-          - m.y22a / lam - 6 / p**2 * m.y12b - 1.5 / lam * m.y22b) / p
-    k9 = (-m.y11a + 4 / p * m.y12a + 1.5 * p * m.y11b - m.y22a / lam
-          - 6 / p * m.y12b) / p
+    k8 = (
+        -m.y11a
+        + 4 / p * m.y12a
+        + 1.5 * m.y11b
+        + 6 * lam / p**2 * m.y21b
+        - m.y22a / lam
+        - 6 / p**2 * m.y12b
+        - 1.5 / lam * m.y22b
+    ) / p
+    k9 = (-m.y11a + 4 / p * m.y12a + 1.5 * p * m.y11b - m.y22a / lam - 6 / p * m.y12b) / p
     return np.array([[k1, k2, k3], [k4, k5, k6], [k7, k8, k9]])
 
 
@@ -44,12 +49,19 @@ def relative_L(m, lam: float, gamma: float) -> float:
 
 
 def alphas(k: np.ndarray, lam: float) -> SimpleNamespace:
-    """α1…α9 of eq. (2.37) with α3 = k6 − k3 (model.md)."""
+    """α1…α9 of eq. (2.37) with α3 = k6 − k3 (docs/model.md)."""
     k1, k2, k3, k4, k5, k6, k7, k8, k9 = k.ravel()
     return SimpleNamespace(
-        a1=(1 + lam) * k7 - k1 - lam * k4, a2=k2 + lam * k5 - (1 + lam) * k8, a3=k6 - k3,
-        a4=k2 - k5, a5=k3 + lam * k6 - (1 + lam) * k9, a6=k1 - k7, a7=k8 - k2,
-        a8=k3 - k9, a9=k4 - k1)
+        a1=(1 + lam) * k7 - k1 - lam * k4,
+        a2=k2 + lam * k5 - (1 + lam) * k8,
+        a3=k6 - k3,
+        a4=k2 - k5,
+        a5=k3 + lam * k6 - (1 + lam) * k9,
+        a6=k1 - k7,
+        a7=k8 - k2,
+        a8=k3 - k9,
+        a9=k4 - k1,
+    )
 
 
 def big_c(lam: float, gamma: float, L1: float) -> float:
@@ -62,14 +74,20 @@ def large_rolling(a, lam, gamma, L1, xi, beta, theta):
     p = 1 + lam
     s, c = math.sin(theta), math.cos(theta)
     lg = 1 - lam**2 * gamma
-    num = ((p**3 * a.a1 + 2 * beta**2 * p * (a.a1 * a.a8 + a.a5 * a.a6) / xi) * s
-           - 2 * beta * a.a5 * lam * lg * L1 * c)
-    den = p**3 * a.a2 + p**3 * beta**2 * a.a5 / lam**2 + 2 * beta**2 * p * (
-        a.a2 * a.a8 + a.a5 * a.a7) / xi
+    num = (
+        p**3 * a.a1 + 2 * beta**2 * p * (a.a1 * a.a8 + a.a5 * a.a6) / xi
+    ) * s - 2 * beta * a.a5 * lam * lg * L1 * c
+    den = (
+        p**3 * a.a2
+        + p**3 * beta**2 * a.a5 / lam**2
+        + 2 * beta**2 * p * (a.a2 * a.a8 + a.a5 * a.a7) / xi
+    )
     f_t = num / den
-    f_n = ((2 * lam**2 * lg * L1 * c - 2 * lam * p * beta * a.a6 * s / xi
-            + beta * (p**3 / lam + 2 * lam * p * a.a7 / xi) * f_t)
-           / (p**3 + 2 * p * beta**2 * a.a8 / xi))
+    f_n = (
+        2 * lam**2 * lg * L1 * c
+        - 2 * lam * p * beta * a.a6 * s / xi
+        + beta * (p**3 / lam + 2 * lam * p * a.a7 / xi) * f_t
+    ) / (p**3 + 2 * p * beta**2 * a.a8 / xi)
     return f_t, f_n
 
 
@@ -77,8 +95,9 @@ def large_slipping_fn(a, lam, gamma, L1, xi, beta, theta, mu):
     """f_n of eq. (2.41) (σ = +1; f_t = μf f_n)."""
     p = 1 + lam
     lg = 1 - lam**2 * gamma
-    num = mu * (2 * lg * lam**2 * L1 * math.cos(theta)
-                - 2 * beta * lam * p * a.a6 * math.sin(theta) / xi)
+    num = mu * (
+        2 * lg * lam**2 * L1 * math.cos(theta) - 2 * beta * lam * p * a.a6 * math.sin(theta) / xi
+    )
     den = p**3 * (1 - beta * mu / lam) - 2 * beta * lam * p * (mu * a.a7 - beta * a.a8 / lam) / xi
     return num / den / mu
 
@@ -87,8 +106,11 @@ def theta_slip_large(a, lam, gamma, L1, xi, beta, mu):
     """θs of eq. (2.39) with c1, c3, c4 of (2.40) and the corrected c2."""
     p = 1 + lam
     lg = 1 - lam**2 * gamma
-    d = p**3 * a.a2 + p**3 * a.a5 * beta**2 / lam**2 + 2 * p * beta**2 * (
-        a.a2 * a.a8 + a.a5 * a.a7) / xi
+    d = (
+        p**3 * a.a2
+        + p**3 * a.a5 * beta**2 / lam**2
+        + 2 * p * beta**2 * (a.a2 * a.a8 + a.a5 * a.a7) / xi
+    )
     dn = p**3 + 2 * beta**2 * p * a.a8 / xi
     pp = p**3 * a.a1 + 2 * p * beta**2 * (a.a1 * a.a8 + a.a5 * a.a6) / xi
     e = 2 * lam * p * a.a7 / xi + p**3 / lam

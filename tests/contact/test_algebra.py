@@ -34,8 +34,12 @@ def setup(seed, lam, lam2_gamma, xi=0.03, L1=1.7):
     rng = np.random.default_rng(seed)
     mob = oracles.random_mobility(rng)
     coef = k_coefficients(mob, lam, gamma)
-    local = Local(coef=coef, load=oracles.big_c(lam, gamma, L1),
-                  squeeze=2 * lam / ((1 + lam) ** 2 * xi), approach=0.0)
+    local = Local(
+        coef=coef,
+        load=oracles.big_c(lam, gamma, L1),
+        squeeze=2 * lam / ((1 + lam) ** 2 * xi),
+        approach=0.0,
+    )
     return mob, coef, local, oracles.alphas(coef.k, lam), gamma
 
 
@@ -93,8 +97,9 @@ def test_large_bump_rolling_is_2_35_and_2_36(seed, lam, gamma, theta, beta, xi):
 
 
 @settings(max_examples=80, deadline=None)
-@given(seeds, lams, gammas, thetas, st.floats(-0.4, 0.4), st.floats(0.005, 0.1),
-       st.floats(0.01, 2.0))
+@given(
+    seeds, lams, gammas, thetas, st.floats(-0.4, 0.4), st.floats(0.005, 0.1), st.floats(0.01, 2.0)
+)
 def test_large_bump_slipping_is_2_41(seed, lam, gamma, theta, beta, xi, mu):
     _, _, local, a, gamma = setup(seed, lam, gamma, xi=xi)
     f_n = oracles.large_slipping_fn(a, lam, gamma, 1.7, xi, beta, theta, mu)

@@ -8,18 +8,62 @@ import pytest
 from sedtrack.cli import main
 from sedtrack.files.units import G_STANDARD, PairScales
 
-ARGS = ["model", "--xi-L", "0.06", "--xi-S", "0.012", "--phi-L", "45", "--gamma", "0.02",
-        "--lam", "1", "--mu-f", "0.15", "--theta0", "10", "--beta0", "0", "--closure", "paper"]
+ARGS = [
+    "model",
+    "--xi-L",
+    "0.06",
+    "--xi-S",
+    "0.012",
+    "--phi-L",
+    "45",
+    "--gamma",
+    "0.02",
+    "--lam",
+    "1",
+    "--mu-f",
+    "0.15",
+    "--theta0",
+    "10",
+    "--beta0",
+    "0",
+    "--closure",
+    "paper",
+]
 #: Shared by both forms: everything but the pair.
-COMMON = ["--phi-L", "45", "--mu-f", "0.15", "--theta0", "10", "--beta0", "-5",
-          "--closure", "paper"]
+COMMON = [
+    "--phi-L",
+    "45",
+    "--mu-f",
+    "0.15",
+    "--theta0",
+    "10",
+    "--beta0",
+    "-5",
+    "--closure",
+    "paper",
+]
 #: A pair with λ ≠ 1, so that a wrong length scale (a1 against (a1 + a2)/2) shows.
 SI = dict(a1=3e-3, a2=2e-3, rho1=1400.0, rho2=1150.0, rho=1100.0, mu=0.5, dL=1.5e-4, dS=3e-5)
 #: The same pair, converted by hand (λ = 2/3, γ = 50/300, ξ = 2δ/(a1 + a2)).
 ND_ARGS = ["--lam", repr(2 / 3), "--gamma", repr(50 / 300), "--xi-L", "0.06", "--xi-S", "0.012"]
-SI_ARGS = ["--radius1", "3e-3", "--radius2", "2e-3", "--density1", "1400", "--density2", "1150",
-           "--fluid-density", "1100", "--viscosity", "0.5", "--delta-L", "1.5e-4",
-           "--delta-S", "3e-5"]
+SI_ARGS = [
+    "--radius1",
+    "3e-3",
+    "--radius2",
+    "2e-3",
+    "--density1",
+    "1400",
+    "--density2",
+    "1150",
+    "--fluid-density",
+    "1100",
+    "--viscosity",
+    "0.5",
+    "--delta-L",
+    "1.5e-4",
+    "--delta-S",
+    "3e-5",
+]
 
 
 def test_prints_events_and_writes_path_and_plot(tmp_path, capsys):
@@ -62,25 +106,41 @@ def test_dimensional_run_equals_the_dimensionless_one(tmp_path, capsys):
     and δ = ξ(a1+a2)/2.
     """
     s = SI
-    hand = dict(lam=s["a2"] / s["a1"], gamma=(s["rho2"] - s["rho"]) / (s["rho1"] - s["rho"]),
-                xi_L=2 * s["dL"] / (s["a1"] + s["a2"]), xi_S=2 * s["dS"] / (s["a1"] + s["a2"]))
+    hand = dict(
+        lam=s["a2"] / s["a1"],
+        gamma=(s["rho2"] - s["rho"]) / (s["rho1"] - s["rho"]),
+        xi_L=2 * s["dL"] / (s["a1"] + s["a2"]),
+        xi_S=2 * s["dS"] / (s["a1"] + s["a2"]),
+    )
     scales = PairScales(s["a1"], s["a2"], s["rho1"], s["rho2"], s["rho"], s["mu"])
     converted = scales.contact_inputs(s["dL"], s["dS"])
     for name, value in hand.items():
         assert converted[name] == pytest.approx(value, rel=1e-15), name
     si = _run(tmp_path, "si", SI_ARGS)
     out = capsys.readouterr().out
-    nd = _run(tmp_path, "nd", [arg for name, flag in (("lam", "--lam"), ("gamma", "--gamma"),
-                                                       ("xi_L", "--xi-L"), ("xi_S", "--xi-S"))
-                               for arg in (flag, repr(converted[name]))])
+    nd = _run(
+        tmp_path,
+        "nd",
+        [
+            arg
+            for name, flag in (
+                ("lam", "--lam"),
+                ("gamma", "--gamma"),
+                ("xi_L", "--xi-L"),
+                ("xi_S", "--xi-S"),
+            )
+            for arg in (flag, repr(converted[name]))
+        ],
+    )
     for label in ("LC", "CS", "CL", "AL"):  # a run through free, small- and large-bump stages
         assert f" {label} " in out.replace("\n", " ")
     pd.testing.assert_frame_equal(si[nd.columns], nd, check_exact=True)
     u10 = 2 * (s["rho1"] - s["rho"]) * G_STANDARD * s["a1"] ** 2 / (9 * s["mu"])
     # products and quotients of a few doubles: round-off, 1e-14 relative
     assert si.t_s.to_numpy() == pytest.approx(si["T"].to_numpy() * s["a1"] / u10, rel=1e-14)
-    assert si.gap_m.to_numpy() == pytest.approx(si.xi.to_numpy() * (s["a1"] + s["a2"]) / 2,
-                                                rel=1e-14)
+    assert si.gap_m.to_numpy() == pytest.approx(
+        si.xi.to_numpy() * (s["a1"] + s["a2"]) / 2, rel=1e-14
+    )
     assert "t_s" in out and "gap_m" in out
     assert "t_s" not in nd and "gap_m" not in nd
 
@@ -97,11 +157,14 @@ def test_gap0_in_metres_is_xi0(tmp_path):
     assert si.theta_deg.to_numpy() == pytest.approx(nd.theta_deg.to_numpy(), rel=1e-7)
 
 
-@pytest.mark.parametrize("extra, flags", [
-    (["--lam", "1"], ("--lam", "--radius1")),  # both forms
-    (["--xi0", "0.05"], ("--xi0", "--delta-L")),  # a dimensionless start with SI inputs
-    (["--lam", "1", "--gamma", "0", "--gravity", "9.8"], ("--lam", "--gravity")),
-])
+@pytest.mark.parametrize(
+    "extra, flags",
+    [
+        (["--lam", "1"], ("--lam", "--radius1")),  # both forms
+        (["--xi0", "0.05"], ("--xi0", "--delta-L")),  # a dimensionless start with SI inputs
+        (["--lam", "1", "--gamma", "0", "--gravity", "9.8"], ("--lam", "--gravity")),
+    ],
+)
 def test_both_forms_is_an_error_naming_the_flags(capsys, extra, flags):
     pair = [] if "--gravity" in extra else SI_ARGS
     assert main(["model", *pair, *extra, *COMMON]) == 2
@@ -119,13 +182,20 @@ def test_neither_form_is_an_error(capsys):
 def test_incomplete_form_names_the_missing_flag(capsys, drop, flag):
     args = SI_ARGS if drop == "--viscosity" else ND_ARGS
     i = args.index(drop)
-    assert main(["model", *args[:i], *args[i + 2:], *COMMON]) == 2
+    assert main(["model", *args[:i], *args[i + 2 :], *COMMON]) == 2
     assert f"missing {flag}" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("flag, value", [("--radius2", "-1"), ("--viscosity", "nan"),
-                                         ("--delta-S", "0"), ("--density1", "1000"),
-                                         ("--delta-L", "2e-3")])
+@pytest.mark.parametrize(
+    "flag, value",
+    [
+        ("--radius2", "-1"),
+        ("--viscosity", "nan"),
+        ("--delta-S", "0"),
+        ("--density1", "1000"),
+        ("--delta-L", "2e-3"),
+    ],
+)
 def test_bad_si_value_names_the_flag(capsys, flag, value):
     args = list(SI_ARGS)
     args[args.index(flag) + 1] = value
@@ -149,8 +219,17 @@ def test_help_teaches_units_heavy_sphere_and_closure(capsys):
         main(["model", "--help"])
     assert stop.value.code == 0
     text = capsys.readouterr().out
-    for phrase in ("HEAVY", "Pa s", "kg/m³", "(m)", "(deg)", "κ = 2", "--theta-end",
-                   "swap the spheres", "t_s"):
+    for phrase in (
+        "HEAVY",
+        "Pa s",
+        "kg/m³",
+        "(m)",
+        "(deg)",
+        "κ = 2",
+        "--theta-end",
+        "swap the spheres",
+        "t_s",
+    ):
         assert phrase in text, phrase
 
 
@@ -162,11 +241,17 @@ def test_gravity_sets_the_time_scale(tmp_path):
     assert half.t_s.to_numpy() == pytest.approx(2 * full.t_s.to_numpy(), rel=1e-14)
 
 
-@pytest.mark.parametrize("flag, value, allowed", [
-    ("--phi-L", "100", "(0, 90] deg"), ("--phi-L", "0", "(0, 90] deg"),
-    ("--phi-L", "nan", "(0, 90] deg"), ("--theta0", "-5", "[0, 90) deg"),
-    ("--beta0", "5", "[-45, 0] deg"), ("--beta0", "-50", "[-45, 0] deg"),
-])
+@pytest.mark.parametrize(
+    "flag, value, allowed",
+    [
+        ("--phi-L", "100", "(0, 90] deg"),
+        ("--phi-L", "0", "(0, 90] deg"),
+        ("--phi-L", "nan", "(0, 90] deg"),
+        ("--theta0", "-5", "[0, 90) deg"),
+        ("--beta0", "5", "[-45, 0] deg"),
+        ("--beta0", "-50", "[-45, 0] deg"),
+    ],
+)
 def test_bad_angle_quotes_its_range_in_degrees(capsys, flag, value, allowed):
     """Angles are degrees on the command line, so their ranges are quoted in degrees too
     (the model checks radians: π/2 would read 1.5708, ΦL = 45° as 0.785398)."""

@@ -8,10 +8,23 @@ import pytest
 from sedtrack.model.contact import simulate
 from tests.contact.helpers import FIG4, FIG6, D, assert_sensible, params
 
-CASES = [(FIG4, {}, 10, 0)] + [(FIG6, ch, t0, b0) for ch, t0, b0 in [
-    ({}, 10, 0), ({"mu_f": 0.1}, 10, 0), ({"xi_L": 0.02}, 10, 0), ({"xi_L": 0.05}, 10, 0),
-    ({"xi_S": 0.002}, 10, 0), ({"xi_S": 0.024}, 10, 0), ({"phi_L": D(24)}, 10, 0),
-    ({"phi_L": D(36)}, 10, 0), ({}, 10, -15), ({}, 10, -25), ({}, 40, 0), ({}, 70, 0)]]
+CASES = [(FIG4, {}, 10, 0)] + [
+    (FIG6, ch, t0, b0)
+    for ch, t0, b0 in [
+        ({}, 10, 0),
+        ({"mu_f": 0.1}, 10, 0),
+        ({"xi_L": 0.02}, 10, 0),
+        ({"xi_L": 0.05}, 10, 0),
+        ({"xi_S": 0.002}, 10, 0),
+        ({"xi_S": 0.024}, 10, 0),
+        ({"phi_L": D(24)}, 10, 0),
+        ({"phi_L": D(36)}, 10, 0),
+        ({}, 10, -15),
+        ({}, 10, -25),
+        ({}, 40, 0),
+        ({}, 70, 0),
+    ]
+]
 
 
 @pytest.mark.parametrize("base, changes, theta0, beta0", CASES)

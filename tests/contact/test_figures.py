@@ -30,8 +30,12 @@ def test_event_labels_do_not_overlap(number):
     every label of the marked runs is drawn, at its event, and no two label boxes meet."""
     runs, notes, f = _labels(number)
     try:
-        expected = sorted((math.degrees(ev.theta), ev.label) for res in runs
-                          for ev in res.events.itertuples() if ev.label not in ("IC", "END"))
+        expected = sorted(
+            (math.degrees(ev.theta), ev.label)
+            for res in runs
+            for ev in res.events.itertuples()
+            if ev.label not in ("IC", "END")
+        )
         drawn = sorted((a.xy[0], a.get_text()) for a in notes)
         assert [lab for _, lab in drawn] == [lab for _, lab in expected]
         assert all(abs(d[0] - e[0]) < 1e-9 for d, e in zip(drawn, expected, strict=True))

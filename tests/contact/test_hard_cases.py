@@ -1,4 +1,4 @@
-"""Each numerically delicate case of model.md is a run that terminates sensibly."""
+"""Each numerically delicate case of docs/model.md is a run that terminates sensibly."""
 
 from __future__ import annotations
 
@@ -15,8 +15,9 @@ from tests.contact import oracles
 from tests.contact.helpers import FIG15, D, assert_sensible, params
 
 #: A reported case: figure 4's small bumps, ΦL = 45°, a lower large bump and μf.
-REVERSAL = dict(xi_L=0.044642066951629, xi_S=0.012, phi_L=D(45), gamma=0.02, lam=1.0,
-                mu_f=0.17366835387913815)
+REVERSAL = dict(
+    xi_L=0.044642066951629, xi_S=0.012, phi_L=D(45), gamma=0.02, lam=1.0, mu_f=0.17366835387913815
+)
 
 
 def test_theta0_zero_is_a_fixed_point():
@@ -109,10 +110,18 @@ def test_entry_exactly_at_a_cs_csl_threshold():
     assert_sensible(result)
 
 
-@pytest.mark.parametrize("changes", [
-    dict(lam=0.1, gamma=0.5), dict(lam=10.0, gamma=0.002), dict(gamma=0.0),
-    dict(gamma=0.999), dict(mu_f=0.0), dict(mu_f=1e-6), dict(mu_f=10.0),
-])
+@pytest.mark.parametrize(
+    "changes",
+    [
+        dict(lam=0.1, gamma=0.5),
+        dict(lam=10.0, gamma=0.002),
+        dict(gamma=0.0),
+        dict(gamma=0.999),
+        dict(mu_f=0.0),
+        dict(mu_f=1e-6),
+        dict(mu_f=10.0),
+    ],
+)
 def test_extreme_parameters(changes):
     result = simulate(params(**changes), D(10), 0.0)
     assert result.status == "separated"
@@ -130,16 +139,20 @@ def test_bad_initial_conditions():
 
 def test_re_stick_event():
     """Slipping returns to rolling (R) where the slip velocity changes sign."""
-    p = ContactParams(xi_L=0.04, xi_S=0.004, phi_L=D(30), gamma=-0.5, lam=0.3, mu_f=0.05,
-                      closure="paper")
+    p = ContactParams(
+        xi_L=0.04, xi_S=0.004, phi_L=D(30), gamma=-0.5, lam=0.3, mu_f=0.05, closure="paper"
+    )
     result = simulate(p, D(5), 0.0)
     labels = result.events.label.tolist()
     assert "R" in labels
     assert_sensible(result)
     at = result.events[result.events.label == "R"].iloc[0]
     before = result.path[(result.path["T"] == at["T"]) & (result.path["mode"] == "slipping")]
-    assert len(before) and abs(before.omega.iloc[0] * 1.3 - before.omega1.iloc[0]
-                               - 0.3 * before.omega2.iloc[0]) < 1e-9  # v̂ = 0 there
+    assert (
+        len(before)
+        and abs(before.omega.iloc[0] * 1.3 - before.omega1.iloc[0] - 0.3 * before.omega2.iloc[0])
+        < 1e-9
+    )  # v̂ = 0 there
 
 
 def test_friction_paradox_leaves_the_bump():
@@ -155,12 +168,21 @@ def test_friction_paradox_leaves_the_bump():
 
 
 @pytest.mark.parametrize("closure", ["paper", "consistent"])
-@pytest.mark.parametrize("mu_f, lam, theta0, beta0", [
-    (0.05, 0.3, 5, 0), (0.3, 3.0, 30, -10), (2.0, 1.0, 5, -10), (1.0, 1.0, 20, -5),
-    (0.3, 0.3, 30, 0), (2.0, 3.0, 5, 0)])
+@pytest.mark.parametrize(
+    "mu_f, lam, theta0, beta0",
+    [
+        (0.05, 0.3, 5, 0),
+        (0.3, 3.0, 30, -10),
+        (2.0, 1.0, 5, -10),
+        (1.0, 1.0, 20, -5),
+        (0.3, 0.3, 30, 0),
+        (2.0, 3.0, 5, 0),
+    ],
+)
 def test_sweep_terminates_sensibly(closure, mu_f, lam, theta0, beta0):
-    p = ContactParams(xi_L=0.04, xi_S=0.006, phi_L=D(30), gamma=0.02 / lam**2, lam=lam,
-                      mu_f=mu_f, closure=closure)
+    p = ContactParams(
+        xi_L=0.04, xi_S=0.006, phi_L=D(30), gamma=0.02 / lam**2, lam=lam, mu_f=mu_f, closure=closure
+    )
     result = simulate(p, D(theta0), D(beta0))
     assert result.status == "separated"
     assert_sensible(result)
@@ -173,8 +195,9 @@ def test_crossing_skipped_inside_a_long_step_is_taken():
     the slip exit located later in that step left the state inside the small bumps and
     L ↔ CSL chattered at one instant (a Zeno loop).  Now the skipped crossing is found
     on the dense output and taken: the same events as at tight tolerances."""
-    p = ContactParams(xi_L=0.036, xi_S=0.0057, phi_L=D(29), gamma=0.02, lam=1.0, mu_f=0.25,
-                      closure="paper")
+    p = ContactParams(
+        xi_L=0.036, xi_S=0.0057, phi_L=D(29), gamma=0.02, lam=1.0, mu_f=0.25, closure="paper"
+    )
     loose = simulate(p, math.pi / 6, -p.phi_L / 4, rtol=1e-5, atol=1e-8)
     tight = simulate(p, math.pi / 6, -p.phi_L / 4, rtol=1e-10, atol=1e-13)
     assert loose.status == "separated"
@@ -279,12 +302,11 @@ def test_turned_back_through_vertical_ends_at_the_mirror_angle():
     cs = events[events.label == "CS"].iloc[0]
     assert cs.theta < 0  # the case is what it claims to be
     mirror = simulate(p, -cs.theta, -(cs.beta1 + p.phi_L))  # the pivot, bump 1, mirrored
-    tail = events.iloc[int(np.flatnonzero(events.label == "CS")[0]) + 1:]
+    tail = events.iloc[int(np.flatnonzero(events.label == "CS")[0]) + 1 :]
     assert tail.label.tolist() == mirror.events.label.iloc[1:].tolist()
     # two runs at rtol 1e-8 with different step histories: measured 3e-8 rad and 2e-7 in T
     np.testing.assert_allclose(tail.theta, -mirror.events.theta.iloc[1:], rtol=0, atol=1e-6)
-    np.testing.assert_allclose(tail["T"] - cs["T"], mirror.events["T"].iloc[1:], rtol=0,
-                               atol=1e-5)
+    np.testing.assert_allclose(tail["T"] - cs["T"], mirror.events["T"].iloc[1:], rtol=0, atol=1e-5)
 
 
 def test_dip_below_the_floor_between_step_ends_is_taken():

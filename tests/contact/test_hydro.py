@@ -9,7 +9,11 @@ import pytest
 from sedtrack.model.contact import ContactParams
 from sedtrack.model.contact.coefficients import MOBILITY_FIELDS
 from sedtrack.model.contact.hydro import Hydro
-from sedtrack.model.hydrodynamics import mobility_functions, near_contact_constants, relative_mobility
+from sedtrack.model.hydrodynamics import (
+    mobility_functions,
+    near_contact_constants,
+    relative_mobility,
+)
 
 BASE = dict(xi_L=0.06, xi_S=0.004, phi_L=math.radians(30), gamma=0.02, mu_f=0.15)
 
@@ -35,8 +39,9 @@ def test_drive_is_relative_mobility_L(lam, gamma):
     L, M = relative_mobility(lam, gamma, 2.01)
     assert math.isclose(local.coef.drive, (1 - lam**2 * gamma) * L, rel_tol=1e-10)
     # ω of eq. (2.15): 2(1−λ²γ)M/((1+λ)s) per sinθ without contact
-    assert math.isclose(local.coef.k7, 2 * (1 - lam**2 * gamma) * M / ((1 + lam) * 2.01),
-                        rel_tol=1e-10)
+    assert math.isclose(
+        local.coef.k7, 2 * (1 - lam**2 * gamma) * M / ((1 + lam) * 2.01), rel_tol=1e-10
+    )
 
 
 def test_leading_order_is_the_limit_of_the_full_closure():

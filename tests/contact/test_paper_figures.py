@@ -17,9 +17,13 @@ from tests.contact.oracles import theta_slip_small
 #: Printed θ of the figure-4 events (§4.1); the acceptance is 3 degrees.
 FIG4_PRINTED = {"S": 14.6, "LC": 29.0, "CS": 30.0, "CSL": 47.6, "CL": 51.2}
 #: Printed (θ, β1, ξ) triples of figure 4 (β1 of CSL with the sign misprint corrected).
-FIG4_TRIPLES = {"S": (14.6, -2.3, 0.059), "LC": (29.0, -17.3, 0.015),
-                "CS": (30.0, -17.9, 0.012), "CSL": (47.6, -27.3, 0.012),
-                "CL": (51.2, -27.3, 0.012)}
+FIG4_TRIPLES = {
+    "S": (14.6, -2.3, 0.059),
+    "LC": (29.0, -17.3, 0.015),
+    "CS": (30.0, -17.9, 0.012),
+    "CSL": (47.6, -27.3, 0.012),
+    "CL": (51.2, -27.3, 0.012),
+}
 
 
 def run(base=FIG6, theta0=10.0, beta0=0.0, **changes):
@@ -93,7 +97,7 @@ def test_fig4_omega1_negative_band(fig4):
 
 def test_small_bump_slip_angle_is_20_degrees_and_tan_theta_s():
     """§4.1: on the small bumps alone slipping begins at about 20°, and this is the
-    closed form tanθs = 2λ²(1−λ²γ)L1 μf α2/((1+λ)³α1) of model.md."""
+    closed form tanθs = 2λ²(1−λ²γ)L1 μf α2/((1+λ)³α1) of docs/model.md."""
     from sedtrack.model.contact.coefficients import k_coefficients
     from sedtrack.model.contact.hydro import Hydro
     from tests.contact.oracles import alphas
@@ -101,8 +105,7 @@ def test_small_bump_slip_angle_is_20_degrees_and_tan_theta_s():
     p = params(FIG4, xi_L=None, phi_L=None)
     hydro = Hydro(p)
     coef = k_coefficients(hydro.mobility(p.xi_S), p.lam, p.gamma)
-    closed = math.degrees(theta_slip_small(alphas(coef.k, p.lam), p.lam, p.gamma, hydro.L1,
-                                           p.mu_f))
+    closed = math.degrees(theta_slip_small(alphas(coef.k, p.lam), p.lam, p.gamma, hydro.L1, p.mu_f))
     assert abs(closed - 20.0) <= 2.0
     result = run(FIG4, xi_L=None, phi_L=None)
     assert result.stage_sequence() == ["IC", "END"]
@@ -157,7 +160,7 @@ def test_fig8_large_bump_height():
     tall = run(xi_L=0.05)
     assert "C2L" in tall.stage_sequence() and "CS" not in tall.events.to_stage.values
     labels = tall.events.label.tolist()
-    after = labels[labels.index("C2L"):]
+    after = labels[labels.index("C2L") :]
     assert after[:3] == ["C2L", "S", "CL"]  # rigid, then sliding, then over the bump
 
 
@@ -192,16 +195,20 @@ def _small_bump_contact(theta0):
     return bool({"CS", "CSL"} & stages)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "figure 12: the paper closure loses small-bump contact above θ0 = 36.2°, not 46° "
-    "(42° fails): after LC the next bump meets the free pair before the gap reaches ξS "
-    "(least ξ = 1.11 ξS at θ0 = 40°, 1.18 at 42°; the gap would have to close 20% "
-    "faster in ln ξ at 42°). No reading that keeps figures 4, 6, 8-11 reaches 42-50°: "
-    "μf 0.10-0.20 gives 35.5-36.6°, full lubrication order 33.8° (breaks fig 4), the "
-    "printed squeeze 39.9° (breaks figs 4, 6, 8), κ = 1.75 41.3° (breaks fig 4), "
-    "κ = 1.5 45.1° (breaks figs 4, 8, 9, 10), ignoring bumps met from NC ≈ 49° (bump "
-    "inside sphere 2; breaks fig 9); 'ξ within 20% of ξS' 42.6° is no contact. "
-    "reports/paper/README.md, 'Figure 12's threshold'."))
+@pytest.mark.xfail(
+    strict=True,
+    reason=(
+        "figure 12: the paper closure loses small-bump contact above θ0 = 36.2°, not 46° "
+        "(42° fails): after LC the next bump meets the free pair before the gap reaches ξS "
+        "(least ξ = 1.11 ξS at θ0 = 40°, 1.18 at 42°; the gap would have to close 20% "
+        "faster in ln ξ at 42°). No reading that keeps figures 4, 6, 8-11 reaches 42-50°: "
+        "μf 0.10-0.20 gives 35.5-36.6°, full lubrication order 33.8° (breaks fig 4), the "
+        "printed squeeze 39.9° (breaks figs 4, 6, 8), κ = 1.75 41.3° (breaks fig 4), "
+        "κ = 1.5 45.1° (breaks figs 4, 8, 9, 10), ignoring bumps met from NC ≈ 49° (bump "
+        "inside sphere 2; breaks fig 9); 'ξ within 20% of ξS' 42.6° is no contact. "
+        "reports/paper/README.md, 'Figure 12's threshold'."
+    ),
+)
 def test_fig12_threshold_46_degrees():
     assert _small_bump_contact(42.0) and not _small_bump_contact(50.0)
 
@@ -213,8 +220,9 @@ def test_fig12_ignoring_bumps_met_from_nc_is_not_a_reading(monkeypatch):
     9's ξS = 0.002 run (LC, then a bump met from NC: CL) loses its CL."""
     module = sys.modules["sedtrack.model.contact.simulate"]
     exits = module.guards
-    monkeypatch.setattr(module, "guards", lambda *a, **k: [
-        g for g in exits(*a, **k) if g.kind != "touch"])
+    monkeypatch.setattr(
+        module, "guards", lambda *a, **k: [g for g in exits(*a, **k) if g.kind != "touch"]
+    )
     result = simulate(params(), D(46), 0.0)
     p = result.params
     cs = result.events[result.events.label == "CS"]

@@ -39,14 +39,27 @@ def test_composition():
     assert not smooth.has_small and not smooth.has_large and smooth.floor == 0.0
 
 
-@pytest.mark.parametrize("field, value, fragment", [
-    ("lam", 0.0, "lam"), ("lam", 1e3, "lam"), ("lam", float("nan"), "lam"),
-    ("mu_f", -0.1, "mu_f"), ("xi_L", 0.0, "xi_L"), ("xi_L", 0.8, "xi_L"),
-    ("xi_S", 0.036, "xi_S"), ("xi_S", -1e-3, "xi_S"), ("phi_L", 0.0, "phi_L"),
-    ("phi_L", 2.0, "phi_L"), ("gamma", 1.0, "swap"), ("gamma", "x", "gamma"),
-    ("closure", "other", "closure"), ("kappa", -1.0, "kappa"), ("order", "x", "order"),
-    ("squeeze", "x", "squeeze"),
-])
+@pytest.mark.parametrize(
+    "field, value, fragment",
+    [
+        ("lam", 0.0, "lam"),
+        ("lam", 1e3, "lam"),
+        ("lam", float("nan"), "lam"),
+        ("mu_f", -0.1, "mu_f"),
+        ("xi_L", 0.0, "xi_L"),
+        ("xi_L", 0.8, "xi_L"),
+        ("xi_S", 0.036, "xi_S"),
+        ("xi_S", -1e-3, "xi_S"),
+        ("phi_L", 0.0, "phi_L"),
+        ("phi_L", 2.0, "phi_L"),
+        ("gamma", 1.0, "swap"),
+        ("gamma", "x", "gamma"),
+        ("closure", "other", "closure"),
+        ("kappa", -1.0, "kappa"),
+        ("order", "x", "order"),
+        ("squeeze", "x", "squeeze"),
+    ],
+)
 def test_bad_values_name_field_and_range(field, value, fragment):
     with pytest.raises(ValueError, match=fragment) as err:
         ContactParams(**{**BASE, field: value})
@@ -75,7 +88,8 @@ def test_range_errors_carry_their_bounds():
     assert str(phi.value) == "phi_L = 2.0 is outside the allowed range (0, 1.5708]"
     assert (phi.value.field, phi.value.low, phi.value.high) == ("phi_L", 0.0, math.pi / 2)
     assert phi.value.restate("--phi-L", 114.6, 180 / math.pi, "deg") == (
-        "--phi-L = 114.6 is outside the allowed range (0, 90] deg")
+        "--phi-L = 114.6 is outside the allowed range (0, 90] deg"
+    )
     p = ContactParams(**BASE)
     with pytest.raises(RangeError, match=r"theta0 = -0.1 is outside the allowed range \[0, pi/2\)"):
         simulate(p, -0.1, 0.0)

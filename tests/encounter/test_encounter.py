@@ -79,8 +79,7 @@ def test_xi_and_rate_continuous_at_the_hand_over_past_90_degrees(offset, beta0):
     enc = encounter(params, offset, beta0)
     a, b, before, after = _hand_over(params, enc)
     assert a.stage == "NC" and a.theta > math.pi / 2
-    assert a.xi == pytest.approx(params.xi_L, rel=1e-12) and b.xi == pytest.approx(a.xi,
-                                                                                 rel=1e-14)
+    assert a.xi == pytest.approx(params.xi_L, rel=1e-12) and b.xi == pytest.approx(a.xi, rel=1e-14)
     assert after > 0.0  # past π/2 the gap opens
     assert after == pytest.approx(before, rel=1e-7)
 
@@ -102,7 +101,7 @@ def test_xi_rate_continuous_at_90_degrees_on_a_pivot(rough):
     path, events = rough.path, rough.events
     i = int(np.flatnonzero(path.theta.to_numpy() >= math.pi / 2)[0])
     assert path.stage.iloc[i - 1] == path.stage.iloc[i] == "L"
-    t, xi = path["T"].to_numpy()[i - 2:i + 2], path.xi.to_numpy()[i - 2:i + 2]
+    t, xi = path["T"].to_numpy()[i - 2 : i + 2], path.xi.to_numpy()[i - 2 : i + 2]
     slopes = np.diff(xi) / np.diff(t)  # one-sided differences just before and after π/2
     assert np.all(slopes > 1e-2)
     # the output points are ~0.04 apart in T and ξ'' ≈ −0.02 here: the difference
@@ -186,8 +185,12 @@ def test_lab_frame_consistent_with_eq_2_8(rough):
     """x1 − x2 = r̂(sinθ, cosθ) by construction; integrating (2.8) for sphere 1
     independently over the approach must give the same motion."""
     path = rough.path[rough.path.stage == "approach"]
-    v1 = np.array([lab_velocity(*pair_velocities(1.0, 0.02, 2.0 + x, t)[:2], t)
-                   for x, t in zip(path.xi, path.theta, strict=True)])
+    v1 = np.array(
+        [
+            lab_velocity(*pair_velocities(1.0, 0.02, 2.0 + x, t)[:2], t)
+            for x, t in zip(path.xi, path.theta, strict=True)
+        ]
+    )
     x1 = path.x1.iloc[0] + cumulative_trapezoid(v1[:, 0], path["T"], initial=0.0)
     z1 = path.z1.iloc[0] + cumulative_trapezoid(v1[:, 1], path["T"], initial=0.0)
     # trapezoid on 8 dense points per step: error ~1e-5 over a fall of ~20 radii
@@ -200,10 +203,15 @@ def test_lab_frame_consistent_with_eq_2_8(rough):
     assert u[0] == pytest.approx(1.0, abs=0.01) and u[2] == pytest.approx(0.02, abs=0.01)
 
 
-@pytest.mark.parametrize("kw, name", [(dict(offset=math.nan), "offset"),
-                                      (dict(offset=30.0), "offset"),
-                                      (dict(offset=0.3, beta0=0.1), "beta0"),
-                                      (dict(offset=0.3, start=2.5), "start")])
+@pytest.mark.parametrize(
+    "kw, name",
+    [
+        (dict(offset=math.nan), "offset"),
+        (dict(offset=30.0), "offset"),
+        (dict(offset=0.3, beta0=0.1), "beta0"),
+        (dict(offset=0.3, start=2.5), "start"),
+    ],
+)
 def test_bad_input_names_the_argument(kw, name):
     with pytest.raises(ValueError, match=name):
         encounter(ContactParams(**FIG15, closure="paper"), **kw)
@@ -222,4 +230,5 @@ def test_contact_velocities_give_back_the_rotation_they_were_given(s):
     np.testing.assert_allclose(got, u, rtol=1e-12, atol=1e-14)
     # any ω̂1 comes back, not only one that a lever of pair_velocities made
     assert contact_velocities(1.0, 0.02, s, theta, f_t, u[4] + 1e-3)[4] == pytest.approx(
-        u[4] + 1e-3, rel=1e-12)
+        u[4] + 1e-3, rel=1e-12
+    )

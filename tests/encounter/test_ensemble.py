@@ -94,12 +94,18 @@ def test_executors_give_identical_results(params, small, pool):
 
 def test_dask_local_cluster_is_bit_identical(params, small):
     distributed = pytest.importorskip("distributed")
-    cluster = distributed.LocalCluster(host="127.0.0.1", protocol="tcp", n_workers=2,
-                                       threads_per_worker=1, processes=False,
-                                       dashboard_address=None)
+    cluster = distributed.LocalCluster(
+        host="127.0.0.1",
+        protocol="tcp",
+        n_workers=2,
+        threads_per_worker=1,
+        processes=False,
+        dashboard_address=None,
+    )
     with cluster, distributed.Client(cluster) as client:
-        other = average_separation(params, THETA, n_theta0=3, n_beta0=3,
-                                   executor=client.get_executor(), **FAST)
+        other = average_separation(
+            params, THETA, n_theta0=3, n_beta0=3, executor=client.get_executor(), **FAST
+        )
     np.testing.assert_array_equal(other.xi, small.xi)
     np.testing.assert_array_equal(other.mean, small.mean)
 
@@ -109,16 +115,21 @@ def test_figure15_paper_closure(params):
 
     8×8 nodes here (the 64×64 value is in reports/accuracy/ensembles.md); the margins
     below are far larger than the 8×8 quadrature error measured there."""
-    ens = average_separation(params, np.radians([48.0, 86.0, 90.0]), n_theta0=8, n_beta0=8,
-                             **FAST)
+    ens = average_separation(params, np.radians([48.0, 86.0, 90.0]), n_theta0=8, n_beta0=8, **FAST)
     m48, m86, m90 = ens.mean
     assert abs(m90 - FIG15["xi_L"]) <= 0.2 * FIG15["xi_L"]
     assert m86 > m48
 
 
-@pytest.mark.parametrize("kw, name", [(dict(theta=0.0), "theta"), (dict(theta=2.0), "theta"),
-                                      (dict(n_theta0=0), "n_theta0"),
-                                      (dict(n_beta0=2.5), "n_beta0")])
+@pytest.mark.parametrize(
+    "kw, name",
+    [
+        (dict(theta=0.0), "theta"),
+        (dict(theta=2.0), "theta"),
+        (dict(n_theta0=0), "n_theta0"),
+        (dict(n_beta0=2.5), "n_beta0"),
+    ],
+)
 def test_bad_input_names_the_argument(params, kw, name):
     args = {"theta": 1.0, **kw}
     with pytest.raises(ValueError, match=name):

@@ -23,8 +23,9 @@ from sedtrack.model.encounter.ensemble import (
 )
 from sedtrack.model.encounter.fast_ensemble import Tables, fast_rows
 
-FIG15 = ContactParams(xi_L=0.036, xi_S=0.0057, phi_L=math.radians(29), gamma=0.02, lam=1.0,
-                      mu_f=0.25, closure="paper")
+FIG15 = ContactParams(
+    xi_L=0.036, xi_S=0.0057, phi_L=math.radians(29), gamma=0.02, lam=1.0, mu_f=0.25, closure="paper"
+)
 THETA = np.radians([22.0, 48.0, 70.0, 86.0, 90.0])
 
 
@@ -81,15 +82,20 @@ def test_agrees_with_a_tightened_reference(theta0, beta0):
 def test_stage_solve_is_homogeneous_in_sin_and_cos():
     """The premise of the tables: rates = sinθ U(x) + cosθ V(x) (stages.py), to rounding."""
     dyn = Dynamics(FIG15, Hydro(FIG15))
-    for seg in (Segment("L", "rolling", 0, (0,)), Segment("L", "slipping", -1, (0,)),
-                Segment("CSL", "sliding", 1, (0,)), Segment("NC")):
+    for seg in (
+        Segment("L", "rolling", 0, (0,)),
+        Segment("L", "slipping", -1, (0,)),
+        Segment("CSL", "sliding", 1, (0,)),
+        Segment("NC"),
+    ):
         y = lambda th: np.array([th, -0.2, math.log(0.02), 0.0, 0.0])  # noqa: E731
         u, v = dyn.rates(seg, y(math.pi / 2)), dyn.rates(seg, y(0.0))
         for th in (0.1, 0.7, 1.4):
             r = dyn.rates(seg, y(th))
             # cos(pi/2) = 6e-17 contaminates U by that much: 1e-13 relative is rounding
             assert np.max(np.abs(r - math.sin(th) * u - math.cos(th) * v)) <= (
-                1e-13 * np.max(np.abs(r)))
+                1e-13 * np.max(np.abs(r))
+            )
 
 
 def test_executor_is_bit_identical():
@@ -102,7 +108,14 @@ def test_executor_is_bit_identical():
 def test_bad_method_and_params_raise():
     with pytest.raises(ValueError, match="method"):
         average_separation(FIG15, THETA, 2, 2, method="quick")
-    no_small = ContactParams(xi_L=0.036, xi_S=None, phi_L=math.radians(29), gamma=0.02, lam=1.0,
-                             mu_f=0.25, closure="paper")
+    no_small = ContactParams(
+        xi_L=0.036,
+        xi_S=None,
+        phi_L=math.radians(29),
+        gamma=0.02,
+        lam=1.0,
+        mu_f=0.25,
+        closure="paper",
+    )
     with pytest.raises(ValueError, match="params"):
         Tables(no_small)

@@ -8,8 +8,14 @@ import pytest
 from sedtrack.files.units import PairScales
 
 # 3 mm and 2.5 mm spheres, Delrin-like and nylon-like, in a glycerol-water mixture.
-PAIR = dict(radius1_m=3e-3, radius2_m=2.5e-3, density1_kg_m3=1400.0, density2_kg_m3=1150.0,
-            fluid_density_kg_m3=1100.0, viscosity_pa_s=0.5)
+PAIR = dict(
+    radius1_m=3e-3,
+    radius2_m=2.5e-3,
+    density1_kg_m3=1400.0,
+    density2_kg_m3=1150.0,
+    fluid_density_kg_m3=1100.0,
+    viscosity_pa_s=0.5,
+)
 
 
 def test_stokes_velocity_balances_weight_and_drag():
@@ -31,11 +37,16 @@ def test_ratios_and_round_trips():
     assert p.to_metres(p.to_T(2.0)) == pytest.approx(p.u10_m_s * 2.0, rel=1e-14)
 
 
-@pytest.mark.parametrize("field, value, unit", [("radius1_m", 0.0, "m"),
-                                                ("viscosity_pa_s", -1.0, "Pa s"),
-                                                ("density2_kg_m3", math.nan, "kg/m³"),
-                                                ("radius2_m", "2.5e-3", "m"),  # not a number
-                                                ("gravity_m_s2", True, "m/s²")])
+@pytest.mark.parametrize(
+    "field, value, unit",
+    [
+        ("radius1_m", 0.0, "m"),
+        ("viscosity_pa_s", -1.0, "Pa s"),
+        ("density2_kg_m3", math.nan, "kg/m³"),
+        ("radius2_m", "2.5e-3", "m"),  # not a number
+        ("gravity_m_s2", True, "m/s²"),
+    ],
+)
 def test_bad_values_name_the_field_value_and_range(field, value, unit):
     with pytest.raises(ValueError) as err:
         PairScales(**{**PAIR, field: value})

@@ -31,8 +31,15 @@ from tests.estimators.conftest import (
 
 def _experiment(kind, spheres, t0):
     side = ExperimentCamera("side", "side.mkv", (640, 480), FPS, (2e4, 2e4), (0.0, 0.0, 0.0))
-    return Experiment(SCHEMA_VERSION, kind, ExperimentFluid(RHO_FLUID, MU_PA_S),
-                      spheres, (side,), inversion_s=t0, plane_z_m=0.0 if kind == "plane" else None)
+    return Experiment(
+        SCHEMA_VERSION,
+        kind,
+        ExperimentFluid(RHO_FLUID, MU_PA_S),
+        spheres,
+        (side,),
+        inversion_s=t0,
+        plane_z_m=0.0 if kind == "plane" else None,
+    )
 
 
 @pytest.fixture
@@ -40,8 +47,9 @@ def plane_folder(tmp_path):
     eps = 10e-6 / RADIUS_M
     t, z = plane_track(eps, falls.plane_brenner(), noise_m=0.05 * PX_M, seed=11)
     folder = tmp_path / "plane-01"
-    write_experiment(folder, _experiment(
-        "plane", (ExperimentSphere(1, RADIUS_M, RHO_HEAVY),), 10.0))
+    write_experiment(
+        folder, _experiment("plane", (ExperimentSphere(1, RADIUS_M, RHO_HEAVY),), 10.0)
+    )
     (folder / "sedtrack").mkdir()
     falls.plane_table(t, z - RADIUS_M).to_csv(folder / "sedtrack" / "pair.csv", index=False)
     return folder, eps
@@ -65,9 +73,23 @@ def test_roughness_on_experiment_folder(plane_folder, capsys):
 def test_roughness_with_pair_file_and_out(plane_folder, tmp_path, capsys):
     folder, eps = plane_folder
     out = tmp_path / "out"
-    code = main(["roughness", "--pair", str(folder / "sedtrack" / "pair.csv"), "--radius-m",
-                 str(RADIUS_M), "--t0", "10.0", "--t0-sigma", "0.0334", "--methods", "paper",
-                 "-o", str(out)])
+    code = main(
+        [
+            "roughness",
+            "--pair",
+            str(folder / "sedtrack" / "pair.csv"),
+            "--radius-m",
+            str(RADIUS_M),
+            "--t0",
+            "10.0",
+            "--t0-sigma",
+            "0.0334",
+            "--methods",
+            "paper",
+            "-o",
+            str(out),
+        ]
+    )
     assert code == 0
     result = json.loads((out / "roughness.json").read_text())
     assert [r["method"] for r in result["estimates"]] == ["eq. (3.1) crossing times"]
@@ -75,17 +97,23 @@ def test_roughness_with_pair_file_and_out(plane_folder, tmp_path, capsys):
 
 def test_roughness_missing_t0_is_a_clear_error(plane_folder, capsys):
     folder, _ = plane_folder
-    code = main(["roughness", "--pair", str(folder / "sedtrack" / "pair.csv"), "--radius-m",
-                 str(RADIUS_M)])
+    code = main(
+        ["roughness", "--pair", str(folder / "sedtrack" / "pair.csv"), "--radius-m", str(RADIUS_M)]
+    )
     assert code == 2
     assert "--t0" in capsys.readouterr().err
 
 
 def test_roughness_refuses_wrong_kind(tmp_path, capsys):
     folder = tmp_path / "pair-01"
-    write_experiment(folder, _experiment(
-        "inverted-pair", (ExperimentSphere(1, RADIUS_M, RHO_HEAVY),
-                          ExperimentSphere(2, RADIUS_M, RHO_LIGHT)), 5.0))
+    write_experiment(
+        folder,
+        _experiment(
+            "inverted-pair",
+            (ExperimentSphere(1, RADIUS_M, RHO_HEAVY), ExperimentSphere(2, RADIUS_M, RHO_LIGHT)),
+            5.0,
+        ),
+    )
     assert main(["roughness", str(folder)]) == 2
     assert "kind 'plane'" in capsys.readouterr().err
 
@@ -96,12 +124,18 @@ def test_separation_on_experiment_folder(tmp_path, capsys):
     rate = falls.pair_rate(1.0, GAMMA, U0_M_S, RADIUS_M)
     t, xi = pair_track(xi0, law, rate, noise=0.05 * PX_M / RADIUS_M, seed=12)
     folder = tmp_path / "inverted-01"
-    write_experiment(folder, _experiment(
-        "inverted-pair", (ExperimentSphere(1, RADIUS_M, RHO_HEAVY),
-                          ExperimentSphere(2, RADIUS_M, RHO_LIGHT)), 5.0))
+    write_experiment(
+        folder,
+        _experiment(
+            "inverted-pair",
+            (ExperimentSphere(1, RADIUS_M, RHO_HEAVY), ExperimentSphere(2, RADIUS_M, RHO_LIGHT)),
+            5.0,
+        ),
+    )
     (folder / "sedtrack").mkdir()
     falls.inverted_pair_table(t, xi, RADIUS_M, RADIUS_M).to_csv(
-        folder / "sedtrack" / "pair.csv", index=False)
+        folder / "sedtrack" / "pair.csv", index=False
+    )
     assert main(["separation", str(folder)]) == 0
     result = json.loads((folder / "sedtrack" / "separation.json").read_text())
     exact = next(r for r in result["estimates"] if "exact" in r["method"])
@@ -115,7 +149,22 @@ def test_separation_bad_levels(tmp_path, capsys):
     t, xi = pair_track(0.0057, law, 0.17, xi_end=0.3)
     path = tmp_path / "pair.csv"
     falls.inverted_pair_table(t, xi, RADIUS_M, RADIUS_M).to_csv(path, index=False)
-    code = main(["separation", "--pair", str(path), "--t0", "5", "--t0-sigma", "0.03",
-                 "--xi1", "0.2", "--xi2", "0.1", "--methods", "paper"])
+    code = main(
+        [
+            "separation",
+            "--pair",
+            str(path),
+            "--t0",
+            "5",
+            "--t0-sigma",
+            "0.03",
+            "--xi1",
+            "0.2",
+            "--xi2",
+            "0.1",
+            "--methods",
+            "paper",
+        ]
+    )
     assert code == 2
     assert "xi1" in capsys.readouterr().err

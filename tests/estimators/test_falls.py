@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from sedtrack.model import approaching_spheres, sphere_plane
 from sedtrack.estimators import falls
+from sedtrack.model import approaching_spheres, sphere_plane
 
 
 def test_lubrication_law_matches_closed_form():

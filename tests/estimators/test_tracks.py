@@ -111,7 +111,7 @@ def test_one_isolated_outlier_frame_does_not_refuse_a_fall():
     est = tracks.roughness_from_track(t, glitch, RADIUS_M, 10.0, 0.0)
     assert math.isfinite(est.value)
     back = z.copy()
-    back[after[5]:after[5] + 2] += 2.0 * PX_M
+    back[after[5] : after[5] + 2] += 2.0 * PX_M
     with pytest.raises(ValueError, match="non-monotone"):
         tracks.roughness_from_track(t, back, RADIUS_M, 10.0, 0.0)
 

@@ -43,8 +43,9 @@ def test_roughness_drops_flagged_rows():
 def test_separation_drops_flagged_rows():
     xi0 = 0.0057
     rate = falls.pair_rate(1.0, GAMMA, U0_M_S, RADIUS_M)
-    t, xi = pair_track(xi0, falls.pair_exact(1.0, GAMMA), rate, noise=0.05 * PX_M / RADIUS_M,
-                       seed=4)
+    t, xi = pair_track(
+        xi0, falls.pair_exact(1.0, GAMMA), rate, noise=0.05 * PX_M / RADIUS_M, seed=4
+    )
     table = falls.inverted_pair_table(t, xi, RADIUS_M, RADIUS_M)
     after = int(np.searchsorted(t, 5.0))
     dirty, clean = _spoil(table, after + 5, after + 15, "xi", 0.9)
@@ -73,8 +74,13 @@ def test_exact_without_lam_fails_with_a_reason():
 
 def test_unknown_method_is_refused():
     with pytest.raises(ValueError, match="choose from paper, lubrication, exact"):
-        workflow.roughness(falls.plane_table(np.arange(30.0), np.zeros(30)), RADIUS_M, 1.0,
-                           0.0, methods=("exact fit",))
+        workflow.roughness(
+            falls.plane_table(np.arange(30.0), np.zeros(30)),
+            RADIUS_M,
+            1.0,
+            0.0,
+            methods=("exact fit",),
+        )
 
 
 def test_no_usable_row_names_the_flags():

@@ -12,8 +12,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from sedtrack.fits.settings import FixedContact
 from sedtrack.fits.rotations import model_rotations
+from sedtrack.fits.settings import FixedContact
 
 
 @dataclass(frozen=True)
@@ -31,10 +31,14 @@ class RotationScene:
 
     def data(self, seed: int, closure: str | None = None):
         """(θ, φ1, φ2) with noise; ``closure`` generates with another closure than the fit's."""
-        fixed = self.fixed if closure is None else FixedContact(
-            self.fixed.xi_S, self.fixed.phi_L, self.fixed.gamma, self.fixed.lam, closure)
-        m1, m2 = model_rotations(fixed, self.beta0, self.mu_f, self.xi_L, self.theta0,
-                                 self.theta)
+        fixed = (
+            self.fixed
+            if closure is None
+            else FixedContact(
+                self.fixed.xi_S, self.fixed.phi_L, self.fixed.gamma, self.fixed.lam, closure
+            )
+        )
+        m1, m2 = model_rotations(fixed, self.beta0, self.mu_f, self.xi_L, self.theta0, self.theta)
         rng = np.random.default_rng(seed)
         e1, e2 = (ar1_noise(rng.normal(0, self.noise, m.size), self.rho) for m in (m1, m2))
         return self.theta, m1 + self.offsets[0] + e1, m2 + self.offsets[1] + e2
@@ -58,10 +62,13 @@ def ar1_noise(z: np.ndarray, rho: float) -> np.ndarray:
 #: about that many frames of contact), noise 0.5° (tracking's rotation target).
 FIGURE4 = RotationScene(
     name="figure-4 parameters, 0.5° noise",
-    fixed=FixedContact(xi_S=0.012, phi_L=math.radians(45), gamma=0.02, lam=1.0,
-                       closure="paper"),
-    beta0=math.radians(-17.0), mu_f=0.15, xi_L=0.06, theta0=math.radians(10.0),
-    theta=np.radians(np.linspace(12.0, 85.0, 60)), offsets=(0.2, -0.1),
+    fixed=FixedContact(xi_S=0.012, phi_L=math.radians(45), gamma=0.02, lam=1.0, closure="paper"),
+    beta0=math.radians(-17.0),
+    mu_f=0.15,
+    xi_L=0.06,
+    theta0=math.radians(10.0),
+    theta=np.radians(np.linspace(12.0, 85.0, 60)),
+    offsets=(0.2, -0.1),
     noise=math.radians(0.5),
 )
 
@@ -73,15 +80,17 @@ FIGURE4 = RotationScene(
 #: L/CS threshold that the figure-4 scene sits 0.75° from (reports/fitting/).
 FIGURE14 = RotationScene(
     name="figure-14 conditions, 0.12° noise",
-    fixed=FixedContact(xi_S=0.0057, phi_L=math.radians(20), gamma=0.02, lam=1.0,
-                       closure="paper"),
-    beta0=math.radians(-6.0), mu_f=0.15, xi_L=0.036, theta0=math.radians(20.0),
-    theta=np.radians(np.linspace(22.0, 85.0, 60)), offsets=(0.2, -0.1),
+    fixed=FixedContact(xi_S=0.0057, phi_L=math.radians(20), gamma=0.02, lam=1.0, closure="paper"),
+    beta0=math.radians(-6.0),
+    mu_f=0.15,
+    xi_L=0.036,
+    theta0=math.radians(20.0),
+    theta=np.radians(np.linspace(22.0, 85.0, 60)),
+    offsets=(0.2, -0.1),
     noise=math.radians(0.12),
 )
 
 #: FIGURE14 with the tracker's errors correlated from frame to frame: AR(1), ρ = 0.7
 #: (τ_int = 5.7), the same marginal 0.12° (issue 8's note; pair_contact's tracked angles
 #: give ρ = 0.53 and 0.84).
-FIGURE14_AR1 = replace(FIGURE14, name="figure-14 conditions, AR(1) noise 0.12°, rho 0.7",
-                       rho=0.7)
+FIGURE14_AR1 = replace(FIGURE14, name="figure-14 conditions, AR(1) noise 0.12°, rho 0.7", rho=0.7)

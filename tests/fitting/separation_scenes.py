@@ -30,9 +30,14 @@ class SeparationScene:
         """Binned (θ, runs, mean ± SD) as :func:`sedtrack.fits.theta_bins.xi_by_theta` gives."""
         mean = (model or self.model).means(self.truth, np.radians(self.theta_mid))
         rng = np.random.default_rng(seed)
-        return pd.DataFrame({"theta_mid": self.theta_mid, "runs": self.runs,
-                             "mean_xi": mean + rng.normal(0.0, self.se, mean.size),
-                             "sd_xi": self.se * math.sqrt(self.runs)})
+        return pd.DataFrame(
+            {
+                "theta_mid": self.theta_mid,
+                "runs": self.runs,
+                "mean_xi": mean + rng.normal(0.0, self.se, mean.size),
+                "sd_xi": self.se * math.sqrt(self.runs),
+            }
+        )
 
 
 #: Figure 15's parameters (ξL = 0.036, ξS = 0.0057, ΦL = 29°, γ = 0.02, λ = 1, μf = 0.25,
@@ -43,7 +48,9 @@ FIGURE15 = SeparationScene(
     name="figure-15 parameters, SE 2e-4, 8x8 ensemble",
     model=SeparationModel(gamma=0.02, lam=1.0, closure="paper", n_theta0=8, n_beta0=8),
     truth={"xi_L": 0.036, "xi_S": 0.0057, "mu_f": 0.25, "phi_L": math.radians(29.0)},
-    theta_mid=np.arange(22.5, 90.0, 5.0), runs=40, se=2e-4,
+    theta_mid=np.arange(22.5, 90.0, 5.0),
+    runs=40,
+    se=2e-4,
 )
 
 #: Where the fits start: ξL 17% low, μf 0.1 low.

@@ -49,9 +49,13 @@ def test_linear_model_intervals_match_closed_form():
         assert (e.lower, e.upper) == pytest.approx((b - q * s, b + q * s), rel=1e-6)
     table = res.table()
     assert list(table["name"]) == ["a", "b"] and list(table.columns[:3]) == [
-        "name", "value", "stderr"]
+        "name",
+        "value",
+        "stderr",
+    ]
     assert res.correlations.loc["a", "b"] == pytest.approx(
-        cov[0, 1] / np.sqrt(cov[0, 0] * cov[1, 1]), rel=1e-6)
+        cov[0, 1] / np.sqrt(cov[0, 0] * cov[1, 1]), rel=1e-6
+    )
 
 
 def test_profile_of_a_linear_model_equals_its_covariance_interval():
@@ -87,8 +91,14 @@ def test_a_local_fit_stays_in_the_wrong_minimum_and_multistart_escapes_it():
 def test_equally_good_minima_are_reported():
     # sin(2x): φ and φ + π fit exactly alike, the data cannot tell them apart
     t, y = wave_data(seed=2, harmonic=0.0, multiple=2)
-    best = multistart(wave_residual, wave_params(), "phi", np.linspace(0, 2 * np.pi, 8,
-                      endpoint=False), (t, y, 0.0, 2), period=2 * np.pi)
+    best = multistart(
+        wave_residual,
+        wave_params(),
+        "phi",
+        np.linspace(0, 2 * np.pi, 8, endpoint=False),
+        (t, y, 0.0, 2),
+        period=2 * np.pi,
+    )
     assert any("second minimum" in w for w in best.warnings)
 
 
@@ -97,7 +107,6 @@ def test_a_fit_that_does_not_converge_says_so():
     res = fit(wave_residual, wave_params(), (t, y), FitSettings(max_nfev=5))
     assert not res.converged
     assert any("did not converge" in w for w in res.warnings)
-
 
 
 @pytest.mark.parametrize("lo, hi, side", [(-0.4, np.inf, "lower"), (-np.inf, -0.6, "upper")])
@@ -123,6 +132,7 @@ def test_a_bound_the_optimum_stays_clear_of_is_not_flagged():
     assert res.converged and res.at_bound == ()
     (a, b), *_ = ols(t, y, ONE_SIGMA)
     assert res["b"].value == pytest.approx(b, abs=1e-6)  # lmfit's own tolerance ~1e-8
+
 
 def test_unidentifiable_parameters_have_no_covariance_intervals():
     t = np.linspace(0, 1, 20)
@@ -211,8 +221,15 @@ def test_multistart_sets_other_parameters_with_each_start():
         seen.append((p["phi"].value, p["tau"].value, p["a"].value))
         return wave_residual(p, t, y)
 
-    res = multistart(recording, wave_params(), "phi", [-np.pi / 2, 1.2], (t, y),
-                     period=2 * np.pi, others=[{"tau": 3.0, "a": 1.5}, {"tau": 5.0}])
+    res = multistart(
+        recording,
+        wave_params(),
+        "phi",
+        [-np.pi / 2, 1.2],
+        (t, y),
+        period=2 * np.pi,
+        others=[{"tau": 3.0, "a": 1.5}, {"tau": 5.0}],
+    )
     second = next(v for v in seen if v[0] == 1.2)
     # lmfit's first evaluation of each fit is at its start: phi, and the others' values
     assert seen[0] == pytest.approx((-np.pi / 2, 3.0, 1.5))

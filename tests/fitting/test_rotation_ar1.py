@@ -12,14 +12,14 @@ from pathlib import Path
 
 import pytest
 
-from sedtrack.fits import contact_fits
-from sedtrack.fits.records import fit_record
 from sedtrack.cli import main
 from sedtrack.files.experiment import known_values
 from sedtrack.files.schema import load_pair
-from sedtrack.fits.settings import read_fit_settings
+from sedtrack.fits import contact_fits
 from sedtrack.fits.engine import wrap
+from sedtrack.fits.records import fit_record
 from sedtrack.fits.rotations import fit_rotations
+from sedtrack.fits.settings import read_fit_settings
 from tests.fitting.rotation_scenes import FIGURE14, FIGURE14_AR1
 
 SAMPLES = Path(__file__).resolve().parents[2] / "data_samples"
@@ -29,8 +29,7 @@ SAMPLES = Path(__file__).resolve().parents[2] / "data_samples"
 def test_ar1_fit_reports_rho_and_tau_int_of_each_sphere():
     sc = FIGURE14_AR1
     theta, phi1, phi2 = sc.data(seed=0)
-    res = fit_rotations(theta, phi1, phi2, sc.noise, sc.fixed, theta0=sc.theta0,
-                        beta0_starts=2)
+    res = fit_rotations(theta, phi1, phi2, sc.noise, sc.fixed, theta0=sc.theta0, beta0_starts=2)
     assert res.converged, res.warnings
     s = res.serial
     assert s.segments == ("phi1", "phi2") and s.n == (60, 60)
@@ -49,8 +48,9 @@ def test_ar1_fit_reports_rho_and_tau_int_of_each_sphere():
 def test_the_error_model_is_checked():
     theta, phi1, phi2 = FIGURE14.data(seed=0)
     with pytest.raises(ValueError, match="errors = 'ar2': must be one of ar1, white"):
-        fit_rotations(theta, phi1, phi2, FIGURE14.noise, FIGURE14.fixed,
-                      theta0=FIGURE14.theta0, errors="ar2")
+        fit_rotations(
+            theta, phi1, phi2, FIGURE14.noise, FIGURE14.fixed, theta0=FIGURE14.theta0, errors="ar2"
+        )
 
 
 @pytest.fixture(scope="module")
@@ -61,8 +61,7 @@ def pair_contact_fit(tmp_path_factory):
     pair = load_pair(out / "pair_contact" / "pair.csv")
     fit = read_fit_settings(SAMPLES / "fit.toml")
     known = known_values(SAMPLES / "pair_contact")
-    res, _, _ = contact_fits.rotation_fit(pair, fit.contact, fit.rotations, known.lam,
-                                          known.gamma)
+    res, _, _ = contact_fits.rotation_fit(pair, fit.contact, fit.rotations, known.lam, known.gamma)
     return res
 
 
@@ -82,8 +81,7 @@ def half_widths_off(res, name):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["beta0", "mu_f", "xi_L"])
-def test_pair_contact_estimates_lie_within_three_half_widths_of_the_truth(pair_contact_fit,
-                                                                           name):
+def test_pair_contact_estimates_lie_within_three_half_widths_of_the_truth(pair_contact_fit, name):
     # One realisation: a 68 % interval missing the truth is a 1-in-3 event, so the test
     # bounds the miss instead (3 half-widths: a 0.3 % event for a right interval).  With
     # AR(1) errors (ρ = 0.53 for φ1, 0.85 for φ2) the estimates are 0.80 (β0), 2.2 (μf)

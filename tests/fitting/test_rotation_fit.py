@@ -9,8 +9,8 @@ import lmfit
 import numpy as np
 import pytest
 
-from sedtrack.fits.settings import FixedContact
 from sedtrack.fits.rotations import RotationResidual, fit_rotations, scan_grid, scan_starts
+from sedtrack.fits.settings import FixedContact
 from tests.fitting.rotation_scenes import FIGURE4, FIGURE14
 
 
@@ -19,8 +19,17 @@ def test_noise_free_rotations_are_recovered_exactly():
     sc = replace(FIGURE4, noise=1e-12)
     theta, phi1, phi2 = sc.data(seed=0)
     # errors "white": without noise the residuals are the optimiser's, no error process
-    res = fit_rotations(theta, phi1, phi2, FIGURE4.noise, sc.fixed, theta0=sc.theta0,
-                        beta0_starts=2, profiled=(), errors="white")
+    res = fit_rotations(
+        theta,
+        phi1,
+        phi2,
+        FIGURE4.noise,
+        sc.fixed,
+        theta0=sc.theta0,
+        beta0_starts=2,
+        profiled=(),
+        errors="white",
+    )
     assert res.converged, res.warnings
     assert res.serial is None
     # the same model made the data: only the optimiser's tolerances remain (1e-4 of the
@@ -31,9 +40,10 @@ def test_noise_free_rotations_are_recovered_exactly():
     assert -sc.fixed.phi_L <= res["beta0"].value < 0  # reported in one period
     assert res.fixed == ["theta0"]
     assert res["beta0"].method == "covariance"
-    assert res.notes == ("fixed: xi_S = 0.012, phi_L = 45°, gamma = 0.02, lam = 1, "
-                         "closure 'paper'",
-                         "local fits from 2 scan starts (2 asked for; 12 β0 values scanned)")
+    assert res.notes == (
+        "fixed: xi_S = 0.012, phi_L = 45°, gamma = 0.02, lam = 1, closure 'paper'",
+        "local fits from 2 scan starts (2 asked for; 12 β0 values scanned)",
+    )
     assert not res.warnings
 
 
@@ -43,8 +53,7 @@ def test_figure14_scene_meets_the_acceptance_with_a_profile_interval_of_beta0():
     # at the tracker's measured noise; 40 seeds: reports/fitting/rotations.md
     sc = FIGURE14
     theta, phi1, phi2 = sc.data(seed=0)
-    res = fit_rotations(theta, phi1, phi2, sc.noise, sc.fixed, theta0=sc.theta0,
-                        beta0_starts=2)
+    res = fit_rotations(theta, phi1, phi2, sc.noise, sc.fixed, theta0=sc.theta0, beta0_starts=2)
     assert res.converged, res.warnings
     assert abs(math.degrees(res["beta0"].value - sc.beta0)) < 1.0
     assert abs(res["mu_f"].value - sc.mu_f) < 0.02
@@ -69,8 +78,14 @@ def test_scan_keeps_distinct_starts():
             return np.concatenate([r * theta, r * theta]) / sigma
 
     p = lmfit.Parameters()
-    for name, v in (("beta0", -0.1), ("mu_f", 0.1), ("xi_L", 0.03), ("theta0", 0.2),
-                    ("c1", 0.0), ("c2", 0.0)):
+    for name, v in (
+        ("beta0", -0.1),
+        ("mu_f", 0.1),
+        ("xi_L", 0.03),
+        ("theta0", 0.2),
+        ("c1", 0.0),
+        ("c2", 0.0),
+    ):
         p.add(name, v)
     p["xi_L"].set(min=0.0105, max=0.5)
     theta = np.linspace(0.3, 1.4, 10)
@@ -116,8 +131,14 @@ def toy_rotations(fixed, beta0, mu_f, xi_L, theta0, theta):
 
 def toy_params() -> lmfit.Parameters:
     p = lmfit.Parameters()
-    for name, v in (("beta0", -0.1), ("mu_f", 0.1), ("xi_L", 0.03), ("theta0", 0.2),
-                    ("c1", 0.0), ("c2", 0.0)):
+    for name, v in (
+        ("beta0", -0.1),
+        ("mu_f", 0.1),
+        ("xi_L", 0.03),
+        ("theta0", 0.2),
+        ("c1", 0.0),
+        ("c2", 0.0),
+    ):
         p.add(name, v)
     p["xi_L"].set(min=0.0105, max=0.5)
     return p
@@ -174,8 +195,9 @@ def test_only_the_local_fits_failures_are_warnings(monkeypatch):
     theta = np.linspace(0.3, 1.4, 12)
     noise = np.random.default_rng(1).normal(0, 1e-3, (2, theta.size))
     phi1, phi2 = 0.4 + noise[0], -0.2 + noise[1]  # offsets c1 = 0.4, c2 = −0.2
-    res = fit_rotations(theta, phi1, phi2, 1e-3, TOY_FIXED, theta0=0.2, xi_L=0.03,
-                        beta0_starts=10, profiled=())
+    res = fit_rotations(
+        theta, phi1, phi2, 1e-3, TOY_FIXED, theta0=0.2, xi_L=0.03, beta0_starts=10, profiled=()
+    )
     assert not any("contact model failed" in w for w in res.warnings), res.warnings
     assert any("failed at" in n and "start-scan points" in n for n in res.notes), res.notes
     runs = int(np.sum(scan_grid(TOY_FIXED.phi_L, 10) >= FAIL_BELOW))

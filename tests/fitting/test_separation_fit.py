@@ -9,9 +9,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sedtrack.model.encounter import sample_separations
 from sedtrack.fits.engine import FitSettings
 from sedtrack.fits.separations import SeparationModel, fit_separations
+from sedtrack.model.encounter import sample_separations
 from tests.fitting.separation_scenes import FIGURE15, START
 
 #: A 4 × 4 ensemble: enough for checks that do not measure accuracy.
@@ -36,8 +36,9 @@ def test_binned_separations_give_xi_L_and_mu_f_within_the_acceptance():
         assert abs(res[k].value - sc.truth[k]) < 4 * res[k].stderr
     assert 0.2 < res.redchi < 3.0
     assert res.fixed == ["xi_S", "phi_L"]
-    assert res.notes[0] == ("fixed: xi_S = 0.0057, phi_L = 29°, gamma = 0.02, lam = 1, "
-                            "closure 'paper'")
+    assert res.notes[0] == (
+        "fixed: xi_S = 0.0057, phi_L = 29°, gamma = 0.02, lam = 1, closure 'paper'"
+    )
 
 
 def test_distribution_mean_is_the_ensemble_average():
@@ -45,8 +46,9 @@ def test_distribution_mean_is_the_ensemble_average():
     # samples plus the point mass at ξS; they must agree to round-off
     theta = np.radians([25.0, 40.0, 88.0])  # above the first θ0 node, 20.7°
     dists = TINY.distributions(FIGURE15.truth, theta)
-    ens = sample_separations(TINY.params(**FIGURE15.truth), theta, n_theta0=4, n_beta0=4,
-                             method="fast")
+    ens = sample_separations(
+        TINY.params(**FIGURE15.truth), theta, n_theta0=4, n_beta0=4, method="fast"
+    )
     np.testing.assert_allclose([d.mean for d in dists], ens.mean, rtol=1e-12)
     for d in dists:
         assert d.weights.sum() + d.p_S == pytest.approx(1.0, abs=1e-12)
@@ -57,8 +59,9 @@ def test_distribution_mean_is_the_ensemble_average():
 def test_a_fit_stopped_early_says_it_did_not_converge():
     sc = FIGURE15
     table = sc.table(seed=0, model=TINY)
-    res = fit_separations(table, TINY, {**sc.truth, **START},
-                          settings=FitSettings(scale_covar=False, max_nfev=1))
+    res = fit_separations(
+        table, TINY, {**sc.truth, **START}, settings=FitSettings(scale_covar=False, max_nfev=1)
+    )
     assert not res.converged
     assert "did not converge" in res.warnings[0]
 
@@ -66,8 +69,14 @@ def test_a_fit_stopped_early_says_it_did_not_converge():
 def test_separation_fit_refuses_bad_input():
     sc = FIGURE15
     values = {**sc.truth, **START}
-    table = pd.DataFrame({"theta_mid": [30.0, 50.0, 70.0], "runs": [10, 10, 10],
-                          "mean_xi": [0.01, 0.02, 0.03], "sd_xi": [0.005] * 3})
+    table = pd.DataFrame(
+        {
+            "theta_mid": [30.0, 50.0, 70.0],
+            "runs": [10, 10, 10],
+            "mean_xi": [0.01, 0.02, 0.03],
+            "sd_xi": [0.005] * 3,
+        }
+    )
     with pytest.raises(ValueError, match="table: must be a DataFrame"):
         fit_separations(table.drop(columns="sd_xi"), TINY, values)
     with pytest.raises(ValueError, match="theta_mid"):
@@ -96,8 +105,7 @@ def test_xi_S_alone_is_recovered_from_nearly_noise_free_bins():
     # 1e-7 standard error from the same 4 × 4 ensemble, so only the optimiser's
     # tolerances remain: 1e-4 of ξS is far above them and far below any use of ξS
     sc = replace(FIGURE15, model=TINY, se=1e-7)
-    res = fit_separations(sc.table(seed=0), TINY, {**sc.truth, "xi_S": 0.004},
-                          free=("xi_S",))
+    res = fit_separations(sc.table(seed=0), TINY, {**sc.truth, "xi_S": 0.004}, free=("xi_S",))
     assert res.converged, res.warnings
     assert res["xi_S"].value == pytest.approx(sc.truth["xi_S"], rel=1e-4)
     assert res.fixed == ["xi_L", "mu_f", "phi_L"]

@@ -74,8 +74,9 @@ def test_prewhitening_is_the_inverse_cholesky_factor_of_the_ar1_correlation():
 def test_prewhitened_residual_cuts_segments_and_refuses_a_wrong_length():
     r = np.arange(10.0)
     w = Prewhitened(lambda p: r, (4, 6), (0.5, -0.3))
-    np.testing.assert_allclose(w(None), np.concatenate([prewhiten(r[:4], 0.5),
-                                                       prewhiten(r[4:], -0.3)]))
+    np.testing.assert_allclose(
+        w(None), np.concatenate([prewhiten(r[:4], 0.5), prewhiten(r[4:], -0.3)])
+    )
     with pytest.raises(ValueError, match="segments"):
         Prewhitened(lambda p: r, (4, 5), (0.5, 0.1))(None)
     with pytest.raises(ValueError, match="2 segments and 1"):

@@ -81,12 +81,18 @@ def profile_coverage(repeats: int) -> dict[str, int]:
     truth = WEAK["truth"]
     out = {"profile": 0, "covariance": 0, "lopsided": 0}
     for seed in range(repeats):
-        t, y = wave_data(seed=seed, sigma=WEAK["sigma"], n=WEAK["n"],
-                         duration=WEAK["duration"], truth=truth)
+        t, y = wave_data(
+            seed=seed, sigma=WEAK["sigma"], n=WEAK["n"], duration=WEAK["duration"], truth=truth
+        )
         best = fit(wave_residual, wave_params(**truth), (t, y))
         tau, se = best["tau"].value, best["tau"].stderr
-        prof = profile(wave_residual, best, "tau",
-                       np.linspace(max(tau - 3 * se, 0.5), tau + 6 * se, 10), (t, y))
+        prof = profile(
+            wave_residual,
+            best,
+            "tau",
+            np.linspace(max(tau - 3 * se, 0.5), tau + 6 * se, 10),
+            (t, y),
+        )
         if not (np.isfinite(prof.lower) and np.isfinite(prof.upper)):
             raise AssertionError(f"seed {seed}: {prof.warnings}")
         out["profile"] += prof.lower <= truth["tau"] <= prof.upper

@@ -49,15 +49,29 @@ class TrajectoryScene:
         t = np.linspace(path["T"].min(), path["T"].max(), self.frames)
         rows = path.iloc[np.searchsorted(path["T"].to_numpy(), t).clip(0, len(path) - 1)]
         noise = np.random.default_rng(seed).normal(0, self.noise, len(rows))
-        return (rows["dx"].to_numpy() + noise, rows["dz"].to_numpy(), rows["xi"].to_numpy(),
-                rows["theta"].to_numpy())
+        return (
+            rows["dx"].to_numpy() + noise,
+            rows["dz"].to_numpy(),
+            rows["xi"].to_numpy(),
+            rows["theta"].to_numpy(),
+        )
 
 
 #: §4's figure-4 parameters with Δŷ0 = 0.3 and β0 = −17°; 300 frames over the whole
 #: encounter; Δx̂ noise 0.003 (0.05 px tracking error at 19 px per radius is 0.0026).
 FIGURE13 = TrajectoryScene(
     name="figure-4 parameters, offset 0.3, noise 0.003",
-    params=ContactParams(xi_L=0.06, xi_S=0.012, phi_L=math.radians(45), gamma=0.02, lam=1.0,
-                         mu_f=0.15, closure="paper"),
-    offset=0.3, beta0=math.radians(-17.0), frames=300, noise=0.003,
+    params=ContactParams(
+        xi_L=0.06,
+        xi_S=0.012,
+        phi_L=math.radians(45),
+        gamma=0.02,
+        lam=1.0,
+        mu_f=0.15,
+        closure="paper",
+    ),
+    offset=0.3,
+    beta0=math.radians(-17.0),
+    frames=300,
+    noise=0.003,
 )

@@ -24,8 +24,9 @@ def test_fast_agrees_with_reference(lam):
     absolute, so they are compared absolutely.
     """
     rng = np.random.default_rng(7)
-    s = np.concatenate([2.0 + 10.0 ** rng.uniform(-12, 0, 400),
-                        10.0 ** rng.uniform(np.log10(3.0), 4.0, 200)])
+    s = np.concatenate(
+        [2.0 + 10.0 ** rng.uniform(-12, 0, 400), 10.0 ** rng.uniform(np.log10(3.0), 4.0, 200)]
+    )
     ref = _reference(lam, s)
     fast = fast_mobility(lam).values(s)
     big = np.abs(ref) >= 1e-6
@@ -37,8 +38,15 @@ def test_fast_panel_edges_and_fallback():
     """Edges of every panel, the switch at ξ = 1e-6 and the fallback below ξ = 1e-12."""
     fm = fast_mobility(1.0)
     xi = np.exp(fm.t_edges)
-    s = np.concatenate([2.0 + xi * (1 + 1e-9), 2.0 + xi[1:] * (1 - 1e-9), [3.0, 2.0 / 1e-300],
-                        2.0 / fm.x_edges[1:], [2.0 + 0.5 * XI_MIN]])
+    s = np.concatenate(
+        [
+            2.0 + xi * (1 + 1e-9),
+            2.0 + xi[1:] * (1 - 1e-9),
+            [3.0, 2.0 / 1e-300],
+            2.0 / fm.x_edges[1:],
+            [2.0 + 0.5 * XI_MIN],
+        ]
+    )
     ref = _reference(1.0, s)
     fast = fm.values(s)
     big = np.abs(ref) >= 1e-6
@@ -73,20 +81,21 @@ def _vander_form(fm, s):
     rows = []
     for one in s:
         xi = one - 2.0
-        v, edges, offset = ((np.log(xi), fm.t_edges, 0) if xi < 1.0
-                            else (2.0 / one, fm.x_edges, n_t))
+        v, edges, offset = (np.log(xi), fm.t_edges, 0) if xi < 1.0 else (2.0 / one, fm.x_edges, n_t)
         p = min(max(int(np.searchsorted(edges, v, side="right")) - 1, 0), edges.size - 2)
         z = (2.0 * v - edges[p] - edges[p + 1]) / (edges[p + 1] - edges[p])
         row = np.vander([z], fm.coeffs.shape[1], increasing=True)[0] @ fm.coeffs[p + offset]
-        rows.append(row * v ** far_power if xi >= 1.0 else row)
+        rows.append(row * v**far_power if xi >= 1.0 else row)
     return np.array(rows).T
 
 
 def _points_on_every_panel(fm, rng, per_panel):
     """s at uniform random z ∈ (−1, 1) on every panel, plus 3·BLOCK on one near panel."""
+
     def on(edges, count):
         lo, hi = edges[:-1, None], edges[1:, None]
         return (lo + (hi - lo) * rng.uniform(0.0, 1.0, (lo.size, count))).ravel()
+
     t = np.concatenate([on(fm.t_edges, per_panel), on(fm.t_edges[9:11], 3 * BLOCK)])
     return np.concatenate([2.0 + np.exp(t), 2.0 / on(fm.x_edges, per_panel)])
 
@@ -110,8 +119,11 @@ def test_fast_evaluation_equals_vander_form(lam):
     big = np.abs(old) >= 1e-6
     scale = np.max(np.abs(old), axis=1, keepdims=True)
     rank = np.argsort(np.argsort(s))
-    forms = {"shuffled": fm.values(s), "sorted": fm.values(np.sort(s))[:, rank],
-             "scalar": np.array([fm.scalar(one) for one in s]).T}
+    forms = {
+        "shuffled": fm.values(s),
+        "sorted": fm.values(np.sort(s))[:, rank],
+        "scalar": np.array([fm.scalar(one) for one in s]).T,
+    }
     for name, new in forms.items():
         diff = np.abs(new - old)
         assert np.max(diff[big] / np.abs(old)[big]) <= 1e-13, name

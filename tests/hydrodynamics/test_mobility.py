@@ -202,10 +202,18 @@ def test_exchange_relations(lam):
     x_near = s - 2.0 < MATCH_WINDOW[0] / DEFAULT_TERMS
     y_near = s - 2.0 < transverse_table(lam).xi_lo
     a, b = mobility_functions(lam, s), mobility_functions(1.0 / lam, s)
-    pairs = [("x22a", "x11a", 1), ("y22a", "y11a", 1), ("x22c", "x11c", 1),
-             ("y22c", "y11c", 1), ("y22b", "y11b", -1), ("y21b", "y12b", -1),
-             ("x12a", "x12a", 1), ("y12a", "y12a", 1), ("x12c", "x12c", 1),
-             ("y12c", "y12c", 1)]
+    pairs = [
+        ("x22a", "x11a", 1),
+        ("y22a", "y11a", 1),
+        ("x22c", "x11c", 1),
+        ("y22c", "y11c", 1),
+        ("y22b", "y11b", -1),
+        ("y21b", "y12b", -1),
+        ("x12a", "x12a", 1),
+        ("y12a", "y12a", 1),
+        ("x12c", "x12c", 1),
+        ("y12c", "y12c", 1),
+    ]
     for mine, theirs, sign in pairs:
         va, vb = getattr(a, mine), sign * getattr(b, theirs)
         y = mine.startswith("y")
@@ -226,8 +234,10 @@ def test_touching_identity(lam):
     must fall at least fivefold from ξ = 1e-5 to 1e-6 (it is linear in ξ).
     """
     m = mobility_functions(lam, 2.0 + np.array([1e-9, 1e-6, 1e-5]))
-    for dev in (np.abs(m.x11a - 2 * m.x12a / (1 + lam)) / m.x11a,
-                np.abs(m.x11a - m.x22a / lam) / m.x11a):
+    for dev in (
+        np.abs(m.x11a - 2 * m.x12a / (1 + lam)) / m.x11a,
+        np.abs(m.x11a - m.x22a / lam) / m.x11a,
+    ):
         assert dev[0] <= 1e-5
         assert dev[1] <= 0.2 * dev[2] + 1e-15
 
@@ -270,8 +280,8 @@ def test_remainder_coefficients_decay(lam):
     for name, (_, family, at_inv, parity, amps) in _table(lam).items():
         fam = getattr(coeffs, family)
         r = np.abs(remainder_coefficients(fam.inv if at_inv else fam.lam, parity, amps)) * m**2
-        early = r[k // 4: k // 2].max()
-        late = r[3 * k // 4:].max()
+        early = r[k // 4 : k // 2].max()
+        late = r[3 * k // 4 :].max()
         assert late < 0.5 * early, name
 
 
@@ -281,7 +291,11 @@ def test_series_hand_over_at_subtraction_switch():
     Tolerance 1e-12 relative on either side of the switch (round-off of ~450-term sums).
     """
     from sedtrack.model.hydrodynamics.resistance import _table
-    from sedtrack.model.hydrodynamics.series import basis_functions, power_sum, remainder_coefficients
+    from sedtrack.model.hydrodynamics.series import (
+        basis_functions,
+        power_sum,
+        remainder_coefficients,
+    )
     from sedtrack.model.hydrodynamics.twin_multipole import twin_multipole_coefficients
 
     lam = 0.3
@@ -292,8 +306,9 @@ def test_series_hand_over_at_subtraction_switch():
         c = getattr(coeffs, family).inv if at_inv else getattr(coeffs, family).lam
         on = (np.arange(c.size) % 2) == parity
         plain = power_sum(np.where(on, c, 0.0), x)
-        sub = (np.asarray(amps) @ basis_functions(s - 2.0, parity)
-               + power_sum(remainder_coefficients(c, parity, amps), x))
+        sub = np.asarray(amps) @ basis_functions(s - 2.0, parity) + power_sum(
+            remainder_coefficients(c, parity, amps), x
+        )
         assert np.allclose(sub, plain, rtol=1e-12, atol=1e-14)
 
 

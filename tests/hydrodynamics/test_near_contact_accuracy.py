@@ -5,8 +5,9 @@ X^C (rotation about the line of centres) is summed from the exact bispherical so
   twin-multipole X^C series where that converges fast (s ≥ 2.2) and tend to the
   closed-form contact values λ³ζ(3, λ/(1+λ))/(1+λ)³ and −8λ³ζ(3)/(1+λ)⁶ (J&O 1984).
 
-The other families use the matched near-contact expansion of :mod:`sedtrack.model.hydrodynamics.series`
-(the remainder's lubrication structure fitted to the converged series on 22.5/K ≤ ξ ≤ 45/K).
+The other families use the matched near-contact expansion of
+:mod:`sedtrack.model.hydrodynamics.series` (the remainder's lubrication structure fitted to
+the converged series on 22.5/K ≤ ξ ≤ 45/K).
 It is checked here against exact solutions it never saw: the X^C series run through the
 same expansion against the bispherical sum (any λ), and x11a ± x12a at λ = 1 against
 Stimson & Jeffery and Brenner/Maude; plus a K-convergence study and its hand-over.
@@ -74,9 +75,11 @@ def test_axial_rotation_exact_contact_values(lam):
     """
     forms = near_contact_forms(lam)
     inv = 1.0 / lam
-    expected = {"X11C": lam**3 / (1 + lam) ** 3 * zeta(3, lam / (1 + lam)),
-                "X22C": inv**3 / (1 + inv) ** 3 * zeta(3, inv / (1 + inv)),
-                "X12C": -8 * lam**3 * zeta(3) / (1 + lam) ** 6}
+    expected = {
+        "X11C": lam**3 / (1 + lam) ** 3 * zeta(3, lam / (1 + lam)),
+        "X22C": inv**3 / (1 + inv) ** 3 * zeta(3, inv / (1 + inv)),
+        "X12C": -8 * lam**3 * zeta(3) / (1 + lam) ** 6,
+    }
     for name, value in expected.items():
         got = forms[name].pref * forms[name].constant
         assert abs(got / value - 1.0) <= 1e-9, name
@@ -111,7 +114,7 @@ def test_resistance_uses_exact_axial_rotation_in_the_hard_band(lam):
     res = resistance_functions(lam, 2.0 + xi)
     for name, exact in zip(AXIAL_NAMES, axial_rotation_exact(lam, xi), strict=True):
         assert np.allclose(getattr(res, name), exact, rtol=1e-14, atol=0.0), name
-    assert amplitudes(lam).xc11[2] == pytest.approx(-lam**2 / (4 * (1 + lam)))
+    assert amplitudes(lam).xc11[2] == pytest.approx(-(lam**2) / (4 * (1 + lam)))
     tiny = np.array([1e-7])
     forms = near_contact_forms(lam)
     for name, exact in zip(AXIAL_NAMES, axial_rotation_exact(lam, tiny), strict=True):
@@ -153,8 +156,11 @@ def _equal_sphere_errors(terms: int, matched: bool) -> tuple[float, float]:
     s = 2.0 + HARD_BAND_XI
     mob = invert_resistance(1.0, resistance_functions(1.0, s, terms, matched=matched))
     sj = np.max(np.abs((mob["x11a"] + mob["x12a"]) * stimson_jeffery.drag_factor(s) - 1.0))
-    ap = np.max(np.abs((mob["x11a"] - mob["x12a"])
-                       / approaching_spheres.relative_mobility(HARD_BAND_XI) - 1.0))
+    ap = np.max(
+        np.abs(
+            (mob["x11a"] - mob["x12a"]) / approaching_spheres.relative_mobility(HARD_BAND_XI) - 1.0
+        )
+    )
     return sj, ap
 
 

@@ -5,7 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sedtrack.model.hydrodynamics import mobility_functions, near_contact_constants, relative_mobility
+from sedtrack.model.hydrodynamics import (
+    mobility_functions,
+    near_contact_constants,
+    relative_mobility,
+)
 
 
 @pytest.mark.parametrize("gamma", (-0.5, 0.0, 0.3, 0.9, 0.999))
@@ -18,8 +22,9 @@ def test_L1_is_two_for_equal_spheres(gamma):
     assert near_contact_constants(1.0, gamma).L1 == pytest.approx(2.0, rel=1e-12)
 
 
-@pytest.mark.parametrize("lam,gamma", [(1.0, 0.5), (0.5, 1.0), (2.0, 0.2), (0.1, 1.0),
-                                       (10.0, 0.005), (0.3, -0.4)])
+@pytest.mark.parametrize(
+    "lam,gamma", [(1.0, 0.5), (0.5, 1.0), (2.0, 0.2), (0.1, 1.0), (10.0, 0.005), (0.3, -0.4)]
+)
 def test_near_contact_forms_converge_at_expected_order(lam, gamma):
     """(2.16)–(2.17) with the computed constants approach the direct L, M as ξ → 0.
 
@@ -48,8 +53,9 @@ def test_L_over_xi_at_0_05_equal_spheres():
     Tolerance 0.005 on the ratio covers the O(ξ² ln ξ) terms of that estimate.
     """
     L, _ = relative_mobility(1.0, 0.5, 2.05)
-    assert L / 0.05 / 2.0 == pytest.approx(1 / (1 + 0.9 * 0.05 * np.log(20) + 2 * 1.3456 * 0.05),
-                                           abs=5e-3)
+    assert L / 0.05 / 2.0 == pytest.approx(
+        1 / (1 + 0.9 * 0.05 * np.log(20) + 2 * 1.3456 * 0.05), abs=5e-3
+    )
 
 
 def test_far_field_relative_mobility():
@@ -66,10 +72,12 @@ def test_relative_mobility_is_the_combination_of_the_functions():
     f = mobility_functions(lam, s)
     L, M = relative_mobility(lam, gamma, s)
     k = 2 * (1 - lam**3 * gamma) / (1 + lam)
-    assert np.allclose(L, (f.x11a - k * f.x12a - lam**2 * gamma * f.x22a) / (1 - lam**2 * gamma),
-                       rtol=1e-14)
-    assert np.allclose(M, (f.y11a - k * f.y12a - lam**2 * gamma * f.y22a) / (1 - lam**2 * gamma),
-                       rtol=1e-14)
+    assert np.allclose(
+        L, (f.x11a - k * f.x12a - lam**2 * gamma * f.x22a) / (1 - lam**2 * gamma), rtol=1e-14
+    )
+    assert np.allclose(
+        M, (f.y11a - k * f.y12a - lam**2 * gamma * f.y22a) / (1 - lam**2 * gamma), rtol=1e-14
+    )
 
 
 @pytest.mark.parametrize("gamma", (1.0, 2.0, float("nan"), float("inf"), "x"))

@@ -61,9 +61,17 @@ def test_exact_solution_equals_the_independent_collocation_solution():
             assert abs(exact[name][0] - row[name]) <= tol * scale, (row["lam"], row["xi"], name)
 
 
-@pytest.mark.parametrize(("lam", "xi", "tol"), [
-    (1.0, 1e-3, 1e-12), (0.1, 1e-3, 1e-11), (10.0, 1e-3, 1e-11), (0.01, 1e-2, 1e-11),
-    (0.1, 1e-4, 2e-9), (1.0, 1e-4, 2e-11)])
+@pytest.mark.parametrize(
+    ("lam", "xi", "tol"),
+    [
+        (1.0, 1e-3, 1e-12),
+        (0.1, 1e-3, 1e-11),
+        (10.0, 1e-3, 1e-11),
+        (0.01, 1e-2, 1e-11),
+        (0.1, 1e-4, 2e-9),
+        (1.0, 1e-4, 2e-11),
+    ],
+)
 def test_exact_resistance_matrix_is_symmetric(lam, xi, tol):
     """Reciprocity: force on 2 from translating 1 = force on 1 from translating 2, torque
     from translation = force from rotation, …  The solver computes the 16 entries from
@@ -75,8 +83,9 @@ def test_exact_resistance_matrix_is_symmetric(lam, xi, tol):
     assert np.max(np.abs(m - m.T)) <= tol * np.max(np.abs(m))
 
 
-@pytest.mark.parametrize(("lam", "xi", "tol"), [(1.0, 0.3, 1e-13), (0.1, 1e-3, 2e-11),
-                                                (10.0, 1e-4, 5e-10)])
+@pytest.mark.parametrize(
+    ("lam", "xi", "tol"), [(1.0, 0.3, 1e-13), (0.1, 1e-3, 2e-11), (10.0, 1e-4, 5e-10)]
+)
 def test_far_field_identities_hold(lam, xi, tol):
     """The Stokeslet read from the pressure equals the one read from the velocity, and
     the two readings of the rotlet agree; each needs ∇·v = 0, which is imposed only as a
@@ -87,8 +96,9 @@ def test_far_field_identities_hold(lam, xi, tol):
     assert np.max(np.abs(ff.rotlet_u0 - ff.rotlet_w)) <= tol * np.max(np.abs(ff.rotlet_u0))
 
 
-@pytest.mark.parametrize(("lam", "xi", "tol"), [(0.1, 1e-3, 1e-11), (1.0, 1e-4, 1e-11),
-                                                (100.0, 1e-2, 1e-11)])
+@pytest.mark.parametrize(
+    ("lam", "xi", "tol"), [(0.1, 1e-3, 1e-11), (1.0, 1e-4, 1e-11), (100.0, 1e-2, 1e-11)]
+)
 def test_exact_solution_converges_in_the_number_of_orders(lam, xi, tol):
     """N_b = 30/τ_b + 20 orders on sphere b against 1.5 N_b: the dropped coefficients are
     below e^{−30} of the leading ones, so the two agree to round-off.  Measured: 8.3e-13,
@@ -106,9 +116,16 @@ def test_exchange_of_the_spheres_roles():
     and Y12A, Y12C symmetric (J&O 1.9), from two separate solves (the geometry is mirrored
     and rescaled, the systems differ).  Measured ≤ 6.8e-13 relative at ξ = 1e-3; 1e-11."""
     a, b = transverse_exact(0.1, 1e-3), transverse_exact(10.0, 1e-3)
-    pairs = [("Y22A", "Y11A", 1), ("Y11A", "Y22A", 1), ("Y12A", "Y12A", 1),
-             ("Y22B", "Y11B", -1), ("Y21B", "Y12B", -1), ("Y12B", "Y21B", -1),
-             ("Y22C", "Y11C", 1), ("Y12C", "Y12C", 1)]
+    pairs = [
+        ("Y22A", "Y11A", 1),
+        ("Y11A", "Y22A", 1),
+        ("Y12A", "Y12A", 1),
+        ("Y22B", "Y11B", -1),
+        ("Y21B", "Y12B", -1),
+        ("Y12B", "Y21B", -1),
+        ("Y22C", "Y11C", 1),
+        ("Y12C", "Y12C", 1),
+    ]
     for mine, theirs, sign in pairs:
         assert abs(a[mine][0] - sign * b[theirs][0]) <= 1e-11 * abs(a[mine][0]), mine
 
@@ -125,8 +142,10 @@ def test_table_interpolates_the_exact_solution():
             assert np.allclose(got[name], want[name], rtol=1e-10, atol=0), (lam, name)
 
 
-@pytest.mark.parametrize(("lam", "factor", "tol"), [(1.0, 0.1, 1e-10), (1.0, 0.01, 1e-10),
-                                                    (0.1, 0.1, 5e-9), (10.0, 0.1, 5e-9)])
+@pytest.mark.parametrize(
+    ("lam", "factor", "tol"),
+    [(1.0, 0.1, 1e-10), (1.0, 0.01, 1e-10), (0.1, 0.1, 5e-9), (10.0, 0.1, 5e-9)],
+)
 def test_near_contact_form_matches_exact_solves_closer_to_contact(lam, factor, tol):
     """Below ξ_lo the Y functions are the lubrication form h2 ln ξ⁻¹ + A + h3 ξ ln ξ⁻¹ + Bξ
     + Σ_(k=2,3)(c_k ξ^k ln ξ⁻¹ + d_k ξ^k) with A … d3 fitted on [ξ_lo, 4ξ_lo].  Against a
@@ -178,10 +197,16 @@ def test_hand_overs_are_continuous_in_value_and_slope(lam):
             assert abs(above - below) <= 1e-7 * abs(f[3]) / xi0, (xi0, name)
 
 
-@pytest.mark.parametrize(("kwargs", "field"), [
-    ({"lam": 0.0, "xi": 1e-3}, "lam"), ({"lam": float("nan"), "xi": 1e-3}, "lam"),
-    ({"lam": 1.0, "xi": 0.0}, "xi"), ({"lam": 1.0, "xi": float("inf")}, "xi"),
-    ({"lam": 1.0, "xi": -1.0}, "xi")])
+@pytest.mark.parametrize(
+    ("kwargs", "field"),
+    [
+        ({"lam": 0.0, "xi": 1e-3}, "lam"),
+        ({"lam": float("nan"), "xi": 1e-3}, "lam"),
+        ({"lam": 1.0, "xi": 0.0}, "xi"),
+        ({"lam": 1.0, "xi": float("inf")}, "xi"),
+        ({"lam": 1.0, "xi": -1.0}, "xi"),
+    ],
+)
 def test_bad_input_is_refused_by_name(kwargs, field):
     with pytest.raises(ValueError, match=field):
         far_field(**kwargs)

@@ -30,10 +30,18 @@ from sedtrack.model.transverse_collocation import (
 TABLE = Path(__file__).parent / "data" / "transverse_oracle.csv"
 
 #: Exchange relations (J&O 1.9): name at λ → (name at 1/λ, sign).
-EXCHANGE = {"Y22A": ("Y11A", 1.0), "Y11A": ("Y22A", 1.0), "Y12A": ("Y12A", 1.0),
-            "Y22B": ("Y11B", -1.0), "Y11B": ("Y22B", -1.0), "Y21B": ("Y12B", -1.0),
-            "Y12B": ("Y21B", -1.0), "Y22C": ("Y11C", 1.0), "Y11C": ("Y22C", 1.0),
-            "Y12C": ("Y12C", 1.0)}
+EXCHANGE = {
+    "Y22A": ("Y11A", 1.0),
+    "Y11A": ("Y22A", 1.0),
+    "Y12A": ("Y12A", 1.0),
+    "Y22B": ("Y11B", -1.0),
+    "Y11B": ("Y22B", -1.0),
+    "Y21B": ("Y12B", -1.0),
+    "Y12B": ("Y21B", -1.0),
+    "Y22C": ("Y11C", 1.0),
+    "Y11C": ("Y22C", 1.0),
+    "Y12C": ("Y12C", 1.0),
+}
 
 
 def _rel(a: float, b: float) -> float:
@@ -67,9 +75,9 @@ def test_far_field_limits(lam):
     r = transverse_resistance(lam, s).values
     p = 1.0 + lam
     assert _rel(r["Y12A"], -3.0 * lam / (s * p * p)) <= 1e-4
-    assert _rel(r["Y12B"], 24.0 * lam / (p ** 4 * s * s)) <= 1e-4
-    assert _rel(r["Y21B"], -24.0 * lam ** 3 / (p ** 4 * s * s)) <= 1e-4
-    assert _rel(r["Y12C"], 32.0 * lam ** 3 / (p ** 6 * s ** 3)) <= 1e-4
+    assert _rel(r["Y12B"], 24.0 * lam / (p**4 * s * s)) <= 1e-4
+    assert _rel(r["Y21B"], -24.0 * lam**3 / (p**4 * s * s)) <= 1e-4
+    assert _rel(r["Y12C"], 32.0 * lam**3 / (p**6 * s**3)) <= 1e-4
     for name in ("Y11A", "Y22A", "Y11C", "Y22C"):
         assert abs(r[name] - 1.0) <= 1e-4, name
 
@@ -154,10 +162,15 @@ def test_legendre_values_and_derivatives():
         np.testing.assert_allclose(d_eta, fd, atol=1e-6 * np.abs(fd).max())
 
 
-@pytest.mark.parametrize("kwargs, field", [
-    (dict(lam=0.0, s=2.5), "lam"), (dict(lam=1.0, s=2.0), "s"),
-    (dict(lam=float("nan"), s=3.0), "lam"), (dict(lam=1.0, s=3.0, n_terms=(3, 10)), "n_terms"),
-])
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        (dict(lam=0.0, s=2.5), "lam"),
+        (dict(lam=1.0, s=2.0), "s"),
+        (dict(lam=float("nan"), s=3.0), "lam"),
+        (dict(lam=1.0, s=3.0, n_terms=(3, 10)), "n_terms"),
+    ],
+)
 def test_bad_inputs_raise_naming_the_field(kwargs, field):
     with pytest.raises(ValueError, match=field):
         transverse_resistance(**kwargs)

@@ -10,10 +10,14 @@ from sedtrack.scenes.render import Camera, effect_streams, render_frame, scene_d
 from sedtrack.scenes.scene import Blur, Interlacing, Noise, Vignetting, scene_from_dict
 from tests.scenes.conftest import make
 
-ALL = [{"kind": "shading", "light": [0.3, -1.0, 1.0], "ambient": 0.3},
-       {"kind": "noise", "sigma": 4.0}, {"kind": "blur", "sigma_px": 1.2},
-       {"kind": "vignetting", "strength": 0.4}, {"kind": "interlacing"},
-       {"kind": "pixel_aspect", "ratio": 0.9}]
+ALL = [
+    {"kind": "shading", "light": [0.3, -1.0, 1.0], "ambient": 0.3},
+    {"kind": "noise", "sigma": 4.0},
+    {"kind": "blur", "sigma_px": 1.2},
+    {"kind": "vignetting", "strength": 0.4},
+    {"kind": "interlacing"},
+    {"kind": "pixel_aspect", "ratio": 0.9},
+]
 
 
 def _side_frame(effects, k=3):
@@ -42,7 +46,7 @@ def test_no_effect_named_is_the_exact_analytic_frame():
 @pytest.mark.parametrize("k", range(len(ALL)))
 def test_each_effect_in_the_full_list_leaves_a_trace(k):
     with_all, _ = _side_frame(ALL)
-    without, _ = _side_frame(ALL[:k] + ALL[k + 1:])
+    without, _ = _side_frame(ALL[:k] + ALL[k + 1 :])
     assert not np.array_equal(with_all, without), ALL[k]["kind"]
 
 

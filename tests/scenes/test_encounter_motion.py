@@ -9,9 +9,9 @@ import pytest
 
 from sedtrack.model.contact import ContactParams
 from sedtrack.model.encounter import encounter
-from sedtrack.scenes.simulate import simulate, truth_table
 from sedtrack.scenes.motion import _smooth_pieces, piecewise_cubic
 from sedtrack.scenes.scene import scene_from_dict
+from sedtrack.scenes.simulate import simulate, truth_table
 from tests.scenes.conftest import A, make
 
 MU = 0.05  # Pa s: a1/u1⁰ ≈ 6.9 ms, so a whole encounter at start s = 20 lasts ≈ 0.34 s
@@ -68,9 +68,19 @@ def test_interpolation_between_output_points(rough):
     (≈ 16 nm at a = 3.18 mm, far below a pixel); linear interpolation misses by
     4.5e-4, 1.9e-4 rad, so the test can fail.
     """
-    params = ContactParams(xi_L=0.06, xi_S=0.012, phi_L=math.radians(45.0), gamma=0.02,
-                           lam=1.0, mu_f=0.15, closure="paper") if rough else \
-        ContactParams(xi_L=None, xi_S=None, phi_L=None, gamma=0.02, lam=1.0, mu_f=0.0)
+    params = (
+        ContactParams(
+            xi_L=0.06,
+            xi_S=0.012,
+            phi_L=math.radians(45.0),
+            gamma=0.02,
+            lam=1.0,
+            mu_f=0.15,
+            closure="paper",
+        )
+        if rough
+        else ContactParams(xi_L=None, xi_S=None, phi_L=None, gamma=0.02, lam=1.0, mu_f=0.0)
+    )
     p = encounter(params, 0.5, 0.0).path
     big_t = p["T"].to_numpy()
     keep = np.zeros(len(big_t), dtype=bool)
@@ -92,8 +102,9 @@ def test_centre_of_mass_settles_at_the_far_field_speed():
     terms are O((a/r)³) = 1e-6 at r = 100 a (measured: 1.8e-7 u1⁰ on the centre of mass).
     The bound 1e-5 u1⁰ also covers the finite difference; the Stokeslet itself is
     5.4e-3 u1⁰ on the centre of mass there, so isolated speeds alone would fail it."""
-    scene = scene_from_dict(_doc(duration_s=0.2, offset=2.0, azimuth_deg=30.0,
-                                 start_distance_m=100 * A, contact_s=0.7))
+    scene = scene_from_dict(
+        _doc(duration_s=0.2, offset=2.0, azimuth_deg=30.0, start_distance_m=100 * A, contact_s=0.7)
+    )
     lo, hi, status = scene.motion.time_span(scene.pair_scales, scene.contact_params())
     assert status == "no contact"
     dt = 1e-4 * (hi - lo)
@@ -112,8 +123,7 @@ def test_centre_of_mass_settles_at_the_far_field_speed():
 
     m1, m2 = RHO1, RHO2  # equal radii: masses in proportion to densities
     v_cm = (m1 * v1 + m2 * v2) / (m1 + m2)
-    far = (m1 * (u1 * down + stokeslet(A * u2)) + m2 * (u2 * down + stokeslet(A * u1))) \
-        / (m1 + m2)
+    far = (m1 * (u1 * down + stokeslet(A * u2)) + m2 * (u2 * down + stokeslet(A * u1))) / (m1 + m2)
     assert np.abs(v_cm - far).max() < 1e-5 * u1
     assert np.abs(v1 - u1 * down - stokeslet(A * u2)).max() < 1e-5 * u1
     assert np.abs(v2 - u2 * down - stokeslet(A * u1)).max() < 1e-5 * u1
@@ -144,16 +154,22 @@ def test_offset_in_metres_is_the_scaled_offset():
     assert np.abs(a.theta - b.theta).max() < 1e-12
 
 
-@pytest.mark.parametrize(("change", "message"), [
-    ({"ofset": 0.5}, r"unknown key\(s\) \['ofset'\]; valid keys: .*'offset_m'"),
-    ({"offset": -0.5}, r"motion.offset = -0.5: must be ≥ 0 .*azimuth_deg"),
-    ({"offset_m": 1e-3}, r"exactly one of offset_m \(m\) and offset"),
-    ({"start_distance_m": 2 * A}, r"motion.start_distance_m = 0.00636: must be in"),
-    ({"offset": 11.0}, r"motion.offset = 11.0: must be below half the start distance"),
-    ({"contact_s": 5.0}, r"the cameras need .* shift motion.contact_s"),
-    ({"model": "encounters"}, r"model = 'encounters': must be one of \['contact', 'encounter'\]"),
-    ({"closure": "nope"}, r"closure = 'nope'"),
-])
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"ofset": 0.5}, r"unknown key\(s\) \['ofset'\]; valid keys: .*'offset_m'"),
+        ({"offset": -0.5}, r"motion.offset = -0.5: must be ≥ 0 .*azimuth_deg"),
+        ({"offset_m": 1e-3}, r"exactly one of offset_m \(m\) and offset"),
+        ({"start_distance_m": 2 * A}, r"motion.start_distance_m = 0.00636: must be in"),
+        ({"offset": 11.0}, r"motion.offset = 11.0: must be below half the start distance"),
+        ({"contact_s": 5.0}, r"the cameras need .* shift motion.contact_s"),
+        (
+            {"model": "encounters"},
+            r"model = 'encounters': must be one of \['contact', 'encounter'\]",
+        ),
+        ({"closure": "nope"}, r"closure = 'nope'"),
+    ],
+)
 def test_bad_keys_are_refused_by_name(change, message):
     with pytest.raises(ValueError, match=message):
         scene_from_dict(_doc(**change))
@@ -187,7 +203,11 @@ def test_simulated_truth_is_the_motion(tmp_path):
     truth = pd.read_csv(out / "truth.csv")
     ref = truth_table(scene, truth.t.to_numpy())
     assert np.abs(truth.theta - ref.theta).max() < 1e-12
-    assert np.abs(truth[["x1", "z1", "x2", "z2"]].to_numpy()
-                  - ref[["x1", "z1", "x2", "z2"]].to_numpy()).max() < 1e-15
+    assert (
+        np.abs(
+            truth[["x1", "z1", "x2", "z2"]].to_numpy() - ref[["x1", "z1", "x2", "z2"]].to_numpy()
+        ).max()
+        < 1e-15
+    )
     lab = (out / "experiment.toml").read_text()
     assert not re.search(r"^\s*(offset|offset_m|beta0_deg|start_distance_m) =", lab, re.M)

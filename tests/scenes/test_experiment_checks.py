@@ -21,27 +21,39 @@ def test_sphere_ids_are_distinct_and_pairs_have_two_spheres():
         replace(exp, spheres=(heavy, heavy))
     for kind in ("pair", "inverted-pair"):
         exp = experiment(kind)
-        with pytest.raises(ValueError, match=rf"spheres: 1 sphere\(s\) for kind '{kind}': "
-                                             "must be exactly 2"):
+        with pytest.raises(
+            ValueError,
+            match=rf"spheres: 1 sphere\(s\) for kind '{kind}': "
+            "must be exactly 2",
+        ):
             replace(exp, spheres=(exp.sphere(1),))
 
 
 @pytest.mark.parametrize("value", [float("nan"), float("inf"), -float("inf")])
 def test_times_must_be_finite(value):
     exp = experiment("inverted-pair")
-    with pytest.raises(ValueError, match=rf"inversion_s = {value!r}: must be a finite number "
-                                         r"\(s\), in \(-inf, inf\)"):
+    with pytest.raises(
+        ValueError,
+        match=rf"inversion_s = {value!r}: must be a finite number "
+        r"\(s\), in \(-inf, inf\)",
+    ):
         replace(exp, inversion_s=value)
     side = exp.camera("side")
-    with pytest.raises(ValueError, match=rf"cameras.side.time_offset_s = {value!r}: must be a "
-                                         "finite number"):
+    with pytest.raises(
+        ValueError,
+        match=rf"cameras.side.time_offset_s = {value!r}: must be a "
+        "finite number",
+    ):
         replace(side, time_offset_s=value)
 
 
 def test_camera_centre_is_three_finite_metres():
     side = experiment().camera("side")
-    with pytest.raises(ValueError, match=r"cameras.side.centre_m = \(0.001,\): must be "
-                                         r"\[x, y, z\] in m"):
+    with pytest.raises(
+        ValueError,
+        match=r"cameras.side.centre_m = \(0.001,\): must be "
+        r"\[x, y, z\] in m",
+    ):
         replace(side, centre_m=(0.001,))
     with pytest.raises(ValueError, match="cameras.side.centre_m = nan: must be a finite"):
         replace(side, centre_m=(0.0, float("nan"), 0.0))

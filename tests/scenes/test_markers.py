@@ -1,4 +1,4 @@
-"""Markers turn with the sphere's rotation angle, in the sense architecture.md defines."""
+"""Markers turn with the sphere's rotation angle, in the sense docs/architecture.md defines."""
 
 import math
 
@@ -14,12 +14,20 @@ def _scene(marker, azimuth_deg=0.0):
     doc = make()
     doc["heavy"]["markers"] = [marker]
     doc["heavy"]["grey"] = 200
-    doc["motion"] = {"t_s": [0.0, 1.0], "azimuth_deg": azimuth_deg,
-                     "heavy_m": [[0.0, 0.0, 0.0]] * 2, "light_m": [[0.0, 0.0, -5 * A]] * 2,
-                     "phi1_deg": [0.0, 360.0]}
+    doc["motion"] = {
+        "t_s": [0.0, 1.0],
+        "azimuth_deg": azimuth_deg,
+        "heavy_m": [[0.0, 0.0, 0.0]] * 2,
+        "light_m": [[0.0, 0.0, -5 * A]] * 2,
+        "phi1_deg": [0.0, 360.0],
+    }
     doc["background"] = {"grey": 0}
-    doc["cameras"]["side"] = {"resolution": [120, 120], "frame_rate_hz": 30.0,
-                              "scale_px_per_m": 40 / A, "centre_m": [0.0, 0.0, 0.0]}
+    doc["cameras"]["side"] = {
+        "resolution": [120, 120],
+        "frame_rate_hz": 30.0,
+        "scale_px_per_m": 40 / A,
+        "centre_m": [0.0, 0.0, 0.0],
+    }
     return scene_from_dict(doc)
 
 
@@ -57,8 +65,9 @@ def test_stripe_turns_with_the_rotation_angle(phi):
 
 @pytest.mark.parametrize("phi", [0.0, 30.0, 200.0])
 def test_dot_turns_with_the_rotation_angle(phi):
-    scene = _scene({"kind": "dot", "angle_deg": 20.0, "elevation_deg": 50.0,
-                    "radius_deg": 15.0, "level": 0.2})
+    scene = _scene(
+        {"kind": "dot", "angle_deg": 20.0, "elevation_deg": 50.0, "radius_deg": 15.0, "level": 0.2}
+    )
     w, dx, dy = _marked_pixels(scene, phi)
     m = w.sum()
     cx, cy = (w * dx).sum() / m, (w * dy).sum() / m
@@ -81,8 +90,9 @@ def test_markers_follow_the_plane_of_motion_azimuth():
     # stripe's great circle contains it.  At φ = 0 the circle is the x–z plane, i.e. the
     # rim (nothing painted inside 0.9 a); at φ = 90° it is the horizontal x–y plane,
     # seen edge-on as a horizontal band through the centre.
-    scene = _scene({"kind": "stripe", "angle_deg": 0.0, "width_deg": 10.0, "level": 0.2},
-                   azimuth_deg=90.0)
+    scene = _scene(
+        {"kind": "stripe", "angle_deg": 0.0, "width_deg": 10.0, "level": 0.2}, azimuth_deg=90.0
+    )
     w, _, _ = _marked_pixels(scene, 0.0)
     assert w.max() < 1e-9
     w, dx, dy = _marked_pixels(scene, 90.0)

@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from sedtrack.scenes.simulate import truth_table
 from sedtrack.scenes.motion import (
     PlaneFall,
     PrescribedPath,
@@ -16,6 +15,7 @@ from sedtrack.scenes.motion import (
     plane_mobility,
 )
 from sedtrack.scenes.scene import scene_from_dict
+from sedtrack.scenes.simulate import truth_table
 from tests.scenes.conftest import A, make
 
 
@@ -91,7 +91,7 @@ def test_inverted_pair_recovers_xi0_by_eq_3_2_under_the_leading_order_law():
     d = truth_table(scene, t)
     t1, t2 = t[1] - 0.3, t[2] - 0.3
     xi1, xi2 = d.xi.iloc[1], d.xi.iloc[2]
-    # eq. (3.2) with its missing logarithm restored (model.md); exact for L = L1 ξ
+    # eq. (3.2) with its missing logarithm restored (docs/model.md); exact for L = L1 ξ
     xi0 = math.exp((t1 * math.log(xi2) - t2 * math.log(xi1)) / (t1 - t2))
     assert xi0 == pytest.approx(d.xi.iloc[0], rel=1e-9)
 
@@ -115,9 +115,12 @@ def test_inverted_pair_turned_with_the_vessel_keeps_its_angle_and_its_gaps(theta
 
 
 def test_prescribed_path_interpolates_and_finds_closest_approach():
-    path = PrescribedPath(t_s=(0.0, 1.0, 2.0),
-                          heavy_m=((-3.0, 0.0, 1.0), (-1.0, 0.0, 0.0), (1.0, 0.0, -1.0)),
-                          light_m=((0.0, 0.0, 0.0),) * 3, phi1_deg=(0.0, 90.0, 180.0))
+    path = PrescribedPath(
+        t_s=(0.0, 1.0, 2.0),
+        heavy_m=((-3.0, 0.0, 1.0), (-1.0, 0.0, 0.0), (1.0, 0.0, -1.0)),
+        light_m=((0.0, 0.0, 0.0),) * 3,
+        phi1_deg=(0.0, 90.0, 180.0),
+    )
     tr = path.trajectory(np.array([0.5, 1.5, 3.0]))
     assert np.allclose(tr.heavy[0], [-2.0, 0.0, 0.5])
     assert np.allclose(tr.phi1, np.radians([45.0, 135.0, 180.0]))  # holds after the end
@@ -147,12 +150,17 @@ def test_truth_table_of_a_pair():
 
 def _contact_doc():
     doc = make(duration_s=4.0)
-    # figure 4's pair (model.md): ξL = 0.06, ξS = 0.012, ΦL = 45°, μf = 0.15, γ = 0.02
+    # figure 4's pair (docs/model.md): ξL = 0.06, ξS = 0.012, ΦL = 45°, μf = 0.15, γ = 0.02
     doc["heavy"]["roughness"] = {"small_m": 0.012 * A, "large_m": 0.06 * A, "spacing_deg": 45.0}
     doc["heavy"]["friction"] = 0.15
     doc["light"]["density_kg_m3"] = 1112.0 + 0.02 * (2154.0 - 1112.0)
-    doc["motion"] = {"model": "contact", "theta0_deg": 10.0, "beta0_deg": 0.0,
-                     "contact_s": 0.5, "closure": "paper"}
+    doc["motion"] = {
+        "model": "contact",
+        "theta0_deg": 10.0,
+        "beta0_deg": 0.0,
+        "contact_s": 0.5,
+        "closure": "paper",
+    }
     return doc
 
 

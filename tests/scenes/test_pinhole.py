@@ -23,8 +23,9 @@ def test_far_pinhole_is_orthographic():
     scale = 20 / a
     z = f / scale  # magnification f/Z = scale (px/m) at the sphere's depth
     # centre chosen so that it projects to (x, y): X·f/Z = x − cx
-    sphere = PinholeSphere(((x - 29.5) / scale, (y - 29.5) / scale, z), a, f, f, 29.5, 29.5,
-                           level=1.0)
+    sphere = PinholeSphere(
+        ((x - 29.5) / scale, (y - 29.5) / scale, z), a, f, f, 29.5, 29.5, level=1.0
+    )
     got = render_frame((60, 60), [sphere])
     exact = render_frame((60, 60), [Disc(x, y, 20.0, level=1.0)])
     area, cx, cy = _moments(got)

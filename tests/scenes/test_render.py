@@ -16,8 +16,14 @@ def _moments(frame, background=0.0):
     return m, (w * cols).sum() / m, (w * rows).sum() / m
 
 
-CASES = [(31.3, 30.8, 30.0, 30.0), (40.0, 40.0, 30.0, 30.0), (33.71, 29.13, 7.3, 7.3),
-         (35.5, 36.5, 12.25, 12.25), (40.2, 38.9, 27.0, 24.3), (36.02, 35.97, 2.2, 3.1)]
+CASES = [
+    (31.3, 30.8, 30.0, 30.0),
+    (40.0, 40.0, 30.0, 30.0),
+    (33.71, 29.13, 7.3, 7.3),
+    (35.5, 36.5, 12.25, 12.25),
+    (40.2, 38.9, 27.0, 24.3),
+    (36.02, 35.97, 2.2, 3.1),
+]
 
 
 @pytest.mark.parametrize("x, y, rx, ry", CASES)
@@ -50,6 +56,7 @@ def _quad_coverage(i, j, x, y, rx, ry):
     The integrand's kinks (where the chord end crosses a pixel edge) are passed to quad
     as break points, and the range is cut to where the ellipse reaches the pixel's rows.
     """
+
     def chord(col):
         half = ry * math.sqrt(max(1 - ((col - x) / rx) ** 2, 0.0))
         lo, hi = max(i - 0.5, y - half), min(i + 0.5, y + half)
@@ -63,11 +70,11 @@ def _quad_coverage(i, j, x, y, rx, ry):
     lo, hi = max(j - 0.5, x - reach), min(j + 0.5, x + reach)
     if hi <= lo:
         return 0.0
-    kinks = [x + sg * rx * math.sqrt(1 - (e / ry) ** 2)
-             for e in edges if abs(e) < ry for sg in (-1, 1)]
+    kinks = [
+        x + sg * rx * math.sqrt(1 - (e / ry) ** 2) for e in edges if abs(e) < ry for sg in (-1, 1)
+    ]
     kinks = [k for k in kinks if lo < k < hi]
-    return quad(chord, lo, hi, points=kinks or None, epsabs=1e-14, epsrel=1e-12,
-                limit=200)[0]
+    return quad(chord, lo, hi, points=kinks or None, epsabs=1e-14, epsrel=1e-12, limit=200)[0]
 
 
 @pytest.mark.parametrize("x, y, rx, ry", CASES[:5])
@@ -75,8 +82,7 @@ def test_edge_profile_equals_analytic_coverage(x, y, rx, ry):
     box, cov = disc_coverage((80, 80), x, y, rx, ry)
     rows = range(box[0].start, box[0].stop)
     cols = range(box[1].start, box[1].stop)
-    edge = [(a, b) for a, i in enumerate(rows) for b, j in enumerate(cols)
-            if 0 < cov[a, b] < 1]
+    edge = [(a, b) for a, i in enumerate(rows) for b, j in enumerate(cols) if 0 < cov[a, b] < 1]
     assert len(edge) > 4 * min(rx, ry)  # a rim was found
     rng = np.random.default_rng(1)
     for a, b in (edge[k] for k in rng.choice(len(edge), 40, replace=False)):

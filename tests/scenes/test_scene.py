@@ -5,10 +5,10 @@ import math
 import pytest
 
 from sedtrack.files.experiment import experiment_toml, read_experiment, write_experiment
+from sedtrack.files.units import G_STANDARD
 from sedtrack.scenes.motion import InvertedPairFall, PlaneFall
 from sedtrack.scenes.render import scene_background
 from sedtrack.scenes.scene import experiment_from_scene, read_scene, scene_from_dict
-from sedtrack.files.units import G_STANDARD
 from tests.scenes.conftest import A, make
 
 
@@ -71,9 +71,12 @@ def test_light_faster_than_heavy_is_refused():
     doc["light"]["radius_m"] = 8 * A  # λ²γ = 64·0.0211 = 1.35 ≥ 1
     doc["motion"]["light_m"] = [[0.0, 0.0, -20 * A], [0.0, 0.0, -20 * A]]
     # named by the scene file's keys, not PairScales' fields
-    with pytest.raises(ValueError, match=r"light.radius_m = 0.02544 and light.density_kg_m3 = "
-                       r".* heavy.radius_m = .* give λ²γ = 1.35.* ≥ 1.*swap \[heavy\] and "
-                       r"\[light\]"):
+    with pytest.raises(
+        ValueError,
+        match=r"light.radius_m = 0.02544 and light.density_kg_m3 = "
+        r".* heavy.radius_m = .* give λ²γ = 1.35.* ≥ 1.*swap \[heavy\] and "
+        r"\[light\]",
+    ):
         scene_from_dict(doc)
 
 
@@ -96,17 +99,21 @@ def test_scales_come_from_the_spheres_and_standard_gravity(kind):
     scales = scene.pair_scales  # λ, γ: the definitions, equal up to one rounding
     assert scales.u10_m_s == scene.stokes_velocity and scales.gravity_m_s2 == G_STANDARD
     assert scales.lam == pytest.approx(scene.light.radius_m / a1, rel=1e-15)
-    assert scales.gamma == pytest.approx((scene.light.density_kg_m3 - rho) / (rho1 - rho),
-                                         rel=1e-15)
+    assert scales.gamma == pytest.approx(
+        (scene.light.density_kg_m3 - rho) / (rho1 - rho), rel=1e-15
+    )
 
 
-@pytest.mark.parametrize("where, key, value, pattern", [
-    ("heavy", "radius_m", -1e-3, r"radius_m = -0.001: must be > 0 m"),
-    ("light", "radius_m", 0.0, r"radius_m = 0.0: must be > 0 m"),
-    ("fluid", "density_kg_m3", -5.0, r"fluid.density_kg_m3 = -5.0: must be > 0"),
-    ("fluid", "viscosity_Pa_s", -1.0, r"fluid.viscosity_Pa_s = -1.0: must be > 0"),
-    (None, "duration_s", -1.0, r"duration_s = -1.0: must be in"),
-])
+@pytest.mark.parametrize(
+    "where, key, value, pattern",
+    [
+        ("heavy", "radius_m", -1e-3, r"radius_m = -0.001: must be > 0 m"),
+        ("light", "radius_m", 0.0, r"radius_m = 0.0: must be > 0 m"),
+        ("fluid", "density_kg_m3", -5.0, r"fluid.density_kg_m3 = -5.0: must be > 0"),
+        ("fluid", "viscosity_Pa_s", -1.0, r"fluid.viscosity_Pa_s = -1.0: must be > 0"),
+        (None, "duration_s", -1.0, r"duration_s = -1.0: must be in"),
+    ],
+)
 def test_negative_sizes_are_refused(where, key, value, pattern):
     doc = make()
     (doc[where] if where else doc)[key] = value
@@ -141,9 +148,11 @@ def test_gap_must_be_positive():
 
 def test_viscosity_table_interpolates_in_log_and_checks_range():
     doc = make()
-    doc["fluid"] = {"density_kg_m3": 1112.0, "temperature_C": 23.5,
-                    "viscosity_table": {"temperature_C": [22.0, 25.0],
-                                        "viscosity_Pa_s": [40.37, 34.22]}}
+    doc["fluid"] = {
+        "density_kg_m3": 1112.0,
+        "temperature_C": 23.5,
+        "viscosity_table": {"temperature_C": [22.0, 25.0], "viscosity_Pa_s": [40.37, 34.22]},
+    }
     mu = scene_from_dict(doc).fluid.viscosity
     assert mu == pytest.approx(math.sqrt(40.37 * 34.22), rel=1e-12)  # midpoint in ln μ
     # at a node, the node's value to the last digit (exp(ln 40.37) is 40.370000000000005)
@@ -176,16 +185,27 @@ def test_experiment_toml_round_trip_and_holds_only_lab_knowledge(tmp_path, kind)
     doc = make(kind)
     doc["heavy"]["roughness"] = {"small_m": 1e-5, "large_m": 9.5e-5, "spacing_deg": 29.0}
     doc["heavy"]["friction"] = 0.15
-    doc["cameras"]["side"]["effects"] = [{"kind": "pixel_aspect", "ratio": 0.9},
-                                         {"kind": "interlacing", "field_order": "bottom"}]
+    doc["cameras"]["side"]["effects"] = [
+        {"kind": "pixel_aspect", "ratio": 0.9},
+        {"kind": "interlacing", "field_order": "bottom"},
+    ]
     scene = scene_from_dict(doc)
     exp = experiment_from_scene(scene)
     write_experiment(tmp_path, exp)
     back = read_experiment(tmp_path)
     assert back == exp
     text = experiment_toml(exp)
-    for secret in ("roughness", "friction", "spacing", "gap0", "beta", "offset_m", "phi",
-                   "heavy_m", "small_m"):
+    for secret in (
+        "roughness",
+        "friction",
+        "spacing",
+        "gap0",
+        "beta",
+        "offset_m",
+        "phi",
+        "heavy_m",
+        "small_m",
+    ):
         assert secret not in text
     side = back.camera("side")
     assert side.scale_px_per_m == (0.9 * 3000.0, 3000.0)
@@ -220,28 +240,43 @@ def test_plane_band_has_an_exact_edge():
     bg = scene_background(scene, spec)
     _, edge, _ = spec.project([0.0, 0.0, scene.motion.plane_z_m])
     # the band covers rows above the face: its area per column is the edge row + ½
-    covered = (bg[:, 0] - scene.background.grey) / (scene.background.plane_grey
-                                                    - scene.background.grey)
+    covered = (bg[:, 0] - scene.background.grey) / (
+        scene.background.plane_grey - scene.background.grey
+    )
     assert covered.sum() == pytest.approx(float(edge) + 0.5, abs=1e-12)
     pair = scene_from_dict(make())
     assert scene_background(pair, pair.camera("side")) == 20
 
 
-@pytest.mark.parametrize(("module", "forbidden"), [
-    # sedtrack.tracking reads experiment.toml with read_experiment (architecture.md:
-    # tracking imports neither model nor the renderer), nor the scene machinery
-    ("sedtrack.files.experiment", ("model", "cv2", "scipy", "sedtrack.scenes.render",
-                                  "sedtrack.scenes.motion", "sedtrack.scenes.scene")),
-    # the scene file's schema does not draw: the renderer is imported only to render
-    ("sedtrack.scenes.scene", ("model", "cv2", "sedtrack.scenes.render")),
-])
+@pytest.mark.parametrize(
+    ("module", "forbidden"),
+    [
+        # sedtrack.tracking reads experiment.toml with read_experiment (docs/architecture.md:
+        # tracking imports neither model nor the renderer), nor the scene machinery
+        (
+            "sedtrack.files.experiment",
+            (
+                "model",
+                "cv2",
+                "scipy",
+                "sedtrack.scenes.render",
+                "sedtrack.scenes.motion",
+                "sedtrack.scenes.scene",
+            ),
+        ),
+        # the scene file's schema does not draw: the renderer is imported only to render
+        ("sedtrack.scenes.scene", ("model", "cv2", "sedtrack.scenes.render")),
+    ],
+)
 def test_what_reading_a_file_imports(module, forbidden):
     import subprocess
     import sys
 
-    code = (f"import sys, {module}; "
-            f"print(sorted(m for m in sys.modules if m.split('.')[0] in {forbidden!r} "
-            f"or m in {forbidden!r}))")
+    code = (
+        f"import sys, {module}; "
+        f"print(sorted(m for m in sys.modules if m.split('.')[0] in {forbidden!r} "
+        f"or m in {forbidden!r}))"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
 

@@ -7,11 +7,11 @@ import pytest
 import tomli_w
 
 from sedtrack.cli import main
-from sedtrack.scenes.simulate import simulate
 from sedtrack.files.experiment import read_experiment
+from sedtrack.files.schema import PAIR
 from sedtrack.scenes.render import render_frame, scene_background, scene_discs
 from sedtrack.scenes.scene import scene_from_dict
-from sedtrack.files.schema import PAIR
+from sedtrack.scenes.simulate import simulate
 from tests.scenes.conftest import make
 
 
@@ -33,12 +33,17 @@ def _clean_frames(scene, name):
     traj = scene.trajectory(t)
     bg = scene_background(scene, spec)
     shape = spec.resolution[::-1]
-    return [np.clip(np.rint(render_frame(shape, scene_discs(scene, spec, traj, k), bg)),
-                    0, 255).astype(np.uint8) for k in range(len(t))]
+    return [
+        np.clip(np.rint(render_frame(shape, scene_discs(scene, spec, traj, k), bg)), 0, 255).astype(
+            np.uint8
+        )
+        for k in range(len(t))
+    ]
 
 
-@pytest.mark.parametrize("kind, video", [("pair", "ffv1"), ("plane", "png"),
-                                         ("inverted-pair", "ffv1")])
+@pytest.mark.parametrize(
+    "kind, video", [("pair", "ffv1"), ("plane", "png"), ("inverted-pair", "ffv1")]
+)
 def test_folder_is_lossless_and_truth_is_complete(tmp_path, kind, video):
     scene = scene_from_dict(make(kind, video=video))
     out = simulate(scene, tmp_path / "exp")
@@ -83,8 +88,10 @@ def test_force_replaces_only_a_simulated_folder(tmp_path):
 
 def test_lossy_codec_and_dropped_frames_act_only_when_named(tmp_path):
     doc = make(duration_s=1.0)
-    doc["cameras"]["side"]["effects"] = [{"kind": "lossy_codec", "codec": "mp4v"},
-                                         {"kind": "dropped_frames", "probability": 0.2}]
+    doc["cameras"]["side"]["effects"] = [
+        {"kind": "lossy_codec", "codec": "mp4v"},
+        {"kind": "dropped_frames", "probability": 0.2},
+    ]
     scene = scene_from_dict(doc)
     out = simulate(scene, tmp_path / "exp")
     side = _frames(out / "side.mp4")

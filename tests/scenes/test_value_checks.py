@@ -17,11 +17,20 @@ def test_positive_returns_a_float_and_names_field_value_and_range():
         assert str(err.value) == f"radius_m = {bad!r}: must be > 0 m"
 
 
-@pytest.mark.parametrize(("ends", "lo_in", "hi_in"), [("[]", True, True), ("()", False, False),
-                                                      ("(]", False, True), ("[)", True, False)])
+@pytest.mark.parametrize(
+    ("ends", "lo_in", "hi_in"),
+    [("[]", True, True), ("()", False, False), ("(]", False, True), ("[)", True, False)],
+)
 def test_in_range_includes_the_ends_its_brackets_say(ends, lo_in, hi_in):
-    for value, allowed in ((0.0, lo_in), (0.5, True), (2.0, hi_in), (-1e-9, False),
-                           (math.nan, False), (True, False), ("1", False)):
+    for value, allowed in (
+        (0.0, lo_in),
+        (0.5, True),
+        (2.0, hi_in),
+        (-1e-9, False),
+        (math.nan, False),
+        (True, False),
+        ("1", False),
+    ):
         if allowed:
             in_range("x", value, 0.0, 2.0, "m", ends=ends)
             continue

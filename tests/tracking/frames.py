@@ -22,8 +22,10 @@ def _first_quadrant(x: np.ndarray, y: np.ndarray, r: float) -> np.ndarray:
     xc = np.minimum(x, xe)
 
     def prim(u):  # antiderivative of sqrt(r^2 - u^2)
-        return 0.5 * (u * np.sqrt(np.clip(r * r - u * u, 0.0, None))
-                      + r * r * np.arcsin(np.clip(u / r, -1.0, 1.0)))
+        return 0.5 * (
+            u * np.sqrt(np.clip(r * r - u * u, 0.0, None))
+            + r * r * np.arcsin(np.clip(u / r, -1.0, 1.0))
+        )
 
     return np.where(inside, prim(xe) - prim(xc) - y * (xe - xc), 0.0)
 
@@ -46,8 +48,9 @@ def _upper_right(x: np.ndarray, y: np.ndarray, r: float) -> np.ndarray:
     )
 
 
-def disc_coverage(shape: tuple[int, int], cx: float, cy: float, r: float,
-                  pixel_height: float = 1.0) -> np.ndarray:
+def disc_coverage(
+    shape: tuple[int, int], cx: float, cy: float, r: float, pixel_height: float = 1.0
+) -> np.ndarray:
     """Exact fraction of every pixel covered by the disc (cx, cy, r).
 
     With ``pixel_height`` h != 1 a pixel is h column-pixels tall: the disc is round in
@@ -109,8 +112,15 @@ def _marker_coverage(shape, d: Disc, ss: int = 16) -> np.ndarray:
     return out
 
 
-def draw(shape, discs, background: float = 40.0, noise: float = 0.0, seed: int = 0,
-         front: int | None = None, pixel_height: float = 1.0) -> np.ndarray:
+def draw(
+    shape,
+    discs,
+    background: float = 40.0,
+    noise: float = 0.0,
+    seed: int = 0,
+    front: int | None = None,
+    pixel_height: float = 1.0,
+) -> np.ndarray:
     """An 8-bit grey frame of ``discs`` on a uniform background.
 
     Discs that overlap are composited back to front: the last one in ``discs`` is in
@@ -134,8 +144,15 @@ def draw(shape, discs, background: float = 40.0, noise: float = 0.0, seed: int =
     return np.clip(np.rint(img), 0, 255).astype(np.uint8)
 
 
-def pair_sequence(n_frames: int, gap: float = 0.4, radius: float = 30.0, noise: float = 0.0,
-                  shape=(240, 320), marker: str | None = "stripe", seed: int = 0):
+def pair_sequence(
+    n_frames: int,
+    gap: float = 0.4,
+    radius: float = 30.0,
+    noise: float = 0.0,
+    shape=(240, 320),
+    marker: str | None = "stripe",
+    seed: int = 0,
+):
     """Side-view frames of the heavy sphere rolling round the light one at a fixed gap.
 
     The light sphere sinks slowly; the line of centres turns from 5 to 85 degrees, and

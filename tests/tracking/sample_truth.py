@@ -24,8 +24,9 @@ def top_truth(tracks: pd.DataFrame) -> pd.DataFrame:
     truth = pd.read_csv(SAMPLE / "truth.csv").drop_duplicates("t").sort_values("t")
     frames = pd.read_csv(SAMPLE / "truth_frames.csv")
     frames = frames[(frames.camera == "top") & (frames.frame >= 0)]
-    top = tracks[tracks.camera == "top"].merge(frames[["frame", "t"]], on="frame",
-                                               suffixes=("", "_true"))
+    top = tracks[tracks.camera == "top"].merge(
+        frames[["frame", "t"]], on="frame", suffixes=("", "_true")
+    )
     # truth.csv holds every frame's instant; mkv/mp4 times are ms-rounded: nearest row
     i = np.abs(truth.t.to_numpy()[None, :] - top.t_true.to_numpy()[:, None]).argmin(axis=1)
     at = truth.iloc[i].reset_index(drop=True)

@@ -97,11 +97,18 @@ def errors(tmp_path_factory):
     pair = pd.read_csv(folder / "sedtrack" / "pair.csv")
     truth = pd.read_csv(folder / "truth.csv").drop_duplicates("t")
     # mkv/mp4 store times to the millisecond: match to the nearest truth instant
-    m = pd.merge_asof(pair.sort_values("t"), truth.sort_values("t"), on="t",
-                      suffixes=("", "_true"), direction="nearest", tolerance=1e-3)
+    m = pd.merge_asof(
+        pair.sort_values("t"),
+        truth.sort_values("t"),
+        on="t",
+        suffixes=("", "_true"),
+        direction="nearest",
+        tolerance=1e-3,
+    )
     scale = 6000.0 * 0.9  # side camera column pixels per metre (pixel aspect 0.9)
-    err = pd.DataFrame({c: (m[c] - m[c + "_true"]) * scale
-                        for c in ("x1", "z1", "x2", "z2", "gap")})
+    err = pd.DataFrame(
+        {c: (m[c] - m[c + "_true"]) * scale for c in ("x1", "z1", "x2", "z2", "gap")}
+    )
     err["theta"] = np.degrees(m.theta - m.theta_true)
     err["quality"] = m.quality & ~int(Quality.CONTACT)
     return err
@@ -120,4 +127,4 @@ def test_camcorder_accuracy(errors):
     assert len(good) >= 0.8 * len(errors)  # most rows measurable and unflagged
     for c in ("x1", "z1", "x2", "z2", "gap"):
         assert np.sqrt(np.mean(good[c] ** 2)) <= CENTRE_PX, c
-    assert np.sqrt(np.mean(good.theta ** 2)) <= THETA_DEG
+    assert np.sqrt(np.mean(good.theta**2)) <= THETA_DEG

@@ -34,8 +34,13 @@ def test_top_view_identities_follow_the_spheres(tracked):
     assert len(top) > 300
     wrong = top[misnamed(top)]
     assert wrong.empty, wrong[["frame", "sphere", "x_px", "col1", "col2"]].to_string()
-    near = np.minimum(np.hypot(top.x_px - top.col1, top.y_px - top.row1),
-                      np.hypot(top.x_px - top.col2, top.y_px - top.row2)) < 1.0
+    near = (
+        np.minimum(
+            np.hypot(top.x_px - top.col1, top.y_px - top.row1),
+            np.hypot(top.x_px - top.col2, top.y_px - top.row2),
+        )
+        < 1.0
+    )
     alone = top[near].groupby("frame").filter(lambda g: len(g) == 1)
     assert len(alone) >= 5 and (alone.sphere == 1).all()
 

@@ -16,9 +16,18 @@ N = 30
 def _side():
     """Heavy sphere (1) above and moving left of the light one (2), x from 0 to -6 px."""
     f = np.arange(N)
-    rows = [pd.DataFrame({"frame": f, "t": f / 30.0, "sphere": k,
-                          "x_px": 159.5 + (-0.2 * f if k == 1 else 0.0),
-                          "y_px": 119.5 - (38.0 if k == 1 else 0.0)}) for k in (1, 2)]
+    rows = [
+        pd.DataFrame(
+            {
+                "frame": f,
+                "t": f / 30.0,
+                "sphere": k,
+                "x_px": 159.5 + (-0.2 * f if k == 1 else 0.0),
+                "y_px": 119.5 - (38.0 if k == 1 else 0.0),
+            }
+        )
+        for k in (1, 2)
+    ]
     return pd.concat(rows, ignore_index=True)
 
 
@@ -30,10 +39,20 @@ def _top(swap_from: int, light_rim: float, origin_px: float = 7.0):
     for k in (1, 2):
         g = side[side.sphere == k]
         track = np.where(g.frame >= swap_from, 2 - k, k - 1)
-        rows.append(pd.DataFrame({"frame": g.frame, "t": g.t, "track": track,
-                                  "x_px": g.x_px + origin_px, "y_px": 119.5,
-                                  "rim": 1.0 if k == 1 else light_rim, "quality": 0,
-                                  "true": k}))
+        rows.append(
+            pd.DataFrame(
+                {
+                    "frame": g.frame,
+                    "t": g.t,
+                    "track": track,
+                    "x_px": g.x_px + origin_px,
+                    "y_px": 119.5,
+                    "rim": 1.0 if k == 1 else light_rim,
+                    "quality": 0,
+                    "true": k,
+                }
+            )
+        )
     top = pd.concat(rows, ignore_index=True)
     hidden = (top.frame == 0) & (top.true == 2)
     top.loc[hidden, ["x_px", "y_px"]] = np.nan
@@ -66,12 +85,38 @@ def _stacked_pair(rims, linker):
     with visible rim fractions ``rims`` and linker tracks ``linker`` (rows in that
     order in every frame)."""
     f = np.arange(N)
-    side = pd.concat([pd.DataFrame({"frame": f, "t": f / 30.0, "sphere": k, "x_px": 159.5,
-                                    "y_px": 119.5 - (38.0 if k == 1 else 0.0)})
-                      for k in (1, 2)], ignore_index=True)
-    top = pd.concat([pd.DataFrame({"frame": f, "t": f / 30.0, "track": linker[m],
-                                   "x_px": 166.5, "y_px": 113.5 + 12.0 * m, "rim": rims[m],
-                                   "quality": 0}) for m in (0, 1)], ignore_index=True)
+    side = pd.concat(
+        [
+            pd.DataFrame(
+                {
+                    "frame": f,
+                    "t": f / 30.0,
+                    "sphere": k,
+                    "x_px": 159.5,
+                    "y_px": 119.5 - (38.0 if k == 1 else 0.0),
+                }
+            )
+            for k in (1, 2)
+        ],
+        ignore_index=True,
+    )
+    top = pd.concat(
+        [
+            pd.DataFrame(
+                {
+                    "frame": f,
+                    "t": f / 30.0,
+                    "track": linker[m],
+                    "x_px": 166.5,
+                    "y_px": 113.5 + 12.0 * m,
+                    "rim": rims[m],
+                    "quality": 0,
+                }
+            )
+            for m in (0, 1)
+        ],
+        ignore_index=True,
+    )
     return side, top.sort_values(["frame", "y_px"], kind="stable").reset_index(drop=True)
 
 

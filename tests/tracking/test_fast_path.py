@@ -35,8 +35,10 @@ def test_model_jacobian_matches_finite_differences(rng, distance):
             lo.flat[c] -= h
             hi.flat[c] += h
         dbg = h if c == 8 else 0.0
-        num = (edgefit.model(px, py, hi, bg + dbg, (0, 1), normals=normals)
-               - edgefit.model(px, py, lo, bg - dbg, (0, 1), normals=normals)) / (2 * h)
+        num = (
+            edgefit.model(px, py, hi, bg + dbg, (0, 1), normals=normals)
+            - edgefit.model(px, py, lo, bg - dbg, (0, 1), normals=normals)
+        ) / (2 * h)
         # the coverage is piecewise quadratic in the distance, so a central difference
         # is exact but at the few pixels whose interval straddles a kink of the
         # density: there it is off by O(h) times the density's jump (~1 / px);
@@ -60,4 +62,4 @@ def test_refit_stopping_step_costs_no_accuracy(rolling_pair, monkeypatch):
     # measured on 120 frames at noise 5: largest 0.0036 px, RMS 0.0003 px; the bounds
     # are a quarter and a twentieth of the 0.02 px centre accuracy of the issue
     assert np.abs(diff).max() < 0.005
-    assert np.sqrt(np.mean(diff ** 2)) < 0.001
+    assert np.sqrt(np.mean(diff**2)) < 0.001

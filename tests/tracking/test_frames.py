@@ -23,7 +23,7 @@ def test_matches_heavy_supersampling():
     s = (np.arange(ss) + 0.5) / ss - 0.5
     yy = (np.arange(60)[:, None] + s).ravel()
     xx = (np.arange(70)[:, None] + s).ravel()
-    sampled = ((xx[None, :] - 33.3) ** 2 + (yy[:, None] - 29.6) ** 2 < 20.0 ** 2)
+    sampled = (xx[None, :] - 33.3) ** 2 + (yy[:, None] - 29.6) ** 2 < 20.0**2
     sampled = sampled.reshape(60, ss, 70, ss).mean(axis=(1, 3))
     exact = disc_coverage((60, 70), 33.3, 29.6, 20.0)
     assert np.abs(sampled - exact).max() < 3e-3
@@ -32,4 +32,4 @@ def test_matches_heavy_supersampling():
 def test_tall_pixels_cover_the_same_world_area():
     # a pixel h times taller: the fractions sum to the disc's area in pixel units pi r^2 / h
     cov = disc_coverage((60, 120), 60.2, 30.3, 25.0, pixel_height=2.0)
-    assert cov.sum() == pytest.approx(np.pi * 25.0 ** 2 / 2.0, rel=1e-12)
+    assert cov.sum() == pytest.approx(np.pi * 25.0**2 / 2.0, rel=1e-12)

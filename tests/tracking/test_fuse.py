@@ -4,8 +4,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sedtrack.files.schema import PAIR
 from sedtrack.files.quality import Quality
+from sedtrack.files.schema import PAIR
 from sedtrack.tracking.fuse import View, pair_table, synchronise
 
 A = 3.18e-3  # m, both radii
@@ -31,10 +31,21 @@ def _tracks(view, points_by_sphere, t, angles=None, key="sphere", ids=(1, 2)):
     for k, (sid, p) in enumerate(zip(ids, points_by_sphere, strict=True)):
         col = (w - 1) / 2 + SCALE * p[:, 0]
         row = (h - 1) / 2 - SCALE * (p[:, 2] if view.name == "side" else p[:, 1])
-        rows.append(pd.DataFrame({
-            "frame": np.arange(len(t)), "t": t, key: sid, "x_px": col, "y_px": row,
-            "r_px": A * SCALE, "angle": 0.0 if angles is None else angles[k],
-            "quality": 0, "rim": 1.0}))
+        rows.append(
+            pd.DataFrame(
+                {
+                    "frame": np.arange(len(t)),
+                    "t": t,
+                    key: sid,
+                    "x_px": col,
+                    "y_px": row,
+                    "r_px": A * SCALE,
+                    "angle": 0.0 if angles is None else angles[k],
+                    "quality": 0,
+                    "rim": 1.0,
+                }
+            )
+        )
     return pd.concat(rows, ignore_index=True)
 
 
@@ -101,8 +112,9 @@ def _light_hidden_from_frame_40(azimuth_deg, flag):
     hidden = (top.track == 1) & (top.frame >= 40)
     top.loc[hidden, ["x_px", "y_px"]] = np.nan
     top.loc[hidden, "quality"] = int(flag)
-    pair, _ = pair_table(_tracks(SIDE, (heavy, light), t), SIDE, (A, A), top, TOP,
-                         time_offset_s=0.0)
+    pair, _ = pair_table(
+        _tracks(SIDE, (heavy, light), t), SIDE, (A, A), top, TOP, time_offset_s=0.0
+    )
     return pair, th, (pair.t >= t[40]).to_numpy()
 
 

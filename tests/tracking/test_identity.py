@@ -48,8 +48,9 @@ def test_linker_leaves_a_missing_disc_unassigned():
 
 def test_identities_never_swap_in_a_rolling_pair(rolling_pair):
     frames, truth = rolling_pair
-    out = track_view([Frame(i, i / 30, f) for i, f in enumerate(frames)],
-                     ViewSettings(radius_px=30.0))
+    out = track_view(
+        [Frame(i, i / 30, f) for i, f in enumerate(frames)], ViewSettings(radius_px=30.0)
+    )
     out = out.assign(sphere=out.track.map(heavy_first(out)))
     for k, (cx, cy) in ((1, (0, 1)), (2, (2, 3))):
         g = out[out.sphere == k].sort_values("frame")
@@ -59,8 +60,12 @@ def test_identities_never_swap_in_a_rolling_pair(rolling_pair):
 
 def test_heavy_is_the_faster_descending_track():
     t = np.arange(10) / 30.0
-    df = pd.concat([pd.DataFrame(dict(track=0, t=t, y_px=100 + 1.0 * np.arange(10))),
-                    pd.DataFrame(dict(track=1, t=t, y_px=50 + 3.0 * np.arange(10)))])
+    df = pd.concat(
+        [
+            pd.DataFrame(dict(track=0, t=t, y_px=100 + 1.0 * np.arange(10))),
+            pd.DataFrame(dict(track=1, t=t, y_px=50 + 3.0 * np.arange(10))),
+        ]
+    )
     assert heavy_first(df) == {1: 1, 0: 2}
 
 
@@ -71,16 +76,22 @@ def test_crossing_pair_in_the_top_view_with_occlusion():
         x1, x2 = 60.3 + 4.0 * i, 180.7 - 1.0 * i
         frames.append(draw((120, 260), [Disc(x2, 60.2, 30), Disc(x1, 61.0, 30)], 40, 3.0, i))
         truth.append((x1, x2))
-    out = track_view([Frame(i, i / 30, f) for i, f in enumerate(frames)],
-                     ViewSettings(radius_px=30.0, marker=None))
+    out = track_view(
+        [Frame(i, i / 30, f) for i, f in enumerate(frames)],
+        ViewSettings(radius_px=30.0, marker=None),
+    )
     truth = np.array(truth)
     ok = np.isfinite(out.x_px)
     hiding = (out.quality & int(Quality.HIDING)) > 0
     assert hiding.sum() >= 1  # the frame where one sphere covers the other
     for tid, g in out[ok & ~hiding].groupby("track"):
-        err = [min(abs(r.x_px - truth[r.frame, 0]), abs(r.x_px - truth[r.frame, 1]))
-               for r in g.itertuples()]
+        err = [
+            min(abs(r.x_px - truth[r.frame, 0]), abs(r.x_px - truth[r.frame, 1]))
+            for r in g.itertuples()
+        ]
         assert max(err) < 0.1  # every measured centre is one of the two spheres
-        which = [int(abs(r.x_px - truth[r.frame, 0]) > abs(r.x_px - truth[r.frame, 1]))
-                 for r in g.itertuples()]
+        which = [
+            int(abs(r.x_px - truth[r.frame, 0]) > abs(r.x_px - truth[r.frame, 1]))
+            for r in g.itertuples()
+        ]
         assert len(set(which)) == 1, f"track {tid} swapped spheres"

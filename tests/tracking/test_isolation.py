@@ -1,4 +1,4 @@
-"""sedtrack.tracking imports neither the model nor the renderer (architecture.md)."""
+"""sedtrack.tracking imports neither the model nor the renderer (docs/architecture.md)."""
 
 import subprocess
 import sys
@@ -14,6 +14,5 @@ def test_tracking_imports_neither_model_nor_renderer():
         "       or m == 'sedtrack.scenes.render']\n"
         "print(bad)\n"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         check=True)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"

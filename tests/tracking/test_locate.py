@@ -10,8 +10,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sedtrack.tracking import detect, edgefit
 from sedtrack.files.quality import Quality
+from sedtrack.tracking import detect, edgefit
 from sedtrack.tracking.locate import locate
 from tests.tracking.frames import Disc, disc_coverage, draw
 
@@ -22,8 +22,10 @@ def _pair(rng, gap, noise, seed, marker="stripe", front=None, levels=(200, 200))
     x1, y1 = 95 + rng.random(), 100 + rng.random()
     a = rng.uniform(-np.pi, np.pi) if gap >= 0 else rng.uniform(-0.3, 0.3)
     x2, y2 = x1 + (60 + gap) * np.cos(a), y1 + (60 + gap) * np.sin(a)
-    discs = [Disc(x1, y1, 30, levels[0], marker, rng.uniform(0, 180)),
-             Disc(x2, y2, 30, levels[1], marker, rng.uniform(0, 180))]
+    discs = [
+        Disc(x1, y1, 30, levels[0], marker, rng.uniform(0, 180)),
+        Disc(x2, y2, 30, levels[1], marker, rng.uniform(0, 180)),
+    ]
     return draw(SHAPE, discs, 40, noise, seed, front=front), np.array([[x1, y1], [x2, y2]])
 
 
@@ -147,8 +149,9 @@ def test_tall_pixels_fields_of_an_interlaced_frame():
 
 def test_pixel_aspect():
     # square-pixel world discs imaged with pixels 1.25 times as tall as wide
-    frame = draw((200, 260), [Disc(100.37, 81.2, 30), Disc(161.1, 79.6, 30)], 40, 0.0,
-                 pixel_height=1.25)
+    frame = draw(
+        (200, 260), [Disc(100.37, 81.2, 30), Disc(161.1, 79.6, 30)], 40, 0.0, pixel_height=1.25
+    )
     df = locate(frame, 30.0, pixel_height=1.25).sort_values("x")
     np.testing.assert_allclose(df[["x", "y"]], [[100.37, 81.2], [161.1, 79.6]], atol=0.02)
     np.testing.assert_allclose(df.r, 30.0, atol=0.02)
@@ -165,7 +168,7 @@ def test_bad_arguments_name_the_field():
 def test_per_pixel_background_model(rng):
     # a strong left-right illumination gradient; the median of frames in which the
     # discs move more than a diameter recovers it, and the fit uses it pixel by pixel
-    yy, xx = np.mgrid[0:SHAPE[0], 0:SHAPE[1]]
+    yy, xx = np.mgrid[0 : SHAPE[0], 0 : SHAPE[1]]
     ramp = 30.0 + 0.3 * xx + 0.1 * yy
     frames, truth = [], []
     for k in range(9):
@@ -178,8 +181,9 @@ def test_per_pixel_background_model(rng):
         frames.append(np.clip(np.rint(img + rng.normal(0, 2.0, SHAPE)), 0, 255).astype(np.uint8))
         truth.append(np.array(cov))
     model = detect.median_background(frames)
-    errs = [_errors(locate(f, 30.0, background=model), t) for f, t in zip(frames, truth,
-                                                                          strict=True)]
+    errs = [
+        _errors(locate(f, 30.0, background=model), t) for f, t in zip(frames, truth, strict=True)
+    ]
     assert np.sqrt(np.mean(np.square(errs))) <= 0.05
 
 
@@ -189,8 +193,9 @@ def test_a_tracking_start_that_is_not_near_is_refitted_in_stages():
     frame, truth = _pair(np.random.default_rng(5), 0.5, 5.0, 9)
     for off, found in ((2.5, True), (5.0, False)):
         start = np.column_stack([truth + [[off, -off], [-off, off]], [30, 30], [200, 200]])
-        fit = edgefit.fit_discs(frame, start, stages=(1.0,), band=1.5, tol=1e-3, noise=5.0,
-                                near=True)
+        fit = edgefit.fit_discs(
+            frame, start, stages=(1.0,), band=1.5, tol=1e-3, noise=5.0, near=True
+        )
         assert (np.abs(fit.params[:, :2] - truth).max() < 0.05) == found
         assert fit.poor != found
 

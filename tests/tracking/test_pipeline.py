@@ -28,8 +28,9 @@ def test_interlaced_frames_are_tracked_field_by_field(tmp_path):
         frame = a.copy()
         frame[1::2] = b[1::2]
         cv2.imwrite(str(tmp_path / f"{i:06d}.png"), frame)
-    out = track_view(read_frames(tmp_path, fps=fps, fields="top"),
-                     ViewSettings(radius_px=30.0, marker=None))
+    out = track_view(
+        read_frames(tmp_path, fps=fps, fields="top"), ViewSettings(radius_px=30.0, marker=None)
+    )
     out = out.assign(sphere=out.track.map(heavy_first(out)))
     assert out.frame.nunique() == 16
     for k, (x0, y0, v) in ((1, (130.3, 60.2, 300.0)), (2, (191.1, 60.9, 120.0))):
@@ -41,10 +42,14 @@ def test_interlaced_frames_are_tracked_field_by_field(tmp_path):
 
 def test_a_sphere_leaving_the_field_gives_flagged_rows_not_a_crash():
     # the second disc runs out through the right border at 12 px per frame
-    frames = [draw(SHAPE, [Disc(100.3, 120.2, 30), Disc(230.0 + 12.0 * i, 118.0, 30)], 40,
-                   2.0, i) for i in range(14)]
-    out = track_view([Frame(i, i / 30, f) for i, f in enumerate(frames)],
-                     ViewSettings(radius_px=30.0, marker=None))
+    frames = [
+        draw(SHAPE, [Disc(100.3, 120.2, 30), Disc(230.0 + 12.0 * i, 118.0, 30)], 40, 2.0, i)
+        for i in range(14)
+    ]
+    out = track_view(
+        [Frame(i, i / 30, f) for i, f in enumerate(frames)],
+        ViewSettings(radius_px=30.0, marker=None),
+    )
     assert len(out) == 2 * len(frames)
     staying = out.groupby("track").x_px.apply(lambda x: np.nanstd(x)).idxmin()
     gone = out[out.track != staying].sort_values("frame")
@@ -67,8 +72,9 @@ def test_depth_order_of_an_approach_from_apart_into_overlap(drawn_front):
     frames = []
     for i, gap in enumerate(np.linspace(6.0, -20.0, 27)):
         discs = [Disc(60.3, 70.2, r, 200.0), Disc(60.3 + 2 * r + gap, 71.1, r, 150.0)]
-        frames.append(Frame(i, i / 30, draw((150, 200), discs, 40.0, 3.0, seed=i,
-                                            front=drawn_front)))
+        frames.append(
+            Frame(i, i / 30, draw((150, 200), discs, 40.0, 3.0, seed=i, front=drawn_front))
+        )
     out = track_view(frames, ViewSettings(radius_px=r, n=2, marker=None))
     late = out[out.frame >= 12]  # overlaps of 6 px and more
     assert late.frame.nunique() == 15 and late.x_px.notna().all()

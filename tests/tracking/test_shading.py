@@ -22,8 +22,9 @@ LIGHT = np.array([0.3, -1.0, 1.0]) / np.sqrt(2.09)  # column, row, towards the c
 R = 20.0
 
 
-def shaded_frame(centres, albedo=(230.0, 200.0), ambient=0.35, background=25.0, noise=3.0,
-                 seed=0, blur=0.8):
+def shaded_frame(
+    centres, albedo=(230.0, 200.0), ambient=0.35, background=25.0, noise=3.0, seed=0, blur=0.8
+):
     ss = 8
     off = (np.arange(ss) + 0.5) / ss - 0.5
     ys = (np.arange(SHAPE[0])[:, None] + off[None, :]).ravel()
@@ -33,8 +34,9 @@ def shaded_frame(centres, albedo=(230.0, 200.0), ambient=0.35, background=25.0, 
         u, v = (xs[None, :] - cx) / R, (ys[:, None] - cy) / R
         q = u * u + v * v
         w = np.sqrt(np.clip(1.0 - q, 0.0, None))
-        lit = a * (ambient + (1 - ambient) * np.maximum(LIGHT[0] * u + LIGHT[1] * v
-                                                         + LIGHT[2] * w, 0.0))
+        lit = a * (
+            ambient + (1 - ambient) * np.maximum(LIGHT[0] * u + LIGHT[1] * v + LIGHT[2] * w, 0.0)
+        )
         img = np.where(q < 1.0, lit, img)
     img = img.reshape(SHAPE[0], ss, SHAPE[1], ss).mean(axis=(1, 3))
     img = cv2.GaussianBlur(img, (0, 0), blur)
@@ -43,13 +45,14 @@ def shaded_frame(centres, albedo=(230.0, 200.0), ambient=0.35, background=25.0, 
 
 
 #: Two spheres touching (gap 1 px), the pair turned 60 degrees from vertical.
-PAIR = [(80.0 - 20.5 * np.sin(np.radians(60)), 60.0 - 20.5 * np.cos(np.radians(60))),
-        (80.0 + 20.5 * np.sin(np.radians(60)), 60.0 + 20.5 * np.cos(np.radians(60)))]
+PAIR = [
+    (80.0 - 20.5 * np.sin(np.radians(60)), 60.0 - 20.5 * np.cos(np.radians(60))),
+    (80.0 + 20.5 * np.sin(np.radians(60)), 60.0 + 20.5 * np.cos(np.radians(60))),
+]
 
 
 #: A held-shading re-fit of these frames (noise 3) as locate.refine_discs calls it.
-HELD_REFIT = dict(shaded=True, noise=3.0, stages=(1.0,), band=1.5, near=True,
-                  tol=SHADED_REFINE_TOL)
+HELD_REFIT = dict(shaded=True, noise=3.0, stages=(1.0,), band=1.5, near=True, tol=SHADED_REFINE_TOL)
 
 
 def _errors(df, centres):
@@ -81,8 +84,9 @@ def test_uniform_discs_keep_the_uniform_fit():
     pd.testing.assert_frame_equal(locate(img, R), flat)  # None chose the uniform model
     forced = locate(img, R, shaded=True)  # a shaded fit of uniform discs finds no shading
     fit = edgefit.fit_discs(img, np.array([[d.x, d.y, d.r] for d in discs]), noise=5.0)
-    shaded = edgefit.fit_discs(img, np.array([[d.x, d.y, d.r] for d in discs]), noise=5.0,
-                               shaded=True)
+    shaded = edgefit.fit_discs(
+        img, np.array([[d.x, d.y, d.r] for d in discs]), noise=5.0, shaded=True
+    )
     assert not edgefit.prefers_shading(img, fit, shaded)
     assert np.abs(forced[["x", "y"]].to_numpy() - flat[["x", "y"]].to_numpy()).max() < 0.1
 
@@ -135,8 +139,18 @@ def test_model_width_jacobian_matches_finite_differences(distance):
     xs, ys = np.meshgrid(np.arange(0.0, 140.0), np.arange(10.0, 75.0) * height)
     px, py = xs.ravel(), ys.ravel()
     width, h = 2.3, 1e-5
-    _, jac = edgefit.model(px, py, p, 40.0, (0, 1), width, width * height, jacobian=True,
-                           shade=shade, width_jacobian=True)
+    _, jac = edgefit.model(
+        px,
+        py,
+        p,
+        40.0,
+        (0, 1),
+        width,
+        width * height,
+        jacobian=True,
+        shade=shade,
+        width_jacobian=True,
+    )
     col = jac[:, 4 * 2 + 3 * 2]  # after (x, y, r, level) and the shading of each disc
 
     def at(w):
@@ -157,8 +171,9 @@ def test_held_shading_refits_the_blur(blurs):
     # px): the fast path keeps the shading, re-fits the width and stays accurate
     c = [PAIR[0]]
     start = np.array([[c[0][0] + 0.05, c[0][1] - 0.05, R, 150.0]])
-    before = edgefit.fit_discs(shaded_frame(c, albedo=(230.0,), blur=blurs[0]), start,
-                               shaded=True, noise=3.0)
+    before = edgefit.fit_discs(
+        shaded_frame(c, albedo=(230.0,), blur=blurs[0]), start, shaded=True, noise=3.0
+    )
     img = shaded_frame(c, albedo=(230.0,), blur=blurs[1], seed=10)
     full = edgefit.fit_discs(img, start, shaded=True, noise=3.0)
     got = edgefit.fit_discs(img, before.params, held=(before.shade, before.edge), **HELD_REFIT)
@@ -197,10 +212,14 @@ def test_held_shading_tracks_a_changing_blur_as_the_full_fit_does():
     # the held blur stale by 0.3-0.8 px sigma)
     n = 16
     sigma = np.concatenate([np.linspace(0.6, 1.4, n // 2), np.linspace(1.4, 0.6, n // 2)])
-    truth = [np.array([(35.0 + 1.3 * i, 40.0 + 0.7 * i), (110.0 - 0.9 * i, 75.0 - 0.4 * i)])
-             for i in range(n)]
-    frames = [Frame(i, i / 30, shaded_frame(c, seed=i, blur=b))
-              for i, (c, b) in enumerate(zip(truth, sigma, strict=True))]
+    truth = [
+        np.array([(35.0 + 1.3 * i, 40.0 + 0.7 * i), (110.0 - 0.9 * i, 75.0 - 0.4 * i)])
+        for i in range(n)
+    ]
+    frames = [
+        Frame(i, i / 30, shaded_frame(c, seed=i, blur=b))
+        for i, (c, b) in enumerate(zip(truth, sigma, strict=True))
+    ]
     tracked = track_view(frames, ViewSettings(radius_px=R, n=2, marker=None))
     for f, c in zip(frames, truth, strict=True):
         full = locate(f.image, R, shaded=True).sort_values("x")[["x", "y"]].to_numpy()

@@ -94,7 +94,7 @@ def test_gap_rotation_and_identity_accuracy(tracked):
     for k, col in ((1, 4), (2, 5)):
         want = -(truth[:, col] - truth[0, col])
         err = np.degrees(pair[f"phi{k}"].to_numpy()) - want
-        assert np.sqrt(np.mean(err ** 2)) <= 0.5
+        assert np.sqrt(np.mean(err**2)) <= 0.5
 
 
 def test_rerun_skips_and_output_root(tracked, tmp_path, capsys):
@@ -139,8 +139,9 @@ def test_scale_from_radius_repairs_a_wrong_scale(tmp_path):
 
 
 @pytest.mark.parametrize("where, name", [(".", "."), ("side", "..")])
-def test_relative_folder_goes_to_its_real_name_under_out(tracked, tmp_path, monkeypatch,
-                                                        where, name):
+def test_relative_folder_goes_to_its_real_name_under_out(
+    tracked, tmp_path, monkeypatch, where, name
+):
     # review B3/D1: ``track . -o OUT`` once wrote straight into OUT, ``..`` into OUT/..
     folder, _ = tracked
     monkeypatch.chdir(folder / where)
@@ -169,7 +170,8 @@ def test_a_pinhole_camera_is_refused_not_measured_as_orthographic(tmp_path, caps
     make_folder(folder)
     toml = (folder / "experiment.toml").read_text()
     (folder / "experiment.toml").write_text(
-        toml.replace("[cameras.side]\n", "[cameras.side]\npinhole_distance_m = 0.5\n"))
+        toml.replace("[cameras.side]\n", "[cameras.side]\npinhole_distance_m = 0.5\n")
+    )
     assert main(["track", str(folder)]) == 1
     assert "pinhole_distance_m" in capsys.readouterr().err
     assert not (folder / "sedtrack" / "pair.csv").exists()

@@ -72,6 +72,5 @@ def test_top_scale_from_radius_when_the_file_scale_is_wrong():
     20 and 32 px fitted): both fitted radii are nearest the 4 mm sphere's 40 px, yet the
     one-to-one match keeps the larger track the larger sphere."""
     view = View("top", (240, 160), (10000.0, 10000.0))
-    got = _calibrated(view, _tracks(20.0, 32.0, key="track", ids=(0, 1)),
-                      {1: 4e-3, 2: 6.4e-3})
+    got = _calibrated(view, _tracks(20.0, 32.0, key="track", ids=(0, 1)), {1: 4e-3, 2: 6.4e-3})
     assert got.scale_px_per_m == pytest.approx((5000.0, 5000.0))

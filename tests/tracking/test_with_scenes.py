@@ -47,13 +47,19 @@ def test_tracking_recovers_the_truth(simulated):
     pair = pd.read_csv(simulated / "sedtrack" / "pair.csv")
     truth = pd.read_csv(simulated / "truth.csv").drop_duplicates("t")
     # Matroska stores times to the millisecond: match to the nearest truth instant
-    m = pd.merge_asof(pair.sort_values("t"), truth.sort_values("t"), on="t",
-                      suffixes=("", "_true"), direction="nearest", tolerance=1e-3)
+    m = pd.merge_asof(
+        pair.sort_values("t"),
+        truth.sort_values("t"),
+        on="t",
+        suffixes=("", "_true"),
+        direction="nearest",
+        tolerance=1e-3,
+    )
     scale = read_setup(simulated).cameras["side"].view.scale_px_per_m[0]
     for c in ("x1", "z1", "x2", "z2", "gap"):
         err = (m[c] - m[c + "_true"]) * scale
-        assert np.sqrt(np.nanmean(err ** 2)) <= 0.05, c
+        assert np.sqrt(np.nanmean(err**2)) <= 0.05, c
     for c in ("phi1", "phi2"):
         err = np.degrees(m[c] - m[c + "_true"])
         err -= np.nanmedian(err)  # our zero is the first frame's marker angle
-        assert np.sqrt(np.nanmean(err ** 2)) <= 0.5, c
+        assert np.sqrt(np.nanmean(err**2)) <= 0.5, c
