@@ -13,7 +13,7 @@ export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
-.PHONY: demo test bench figures samples oracle accuracy lint clean-venv
+.PHONY: demo test bench figures samples oracle accuracy lint docs clean-venv
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -32,6 +32,9 @@ $(VENV)/.installed-bench: pyproject.toml | $(PY)
 $(VENV)/.installed-lint: pyproject.toml | $(PY)
 	$(PY) -m pip install -q -e ".[test,lint]"
 	touch $@
+$(VENV)/.installed-docs: pyproject.toml | $(PY)
+	$(PY) -m pip install -q -e ".[docs]"
+	touch $@
 
 # The main job: track, estimate and fit every sample folder, then the batch report.
 demo: $(VENV)/.installed-base
@@ -44,7 +47,8 @@ test: $(VENV)/.installed-test
 # Report writers, one per topic; each times its own baseline in the same run.
 REPORTS := tests.benchmarks.hydrodynamics_report tests.benchmarks.contact_report \
            tests.benchmarks.render_report tests.benchmarks.tracking_report \
-           tests.benchmarks.ensembles_report sedtrack.estimators.study
+           tests.benchmarks.ensembles_report sedtrack.estimators.study \
+           tests.benchmarks.startup_report
 
 bench: $(VENV)/.installed-bench
 	$(PY) -m pytest -q tests/benchmarks --benchmark-only --benchmark-enable
@@ -67,11 +71,18 @@ accuracy: $(VENV)/.installed-base
 	$(PY) -m sedtrack.reporting.accuracy reports
 
 # Style (ruff check, ruff format) and the import contracts of docs/architecture.md.
-LINTED := model sedtrack tests setup.py
+LINTED := model sedtrack tests docs setup.py
 lint: $(VENV)/.installed-lint
 	$(BIN)/ruff check $(LINTED)
 	$(BIN)/ruff format --check $(LINTED)
 	$(PY) -m tests.architecture
+
+# The documentation as a website: docs/files.md regenerated from the code, then Sphinx with
+# every warning an error.
+docs: $(VENV)/.installed-docs
+	$(PY) docs/make_files_md.py docs/files.md
+	$(PY) -m sphinx -W --keep-going -q -b html docs docs/_build/html
+	@echo "open docs/_build/html/index.html"
 
 clean-venv:
 	rm -rf $(VENV)

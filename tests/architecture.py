@@ -1,10 +1,10 @@
 """The import contracts of pyproject.toml (docs/architecture.md), checked by import-linter.
 
 The theory lives in the folder ``model/`` and is installed as ``sedtrack.model``; import-linter
-reads packages from the file system, so the check runs on the installed layout: a copy of
-``sedtrack/`` with ``model/`` placed at ``sedtrack/model``.  ``make lint`` runs
-``python -m tests.architecture``; tests/test_architecture.py runs the same check on a copy
-with a planted reverse import, which must fail.
+reads packages from the file system, so the check runs on the installed layout: a copy of the
+``sedtrack`` folder with ``model/`` copied into it as its subpackage ``model``.  ``make lint`` runs
+``python -m tests.architecture``; tests/test_architecture.py runs the same check on a copy with a
+planted reverse import, which must fail.
 """
 
 from __future__ import annotations

@@ -16,7 +16,7 @@ def test_the_import_contracts_hold(tmp_path):
     assert "broken" not in result.stdout.lower().replace("0 broken", "")
 
 
-# module: its path in the installed package sedtrack/ (model/ is sedtrack/model/ there)
+# module: its path inside the installed package (the theory is its subpackage model there)
 @pytest.mark.parametrize(
     ("module", "planted", "contract"),
     [

@@ -7,19 +7,16 @@ returns an :class:`Interaction` with the path and the events.  Derivations, the
 closures and the misprints of the paper are in ``model/README.md``.
 """
 
-from .coefficients import Coefficients, k_coefficients
-from .params import CLOSURES, ContactParams, RangeError
-from .simulate import Interaction, simulate
-from .stages import Solution, solve
+import lazy_loader
 
-__all__ = [
-    "CLOSURES",
-    "Coefficients",
-    "ContactParams",
-    "Interaction",
-    "RangeError",
-    "Solution",
-    "k_coefficients",
-    "simulate",
-    "solve",
-]
+# Loaded on first use, so that reading CLOSURES or ContactParams (the command line's
+# choices, a settings file) does not load the solver and scipy.
+__getattr__, __dir__, __all__ = lazy_loader.attach(
+    __name__,
+    submod_attrs={
+        "coefficients": ["Coefficients", "k_coefficients"],
+        "params": ["CLOSURES", "ContactParams", "RangeError"],
+        "simulate": ["Interaction", "simulate"],
+        "stages": ["Solution", "solve"],
+    },
+)

@@ -22,11 +22,7 @@ from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
 from pathlib import Path
 
-import numpy as np
-import pandas as pd
-
-from sedtrack.model.contact import CLOSURES, ContactParams
-from sedtrack.model.encounter.ensemble import REFERENCE, sample_separations
+from sedtrack.model.contact.params import CLOSURES, ContactParams
 
 #: Fields a sweep may vary (angles in degrees on the command line).
 SWEEPABLE = ("xi_L", "xi_S", "phi_L", "gamma", "lam", "mu_f")
@@ -79,6 +75,8 @@ def executor_for(args: argparse.Namespace):
 
 def table_rows(ens, name: str, value: float, fixed: bool) -> list[dict]:
     """CSV rows of one ensemble: the (5.1) average, or each fixed θ0 over β0."""
+    import numpy as np
+
     rows = []
     sets = range(ens.theta0.size) if fixed else [None]
     for i in sets:
@@ -160,8 +158,9 @@ def register(subparsers) -> None:
     p.add_argument(
         "--fast",
         action="store_true",
-        help="batched fast path (model.encounter.fast_ensemble; needs small "
-        f"bumps) instead of one solver run per interaction at {REFERENCE}",
+        help="batched fast path (sedtrack.model.encounter.fast_ensemble; needs small "
+        "bumps) instead of one solver run per interaction at the reference tolerances "
+        "(sedtrack.model.encounter.ensemble.REFERENCE)",
     )
     p.add_argument(
         "--workers",
@@ -177,7 +176,11 @@ def register(subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the ensembles, write the CSV (and plot, distribution) atomically."""
+    import numpy as np
+    import pandas as pd
+
     from sedtrack.files import io
+    from sedtrack.model.encounter.ensemble import REFERENCE, sample_separations
 
     name, values = parse_sweep(args.sweep)
     theta = np.radians(args.theta)

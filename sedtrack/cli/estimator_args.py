@@ -16,11 +16,12 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from sedtrack.estimators.results import failure_notes, format_estimate, require_estimates, rows_note
-from sedtrack.files import io
-from sedtrack.files.experiment import Known, known_values, pick
 from sedtrack.files.names import OUTPUT_NAME, PAIR_TABLE
+
+if TYPE_CHECKING:
+    from sedtrack.files.experiment import Known
 
 
 def add_common_arguments(p, kind: str, methods: tuple[str, ...]) -> None:
@@ -54,6 +55,8 @@ def add_common_arguments(p, kind: str, methods: tuple[str, ...]) -> None:
 
 def inversion(args, known: Known) -> tuple[float, float]:
     """(t0, σ_t0) from the command line or experiment.toml."""
+    from sedtrack.files.experiment import pick
+
     t0 = pick("the inversion instant t0", args.t0, known.t0_s, "--t0")
     sigma = pick("the uncertainty of t0", args.t0_sigma, known.sigma_t0_s, "--t0-sigma")
     return t0, sigma
@@ -77,6 +80,8 @@ def command_inputs(folder: Path | None, pair: Path | None, kind: str, command: s
     """Check that a folder or a pair table is given; the folder's known values and kind."""
     if folder is None and pair is None:
         raise ValueError("give an experiment folder DIR or a pair table with --pair")
+    from sedtrack.files.experiment import known_values
+
     known = known_values(folder)
     if known.kind is not None and known.kind != kind:
         raise ValueError(f"{folder}: kind = {known.kind!r}; {command} needs kind {kind!r}")
@@ -87,7 +92,9 @@ def output_folder(folder: Path | None, pair: Path | None, out: Path | None) -> P
     """Where results go: :func:`sedtrack.files.io.output_folder` of DIR, else OUT, else
     beside --pair."""
     if folder is not None:
-        return io.output_folder(folder, out)
+        from sedtrack.files.io import output_folder as experiment_outputs
+
+        return experiment_outputs(folder, out)
     if out is not None:
         return out
     assert pair is not None
@@ -100,6 +107,13 @@ def report_outcome(outcome, scale_m: float | None, symbol: str) -> None:
 
     Raises ValueError with every reason when no estimator succeeded.
     """
+    from sedtrack.estimators.results import (
+        failure_notes,
+        format_estimate,
+        require_estimates,
+        rows_note,
+    )
+
     require_estimates(outcome)
     for e in outcome.estimates.values():
         print(format_estimate(e, scale_m, symbol))

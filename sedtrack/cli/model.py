@@ -37,7 +37,7 @@ import math
 import sys
 
 from sedtrack.files.units import G_STANDARD, PairScales, to_degrees
-from sedtrack.model.contact import CLOSURES, ContactParams, RangeError, simulate
+from sedtrack.model.contact.params import CLOSURES, ContactParams, RangeError
 
 #: The dimensionless inputs: attribute → flag (ContactParams field names).
 DIMENSIONLESS = {
@@ -254,6 +254,7 @@ def _theta_end(args: argparse.Namespace) -> float:
 def run(args: argparse.Namespace) -> int:
     """Simulate, print the events, write what was asked for."""
     from sedtrack.files import io
+    from sedtrack.model.contact.simulate import simulate
 
     form = input_form(args)
     scales = scales_from_args(args) if form == "dimensional" else None

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from sedtrack.cli import estimator_args
-from sedtrack.estimators import workflow
+from sedtrack.estimators import methods
 
 DESCRIPTION = """\
 Estimate the hydrodynamic roughness δ0 of a sphere that rested under a plane and fell
@@ -33,7 +33,7 @@ Examples:
   sedtrack roughness --pair pair.csv --radius-m 3.18e-3 --t0 12.0 --t0-sigma 0.033
 """
 
-METHODS = workflow.ROUGHNESS_METHODS
+METHODS = methods.ROUGHNESS_METHODS
 
 
 def register(subparsers) -> None:
@@ -64,18 +64,19 @@ def register(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run the estimators (:func:`sedtrack.estimators.workflow.roughness`), print them,
     write roughness.json."""
+    from sedtrack.estimators import workflow
     from sedtrack.estimators.results import write_results
     from sedtrack.files.experiment import pick
     from sedtrack.files.names import ROUGHNESS_FILE
     from sedtrack.files.schema import load_pair
 
-    methods = estimator_args.parse_methods(args.methods, METHODS)
+    chosen = estimator_args.parse_methods(args.methods, METHODS)
     known = estimator_args.command_inputs(args.folder, args.pair, "plane", "roughness")
     radius = pick("the sphere radius", args.radius_m, known.radius1_m, "--radius-m")
     t0, sigma_t0 = estimator_args.inversion(args, known)
     pair_path = estimator_args.pair_table_path(args)
     table = load_pair(pair_path)
-    result = workflow.roughness(table, radius, t0, sigma_t0, methods, args.noise_m, args.u0_m_s)
+    result = workflow.roughness(table, radius, t0, sigma_t0, chosen, args.noise_m, args.u0_m_s)
     estimator_args.report_outcome(result, radius, "δ0/a")
     outdir = estimator_args.output_folder(args.folder, args.pair, args.out)
     path = write_results(

@@ -114,8 +114,6 @@ def register(subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the batch; print the summary table; 1 when anything failed."""
-    import pandas as pd
-
     from sedtrack.fits.settings import find_fit_settings
     from sedtrack.pipeline.batch import run_batch, scheduler_executor
 
@@ -127,17 +125,7 @@ def run(args: argparse.Namespace) -> int:
         result = run_batch(
             args.root, args.out, executor=executor, jobs=args.jobs, force=args.force, fit=fit
         )
-    with pd.option_context("display.max_colwidth", 100, "display.width", 200):
-        print(
-            result.table[["folder", "kind", "status", "seconds", "reason"]].to_string(index=False)
-        )
-    batch = result.batch
-    print(f"\nbatch step: {batch.status}" + (f" ({batch.reason})" if batch.reason else ""))
-    if batch.ok:
-        print(f"fit (c): {batch.summary.get('separations status', 'not run')}")
-    print(f"summary: {result.batch_dir / BATCH_SUMMARY_CSV}")
-    if batch.ok:
-        print(f"report:  {result.batch_dir / BATCH_REPORT}")
+    print(result)
     failed = result.failed
     if failed:
         print(

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from sedtrack.cli import estimator_args
-from sedtrack.estimators import workflow
+from sedtrack.estimators import methods
 
 DESCRIPTION = """\
 Estimate the nominal separation ξ0 = 2δ0/(a1 + a2) of two spheres at the instant the
@@ -35,7 +35,7 @@ Examples:
   sedtrack separation --pair pair.csv --t0 3.5 --t0-sigma 0.033 --radii-m 3.18e-3 3.18e-3
 """
 
-METHODS = workflow.SEPARATION_METHODS
+METHODS = methods.SEPARATION_METHODS
 
 
 def register(subparsers) -> None:
@@ -47,10 +47,10 @@ def register(subparsers) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument(
-        "--xi1", type=float, default=workflow.XI1, help=f"first level ξ1 (default {workflow.XI1})"
+        "--xi1", type=float, default=methods.XI1, help=f"first level ξ1 (default {methods.XI1})"
     )
     p.add_argument(
-        "--xi2", type=float, default=workflow.XI2, help=f"second level ξ2 (default {workflow.XI2})"
+        "--xi2", type=float, default=methods.XI2, help=f"second level ξ2 (default {methods.XI2})"
     )
     p.add_argument(
         "--radii-m",
@@ -77,24 +77,25 @@ def register(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run the estimators (:func:`sedtrack.estimators.workflow.separation`), print them,
     write separation.json."""
+    from sedtrack.estimators import workflow
     from sedtrack.estimators.results import write_results
     from sedtrack.files.experiment import pick
     from sedtrack.files.names import SEPARATION_FILE
     from sedtrack.files.schema import load_pair
 
-    methods = estimator_args.parse_methods(args.methods, METHODS)
+    chosen = estimator_args.parse_methods(args.methods, METHODS)
     known = estimator_args.command_inputs(args.folder, args.pair, "inverted-pair", "separation")
     t0, sigma_t0 = estimator_args.inversion(args, known)
     a1, a2 = args.radii_m if args.radii_m else (known.radius1_m, known.radius2_m)
     scale = (a1 + a2) / 2.0 if a1 is not None and a2 is not None else None
     lam = gamma = None
-    if "exact" in methods:
+    if "exact" in chosen:
         lam = pick("the size ratio a2/a1", args.lam, known.lam, "--lam")
         gamma = pick("the density ratio γ", args.gamma, known.gamma, "--gamma")
     pair_path = estimator_args.pair_table_path(args)
     table = load_pair(pair_path)
     result = workflow.separation(
-        table, t0, sigma_t0, methods, args.xi1, args.xi2, args.noise, lam, gamma
+        table, t0, sigma_t0, chosen, args.xi1, args.xi2, args.noise, lam, gamma
     )
     estimator_args.report_outcome(result, scale, "ξ0")
     outdir = estimator_args.output_folder(args.folder, args.pair, args.out)

@@ -15,13 +15,12 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from sedtrack.files.io import output_folder
-from sedtrack.pipeline.folders import find_experiments
-
 
 def experiment_folders(root: Path) -> list[Path]:
     """The experiment folders under ``root``
     (:func:`sedtrack.pipeline.folders.find_experiments`)."""
+    from sedtrack.pipeline.folders import find_experiments
+
     found = find_experiments(root)
     if not found:
         raise ValueError(
@@ -32,6 +31,7 @@ def experiment_folders(root: Path) -> list[Path]:
 
 def run(args) -> int:
     """Track every experiment folder under ``args.dir``."""
+    from sedtrack.files.io import output_folder
     from sedtrack.tracking.run import track_folder
 
     failed = 0

@@ -27,19 +27,15 @@ import numpy as np
 import pandas as pd
 
 from sedtrack.estimators.formulas import Estimate
+from sedtrack.estimators.methods import ROUGHNESS_METHODS, SEPARATION_METHODS, XI1, XI2
+from sedtrack.estimators.results import failure_notes, format_estimate, rows_note
 from sedtrack.files.quality import describe, usable
-
-#: Estimators of :func:`roughness`, in the order they run.
-ROUGHNESS_METHODS = ("paper", "lubrication", "exact")
-#: Estimators of :func:`separation`, in the order they run.
-SEPARATION_METHODS = ("paper", "leading", "exact")
-#: The paper's levels of eq. (3.2).
-XI1, XI2 = 0.05, 0.10
 
 
 @dataclass(frozen=True)
 class Outcome:
-    """Estimates by method, the reasons of those that failed, and the rows used/dropped."""
+    """Estimates by method, the reasons of those that failed, and the rows used/dropped;
+    ``print(outcome)`` shows one line per estimate with its 1σ split by source."""
 
     estimates: dict[str, Estimate]
     failed: dict[str, str]
@@ -53,6 +49,10 @@ class Outcome:
             "rows_dropped": self.rows_dropped,
             "failed": dict(self.failed),
         }
+
+    def __str__(self) -> str:
+        lines = [format_estimate(e, None, e.quantity) for e in self.estimates.values()]
+        return "\n".join([*lines, rows_note(self), *failure_notes(self)])
 
 
 def usable_track(table: pd.DataFrame, col: str) -> tuple[np.ndarray, np.ndarray, int]:

@@ -30,7 +30,18 @@ from pathlib import Path
 import tomli_w
 
 from sedtrack.files import io
-from sedtrack.files.toml_schema import build, list_of, load_toml, positive
+from sedtrack.files.toml_schema import (
+    Finite,
+    Integer,
+    OneOf,
+    Positive,
+    Vector,
+    build,
+    check_keys,
+    key,
+    list_of,
+    load_toml,
+)
 from sedtrack.files.units import PairScales
 
 SCHEMA_VERSION = 1
@@ -44,21 +55,6 @@ CAMERA_BASES = {
     "side": ((1.0, 0.0, 0.0), (0.0, 0.0, -1.0), (0.0, -1.0, 0.0)),
     "top": ((1.0, 0.0, 0.0), (0.0, -1.0, 0.0), (0.0, 0.0, 1.0)),
 }
-
-
-def _finite(name: str, value, unit: str) -> None:
-    """Refuse ``value`` unless it is a finite number (TOML allows nan and inf)."""
-    if isinstance(value, bool) or not (isinstance(value, int | float) and math.isfinite(value)):
-        raise ValueError(f"{name} = {value!r}: must be a finite number ({unit}), in (-inf, inf)")
-
-
-def _components(name: str, value, layout: str, unit: str, check) -> None:
-    """Refuse ``value`` unless it has the components ``layout`` names, each passing
-    ``check(name, component, unit)``."""
-    if len(value) != layout.count(",") + 1:
-        raise ValueError(f"{name} = {value!r}: must be {layout} in {unit}")
-    for v in value:
-        check(name, v, unit)
 
 
 def check_header(schema_version, kind) -> None:
@@ -75,29 +71,35 @@ def check_header(schema_version, kind) -> None:
 class ExperimentFluid:
     """What the lab knows of the liquid: temperature, density, the table's viscosity."""
 
-    density_kg_m3: float
-    viscosity_Pa_s: float
-    temperature_C: float | None = None
+    density_kg_m3: float = key("density of the liquid", unit="kg/m³", check=Positive())
+    viscosity_Pa_s: float = key(
+        "dynamic viscosity at the experiment's temperature", unit="Pa s", check=Positive()
+    )
+    temperature_C: float | None = key("temperature of the liquid", unit="°C", default=None)
 
     def __post_init__(self):
-        positive("fluid.density_kg_m3", self.density_kg_m3, "kg/m³")
-        positive("fluid.viscosity_Pa_s", self.viscosity_Pa_s, "Pa s")
+        check_keys(self, "fluid.")
 
 
 @dataclass(frozen=True)
 class ExperimentSphere:
     """A sphere as the lab measured it; ``id`` 1 = heavy, 2 = light (schema.TRACKS)."""
 
-    id: int
-    radius_m: float
-    density_kg_m3: float
-    markers: tuple[str, ...] = ()
+    id: int = key(
+        "1 for the heavy sphere (the larger Stokes velocity), 2 for the light one",
+        check=OneOf((1, 2), "1 (heavy) or 2 (light)"),
+    )
+    radius_m: float = key("radius", unit="m", check=Positive())
+    density_kg_m3: float = key("density", unit="kg/m³", check=Positive())
+    markers: tuple[str, ...] = key(
+        f"kinds of the marks painted on the sphere, each one of {', '.join(MARKER_KINDS)}",
+        default=(),
+    )
 
     def __post_init__(self):
         if self.id not in (1, 2):
-            raise ValueError(f"spheres.id = {self.id!r}: must be 1 (heavy) or 2 (light)")
-        positive(f"spheres[{self.id}].radius_m", self.radius_m, "m")
-        positive(f"spheres[{self.id}].density_kg_m3", self.density_kg_m3, "kg/m³")
+            check_keys(self, "spheres.")  # no id to name the sphere by
+        check_keys(self, f"spheres[{self.id}].")
         bad = [m for m in self.markers if m not in MARKER_KINDS]
         if bad:
             raise ValueError(
@@ -107,54 +109,43 @@ class ExperimentSphere:
 
 @dataclass(frozen=True)
 class ExperimentCamera:
-    """A recorded view.
+    """A recorded view (its table is ``[cameras.NAME]``, NAME one of :data:`CAMERA_BASES`)."""
 
-    Attributes
-    ----------
-    name : 'side' or 'top' (:data:`CAMERA_BASES`).
-    file : the video file or frame folder, relative to the experiment folder.
-    resolution : (width, height) px.
-    frame_rate_hz : nominal frame rate.
-    scale_px_per_m : (column, row) scale; unequal when pixels are not square.
-    centre_m : world point at the frame centre ((w − 1)/2, (h − 1)/2).
-    time_offset_s : experiment time of frame 0.
-    field_order : 'top' or 'bottom' for interlaced video, else None.
-    pinhole_distance_m : distance of a pinhole camera's optical centre from
-        ``centre_m`` (absent: orthographic).
-    """
-
-    name: str
-    file: str
-    resolution: tuple[int, int]
-    frame_rate_hz: float
-    scale_px_per_m: tuple[float, float]
-    centre_m: tuple[float, float, float]
-    time_offset_s: float = 0.0
-    field_order: str | None = None
-    pinhole_distance_m: float | None = None
+    name: str = key("'side' or 'top' (the table's name)", check=OneOf(tuple(CAMERA_BASES)))
+    file: str = key("the video file or folder of frames, relative to the experiment folder")
+    resolution: tuple[int, int] = key(
+        "frame size [width, height]",
+        unit="px",
+        check=Vector("[width, height]", Integer(1), whole=True),
+    )
+    frame_rate_hz: float = key("nominal frame rate", unit="Hz", check=Positive())
+    scale_px_per_m: tuple[float, float] = key(
+        "scale [column, row]; unequal when pixels are not square",
+        unit="px/m",
+        check=Vector("[column, row]", Positive()),
+    )
+    centre_m: tuple[float, float, float] = key(
+        "the world point imaged at the frame centre ((w − 1)/2, (h − 1)/2)",
+        unit="m",
+        check=Vector("[x, y, z]", Finite()),
+    )
+    time_offset_s: float = key("experiment time of frame 0", unit="s", check=Finite(), default=0.0)
+    field_order: str | None = key(
+        "'top' or 'bottom' for interlaced video; absent for progressive video",
+        check=OneOf(("top", "bottom"), "'top', 'bottom' or absent"),
+        default=None,
+    )
+    pinhole_distance_m: float | None = key(
+        "distance of a pinhole camera's optical centre from centre_m (absent: orthographic)",
+        unit="m",
+        check=Positive(),
+        default=None,
+    )
 
     def __post_init__(self):
-        where = f"cameras.{self.name}"
         if self.name not in CAMERA_BASES:
             raise ValueError(f"camera name = {self.name!r}: must be one of {sorted(CAMERA_BASES)}")
-        if len(self.resolution) != 2 or not all(
-            isinstance(n, int) and n > 0 for n in self.resolution
-        ):
-            raise ValueError(
-                f"{where}.resolution = {self.resolution!r}: must be [width, height] in pixels"
-            )
-        positive(f"{where}.frame_rate_hz", self.frame_rate_hz, "Hz")
-        _components(
-            f"{where}.scale_px_per_m", self.scale_px_per_m, "[column, row]", "px/m", positive
-        )
-        if self.field_order not in (None, "top", "bottom"):
-            raise ValueError(
-                f"{where}.field_order = {self.field_order!r}: must be 'top', 'bottom' or absent"
-            )
-        if self.pinhole_distance_m is not None:
-            positive(f"{where}.pinhole_distance_m", self.pinhole_distance_m, "m")
-        _components(f"{where}.centre_m", self.centre_m, "[x, y, z]", "m", _finite)
-        _finite(f"{where}.time_offset_s", self.time_offset_s, "s")
+        check_keys(self, f"cameras.{self.name}.")
 
 
 @dataclass(frozen=True)
@@ -168,13 +159,20 @@ class Experiment:
     plane's face for kind plane.
     """
 
-    schema_version: int
-    kind: str
-    fluid: ExperimentFluid
-    spheres: tuple[ExperimentSphere, ...]
-    cameras: tuple[ExperimentCamera, ...]
-    inversion_s: float | None = None
-    plane_z_m: float | None = None
+    schema_version: int = key(f"the file format's version: {SCHEMA_VERSION}")
+    kind: str = key("the kind of experiment", check=OneOf(KINDS))
+    fluid: ExperimentFluid = key("[fluid]: the liquid")
+    spheres: tuple[ExperimentSphere, ...] = key("[[spheres]]: one table per sphere")
+    cameras: tuple[ExperimentCamera, ...] = key("[cameras.side], [cameras.top]: the views")
+    inversion_s: float | None = key(
+        "the inversion instant t0 (kinds plane and inverted-pair only)",
+        unit="s",
+        check=Finite(),
+        default=None,
+    )
+    plane_z_m: float | None = key(
+        "height of the plane's face (kind plane only)", unit="m", default=None
+    )
 
     def __post_init__(self):
         check_header(self.schema_version, self.kind)
@@ -183,8 +181,7 @@ class Experiment:
                 f"inversion_s: {'not allowed' if self.kind == 'pair' else 'required'}"
                 f" for kind {self.kind!r}"
             )
-        if self.inversion_s is not None:
-            _finite("inversion_s", self.inversion_s, "s")
+        check_keys(self)
         ids = [sp.id for sp in self.spheres]
         if len(set(ids)) != len(ids):
             raise ValueError(f"spheres.id = {ids!r}: each id (1 heavy, 2 light) at most once")

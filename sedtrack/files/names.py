@@ -17,11 +17,13 @@ FIT_FILE = "fit.toml"
 #: The output folder inside an experiment folder.
 OUTPUT_NAME = "sedtrack"
 
-#: Tracking's outputs (:mod:`sedtrack.tracking.run`): the tracks table (schema.TRACKS),
-#: the pair table (schema.PAIR), the summary, and the stamp of ``sedtrack track``.
+#: Tracking's tracks table (schema TRACKS; :mod:`sedtrack.tracking.run`).
 TRACKS_TABLE = "tracks.csv"
+#: Tracking's pair table (schema PAIR), for two spheres.
 PAIR_TABLE = "pair.csv"
+#: Tracking's summary: time offset, identities, radius check, flag counts.
 TRACK_SUMMARY = "track.json"
+#: The stamp of ``sedtrack track`` (its inputs' hashes and settings).
 TRACK_STAMP = "track.stamp"
 #: Tracking's outputs that a pipeline step moves into its output folder.
 TRACK_FILES = (TRACKS_TABLE, PAIR_TABLE, TRACK_SUMMARY)
@@ -34,21 +36,26 @@ def overlay_video(camera: str) -> str:
 
 #: The pair step's record of every fit (:func:`sedtrack.fits.records.fit_record`).
 FITS_FILE = "fits.json"
-#: The estimator results (:mod:`sedtrack.estimators.results`) of a sphere–plane fall and
-#: of an inverted pair.
+#: The estimates of δ0/a of a sphere–plane fall, eq. (3.1) (:mod:`sedtrack.estimators.results`).
 ROUGHNESS_FILE = "roughness.json"
+#: The estimates of ξ0 of an inverted pair, eq. (3.2).
 SEPARATION_FILE = "separation.json"
 
-#: Files the batch runner writes into every member's output folder.
+#: A member step's summary, written by the batch runner into its output folder.
 SUMMARY_FILE = "summary.json"
+#: A member step's stamp (its inputs' hashes, settings, the sedtrack version).
 STAMP_FILE = "stamp.json"
 #: The per-experiment report, in each member's output folder.
 EXPERIMENT_REPORT = "report.html"
 #: The report of ``sedtrack compare`` (beside the pair table by default).
 COMPARE_REPORT = "compare.html"
 
-#: Files of the batch step, in the batch folder (``OUT`` or ``ROOT/sedtrack``).
+#: The batch's summary table, one row per member, in the batch folder (``OUT`` or
+#: ``ROOT/sedtrack``).
 BATCH_SUMMARY_CSV = "batch-summary.csv"
+#: The batch step's summary (fit (c) among it).
 BATCH_SUMMARY_JSON = "batch.json"
+#: The batch step's stamp.
 BATCH_STAMP = "batch-stamp.json"
+#: The batch report.
 BATCH_REPORT = "batch-report.html"

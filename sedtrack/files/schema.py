@@ -30,11 +30,13 @@ class Column:
 
 @dataclass(frozen=True)
 class Table:
-    """A named table schema."""
+    """A named table schema: its required columns, and the optional ones a writer may add
+    after them (documented, not checked)."""
 
     name: str
     doc: str
     columns: tuple[Column, ...]
+    optional: tuple[Column, ...] = ()
 
     @property
     def names(self) -> list[str]:
@@ -85,6 +87,11 @@ TRACKS = Table(
         Column("angle", "rad", "float64", "marker angle about the view axis, unwrapped"),
         Column("quality", "", "int64", "bit flags, 0 = good (see sedtrack.tracking)"),
     ),
+    optional=(
+        Column("level", "grey levels", "float64", "the disc's fitted grey level"),
+        Column("rim", "", "float64", "fraction of the rim visible, 0 to 1"),
+        Column("rms", "grey levels", "float64", "RMS residual of the edge fit in its band"),
+    ),
 )
 
 PAIR = Table(
@@ -107,7 +114,18 @@ PAIR = Table(
     ),
 )
 
-TABLES = {t.name: t for t in (TRACKS, PAIR)}
+TRUTH_FRAMES = Table(
+    "truth_frames",
+    "One row per camera, frame and field of a synthetic experiment: its true instant.",
+    (
+        Column("camera", "", "object", "'side' or 'top'"),
+        Column("frame", "", "int64", "frame index in the written video (0-based), -1 if dropped"),
+        Column("field", "", "int64", "0, or 0 and 1 when interlaced"),
+        Column("t", "s", "float64", "the scene time the frame or field shows"),
+    ),
+)
+
+TABLES = {t.name: t for t in (TRACKS, PAIR, TRUTH_FRAMES)}
 
 
 def load_pair(path: str | Path) -> pd.DataFrame:

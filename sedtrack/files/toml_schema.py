@@ -1,13 +1,20 @@
 """Reading TOML tables into validated frozen dataclasses, with errors that name the key.
 
-Shared by the scene file (:mod:`sedtrack.scenes.scene`) and ``experiment.toml``
-(:mod:`sedtrack.files.experiment`): :func:`load_toml` parses a file, :func:`build` makes a
-dataclass from a table (unknown keys refused with the valid ones, missing keys named,
-TOML types checked against the field annotations), and :func:`positive`,
-:func:`in_range` and :func:`integer` are the checks every validated dataclass runs on
-construction (these files', :mod:`sedtrack.files.units`' and :mod:`sedtrack.fits.settings`'); each
-error names the field, the value and the allowed range.  Standard library only, so reading a file
-imports nothing else.
+Shared by the scene file (:mod:`sedtrack.scenes.scene`), ``experiment.toml``
+(:mod:`sedtrack.files.experiment`) and the fit settings (:mod:`sedtrack.fits.settings`).
+
+Each key is declared once, as a dataclass field made by :func:`key`: what it means, its
+unit and what it accepts (a :class:`Check`: :class:`Positive`, :class:`Between`,
+:class:`Integer`, :class:`Finite`, :class:`OneOf`, :class:`Vector`).  The dataclass runs
+:func:`check_keys` on construction, so a value is checked the same way whether it comes
+from a file, the command line or Python, and docs/files.md is generated from the same
+declarations (``make docs``).  A check that ties several keys together stays in the
+class's ``__post_init__``.
+
+:func:`load_toml` parses a file and :func:`build` makes a dataclass from a table (unknown
+keys refused with the valid ones, missing keys named, TOML types checked against the field
+annotations).  Every error names the key, the value and the allowed range in the key's
+unit.  Standard library only, so reading a file imports nothing else.
 """
 
 from __future__ import annotations
@@ -15,8 +22,11 @@ from __future__ import annotations
 import math
 import numbers
 import tomllib
-from dataclasses import MISSING, fields
+from abc import ABC, abstractmethod
+from collections.abc import Sequence
+from dataclasses import MISSING, dataclass, field, fields
 from pathlib import Path
+from typing import Any
 
 
 def _is_number(value) -> bool:
@@ -59,6 +69,158 @@ def integer(name: str, value, lo: int, hi: int | None = None) -> None:
         raise ValueError(f"{name} = {value!r}: must be an integer ≥ {lo}")
     if hi is not None and not (ok and value <= hi):
         raise ValueError(f"{name} = {value!r}: must be an integer in [{lo}, {hi}]")
+
+
+def finite(name: str, value, unit: str) -> None:
+    """Refuse ``value`` unless it is a finite number (TOML allows nan and inf)."""
+    if not (_is_number(value) and math.isfinite(value)):
+        raise ValueError(f"{name} = {value!r}: must be a finite number ({unit}), in (-inf, inf)")
+
+
+# --------------------------------------------------------------------------- declared keys
+
+
+class Check(ABC):
+    """What a key accepts: ``check(name, value, unit)`` raises ValueError naming the key, the
+    value and the allowed range; :meth:`allowed` says it in words, for docs/files.md."""
+
+    @abstractmethod
+    def __call__(self, name: str, value, unit: str) -> None: ...
+
+    @abstractmethod
+    def allowed(self) -> str: ...
+
+
+@dataclass(frozen=True)
+class Positive(Check):
+    """A finite number > 0."""
+
+    def __call__(self, name, value, unit):
+        positive(name, value, unit)
+
+    def allowed(self) -> str:
+        return "> 0"
+
+
+@dataclass(frozen=True)
+class Between(Check):
+    """A number in an interval; ``ends`` says which ends belong to it (:data:`ENDS`)."""
+
+    lo: float
+    hi: float
+    ends: str = "[]"
+
+    def __call__(self, name, value, unit):
+        in_range(name, value, self.lo, self.hi, unit, self.ends)
+
+    def allowed(self) -> str:
+        return f"{self.ends[0]}{self.lo:g}, {self.hi:g}{self.ends[1]}"
+
+
+@dataclass(frozen=True)
+class Integer(Check):
+    """An integer ≥ ``lo`` (and ≤ ``hi`` when given)."""
+
+    lo: int
+    hi: int | None = None
+
+    def __call__(self, name, value, unit):
+        integer(name, value, self.lo, self.hi)
+
+    def allowed(self) -> str:
+        return f"integer ≥ {self.lo}" if self.hi is None else f"integer in [{self.lo}, {self.hi}]"
+
+
+@dataclass(frozen=True)
+class Finite(Check):
+    """Any finite number."""
+
+    def __call__(self, name, value, unit):
+        finite(name, value, unit)
+
+    def allowed(self) -> str:
+        return "finite"
+
+
+@dataclass(frozen=True)
+class OneOf(Check):
+    """One of ``choices``; ``spelled`` is how messages and docs list them (default: joined)."""
+
+    choices: tuple
+    spelled: str | None = None
+
+    @property
+    def text(self) -> str:
+        return self.spelled or ", ".join(str(c) for c in self.choices)
+
+    def __call__(self, name, value, unit):
+        if value not in self.choices:
+            raise ValueError(f"{name} = {value!r}: must be one of {self.text}")
+
+    def allowed(self) -> str:
+        return self.text
+
+
+@dataclass(frozen=True)
+class Vector(Check):
+    """A fixed number of components (``layout``, e.g. ``"[x, y, z]"``), each passing
+    ``each``."""
+
+    layout: str
+    each: Check
+    #: name the whole value in a component's error (else the component)
+    whole: bool = False
+
+    def __call__(self, name, value, unit):
+        n = self.layout.count(",") + 1
+        if not isinstance(value, Sequence) or isinstance(value, str) or len(value) != n:
+            raise ValueError(f"{name} = {value!r}: must be {self.layout} in {unit}".rstrip())
+        for v in value:
+            try:
+                self.each(name, v, unit)
+            except ValueError:
+                if not self.whole:
+                    raise
+                raise ValueError(
+                    f"{name} = {value!r}: must be {self.allowed()} {unit}".rstrip()
+                ) from None
+
+    def allowed(self) -> str:
+        return f"{self.layout}, each {self.each.allowed()}"
+
+
+@dataclass(frozen=True)
+class Key:
+    """One key of a TOML table: what it means, its unit, what it accepts."""
+
+    doc: str
+    unit: str = ""
+    check: Check | None = None
+
+
+#: The field metadata entry that holds a :class:`Key`.
+KEY = "sedtrack.key"
+
+
+def key(doc: str, *, unit: str = "", check: Check | None = None, default: Any = MISSING):
+    """A dataclass field declared as a TOML key (its meaning, unit and check)."""
+    return field(default=default, metadata={KEY: Key(doc, unit, check)})
+
+
+def declared(cls) -> list[tuple[str, Any, Key]]:
+    """(name, default or MISSING, Key) of each declared key of the dataclass ``cls``."""
+    return [(f.name, f.default, f.metadata[KEY]) for f in fields(cls) if KEY in f.metadata]
+
+
+def check_keys(obj, where: str = "") -> None:
+    """Run the check of every declared key of ``obj`` (a dataclass instance), naming each
+    ``where + name``; an optional key left at None is not checked."""
+    for f in fields(obj):
+        spec = f.metadata.get(KEY)
+        value = getattr(obj, f.name)
+        if spec is None or spec.check is None or (value is None and f.default is None):
+            continue
+        spec.check(f"{where}{f.name}", value, spec.unit)
 
 
 def load_toml(path: str | Path, missing: str | None = None) -> dict:

@@ -10,10 +10,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-
-import pandas as pd
+from typing import TYPE_CHECKING
 
 from sedtrack.files.toml_schema import positive
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 #: Standard gravity (m/s²).
 G_STANDARD = 9.80665

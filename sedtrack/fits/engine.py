@@ -115,9 +115,14 @@ class Estimate:
     method: str  # "covariance", "profile" or "fixed"
 
 
-@dataclass(frozen=True)
+#: Fit parameters that are angles: radians in the fits, degrees (``NAME_deg``) where people
+#: read them (:meth:`FitResult.report`, :func:`sedtrack.fits.records.estimates_table`).
+ANGLES = ("beta0", "theta0", "c1", "c2", "phi_L")
+
+
+@dataclass(frozen=True, repr=False)
 class FitResult:
-    """The outcome of a fit.
+    """The outcome of a fit; ``print(result)`` shows its report (:meth:`report`).
 
     ``converged`` is False when the optimiser stopped early or failed, or when a varied
     parameter ended on one of its bounds (``at_bound`` names them: the minimum lies
@@ -160,6 +165,55 @@ class FitResult:
     def table(self) -> pd.DataFrame:
         """One row per parameter: value, stderr, interval, fixed, method; for reports."""
         return pd.DataFrame([e.__dict__ for e in self.estimates])
+
+    def table_for_people(self) -> pd.DataFrame:
+        """:meth:`table` with the angles (:data:`ANGLES`) in degrees, named ``NAME_deg``."""
+        table = self.table()
+        angle = table["name"].isin(ANGLES).to_numpy()
+        for col in ("value", "stderr", "lower", "upper"):
+            table[col] = np.where(angle, np.degrees(table[col].to_numpy(float)), table[col])
+        table["name"] = [f"{n}_deg" if a else n for n, a in zip(table["name"], angle, strict=True)]
+        return table
+
+    def report(self) -> str:
+        """The fit in words and a table, as lmfit's ``fit_report``: status, χ², the estimates
+        with their intervals at :attr:`FitSettings.level` (angles in degrees), the
+        correlations of the varied parameters, the notes and the warnings."""
+        status = "converged" if self.converged else "NOT converged"
+        if self.at_bound:
+            status += f" (at a bound: {', '.join(self.at_bound)})"
+        lines = [
+            f"[[Fit]] {status}",
+            f"    data points {self.ndata}, varied {self.nvarys}, evaluations {self.nfev}",
+            f"    chi-square {self.chisqr:.6g}, reduced chi-square {self.redchi:.6g}",
+            f"[[Estimates]] intervals at level {self.settings.level:.3f} (angles in degrees)",
+        ]
+        table = self.table_for_people().drop(columns=["fixed"])
+        lines += [
+            "    " + row
+            for row in table.to_string(index=False, float_format=lambda v: f"{v:.6g}").splitlines()
+        ]
+        names = list(self.correlations.index)
+        pairs = [
+            (a, b, float(self.correlations.loc[a, b]))
+            for i, a in enumerate(names)
+            for b in names[i + 1 :]
+        ]
+        if pairs:
+            lines.append("[[Correlations]] of the varied parameters")
+            lines += [f"    C({a}, {b}) = {r:+.3f}" for a, b, r in pairs]
+        for head, items in (("[[Notes]]", self.notes), ("[[Warnings]]", self.warnings)):
+            if items:
+                lines.append(head)
+                lines += [f"    {item}" for item in items]
+        return "\n".join(lines)
+
+    def __str__(self) -> str:
+        return self.report()
+
+    def __repr__(self) -> str:
+        values = ", ".join(f"{e.name}={e.value:.6g}" for e in self.estimates if not e.fixed)
+        return f"<FitResult {'converged' if self.converged else 'not converged'}: {values}>"
 
     def with_estimate(self, estimate: Estimate) -> FitResult:
         """This result with one parameter's estimate replaced (e.g. by its profile)."""

@@ -14,23 +14,14 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-import numpy as np
 import pandas as pd
 
-from sedtrack.fits.engine import FitResult
-
-#: Fit parameters that are angles: radians in the fits, degrees (``NAME_deg``) in reports.
-ANGLES = ("beta0", "theta0", "c1", "c2", "phi_L")
+from sedtrack.fits.engine import ANGLES, FitResult
 
 
 def estimates_table(res: FitResult) -> pd.DataFrame:
     """A fit's estimates for people: angles (:data:`ANGLES`) in degrees, named ``*_deg``."""
-    table = res.table()
-    angle = table["name"].isin(ANGLES).to_numpy()
-    for col in ("value", "stderr", "lower", "upper"):
-        table[col] = np.where(angle, np.degrees(table[col].to_numpy(float)), table[col])
-    table["name"] = [f"{n}_deg" if a else n for n, a in zip(table["name"], angle, strict=True)]
-    return table
+    return res.table_for_people()
 
 
 @dataclass(frozen=True)

@@ -95,7 +95,7 @@ from sedtrack.fits.engine import (
     profile,
     wrap,
 )
-from sedtrack.fits.settings import ROTATION_ERRORS, FixedContact
+from sedtrack.fits.settings import MU_F_RANGE, ROTATION_ERRORS, FixedContact
 from sedtrack.model.contact.simulate import simulate
 
 
@@ -367,7 +367,7 @@ def fit_rotations(
         raise ValueError(f"errors = {errors!r}: must be one of {', '.join(ROTATION_ERRORS)}")
     p = lmfit.Parameters()
     p.add("beta0", -fixed.phi_L / 2)
-    p.add("mu_f", mu_f, min=0.0, max=2.0)
+    p.add("mu_f", mu_f, min=MU_F_RANGE[0], max=MU_F_RANGE[1])
     p.add("xi_L", xi_L if xi_L is not None else 3 * fixed.xi_S, min=fixed.xi_S * 1.05, max=0.5)
     if theta0 is None:  # contact began before the first point, within THETA0_WINDOW of it
         low = max(theta[0] - THETA0_WINDOW, 0.01)

@@ -45,19 +45,20 @@ import pandas as pd
 
 from sedtrack.files.toml_schema import integer
 from sedtrack.fits.engine import FitResult, FitSettings, fit
+from sedtrack.fits.settings import MU_F_RANGE, SEPARATION_PARAMS, SeparationSettings
 from sedtrack.model.contact.params import ContactParams
 from sedtrack.model.encounter import sample_separations
 from sedtrack.model.encounter.ensemble import theta0_nodes
 
 #: The contact parameters eq. (5.1) depends on that a separation fit may vary.
-PARAMS = ("xi_L", "xi_S", "mu_f", "phi_L")
+PARAMS = SEPARATION_PARAMS
 #: Free by default (§5: ξS from (3.2) at small θ, ΦL from micrographs).
-DEFAULT_FREE = ("xi_L", "mu_f")
+DEFAULT_FREE = SeparationSettings.free
 #: Bounds of each parameter during a fit (dimensionless; ΦL in radians).
 BOUNDS = {
     "xi_L": (1e-4, 0.5),
     "xi_S": (1e-5, 0.5),
-    "mu_f": (0.0, 2.0),
+    "mu_f": MU_F_RANGE,
     "phi_L": (math.radians(1.0), math.pi / 2),
 }
 #: Residual of a trial point where the contact model failed: large, finite.

@@ -62,8 +62,17 @@ from pathlib import Path
 from typing import Any
 
 from sedtrack.files.names import FIT_FILE
-from sedtrack.files.toml_schema import build, in_range, integer, load_toml, positive
-from sedtrack.model.contact.params import CLOSURES, ContactParams
+from sedtrack.files.toml_schema import (
+    Between,
+    Integer,
+    OneOf,
+    Positive,
+    build,
+    check_keys,
+    key,
+    load_toml,
+)
+from sedtrack.model.contact.params import CLOSURES, XI_MAX, ContactParams
 
 SCHEMA_VERSION = 1
 #: The inverted-pair estimators of ξ0 fit (c) may bin (sedtrack.estimators.workflow).
@@ -99,19 +108,29 @@ class FixedContact:
         )
 
 
+#: The friction coefficient μf a fit may reach (fits (b) and (c), their starts and values).
+MU_F_RANGE = (0.0, 2.0)
+#: A bump height or gap of the settings, ξ = 2δ/(a1 + a2): within the model's range.
+XI_KEY = Between(0.0, XI_MAX, "()")
+
+
 @dataclass(frozen=True)
 class ContactSettings:
     """What fits (b) and (c) hold fixed: ξS, ΦL (degrees) and the closure (docs/model.md)."""
 
-    xi_S: float
-    phi_L_deg: float
-    closure: str = "consistent"
+    xi_S: float = key("small-bump height ξS = 2δS/(a1 + a2)", check=XI_KEY)
+    phi_L_deg: float = key(
+        "angle ΦL between neighbouring large bumps", unit="degrees", check=Between(0.0, 90.0, "(]")
+    )
+    closure: str = key(
+        "the model's closure: 'paper' (the paper's leading order, reproduces its figures) or "
+        "'consistent' (docs/model.md, \"Closures\")",
+        check=OneOf(tuple(CLOSURES)),
+        default="consistent",
+    )
 
     def __post_init__(self):
-        in_range("xi_S", self.xi_S, 0.0, 0.5, ends="()")
-        in_range("phi_L_deg", self.phi_L_deg, 0.0, 90.0, "degrees", ends="(]")
-        if self.closure not in CLOSURES:
-            raise ValueError(f"closure = {self.closure!r}: must be one of {', '.join(CLOSURES)}")
+        check_keys(self)
 
     @property
     def phi_L(self) -> float:
@@ -129,46 +148,52 @@ class ContactSettings:
 class RotationSettings:
     """How fit (b), figure 14 (:func:`sedtrack.fits.rotations.fit_rotations`), is run.
 
-    ``contact_xi`` (required: no value suits every pair) defines first contact on the
-    track: the first usable row whose ξ is at most ``contact_xi``; its θ is the fit's
-    θ0 and the rows from there to θ = 90° are fitted.  Set it just above the large
-    bumps' height plus the tracking noise of ξ (the bump size from eq. (3.1) gives it):
-    too high starts contact early, during the approach.  ``sigma_deg`` is the angles'
-    noise; it sets the χ² scale only, since the intervals are rescaled by the fit's
-    reduced χ².  ``profile`` names the parameters whose interval is their profile
-    likelihood's rather than the covariance's (default β0, whose χ² is kinked where
-    the stage sequence changes; each costs some tens of extra fits).  ``errors``: the
-    angles' errors as an AR(1) series per sphere, estimated and prewhitened (default;
-    tracked angles are correlated frame to frame) or independent ("white").  ``folders`` are
-    glob patterns (:func:`fnmatch.fnmatchcase`) on a pair folder's name: fit (b) runs on
-    the folders that match one (default every pair folder), and says so on the others.
+    The rows fitted run from first contact (the first usable row whose ξ is at most
+    ``contact_xi``; its θ is the fit's θ0) to θ = 90°.
     """
 
-    contact_xi: float
-    sigma_deg: float = 0.1
-    mu_f_start: float = 0.1
-    xi_L_start: float | None = None
-    beta0_starts: int = 4
-    profile: tuple[str, ...] = ("beta0",)
-    errors: str = "ar1"
-    folders: tuple[str, ...] = ("*",)
+    contact_xi: float = key(
+        "first contact on the track: the first usable row with ξ ≤ contact_xi.  Set it just "
+        "above the large bumps' height plus the tracking noise of ξ: too high starts contact "
+        "early, during the approach",
+        check=Between(0.0, 1.0, "()"),
+    )
+    sigma_deg: float = key(
+        "noise of the rotation angles; it sets the χ² scale only (the intervals are "
+        "rescaled by the reduced χ²)",
+        unit="degrees",
+        check=Positive(),
+        default=0.1,
+    )
+    mu_f_start: float = key("start of μf", check=Between(*MU_F_RANGE), default=0.1)
+    xi_L_start: float | None = key("start of ξL (default 3 ξS)", check=XI_KEY, default=None)
+    beta0_starts: int = key(
+        "local fits started from the best points of the β0 scan", check=Integer(1, 64), default=4
+    )
+    profile: tuple[str, ...] = key(
+        f"parameters whose interval is their profile likelihood's (of {', '.join(ROTATION_PARAMS)};"
+        " β0's χ² is kinked where the stage sequence changes); each costs some tens of fits",
+        default=("beta0",),
+    )
+    errors: str = key(
+        "the angles' errors: 'ar1' (an AR(1) series per sphere, estimated and prewhitened; "
+        "tracked angles are correlated frame to frame) or 'white' (independent)",
+        check=OneOf(ROTATION_ERRORS),
+        default="ar1",
+    )
+    folders: tuple[str, ...] = key(
+        "glob patterns on the pair folders' names: fit (b) runs on those that match one, and "
+        "says so on the others",
+        default=("*",),
+    )
 
     def __post_init__(self):
-        positive("sigma_deg", self.sigma_deg, "degrees")
-        in_range("contact_xi", self.contact_xi, 0.0, 1.0, ends="()")
-        in_range("mu_f_start", self.mu_f_start, 0.0, 2.0)
-        if self.xi_L_start is not None:
-            in_range("xi_L_start", self.xi_L_start, 0.0, 0.5, ends="()")
-        integer("beta0_starts", self.beta0_starts, 1, 64)
+        check_keys(self)
         bad = [k for k in self.profile if k not in ROTATION_PARAMS]
         if bad or len(set(self.profile)) != len(self.profile):
             raise ValueError(
                 f"profile = {list(self.profile)!r}: must be distinct names from "
                 f"{', '.join(ROTATION_PARAMS)}"
-            )
-        if self.errors not in ROTATION_ERRORS:
-            raise ValueError(
-                f"errors = {self.errors!r}: must be one of {', '.join(ROTATION_ERRORS)}"
             )
         if not self.folders or not all(isinstance(f, str) and f for f in self.folders):
             raise ValueError(
@@ -185,19 +210,31 @@ class RotationSettings:
 class SeparationSettings:
     """How fit (c), figure 15 (:func:`sedtrack.fits.separations.fit_separations`), is run.
 
-    ``xi_L`` and ``mu_f`` are starting values when free, values when fixed; ξS and ΦL
-    are those of :class:`ContactSettings`.  θ bins are ``bin_width_deg`` wide from 0°.
-    ``estimator`` names the inverted-pair ξ0 binned: ``paper`` (eq. 3.2, as the paper
-    measured it) or ``exact`` (the whole-track fit with the exact L(ξ)).
+    ξS and ΦL are those of :class:`ContactSettings`; θ bins are ``bin_width_deg`` wide
+    from 0°.
     """
 
-    free: tuple[str, ...] = ("xi_L", "mu_f")
-    estimator: str = "paper"
-    xi_L: float = 0.036
-    mu_f: float = 0.25
-    bin_width_deg: float = 5.0
-    n_theta0: int = 16
-    n_beta0: int = 16
+    free: tuple[str, ...] = key(
+        f"the parameters fitted, distinct names from {', '.join(SEPARATION_PARAMS)}",
+        default=("xi_L", "mu_f"),
+    )
+    estimator: str = key(
+        "the inverted pairs' ξ0 binned: 'paper' (eq. 3.2, as the paper measured it) or "
+        "'exact' (the whole-track fit with the exact L(ξ))",
+        check=OneOf(ESTIMATORS),
+        default="paper",
+    )
+    xi_L: float = key("ξL: a start when free, a value when fixed", check=XI_KEY, default=0.036)
+    mu_f: float = key(
+        "μf: a start when free, a value when fixed", check=Between(*MU_F_RANGE), default=0.25
+    )
+    bin_width_deg: float = key(
+        "width of the θ bins", unit="degrees", check=Between(0.0, 45.0, "(]"), default=5.0
+    )
+    n_theta0: int = key(
+        "first-contact angles θ0 of the (5.1) ensemble", check=Integer(2, 1024), default=16
+    )
+    n_beta0: int = key("bump angles β0 of the (5.1) ensemble", check=Integer(2, 1024), default=16)
 
     def __post_init__(self):
         free = tuple(self.free)
@@ -206,15 +243,7 @@ class SeparationSettings:
                 f"free = {list(free)!r}: must be distinct names from "
                 f"{', '.join(SEPARATION_PARAMS)}, at least one"
             )
-        in_range("xi_L", self.xi_L, 0.0, 0.5, ends="()")
-        in_range("mu_f", self.mu_f, 0.0, 2.0)
-        in_range("bin_width_deg", self.bin_width_deg, 0.0, 45.0, "degrees", ends="(]")
-        integer("n_theta0", self.n_theta0, 2, 1024)
-        integer("n_beta0", self.n_beta0, 2, 1024)
-        if self.estimator not in ESTIMATORS:
-            raise ValueError(
-                f"estimator = {self.estimator!r}: must be one of {', '.join(ESTIMATORS)}"
-            )
+        check_keys(self)
 
     @property
     def edges_deg(self) -> list[float]:

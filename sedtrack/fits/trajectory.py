@@ -51,10 +51,10 @@ START = 20.0
 def relative_position(pair: pd.DataFrame):
     """(Δx̂, Δẑ): sphere 1 relative to sphere 2 in the plane of motion, in (a1 + a2)/2.
 
-    With s = 2 + ξ the centre distance in mean radii (docs/model.md, "Scales") and θ the
-    pair table's angle of the line of centres from gravity, Δx̂ = s sin θ and
-    Δẑ = s cos θ: the model's lab frame of eqs. (2.12)-(2.15) (x towards the side the
-    heavy sphere passes on, z up), the same for every azimuth of the plane of motion.
+    With s = 2 + ξ the centre distance in mean radii (docs/model.md, "Scales and parameters") and θ
+    the pair table's angle of the line of centres from gravity, Δx̂ = s sin θ and Δẑ = s cos θ: the
+    model's lab frame of eqs. (2.12)-(2.15) (x towards the side the heavy sphere passes on, z up),
+    the same for every azimuth of the plane of motion.
     """
     s = 2.0 + pair["xi"].to_numpy(dtype=float)
     theta = pair["theta"].to_numpy(dtype=float)

@@ -49,6 +49,7 @@ from tqdm import tqdm
 from sedtrack.files import io
 from sedtrack.files.experiment import read_experiment
 from sedtrack.files.names import (
+    BATCH_REPORT,
     BATCH_STAMP,
     BATCH_SUMMARY_CSV,
     BATCH_SUMMARY_JSON,
@@ -91,7 +92,9 @@ class MemberResult:
 
 @dataclass(frozen=True)
 class BatchResult:
-    """The members' results, the batch step's result and the summary table (members)."""
+    """The members' results, the batch step's result and the summary table (members);
+    ``print(result)`` shows what ``sedtrack run`` prints: each folder's status, the batch
+    step's, fit (c)'s, and where the summary table and the report are."""
 
     members: tuple[MemberResult, ...]
     batch: MemberResult
@@ -102,6 +105,22 @@ class BatchResult:
     def failed(self) -> list[MemberResult]:
         """The members (and the batch step) that failed."""
         return [r for r in self.members + (self.batch,) if not r.ok]
+
+    def __str__(self) -> str:
+        with pd.option_context("display.max_colwidth", 100, "display.width", 200):
+            lines = [
+                self.table[["folder", "kind", "status", "seconds", "reason"]].to_string(index=False)
+            ]
+        batch = self.batch
+        lines.append(
+            f"\nbatch step: {batch.status}" + (f" ({batch.reason})" if batch.reason else "")
+        )
+        if batch.ok:
+            lines.append(f"fit (c): {batch.summary.get('separations status', 'not run')}")
+        lines.append(f"summary: {self.batch_dir / BATCH_SUMMARY_CSV}")
+        if batch.ok:
+            lines.append(f"report:  {self.batch_dir / BATCH_REPORT}")
+        return "\n".join(lines)
 
 
 @dataclass(frozen=True)

@@ -66,12 +66,44 @@ from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 from scipy.special import lambertw
 
+from sedtrack.files.toml_schema import (
+    Between,
+    Finite,
+    OneOf,
+    Positive,
+    Vector,
+    check_keys,
+    key,
+)
+from sedtrack.model.contact.params import CLOSURES
+
 
 def _vec3(name: str, v) -> tuple[float, float, float]:
     v = tuple(float(c) for c in v)
     if len(v) != 3 or not all(math.isfinite(c) for c in v):
         raise ValueError(f"{name} = {v!r}: must be three finite numbers (m)")
     return v
+
+
+def _azimuth():
+    """The key of the plane of motion's azimuth (every pair motion)."""
+    return key(
+        "azimuth ψ of the plane of motion from +x", unit="degrees", check=Finite(), default=0.0
+    )
+
+
+def _centre(doc: str):
+    """The key of a sphere's centre (m), at the origin by default."""
+    return key(doc, unit="m", check=Vector("[x, y, z]", Finite()), default=(0.0, 0.0, 0.0))
+
+
+def _closure():
+    """The key of the contact model's closure (the model-driven motions)."""
+    return key(
+        "'consistent' or 'paper' (docs/model.md, \"Closures\")",
+        check=OneOf(tuple(CLOSURES)),
+        default="consistent",
+    )
 
 
 @dataclass(frozen=True)
@@ -96,22 +128,28 @@ class Trajectory:
 
 @dataclass(frozen=True)
 class PrescribedPath:
-    """Centres and rotation angles at knots, linear in between (kind ``pair``).
+    """Centres and rotation angles at knots, linear in between (kind ``pair``)."""
 
-    Attributes
-    ----------
-    t_s : knot times, strictly increasing (s); the path holds still outside them.
-    heavy_m, light_m : centres at the knots, one (x, y, z) each (m).
-    phi1_deg, phi2_deg : rotation angles at the knots (degrees; default 0).
-    azimuth_deg : azimuth ψ of the plane of motion from +x (degrees).
-    """
-
-    t_s: tuple[float, ...]
-    heavy_m: tuple[tuple[float, float, float], ...]
-    light_m: tuple[tuple[float, float, float], ...]
-    phi1_deg: tuple[float, ...] | None = None
-    phi2_deg: tuple[float, ...] | None = None
-    azimuth_deg: float = 0.0
+    t_s: tuple[float, ...] = key(
+        "knot times, strictly increasing; the path holds still outside them", unit="s"
+    )
+    heavy_m: tuple[tuple[float, float, float], ...] = key(
+        "the heavy sphere's centre at each knot, [x, y, z]", unit="m"
+    )
+    light_m: tuple[tuple[float, float, float], ...] = key(
+        "the light sphere's centre at each knot, [x, y, z]", unit="m"
+    )
+    phi1_deg: tuple[float, ...] | None = key(
+        "the heavy sphere's rotation angle at each knot (default 0)",
+        unit="degrees",
+        default=None,
+    )
+    phi2_deg: tuple[float, ...] | None = key(
+        "the light sphere's rotation angle at each knot (default 0)",
+        unit="degrees",
+        default=None,
+    )
+    azimuth_deg: float = _azimuth()
 
     def __post_init__(self):
         n = len(self.t_s)
@@ -129,6 +167,7 @@ class PrescribedPath:
         for name in ("heavy_m", "light_m"):
             for row in getattr(self, name):
                 _vec3(f"motion.{name} row", row)
+        check_keys(self, "motion.")
 
     def trajectory(self, t: np.ndarray) -> Trajectory:
         """The centres and angles at times ``t`` (s)."""
@@ -194,34 +233,29 @@ class ContactPath:
     before contact and after θ = π/2 the path holds still.  Between the model's dense
     output points θ, ξ, φ1, φ2 are interpolated linearly (the frames and truth.csv use
     the same interpolated values, so the truth is exact for the video).
-
-    Attributes
-    ----------
-    theta0_deg, beta0_deg : initial angles of the line of centres and of the nearest
-        large bump (degrees; 0 ≤ θ0 < 90, −ΦL ≤ β0 ≤ 0).
-    contact_s : scene time of first contact (s).
-    azimuth_deg : azimuth ψ of the plane of motion (degrees).
-    light_centre_m : the light sphere's (fixed) centre (m).
-    closure : 'consistent' or 'paper' (docs/model.md, "Closures").
-    model : 'contact' (selects this motion in a scene file).
     """
 
-    theta0_deg: float
-    beta0_deg: float = 0.0
-    contact_s: float = 0.0
-    azimuth_deg: float = 0.0
-    light_centre_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    closure: str = "consistent"
-    model: str = "contact"
+    theta0_deg: float = key(
+        "initial angle θ0 of the line of centres from gravity",
+        unit="degrees",
+        check=Between(0, 90, "[)"),
+    )
+    beta0_deg: float = key(
+        "initial angle β0 of the nearest large bump, −ΦL ≤ β0 ≤ 0",
+        unit="degrees",
+        check=Finite(),
+        default=0.0,
+    )
+    contact_s: float = key("scene time of first contact", unit="s", check=Finite(), default=0.0)
+    azimuth_deg: float = _azimuth()
+    light_centre_m: tuple[float, float, float] = _centre("the light sphere's (fixed) centre")
+    closure: str = _closure()
+    model: str = key(
+        "'contact' (selects this motion)", check=OneOf(("contact",)), default="contact"
+    )
 
     def __post_init__(self):
-        if not 0 <= self.theta0_deg < 90:
-            raise ValueError(f"motion.theta0_deg = {self.theta0_deg!r}: must be in [0, 90)")
-        if not math.isfinite(self.contact_s):
-            raise ValueError(f"motion.contact_s = {self.contact_s!r}: must be a finite time")
-        if self.model != "contact":
-            raise ValueError(f"motion.model = {self.model!r}: must be 'contact'")
-        _vec3("motion.light_centre_m", self.light_centre_m)
+        check_keys(self, "motion.")
 
     def trajectory(self, t, scales, params) -> Trajectory:
         """Centres and angles at ``t`` (s) for PairScales ``scales`` and ContactParams."""
@@ -312,32 +346,37 @@ class EncounterPath:
     model's θ; rotation angles are the model's φ1, φ2.  Between the model's output
     points the centres and angles are cubic splines of T, one per run between events
     (:func:`piecewise_cubic`); the frames and truth.csv use the same values.
-
-    Attributes
-    ----------
-    offset_m : far-field horizontal offset Δy0 of the heavy sphere's centre (m), ≥ 0.
-    offset : the same as Δŷ0 = 2Δy0/(a1 + a2); give exactly one of the two.
-    beta0_deg : angle of the nearest large bump when the gap first meets the bump
-        envelope (degrees, −ΦL ≤ β0 ≤ 0; ignored without large bumps).
-    contact_s : scene time of T = 0 (s).
-    azimuth_deg : azimuth ψ of the plane of motion (degrees).
-    light_centre_m : the light sphere's centre at ``contact_s`` (m).
-    start_distance_m : centre distance at which the heavy sphere starts above the light
-        one (and where the path ends below it), between 4 and 1000 mean radii
-        (a1 + a2)/2; default 20 mean radii.
-    closure : 'consistent' or 'paper' (docs/model.md, "Closures").
-    model : 'encounter' (selects this motion in a scene file).
     """
 
-    offset_m: float | None = None
-    offset: float | None = None
-    beta0_deg: float = 0.0
-    contact_s: float = 0.0
-    azimuth_deg: float = 0.0
-    light_centre_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    start_distance_m: float | None = None
-    closure: str = "consistent"
-    model: str = "encounter"
+    offset_m: float | None = key(
+        "far-field horizontal offset Δy0 of the heavy sphere's centre, ≥ 0 (give it or offset)",
+        unit="m",
+        default=None,
+    )
+    offset: float | None = key(
+        "the same as Δŷ0 = 2Δy0/(a1 + a2), ≥ 0 (give it or offset_m)", default=None
+    )
+    beta0_deg: float = key(
+        "angle of the nearest large bump when the gap first meets the bump envelope, "
+        "−ΦL ≤ β0 ≤ 0 (ignored without large bumps)",
+        unit="degrees",
+        check=Finite(),
+        default=0.0,
+    )
+    contact_s: float = key("scene time of T = 0", unit="s", check=Finite(), default=0.0)
+    azimuth_deg: float = _azimuth()
+    light_centre_m: tuple[float, float, float] = _centre("the light sphere's centre at contact_s")
+    start_distance_m: float | None = key(
+        "centre distance at which the heavy sphere starts above the light one (and where the "
+        "path ends below it), between 4 and 1000 mean radii (a1 + a2)/2 (default 20)",
+        unit="m",
+        check=Positive(),
+        default=None,
+    )
+    closure: str = _closure()
+    model: str = key(
+        "'encounter' (selects this motion)", check=OneOf(("encounter",)), default="encounter"
+    )
 
     def __post_init__(self):
         if self.model != "encounter":
@@ -351,13 +390,7 @@ class EncounterPath:
                     f"motion.{name} = {v!r}: must be ≥ 0 (the side the heavy "
                     "sphere passes on is set by azimuth_deg; add 180 to mirror)"
                 )
-        for name in ("beta0_deg", "contact_s", "azimuth_deg"):
-            if not math.isfinite(getattr(self, name)):
-                raise ValueError(f"motion.{name} = {getattr(self, name)!r}: must be finite")
-        d = self.start_distance_m
-        if d is not None and not (math.isfinite(d) and d > 0):
-            raise ValueError(f"motion.start_distance_m = {d!r}: must be > 0 m")
-        _vec3("motion.light_centre_m", self.light_centre_m)
+        check_keys(self, "motion.")
 
     def model_inputs(self, scales) -> tuple[float, float, float]:
         """(offset Δŷ0, β0 in rad, start s) for :func:`sedtrack.model.encounter.encounter`.
@@ -438,8 +471,9 @@ def _integrate_log_gap(rate, x0: float, r_max: float, r_eval: np.ndarray, carrie
 
     With ``carried`` also return C(R) = ∫_0^R carried(x) dR', integrated alongside.
     The logarithm keeps the near-contact start, where x grows exponentially, well
-    conditioned (docs/model.md, "ξ → ξS in NC: integrate ln ξ").  Tolerances (rtol 1e-11) are
-    far below any pixel: the truth is exact to the precision of double arithmetic.
+    conditioned (docs/model.md, "Physically sensible, and numerically stable": ξ → ξS in
+    NC).  Tolerances (rtol 1e-11) are far below any pixel: the truth is exact to the
+    precision of double arithmetic.
     """
     r_eval = np.asarray(r_eval, dtype=float)
     if r_max <= 0:
@@ -509,30 +543,37 @@ def plane_mobility(law: str = "exact"):
 
 @dataclass(frozen=True)
 class PlaneFall:
-    """A sphere falling away from the plane above it after inversion (kind ``plane``).
+    """A sphere falling away from the plane above it after inversion (kind ``plane``)."""
 
-    Attributes
-    ----------
-    gap0_m : gap δ0 between the sphere's nominal surface and the plane at rest (m).
-    inversion_s : the instant t0 the fall starts (s).
-    plane_z_m : height of the plane's lower face (m).
-    position_m : the sphere's horizontal position (x, y) (m).
-    inversion_duration_s : a finite inversion (the ramp of the module docstring), or
-        None for an instantaneous one.
-    law : 'exact' (Brenner 1961) or 'lubrication' (δ/(a + δ)).
-    """
-
-    gap0_m: float
-    inversion_s: float
-    plane_z_m: float = 0.0
-    position_m: tuple[float, float] = (0.0, 0.0)
-    inversion_duration_s: float | None = None
-    law: str = "exact"
+    gap0_m: float = key(
+        "gap δ0 between the sphere's nominal surface and the plane at rest",
+        unit="m",
+        check=Positive(),
+    )
+    inversion_s: float = key("the instant t0 the fall starts", unit="s", check=Finite())
+    plane_z_m: float = key(
+        "height of the plane's lower face", unit="m", check=Finite(), default=0.0
+    )
+    position_m: tuple[float, float] = key(
+        "the sphere's horizontal position",
+        unit="m",
+        check=Vector("[x, y]", Finite()),
+        default=(0.0, 0.0),
+    )
+    inversion_duration_s: float | None = key(
+        "a finite inversion (the ramp of the module docstring); absent: instantaneous",
+        unit="s",
+        check=Positive(),
+        default=None,
+    )
+    law: str = key(
+        "'exact' (Brenner 1961) or 'lubrication' (δ/(a + δ))",
+        check=OneOf(LAWS),
+        default="exact",
+    )
 
     def __post_init__(self):
-        _check_fall(self)
-        if len(self.position_m) != 2:
-            raise ValueError(f"motion.position_m = {self.position_m!r}: must be (x, y) in m")
+        check_keys(self, "motion.")
 
     def gap(self, t, radius_m: float, u0: float) -> np.ndarray:
         """Gap δ(t) (m) for a sphere of radius ``radius_m`` with Stokes velocity ``u0``."""
@@ -550,18 +591,6 @@ class PlaneFall:
         )
         zero = np.zeros_like(t)
         return Trajectory(t, heavy, np.full_like(heavy, np.nan), zero, zero)
-
-
-def _check_fall(fall) -> None:
-    """The fields a plane fall and an inverted-pair fall share."""
-    if not (math.isfinite(fall.gap0_m) and fall.gap0_m > 0):
-        raise ValueError(f"motion.gap0_m = {fall.gap0_m!r}: must be > 0 m")
-    if not math.isfinite(fall.inversion_s):
-        raise ValueError(f"motion.inversion_s = {fall.inversion_s!r}: must be a finite time (s)")
-    tau = fall.inversion_duration_s
-    if tau is not None and not (math.isfinite(tau) and tau > 0):
-        raise ValueError(f"motion.inversion_duration_s = {tau!r}: must be > 0 s")
-    _check_law(fall.law)
 
 
 # --------------------------------------------------------------------------- inverted pair
@@ -614,34 +643,31 @@ def _tabulated(funcs, lo: float, hi: float, n: int = 385):
 
 @dataclass(frozen=True)
 class InvertedPairFall:
-    """The heavy sphere directly below the light one falls away (kind ``inverted-pair``).
+    """The heavy sphere directly below the light one falls away (kind ``inverted-pair``)."""
 
-    Attributes
-    ----------
-    gap0_m : nominal surface gap at rest (m); ξ0 = 2·gap0/(a1 + a2).
-    inversion_s : the instant t0 the fall starts (s).
-    light_centre_m : the light sphere's centre at rest (m).
-    inversion_duration_s : a finite inversion, or None.
-    law : 'exact' (L from eq. 2.13) or 'lubrication' (L = L1 ξ, eq. 2.16).
-    theta_deg : θ of the line of centres in the cameras' frame (deg, (0, 180]; the
-        pair table's θ, whose 180° is the heavy sphere straight below the light one).
-    """
-
-    gap0_m: float
-    inversion_s: float
-    light_centre_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    inversion_duration_s: float | None = None
-    law: str = "exact"
-    theta_deg: float = 180.0
+    gap0_m: float = key(
+        "nominal surface gap at rest; ξ0 = 2·gap0/(a1 + a2)", unit="m", check=Positive()
+    )
+    inversion_s: float = key("the instant t0 the fall starts", unit="s", check=Finite())
+    light_centre_m: tuple[float, float, float] = _centre("the light sphere's centre at rest")
+    inversion_duration_s: float | None = key(
+        "a finite inversion; absent: instantaneous", unit="s", check=Positive(), default=None
+    )
+    law: str = key(
+        "'exact' (L from eq. 2.13) or 'lubrication' (L = L1 ξ, eq. 2.16)",
+        check=OneOf(LAWS),
+        default="exact",
+    )
+    theta_deg: float = key(
+        "θ of the line of centres in the cameras' frame (the pair table's θ, whose 180° is the "
+        "heavy sphere straight below the light one)",
+        unit="degrees",
+        check=Between(0.0, 180.0, "(]"),
+        default=180.0,
+    )
 
     def __post_init__(self):
-        _check_fall(self)
-        _vec3("motion.light_centre_m", self.light_centre_m)
-        if not (math.isfinite(self.theta_deg) and 0.0 < self.theta_deg <= 180.0):
-            raise ValueError(
-                f"motion.theta_deg = {self.theta_deg!r}: must be in (0, 180] deg "
-                "(180 = heavy sphere straight below the light one)"
-            )
+        check_keys(self, "motion.")
 
     def trajectory(self, t, scales) -> Trajectory:
         """Both centres at ``t`` (s) for the pair's PairScales ``scales`` (a1, a2, λ, γ, u1⁰).

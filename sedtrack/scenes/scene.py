@@ -55,7 +55,21 @@ from sedtrack.files.experiment import (
     ExperimentSphere,
     check_header,
 )
-from sedtrack.files.toml_schema import build, in_range, integer, list_of, load_toml, positive
+from sedtrack.files.toml_schema import (
+    Between,
+    Finite,
+    Integer,
+    OneOf,
+    Positive,
+    Vector,
+    build,
+    check_keys,
+    in_range,
+    key,
+    list_of,
+    load_toml,
+    positive,
+)
 from sedtrack.scenes.motion import (
     ContactPath,
     EncounterPath,
@@ -74,8 +88,10 @@ VIDEO_FORMATS = ("ffv1", "png")
 class ViscosityTable:
     """Dynamic viscosity against temperature, interpolated linearly in ln μ."""
 
-    temperature_C: tuple[float, ...]
-    viscosity_Pa_s: tuple[float, ...]
+    temperature_C: tuple[float, ...] = key("temperatures, increasing", unit="°C")
+    viscosity_Pa_s: tuple[float, ...] = key(
+        "dynamic viscosity at each temperature, > 0", unit="Pa s"
+    )
 
     def __post_init__(self):
         t, mu = self.temperature_C, self.viscosity_Pa_s
@@ -110,19 +126,29 @@ class ViscosityTable:
 class Fluid:
     """The liquid: density, temperature, and a viscosity or a table against temperature."""
 
-    density_kg_m3: float
-    temperature_C: float | None = None
-    viscosity_Pa_s: float | None = None
-    viscosity_table: ViscosityTable | None = None
+    density_kg_m3: float = key("density of the liquid", unit="kg/m³", check=Positive())
+    temperature_C: float | None = key(
+        "temperature (needed with a viscosity_table)",
+        unit="°C",
+        check=Between(-50, 300),
+        default=None,
+    )
+    viscosity_Pa_s: float | None = key(
+        "dynamic viscosity (give it or a viscosity_table)",
+        unit="Pa s",
+        check=Positive(),
+        default=None,
+    )
+    viscosity_table: ViscosityTable | None = key(
+        "{ temperature_C = [...], viscosity_Pa_s = [...] }: viscosity against temperature, "
+        "interpolated linearly in ln μ",
+        default=None,
+    )
 
     def __post_init__(self):
-        positive("fluid.density_kg_m3", self.density_kg_m3, "kg/m³")
+        check_keys(self, "fluid.")
         if (self.viscosity_Pa_s is None) == (self.viscosity_table is None):
             raise ValueError("fluid: give exactly one of viscosity_Pa_s and viscosity_table")
-        if self.viscosity_Pa_s is not None:
-            positive("fluid.viscosity_Pa_s", self.viscosity_Pa_s, "Pa s")
-        if self.temperature_C is not None:
-            in_range("fluid.temperature_C", self.temperature_C, -50, 300, "°C")
         if self.viscosity_table is not None:
             if self.temperature_C is None:
                 raise ValueError("fluid: a viscosity_table needs temperature_C")
@@ -145,20 +171,25 @@ class Roughness:
     in the paper's model); other motions ignore it.
     """
 
-    small_m: float
-    large_m: float | None = None
-    spacing_deg: float | None = None
+    small_m: float = key("height δS of the small bumps", unit="m", check=Positive())
+    large_m: float | None = key(
+        "height δL of the large bumps (> small_m; with spacing_deg)", unit="m", default=None
+    )
+    spacing_deg: float | None = key(
+        "angle ΦL between neighbouring large bumps",
+        unit="degrees",
+        check=Between(1e-3, 180),
+        default=None,
+    )
 
     def __post_init__(self):
-        positive("roughness.small_m", self.small_m, "m")
+        check_keys(self, "roughness.")
         if (self.large_m is None) != (self.spacing_deg is None):
             raise ValueError("roughness: large_m and spacing_deg go together")
-        if self.large_m is not None:
-            if not self.large_m > self.small_m:
-                raise ValueError(
-                    f"roughness.large_m = {self.large_m!r}: must be > small_m = {self.small_m!r}"
-                )
-            in_range("roughness.spacing_deg", self.spacing_deg, 1e-3, 180, "degrees")
+        if self.large_m is not None and not self.large_m > self.small_m:
+            raise ValueError(
+                f"roughness.large_m = {self.large_m!r}: must be > small_m = {self.small_m!r}"
+            )
 
 
 @dataclass(frozen=True)
@@ -175,60 +206,82 @@ class Marker:
     multiplies the sphere's grey level where the mark is painted.
     """
 
-    kind: str
-    angle_deg: float = 0.0
-    width_deg: float = 12.0
-    radius_deg: float = 12.0
-    elevation_deg: float = 0.0
-    level: float = 0.3
+    kind: str = key("the kind of mark", check=OneOf(MARKER_KINDS))
+    angle_deg: float = key(
+        "direction α of the mark from up, in the plane of motion", unit="degrees", default=0.0
+    )
+    width_deg: float = key(
+        "full angular width of a stripe", unit="degrees", check=Between(0.1, 90), default=12.0
+    )
+    radius_deg: float = key(
+        "angular radius of a dot", unit="degrees", check=Between(0.1, 90), default=12.0
+    )
+    elevation_deg: float = key(
+        "a dot's lift out of the plane of motion towards its normal",
+        unit="degrees",
+        check=Between(-90, 90),
+        default=0.0,
+    )
+    level: float = key(
+        "factor on the sphere's grey level where the mark is painted",
+        check=Between(0, 10),
+        default=0.3,
+    )
 
     def __post_init__(self):
         if self.kind not in MARKER_KINDS:
             raise ValueError(f"marker kind = {self.kind!r}: must be one of {MARKER_KINDS}")
-        in_range("marker.width_deg", self.width_deg, 0.1, 90, "degrees")
-        in_range("marker.radius_deg", self.radius_deg, 0.1, 90, "degrees")
-        in_range("marker.elevation_deg", self.elevation_deg, -90, 90, "degrees")
-        in_range("marker.level", self.level, 0, 10)
+        check_keys(self, "marker.")
 
 
 @dataclass(frozen=True)
 class Sphere:
     """One sphere: size, density, grey level, markers, and (for the model) roughness."""
 
-    radius_m: float
-    density_kg_m3: float
-    grey: float = 220.0
-    markers: tuple[Marker, ...] = ()
-    roughness: Roughness | None = None
-    friction: float | None = None
+    radius_m: float = key("radius", unit="m", check=Positive())
+    density_kg_m3: float = key("density", unit="kg/m³", check=Positive())
+    grey: float = key(
+        "grey level of the sphere", unit="grey levels", check=Between(0, 255), default=220.0
+    )
+    markers: tuple[Marker, ...] = key("[[heavy.markers]]: marks painted on it", default=())
+    roughness: Roughness | None = key(
+        "{ small_m, large_m, spacing_deg }: its bumps (the heavy sphere's, for the contact model)",
+        default=None,
+    )
+    friction: float | None = key(
+        "Coulomb friction coefficient μf of its contacts (the heavy sphere's, for the contact "
+        "model)",
+        check=Between(0, 10),
+        default=None,
+    )
 
     def __post_init__(self):
-        positive("radius_m", self.radius_m, "m")
-        positive("density_kg_m3", self.density_kg_m3, "kg/m³")
-        in_range("grey", self.grey, 0, 255, "grey levels")
-        if self.friction is not None:
-            in_range("friction", self.friction, 0, 10)
+        check_keys(self)
 
 
 @dataclass(frozen=True)
 class Background:
     """Grey levels of the background and, in the side view of kind ``plane``, the plane."""
 
-    grey: float = 20.0
-    plane_grey: float = 120.0
+    grey: float = key(
+        "grey level of the background", unit="grey levels", check=Between(0, 255), default=20.0
+    )
+    plane_grey: float = key(
+        "grey level of the plane (side view of kind plane)",
+        unit="grey levels",
+        check=Between(0, 255),
+        default=120.0,
+    )
 
     def __post_init__(self):
-        in_range("background.grey", self.grey, 0, 255, "grey levels")
-        in_range("background.plane_grey", self.plane_grey, 0, 255, "grey levels")
+        check_keys(self, "background.")
 
 
 # --------------------------------------------------------------------------- effects
 # What each camera may show (sedtrack.scenes.render applies them), named in a scene file.
 
-
-def _check(name: str, value: float, ok: bool, allowed: str) -> None:
-    if not ok:
-        raise ValueError(f"{name} = {value!r}: must be {allowed}")
+#: Lossy FourCCs this OpenCV build writes, and the file suffix each goes in.
+LOSSY_CODECS = {"mp4v": ".mp4", "MJPG": ".avi"}
 
 
 @dataclass(frozen=True)
@@ -238,101 +291,92 @@ class Shading:
     ``light`` is the direction towards the light in the world frame (z up).
     """
 
-    light: tuple[float, float, float] = (0.0, -1.0, 1.0)
-    ambient: float = 0.4
+    light: tuple[float, float, float] = key(
+        "direction towards the light in the world frame (z up), not zero",
+        check=Vector("[x, y, z]", Finite()),
+        default=(0.0, -1.0, 1.0),
+    )
+    ambient: float = key("ambient fraction of the light", check=Between(0.0, 1.0), default=0.4)
 
     def __post_init__(self):
-        _check("shading.ambient", self.ambient, 0.0 <= self.ambient <= 1.0, "in [0, 1]")
-        norm = float(np.linalg.norm(self.light))
-        _check(
-            "shading.light", self.light, len(self.light) == 3 and norm > 0, "a non-zero 3-vector"
-        )
+        check_keys(self, "shading.")
+        if not float(np.linalg.norm(self.light)) > 0:
+            raise ValueError(f"shading.light = {self.light!r}: must be a non-zero 3-vector")
 
 
 @dataclass(frozen=True)
 class Noise:
     """Additive Gaussian sensor noise of standard deviation ``sigma`` grey levels."""
 
-    sigma: float = 2.0
+    sigma: float = key("standard deviation", unit="grey levels", check=Positive(), default=2.0)
 
     def __post_init__(self):
-        _check("noise.sigma", self.sigma, self.sigma > 0, "> 0 grey levels")
+        check_keys(self, "noise.")
 
 
 @dataclass(frozen=True)
 class Blur:
     """Gaussian optical blur of standard deviation ``sigma_px`` pixels."""
 
-    sigma_px: float = 1.0
+    sigma_px: float = key("standard deviation", unit="px", check=Between(0, 20, "(]"), default=1.0)
 
     def __post_init__(self):
-        _check("blur.sigma_px", self.sigma_px, 0 < self.sigma_px <= 20, "in (0, 20] px")
+        check_keys(self, "blur.")
 
 
 @dataclass(frozen=True)
 class Vignetting:
     """Brightness falling off as 1 − strength·(ρ/ρ_corner)², ρ the distance from the centre."""
 
-    strength: float = 0.3
+    strength: float = key("fall-off at the corners", check=Between(0, 1, "()"), default=0.3)
 
     def __post_init__(self):
-        _check("vignetting.strength", self.strength, 0 < self.strength < 1, "in (0, 1)")
+        check_keys(self, "vignetting.")
 
 
 @dataclass(frozen=True)
 class Interlacing:
     """Two fields a half frame period apart; ``field_order`` 'top' puts even rows first."""
 
-    field_order: str = "top"
+    field_order: str = key(
+        "which field comes first",
+        check=OneOf(("top", "bottom"), "'top' or 'bottom'"),
+        default="top",
+    )
 
     def __post_init__(self):
-        _check(
-            "interlacing.field_order",
-            self.field_order,
-            self.field_order in ("top", "bottom"),
-            "'top' or 'bottom'",
-        )
+        check_keys(self, "interlacing.")
 
 
 @dataclass(frozen=True)
 class PixelAspect:
     """Non-square pixels: the column scale is ``ratio`` times the row scale."""
 
-    ratio: float = 0.9
+    ratio: float = key("column scale over row scale", check=Between(0.25, 4), default=0.9)
 
     def __post_init__(self):
-        _check("pixel_aspect.ratio", self.ratio, 0.25 <= self.ratio <= 4, "in [0.25, 4]")
+        check_keys(self, "pixel_aspect.")
 
 
 @dataclass(frozen=True)
 class LossyCodec:
     """Write the video with a lossy codec (FourCC ``codec``) instead of lossless FFV1."""
 
-    codec: str = "mp4v"
+    codec: str = key("FourCC of the codec", check=OneOf(tuple(LOSSY_CODECS)), default="mp4v")
 
     def __post_init__(self):
-        _check(
-            "lossy_codec.codec",
-            self.codec,
-            self.codec in LOSSY_CODECS,
-            f"one of {sorted(LOSSY_CODECS)}",
-        )
+        check_keys(self, "lossy_codec.")
 
 
 @dataclass(frozen=True)
 class DroppedFrames:
     """Each frame is lost, independently, with ``probability``."""
 
-    probability: float = 0.02
+    probability: float = key("chance that a frame is lost", check=Between(0, 1, "()"), default=0.02)
 
     def __post_init__(self):
-        _check(
-            "dropped_frames.probability", self.probability, 0 < self.probability < 1, "in (0, 1)"
-        )
+        check_keys(self, "dropped_frames.")
 
-
-#: Lossy FourCCs this OpenCV build writes, and the file suffix each goes in.
-LOSSY_CODECS = {"mp4v": ".mp4", "MJPG": ".avi"}
 
 #: Effect name in a scene file → its class.
 EFFECTS = {
@@ -357,51 +401,49 @@ def effect_name(effect) -> str:
 
 @dataclass(frozen=True)
 class CameraSpec:
-    """One camera: ``side`` or ``top``, orthographic unless ``pinhole_distance_m`` is given.
+    """One camera: ``side`` or ``top``, orthographic unless ``pinhole_distance_m`` is given
+    (then the focal length in pixels is scale × distance).  Its keys: docs/files.md."""
 
-    Attributes
-    ----------
-    name : 'side' or 'top'.
-    resolution : (width, height) in pixels.
-    frame_rate_hz : frames per second (29.97 allowed).
-    scale_px_per_m : pixels per metre along rows; columns get ``ratio`` times more with
-        the pixel_aspect effect.
-    centre_m : the world point imaged at the frame centre ((w − 1)/2, (h − 1)/2).
-    time_offset_s : scene time of this camera's frame 0.
-    effects : the effects this camera shows (:data:`EFFECTS`), only those.
-    pinhole_distance_m : when given, a pinhole camera whose optical centre sits this far
-        from ``centre_m`` along the view axis, towards the camera; ``scale_px_per_m`` is
-        then the magnification in the plane through ``centre_m`` (focal length in pixels
-        = scale × distance).
-    """
-
-    name: str
-    resolution: tuple[int, int]
-    frame_rate_hz: float
-    scale_px_per_m: float
-    centre_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    time_offset_s: float = 0.0
-    effects: tuple = ()
-    pinhole_distance_m: float | None = None
+    name: str = key("'side' or 'top' (the table's name)", check=OneOf(tuple(CAMERA_BASES)))
+    resolution: tuple[int, int] = key(
+        "frame size [width, height]",
+        unit="px",
+        check=Vector("[width, height]", Integer(8, 8192), whole=True),
+    )
+    frame_rate_hz: float = key(
+        "frames per second (29.97 allowed)", unit="Hz", check=Between(0.1, 1e5)
+    )
+    scale_px_per_m: float = key(
+        "pixels per metre along rows; columns get pixel_aspect's ratio times more",
+        unit="px/m",
+        check=Positive(),
+    )
+    centre_m: tuple[float, float, float] = key(
+        "the world point imaged at the frame centre ((w − 1)/2, (h − 1)/2)",
+        unit="m",
+        check=Vector("[x, y, z]", Finite()),
+        default=(0.0, 0.0, 0.0),
+    )
+    time_offset_s: float = key(
+        "scene time of the camera's frame 0", unit="s", check=Finite(), default=0.0
+    )
+    effects: tuple = key(
+        "the effects this camera shows, only those: [{ kind = NAME, … }, …] (the tables below)",
+        default=(),
+    )
+    pinhole_distance_m: float | None = key(
+        "a pinhole camera whose optical centre sits this far from centre_m along the view axis; "
+        "scale_px_per_m is then the magnification in the plane through centre_m (absent: "
+        "orthographic)",
+        unit="m",
+        check=Positive(),
+        default=None,
+    )
 
     def __post_init__(self):
         if self.name not in CAMERA_BASES:
             raise ValueError(f"camera name = {self.name!r}: must be one of {sorted(CAMERA_BASES)}")
-        if len(self.resolution) != 2 or not all(
-            isinstance(n, int) and 8 <= n <= 8192 for n in self.resolution
-        ):
-            raise ValueError(
-                f"cameras.{self.name}.resolution = {self.resolution!r}: must be "
-                "[width, height], integers in [8, 8192]"
-            )
-        in_range(f"cameras.{self.name}.frame_rate_hz", self.frame_rate_hz, 0.1, 1e5, "Hz")
-        positive(f"cameras.{self.name}.scale_px_per_m", self.scale_px_per_m, "px/m")
-        if len(self.centre_m) != 3:
-            raise ValueError(
-                f"cameras.{self.name}.centre_m = {self.centre_m!r}: must be [x, y, z] in m"
-            )
-        if self.pinhole_distance_m is not None:
-            positive(f"cameras.{self.name}.pinhole_distance_m", self.pinhole_distance_m, "m")
+        check_keys(self, f"cameras.{self.name}.")
         names = [effect_name(e) for e in self.effects]
         dup = sorted({n for n in names if names.count(n) > 1})
         if dup:
@@ -468,24 +510,29 @@ class CameraSpec:
 class Scene:
     """A whole synthetic experiment; validated as a whole on construction."""
 
-    kind: str
-    duration_s: float
-    fluid: Fluid
-    heavy: Sphere
-    motion: PrescribedPath | ContactPath | EncounterPath | PlaneFall | InvertedPairFall
-    cameras: tuple[CameraSpec, ...]
-    light: Sphere | None = None
-    seed: int = 0
-    video: str = "ffv1"
-    background: Background = Background()
-    schema_version: int = SCHEMA_VERSION
+    kind: str = key("the kind of experiment", check=OneOf(KINDS))
+    duration_s: float = key("length of the recording", unit="s", check=Between(1e-6, 1e5))
+    fluid: Fluid = key("[fluid]: the liquid")
+    heavy: Sphere = key("[heavy]: sphere 1, the one with the larger Stokes velocity")
+    motion: PrescribedPath | ContactPath | EncounterPath | PlaneFall | InvertedPairFall = key(
+        "[motion]: how the spheres move (the tables below, by kind)"
+    )
+    cameras: tuple[CameraSpec, ...] = key("[cameras.side], [cameras.top]: the views")
+    light: Sphere | None = key("[light]: sphere 2 (kinds pair and inverted-pair)", default=None)
+    seed: int = key("seeds every effect's own random stream", check=Integer(0), default=0)
+    video: str = key(
+        "how lossless video is written: 'ffv1' (NAME.mkv) or 'png' (a folder of frames)",
+        check=OneOf(VIDEO_FORMATS),
+        default="ffv1",
+    )
+    background: Background = key("[background]: grey levels", default=Background())
+    schema_version: int = key(
+        f"the file format's version: {SCHEMA_VERSION}", default=SCHEMA_VERSION
+    )
 
     def __post_init__(self):
         check_header(self.schema_version, self.kind)
-        in_range("duration_s", self.duration_s, 1e-6, 1e5, "s")
-        integer("seed", self.seed, 0)
-        if self.video not in VIDEO_FORMATS:
-            raise ValueError(f"video = {self.video!r}: must be one of {VIDEO_FORMATS}")
+        check_keys(self)
         if not self.cameras:
             raise ValueError("cameras: name at least one camera ('side' or 'top')")
         want = {
@@ -581,11 +628,11 @@ class Scene:
 
     def _check_encounter(self) -> None:
         """An EncounterPath's keys in the model's range, and its path covering every frame."""
-        for key in ("roughness", "friction"):
-            if getattr(self.light, key) is not None:
+        for name in ("roughness", "friction"):
+            if getattr(self.light, name) is not None:
                 raise ValueError(
-                    f"light.{key}: the encounter model puts the bumps and the "
-                    f"friction on the heavy sphere; give heavy.{key} instead"
+                    f"light.{name}: the encounter model puts the bumps and the "
+                    f"friction on the heavy sphere; give heavy.{name} instead"
                 )
         lo, hi, status = self.motion.time_span(self.pair_scales, self.contact_params())
         times = np.concatenate([c.field_times(self.duration_s).ravel() for c in self.cameras])

@@ -6,19 +6,17 @@ side camera's, for the assignment of top tracks to spheres that fits best
 (:func:`synchronise`); then each top frame's discs are named from the side view
 (:func:`crossview.name_top_rows`).  The side view gives x and z, the top view y.
 
-Geometry, from the 3-D centres r1 (heavy) and r2 (light), d = r2 - r1, and h the
-run's median horizontal direction of d: ``theta = atan2(d.h, -d_z)`` (the line of
-centres from gravity, 0 with the heavy sphere straight above, positive towards h),
-``gap = |d| - (a1 + a2)`` and ``xi = 2 gap / (a1 + a2)`` (docs/model.md, "Scales": xi =
-s - 2).  Rotation angles are about the normal of the plane of motion ``n = h x z``,
-positive in the sense of increasing theta (docs/architecture.md).  The side camera's image
-angle is a rotation about +y, so ``phi = -sign(h_x) * angle``, zeroed at the first
-measured frame; rows whose plane of motion is more than 10 degrees off the side view
-get PLANE.  A row
-whose top-view y is unavailable (occluded, missing, no top video) gets DEPTH and y
-NaN; its theta and gap are computed as if the pair lay in the run's plane of motion
-(the median azimuth psi of the rows with y, so dy = dx tan psi; the side view's plane,
-dy = 0, without any), and are NaN when that plane is within 30 degrees of facing the
+Geometry, from the 3-D centres r1 (heavy) and r2 (light), d = r2 - r1, and h the run's median
+horizontal direction of d: ``theta = atan2(d.h, -d_z)`` (the line of centres from gravity, 0 with
+the heavy sphere straight above, positive towards h), ``gap = |d| - (a1 + a2)`` and
+``xi = 2 gap / (a1 + a2)`` (docs/model.md, "Scales and parameters": xi = s - 2).  Rotation angles
+are about the normal of the plane of motion ``n = h x z``, positive in the sense of increasing theta
+(docs/architecture.md).  The side camera's image angle is a rotation about +y, so
+``phi = -sign(h_x) * angle``, zeroed at the first measured frame; rows whose plane of motion is more
+than 10 degrees off the side view get PLANE.  A row whose top-view y is unavailable (occluded,
+missing, no top video) gets DEPTH and y NaN; its theta and gap are computed as if the pair lay in
+the run's plane of motion (the median azimuth psi of the rows with y, so dy = dx tan psi; the side
+view's plane, dy = 0, without any), and are NaN when that plane is within 30 degrees of facing the
 side camera (:data:`MIN_COS_PSI`).
 """
 
