@@ -13,7 +13,7 @@ export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
-.PHONY: demo test bench figures samples oracle accuracy lint docs clean-venv
+.PHONY: demo test test-fast bench figures samples oracle accuracy lint docs clean-venv
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -41,14 +41,20 @@ demo: $(VENV)/.installed-base
 	$(BIN)/sedtrack run data_samples -o "$(DEMO_OUT)"
 	@echo "open $(DEMO_OUT)/batch-report.html"
 
+# The whole suite on every core (pytest-xdist; a module's tests stay in one process, so its
+# fixtures are built once).  test-fast leaves out the numerical studies marked slow.
+PARALLEL := -n auto --dist loadscope
 test: $(VENV)/.installed-test
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q $(PARALLEL)
+
+test-fast: $(VENV)/.installed-test
+	$(PY) -m pytest -q $(PARALLEL) -m "not slow"
 
 # Report writers, one per topic; each times its own baseline in the same run.
 REPORTS := tests.benchmarks.hydrodynamics_report tests.benchmarks.contact_report \
            tests.benchmarks.render_report tests.benchmarks.tracking_report \
            tests.benchmarks.ensembles_report sedtrack.estimators.study \
-           tests.benchmarks.startup_report
+           tests.benchmarks.startup_report tests.benchmarks.dask_report
 
 bench: $(VENV)/.installed-bench
 	$(PY) -m pytest -q tests/benchmarks --benchmark-only --benchmark-enable

@@ -5,12 +5,15 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 import sedtrack
 import sedtrack.api
 
 REPO = Path(__file__).resolve().parents[1]
 
 
+@pytest.mark.slow
 def test_every_call_of_the_face_has_a_running_example(monkeypatch):
     monkeypatch.chdir(REPO)  # the examples read data_samples/
     finder = doctest.DocTestFinder()

@@ -60,6 +60,7 @@ def rms(table: pd.DataFrame) -> dict[str, float]:
     return dict(zip(table["quantity"], table["rms"], strict=True))
 
 
+@pytest.mark.slow
 def test_the_sample_against_its_own_truth_is_at_tracking_noise(tracked, tmp_path, capsys):
     out = tmp_path / "own.html"
     assert main(["compare", str(tracked), str(SAMPLE), "-o", str(out)]) == 0
@@ -78,6 +79,7 @@ def test_the_sample_against_its_own_truth_is_at_tracking_noise(tracked, tmp_path
     assert "http://" not in page and "https://" not in page and "<script" not in page
 
 
+@pytest.mark.slow
 def test_a_simulation_of_the_scene_matches_and_a_wrong_one_does_not(tracked, tmp_path):
     t = load_inputs(tracked, SAMPLE).references[0].table["t"].to_numpy()
     same = rms(
@@ -102,6 +104,7 @@ def test_a_simulation_of_the_scene_matches_and_a_wrong_one_does_not(tracked, tmp
             assert wrong[quantity] > 4 * NOISE_BOUND[quantity], (name, quantity, wrong)
 
 
+@pytest.mark.slow
 def test_the_default_report_sits_beside_the_pair_table_and_is_never_overwritten(tracked):
     default = tracked / COMPARE_REPORT
     try:
@@ -199,6 +202,7 @@ def model_folder(tracked: Path, out: Path) -> Path:
     return out
 
 
+@pytest.mark.slow
 def test_the_model_with_the_true_parameters_matches_and_with_wrong_ones_does_not(tracked, tmp_path):
     # pair_contact was rendered from the contact model with figure 4's pair (its scene
     # file): fit (b)'s values set to that truth must reproduce the track to tracking
@@ -222,6 +226,7 @@ def test_the_model_with_the_true_parameters_matches_and_with_wrong_ones_does_not
         load_inputs(out, model=True)
 
 
+@pytest.mark.slow
 def test_rows_without_y_are_counted_and_the_plane_comes_from_the_rows_with_y(tracked, tmp_path):
     # a DEPTH row (no top view at that frame: y NaN) used to make the plane's direction
     # NaN and refuse --model; now the direction comes from the rows with y, and r1 − r2

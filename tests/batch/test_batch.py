@@ -163,6 +163,7 @@ def test_bad_root_and_jobs_are_refused(tmp_path):
         run_batch(tmp_path, steps=STEPS, jobs=0)
 
 
+@pytest.mark.slow
 def test_killed_run_restarts_without_corruption_or_redoing(root, tmp_path):
     log, out, hold = tmp_path / "log", tmp_path / "out", tmp_path / "hold"
     hold.write_text("b")  # folder b's step pauses after writing its first file

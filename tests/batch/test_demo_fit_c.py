@@ -11,6 +11,8 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
+import pytest
+
 from sedtrack.files.names import BATCH_REPORT, FIT_FILE
 from sedtrack.fits.settings import find_fit_settings
 from sedtrack.pipeline.batch import run_batch
@@ -28,6 +30,7 @@ RUNS = (
 XI_L_TRUE = 0.06
 
 
+@pytest.mark.slow
 def test_the_demo_fit_c_converges_on_the_samples_and_names_what_it_left_out(tmp_path):
     root = tmp_path / "root"
     for name in RUNS:

@@ -186,6 +186,7 @@ def contact_fits_table(xi, theta_deg) -> pd.DataFrame:
     )
 
 
+@pytest.mark.slow
 def test_fit_b_inside_run_is_the_direct_call_and_recovers_the_contact(tmp_path):
     root = tmp_path / "root"
     write_experiment_folder(root / "contact", "pair", "55 -20 1")  # θ0 = 55°, β0 = −20°, seed 1
@@ -309,6 +310,7 @@ def inverted_root(tmp_path: Path, truth: dict) -> Path:
     return root
 
 
+@pytest.mark.slow
 def test_fit_c_inside_run_is_the_direct_call_and_recovers_the_model(tmp_path):
     truth = {
         "xi_L": CONTACT["xi_L"],

@@ -51,6 +51,7 @@ def test_plane_step_recovers_the_sample_roughness(tmp_path):
 
 
 #: Why the inverted-pair sample has no usable ξ row now that the estimators honour the flags.
+@pytest.mark.slow
 def test_inverted_pair_step_recovers_the_sample_separation(tmp_path):
     member, outdir = run_one("inverted_pair", tmp_path)
     assert (outdir / "separation.json").exists()

@@ -96,6 +96,7 @@ def _run(tmp_path, name, args):
     return pd.read_csv(path)
 
 
+@pytest.mark.slow
 def test_dimensional_run_equals_the_dimensionless_one(tmp_path, capsys):
     """Round trip: the SI inputs give the run that their dimensionless values give.
 

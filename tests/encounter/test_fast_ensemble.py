@@ -48,6 +48,7 @@ def grid8():
     return theta0, betas, fast, ref
 
 
+@pytest.mark.slow
 def test_same_stage_sequences_on_8x8(grid8):
     *_, (_, fast_seqs), (_, ref_seqs) = grid8
     assert fast_seqs == ref_seqs

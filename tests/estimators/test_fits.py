@@ -14,6 +14,7 @@ FRAME = 1.0 / FPS
 PAPER_DELTAS_M = (8e-6, 10e-6, 95e-6)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("delta_m", PAPER_DELTAS_M)
 @pytest.mark.parametrize("seed", [0, 1])
 def test_exact_fit_within_two_percent(delta_m, seed):

@@ -28,6 +28,7 @@ def test_31_on_sampled_lubrication_fall_has_its_leading_order_bias(eps):
     assert est.value / eps - 1 == pytest.approx(lubrication_bias(eps), abs=1e-5)
 
 
+@pytest.mark.slow
 def test_31_uncertainty_is_calibrated():
     # Over 40 noise realisations (0.05 px) the scatter of the estimates must match the
     # reported σ_noise: their ratio within [0.6, 1.5] (the sampling spread of a standard

@@ -173,6 +173,7 @@ def test_covariance_intervals_cover_at_their_nominal_level():
     assert all(lo <= h <= hi for h in hits.values()), (hits, lo, hi)
 
 
+@pytest.mark.slow
 def test_profile_intervals_of_a_weak_parameter_cover():
     n = 40
     counts = profile_coverage(n)

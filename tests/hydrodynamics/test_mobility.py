@@ -94,6 +94,7 @@ def _single_sphere(lam: float, gap: np.ndarray):
     return resistance_functions(lam, 2.0 + 2.0 * gap / (1.0 + lam))
 
 
+@pytest.mark.slow
 def test_sphere_plane_normal_limit_brenner():
     """X11A(λ → ∞) = Brenner's (1961) wall factor at the same δ/a1.
 
@@ -177,6 +178,7 @@ def test_far_field_leading_terms_and_signs(lam):
 
 
 # ---------------------------------------------------------------- identities
+@pytest.mark.slow
 @pytest.mark.parametrize("lam", (0.01, 0.1, 0.5, 10.0, 100.0))
 def test_exchange_relations(lam):
     """22/21 functions from λ agree with 11/12 ones from an independent run at 1/λ.

@@ -66,6 +66,7 @@ def test_far_field_relative_mobility():
     assert np.allclose(1 - M, 3 / (4 * s), rtol=5 / s**2)
 
 
+@pytest.mark.slow
 def test_relative_mobility_is_the_combination_of_the_functions():
     """(2.13)–(2.14) as printed, from the seventeen functions (round-off)."""
     lam, gamma, s = 0.7, 0.4, np.array([2.001, 2.3, 5.0])

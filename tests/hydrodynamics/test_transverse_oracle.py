@@ -94,6 +94,7 @@ def test_exchange_relations_from_separate_runs(s):
         assert _rel(small[name], sign * large[other]) <= 1e-11, name
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("lam, s", [(1.0, 2.1), (0.1, 2.1), (10.0, 2.01), (1.0, 2.01)])
 def test_reciprocity_of_integrated_tractions(lam, s):
     # Y12C from the torque on 2 (rotation of 1) against Y21C from the torque on 1
@@ -117,6 +118,7 @@ def test_boundary_conditions_hold_between_nodes():
     assert coarse.boundary_residual((41, 41)) > 1e3 * sol.boundary_residual((101, 101))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("lam", [1.0, 0.1])
 def test_converges_in_terms_and_quadrature(lam):
     # ξ = 0.01: default terms against 0.75 of them, and the traction quadrature at 1.5 and

@@ -25,6 +25,7 @@ def tracked(tmp_path_factory):
     return summary, tracks
 
 
+@pytest.mark.slow
 def test_top_view_identities_follow_the_spheres(tracked):
     """Every located top-view disc is named the sphere it is nearer to, except rows
     flagged IDENTITY; a disc seen alone on a sphere while the other hides is the heavy one

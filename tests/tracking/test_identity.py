@@ -2,6 +2,7 @@
 
 import numpy as np
 import pandas as pd
+import pytest
 
 from sedtrack.files.quality import Quality
 from sedtrack.tracking.identity import Linker, heavy_first
@@ -46,6 +47,7 @@ def test_linker_leaves_a_missing_disc_unassigned():
     assert ids[1] == -1 and ids[0] >= 0
 
 
+@pytest.mark.slow
 def test_identities_never_swap_in_a_rolling_pair(rolling_pair):
     frames, truth = rolling_pair
     out = track_view(

@@ -36,6 +36,7 @@ def _errors(df, truth):
     return got - truth
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("noise, limit", [(0.0, 0.02), (5.0, 0.05)])
 @pytest.mark.parametrize("gap", [25.0, 1.0, 0.3, 0.0])
 def test_centre_rms_isolated_and_touching(rng, noise, limit, gap):
@@ -49,6 +50,7 @@ def test_centre_rms_isolated_and_touching(rng, noise, limit, gap):
     assert rms <= limit, f"centre RMS {rms:.4f} px > {limit}"
 
 
+@pytest.mark.slow
 def test_overlapping_discs_front_and_back(rng):
     # the top view of a tilted pair: centres 40 px apart, the second disc in front; the
     # back disc shows 2/3 of its rim.  Same limits as touching discs at noise 5.

@@ -203,6 +203,7 @@ def test_held_shading_holds_the_width_of_overlapping_discs(apart):
         assert got.edge == full.edge + 0.5
 
 
+@pytest.mark.slow
 def test_held_shading_tracks_a_changing_blur_as_the_full_fit_does():
     # the reference beside the fast path: a pair apart, moving, its blur (sigma) rising
     # from 0.6 to 1.4 px and back over 16 frames, tracked (shading held from frame to

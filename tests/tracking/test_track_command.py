@@ -68,6 +68,7 @@ def tracked(tmp_path_factory):
     return folder, truth
 
 
+@pytest.mark.slow
 def test_outputs_follow_the_schemas(tracked):
     folder, _ = tracked
     out = folder / "sedtrack"
@@ -105,6 +106,7 @@ def test_rerun_skips_and_output_root(tracked, tmp_path, capsys):
     assert (tmp_path / "out" / folder.name / "pair.csv").is_file()
 
 
+@pytest.mark.slow
 def test_folder_of_folders_goes_on_after_a_failure(tmp_path, capsys):
     make_folder(tmp_path / "good")
     bad = tmp_path / "bad"
@@ -116,6 +118,7 @@ def test_folder_of_folders_goes_on_after_a_failure(tmp_path, capsys):
     assert (tmp_path / "good" / "sedtrack" / "pair.csv").is_file()
 
 
+@pytest.mark.slow
 def test_wrong_scale_is_reported_as_a_radius_mismatch(tmp_path, capsys):
     folder = tmp_path / "wrong"
     make_folder(folder, scale=SCALE * 0.8)  # the file's radius hint is 24 px, not 30
@@ -126,6 +129,7 @@ def test_wrong_scale_is_reported_as_a_radius_mismatch(tmp_path, capsys):
     assert summary["radius"]["side"]["fitted_px"] == pytest.approx(30.0, abs=0.05)
 
 
+@pytest.mark.slow
 def test_scale_from_radius_repairs_a_wrong_scale(tmp_path):
     folder = tmp_path / "wrong"
     make_folder(folder, scale=SCALE * 0.8)
@@ -152,6 +156,7 @@ def test_relative_folder_goes_to_its_real_name_under_out(
     assert (out / folder.name / "track.json").is_file()
 
 
+@pytest.mark.slow
 def test_unwritable_output_is_reported_and_the_others_go_on(tmp_path, capsys):
     # review C1: an OSError in one folder (its output folder is a file) must not stop the rest
     make_folder(tmp_path / "lab" / "good")
@@ -165,6 +170,7 @@ def test_unwritable_output_is_reported_and_the_others_go_on(tmp_path, capsys):
     assert (out / "good" / "pair.csv").is_file()
 
 
+@pytest.mark.slow
 def test_a_pinhole_camera_is_refused_not_measured_as_orthographic(tmp_path, capsys):
     folder = tmp_path / "pinhole"
     make_folder(folder)
