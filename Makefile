@@ -13,7 +13,7 @@ export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
-.PHONY: demo test test-fast bench figures samples oracle accuracy lint docs clean-venv
+.PHONY: demo test test-fast profile bench figures samples oracle accuracy lint docs clean-venv
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -55,6 +55,10 @@ REPORTS := tests.benchmarks.hydrodynamics_report tests.benchmarks.contact_report
            tests.benchmarks.render_report tests.benchmarks.tracking_report \
            tests.benchmarks.ensembles_report sedtrack.estimators.study \
            tests.benchmarks.startup_report tests.benchmarks.dask_report
+
+# Where `sedtrack run data_samples` and the install spend their time (reports/accuracy/performance.md).
+profile: $(VENV)/.installed-test
+	$(PY) -m tests.benchmarks.profile_report reports
 
 bench: $(VENV)/.installed-bench
 	$(PY) -m pytest -q tests/benchmarks --benchmark-only --benchmark-enable
