@@ -7,7 +7,8 @@ for X^C and the transverse problems of O'Neill & Majumdar (1970) for Y
 (:mod:`sedtrack.model.bispherical_transverse`, tabulated per λ by :mod:`.transverse`); inverted
 to mobilities (:mod:`.mobility`); relative mobilities
 L, M and their near-contact constants, eqs. (2.13)–(2.17) (:mod:`.relative`); per-λ
-interpolants for hot loops (:mod:`.fast`).
+interpolants for hot loops (:mod:`.fast`), their tables kept on disk per λ
+(:mod:`.table_cache`).
 """
 
 from .mobility import MOBILITY_NAMES, MobilityFunctions, mobility_functions

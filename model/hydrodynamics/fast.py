@@ -39,6 +39,7 @@ from .mobility import (
     validate_s,
 )
 from .resistance import XI_LUBRICATION
+from .table_cache import cached_table, table_key
 from .twin_multipole import DEFAULT_TERMS
 
 #: Smallest gap covered by the interpolants (below it: the reference lubrication forms).
@@ -235,27 +236,50 @@ _CHEB_TO_MONOMIAL = np.array(
 ).T
 
 
-def build_fast_mobility(lam, terms: int = DEFAULT_TERMS) -> FastMobility:
-    """Build the interpolants for one λ (≈ 17 reference evaluations per panel)."""
-    lam = validate_lam(lam)
+def _edges() -> tuple[np.ndarray, np.ndarray]:
+    """Panel edges in t = ln ξ (near contact) and in x = 2/s (far)."""
     t_edges = np.concatenate(
         [
             np.linspace(math.log(XI_MIN), math.log(XI_LUBRICATION), LUBRICATION_PANELS + 1)[:-1],
             np.linspace(math.log(XI_LUBRICATION), 0.0, NEAR_PANELS + 1),
         ]
     )
-    x_edges = np.linspace(0.0, 2.0 / 3.0, FAR_PANELS + 1)
+    return t_edges, np.linspace(0.0, 2.0 / 3.0, FAR_PANELS + 1)
+
+
+def _coefficients(lam: float, terms: int, t_edges: np.ndarray, x_edges: np.ndarray) -> np.ndarray:
+    """The coefficient table of every panel, near panels first (the costly part of a build)."""
     near = _panel_coefficients(
         lam, terms, t_edges, lambda t: 2.0 + np.exp(t), lambda s: np.log(s - 2.0), far=False
     )
     far = _panel_coefficients(lam, terms, x_edges, lambda x: 2.0 / x, lambda s: 2.0 / s, far=True)
-    coeffs = np.concatenate([near, far])
+    return np.concatenate([near, far])
+
+
+def _assemble(lam: float, terms: int, t_edges, x_edges, coeffs) -> FastMobility:
     for arr in (t_edges, x_edges, coeffs):
         arr.setflags(write=False)
     return FastMobility(lam, terms, t_edges, x_edges, coeffs)
 
 
+def build_fast_mobility(lam, terms: int = DEFAULT_TERMS) -> FastMobility:
+    """Build the interpolants for one λ (≈ 17 reference evaluations per panel)."""
+    lam = validate_lam(lam)
+    t_edges, x_edges = _edges()
+    return _assemble(lam, terms, t_edges, x_edges, _coefficients(lam, terms, t_edges, x_edges))
+
+
 @lru_cache(maxsize=32)
 def fast_mobility(lam: float, terms: int = DEFAULT_TERMS) -> FastMobility:
-    """Cached :func:`build_fast_mobility` (one build per λ per process)."""
-    return build_fast_mobility(lam, terms)
+    """:func:`build_fast_mobility`, once per λ per process and once per machine: the
+    coefficient table is read from the disk cache of :mod:`.table_cache` when it holds
+    this λ, order and code, else built and stored (the same bits either way)."""
+    lam = validate_lam(lam)
+    t_edges, x_edges = _edges()
+    panels = t_edges.size - 1 + x_edges.size - 1
+    coeffs = cached_table(
+        table_key(lam, terms, (panels, DEGREE)),
+        (panels, DEGREE + 1, len(MOBILITY_NAMES)),
+        lambda: _coefficients(lam, terms, t_edges, x_edges),
+    )
+    return _assemble(lam, terms, t_edges, x_edges, coeffs)

@@ -12,6 +12,7 @@ the same way.  The install of a fresh clone is timed too: a new virtual environm
 from __future__ import annotations
 
 import cProfile
+import json
 import os
 import pstats
 import shutil
@@ -26,6 +27,7 @@ from sedtrack.files.experiment import read_experiment
 from sedtrack.files.io import write_json, write_text
 from sedtrack.files.names import STAMP_FILE
 from sedtrack.fits.settings import find_fit_settings
+from sedtrack.model.hydrodynamics import fast, table_cache
 from sedtrack.pipeline import batch, steps
 
 REPO = Path(__file__).resolve().parents[2]
@@ -34,6 +36,7 @@ SAMPLES = REPO / "data_samples"
 #: The parts of a step: (label, module, function) whose cumulative time is reported.
 PARTS = (
     ("tracking", "sedtrack/tracking/run.py", "track_folder"),
+    ("fast-path tables", "model/hydrodynamics/fast.py", "_coefficients"),
     ("fits of figure 13", "sedtrack/pipeline/steps.py", "trajectory_fits"),
     ("fit (b), figure 14", "sedtrack/pipeline/steps.py", "pair_rotation_fit"),
     ("estimators (3.1), (3.2)", "sedtrack/estimators/workflow.py", "roughness"),
@@ -104,10 +107,43 @@ def time_install(work: Path) -> float:
     return time.perf_counter() - start
 
 
+def time_tables(lams=(0.1, 1.0, 10.0)) -> list[tuple[float, float, float]]:
+    """(λ, seconds to build the fast path's table, seconds to read it from the disk cache),
+    the cache being the folder of ``$SEDTRACK_CACHE_DIR``."""
+    out = []
+    for lam in lams:
+        fast.fast_mobility.cache_clear()
+        start = time.perf_counter()
+        fast.build_fast_mobility(lam)
+        built = time.perf_counter() - start
+        fast.fast_mobility(lam)  # stores it
+        fast.fast_mobility.cache_clear()
+        start = time.perf_counter()
+        fast.fast_mobility(lam)
+        out.append((lam, built, time.perf_counter() - start))
+    return out
+
+
 def write_report(reports: Path, install: bool = True) -> Path:
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
+        # A new user's first run: no table in the cache.
+        os.environ[table_cache.CACHE_ENV] = str(tmp / "cache")
         rows = profile_samples(tmp / "run")
+        tables = json.loads(  # in a fresh process: none of the step's in-memory caches
+            subprocess.run(
+                [
+                    sys.executable,
+                    "-c",
+                    "import json, tests.benchmarks.profile_report as p; "
+                    "print(json.dumps(p.time_tables()))",
+                ],
+                check=True,
+                capture_output=True,
+                text=True,
+                cwd=REPO,
+            ).stdout
+        )
         t_install = time_install(tmp) if install else None
         shutil.rmtree(tmp / "run")
     labels = list(dict.fromkeys(label for label, _, _ in PARTS))
@@ -129,7 +165,18 @@ def write_report(reports: Path, install: bool = True) -> Path:
             f"| {r['folder']} | {r['kind']} | {r['total_s']:.2f} | " + " | ".join(cells) + " |"
         )
     total = sum(r["total_s"] for r in rows)
-    lines += ["", f"All steps together: {total:.1f} s of one core."]
+    lines += ["", f"All steps together: {total:.1f} s of one core (an empty table cache)."]
+    lines += [
+        "",
+        "## The fast path's tables",
+        "",
+        "Built once per λ per machine and then read from the disk cache "
+        "(`sedtrack.model.hydrodynamics.table_cache`), the same bits either way:",
+        "",
+        "| λ | build (s) | read from the cache (s) | ratio |",
+        "|---|---|---|---|",
+    ]
+    lines += [f"| {lam:g} | {b:.3f} | {r:.4f} | {b / r:.0f} |" for lam, b, r in tables]
     if t_install is not None:
         lines += [
             f"A fresh virtual environment and `pip install .` (package cache as it was): "
