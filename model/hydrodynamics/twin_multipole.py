@@ -116,14 +116,20 @@ class _Recurrence:
         self.F[name][1, 0] = value_at_n1
         self.G[name][1, 0] = value_at_n1
 
-    def push(self, t: int, target: str, source: str, term) -> None:
-        """Add the contributions of source anti-diagonal t to the target accumulators."""
-        wf, wg, shift = term
+    def column(self, t: int, source: str) -> tuple[np.ndarray, np.ndarray]:
+        """The anti-diagonal t of ``source``: (G_s,(t−s), F_s,(t−s)) for s = 0 … t."""
         s = np.arange(1, t + 1)
-        h_g = np.zeros(self.k + 2)
-        h_f = np.zeros(self.k + 2)
-        h_g[1 : t + 1] = self.G[source][s, t - s]
-        h_f[1 : t + 1] = self.F[source][s, t - s]
+        h_g = np.zeros(t + 1)
+        h_f = np.zeros(t + 1)
+        h_g[1:] = self.G[source][s, t - s]
+        h_f[1:] = self.F[source][s, t - s]
+        return h_g, h_f
+
+    def push(self, t: int, target: str, column, term) -> None:
+        """Add the contributions of a source's anti-diagonal t (:meth:`column`) to the
+        target accumulators."""
+        wf, wg, shift = term
+        h_g, h_f = column
         # Only entries (n, c) with n + c ≤ K + 1 can reach the outputs F_1m, m ≤ K: every
         # push raises n + c by 2n' + shift ≥ 1.  Targets (n, t + n + shift) qualify for
         # n ≤ (K + 1 − t − shift)/2 (also column ≤ K).
@@ -131,8 +137,8 @@ class _Recurrence:
         if rows <= 1:
             return
         cols = t + self.rows[1:rows] + shift
-        self.acc_f[target][self.rows[1:rows], cols] += wf[1:rows, : t + 1] @ h_g[: t + 1]
-        self.acc_g[target][self.rows[1:rows], cols] += wg[1:rows, : t + 1] @ h_f[: t + 1]
+        self.acc_f[target][self.rows[1:rows], cols] += wf[1:rows, : t + 1] @ h_g
+        self.acc_g[target][self.rows[1:rows], cols] += wg[1:rows, : t + 1] @ h_f
 
     def settle(self, j: int, target: str, base: str | None = None) -> None:
         """Column j of ``target``: its accumulated contributions (plus column j of ``base``)."""
@@ -150,9 +156,11 @@ class _Recurrence:
         """
         everything = [(tgt, src, term) for tgt, lst in first.items() for src, term in lst]
         everything += [(tgt, src, term) for tgt, (_, lst) in derived.items() for src, term in lst]
+        sources = sorted({source for _, source, _ in everything})
         for j in range(1, self.k + 1):
+            columns = {source: self.column(j, source) for source in sources}
             for target, source, term in everything:
-                self.push(j, target, source, term)
+                self.push(j, target, columns[source], term)
             for target in first:
                 self.settle(j, target)
             for target, (base, _) in derived.items():

@@ -41,7 +41,8 @@ PARTS = (
     ("fit (b), figure 14", "sedtrack/pipeline/steps.py", "pair_rotation_fit"),
     ("estimators (3.1), (3.2)", "sedtrack/estimators/workflow.py", "roughness"),
     ("estimators (3.1), (3.2)", "sedtrack/estimators/workflow.py", "separation"),
-    ("reports", "sedtrack/reporting/html.py", "write"),
+    ("reports", "sedtrack/reporting/pair.py", "write_pair_report"),
+    ("reports", "sedtrack/reporting/estimates.py", "write_estimator_report"),
     ("fit (c), figure 15", "sedtrack/reporting/batch.py", "separation_section"),
 )
 
@@ -125,6 +126,7 @@ def time_tables(lams=(0.1, 1.0, 10.0)) -> list[tuple[float, float, float]]:
 
 
 def write_report(reports: Path, install: bool = True) -> Path:
+    load = os.getloadavg()[0]
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         # A new user's first run: no table in the cache.
@@ -154,7 +156,8 @@ def write_report(reports: Path, install: bool = True) -> Path:
         f"machine with {os.cpu_count()} CPUs: each `data_samples/` folder's step run in one "
         "process under cProfile, seconds of wall time per step and of the parts inside it "
         "(cumulative; a part absent from a step is blank).  The batch runs the folders on a "
-        "process pool, so its wall time is about the total over the workers.",
+        "process pool, so its wall time is about the total over the workers.  Load average "
+        f"when it started: {load:.1f} (times stretch with it; compare shares, not seconds).",
         "",
         "| folder | kind | step total (s) | " + " | ".join(labels) + " |",
         "|---|---|---|" + "---|" * len(labels),
