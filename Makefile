@@ -13,7 +13,7 @@ export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
-.PHONY: demo test test-fast profile bench figures samples oracle accuracy lint docs clean-venv
+.PHONY: demo test test-fast profile bench-suite bench figures samples oracle accuracy lint docs clean-venv
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -59,6 +59,10 @@ REPORTS := tests.benchmarks.hydrodynamics_report tests.benchmarks.contact_report
 # Where `sedtrack run data_samples` and the install spend their time (reports/accuracy/performance.md).
 profile: $(VENV)/.installed-test
 	$(PY) -m tests.benchmarks.profile_report reports
+
+# The suite serially against in parallel, in one run (reports/accuracy/suite.md).
+bench-suite: $(VENV)/.installed-test
+	$(PY) -m tests.benchmarks.suite_report reports
 
 bench: $(VENV)/.installed-bench
 	$(PY) -m pytest -q tests/benchmarks --benchmark-only --benchmark-enable
