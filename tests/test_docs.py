@@ -69,10 +69,18 @@ def _cited_paths() -> dict[str, list[str]]:
     return cited
 
 
+#: Folders a make target writes and git ignores: cited as where to look after the build.
+BUILT = ("docs/_build",)
+
+
 def test_every_cited_file_exists():
     cited = _cited_paths()
     assert len(cited) > 50
-    missing = {ref: where for ref, where in cited.items() if not glob.glob(str(REPO / ref) + "*")}
+    missing = {
+        ref: where
+        for ref, where in cited.items()
+        if not ref.startswith(BUILT) and not glob.glob(str(REPO / ref) + "*")
+    }
     assert missing == {}
 
 
