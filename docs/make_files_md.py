@@ -1,7 +1,7 @@
 """Write docs/files.md from the code's own definitions: ``python docs/make_files_md.py``.
 
-Every key of the three input files (experiment.toml, a scene file, fit.toml) with its unit,
-default, allowed values and meaning comes from its dataclass field
+Every key of the input files (experiment.toml, a scene file, calibration.toml,
+fit.toml) with its unit, default, allowed values and meaning comes from its dataclass field
 (:func:`sedtrack.files.toml_schema.key`); every table's columns from
 :mod:`sedtrack.files.schema`; every file name from :mod:`sedtrack.files.names` (its ``#:``
 comments).  ``make docs`` runs it and tests/test_docs.py checks that the committed page is
@@ -17,7 +17,7 @@ import sys
 from dataclasses import MISSING
 from pathlib import Path
 
-from sedtrack.files import experiment, names, schema
+from sedtrack.files import calibration, experiment, names, schema
 from sedtrack.files.toml_schema import declared
 from sedtrack.fits import settings
 from sedtrack.scenes import motion, scene
@@ -180,6 +180,16 @@ def page() -> str:
         doc = plain(inspect.getdoc(cls).split("\n\n")[0])
         parts += [f"### [motion], {title}\n", f"{doc}\n", key_table(cls)]
     parts += [
+        "## calibration.toml (`sedtrack calibrate FOLDER`)\n",
+        plain(inspect.getdoc(calibration).split("\n\n")[1]) + "\n",
+        key_table(calibration.CalibrationSetup),
+        "### [target]\n",
+        key_table(calibration.Target),
+        "### [cameras.side], [cameras.top]\n",
+        key_table(calibration.CalibrationCamera, ("name",)),
+        "### [cameras.NAME.medium]\n",
+        plain(inspect.getdoc(calibration.Medium).split("\n\n")[1]) + "\n",
+        key_table(calibration.Medium),
         "## Fit settings (`fit.toml`, `--fit-settings FILE`)\n",
         "What figure 14's fit (b) and figure 15's fit (c) need and no single run can fit. "
         "`schema_version = 1`, then three sections, each optional (an absent section skips "

@@ -18,6 +18,7 @@ COMMANDS: tuple[str, ...] = (
     "run",
     "simulate",
     "track",
+    "calibrate",
     "compare",
     "roughness",
     "separation",  # the experiment

@@ -13,6 +13,10 @@ TRUTH_FILE = "truth.csv"
 TRUTH_FRAMES_FILE = "truth_frames.csv"
 #: The model-fit settings ``sedtrack run ROOT`` reads from ROOT (:mod:`sedtrack.fits.settings`).
 FIT_FILE = "fit.toml"
+#: A calibration folder's description (:mod:`sedtrack.files.calibration`).
+CALIBRATION_TOML = "calibration.toml"
+#: The calibrated cameras ``sedtrack calibrate`` writes into a calibration folder.
+CAMERAS_FILE = "cameras.toml"
 
 #: The output folder inside an experiment folder.
 OUTPUT_NAME = "sedtrack"

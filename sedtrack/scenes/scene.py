@@ -70,6 +70,7 @@ from sedtrack.files.toml_schema import (
     load_toml,
     positive,
 )
+from sedtrack.scenes import optics
 from sedtrack.scenes.motion import (
     ContactPath,
     EncounterPath,
@@ -388,6 +389,7 @@ EFFECTS = {
     "pixel_aspect": PixelAspect,
     "lossy_codec": LossyCodec,
     "dropped_frames": DroppedFrames,
+    **optics.EFFECTS,  # a real camera: distortion, tilt, the vessel (sedtrack.scenes.optics)
 }
 
 
@@ -448,6 +450,7 @@ class CameraSpec:
         dup = sorted({n for n in names if names.count(n) > 1})
         if dup:
             raise ValueError(f"cameras.{self.name}.effects: {dup} named more than once")
+        optics.check_camera(self)
 
     def effect(self, cls):
         """The effect of class ``cls`` if named, else None."""
