@@ -171,6 +171,23 @@ class Camera:
         p = o + t[..., None] * d
         return p[..., 0], p[..., 2] if self.name == "side" else p[..., 1]
 
+    def world_covariance(self, cols, rows, centre_m=(0.0, 0.0, 0.0)) -> np.ndarray:
+        """(n, 2, 2) covariance (m²) of :meth:`world` at image points (n,) due to the
+        calibration's uncertainty: J C Jᵀ, J by central differences of steps 0.01 σ."""
+        if self.covariance is None:
+            raise ValueError(f"camera {self.name}: no covariance (not a calibrated camera)")
+        cols, rows = np.ravel(cols), np.ravel(rows)
+        p = self.params()
+        jac = np.zeros((len(cols), 2, len(p)))
+        for k in np.nonzero(np.diag(self.covariance) > 0)[0]:
+            h = 0.01 * np.sqrt(self.covariance[k, k])
+            step = np.zeros_like(p)
+            step[k] = h
+            a = np.stack(self.with_params(p + step).world(cols, rows, centre_m), -1)
+            b = np.stack(self.with_params(p - step).world(cols, rows, centre_m), -1)
+            jac[:, :, k] = (a - b) / (2 * h)
+        return jac @ self.covariance @ np.swapaxes(jac, 1, 2)
+
     def local_scale(self, point) -> tuple[float, float]:
         """(column, row) pixels per metre at a world ``point``, along the camera's nominal
         image axes (the hand scale this camera amounts to there)."""

@@ -148,6 +148,11 @@ EFFECTS = {
 MEDIA = (FlatWall, FreeSurface, GlassCylinder)
 
 
+def named(camera) -> bool:
+    """Whether a camera names any of the optics effects (then it is drawn by tracing)."""
+    return any(isinstance(e, tuple(EFFECTS.values())) for e in camera.effects)
+
+
 def check_camera(camera) -> None:
     """Refuse optics a camera cannot have: all need a pinhole camera, at most one medium,
     a medium between the camera and ``centre_m``, a cylinder seen from the side."""

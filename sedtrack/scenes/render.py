@@ -25,12 +25,15 @@ the frames are written (:mod:`sedtrack.cli.simulate`).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
 
+from sedtrack.files.experiment import CAMERA_BASES
+from sedtrack.scenes import optics
 from sedtrack.scenes.motion import Trajectory
 from sedtrack.scenes.scene import (
     Blur,
@@ -445,8 +448,15 @@ class Camera:
 def scene_discs(scene: Scene, camera: CameraSpec, traj: Trajectory, k: int) -> list:
     """The sphere images ``camera`` sees at instant ``k`` of ``traj``.
 
-    :class:`Disc` for an orthographic camera, :class:`PinholeSphere` for a pinhole one.
+    :class:`Disc` for an orthographic camera, :class:`PinholeSphere` for a pinhole one,
+    :class:`sedtrack.scenes.traced.TracedSphere` for one with optics effects
+    (:mod:`sedtrack.scenes.optics`: distortion, tilt, the vessel), and only then.
     """
+    traced = None
+    if optics.named(camera):
+        from sedtrack.scenes.traced import TracedSphere  # it builds on this module
+
+        traced = traced_camera(camera)
     sx, sy = camera.scale_xy
     shading = camera.effect(Shading)
     light = None
@@ -461,6 +471,14 @@ def scene_discs(scene: Scene, camera: CameraSpec, traj: Trajectory, k: int) -> l
         if sphere is None:
             continue
         surface = Surface(*_marker_geometry(sphere.markers, phi, traj.azimuth, camera), light=light)
+        if traced is not None:
+            basis = CAMERA_BASES[camera.name]
+            out.append(
+                TracedSphere(
+                    traced, tuple(centre), sphere.radius_m, basis, sphere.grey, 0.0, surface
+                )
+            )
+            continue
         if camera.pinhole_distance_m is not None:
             w, h = camera.resolution
             q = camera.camera_frame(centre)
@@ -492,6 +510,14 @@ def scene_discs(scene: Scene, camera: CameraSpec, traj: Trajectory, k: int) -> l
             )
         )
     return out
+
+
+@functools.lru_cache(maxsize=4)
+def traced_camera(camera: CameraSpec):
+    """The rays of every pixel corner of a camera with optics effects (traced once)."""
+    from sedtrack.scenes.traced import TracedCamera  # it builds on this module
+
+    return TracedCamera(optics.Optics(camera), camera.resolution[::-1])
 
 
 def scene_background(scene: Scene, camera: CameraSpec) -> float | np.ndarray:

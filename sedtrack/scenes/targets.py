@@ -1,12 +1,11 @@
 """Calibration targets in a scene: their patterns, the views a lab would take, the folder.
 
-A scene's ``[calibration]`` table (docs/files.md) asks ``sedtrack simulate`` for a
-calibration folder beside the videos (``calibration/``: ``calibration.toml`` in the format
-of :mod:`sedtrack.files.calibration`, and per camera ``NAME/intrinsics_KK.png`` and
-``NAME/world.png``), drawn through the same camera as the spheres
+:func:`write_calibration_folder` draws a calibration folder (``calibration.toml`` in the
+format of :mod:`sedtrack.files.calibration`, and per camera ``NAME/intrinsics_KK.png`` and
+``NAME/world.png``) through the same cameras as a scene's spheres
 (:mod:`sedtrack.scenes.traced`): ``views`` images of the target held in air at random
 tilts up to ``tilt_deg`` (the vessel not in the way), and one of it lying in the vessel
-where ``[calibration.cameras.NAME]`` says, seen through the vessel.  The medium written to
+where :class:`WorldTarget` says, seen through the vessel.  The medium written to
 ``calibration.toml`` is the camera's, exactly, as a lab would measure it.
 
 Patterns (target coordinates u, v in metres, :class:`sedtrack.files.calibration.Target`):
@@ -39,8 +38,6 @@ from sedtrack.scenes.traced import TracedCamera, paint_plane, plane_coordinates
 
 #: Grey levels of the board's white and of its dark marks.
 WHITE, DARK = 225.0, 25.0
-#: The folder of calibration views inside a simulated experiment folder.
-CALIBRATION_DIR = "calibration"
 
 
 @dataclass(frozen=True)
@@ -242,7 +239,7 @@ def _world_axes(world: WorldTarget):
     return x, y / np.linalg.norm(y)
 
 
-def medium_of(camera, optics: Optics) -> Medium:
+def medium_of(optics: Optics) -> Medium:
     """The camera's medium as ``calibration.toml`` states it, in world coordinates."""
     m = optics.medium
     a = optics.axis
@@ -277,33 +274,35 @@ def medium_of(camera, optics: Optics) -> Medium:
     raise TypeError(f"unknown medium {m!r}")
 
 
-def write_calibration_folder(scene, folder: Path, progress: bool = False) -> Path:
-    """Draw ``scene.calibration``'s views into ``folder`` (made here) with its
+def write_calibration_folder(
+    spec: CalibrationViews, cameras, folder: Path, seed: int = 0, background: float = 20.0
+) -> Path:
+    """Draw ``spec``'s views through ``cameras`` (:class:`sedtrack.scenes.scene.CameraSpec`
+    with their effects, by name) into ``folder`` (made here) with its
     ``calibration.toml``; return the folder."""
-    spec: CalibrationViews = scene.calibration
+    folder = Path(folder)
     folder.mkdir()
     cams = []
+    seen = look(spec.target)
     for world in spec.cameras:
-        camera = scene.camera(world.name)
+        camera = cameras[world.name]
         optics = Optics(camera)
         shape = camera.resolution[::-1]
         (folder / world.name).mkdir()
-        seen = look(spec.target)
-        lens = Camera(shape, camera.effects, scene.seed, f"{world.name}-calibration")
-        rng = np.random.default_rng(np.random.SeedSequence([scene.seed, *world.name.encode(), 7]))
+        lens = Camera(shape, camera.effects, seed, f"{world.name}-calibration")
+        rng = np.random.default_rng(np.random.SeedSequence([seed, *world.name.encode(), 7]))
         air = TracedCamera(optics, shape, through_medium=False)
-        bg = scene.background.grey
         for k, (rot, t) in enumerate(air_poses(spec, optics, shape, rng)):
             origin = optics.centre + optics.basis @ t
             ex, ey = optics.basis @ rot[:, 0], optics.basis @ rot[:, 1]
-            frame = paint_plane(plane_coordinates(air, origin, ex, ey), seen, bg)
+            frame = paint_plane(plane_coordinates(air, origin, ex, ey), seen, background)
             _write(
                 folder / world.name / f"intrinsics_{k:02d}.png",
                 lens.frame([[]] * lens.n_fields, frame),
             )
         inside = TracedCamera(optics, shape)
         ex, ey = _world_axes(world)
-        frame = paint_plane(plane_coordinates(inside, world.origin_m, ex, ey), seen, bg)
+        frame = paint_plane(plane_coordinates(inside, world.origin_m, ex, ey), seen, background)
         _write(folder / world.name / "world.png", lens.frame([[]] * lens.n_fields, frame))
         cams.append(
             CalibrationCamera(
@@ -313,7 +312,7 @@ def write_calibration_folder(scene, folder: Path, progress: bool = False) -> Pat
                 tuple(map(float, world.origin_m)),
                 tuple(map(float, ex)),
                 tuple(map(float, ey)),
-                medium=medium_of(camera, optics),
+                medium=medium_of(optics),
             )
         )
     write_calibration_setup(
