@@ -114,7 +114,7 @@ def _fit(detections, image_size, model) -> Intrinsics:
     obj = [d.object_points.astype(np.float32) for d in detections]
     img = [d.image_points.astype(np.float32).reshape(-1, 1, 2) for d in detections]
     w, h = image_size
-    K0 = np.array([[max(w, h), 0, (w - 1) / 2], [0, max(w, h), (h - 1) / 2], [0, 0, 1.0]])
+    K0 = cv2.initCameraMatrix2D(obj, img, (w, h))  # from the views' homographies
     rms, K, dist, rvecs, tvecs = cv2.calibrateCamera(
         obj, img, (w, h), K0, np.zeros(5), flags=FLAGS[model], criteria=CRITERIA
     )[:5]

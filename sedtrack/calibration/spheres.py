@@ -17,7 +17,8 @@ Two ways in, both applied to fitted image points, never to resampled frames:
 
 Covariances: the fit's, σ² (JᵀJ)⁻¹ with σ² from the residuals (rim) or from the stated
 pixel σ (triangulate), plus the calibration's, G C Gᵀ with G = ∂c/∂θ over every camera's
-parameters θ (:data:`sedtrack.files.calibration.PARAMS`, central differences of 0.01 σ).
+parameters θ (:data:`sedtrack.files.calibration.PARAMS`, central differences of 0.01 σ);
+the calibration's share is common to every frame, so its error is too.
 Lengths in metres.
 """
 
@@ -41,24 +42,31 @@ class Sphere:
     rms_m: float
 
 
-def _rays(views):
+def _rays(views, cameras=None):
+    """Rim rays (o, d), (n, 3) each, of ``views`` (through ``cameras`` if given instead)."""
     o, d = [], []
-    for cam, cols, rows in views:
+    for k, (cam, cols, rows) in enumerate(views):
+        cam = cam if cameras is None else cameras[k]
         oo, dd = cam.rays(np.asarray(cols, float), np.asarray(rows, float))
         o.append(oo.reshape(-1, 3))
         d.append(dd.reshape(-1, 3))
-    o, d = np.concatenate(o), np.concatenate(d)
+    return np.concatenate(o), np.concatenate(d)
+
+
+def sphere_from_rim(views, radius_m=None, plane=None, start=None) -> Sphere:
+    """The sphere whose outline the rim points show (module doc).
+
+    ``views``: (camera, columns, rows) per view, the rim points in pixels; ``radius_m``:
+    the known radius, or None to fit it; ``plane``: (point, normal) the centre lies on, or
+    None; ``start``: a first guess of the centre (default: the point nearest the rays).
+    The calibration's share of the covariance is G C_θ Gᵀ with G = −(JᵀJ)⁻¹ Jᵀ ∂r/∂θ
+    (the fit's parameters move with the cameras' θ to first order).
+    """
+    o, d = _rays(views)
     ok = np.all(np.isfinite(o) & np.isfinite(d), axis=1)
     if ok.sum() < 4:
         raise ValueError(f"sphere: {ok.sum()} rim rays reach the liquid; at least 4 needed")
-    return o[ok], d[ok]
-
-
-def _rim_fit(views, radius_m, plane, start):
-    """(centre, radius, J of the free parameters, residuals) of the rim fit."""
-    o, d = _rays(views)
-    basis = np.eye(3)
-    origin = np.zeros(3)
+    basis, origin = np.eye(3), np.zeros(3)
     if plane is not None:
         origin, normal = (np.asarray(v, float) for v in plane)
         normal = normal / np.linalg.norm(normal)
@@ -68,83 +76,67 @@ def _rim_fit(views, radius_m, plane, start):
     n_c = basis.shape[1]
 
     def unpack(q):
-        c = origin + basis @ q[:n_c]
-        return c, (q[n_c] if radius_m is None else radius_m)
+        return origin + basis @ q[:n_c], (q[n_c] if radius_m is None else radius_m)
 
-    def residuals(q):
+    def residuals(q, o=o[ok], d=d[ok]):
         c, a = unpack(q)
         return np.linalg.norm(np.cross(c - o, d), axis=1) - a
 
-    c0 = np.asarray(start, float)
+    c0 = _nearest(o[ok], d[ok]) if start is None else np.asarray(start, float)
     q0 = basis.T @ (c0 - origin)
     if radius_m is None:
-        q0 = np.append(q0, np.median(np.linalg.norm(np.cross(c0 - o, d), axis=1)))
+        q0 = np.append(q0, np.median(np.linalg.norm(np.cross(c0 - o[ok], d[ok]), axis=1)))
     fit = least_squares(residuals, q0, method="lm", x_scale="jac", xtol=1e-15, ftol=1e-15)
+    jac, res = fit.jac, fit.fun
+    inv = np.linalg.inv(jac.T @ jac)
+    cov_q = float(res @ res) / max(len(res) - len(q0), 1) * inv
+
+    def moved_residuals(cams):
+        oo, dd = _rays(views, cams)
+        return residuals(fit.x, oo[ok], dd[ok])
+
+    dr, c_theta = _calibration_jacobian(moved_residuals, [v[0] for v in views])
+    g = -inv @ jac.T @ dr
+    cov_q = cov_q + g @ c_theta @ g.T
     c, a = unpack(fit.x)
-    return c, float(a), fit.jac, fit.fun, basis
-
-
-def sphere_from_rim(views, radius_m=None, plane=None, start=None) -> Sphere:
-    """The sphere whose outline the rim points show (module doc).
-
-    ``views``: (camera, columns, rows) per view, the rim points in pixels; ``radius_m``:
-    the known radius, or None to fit it; ``plane``: (point, normal) the centre lies on, or
-    None; ``start``: a first guess of the centre (default: the point nearest the rays).
-    """
-    if start is None:
-        o, d = _rays(views)
-        start = _nearest(o, d)
-    c, a, jac, res, basis = _rim_fit(views, radius_m, plane, start)
-    n_free = jac.shape[1]
-    sigma2 = float(res @ res) / max(len(res) - n_free, 1)
-    cov_q = sigma2 * np.linalg.inv(jac.T @ jac)
-    n_c = basis.shape[1]
     cov = basis @ cov_q[:n_c, :n_c] @ basis.T
-
-    def centre_radius(cams):
-        moved = [(cam, cols, rows) for cam, (_, cols, rows) in zip(cams, views, strict=True)]
-        cc, aa, *_ = _rim_fit(moved, radius_m, plane, c)
-        return np.append(cc, aa)
-
-    g, c_theta = _calibration_jacobian(centre_radius, [v[0] for v in views])
-    cov_all = g @ c_theta @ g.T
-    cov = cov + cov_all[:3, :3]
-    a_var = cov_q[n_c, n_c] + cov_all[3, 3] if radius_m is None else 0.0
-    return Sphere(c, a, cov, float(np.sqrt(a_var)), float(np.sqrt(np.mean(res**2))))
+    a_sigma = float(np.sqrt(cov_q[n_c, n_c])) if radius_m is None else 0.0
+    return Sphere(c, float(a), cov, a_sigma, float(np.sqrt(np.mean(res**2))))
 
 
 def _nearest(o, d) -> np.ndarray:
-    """The point nearest to rays (o, d), least squares: Σ (I − d dᵀ) c = Σ (I − d dᵀ) o."""
-    proj = np.eye(3) - d[:, :, None] * d[:, None, :]
-    return np.linalg.solve(proj.sum(axis=0), np.einsum("nij,nj->i", proj, o))
+    """The points nearest to rays (o, d), (K, …, 3): Σ_k (I − d dᵀ) c = Σ_k (I − d dᵀ) o."""
+    proj = np.eye(3) - d[..., :, None] * d[..., None, :]
+    rhs = np.einsum("...ij,...j->...i", proj, o).sum(axis=0)
+    return np.linalg.solve(proj.sum(axis=0), rhs[..., None])[..., 0]
 
 
 def triangulate(cameras, cols, rows, pixel_sigma: float) -> tuple[np.ndarray, np.ndarray]:
-    """(centre (3,), covariance (3 × 3)) of the point whose images are (cols[k], rows[k])
-    in ``cameras[k]`` (module doc); ``pixel_sigma`` the 1σ of each image coordinate (px)."""
+    """(centres (n, 3), covariances (n, 3, 3)) of the points whose images are
+    (cols[k], rows[k]) (each (n,)) in ``cameras[k]`` (module doc); ``pixel_sigma`` the 1σ
+    of each image coordinate (px).  NaN where a ray misses the liquid."""
     if len(cameras) < 2:
         raise ValueError("triangulate: a point needs two views or more")
-
-    def point(cams, cc=cols, rr=rows):
-        o, d = zip(*(cam.rays(c, r) for cam, c, r in zip(cams, cc, rr, strict=True)), strict=True)
-        return _nearest(np.array(o), np.array(d))
-
-    c = point(cameras)
-    if not np.all(np.isfinite(c)):
-        raise ValueError("triangulate: a ray misses the liquid")
-    # the fit's share: each image coordinate moved by its σ
     cols, rows = np.asarray(cols, float), np.asarray(rows, float)
-    jp, h = [], 1e-3
+
+    def points(cams, cc=cols, rr=rows):
+        rays = [cam.rays(c, r) for cam, c, r in zip(cams, cc, rr, strict=True)]
+        return _nearest(np.array([o for o, _ in rays]), np.array([d for _, d in rays]))
+
+    c = points(cameras)
+    h = 1e-3  # px: the fit's share, each image coordinate moved in turn
+    jp = []
     for k in range(len(cameras)):
-        for moved in (
-            (cols + h * (np.arange(len(cols)) == k), rows),
-            (cols, rows + h * (np.arange(len(rows)) == k)),
-        ):
-            jp.append((point(cameras, *moved) - c) / h)
-    jp = np.column_stack(jp)
-    cov = pixel_sigma**2 * jp @ jp.T
-    g, c_theta = _calibration_jacobian(point, cameras)
-    return c, cov + g @ c_theta @ g.T
+        step = h * (np.arange(len(cameras)) == k)[:, None]
+        jp += [
+            (points(cameras, cols + step, rows) - c) / h,
+            (points(cameras, cols, rows + step) - c) / h,
+        ]
+    jp = np.stack(jp, axis=-1)  # (n, 3, 2K)
+    cov = pixel_sigma**2 * jp @ np.swapaxes(jp, 1, 2)
+    g, c_theta = _calibration_jacobian(lambda cams: points(cams).ravel(), cameras)
+    g = g.reshape(*c.shape, -1)
+    return c, cov + g @ c_theta @ np.swapaxes(g, 1, 2)
 
 
 def _calibration_jacobian(fn, cameras):
@@ -165,7 +157,7 @@ def _calibration_jacobian(fn, cameras):
             plus[k], minus[k] = cam.with_params(p + step), cam.with_params(p - step)
             cols.append((fn(plus) - fn(minus)) / (2 * h))
     if not cols:
-        return np.zeros((len(fn(base)), 0)), np.zeros((0, 0))
+        return np.zeros((np.size(fn(base)), 0)), np.zeros((0, 0))
     n = sum(len(b) for b in blocks)
     c_theta = np.zeros((n, n))
     at = 0

@@ -14,6 +14,7 @@ File layout::
     kind = "plane"                # pair | plane | inverted-pair
     inversion_s = 0.5             # kinds plane and inverted-pair only
     plane_z_m = 0.004             # kind plane only
+    calibration = "calibration/cameras.toml"   # optional: sedtrack calibrate's file
     [fluid]                       # density_kg_m3, viscosity_Pa_s, temperature_C
     [[spheres]]                   # id (1 heavy, 2 light), radius_m, density_kg_m3, markers
     [cameras.side]  [cameras.top] # file, resolution, frame_rate_hz, scale_px_per_m =
@@ -173,6 +174,13 @@ class Experiment:
     plane_z_m: float | None = key(
         "height of the plane's face (kind plane only)", unit="m", default=None
     )
+    calibration: str | None = key(
+        "the camera file `sedtrack calibrate` wrote (cameras.toml), relative to this folder "
+        "and inside it (so part of its stamp); tracking's centres are then also given in the "
+        "world through it (positions.csv). Absent: the hand scale scale_px_per_m is the "
+        "camera model",
+        default=None,
+    )
 
     def __post_init__(self):
         check_header(self.schema_version, self.kind)
@@ -182,6 +190,13 @@ class Experiment:
                 f" for kind {self.kind!r}"
             )
         check_keys(self)
+        if self.calibration is not None and (
+            Path(self.calibration).is_absolute() or ".." in Path(self.calibration).parts
+        ):
+            raise ValueError(
+                f"calibration = {self.calibration!r}: must be a path inside the experiment "
+                "folder (relative, no '..')"
+            )
         ids = [sp.id for sp in self.spheres]
         if len(set(ids)) != len(ids):
             raise ValueError(f"spheres.id = {ids!r}: each id (1 heavy, 2 light) at most once")

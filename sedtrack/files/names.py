@@ -31,6 +31,9 @@ TRACK_SUMMARY = "track.json"
 TRACK_STAMP = "track.stamp"
 #: Tracking's outputs that a pipeline step moves into its output folder.
 TRACK_FILES = (TRACKS_TABLE, PAIR_TABLE, TRACK_SUMMARY)
+#: Spheres' centres in the world through a calibration (schema POSITIONS;
+#: :mod:`sedtrack.calibration.positions`), when experiment.toml names one.
+POSITIONS_TABLE = "positions.csv"
 
 
 def overlay_video(camera: str) -> str:

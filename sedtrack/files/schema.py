@@ -125,7 +125,26 @@ TRUTH_FRAMES = Table(
     ),
 )
 
-TABLES = {t.name: t for t in (TRACKS, PAIR, TRUTH_FRAMES)}
+POSITIONS = Table(
+    "positions",
+    "One row per side frame and sphere: its centre in the world through the calibrated "
+    "cameras (sedtrack.calibration.positions), with 1σ from the centre fits and the "
+    "calibration.",
+    (
+        Column("t_s", "s", "float64", "time (the side camera's)"),
+        Column("sphere", "", "int64", "1 = heavy sphere, 2 = light sphere"),
+        Column("x_m", "m", "float64", "centre, x"),
+        Column("y_m", "m", "float64", "centre, y (NaN when the top view does not see it)"),
+        Column("z_m", "m", "float64", "centre, z (up)"),
+        Column("x_sigma_m", "m", "float64", "1σ of x_m"),
+        Column("y_sigma_m", "m", "float64", "1σ of y_m"),
+        Column("z_sigma_m", "m", "float64", "1σ of z_m"),
+        Column("views", "", "int64", "views the centre is from: 2 (side and top), 1, or 0"),
+        Column("quality", "", "int64", "the side row's bit flags, 0 = good"),
+    ),
+)
+
+TABLES = {t.name: t for t in (TRACKS, PAIR, TRUTH_FRAMES, POSITIONS)}
 
 
 def load_pair(path: str | Path) -> pd.DataFrame:

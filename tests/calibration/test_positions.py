@@ -1,0 +1,91 @@
+"""Tracking's centres → world centres through two calibrated cameras (positions.csv)."""
+
+import cv2
+import numpy as np
+import pandas as pd
+import pytest
+
+from sedtrack.calibration.camera import Camera
+from sedtrack.calibration.positions import folder_positions, positions
+from sedtrack.files.calibration import PARAMS, Medium, write_cameras
+from sedtrack.files.experiment import CAMERA_BASES
+
+N_LIQ = 1.473
+
+
+def camera(name, medium, sigma):
+    col, row, toward = (np.asarray(b, float) for b in CAMERA_BASES[name])
+    R = np.array([col, row, -toward])  # world → camera
+    centre = 0.25 * toward
+    cov = np.diag(np.r_[[sigma] * 4, np.zeros(len(PARAMS) - 4)] ** 2)
+    K = np.array([[12500.0, 0, 399.5], [0, 12500.0, 299.5], [0, 0, 1]])
+    return Camera(
+        name,
+        (800, 600),
+        K,
+        np.array([-0.1, 0, 0, 0, 0.0]),
+        cv2.Rodrigues(R)[0].ravel(),
+        -R @ centre,
+        medium,
+        cov,
+    )
+
+
+@pytest.fixture
+def cams():
+    wall = Medium("flat", (0.0, -0.025, 0.0), (0.0, 1.0, 0.0), 5e-3, None, 1.52, N_LIQ)
+    surface = Medium("flat", (0.0, 0.0, 0.03), (0.0, 0.0, -1.0), 0.0, None, 1.52, N_LIQ)
+    return {"side": camera("side", wall, 1.0), "top": camera("top", surface, 1.0)}
+
+
+def tracks_of(cams, pts, t, offset):
+    rows = []
+    for name, tt in (("side", t), ("top", t - offset)):
+        c, r = cams[name].project(pts)
+        for k in range(len(t)):
+            rows.append(
+                dict(
+                    frame=k,
+                    t=tt[k],
+                    camera=name,
+                    sphere=1,
+                    x_px=c[k],
+                    y_px=r[k],
+                    r_px=150.0,
+                    angle=0.0,
+                    quality=0,
+                )
+            )
+    return pd.DataFrame(rows)
+
+
+def test_two_views_give_the_centre_and_its_sigma(cams):
+    rng = np.random.default_rng(4)
+    pts = rng.uniform(-4e-3, 4e-3, (30, 3))
+    t = np.arange(30) / 30.0
+    table = positions(tracks_of(cams, pts, t, 0.4), cams, pixel_sigma=0.05, time_offset_s=0.4)
+    got = table[["x_m", "y_m", "z_m"]].to_numpy()
+    np.testing.assert_allclose(got, pts, atol=1e-10)  # m: exact rays, exact inverse
+    assert (table.views == 2).all()
+    sig = table[["x_sigma_m", "y_sigma_m", "z_sigma_m"]].to_numpy()
+    # 1 px of focal length and principal point σ at 50 px/mm moves a point by ~20 µm
+    assert np.all((sig > 1e-6) & (sig < 1e-4))
+
+
+def test_without_a_top_partner_the_side_ray_meets_y_0(cams):
+    pts = np.array([[1e-3, 0.0, -2e-3], [-3e-3, 0.0, 1e-3]])
+    tracks = tracks_of(cams, pts, np.array([0.0, 1 / 30]), 0.0)
+    tracks = tracks[tracks.camera == "side"]
+    table = positions(tracks, cams, pixel_sigma=0.05)
+    assert (table.views == 1).all() and table.y_m.isna().all()
+    np.testing.assert_allclose(table[["x_m", "z_m"]].to_numpy(), pts[:, [0, 2]], atol=1e-10)
+
+
+def test_folder_positions_read_the_camera_file(cams, tmp_path):
+    records = [c.record("k1", 0.03, 0.04, 16) for c in cams.values()]
+    write_cameras(tmp_path / "cameras.toml", records)
+    pts = np.array([[1e-3, 1e-3, -2e-3]])
+    table = folder_positions(tmp_path, "cameras.toml", tracks_of(cams, pts, np.zeros(1), 0.0), 0.0)
+    np.testing.assert_allclose(table[["x_m", "y_m", "z_m"]].to_numpy(), pts, atol=1e-10)
+    with pytest.raises(ValueError, match="no such camera file"):
+        folder_positions(tmp_path, "missing.toml", table, 0.0)
