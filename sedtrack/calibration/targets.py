@@ -7,7 +7,8 @@ Each target (:class:`sedtrack.files.calibration.Target`) has its points in its o
   ``cv2.cornerSubPix`` with a window of at most 0.4 of the smallest corner spacing (so that
   it never reaches the next corner);
 - ChArUco: ``cv2.aruco.CharucoDetector`` (markers, then the chessboard corners between them,
-  sub-pixel), which sees a board partly; at least :data:`MIN_CHARUCO` corners are needed;
+  refined by ``cv2.cornerSubPix``), which sees a board partly; at least
+  :data:`MIN_CHARUCO` corners are needed;
 - dots: ``cv2.findCirclesGrid`` (symmetric grid of dark dots; the blob centres, which under
   perspective sit slightly off the dots' true centres: prefer a chessboard where it matters).
 
@@ -72,18 +73,22 @@ def _chessboard(image, target, source):
             f"{source}: chessboard of {size[0]} × {size[1]} inner corners not found: "
             f"{_largest_part(image, size, flags)} of its {size[0] * size[1]} corners seen"
         )
-    pts = corners.reshape(-1, 2)
-    grid = pts.reshape(size[1], size[0], 2)
+    grid = corners.reshape(size[1], size[0], 2)
     spacing = min(
         np.linalg.norm(np.diff(grid, axis=1), axis=-1).min(),
         np.linalg.norm(np.diff(grid, axis=0), axis=-1).min(),
     )
-    half = int(max(2, min(11, 0.4 * spacing)))
-    corners = cv2.cornerSubPix(image, corners, (half, half), (-1, -1), SUBPIX)
+    corners = _subpix(image, corners, spacing)
     n = size[0] * size[1]
     return Detection(
         source, corners.reshape(-1, 2).astype(float), object_points(target), np.arange(n)
     )
+
+
+def _subpix(image, corners, spacing):
+    """``cv2.cornerSubPix`` with a half-window of 0.4 ``spacing`` (px), 2 to 11 px."""
+    half = int(max(2, min(11, 0.4 * spacing)))
+    return cv2.cornerSubPix(image, corners.astype(np.float32), (half, half), (-1, -1), SUBPIX)
 
 
 def _largest_part(image, size, flags) -> int:
@@ -109,19 +114,20 @@ def _charuco(image, target, source):
             f"seen (at least {MIN_CHARUCO} needed)"
         )
     ids = ids.ravel().astype(int)
+    # the detector places corners from the markers' homography; refine them on the image
+    pts = corners.reshape(-1, 2)
+    gaps = np.linalg.norm(pts[:, None] - pts[None], axis=-1) + np.eye(len(pts)) * 1e9
+    # the window stays inside the white rim between a square's edge and its marker
+    rim = 0.5 * (1.0 - target.marker_m / target.pitch_m)
+    corners = _subpix(image, corners, gaps.min() * rim / 0.4)
     return Detection(source, corners.reshape(-1, 2).astype(float), object_points(target)[ids], ids)
 
 
 def _dots(image, target, source):
     size = tuple(target.size)
-    params = cv2.SimpleBlobDetector_Params()
-    params.minArea, params.maxArea = 4, 1e6
-    blobs = cv2.SimpleBlobDetector_create(params)
-    ok, centres = cv2.findCirclesGrid(
-        image, size, flags=cv2.CALIB_CB_SYMMETRIC_GRID, blobDetector=blobs
-    )
+    ok, centres = cv2.findCirclesGrid(image, size, flags=cv2.CALIB_CB_SYMMETRIC_GRID)
     if not ok:
-        seen = len(blobs.detect(image))
+        seen = len(cv2.SimpleBlobDetector_create().detect(image))  # findCirclesGrid's own
         raise ValueError(
             f"{source}: grid of {size[0]} × {size[1]} dots not found: {seen} dots seen"
         )

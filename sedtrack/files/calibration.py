@@ -42,6 +42,7 @@ from sedtrack.files.toml_schema import (
     Vector,
     build,
     check_keys,
+    drop_none,
     key,
     load_toml,
 )
@@ -299,17 +300,9 @@ class CalibrationSetup:
         )
 
 
-def _drop_none(value):
-    if isinstance(value, dict):
-        return {k: _drop_none(v) for k, v in value.items() if v is not None}
-    if isinstance(value, list | tuple):
-        return [_drop_none(v) for v in value]
-    return value
-
-
 def calibration_toml(setup: CalibrationSetup) -> str:
     """The text of ``calibration.toml`` (absent values left out)."""
-    data = _drop_none(asdict(setup))
+    data = drop_none(asdict(setup))
     data["cameras"] = {c.pop("name"): c for c in data["cameras"]}
     return "# sedtrack calibration folder: target, views and vessel (SI units).\n" + tomli_w.dumps(
         data
@@ -421,7 +414,7 @@ def cameras_toml(records) -> str:
     """The text of the camera file: one table per camera (:class:`CameraRecord`)."""
     data = {"schema_version": SCHEMA_VERSION, "parameters": list(PARAMS)}
     for r in records:
-        d = _drop_none(asdict(r))
+        d = drop_none(asdict(r))
         d.pop("name")
         data[r.name] = d
     return "# sedtrack calibration: cameras (written by sedtrack calibrate).\n" + tomli_w.dumps(

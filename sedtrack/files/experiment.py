@@ -39,6 +39,7 @@ from sedtrack.files.toml_schema import (
     Vector,
     build,
     check_keys,
+    drop_none,
     key,
     list_of,
     load_toml,
@@ -234,17 +235,9 @@ class Experiment:
         )
 
 
-def _drop_none(value):
-    if isinstance(value, dict):
-        return {k: _drop_none(v) for k, v in value.items() if v is not None}
-    if isinstance(value, list | tuple):
-        return [_drop_none(v) for v in value]
-    return value
-
-
 def experiment_toml(exp: Experiment) -> str:
     """The text of ``experiment.toml`` (absent values are left out)."""
-    data = _drop_none(asdict(exp))
+    data = drop_none(asdict(exp))
     data["cameras"] = {c.pop("name"): c for c in data["cameras"]}
     return (
         "# sedtrack experiment folder: what the lab recorded (SI units, seconds).\n"

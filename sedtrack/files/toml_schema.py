@@ -302,3 +302,13 @@ def list_of(parse):
         return tuple(parse(v, f"{where}[{i}]") for i, v in enumerate(value))
 
     return run
+
+
+def drop_none(value):
+    """``value`` (dicts and lists within) without the entries that are None: a TOML file
+    leaves absent values out."""
+    if isinstance(value, dict):
+        return {k: drop_none(v) for k, v in value.items() if v is not None}
+    if isinstance(value, list | tuple):
+        return [drop_none(v) for v in value]
+    return value

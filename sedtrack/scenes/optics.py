@@ -81,11 +81,16 @@ class Tilt:
 
     def rotation(self) -> np.ndarray:
         """R with columns the tilted camera axes in the nominal camera frame."""
-        a, b, c = (math.radians(v) for v in self.angles_deg)
-        rx = np.array([[1, 0, 0], [0, math.cos(a), -math.sin(a)], [0, math.sin(a), math.cos(a)]])
-        ry = np.array([[math.cos(b), 0, math.sin(b)], [0, 1, 0], [-math.sin(b), 0, math.cos(b)]])
-        rz = np.array([[math.cos(c), -math.sin(c), 0], [math.sin(c), math.cos(c), 0], [0, 0, 1]])
-        return rz @ ry @ rx
+        return rotation_xyz(*(math.radians(v) for v in self.angles_deg))
+
+
+def rotation_xyz(a: float, b: float, c: float) -> np.ndarray:
+    """Rz(c) Ry(b) Rx(a): turns by a, b, c radians about x, y, z, applied in that order."""
+    ca, sa, cb, sb, cc, sc = (f(x) for x in (a, b, c) for f in (math.cos, math.sin))
+    rx = np.array([[1, 0, 0], [0, ca, -sa], [0, sa, ca]])
+    ry = np.array([[cb, 0, sb], [0, 1, 0], [-sb, 0, cb]])
+    rz = np.array([[cc, -sc, 0], [sc, cc, 0], [0, 0, 1]])
+    return rz @ ry @ rx
 
 
 @dataclass(frozen=True)

@@ -32,7 +32,7 @@ from sedtrack.files.calibration import (
 )
 from sedtrack.files.experiment import CAMERA_BASES, SCHEMA_VERSION
 from sedtrack.files.toml_schema import Between, Finite, Integer, Vector, check_keys, key
-from sedtrack.scenes.optics import FlatWall, FreeSurface, GlassCylinder, Optics
+from sedtrack.scenes.optics import FlatWall, FreeSurface, GlassCylinder, Optics, rotation_xyz
 from sedtrack.scenes.render import Camera
 from sedtrack.scenes.traced import TracedCamera, paint_plane, plane_coordinates
 
@@ -184,15 +184,6 @@ def pattern_extent(target: Target) -> np.ndarray:
 # --------------------------------------------------------------------------- views
 
 
-def _rotation(a: float, b: float, c: float) -> np.ndarray:
-    """Rz(c) Ry(b) Rx(a), radians."""
-    ca, sa, cb, sb, cc, sc = (f(x) for x in (a, b, c) for f in (math.cos, math.sin))
-    rx = np.array([[1, 0, 0], [0, ca, -sa], [0, sa, ca]])
-    ry = np.array([[cb, 0, sb], [0, 1, 0], [-sb, 0, cb]])
-    rz = np.array([[cc, -sc, 0], [sc, cc, 0], [0, 0, 1]])
-    return rz @ ry @ rx
-
-
 def air_poses(spec: CalibrationViews, optics: Optics, shape, rng) -> list[tuple]:
     """``spec.views`` poses (R, t) of the target in the camera frame (x = column, y = row,
     z = view axis, m), tilted up to ``tilt_deg`` in turn about every direction, the pattern
@@ -208,7 +199,7 @@ def air_poses(spec: CalibrationViews, optics: Optics, shape, rng) -> list[tuple]
     for k in range(spec.views):
         phase = 2 * math.pi * k / spec.views
         amp = tilt * (0.5 + 0.5 * ((k * 0.618) % 1.0))
-        rot = _rotation(amp * math.cos(phase), amp * math.sin(phase), rng.uniform(-0.3, 0.3))
+        rot = rotation_xyz(amp * math.cos(phase), amp * math.sin(phase), rng.uniform(-0.3, 0.3))
         for _ in range(500):
             shift = np.array(
                 [rng.uniform(-0.25, 0.25) * cols, rng.uniform(-0.25, 0.25) * rows, 0.0]

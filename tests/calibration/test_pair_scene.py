@@ -1,15 +1,19 @@
 """A pair of spheres seen by two real cameras, located with the calibration those cameras'
 own rendered target views give (not the true one): the issue's acceptance scene.
 
-Side camera: 800 × 600 px at 50 px/mm, k1 = −0.1, tilted 2°, through a 5 mm glass wall
-into glycerine; top camera: the same lens through the glycerine's free surface, tilted 1°
-(both about their column axes; the scene is placed where they then look).  Both blur
-0.6 px, noise σ 2.  Spheres a = 3 mm, gaps 5–40 µm.  Each sphere is drawn in
-its own frame (separating touching images is the 2-D fit's work, sedtrack.tracking), its
-rim points found (tests/calibration/rim.py) and the two views' rim rays fitted with the
-known radius (sedtrack.calibration.spheres.sphere_from_rim).  Compared: the ideal cameras
-(no distortion, tilt or vessel, true parameters) and the same views calibrated without
-the vessel (the uncorrected case, reported beside).
+Side camera: 800 × 600 px at 50 px/mm (focal length 5000 px, 0.1 m away), k1 = −0.1,
+tilted 2°, through a 5 mm glass wall into glycerine; top camera: the same lens through
+the glycerine's free surface, tilted 1° (both about their column axes; the scene is
+placed where they then look).  Both blur 0.6 px, noise σ 2.  Spheres a = 3 mm, gaps
+5–40 µm.  Each sphere is drawn in its own frame (separating touching images is the 2-D
+fit's work, sedtrack.tracking), its rim points found (tests/calibration/rim.py) and the
+two views' rim rays fitted with the known radius
+(sedtrack.calibration.spheres.sphere_from_rim).  Compared: the ideal cameras (no
+distortion, tilt or vessel, true parameters) and the same views calibrated without the
+vessel (the uncorrected case, reported beside).  Each target in the vessel lies in the
+plane of the spheres.  Measured: centres 0.89 µm RMS (uncorrected 7.8 µm, ideal
+0.06 µm), gaps 0.38 µm RMS (uncorrected 4.1 µm, ideal 0.04 µm), all 24 centres inside
+their 95 % ellipsoids.
 """
 
 import shutil
@@ -41,6 +45,8 @@ pytestmark = pytest.mark.slow
 A = 3e-3
 N_GLASS, N_LIQ = 1.52, 1.473
 FRAMES = 12
+#: Camera to the scene: a 5000 px focal length (18° across), where 16 views fix it to 0.1 %.
+DISTANCE_M = 0.1
 BG, LEVEL = 20.0, 200.0
 
 
@@ -53,7 +59,7 @@ def cameras(real: bool):
             30.0,
             50e3,
             effects=(*fx, Blur(0.6), Noise(2.0)),
-            pinhole_distance_m=0.25,
+            pinhole_distance_m=DISTANCE_M,
         )
 
     return {
@@ -190,10 +196,10 @@ def test_centres_within_5_um(runs):
 
 @pytest.mark.xfail(
     strict=True,
-    reason="the calibrated cameras' scale is off by ~1e-4 (focal length σ 0.3 % at this "
-    "narrow field, 12 500 px), which puts the gap's RMS error near 0.6 µm, while the ideal "
-    "cameras with rim points reach 0.04 µm: the issue's 'ideal + 10 %' needs a better "
-    "determined scale (more world views, or a target in two planes)",
+    reason="the calibrated cameras' scale is off by ~6e-5 (measured: gap RMS 0.38 µm for "
+    "6 mm between centres), while the ideal cameras with rim points reach 0.04 µm, so "
+    "'ideal + 10 %' fails by 9x; it needs a better determined scale (more world views, a "
+    "target in two planes, or a known length in the vessel)",
 )
 def test_gap_within_the_ideal_cameras_plus_10_percent(runs):
     rms = _rms(runs)
