@@ -10,7 +10,8 @@ Calibrate the cameras of a calibration folder: FOLDER/calibration.toml names the
 of it lying in the vessel, and the vessel between camera and spheres (air, a flat wall or
 free surface, or a glass cylinder).  Writes FOLDER/cameras.toml: intrinsics, distortion
 (the model chosen by the views unless distortion is given), each camera's pose in the
-world frame (z up), and the covariance of all of these.
+world frame (z up), and the covariance of all of these; and FOLDER/calibration.html:
+per camera its residuals as a map, the distortion field, the world axes on the vessel view.
 
 A target not found, a fit that does not converge or a reprojection RMS above
 max_rms_px is an error, and no file is written.
@@ -35,8 +36,11 @@ def register(subparsers) -> None:
 def run(args) -> int:
     """Calibrate and print each camera's result."""
     from sedtrack.calibration.folder import calibrate_folder
+    from sedtrack.files.names import CALIBRATION_REPORT
+    from sedtrack.reporting.calibration import write_calibration_report
 
     path, done = calibrate_folder(args.folder)
+    report = write_calibration_report(path.parent / CALIBRATION_REPORT, args.folder, done)
     for name, c in done.items():
         intr = c.intrinsics
         fx, fy, cx, cy = intr.K[0, 0], intr.K[1, 1], intr.K[0, 2], intr.K[1, 2]
@@ -47,5 +51,5 @@ def run(args) -> int:
             f"fy {fy:.2f} ± {s[1]:.2f}, cx {cx:.2f} ± {s[2]:.2f}, cy {cy:.2f} ± {s[3]:.2f} px; "
             f"k1 {intr.dist[0]:.4f} ± {s[4]:.4f}"
         )
-    print(f"wrote {path}")
+    print(f"wrote {path} and {report}")
     return 0

@@ -229,7 +229,7 @@ class CalibrationCamera:
         default=None,
     )
     distortion: str = key(
-        "the distortion model: 'auto' (the views choose, docs/files.md) or one of "
+        "the distortion model: 'auto' (the views choose, docs/calibration.md) or one of "
         + ", ".join(DISTORTION_MODELS),
         check=OneOf(("auto", *DISTORTION_MODELS)),
         default="auto",

@@ -17,6 +17,8 @@ FIT_FILE = "fit.toml"
 CALIBRATION_TOML = "calibration.toml"
 #: The calibrated cameras ``sedtrack calibrate`` writes into a calibration folder.
 CAMERAS_FILE = "cameras.toml"
+#: The report of a calibration, beside its camera file.
+CALIBRATION_REPORT = "calibration.html"
 
 #: The output folder inside an experiment folder.
 OUTPUT_NAME = "sedtrack"

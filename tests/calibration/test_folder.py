@@ -117,3 +117,10 @@ def test_camera_file_round_trip(calibrated, tmp_path):
     (tmp_path / "c.toml").write_text(text.replace("schema_version = 1", "schema_version = 9"))
     with pytest.raises(ValueError, match="schema_version must be 1"):
         read_cameras(tmp_path / "c.toml")
+
+
+def test_calibrate_writes_its_report(calibrated):
+    work, _ = calibrated
+    page = (work / "calibration.html").read_text()
+    assert "Camera side" in page and "distortion model" in page
+    assert page.count("<img ") == 3  # residual map, distortion field, world axes
