@@ -2,13 +2,15 @@
 
 The tracks table (:data:`sedtrack.files.schema.TRACKS`) holds each sphere's fitted image
 centre per camera and frame.  Through the calibrated cameras
-(:mod:`sedtrack.calibration.camera`), the side view's rows are paired with the top view's
-of the same sphere at the same instant (the top clock's offset ``time_offset_s`` from
-``track.json`` added; the nearest top row within half a top frame), and each pair of
-rays gives the centre by least squares (:func:`sedtrack.calibration.spheres.triangulate`),
-its covariance from the centre fits' ``pixel_sigma`` and the calibration's.  A side row
-without a top partner is placed where its ray meets the plane through the world origin
-square to the side camera's nominal axis (y = 0), as the hand scale does; its y is NaN.
+(:mod:`sedtrack.calibration.camera`), each side row is paired with the top view's image
+centre of the same sphere at the same instant (both on the experiment's clock: each
+camera's ``time_offset_s`` and tracking's fitted top offset added; interpolated linearly
+between the two top rows around it, at most :data:`MAX_GAP` top frames apart), and the
+two rays give the centre by least squares
+(:func:`sedtrack.calibration.spheres.triangulate`), its covariance from the centre fits'
+``pixel_sigma`` and the calibration's.  A side row without a top partner is placed where
+its ray meets the plane through the world origin square to the side camera's nominal
+axis (y = 0), as the hand scale does; its y is NaN.
 
 The image centre of a sphere is the image of its centre only to first order (perspective
 and refraction shift it by about (a/Z)² of its distance from the axis: ~1 µm at a = 3 mm,
@@ -25,14 +27,24 @@ from sedtrack.calibration.camera import Camera
 from sedtrack.calibration.spheres import triangulate
 from sedtrack.files.schema import POSITIONS
 
+#: A top centre is interpolated between two top rows at most this many top frame periods
+#: apart (one missing row is bridged).
+MAX_GAP = 2.5
+
 
 def positions(
     tracks: pd.DataFrame,
     cameras: dict[str, Camera],
     pixel_sigma: float,
-    time_offset_s: float = 0.0,
+    time_offsets_s: dict[str, float] | None = None,
 ) -> pd.DataFrame:
-    """The positions table (:data:`sedtrack.files.schema.POSITIONS`, module doc)."""
+    """The positions table (:data:`sedtrack.files.schema.POSITIONS`, module doc).
+
+    ``time_offsets_s``: per camera, what to add to its tracks' ``t`` for the experiment's
+    time (experiment.toml's ``time_offset_s``, and for the top view tracking's fitted
+    offset too); the table's ``t_s`` is the side's experiment time, as in the pair table.
+    """
+    offsets = {"side": 0.0, "top": 0.0} | dict(time_offsets_s or {})
     if "side" not in cameras:
         raise ValueError("positions: the calibration has no side camera")
     side = tracks[tracks.camera == "side"].sort_values(["sphere", "t"])
@@ -41,25 +53,25 @@ def positions(
     for sphere, s in side.groupby("sphere"):
         x = np.full((len(s), 3), np.nan)
         cov = np.full((len(s), 3, 3), np.nan)
-        partner = np.full(len(s), -1)
-        tp = top[top.sphere == sphere].sort_values("t")
-        if "top" in cameras and len(tp):
-            t_top = tp.t.to_numpy() + (0.0 if not np.isfinite(time_offset_s) else time_offset_s)
-            half = 0.5 * np.median(np.diff(t_top)) if len(t_top) > 1 else np.inf
-            k = np.clip(np.searchsorted(t_top, s.t.to_numpy()), 0, len(t_top) - 1)
-            k = np.where(
-                np.abs(t_top[np.maximum(k - 1, 0)] - s.t.to_numpy())
-                < np.abs(t_top[k] - s.t.to_numpy()),
-                np.maximum(k - 1, 0),
-                k,
+        ts, cs, rs = (s[k].to_numpy() for k in ("t", "x_px", "y_px"))
+        ts = ts + offsets["side"]
+        both = np.zeros(len(s), bool)
+        tp = top[(top.sphere == sphere) & np.isfinite(top.x_px) & np.isfinite(top.y_px)]
+        if "top" in cameras and len(tp) > 1:
+            tp = tp.sort_values("t")
+            t_top = tp.t.to_numpy() + offsets["top"]
+            ct, rt = (np.interp(ts, t_top, tp[k].to_numpy()) for k in ("x_px", "y_px"))
+            k = np.clip(np.searchsorted(t_top, ts), 1, len(t_top) - 1)
+            bracket = t_top[k] - t_top[k - 1]
+            both = (
+                (ts >= t_top[0])
+                & (ts <= t_top[-1])
+                & (bracket <= MAX_GAP * np.median(np.diff(t_top)))
             )
-            partner = np.where(np.abs(t_top[k] - s.t.to_numpy()) <= half, k, -1)
-        both = partner >= 0
-        both &= np.isfinite(s.x_px.to_numpy()) & np.isfinite(s.y_px.to_numpy())
+            both &= np.isfinite(cs) & np.isfinite(rs)
         if both.any():
-            tpk = tp.iloc[partner[both]]
-            cols = np.array([s.x_px.to_numpy()[both], tpk.x_px.to_numpy()])
-            rows = np.array([s.y_px.to_numpy()[both], tpk.y_px.to_numpy()])
+            cols = np.array([cs[both], ct[both]])
+            rows = np.array([rs[both], rt[both]])
             x[both], cov[both] = triangulate(
                 [cameras["side"], cameras["top"]], cols, rows, pixel_sigma
             )
@@ -81,7 +93,7 @@ def positions(
         out.append(
             pd.DataFrame(
                 {
-                    "t_s": s.t.to_numpy(),
+                    "t_s": ts,
                     "sphere": int(sphere),
                     "x_m": x[:, 0],
                     "y_m": x[:, 1],
@@ -105,14 +117,22 @@ def positions(
 CENTRE_SIGMA_PX = 0.05
 
 
-def folder_positions(folder, calibration: str, tracks: pd.DataFrame, time_offset_s) -> pd.DataFrame:
-    """The positions of an experiment folder's tracks through the camera file
-    ``calibration`` (experiment.toml's key, relative to ``folder``)."""
+def folder_positions(folder, tracks: pd.DataFrame, fitted_offset_s) -> pd.DataFrame:
+    """The positions of an experiment folder's tracks through the camera file its
+    experiment.toml names (key ``calibration``); ``fitted_offset_s`` tracking's top clock
+    offset (``track.json``'s ``time_offset_s``; None or NaN: none)."""
     from pathlib import Path
 
     from sedtrack.files.calibration import read_cameras
+    from sedtrack.files.experiment import read_experiment
 
-    path = Path(folder) / calibration
-    cams = {name: Camera.from_record(r) for name, r in read_cameras(path).items()}
-    offset = 0.0 if time_offset_s is None else float(time_offset_s)
-    return positions(tracks, cams, CENTRE_SIGMA_PX, offset)
+    exp = read_experiment(folder)
+    if exp.calibration is None:
+        raise ValueError(f"{folder}: experiment.toml names no calibration")
+    cams = {
+        n: Camera.from_record(r) for n, r in read_cameras(Path(folder) / exp.calibration).items()
+    }
+    offsets = {c.name: float(c.time_offset_s) for c in exp.cameras}
+    if "top" in offsets and fitted_offset_s is not None and np.isfinite(fitted_offset_s):
+        offsets["top"] += float(fitted_offset_s)
+    return positions(tracks, cams, CENTRE_SIGMA_PX, offsets)

@@ -107,10 +107,9 @@ def track_into(folder: Path, outdir: Path) -> dict:
         if (made / name).exists():
             os.replace(made / name, outdir / name)
     shutil.rmtree(scratch)
-    calibration = read_experiment(folder).calibration
-    if calibration is not None:  # tracking's centres in the world through the cameras
+    if read_experiment(folder).calibration is not None:  # the centres through the cameras
         tracks = pd.read_csv(outdir / TRACKS_TABLE)
-        table = folder_positions(folder, calibration, tracks, summary.get("time_offset_s"))
+        table = folder_positions(folder, tracks, summary.get("time_offset_s"))
         write_csv(outdir / POSITIONS_TABLE, table)
     summary["warnings"] = [
         f"{cam} view: fitted radius {r['fitted_px']:.2f} px, but radius_m × scale gives "

@@ -6,8 +6,8 @@ import pandas as pd
 import pytest
 
 from sedtrack.calibration.camera import Camera
-from sedtrack.calibration.positions import folder_positions, positions
-from sedtrack.files.calibration import PARAMS, Medium, write_cameras
+from sedtrack.calibration.positions import positions
+from sedtrack.files.calibration import PARAMS, Medium
 from sedtrack.files.experiment import CAMERA_BASES
 
 N_LIQ = 1.473
@@ -60,10 +60,13 @@ def tracks_of(cams, pts, t, offset):
 
 
 def test_two_views_give_the_centre_and_its_sigma(cams):
-    rng = np.random.default_rng(4)
-    pts = rng.uniform(-4e-3, 4e-3, (30, 3))
+    """Points on a straight line at constant speed: the top centres, 0.4 s late on the top
+    clock, interpolate exactly to the side's instants."""
+    pts = np.linspace([-4e-3, 3e-3, -2e-3], [4e-3, -3e-3, 2e-3], 30)
     t = np.arange(30) / 30.0
-    table = positions(tracks_of(cams, pts, t, 0.4), cams, pixel_sigma=0.05, time_offset_s=0.4)
+    offsets = {"side": 0.1, "top": 0.5}  # the top clock 0.4 s behind the side's
+    table = positions(tracks_of(cams, pts, t, 0.4), cams, 0.05, offsets)
+    np.testing.assert_allclose(table.t_s, t + 0.1)
     got = table[["x_m", "y_m", "z_m"]].to_numpy()
     np.testing.assert_allclose(got, pts, atol=1e-10)  # m: exact rays, exact inverse
     assert (table.views == 2).all()
@@ -79,13 +82,3 @@ def test_without_a_top_partner_the_side_ray_meets_y_0(cams):
     table = positions(tracks, cams, pixel_sigma=0.05)
     assert (table.views == 1).all() and table.y_m.isna().all()
     np.testing.assert_allclose(table[["x_m", "z_m"]].to_numpy(), pts[:, [0, 2]], atol=1e-10)
-
-
-def test_folder_positions_read_the_camera_file(cams, tmp_path):
-    records = [c.record("k1", 0.03, 0.04, 16) for c in cams.values()]
-    write_cameras(tmp_path / "cameras.toml", records)
-    pts = np.array([[1e-3, 1e-3, -2e-3]])
-    table = folder_positions(tmp_path, "cameras.toml", tracks_of(cams, pts, np.zeros(1), 0.0), 0.0)
-    np.testing.assert_allclose(table[["x_m", "y_m", "z_m"]].to_numpy(), pts, atol=1e-10)
-    with pytest.raises(ValueError, match="no such camera file"):
-        folder_positions(tmp_path, "missing.toml", table, 0.0)

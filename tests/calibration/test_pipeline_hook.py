@@ -1,0 +1,84 @@
+"""experiment.toml's ``calibration`` key: the pipeline's tracking step writes positions.csv.
+
+A tiny simulated pair (orthographic cameras, tests/scenes/conftest.py) with a camera file
+of pinhole cameras 50 m away matching its hand scale, so that both measure alike: the
+positions through the camera file agree with tracking's own pair table (hand scale) to
+10 nm in z at 3000 px/m (a pinhole 50 m away differs from the orthographic view by
+depth/50 m of the offset from the axis, < 1e-4 of ~6 mm here).
+"""
+
+import copy
+
+import cv2
+import numpy as np
+import pandas as pd
+import pytest
+
+from sedtrack.calibration.camera import Camera
+from sedtrack.calibration.positions import folder_positions
+from sedtrack.files.calibration import write_cameras
+from sedtrack.files.experiment import CAMERA_BASES
+from sedtrack.files.names import POSITIONS_TABLE
+from sedtrack.pipeline.steps import track_into
+from sedtrack.scenes.scene import scene_from_dict
+from sedtrack.scenes.simulate import simulate
+from tests.scenes.conftest import BASE
+
+FAR = 50.0  # m
+
+
+def matching_camera(spec) -> Camera:
+    """A pinhole camera FAR away that images the plane through centre_m as the hand scale."""
+    col, row, toward = (np.asarray(b, float) for b in CAMERA_BASES[spec.name])
+    R = np.array([col, row, -toward])
+    centre = np.asarray(spec.centre_m) + FAR * toward
+    w, h = spec.resolution
+    f = spec.scale_px_per_m * FAR
+    K = np.array([[f, 0, (w - 1) / 2], [0, f, (h - 1) / 2], [0, 0, 1]])
+    return Camera(spec.name, (w, h), K, np.zeros(5), cv2.Rodrigues(R)[0].ravel(), -R @ centre)
+
+
+def test_track_step_writes_positions(tmp_path):
+    scene = scene_from_dict(copy.deepcopy(BASE))
+    folder = simulate(scene, tmp_path / "pair")
+    cams = [matching_camera(c) for c in scene.cameras]
+    (folder / "calibration").mkdir()
+    write_cameras(
+        folder / "calibration" / "cameras.toml", [c.record("none", 0, 0, 0) for c in cams]
+    )
+    path = folder / "experiment.toml"
+    text = path.read_text()
+    path.write_text(
+        text.replace(
+            "schema_version = 1\n",
+            'schema_version = 1\ncalibration = "calibration/cameras.toml"\n',
+            1,
+        )
+    )
+    out = tmp_path / "out"
+    out.mkdir()
+    track_into(folder, out)
+    pos = pd.read_csv(out / POSITIONS_TABLE)
+    pair = pd.read_csv(out / "pair.csv")
+    assert set(pos.sphere) == {1, 2} and (pos.views == 2).mean() > 0.5
+    heavy = pos[(pos.sphere == 1) & (pos.views == 2)].set_index("t_s")
+    both = pair.set_index("t").join(heavy.drop(columns="quality"), how="inner")
+    assert len(both) > 0
+    # z only the side view sees, as the pair table's; x is the two views' compromise, the
+    # pair table's the side's alone: they differ by the views' tracking noise (0.001 px)
+    np.testing.assert_allclose(both.z_m, both.z1, atol=1e-8)
+    np.testing.assert_allclose(both.x_m, both.x1, atol=1e-6)
+    assert np.all(both.x_sigma_m > 0) and np.all(both.z_sigma_m > 0)
+
+
+def test_a_missing_camera_file_is_named(tmp_path):
+    scene = scene_from_dict(copy.deepcopy(BASE))
+    folder = simulate(scene, tmp_path / "pair")
+    path = folder / "experiment.toml"
+    path.write_text(
+        path.read_text().replace(
+            "schema_version = 1\n", 'schema_version = 1\ncalibration = "cal/cameras.toml"\n', 1
+        )
+    )
+    with pytest.raises(ValueError, match="cal/cameras.toml: no such camera file"):
+        folder_positions(folder, pd.DataFrame(), None)
