@@ -136,3 +136,23 @@ def folder_positions(folder, tracks: pd.DataFrame, fitted_offset_s) -> pd.DataFr
     if "top" in offsets and fitted_offset_s is not None and np.isfinite(fitted_offset_s):
         offsets["top"] += float(fitted_offset_s)
     return positions(tracks, cams, CENTRE_SIGMA_PX, offsets)
+
+
+def write_folder_positions(folder, outdir):
+    """Write ``outdir/positions.csv`` from tracking's ``tracks.csv`` and ``track.json`` there
+    when ``folder``'s experiment.toml names a calibration; return its path, else None."""
+    import json
+    from pathlib import Path
+
+    from sedtrack.files.experiment import read_experiment
+    from sedtrack.files.io import write_csv
+    from sedtrack.files.names import POSITIONS_TABLE, TRACK_SUMMARY, TRACKS_TABLE
+
+    if read_experiment(folder).calibration is None:
+        return None
+    outdir = Path(outdir)
+    summary = json.loads((outdir / TRACK_SUMMARY).read_text(encoding="utf-8"))
+    table = folder_positions(
+        folder, pd.read_csv(outdir / TRACKS_TABLE), summary.get("time_offset_s")
+    )
+    return write_csv(outdir / POSITIONS_TABLE, table)

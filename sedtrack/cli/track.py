@@ -31,6 +31,7 @@ def experiment_folders(root: Path) -> list[Path]:
 
 def run(args) -> int:
     """Track every experiment folder under ``args.dir``."""
+    from sedtrack.calibration.positions import write_folder_positions
     from sedtrack.files.io import output_folder
     from sedtrack.tracking.run import track_folder
 
@@ -45,6 +46,7 @@ def run(args) -> int:
                 force=args.force,
                 scale_from_radius=args.scale_from_radius,
             )
+            write_folder_positions(folder, output_folder(folder, out))
         except (OSError, ValueError) as err:
             failed += 1
             print(f"sedtrack track: {folder}: failed: {err}", file=sys.stderr)

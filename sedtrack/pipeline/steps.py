@@ -36,16 +36,15 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from sedtrack.calibration.positions import folder_positions
+from sedtrack.calibration.positions import write_folder_positions
 from sedtrack.estimators import falls, workflow
 from sedtrack.estimators.results import require_estimates, write_results
-from sedtrack.files.experiment import known_values, pick, read_experiment
+from sedtrack.files.experiment import known_values, pick
 from sedtrack.files.io import output_folder, write_csv, write_json
 from sedtrack.files.names import (
     EXPERIMENT_REPORT,
     FITS_FILE,
     PAIR_TABLE,
-    POSITIONS_TABLE,
     ROUGHNESS_FILE,
     SEPARATION_FILE,
     TRACK_FILES,
@@ -107,10 +106,7 @@ def track_into(folder: Path, outdir: Path) -> dict:
         if (made / name).exists():
             os.replace(made / name, outdir / name)
     shutil.rmtree(scratch)
-    if read_experiment(folder).calibration is not None:  # the centres through the cameras
-        tracks = pd.read_csv(outdir / TRACKS_TABLE)
-        table = folder_positions(folder, tracks, summary.get("time_offset_s"))
-        write_csv(outdir / POSITIONS_TABLE, table)
+    write_folder_positions(folder, outdir)  # when experiment.toml names a calibration
     summary["warnings"] = [
         f"{cam} view: fitted radius {r['fitted_px']:.2f} px, but radius_m × scale gives "
         f"{r['hint_px']:.2f} px: check experiment.toml"
