@@ -1,2 +1,3 @@
-"""Calibration: camera intrinsics and lens distortion, the world frame, refraction through
-the vessel, and spheres' 3-D centres with error bars from their images (placeholder)."""
+"""Calibration: camera intrinsics and lens distortion from views of a target, each camera's
+pose in the world frame through the vessel, refraction at flat walls, free surfaces and
+glass cylinders, and spheres' centres in the world with error bars (docs/calibration.md)."""

@@ -65,7 +65,7 @@ class WorldTarget:
 
 @dataclass(frozen=True)
 class CalibrationViews:
-    """A scene's ``[calibration]``: the target and the views to draw of it."""
+    """The target and the views :func:`write_calibration_folder` draws of it."""
 
     target: Target = key("{ kind, size, pitch_m, … }: the target (as in calibration.toml)")
     cameras: tuple[WorldTarget, ...] = key(
