@@ -50,6 +50,10 @@ FREE = {
 CRITERIA = (cv2.TERM_CRITERIA_COUNT + cv2.TERM_CRITERIA_EPS, 200, 1e-12)
 #: Fewest views a calibration accepts.
 MIN_VIEWS = 4
+#: Above these 1σ (focal length, relative; principal point, px) the views say that more
+#: views, or more tilted ones, are needed: the issue's accuracy targets (0.1 %, 0.5 px)
+#: are then out of reach at 2σ.
+WELL_DETERMINED = (5e-4, 0.25)
 
 
 @dataclass(frozen=True)
@@ -85,6 +89,22 @@ class Intrinsics:
     def sigma(self) -> np.ndarray:
         """1σ of (fx, fy, cx, cy, k1, k2, p1, p2, k3)."""
         return np.sqrt(np.diag(self.covariance))
+
+    def advice(self) -> list[str]:
+        """Warnings, in words, of parameters the views leave poorly determined."""
+        s = self.sigma
+        out = []
+        rel = max(s[0] / self.K[0, 0], s[1] / self.K[1, 1])
+        if rel > WELL_DETERMINED[0]:
+            out.append(
+                f"focal length known to {100 * rel:.2f} % (1σ): take more views, tilted more"
+            )
+        if max(s[2], s[3]) > WELL_DETERMINED[1]:
+            out.append(
+                f"principal point known to {max(s[2], s[3]):.2f} px (1σ): take more views, "
+                "reaching the frame's corners"
+            )
+        return out
 
     def residuals(self, detections) -> list[np.ndarray]:
         """Image minus reprojected points (n, 2) of each view (px)."""

@@ -51,5 +51,7 @@ def run(args) -> int:
             f"fy {fy:.2f} ± {s[1]:.2f}, cx {cx:.2f} ± {s[2]:.2f}, cy {cy:.2f} ± {s[3]:.2f} px; "
             f"k1 {intr.dist[0]:.4f} ± {s[4]:.4f}"
         )
+        for text in intr.advice():
+            print(f"{name}: warning: {text}")
     print(f"wrote {path} and {report}")
     return 0

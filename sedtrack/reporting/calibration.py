@@ -125,6 +125,8 @@ def write_calibration_report(path: str | Path, folder: str | Path, done: dict) -
             f"{c.world_rms_px:.3f} px in the vessel; camera centre "
             f"{np.array2string(c.camera.centre * 1e3, precision=3)} mm in the world."
         )
+        for text in c.intrinsics.advice():
+            rep.warning(text)
         rep.table(parameter_table(c), "Intrinsics (px) and distortion, with 1σ")
         for fig, caption in (
             (residual_map(c), "Residual of every corner of every view"),

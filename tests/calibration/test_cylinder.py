@@ -63,3 +63,37 @@ def test_sphere_through_a_cylinder(setup, centre):
     assert np.linalg.norm(found.centre - centre) < 5e-6
     # the fit's own 1σ accounts for what it misses (4σ)
     assert abs(found.radius - A) < 4 * found.radius_sigma
+
+
+def test_calibration_through_the_cylinder(tmp_path):
+    """A camera calibrated with its vessel view through the cylinder (16 views in air):
+    its pixels land within 10 µm RMS of the true rays in the plane of the axis (3.4 µm
+    measured at 5000 px/m, i.e. 0.017 px), as through the flat wall (test_folder.py)."""
+    from sedtrack.calibration.folder import calibrate_folder
+    from sedtrack.files.calibration import Target
+    from sedtrack.scenes.optics import LensDistortion
+    from sedtrack.scenes.scene import Blur
+    from sedtrack.scenes.targets import CalibrationViews, WorldTarget, write_calibration_folder
+
+    cyl = GlassCylinder((0.0, 0.0), R_IN, WALL, N_GLASS, N_LIQ)
+    spec = CameraSpec(
+        "side",
+        (800, 600),
+        30.0,
+        5e3,
+        effects=(LensDistortion(k1=-0.12), cyl, Blur(0.6), Noise(2.0)),
+        pinhole_distance_m=0.2,
+    )
+    views = CalibrationViews(
+        Target("chessboard", (9, 6), 2.5e-3),
+        (WorldTarget("side", (-10e-3, 0.0, 6.25e-3)),),
+        views=16,
+    )
+    folder = write_calibration_folder(views, {"side": spec}, tmp_path / "cyl", seed=2)
+    _, done = calibrate_folder(folder)
+    truth = Optics(spec)
+    cols, rows = np.meshgrid(np.linspace(330, 470, 8), np.linspace(200, 400, 8))
+    o, d = truth.rays(cols, rows)
+    p = o + (-o[..., 1] / d[..., 1])[..., None] * d
+    x, z = done["side"].camera.world(cols, rows)
+    assert np.sqrt(np.mean((x - p[..., 0]) ** 2 + (z - p[..., 2]) ** 2)) < 10e-6

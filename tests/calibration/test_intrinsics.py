@@ -97,3 +97,12 @@ def test_too_few_views_is_an_error(views):
     dets, _ = views
     with pytest.raises(ValueError, match="at least 4 views of the target, got 3"):
         intrinsics.calibrate(dets[:3], (800, 600))
+
+
+def test_few_views_ask_for_more(views, fitted):
+    """16 views leave the focal length to 0.026 % and the principal point to 0.2 px (1σ):
+    no advice; 5 of them do not."""
+    dets, _ = views
+    assert fitted.advice() == []
+    few = intrinsics.calibrate(dets[:5], (800, 600))
+    assert any("take more views" in text for text in few.advice())
