@@ -36,6 +36,14 @@ def parameter_table(c) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=["parameter", "value", "1σ"])
 
 
+def _frame_axes(fig, ax, size, title):
+    """Axes in image pixels, rows downwards, as the frame is seen."""
+    w, h = size
+    ax.set(xlim=(0, w), ylim=(h, 0), aspect="equal", xlabel="column (px)", ylabel="row (px)")
+    ax.set_title(title)
+    return fig
+
+
 def residual_map(c):
     """Every corner's residual (image − reprojected) as an arrow at its place, ×200."""
     fig, ax = plt.subplots(figsize=(7, 5.2))
@@ -54,15 +62,7 @@ def residual_map(c):
             cmap="viridis",
             width=0.002,
         )
-    ax.set(
-        xlim=(0, w),
-        ylim=(h, 0),
-        aspect="equal",
-        xlabel="column (px)",
-        ylabel="row (px)",
-        title=f"residuals ×200 (RMS {c.intrinsics.rms_px:.3f} px)",
-    )
-    return fig
+    return _frame_axes(fig, ax, (w, h), f"residuals ×200 (RMS {c.intrinsics.rms_px:.3f} px)")
 
 
 def distortion_field(c, n: int = 17):
@@ -88,15 +88,8 @@ def distortion_field(c, n: int = 17):
         scale=1,
         width=0.002,
     )
-    ax.set(
-        xlim=(0, w),
-        ylim=(h, 0),
-        aspect="equal",
-        xlabel="column (px)",
-        ylabel="row (px)",
-        title=f"distortion ({intr.model}): largest shift {np.hypot(*move.T).max():.1f} px",
-    )
-    return fig
+    shift = np.hypot(*move.T).max()
+    return _frame_axes(fig, ax, (w, h), f"distortion ({intr.model}): largest shift {shift:.1f} px")
 
 
 def world_axes(c, image, length_m: float):
