@@ -3,7 +3,7 @@
 import pandas as pd
 import pytest
 
-from sedtrack.files import io
+from sedtrack.files import io, outputs
 
 
 def test_failed_write_leaves_old_file(tmp_path):
@@ -27,25 +27,33 @@ def test_step_runs_once_then_again_when_input_changes(tmp_path):
     src = tmp_path / "in.txt"
     src.write_text("1")
     calls = []
-    stamp = tmp_path / "out" / "stamp.json"
-    assert io.run_step(stamp, [src], {"k": 1}, lambda: calls.append(1))
-    assert not io.run_step(stamp, [src], {"k": 1}, lambda: calls.append(1))
+    out = tmp_path / "out"
+
+    def step(staging):
+        calls.append(1)
+        (staging / "result.txt").write_text(src.read_text())
+
+    def run(settings):
+        return outputs.run_step(out, "stamp.json", [src], settings, step).ran
+
+    assert run({"k": 1})
+    assert not run({"k": 1})
     src.write_text("2")
-    assert io.run_step(stamp, [src], {"k": 1}, lambda: calls.append(1))
-    assert not io.run_step(stamp, [src], {"k": 1}, lambda: calls.append(1))
-    assert io.run_step(stamp, [src], {"k": 2}, lambda: calls.append(1))
+    assert run({"k": 1})
+    assert not run({"k": 1})
+    assert run({"k": 2})
     assert len(calls) == 3
+    assert (out / "result.txt").read_text() == "2"
 
 
 def test_failed_step_writes_no_stamp(tmp_path):
-    stamp = tmp_path / "stamp.json"
-
-    def boom():
+    def boom(staging):
+        (staging / "half.txt").write_text("half")
         raise RuntimeError("fails")
 
     with pytest.raises(RuntimeError):
-        io.run_step(stamp, [], {}, boom)
-    assert not stamp.exists()
+        outputs.run_step(tmp_path, "stamp.json", [], {}, boom)
+    assert sorted(p.name for p in tmp_path.iterdir()) == []  # no stamp, no staging left
 
 
 def test_written_file_gets_the_umask_mode(tmp_path):

@@ -21,6 +21,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from ..contact.params import LAM_RANGE, RangeError, interval
 from .resistance import resistance_functions
 from .twin_multipole import DEFAULT_TERMS
 
@@ -55,13 +56,23 @@ MOBILITY_NAMES = tuple(f.name for f in fields(MobilityFunctions))
 
 
 def validate_lam(lam) -> float:
-    """Size ratio λ = a2/a1: a finite number > 0, else ``ValueError`` naming ``lam``."""
+    """Size ratio λ = a2/a1 within :data:`~sedtrack.model.contact.params.LAM_RANGE`, the
+    range the functions are validated for (reports/accuracy/hydrodynamics.md), else a
+    :class:`~sedtrack.model.contact.params.RangeError` naming ``lam``."""
     try:
         value = float(lam)
     except (TypeError, ValueError):
-        raise ValueError(f"lam must be a finite number > 0, got {lam!r}") from None
-    if not math.isfinite(value) or value <= 0.0:
-        raise ValueError(f"lam must be a finite number > 0, got {lam!r}")
+        raise ValueError(
+            f"lam must be a finite number in {interval(*LAM_RANGE, False)}, got {lam!r}"
+        ) from None
+    if not (math.isfinite(value) and LAM_RANGE[0] <= value <= LAM_RANGE[1]):
+        raise RangeError(
+            "lam",
+            lam,
+            *LAM_RANGE,
+            low_open=False,
+            allowed=f"{interval(*LAM_RANGE, False)} (where the hydrodynamics is validated)",
+        )
     return value
 
 

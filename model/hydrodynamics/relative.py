@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from fractions import Fraction
 
 import numpy as np
 
@@ -36,6 +37,20 @@ from .mobility import (
 from .resistance import RESISTANCE_NAMES, ResistanceFunctions, near_contact_forms
 from .twin_multipole import DEFAULT_TERMS
 
+#: The relative precision :func:`combine` keeps as λ²γ → 1: a result whose rounding error,
+#: amplified by 1/(1 − λ²γ), could exceed it is refused.
+COMBINE_RTOL = 1e-6
+
+
+def settling_contrast(lam: float, gamma: float) -> float:
+    """1 − λ²γ, the heavy sphere's Stokes velocity minus the light one's over the heavy
+    one's (u2⁰/u1⁰ = λ²γ), to the precision of a double even when it is tiny (exact
+    rational arithmetic then, so that no digit is lost to the subtraction)."""
+    product = lam * lam * gamma
+    if abs(1.0 - product) > 0.5:
+        return 1.0 - product
+    return float(1 - Fraction(lam) ** 2 * Fraction(gamma))
+
 
 def validate_gamma(lam: float, gamma) -> float:
     """Density ratio γ = (ρ2−ρ)/(ρ1−ρ): finite with λ²γ < 1 (sphere 1 falls faster)."""
@@ -45,7 +60,7 @@ def validate_gamma(lam: float, gamma) -> float:
         raise ValueError(
             f"gamma must be a finite number with lam**2*gamma < 1, got {gamma!r}"
         ) from None
-    if not math.isfinite(value) or lam * lam * value >= 1.0:
+    if not math.isfinite(value) or settling_contrast(lam, value) <= 0.0:
         raise ValueError(
             f"gamma must be finite with lam**2*gamma < 1 (else sphere 2 falls "
             f"at least as fast: swap the spheres), got gamma={gamma!r}, "
@@ -54,11 +69,40 @@ def validate_gamma(lam: float, gamma) -> float:
     return value
 
 
-def combine(lam: float, gamma: float, f11, f12, f22):
-    """(f11 − 2(1−λ³γ)/(1+λ) f12 − λ²γ f22)/(1 − λ²γ): the form of (2.13) and (2.14)."""
-    return (f11 - 2.0 * (1.0 - lam**3 * gamma) / (1.0 + lam) * f12 - lam**2 * gamma * f22) / (
-        1.0 - lam**2 * gamma
-    )
+def combine(lam: float, gamma: float, f11, f12, f22, name: str = "L"):
+    """(f11 − 2(1−λ³γ)/(1+λ) f12 − λ²γ f22)/(1 − λ²γ): the form of (2.13) and (2.14).
+
+    Evaluated as printed while 1 − λ²γ ≥ 1/2 (the division then at most doubles the
+    rounding error).  Nearer λ²γ = 1 the O(1) terms of the numerator cancel, and it is
+    evaluated as P + λ²γ (P + Q)/(1 − λ²γ), the same expression rearranged, with P =
+    f11 − 2 f12/(1+λ) and Q = 2λ f12/(1+λ) − f22 (the relative velocity's responses to
+    the two spheres' weights, each small near contact).  At λ = 1, P + Q = f11 − f22 = 0
+    by the spheres' symmetry and is taken as exactly 0: the result is P for every γ.
+    Otherwise the rounding error of P + Q, amplified by λ²γ/(1 − λ²γ), must stay below
+    :data:`COMBINE_RTOL` of the result, else a ValueError naming ``name`` (λ near 1 with
+    λ²γ near 1).
+    """
+    eps = settling_contrast(lam, gamma)
+    if eps >= 0.5:
+        return (f11 - 2.0 * (1.0 - lam**3 * gamma) / (1.0 + lam) * f12 - lam**2 * gamma * f22) / (
+            1.0 - lam**2 * gamma
+        )
+    ratio = (1.0 - eps) / eps  # λ²γ/(1 − λ²γ)
+    p = f11 - 2.0 * f12 / (1.0 + lam)
+    if lam == 1.0:
+        return p
+    out = p + ratio * (p + (2.0 * lam * f12 / (1.0 + lam) - f22))
+    error = abs(ratio) * 4.0 * np.finfo(float).eps * (np.abs(f11) + 2.0 * np.abs(f12) + np.abs(f22))
+    if np.any(error > COMBINE_RTOL * np.abs(out)):
+        worst = float(np.max(error / np.maximum(np.abs(out), np.finfo(float).tiny)))
+        raise ValueError(
+            f"{name} cannot be computed to {COMBINE_RTOL:g} at lam = {lam!r}, gamma = {gamma!r}: "
+            f"1 - lam**2*gamma = {eps:.3g} divides the difference of the two spheres' "
+            f"responses, which is lost in rounding there (estimated relative error "
+            f"{worst:.2g}); the spheres settle at almost equal speeds. Give lam = 1 "
+            "(where L and M do not depend on gamma) or gamma further from 1/lam**2"
+        )
+    return out
 
 
 def relative_mobility(lam, gamma, s, terms: int = DEFAULT_TERMS):
@@ -67,7 +111,7 @@ def relative_mobility(lam, gamma, s, terms: int = DEFAULT_TERMS):
     Parameters
     ----------
     lam : float
-        Size ratio λ = a2/a1 > 0.
+        Size ratio λ = a2/a1, within :data:`~sedtrack.model.contact.params.LAM_RANGE`.
     gamma : float
         Reduced density ratio γ = (ρ2−ρ)/(ρ1−ρ), with λ²γ < 1.
     s : float or array_like
@@ -76,13 +120,20 @@ def relative_mobility(lam, gamma, s, terms: int = DEFAULT_TERMS):
     Returns
     -------
     (L, M) : floats or arrays shaped like ``s``
+
+    Raises
+    ------
+    ValueError
+        λ outside the validated range (:func:`~sedtrack.model.hydrodynamics.mobility.
+        validate_lam`), λ²γ ≥ 1, or λ²γ so near 1 that L or M would lose their precision
+        (:func:`combine`).
     """
     lam = validate_lam(lam)
     gamma = validate_gamma(lam, gamma)
     f = mobility_functions(lam, s, terms)
     return (
-        combine(lam, gamma, f.x11a, f.x12a, f.x22a),
-        combine(lam, gamma, f.y11a, f.y12a, f.y22a),
+        combine(lam, gamma, f.x11a, f.x12a, f.x22a, "L"),
+        combine(lam, gamma, f.y11a, f.y12a, f.y22a, "M"),
     )
 
 

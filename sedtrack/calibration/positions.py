@@ -138,9 +138,10 @@ def folder_positions(folder, tracks: pd.DataFrame, fitted_offset_s) -> pd.DataFr
     return positions(tracks, cams, CENTRE_SIGMA_PX, offsets)
 
 
-def write_folder_positions(folder, outdir):
-    """Write ``outdir/positions.csv`` from tracking's ``tracks.csv`` and ``track.json`` there
-    when ``folder``'s experiment.toml names a calibration; return its path, else None."""
+def write_folder_positions(folder, outdir, path=None):
+    """Write ``outdir/positions.csv`` (or ``path``) from tracking's ``tracks.csv`` and
+    ``track.json`` in ``outdir`` when ``folder``'s experiment.toml names a calibration;
+    return its path, else None."""
     import json
     from pathlib import Path
 
@@ -155,4 +156,4 @@ def write_folder_positions(folder, outdir):
     table = folder_positions(
         folder, pd.read_csv(outdir / TRACKS_TABLE), summary.get("time_offset_s")
     )
-    return write_csv(outdir / POSITIONS_TABLE, table)
+    return write_csv(Path(path) if path is not None else outdir / POSITIONS_TABLE, table)

@@ -44,6 +44,10 @@ A first session:
 """
 
 
+#: The exit status after Ctrl-C (128 + SIGINT, as a shell reports it).
+INTERRUPTED = 130
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The full parser, with every subcommand registered."""
     parser = argparse.ArgumentParser(
@@ -67,6 +71,13 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     try:
         return int(args.func(args) or 0)
+    except KeyboardInterrupt:  # Ctrl-C: one line, no traceback, the shell's status
+        print(
+            "sedtrack: interrupted; nothing half-written is left: run the same command "
+            "again to finish",
+            file=sys.stderr,
+        )
+        return INTERRUPTED
     except ValueError as err:  # bad input: say what and why, no traceback
         print(f"sedtrack: error: {err}", file=sys.stderr)
         return 2

@@ -7,7 +7,13 @@ import sys
 from contextlib import nullcontext
 from pathlib import Path
 
-from sedtrack.files.names import BATCH_REPORT, BATCH_SUMMARY_CSV, FIT_FILE
+from sedtrack.files.names import (
+    BATCH_REPORT,
+    BATCH_SUMMARY_CSV,
+    FIT_FILE,
+    LOCK_FILE,
+    MANIFEST_FILE,
+)
 
 DESCRIPTION = f"""\
 Find every experiment folder under ROOT (a folder holding experiment.toml), run the
@@ -48,13 +54,23 @@ the batch step), a changed [contact] both; a rerun pair folder is tracked again.
 Outputs go to FOLDER/sedtrack/ for each folder, or with -o OUT to OUT/FOLDER/ (the
 folder's path relative to ROOT); the batch report and the summary table
 ({BATCH_REPORT}, {BATCH_SUMMARY_CSV}) go to OUT/, or ROOT/sedtrack/ without -o.
-Inputs are never written to.
+Inputs are never written to: an OUT that is, contains or lies inside an experiment
+folder is refused before anything is written.  sedtrack replaces or removes only the
+files it wrote there (its manifest, {MANIFEST_FILE}, lists them); anything else it finds
+stays and is named on stderr.  Camera files must lie inside their experiment folder
+(--allow-outside lets them lie elsewhere) and be regular files or folders of frames.
+Links to folders are followed; one folder reached twice is an error.
+
+One run at a time per output folder: each holds a lock ({LOCK_FILE}) naming its pid
+and host, and a second run on the same outputs is refused, naming them.
 
 Resumable: each finished step leaves a stamp with the hashes of its inputs, its
-settings and the sedtrack version; a rerun skips the folders whose stamp is current
-and redoes the rest (a changed video, a new sedtrack).  The batch step is redone
-whenever any folder's inputs or results changed.  A run that is killed leaves no
-half-written output: rerun the same command to finish it.
+settings, the sedtrack version and its outputs; a rerun skips the folders whose stamp
+is current and whose outputs are in place, unchanged, and redoes the rest (a changed
+video, a new sedtrack, a deleted output).  The batch step is redone whenever any
+folder's inputs or results changed.  A run that is stopped (Ctrl-C: exit status 130)
+or killed leaves no half-written output and ends its worker processes: rerun the
+same command to finish it.
 
 One folder's failure never stops the others.  The exit status is 0 when every folder
 and the batch step succeeded, 1 when any failed (the table says which and why).
@@ -109,6 +125,12 @@ def register(subparsers) -> None:
     p.add_argument(
         "--force", action="store_true", help="redo every step even when its stamp is current"
     )
+    p.add_argument(
+        "--allow-outside",
+        action="store_true",
+        help="let cameras.*.file name a video outside its experiment folder (it is hashed "
+        "into the stamp like every input)",
+    )
     p.set_defaults(func=run)
 
 
@@ -123,9 +145,20 @@ def run(args: argparse.Namespace) -> int:
     where = scheduler_executor(args.scheduler) if args.scheduler else nullcontext(None)
     with where as executor:
         result = run_batch(
-            args.root, args.out, executor=executor, jobs=args.jobs, force=args.force, fit=fit
+            args.root,
+            args.out,
+            executor=executor,
+            jobs=args.jobs,
+            force=args.force,
+            fit=fit,
+            allow_outside=args.allow_outside,
         )
     print(result)
+    for note in result.notes:
+        print(f"sedtrack run: note: {note}", file=sys.stderr)
+    for m in result.members:
+        for warning in m.summary.get("warnings", ()):
+            print(f"sedtrack run: warning: {m.name}: {warning}", file=sys.stderr)
     failed = result.failed
     if failed:
         print(

@@ -1,13 +1,16 @@
 """``sedtrack track DIR``: side and top video in, tracks and pair tables out.
 
-Options: ``-o OUT``, ``--overlay``, ``--force``, ``--scale-from-radius``.  DIR is an
-experiment folder (``experiment.toml`` beside ``side.*`` and ``top.*``) or a folder
-holding such folders at any depth, found as ``sedtrack run`` finds them and each tracked
-in turn; one folder's failure is reported and does not stop
+Options: ``-o OUT``, ``--overlay``, ``--force``, ``--scale-from-radius``,
+``--allow-outside``.  DIR is an experiment folder (``experiment.toml`` beside ``side.*``
+and ``top.*``) or a folder holding such folders at any depth, found as ``sedtrack run``
+finds them and each tracked in turn; one folder's failure is reported and does not stop
 the others (the exit status is then 1).  Outputs go to ``DIR/sedtrack/`` or, with
-``-o OUT``, to ``OUT/<folder name>/``: ``tracks.csv``, ``pair.csv``, ``track.json``
-and, with ``--overlay``, ``overlay_side.mp4`` and ``overlay_top.mp4``.  A folder whose
-outputs are current is skipped.
+``-o OUT``, to ``OUT/<folder relative to DIR>/`` (``OUT/<folder name>/`` for DIR itself):
+``tracks.csv``, ``pair.csv``, ``track.json`` and, with ``--overlay``,
+``overlay_side.mp4`` and ``overlay_top.mp4``.  An OUT that would write among an
+experiment's inputs is refused, as ``sedtrack run`` refuses it; only files sedtrack wrote
+are replaced, and one writer at a time holds each output folder.  A folder whose outputs
+are current is skipped.
 """
 
 from __future__ import annotations
@@ -32,28 +35,43 @@ def experiment_folders(root: Path) -> list[Path]:
 def run(args) -> int:
     """Track every experiment folder under ``args.dir``."""
     from sedtrack.calibration.positions import write_folder_positions
-    from sedtrack.files.io import output_folder
+    from sedtrack.files import outputs
+    from sedtrack.files.names import POSITIONS_TABLE
+    from sedtrack.pipeline.folders import plan_outputs
     from sedtrack.tracking.run import track_folder
 
     failed = 0
-    out = Path(args.output) if args.output else None
-    for folder in experiment_folders(Path(args.dir)):
+    root = Path(args.dir).resolve()
+    out = Path(args.output).resolve() if args.output else None
+    plan = plan_outputs(experiment_folders(root), root, out)
+    for folder, dest in plan.items():
         try:
             summary = track_folder(
                 folder,
-                out,
                 overlay=args.overlay,
                 force=args.force,
                 scale_from_radius=args.scale_from_radius,
+                allow_outside=args.allow_outside,
+                dest=dest,
             )
-            write_folder_positions(folder, output_folder(folder, out))
+            with outputs.folder_lock(dest):  # replacing only a positions.csv of sedtrack's
+                outputs.write_owned(
+                    dest,
+                    POSITIONS_TABLE,
+                    lambda path, f=folder, d=dest: write_folder_positions(f, d, path),
+                )
         except (OSError, ValueError) as err:
             failed += 1
             print(f"sedtrack track: {folder}: failed: {err}", file=sys.stderr)
             continue
+        for warning in summary["warnings"]:
+            print(f"sedtrack track: warning: {folder}: {warning}", file=sys.stderr)
+        if summary.get("kept"):
+            kept = ", ".join(summary["kept"])
+            print(f"sedtrack track: note: {dest}: left alone (changed): {kept}", file=sys.stderr)
         state = "current, skipped" if summary.get("skipped") else "tracked"
         flags = ", ".join(f"{k} {v}" for k, v in summary.get("flags", {}).items()) or "none"
-        print(f"{folder}: {state} -> {output_folder(folder, out)} (flagged rows: {flags})")
+        print(f"{folder}: {state} -> {dest} (flagged rows: {flags})")
     return 1 if failed else 0
 
 
@@ -67,7 +85,7 @@ def register(subparsers) -> None:
         "-o",
         "--output",
         metavar="OUT",
-        help="write to OUT/<folder name>/ instead of <folder>/sedtrack/",
+        help="write to OUT/<folder relative to DIR>/ instead of <folder>/sedtrack/",
     )
     p.add_argument(
         "--overlay",
@@ -75,6 +93,11 @@ def register(subparsers) -> None:
         help="also write annotated videos (fitted circles, identities, flags)",
     )
     p.add_argument("--force", action="store_true", help="redo folders whose outputs are current")
+    p.add_argument(
+        "--allow-outside",
+        action="store_true",
+        help="let cameras.*.file name a video outside its experiment folder",
+    )
     p.add_argument(
         "--scale-from-radius",
         action="store_true",

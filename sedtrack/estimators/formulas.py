@@ -35,10 +35,14 @@ by −Δ together, so it is propagated separately: σ_ln(t0) = (1 + ln 2)σ_t0/(
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import asdict, dataclass
 
 #: 1 + ln 2, the dimensionless time between falling one radius and one diameter.
 K_31 = 1.0 + math.log(2.0)
+#: The logarithm of the smallest positive normal double: an estimate whose logarithm lies
+#: below it would be returned as 0 (or a denormal without precision).
+LOG_TINY = math.log(sys.float_info.min)
 
 
 def _finite(name: str, value: float) -> float:
@@ -46,6 +50,59 @@ def _finite(name: str, value: float) -> float:
     if not math.isfinite(v):
         raise ValueError(f"{name} = {value!r}: must be a finite number")
     return v
+
+
+def _exp_resolved(log_value: float, quantity: str, times: str) -> float:
+    """``exp(log_value)``, or a ValueError when it is below the smallest positive double:
+    the times are too close to each other for the formula to measure anything."""
+    if not log_value >= LOG_TINY:
+        raise ValueError(
+            f"{quantity} = exp({log_value:.6g}) is below the smallest positive number "
+            f"(exp({LOG_TINY:.1f})): {times} are too close together, relative to the time "
+            "since the inversion, to resolve a gap; check t0 (inversion_s) and the track"
+        )
+    return math.exp(log_value)
+
+
+def _check_fall_times(t_a, t_d) -> tuple[float, float]:
+    """t_a, t_d as floats, within the domain of eq. (3.1) (see
+    :func:`roughness_from_fall_times`)."""
+    t_a = _finite("t_a", t_a)
+    t_d = _finite("t_d", t_d)
+    if t_a <= 0:
+        raise ValueError(f"t_a = {t_a!r}: must be > 0 (time from the inversion)")
+    if not t_d > t_a:
+        raise ValueError(f"t_d = {t_d!r} must exceed t_a = {t_a!r}: a diameter takes longer")
+    if not t_d < (1.0 + K_31) * t_a:
+        raise ValueError(
+            f"t_d = {t_d!r} must be < (2 + ln 2)·t_a = {(1.0 + K_31) * t_a!r}: "
+            "beyond it eq. (3.1) gives δ0 ≥ a, outside its validity"
+        )
+    return t_a, t_d
+
+
+def _check_crossings(t1, t2, xi1, xi2) -> tuple[float, float, float, float]:
+    """t1, t2, ξ1, ξ2 as floats, within the domain of eq. (3.2) (see
+    :func:`separation_from_times`)."""
+    t1, t2 = _finite("t1", t1), _finite("t2", t2)
+    xi1, xi2 = _finite("xi1", xi1), _finite("xi2", xi2)
+    if t1 <= 0:
+        raise ValueError(f"t1 = {t1!r}: must be > 0 (time from the inversion)")
+    if not t1 < t2:
+        raise ValueError(f"t1 = {t1!r} must be < t2 = {t2!r}")
+    if not 0 < xi1 < xi2:
+        raise ValueError(f"need 0 < xi1 < xi2, got xi1 = {xi1!r}, xi2 = {xi2!r}")
+    if not xi2 < 1:
+        raise ValueError(f"xi2 = {xi2!r}: must be < 1 (the near-contact law ln ξ ∝ t)")
+    return t1, t2, xi1, xi2
+
+
+def _sigmas(noise: float, t0: float, what: str) -> tuple[float, float]:
+    """(σ_noise, σ_t0), or a ValueError when either is not a finite number ≥ 0."""
+    for name, v in (("sigma_noise", noise), ("sigma_t0", t0)):
+        if not (math.isfinite(v) and v >= 0):
+            raise ValueError(f"{name} of {what} = {v!r}: not a finite number ≥ 0")
+    return noise, t0
 
 
 @dataclass(frozen=True)
@@ -87,20 +144,12 @@ def roughness_from_fall_times(t_a: float, t_d: float) -> float:
     ------
     ValueError
         If a time is not finite or not positive, or outside t_a < t_d < (2 + ln 2)·t_a
-        (where δ0 ≥ a and the leading-order derivation is void).
+        (where δ0 ≥ a and the leading-order derivation is void), or when t_d − t_a is so
+        small against t_a that δ0/a is below the smallest positive double (it would be
+        returned as 0).
     """
-    t_a = _finite("t_a", t_a)
-    t_d = _finite("t_d", t_d)
-    if t_a <= 0:
-        raise ValueError(f"t_a = {t_a!r}: must be > 0 (time from the inversion)")
-    if not t_d > t_a:
-        raise ValueError(f"t_d = {t_d!r} must exceed t_a = {t_a!r}: a diameter takes longer")
-    if not t_d < (1.0 + K_31) * t_a:
-        raise ValueError(
-            f"t_d = {t_d!r} must be < (2 + ln 2)·t_a = {(1.0 + K_31) * t_a!r}: "
-            "beyond it eq. (3.1) gives δ0 ≥ a, outside its validity"
-        )
-    return math.exp(1.0 - K_31 * t_a / (t_d - t_a))
+    t_a, t_d = _check_fall_times(t_a, t_d)
+    return _exp_resolved(1.0 - K_31 * t_a / (t_d - t_a), "δ0/a", "t_a and t_d")
 
 
 def separation_from_times(t1: float, t2: float, xi1: float, xi2: float) -> float:
@@ -109,20 +158,14 @@ def separation_from_times(t1: float, t2: float, xi1: float, xi2: float) -> float
     Raises
     ------
     ValueError
-        If any argument is not finite, t1 ≤ 0, t1 ≥ t2, ξ1 ≤ 0, ξ1 ≥ ξ2, ξ2 ≥ 1, or the
-        computed ξ0 is not below ξ1 (then the track cannot have started at ξ0).
+        If any argument is not finite, t1 ≤ 0, t1 ≥ t2, ξ1 ≤ 0, ξ1 ≥ ξ2, ξ2 ≥ 1, the
+        computed ξ0 is not below ξ1 (then the track cannot have started at ξ0), or t2 − t1
+        is so small against t1 that ξ0 is below the smallest positive double (it would be
+        returned as 0).
     """
-    t1, t2 = _finite("t1", t1), _finite("t2", t2)
-    xi1, xi2 = _finite("xi1", xi1), _finite("xi2", xi2)
-    if t1 <= 0:
-        raise ValueError(f"t1 = {t1!r}: must be > 0 (time from the inversion)")
-    if not t1 < t2:
-        raise ValueError(f"t1 = {t1!r} must be < t2 = {t2!r}")
-    if not 0 < xi1 < xi2:
-        raise ValueError(f"need 0 < xi1 < xi2, got xi1 = {xi1!r}, xi2 = {xi2!r}")
-    if not xi2 < 1:
-        raise ValueError(f"xi2 = {xi2!r}: must be < 1 (the near-contact law ln ξ ∝ t)")
-    xi0 = math.exp((t1 * math.log(xi2) - t2 * math.log(xi1)) / (t1 - t2))
+    t1, t2, xi1, xi2 = _check_crossings(t1, t2, xi1, xi2)
+    log_xi0 = math.log(xi1) - t1 * math.log(xi2 / xi1) / (t2 - t1)
+    xi0 = _exp_resolved(log_xi0, "ξ0", "t1 and t2")
     if not xi0 < xi1:
         raise ValueError(
             f"computed xi0 = {xi0:.6g} is not below xi1 = {xi1!r}: the times do not "
@@ -132,18 +175,28 @@ def separation_from_times(t1: float, t2: float, xi1: float, xi2: float) -> float
 
 
 def roughness_uncertainty(t_a, t_d, sigma_a, sigma_d, sigma_t0) -> tuple[float, float]:
-    """(σ_noise, σ_t0) of ln(δ0/a) by eq. (3.1), for independent crossing-time errors."""
+    """(σ_noise, σ_t0) of ln(δ0/a) by eq. (3.1), for independent crossing-time errors.
+
+    The times must lie in the domain of :func:`roughness_from_fall_times`; a result that
+    is not a finite number (an overflow) is a ValueError.
+    """
+    t_a, t_d = _check_fall_times(t_a, t_d)
     w = (t_d - t_a) ** 2
     noise = K_31 * math.hypot(t_d * sigma_a, t_a * sigma_d) / w
-    return noise, K_31 * sigma_t0 / (t_d - t_a)
+    return _sigmas(noise, K_31 * sigma_t0 / (t_d - t_a), "ln(δ0/a)")
 
 
 def separation_uncertainty(t1, t2, xi1, xi2, sigma1, sigma2, sigma_t0) -> tuple[float, float]:
-    """(σ_noise, σ_t0) of ln ξ0 by eq. (3.2), for independent crossing-time errors."""
+    """(σ_noise, σ_t0) of ln ξ0 by eq. (3.2), for independent crossing-time errors.
+
+    The arguments must lie in the domain of :func:`separation_from_times`; a result that
+    is not a finite number (an overflow) is a ValueError.
+    """
+    t1, t2, xi1, xi2 = _check_crossings(t1, t2, xi1, xi2)
     g = math.log(xi2 / xi1)
     w = (t2 - t1) ** 2
     noise = g * math.hypot(t2 * sigma1, t1 * sigma2) / w
-    return noise, g * sigma_t0 / (t2 - t1)
+    return _sigmas(noise, g * sigma_t0 / (t2 - t1), "ln ξ0")
 
 
 def lubrication_fall_times(delta0_over_a: float) -> tuple[float, float]:

@@ -25,17 +25,18 @@ File layout::
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import tomli_w
 
 from sedtrack.files import io
+from sedtrack.files.names import EXPERIMENT_FILE, OUTPUT_NAME
 from sedtrack.files.toml_schema import (
-    Finite,
+    Between,
     Integer,
     OneOf,
-    Positive,
     Vector,
     build,
     check_keys,
@@ -50,6 +51,14 @@ SCHEMA_VERSION = 1
 KINDS = ("pair", "plane", "inverted-pair")
 #: Kinds of mark painted on a sphere (:class:`sedtrack.scenes.scene.Marker` draws them).
 MARKER_KINDS = ("stripe", "dot")
+
+#: What a lab's densities may be (kg/m³): up to five times osmium's.
+DENSITY = Between(0.0, 1e5, "(]")
+#: What a lab's positions may be (m): within a kilometre of the origin.
+POSITION = Between(-1e3, 1e3)
+#: What a lab's instants may be (s): within 1e9 s (32 years) of zero, where a double still
+#: resolves 1e-7 s, far below a frame.
+TIME = Between(-1e9, 1e9)
 
 #: The views an experiment records: unit vectors (column axis, row axis, towards the
 #: camera) in the world frame, z up (docs/architecture.md, "Frames, signs and units").
@@ -73,11 +82,15 @@ def check_header(schema_version, kind) -> None:
 class ExperimentFluid:
     """What the lab knows of the liquid: temperature, density, the table's viscosity."""
 
-    density_kg_m3: float = key("density of the liquid", unit="kg/m³", check=Positive())
+    density_kg_m3: float = key("density of the liquid", unit="kg/m³", check=DENSITY)
     viscosity_Pa_s: float = key(
-        "dynamic viscosity at the experiment's temperature", unit="Pa s", check=Positive()
+        "dynamic viscosity at the experiment's temperature",
+        unit="Pa s",
+        check=Between(1e-6, 1e8),
     )
-    temperature_C: float | None = key("temperature of the liquid", unit="°C", default=None)
+    temperature_C: float | None = key(
+        "temperature of the liquid", unit="°C", check=Between(-273.15, 1000.0), default=None
+    )
 
     def __post_init__(self):
         check_keys(self, "fluid.")
@@ -91,8 +104,8 @@ class ExperimentSphere:
         "1 for the heavy sphere (the larger Stokes velocity), 2 for the light one",
         check=OneOf((1, 2), "1 (heavy) or 2 (light)"),
     )
-    radius_m: float = key("radius", unit="m", check=Positive())
-    density_kg_m3: float = key("density", unit="kg/m³", check=Positive())
+    radius_m: float = key("radius", unit="m", check=Between(1e-9, 1.0))
+    density_kg_m3: float = key("density", unit="kg/m³", check=DENSITY)
     markers: tuple[str, ...] = key(
         f"kinds of the marks painted on the sphere, each one of {', '.join(MARKER_KINDS)}",
         default=(),
@@ -118,20 +131,20 @@ class ExperimentCamera:
     resolution: tuple[int, int] = key(
         "frame size [width, height]",
         unit="px",
-        check=Vector("[width, height]", Integer(1), whole=True),
+        check=Vector("[width, height]", Integer(1, 65536), whole=True),
     )
-    frame_rate_hz: float = key("nominal frame rate", unit="Hz", check=Positive())
+    frame_rate_hz: float = key("nominal frame rate", unit="Hz", check=Between(1e-3, 1e7))
     scale_px_per_m: tuple[float, float] = key(
         "scale [column, row]; unequal when pixels are not square",
         unit="px/m",
-        check=Vector("[column, row]", Positive()),
+        check=Vector("[column, row]", Between(1.0, 1e10)),
     )
     centre_m: tuple[float, float, float] = key(
         "the world point imaged at the frame centre ((w − 1)/2, (h − 1)/2)",
         unit="m",
-        check=Vector("[x, y, z]", Finite()),
+        check=Vector("[x, y, z]", POSITION),
     )
-    time_offset_s: float = key("experiment time of frame 0", unit="s", check=Finite(), default=0.0)
+    time_offset_s: float = key("experiment time of frame 0", unit="s", check=TIME, default=0.0)
     field_order: str | None = key(
         "'top' or 'bottom' for interlaced video; absent for progressive video",
         check=OneOf(("top", "bottom"), "'top', 'bottom' or absent"),
@@ -140,7 +153,7 @@ class ExperimentCamera:
     pinhole_distance_m: float | None = key(
         "distance of a pinhole camera's optical centre from centre_m (absent: orthographic)",
         unit="m",
-        check=Positive(),
+        check=Between(0.0, 1e3, "(]"),
         default=None,
     )
 
@@ -169,11 +182,11 @@ class Experiment:
     inversion_s: float | None = key(
         "the inversion instant t0 (kinds plane and inverted-pair only)",
         unit="s",
-        check=Finite(),
+        check=TIME,
         default=None,
     )
     plane_z_m: float | None = key(
-        "height of the plane's face (kind plane only)", unit="m", default=None
+        "height of the plane's face (kind plane only)", unit="m", check=POSITION, default=None
     )
     calibration: str | None = key(
         "the camera file `sedtrack calibrate` wrote (cameras.toml), relative to this folder "
@@ -206,6 +219,16 @@ class Experiment:
                 f"spheres: {len(ids)} sphere(s) for kind {self.kind!r}: must be "
                 "exactly 2 (ids 1 and 2)"
             )
+        for cam in self.cameras:
+            for sp in self.spheres:
+                r_px = sp.radius_m * cam.scale_px_per_m[0]
+                if r_px > max(cam.resolution):
+                    raise ValueError(
+                        f"spheres[{sp.id}].radius_m = {sp.radius_m!r} m at cameras.{cam.name}."
+                        f"scale_px_per_m = {cam.scale_px_per_m[0]!r} px/m is a radius of "
+                        f"{r_px:.6g} px, larger than the {cam.resolution[0]} × "
+                        f"{cam.resolution[1]} px frame: check radius_m and scale_px_per_m"
+                    )
 
     def camera(self, name: str) -> ExperimentCamera:
         """The camera called ``name``."""
@@ -248,6 +271,39 @@ def experiment_toml(exp: Experiment) -> str:
 def write_experiment(folder: str | Path, exp: Experiment) -> Path:
     """Write ``folder/experiment.toml`` atomically; return its path."""
     return io.write_text(Path(folder) / "experiment.toml", experiment_toml(exp))
+
+
+def camera_file(folder: str | Path, camera: ExperimentCamera, allow_outside: bool = False) -> Path:
+    """Where ``camera``'s video (or folder of frames) is: ``folder / camera.file``, checked.
+
+    The file must resolve inside ``folder`` (links followed) and not inside its
+    ``sedtrack/`` output folder, unless ``allow_outside`` (``--allow-outside`` on the
+    command line); it may be missing (tracking says so), but when present it must be a
+    regular file or a folder: a device or a pipe is refused, reading one may never end.
+    A path inside the folder is returned relative to ``folder``, one outside resolved.
+    """
+    folder = Path(folder)
+    key = f"{folder / EXPERIMENT_FILE}: cameras.{camera.name}.file = {camera.file!r}"
+    base = folder.resolve()
+    real = (folder / camera.file).resolve()
+    inside = real.is_relative_to(base) and not real.is_relative_to(base / OUTPUT_NAME)
+    if not inside and not allow_outside:
+        where = "sedtrack's output folder" if real.is_relative_to(base) else "outside the folder"
+        raise ValueError(
+            f"{key} is {real}, {where}: a camera file must lie inside its experiment folder "
+            "(give --allow-outside to read one outside it)"
+        )
+    if os.path.lexists(real) and not (real.is_file() or real.is_dir()):
+        raise ValueError(
+            f"{key} is {real}: not a regular file or folder (a device, pipe or socket); "
+            "give the video file or the folder of frames"
+        )
+    return folder / real.relative_to(base) if inside else real
+
+
+def camera_files(folder: str | Path, allow_outside: bool = False) -> list[Path]:
+    """The video of every camera of ``folder/experiment.toml`` (:func:`camera_file`)."""
+    return [camera_file(folder, c, allow_outside) for c in read_experiment(folder).cameras]
 
 
 def read_experiment(folder: str | Path) -> Experiment:

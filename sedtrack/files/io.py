@@ -1,11 +1,10 @@
-"""Safe file output: atomic writes and the stamps that mark a finished step.
+"""Safe file output: atomic writes, file hashes, where an experiment's outputs go.
 
 docs/architecture.md, "Folders": writes are atomic (a temporary file in the same folder,
-then an ``os.replace``), inputs are never overwritten, and a *stamp* holding the hash
-of a step's inputs, settings and the sedtrack version marks the step as finished, so
-a rerun skips what is current and redoes what is not.  Results go to an experiment
+then an ``os.replace``), so a reader never sees half a file.  Results go to an experiment
 folder's ``sedtrack/`` subfolder or to ``OUT/<folder name>/`` (:func:`output_folder`), and
-result JSON is strict JSON (:func:`write_json`).
+result JSON is strict JSON (:func:`write_json`).  Locks, the manifest of what sedtrack
+wrote and the stamps that mark a finished step are :mod:`sedtrack.files.outputs`'.
 """
 
 from __future__ import annotations
@@ -15,7 +14,7 @@ import json
 import math
 import os
 import tempfile
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Iterable, Mapping
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
@@ -23,7 +22,6 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from sedtrack import __version__
 from sedtrack.files.names import OUTPUT_NAME
 
 
@@ -116,8 +114,16 @@ def _strict(obj: Any) -> Any:
 
 
 def file_digest(path: str | os.PathLike, chunk: int = 1 << 20) -> str:
-    """SHA-256 of a file's bytes, or of a folder's files (names and bytes, sorted)."""
+    """SHA-256 of a file's name and bytes, or of a folder's regular files (names and bytes,
+    sorted).
+
+    Anything but a regular file or a folder (a device, a pipe, a socket: reading one may
+    never end) is a ValueError naming it.
+    """
     path = Path(path)
+    if not (path.is_file() or path.is_dir()):
+        what = "no such file" if not os.path.lexists(path) else "not a regular file or folder"
+        raise ValueError(f"{path}: {what}: sedtrack reads only regular files")
     h = hashlib.sha256()
     files: Iterable[Path] = (
         sorted(p for p in path.rglob("*") if p.is_file()) if path.is_dir() else [path]
@@ -128,40 +134,3 @@ def file_digest(path: str | os.PathLike, chunk: int = 1 << 20) -> str:
             while block := fh.read(chunk):
                 h.update(block)
     return h.hexdigest()
-
-
-def stamp_of(inputs: Iterable[str | os.PathLike], settings: Mapping[str, Any]) -> dict:
-    """The stamp of a step: hashes of its input files, its settings, the version."""
-    return {
-        "sedtrack": __version__,
-        "inputs": {str(Path(p)): file_digest(p) for p in sorted(map(str, inputs))},
-        "settings": json.loads(json.dumps(settings, sort_keys=True, default=str)),
-    }
-
-
-def is_current(stamp_file: str | os.PathLike, stamp: dict) -> bool:
-    """True when ``stamp_file`` exists and records exactly ``stamp``."""
-    try:
-        return json.loads(Path(stamp_file).read_text()) == stamp
-    except (OSError, ValueError):
-        return False
-
-
-def run_step(
-    stamp_file: str | os.PathLike,
-    inputs: Iterable[str | os.PathLike],
-    settings: Mapping[str, Any],
-    step: Callable[[], Any],
-) -> bool:
-    """Run ``step()`` unless its stamp is current; write the stamp after it succeeds.
-
-    Returns True when the step ran, False when it was skipped as current.  The stamp
-    is written last, so a step killed midway is redone on the next run.
-    """
-    inputs = list(inputs)
-    stamp = stamp_of(inputs, settings)
-    if is_current(stamp_file, stamp):
-        return False
-    step()
-    write_text(stamp_file, json.dumps(stamp, indent=2, sort_keys=True) + "\n")
-    return True

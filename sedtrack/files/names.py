@@ -23,6 +23,14 @@ CALIBRATION_REPORT = "calibration.html"
 #: The output folder inside an experiment folder.
 OUTPUT_NAME = "sedtrack"
 
+#: In every output folder: the record of the files sedtrack wrote there, each with its
+#: hash; only those are ever replaced or removed (:mod:`sedtrack.files.outputs`).
+MANIFEST_FILE = ".sedtrack-manifest.json"
+#: In every output folder while a run writes it: the holder's pid, host and command.
+LOCK_FILE = ".sedtrack.lock"
+#: The name of a step's staging folder inside its output folder starts with this.
+STAGING_PREFIX = ".sedtrack-partial-"
+
 #: Tracking's tracks table (schema TRACKS; :mod:`sedtrack.tracking.run`).
 TRACKS_TABLE = "tracks.csv"
 #: Tracking's pair table (schema PAIR), for two spheres.
@@ -31,8 +39,6 @@ PAIR_TABLE = "pair.csv"
 TRACK_SUMMARY = "track.json"
 #: The stamp of ``sedtrack track`` (its inputs' hashes and settings).
 TRACK_STAMP = "track.stamp"
-#: Tracking's outputs that a pipeline step moves into its output folder.
-TRACK_FILES = (TRACKS_TABLE, PAIR_TABLE, TRACK_SUMMARY)
 #: Spheres' centres in the world through a calibration (schema POSITIONS;
 #: :mod:`sedtrack.calibration.positions`), when experiment.toml names one.
 POSITIONS_TABLE = "positions.csv"

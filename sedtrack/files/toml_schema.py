@@ -224,9 +224,12 @@ def check_keys(obj, where: str = "") -> None:
 
 
 def load_toml(path: str | Path, missing: str | None = None) -> dict:
-    """Parse a TOML file; a missing file (with ``missing`` as the message), one that
-    cannot be read (a folder, no permission) or bad TOML raises ValueError naming the file."""
+    """Parse a TOML file; a missing file (with ``missing`` as the message), one that is not
+    a regular file (a folder, a device, a pipe), cannot be read (no permission) or is bad
+    TOML raises ValueError naming the file."""
     path = Path(path)
+    if path.exists() and not path.is_file():
+        raise ValueError(f"{path}: not a regular file (a folder, a device or a pipe)")
     try:
         return tomllib.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:

@@ -110,6 +110,8 @@ class FixedContact:
 
 #: The friction coefficient μf a fit may reach (fits (b) and (c), their starts and values).
 MU_F_RANGE = (0.0, 2.0)
+#: The narrowest θ bins of fit (c) (degrees).
+MIN_BIN_WIDTH_DEG = 0.1
 #: A bump height or gap of the settings, ξ = 2δ/(a1 + a2): within the model's range.
 XI_KEY = Between(0.0, XI_MAX, "()")
 
@@ -229,7 +231,12 @@ class SeparationSettings:
         "μf: a start when free, a value when fixed", check=Between(*MU_F_RANGE), default=0.25
     )
     bin_width_deg: float = key(
-        "width of the θ bins", unit="degrees", check=Between(0.0, 45.0, "(]"), default=5.0
+        f"width of the θ bins, at least {MIN_BIN_WIDTH_DEG:g}° (at most "
+        f"{round(90 / MIN_BIN_WIDTH_DEG)} bins: narrower ones hold single runs, which the fit "
+        "drops, and only cost memory and time)",
+        unit="degrees",
+        check=Between(MIN_BIN_WIDTH_DEG, 45.0),
+        default=5.0,
     )
     n_theta0: int = key(
         "first-contact angles θ0 of the (5.1) ensemble", check=Integer(2, 1024), default=16

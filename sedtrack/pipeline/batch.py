@@ -6,34 +6,47 @@ An *experiment folder* is a folder holding ``experiment.toml`` (docs/architectur
 run on an injected :class:`concurrent.futures.Executor` (a local process pool by
 default, or a Dask cluster's, :func:`scheduler_executor`).  After the members, a *batch
 step* ``batch_step(results, batch_dir, settings) -> dict`` sees every member's result.
+Both write into a staging folder inside their output folder
+(:func:`sedtrack.files.outputs.destination` names the folder it goes to).
 
 Guarantees:
 
+- Outputs never overlap inputs: outputs go to ``<folder>/sedtrack/``, or with ``out``
+  to ``OUT/<folder relative to ROOT>/`` (``OUT/<folder name>/`` for the usual flat
+  layout), and a plan in which an output folder is, contains or lies inside an
+  experiment folder, or two folders share one, is refused before anything is written
+  (:func:`sedtrack.pipeline.folders.plan_outputs`).  Only files sedtrack wrote (its
+  manifest lists them) are replaced or removed; anything else found in an output folder
+  stays and is reported (:attr:`MemberResult.foreign`).
+- One writer per output folder: the main process holds the lock of every output
+  folder of the run (:func:`sedtrack.files.outputs.folder_lock`); a second run on any of
+  them is refused, naming the holder.
 - One folder's failure never stops the others: the exception is caught in the worker
   and reported with its reason; the exit status of ``sedtrack run`` is non-zero.  A
   worker process that dies outright (a crash in native code) breaks a process pool;
   the folders it took down are redone one by one in fresh processes, so only the
   culprit fails.
-- Outputs go to ``<folder>/sedtrack/``, or with ``out`` to ``OUT/<folder relative to
-  ROOT>/`` (``OUT/<folder name>/`` for the usual flat layout).
-- Resumable: a member is skipped when the stamp of :func:`sedtrack.files.io.run_step`
-  (hashes of its input files, its settings, the step's name, the sedtrack version)
-  is current; the batch step's inputs are the members' stamps and summaries, so it
-  is redone whenever any member's inputs or results change.
-- No corrupt output after a kill: a member's step writes into a hidden staging folder
-  that replaces the output folder only once the step has finished, and the stamp is
-  written after that.  A visible output folder is therefore always one step's whole
-  output; a leftover staging folder is removed by the next run.
+- Resumable: a member is skipped when its stamp (hashes of its input files, its
+  settings, the step's name, the sedtrack version) is current and every output it
+  lists is in place with its hash (:func:`sedtrack.files.outputs.run_step`); the batch
+  step's inputs are the members' stamps and summaries, so it is redone whenever any
+  member's inputs or results change.
+- No corrupt output after a kill: a step's files move into place only once it has
+  finished, and its stamp is written after them.  Worker processes end when the main
+  process ends, whatever ends it (they watch their parent); Ctrl-C stops the workers
+  and raises KeyboardInterrupt.  Rerunning the same command finishes the work.
 
 The shared file system is assumed: with a Dask cluster, every worker must see ROOT and
-OUT under the same paths.  Two runs must not work on the same outputs at once.
+OUT under the same paths (and a Ctrl-C leaves the cluster's running tasks to finish).
 """
 
 from __future__ import annotations
 
 import json
+import multiprocessing
 import os
-import shutil
+import signal
+import threading
 import time
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
@@ -46,8 +59,8 @@ from typing import Any
 import pandas as pd
 from tqdm import tqdm
 
-from sedtrack.files import io
-from sedtrack.files.experiment import read_experiment
+from sedtrack.files import io, outputs
+from sedtrack.files.experiment import camera_files, read_experiment
 from sedtrack.files.names import (
     BATCH_REPORT,
     BATCH_STAMP,
@@ -57,13 +70,19 @@ from sedtrack.files.names import (
     STAMP_FILE,
     SUMMARY_FILE,
 )
+from sedtrack.files.outputs import check_outputs
 from sedtrack.fits.settings import ModelFitSettings, find_fit_settings
 from sedtrack.pipeline.folders import find_experiments, member_inputs, output_dir
-from sedtrack.pipeline.steps import STEPS
+from sedtrack.pipeline.steps import ALLOW_OUTSIDE, STEPS, allows_outside
 from sedtrack.reporting.batch import batch_report, summary_table
 
 Step = Callable[[Path, Path, Mapping[str, Any]], Mapping[str, Any]]
 BatchStep = Callable[[Sequence["MemberResult"], Path, Mapping[str, Any]], Mapping[str, Any]]
+
+#: The files the batch step and the runner write into the batch folder.
+BATCH_FILES = (BATCH_REPORT, BATCH_STAMP, BATCH_SUMMARY_CSV, BATCH_SUMMARY_JSON)
+#: How often (s) a worker process checks that the main process still runs.
+WATCH_S = 0.2
 
 
 @dataclass(frozen=True)
@@ -72,7 +91,8 @@ class MemberResult:
 
     ``status`` is ``"ran"`` (the step ran and finished), ``"current"`` (skipped: its
     stamp was current) or ``"failed"`` (``reason`` says why).  ``summary`` is the
-    step's returned dict (re-read from ``summary.json`` when skipped).
+    step's returned dict (re-read from ``summary.json`` when skipped).  ``foreign`` lists
+    what the step found in its output folder that sedtrack did not write, and left there.
     """
 
     name: str
@@ -83,6 +103,7 @@ class MemberResult:
     reason: str = ""
     seconds: float = 0.0
     summary: Mapping[str, Any] = field(default_factory=dict)
+    foreign: tuple[str, ...] = ()
 
     @property
     def ok(self) -> bool:
@@ -94,12 +115,14 @@ class MemberResult:
 class BatchResult:
     """The members' results, the batch step's result and the summary table (members);
     ``print(result)`` shows what ``sedtrack run`` prints: each folder's status, the batch
-    step's, fit (c)'s, and where the summary table and the report are."""
+    step's, fit (c)'s, and where the summary table and the report are.  ``notes`` are
+    what the run found and left alone, and the stale locks it took over."""
 
     members: tuple[MemberResult, ...]
     batch: MemberResult
     table: pd.DataFrame
     batch_dir: Path
+    notes: tuple[str, ...] = ()
 
     @property
     def failed(self) -> list[MemberResult]:
@@ -125,7 +148,8 @@ class BatchResult:
 
 @dataclass(frozen=True)
 class _Task:
-    """One member's work as shipped to a worker (picklable: plain fields only)."""
+    """One member's work as shipped to a worker (picklable: plain fields only).
+    ``since_ns`` is when the run started: a stamp written after it is this run's."""
 
     name: str
     folder: str
@@ -134,6 +158,7 @@ class _Task:
     step: Step
     settings: Mapping[str, Any]
     force: bool
+    since_ns: int = 0
 
 
 def default_steps() -> dict[str, Step]:
@@ -157,51 +182,40 @@ def _read_summary(outdir: Path) -> dict | None:
         return None
 
 
-def _staged(task: _Task) -> Callable[[], dict]:
-    """The member's step run into a staging folder that then replaces ``outdir``."""
-    outdir = Path(task.outdir)
-    staging = outdir.with_name(f".{outdir.name}.partial")
-    old = outdir.with_name(f".{outdir.name}.old")
-
-    def step() -> dict:
-        for leftover in (staging, old):
-            shutil.rmtree(leftover, ignore_errors=True)
-        staging.mkdir(parents=True)
-        try:
-            summary = task.step(Path(task.folder), staging, task.settings)
-            if not isinstance(summary, Mapping):
-                raise TypeError(f"the step returned {type(summary).__name__}, not a dict")
-            summary = dict(summary)
-            io.write_json(staging / SUMMARY_FILE, summary)
-        except BaseException:
-            shutil.rmtree(staging, ignore_errors=True)  # a failed step leaves nothing
-            raise
-        if outdir.exists():
-            os.replace(outdir, old)
-        os.replace(staging, outdir)
-        shutil.rmtree(old, ignore_errors=True)
-        return summary
-
-    return step
+def _written_since(path: Path, since_ns: int) -> bool:
+    """True when ``path`` was written at or after ``since_ns`` (this run, which holds the
+    folder's lock, wrote it: a member whose pool broke after it finished)."""
+    try:
+        return path.stat().st_mtime_ns >= since_ns
+    except OSError:
+        return False
 
 
 def _run_member(task: _Task) -> MemberResult:
     """Run one member in a worker; every exception becomes a failed result."""
     start = time.perf_counter()
-    outdir = Path(task.outdir)
+    outdir, folder = Path(task.outdir), Path(task.folder)
     base = dict(name=task.name, folder=task.folder, outdir=task.outdir, kind=task.kind)
+
+    def step(staging: Path) -> dict:
+        summary = task.step(folder, staging, task.settings)
+        if not isinstance(summary, Mapping):
+            raise TypeError(f"the step returned {type(summary).__name__}, not a dict")
+        summary = dict(summary)
+        io.write_json(staging / SUMMARY_FILE, summary)
+        return summary
+
     try:
-        stamp = outdir / STAMP_FILE
-        if task.force or _read_summary(outdir) is None:
-            stamp.unlink(missing_ok=True)
-        inputs = member_inputs(Path(task.folder), outdir)
+        inputs = member_inputs(folder, outdir, allows_outside(task.settings))
         settings = {"kind": task.kind, "step": _step_name(task.step), "settings": task.settings}
-        ran = io.run_step(stamp, inputs, settings, _staged(task))
+        run = outputs.run_step(outdir, STAMP_FILE, inputs, settings, step, task.force)
+        ran = run.ran or _written_since(outdir / STAMP_FILE, task.since_ns)
         return MemberResult(
             **base,
             status="ran" if ran else "current",
             seconds=time.perf_counter() - start,
             summary=_read_summary(outdir) or {},
+            foreign=tuple(outputs.foreign(outdir)) if run.ran else (),
         )
     except Exception as err:  # one folder's failure never stops the others
         return MemberResult(
@@ -222,28 +236,26 @@ def _run_batch_step(
     """The batch step, stamped by the members' stamps and summaries."""
     start = time.perf_counter()
     base = dict(name="(batch)", folder="", outdir=str(batch_dir), kind="batch")
-    stamp = batch_dir / BATCH_STAMP
     inputs = [Path(m.outdir) / f for m in members if m.ok for f in (STAMP_FILE, SUMMARY_FILE)]
     stamp_settings = {
         "step": _step_name(batch_step),
         "settings": settings,
         "members": [[m.name, m.kind, m.status == "failed", m.reason] for m in members],
     }
-    holder: dict = {}
 
-    def step() -> None:
-        summary = dict(batch_step(members, batch_dir, settings))
-        io.write_json(batch_dir / BATCH_SUMMARY_JSON, summary)
-        holder.update(summary)
+    def step(staging: Path) -> dict:
+        summary = dict(batch_step(members, staging, settings))
+        io.write_json(staging / BATCH_SUMMARY_JSON, summary)
+        return summary
 
     try:
-        if force:
-            stamp.unlink(missing_ok=True)
-        ran = io.run_step(stamp, inputs, stamp_settings, step)
-        summary = holder if ran else json.loads((batch_dir / BATCH_SUMMARY_JSON).read_text())
+        run = outputs.run_step(batch_dir, BATCH_STAMP, inputs, stamp_settings, step, force)
+        summary = (
+            run.result if run.ran else json.loads((batch_dir / BATCH_SUMMARY_JSON).read_text())
+        )
         return MemberResult(
             **base,
-            status="ran" if ran else "current",
+            status="ran" if run.ran else "current",
             seconds=time.perf_counter() - start,
             summary=summary,
         )
@@ -278,6 +290,67 @@ def _with_fit(settings: dict, fit: ModelFitSettings, step: str, folder: str | No
     return settings if sections is None else {**settings, "fit": sections}
 
 
+def _watch_parent(parent: int, stop) -> None:
+    """A worker's watch: end the process when its parent is gone or ``stop`` is set."""
+    while not stop.wait(WATCH_S):
+        if os.getppid() != parent:
+            break
+    os._exit(1)
+
+
+def _worker_init(main_pid: int, stop) -> None:
+    """Set up a local pool's worker: Ctrl-C is the main process's to handle, and the
+    worker ends within :data:`WATCH_S` of the main process's end (any signal, SIGKILL
+    too) or of its ``stop``."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    parent = os.getppid()
+    if parent != main_pid and not outputs.alive(main_pid):
+        os._exit(1)
+    threading.Thread(target=_watch_parent, args=(parent, stop), daemon=True).start()
+
+
+@contextmanager
+def _local_pool(workers: int):
+    """A process pool whose workers end with the main process (:func:`_worker_init`) and,
+    on an exception here (Ctrl-C among them), at once, their tasks abandoned."""
+    stop = multiprocessing.get_context().Event()
+    pool = ProcessPoolExecutor(
+        max_workers=workers, initializer=_worker_init, initargs=(os.getpid(), stop)
+    )
+    try:
+        yield pool
+    except BaseException:
+        stop.set()
+        pool.shutdown(wait=True, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
+
+
+def _collect(executor: Executor, tasks: Sequence[_Task], results: list) -> list[_Task]:
+    """Run ``tasks`` on ``executor`` into ``results``; return those a broken pool lost."""
+    futures = {executor.submit(_run_member, t): t for t in tasks}
+    lost = []
+    try:
+        for fut in tqdm(
+            as_completed(futures),
+            total=len(futures),
+            desc="sedtrack run",
+            unit="folder",
+            disable=None,
+        ):
+            try:
+                results.append(fut.result())
+            except BrokenProcessPool:
+                lost.append(futures[fut])
+            except Exception as err:  # the executor could not run it (pickling, a lost worker)
+                results.append(_executor_failure(futures[fut], err))
+    except BaseException:
+        for fut in futures:
+            fut.cancel()
+        raise
+    return lost
+
+
 def run_batch(
     root: str | os.PathLike,
     out: str | os.PathLike | None = None,
@@ -289,6 +362,7 @@ def run_batch(
     jobs: int | None = None,
     force: bool = False,
     fit: ModelFitSettings | None = None,
+    allow_outside: bool = False,
 ) -> BatchResult:
     """Run every experiment folder under ``root``, then the batch step.
 
@@ -299,6 +373,7 @@ def run_batch(
     out : path, optional
         Output root; members go to ``out/<folder relative to root>/``.  Default: each
         folder's own ``sedtrack/`` subfolder, the batch outputs to ``root/sedtrack/``.
+        It may not be, contain or lie inside an experiment folder (ValueError).
     steps : mapping kind -> step, optional
         The registry; default :func:`default_steps`.  A step is a picklable function
         ``step(folder, outdir, settings) -> dict`` that writes only into ``outdir``.
@@ -322,31 +397,43 @@ def run_batch(
         stamp: a changed section reruns the steps that read it (a pair folder that
         ``[rotations] folders`` does not match keeps only that fact), and a rerun pair
         step tracks again.
+    allow_outside : bool
+        Let camera files lie outside their experiment folder (they are hashed into the
+        stamp like any input; the output folders may not contain them).
 
     Returns
     -------
     BatchResult
         Also writes the summary table to ``batch-summary.csv`` in the batch folder.
+
+    Raises
+    ------
+    ValueError
+        Outputs that would overlap inputs, another run holding an output folder
+        (:class:`sedtrack.files.outputs.Busy`), batch files that are not sedtrack's.
     """
+    since_ns = time.time_ns()
     root = Path(root).resolve()
     out = Path(out).resolve() if out is not None else None
     if jobs is not None and jobs < 1:
         raise ValueError(f"jobs = {jobs}: must be at least 1")
     steps = default_steps() if steps is None else dict(steps)
     batch_step = batch_report if batch_step is None else batch_step
-    settings = dict(settings or {})
+    settings = dict(settings or {}) | ({ALLOW_OUTSIDE: True} if allow_outside else {})
     fit = find_fit_settings(root) if fit is None else fit
     batch_dir = out if out is not None else root / OUTPUT_NAME
     folders = find_experiments(root, exclude=[out] if out is not None else [])
     if not folders:
         raise ValueError(f"no experiment folders (holding experiment.toml) under {root}")
 
-    tasks, results = [], []
+    tasks, results, outdirs, outside = [], [], {}, {}
     for folder in folders:
         name = folder.relative_to(root).as_posix() if folder != root else folder.name
-        outdir = output_dir(folder, root, out)
+        outdir = outdirs[folder] = output_dir(folder, root, out)
         try:
             kind = read_experiment(folder).kind
+            if allow_outside:
+                outside[folder] = [c for c in camera_files(folder, True) if c.is_absolute()]
         except (OSError, ValueError) as err:
             results.append(_failed(name, folder, outdir, "?", str(err)))
             continue
@@ -362,46 +449,50 @@ def run_batch(
                 steps[kind],
                 _with_fit(settings, fit, kind, folder.name),
                 force,
+                since_ns,
             )
         )
+    check_outputs(outdirs, [batch_dir], outside)
 
-    with ExitStack() as stack:
-        if executor is None and tasks:
-            workers = min(jobs or os.cpu_count() or 1, len(tasks))
-            executor = stack.enter_context(ProcessPoolExecutor(max_workers=workers))
-        futures = {executor.submit(_run_member, t): t for t in tasks}
-        lost = []
-        for fut in tqdm(
-            as_completed(futures),
-            total=len(futures),
-            desc="sedtrack run",
-            unit="folder",
-            disable=None,
-        ):
-            try:
-                results.append(fut.result())
-            except BrokenProcessPool:
-                lost.append(futures[fut])
-            except Exception as err:  # the executor could not run it (pickling, a lost worker)
-                results.append(_executor_failure(futures[fut], err))
-    # A worker process that died (a crash in native code, killed) breaks the whole pool
-    # and every task still in it: redo those one by one, each in a fresh process, so only
-    # the culprit fails.
-    for task in sorted(lost, key=lambda t: t.name):
-        with ProcessPoolExecutor(max_workers=1) as alone:
-            try:
-                results.append(alone.submit(_run_member, task).result())
-            except Exception as err:
-                results.append(_executor_failure(task, err))
+    notes = []
+    with ExitStack() as held:
+        for where in sorted({batch_dir, *(Path(t.outdir) for t in tasks)}):
+            stale = held.enter_context(outputs.folder_lock(where))
+            if stale:
+                notes.append(f"{where}: took over the lock left by {outputs.describe(stale)}")
+        outputs.check_replaceable(batch_dir, BATCH_FILES)
+        with ExitStack() as stack:
+            if executor is None and tasks:
+                workers = min(jobs or os.cpu_count() or 1, len(tasks))
+                executor = stack.enter_context(_local_pool(workers))
+            lost = _collect(executor, tasks, results) if tasks else []
+        # A worker process that died (a crash in native code, killed) breaks the whole pool
+        # and every task still in it: redo those one by one, each in a fresh process, so
+        # only the culprit fails (one that had finished is found current, and "ran").
+        for task in sorted(lost, key=lambda t: t.name):
+            with _local_pool(1) as alone:
+                try:
+                    results.append(alone.submit(_run_member, task).result())
+                except Exception as err:
+                    results.append(_executor_failure(task, err))
 
-    members = tuple(sorted(results, key=lambda r: r.name))
-    batch_dir.mkdir(parents=True, exist_ok=True)
-    batch = _run_batch_step(
-        batch_step, members, batch_dir, _with_fit(settings, fit, "batch"), force
+        members = tuple(sorted(results, key=lambda r: r.name))
+        batch = _run_batch_step(
+            batch_step, members, batch_dir, _with_fit(settings, fit, "batch"), force
+        )
+        table = summary_table(members)
+        outputs.write_owned(batch_dir, BATCH_SUMMARY_CSV, lambda p: io.write_csv(p, table))
+    ignore = [Path(m.outdir) for m in members]
+    for m in members:
+        if m.foreign:
+            notes.append(f"{m.outdir}: left alone, not written by sedtrack: {', '.join(m.foreign)}")
+    if batch.status == "ran":
+        left = outputs.foreign(batch_dir, ignore)
+        if left:
+            notes.append(f"{batch_dir}: left alone, not written by sedtrack: {', '.join(left)}")
+    return BatchResult(
+        members=members, batch=batch, table=table, batch_dir=batch_dir, notes=tuple(notes)
     )
-    table = summary_table(members)
-    io.write_csv(batch_dir / BATCH_SUMMARY_CSV, table)
-    return BatchResult(members=members, batch=batch, table=table, batch_dir=batch_dir)
 
 
 @contextmanager

@@ -27,8 +27,6 @@ its reason is kept; the step fails only when no estimator succeeds.
 
 from __future__ import annotations
 
-import os
-import shutil
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -40,14 +38,13 @@ from sedtrack.calibration.positions import write_folder_positions
 from sedtrack.estimators import falls, workflow
 from sedtrack.estimators.results import require_estimates, write_results
 from sedtrack.files.experiment import known_values, pick
-from sedtrack.files.io import output_folder, write_csv, write_json
+from sedtrack.files.io import write_csv, write_json
 from sedtrack.files.names import (
     EXPERIMENT_REPORT,
     FITS_FILE,
     PAIR_TABLE,
     ROUGHNESS_FILE,
     SEPARATION_FILE,
-    TRACK_FILES,
     TRACKS_TABLE,
     TRUTH_FILE,
 )
@@ -61,8 +58,8 @@ from sedtrack.pipeline.folders import member_inputs
 from sedtrack.reporting.estimates import fall_figure, write_estimator_report
 from sedtrack.reporting.fit_figures import rotation_figure
 from sedtrack.reporting.pair import write_pair_report
+from sedtrack.tracking import run as tracking
 from sedtrack.tracking.experiment import read_setup
-from sedtrack.tracking.run import track_folder
 
 #: The pair step's fits, as named in its summary and fits.json: figure 13's two, figure 14's.
 FIT_KEYS = ("offset", "ln_xi90", "rotations")
@@ -93,27 +90,28 @@ def trajectory_fits(pair: pd.DataFrame, lam: float, gamma: float):
     return out
 
 
-def track_into(folder: Path, outdir: Path) -> dict:
-    """Track ``folder`` with :func:`~sedtrack.tracking.run.track_folder` into ``outdir``.
+#: The key of the steps' settings that lets camera files lie outside their folder
+#: (``sedtrack run --allow-outside``; absent: they must lie inside).
+ALLOW_OUTSIDE = "allow_outside_inputs"
+
+
+def track_into(folder: Path, outdir: Path, settings: Mapping[str, Any] | None = None) -> dict:
+    """Track ``folder`` with :func:`sedtrack.tracking.run.track_into` into ``outdir``.
 
     Returns tracking's summary; a radius hint that tracking found wrong is a warning
-    in the summary's ``warnings`` list.
+    in the summary's ``warnings`` list.  ``settings[ALLOW_OUTSIDE]`` lets the camera
+    files lie outside the folder.
     """
-    scratch = outdir / ".tracking"
-    summary = track_folder(folder, scratch, progress=False, force=True)
-    made = output_folder(folder, scratch)
-    for name in TRACK_FILES:
-        if (made / name).exists():
-            os.replace(made / name, outdir / name)
-    shutil.rmtree(scratch)
+    summary = tracking.track_into(
+        folder, outdir, progress=False, allow_outside=allows_outside(settings or {})
+    )
     write_folder_positions(folder, outdir)  # when experiment.toml names a calibration
-    summary["warnings"] = [
-        f"{cam} view: fitted radius {r['fitted_px']:.2f} px, but radius_m × scale gives "
-        f"{r['hint_px']:.2f} px: check experiment.toml"
-        for cam, r in summary.get("radius", {}).items()
-        if not r["ok"]
-    ]
     return summary
+
+
+def allows_outside(settings: Mapping[str, Any]) -> bool:
+    """Whether a step's ``settings`` let camera files lie outside their folder."""
+    return bool(settings.get(ALLOW_OUTSIDE, False))
 
 
 def _pair_of(folder: Path, outdir: Path) -> pd.DataFrame:
@@ -152,8 +150,33 @@ def pair_rotation_fit(
 
 def pair_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) -> dict:
     """A pair experiment: tracking, the pair table, fits (a) and (b), the report."""
-    tracked = track_into(folder, outdir)
-    return pair_analysis(folder, outdir, settings, _pair_of(folder, outdir), tracked)
+    tracked = track_into(folder, outdir, settings)
+    summary = pair_analysis(folder, outdir, settings, _pair_of(folder, outdir), tracked)
+    return with_warnings(summary, tracked)
+
+
+def with_warnings(summary: dict, tracked: Mapping[str, Any]) -> dict:
+    """``summary`` with tracking's warnings as ``"warnings"`` when there are any (``sedtrack
+    run`` prints them; a folder without any keeps its summary as it was)."""
+    return {**summary, "warnings": list(tracked["warnings"])} if tracked["warnings"] else summary
+
+
+def optional_truth(folder: Path) -> tuple[pd.DataFrame | None, list[str]]:
+    """The synthetic truth of ``folder`` (its ``truth.csv``, schema PAIR) and the warnings
+    about it: none without the file; the file's problem, named, when it cannot be used
+    (unreadable, wrong columns, fewer than two rows, times not finite and increasing),
+    and then no truth, the tracking kept."""
+    path = folder / TRUTH_FILE
+    if not path.exists():
+        return None, []
+    try:
+        truth = load_pair(path)
+        t = truth["t"].to_numpy(dtype=float)
+        if len(t) < 2 or not np.all(np.isfinite(t)) or np.any(np.diff(t) < 0):
+            raise ValueError(f"{path}: its t must hold at least two finite, increasing times")
+    except ValueError as err:
+        return None, [f"{err}; the comparison with the truth is left out"]
+    return truth, []
 
 
 def pair_analysis(
@@ -169,8 +192,7 @@ def pair_analysis(
     offset and sync residual of the top camera when known).
     """
     known = known_values(folder)
-    truth_path = folder / TRUTH_FILE
-    truth = pd.read_csv(truth_path) if truth_path.exists() else None
+    truth, truth_warnings = optional_truth(folder)
     fit = ModelFitSettings.of_step(settings)
     fits = trajectory_fits(pair, known.lam, known.gamma)
     rotations, theta0_deg, figure = pair_rotation_fit(
@@ -183,8 +205,8 @@ def pair_analysis(
         pair,
         known.radius1_m,
         truth,
-        warnings=tracked["warnings"],
-        inputs=member_inputs(folder, outdir),
+        warnings=list(tracked["warnings"]) + truth_warnings,
+        inputs=member_inputs(folder, outdir, allows_outside(settings)),
         parameters={
             "time offset top (s)": tracked.get("time_offset_s"),
             "sync rms (m)": tracked.get("sync_rms_m"),
@@ -244,7 +266,7 @@ def _estimator_step(
         figure,
         warnings,
         texts,
-        member_inputs(folder, outdir),
+        member_inputs(folder, outdir, allows_outside(settings)),
         {**inputs, **settings},
     )
     require_estimates(outcome)
@@ -254,16 +276,18 @@ def _estimator_step(
     return summary
 
 
-def plane_table_from_tracks(folder: Path, outdir: Path) -> pd.DataFrame:
+def plane_table_from_tracks(
+    folder: Path, outdir: Path, allow_outside: bool = False
+) -> pd.DataFrame:
     """The pair table of a sphere-plane fall from the side camera's track of sphere 1.
 
     Tracking writes a pair table only for two spheres; a plane fall has one, so its
     centre is placed in the world here with the side camera's geometry
     (:meth:`sedtrack.tracking.fuse.View.world`; t is container time + the camera's
     offset), in the :data:`sedtrack.files.schema.PAIR` columns the estimators read, with the
-    track's quality flags.
+    track's quality flags.  ``allow_outside``: as for tracking (:data:`ALLOW_OUTSIDE`).
     """
-    view = read_setup(folder).cameras["side"].view
+    view = read_setup(folder, allow_outside).cameras["side"].view
     tr = pd.read_csv(outdir / TRACKS_TABLE)
     side = tr[(tr["camera"] == "side") & (tr["sphere"] == 1)].sort_values("t")
     x, z = view.world(side["x_px"].to_numpy(), side["y_px"].to_numpy())
@@ -274,8 +298,8 @@ def plane_table_from_tracks(folder: Path, outdir: Path) -> pd.DataFrame:
 def plane_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) -> dict:
     """A sphere-plane fall: tracking, then δ0/a by eq. (3.1) and the whole-track fits
     (:func:`sedtrack.estimators.workflow.roughness`, as ``sedtrack roughness`` runs them)."""
-    tracked = track_into(folder, outdir)
-    table = plane_table_from_tracks(folder, outdir)
+    tracked = track_into(folder, outdir, settings)
+    table = plane_table_from_tracks(folder, outdir, allows_outside(settings))
     write_csv(outdir / PAIR_TABLE, table)
     known = known_values(folder)
     a = pick("the sphere radius", None, known.radius1_m, "radius_m")
@@ -283,7 +307,7 @@ def plane_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) -> dict:
     s0 = pick("the uncertainty of t0", None, known.sigma_t0_s, "a side camera")
     outcome = workflow.roughness(table, a, t0, s0)
     t, z, _ = workflow.usable_track(table, "z1")
-    return _estimator_step(
+    summary = _estimator_step(
         folder,
         outdir,
         settings,
@@ -295,16 +319,18 @@ def plane_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) -> dict:
         inputs={"radius_m": a, "t0_s": t0, "sigma_t0_s": s0, "noise_m": None, "u0_m_s": None},
         warnings=tracked["warnings"],
     )
+    return with_warnings(summary, tracked)
 
 
 def inverted_pair_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) -> dict:
     """An inverted pair: tracking, then ξ0 by eq. (3.2) and the whole-track fits
     (:func:`sedtrack.estimators.workflow.separation`, as ``sedtrack separation`` runs them),
     θ at inversion and λ, γ (for fit (c) in the batch step)."""
-    tracked = track_into(folder, outdir)
-    return inverted_pair_analysis(
+    tracked = track_into(folder, outdir, settings)
+    summary = inverted_pair_analysis(
         folder, outdir, settings, _pair_of(folder, outdir), tracked["warnings"]
     )
+    return with_warnings(summary, tracked)
 
 
 def inverted_pair_analysis(

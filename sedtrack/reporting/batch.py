@@ -12,10 +12,12 @@ import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
+from urllib.parse import quote
 
 import pandas as pd
 
 from sedtrack.files.names import BATCH_REPORT, EXPERIMENT_REPORT, PAIR_TABLE, STAMP_FILE
+from sedtrack.files.outputs import destination
 from sedtrack.fits import contact_fits, theta_bins
 from sedtrack.fits.engine import FitResult
 from sedtrack.fits.records import Skipped, fit_record, fit_status, summary_values
@@ -64,7 +66,8 @@ def batch_report(members: Sequence, batch_dir: Path, settings: Mapping[str, Any]
     if reports:
         rep.section("Experiment reports")
         for m in reports:
-            rep.link(m.name, os.path.relpath(Path(m.outdir) / EXPERIMENT_REPORT, batch_dir))
+            href = os.path.relpath(Path(m.outdir) / EXPERIMENT_REPORT, destination(batch_dir))
+            rep.link(m.name, quote(Path(href).as_posix()))
     fit = ModelFitSettings.of_step(settings)
     summary = separation_section(rep, members, fit)
     pairs = {

@@ -13,7 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from sedtrack.files.experiment import read_experiment
+from sedtrack.files.experiment import camera_file, read_experiment
 from sedtrack.tracking.fuse import View
 
 
@@ -54,8 +54,11 @@ class TrackingSetup:
     cameras: dict[str, TrackedCamera]
 
 
-def read_setup(folder: str | Path) -> TrackingSetup:
-    """Read what tracking needs from ``folder/experiment.toml``."""
+def read_setup(folder: str | Path, allow_outside: bool = False) -> TrackingSetup:
+    """Read what tracking needs from ``folder/experiment.toml``.
+
+    Camera files must lie inside ``folder`` unless ``allow_outside``, and be regular files
+    or folders of frames (:func:`sedtrack.files.experiment.camera_file`)."""
     folder = Path(folder)
     exp = read_experiment(folder)
     for c in exp.cameras:
@@ -74,7 +77,7 @@ def read_setup(folder: str | Path) -> TrackingSetup:
                 tuple(float(v) for v in c.centre_m),
                 float(c.time_offset_s),
             ),
-            folder / c.file,
+            camera_file(folder, c, allow_outside),
             float(c.frame_rate_hz),
             c.field_order,
         )

@@ -3,8 +3,9 @@
 Outputs go to ``<folder>/sedtrack/`` or ``OUT/<folder name>/`` (docs/architecture.md,
 "Folders"): ``tracks.csv`` (schema.TRACKS plus ``level, rim, rms``), ``pair.csv``
 (schema.PAIR), ``track.json`` (time offset, identities, radius check, flag counts) and,
-on request, ``overlay_<camera>.mp4``.  Every file is written atomically, and a stamp
-(``track.stamp``) of the inputs and settings lets a rerun skip a current folder.
+on request, ``overlay_<camera>.mp4``.  Every file is written atomically, under the output
+folder's lock and through its manifest (:mod:`sedtrack.files.outputs`), and a stamp
+(``track.stamp``) of the inputs, settings and outputs lets a rerun skip a current folder.
 """
 
 from __future__ import annotations
@@ -19,7 +20,15 @@ import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
-from sedtrack.files import io
+from sedtrack.files import io, outputs
+from sedtrack.files.names import (
+    EXPERIMENT_FILE,
+    PAIR_TABLE,
+    TRACK_STAMP,
+    TRACK_SUMMARY,
+    TRACKS_TABLE,
+    overlay_video,
+)
 from sedtrack.files.quality import Quality, describe
 from sedtrack.files.schema import TRACKS
 from sedtrack.tracking import identity
@@ -101,26 +110,42 @@ def _radius_check(tracks: pd.DataFrame, expected: dict[int, float]) -> dict:
     }
 
 
-def track_folder(
+def track_into(
     folder: str | Path,
-    out: str | Path | None = None,
+    dest: str | Path,
     overlay: bool = False,
-    progress: bool | None = None,
-    force: bool = False,
+    progress: bool = False,
     scale_from_radius: bool = False,
+    allow_outside: bool = False,
+    setup: TrackingSetup | None = None,
 ) -> dict:
-    """Track an experiment folder; returns the summary written to ``track.json``.
+    """Track an experiment folder into the folder ``dest`` (no stamp, no lock); returns the
+    summary written to ``track.json``, with its ``warnings`` (:func:`radius_warnings`).
 
-    Skips the folder when its stamp is current (unless ``force``).  A wrong radius
-    hint (fitted radius more than 5 % from radius_m x scale) is reported in the
-    summary and on stderr.  With ``scale_from_radius`` each camera's scale is
-    calibrated from the fitted radii and the known ones instead of read from the file
-    (the pixel aspect, column over row scale, is kept).
+    With ``scale_from_radius`` each camera's scale is calibrated from the fitted radii and
+    the known ones instead of read from the file (the pixel aspect, column over row scale,
+    is kept).  Camera files outside ``folder`` are refused unless ``allow_outside``;
+    ``setup`` is the folder's :func:`read_setup` when the caller has read it.
     """
     folder = Path(folder)
-    dest = io.output_folder(folder, out)
-    progress = sys.stderr.isatty() if progress is None else progress
-    setup = read_setup(folder)
+    setup = _checked_setup(folder, allow_outside) if setup is None else setup
+    summary = _track(folder, setup, Path(dest), overlay, progress, scale_from_radius)
+    return {**summary, "warnings": radius_warnings(summary)}
+
+
+def radius_warnings(summary: dict) -> list[str]:
+    """One line per view whose fitted radius is not the hint radius_m × scale (a wrong
+    radius or scale in experiment.toml), from tracking's summary."""
+    return [
+        f"{cam} view: radius hint {r['hint_px']:.2f} px (radius_m × scale) but fitted "
+        f"{r['fitted_px']:.2f} px: check experiment.toml"
+        for cam, r in summary.get("radius", {}).items()
+        if not r["ok"]
+    ]
+
+
+def _checked_setup(folder: Path, allow_outside: bool) -> TrackingSetup:
+    setup = read_setup(folder, allow_outside)
     if "side" not in setup.cameras:
         raise ValueError(f"{folder}: experiment.toml names no side camera")
     for name, cam in setup.cameras.items():
@@ -129,19 +154,46 @@ def track_folder(
                 f"{cam.file}: frame 0: no such file or folder "
                 f"(cameras.{name}.file in experiment.toml)"
             )
-    inputs = [folder / "experiment.toml"] + [c.file for c in setup.cameras.values()]
+    return setup
+
+
+def track_folder(
+    folder: str | Path,
+    out: str | Path | None = None,
+    overlay: bool = False,
+    progress: bool | None = None,
+    force: bool = False,
+    scale_from_radius: bool = False,
+    allow_outside: bool = False,
+    dest: str | Path | None = None,
+) -> dict:
+    """Track an experiment folder into ``dest`` (default :func:`sedtrack.files.io.
+    output_folder` of ``folder`` and ``out``); returns the summary written to ``track.json``.
+
+    Refuses a ``dest`` among the folder's inputs (:func:`sedtrack.files.outputs.
+    check_outputs`), holds the output folder's lock and skips the folder when its stamp
+    is current (unless ``force``) and its outputs are in place
+    (:func:`sedtrack.files.outputs.run_step`); ``kept`` in the summary lists the earlier
+    outputs left because someone changed them.  The
+    other arguments are :func:`track_into`'s.
+    """
+    folder = Path(folder)
+    dest = io.output_folder(folder, out) if dest is None else Path(dest)
+    progress = sys.stderr.isatty() if progress is None else progress
+    setup = _checked_setup(folder, allow_outside)
+    inputs = [folder / EXPERIMENT_FILE] + [c.file for c in setup.cameras.values()]
     settings = {"overlay": overlay, "step": "track", "scale_from_radius": scale_from_radius}
-    summary: dict = {}
 
-    def step():
-        summary.update(_track(folder, setup, dest, overlay, progress, scale_from_radius))
+    def step(staging: Path) -> dict:
+        return track_into(folder, staging, overlay, progress, scale_from_radius, setup=setup)
 
-    if force:
-        (dest / "track.stamp").unlink(missing_ok=True)
-    if not io.run_step(dest / "track.stamp", inputs, settings, step):
-        summary.update(json.loads((dest / "track.json").read_text()))
-        summary["skipped"] = True
-    return summary
+    outputs.check_outputs({folder: dest})
+    with outputs.folder_lock(dest):
+        run = outputs.run_step(dest, TRACK_STAMP, inputs, settings, step, force)
+    if run.ran:
+        return {**run.result, "kept": list(run.kept)}
+    summary = json.loads((dest / TRACK_SUMMARY).read_text())
+    return {**summary, "warnings": radius_warnings(summary), "skipped": True}
 
 
 def _calibrated(view: View, tracks: pd.DataFrame, radii: dict[int, float]) -> View:
@@ -234,19 +286,12 @@ def _track(
             continue
         check = _radius_check(tr, _hints(setup, views[name][0].view))  # the file's scale
         summary["radius"][name] = check
-        if not check["ok"]:
-            print(
-                f"sedtrack track: warning: {folder} {name}: radius hint "
-                f"{check['hint_px']:.2f} px (radius_m x scale) but fitted "
-                f"{check['fitted_px']:.2f} px: check experiment.toml",
-                file=sys.stderr,
-            )
         all_tracks.append(tr)
     tracks = pd.concat(all_tracks, ignore_index=True)
     tracks = TRACKS.validate(tracks.drop(columns=["track"]).astype({"quality": "int64"}))
-    io.write_csv(dest / "tracks.csv", tracks)
+    io.write_csv(dest / TRACKS_TABLE, tracks)
     if pair is not None:
-        io.write_csv(dest / "pair.csv", pair)
+        io.write_csv(dest / PAIR_TABLE, pair)
     flags = {
         describe(int(f)): int(np.sum(tracks.quality.to_numpy() & int(f) > 0))
         for f in Quality
@@ -264,9 +309,9 @@ def _track(
         for name, (cam, _, _) in views.items():
             tr = tracks[tracks.camera == name]
             write_overlay(
-                cam.file, tr, dest / f"overlay_{name}.mp4", cam.frame_rate_hz, cam.field_order
+                cam.file, tr, dest / overlay_video(name), cam.frame_rate_hz, cam.field_order
             )
-    io.write_json(dest / "track.json", summary)
+    io.write_json(dest / TRACK_SUMMARY, summary)
     return summary
 
 

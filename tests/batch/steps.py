@@ -5,7 +5,8 @@ process), write a CSV and a small report, and append the folder's name to the lo
 named by ``settings["log"]`` (if given), so a test can count which folders a run
 actually redid.  While the file named by ``settings["hold"]`` exists and names a
 folder, that folder's step pauses halfway (after its first file), so a test can kill a
-run in the middle of a step (see ``tests/batch/killable.py``).
+run in the middle of a step (see ``tests/batch/killable.py``); the pausing worker's pid
+goes to ``<hold>.pid``.
 """
 
 from __future__ import annotations
@@ -31,8 +32,11 @@ def _log(settings, folder: Path) -> None:
 
 
 def _hold(settings, folder: Path) -> None:
-    """Pause while the hold file names ``folder`` (at most a minute: never hang a test)."""
+    """Pause while the hold file names ``folder`` (at most a minute: never hang a test);
+    the pausing worker's pid goes to ``<hold>.pid``."""
     hold = Path(settings["hold"]) if "hold" in settings else None
+    if hold is not None and hold.exists() and folder.name in hold.read_text().split():
+        hold.with_suffix(".pid").write_text(str(os.getpid()))
     deadline = time.monotonic() + 60
     while hold is not None and hold.exists() and folder.name in hold.read_text().split():
         if time.monotonic() > deadline:
@@ -58,6 +62,17 @@ def echo_step(folder: Path, outdir: Path, settings) -> dict:
     rep.provenance([folder / "data.txt"], settings)
     rep.write(outdir / EXPERIMENT_REPORT)
     return {"n": len(values), "total": float(sum(values))}
+
+
+#: The environment variable naming the hold file of :func:`env_hold_step`.
+HOLD_ENV = "SEDTRACK_TEST_HOLD"
+
+
+def env_hold_step(folder: Path, outdir: Path, settings) -> dict:
+    """:func:`echo_step` with the hold file named by the environment (:data:`HOLD_ENV`),
+    for a test that runs the ``sedtrack run`` command itself."""
+    hold = os.environ.get(HOLD_ENV)
+    return echo_step(folder, outdir, {**settings, **({"hold": hold} if hold else {})})
 
 
 def pair_table_step(folder: Path, outdir: Path, settings) -> dict:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import signal
@@ -23,6 +24,11 @@ from tests.batch.steps import echo_step, pair_table_step, write_experiment_folde
 
 REPO = Path(__file__).resolve().parents[2]
 STEPS = {"pair": echo_step}
+
+
+def visible(folder: Path) -> list[str]:
+    """The names in ``folder`` but hidden ones (sedtrack's lock, manifest, staging)."""
+    return sorted(p.name for p in folder.iterdir() if not p.name.startswith("."))
 
 
 def calls(log: Path) -> list[str]:
@@ -105,8 +111,7 @@ def test_one_failure_does_not_stop_the_others(root, tmp_path, monkeypatch, capsy
     assert status["d"] == ("failed", "RuntimeError: deliberate failure in d")
     assert status["e"] == ("failed", "no step for kind 'plane' yet")
     assert status["f"][0] == "failed" and "kind = 'sphere'" in status["f"][1]
-    assert not (out / "d").exists()  # a failed step leaves no output folder ...
-    assert not (out / ".d.partial").exists()  # ... nor its staging folder
+    assert not (out / "d").exists()  # a failed step leaves no output folder (nor staging)
     assert res.batch.ok and res.batch.summary["failed"] == 3
     page = (out / names.BATCH_REPORT).read_text()
     assert "deliberate failure in d" in page and "no step for kind &#x27;plane&#x27; yet" in page
@@ -176,7 +181,7 @@ def test_killed_run_restarts_without_corruption_or_redoing(root, tmp_path):
     )
     try:
         deadline = time.monotonic() + 60  # generous: two busy shared cores
-        while not (out / ".b.partial" / "result.csv").exists():
+        while not list((out / "b").glob(f"{names.STAGING_PREFIX}*/result.csv")):
             assert proc.poll() is None, proc.stderr.read().decode()
             assert time.monotonic() < deadline, "the batch never reached folder b"
             time.sleep(0.05)
@@ -185,8 +190,9 @@ def test_killed_run_restarts_without_corruption_or_redoing(root, tmp_path):
         proc.wait()
     assert calls(log) == ["a", "b"]
     # a finished, whole and stamped; b was killed mid-step and shows nothing half-written
-    assert sorted(p.name for p in out.iterdir() if not p.name.startswith(".")) == ["a"]
-    assert sorted(p.name for p in (out / "a").iterdir()) == sorted(
+    # (c's folder was made for its lock)
+    assert visible(out) == ["a", "b", "c"] and visible(out / "b") == visible(out / "c") == []
+    assert visible(out / "a") == sorted(
         ["result.csv", "report.html", names.SUMMARY_FILE, names.STAMP_FILE]
     )
     assert pd.read_csv(out / "a" / "result.csv")["twice"].tolist() == [2.0, 4.0]
@@ -204,7 +210,11 @@ def test_killed_run_restarts_without_corruption_or_redoing(root, tmp_path):
             names.BATCH_SUMMARY_CSV,
             names.BATCH_SUMMARY_JSON,
             names.BATCH_STAMP,
+            names.MANIFEST_FILE,
         ]
+    )  # no lock left
+    assert sorted(p.name for p in (out / "b").iterdir()) == sorted(
+        ["result.csv", "report.html", names.SUMMARY_FILE, names.STAMP_FILE, names.MANIFEST_FILE]
     )  # the killed step's staging folder is gone
     assert pd.read_csv(out / "b" / "result.csv")["twice"].tolist() == [6.0]
 
@@ -213,9 +223,14 @@ def comparable(tree: Path) -> dict[str, str]:
     """Every file's text with the run's own paths and volatile fields taken out."""
     files = {}
     for p in sorted(tree.rglob("*")):
-        if not p.is_file():
+        if not p.is_file() or p.name == names.MANIFEST_FILE:  # hashes of the reports' times
             continue
         text = p.read_text().replace(str(tree), "OUT")
+        if p.name in (names.STAMP_FILE, names.BATCH_STAMP):
+            stamp = json.loads(text)
+            stamp.pop("outputs")  # the reports' hashes, with their times
+            stamp["inputs"] = {k: v for k, v in stamp["inputs"].items() if "stamp" not in k}
+            text = json.dumps(stamp)
         text = re.sub(r'<span id="generated">[^<]*</span>', "", text)  # the time of the run
         if p.name == names.BATCH_SUMMARY_CSV:
             text = pd.read_csv(p).drop(columns=["seconds"]).to_csv(index=False)

@@ -1,6 +1,7 @@
 """experiment.toml values a lab could type that no experiment can have are refused, each
 with a message naming the field, the value and what is allowed."""
 
+import re
 from dataclasses import replace
 
 import pytest
@@ -29,20 +30,19 @@ def test_sphere_ids_are_distinct_and_pairs_have_two_spheres():
             replace(exp, spheres=(exp.sphere(1),))
 
 
-@pytest.mark.parametrize("value", [float("nan"), float("inf"), -float("inf")])
-def test_times_must_be_finite(value):
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), -float("inf"), 1e300])
+def test_times_must_be_finite_and_within_a_lab_s_range(value):
+    # within 1e9 s of zero a double still resolves 1e-7 s, far below a frame
     exp = experiment("inverted-pair")
     with pytest.raises(
         ValueError,
-        match=rf"inversion_s = {value!r}: must be a finite number "
-        r"\(s\), in \(-inf, inf\)",
+        match=rf"inversion_s = {re.escape(repr(value))}: must be in \[-1e\+09, 1e\+09\] s",
     ):
         replace(exp, inversion_s=value)
     side = exp.camera("side")
     with pytest.raises(
         ValueError,
-        match=rf"cameras.side.time_offset_s = {value!r}: must be a "
-        "finite number",
+        match=rf"cameras.side.time_offset_s = {re.escape(repr(value))}: must be in \[-1e\+09, 1e\+09\] s",
     ):
         replace(side, time_offset_s=value)
 
@@ -55,7 +55,9 @@ def test_camera_centre_is_three_finite_metres():
         r"\[x, y, z\] in m",
     ):
         replace(side, centre_m=(0.001,))
-    with pytest.raises(ValueError, match="cameras.side.centre_m = nan: must be a finite"):
+    with pytest.raises(
+        ValueError, match=r"cameras.side.centre_m = nan: must be in \[-1000, 1000\] m"
+    ):
         replace(side, centre_m=(0.0, float("nan"), 0.0))
 
 
@@ -65,5 +67,5 @@ def test_a_nan_in_the_file_is_refused_on_reading(tmp_path):
     text = path.read_text()
     key = next(line for line in text.splitlines() if line.startswith("inversion_s"))
     path.write_text(text.replace(key, "inversion_s = nan"))
-    with pytest.raises(ValueError, match="inversion_s = nan: must be a finite number"):
+    with pytest.raises(ValueError, match="inversion_s = nan: must be in"):
         read_experiment(tmp_path)

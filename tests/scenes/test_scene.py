@@ -286,8 +286,12 @@ def test_read_experiment_checks_values(tmp_path):
     path = tmp_path / "experiment.toml"
     text = path.read_text()
     path.write_text(text.replace("frame_rate_hz = 29.97", "frame_rate_hz = -29.97", 1))
-    with pytest.raises(ValueError, match=r"cameras.side.frame_rate_hz = -29.97: must be > 0"):
+    with pytest.raises(
+        ValueError, match=r"cameras.side.frame_rate_hz = -29.97: must be in \[0.001"
+    ):
         read_experiment(tmp_path)
     path.write_text(text.replace("radius_m = 0.00318", "radius_m = -0.00318", 1))
-    with pytest.raises(ValueError, match=r"spheres\[1\].radius_m = -0.00318: must be > 0"):
+    with pytest.raises(
+        ValueError, match=r"spheres\[1\].radius_m = -0.00318: must be in \[1e-09, 1\] m"
+    ):
         read_experiment(tmp_path)
