@@ -353,6 +353,37 @@ def pair_table(
     return PAIR.validate(pair), info
 
 
+#: The widest turn (degrees) of the line of centres about the vertical over a record, from
+#: the 5th to the 95th percentile of its azimuth; far above the azimuth noise of the
+#: tracked samples (≤ 1.2°), far below the 80° a pair with swapped views shows.
+MAX_AZIMUTH_SPREAD_DEG = 20.0
+#: The fewest rows with a measured, wide horizontal separation that the check needs.
+MIN_AZIMUTH_ROWS = 10
+
+
+def azimuth_spread_deg(pair: pd.DataFrame, radii_m: tuple[float, float]) -> float | None:
+    """How far (degrees) the line of centres turns about the vertical over the record.
+
+    Two spheres settling under gravity move relative to each other only in the vertical
+    plane through their centres (the relative velocity lies in the plane of the line of
+    centres and gravity), so the azimuth of the line of centres' horizontal part keeps
+    its direction, as a line (mod 180°).  Over the rows with a top-view y and a
+    horizontal separation above a tenth of a1 + a2, this is the spread of that azimuth
+    from its 5th to its 95th percentile; None with fewer than :data:`MIN_AZIMUTH_ROWS`
+    such rows.  A spread above :data:`MAX_AZIMUTH_SPREAD_DEG` contradicts the views: the
+    side and top videos swapped, or a camera's axes wrong.
+    """
+    dx = (pair["x2"] - pair["x1"]).to_numpy()
+    dy = (pair["y2"] - pair["y1"]).to_numpy()
+    wide = np.isfinite(dy) & (np.hypot(dx, dy) > 0.1 * sum(radii_m))
+    if wide.sum() < MIN_AZIMUTH_ROWS:
+        return None
+    doubled = 2.0 * np.arctan2(dy[wide], dx[wide])  # a line's azimuth: mod 180°, doubled
+    centre = np.angle(np.mean(np.exp(1j * doubled)))
+    off = np.angle(np.exp(1j * (doubled - centre))) / 2.0
+    return float(np.degrees(np.percentile(off, 95) - np.percentile(off, 5)))
+
+
 def _zeroed(a: np.ndarray) -> np.ndarray:
     ok = np.isfinite(a)
     return a - a[ok][0] if ok.any() else a

@@ -33,7 +33,13 @@ from sedtrack.files.quality import Quality, describe
 from sedtrack.files.schema import TRACKS
 from sedtrack.tracking import identity
 from sedtrack.tracking.experiment import TrackedCamera, TrackingSetup, read_setup
-from sedtrack.tracking.fuse import View, pair_table, scale_from_radius
+from sedtrack.tracking.fuse import (
+    MAX_AZIMUTH_SPREAD_DEG,
+    View,
+    azimuth_spread_deg,
+    pair_table,
+    scale_from_radius,
+)
 from sedtrack.tracking.locate import RADIUS_TOLERANCE
 from sedtrack.tracking.overlay import write_overlay
 from sedtrack.tracking.pipeline import ViewSettings, track_view
@@ -277,6 +283,7 @@ def _track(
         pair, info = pair_table(side, side_view, radii, top, top_view)
         if top is not None:
             top = info["top_named"]
+        _check_views(folder, pair, radii)
     else:
         pair, info = None, {}
         if top is not None:
@@ -313,6 +320,20 @@ def _track(
             )
     io.write_json(dest / TRACK_SUMMARY, summary)
     return summary
+
+
+def _check_views(folder: Path, pair: pd.DataFrame, radii: tuple[float, float]) -> None:
+    """Refuse a pair table whose geometry contradicts the views (:func:`sedtrack.tracking.
+    fuse.azimuth_spread_deg`): the tracking of such a folder fails, saying why."""
+    spread = azimuth_spread_deg(pair, radii)
+    if spread is not None and spread > MAX_AZIMUTH_SPREAD_DEG:
+        raise ValueError(
+            f"{folder}: the line of centres turns {spread:.0f}° about the vertical over the "
+            "record, but two settling spheres move relative to each other only in the "
+            f"vertical plane through their centres (≤ {MAX_AZIMUTH_SPREAD_DEG:g}° expected): "
+            "the views contradict the geometry; are the side and top videos swapped "
+            "(cameras.side.file, cameras.top.file in experiment.toml), or a camera's axes wrong?"
+        )
 
 
 def _num(v):

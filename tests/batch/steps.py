@@ -75,6 +75,11 @@ def env_hold_step(folder: Path, outdir: Path, settings) -> dict:
     return echo_step(folder, outdir, {**settings, **({"hold": hold} if hold else {})})
 
 
+def warning_step(folder: Path, outdir: Path, settings) -> dict:
+    """:func:`echo_step` whose summary carries a warning, as tracking's radius check makes."""
+    return {**echo_step(folder, outdir, settings), "warnings": [f"{folder.name} looks odd"]}
+
+
 def pair_table_step(folder: Path, outdir: Path, settings) -> dict:
     """Write a pair table whose ξ is the folder's first number, at θ = 5°, 10°, …, 85°."""
     xi = float((folder / "data.txt").read_text().split()[0])

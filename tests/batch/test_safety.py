@@ -20,7 +20,13 @@ from sedtrack.files import names, outputs
 from sedtrack.files.outputs import Busy
 from sedtrack.pipeline import batch
 from sedtrack.pipeline.batch import _run_member, _Task, run_batch
-from tests.batch.steps import HOLD_ENV, echo_step, env_hold_step, write_experiment_folder
+from tests.batch.steps import (
+    HOLD_ENV,
+    echo_step,
+    env_hold_step,
+    warning_step,
+    write_experiment_folder,
+)
 
 REPO = Path(__file__).resolve().parents[2]
 STEPS = {"pair": echo_step}
@@ -177,6 +183,14 @@ def start_held(root: Path, out: Path, hold: Path, *extra: str) -> subprocess.Pop
     )
 
 
+def stop(proc: subprocess.Popen) -> None:
+    """End a run this test started, and its workers, if they still run (its session's
+    group, signalled only while its leader is alive: never a reused id)."""
+    if proc.poll() is None:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+
+
 def test_a_second_run_is_refused_and_a_killed_one_is_finished_by_the_next(root, tmp_path):
     # issue 16, 2: two runs on one output, or a rerun after kill -9 of the main process,
     # left folders stamped current without their files; the orphaned workers ran on
@@ -195,7 +209,7 @@ def test_a_second_run_is_refused_and_a_killed_one_is_finished_by_the_next(root, 
         proc.wait()
         wait_for(lambda: not alive(worker), "the worker outlived its main process", 10)
     finally:
-        subprocess.run(["kill", "-9", f"-{proc.pid}"], capture_output=True)
+        stop(proc)
     hold.unlink()
     res = run_batch(root, out, steps={"pair": env_hold_step}, jobs=1)  # the same command again
     assert not res.failed
@@ -216,8 +230,9 @@ def test_a_rerun_checks_the_files_a_stamp_lists_before_skipping(root, tmp_path):
     assert status["a"] == ("ran", "") and status["b"] == ("current", "")
     assert pd.read_csv(out / "a" / "result.csv")["twice"].tolist() == [2.0, 4.0]
     # a file of sedtrack's that someone changed is theirs now: kept, and the folder says why
-    assert status["c"][0] == "failed" and "report.html: not written by sedtrack (or changed" in (
-        status["c"][1]
+    assert (
+        status["c"][0] == "failed"
+        and "report.html: not written by sedtrack (or changed" in (status["c"][1])
     )
     assert (out / "c" / "report.html").read_text() == "my edits"
     (out / "c" / "report.html").unlink()
@@ -275,7 +290,7 @@ def test_ctrl_c_ends_the_run_in_one_line_with_status_130_and_the_rerun_finishes(
         os.killpg(proc.pid, signal.SIGINT)  # what a terminal sends its foreground group
         _, err = proc.communicate(timeout=60)
     finally:
-        subprocess.run(["kill", "-9", f"-{proc.pid}"], capture_output=True)
+        stop(proc)
     text = err.decode()
     assert proc.returncode == 130, text
     assert "Traceback" not in text and "KeyboardInterrupt" not in text
@@ -314,13 +329,15 @@ def reasons(out: Path) -> dict[str, str]:
     return dict(zip(table["folder"], table["reason"], strict=True))
 
 
-@pytest.mark.parametrize("value", ["../b/side.mkv", "/dev/zero", "sedtrack/x.mkv"])
-def test_a_camera_file_outside_its_folder_is_refused(root, tmp_path, value):
+def test_a_camera_file_outside_its_folder_is_refused(root, tmp_path):
     # issue 16, 3: a camera file could name ../, absolute paths, devices; /dev/zero hung
-    camera_file(root / "a", value)
-    assert sedtrack("run", str(root / "a"), "-o", str(tmp_path / "o")).returncode == 1
-    why = reasons(tmp_path / "o")["a"]
-    assert "cameras.side.file" in why and "must lie inside its experiment folder" in why
+    bad = {"a": "../b/side.mkv", "b": "/dev/zero", "c": "sedtrack/x.mkv"}
+    for name, value in bad.items():
+        camera_file(root / name, value)
+    assert sedtrack("run", str(root), "-o", str(tmp_path / "o"), "--jobs", "1").returncode == 1
+    for name, why in reasons(tmp_path / "o").items():
+        assert f"cameras.side.file = {bad[name]!r}" in why
+        assert "must lie inside its experiment folder" in why
 
 
 def test_devices_and_pipes_are_refused_even_where_outside_files_are_allowed(root, tmp_path):
@@ -365,6 +382,14 @@ def test_a_symlinked_experiment_folder_is_followed_and_a_duplicate_refused(root,
     (root / "again").symlink_to(root / "a")
     with pytest.raises(ValueError, match="are the same experiment folder"):
         run(root, tmp_path / "out")
+
+
+def test_run_prints_the_steps_warnings_under_its_own_name(root, monkeypatch, capsys):
+    # issue 16, 7: `sedtrack run` printed tracking's warnings as "sedtrack track:"
+    monkeypatch.setattr(batch, "default_steps", lambda: {"pair": warning_step})
+    assert main(["run", str(root), "--jobs", "1"]) == 0
+    err = capsys.readouterr().err
+    assert "sedtrack run: warning: a: a looks odd" in err and "sedtrack track" not in err
 
 
 def test_batch_report_links_are_url_encoded(tmp_path):

@@ -42,7 +42,7 @@ def test_times_must_be_finite_and_within_a_lab_s_range(value):
     side = exp.camera("side")
     with pytest.raises(
         ValueError,
-        match=rf"cameras.side.time_offset_s = {re.escape(repr(value))}: must be in \[-1e\+09, 1e\+09\] s",
+        match=rf"time_offset_s = {re.escape(repr(value))}: must be in \[-1e\+09, 1e\+09\] s",
     ):
         replace(side, time_offset_s=value)
 

@@ -9,6 +9,7 @@ import pytest
 
 from sedtrack.cli import main
 from sedtrack.files.schema import PAIR, TRACKS
+from sedtrack.tracking.run import track_into
 from tests.tracking.frames import Disc, draw, pair_sequence
 
 SCALE = 9000.0  # px/m: radius 30 px for a = 3.333 mm
@@ -127,6 +128,20 @@ def test_wrong_scale_is_reported_as_a_radius_mismatch(tmp_path, capsys):
     summary = json.loads((folder / "sedtrack" / "track.json").read_text())
     assert not summary["radius"]["side"]["ok"]
     assert summary["radius"]["side"]["fitted_px"] == pytest.approx(30.0, abs=0.05)
+
+
+def test_tracking_prints_nothing_itself(tmp_path, capsys):
+    # issue 16, 7: tracking printed "sedtrack track: warning: ..." itself, so `sedtrack run`
+    # showed its warnings under the wrong command's name; the callers print them now
+    folder = tmp_path / "wrong"
+    make_folder(folder, scale=SCALE * 0.8)
+    summary = track_into(folder, tmp_path / "dest")
+    assert capsys.readouterr().err == ""
+    assert summary["warnings"] == [
+        f"{view} view: radius hint 24.00 px (radius_m × scale) but fitted 30.00 px: "
+        "check experiment.toml"
+        for view in ("side", "top")
+    ]
 
 
 @pytest.mark.slow
