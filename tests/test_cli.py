@@ -47,7 +47,7 @@ def test_file_given_as_experiment_folder(tmp_path, capsys):
 
 def test_folder_given_as_scene_or_pair_table(tmp_path, capsys):
     status, err = _error(capsys, ["simulate", str(tmp_path), "-o", str(tmp_path / "x")])
-    assert status == 2 and f"{tmp_path}: cannot read it" in err
+    assert status == 2 and f"{tmp_path}: not a regular file (a folder" in err
     status, err = _error(
         capsys,
         [

@@ -101,6 +101,18 @@ def output_folder(folder: Path | None, pair: Path | None, out: Path | None) -> P
     return pair.parent
 
 
+def write_output(outdir: Path, name: str, folder: Path | None, write) -> Path:
+    """Write ``outdir/name`` with ``write(path)`` as sedtrack writes every output: never
+    among the experiment folder's inputs, under the output folder's lock, replacing only a
+    file sedtrack wrote (:mod:`sedtrack.files.outputs`); return its path."""
+    from sedtrack.files import outputs
+
+    if folder is not None:
+        outputs.check_outputs({Path(folder): outdir})
+    with outputs.folder_lock(outdir):
+        return outputs.write_owned(outdir, name, write)
+
+
 def report_outcome(outcome, scale_m: float | None, symbol: str) -> None:
     """Print an :class:`~sedtrack.estimators.workflow.Outcome`: its estimates, the rows
     dropped by their quality flags and each failure (on stderr).

@@ -79,19 +79,24 @@ def run(args: argparse.Namespace) -> int:
     result = workflow.roughness(table, radius, t0, sigma_t0, chosen, args.noise_m, args.u0_m_s)
     estimator_args.report_outcome(result, radius, "δ0/a")
     outdir = estimator_args.output_folder(args.folder, args.pair, args.out)
-    path = write_results(
-        outdir / ROUGHNESS_FILE,
-        result.estimates,
-        radius,
-        {
-            "pair_table": str(pair_path),
-            "radius_m": radius,
-            "t0_s": t0,
-            "sigma_t0_s": sigma_t0,
-            "noise_m": args.noise_m,
-            "u0_m_s": args.u0_m_s,
-            **result.record(),
-        },
+    path = estimator_args.write_output(
+        outdir,
+        ROUGHNESS_FILE,
+        args.folder,
+        lambda dest: write_results(
+            dest,
+            result.estimates,
+            radius,
+            {
+                "pair_table": str(pair_path),
+                "radius_m": radius,
+                "t0_s": t0,
+                "sigma_t0_s": sigma_t0,
+                "noise_m": args.noise_m,
+                "u0_m_s": args.u0_m_s,
+                **result.record(),
+            },
+        ),
     )
     print(f"written {path}")
     return 0

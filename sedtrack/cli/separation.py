@@ -99,20 +99,25 @@ def run(args: argparse.Namespace) -> int:
     )
     estimator_args.report_outcome(result, scale, "ξ0")
     outdir = estimator_args.output_folder(args.folder, args.pair, args.out)
-    path = write_results(
-        outdir / SEPARATION_FILE,
-        result.estimates,
-        scale,
-        {
-            "pair_table": str(pair_path),
-            "t0_s": t0,
-            "sigma_t0_s": sigma_t0,
-            "xi1": args.xi1,
-            "xi2": args.xi2,
-            "radii_m": [a1, a2],
-            "noise": args.noise,
-            **result.record(),
-        },
+    path = estimator_args.write_output(
+        outdir,
+        SEPARATION_FILE,
+        args.folder,
+        lambda dest: write_results(
+            dest,
+            result.estimates,
+            scale,
+            {
+                "pair_table": str(pair_path),
+                "t0_s": t0,
+                "sigma_t0_s": sigma_t0,
+                "xi1": args.xi1,
+                "xi2": args.xi2,
+                "radii_m": [a1, a2],
+                "noise": args.noise,
+                **result.record(),
+            },
+        ),
     )
     print(f"written {path}")
     return 0

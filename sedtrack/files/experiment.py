@@ -219,6 +219,14 @@ class Experiment:
                 f"spheres: {len(ids)} sphere(s) for kind {self.kind!r}: must be "
                 "exactly 2 (ids 1 and 2)"
             )
+        if len(ids) == 2:
+            self.pair_scales()  # sphere 1 settles, and faster than sphere 2 (λ²γ < 1)
+        elif self.spheres and self.spheres[0].density_kg_m3 <= self.fluid.density_kg_m3:
+            raise ValueError(
+                f"spheres[{ids[0]}].density_kg_m3 = {self.spheres[0].density_kg_m3!r} must "
+                f"exceed fluid.density_kg_m3 = {self.fluid.density_kg_m3!r} (the sphere "
+                "must settle)"
+            )
         for cam in self.cameras:
             for sp in self.spheres:
                 r_px = sp.radius_m * cam.scale_px_per_m[0]

@@ -37,7 +37,7 @@ TRACKS_TABLE = "tracks.csv"
 PAIR_TABLE = "pair.csv"
 #: Tracking's summary: time offset, identities, radius check, flag counts.
 TRACK_SUMMARY = "track.json"
-#: The stamp of ``sedtrack track`` (its inputs' hashes and settings).
+#: The stamp of ``sedtrack track`` (its inputs' hashes, settings and outputs' hashes).
 TRACK_STAMP = "track.stamp"
 #: Spheres' centres in the world through a calibration (schema POSITIONS;
 #: :mod:`sedtrack.calibration.positions`), when experiment.toml names one.
@@ -58,7 +58,8 @@ SEPARATION_FILE = "separation.json"
 
 #: A member step's summary, written by the batch runner into its output folder.
 SUMMARY_FILE = "summary.json"
-#: A member step's stamp (its inputs' hashes, settings, the sedtrack version).
+#: A member step's stamp (its inputs' hashes, settings, the sedtrack version, its outputs'
+#: hashes).
 STAMP_FILE = "stamp.json"
 #: The per-experiment report, in each member's output folder.
 EXPERIMENT_REPORT = "report.html"

@@ -224,7 +224,7 @@ def test_separation_command_and_step_agree_on_a_synthetic_pair_table(tmp_path, c
     table.loc[90, ["xi", "quality"]] = [0.9, int(Quality.FIT)]
     outdir.mkdir()
     table.to_csv(outdir / PAIR_TABLE, index=False)
-    monkeypatch.setattr(steps, "track_into", lambda folder, outdir: {"warnings": []})
+    monkeypatch.setattr(steps, "track_into", lambda folder, outdir, settings: {"warnings": []})
     summary = steps.inverted_pair_step(folder, outdir, {})
     assert (
         main(
