@@ -233,3 +233,29 @@ def inverted_table_step(folder: Path, outdir: Path, settings) -> dict:
     table = inverted_pair_table(theta, xi0)
     write_csv(outdir / PAIR_TABLE, table)
     return steps.inverted_pair_analysis(folder, outdir, settings, table, [])
+
+
+def comparable(out: Path) -> dict[str, str]:
+    """Every text output under ``out``, with what differs between two runs of the same
+    work masked: the run's time and ``out`` itself, the seconds of the summary table, and
+    the hashes of outputs (which hold the time) in the stamps and manifests."""
+    import json
+    import re
+
+    from sedtrack.files.names import BATCH_STAMP, BATCH_SUMMARY_CSV, MANIFEST_FILE, STAMP_FILE
+
+    files = {}
+    for p in sorted(out.rglob("*")):
+        if not p.is_file() or p.suffix in (".png", ".mkv", ".mp4") or p.name == MANIFEST_FILE:
+            continue
+        text = p.read_text(errors="replace").replace(str(out), "OUT")
+        text = re.sub(r'<span id="generated">[^<]*</span>', "", text)
+        if p.name == BATCH_SUMMARY_CSV:
+            text = pd.read_csv(p).drop(columns=["seconds"]).to_csv(index=False)
+        if p.name in (STAMP_FILE, BATCH_STAMP):
+            stamp = json.loads(text)
+            stamp.pop("outputs")
+            stamp["inputs"] = {k: v for k, v in stamp["inputs"].items() if "stamp" not in k}
+            text = json.dumps(stamp)
+        files[p.relative_to(out).as_posix()] = text
+    return files

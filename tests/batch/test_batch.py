@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import os
 import re
 import signal
@@ -20,7 +19,7 @@ from sedtrack.files import names
 from sedtrack.files.experiment import KINDS
 from sedtrack.pipeline import batch
 from sedtrack.pipeline.batch import default_steps, run_batch, scheduler_executor
-from tests.batch.steps import echo_step, pair_table_step, write_experiment_folder
+from tests.batch.steps import comparable, echo_step, pair_table_step, write_experiment_folder
 
 REPO = Path(__file__).resolve().parents[2]
 STEPS = {"pair": echo_step}
@@ -217,25 +216,6 @@ def test_killed_run_restarts_without_corruption_or_redoing(root, tmp_path):
         ["result.csv", "report.html", names.SUMMARY_FILE, names.STAMP_FILE, names.MANIFEST_FILE]
     )  # the killed step's staging folder is gone
     assert pd.read_csv(out / "b" / "result.csv")["twice"].tolist() == [6.0]
-
-
-def comparable(tree: Path) -> dict[str, str]:
-    """Every file's text with the run's own paths and volatile fields taken out."""
-    files = {}
-    for p in sorted(tree.rglob("*")):
-        if not p.is_file() or p.name == names.MANIFEST_FILE:  # hashes of the reports' times
-            continue
-        text = p.read_text().replace(str(tree), "OUT")
-        if p.name in (names.STAMP_FILE, names.BATCH_STAMP):
-            stamp = json.loads(text)
-            stamp.pop("outputs")  # the reports' hashes, with their times
-            stamp["inputs"] = {k: v for k, v in stamp["inputs"].items() if "stamp" not in k}
-            text = json.dumps(stamp)
-        text = re.sub(r'<span id="generated">[^<]*</span>', "", text)  # the time of the run
-        if p.name == names.BATCH_SUMMARY_CSV:
-            text = pd.read_csv(p).drop(columns=["seconds"]).to_csv(index=False)
-        files[p.relative_to(tree).as_posix()] = text
-    return files
 
 
 def test_dask_cluster_gives_the_same_outputs_as_the_local_pool(root, tmp_path, monkeypatch):

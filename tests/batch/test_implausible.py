@@ -20,6 +20,7 @@ from tests.batch.steps import contact_pair_step, inverted_table_step, write_expe
 REPO = Path(__file__).resolve().parents[2]
 
 
+@pytest.mark.slow
 def test_swapped_side_and_top_videos_fail_the_folder_saying_why(tmp_path, capsys):
     # issue 16, 4: side and top files swapped gave exit 0 with θ pinned at 90° (47.9° off)
     folder = tmp_path / "pair_clean"
@@ -33,6 +34,7 @@ def test_swapped_side_and_top_videos_fail_the_folder_saying_why(tmp_path, capsys
     assert not (folder / "sedtrack" / "pair.csv").exists()
 
 
+@pytest.mark.slow
 def test_an_inversion_instant_that_leaves_no_measurable_fall_fails_the_folder(tmp_path):
     # issue 16, 4: inversion_s = -1e6 gave ξ0 = 0.0 ± 0.0 and exit 0
     root = tmp_path / "root"
@@ -65,6 +67,7 @@ def test_a_bad_truth_csv_is_named_and_left_out(tmp_path, content, why):
     assert optional_truth(tmp_path / "nowhere") == (None, [])
 
 
+@pytest.mark.slow
 def test_a_bad_truth_csv_costs_the_pair_folder_nothing_but_the_comparison(tmp_path):
     # issue 16, 5: an unreadable optional truth.csv discarded the pair folder's tracking with
     # a raw UnicodeDecodeError or AttributeError that did not name the file

@@ -21,13 +21,11 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-import pandas as pd
-
 from sedtrack.files.io import write_text
-from sedtrack.files.names import BATCH_SUMMARY_CSV
 from sedtrack.pipeline.batch import run_batch
 from sedtrack.scenes.scene import read_scene
 from sedtrack.scenes.simulate import simulate
+from tests.batch.steps import comparable
 
 REPO = Path(__file__).resolve().parents[2]
 SCENE = REPO / "data_samples" / "inverted_theta52.toml"
@@ -44,20 +42,6 @@ def make_batch(root: Path, n: int) -> str:
     video = root / broken / "side.mkv"
     video.write_bytes(video.read_bytes()[:4096])  # a recording cut short
     return broken
-
-
-def comparable(out: Path) -> dict[str, str]:
-    """Every text output under ``out``, with the run's time and ``out`` itself masked."""
-    files = {}
-    for p in sorted(out.rglob("*")):
-        if not p.is_file() or p.suffix in (".png", ".mkv", ".mp4"):
-            continue
-        text = p.read_text(errors="replace").replace(str(out), "OUT")
-        text = re.sub(r'<span id="generated">[^<]*</span>', "", text)
-        if p.name == BATCH_SUMMARY_CSV:
-            text = pd.read_csv(p).drop(columns=["seconds"]).to_csv(index=False)
-        files[p.relative_to(out).as_posix()] = text
-    return files
 
 
 def timed_run(root: Path, out: Path, workers: int | None) -> tuple[float, float, object]:

@@ -95,7 +95,9 @@ def measure(base: str, repeats: int = REPEATS) -> dict[tuple[str, str], list[tup
 def write_report(reports: Path, base: str | None = None, repeats: int = REPEATS) -> Path:
     base = base or merge_base()
     times = measure(base, repeats)
-    med = {key: tuple(statistics.median(t[i] for t in v) for i in (0, 1)) for key, v in times.items()}
+    med = {
+        key: tuple(statistics.median(t[i] for t in v) for i in (0, 1)) for key, v in times.items()
+    }
     lines = [
         "## Safety: what locks, manifests and output hashes cost `sedtrack run data_samples`",
         "",
@@ -117,11 +119,10 @@ def write_report(reports: Path, base: str | None = None, repeats: int = REPEATS)
                 f"| {run} | {name} | {wall:.2f} | {cpu:.2f} | {wall / ref[0]:.3f} | "
                 f"{cpu / ref[1]:.3f} |"
             )
+    now, old = times[("now", "full")], times[(f"base {base}", "full")]
     full_cpu = med[("now", "full")][1] / med[(f"base {base}", "full")][1] - 1
     full_wall = med[("now", "full")][0] / med[(f"base {base}", "full")][0] - 1
-    spread = [
-        t[1] / b[1] - 1 for t, b in zip(times[("now", "full")], times[(f"base {base}", "full")])
-    ]
+    spread = [t[1] / b[1] - 1 for t, b in zip(now, old, strict=True)]
     verdict = "met" if full_cpu <= BUDGET else "not met"
     lines += [
         "",

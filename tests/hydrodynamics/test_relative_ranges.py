@@ -50,6 +50,7 @@ def exact_combination(lam, gamma, f11, f12, f22):
 NEAR_ONE = 1.000001
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("lam", [2.0, NEAR_ONE])
 @pytest.mark.parametrize("closeness", [1e-3, 1e-9, 1e-14])
 def test_near_equal_settling_is_exact_to_rounding_or_refused(lam, closeness):
@@ -72,6 +73,7 @@ def test_near_equal_settling_is_exact_to_rounding_or_refused(lam, closeness):
             assert got[k] == pytest.approx(want, rel=COMBINE_RTOL)
 
 
+@pytest.mark.slow
 def test_a_near_symmetric_pair_at_near_equal_speeds_is_refused():
     # λ = 1 + 1e-6, λ²γ = 1 − 1e-15 at s = 2 + 1e-8: the spheres' responses differ by 2.5e-14
     # of O(1) terms, lost in rounding, then divided by 1e-15 (the old code returned 24.9)
