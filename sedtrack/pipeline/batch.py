@@ -433,7 +433,9 @@ def run_batch(
         try:
             kind = read_experiment(folder).kind
             if allow_outside:
-                outside[folder] = [c for c in camera_files(folder, True) if c.is_absolute()]
+                outside[folder] = [
+                    c for c in camera_files(folder, True) if not c.is_relative_to(folder)
+                ]
         except (OSError, ValueError) as err:
             results.append(_failed(name, folder, outdir, "?", str(err)))
             continue
