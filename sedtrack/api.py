@@ -445,6 +445,7 @@ def run(
     fit_settings: str | os.PathLike | None = None,
     force: bool = False,
     scheduler: str | None = None,
+    allow_outside: bool = False,
 ) -> BatchResult:
     """Every experiment folder under ``root`` by its kind, then the batch report.
 
@@ -467,6 +468,8 @@ def run(
         Redo every step.
     scheduler : str, optional
         The address of a Dask scheduler to run on instead of the local pool.
+    allow_outside : bool
+        Let camera files lie outside their experiment folder.
 
     Returns
     -------
@@ -483,11 +486,13 @@ def run(
     """
     fit = find_fit_settings(root, fit_settings)
     if scheduler is None:
-        return run_batch(root, out, jobs=jobs, force=force, fit=fit)
+        return run_batch(root, out, jobs=jobs, force=force, fit=fit, allow_outside=allow_outside)
     if jobs is not None:
         raise ValueError("jobs sets the local pool; with a scheduler the cluster decides")
     with scheduler_executor(scheduler) as executor:
-        return run_batch(root, out, executor=executor, force=force, fit=fit)
+        return run_batch(
+            root, out, executor=executor, force=force, fit=fit, allow_outside=allow_outside
+        )
 
 
 def compare(

@@ -52,7 +52,7 @@ from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from contextlib import ExitStack, contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -149,7 +149,8 @@ class BatchResult:
 @dataclass(frozen=True)
 class _Task:
     """One member's work as shipped to a worker (picklable: plain fields only).
-    ``since_ns`` is when the run started: a stamp written after it is this run's."""
+    ``stamp_before`` is the :func:`_identity` of the member's stamp when the run took the
+    lock: a stamp that is no longer that one was written by this run."""
 
     name: str
     folder: str
@@ -158,7 +159,7 @@ class _Task:
     step: Step
     settings: Mapping[str, Any]
     force: bool
-    since_ns: int = 0
+    stamp_before: tuple[int, int, int] | None = None
 
 
 def default_steps() -> dict[str, Step]:
@@ -182,13 +183,18 @@ def _read_summary(outdir: Path) -> dict | None:
         return None
 
 
-def _written_since(path: Path, since_ns: int) -> bool:
-    """True when ``path`` was written at or after ``since_ns`` (this run, which holds the
-    folder's lock, wrote it: a member whose pool broke after it finished)."""
+def _identity(path: Path) -> tuple[int, int, int] | None:
+    """Which writing of ``path`` is there: (device, inode, mtime in ns); None when absent.
+
+    Every write is a new file renamed over the old one (:func:`sedtrack.files.io.write_text`),
+    made while the old one still exists, so a rewritten file never has the old inode: the
+    test does not depend on the clock's resolution.
+    """
     try:
-        return path.stat().st_mtime_ns >= since_ns
+        st = path.stat()
     except OSError:
-        return False
+        return None
+    return (st.st_dev, st.st_ino, st.st_mtime_ns)
 
 
 def _run_member(task: _Task) -> MemberResult:
@@ -209,7 +215,9 @@ def _run_member(task: _Task) -> MemberResult:
         inputs = member_inputs(folder, outdir, allows_outside(task.settings))
         settings = {"kind": task.kind, "step": _step_name(task.step), "settings": task.settings}
         run = outputs.run_step(outdir, STAMP_FILE, inputs, settings, step, task.force)
-        ran = run.ran or _written_since(outdir / STAMP_FILE, task.since_ns)
+        # a member whose pool broke after it had finished is redone and found current:
+        # it ran all the same, in this run (its stamp is not the one found at the start)
+        ran = run.ran or _identity(outdir / STAMP_FILE) != task.stamp_before
         return MemberResult(
             **base,
             status="ran" if ran else "current",
@@ -327,9 +335,14 @@ def _local_pool(workers: int):
 
 
 def _collect(executor: Executor, tasks: Sequence[_Task], results: list) -> list[_Task]:
-    """Run ``tasks`` on ``executor`` into ``results``; return those a broken pool lost."""
-    futures = {executor.submit(_run_member, t): t for t in tasks}
-    lost = []
+    """Run ``tasks`` on ``executor`` into ``results``; return those a broken pool lost
+    (those it took down, and those it refused because it broke while they were handed in)."""
+    futures, lost = {}, []
+    for t in tasks:
+        try:
+            futures[executor.submit(_run_member, t)] = t
+        except BrokenProcessPool:
+            lost.append(t)
     try:
         for fut in tqdm(
             as_completed(futures),
@@ -412,7 +425,6 @@ def run_batch(
         Outputs that would overlap inputs, another run holding an output folder
         (:class:`sedtrack.files.outputs.Busy`), batch files that are not sedtrack's.
     """
-    since_ns = time.time_ns()
     root = Path(root).resolve()
     out = Path(out).resolve() if out is not None else None
     if jobs is not None and jobs < 1:
@@ -451,7 +463,6 @@ def run_batch(
                 steps[kind],
                 _with_fit(settings, fit, kind, folder.name),
                 force,
-                since_ns,
             )
         )
     check_outputs(outdirs, [batch_dir], outside)
@@ -463,6 +474,7 @@ def run_batch(
             if stale:
                 notes.append(f"{where}: took over the lock left by {outputs.describe(stale)}")
         outputs.check_replaceable(batch_dir, BATCH_FILES)
+        tasks = [replace(t, stamp_before=_identity(Path(t.outdir) / STAMP_FILE)) for t in tasks]
         with ExitStack() as stack:
             if executor is None and tasks:
                 workers = min(jobs or os.cpu_count() or 1, len(tasks))

@@ -9,6 +9,8 @@ import socket
 import subprocess
 import sys
 import time
+from concurrent.futures import Executor, Future
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 import pandas as pd
@@ -131,6 +133,40 @@ def test_a_crashing_worker_takes_down_only_its_own_folder(root, tmp_path):
     assert status.pop("b2") == ("failed", "its worker process died (a crash or a kill)")
     assert {s for s, _ in status.values()} == {"ran"}
     assert pd.read_csv(tmp_path / "out" / "c" / "result.csv")["x"].tolist() == [4.0, 5.0, 6.0]
+
+
+class _BreaksAfterTheOthersFinish(Executor):
+    """A pool whose crashing worker broke it just after every other member had finished,
+    before their results came back: each member's work is done (its files and stamp
+    written), yet every future reports the broken pool.  The race that made the test above
+    flaky, made certain."""
+
+    def submit(self, fn, task):
+        if (Path(task.folder) / "data.txt").read_text() != "crash":
+            fn(task)
+        fut = Future()
+        fut.set_exception(BrokenProcessPool("a worker process died"))
+        return fut
+
+
+def test_members_that_had_finished_when_the_pool_broke_count_as_ran(root, tmp_path):
+    write_experiment_folder(root / "b2", "pair", "crash")
+    out, log = tmp_path / "out", tmp_path / "log"
+    res = run_batch(
+        root, out, steps=STEPS, settings={"log": str(log)}, executor=_BreaksAfterTheOthersFinish()
+    )
+    status = {m.name: (m.status, m.reason) for m in res.members}
+    assert status.pop("b2") == ("failed", "its worker process died (a crash or a kill)")
+    assert status == {n: ("ran", "") for n in "abc"}
+    assert calls(log) == ["a", "b", "b2", "c"]  # redone alone, each was found current
+    assert pd.read_csv(out / "c" / "result.csv")["x"].tolist() == [4.0, 5.0, 6.0]
+    # and a member current before the run is still reported so
+    assert {m.name: m.status for m in run(root, out, log).members} == {
+        "a": "current",
+        "b": "current",
+        "b2": "failed",
+        "c": "current",
+    }
 
 
 def test_batch_report_bins_the_pair_tables_by_theta(root, tmp_path):

@@ -10,13 +10,14 @@ import signal
 import subprocess
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import pandas as pd
 import pytest
 
 from sedtrack.cli import main
-from sedtrack.files import names, outputs
+from sedtrack.files import io, names, outputs
 from sedtrack.files.outputs import Busy
 from sedtrack.pipeline import batch
 from sedtrack.pipeline.batch import _run_member, _Task, run_batch
@@ -269,14 +270,18 @@ def test_a_member_whose_pool_broke_after_it_finished_counts_as_ran(root, tmp_pat
     # the flaky test_a_crashing_worker_takes_down_only_its_own_folder: a member that had
     # finished when a crash broke the pool was redone alone, found current, reported so
     out = tmp_path / "out"
-    since = time.time_ns()
-    task = _Task("a", str(root / "a"), str(out / "a"), "pair", echo_step, {}, False, since)
+    task = _Task("a", str(root / "a"), str(out / "a"), "pair", echo_step, {}, False, None)
     assert _run_member(task).status == "ran"
     assert _run_member(task).status == "ran"  # redone in the same run: its stamp is this run's
-    later = _Task(
-        "a", str(root / "a"), str(out / "a"), "pair", echo_step, {}, False, time.time_ns()
-    )
+    later = replace(task, stamp_before=batch._identity(out / "a" / names.STAMP_FILE))
     assert _run_member(later).status == "current"
+    # a rewritten stamp is told apart by its inode, not by the clock: the same bytes, the
+    # same mtime, rewritten, still differ
+    stamp = out / "a" / names.STAMP_FILE
+    mtime = stamp.stat().st_mtime_ns
+    io.write_text(stamp, stamp.read_text())
+    os.utime(stamp, ns=(mtime, mtime))
+    assert _run_member(later).status == "ran"
 
 
 def test_ctrl_c_ends_the_run_in_one_line_with_status_130_and_the_rerun_finishes(root, tmp_path):
