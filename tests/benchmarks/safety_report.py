@@ -10,7 +10,10 @@ there the stamps' input and output hashes are most of the work), the order of th
 codes alternating between repeats so that a change in the machine's load touches both.
 The table gives the median wall time and the median CPU time of the processes (the run
 and its workers: less disturbed by other jobs on a shared machine), and their ratios to
-the base.  Writes ``reports/accuracy/safety.md``.
+the base.  That ratio holds every change since the base, not only the machinery; so the
+machinery is also timed alone, in the same run (:func:`machinery_seconds`): what locks,
+manifests and output hashes do for a full run, replayed on the finished output folders,
+as a fraction of the full run's time.  Writes ``reports/accuracy/safety.md``.
 """
 
 from __future__ import annotations
@@ -25,7 +28,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from sedtrack.files.io import write_text
+from sedtrack.files import outputs
+from sedtrack.files.io import file_digest, write_json, write_text
+from sedtrack.files.names import MANIFEST_FILE
 
 REPO = Path(__file__).resolve().parents[2]
 REPEATS = 3
@@ -76,9 +81,34 @@ def _timed(path: Path, out: Path, cwd: Path) -> tuple[float, float]:
     return wall, cpu
 
 
-def measure(base: str, repeats: int = REPEATS) -> dict[tuple[str, str], list[tuple[float, float]]]:
-    """(code, run) -> [(wall s, CPU s)] for each repeat; run is "full" or "rerun"."""
+def machinery_seconds(out: Path) -> tuple[float, float]:
+    """Wall and CPU seconds of the work locks, manifests and output hashes add to a full run
+    that wrote ``out``, done again on its output folders: in each, take and release the
+    lock, write the manifest twice (a commit writes it before and after moving the files)
+    and hash every file twice (the commit hashes its new files, the check for files that
+    sedtrack did not write hashes what it finds; a rerun's check of a stamp's outputs
+    hashes them once more, less than this)."""
+    folders = sorted({p.parent for p in out.rglob(MANIFEST_FILE)})
+    wall, cpu = time.perf_counter(), time.process_time()
+    for folder in folders:
+        with outputs.folder_lock(folder):
+            manifest = outputs.read_manifest(folder)
+            for _ in range(2):
+                write_json(folder / MANIFEST_FILE, {"files": manifest})
+            for _ in range(2):
+                for rel in manifest:
+                    if (folder / rel).is_file():
+                        file_digest(folder / rel)
+    return time.perf_counter() - wall, time.process_time() - cpu
+
+
+def measure(
+    base: str, repeats: int = REPEATS
+) -> tuple[dict[tuple[str, str], list[tuple[float, float]]], list[tuple[float, float]]]:
+    """(code, run) -> [(wall s, CPU s)] for each repeat, run "full" or "rerun"; and the
+    :func:`machinery_seconds` of each repeat's full run of the working tree."""
     times: dict[tuple[str, str], list[tuple[float, float]]] = {}
+    machinery = []
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         codes = {"now": REPO, f"base {base}": _export(base, tmp / "base")}
@@ -87,14 +117,16 @@ def measure(base: str, repeats: int = REPEATS) -> dict[tuple[str, str], list[tup
             for name, path in order if k % 2 == 0 else order[::-1]:
                 out = tmp / f"out-{k}-{name.split()[0]}"
                 times.setdefault((name, "full"), []).append(_timed(path, out, tmp))
+                if name == "now":
+                    machinery.append(machinery_seconds(out))
                 times.setdefault((name, "rerun"), []).append(_timed(path, out, tmp))
                 shutil.rmtree(out)
-    return times
+    return times, machinery
 
 
 def write_report(reports: Path, base: str | None = None, repeats: int = REPEATS) -> Path:
     base = base or merge_base()
-    times = measure(base, repeats)
+    times, machinery = measure(base, repeats)
     med = {
         key: tuple(statistics.median(t[i] for t in v) for i in (0, 1)) for key, v in times.items()
     }
@@ -123,11 +155,20 @@ def write_report(reports: Path, base: str | None = None, repeats: int = REPEATS)
     full_cpu = med[("now", "full")][1] / med[(f"base {base}", "full")][1] - 1
     full_wall = med[("now", "full")][0] / med[(f"base {base}", "full")][0] - 1
     spread = [t[1] / b[1] - 1 for t, b in zip(now, old, strict=True)]
-    verdict = "met" if full_cpu <= BUDGET else "not met"
+    alone = [m[i] / t[i] for m, t in zip(machinery, now, strict=True) for i in (0, 1)]
+    share = max(alone)
+    verdict = "met" if share <= BUDGET else "not met"
     lines += [
         "",
         f"Full run: {full_cpu:+.1%} CPU and {full_wall:+.1%} wall against the base; per "
-        f"repeat (CPU) {', '.join(f'{s:+.1%}' for s in spread)}.  The issue's budget, "
+        f"repeat (CPU) {', '.join(f'{s:+.1%}' for s in spread)}.  This counts every change "
+        "since the base (the checks of experiment.toml and of the tracked geometry too) and "
+        "the noise of a shared machine.",
+        "",
+        "The machinery alone, replayed on each full run's output folders (a lock, two "
+        "manifest writes and two hashes of every file per folder): "
+        + ", ".join(f"{m[0] * 1e3:.1f} ms wall, {m[1] * 1e3:.1f} ms CPU" for m in machinery)
+        + f"; at most {share:.2%} of its run's wall or CPU time.  The issue's budget, "
         f"≤ {BUDGET:.0%} added to a full run: {verdict}.  The rerun hashes every input and, "
         "now, every output of each current folder besides: its ratio is the cost of those "
         "checks on a run that does no other work.",
