@@ -128,6 +128,7 @@ def track(
     overlay: bool = False,
     force: bool = False,
     scale_from_radius: bool = False,
+    allow_outside: bool = False,
 ) -> Tracked:
     """Track both spheres in an experiment folder's videos (paper §3).
 
@@ -148,6 +149,8 @@ def track(
     scale_from_radius : bool
         Calibrate each camera's scale from the fitted and the known radii instead of
         ``scale_px_per_m``.
+    allow_outside : bool
+        Let camera files lie outside the experiment folder.
 
     Returns
     -------
@@ -171,6 +174,7 @@ def track(
         force=force,
         scale_from_radius=scale_from_radius,
         progress=False,
+        allow_outside=allow_outside,
     )
     outdir = output_folder(folder, out)
     pair = outdir / PAIR_TABLE

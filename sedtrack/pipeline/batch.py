@@ -412,7 +412,10 @@ def run_batch(
         step tracks again.
     allow_outside : bool
         Let camera files lie outside their experiment folder (they are hashed into the
-        stamp like any input; the output folders may not contain them).
+        stamp like any input; the output folders may not contain them).  Without it, a
+        folder whose camera file lies outside it fails before its step runs, as does one
+        whose camera file is a device or a pipe
+        (:func:`sedtrack.files.experiment.camera_file`).
 
     Returns
     -------
@@ -444,13 +447,15 @@ def run_batch(
         outdir = outdirs[folder] = output_dir(folder, root, out)
         try:
             kind = read_experiment(folder).kind
-            if allow_outside:
-                outside[folder] = [
-                    c for c in camera_files(folder, True) if not c.is_relative_to(folder)
-                ]
         except (OSError, ValueError) as err:
             results.append(_failed(name, folder, outdir, "?", str(err)))
             continue
+        try:  # camera files outside the folder (unless allowed) and devices: before any step
+            cameras = camera_files(folder, allow_outside)
+        except (OSError, ValueError) as err:
+            results.append(_failed(name, folder, outdir, kind, str(err)))
+            continue
+        outside[folder] = [c for c in cameras if not c.is_relative_to(folder)]
         if kind not in steps:
             results.append(_failed(name, folder, outdir, kind, f"no step for kind {kind!r} yet"))
             continue

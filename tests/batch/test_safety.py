@@ -373,6 +373,18 @@ def test_a_video_outside_the_folder_is_hashed_into_the_stamp_when_allowed(root, 
         run(root, videos, allow_outside=True)  # and outputs never go where inputs are
 
 
+def test_the_python_face_passes_allow_outside_on(root, tmp_path, monkeypatch):
+    import sedtrack
+
+    video = tmp_path / "a.mkv"
+    video.write_bytes(b"elsewhere")
+    camera_file(root / "a", str(video))
+    monkeypatch.setattr(batch, "default_steps", lambda: dict(STEPS))
+    refused = sedtrack.run(root, tmp_path / "o1", jobs=1)
+    assert "must lie inside its experiment folder" in refused.members[0].reason
+    assert not sedtrack.run(root, tmp_path / "o2", jobs=1, allow_outside=True).failed
+
+
 # ------------------------------------------------------------------------------ odds and ends
 
 
