@@ -1,5 +1,6 @@
 """What locks, manifests and output hashes cost ``sedtrack run data_samples``, against the
-code before them, in one run: ``python -m tests.benchmarks.safety_report reports [BASE]``.
+code before them, in one run: ``python -m tests.benchmarks.safety_report reports [BASE [REPEATS]]``
+(``-`` for the default BASE).
 
 The base (default: where this branch left main, ``git merge-base HEAD main``) is exported
 with ``git archive`` into a temporary folder (its ``model/`` linked in as ``sedtrack/model``,
@@ -178,8 +179,12 @@ def write_report(reports: Path, base: str | None = None, repeats: int = REPEATS)
 
 
 def main(argv: list[str] | None = None) -> int:
+    """``python -m tests.benchmarks.safety_report [REPORTS [BASE [REPEATS]]]``."""
     argv = sys.argv[1:] if argv is None else argv
-    print(write_report(Path(argv[0] if argv else "reports"), *(argv[1:2] or [None])))
+    reports = Path(argv[0] if argv else "reports")
+    base = argv[1] if len(argv) > 1 and argv[1] != "-" else None
+    repeats = int(argv[2]) if len(argv) > 2 else REPEATS
+    print(write_report(reports, base, repeats))
     return 0
 
 
