@@ -336,7 +336,7 @@ def reasons(out: Path) -> dict[str, str]:
 
 def test_a_camera_file_outside_its_folder_is_refused(root, tmp_path):
     # issue 16, 3: a camera file could name ../, absolute paths, devices; /dev/zero hung
-    bad = {"a": "../b/side.mkv", "b": "/dev/zero", "c": "sedtrack/x.mkv"}
+    bad = {"a": "../b/side.mkv", "b": "/dev/zero", "c": "./sedtrack/x.mkv"}
     for name, value in bad.items():
         camera_file(root / name, value)
     assert sedtrack("run", str(root), "-o", str(tmp_path / "o"), "--jobs", "1").returncode == 1
