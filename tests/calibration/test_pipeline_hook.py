@@ -38,7 +38,8 @@ def matching_camera(spec) -> Camera:
     return Camera(spec.name, (w, h), K, np.zeros(5), cv2.Rodrigues(R)[0].ravel(), -R @ centre)
 
 
-def test_track_step_writes_positions(tmp_path):
+def calibrated_pair(tmp_path):
+    """The simulated pair with a camera file that experiment.toml names."""
     scene = scene_from_dict(copy.deepcopy(BASE))
     folder = simulate(scene, tmp_path / "pair")
     cams = [matching_camera(c) for c in scene.cameras]
@@ -55,6 +56,27 @@ def test_track_step_writes_positions(tmp_path):
             1,
         )
     )
+    return folder
+
+
+def test_sedtrack_track_writes_positions_through_the_manifest(tmp_path, capsys):
+    # issue 16: only files sedtrack wrote are replaced; positions.csv is one of them
+    from sedtrack.cli import main
+    from sedtrack.files import outputs
+
+    folder, out = calibrated_pair(tmp_path), tmp_path / "out"
+    assert main(["track", str(folder), "-o", str(out)]) == 0
+    assert outputs.owns(out / "pair", POSITIONS_TABLE)
+    assert main(["track", str(folder), "-o", str(out)]) == 0  # sedtrack's: replaced
+    (out / "pair" / POSITIONS_TABLE).write_text("my own table\n")
+    capsys.readouterr()
+    assert main(["track", str(folder), "-o", str(out)]) == 1
+    assert "positions.csv: not written by sedtrack" in capsys.readouterr().err
+    assert (out / "pair" / POSITIONS_TABLE).read_text() == "my own table\n"
+
+
+def test_track_step_writes_positions(tmp_path):
+    folder = calibrated_pair(tmp_path)
     out = tmp_path / "out"
     out.mkdir()
     track_into(folder, out)
