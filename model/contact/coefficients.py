@@ -179,9 +179,17 @@ def k_coefficients(
     r_hat = 1.0 + lam if r_hat is None else r_hat
     velocities = tangential_mobility(mob, lam) @ load_vectors(lam, gamma)
     k = np.vstack([velocities[2], velocities[3], (velocities[0] - velocities[1]) / r_hat])
+    drive, resistance = radial_coefficients(mob, lam, gamma)
+    return Coefficients(k=k, drive=drive, resistance=resistance, lam=float(lam))
+
+
+def radial_coefficients(mob: MobilityFunctions, lam: float, gamma: float
+                        ) -> tuple[float, float]:
+    """(1−λ²γ)L of eq. (2.13) and G, the relative radial mobility of equal and opposite
+    forces (module docstring), from the X^A functions."""
     radial = radial_mobility(mob, lam)
     opposite = np.array([-1.0, 1.0])  # unit force on sphere 2 along e_r, minus it on 1
     gravity = np.array([1.0, lam**3 * gamma])
     drive = -float(opposite @ radial @ gravity)
     resistance = float(opposite @ radial @ opposite)
-    return Coefficients(k=k, drive=drive, resistance=resistance, lam=float(lam))
+    return drive, resistance

@@ -30,6 +30,8 @@ from dataclasses import dataclass
 from functools import lru_cache
 from types import SimpleNamespace
 
+import numpy as np
+
 from .coefficients import MOBILITY_FIELDS, Coefficients, k_coefficients
 from .params import ContactParams
 
@@ -83,16 +85,43 @@ class Hydro:
             from ..hydrodynamics.fast import fast_mobility
 
             fast = fast_mobility(lam)
+            self.values = lambda xi: fast.scalar(2.0 + xi)
             self.mobility = lambda xi: SimpleNamespace(
-                **dict(zip(MOBILITY_FIELDS, fast.scalar(2.0 + xi), strict=True))
+                **dict(zip(MOBILITY_FIELDS, self.values(xi), strict=True))
             )
         else:
             self.mobility = lambda xi: provider.mobility_functions(lam, 2.0 + xi)
+            self.values = lambda xi: np.array(
+                [getattr(self.mobility(xi), k) for k in MOBILITY_FIELDS], dtype=float)
         self.params = params
         self.leading = params.order == "leading"
         self.L1 = _leading_l1(provider, lam, gamma) if self.leading else None
         self.kappa_q = params.kappa if params.squeeze == "profile" else 1.0
         self._cache: dict[tuple[float, bool], Local] = {}
+
+    def r_hat(self, xi: float, contact: bool = True) -> float:
+        """Centre distance over a1 in ω̂ = (û1θ − û2θ)/r̂: 1 + λ in contact at leading order
+        (eq. 2.29), else the exact (1 + λ)(1 + ξ/2) of (2.15)."""
+        lam = self.params.lam
+        return 1.0 + lam if (contact and self.leading) else (1.0 + lam) * (1.0 + xi / 2.0)
+
+    def closure_terms(self, xi: float, drive: float, resistance: float
+                      ) -> tuple[float, float, float]:
+        """(load, squeeze, approach) of :class:`Local` at gap ξ from (1−λ²γ)L and G.
+
+        ``drive`` and ``resistance`` are those of the x-functions
+        (:func:`sedtrack.model.contact.coefficients.radial_coefficients`); at leading order they
+        are replaced by (1−λ²γ)L1ξ and the Reynolds resistance (1+λ)³ξ/(2λ²).
+        """
+        lam = self.params.lam
+        if self.leading:
+            approach = (1.0 - lam**2 * self.params.gamma) * self.L1
+            resistance = (1.0 + lam) ** 3 * xi / (2.0 * lam**2)
+            load = approach * xi / resistance
+        else:
+            approach = drive / xi
+            load = drive / resistance
+        return load, (1.0 + lam) / (self.kappa_q * lam * resistance), approach
 
     def at(self, xi: float, contact: bool = True) -> Local:
         """Evaluate at gap ``xi``; ``contact`` selects the centre distance used in ω̂."""
@@ -102,22 +131,9 @@ class Hydro:
             return hit
         p = self.params
         lam = p.lam
-        r_hat = 1.0 + lam if (contact and self.leading) else (1.0 + lam) * (1.0 + xi / 2.0)
-        coef = k_coefficients(self.mobility(xi), lam, p.gamma, r_hat)
-        if self.leading:
-            approach = (1.0 - lam**2 * p.gamma) * self.L1
-            resistance = (1.0 + lam) ** 3 * xi / (2.0 * lam**2)
-            load = approach * xi / resistance
-        else:
-            approach = coef.drive / xi
-            resistance = coef.resistance
-            load = coef.drive / resistance
-        local = Local(
-            coef=coef,
-            load=load,
-            squeeze=(1.0 + lam) / (self.kappa_q * lam * resistance),
-            approach=approach,
-        )
+        coef = k_coefficients(self.mobility(xi), lam, p.gamma, self.r_hat(xi, contact))
+        load, squeeze, approach = self.closure_terms(xi, coef.drive, coef.resistance)
+        local = Local(coef=coef, load=load, squeeze=squeeze, approach=approach)
         if len(self._cache) >= CACHE_SIZE:
             self._cache.clear()
         self._cache[key] = local
