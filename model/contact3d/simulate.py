@@ -39,7 +39,8 @@ PATH_COLUMNS = (
     "T", "theta_rad", "azimuth_rad", "xi", "stage", "mode", "contacts", "beta1_rad",
     "beta1_side_rad", "f_n", "f_t", "omega", "omega_side", "omega1", "omega2",
     "omega1_x", "omega1_y", "omega1_z", "omega2_x", "omega2_y", "omega2_z",
-    "phi1_rad", "phi2_rad", "q1_w", "q1_x", "q1_y", "q1_z", "q2_w", "q2_x", "q2_y", "q2_z")
+    "phi1_rad", "phi2_rad", "q1_w", "q1_x", "q1_y", "q1_z", "q2_w", "q2_x", "q2_y", "q2_z",
+    "f_n_min", "cone", "slip_work", "power", "gap_margin")
 #: Columns with ``record=False``.
 GAP_COLUMNS = ("T", "theta_rad", "azimuth_rad", "xi")
 EVENT_COLUMNS = ("label", "T", "theta_rad", "azimuth_rad", "xi", "from_stage", "to_stage",
@@ -71,7 +72,12 @@ class Encounter3D:
         the rotation angles about the initial plane normal (the plane's φ1, φ2);
         ``beta1_rad``/``beta1_side_rad`` the e_θ/e_φ components of the reference bump's
         offset (the plane's β1: the first bump until an apex is passed, then that one);
-        ``f_n`` the total normal force, ``f_t`` |f|.  Each transition appears twice.
+        ``f_n`` the total normal force, ``f_t`` |f|.  For the invariants: ``f_n_min``
+        the least normal force of the held contacts, ``cone`` = |f| − μf ΣF (≤ 0),
+        ``slip_work`` = f·v, the rate at which friction dissipates (≥ 0), ``power`` the
+        rate of work of all contact forces and torques on the pair (:func:`power`),
+        ``gap_margin`` ξ − the tallest cap and layer (≥ 0, 0 at a held contact; bumps
+        passed through, PT, excluded).  Each transition appears twice.
     events : pandas.DataFrame
         :data:`EVENT_COLUMNS`; labels IC, S, R, LC, CS, CSL, CL, C2L, AL, END, the 3D
         sets (CS2L, C3L …) and PT (a bump passed through: ``paper`` closure only).  ``contact`` is the contact that touched or let go,
@@ -167,11 +173,18 @@ class _Recorder:
         q1 = y[Q1] / np.linalg.norm(y[Q1])
         q2 = y[Q2] / np.linalg.norm(y[Q2])
         b1 = self.beta1(y)
+        caps = [self.dyn.floor] if self.dyn.topo.xi_S is not None else []
+        if self.dyn.topo.n_bumps:
+            keep = np.ones(self.dyn.topo.n_bumps, bool)
+            keep[list(seg.ignore)] = False
+            caps += self.dyn.caps(geo)[keep].tolist()
         return (t, geo.theta, azimuth(y[ER]), xi, seg.stage, seg.mode_name,
                 contacts_text(seg.contacts), b1[0], b1[1], sol.f_n, sol.f_t,
                 float(sol.w[0]), float(sol.w[1]), float(sol.w1[0]), float(sol.w2[0]),
                 *om1, *om2, float(y[PHI1] @ self.normal0), float(y[PHI2] @ self.normal0),
-                *q1, *q2)
+                *q1, *q2, min(sol.F) if sol.F else math.nan,
+                sol.f_t - self.dyn.mu * sol.f_n, sol.f[0] * sol.v[0] + sol.f[1] * sol.v[1],
+                power(self.dyn, seg, sol, y), xi - max(caps, default=-math.inf))
 
     def row(self, seg: Segment3D, t: float, y: np.ndarray) -> None:
         self.rows.append(self.values(seg, t, y, self.full))
@@ -189,6 +202,31 @@ class _Recorder:
                             contacts_text(before.contacts),
                             "" if after is None else contacts_text(after.contacts), text,
                             self.beta1(y)[0], offset, side))
+
+
+def power(dyn: Dynamics3D, seg: Segment3D, sol, y: np.ndarray) -> float:
+    """Rate of work of the contact forces and torques on the pair (paper scaling).
+
+    With F on sphere 2 (−F on sphere 1), P = F·(u2 − u1) + L1·ω1 + L2·ω2; the tangential
+    force is f + b, the radial ΣF_i − c (c = f·b/ΣF, equal mobilisation), the torques
+    J((1 + λ)b + f) on 1 and J(λf) on 2 (docs/contact3d.md, §3), (u2 − u1)_t = −r̂ w
+    and (u2 − u1)·e_r = (1 + λ) dξ/dT / 2.  It is −f·v ≤ 0 for the exact kinematics of
+    κ = 1 up to the terms §2 neglects; with κ ≠ 1 the normal force of a pivot does work
+    (1 + λ)(1 − κ) F dξ/dT / 2.
+    """
+    if not seg.contacts:
+        return 0.0
+    lam = dyn.lam
+    betas = dyn.contact_offsets(seg.contacts, dyn.geometry(y))
+    b = [sum(F * bt[i] for F, bt in zip(sol.F, betas, strict=True)) / lam for i in range(2)]
+    f, w, w1, w2 = sol.f, sol.w, sol.w1, sol.w2
+    fn = sol.f_n
+    c = (f[0] * b[0] + f[1] * b[1]) / fn if fn != 0.0 else 0.0
+    r_hat = dyn.hydro.r_hat(dyn.gap(seg, y), True)
+    dot = lambda a, z: a[0] * z[0] + a[1] * z[1]  # noqa: E731
+    lever = ((1 + lam) * b[0] + f[0], (1 + lam) * b[1] + f[1])
+    return (-r_hat * dot((f[0] + b[0], f[1] + b[1]), w) + (fn - c) * (1 + lam) * sol.xidot / 2
+            + dot(lever, w1) + lam * dot(f, w2))
 
 
 def _orientation(orientation) -> np.ndarray:
