@@ -373,8 +373,9 @@ def simulate3d(pair: PairParams, topography: Topography, theta0: float, *,
             switches = _apexes(rec, dyn, seg, sol, t, t_stop)
             _record_segment(rec, seg, sol, t_stop, start_ref, switches)
             if wanted is not None:
-                _at_times(rec, seg, sol, wanted[(wanted >= t) & (wanted < t_stop)], start_ref,
-                          switches, at_times)
+                last = now is None or now.kind == "end"  # the run's end time is included
+                inside = (wanted >= t) & ((wanted <= t_stop) if last else (wanted < t_stop))
+                _at_times(rec, seg, sol, wanted[inside], start_ref, switches, at_times)
             rec.ref = switches[-1][1] if switches else start_ref
             if now is None:
                 break
