@@ -162,6 +162,36 @@ class Dynamics3D:
         self._geo = (key, geo)
         return geo
 
+    def caps_along(self, seg: Segment3D, ys: np.ndarray, free: np.ndarray
+                   ) -> tuple[np.ndarray, np.ndarray]:
+        """(gap, tallest free cap) at many states at once (columns of ``ys``).
+
+        The vectorised form of :meth:`gap` and :meth:`caps` used to screen a segment's
+        dense output for a bump that grazes its cap between output points
+        (``model.contact3d.simulate``); ``free`` indexes the bumps watched.
+        """
+        q = ys[Q1] / np.linalg.norm(ys[Q1], axis=0)
+        w, x, yq, z = q
+        er = ys[ER] / np.linalg.norm(ys[ER], axis=0)
+        # Rᵀ e_r for every state: the line of centres in the body frame
+        rt = np.array([
+            [1 - 2 * (yq * yq + z * z), 2 * (x * yq + w * z), 2 * (x * z - w * yq)],
+            [2 * (x * yq - w * z), 1 - 2 * (x * x + z * z), 2 * (yq * z + w * x)],
+            [2 * (x * z + w * yq), 2 * (yq * z - w * x), 1 - 2 * (x * x + yq * yq)],
+        ])
+        body_er = np.einsum("ijn,jn->in", rt, er)
+        c = np.clip(self.body @ body_er, -1.0, 1.0)
+        angle2 = np.arccos(c) ** 2
+        caps = self.heights[:, None] - angle2 / (self.kappa * self.lam)
+        if not seg.contacts:
+            gap = np.exp(ys[LOGXI])
+        elif SMALL in seg.contacts:
+            gap = np.full(ys.shape[1], self.floor)
+        else:
+            gap = np.maximum(caps[list(seg.bumps)].max(axis=0), max(0.5 * self.floor, 1e-9))
+        top = caps[free].max(axis=0) if free.size else np.full(ys.shape[1], -np.inf)
+        return gap, top
+
     def caps(self, geo: Geometry) -> np.ndarray:
         """Cap height h_i = ξ_i − |β_i|²/(κλ) of every bump (eq. 2.30, κ)."""
         return self.heights - geo.angle**2 / (self.kappa * self.lam)

@@ -60,9 +60,10 @@ def guards(dyn: Dynamics3D, seg: Segment3D, y0: np.ndarray,
         out.append(Guard("slip", lambda t, y: dyn.mu * sol(y).f_n - sol(y).f_t, -1.0, force))
     elif seg.mode == "slip":
         out.append(Guard("stick", lambda t, y: _slip_speed(dyn, seg, y), -1.0, 1.0))
-    # on the small bumps alone ΣF = P cosθ > 0 before π/2: no release there (the plane's
-    # CS has its lift-off guard only past π/2, where END would otherwise tie with it)
-    if seg.contacts != (SMALL,) or theta_end > math.pi / 2:
+    # on the small bumps alone ΣF = P cosθ, > 0 before π/2 when the load P presses: no
+    # release there (the plane's CS has its lift-off guard only past π/2, where END
+    # would otherwise tie with it)
+    if seg.contacts != (SMALL,) or theta_end > math.pi / 2 or force <= 0.0:
         for i, c in enumerate(seg.contacts):
             out.append(Guard("release", lambda t, y, i=i: float(sol(y).F[i]), -1.0, force,
                              bump=c))

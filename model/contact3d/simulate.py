@@ -16,20 +16,21 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 from scipy.integrate import solve_ivp
-from scipy.optimize import minimize_scalar
+from scipy.optimize import brentq, minimize_scalar
 
 from ..contact.events import violated
 from ..contact.params import RangeError
 from ..contact.simulate import (
+    _EPS4,
     MAX_INSTANT,
     _dense_grid,
     _first_exit,
     _missed_exit,
     _state_at,
 )
-from .complementarity import choose_mode, orders, select
+from .complementarity import orders, select
 from .dynamics import ER, LOGXI, N_STATE, PHI1, PHI2, Q1, Q2, SMALL, Dynamics3D, Segment3D
-from .events import guards, transition
+from .events import guards, transition, watched
 from .geometry import azimuth, line_of_centres, quaternion_from_matrix
 from .params import PairParams
 from .topography import Topography
@@ -253,7 +254,8 @@ def initial(dyn: Dynamics3D, theta0: float, azimuth0: float, q1: np.ndarray,
 
     The first contact is the tallest cap (the layer if no cap rises above it); ties
     are held together if they can be (the plane's C2L at β0 = −ΦL/2), and a start
-    that would pull is a free start at that gap (the plane's IC → NC).
+    that would pull is a free start at that gap (the plane's IC → NC; on the small
+    bumps, where the load P cosθ presses whenever the pair settles, too).
     """
     y = np.zeros(N_STATE)
     y[ER] = line_of_centres(theta0, azimuth0)
@@ -278,11 +280,8 @@ def initial(dyn: Dynamics3D, theta0: float, azimuth0: float, q1: np.ndarray,
         raise ValueError("no bump is in reach at this orientation and there are no small "
                          "bumps; give the initial gap xi0 to start without contact")
     y[LOGXI] = math.log(floor)
-    seg = choose_mode(dyn, (SMALL,), y)
-    if seg is None:  # as model.contact.dynamics.choose_mode: slip with the stick friction
-        f = dyn.solution(Segment3D((SMALL,), "stick"), y).f
-        seg = Segment3D((SMALL,), "slip", math.atan2(f[1], f[0]))
-    return seg, y
+    seg = select(dyn, y, [(SMALL,)], (SMALL,))
+    return (seg if seg is not None else Segment3D()), y
 
 
 def _check(theta0, theta_end, xi0, topo) -> None:
@@ -369,6 +368,9 @@ def simulate3d(pair: PairParams, topography: Topography, theta0: float, *,
             missed = _missed_exit(exits, now, sol, t, t_stop)
             if missed is not None:
                 now, t_stop = missed
+            dip = _missed_dip(dyn, seg, exits, now, sol, t, t_stop)
+            if dip is not None:
+                now, t_stop = dip
             start_ref = rec.ref
             switches = _apexes(rec, dyn, seg, sol, t, t_stop)
             _record_segment(rec, seg, sol, t_stop, start_ref, switches)
@@ -403,6 +405,46 @@ def simulate3d(pair: PairParams, topography: Topography, theta0: float, *,
                                f"{dyn.geometry(y).theta:g}")
         seg = nxt
     return _finish(pair, topography, theta0, azimuth0, q1, rec, status, at_times)
+
+
+def _missed_dip(dyn: Dynamics3D, seg: Segment3D, exits, taken, sol, t0: float,
+                t_stop: float) -> tuple | None:
+    """A bump that grazed its cap between the dense output points, if any: (guard, T).
+
+    The plane's re-check (``model.contact.simulate._missed_exit``) sees a guard that is
+    past its crossing at an output point; a bump passing beside the line of centres
+    with its cap barely reaching the gap dips the touch guard below zero for less than
+    one output interval.  The guard is screened on the dense grid (all bumps at once,
+    :meth:`Dynamics3D.caps_along`); at an interior grid minimum that a parabola through
+    its neighbours could take below zero it is minimised (bounded), and if negative
+    there its first crossing is located by ``brentq``.  Minima at the segment's first
+    interval are the exit just taken (as in the plane, not a new crossing).
+    """
+    guard = next((g for g in exits if g.kind == "touch" and g is not taken), None)
+    if guard is None:
+        return None
+    ts = sol.t[(sol.t > t0) & (sol.t < t_stop)]
+    grid = _dense_grid(np.concatenate([[t0], ts, [t_stop]]))
+    if grid.size < 4:
+        return None
+    free = np.array(watched(dyn, seg, sol.sol(t0)), dtype=int)
+    gap, top = dyn.caps_along(seg, sol.sol(grid), free)
+    g = gap - top
+    lower = g[1:-1]
+    depth = np.maximum(g[:-2] - lower, g[2:] - lower)
+    cand = np.flatnonzero((lower <= g[:-2]) & (lower <= g[2:]) & (lower < 2.0 * depth))
+    fun = lambda tt: guard.fun(tt, sol.sol(tt))  # noqa: E731
+    for i in cand + 1:
+        if i < 2 or g[i] < 0.0 and g[i - 1] < 0.0:
+            continue
+        res = minimize_scalar(fun, bounds=(grid[i - 1], grid[i + 1]), method="bounded",
+                              options={"xatol": 1e-14})
+        if res.fun < 0.0:
+            lo = float(grid[i - 1])
+            root = brentq(fun, lo, float(res.x), xtol=_EPS4, rtol=_EPS4) if fun(lo) > 0 \
+                else lo
+            return guard, root
+    return None
 
 
 def _apexes(rec: _Recorder, dyn: Dynamics3D, seg: Segment3D, sol, t0: float,
