@@ -13,6 +13,7 @@ Relative imports only: the package is importable as ``model.contact3d`` and as
 """
 
 from .dynamics import SMALL, Segment3D
+from .ensemble import Ensemble3D, axisymmetric_samples, ensemble3d
 from .params import PairParams
 from .reduction import axisymmetric_case, ring_orientation, simulate_axisymmetric
 from .simulate import Encounter3D, simulate3d
@@ -34,13 +35,16 @@ __all__ = [
     "Constant",
     "Empirical",
     "Encounter3D",
+    "Ensemble3D",
     "LogNormal",
     "PairParams",
     "Segment3D",
     "Topography",
     "axisymmetric_case",
+    "axisymmetric_samples",
     "count_for_spacing",
     "effective_layer_height",
+    "ensemble3d",
     "hard_core",
     "heights_from_csv",
     "poisson",
