@@ -13,7 +13,7 @@ export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
-.PHONY: demo test test-fast profile bench-suite bench figures samples oracle accuracy lint docs clean-venv
+.PHONY: demo test test-fast profile bench-suite bench figures samples oracle accuracy contact3d lint docs clean-venv
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -73,6 +73,10 @@ bench: $(VENV)/.installed-bench
 figures: $(VENV)/.installed-base
 	$(PY) -m sedtrack.reporting.paper_figures reports
 	$(PY) -m sedtrack.reporting.encounter_figures reports
+
+# The 3D contact model against eq. (5.1) at figure 15's conditions (~10 min on 2 cores).
+contact3d: $(VENV)/.installed-base
+	$(PY) -m sedtrack.contact3d_report reports
 
 samples: $(VENV)/.installed-base
 	$(PY) -m sedtrack.scenes.samples data_samples

@@ -45,7 +45,7 @@ from .topography import Topography
 SIDEWAYS = 0.5
 #: Columns of :attr:`Ensemble3D.samples`.
 SAMPLE_COLUMNS = ("theta0_rad", "sample", "azimuth0_rad", "q_w", "q_x", "q_y", "q_z",
-                  "topography", "bump_contacts", "sideways_exits", "monotone")
+                  "topography", "start_stage", "bump_contacts", "sideways_exits", "monotone")
 
 
 def axisymmetric_samples(theta0: np.ndarray, phi_L: float, n_beta0: int) -> np.ndarray:
@@ -53,6 +53,16 @@ def axisymmetric_samples(theta0: np.ndarray, phi_L: float, n_beta0: int) -> np.n
     ``model.encounter.ensemble`` in the plane of motion (ψ0 = 0)."""
     betas = beta0_nodes(phi_L, n_beta0)
     return np.array([[ring_orientation(float(t0), float(b)) for b in betas] for t0 in theta0])
+
+
+def random_starts(n_theta0: int, n_samples: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """Orientations (n_theta0, n_samples, 4), uniform on SO(3) as quaternions (w, x, y, z),
+    and azimuths (n_theta0, n_samples) uniform on [0, 2π), from one seeded generator:
+    the starts :func:`ensemble3d` draws."""
+    rng = np.random.default_rng(seed)
+    xyzw = Rotation.random(n_theta0 * n_samples, random_state=rng).as_quat()
+    quats = np.column_stack([xyzw[:, 3], xyzw[:, :3]]).reshape(n_theta0, n_samples, 4)
+    return quats, rng.uniform(0.0, 2.0 * math.pi, (n_theta0, n_samples))
 
 
 def _xi_at(path: pd.DataFrame, theta0: float, theta: np.ndarray) -> tuple[np.ndarray, bool]:
@@ -71,8 +81,9 @@ def _xi_at(path: pd.DataFrame, theta0: float, theta: np.ndarray) -> tuple[np.nda
     return separation_at(view[keep].assign(theta=first[keep]), theta0, theta), False
 
 
-def _summary(events: pd.DataFrame) -> tuple[int, int]:
-    """Large-bump contacts made, and how many of them ended sideways (|sin χ| > SIDEWAYS)."""
+def _summary(events: pd.DataFrame) -> tuple[str, int, int]:
+    """Stage at first contact, large-bump contacts made, and how many of those ended
+    sideways (|sin χ| > SIDEWAYS)."""
     made = exits = 0
     for r in events.itertuples(index=False):
         before = {c for c in r.contacts_from.split(",") if c and c != "S"}
@@ -80,14 +91,15 @@ def _summary(events: pd.DataFrame) -> tuple[int, int]:
         made += len(after - before)
         if r.contact in before - after and not math.isnan(r.side_rad):
             exits += abs(math.sin(r.side_rad)) > SIDEWAYS
-    return made, exits
+    return str(events.to_stage.iloc[0]), made, exits
 
 
 def ensemble_row(pair: PairParams, topographies: Sequence[Topography], theta0: float,
                  quats: np.ndarray, azimuths: np.ndarray, theta: np.ndarray, rtol: float,
-                 atol: float) -> tuple[np.ndarray, np.ndarray, list[tuple[int, int, bool]]]:
-    """One task: ξ(θ) and ψ(θ) − ψ0 of every sample at one θ0 node, and per-sample
-    (bump contacts, sideways exits, θ monotone).  A failure names the sample."""
+                 atol: float) -> tuple[np.ndarray, np.ndarray, list[tuple]]:
+    """One task: ξ(θ) and ψ(θ) − ψ0 of every sample at one θ0 node, and per sample
+    (stage at first contact, bump contacts, sideways exits, θ monotone).  A failure
+    names the sample."""
     n = quats.shape[0]
     xi = np.full((n, theta.size), math.nan)
     psi = np.full((n, theta.size), math.nan)
@@ -174,8 +186,9 @@ def ensemble3d(pair: PairParams, topographies: Topography | Sequence[Topography]
     Parameters
     ----------
     pair : PairParams
-    topographies : Topography or sequence of Topography
-        The realisations; sample k uses number k mod K.  All must share ξS.
+    topographies : Topography, sequence of Topography, or one sequence per θ0 node
+        The realisations; sample k uses number k mod K (of its node's sequence when one
+        is given per node).  All must share ξS.
     theta : float or array_like
         Angles (rad) in (0, π/2] at which to average.
     n_theta0, n_samples : int
@@ -195,31 +208,40 @@ def ensemble3d(pair: PairParams, topographies: Topography | Sequence[Topography]
     theta = _check_theta(theta)
     n_theta0 = _check_count("n_theta0", n_theta0)
     n_samples = _check_count("n_samples", n_samples)
-    topos = [topographies] if isinstance(topographies, Topography) else list(topographies)
-    if not topos or not all(isinstance(t, Topography) for t in topos):
-        raise ValueError("topographies: give a Topography or a non-empty sequence of them")
-    if len({t.xi_S for t in topos}) != 1:
+    if isinstance(topographies, Topography):
+        per_node = [[topographies]] * n_theta0
+    elif len(topographies) and not isinstance(topographies[0], Topography):
+        per_node = [list(t) for t in topographies]
+        if len(per_node) != n_theta0:
+            raise ValueError(f"topographies: {len(per_node)} sequences given, one per θ0 "
+                             f"node needed ({n_theta0})")
+    else:
+        per_node = [list(topographies)] * n_theta0
+    every = [t for row in per_node for t in row]
+    if not all(row for row in per_node) or not all(isinstance(t, Topography) for t in every):
+        raise ValueError("topographies: give a Topography, a non-empty sequence of them, or "
+                         "one such sequence per θ0 node")
+    if len({t.xi_S for t in every}) != 1:
         raise ValueError("topographies: all realisations must share the small-bump height xi_S")
     if not isinstance(seed, int | np.integer) or isinstance(seed, bool):
         raise ValueError(f"seed = {seed!r}: give an integer (results must be reproducible)")
     nodes = theta0_nodes(n_theta0)
-    rng = np.random.default_rng(int(seed))
+    random_q, random_psi = random_starts(n_theta0, n_samples, int(seed))
     if orientations is None:
-        xyzw = Rotation.random(n_theta0 * n_samples, random_state=rng).as_quat()
-        quats = np.column_stack([xyzw[:, 3], xyzw[:, :3]]).reshape(n_theta0, n_samples, 4)
+        quats = random_q
     else:
         quats = np.asarray(orientations, dtype=float)
         if quats.shape != (n_theta0, n_samples, 4):
             raise ValueError(f"orientations has shape {quats.shape}; allowed: "
                              f"({n_theta0}, {n_samples}, 4)")
     if azimuths is None:
-        psi0 = rng.uniform(0.0, 2.0 * math.pi, (n_theta0, n_samples))
+        psi0 = random_psi
     else:
         psi0 = np.asarray(azimuths, dtype=float)
         if psi0.shape != (n_theta0, n_samples):
             raise ValueError(f"azimuths has shape {psi0.shape}; allowed: ({n_theta0}, "
                              f"{n_samples})")
-    args = [(pair, topos, float(t0), quats[i], psi0[i], theta, rtol, atol)
+    args = [(pair, per_node[i], float(t0), quats[i], psi0[i], theta, rtol, atol)
             for i, t0 in enumerate(nodes)]
     if executor is None:
         rows = [ensemble_row(*a) for a in args]
@@ -229,8 +251,9 @@ def ensemble3d(pair: PairParams, topographies: Topography | Sequence[Topography]
     xi = np.stack([r[0] for r in rows])
     psi = np.stack([r[1] for r in rows])
     samples = pd.DataFrame([
-        (float(nodes[i]), k, float(psi0[i, k]), *quats[i, k], k % len(topos), *rows[i][2][k])
+        (float(nodes[i]), k, float(psi0[i, k]), *quats[i, k], k % len(per_node[i]),
+         *rows[i][2][k])
         for i in range(n_theta0) for k in range(n_samples)], columns=list(SAMPLE_COLUMNS))
     plane = Ensemble(theta=theta, theta0=nodes, beta0=np.zeros(n_samples), xi=xi,
-                     xi_S=topos[0].xi_S, cells=True)
+                     xi_S=every[0].xi_S, cells=True)
     return Ensemble3D(plane=plane, azimuth=psi, samples=samples)

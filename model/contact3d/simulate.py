@@ -512,17 +512,20 @@ def _record_segment(rec: _Recorder, seg: Segment3D, sol, t_stop: float, start_re
 
 def _finish(pair, topo, theta0, azimuth0, q1, rec: _Recorder, status: str,
             at_times) -> Encounter3D:
-    path = _unwrapped(pd.DataFrame(rec.rows, columns=list(rec.columns)))
-    events = _unwrapped(pd.DataFrame(rec.events, columns=list(EVENT_COLUMNS)))
-    times = _unwrapped(pd.DataFrame(at_times, columns=list(PATH_COLUMNS))) if at_times \
-        else None
+    path = _unwrapped(pd.DataFrame(rec.rows, columns=list(rec.columns)), azimuth0)
+    events = _unwrapped(pd.DataFrame(rec.events, columns=list(EVENT_COLUMNS)), azimuth0)
+    times = _unwrapped(pd.DataFrame(at_times, columns=list(PATH_COLUMNS)), azimuth0) \
+        if at_times else None
     return Encounter3D(pair=pair, topography=topo, theta0=float(theta0),
                        azimuth0=float(azimuth0), orientation=q1, path=path, events=events,
                        status=status, times=times)
 
 
-def _unwrapped(table: pd.DataFrame) -> pd.DataFrame:
-    """The azimuth made continuous along the table (rows in time order)."""
+def _unwrapped(table: pd.DataFrame, azimuth0: float) -> pd.DataFrame:
+    """The azimuth made continuous along the table (rows in time order), starting at
+    ψ0 as given (not reduced to (−π, π])."""
     if len(table):
-        table["azimuth_rad"] = np.unwrap(table["azimuth_rad"].to_numpy(dtype=float))
+        psi = np.unwrap(table["azimuth_rad"].to_numpy(dtype=float))
+        psi += 2.0 * math.pi * round((azimuth0 - psi[0]) / (2.0 * math.pi))
+        table["azimuth_rad"] = psi
     return table

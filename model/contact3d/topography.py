@@ -115,6 +115,18 @@ class Topography:
         d = self.directions - 2.0 * np.outer(self.directions @ n, n)
         return Topography(d, self.heights, self.xi_S, f"mirror of {self.label}", self.meta)
 
+    def projected(self, normal, half_width: float) -> Topography:
+        """The paper's abstraction of this surface: the bumps within ``half_width`` (rad)
+        of the great circle with this body normal, moved onto it along meridians (§2.2:
+        "large bumps that are located on or near the equator"); the others dropped."""
+        n = np.asarray(normal, dtype=float)
+        n = n / np.linalg.norm(n)
+        off = self.directions @ n
+        keep = np.abs(off) < math.sin(half_width)
+        d = self.directions[keep] - np.outer(off[keep], n)
+        return Topography(d, self.heights[keep], self.xi_S, f"{self.label}, projected",
+                          self.meta)
+
     def rotated(self, matrix) -> Topography:
         """The same surface with every bump turned by a body rotation matrix."""
         d = self.directions @ np.asarray(matrix, dtype=float).T

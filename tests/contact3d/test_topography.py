@@ -110,3 +110,15 @@ def test_mirror_and_rotation():
     rot = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
     r = topo.rotated(rot)
     assert np.allclose(r.directions, topo.directions @ rot.T)
+
+
+def test_projection_onto_the_plane_of_motion():
+    topo = hard_core(57, 0.6 * D(29), Constant(0.036), 0.0057, seed=2)
+    normal = np.array([0.0, 0.0, 1.0])
+    band = topo.projected(normal, D(12.5))
+    near = np.abs(topo.directions[:, 2]) < math.sin(D(12.5))
+    assert band.n_bumps == int(near.sum()) > 0
+    assert np.allclose(band.directions[:, 2], 0.0)
+    # moved along meridians: the in-plane angle is kept
+    angle = lambda d: np.arctan2(d[:, 1], d[:, 0])  # noqa: E731
+    assert np.allclose(angle(band.directions), angle(topo.directions[near]))
