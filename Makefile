@@ -52,6 +52,7 @@ test-fast: $(VENV)/.installed-test
 
 # Report writers, one per topic; each times its own baseline in the same run.
 REPORTS := tests.benchmarks.hydrodynamics_report tests.benchmarks.contact_report \
+           tests.benchmarks.contact3d_report \
            tests.benchmarks.render_report tests.benchmarks.tracking_report \
            tests.benchmarks.ensembles_report sedtrack.estimators.study \
            tests.benchmarks.startup_report tests.benchmarks.dask_report \

@@ -1,4 +1,6 @@
-"""Sideways tipping: the 3D contact model against eq. (5.1) (``python -m sedtrack.contact3d_report``).
+"""Sideways tipping: the 3D contact model against eq. (5.1).
+
+``python -m sedtrack.contact3d_report [ROOT]``.
 
 Writes ``reports/contact3d.md``, its plots and a CSV of the curves under
 ``reports/contact3d/`` (``make contact3d``).  At figure 15's conditions (§5) it compares

@@ -109,6 +109,16 @@ def choose_mode(dyn: Dynamics3D, contacts: tuple[int, ...], y: np.ndarray
     if sol.f_t <= dyn.mu * sol.f_n * (1.0 + CONE_SLACK):
         return stick
     prefer = math.atan2(sol.f[1], sol.f[0])
+    # the root nearest the stick friction, by the secant iteration from it: taken when it
+    # is closer than the scan's spacing and consistent (the scan would take it first)
+    try:
+        alpha, trial = dyn.slip_direction(stick.with_mode("slip"), y, prefer)
+    except RuntimeError:
+        pass
+    else:
+        near = abs(math.remainder(alpha - prefer, 2.0 * math.pi)) < math.pi / SCAN
+        if near and slip_residual(trial, alpha)[1] >= 0.0 and trial.f_n >= 0.0:
+            return stick.with_mode("slip", alpha)
     for alpha in slip_roots(dyn, stick.with_mode("slip"), y, prefer):
         slip = stick.with_mode("slip", alpha)
         trial = dyn.solve_at(slip, y)

@@ -22,7 +22,7 @@ from ..contact.coefficients import radial_coefficients
 from ..contact.hydro import Hydro
 from .contacts import Solution3D, independent, slip_residual, solve
 from .geometry import frame, quaternion_rate, rotation_matrix
-from .mobility import TangentRates
+from .mobility import tangent_rates
 from .params import PairParams
 from .topography import Topography
 
@@ -36,8 +36,8 @@ CACHE_SIZE = 4096
 #: Secant iterations for the slip direction, and the angle tolerance (rad).
 SLIP_ITER, SLIP_TOL = 30, 1e-12
 #: Largest turn of sphere 1 that :meth:`Dynamics3D.project` makes (rad): it corrects
-#: integration error, not geometry.
-PROJECT_MAX = 1e-5
+#: integration error (of the order of rtol), not geometry.
+PROJECT_MAX = 1e-3
 
 
 def stage_name(contacts: tuple[int, ...]) -> str:
@@ -111,7 +111,7 @@ class Geometry:
     def beta(self) -> np.ndarray:
         """(N, 2) offsets of every bump (computed once per state)."""
         if self._beta is None:
-            c, bt, bp = self._proj[:, 0], self._proj[:, 1], self._proj[:, 2]
+            bt, bp = self._proj[:, 1], self._proj[:, 2]
             tang = np.hypot(bt, bp)
             with np.errstate(invalid="ignore", divide="ignore"):
                 scale = np.where(tang > 0.0, -self.angle / tang, 0.0)
@@ -136,7 +136,7 @@ class Dynamics3D:
         self.topo = topo
         self.lam, self.mu, self.kappa = pair.lam, pair.mu_f, pair.kappa
         self.hydro = Hydro(pair.axisymmetric(), provider)
-        self.tangent = TangentRates(pair.lam, pair.gamma)
+        self.tangent = tangent_rates(pair.lam, pair.gamma)
         self.floor = topo.floor
         self.heights = np.asarray(topo.heights)
         self.body = np.asarray(topo.directions)
@@ -319,22 +319,24 @@ class Dynamics3D:
             out.append(sol.xidot + k * (bt * rel[0] + bp * rel[1]))
         return np.array(out)
 
-    def project(self, seg: Segment3D, y: np.ndarray, target: float) -> np.ndarray:
-        """y with sphere 1 turned so that every held bump's cap is at the gap ``target``.
+    def project(self, contacts: tuple[int, ...], y: np.ndarray) -> np.ndarray:
+        """y with sphere 1 turned so that the caps of the touching bumps are at the gap.
 
         The caps of held bumps are not states: integration error (of the order of the
-        tolerance) lets a bump held beside the small bumps drift off ξS.  At an event the
-        sphere is turned by the least rotation J d (d tangent) that puts them back:
-        the angle of bump i changes by (β_i/|β_i|)·d, so d solves those few linear
-        equations in the least-squares sense (two Newton steps; directions they leave free
-        are not turned).  ξS when the small
-        bumps are held, else the gap the pair had.
+        tolerance) lets a bump held beside the small bumps drift off ξS, or two held
+        bumps apart, and a pivot left behind at that gap would start off its cap.  At
+        every exit, before the contacts are chosen, the sphere is turned by the least
+        rotation J d (d tangent) that puts the touching ones (those held and the one
+        just reached) back at the gap: the angle of bump i changes by (β_i/|β_i|)·d, so d
+        solves those few linear equations in the least-squares sense (two Newton steps;
+        directions they leave free are not turned).  The gap is ξS when the small bumps
+        touch, else the tallest touching cap; a lone pivot defines the gap and is left
+        alone.
         """
-        bumps = seg.bumps
-        if not bumps:
+        bumps = tuple(c for c in contacts if c != SMALL)
+        if not bumps or len(contacts) < 2:
             return y
-        if SMALL in seg.contacts:
-            target = self.floor
+        target = self.floor if SMALL in contacts else self.gap(Segment3D(bumps), y)
         y = np.array(y, dtype=float)
         want = np.sqrt(np.maximum(self.kappa * self.lam * (self.heights[list(bumps)] - target),
                                   0.0))
@@ -344,9 +346,9 @@ class Dynamics3D:
             if np.max(np.abs(angle - want)) < 1e-15:
                 break
             dirs = geo.beta[list(bumps)] / np.maximum(angle, 1e-300)[:, None]
-            d = np.linalg.lstsq(dirs, want - angle, rcond=1e-8)[0]
+            d = np.linalg.lstsq(dirs, want - angle, rcond=1e-3)[0]  # nearly parallel: one
             if float(np.hypot(*d)) > PROJECT_MAX:
-                raise RuntimeError(f"held contacts {seg.contacts} are {float(np.hypot(*d)):.2g} "
+                raise RuntimeError(f"touching contacts {contacts} are {float(np.hypot(*d)):.2g} "
                                    "rad off their caps: more than integration error")
             rotvec = d[0] * geo.ep - d[1] * geo.et  # J d
             half = 0.5 * float(np.linalg.norm(rotvec))

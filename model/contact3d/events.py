@@ -143,6 +143,10 @@ def transition(dyn: Dynamics3D, seg: Segment3D, guard: Guard, y: np.ndarray
     kind = guard.kind
     if kind == "end":
         return "END", None, y, None
+    contact = touched(dyn, seg, guard, y) if kind in ("small", "touch") else guard.bump
+    touching = tuple(sorted(set(seg.contacts) | ({contact} if kind in ("small", "touch")
+                                                 else set())))
+    y = dyn.project(touching, y)  # their caps back at the gap (Dynamics3D.project)
     if kind in ("slip", "stick"):
         nxt = mode_ahead(dyn, seg, y)
         if nxt is None:
@@ -163,12 +167,9 @@ def transition(dyn: Dynamics3D, seg: Segment3D, guard: Guard, y: np.ndarray
         dyn._alpha.pop(nxt, None)
         return ("R" if nxt.mode == "stick" else "S"), nxt, y, None
     if kind == "release":
-        contact = guard.bump
         cands = orders("release", seg.contacts, seg.contacts, contact)
         nxt = select(dyn, y, cands, seg.contacts, skip=contact)
     elif kind in ("small", "touch"):
-        contact = touched(dyn, seg, guard, y)
-        touching = tuple(sorted(set(seg.contacts) | {contact}))
         nxt = select(dyn, y, orders("touch", seg.contacts, touching, contact), touching)
     else:
         raise ValueError(f"unknown exit {kind!r}")

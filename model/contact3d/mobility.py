@@ -27,6 +27,8 @@ and an e_φ component.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from ..contact.coefficients import MOBILITY_FIELDS, load_vectors
@@ -144,3 +146,9 @@ class TangentRates:
         out = (np.asarray(values, dtype=float) @ self._flat).reshape(len(OUTPUTS), len(INPUTS))
         out[4:] /= r_hat
         return out
+
+
+@lru_cache(maxsize=32)
+def tangent_rates(lam: float, gamma: float) -> TangentRates:
+    """The :class:`TangentRates` of one (λ, γ), built once per process."""
+    return TangentRates(lam, gamma)

@@ -81,9 +81,10 @@ class Encounter3D:
         passed through, PT, excluded).  Each transition appears twice.
     events : pandas.DataFrame
         :data:`EVENT_COLUMNS`; labels IC, S, R, LC, CS, CSL, CL, C2L, AL, END, the 3D
-        sets (CS2L, C3L …) and PT (a bump passed through: ``paper`` closure only).  ``contact`` is the contact that touched or let go,
-        ``offset_rad`` its |β| and ``side_rad`` the angle χ of β from e_θ towards e_φ
-        (0 or π in the plane of motion; tipping off sideways otherwise).
+        sets (CS2L, C3L …) and PT (a bump passed through: ``paper`` closure only).
+        ``contact`` is the contact that touched or let go, ``offset_rad`` its |β| and
+        ``side_rad`` the angle χ of β from e_θ towards e_φ (0 or π in the plane of
+        motion; tipping off sideways otherwise).
     status : {"separated", "fixed point", "max time"}
     times : pandas.DataFrame or None
         The full-path columns at the requested ``times`` (dense output), if any.
@@ -389,10 +390,7 @@ def simulate3d(pair: PairParams, topography: Topography, theta0: float, *,
             if instant > MAX_INSTANT:
                 raise RuntimeError(f"Zeno loop at T = {t:g}, theta = "
                                    f"{dyn.geometry(y).theta:g} in {seg}")
-        gap_before = dyn.gap(seg, y)
         label, nxt, y, contact = transition(dyn, seg, now, y)
-        if nxt is not None:
-            y = dyn.project(nxt, y, gap_before)
         if not label:
             seg = nxt
             continue
@@ -409,16 +407,18 @@ def simulate3d(pair: PairParams, topography: Topography, theta0: float, *,
 
 def _missed_dip(dyn: Dynamics3D, seg: Segment3D, exits, taken, sol, t0: float,
                 t_stop: float) -> tuple | None:
-    """A bump that grazed its cap between the dense output points, if any: (guard, T).
+    """A touch the solver stepped over, if any: (guard, T) of its first crossing.
 
-    The plane's re-check (``model.contact.simulate._missed_exit``) sees a guard that is
-    past its crossing at an output point; a bump passing beside the line of centres
-    with its cap barely reaching the gap dips the touch guard below zero for less than
-    one output interval.  The guard is screened on the dense grid (all bumps at once,
-    :meth:`Dynamics3D.caps_along`); at an interior grid minimum that a parabola through
-    its neighbours could take below zero it is minimised (bounded), and if negative
-    there its first crossing is located by ``brentq``.  Minima at the segment's first
-    interval are the exit just taken (as in the plane, not a new crossing).
+    The plane's re-check (``model.contact.simulate._missed_exit``) leaves out a guard
+    armed at zero, and sees a crossing only where the guard is past it at an output
+    point; a bump passing beside the line of centres with its cap barely reaching the gap
+    dips the touch guard below zero for less than one output interval.  So the touch
+    guard is screened on the dense grid, for all bumps at once
+    (:meth:`Dynamics3D.caps_along`): the first grid point past the crossing, or an
+    interior grid minimum that a parabola through its neighbours could take below zero
+    (then minimised, bounded), brackets the first crossing, located by ``brentq``.  The
+    segment's first output interval is left out, as in the plane: a dip there is the
+    round-off of the exit just taken, not a new crossing.
     """
     guard = next((g for g in exits if g.kind == "touch" and g is not taken), None)
     if guard is None:
@@ -430,20 +430,28 @@ def _missed_dip(dyn: Dynamics3D, seg: Segment3D, exits, taken, sol, t0: float,
     free = np.array(watched(dyn, seg, sol.sol(t0)), dtype=int)
     gap, top = dyn.caps_along(seg, sol.sol(grid), free)
     g = gap - top
+    fun = lambda tt: guard.fun(tt, sol.sol(tt))  # noqa: E731
     lower = g[1:-1]
     depth = np.maximum(g[:-2] - lower, g[2:] - lower)
-    cand = np.flatnonzero((lower <= g[:-2]) & (lower <= g[2:]) & (lower < 2.0 * depth))
-    fun = lambda tt: guard.fun(tt, sol.sol(tt))  # noqa: E731
-    for i in cand + 1:
-        if i < 2 or g[i] < 0.0 and g[i - 1] < 0.0:
+    dips = 1 + np.flatnonzero((lower <= g[:-2]) & (lower <= g[2:]) & (lower < 2.0 * depth))
+    past = 1 + np.flatnonzero(g[1:] < 0.0)
+    for i in sorted(set(dips.tolist()) | set(past.tolist())):
+        if i < 2:
             continue
-        res = minimize_scalar(fun, bounds=(grid[i - 1], grid[i + 1]), method="bounded",
-                              options={"xatol": 1e-14})
-        if res.fun < 0.0:
-            lo = float(grid[i - 1])
-            root = brentq(fun, lo, float(res.x), xtol=_EPS4, rtol=_EPS4) if fun(lo) > 0 \
-                else lo
-            return guard, root
+        lo = float(grid[i - 1])
+        if fun(lo) <= 0.0:  # already past at the grid point before: the earlier bracket
+            continue
+        if fun(float(grid[i])) < 0.0:
+            hi = float(grid[i])
+        elif i + 1 < grid.size:
+            res = minimize_scalar(fun, bounds=(lo, float(grid[i + 1])), method="bounded",
+                                  options={"xatol": 1e-14})
+            if res.fun >= 0.0:
+                continue
+            hi = float(res.x)
+        else:
+            continue
+        return guard, brentq(fun, lo, hi, xtol=_EPS4, rtol=_EPS4)
     return None
 
 

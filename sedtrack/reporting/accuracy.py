@@ -13,7 +13,7 @@ from pathlib import Path
 from sedtrack.files.io import write_text
 
 #: The order the study reads in: the model first, then the measurement chain.
-ORDER = ("hydrodynamics", "contact", "ensembles", "tracking", "estimators")
+ORDER = ("hydrodynamics", "contact", "contact3d", "ensembles", "tracking", "estimators")
 
 HEADER = """# What accuracy costs in time
 

@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from model.contact import ContactParams
-from model.encounter.ensemble import average_separation, theta0_nodes
 from model.contact3d import (
     Constant,
     PairParams,
@@ -18,6 +17,7 @@ from model.contact3d import (
     hard_core,
     ring,
 )
+from model.encounter.ensemble import average_separation, theta0_nodes
 from tests.contact.helpers import FIG15
 
 D = math.radians
