@@ -17,6 +17,7 @@ from dataclasses import dataclass, replace
 from types import SimpleNamespace
 
 import numpy as np
+from scipy.optimize import brentq
 
 from ..contact.coefficients import radial_coefficients
 from ..contact.hydro import Hydro
@@ -142,7 +143,7 @@ class Dynamics3D:
         self.body = np.asarray(topo.directions)
         self._local: dict[tuple[float, bool], tuple] = {}
         self._geo: tuple[bytes, Geometry] | None = None
-        self._memo: tuple[object, Solution3D] | None = None
+        self._memo: tuple[object, Solution3D, float] | None = None
         self._alpha: dict[Segment3D, float] = {}
 
     # -- geometry ------------------------------------------------------------------
@@ -163,8 +164,9 @@ class Dynamics3D:
         return geo
 
     def caps_along(self, seg: Segment3D, ys: np.ndarray, free: np.ndarray
-                   ) -> tuple[np.ndarray, np.ndarray]:
-        """(gap, tallest free cap) at many states at once (columns of ``ys``).
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(gap, tallest free cap, largest turn of a bump against e_r since the previous
+        state) at many states at once (columns of ``ys``).
 
         The vectorised form of :meth:`gap` and :meth:`caps` used to screen a segment's
         dense output for a bump that grazes its cap between output points
@@ -181,7 +183,8 @@ class Dynamics3D:
         ])
         body_er = np.einsum("ijn,jn->in", rt, er)
         c = np.clip(self.body @ body_er, -1.0, 1.0)
-        angle2 = np.arccos(c) ** 2
+        angle = np.arccos(c)
+        angle2 = angle**2
         caps = self.heights[:, None] - angle2 / (self.kappa * self.lam)
         if not seg.contacts:
             gap = np.exp(ys[LOGXI])
@@ -190,7 +193,10 @@ class Dynamics3D:
         else:
             gap = np.maximum(caps[list(seg.bumps)].max(axis=0), max(0.5 * self.floor, 1e-9))
         top = caps[free].max(axis=0) if free.size else np.full(ys.shape[1], -np.inf)
-        return gap, top
+        # the line of centres moves in the body frame by |Δ(Rᵀ e_r)|: every bump's angle
+        # to it changes by at most that much
+        turn = np.concatenate([[0.0], np.linalg.norm(np.diff(body_er, axis=1), axis=0)])
+        return gap, top, turn
 
     def caps(self, geo: Geometry) -> np.ndarray:
         """Cap height h_i = ξ_i − |β_i|²/(κλ) of every bump (eq. 2.30, κ)."""
@@ -259,16 +265,46 @@ class Dynamics3D:
         The slip direction α is the root of v(α) × û(α) = 0 (:func:`.contacts.slip_residual`)
         found by the secant method from the last root of this segment.
         """
+        return self._solved(seg, y)[0]
+
+    def slip_speed(self, seg: Segment3D, y: np.ndarray) -> float:
+        """v·û at y, û the slip direction solved there (the stick guard, docs §5)."""
+        sol, alpha = self._solved(seg, y)
+        return float(sol.v[0] * math.cos(alpha) + sol.v[1] * math.sin(alpha))
+
+    def forget(self, seg: Segment3D) -> None:
+        """Drop the slip direction carried for ``seg`` (a new segment starts from its own)."""
+        self._alpha.pop(seg, None)
+
+    def restart(self, seg: Segment3D, alpha: float) -> None:
+        """Carry the slip direction of ``seg`` from ``alpha`` again: before the dense output
+        of a segment is walked through from its start (records, re-checked guards), so
+        that the direction is continued along the path, not from where the solver left it."""
+        self._alpha[seg] = alpha
+        self._memo = None
+
+    def slip_alpha(self, seg: Segment3D, y: np.ndarray) -> float:
+        """The slip direction solved at y (``seg.alpha`` when not slipping)."""
+        return self._solved(seg, y)[1]
+
+    def _solved(self, seg: Segment3D, y: np.ndarray) -> tuple[Solution3D, float]:
         key = (seg, y.tobytes())
         if self._memo is not None and self._memo[0] == key:
-            return self._memo[1]
+            return self._memo[1], self._memo[2]
         if seg.mode != "slip":
-            sol = self.solve_at(seg, y)
+            sol, alpha = self.solve_at(seg, y), seg.alpha
         else:
-            alpha, sol = self.slip_direction(seg, y, self._alpha.get(seg, seg.alpha))
+            start = self._alpha.get(seg, seg.alpha)
+            alpha, sol = self.slip_direction(seg, y, start)
+            if slip_residual(sol, alpha)[1] < 0.0:
+                # the direction continued lies on the branch where friction would feed
+                # the slip; the opposite root, if it has v·û ≥ 0, is the consistent one
+                other, trial = self.slip_direction(seg, y, alpha + math.pi)
+                if slip_residual(trial, other)[1] >= 0.0:
+                    alpha, sol = other, trial
             self._alpha[seg] = alpha
-        self._memo = (key, sol)
-        return sol
+        self._memo = (key, sol, alpha)
+        return sol, alpha
 
     def slip_direction(self, seg: Segment3D, y: np.ndarray, alpha: float
                        ) -> tuple[float, Solution3D]:
@@ -290,8 +326,28 @@ class Dynamics3D:
             a -= step
             if abs(step) < SLIP_TOL:
                 return a, self.solve_at(seg, y, a)
-        raise RuntimeError(f"slip direction not found in {seg} at theta = "
-                           f"{self.geometry(y).theta:g}")
+        return self._slip_direction_bracketed(seg, y, alpha)
+
+    def _slip_direction_bracketed(self, seg: Segment3D, y: np.ndarray, alpha: float
+                                  ) -> tuple[float, Solution3D]:
+        """The slip direction by bracketing when the secant iteration fails: sign changes
+        of v × û on 48 directions, refined by ``brentq``; the root nearest ``alpha`` among
+        those with v·û ≥ 0 (among all if none has: the stick guard is then past zero)."""
+        e = lambda a: slip_residual(self.solve_at(seg, y, a), a)[0]  # noqa: E731
+        grid = alpha + 2.0 * math.pi * np.arange(49) / 48
+        values = [e(float(a)) for a in grid]
+        roots = []
+        for a, b, ea, eb in zip(grid[:-1], grid[1:], values[:-1], values[1:], strict=True):
+            if ea == 0.0 or ea * eb < 0.0:
+                r = float(a) if ea == 0.0 else brentq(e, float(a), float(b), xtol=1e-15)
+                roots.append(r)
+        if not roots:
+            raise RuntimeError(f"slip direction not found in {seg} at theta = "
+                               f"{self.geometry(y).theta:g}")
+        consistent = [r for r in roots if slip_residual(self.solve_at(seg, y, r), r)[1] >= 0.0]
+        best = min(consistent or roots,  # none consistent: the stick guard is past zero
+                   key=lambda r: abs(math.remainder(r - alpha, 2.0 * math.pi)))
+        return best, self.solve_at(seg, y, best)
 
     def rates(self, seg: Segment3D, y: np.ndarray) -> np.ndarray:
         """dy/dT (module docstring)."""

@@ -59,7 +59,7 @@ def guards(dyn: Dynamics3D, seg: Segment3D, y0: np.ndarray,
     if seg.mode == "stick":
         out.append(Guard("slip", lambda t, y: dyn.mu * sol(y).f_n - sol(y).f_t, -1.0, force))
     elif seg.mode == "slip":
-        out.append(Guard("stick", lambda t, y: _slip_speed(dyn, seg, y), -1.0, 1.0))
+        out.append(Guard("stick", lambda t, y: dyn.slip_speed(seg, y), -1.0, 1.0))
     # on the small bumps alone ΣF = P cosθ, > 0 before π/2 when the load P presses: no
     # release there (the plane's CS has its lift-off guard only past π/2, where END
     # would otherwise tie with it)
@@ -99,18 +99,14 @@ def watched(dyn: Dynamics3D, seg: Segment3D, y0: np.ndarray) -> list[int]:
             if j not in seg.contacts and j not in seg.ignore and caps[j] <= limit]
 
 
-def _slip_speed(dyn: Dynamics3D, seg: Segment3D, y: np.ndarray) -> float:
-    sol = dyn.solution(seg, y)
-    alpha = dyn._alpha.get(seg, seg.alpha)
-    return float(sol.v[0] * math.cos(alpha) + sol.v[1] * math.sin(alpha))
-
-
 def touched(dyn: Dynamics3D, seg: Segment3D, guard: Guard, y: np.ndarray) -> int:
     """The contact a ``small``/``touch`` exit reached: the layer, or the tallest free cap."""
     if guard.kind == "small":
         return SMALL
     caps = dyn.caps(dyn.geometry(y))
-    free = [j for j in range(dyn.topo.n_bumps) if j not in seg.contacts and j not in seg.ignore]
+    limit = dyn.gap(seg, y) * (1.0 + 1e-6)  # bumps passed through (PT) sit far above
+    free = [j for j in range(dyn.topo.n_bumps)
+            if j not in seg.contacts and j not in seg.ignore and caps[j] <= limit]
     return int(free[int(np.argmax(caps[free]))])
 
 
@@ -164,7 +160,7 @@ def transition(dyn: Dynamics3D, seg: Segment3D, guard: Guard, y: np.ndarray
             else:
                 f = dyn.solution(seg, y).f
                 nxt = seg.with_mode("slip", math.atan2(f[1], f[0]))
-        dyn._alpha.pop(nxt, None)
+        dyn.forget(nxt)
         return ("R" if nxt.mode == "stick" else "S"), nxt, y, None
     if kind == "release":
         cands = orders("release", seg.contacts, seg.contacts, contact)
@@ -184,7 +180,7 @@ def transition(dyn: Dynamics3D, seg: Segment3D, guard: Guard, y: np.ndarray
     if nxt is None:
         raise RuntimeError(f"no consistent contact set at theta = {dyn.geometry(y).theta:g} "
                            f"after {kind} of contact {contact} in {seg}")
-    dyn._alpha.pop(nxt, None)
+    dyn.forget(nxt)
     if nxt.contacts == seg.contacts and nxt.mode == seg.mode:
         return "", nxt, y, contact  # not an exit after all: same set, new guards
     return _label(seg, nxt), nxt, _with_gap(dyn, seg, nxt, y), contact

@@ -23,6 +23,7 @@ from ..contact.params import RangeError
 from ..contact.simulate import (
     _EPS4,
     MAX_INSTANT,
+    SUBSTEPS,
     _dense_grid,
     _first_exit,
     _missed_exit,
@@ -41,9 +42,13 @@ PATH_COLUMNS = (
     "beta1_side_rad", "f_n", "f_t", "omega", "omega_side", "omega1", "omega2",
     "omega1_x", "omega1_y", "omega1_z", "omega2_x", "omega2_y", "omega2_z",
     "phi1_rad", "phi2_rad", "q1_w", "q1_x", "q1_y", "q1_z", "q2_w", "q2_x", "q2_y", "q2_z",
-    "f_n_min", "cone", "slip_work", "power", "gap_margin")
+    "f_n_min", "cone", "slip_work", "power", "power_order_xi", "gap_margin")
 #: Columns with ``record=False``.
 GAP_COLUMNS = ("T", "theta_rad", "azimuth_rad", "xi")
+#: Largest turn of sphere 1 against the line of centres in one solver step (rad), and
+#: between two points of the dense-output screen for grazing bumps (_missed_dip).
+MAX_TURN = 0.02
+SCREEN_TURN = MAX_TURN / SUBSTEPS
 EVENT_COLUMNS = ("label", "T", "theta_rad", "azimuth_rad", "xi", "from_stage", "to_stage",
                  "contacts_from", "contacts_to", "contact", "beta1_rad", "offset_rad",
                  "side_rad")
@@ -76,7 +81,8 @@ class Encounter3D:
         ``f_n`` the total normal force, ``f_t`` |f|.  For the invariants: ``f_n_min``
         the least normal force of the held contacts, ``cone`` = |f| − μf ΣF (≤ 0),
         ``slip_work`` = f·v, the rate at which friction dissipates (≥ 0), ``power`` the
-        rate of work of all contact forces and torques on the pair (:func:`power`),
+        rate of work of all contact forces and torques on the pair and
+        ``power_order_xi`` the size of its O(ξ) term (:func:`power`),
         ``gap_margin`` ξ − the tallest cap and layer (≥ 0, 0 at a held contact; bumps
         passed through, PT, excluded).  Each transition appears twice.
     events : pandas.DataFrame
@@ -186,7 +192,7 @@ class _Recorder:
                 *om1, *om2, float(y[PHI1] @ self.normal0), float(y[PHI2] @ self.normal0),
                 *q1, *q2, min(sol.F) if sol.F else math.nan,
                 sol.f_t - self.dyn.mu * sol.f_n, sol.f[0] * sol.v[0] + sol.f[1] * sol.v[1],
-                power(self.dyn, seg, sol, y), xi - max(caps, default=-math.inf))
+                *power(self.dyn, seg, sol, y), xi - max(caps, default=-math.inf))
 
     def row(self, seg: Segment3D, t: float, y: np.ndarray) -> None:
         self.rows.append(self.values(seg, t, y, self.full))
@@ -206,18 +212,26 @@ class _Recorder:
                             self.beta1(y)[0], offset, side))
 
 
-def power(dyn: Dynamics3D, seg: Segment3D, sol, y: np.ndarray) -> float:
-    """Rate of work of the contact forces and torques on the pair (paper scaling).
+def power(dyn: Dynamics3D, seg: Segment3D, sol, y: np.ndarray) -> tuple[float, float]:
+    """Rate of work of the contact forces and torques on the pair (paper scaling), and
+    the size of its O(ξ) term.
 
     With F on sphere 2 (−F on sphere 1), P = F·(u2 − u1) + L1·ω1 + L2·ω2; the tangential
     force is f + b, the radial ΣF_i − c (c = f·b/ΣF, equal mobilisation), the torques
     J((1 + λ)b + f) on 1 and J(λf) on 2 (docs/contact3d.md, §3), (u2 − u1)_t = −r̂ w
-    and (u2 − u1)·e_r = (1 + λ) dξ/dT / 2.  It is −f·v ≤ 0 for the exact kinematics of
-    κ = 1 up to the terms §2 neglects; with κ ≠ 1 the normal force of a pivot does work
-    (1 + λ)(1 − κ) F dξ/dT / 2.
+    and (u2 − u1)·e_r = (1 + λ) dξ/dT / 2.  With held contacts this is
+
+        P = −f·v + (1 + λ)(1 − κ) ΣF_i dξ/dT / 2 − (1 + λ) c dξ/dT / 2
+            − (r̂ − (1 + λ)) (f + b)·w,
+
+    −f·v ≤ 0 the friction's dissipation; the second term is the work a pivot's normal
+    force does when the cap factor κ is not the geometry's 1 (``paper``: κ = 2); the
+    last two are of O(ξ) against the others (the leading-order contact kinematics of
+    §2 with the exact r̂ = (1 + λ)(1 + ξ/2) of ``consistent``), returned as the second
+    value |r̂ − (1 + λ)| |(f + b)·w| + (1 + λ)|c dξ/dT|/2.
     """
     if not seg.contacts:
-        return 0.0
+        return 0.0, 0.0
     lam = dyn.lam
     betas = dyn.contact_offsets(seg.contacts, dyn.geometry(y))
     b = [sum(F * bt[i] for F, bt in zip(sol.F, betas, strict=True)) / lam for i in range(2)]
@@ -227,8 +241,11 @@ def power(dyn: Dynamics3D, seg: Segment3D, sol, y: np.ndarray) -> float:
     r_hat = dyn.hydro.r_hat(dyn.gap(seg, y), True)
     dot = lambda a, z: a[0] * z[0] + a[1] * z[1]  # noqa: E731
     lever = ((1 + lam) * b[0] + f[0], (1 + lam) * b[1] + f[1])
-    return (-r_hat * dot((f[0] + b[0], f[1] + b[1]), w) + (fn - c) * (1 + lam) * sol.xidot / 2
-            + dot(lever, w1) + lam * dot(f, w2))
+    tangential = dot((f[0] + b[0], f[1] + b[1]), w)
+    total = (-r_hat * tangential + (fn - c) * (1 + lam) * sol.xidot / 2 + dot(lever, w1)
+             + lam * dot(f, w2))
+    order_xi = abs(r_hat - (1 + lam)) * abs(tangential) + (1 + lam) * abs(c * sol.xidot) / 2
+    return total, order_xi
 
 
 def _orientation(orientation) -> np.ndarray:
@@ -359,13 +376,15 @@ def simulate3d(pair: PairParams, topography: Topography, theta0: float, *,
         exits = guards(dyn, seg, y, float(theta_end))
         now = next((g for g in exits if violated(g, y)), None)
         if now is None:
+            alpha0 = dyn.slip_alpha(seg, y)
             sol = solve_ivp(lambda _t, yy, s=seg: dyn.rates(s, yy), (t, t_end), y,
                             method=method, rtol=rtol, atol=atol, events=exits,
-                            dense_output=True)
+                            dense_output=True, max_step=_max_step(dyn, seg, y))
             if sol.status == -1:
                 raise RuntimeError(f"integration failed in {seg}: {sol.message}")
             now, t_stop = (None, float(sol.t[-1])) if sol.status == 0 else _first_exit(
                 exits, sol)
+            dyn.restart(seg, alpha0)  # the dense output is walked from the start
             missed = _missed_exit(exits, now, sol, t, t_stop)
             if missed is not None:
                 now, t_stop = missed
@@ -374,8 +393,10 @@ def simulate3d(pair: PairParams, topography: Topography, theta0: float, *,
                 now, t_stop = dip
             start_ref = rec.ref
             switches = _apexes(rec, dyn, seg, sol, t, t_stop)
+            dyn.restart(seg, alpha0)
             _record_segment(rec, seg, sol, t_stop, start_ref, switches)
             if wanted is not None:
+                dyn.restart(seg, alpha0)  # (rows first: times may end before the exit)
                 last = now is None or now.kind == "end"  # the run's end time is included
                 inside = (wanted >= t) & ((wanted <= t_stop) if last else (wanted < t_stop))
                 _at_times(rec, seg, sol, wanted[inside], start_ref, switches, at_times)
@@ -383,6 +404,11 @@ def simulate3d(pair: PairParams, topography: Topography, theta0: float, *,
             if now is None:
                 break
             t, y = t_stop, _state_at(sol, t_stop)
+            if seg.mode == "slip":  # the direction at the exit, continued along the steps
+                dyn.restart(seg, alpha0)
+                for i in np.flatnonzero(sol.t < t_stop):
+                    dyn.slip_alpha(seg, sol.y[:, i])
+                dyn.slip_alpha(seg, y)
             instant = 0
         else:
             rec.row(seg, t, y)
@@ -405,6 +431,23 @@ def simulate3d(pair: PairParams, topography: Topography, theta0: float, *,
     return _finish(pair, topography, theta0, azimuth0, q1, rec, status, at_times)
 
 
+def _max_step(dyn: Dynamics3D, seg: Segment3D, y: np.ndarray) -> float:
+    """Longest step (T) turning the bumps by at most MAX_TURN relative to e_r.
+
+    The error control of the solver does not see the bumps: in a long free flight one
+    step could carry a bump through its whole cap between two output points.  At the
+    segment's start rate |w1 − w| (docs/contact3d.md, §3) a step turns sphere 1 by at
+    most MAX_TURN against the line of centres, so a cap is sampled every MAX_TURN /
+    SUBSTEPS rad; a pass whose cap rises above the gap for less than that is not seen
+    (the dense-output screen of :func:`_missed_dip` refines where the rate grew).
+    """
+    if not dyn.topo.n_bumps:
+        return math.inf
+    sol = dyn.solution(seg, y)
+    rate = math.hypot(sol.w1[0] - sol.w[0], sol.w1[1] - sol.w[1])
+    return MAX_TURN / rate if rate > 0.0 else math.inf
+
+
 def _missed_dip(dyn: Dynamics3D, seg: Segment3D, exits, taken, sol, t0: float,
                 t_stop: float) -> tuple | None:
     """A touch the solver stepped over, if any: (guard, T) of its first crossing.
@@ -417,10 +460,13 @@ def _missed_dip(dyn: Dynamics3D, seg: Segment3D, exits, taken, sol, t0: float,
     (:meth:`Dynamics3D.caps_along`): the first grid point past the crossing, or an
     interior grid minimum that a parabola through its neighbours could take below zero
     (then minimised, bounded), brackets the first crossing, located by ``brentq``.  The
+    grid is refined where the bumps turn by more than SCREEN_TURN between its points, so
+    an unseen dip is shallower than (SCREEN_TURN/2)²/(κλ) whatever the step.  The
     segment's first output interval is left out, as in the plane: a dip there is the
     round-off of the exit just taken, not a new crossing.
     """
-    guard = next((g for g in exits if g.kind == "touch" and g is not taken), None)
+    # the taken exit too: the touch located may be a later bump than one stepped over
+    guard = next((g for g in exits if g.kind == "touch"), None)
     if guard is None:
         return None
     ts = sol.t[(sol.t > t0) & (sol.t < t_stop)]
@@ -428,7 +474,13 @@ def _missed_dip(dyn: Dynamics3D, seg: Segment3D, exits, taken, sol, t0: float,
     if grid.size < 4:
         return None
     free = np.array(watched(dyn, seg, sol.sol(t0)), dtype=int)
-    gap, top = dyn.caps_along(seg, sol.sol(grid), free)
+    gap, top, turn = dyn.caps_along(seg, sol.sol(grid), free)
+    if np.any(turn > SCREEN_TURN):  # refine where the bumps turn more than SCREEN_TURN
+        parts = [grid[:1]]
+        for a, b, n in zip(grid[:-1], grid[1:], np.ceil(turn[1:] / SCREEN_TURN), strict=True):
+            parts.append(np.linspace(a, b, int(n) + 1)[1:])
+        grid = np.concatenate(parts)
+        gap, top, turn = dyn.caps_along(seg, sol.sol(grid), free)
     g = gap - top
     fun = lambda tt: guard.fun(tt, sol.sol(tt))  # noqa: E731
     lower = g[1:-1]
@@ -436,7 +488,7 @@ def _missed_dip(dyn: Dynamics3D, seg: Segment3D, exits, taken, sol, t0: float,
     dips = 1 + np.flatnonzero((lower <= g[:-2]) & (lower <= g[2:]) & (lower < 2.0 * depth))
     past = 1 + np.flatnonzero(g[1:] < 0.0)
     for i in sorted(set(dips.tolist()) | set(past.tolist())):
-        if i < 2:
+        if i < 2 or (guard is taken and i == grid.size - 1):  # (that is the exit located)
             continue
         lo = float(grid[i - 1])
         if fun(lo) <= 0.0:  # already past at the grid point before: the earlier bracket

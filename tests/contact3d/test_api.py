@@ -9,8 +9,8 @@ import numpy as np
 from model.contact import ContactParams
 from model.contact3d import PairParams, simulate3d, simulate_axisymmetric
 from model.contact3d.simulate import EVENT_COLUMNS, GAP_COLUMNS, PATH_COLUMNS
-from tests.contact3d.test_hard_cases import _lab_bumps
 from tests.contact.helpers import FIG4
+from tests.contact3d.test_hard_cases import _lab_bumps
 
 D = math.radians
 

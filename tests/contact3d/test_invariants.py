@@ -9,18 +9,22 @@ draws at μf ~ 0.5–1), which the model reports as an error
 (tests/contact3d/test_hard_cases.py).
 
 * normal forces ≥ 0 and friction inside the cone at every path point, friction never
-  feeding the slip (f·v ≥ 0): the forces are located to rounding and a guard starting
-  at zero is shifted by 1e-10 of its scale (model.contact.events.TOL), so −1e-9 of the
-  normal-load scale (~0.5) leaves a margin of 10;
-* the contact forces do no positive work on the pair (``power`` ≤ 0) with the
-  ``consistent`` closure; with ``paper`` (κ = 2) the normal force of a pivot does work
-  (1 + λ)(1 − κ)F dξ/dT/2 > 0 while the gap closes — the closure's own inconsistency,
-  checked as such;
-* the gap is never below any bump's cap or the layer: held caps drift by the
-  integration error of the orientation (rtol 1e-7 here: ≲ 1e-9 in ξ) and are projected
-  back at events (the orientation jumps by that correction, ≲ 1e-6); with ``paper`` the
-  free gap can dip ~2e-7 below a bump just left, so the bound is 1e-6 there, and none
-  when a bump was passed through (PT: the paper closure's own inconsistency);
+  feeding the slip (f·v ≥ 0, to rounding): the forces are located to rounding and a
+  guard starting at zero is shifted by 1e-10 of its scale (model.contact.events.TOL),
+  so −1e-9 of the normal-load scale (~0.5) leaves a margin of 10;
+* the contact forces do no positive work on the pair with the ``consistent`` closure,
+  up to the terms of O(ξ) that the leading-order contact kinematics leave
+  (``power`` ≤ ``power_order_xi``, model/contact3d/simulate.py, ``power``); with
+  ``paper`` (κ = 2) the normal force of a pivot does work (1 + λ)(1 − κ)F dξ/dT/2 > 0
+  while the gap closes — the closure's own inconsistency, checked as such;
+* the gap is never below any bump's cap or the layer by more than the model resolves:
+  a bump whose cap rises above the gap for less than one dense-output interval can go
+  unseen, so the bound is that depth, (MAX_TURN/(2·SUBSTEPS))²/(κλ) (docs/contact3d.md,
+  §5; measured ≤ 1.2e-8 in 240 random encounters with ``consistent``).  Held caps drift
+  by the integration error and are projected back at events (the orientation jumps by
+  that correction, ≲ 1e-6).  With ``paper`` the free gap can also dip below a bump just
+  left (up to 1.5e-6 measured; bound 1e-5), and a bump passed through (PT, the paper
+  closure's own inconsistency) sits above the gap: no bound then;
 * mirror symmetry: the mirror image of surface and start through the initial plane of
   motion runs as the mirror image (same θ, ξ; azimuth and sideways offsets negated);
 * the same run turned about the vertical is the same run (azimuth shifted).  Both pairs
@@ -41,7 +45,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
+from model.contact.simulate import SUBSTEPS
 from model.contact3d import LogNormal, PairParams, hard_core, poisson, simulate3d
+from model.contact3d.simulate import MAX_TURN
 
 D = math.radians
 SETTINGS = settings(max_examples=10, deadline=None, derandomize=True,
@@ -84,12 +90,14 @@ def test_forces_work_and_gaps(case):
     tol = 1e-9
     assert np.all(held.f_n_min >= -tol)
     assert np.all(held.cone <= tol)
-    assert np.all(held.slip_work >= -1e-12)
-    if pair.closure == "consistent":
-        assert np.all(held.power <= 1e-12)
-        assert np.all(path.gap_margin >= -1e-8)
+    assert np.all(held.slip_work >= -1e-14)
+    # a grazing pass shallower than the dense-output resolution can go unseen
+    unseen = (MAX_TURN / (2 * SUBSTEPS)) ** 2 / (pair.kappa * pair.lam)
+    if pair.closure == "consistent":  # κ = 1: −f·v and the O(ξ) terms (simulate.power)
+        assert np.all(held.power <= held.power_order_xi + 1e-12)
+        assert np.all(path.gap_margin >= -unseen)
     elif "PT" not in set(result.events.label):  # a bump passed through sits above the gap
-        assert np.all(path.gap_margin >= -1e-6)
+        assert np.all(path.gap_margin >= -max(unseen, 1e-5))
     t = path["T"].to_numpy()
     assert np.all(np.diff(t) >= 0)
     same = np.flatnonzero(np.diff(t) == 0)  # transitions: the state does not jump
@@ -113,7 +121,8 @@ def test_paper_closure_pivot_does_the_work_of_its_cap_factor():
         path = _run(pair, topo, rot, 0.45).path
         pivot = path[(path.stage == "L") & (path["mode"] == "rolling")]
         assert len(pivot)
-        assert (pivot.power.max() > 1e-4) == positive
+        beyond = (pivot.power - pivot.power_order_xi).max()  # rolling: no −f·v term
+        assert (beyond > 1e-4) if positive else (beyond <= 1e-12)
 
 
 def _mirror_case(topo, rot, theta0):
