@@ -77,7 +77,7 @@ figures: $(VENV)/.installed-base
 
 # The 3D contact model against eq. (5.1) at figure 15's conditions (~10 min on 2 cores).
 contact3d: $(VENV)/.installed-base
-	$(PY) -m sedtrack.contact3d_report reports
+	$(PY) -m sedtrack.reporting.contact3d reports
 
 samples: $(VENV)/.installed-base
 	$(PY) -m sedtrack.scenes.samples data_samples

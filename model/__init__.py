@@ -13,7 +13,13 @@ The public theory, loaded on first use (``import sedtrack.model`` itself is chea
   first contact), :data:`CLOSURES`;
 - whole encounters, figure 13: :func:`encounter`;
 - ensemble averages, eq. (5.1), figure 15: :func:`sample_separations`,
-  :func:`average_separation`.
+  :func:`average_separation`;
+- the contact model in three dimensions (docs/contact3d.md): :class:`PairParams`,
+  :class:`Topography` and its generators (:func:`ring`, :func:`poisson`,
+  :func:`hard_core`; heights :class:`LogNormal`, :class:`Constant`, :class:`Empirical`,
+  :func:`heights_from_csv`), :func:`simulate3d` (one encounter), :func:`ensemble3d`
+  (eq. 5.1 over orientations, azimuths and surfaces), :func:`simulate_axisymmetric`
+  (its reduction to the plane).
 """
 
 import lazy_loader
@@ -36,6 +42,22 @@ __getattr__, __dir__, __all__ = lazy_loader.attach(
             "average_separation",
             "encounter",
             "sample_separations",
+        ],
+        "contact3d": [
+            "Constant",
+            "Empirical",
+            "Encounter3D",
+            "Ensemble3D",
+            "LogNormal",
+            "PairParams",
+            "Topography",
+            "ensemble3d",
+            "hard_core",
+            "heights_from_csv",
+            "poisson",
+            "ring",
+            "simulate3d",
+            "simulate_axisymmetric",
         ],
     },
 )

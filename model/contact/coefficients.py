@@ -183,8 +183,7 @@ def k_coefficients(
     return Coefficients(k=k, drive=drive, resistance=resistance, lam=float(lam))
 
 
-def radial_coefficients(mob: MobilityFunctions, lam: float, gamma: float
-                        ) -> tuple[float, float]:
+def radial_coefficients(mob: MobilityFunctions, lam: float, gamma: float) -> tuple[float, float]:
     """(1−λ²γ)L of eq. (2.13) and G, the relative radial mobility of equal and opposite
     forces (module docstring), from the X^A functions."""
     radial = radial_mobility(mob, lam)

@@ -92,7 +92,8 @@ class Hydro:
         else:
             self.mobility = lambda xi: provider.mobility_functions(lam, 2.0 + xi)
             self.values = lambda xi: np.array(
-                [getattr(self.mobility(xi), k) for k in MOBILITY_FIELDS], dtype=float)
+                [getattr(self.mobility(xi), k) for k in MOBILITY_FIELDS], dtype=float
+            )
         self.params = params
         self.leading = params.order == "leading"
         self.L1 = _leading_l1(provider, lam, gamma) if self.leading else None
@@ -105,8 +106,9 @@ class Hydro:
         lam = self.params.lam
         return 1.0 + lam if (contact and self.leading) else (1.0 + lam) * (1.0 + xi / 2.0)
 
-    def closure_terms(self, xi: float, drive: float, resistance: float
-                      ) -> tuple[float, float, float]:
+    def closure_terms(
+        self, xi: float, drive: float, resistance: float
+    ) -> tuple[float, float, float]:
         """(load, squeeze, approach) of :class:`Local` at gap ξ from (1−λ²γ)L and G.
 
         ``drive`` and ``resistance`` are those of the x-functions

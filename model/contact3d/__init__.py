@@ -8,48 +8,32 @@ by one complementarity problem (:mod:`.complementarity`).  ``ensemble3d`` is eq.
 over orientations, offset azimuths and topography realisations.  With the paper's ring
 in the plane of motion it is the axisymmetric model (:mod:`.reduction`).
 
-Relative imports only: the package is importable as ``model.contact3d`` and as
-``sedtrack.model.contact3d``.
+Installed as :mod:`sedtrack.model.contact3d`; inside the package, relative imports only.
 """
 
-from .dynamics import SMALL, Segment3D
-from .ensemble import Ensemble3D, axisymmetric_samples, ensemble3d
-from .params import PairParams
-from .reduction import axisymmetric_case, ring_orientation, simulate_axisymmetric
-from .simulate import Encounter3D, simulate3d
-from .topography import (
-    Constant,
-    Empirical,
-    LogNormal,
-    Topography,
-    count_for_spacing,
-    effective_layer_height,
-    hard_core,
-    heights_from_csv,
-    poisson,
-    ring,
-)
+import lazy_loader
 
-__all__ = [
-    "SMALL",
-    "Constant",
-    "Empirical",
-    "Encounter3D",
-    "Ensemble3D",
-    "LogNormal",
-    "PairParams",
-    "Segment3D",
-    "Topography",
-    "axisymmetric_case",
-    "axisymmetric_samples",
-    "count_for_spacing",
-    "effective_layer_height",
-    "ensemble3d",
-    "hard_core",
-    "heights_from_csv",
-    "poisson",
-    "ring",
-    "ring_orientation",
-    "simulate3d",
-    "simulate_axisymmetric",
-]
+# Loaded on first use, like sedtrack.model.contact: building a PairParams or a Topography
+# does not load the solver.
+__getattr__, __dir__, __all__ = lazy_loader.attach(
+    __name__,
+    submod_attrs={
+        "dynamics": ["SMALL", "Segment3D"],
+        "ensemble": ["Ensemble3D", "axisymmetric_samples", "ensemble3d"],
+        "params": ["PairParams"],
+        "reduction": ["axisymmetric_case", "ring_orientation", "simulate_axisymmetric"],
+        "simulate": ["Encounter3D", "simulate3d"],
+        "topography": [
+            "Constant",
+            "Empirical",
+            "LogNormal",
+            "Topography",
+            "count_for_spacing",
+            "effective_layer_height",
+            "hard_core",
+            "heights_from_csv",
+            "poisson",
+            "ring",
+        ],
+    },
+)

@@ -25,7 +25,7 @@ from .dynamics import SMALL, Dynamics3D, Segment3D
 
 #: Slip directions scanned for roots at an event (then refined).
 SCAN = 24
-#: Relative slack of the friction cone (that of model.contact.dynamics.consistent_mode).
+#: Relative slack of the friction cone (that of sedtrack.model.contact.dynamics.consistent_mode).
 CONE_SLACK = 1e-12
 
 
@@ -34,8 +34,9 @@ def subsets(items: tuple[int, ...], sizes) -> list[tuple[int, ...]]:
     return [tuple(sorted(c)) for n in sizes for c in itertools.combinations(sorted(items), n)]
 
 
-def orders(kind: str, held: tuple[int, ...], touching: tuple[int, ...],
-           contact: int | None = None) -> list[tuple[int, ...]]:
+def orders(
+    kind: str, held: tuple[int, ...], touching: tuple[int, ...], contact: int | None = None
+) -> list[tuple[int, ...]]:
     """Candidate held sets in the order the event implies (module docstring).
 
     ``kind``: ``"release"`` (``contact`` let go: held minus it first, then every set by
@@ -59,8 +60,7 @@ def orders(kind: str, held: tuple[int, ...], touching: tuple[int, ...],
     raise ValueError(f"kind = {kind!r}; allowed: release, touch, start, ahead")
 
 
-def slip_roots(dyn: Dynamics3D, seg: Segment3D, y: np.ndarray, prefer: float
-               ) -> list[float]:
+def slip_roots(dyn: Dynamics3D, seg: Segment3D, y: np.ndarray, prefer: float) -> list[float]:
     """Slip directions α with v(α) × û(α) = 0 and v·û ≥ 0, nearest to ``prefer`` first.
 
     α is scanned on :data:`SCAN` directions starting at ``prefer`` (so the plane's ±e_θ
@@ -89,17 +89,17 @@ def slip_roots(dyn: Dynamics3D, seg: Segment3D, y: np.ndarray, prefer: float
         except RuntimeError:
             continue
         if slip_residual(sol, root)[1] >= 0.0 and all(
-                abs(math.remainder(root - r, 2 * math.pi)) > 1e-9 for r in found):
+            abs(math.remainder(root - r, 2 * math.pi)) > 1e-9 for r in found
+        ):
             found.append(root)
     return sorted(found, key=lambda r: abs(math.remainder(r - prefer, 2 * math.pi)))
 
 
-def choose_mode(dyn: Dynamics3D, contacts: tuple[int, ...], y: np.ndarray
-                ) -> Segment3D | None:
+def choose_mode(dyn: Dynamics3D, contacts: tuple[int, ...], y: np.ndarray) -> Segment3D | None:
     """Stick if its friction fits the cone, else the consistent slip nearest its direction.
 
     A slip of direction α is consistent when v·û ≥ 0 (friction opposes the slip) and the
-    total normal force is compressive (``model.contact.dynamics.consistent_mode`` in the
+    total normal force is compressive (``sedtrack.model.contact.dynamics.consistent_mode`` in the
     plane).  ``None`` when no mode is consistent.
     """
     if not contacts:
@@ -127,8 +127,13 @@ def choose_mode(dyn: Dynamics3D, contacts: tuple[int, ...], y: np.ndarray
     return None
 
 
-def consistent(dyn: Dynamics3D, seg: Segment3D, y: np.ndarray, touching: tuple[int, ...],
-               skip: int | None = None) -> bool:
+def consistent(
+    dyn: Dynamics3D,
+    seg: Segment3D,
+    y: np.ndarray,
+    touching: tuple[int, ...],
+    skip: int | None = None,
+) -> bool:
     """Normal complementarity of ``seg`` (its forces ≥ 0, the other touching contacts'
     gaps not closing); ``skip``: a contact just let go, whose gap rate is 0 there."""
     sol = dyn.solution(seg, y)
@@ -138,8 +143,13 @@ def consistent(dyn: Dynamics3D, seg: Segment3D, y: np.ndarray, touching: tuple[i
     return not others or float(dyn.gap_rates(seg, sol, y, others).min()) >= 0.0
 
 
-def select(dyn: Dynamics3D, y: np.ndarray, candidates: list[tuple[int, ...]],
-           touching: tuple[int, ...], skip: int | None = None) -> Segment3D | None:
+def select(
+    dyn: Dynamics3D,
+    y: np.ndarray,
+    candidates: list[tuple[int, ...]],
+    touching: tuple[int, ...],
+    skip: int | None = None,
+) -> Segment3D | None:
     """The first candidate set with a consistent mode and normal complementarity."""
     for contacts in candidates:
         if not dyn.independent(contacts, y):
@@ -150,8 +160,9 @@ def select(dyn: Dynamics3D, y: np.ndarray, candidates: list[tuple[int, ...]],
     return None
 
 
-def touching_at(dyn: Dynamics3D, seg: Segment3D, y: np.ndarray, extra: int | None = None
-                ) -> tuple[int, ...]:
+def touching_at(
+    dyn: Dynamics3D, seg: Segment3D, y: np.ndarray, extra: int | None = None
+) -> tuple[int, ...]:
     """The contacts touching at y: those held by ``seg`` and ``extra``."""
     out = set(seg.contacts)
     if extra is not None:
@@ -159,5 +170,13 @@ def touching_at(dyn: Dynamics3D, seg: Segment3D, y: np.ndarray, extra: int | Non
     return tuple(sorted(out))
 
 
-__all__ = ["SMALL", "choose_mode", "consistent", "orders", "select", "slip_roots", "subsets",
-           "touching_at"]
+__all__ = [
+    "SMALL",
+    "choose_mode",
+    "consistent",
+    "orders",
+    "select",
+    "slip_roots",
+    "subsets",
+    "touching_at",
+]

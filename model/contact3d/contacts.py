@@ -111,14 +111,24 @@ def _gauss(a: list[list[float]], b: list[list[float]]) -> list[list[float]]:
     return x
 
 
-def solve(rates, load: float, q: float, theta: float, betas, mode: str, lam: float,
-          mu: float, kappa: float, alpha: float = 0.0) -> Solution3D:
+def solve(
+    rates,
+    load: float,
+    q: float,
+    theta: float,
+    betas,
+    mode: str,
+    lam: float,
+    mu: float,
+    kappa: float,
+    alpha: float = 0.0,
+) -> Solution3D:
     """Solve one contact set in one friction mode at angle θ (module docstring).
 
     Parameters
     ----------
     rates : sequence (6, 5)
-        :meth:`model.contact3d.mobility.TangentRates.at` at the gap (rows w1, w2, w as
+        :meth:`sedtrack.model.contact3d.mobility.TangentRates.at` at the gap (rows w1, w2, w as
         (θ, φ) pairs; columns sinθ e_θ, f_θ, f_φ, b_θ, b_φ), as nested lists or an array.
     load, q : float
         Normal load per cosθ, P, and the squeeze coefficient (1 + λ)/(2G).
@@ -169,8 +179,11 @@ def solve(rates, load: float, q: float, theta: float, betas, mode: str, lam: flo
         row[1] = k * (bt * bd[0][1] + bp * bd[1][1])
         row[2] = 1.0
         for j, (ct, cp) in enumerate(betas):
-            row[3 + j] = k * (bt * (cd[0][0] * ct + cd[0][1] * cp)
-                              + bp * (cd[1][0] * ct + cd[1][1] * cp)) / lam
+            row[3 + j] = (
+                k
+                * (bt * (cd[0][0] * ct + cd[0][1] * cp) + bp * (cd[1][0] * ct + cd[1][1] * cp))
+                / lam
+            )
         rhs[1 + i][0] = -k * (bt * ad[0] + bp * ad[1])
     # friction
     u = (ua, ub)
@@ -204,18 +217,18 @@ def solve(rates, load: float, q: float, theta: float, betas, mode: str, lam: flo
     f = (z[0], z[1])
     forces = tuple(z[3:])
     b = [sum(forces[j] * betas[j][i] for j in range(m)) / lam for i in range(2)]
-    w = [A[i] + B[i][0] * f[0] + B[i][1] * f[1] + C[i][0] * b[0] + C[i][1] * b[1]
-         for i in range(6)]
+    w = [A[i] + B[i][0] * f[0] + B[i][1] * f[1] + C[i][0] * b[0] + C[i][1] * b[1] for i in range(6)]
     v = (p * w[4] - w[0] - lam * w[2], p * w[5] - w[1] - lam * w[3])
-    return Solution3D(w1=(w[0], w[1]), w2=(w[2], w[3]), w=(w[4], w[5]), f=f, xidot=z[2],
-                      F=forces, v=v)
+    return Solution3D(
+        w1=(w[0], w[1]), w2=(w[2], w[3]), w=(w[4], w[5]), f=f, xidot=z[2], F=forces, v=v
+    )
 
 
 def _larger_root(qa: float, qb: float, qc: float, n0: float, n1: float) -> float:
     """Root c of qa c² + qb c + qc = 0 giving the larger ΣF = n0 + c n1.
 
     In the plane qa = n1 = 1 and this is the root of f_n² − P cosθ f_n − f_t b = 0 that
-    ``model.contact.stages.solve`` takes (the discriminant clamped at 0 likewise).
+    ``sedtrack.model.contact.stages.solve`` takes (the discriminant clamped at 0 likewise).
     """
     if abs(qa) <= 1e-14 * max(abs(qb), 1e-300):
         return -qc / qb

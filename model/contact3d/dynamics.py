@@ -27,8 +27,14 @@ from .mobility import tangent_rates
 from .params import PairParams
 from .topography import Topography
 
-ER, LOGXI, Q1, Q2, PHI1, PHI2 = slice(0, 3), 3, slice(4, 8), slice(8, 12), slice(12, 15), \
-    slice(15, 18)
+ER, LOGXI, Q1, Q2, PHI1, PHI2 = (
+    slice(0, 3),
+    3,
+    slice(4, 8),
+    slice(8, 12),
+    slice(12, 15),
+    slice(15, 18),
+)
 N_STATE = 18
 #: Contact id of the small-bump layer (large bumps are 0 … N − 1).
 SMALL = -1
@@ -67,7 +73,7 @@ class Segment3D:
     ignore : tuple of int
         Bumps the pair passed through in this segment (met from outside, but neither
         held nor left: possible with the ``paper`` closure only, see
-        :func:`model.contact3d.events.transition`); not watched.
+        :func:`sedtrack.model.contact3d.events.transition`); not watched.
     """
 
     contacts: tuple[int, ...] = ()
@@ -128,11 +134,10 @@ class Dynamics3D:
     pair : PairParams
     topo : Topography
     provider : object, optional
-        Mobility functions as for :class:`model.contact.hydro.Hydro`.
+        Mobility functions as for :class:`sedtrack.model.contact.hydro.Hydro`.
     """
 
-    def __init__(self, pair: PairParams, topo: Topography, provider: object | None = None
-                 ) -> None:
+    def __init__(self, pair: PairParams, topo: Topography, provider: object | None = None) -> None:
         self.pair = pair
         self.topo = topo
         self.lam, self.mu, self.kappa = pair.lam, pair.mu_f, pair.kappa
@@ -163,24 +168,27 @@ class Dynamics3D:
         self._geo = (key, geo)
         return geo
 
-    def caps_along(self, seg: Segment3D, ys: np.ndarray, free: np.ndarray
-                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def caps_along(
+        self, seg: Segment3D, ys: np.ndarray, free: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(gap, tallest free cap, largest turn of a bump against e_r since the previous
         state) at many states at once (columns of ``ys``).
 
         The vectorised form of :meth:`gap` and :meth:`caps` used to screen a segment's
         dense output for a bump that grazes its cap between output points
-        (``model.contact3d.simulate``); ``free`` indexes the bumps watched.
+        (``sedtrack.model.contact3d.simulate``); ``free`` indexes the bumps watched.
         """
         q = ys[Q1] / np.linalg.norm(ys[Q1], axis=0)
         w, x, yq, z = q
         er = ys[ER] / np.linalg.norm(ys[ER], axis=0)
         # Rᵀ e_r for every state: the line of centres in the body frame
-        rt = np.array([
-            [1 - 2 * (yq * yq + z * z), 2 * (x * yq + w * z), 2 * (x * z - w * yq)],
-            [2 * (x * yq - w * z), 1 - 2 * (x * x + z * z), 2 * (yq * z + w * x)],
-            [2 * (x * z + w * yq), 2 * (yq * z - w * x), 1 - 2 * (x * x + yq * yq)],
-        ])
+        rt = np.array(
+            [
+                [1 - 2 * (yq * yq + z * z), 2 * (x * yq + w * z), 2 * (x * z - w * yq)],
+                [2 * (x * yq - w * z), 1 - 2 * (x * x + z * z), 2 * (yq * z + w * x)],
+                [2 * (x * z + w * yq), 2 * (yq * z - w * x), 1 - 2 * (x * x + yq * yq)],
+            ]
+        )
         body_er = np.einsum("ijn,jn->in", rt, er)
         c = np.clip(self.body @ body_er, -1.0, 1.0)
         angle = np.arccos(c)
@@ -202,36 +210,39 @@ class Dynamics3D:
         """Cap height h_i = ξ_i − |β_i|²/(κλ) of every bump (eq. 2.30, κ)."""
         return self.heights - geo.angle**2 / (self.kappa * self.lam)
 
-    def contact_offsets(self, contacts: tuple[int, ...], geo: Geometry
-                        ) -> list[tuple[float, float]]:
+    def contact_offsets(
+        self, contacts: tuple[int, ...], geo: Geometry
+    ) -> list[tuple[float, float]]:
         """(e_θ, e_φ) offsets of the contacts (the small bumps at 0)."""
         if all(c == SMALL for c in contacts):
             return [(0.0, 0.0)] * len(contacts)
         beta = geo.beta
-        return [(0.0, 0.0) if c == SMALL else (float(beta[c, 0]), float(beta[c, 1]))
-                for c in contacts]
+        return [
+            (0.0, 0.0) if c == SMALL else (float(beta[c, 0]), float(beta[c, 1])) for c in contacts
+        ]
 
     def gap(self, seg: Segment3D, y: np.ndarray) -> float:
         """ξ: free (NC), ξS on the small bumps, else the tallest held cap.
 
         Trial states of a Runge-Kutta step may overshoot the floor (the exit is located
         exactly afterwards); the gap used for the hydrodynamics is kept at ≥ ½ξS there,
-        as in the plane (``model.contact.dynamics.Dynamics.gap``).
+        as in the plane (``sedtrack.model.contact.dynamics.Dynamics.gap``).
         """
         if not seg.contacts:
             return math.exp(y[LOGXI])
         if SMALL in seg.contacts:
             return self.floor
         geo = self.geometry(y)
-        cap = max(self.heights[b] - geo.angle[b] ** 2 / (self.kappa * self.lam)
-                  for b in seg.contacts)
+        cap = max(
+            self.heights[b] - geo.angle[b] ** 2 / (self.kappa * self.lam) for b in seg.contacts
+        )
         return max(cap, 0.5 * self.floor, 1e-9)
 
     # -- hydrodynamics ---------------------------------------------------------------
     def local(self, xi: float, contact: bool) -> tuple:
         """(P, q, rates) at gap ξ: normal load, squeeze (1 + λ)/(2G), tangent rates.
 
-        P and G are the closure's (:meth:`model.contact.hydro.Hydro.closure_terms`), the
+        P and G are the closure's (:meth:`sedtrack.model.contact.hydro.Hydro.closure_terms`), the
         rates come from the tensors of :mod:`.mobility` at the closure's r̂.
         """
         key = (float(xi), bool(contact))
@@ -250,14 +261,23 @@ class Dynamics3D:
         return out
 
     # -- forces and rates -----------------------------------------------------------
-    def solve_at(self, seg: Segment3D, y: np.ndarray, alpha: float | None = None
-                 ) -> Solution3D:
+    def solve_at(self, seg: Segment3D, y: np.ndarray, alpha: float | None = None) -> Solution3D:
         """The solve of ``seg`` at y with the slip direction α given (or ``seg.alpha``)."""
         geo = self.geometry(y)
         load, q, rates = self.local(self.gap(seg, y), bool(seg.contacts))
         betas = self.contact_offsets(seg.contacts, geo)
-        return solve(rates, load, q, geo.theta, betas, seg.mode, self.lam, self.mu,
-                     self.kappa, seg.alpha if alpha is None else alpha)
+        return solve(
+            rates,
+            load,
+            q,
+            geo.theta,
+            betas,
+            seg.mode,
+            self.lam,
+            self.mu,
+            self.kappa,
+            seg.alpha if alpha is None else alpha,
+        )
 
     def solution(self, seg: Segment3D, y: np.ndarray) -> Solution3D:
         """Solve at state y (memoised on the last call); in slip the direction is solved.
@@ -306,8 +326,9 @@ class Dynamics3D:
         self._memo = (key, sol, alpha)
         return sol, alpha
 
-    def slip_direction(self, seg: Segment3D, y: np.ndarray, alpha: float
-                       ) -> tuple[float, Solution3D]:
+    def slip_direction(
+        self, seg: Segment3D, y: np.ndarray, alpha: float
+    ) -> tuple[float, Solution3D]:
         """The root α near ``alpha`` of the slip direction and its solve (secant method)."""
         sol = self.solve_at(seg, y, alpha)
         e0, _ = slip_residual(sol, alpha)
@@ -328,8 +349,9 @@ class Dynamics3D:
                 return a, self.solve_at(seg, y, a)
         return self._slip_direction_bracketed(seg, y, alpha)
 
-    def _slip_direction_bracketed(self, seg: Segment3D, y: np.ndarray, alpha: float
-                                  ) -> tuple[float, Solution3D]:
+    def _slip_direction_bracketed(
+        self, seg: Segment3D, y: np.ndarray, alpha: float
+    ) -> tuple[float, Solution3D]:
         """The slip direction by bracketing when the secant iteration fails: sign changes
         of v × û on 48 directions, refined by ``brentq``; the root nearest ``alpha`` among
         those with v·û ≥ 0 (among all if none has: the stick guard is then past zero)."""
@@ -342,11 +364,14 @@ class Dynamics3D:
                 r = float(a) if ea == 0.0 else brentq(e, float(a), float(b), xtol=1e-15)
                 roots.append(r)
         if not roots:
-            raise RuntimeError(f"slip direction not found in {seg} at theta = "
-                               f"{self.geometry(y).theta:g}")
+            raise RuntimeError(
+                f"slip direction not found in {seg} at theta = {self.geometry(y).theta:g}"
+            )
         consistent = [r for r in roots if slip_residual(self.solve_at(seg, y, r), r)[1] >= 0.0]
-        best = min(consistent or roots,  # none consistent: the stick guard is past zero
-                   key=lambda r: abs(math.remainder(r - alpha, 2.0 * math.pi)))
+        best = min(
+            consistent or roots,  # none consistent: the stick guard is past zero
+            key=lambda r: abs(math.remainder(r - alpha, 2.0 * math.pi)),
+        )
         return best, self.solve_at(seg, y, best)
 
     def rates(self, seg: Segment3D, y: np.ndarray) -> np.ndarray:
@@ -365,13 +390,14 @@ class Dynamics3D:
         out[PHI2] = lab[2]
         return out
 
-    def gap_rates(self, seg: Segment3D, sol: Solution3D, y: np.ndarray,
-                  contacts: tuple[int, ...]) -> np.ndarray:
+    def gap_rates(
+        self, seg: Segment3D, sol: Solution3D, y: np.ndarray, contacts: tuple[int, ...]
+    ) -> np.ndarray:
         """dg_j/dT = dξ/dT − dh_j/dT of each contact j under ``seg``'s motion."""
         rel = (sol.w1[0] - sol.w[0], sol.w1[1] - sol.w[1])
         k = 2.0 / (self.kappa * self.lam)
         out = []
-        for (bt, bp) in self.contact_offsets(contacts, self.geometry(y)):
+        for bt, bp in self.contact_offsets(contacts, self.geometry(y)):
             out.append(sol.xidot + k * (bt * rel[0] + bp * rel[1]))
         return np.array(out)
 
@@ -394,8 +420,9 @@ class Dynamics3D:
             return y
         target = self.floor if SMALL in contacts else self.gap(Segment3D(bumps), y)
         y = np.array(y, dtype=float)
-        want = np.sqrt(np.maximum(self.kappa * self.lam * (self.heights[list(bumps)] - target),
-                                  0.0))
+        want = np.sqrt(
+            np.maximum(self.kappa * self.lam * (self.heights[list(bumps)] - target), 0.0)
+        )
         for _ in range(2):
             geo = self.geometry(y)
             angle = geo.angle[list(bumps)]
@@ -404,8 +431,10 @@ class Dynamics3D:
             dirs = geo.beta[list(bumps)] / np.maximum(angle, 1e-300)[:, None]
             d = np.linalg.lstsq(dirs, want - angle, rcond=1e-3)[0]  # nearly parallel: one
             if float(np.hypot(*d)) > PROJECT_MAX:
-                raise RuntimeError(f"touching contacts {contacts} are {float(np.hypot(*d)):.2g} "
-                                   "rad off their caps: more than integration error")
+                raise RuntimeError(
+                    f"touching contacts {contacts} are {float(np.hypot(*d)):.2g} "
+                    "rad off their caps: more than integration error"
+                )
             rotvec = d[0] * geo.ep - d[1] * geo.et  # J d
             half = 0.5 * float(np.linalg.norm(rotvec))
             if half == 0.0:
@@ -414,11 +443,14 @@ class Dynamics3D:
             dq = np.concatenate([[math.cos(half)], math.sin(half) * axis])
             w, x, yy, z = dq
             a, b, c, e = y[Q1]
-            y[Q1] = (w * a - x * b - yy * c - z * e, w * b + x * a + yy * e - z * c,
-                     w * c - x * e + yy * a + z * b, w * e + x * c - yy * b + z * a)
+            y[Q1] = (
+                w * a - x * b - yy * c - z * e,
+                w * b + x * a + yy * e - z * c,
+                w * c - x * e + yy * a + z * b,
+                w * e + x * c - yy * b + z * a,
+            )
         return y
 
     def independent(self, contacts: tuple[int, ...], y: np.ndarray) -> bool:
         """Whether the contacts can all be held with determinate forces."""
-        return independent(self.contact_offsets(contacts, self.geometry(y)), self.kappa,
-                           self.lam)
+        return independent(self.contact_offsets(contacts, self.geometry(y)), self.kappa, self.lam)

@@ -3,7 +3,7 @@
     ⟨ξ(θ)⟩ = ∫_0^θ ⟨ξ(θ; θ0, R, ψ0, topography)⟩ sinθ0 cosθ0 dθ0 / (sin²θ / 2)
 
 (docs/contact3d.md, §8).  θ0 takes the nodes and weights of the axisymmetric ensemble
-(``model.encounter.ensemble``: midpoints in u = sin²θ0, the cell containing sin²θ
+(``sedtrack.model.encounter.ensemble``: midpoints in u = sin²θ0, the cell containing sin²θ
 weighted by its part below θ); at each node every sample has the same weight: sphere 1's
 orientation R uniform on SO(3) (``scipy.spatial.transform.Rotation.random``), the
 azimuth ψ0 of the offset uniform on [0, 2π), and topography realisation k mod K of the
@@ -44,13 +44,25 @@ from .topography import Topography
 #: Side angle |sin χ| above which a bump's contact counts as left sideways.
 SIDEWAYS = 0.5
 #: Columns of :attr:`Ensemble3D.samples`.
-SAMPLE_COLUMNS = ("theta0_rad", "sample", "azimuth0_rad", "q_w", "q_x", "q_y", "q_z",
-                  "topography", "start_stage", "bump_contacts", "sideways_exits", "monotone")
+SAMPLE_COLUMNS = (
+    "theta0_rad",
+    "sample",
+    "azimuth0_rad",
+    "q_w",
+    "q_x",
+    "q_y",
+    "q_z",
+    "topography",
+    "start_stage",
+    "bump_contacts",
+    "sideways_exits",
+    "monotone",
+)
 
 
 def axisymmetric_samples(theta0: np.ndarray, phi_L: float, n_beta0: int) -> np.ndarray:
     """(n_theta0, n_beta0, 4) orientations putting the ring's bump 0 at the β0 nodes of
-    ``model.encounter.ensemble`` in the plane of motion (ψ0 = 0)."""
+    ``sedtrack.model.encounter.ensemble`` in the plane of motion (ψ0 = 0)."""
     betas = beta0_nodes(phi_L, n_beta0)
     return np.array([[ring_orientation(float(t0), float(b)) for b in betas] for t0 in theta0])
 
@@ -68,7 +80,7 @@ def random_starts(n_theta0: int, n_samples: int, seed: int) -> tuple[np.ndarray,
 def _xi_at(path: pd.DataFrame, theta0: float, theta: np.ndarray) -> tuple[np.ndarray, bool]:
     """ξ at each θ and whether θ rose monotonically along the path.
 
-    A monotone path is read as in the plane (``model.encounter.ensemble.separation_at``);
+    A monotone path is read as in the plane (``sedtrack.model.encounter.ensemble.separation_at``);
     a path whose θ turned back (possible when the pair tips sideways) is read at the
     first time it reaches each θ.
     """
@@ -94,9 +106,16 @@ def _summary(events: pd.DataFrame) -> tuple[str, int, int]:
     return str(events.to_stage.iloc[0]), made, exits
 
 
-def ensemble_row(pair: PairParams, topographies: Sequence[Topography], theta0: float,
-                 quats: np.ndarray, azimuths: np.ndarray, theta: np.ndarray, rtol: float,
-                 atol: float) -> tuple[np.ndarray, np.ndarray, list[tuple]]:
+def ensemble_row(
+    pair: PairParams,
+    topographies: Sequence[Topography],
+    theta0: float,
+    quats: np.ndarray,
+    azimuths: np.ndarray,
+    theta: np.ndarray,
+    rtol: float,
+    atol: float,
+) -> tuple[np.ndarray, np.ndarray, list[tuple]]:
     """One task: ξ(θ) and ψ(θ) − ψ0 of every sample at one θ0 node, and per sample
     (stage at first contact, bump contacts, sideways exits, θ monotone).  A failure
     names the sample."""
@@ -107,8 +126,16 @@ def ensemble_row(pair: PairParams, topographies: Sequence[Topography], theta0: f
     for k in range(n):
         topo = topographies[k % len(topographies)]
         try:
-            r = simulate3d(pair, topo, theta0, orientation=quats[k], azimuth0=float(azimuths[k]),
-                           record=False, rtol=rtol, atol=atol)
+            r = simulate3d(
+                pair,
+                topo,
+                theta0,
+                orientation=quats[k],
+                azimuth0=float(azimuths[k]),
+                record=False,
+                rtol=rtol,
+                atol=atol,
+            )
         except RuntimeError as err:
             raise RuntimeError(f"encounter theta0 = {theta0!r}, sample {k}: {err}") from err
         xi[k], monotone = _xi_at(r.path, theta0, theta)
@@ -123,7 +150,7 @@ class Ensemble3D:
     """Encounters at the θ0 nodes × samples and their separations at each θ.
 
     ``mean``, ``mean_fixed`` and ``distribution`` are those of
-    :class:`model.encounter.ensemble.Ensemble` (its second axis, β0 nodes there, holds
+    :class:`sedtrack.model.encounter.ensemble.Ensemble` (its second axis, β0 nodes there, holds
     the equally weighted samples here); ``azimuth`` is ψ(θ) − ψ0 per encounter (rad),
     ``samples`` one row per encounter (:data:`SAMPLE_COLUMNS`).
     """
@@ -168,19 +195,31 @@ class Ensemble3D:
     def table(self) -> pd.DataFrame:
         """Long table: ``theta0_rad, sample, theta_rad, xi, azimuth_rad`` per encounter and θ."""
         n0, ns, nt = self.plane.xi.shape
-        return pd.DataFrame({
-            "theta0_rad": np.repeat(self.plane.theta0, ns * nt),
-            "sample": np.tile(np.repeat(np.arange(ns), nt), n0),
-            "theta_rad": np.tile(self.theta, n0 * ns),
-            "xi": self.plane.xi.ravel(),
-            "azimuth_rad": self.azimuth.ravel(),
-        })
+        return pd.DataFrame(
+            {
+                "theta0_rad": np.repeat(self.plane.theta0, ns * nt),
+                "sample": np.tile(np.repeat(np.arange(ns), nt), n0),
+                "theta_rad": np.tile(self.theta, n0 * ns),
+                "xi": self.plane.xi.ravel(),
+                "azimuth_rad": self.azimuth.ravel(),
+            }
+        )
 
 
-def ensemble3d(pair: PairParams, topographies: Topography | Sequence[Topography], theta, *,
-               n_theta0: int = 16, n_samples: int = 64, seed: int = 0, executor=None,
-               orientations: np.ndarray | None = None, azimuths: np.ndarray | None = None,
-               rtol: float = FAST["rtol"], atol: float = FAST["atol"]) -> Ensemble3D:
+def ensemble3d(
+    pair: PairParams,
+    topographies: Topography | Sequence[Topography],
+    theta,
+    *,
+    n_theta0: int = 16,
+    n_samples: int = 64,
+    seed: int = 0,
+    executor=None,
+    orientations: np.ndarray | None = None,
+    azimuths: np.ndarray | None = None,
+    rtol: float = FAST["rtol"],
+    atol: float = FAST["atol"],
+) -> Ensemble3D:
     """⟨ξ(θ)⟩ of eq. (5.1) over θ0, orientations, offset azimuths and surfaces.
 
     Parameters
@@ -213,14 +252,18 @@ def ensemble3d(pair: PairParams, topographies: Topography | Sequence[Topography]
     elif len(topographies) and not isinstance(topographies[0], Topography):
         per_node = [list(t) for t in topographies]
         if len(per_node) != n_theta0:
-            raise ValueError(f"topographies: {len(per_node)} sequences given, one per θ0 "
-                             f"node needed ({n_theta0})")
+            raise ValueError(
+                f"topographies: {len(per_node)} sequences given, one per θ0 "
+                f"node needed ({n_theta0})"
+            )
     else:
         per_node = [list(topographies)] * n_theta0
     every = [t for row in per_node for t in row]
     if not all(row for row in per_node) or not all(isinstance(t, Topography) for t in every):
-        raise ValueError("topographies: give a Topography, a non-empty sequence of them, or "
-                         "one such sequence per θ0 node")
+        raise ValueError(
+            "topographies: give a Topography, a non-empty sequence of them, or "
+            "one such sequence per θ0 node"
+        )
     if len({t.xi_S for t in every}) != 1:
         raise ValueError("topographies: all realisations must share the small-bump height xi_S")
     if not isinstance(seed, int | np.integer) or isinstance(seed, bool):
@@ -232,17 +275,19 @@ def ensemble3d(pair: PairParams, topographies: Topography | Sequence[Topography]
     else:
         quats = np.asarray(orientations, dtype=float)
         if quats.shape != (n_theta0, n_samples, 4):
-            raise ValueError(f"orientations has shape {quats.shape}; allowed: "
-                             f"({n_theta0}, {n_samples}, 4)")
+            raise ValueError(
+                f"orientations has shape {quats.shape}; allowed: ({n_theta0}, {n_samples}, 4)"
+            )
     if azimuths is None:
         psi0 = random_psi
     else:
         psi0 = np.asarray(azimuths, dtype=float)
         if psi0.shape != (n_theta0, n_samples):
-            raise ValueError(f"azimuths has shape {psi0.shape}; allowed: ({n_theta0}, "
-                             f"{n_samples})")
-    args = [(pair, per_node[i], float(t0), quats[i], psi0[i], theta, rtol, atol)
-            for i, t0 in enumerate(nodes)]
+            raise ValueError(f"azimuths has shape {psi0.shape}; allowed: ({n_theta0}, {n_samples})")
+    args = [
+        (pair, per_node[i], float(t0), quats[i], psi0[i], theta, rtol, atol)
+        for i, t0 in enumerate(nodes)
+    ]
     if executor is None:
         rows = [ensemble_row(*a) for a in args]
     else:
@@ -250,10 +295,22 @@ def ensemble3d(pair: PairParams, topographies: Topography | Sequence[Topography]
         rows = [f.result() for f in futures]
     xi = np.stack([r[0] for r in rows])
     psi = np.stack([r[1] for r in rows])
-    samples = pd.DataFrame([
-        (float(nodes[i]), k, float(psi0[i, k]), *quats[i, k], k % len(per_node[i]),
-         *rows[i][2][k])
-        for i in range(n_theta0) for k in range(n_samples)], columns=list(SAMPLE_COLUMNS))
-    plane = Ensemble(theta=theta, theta0=nodes, beta0=np.zeros(n_samples), xi=xi,
-                     xi_S=every[0].xi_S, cells=True)
+    samples = pd.DataFrame(
+        [
+            (
+                float(nodes[i]),
+                k,
+                float(psi0[i, k]),
+                *quats[i, k],
+                k % len(per_node[i]),
+                *rows[i][2][k],
+            )
+            for i in range(n_theta0)
+            for k in range(n_samples)
+        ],
+        columns=list(SAMPLE_COLUMNS),
+    )
+    plane = Ensemble(
+        theta=theta, theta0=nodes, beta0=np.zeros(n_samples), xi=xi, xi_S=every[0].xi_S, cells=True
+    )
     return Ensemble3D(plane=plane, azimuth=psi, samples=samples)

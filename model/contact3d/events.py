@@ -1,8 +1,8 @@
 """Exits of a three-dimensional segment as located events, and where each leads.
 
-docs/contact3d.md, §5.  Guards use the plane's :class:`model.contact.events.Guard` (so
+docs/contact3d.md, §5.  Guards use the plane's :class:`sedtrack.model.contact.events.Guard` (so
 the plane's arming shift and its re-check of skipped crossings,
-``model.contact.simulate._missed_exit``, apply unchanged); kinds that read the state
+``sedtrack.model.contact.simulate._missed_exit``, apply unchanged); kinds that read the state
 alone carry the plane's geometric names (``end``, ``small``, ``touch``):
 
 =========  ============================================  =========================
@@ -17,7 +17,7 @@ touch      ξ − max_{j ∉ A} h_j, down                       select, bump j t
 end        free past π/2 above every cap (θ_end > π/2)     END
 =========  ============================================  =========================
 
-"select" is :func:`model.contact3d.complementarity.select` with the order of that
+"select" is :func:`sedtrack.model.contact3d.complementarity.select` with the order of that
 event.  The apex of a single pivot (AL) is not an exit: it is located after each
 segment (:func:`apex_times`) for the event table.
 """
@@ -44,8 +44,9 @@ def _label(before: Segment3D, after: Segment3D) -> str:
     return stage
 
 
-def guards(dyn: Dynamics3D, seg: Segment3D, y0: np.ndarray,
-           theta_end: float = math.pi / 2) -> list[Guard]:
+def guards(
+    dyn: Dynamics3D, seg: Segment3D, y0: np.ndarray, theta_end: float = math.pi / 2
+) -> list[Guard]:
     """The exits of ``seg``, armed against y0 (a guard at zero is shifted by TOL)."""
     topo = dyn.topo
     force = dyn.local(dyn.gap(seg, y0), True)[0]  # normal-load scale
@@ -54,8 +55,14 @@ def guards(dyn: Dynamics3D, seg: Segment3D, y0: np.ndarray,
     out = [Guard("end", lambda t, y: abs(geo(y).theta) - theta_end, 1.0, 1.0)]
     if theta_end > math.pi / 2 and not seg.contacts:
         log_top = math.log(topo.top)
-        out.append(Guard("end", lambda t, y: min(abs(geo(y).theta) - math.pi / 2,
-                                                 y[LOGXI] - log_top), 1.0, 1.0))
+        out.append(
+            Guard(
+                "end",
+                lambda t, y: min(abs(geo(y).theta) - math.pi / 2, y[LOGXI] - log_top),
+                1.0,
+                1.0,
+            )
+        )
     if seg.mode == "stick":
         out.append(Guard("slip", lambda t, y: dyn.mu * sol(y).f_n - sol(y).f_t, -1.0, force))
     elif seg.mode == "slip":
@@ -65,17 +72,25 @@ def guards(dyn: Dynamics3D, seg: Segment3D, y0: np.ndarray,
     # would otherwise tie with it)
     if seg.contacts != (SMALL,) or theta_end > math.pi / 2 or force <= 0.0:
         for i, c in enumerate(seg.contacts):
-            out.append(Guard("release", lambda t, y, i=i: float(sol(y).F[i]), -1.0, force,
-                             bump=c))
+            out.append(Guard("release", lambda t, y, i=i: float(sol(y).F[i]), -1.0, force, bump=c))
     if topo.xi_S is not None and SMALL not in seg.contacts:
         log_floor = math.log(topo.xi_S)
-        out.append(Guard("small", lambda t, y: math.log(dyn.gap(seg, y)) - log_floor, -1.0,
-                         1.0, bump=SMALL))
+        out.append(
+            Guard(
+                "small", lambda t, y: math.log(dyn.gap(seg, y)) - log_floor, -1.0, 1.0, bump=SMALL
+            )
+        )
     free = watched(dyn, seg, y0)
     if free:
         idx = np.array(free)
-        out.append(Guard("touch", lambda t, y: dyn.gap(seg, y)
-                         - float(dyn.caps(geo(y))[idx].max()), -1.0, topo.top))
+        out.append(
+            Guard(
+                "touch",
+                lambda t, y: dyn.gap(seg, y) - float(dyn.caps(geo(y))[idx].max()),
+                -1.0,
+                topo.top,
+            )
+        )
     armed = []
     for g in out:
         value = g.fun(0.0, y0)
@@ -95,8 +110,11 @@ def watched(dyn: Dynamics3D, seg: Segment3D, y0: np.ndarray) -> list[int]:
         return []
     caps = dyn.caps(dyn.geometry(y0))
     limit = dyn.gap(seg, y0) * (1.0 + 1e-9)
-    return [j for j in range(dyn.topo.n_bumps)
-            if j not in seg.contacts and j not in seg.ignore and caps[j] <= limit]
+    return [
+        j
+        for j in range(dyn.topo.n_bumps)
+        if j not in seg.contacts and j not in seg.ignore and caps[j] <= limit
+    ]
 
 
 def touched(dyn: Dynamics3D, seg: Segment3D, guard: Guard, y: np.ndarray) -> int:
@@ -105,14 +123,17 @@ def touched(dyn: Dynamics3D, seg: Segment3D, guard: Guard, y: np.ndarray) -> int
         return SMALL
     caps = dyn.caps(dyn.geometry(y))
     limit = dyn.gap(seg, y) * (1.0 + 1e-6)  # bumps passed through (PT) sit far above
-    free = [j for j in range(dyn.topo.n_bumps)
-            if j not in seg.contacts and j not in seg.ignore and caps[j] <= limit]
+    free = [
+        j
+        for j in range(dyn.topo.n_bumps)
+        if j not in seg.contacts and j not in seg.ignore and caps[j] <= limit
+    ]
     return int(free[int(np.argmax(caps[free]))])
 
 
 def mode_ahead(dyn: Dynamics3D, seg: Segment3D, y: np.ndarray) -> Segment3D | None:
     """The consistent mode of ``seg``'s contacts 10⁻⁹ rad of θ further along its flow
-    (``model.contact.events.mode_ahead``); ``None`` if there is none."""
+    (``sedtrack.model.contact.events.mode_ahead``); ``None`` if there is none."""
     rates = dyn.rates(seg, y)
     omega = abs(float(dyn.solution(seg, y).w[0]))
     step = 1e-9 / max(omega, 1e-12)
@@ -123,8 +144,7 @@ def mode_ahead(dyn: Dynamics3D, seg: Segment3D, y: np.ndarray) -> Segment3D | No
     return mode
 
 
-def _with_gap(dyn: Dynamics3D, before: Segment3D, after: Segment3D, y: np.ndarray
-              ) -> np.ndarray:
+def _with_gap(dyn: Dynamics3D, before: Segment3D, after: Segment3D, y: np.ndarray) -> np.ndarray:
     """State for ``after``: the free gap starts at the gap it leaves (the plane's _lift)."""
     if not after.contacts and before.contacts:
         y = np.array(y, dtype=float)
@@ -132,16 +152,18 @@ def _with_gap(dyn: Dynamics3D, before: Segment3D, after: Segment3D, y: np.ndarra
     return y
 
 
-def transition(dyn: Dynamics3D, seg: Segment3D, guard: Guard, y: np.ndarray
-               ) -> tuple[str, Segment3D | None, np.ndarray, int | None]:
+def transition(
+    dyn: Dynamics3D, seg: Segment3D, guard: Guard, y: np.ndarray
+) -> tuple[str, Segment3D | None, np.ndarray, int | None]:
     """(label, next segment, its state, contact involved) for the exit ``guard`` at y."""
     y = np.array(y, dtype=float)
     kind = guard.kind
     if kind == "end":
         return "END", None, y, None
     contact = touched(dyn, seg, guard, y) if kind in ("small", "touch") else guard.bump
-    touching = tuple(sorted(set(seg.contacts) | ({contact} if kind in ("small", "touch")
-                                                 else set())))
+    touching = tuple(
+        sorted(set(seg.contacts) | ({contact} if kind in ("small", "touch") else set()))
+    )
     y = dyn.project(touching, y)  # their caps back at the gap (Dynamics3D.project)
     if kind in ("slip", "stick"):
         nxt = mode_ahead(dyn, seg, y)
@@ -152,7 +174,8 @@ def transition(dyn: Dynamics3D, seg: Segment3D, guard: Guard, y: np.ndarray
                 raise RuntimeError(
                     f"no consistent contact set or friction mode past theta = "
                     f"{dyn.geometry(y).theta:g} in {seg} (Coulomb friction without a "
-                    "quasi-static solution)")
+                    "quasi-static solution)"
+                )
             return _label(seg, nxt), nxt, _with_gap(dyn, seg, nxt, y), None
         if (nxt.mode == "stick") == (seg.mode == "stick"):  # only grazed: flip as located
             if kind == "stick":
@@ -174,12 +197,14 @@ def transition(dyn: Dynamics3D, seg: Segment3D, guard: Guard, y: np.ndarray
         # (the gap closes onto it): with the paper closure the rate of the line of
         # centres jumps by O(ξ) at LC (r̂ = 1 + λ in contact, eq. 2.29, exact without),
         # so the free gap can overtake the bump just left.  The plane lets the pair
-        # pass it (model.contact.events.transition, "touch"); so does this model, and
+        # pass it (sedtrack.model.contact.events.transition, "touch"); so does this model, and
         # logs it as PT.
         return "PT", replace(seg, ignore=seg.ignore + (contact,)), y, contact
     if nxt is None:
-        raise RuntimeError(f"no consistent contact set at theta = {dyn.geometry(y).theta:g} "
-                           f"after {kind} of contact {contact} in {seg}")
+        raise RuntimeError(
+            f"no consistent contact set at theta = {dyn.geometry(y).theta:g} "
+            f"after {kind} of contact {contact} in {seg}"
+        )
     dyn.forget(nxt)
     if nxt.contacts == seg.contacts and nxt.mode == seg.mode:
         return "", nxt, y, contact  # not an exit after all: same set, new guards

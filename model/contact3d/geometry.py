@@ -58,19 +58,27 @@ def rotation_matrix(q) -> np.ndarray:
     w, x, y, z = q.tolist() if isinstance(q, np.ndarray) else (float(v) for v in q)
     n = w * w + x * x + y * y + z * z
     s = 2.0 / n
-    return np.array([
-        [1 - s * (y * y + z * z), s * (x * y - w * z), s * (x * z + w * y)],
-        [s * (x * y + w * z), 1 - s * (x * x + z * z), s * (y * z - w * x)],
-        [s * (x * z - w * y), s * (y * z + w * x), 1 - s * (x * x + y * y)],
-    ])
+    return np.array(
+        [
+            [1 - s * (y * y + z * z), s * (x * y - w * z), s * (x * z + w * y)],
+            [s * (x * y + w * z), 1 - s * (x * x + z * z), s * (y * z - w * x)],
+            [s * (x * z - w * y), s * (y * z + w * x), 1 - s * (x * x + y * y)],
+        ]
+    )
 
 
 def quaternion_rate(q, omega) -> np.ndarray:
     """dq/dT = ½ (0, ω) ⊗ q for a lab-frame angular velocity ω (body → lab quaternion)."""
     w, x, y, z = q.tolist() if isinstance(q, np.ndarray) else q
     a, b, c = omega.tolist() if isinstance(omega, np.ndarray) else omega
-    return 0.5 * np.array([-a * x - b * y - c * z, a * w + b * z - c * y,
-                           b * w + c * x - a * z, c * w + a * y - b * x])
+    return 0.5 * np.array(
+        [
+            -a * x - b * y - c * z,
+            a * w + b * z - c * y,
+            b * w + c * x - a * z,
+            c * w + a * y - b * x,
+        ]
+    )
 
 
 def quaternion_from_matrix(m) -> np.ndarray:

@@ -20,7 +20,7 @@ seventeen functions, so it is stored as seventeen constant 12 × 12 tensors
 
 :class:`TangentRates` is what the contact dynamics uses (docs/contact3d.md, §2): the
 map from the tangential generalised loads (gravity sinθ e_θ, friction f, lever b; the
-load columns of ``model.contact.coefficients.load_vectors``, with torques J τ,
+load columns of ``sedtrack.model.contact.coefficients.load_vectors``, with torques J τ,
 J v = v × d) to the force-like rates w1, w2 (ωi = J wi) and u1 − u2, each with an e_θ
 and an e_φ component.
 """
@@ -66,14 +66,30 @@ def grand_mobility(mob, lam: float, d) -> np.ndarray:
     p = 1.0 + lam
     xy = lambda x, y: x * dd + y * perp  # noqa: E731
     blocks = [
-        [xy(m["x11a"], m["y11a"]), 2 / p * xy(m["x12a"], m["y12a"]),
-         1.5 * m["y11b"] * ex, 6 / p**2 * m["y21b"] * ex],
-        [2 / p * xy(m["x12a"], m["y12a"]), xy(m["x22a"], m["y22a"]) / lam,
-         6 / p**2 * m["y12b"] * ex, 1.5 / lam**2 * m["y22b"] * ex],
-        [-1.5 * m["y11b"] * ex, -6 / p**2 * m["y12b"] * ex,
-         0.75 * xy(m["x11c"], m["y11c"]), 6 / p**3 * xy(m["x12c"], m["y12c"])],
-        [-6 / p**2 * m["y21b"] * ex, -1.5 / lam**2 * m["y22b"] * ex,
-         6 / p**3 * xy(m["x12c"], m["y21c"]), 0.75 / lam**3 * xy(m["x22c"], m["y22c"])],
+        [
+            xy(m["x11a"], m["y11a"]),
+            2 / p * xy(m["x12a"], m["y12a"]),
+            1.5 * m["y11b"] * ex,
+            6 / p**2 * m["y21b"] * ex,
+        ],
+        [
+            2 / p * xy(m["x12a"], m["y12a"]),
+            xy(m["x22a"], m["y22a"]) / lam,
+            6 / p**2 * m["y12b"] * ex,
+            1.5 / lam**2 * m["y22b"] * ex,
+        ],
+        [
+            -1.5 * m["y11b"] * ex,
+            -6 / p**2 * m["y12b"] * ex,
+            0.75 * xy(m["x11c"], m["y11c"]),
+            6 / p**3 * xy(m["x12c"], m["y12c"]),
+        ],
+        [
+            -6 / p**2 * m["y21b"] * ex,
+            -1.5 / lam**2 * m["y22b"] * ex,
+            6 / p**3 * xy(m["x12c"], m["y21c"]),
+            0.75 / lam**3 * xy(m["x22c"], m["y22c"]),
+        ],
     ]
     return np.block(blocks)
 

@@ -2,7 +2,7 @@
 
 The roughness lives in a :class:`~.topography.Topography`; this holds the rest: size
 ratio, densities, friction and the closure.  Validation is that of the axisymmetric
-model (:class:`model.contact.params.ContactParams`, built here without roughness), so
+model (:class:`sedtrack.model.contact.params.ContactParams`, built here without roughness), so
 the two refuse the same values with the same messages.
 """
 
@@ -53,9 +53,16 @@ class PairParams:
         none by default), with the profile's squeeze."""
         values = dict(xi_L=None, xi_S=None, phi_L=None)
         values.update(roughness)
-        return ContactParams(**values, gamma=self.gamma, lam=self.lam, mu_f=self.mu_f,
-                             closure=self.closure, kappa=self.kappa, order=self.order,
-                             squeeze="profile")
+        return ContactParams(
+            **values,
+            gamma=self.gamma,
+            lam=self.lam,
+            mu_f=self.mu_f,
+            closure=self.closure,
+            kappa=self.kappa,
+            order=self.order,
+            squeeze="profile",
+        )
 
     @classmethod
     def from_axisymmetric(cls, params: ContactParams) -> PairParams:
@@ -64,7 +71,15 @@ class PairParams:
         Raises ``ValueError`` for ``squeeze="printed"``, which has no 3D counterpart.
         """
         if params.squeeze != "profile":
-            raise ValueError(f"squeeze = {params.squeeze!r}: the three-dimensional model has "
-                             "only the profile's squeeze; allowed: 'profile'")
-        return cls(gamma=params.gamma, lam=params.lam, mu_f=params.mu_f,
-                   closure=params.closure, kappa=params.kappa, order=params.order)
+            raise ValueError(
+                f"squeeze = {params.squeeze!r}: the three-dimensional model has "
+                "only the profile's squeeze; allowed: 'profile'"
+            )
+        return cls(
+            gamma=params.gamma,
+            lam=params.lam,
+            mu_f=params.mu_f,
+            closure=params.closure,
+            kappa=params.kappa,
+            order=params.order,
+        )

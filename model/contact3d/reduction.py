@@ -4,7 +4,7 @@ The plane's bumps at β0 + jΦL become the :func:`~.topography.ring` of the same
 and height, turned so that its circle is the plane of motion and bump 0 sits at angle
 β0 from the line of centres (on the −e_θ side for β0 > 0, eq. 2.33); no out-of-plane
 offset.  :func:`simulate_axisymmetric` runs :func:`~.simulate3d.simulate3d` on that and
-must reproduce :func:`model.contact.simulate` (tests/contact3d/test_reduction.py).
+must reproduce :func:`sedtrack.model.contact.simulate` (tests/contact3d/test_reduction.py).
 """
 
 from __future__ import annotations
@@ -32,8 +32,9 @@ def ring_orientation(theta0: float, beta0: float, azimuth0: float = 0.0) -> np.n
     return quaternion_from_matrix(m)
 
 
-def axisymmetric_case(params: ContactParams, theta0: float, beta0: float = 0.0
-                      ) -> tuple[PairParams, Topography, np.ndarray, int | None]:
+def axisymmetric_case(
+    params: ContactParams, theta0: float, beta0: float = 0.0
+) -> tuple[PairParams, Topography, np.ndarray, int | None]:
     """(pair, ring topography, orientation, index of bump 0) of an axisymmetric case."""
     pair = PairParams.from_axisymmetric(params)
     topo = ring(params.xi_L, params.phi_L, params.xi_S)
@@ -43,8 +44,9 @@ def axisymmetric_case(params: ContactParams, theta0: float, beta0: float = 0.0
     return pair, topo, ring_orientation(theta0, beta0), ref
 
 
-def simulate_axisymmetric(params: ContactParams, theta0: float, beta0: float = 0.0,
-                          **kwargs) -> Encounter3D:
+def simulate_axisymmetric(
+    params: ContactParams, theta0: float, beta0: float = 0.0, **kwargs
+) -> Encounter3D:
     """:func:`simulate3d` on the three-dimensional version of an axisymmetric case."""
     pair, topo, q, ref = axisymmetric_case(params, theta0, beta0)
     return simulate3d(pair, topo, theta0, orientation=q, reference_bump=ref, **kwargs)

@@ -3,7 +3,7 @@
 docs/contact3d.md.  :func:`simulate3d` chains segments (one contact set and friction
 mode each, :mod:`.dynamics`), integrating each with ``scipy.integrate.solve_ivp``
 until one of its exits (:mod:`.events`) is located and taking it; the plane's
-machinery for exits a step skipped over (``model.contact.simulate._missed_exit``) is
+machinery for exits a step skipped over (``sedtrack.model.contact.simulate._missed_exit``) is
 reused as it is.  The result is an :class:`Encounter3D`: the path and the event table
 as pandas tables, and a contact log.
 """
@@ -38,20 +38,65 @@ from .topography import Topography
 
 #: Columns of the full path (angles in rad, rates in u1⁰/a1, forces by 6πμa1u1⁰).
 PATH_COLUMNS = (
-    "T", "theta_rad", "azimuth_rad", "xi", "stage", "mode", "contacts", "beta1_rad",
-    "beta1_side_rad", "f_n", "f_t", "omega", "omega_side", "omega1", "omega2",
-    "omega1_x", "omega1_y", "omega1_z", "omega2_x", "omega2_y", "omega2_z",
-    "phi1_rad", "phi2_rad", "q1_w", "q1_x", "q1_y", "q1_z", "q2_w", "q2_x", "q2_y", "q2_z",
-    "f_n_min", "cone", "slip_work", "power", "power_order_xi", "gap_margin")
+    "T",
+    "theta_rad",
+    "azimuth_rad",
+    "xi",
+    "stage",
+    "mode",
+    "contacts",
+    "beta1_rad",
+    "beta1_side_rad",
+    "f_n",
+    "f_t",
+    "omega",
+    "omega_side",
+    "omega1",
+    "omega2",
+    "omega1_x",
+    "omega1_y",
+    "omega1_z",
+    "omega2_x",
+    "omega2_y",
+    "omega2_z",
+    "phi1_rad",
+    "phi2_rad",
+    "q1_w",
+    "q1_x",
+    "q1_y",
+    "q1_z",
+    "q2_w",
+    "q2_x",
+    "q2_y",
+    "q2_z",
+    "f_n_min",
+    "cone",
+    "slip_work",
+    "power",
+    "power_order_xi",
+    "gap_margin",
+)
 #: Columns with ``record=False``.
 GAP_COLUMNS = ("T", "theta_rad", "azimuth_rad", "xi")
 #: Largest turn of sphere 1 against the line of centres in one solver step (rad), and
 #: between two points of the dense-output screen for grazing bumps (_missed_dip).
 MAX_TURN = 0.02
 SCREEN_TURN = MAX_TURN / SUBSTEPS
-EVENT_COLUMNS = ("label", "T", "theta_rad", "azimuth_rad", "xi", "from_stage", "to_stage",
-                 "contacts_from", "contacts_to", "contact", "beta1_rad", "offset_rad",
-                 "side_rad")
+EVENT_COLUMNS = (
+    "label",
+    "T",
+    "theta_rad",
+    "azimuth_rad",
+    "xi",
+    "from_stage",
+    "to_stage",
+    "contacts_from",
+    "contacts_to",
+    "contact",
+    "beta1_rad",
+    "offset_rad",
+    "side_rad",
+)
 
 
 def contacts_text(contacts: tuple[int, ...]) -> str:
@@ -129,21 +174,39 @@ class Encounter3D:
                 b = int(r.contact)
                 if b in open_:
                     least = open_[b]["least"]
-                    open_[b]["least"] = r.offset_rad if math.isnan(least) else min(
-                        least, r.offset_rad)
+                    open_[b]["least"] = (
+                        r.offset_rad if math.isnan(least) else min(least, r.offset_rad)
+                    )
             ended = held_before - held_after if r.label != "END" else held_before
             for b in ended:
                 if b not in open_:
                     continue
                 start = open_.pop(b)
-                rows.append(dict(bump=b, T_on=start["T_on"], T_off=r.T,
-                                 theta_on_rad=start["theta_on_rad"], theta_off_rad=r.theta_rad,
-                                 exit=r.label, exit_side_rad=r.side_rad
-                                 if r.contact == str(b) else math.nan,
-                                 least_offset_rad=start["least"]))
-        return pd.DataFrame(rows, columns=["bump", "T_on", "T_off", "theta_on_rad",
-                                           "theta_off_rad", "exit", "exit_side_rad",
-                                           "least_offset_rad"])
+                rows.append(
+                    dict(
+                        bump=b,
+                        T_on=start["T_on"],
+                        T_off=r.T,
+                        theta_on_rad=start["theta_on_rad"],
+                        theta_off_rad=r.theta_rad,
+                        exit=r.label,
+                        exit_side_rad=r.side_rad if r.contact == str(b) else math.nan,
+                        least_offset_rad=start["least"],
+                    )
+                )
+        return pd.DataFrame(
+            rows,
+            columns=[
+                "bump",
+                "T_on",
+                "T_off",
+                "theta_on_rad",
+                "theta_off_rad",
+                "exit",
+                "exit_side_rad",
+                "least_offset_rad",
+            ],
+        )
 
 
 def _parse(text: str) -> set[int]:
@@ -186,30 +249,71 @@ class _Recorder:
             keep = np.ones(self.dyn.topo.n_bumps, bool)
             keep[list(seg.ignore)] = False
             caps += self.dyn.caps(geo)[keep].tolist()
-        return (t, geo.theta, azimuth(y[ER]), xi, seg.stage, seg.mode_name,
-                contacts_text(seg.contacts), b1[0], b1[1], sol.f_n, sol.f_t,
-                float(sol.w[0]), float(sol.w[1]), float(sol.w1[0]), float(sol.w2[0]),
-                *om1, *om2, float(y[PHI1] @ self.normal0), float(y[PHI2] @ self.normal0),
-                *q1, *q2, min(sol.F) if sol.F else math.nan,
-                sol.f_t - self.dyn.mu * sol.f_n, sol.f[0] * sol.v[0] + sol.f[1] * sol.v[1],
-                *power(self.dyn, seg, sol, y), xi - max(caps, default=-math.inf))
+        return (
+            t,
+            geo.theta,
+            azimuth(y[ER]),
+            xi,
+            seg.stage,
+            seg.mode_name,
+            contacts_text(seg.contacts),
+            b1[0],
+            b1[1],
+            sol.f_n,
+            sol.f_t,
+            float(sol.w[0]),
+            float(sol.w[1]),
+            float(sol.w1[0]),
+            float(sol.w2[0]),
+            *om1,
+            *om2,
+            float(y[PHI1] @ self.normal0),
+            float(y[PHI2] @ self.normal0),
+            *q1,
+            *q2,
+            min(sol.F) if sol.F else math.nan,
+            sol.f_t - self.dyn.mu * sol.f_n,
+            sol.f[0] * sol.v[0] + sol.f[1] * sol.v[1],
+            *power(self.dyn, seg, sol, y),
+            xi - max(caps, default=-math.inf),
+        )
 
     def row(self, seg: Segment3D, t: float, y: np.ndarray) -> None:
         self.rows.append(self.values(seg, t, y, self.full))
 
-    def event(self, label: str, t: float, y: np.ndarray, xi: float, before: Segment3D,
-              after: Segment3D | None, contact: int | None) -> None:
+    def event(
+        self,
+        label: str,
+        t: float,
+        y: np.ndarray,
+        xi: float,
+        before: Segment3D,
+        after: Segment3D | None,
+        contact: int | None,
+    ) -> None:
         geo = self.dyn.geometry(y)
         offset = side = math.nan
         if contact is not None and contact != SMALL:
             b = geo.beta[contact]
             offset, side = float(geo.angle[contact]), math.atan2(b[1], b[0])
         text = "" if contact is None else ("S" if contact == SMALL else str(contact))
-        self.events.append((label, t, geo.theta, azimuth(y[ER]), xi, before.stage,
-                            "" if after is None else after.stage,
-                            contacts_text(before.contacts),
-                            "" if after is None else contacts_text(after.contacts), text,
-                            self.beta1(y)[0], offset, side))
+        self.events.append(
+            (
+                label,
+                t,
+                geo.theta,
+                azimuth(y[ER]),
+                xi,
+                before.stage,
+                "" if after is None else after.stage,
+                contacts_text(before.contacts),
+                "" if after is None else contacts_text(after.contacts),
+                text,
+                self.beta1(y)[0],
+                offset,
+                side,
+            )
+        )
 
 
 def power(dyn: Dynamics3D, seg: Segment3D, sol, y: np.ndarray) -> tuple[float, float]:
@@ -242,8 +346,12 @@ def power(dyn: Dynamics3D, seg: Segment3D, sol, y: np.ndarray) -> tuple[float, f
     dot = lambda a, z: a[0] * z[0] + a[1] * z[1]  # noqa: E731
     lever = ((1 + lam) * b[0] + f[0], (1 + lam) * b[1] + f[1])
     tangential = dot((f[0] + b[0], f[1] + b[1]), w)
-    total = (-r_hat * tangential + (fn - c) * (1 + lam) * sol.xidot / 2 + dot(lever, w1)
-             + lam * dot(f, w2))
+    total = (
+        -r_hat * tangential
+        + (fn - c) * (1 + lam) * sol.xidot / 2
+        + dot(lever, w1)
+        + lam * dot(f, w2)
+    )
     order_xi = abs(r_hat - (1 + lam)) * abs(tangential) + (1 + lam) * abs(c * sol.xidot) / 2
     return total, order_xi
 
@@ -256,18 +364,20 @@ def _orientation(orientation) -> np.ndarray:
         return quaternion_from_matrix(orientation.as_matrix())
     arr = np.asarray(orientation, dtype=float)
     if arr.shape == (3, 3):
-        if not (np.allclose(arr @ arr.T, np.eye(3), atol=1e-9)
-                and np.linalg.det(arr) > 0):
+        if not (np.allclose(arr @ arr.T, np.eye(3), atol=1e-9) and np.linalg.det(arr) > 0):
             raise ValueError("orientation: a 3 × 3 matrix must be a proper rotation")
         return quaternion_from_matrix(arr)
     if arr.shape == (4,) and np.all(np.isfinite(arr)) and np.linalg.norm(arr) > 0:
         return arr / np.linalg.norm(arr)
-    raise ValueError(f"orientation = {orientation!r}: give a quaternion (w, x, y, z), a "
-                     "rotation matrix or a scipy Rotation")
+    raise ValueError(
+        f"orientation = {orientation!r}: give a quaternion (w, x, y, z), a "
+        "rotation matrix or a scipy Rotation"
+    )
 
 
-def initial(dyn: Dynamics3D, theta0: float, azimuth0: float, q1: np.ndarray,
-            xi0: float | None) -> tuple[Segment3D, np.ndarray]:
+def initial(
+    dyn: Dynamics3D, theta0: float, azimuth0: float, q1: np.ndarray, xi0: float | None
+) -> tuple[Segment3D, np.ndarray]:
     """The first segment and state (docs/contact3d.md, §4, "at first contact").
 
     The first contact is the tallest cap (the layer if no cap rises above it); ties
@@ -284,19 +394,21 @@ def initial(dyn: Dynamics3D, theta0: float, azimuth0: float, q1: np.ndarray,
     top = float(caps.max()) if caps.size else -math.inf
     if xi0 is not None:
         if xi0 < max(top, floor):
-            raise ValueError(f"xi0 = {xi0!r} is inside the roughness; allowed range "
-                             f"xi0 >= {max(top, floor):g}")
+            raise ValueError(
+                f"xi0 = {xi0!r} is inside the roughness; allowed range xi0 >= {max(top, floor):g}"
+            )
         y[LOGXI] = math.log(xi0)
         return Segment3D(), y
     if top > floor * (1.0 + 1e-12):
-        tied = tuple(int(j) for j in np.flatnonzero(np.isclose(caps, top, rtol=1e-12,
-                                                               atol=0.0)))
+        tied = tuple(int(j) for j in np.flatnonzero(np.isclose(caps, top, rtol=1e-12, atol=0.0)))
         y[LOGXI] = math.log(top)
         seg = select(dyn, y, orders("start", (), tied), tied)
         return (seg if seg is not None else Segment3D()), y
     if dyn.topo.xi_S is None:
-        raise ValueError("no bump is in reach at this orientation and there are no small "
-                         "bumps; give the initial gap xi0 to start without contact")
+        raise ValueError(
+            "no bump is in reach at this orientation and there are no small "
+            "bumps; give the initial gap xi0 to start without contact"
+        )
     y[LOGXI] = math.log(floor)
     seg = select(dyn, y, [(SMALL,)], (SMALL,))
     return (seg if seg is not None else Segment3D()), y
@@ -304,24 +416,41 @@ def initial(dyn: Dynamics3D, theta0: float, azimuth0: float, q1: np.ndarray,
 
 def _check(theta0, theta_end, xi0, topo) -> None:
     if not 0.0 <= float(theta0) < math.pi / 2:
-        raise RangeError("theta0", theta0, 0.0, math.pi / 2, low_open=False, high_open=True,
-                         allowed="[0, pi/2)")
+        raise RangeError(
+            "theta0", theta0, 0.0, math.pi / 2, low_open=False, high_open=True, allowed="[0, pi/2)"
+        )
     if not float(theta0) < float(theta_end) <= math.pi:
-        raise ValueError(f"theta_end = {theta_end!r} is outside the allowed range "
-                         f"(theta0, pi] = ({float(theta0):g}, {math.pi:g}]")
+        raise ValueError(
+            f"theta_end = {theta_end!r} is outside the allowed range "
+            f"(theta0, pi] = ({float(theta0):g}, {math.pi:g}]"
+        )
     if xi0 is not None and not 0.0 < float(xi0) <= 1.0:
         raise ValueError(f"xi0 = {xi0!r} is outside the allowed range (0, 1]")
     if xi0 is None and topo.n_bumps == 0 and topo.xi_S is None:
-        raise ValueError("smooth spheres never touch: give the initial gap xi0 to start "
-                         "without contact")
+        raise ValueError(
+            "smooth spheres never touch: give the initial gap xi0 to start without contact"
+        )
 
 
-def simulate3d(pair: PairParams, topography: Topography, theta0: float, *,
-               orientation=None, azimuth0: float = 0.0, xi0: float | None = None,
-               theta_end: float = math.pi / 2, record: bool = True, times=None,
-               reference_bump: int | None = None, max_time: float | None = None,
-               rtol: float = 1e-8, atol: float = 1e-11, method: str = "RK45",
-               max_events: int = 400, provider: object | None = None) -> Encounter3D:
+def simulate3d(
+    pair: PairParams,
+    topography: Topography,
+    theta0: float,
+    *,
+    orientation=None,
+    azimuth0: float = 0.0,
+    xi0: float | None = None,
+    theta_end: float = math.pi / 2,
+    record: bool = True,
+    times=None,
+    reference_bump: int | None = None,
+    max_time: float | None = None,
+    rtol: float = 1e-8,
+    atol: float = 1e-11,
+    method: str = "RK45",
+    max_events: int = 400,
+    provider: object | None = None,
+) -> Encounter3D:
     """Integrate one three-dimensional encounter from first contact to ``theta_end``.
 
     Parameters
@@ -340,7 +469,7 @@ def simulate3d(pair: PairParams, topography: Topography, theta0: float, *,
         Start without contact at this gap (needed for smooth spheres).
     theta_end : float
         End when θ reaches it, θ0 < θ_end ≤ π (past π/2 as in
-        :func:`model.contact.simulate`).
+        :func:`sedtrack.model.contact.simulate`).
     record : bool
         Full path (default) or ``T, theta_rad, azimuth_rad, xi`` only.
     times : array_like, optional
@@ -350,12 +479,14 @@ def simulate3d(pair: PairParams, topography: Topography, theta0: float, *,
         Bump that ``beta1_rad`` is measured to until an apex is passed (default the
         bump nearest the line of centres at the start).
     max_time, rtol, atol, method, max_events, provider :
-        As for :func:`model.contact.simulate`.
+        As for :func:`sedtrack.model.contact.simulate`.
     """
     _check(theta0, theta_end, xi0, topography)
     if reference_bump is not None and not 0 <= int(reference_bump) < topography.n_bumps:
-        raise ValueError(f"reference_bump = {reference_bump!r} is outside the allowed range "
-                         f"[0, {topography.n_bumps - 1}]")
+        raise ValueError(
+            f"reference_bump = {reference_bump!r} is outside the allowed range "
+            f"[0, {topography.n_bumps - 1}]"
+        )
     q1 = _orientation(orientation)
     dyn = Dynamics3D(pair, topography, provider)
     seg, y = initial(dyn, float(theta0), float(azimuth0), q1, xi0)
@@ -369,21 +500,29 @@ def simulate3d(pair: PairParams, topography: Topography, theta0: float, *,
     if theta0 == 0.0:
         rec.row(seg, t, y)
         return _finish(pair, topography, theta0, azimuth0, q1, rec, "fixed point", at_times)
-    t_end = max_time if max_time is not None else 1e3 * (1 + pair.lam) / (
-        1 - pair.lam**2 * pair.gamma)
+    t_end = (
+        max_time if max_time is not None else 1e3 * (1 + pair.lam) / (1 - pair.lam**2 * pair.gamma)
+    )
     instant, status = 0, "max time"
     while True:
         exits = guards(dyn, seg, y, float(theta_end))
         now = next((g for g in exits if violated(g, y)), None)
         if now is None:
             alpha0 = dyn.slip_alpha(seg, y)
-            sol = solve_ivp(lambda _t, yy, s=seg: dyn.rates(s, yy), (t, t_end), y,
-                            method=method, rtol=rtol, atol=atol, events=exits,
-                            dense_output=True, max_step=_max_step(dyn, seg, y))
+            sol = solve_ivp(
+                lambda _t, yy, s=seg: dyn.rates(s, yy),
+                (t, t_end),
+                y,
+                method=method,
+                rtol=rtol,
+                atol=atol,
+                events=exits,
+                dense_output=True,
+                max_step=_max_step(dyn, seg, y),
+            )
             if sol.status == -1:
                 raise RuntimeError(f"integration failed in {seg}: {sol.message}")
-            now, t_stop = (None, float(sol.t[-1])) if sol.status == 0 else _first_exit(
-                exits, sol)
+            now, t_stop = (None, float(sol.t[-1])) if sol.status == 0 else _first_exit(exits, sol)
             dyn.restart(seg, alpha0)  # the dense output is walked from the start
             missed = _missed_exit(exits, now, sol, t, t_stop)
             if missed is not None:
@@ -414,8 +553,9 @@ def simulate3d(pair: PairParams, topography: Topography, theta0: float, *,
             rec.row(seg, t, y)
             instant += 1
             if instant > MAX_INSTANT:
-                raise RuntimeError(f"Zeno loop at T = {t:g}, theta = "
-                                   f"{dyn.geometry(y).theta:g} in {seg}")
+                raise RuntimeError(
+                    f"Zeno loop at T = {t:g}, theta = {dyn.geometry(y).theta:g} in {seg}"
+                )
         label, nxt, y, contact = transition(dyn, seg, now, y)
         if not label:
             seg = nxt
@@ -425,8 +565,9 @@ def simulate3d(pair: PairParams, topography: Topography, theta0: float, *,
             status = "separated"
             break
         if len(rec.events) > max_events:
-            raise RuntimeError(f"more than {max_events} events by theta = "
-                               f"{dyn.geometry(y).theta:g}")
+            raise RuntimeError(
+                f"more than {max_events} events by theta = {dyn.geometry(y).theta:g}"
+            )
         seg = nxt
     return _finish(pair, topography, theta0, azimuth0, q1, rec, status, at_times)
 
@@ -448,11 +589,12 @@ def _max_step(dyn: Dynamics3D, seg: Segment3D, y: np.ndarray) -> float:
     return MAX_TURN / rate if rate > 0.0 else math.inf
 
 
-def _missed_dip(dyn: Dynamics3D, seg: Segment3D, exits, taken, sol, t0: float,
-                t_stop: float) -> tuple | None:
+def _missed_dip(
+    dyn: Dynamics3D, seg: Segment3D, exits, taken, sol, t0: float, t_stop: float
+) -> tuple | None:
     """A touch the solver stepped over, if any: (guard, T) of its first crossing.
 
-    The plane's re-check (``model.contact.simulate._missed_exit``) leaves out a guard
+    The plane's re-check (``sedtrack.model.contact.simulate._missed_exit``) leaves out a guard
     armed at zero, and sees a crossing only where the guard is past it at an output
     point; a bump passing beside the line of centres with its cap barely reaching the gap
     dips the touch guard below zero for less than one output interval.  So the touch
@@ -496,8 +638,9 @@ def _missed_dip(dyn: Dynamics3D, seg: Segment3D, exits, taken, sol, t0: float,
         if fun(float(grid[i])) < 0.0:
             hi = float(grid[i])
         elif i + 1 < grid.size:
-            res = minimize_scalar(fun, bounds=(lo, float(grid[i + 1])), method="bounded",
-                                  options={"xatol": 1e-14})
+            res = minimize_scalar(
+                fun, bounds=(lo, float(grid[i + 1])), method="bounded", options={"xatol": 1e-14}
+            )
             if res.fun >= 0.0:
                 continue
             hi = float(res.x)
@@ -507,8 +650,9 @@ def _missed_dip(dyn: Dynamics3D, seg: Segment3D, exits, taken, sol, t0: float,
     return None
 
 
-def _apexes(rec: _Recorder, dyn: Dynamics3D, seg: Segment3D, sol, t0: float,
-            t_stop: float) -> list[tuple[float, int]]:
+def _apexes(
+    rec: _Recorder, dyn: Dynamics3D, seg: Segment3D, sol, t0: float, t_stop: float
+) -> list[tuple[float, int]]:
     """AL events: where a lone pivot's |β| is least (the top of the path over the bump).
 
     Located on the dense output: grid minima of the angle, refined by a bounded scalar
@@ -528,8 +672,12 @@ def _apexes(rec: _Recorder, dyn: Dynamics3D, seg: Segment3D, sol, t0: float,
     out = []
     for i in range(1, grid.size - 1):
         if values[i] <= values[i - 1] and values[i] < values[i + 1]:
-            res = minimize_scalar(angle2, bounds=(grid[i - 1], grid[i + 1]), method="bounded",
-                                  options={"xatol": 1e-13})
+            res = minimize_scalar(
+                angle2,
+                bounds=(grid[i - 1], grid[i + 1]),
+                method="bounded",
+                options={"xatol": 1e-13},
+            )
             tt = float(res.x)
             y = sol.sol(tt)
             rec.ref, before = b, rec.ref
@@ -539,8 +687,15 @@ def _apexes(rec: _Recorder, dyn: Dynamics3D, seg: Segment3D, sol, t0: float,
     return out
 
 
-def _at_times(rec: _Recorder, seg: Segment3D, sol, times: np.ndarray, start_ref,
-              switches: list[tuple[float, int]], out: list) -> None:
+def _at_times(
+    rec: _Recorder,
+    seg: Segment3D,
+    sol,
+    times: np.ndarray,
+    start_ref,
+    switches: list[tuple[float, int]],
+    out: list,
+) -> None:
     """Full rows at requested times inside a segment (dense output), β1 as on the path."""
     rec.ref = start_ref
     pending = list(switches)
@@ -550,8 +705,9 @@ def _at_times(rec: _Recorder, seg: Segment3D, sol, times: np.ndarray, start_ref,
         out.append(rec.values(seg, float(tt), sol.sol(float(tt)), True))
 
 
-def _record_segment(rec: _Recorder, seg: Segment3D, sol, t_stop: float, start_ref,
-                    switches: list[tuple[float, int]]) -> None:
+def _record_segment(
+    rec: _Recorder, seg: Segment3D, sol, t_stop: float, start_ref, switches: list[tuple[float, int]]
+) -> None:
     """Rows at the solver steps and the plane's SUBSTEPS dense points between them; the
     β1 reference switches to a bump at its AL."""
     ts = sol.t
@@ -570,15 +726,25 @@ def _record_segment(rec: _Recorder, seg: Segment3D, sol, t_stop: float, start_re
         rec.row(seg, float(t), ys[:, i])
 
 
-def _finish(pair, topo, theta0, azimuth0, q1, rec: _Recorder, status: str,
-            at_times) -> Encounter3D:
+def _finish(pair, topo, theta0, azimuth0, q1, rec: _Recorder, status: str, at_times) -> Encounter3D:
     path = _unwrapped(pd.DataFrame(rec.rows, columns=list(rec.columns)), azimuth0)
     events = _unwrapped(pd.DataFrame(rec.events, columns=list(EVENT_COLUMNS)), azimuth0)
-    times = _unwrapped(pd.DataFrame(at_times, columns=list(PATH_COLUMNS)), azimuth0) \
-        if at_times else None
-    return Encounter3D(pair=pair, topography=topo, theta0=float(theta0),
-                       azimuth0=float(azimuth0), orientation=q1, path=path, events=events,
-                       status=status, times=times)
+    times = (
+        _unwrapped(pd.DataFrame(at_times, columns=list(PATH_COLUMNS)), azimuth0)
+        if at_times
+        else None
+    )
+    return Encounter3D(
+        pair=pair,
+        topography=topo,
+        theta0=float(theta0),
+        azimuth0=float(azimuth0),
+        orientation=q1,
+        path=path,
+        events=events,
+        status=status,
+        times=times,
+    )
 
 
 def _unwrapped(table: pd.DataFrame, azimuth0: float) -> pd.DataFrame:

@@ -36,8 +36,10 @@ def _rng(seed) -> np.random.Generator:
     if isinstance(seed, np.random.Generator):
         return seed
     if seed is None or isinstance(seed, bool) or not isinstance(seed, int | np.integer):
-        raise ValueError(f"seed = {seed!r}: give an integer or a numpy.random.Generator "
-                         "(results must be reproducible)")
+        raise ValueError(
+            f"seed = {seed!r}: give an integer or a numpy.random.Generator "
+            "(results must be reproducible)"
+        )
     return np.random.default_rng(int(seed))
 
 
@@ -67,8 +69,10 @@ class Topography:
         d = np.array(self.directions, dtype=float).reshape(-1, 3)
         h = np.array(self.heights, dtype=float).reshape(-1)
         if d.shape[0] != h.size:
-            raise ValueError(f"directions has {d.shape[0]} rows but heights has {h.size} "
-                             "values; allowed: one height per bump")
+            raise ValueError(
+                f"directions has {d.shape[0]} rows but heights has {h.size} "
+                "values; allowed: one height per bump"
+            )
         norms = np.linalg.norm(d, axis=1)
         if np.any(~np.isfinite(norms)) or np.any(norms <= 0.0):
             raise ValueError("directions: every row must be a finite nonzero vector")
@@ -76,14 +80,17 @@ class Topography:
         if self.xi_S is not None:
             xs = float(self.xi_S)
             if not 0.0 < xs < XI_MAX:
-                raise ValueError(f"xi_S = {self.xi_S!r} is outside the allowed range "
-                                 f"(0, {XI_MAX:g})")
+                raise ValueError(
+                    f"xi_S = {self.xi_S!r} is outside the allowed range (0, {XI_MAX:g})"
+                )
             object.__setattr__(self, "xi_S", xs)
         floor = self.xi_S if self.xi_S is not None else 0.0
         bad = ~((h > floor) & (h <= XI_MAX))
         if np.any(bad):
-            raise ValueError(f"heights = {h[bad][:3].tolist()}…: every bump height must be in "
-                             f"({floor:g}, {XI_MAX:g}] (above the small-bump layer)")
+            raise ValueError(
+                f"heights = {h[bad][:3].tolist()}…: every bump height must be in "
+                f"({floor:g}, {XI_MAX:g}] (above the small-bump layer)"
+            )
         d.setflags(write=False)
         h.setflags(write=False)
         object.__setattr__(self, "directions", d)
@@ -124,8 +131,7 @@ class Topography:
         off = self.directions @ n
         keep = np.abs(off) < math.sin(half_width)
         d = self.directions[keep] - np.outer(off[keep], n)
-        return Topography(d, self.heights[keep], self.xi_S, f"{self.label}, projected",
-                          self.meta)
+        return Topography(d, self.heights[keep], self.xi_S, f"{self.label}, projected", self.meta)
 
     def rotated(self, matrix) -> Topography:
         """The same surface with every bump turned by a body rotation matrix."""
@@ -134,8 +140,14 @@ class Topography:
 
     def to_frame(self) -> pd.DataFrame:
         """One row per bump: ``x, y, z`` (body frame, unit) and ``xi`` (height)."""
-        return pd.DataFrame({"x": self.directions[:, 0], "y": self.directions[:, 1],
-                             "z": self.directions[:, 2], "xi": self.heights})
+        return pd.DataFrame(
+            {
+                "x": self.directions[:, 0],
+                "y": self.directions[:, 1],
+                "z": self.directions[:, 2],
+                "xi": self.heights,
+            }
+        )
 
 
 # -- heights -----------------------------------------------------------------------------
@@ -158,11 +170,13 @@ class LogNormal:
 
     def __post_init__(self) -> None:
         if not 0.0 < self.median <= XI_MAX:
-            raise ValueError(f"median = {self.median!r} is outside the allowed range "
-                             f"(0, {XI_MAX:g}]")
+            raise ValueError(
+                f"median = {self.median!r} is outside the allowed range (0, {XI_MAX:g}]"
+            )
         if not 0.0 <= self.sigma <= 3.0:
-            raise ValueError(f"sigma = {self.sigma!r} is outside the allowed range [0, 3] "
-                             "(s.d. of ln ξ)")
+            raise ValueError(
+                f"sigma = {self.sigma!r} is outside the allowed range [0, 3] (s.d. of ln ξ)"
+            )
 
     def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
         return self.median * np.exp(self.sigma * rng.standard_normal(n))
@@ -184,8 +198,9 @@ class Empirical:
         return rng.choice(np.asarray(self.values), size=n, replace=True)
 
 
-def heights_from_csv(path: str | Path, a1_m: float, a2_m: float,
-                     column: str = "height_m") -> Empirical:
+def heights_from_csv(
+    path: str | Path, a1_m: float, a2_m: float, column: str = "height_m"
+) -> Empirical:
     """Measured bump heights δ (metres, one per row of ``column``) as ξ = 2δ/(a1 + a2).
 
     Parameters
@@ -202,8 +217,9 @@ def heights_from_csv(path: str | Path, a1_m: float, a2_m: float,
             raise ValueError(f"{name} = {value!r} is outside the allowed range (0, inf) m")
     table = pd.read_csv(path)
     if column not in table.columns:
-        raise ValueError(f"column = {column!r} is not in {path} (columns: "
-                         f"{', '.join(map(str, table.columns))})")
+        raise ValueError(
+            f"column = {column!r} is not in {path} (columns: {', '.join(map(str, table.columns))})"
+        )
     delta = pd.to_numeric(table[column], errors="coerce").to_numpy(dtype=float)
     if np.any(~np.isfinite(delta)):
         raise ValueError(f"{path}: column {column!r} has non-numeric or missing values")
@@ -218,8 +234,10 @@ def draw_heights(dist, rng: np.random.Generator, n: int, floor: float) -> np.nda
         out = np.concatenate([out, draw[(draw > floor) & (draw <= XI_MAX)]])
         if out.size >= n:
             return out[:n]
-    raise ValueError(f"heights: {dist!r} puts almost no mass in ({floor:g}, {XI_MAX:g}] "
-                     "(above the small-bump layer)")
+    raise ValueError(
+        f"heights: {dist!r} puts almost no mass in ({floor:g}, {XI_MAX:g}] "
+        "(above the small-bump layer)"
+    )
 
 
 def effective_layer_height(dist, n_patch: int, seed, draws: int = 4000) -> float:
@@ -250,8 +268,9 @@ def uniform_directions(rng: np.random.Generator, n: int) -> np.ndarray:
     return v / np.linalg.norm(v, axis=1)[:, None]
 
 
-def ring(xi_L: float | None, phi_L: float | None, xi_S: float | None,
-         span: float = math.pi) -> Topography:
+def ring(
+    xi_L: float | None, phi_L: float | None, xi_S: float | None, span: float = math.pi
+) -> Topography:
     """The paper's surface: bumps at angles jΦL on the body x–y great circle, j = 0, ±1, …
 
     Bump 0 is on the body x axis and bump j at angle jΦL towards the body y axis (so a
@@ -269,8 +288,13 @@ def ring(xi_L: float | None, phi_L: float | None, xi_S: float | None,
     j = np.arange(-jmax, jmax + 1)
     angles = j * phi_L
     dirs = np.column_stack([np.cos(angles), np.sin(angles), np.zeros_like(angles)])
-    return Topography(dirs, np.full(j.size, float(xi_L)), xi_S,
-                      f"ring ΦL = {math.degrees(phi_L):g}°", {"index": j})
+    return Topography(
+        dirs,
+        np.full(j.size, float(xi_L)),
+        xi_S,
+        f"ring ΦL = {math.degrees(phi_L):g}°",
+        {"index": j},
+    )
 
 
 def poisson(mean_count: float, heights, xi_S: float | None, seed) -> Topography:
@@ -284,8 +308,7 @@ def poisson(mean_count: float, heights, xi_S: float | None, seed) -> Topography:
     return Topography(dirs, h, xi_S, f"Poisson n̄ = {mean_count:g}")
 
 
-def hard_core(count: int, min_spacing: float, heights, xi_S: float | None,
-              seed) -> Topography:
+def hard_core(count: int, min_spacing: float, heights, xi_S: float | None, seed) -> Topography:
     """``count`` bumps uniform on the sphere, no two closer than ``min_spacing`` (rad).
 
     Random sequential addition: candidates uniform on the sphere, rejected when too
@@ -294,8 +317,7 @@ def hard_core(count: int, min_spacing: float, heights, xi_S: float | None,
     if isinstance(count, bool) or not isinstance(count, int | np.integer) or count < 0:
         raise ValueError(f"count = {count!r} is outside the allowed range: an integer ≥ 0")
     if not 0.0 <= min_spacing < math.pi:
-        raise ValueError(f"min_spacing = {min_spacing!r} is outside the allowed range "
-                         "[0, pi) rad")
+        raise ValueError(f"min_spacing = {min_spacing!r} is outside the allowed range [0, pi) rad")
     rng = _rng(seed)
     cos_min = math.cos(min_spacing)
     placed = np.empty((0, 3))
@@ -306,8 +328,11 @@ def hard_core(count: int, min_spacing: float, heights, xi_S: float | None,
                 placed = np.vstack([placed, cand])
                 break
         else:
-            raise ValueError(f"count = {count} bumps at min_spacing = {min_spacing:g} rad jam "
-                             f"the sphere after {placed.shape[0]}; allowed: fewer or closer")
+            raise ValueError(
+                f"count = {count} bumps at min_spacing = {min_spacing:g} rad jam "
+                f"the sphere after {placed.shape[0]}; allowed: fewer or closer"
+            )
     h = draw_heights(heights, rng, int(count), xi_S or 0.0)
-    return Topography(placed, h, xi_S,
-                      f"hard-core N = {count}, spacing ≥ {math.degrees(min_spacing):.3g}°")
+    return Topography(
+        placed, h, xi_S, f"hard-core N = {count}, spacing ≥ {math.degrees(min_spacing):.3g}°"
+    )

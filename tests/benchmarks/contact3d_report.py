@@ -2,7 +2,7 @@
 
 Writes ``reports/accuracy/contact3d.md``:
 
-* one 3D encounter against the axisymmetric reference path (``model.contact.simulate``)
+* one 3D encounter against the axisymmetric reference path (``sedtrack.model.contact.simulate``)
   on the same case, figures 4, 6 and 12 of the paper with both closures, the two timed
   interleaved in one run (target ≤ 3×);
 * accuracy against time for the tolerance knob (rtol, atol = rtol·1e-3): event angles,
@@ -27,8 +27,8 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from model.contact import ContactParams, simulate
-from model.contact3d import (
+from sedtrack.model.contact import ContactParams, simulate
+from sedtrack.model.contact3d import (
     Constant,
     LogNormal,
     PairParams,
@@ -44,8 +44,11 @@ FIG4 = dict(xi_L=0.06, xi_S=0.012, phi_L=D(45), gamma=0.02, lam=1.0, mu_f=0.15)
 FIG6 = dict(xi_L=0.036, xi_S=0.008, phi_L=D(30), gamma=0.02, lam=1.0, mu_f=0.15)
 FIG15 = dict(xi_L=0.036, xi_S=0.0057, phi_L=D(29), gamma=0.02, lam=1.0, mu_f=0.25)
 #: (label, parameters, θ0 deg, β0 deg) of the speed comparison.
-SPEED_CASES = (("figure 4", FIG4, 10.0, 0.0), ("figure 6, μf = 0.15", FIG6, 10.0, 0.0),
-               ("figure 12, θ0 = 40°", FIG6, 40.0, 0.0))
+SPEED_CASES = (
+    ("figure 4", FIG4, 10.0, 0.0),
+    ("figure 6, μf = 0.15", FIG6, 10.0, 0.0),
+    ("figure 12, θ0 = 40°", FIG6, 40.0, 0.0),
+)
 REPEATS = 5
 TOLERANCES = (1e-4, 1e-5, 1e-6, 1e-8, 1e-10)
 DEFAULT_RTOL = 1e-8
@@ -57,26 +60,39 @@ THETA = np.radians(np.arange(2.0, 90.1, 2.0))
 
 def _surface(seed: int, sigma: float = 0.3):
     n = int(round(count_for_spacing(D(29))))
-    return hard_core(n, 0.6 * D(29), LogNormal(0.036, sigma) if sigma else Constant(0.036),
-                     0.0057, seed=seed)
+    return hard_core(
+        n, 0.6 * D(29), LogNormal(0.036, sigma) if sigma else Constant(0.036), 0.0057, seed=seed
+    )
 
 
 def random_cases(closure: str):
     """N_RANDOM random-surface encounters at figure 15's conditions."""
     pair = PairParams(gamma=0.02, lam=1.0, mu_f=0.25, closure=closure)
     rng = np.random.default_rng(7)
-    return [(pair, _surface(k), Rotation.random(random_state=k),
-             math.asin(math.sqrt(rng.uniform(0.05, 0.95)))) for k in range(N_RANDOM)]
+    return [
+        (
+            pair,
+            _surface(k),
+            Rotation.random(random_state=k),
+            math.asin(math.sqrt(rng.uniform(0.05, 0.95))),
+        )
+        for k in range(N_RANDOM)
+    ]
 
 
 def speed() -> list[str]:
-    lines = ["## One encounter: 3D against the axisymmetric reference path", "",
-             "The same case run by `model.contact.simulate` (the reference path) and by "
-             "`model.contact3d.simulate_axisymmetric` (the 3D model on the paper's ring in "
-             "the plane of motion), both at their default tolerances (rtol 1e-8, atol 1e-11), "
-             f"full paths; median of {REPEATS} repeats, each 3D run timed right after its "
-             "reference run.  Target: ratio ≤ 3.", "",
-             "| case | closure | reference (ms) | 3D (ms) | ratio |", "|---|---|---|---|---|"]
+    lines = [
+        "## One encounter: 3D against the axisymmetric reference path",
+        "",
+        "The same case run by `sedtrack.model.contact.simulate` (the reference path) and by "
+        "`sedtrack.model.contact3d.simulate_axisymmetric` (the 3D model on the paper's ring in "
+        "the plane of motion), both at their default tolerances (rtol 1e-8, atol 1e-11), "
+        f"full paths; median of {REPEATS} repeats, each 3D run timed right after its "
+        "reference run.  Target: ratio ≤ 3.",
+        "",
+        "| case | closure | reference (ms) | 3D (ms) | ratio |",
+        "|---|---|---|---|---|",
+    ]
     ratios = []
     for label, base, t0, b0 in SPEED_CASES:
         for closure in ("paper", "consistent"):
@@ -93,8 +109,7 @@ def speed() -> list[str]:
                 mine.append(time.perf_counter() - start)
             r, m = statistics.median(ref), statistics.median(mine)
             ratios.append(m / r)
-            lines.append(f"| {label} | {closure} | {1e3 * r:.0f} | {1e3 * m:.0f} | "
-                         f"{m / r:.2f} |")
+            lines.append(f"| {label} | {closure} | {1e3 * r:.0f} | {1e3 * m:.0f} | {m / r:.2f} |")
     lines += ["", f"Largest ratio {max(ratios):.2f}, median {statistics.median(ratios):.2f}.", ""]
     return lines
 
@@ -105,26 +120,33 @@ def _events(result):
 
 
 def tolerance() -> list[str]:
-    lines = ["## Accuracy against time: the tolerance knob", "",
-             "Each case at rtol in the first column (atol = rtol·1e-3) against the same case "
-             "at rtol 1e-12: the largest error of any event angle and of the gap at any "
-             "event, the error of the azimuth at the end, whether the event sequence is the "
-             "same; time as a ratio to rtol 1e-8 (the default of one encounter) measured in "
-             "the same run, summed over the cases.", ""]
-    groups = [("figure 4 (axisymmetric case), paper", None),
-              ("random surfaces, paper", "paper"), ("random surfaces, consistent",
-                                                    "consistent")]
+    lines = [
+        "## Accuracy against time: the tolerance knob",
+        "",
+        "Each case at rtol in the first column (atol = rtol·1e-3) against the same case "
+        "at rtol 1e-12: the largest error of any event angle and of the gap at any "
+        "event, the error of the azimuth at the end, whether the event sequence is the "
+        "same; time as a ratio to rtol 1e-8 (the default of one encounter) measured in "
+        "the same run, summed over the cases.",
+        "",
+    ]
+    groups = [
+        ("figure 4 (axisymmetric case), paper", None),
+        ("random surfaces, paper", "paper"),
+        ("random surfaces, consistent", "consistent"),
+    ]
     for name, closure in groups:
         if closure is None:
             params = ContactParams(**FIG4, closure="paper")
             run = lambda rtol, params=params: [  # noqa: E731
-                simulate_axisymmetric(params, D(10), 0.0, rtol=rtol, atol=rtol * 1e-3,
-                                      record=False)]
+                simulate_axisymmetric(params, D(10), 0.0, rtol=rtol, atol=rtol * 1e-3, record=False)
+            ]
         else:
             cases = random_cases(closure)
             run = lambda rtol, cases=cases: [  # noqa: E731
                 simulate3d(p, s, t0, orientation=r, rtol=rtol, atol=rtol * 1e-3, record=False)
-                for p, s, r, t0 in cases]
+                for p, s, r, t0 in cases
+            ]
         truth = run(1e-12)
         base = []
         for _ in range(3):
@@ -132,10 +154,14 @@ def tolerance() -> list[str]:
             run(DEFAULT_RTOL)
             base.append(time.perf_counter() - start)
         base_t = statistics.median(base)
-        lines += [f"### {name} ({len(truth)} encounters, {1e3 * base_t / len(truth):.0f} ms "
-                  "each at rtol 1e-8)", "",
-                  "| rtol | max event Δθ (rad) | max event Δξ | max Δψ at the end (rad) | "
-                  "same events | time ratio |", "|---|---|---|---|---|---|"]
+        lines += [
+            f"### {name} ({len(truth)} encounters, {1e3 * base_t / len(truth):.0f} ms "
+            "each at rtol 1e-8)",
+            "",
+            "| rtol | max event Δθ (rad) | max event Δξ | max Δψ at the end (rad) | "
+            "same events | time ratio |",
+            "|---|---|---|---|---|---|",
+        ]
         for rtol in TOLERANCES:
             times = []
             for _ in range(3):
@@ -153,8 +179,10 @@ def tolerance() -> list[str]:
                 dth = max(dth, float(np.max(np.abs(ta - tb))))
                 dxi = max(dxi, float(np.max(np.abs(xa - xb))))
                 dpsi = max(dpsi, abs(a.path.azimuth_rad.iloc[-1] - b.path.azimuth_rad.iloc[-1]))
-            lines.append(f"| {rtol:.0e} | {dth:.1e} | {dxi:.1e} | {dpsi:.1e} | "
-                         f"{'yes' if same else 'no'} | {statistics.median(times) / base_t:.2f} |")
+            lines.append(
+                f"| {rtol:.0e} | {dth:.1e} | {dxi:.1e} | {dpsi:.1e} | "
+                f"{'yes' if same else 'no'} | {statistics.median(times) / base_t:.2f} |"
+            )
         lines.append("")
     return lines
 
@@ -164,35 +192,64 @@ def ensembles() -> list[str]:
     surfaces = [_surface(k, 0.0) for k in range(16)]
     lines = ["## Ensembles", ""]
     with ProcessPoolExecutor(max_workers=2) as pool:
-        loose = ensemble3d(pair, surfaces, THETA, n_theta0=16, n_samples=16, seed=3,
-                           executor=pool, rtol=1e-5, atol=1e-8)
-        tight = ensemble3d(pair, surfaces, THETA, n_theta0=16, n_samples=16, seed=3,
-                           executor=pool, rtol=1e-8, atol=1e-11)
+        loose = ensemble3d(
+            pair,
+            surfaces,
+            THETA,
+            n_theta0=16,
+            n_samples=16,
+            seed=3,
+            executor=pool,
+            rtol=1e-5,
+            atol=1e-8,
+        )
+        tight = ensemble3d(
+            pair,
+            surfaces,
+            THETA,
+            n_theta0=16,
+            n_samples=16,
+            seed=3,
+            executor=pool,
+            rtol=1e-8,
+            atol=1e-11,
+        )
         diff = float(np.nanmax(np.abs(loose.mean - tight.mean)))
         per = float(np.nanmax(np.abs(loose.plane.xi - tight.plane.xi)))
         se = float(np.nanmax(tight.standard_error()))
-        lines += [f"The knob on a 16 × 16 ensemble of eq. (5.1) at figure 15's conditions "
-                  f"(random surfaces, ΦL = 29°): ⟨ξ⟩ at rtol 1e-5 differs from rtol 1e-8 by "
-                  f"at most {diff:.1e} over θ (per encounter {per:.1e}), against a sampling "
-                  f"error of up to {se:.1e} at this size.", ""]
+        lines += [
+            f"The knob on a 16 × 16 ensemble of eq. (5.1) at figure 15's conditions "
+            f"(random surfaces, ΦL = 29°): ⟨ξ⟩ at rtol 1e-5 differs from rtol 1e-8 by "
+            f"at most {diff:.1e} over θ (per encounter {per:.1e}), against a sampling "
+            f"error of up to {se:.1e} at this size.",
+            "",
+        ]
         start = time.perf_counter()
-        big = ensemble3d(pair, surfaces, THETA, n_theta0=BIG[0], n_samples=BIG[1], seed=5,
-                         executor=pool)
+        big = ensemble3d(
+            pair, surfaces, THETA, n_theta0=BIG[0], n_samples=BIG[1], seed=5, executor=pool
+        )
         wall = time.perf_counter() - start
     n = BIG[0] * BIG[1]
-    lines += [f"{BIG[0]} θ0 nodes × {BIG[1]} samples = {n} encounters (random surfaces, "
-              f"closure paper, rtol 1e-5) on a local process pool of 2: {wall / 60:.1f} min "
-              f"({1e3 * 2 * wall / n:.0f} ms per encounter per core).  Target ≤ 10 min: "
-              f"{'met' if wall <= 600 else 'not met'}.  ⟨ξ(22°)⟩ = "
-              f"{big.mean[np.argmin(np.abs(np.degrees(THETA) - 22))]:.5f}.", ""]
+    lines += [
+        f"{BIG[0]} θ0 nodes × {BIG[1]} samples = {n} encounters (random surfaces, "
+        f"closure paper, rtol 1e-5) on a local process pool of 2: {wall / 60:.1f} min "
+        f"({1e3 * 2 * wall / n:.0f} ms per encounter per core).  Target ≤ 10 min: "
+        f"{'met' if wall <= 600 else 'not met'}.  ⟨ξ(22°)⟩ = "
+        f"{big.mean[np.argmin(np.abs(np.degrees(THETA) - 22))]:.5f}.",
+        "",
+    ]
     return lines
 
 
 def study() -> str:
-    head = ["## Contact model in three dimensions: speed and accuracy", "",
-            f"Generated by `python -m tests.benchmarks.contact3d_report` on "
-            f"{platform.machine()} with {os.cpu_count()} cores shared, Python "
-            f"{platform.python_version()}.  Do not edit.", ""]
+    head = [
+        "## Contact model in three dimensions: speed and accuracy",
+        "",
+        f"Generated by `python -m tests.benchmarks.contact3d_report` on "
+        f"{platform.machine()} with {os.cpu_count()} cores shared, Python "
+        f"{platform.python_version()}.  Do not edit.",
+        "",
+    ]
     return "\n".join(head + speed() + tolerance() + ensembles())
 
 

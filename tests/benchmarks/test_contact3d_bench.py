@@ -9,8 +9,8 @@ import math
 
 import pytest
 
-from model.contact import ContactParams, simulate
-from model.contact3d import simulate3d, simulate_axisymmetric
+from sedtrack.model.contact import ContactParams, simulate
+from sedtrack.model.contact3d import simulate3d, simulate_axisymmetric
 from tests.benchmarks.contact3d_report import FIG4, random_cases
 
 D = math.radians
@@ -32,7 +32,9 @@ def test_bench_random_surface_encounters(benchmark):
     cases = random_cases("paper")
 
     def run():
-        return [simulate3d(p, s, t0, orientation=r, rtol=1e-5, atol=1e-8, record=False)
-                for p, s, r, t0 in cases]
+        return [
+            simulate3d(p, s, t0, orientation=r, rtol=1e-5, atol=1e-8, record=False)
+            for p, s, r, t0 in cases
+        ]
 
     assert all(r.status == "separated" for r in benchmark(run))

@@ -6,9 +6,9 @@ import math
 
 import numpy as np
 
-from model.contact import ContactParams
-from model.contact3d import PairParams, simulate3d, simulate_axisymmetric
-from model.contact3d.simulate import EVENT_COLUMNS, GAP_COLUMNS, PATH_COLUMNS
+from sedtrack.model.contact import ContactParams
+from sedtrack.model.contact3d import PairParams, simulate3d, simulate_axisymmetric
+from sedtrack.model.contact3d.simulate import EVENT_COLUMNS, GAP_COLUMNS, PATH_COLUMNS
 from tests.contact.helpers import FIG4
 from tests.contact3d.test_hard_cases import _lab_bumps
 
@@ -27,8 +27,7 @@ def test_tables_and_the_contact_log_in_the_plane():
     assert math.isclose(first.theta_off_rad, r.events.theta_rad[r.events.label == "LC"].iloc[0])
     assert abs(math.sin(first.exit_side_rad)) < 1e-12  # in the plane: no sideways exit
     assert first.T_on == 0.0 and second.T_off == r.events["T"].iloc[-1]
-    lean = simulate_axisymmetric(ContactParams(**FIG4, closure="paper"), D(10), 0.0,
-                                 record=False)
+    lean = simulate_axisymmetric(ContactParams(**FIG4, closure="paper"), D(10), 0.0, record=False)
     assert tuple(lean.path.columns) == GAP_COLUMNS
     assert np.allclose(lean.path.xi.iloc[-1], r.path.xi.iloc[-1], rtol=0, atol=1e-7)
 
@@ -37,8 +36,9 @@ def test_sideways_exit_is_logged():
     pair = PairParams(gamma=0.02, lam=1.0, mu_f=0.15, closure="consistent")
     theta0 = D(15)
     offsets = [(0.09 * math.cos(D(a)), 0.09 * math.sin(D(a))) for a in (30.0, -110.0)]
-    r = simulate3d(pair, _lab_bumps(theta0, offsets, [0.03, 0.03], 0.005), theta0,
-                   times=[0.0, 1.0, 2.0])
+    r = simulate3d(
+        pair, _lab_bumps(theta0, offsets, [0.03, 0.03], 0.005), theta0, times=[0.0, 1.0, 2.0]
+    )
     log = r.contact_log()
     assert set(log.bump) == {0, 1}
     side = log.exit_side_rad.dropna()

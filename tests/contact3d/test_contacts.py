@@ -1,6 +1,6 @@
 """The per-instant solve of model/contact3d/contacts.py against the plane's stage solves.
 
-model.contact.stages.solve is the independent oracle (itself checked against the
+sedtrack.model.contact.stages.solve is the independent oracle (itself checked against the
 paper's closed forms in tests/contact/test_algebra.py): for arbitrary mobility values,
 loads and squeeze, every stage and mode of the plane with its contacts in the plane must
 give the same rates and forces.  Off the plane, rotating every contact offset about e_r
@@ -15,10 +15,10 @@ import math
 import numpy as np
 import pytest
 
-from model.contact.coefficients import Coefficients
-from model.contact.hydro import Local
-from model.contact.stages import solve as solve_plane
-from model.contact3d.contacts import independent, solve
+from sedtrack.model.contact.coefficients import Coefficients
+from sedtrack.model.contact.hydro import Local
+from sedtrack.model.contact.stages import solve as solve_plane
+from sedtrack.model.contact3d.contacts import independent, solve
 
 LAM, MU, KAPPA = 0.8, 0.3, 2.0
 
@@ -26,8 +26,12 @@ LAM, MU, KAPPA = 0.8, 0.3, 2.0
 def _local(seed: int) -> Local:
     rng = np.random.default_rng(seed)
     k = rng.normal(size=(3, 3)) * 0.3
-    return Local(coef=Coefficients(k=k, drive=0.01, resistance=0.02, lam=LAM),
-                 load=0.4 + 0.1 * rng.random(), squeeze=3.0 + rng.random(), approach=0.5)
+    return Local(
+        coef=Coefficients(k=k, drive=0.01, resistance=0.02, lam=LAM),
+        load=0.4 + 0.1 * rng.random(),
+        squeeze=3.0 + rng.random(),
+        approach=0.5,
+    )
 
 
 def _rates(local: Local) -> np.ndarray:
@@ -41,9 +45,15 @@ def _rates(local: Local) -> np.ndarray:
 
 
 CASES = [  # (plane's contact angles, stick, sigma): L, CS, CSL, C2L in every mode
-    ((0.21,), True, 0), ((0.21,), False, 1), ((-0.13,), False, -1), ((0.0,), True, 0),
-    ((0.0,), False, 1), ((0.25, 0.0), True, 0), ((0.25, 0.0), False, -1),
-    ((0.26, -0.26), True, 0), ((0.3, -0.22), False, 1),
+    ((0.21,), True, 0),
+    ((0.21,), False, 1),
+    ((-0.13,), False, -1),
+    ((0.0,), True, 0),
+    ((0.0,), False, 1),
+    ((0.25, 0.0), True, 0),
+    ((0.25, 0.0), False, -1),
+    ((0.26, -0.26), True, 0),
+    ((0.3, -0.22), False, 1),
 ]
 
 
@@ -56,8 +66,9 @@ def test_in_plane_contacts_are_the_planes_stages(betas, stick, sigma, seed):
     q = local.squeeze * KAPPA * LAM / 2.0  # the profile's squeeze, κ_q = κ
     mode = "stick" if stick else "slip"
     alpha = 0.0 if sigma >= 0 else math.pi
-    sol = solve(_rates(local), local.load, q, theta, [(b, 0.0) for b in betas], mode, LAM,
-                MU, KAPPA, alpha)
+    sol = solve(
+        _rates(local), local.load, q, theta, [(b, 0.0) for b in betas], mode, LAM, MU, KAPPA, alpha
+    )
     got = (sol.w1[0], sol.w2[0], sol.w[0], sol.f[0], sol.f_n, sol.v[0])
     want = (ref.omega1, ref.omega2, ref.omega, ref.f_t, ref.f_n, ref.slip)
     assert np.allclose(got, want, rtol=1e-11, atol=1e-12)
@@ -71,21 +82,39 @@ def _rot(v, phi):
 
 
 @pytest.mark.parametrize("mode", ["stick", "slip"])
-@pytest.mark.parametrize("betas", [[(0.2, 0.05)], [(0.2, 0.05), (0.0, 0.0)],
-                                   [(0.2, 0.05), (-0.1, 0.18)],
-                                   [(0.2, 0.05), (-0.1, 0.18), (0.0, 0.0)]])
+@pytest.mark.parametrize(
+    "betas",
+    [
+        [(0.2, 0.05)],
+        [(0.2, 0.05), (0.0, 0.0)],
+        [(0.2, 0.05), (-0.1, 0.18)],
+        [(0.2, 0.05), (-0.1, 0.18), (0.0, 0.0)],
+    ],
+)
 def test_tangent_plane_is_isotropic(betas, mode):
     local = _local(5)
     q = local.squeeze * KAPPA * LAM / 2.0
     phi = 0.9
     a = solve(_rates(local), local.load, q, 0.0, betas, mode, LAM, MU, KAPPA, alpha=0.4)
-    b = solve(_rates(local), local.load, q, 0.0, [_rot(x, phi) for x in betas], mode, LAM,
-              MU, KAPPA, alpha=0.4 + phi)
+    b = solve(
+        _rates(local),
+        local.load,
+        q,
+        0.0,
+        [_rot(x, phi) for x in betas],
+        mode,
+        LAM,
+        MU,
+        KAPPA,
+        alpha=0.4 + phi,
+    )
     for name in ("w1", "w2", "w", "f", "v"):
-        assert np.allclose(_rot(getattr(a, name), phi), getattr(b, name), rtol=1e-11,
-                           atol=1e-13), name
-    assert np.allclose(a.F, b.F, rtol=1e-11) and math.isclose(a.xidot, b.xidot, rel_tol=1e-11,
-                                                               abs_tol=1e-14)
+        assert np.allclose(_rot(getattr(a, name), phi), getattr(b, name), rtol=1e-11, atol=1e-13), (
+            name
+        )
+    assert np.allclose(a.F, b.F, rtol=1e-11) and math.isclose(
+        a.xidot, b.xidot, rel_tol=1e-11, abs_tol=1e-14
+    )
 
 
 def test_held_contacts_keep_their_caps_and_the_hinge_tips():

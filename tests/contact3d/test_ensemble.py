@@ -8,8 +8,8 @@ from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 import numpy as np
 import pytest
 
-from model.contact import ContactParams
-from model.contact3d import (
+from sedtrack.model.contact import ContactParams
+from sedtrack.model.contact3d import (
     Constant,
     PairParams,
     axisymmetric_samples,
@@ -17,7 +17,7 @@ from model.contact3d import (
     hard_core,
     ring,
 )
-from model.encounter.ensemble import average_separation, theta0_nodes
+from sedtrack.model.encounter.ensemble import average_separation, theta0_nodes
 from tests.contact.helpers import FIG15
 
 D = math.radians
@@ -44,10 +44,17 @@ def test_ring_in_the_plane_is_the_axisymmetric_average(closure):
     theta = np.radians(np.arange(4.0, 90.1, 2.0))
     plane = average_separation(params, theta, 4, 4)
     q = axisymmetric_samples(theta0_nodes(4), params.phi_L, 4)
-    space = ensemble3d(PairParams.from_axisymmetric(params),
-                       ring(params.xi_L, params.phi_L, params.xi_S), theta, n_theta0=4,
-                       n_samples=4, orientations=q, azimuths=np.zeros((4, 4)), rtol=1e-8,
-                       atol=1e-11)
+    space = ensemble3d(
+        PairParams.from_axisymmetric(params),
+        ring(params.xi_L, params.phi_L, params.xi_S),
+        theta,
+        n_theta0=4,
+        n_samples=4,
+        orientations=q,
+        azimuths=np.zeros((4, 4)),
+        rtol=1e-8,
+        atol=1e-11,
+    )
     assert np.nanmax(np.abs(space.plane.xi - plane.xi)) < 1e-4
     assert np.nanmax(np.abs(space.mean - plane.mean)) < 2e-5
     assert np.all(np.isnan(space.plane.xi) == np.isnan(plane.xi))
@@ -82,12 +89,18 @@ def test_executors_give_identical_results(small, pool):
 
 def test_dask_local_cluster_is_bit_identical(small):
     distributed = pytest.importorskip("distributed")
-    cluster = distributed.LocalCluster(host="127.0.0.1", protocol="tcp", n_workers=2,
-                                       threads_per_worker=1, processes=False,
-                                       dashboard_address=None)
+    cluster = distributed.LocalCluster(
+        host="127.0.0.1",
+        protocol="tcp",
+        n_workers=2,
+        threads_per_worker=1,
+        processes=False,
+        dashboard_address=None,
+    )
     with cluster, distributed.Client(cluster) as client:
-        other = ensemble3d(PAIR, TOPOS, THETA, n_theta0=2, n_samples=3, seed=4,
-                           executor=client.get_executor())
+        other = ensemble3d(
+            PAIR, TOPOS, THETA, n_theta0=2, n_samples=3, seed=4, executor=client.get_executor()
+        )
     np.testing.assert_array_equal(other.plane.xi, small.plane.xi)
 
 

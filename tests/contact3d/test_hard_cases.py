@@ -17,9 +17,9 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from model.contact import ContactParams, simulate
-from model.contact.params import RangeError
-from model.contact3d import (
+from sedtrack.model.contact import ContactParams, simulate
+from sedtrack.model.contact.params import RangeError
+from sedtrack.model.contact3d import (
     Constant,
     LogNormal,
     PairParams,
@@ -28,7 +28,7 @@ from model.contact3d import (
     simulate3d,
     simulate_axisymmetric,
 )
-from model.contact3d.geometry import frame, line_of_centres
+from sedtrack.model.contact3d.geometry import frame, line_of_centres
 from tests.contact.helpers import FIG6, FIG15
 
 D = math.radians
@@ -106,8 +106,11 @@ def test_bump_exactly_on_the_line_of_centres():
     rest = hard_core(40, D(15), Constant(0.03), 0.005, seed=11)
     apex = line_of_centres(theta0, 0.0)
     keep = rest.directions @ apex < math.cos(D(20))
-    topo = Topography(np.vstack([apex, rest.directions[keep]]),
-                      np.concatenate([[0.03], rest.heights[keep]]), 0.005)
+    topo = Topography(
+        np.vstack([apex, rest.directions[keep]]),
+        np.concatenate([[0.03], rest.heights[keep]]),
+        0.005,
+    )
     r = simulate3d(pair, topo, theta0)
     assert r.events.contacts_to.iloc[0] == "0"
     assert abs(r.path.beta1_rad.iloc[0]) < 1e-12  # rounding of the orientation
@@ -136,8 +139,9 @@ def test_grazing_pass_beside_the_apex(ratio, touched):
     probe = _lab_bumps(theta0, [(0.3, 0.1)], [xi_s * (1 + 1e-12)], xi_s)
     free = simulate3d(pair, probe, theta0, times=np.linspace(0.0, 10.0, 4001))
     q = free.times[["q1_w", "q1_x", "q1_y", "q1_z"]].to_numpy()
-    er = np.array([line_of_centres(t, a) for t, a in
-                   free.times[["theta_rad", "azimuth_rad"]].to_numpy()])
+    er = np.array(
+        [line_of_centres(t, a) for t, a in free.times[["theta_rad", "azimuth_rad"]].to_numpy()]
+    )
     body = np.array(probe.directions[0])
     lab = Rotation.from_quat(np.column_stack([q[:, 1:], q[:, 0]])).apply(body)
     d = float(np.min(np.arccos(np.clip(np.sum(lab * er, axis=1), -1, 1))))
@@ -150,7 +154,7 @@ def test_grazing_pass_beside_the_apex(ratio, touched):
 
 
 def test_grazing_start_on_a_cap_at_the_floor_is_small_bump_contact():
-    """A cap within 1e-12 of the layer is not a pivot (model.contact.simulate._initial).
+    """A cap within 1e-12 of the layer is not a pivot (sedtrack.model.contact.simulate._initial).
     The later caps of such bumps are rounding-level dips (1e-16): the run just has to
     end sensibly."""
     params = ContactParams(**{**FIG6, "xi_L": 0.008 * (1 + 1e-13)}, closure="paper")
@@ -166,8 +170,7 @@ def test_frictionless():
     topo = hard_core(57, 0.6 * D(29), LogNormal(0.03, 0.3), 0.0057, seed=5)
     r = simulate3d(pair, topo, D(25), orientation=Rotation.random(random_state=5))
     _sensible(r)
-    assert np.all(r.path.f_t == 0.0) and set(r.path["mode"]) <= {"none", "slipping",
-                                                                   "sliding"}
+    assert np.all(r.path.f_t == 0.0) and set(r.path["mode"]) <= {"none", "slipping", "sliding"}
 
 
 @pytest.mark.parametrize("seed", range(4))
@@ -175,8 +178,14 @@ def test_large_friction_runs_or_reports_the_paradox(seed):
     pair = PairParams(gamma=0.02, lam=1.0, mu_f=10.0, closure="consistent")
     topo = hard_core(57, 0.6 * D(29), LogNormal(0.03, 0.3), 0.0057, seed=seed)
     try:
-        r = simulate3d(pair, topo, D(20 + 10 * seed),
-                       orientation=Rotation.random(random_state=seed), rtol=1e-7, atol=1e-10)
+        r = simulate3d(
+            pair,
+            topo,
+            D(20 + 10 * seed),
+            orientation=Rotation.random(random_state=seed),
+            rtol=1e-7,
+            atol=1e-10,
+        )
     except RuntimeError as err:
         assert "quasi-static" in str(err) and "theta" in str(err)
     else:
@@ -190,8 +199,9 @@ def test_extreme_size_ratios(lam):
     _reduces(params, D(10), 0.0)
     pair = PairParams(gamma=gamma, lam=lam, mu_f=0.15, closure="consistent")
     topo = hard_core(57, 0.6 * D(29), Constant(0.03), 0.005, seed=7)
-    r = simulate3d(pair, topo, D(30), orientation=Rotation.random(random_state=7),
-                   rtol=1e-7, atol=1e-10)
+    r = simulate3d(
+        pair, topo, D(30), orientation=Rotation.random(random_state=7), rtol=1e-7, atol=1e-10
+    )
     _sensible(r)
 
 

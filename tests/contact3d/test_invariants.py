@@ -10,7 +10,7 @@ draws at μf ~ 0.5–1), which the model reports as an error
 
 * normal forces ≥ 0 and friction inside the cone at every path point, friction never
   feeding the slip (f·v ≥ 0, to rounding): the forces are located to rounding and a
-  guard starting at zero is shifted by 1e-10 of its scale (model.contact.events.TOL),
+  guard starting at zero is shifted by 1e-10 of its scale (sedtrack.model.contact.events.TOL),
   so −1e-9 of the normal-load scale (~0.5) leaves a margin of 10;
 * the contact forces do no positive work on the pair with the ``consistent`` closure,
   up to the terms of O(ξ) that the leading-order contact kinematics leave
@@ -45,13 +45,14 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from model.contact.simulate import SUBSTEPS
-from model.contact3d import LogNormal, PairParams, hard_core, poisson, simulate3d
-from model.contact3d.simulate import MAX_TURN
+from sedtrack.model.contact.simulate import SUBSTEPS
+from sedtrack.model.contact3d import LogNormal, PairParams, hard_core, poisson, simulate3d
+from sedtrack.model.contact3d.simulate import MAX_TURN
 
 D = math.radians
-SETTINGS = settings(max_examples=10, deadline=None, derandomize=True,
-                    suppress_health_check=[HealthCheck.too_slow])
+SETTINGS = settings(
+    max_examples=10, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
 
 
 @st.composite
@@ -62,12 +63,16 @@ def encounters(draw):
     if draw(st.booleans()):
         topo = poisson(draw(st.floats(0.0, 90.0)), heights, xi_s, seed=seed)
     else:
-        topo = hard_core(draw(st.integers(0, 70)), D(draw(st.floats(5.0, 18.0))), heights,
-                         xi_s, seed=seed)
+        topo = hard_core(
+            draw(st.integers(0, 70)), D(draw(st.floats(5.0, 18.0))), heights, xi_s, seed=seed
+        )
     lam = draw(st.sampled_from([1.0, 2.0]))
-    pair = PairParams(gamma=draw(st.floats(-0.5, 0.9)) / lam**2, lam=lam,
-                      mu_f=draw(st.floats(0.0, 0.45)),
-                      closure=draw(st.sampled_from(["paper", "consistent"])))
+    pair = PairParams(
+        gamma=draw(st.floats(-0.5, 0.9)) / lam**2,
+        lam=lam,
+        mu_f=draw(st.floats(0.0, 0.45)),
+        closure=draw(st.sampled_from(["paper", "consistent"])),
+    )
     rot = Rotation.random(random_state=seed)
     theta0 = draw(st.floats(0.05, 1.45))
     return pair, topo, rot, theta0
@@ -145,17 +150,24 @@ def _at_common_times(a_run, b_run):
 def test_mirror_image_runs_as_the_mirror_image(case):
     pair, topo, rot, theta0 = case
     mirror = _mirror_case(topo, rot, theta0)
-    a, b = _at_common_times(lambda **kw: _run(pair, topo, rot, theta0, record=False, **kw),
-                            lambda **kw: _run(pair, mirror, rot, theta0, record=False, **kw))
+    a, b = _at_common_times(
+        lambda **kw: _run(pair, topo, rot, theta0, record=False, **kw),
+        lambda **kw: _run(pair, mirror, rot, theta0, record=False, **kw),
+    )
     assert a.stage_sequence() == b.stage_sequence()
     # the same physical path integrated on different steps: both within rtol 1e-7 of it
-    for col, sign in (("theta_rad", 1), ("xi", 1), ("azimuth_rad", -1),
-                      ("beta1_side_rad", -1), ("omega_side", -1)):
-        assert np.allclose(a.times[col], sign * b.times[col], rtol=0, atol=1e-6,
-                           equal_nan=True), col
+    for col, sign in (
+        ("theta_rad", 1),
+        ("xi", 1),
+        ("azimuth_rad", -1),
+        ("beta1_side_rad", -1),
+        ("omega_side", -1),
+    ):
+        assert np.allclose(a.times[col], sign * b.times[col], rtol=0, atol=1e-6, equal_nan=True), (
+            col
+        )
     side = ~a.events.side_rad.isna()
-    assert np.allclose(np.sin(a.events.side_rad[side]), -np.sin(b.events.side_rad[side]),
-                       atol=1e-6)
+    assert np.allclose(np.sin(a.events.side_rad[side]), -np.sin(b.events.side_rad[side]), atol=1e-6)
 
 
 @SETTINGS
@@ -165,17 +177,18 @@ def test_turning_about_the_vertical_changes_only_the_azimuth(case, chi):
     turn = Rotation.from_rotvec([0.0, 0.0, chi])
     a, b = _at_common_times(
         lambda **kw: _run(pair, topo, rot, theta0, record=False, **kw),
-        lambda **kw: _run(pair, topo, turn * rot, theta0, record=False, azimuth0=chi, **kw))
+        lambda **kw: _run(pair, topo, turn * rot, theta0, record=False, azimuth0=chi, **kw),
+    )
     assert a.stage_sequence() == b.stage_sequence()
     for col in ("theta_rad", "xi", "beta1_rad", "f_n"):
         assert np.allclose(a.times[col], b.times[col], rtol=0, atol=1e-6, equal_nan=True), col
-    shift = np.remainder(b.times.azimuth_rad - a.times.azimuth_rad - chi + math.pi,
-                         2 * math.pi)
+    shift = np.remainder(b.times.azimuth_rad - a.times.azimuth_rad - chi + math.pi, 2 * math.pi)
     assert np.allclose(shift, math.pi, atol=1e-6)
 
 
-@settings(max_examples=6, deadline=None, derandomize=True,
-          suppress_health_check=[HealthCheck.too_slow])
+@settings(
+    max_examples=6, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
 @given(encounters())
 def test_tolerance_independence(case):
     pair, topo, rot, theta0 = case

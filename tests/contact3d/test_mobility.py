@@ -17,14 +17,14 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-import model.hydrodynamics as hydrodynamics
-from model.contact.coefficients import (
+import sedtrack.model.hydrodynamics as hydrodynamics
+from sedtrack.model.contact.coefficients import (
     MOBILITY_FIELDS,
     k_coefficients,
     radial_mobility,
     tangential_mobility,
 )
-from model.contact3d.mobility import TangentRates, grand_mobility
+from sedtrack.model.contact3d.mobility import TangentRates, grand_mobility
 
 LAMS = (0.1, 0.7, 1.0, 10.0)
 
@@ -48,16 +48,19 @@ def test_plane_of_motion_is_the_axisymmetric_map(lam):
     ep = np.cross(et, er)
     g = grand_mobility(mob, lam, er)
     # (F1θ, F2θ, L1, L2) → (u1θ, u2θ, ω1, ω2): forces along e_θ, torques along e_φ
-    cols = [np.concatenate([et, 0 * et, 0 * et, 0 * et]),
-            np.concatenate([0 * et, et, 0 * et, 0 * et]),
-            np.concatenate([0 * et, 0 * et, ep, 0 * et]),
-            np.concatenate([0 * et, 0 * et, 0 * et, ep])]
+    cols = [
+        np.concatenate([et, 0 * et, 0 * et, 0 * et]),
+        np.concatenate([0 * et, et, 0 * et, 0 * et]),
+        np.concatenate([0 * et, 0 * et, ep, 0 * et]),
+        np.concatenate([0 * et, 0 * et, 0 * et, ep]),
+    ]
     rows = np.array(cols)
     plane = rows @ g @ rows.T
     ref = tangential_mobility(mob, lam)
     assert np.allclose(plane, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
-    radial = np.array([np.concatenate([er, 0 * er, 0 * er, 0 * er]),
-                       np.concatenate([0 * er, er, 0 * er, 0 * er])])
+    radial = np.array(
+        [np.concatenate([er, 0 * er, 0 * er, 0 * er]), np.concatenate([0 * er, er, 0 * er, 0 * er])]
+    )
     assert np.allclose(radial @ g @ radial.T, radial_mobility(mob, lam), rtol=0, atol=1e-12)
 
 

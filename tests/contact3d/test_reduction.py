@@ -15,9 +15,9 @@ import math
 import numpy as np
 import pytest
 
-from model.contact import ContactParams, simulate
-from model.contact3d import simulate_axisymmetric
-from sedtrack.figures import FIGURES
+from sedtrack.model.contact import ContactParams, simulate
+from sedtrack.model.contact3d import simulate_axisymmetric
+from sedtrack.reporting.paper_figures import FIGURES
 
 TOL = 1e-6
 D = math.radians
@@ -54,9 +54,15 @@ def test_figure_runs_reduce(base, run, closure):
     keep = np.min(np.abs(times[:, None] - instants[None, :]), axis=1) > 1e-7
     p2 = plane.path[keep]
     p3 = space.times.drop_duplicates("T").set_index("T").loc[p2["T"]]
-    for a, b in (("xi", "xi"), ("theta", "theta_rad"), ("phi1", "phi1_rad"),
-                 ("phi2", "phi2_rad"), ("omega", "omega"), ("omega1", "omega1"),
-                 ("omega2", "omega2")):
+    for a, b in (
+        ("xi", "xi"),
+        ("theta", "theta_rad"),
+        ("phi1", "phi1_rad"),
+        ("phi2", "phi2_rad"),
+        ("omega", "omega"),
+        ("omega1", "omega1"),
+        ("omega2", "omega2"),
+    ):
         assert np.max(np.abs(p2[a].to_numpy() - p3[b].to_numpy())) < TOL, a
     if params.has_large:
         assert np.max(np.abs(p2["beta1"].to_numpy() - p3["beta1_rad"].to_numpy())) < TOL

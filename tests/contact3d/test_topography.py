@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from model.contact3d import (
+from sedtrack.model.contact3d import (
     Constant,
     Empirical,
     LogNormal,
@@ -58,8 +58,7 @@ def test_poisson_count_and_uniformity():
     # mean of 200 realisations of Poisson(57): s.d. of the mean √(57/200) ≈ 0.53; 5 s.d.
     counts = [poisson(57.0, Constant(0.03), 0.005, seed=k).n_bumps for k in range(200)]
     assert abs(np.mean(counts) - 57.0) < 2.7
-    dirs = np.vstack([poisson(57.0, Constant(0.03), 0.005, seed=k).directions
-                      for k in range(50)])
+    dirs = np.vstack([poisson(57.0, Constant(0.03), 0.005, seed=k).directions for k in range(50)])
     # uniform on the sphere: each coordinate has mean 0 (s.d. 1/√(3n) ≈ 0.011) and E z² = 1/3
     assert np.all(np.abs(dirs.mean(axis=0)) < 0.06)
     assert abs(np.mean(dirs[:, 2] ** 2) - 1 / 3) < 0.03

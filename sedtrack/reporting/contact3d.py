@@ -1,11 +1,11 @@
 """Sideways tipping: the 3D contact model against eq. (5.1).
 
-``python -m sedtrack.contact3d_report [ROOT]``.
+``python -m sedtrack.reporting.contact3d [ROOT]``.
 
 Writes ``reports/contact3d.md``, its plots and a CSV of the curves under
 ``reports/contact3d/`` (``make contact3d``).  At figure 15's conditions (§5) it compares
 the axisymmetric average of eq. (5.1) with the three-dimensional one
-(``model.contact3d.ensemble3d``) on:
+(``sedtrack.model.contact3d.ensemble3d``) on:
 
 * the paper's ring in the plane of motion (the check: it must be eq. (5.1));
 * the paper's ring at uniformly random orientations (the surface taken literally);
@@ -38,8 +38,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from model.contact import ContactParams  # noqa: E402
-from model.contact3d import (  # noqa: E402
+from sedtrack.files import io  # noqa: E402
+from sedtrack.model.contact import ContactParams  # noqa: E402
+from sedtrack.model.contact3d import (  # noqa: E402
     Constant,
     LogNormal,
     PairParams,
@@ -49,10 +50,9 @@ from model.contact3d import (  # noqa: E402
     hard_core,
     ring,
 )
-from model.contact3d.ensemble import random_starts  # noqa: E402
-from model.contact3d.geometry import frame, line_of_centres, rotation_matrix  # noqa: E402
-from model.encounter.ensemble import average_separation, theta0_nodes  # noqa: E402
-from sedtrack import io  # noqa: E402
+from sedtrack.model.contact3d.ensemble import random_starts  # noqa: E402
+from sedtrack.model.contact3d.geometry import frame, line_of_centres, rotation_matrix  # noqa: E402
+from sedtrack.model.encounter.ensemble import average_separation, theta0_nodes  # noqa: E402
 
 D = math.radians
 #: Figure 15's parameters (§5).
@@ -81,12 +81,15 @@ class Config:
 
     def surfaces(self) -> list:
         n = int(round(count_for_spacing(D(self.spacing_deg))))
-        heights = Constant(FIG15["xi_L"]) if self.sigma == 0 else LogNormal(FIG15["xi_L"],
-                                                                            self.sigma)
+        heights = (
+            Constant(FIG15["xi_L"]) if self.sigma == 0 else LogNormal(FIG15["xi_L"], self.sigma)
+        )
         if self.kind == "ring":
             return [ring(FIG15["xi_L"], FIG15["phi_L"], FIG15["xi_S"])]
-        return [hard_core(n, HARD_CORE * D(self.spacing_deg), heights, FIG15["xi_S"],
-                          seed=SEED + k) for k in range(N_SURFACES)]
+        return [
+            hard_core(n, HARD_CORE * D(self.spacing_deg), heights, FIG15["xi_S"], seed=SEED + k)
+            for k in range(N_SURFACES)
+        ]
 
 
 CONFIGS = (
@@ -108,8 +111,9 @@ def band_half_width(spacing: float) -> float:
     return math.asin(min(1.0, 2.0 * math.pi / (count_for_spacing(spacing) * spacing)))
 
 
-def projected_surfaces(surfaces: list, quats: np.ndarray, psi0: np.ndarray,
-                       spacing: float) -> list[list]:
+def projected_surfaces(
+    surfaces: list, quats: np.ndarray, psi0: np.ndarray, spacing: float
+) -> list[list]:
     """Per θ0 node and sample: surface k mod K projected onto the body circle that the
     start puts in the plane of motion."""
     nodes = theta0_nodes(N_THETA0)
@@ -125,15 +129,17 @@ def projected_surfaces(surfaces: list, quats: np.ndarray, psi0: np.ndarray,
 
 
 def run_config(cfg: Config, theta: np.ndarray, executor) -> tuple:
-    pair = PairParams(gamma=FIG15["gamma"], lam=FIG15["lam"], mu_f=FIG15["mu_f"],
-                      closure=cfg.closure)
+    pair = PairParams(
+        gamma=FIG15["gamma"], lam=FIG15["lam"], mu_f=FIG15["mu_f"], closure=cfg.closure
+    )
     surfaces = cfg.surfaces()
     quats, psi0 = random_starts(N_THETA0, N_SAMPLES, SEED)
     if cfg.kind == "projected":
         surfaces = projected_surfaces(surfaces, quats, psi0, D(cfg.spacing_deg))
     start = time.perf_counter()
-    ens = ensemble3d(pair, surfaces, theta, n_theta0=N_THETA0, n_samples=N_SAMPLES,
-                     executor=executor, seed=SEED)
+    ens = ensemble3d(
+        pair, surfaces, theta, n_theta0=N_THETA0, n_samples=N_SAMPLES, executor=executor, seed=SEED
+    )
     return ens, time.perf_counter() - start
 
 
@@ -155,28 +161,49 @@ def study(root: Path) -> str:
     for closure in ("paper", "consistent"):
         params = ContactParams(**FIG15, closure=closure)
         plane[closure] = average_separation(params, theta, N_PLANE, N_PLANE, method="fast")
-        curves.append(pd.DataFrame({"config": f"eq. (5.1), axisymmetric ({closure})",
-                                    "theta_deg": THETA_DEG, "mean_xi": plane[closure].mean,
-                                    "se_xi": 0.0}))
+        curves.append(
+            pd.DataFrame(
+                {
+                    "config": f"eq. (5.1), axisymmetric ({closure})",
+                    "theta_deg": THETA_DEG,
+                    "mean_xi": plane[closure].mean,
+                    "se_xi": 0.0,
+                }
+            )
+        )
     with ProcessPoolExecutor(max_workers=workers) as pool:
         # the check: the ring in the plane at the plane's β0 nodes is eq. (5.1)
         params = ContactParams(**FIG15, closure="paper")
-        check_plane = average_separation(params, theta, N_CHECK, N_CHECK, rtol=1e-5,
-                                         atol=1e-8, executor=pool)
+        check_plane = average_separation(
+            params, theta, N_CHECK, N_CHECK, rtol=1e-5, atol=1e-8, executor=pool
+        )
         q = axisymmetric_samples(theta0_nodes(N_CHECK), params.phi_L, N_CHECK)
-        check = ensemble3d(PairParams.from_axisymmetric(params),
-                           ring(params.xi_L, params.phi_L, params.xi_S), theta,
-                           n_theta0=N_CHECK, n_samples=N_CHECK, orientations=q,
-                           azimuths=np.zeros((N_CHECK, N_CHECK)), executor=pool)
+        check = ensemble3d(
+            PairParams.from_axisymmetric(params),
+            ring(params.xi_L, params.phi_L, params.xi_S),
+            theta,
+            n_theta0=N_CHECK,
+            n_samples=N_CHECK,
+            orientations=q,
+            azimuths=np.zeros((N_CHECK, N_CHECK)),
+            executor=pool,
+        )
         check_diff = float(np.nanmax(np.abs(check.mean - check_plane.mean)))
         results = {}
         for cfg in CONFIGS:
             ens, seconds = run_config(cfg, theta, pool)
             results[cfg] = (ens, seconds)
             print(f"{cfg.name} ({cfg.closure}): {seconds:.0f} s", file=sys.stderr)
-            curves.append(pd.DataFrame({"config": f"{cfg.name} ({cfg.closure})",
-                                        "theta_deg": THETA_DEG, "mean_xi": ens.mean,
-                                        "se_xi": ens.standard_error()}))
+            curves.append(
+                pd.DataFrame(
+                    {
+                        "config": f"{cfg.name} ({cfg.closure})",
+                        "theta_deg": THETA_DEG,
+                        "mean_xi": ens.mean,
+                        "se_xi": ens.standard_error(),
+                    }
+                )
+            )
     total = time.perf_counter() - t_start
     table = pd.concat(curves, ignore_index=True)
     io.write_csv(out / "averages.csv", table)
@@ -191,8 +218,9 @@ def _plots(out: Path, plane: dict, results: dict) -> None:
         for cfg, (ens, _) in results.items():
             if cfg.closure != closure:
                 continue
-            ax.plot(THETA_DEG, ens.mean, "--" if cfg.kind == "projected" else "-", lw=1,
-                    label=cfg.name)
+            ax.plot(
+                THETA_DEG, ens.mean, "--" if cfg.kind == "projected" else "-", lw=1, label=cfg.name
+            )
         ax.axhline(FIG15["xi_L"], color="grey", lw=0.5)
         ax.axhline(FIG15["xi_S"], color="grey", lw=0.5)
         ax.axvline(22.0, color="grey", lw=0.5, ls=":")
@@ -207,14 +235,18 @@ def _plots(out: Path, plane: dict, results: dict) -> None:
     fig, ax = plt.subplots(figsize=(6, 4))
     bins = np.linspace(FIG15["xi_S"], FIG15["xi_L"] * 1.6, 40)
     x, w, p_s = plane["paper"].distribution(i)
-    ax.hist(x, bins=bins, weights=w, histtype="step", color="k",
-            label=f"eq. (5.1) (P(ξS) = {p_s:.2f})")
+    ax.hist(
+        x, bins=bins, weights=w, histtype="step", color="k", label=f"eq. (5.1) (P(ξS) = {p_s:.2f})"
+    )
     for cfg, (ens, _) in results.items():
-        if cfg.closure == "paper" and cfg.name in ("random, ΦL = 29°",
-                                                    "random, ΦL = 29°, projected"):
+        if cfg.closure == "paper" and cfg.name in (
+            "random, ΦL = 29°",
+            "random, ΦL = 29°, projected",
+        ):
             x, w, p_s = ens.distribution(i)
-            ax.hist(x, bins=bins, weights=w, histtype="step", label=f"{cfg.name} "
-                    f"(P(ξS) = {p_s:.2f})")
+            ax.hist(
+                x, bins=bins, weights=w, histtype="step", label=f"{cfg.name} (P(ξS) = {p_s:.2f})"
+            )
     ax.set_xlabel("ξ at θ = 22° (off the small bumps)")
     ax.set_ylabel("probability")
     ax.legend(fontsize=7)
@@ -252,12 +284,15 @@ def _text(plane: dict, results: dict, check_diff: float, total: float, workers: 
     idx = [_at(t) for t in REPORT_DEG]
     head = " | ".join(f"⟨ξ({t:g}°)⟩" for t in REPORT_DEG)
     lines = [
-        "# Sideways tipping: the contact model in three dimensions against eq. (5.1)", "",
-        f"Generated by `python -m sedtrack.contact3d_report` (`make contact3d`) on "
+        "# Sideways tipping: the contact model in three dimensions against eq. (5.1)",
+        "",
+        f"Generated by `python -m sedtrack.reporting.contact3d` (`make contact3d`) on "
         f"{platform.machine()}, {os.cpu_count()} cores shared, {workers} workers, Python "
         f"{platform.python_version()}, in {total / 60:.1f} min.  Do not edit.  The model "
-        "is docs/contact3d.md; the curves are in `reports/contact3d/averages.csv`.", "",
-        "## Conditions", "",
+        "is docs/contact3d.md; the curves are in `reports/contact3d/averages.csv`.",
+        "",
+        "## Conditions",
+        "",
         f"Figure 15 (§5): ξL = {FIG15['xi_L']}, ξS = {FIG15['xi_S']}, ΦL = 29°, γ = "
         f"{FIG15['gamma']}, λ = {FIG15['lam']}, μf = {FIG15['mu_f']}.  Eq. (5.1) with the "
         f"plane's fast path on {N_PLANE} × {N_PLANE} (θ0, β0) nodes.  Each 3D ensemble: "
@@ -268,14 +303,17 @@ def _text(plane: dict, results: dict, check_diff: float, total: float, workers: 
         "lognormal about it (σ = s.d. of ln ξL, truncated above ξS).  *Projected*: the "
         "same surfaces and starts with the bumps inside a band about the plane of motion "
         "moved onto it and the others dropped (the band holds one bump per ΦL), the "
-        "paper's \"projected onto the equator\" (§5): the pair then stays in its plane.  "
+        'paper\'s "projected onto the equator" (§5): the pair then stays in its plane.  '
         f"Solver tolerances rtol 1e-5, atol 1e-8 (the plane's FAST; "
-        "reports/accuracy/contact3d.md).  ± is the standard error of the mean.", "",
+        "reports/accuracy/contact3d.md).  ± is the standard error of the mean.",
+        "",
         f"**Check.**  The paper's ring held in the plane of motion at the plane's β0 "
         f"nodes ({N_CHECK} × {N_CHECK}) reproduces eq. (5.1) to max |Δ⟨ξ⟩| = "
         f"{check_diff:.1e} over θ (the reading of ξ(θ) between output points; the "
-        "encounters agree to 1e-7, tests/contact3d/test_reduction.py).", "",
-        "## ⟨ξ⟩ against θ", "",
+        "encounters agree to 1e-7, tests/contact3d/test_reduction.py).",
+        "",
+        "## ⟨ξ⟩ against θ",
+        "",
         f"| surface | closure | {head} | P(ξ = ξS) at 22° | starts on a large bump | "
         "large-bump contacts ended sideways | ⟨\\|ψ − ψ0\\|⟩ at 22°, 90° | wall (s) |",
         "|---|---|" + "---|" * (len(REPORT_DEG) + 5),
@@ -283,8 +321,10 @@ def _text(plane: dict, results: dict, check_diff: float, total: float, workers: 
     for closure in ("paper", "consistent"):
         m = plane[closure].mean
         cells = " | ".join(f"{m[i]:.5f}" for i in idx)
-        lines.append(f"| eq. (5.1), axisymmetric | {closure} | {cells} | "
-                     f"{_point_mass(plane[closure], idx[0]):.2f} | — | — | 0°, 0° | — |")
+        lines.append(
+            f"| eq. (5.1), axisymmetric | {closure} | {cells} | "
+            f"{_point_mass(plane[closure], idx[0]):.2f} | — | — | 0°, 0° | — |"
+        )
     for cfg, (ens, seconds) in results.items():
         m, se = ens.mean, ens.standard_error()
         cells = " | ".join(f"{m[i]:.5f} ± {se[i]:.5f}" for i in idx)
@@ -292,13 +332,21 @@ def _text(plane: dict, results: dict, check_diff: float, total: float, workers: 
         starts = float(np.mean(~s.start_stage.isin(["CS", "NC"])))
         made = int(s.bump_contacts.sum())
         side = float(s.sideways_exits.sum() / made) if made else math.nan
-        lines.append(f"| {cfg.name} | {cfg.closure} | {cells} | "
-                     f"{_point_mass(ens, idx[0]):.2f} | {starts:.2f} | {side:.2f} | "
-                     f"{_drift(ens, idx[0]):.1f}°, {_drift(ens, idx[-1]):.1f}° | "
-                     f"{seconds:.0f} |")
-    lines += ["", "![⟨ξ⟩ against θ](contact3d/averages.png)", "",
-              "![ξ at 22°](contact3d/distribution_22deg.png)", "",
-              "![azimuth drift](contact3d/azimuth_drift.png)", ""]
+        lines.append(
+            f"| {cfg.name} | {cfg.closure} | {cells} | "
+            f"{_point_mass(ens, idx[0]):.2f} | {starts:.2f} | {side:.2f} | "
+            f"{_drift(ens, idx[0]):.1f}°, {_drift(ens, idx[-1]):.1f}° | "
+            f"{seconds:.0f} |"
+        )
+    lines += [
+        "",
+        "![⟨ξ⟩ against θ](contact3d/averages.png)",
+        "",
+        "![ξ at 22°](contact3d/distribution_22deg.png)",
+        "",
+        "![azimuth drift](contact3d/azimuth_drift.png)",
+        "",
+    ]
     lines += _conclusion(plane, results)
     return "\n".join(lines) + "\n"
 
@@ -313,10 +361,14 @@ def _conclusion(plane: dict, results: dict) -> list[str]:
     out = ["## What it says about the small-θ discrepancy", ""]
     for closure in ("paper", "consistent"):
         base = float(plane[closure].mean[i])
-        full = next(e for c, (e, _) in results.items()
-                    if c.closure == closure and c.name == "random, ΦL = 29°")
-        proj = next(e for c, (e, _) in results.items()
-                    if c.closure == closure and c.kind == "projected")
+        full = next(
+            e
+            for c, (e, _) in results.items()
+            if c.closure == closure and c.name == "random, ΦL = 29°"
+        )
+        proj = next(
+            e for c, (e, _) in results.items() if c.closure == closure and c.kind == "projected"
+        )
         f3, p3 = float(full.mean[i]), float(proj.mean[i])
         se3, sep = float(full.standard_error()[i]), float(proj.standard_error()[i])
         tip = f3 - p3
@@ -328,20 +380,23 @@ def _conclusion(plane: dict, results: dict) -> list[str]:
             f"({_percent(tip, p3 - xs)} of the projected excess over ξS); random "
             f"instead of periodic spacing (projected − eq. 5.1): {p3 - base:+.5f}; all "
             f"together {f3 - base:+.5f} ({_percent(f3 - base, base - xs)} of the "
-            "axisymmetric excess over ξS).")
-    out += ["",
-            "The paper reports the measured mean at θ ≈ 22° below the model's (§5, 29 runs) "
-            "but its figure 15 is not in the extracted text, so the size of that gap is not "
-            "known here; the rows above give the size and sign of what three-dimensional "
-            "contact changes, for the paper's surface statistics and for other coverages "
-            "and height spreads, against which the measured gap can be set.  Each 3D "
-            "number carries its ± (sampling of orientations and surfaces); differences "
-            "smaller than about twice it are not resolved by this run."]
+            "axisymmetric excess over ξS)."
+        )
+    out += [
+        "",
+        "The paper reports the measured mean at θ ≈ 22° below the model's (§5, 29 runs) "
+        "but its figure 15 is not in the extracted text, so the size of that gap is not "
+        "known here; the rows above give the size and sign of what three-dimensional "
+        "contact changes, for the paper's surface statistics and for other coverages "
+        "and height spreads, against which the measured gap can be set.  Each 3D "
+        "number carries its ± (sampling of orientations and surfaces); differences "
+        "smaller than about twice it are not resolved by this run.",
+    ]
     return out
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m sedtrack.contact3d_report [ROOT] [--quick]``: ``--quick`` runs 8 × 4
+    """``python -m sedtrack.reporting.contact3d [ROOT] [--quick]``: ``--quick`` runs 8 × 4
     ensembles (a smoke test of the pipeline; its numbers are not the report's)."""
     global N_THETA0, N_SAMPLES, N_SURFACES, N_PLANE, N_CHECK
     argv = sys.argv[1:] if argv is None else argv
