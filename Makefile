@@ -75,7 +75,7 @@ figures: $(VENV)/.installed-base
 	$(PY) -m sedtrack.reporting.paper_figures reports
 	$(PY) -m sedtrack.reporting.encounter_figures reports
 
-# The 3D contact model against eq. (5.1) at figure 15's conditions (~10 min on 2 cores).
+# The 3D contact model against eq. (5.1) at figure 15's conditions (~8 CPU min; reports/contact3d.md).
 contact3d: $(VENV)/.installed-base
 	$(PY) -m sedtrack.reporting.contact3d reports
 

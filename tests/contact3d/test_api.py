@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 
 import numpy as np
 
@@ -46,3 +48,21 @@ def test_sideways_exit_is_logged():
     assert list(r.times["T"]) == [0.0, 1.0, 2.0]
     q = r.times[["q1_w", "q1_x", "q1_y", "q1_z"]].to_numpy()
     assert np.allclose(np.linalg.norm(q, axis=1), 1.0)
+
+
+def test_public_names_load_lazily_from_sedtrack_model():
+    """The 3D API is exported by sedtrack.model like the plane's, loaded on first use."""
+    script = (
+        "import sys, sedtrack.model as m, sedtrack.model.contact3d as c\n"
+        "assert 'scipy.integrate' not in sys.modules, 'loaded eagerly'\n"
+        "p = m.PairParams(gamma=0.02, lam=1.0, mu_f=0.15)\n"
+        "assert 'sedtrack.model.contact3d.simulate' not in sys.modules\n"
+        "for name in c.__all__:\n"
+        "    getattr(c, name)\n"
+        "for name in m.__all__:\n"
+        "    obj = getattr(m, name)\n"
+        "    if name in c.__all__:\n"
+        "        assert obj is getattr(c, name), name\n"
+        "assert m.simulate3d is c.simulate3d and m.ensemble3d is c.ensemble3d\n"
+    )
+    subprocess.run([sys.executable, "-c", script], check=True, timeout=120)

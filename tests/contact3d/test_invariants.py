@@ -9,9 +9,11 @@ draws at μf ~ 0.5–1), which the model reports as an error
 (tests/contact3d/test_hard_cases.py).
 
 * normal forces ≥ 0 and friction inside the cone at every path point, friction never
-  feeding the slip (f·v ≥ 0, to rounding): the forces are located to rounding and a
-  guard starting at zero is shifted by 1e-10 of its scale (sedtrack.model.contact.events.TOL),
-  so −1e-9 of the normal-load scale (~0.5) leaves a margin of 10;
+  feeding the slip (f·v ≥ 0): the forces are located to rounding and a guard starting
+  at zero is shifted by 1e-10 of its scale (sedtrack.model.contact.events.TOL), so −1e-9
+  of the normal-load scale (~0.5) leaves a margin of 10; f·v is exact to rounding inside
+  a slip and −|f|·O(TOL) at the instant of a stick–slip switch, where v·û is the stick
+  guard located to a few TOL (bound 10 TOL |f|);
 * the contact forces do no positive work on the pair with the ``consistent`` closure,
   up to the terms of O(ξ) that the leading-order contact kinematics leave
   (``power`` ≤ ``power_order_xi``, model/contact3d/simulate.py, ``power``); with
@@ -45,6 +47,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
+from sedtrack.model.contact.events import TOL
 from sedtrack.model.contact.simulate import SUBSTEPS
 from sedtrack.model.contact3d import LogNormal, PairParams, hard_core, poisson, simulate3d
 from sedtrack.model.contact3d.simulate import MAX_TURN
@@ -95,7 +98,9 @@ def test_forces_work_and_gaps(case):
     tol = 1e-9
     assert np.all(held.f_n_min >= -tol)
     assert np.all(held.cone <= tol)
-    assert np.all(held.slip_work >= -1e-14)
+    # at a stick-slip switch v·û is the stick guard, located to a few TOL of its scale 1:
+    # f·v there is −|f|·O(TOL) (measured −1.8e-11 with |f| = 0.086, v·û = −2e-10)
+    assert np.all(held.slip_work >= -10 * TOL * np.abs(held.f_t) - 1e-14)
     # a grazing pass shallower than the dense-output resolution can go unseen
     unseen = (MAX_TURN / (2 * SUBSTEPS)) ** 2 / (pair.kappa * pair.lam)
     if pair.closure == "consistent":  # κ = 1: −f·v and the O(ξ) terms (simulate.power)
