@@ -16,9 +16,10 @@ The public theory, loaded on first use (``import sedtrack.model`` itself is chea
   :func:`average_separation`;
 - the contact model in three dimensions (docs/contact3d.md): :class:`PairParams`,
   :class:`Topography` and its generators (:func:`ring`, :func:`poisson`,
-  :func:`hard_core`; heights :class:`LogNormal`, :class:`Constant`, :class:`Empirical`,
-  :func:`heights_from_csv`), :func:`simulate3d` (one encounter), :func:`ensemble3d`
-  (eq. 5.1 over orientations, azimuths and surfaces), :func:`simulate_axisymmetric`
+  :func:`hard_core`, :func:`count_for_spacing`, :func:`effective_layer_height`; heights
+  :class:`LogNormal`, :class:`Constant`, :class:`Empirical`, :func:`heights_from_csv`),
+  :func:`simulate3d` (one encounter), :func:`ensemble3d` (eq. 5.1 over orientations,
+  azimuths and surfaces), :func:`simulate_axisymmetric`
   (its reduction to the plane).
 """
 
@@ -51,6 +52,8 @@ __getattr__, __dir__, __all__ = lazy_loader.attach(
             "LogNormal",
             "PairParams",
             "Topography",
+            "count_for_spacing",
+            "effective_layer_height",
             "ensemble3d",
             "hard_core",
             "heights_from_csv",

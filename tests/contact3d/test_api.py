@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -66,3 +67,14 @@ def test_public_names_load_lazily_from_sedtrack_model():
         "assert m.simulate3d is c.simulate3d and m.ensemble3d is c.ensemble3d\n"
     )
     subprocess.run([sys.executable, "-c", script], check=True, timeout=120)
+
+
+def test_the_example_of_the_docs_runs():
+    """docs/contact3d.md, §10, as written."""
+    text = (Path(__file__).parents[2] / "docs" / "contact3d.md").read_text(encoding="utf-8")
+    code = text.split("## 10. From Python", 1)[1].split("```python\n", 1)[1].split("```", 1)[0]
+    space: dict = {}
+    exec(compile(code, "docs/contact3d.md", "exec"), space)  # noqa: S102
+    assert space["run"].status == "separated"
+    assert len(space["run"].contact_log()) >= 1
+    assert np.all(np.isfinite(space["ens"].mean))
