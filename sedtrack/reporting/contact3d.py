@@ -388,8 +388,8 @@ def _conclusion(plane: dict, results: dict) -> list[str]:
             f"together {f3 - base:+.5f} ({_percent(f3 - base, base - xs)} of the "
             "axisymmetric excess over ξS)."
         )
+    out += ["", _uniformity(results), ""]
     out += [
-        "",
         "The paper reports the measured mean at θ ≈ 22° below the model's (§5, 29 runs) "
         "but its figure 15 is not in the extracted text, so the size of that gap is not "
         "known here; the rows above give the size and sign of what three-dimensional "
@@ -399,6 +399,51 @@ def _conclusion(plane: dict, results: dict) -> list[str]:
         "smaller than about twice it are not resolved by this run.",
     ]
     return out
+
+
+def _uniformity(results: dict) -> str:
+    """Is the 3D reduction a small-θ effect?  The 3D excess over ξS as a fraction of the
+    projected one at 22° and at 90° per closure, with standard errors propagated from
+    both means (independent to first order)."""
+    xs = FIG15["xi_S"]
+    parts, same = [], []
+    for closure in ("paper", "consistent"):
+        full, proj = (
+            next(
+                e
+                for c, (e, _) in results.items()
+                if c.closure == closure
+                and c.spacing_deg == 29.0
+                and c.sigma == 0.0
+                and c.kind == kind
+            )
+            for kind in ("random", "projected")
+        )
+        ratios = []
+        for i in (_at(22.0), _at(90.0)):
+            a, b = full.mean[i] - xs, proj.mean[i] - xs
+            sa, sb = full.standard_error()[i], proj.standard_error()[i]
+            r = a / b
+            ratios.append((r, abs(r) * math.hypot(sa / a, sb / b)))
+        (r22, s22), (r90, s90) = ratios
+        same.append(abs(r22 - r90) <= 2.0 * math.hypot(s22, s90))
+        parts.append(f"{closure} {r22:.2f} ± {s22:.2f} at 22°, {r90:.2f} ± {s90:.2f} at 90°")
+    text = (
+        "**Small θ only?**  The excess over ξS in 3D as a fraction of the projected one "
+        "(random surface, ΦL = 29°): " + "; ".join(parts) + ".  "
+    )
+    if all(same):
+        return text + (
+            "The fractions at 22° and 90° agree within twice their standard error for "
+            "both closures: sideways geometry and tipping lower ⟨ξ⟩ by about the same "
+            "proportion at every θ, not at small θ alone.  With the roughness fitted where "
+            "the model matches (larger θ), they would be absorbed into a larger ξL rather "
+            "than explain a discrepancy confined to small θ."
+        )
+    return text + (
+        "For at least one closure the fractions at 22° and 90° differ by more than twice "
+        "their standard error: the reduction depends on θ."
+    )
 
 
 def main(argv: list[str] | None = None) -> int:
