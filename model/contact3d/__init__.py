@@ -33,6 +33,7 @@ __getattr__, __dir__, __all__ = lazy_loader.attach(
             "hard_core",
             "heights_from_csv",
             "poisson",
+            "random_surface",
             "ring",
         ],
     },

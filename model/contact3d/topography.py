@@ -297,6 +297,23 @@ def ring(
     )
 
 
+#: Closest approach of two bumps in :func:`random_surface`, as a fraction of the spacing.
+HARD_CORE = 0.6
+
+
+def random_surface(
+    spacing: float, xi_L: float, xi_S: float | None, sigma: float = 0.0, seed=0
+) -> Topography:
+    """Bumps uniform on the sphere at mean spacing ``spacing`` (rad; the number from
+    :func:`count_for_spacing`), none closer than ``HARD_CORE`` × spacing, heights ξL
+    (``sigma = 0``) or lognormal with median ξL and log-s.d. ``sigma``."""
+    if not 0.0 <= sigma <= 5.0:
+        raise ValueError(f"sigma = {sigma!r} is outside the allowed range [0, 5]")
+    heights = Constant(xi_L) if sigma == 0 else LogNormal(xi_L, sigma)
+    n = int(round(count_for_spacing(spacing)))
+    return hard_core(n, HARD_CORE * spacing, heights, xi_S, seed=seed)
+
+
 def poisson(mean_count: float, heights, xi_S: float | None, seed) -> Topography:
     """A Poisson number (mean ``mean_count``) of bumps uniform on the sphere."""
     if not 0.0 <= mean_count <= 1e5:

@@ -11,6 +11,14 @@ else the fixed θ0 averaged over β0), ``theta_deg, mean_xi, p_small`` (the weig
 point mass at ξS) and ``n`` (interactions averaged).  ``--distribution THETA`` also
 writes the weighted samples (ξ_i, w_i) at that θ beside the CSV.  The work runs on a
 local process pool (``--workers``), or on a Dask cluster with ``--scheduler``.
+
+``--3d`` averages the three-dimensional model (docs/contact3d.md) over θ0, sphere 1's
+orientation and the offset's azimuth (``--n-beta0`` encounters per θ0 node), on the
+paper's ring or random surfaces (``--surface random --surfaces N``); the CSV gains
+``mean_xi_sigma``, the standard error of ``mean_xi``:
+    sedtrack ensemble --xi-L 0.036 --xi-S 0.0057 --phi-L 29 --gamma 0.02 --lam 1 \\
+        --mu-f 0.25 --closure paper --theta 22 48 86 --n-theta0 8 --n-beta0 8 \\
+        --3d --surface random --surfaces 4 -o averages3d.csv
 """
 
 from __future__ import annotations
@@ -22,6 +30,7 @@ from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
 from pathlib import Path
 
+from sedtrack.cli import three_d
 from sedtrack.model.contact.params import CLOSURES, ContactParams
 
 #: Fields a sweep may vary (angles in degrees on the command line).
@@ -171,6 +180,7 @@ def register(subparsers) -> None:
     p.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask scheduler")
     p.add_argument("-o", "--output", required=True, help="CSV file to write")
     p.add_argument("--plot", help="PNG file: <xi> against θ")
+    three_d.add_arguments(p, ensemble=True)
     p.set_defaults(func=run)
 
 
@@ -190,6 +200,13 @@ def run(args: argparse.Namespace) -> int:
     rows, samples = [], []
     with executor_for(args) as ex:
         for value in values:
+            if args.three_d:  # eq. (5.1) with bumps anywhere (--n-beta0: encounters per node)
+                plane, sigma = three_d.run_ensemble(args, params_for(args, name, value), theta, ex)
+                block = table_rows(plane, name, value, fixed=False)
+                for row, s in zip(block, sigma, strict=True):
+                    row["mean_xi_sigma"] = s
+                rows += block
+                continue
             ens = sample_separations(
                 params_for(args, name, value),
                 theta,

@@ -28,6 +28,13 @@ the line of centres to the nearest large bump, in [−ΦL, 0]).  Prints the even
 (IC, S, R, LC, CS, CSL, CL, C2L, AL, END; docs/model.md); --path writes the path as CSV and
 --plot draws ξ and β1 against θ.  With dimensional inputs both tables also get t_s
 (seconds) and gap_m (metres), and the path CSV every SI column of PairScales.path_in_si.
+
+--3d runs the three-dimensional model (docs/contact3d.md): the line of centres may turn in
+azimuth, the ring may be tipped out of the plane of motion (--tilt) or the bumps placed at
+random (--surface random); it prints the events with θ, azimuth and ξ and the contact log
+(each large-bump contact: entry, exit, the side it left by), --contacts writes the log:
+    sedtrack model --lam 1 --gamma 0.02 --xi-L 0.036 --xi-S 0.0057 --phi-L 29 \\
+        --mu-f 0.25 --theta0 20 --closure paper --3d --tilt 10 --contacts contacts.csv
 """
 
 from __future__ import annotations
@@ -36,6 +43,7 @@ import argparse
 import math
 import sys
 
+from sedtrack.cli import three_d
 from sedtrack.files.units import G_STANDARD, PairScales, to_degrees
 from sedtrack.model.contact.params import CLOSURES, ContactParams, RangeError
 
@@ -238,6 +246,7 @@ def register(subparsers) -> None:
     )
     p.add_argument("--path", help="write the path to this CSV file")
     p.add_argument("--plot", help="write a plot of ξ and β1 against θ to this PNG file")
+    three_d.add_arguments(p, ensemble=False)
     p.set_defaults(func=run)
 
 
@@ -259,8 +268,11 @@ def run(args: argparse.Namespace) -> int:
     form = input_form(args)
     scales = scales_from_args(args) if form == "dimensional" else None
     params = params_from_args(args, scales)
+    three_d.check(args, params)
     xi0 = args.xi0 if scales is None or args.gap0_m is None else scales.to_xi(args.gap0_m)
     theta_end = _theta_end(args)
+    if args.three_d:
+        return _run_3d(args, params, scales, xi0, theta_end)
     try:
         result = simulate(
             params,
@@ -294,4 +306,32 @@ def run(args: argparse.Namespace) -> int:
         from sedtrack.reporting.paper_figures import plot_single
 
         plot_single(result, args.plot)
+    return 0
+
+
+def _run_3d(args, params, scales, xi0, theta_end: float) -> int:
+    """``--3d``: one encounter of the three-dimensional model; prints events and contacts."""
+    from sedtrack.files import io
+
+    if args.plot:
+        raise ValueError("--plot draws the axisymmetric model's path; with --3d use --path")
+    try:
+        (events, path, contacts), status = three_d.run_model(
+            args, params, math.radians(args.theta0), math.radians(args.beta0), xi0, theta_end
+        )
+    except ValueError as err:
+        raise _flag_error(err, {"theta0": "--theta0", "xi0": "--xi0"}, args) from None
+    if scales is not None:
+        events, path = scales.path_in_si(events), scales.path_in_si(path)
+    fmt = lambda x: f"{x:.6g}"  # noqa: E731
+    shown = [
+        c for c in ("label", "T", "theta_deg", "azimuth_deg", "xi", "contacts_to") if c in events
+    ]
+    sys.stdout.write(events[shown].to_string(index=False, float_format=fmt) + "\n")
+    sys.stdout.write("contacts:\n" + contacts.to_string(index=False, float_format=fmt) + "\n")
+    sys.stdout.write(f"status: {status}\n")
+    if args.path:
+        io.write_csv(args.path, path)
+    if args.contacts:
+        io.write_csv(args.contacts, contacts)
     return 0

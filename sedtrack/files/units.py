@@ -172,6 +172,15 @@ class PairScales:
 ANGLE_COLUMNS = ("theta", "beta1", "phi1", "phi2")
 
 
+def radian_columns_in_degrees(table: pd.DataFrame) -> pd.DataFrame:
+    """A copy of a table with every ``*_rad`` column in degrees, renamed ``*_deg``."""
+    cols = [c for c in table.columns if isinstance(c, str) and c.endswith("_rad")]
+    out = table.copy()
+    for col in cols:
+        out[col] = out[col].map(math.degrees)
+    return out.rename(columns={c: c[: -len("_rad")] + "_deg" for c in cols})
+
+
 def to_degrees(table: pd.DataFrame) -> pd.DataFrame:
     """A copy of a path or event table with its angle columns in degrees, renamed ``*_deg``."""
     out = table.copy()

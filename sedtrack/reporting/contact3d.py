@@ -42,17 +42,15 @@ import pandas as pd  # noqa: E402
 from sedtrack.files import io  # noqa: E402
 from sedtrack.model.contact import ContactParams  # noqa: E402
 from sedtrack.model.contact3d import (  # noqa: E402
-    Constant,
-    LogNormal,
     PairParams,
     axisymmetric_samples,
     count_for_spacing,
     ensemble3d,
-    hard_core,
     ring,
 )
 from sedtrack.model.contact3d.ensemble import random_starts  # noqa: E402
 from sedtrack.model.contact3d.geometry import frame, line_of_centres, rotation_matrix  # noqa: E402
+from sedtrack.model.contact3d.topography import HARD_CORE, random_surface  # noqa: E402
 from sedtrack.model.encounter.ensemble import average_separation, theta0_nodes  # noqa: E402
 
 D = math.radians
@@ -66,8 +64,6 @@ REPORT_DEG = (22.0, 48.0, 86.0, 90.0)
 N_THETA0, N_SAMPLES, N_SURFACES = 32, 16, 16
 #: Axisymmetric reference (the plane's fast path) and the in-plane check.
 N_PLANE, N_CHECK = 64, 12
-#: Minimum spacing of the hard-core bumps as a fraction of the mean spacing.
-HARD_CORE = 0.6
 SEED = 2024
 
 
@@ -82,14 +78,12 @@ class Config:
     sigma: float = 0.0  # s.d. of ln ξL
 
     def surfaces(self) -> list:
-        n = int(round(count_for_spacing(D(self.spacing_deg))))
-        heights = (
-            Constant(FIG15["xi_L"]) if self.sigma == 0 else LogNormal(FIG15["xi_L"], self.sigma)
-        )
         if self.kind == "ring":
             return [ring(FIG15["xi_L"], FIG15["phi_L"], FIG15["xi_S"])]
         return [
-            hard_core(n, HARD_CORE * D(self.spacing_deg), heights, FIG15["xi_S"], seed=SEED + k)
+            random_surface(
+                D(self.spacing_deg), FIG15["xi_L"], FIG15["xi_S"], self.sigma, seed=SEED + k
+            )
             for k in range(N_SURFACES)
         ]
 
