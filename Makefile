@@ -16,12 +16,15 @@ export MKL_NUM_THREADS ?= 1
 .PHONY: demo test test-fast profile bench-suite bench figures samples oracle accuracy lint docs clean-venv
 
 $(PY):
+	@echo "creating $(VENV)"
 	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install --progress-bar off --upgrade pip
 
 # One stamp per set of extras; reinstalls when pyproject.toml changes.
+# Without -q: pip prints a line per package, so a piped `make demo` is never silent for long.
 $(VENV)/.installed-base: pyproject.toml | $(PY)
-	$(PY) -m pip install -q -e .
+	@echo "installing sedtrack and its dependencies into $(VENV) (a few minutes the first time)"
+	$(PY) -m pip install --progress-bar off -e .
 	touch $@
 $(VENV)/.installed-test: pyproject.toml | $(PY)
 	$(PY) -m pip install -q -e ".[test,dask]"

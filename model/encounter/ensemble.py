@@ -22,6 +22,7 @@ executor gives bit-identical averages.
 from __future__ import annotations
 
 import math
+from concurrent.futures import as_completed
 from dataclasses import dataclass
 
 import numpy as np
@@ -219,8 +220,11 @@ def sample_separations(
     atol: float = REFERENCE["atol"],
     theta0=None,
     method: str = "reference",
+    on_task=None,
 ) -> Ensemble:
     """Run the (θ0, β0) ensemble; ``theta0`` overrides the nodes (fixed-θ0 averages).
+
+    ``on_task(done, total)``, when given, is called as each task finishes (for progress).
 
     ``method="fast"`` integrates the interactions together
     (:mod:`sedtrack.model.encounter.fast_ensemble`,
@@ -250,9 +254,16 @@ def sample_separations(
         task = interaction_row
         args = [(params, float(t0), betas, theta, rtol, atol) for t0 in nodes]
     if executor is None:
-        rows = [task(*a) for a in args]
+        rows = []
+        for a in args:
+            rows.append(task(*a))
+            if on_task is not None:
+                on_task(len(rows), len(args))
     else:
         futures = [executor.submit(task, *a) for a in args]
+        if on_task is not None:
+            for done, _ in enumerate(as_completed(futures), 1):
+                on_task(done, len(args))
         rows = [f.result() for f in futures]
     xi = np.concatenate(rows) if method == "fast" else np.stack(rows)
     return Ensemble(

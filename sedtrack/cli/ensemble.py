@@ -180,6 +180,7 @@ def run(args: argparse.Namespace) -> int:
     import pandas as pd
 
     from sedtrack.files import io
+    from sedtrack.files.progress import Progress
     from sedtrack.model.encounter.ensemble import REFERENCE, sample_separations
 
     name, values = parse_sweep(args.sweep)
@@ -188,8 +189,14 @@ def run(args: argparse.Namespace) -> int:
     if args.distribution is not None:
         theta = np.unique(np.append(theta, math.radians(args.distribution)))
     rows, samples = [], []
-    with executor_for(args) as ex:
+    with executor_for(args) as ex, Progress(None, "sedtrack ensemble", "task") as progress:
         for value in values:
+            label = f"{name} = {value:g}" if name else "ensemble"
+
+            def on_task(done, total, label=label):
+                progress.set_total(total * len(values))
+                progress.done(f"{label}: {done}/{total}", log=False)
+
             ens = sample_separations(
                 params_for(args, name, value),
                 theta,
@@ -199,6 +206,7 @@ def run(args: argparse.Namespace) -> int:
                 theta0=theta0,
                 **REFERENCE,
                 method="fast" if args.fast else "reference",
+                on_task=on_task,
             )
             rows += table_rows(ens, name, value, fixed=theta0 is not None)
             if args.distribution is not None:

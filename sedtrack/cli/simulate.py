@@ -25,11 +25,12 @@ def register(subparsers) -> None:
 
 
 def _run(args) -> int:
-    import sys
+    import time
 
     from sedtrack.scenes.scene import read_scene
     from sedtrack.scenes.simulate import simulate
 
-    out = simulate(read_scene(args.scene), args.out, args.force, progress=sys.stderr.isatty())
-    print(out)
+    start = time.perf_counter()
+    out = simulate(read_scene(args.scene), args.out, args.force, progress=True)
+    print(f"sedtrack simulate: wrote {out} in {time.perf_counter() - start:.1f} s")
     return 0

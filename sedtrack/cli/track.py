@@ -13,6 +13,7 @@ outputs are current is skipped.
 from __future__ import annotations
 
 import sys
+import time
 from pathlib import Path
 
 
@@ -30,30 +31,45 @@ def experiment_folders(root: Path) -> list[Path]:
 
 
 def run(args) -> int:
-    """Track every experiment folder under ``args.dir``."""
+    """Track every experiment folder under ``args.dir``; a closing summary of what failed."""
     from sedtrack.calibration.positions import write_folder_positions
     from sedtrack.files.io import output_folder
+    from sedtrack.files.progress import Progress, closing_summary
     from sedtrack.tracking.run import track_folder
 
-    failed = 0
     out = Path(args.output) if args.output else None
-    for folder in experiment_folders(Path(args.dir)):
-        try:
-            summary = track_folder(
-                folder,
-                out,
-                overlay=args.overlay,
-                force=args.force,
-                scale_from_radius=args.scale_from_radius,
+    folders = experiment_folders(Path(args.dir))
+    outcomes = []
+    with Progress(len(folders), "sedtrack track", "folder") as progress:
+        for folder in folders:
+            start = time.perf_counter()
+            try:
+                summary = track_folder(
+                    folder,
+                    out,
+                    overlay=args.overlay,
+                    # one folder: its frames' progress; several: the folders'
+                    progress=True if len(folders) == 1 else None,
+                    force=args.force,
+                    scale_from_radius=args.scale_from_radius,
+                )
+                write_folder_positions(folder, output_folder(folder, out))
+            except (OSError, ValueError) as err:
+                outcomes.append((str(folder), "failed", str(err)))
+                progress.done(str(folder), "failed", str(err), time.perf_counter() - start)
+                continue
+            state = "current" if summary.get("skipped") else "tracked"
+            flags = ", ".join(f"{k} {v}" for k, v in summary.get("flags", {}).items()) or "none"
+            outcomes.append((str(folder), state, ""))
+            progress.done(
+                str(folder),
+                state,
+                f"-> {output_folder(folder, out)}; flagged rows: {flags}",
+                time.perf_counter() - start,
             )
-            write_folder_positions(folder, output_folder(folder, out))
-        except (OSError, ValueError) as err:
-            failed += 1
-            print(f"sedtrack track: {folder}: failed: {err}", file=sys.stderr)
-            continue
-        state = "current, skipped" if summary.get("skipped") else "tracked"
-        flags = ", ".join(f"{k} {v}" for k, v in summary.get("flags", {}).items()) or "none"
-        print(f"{folder}: {state} -> {output_folder(folder, out)} (flagged rows: {flags})")
+    report = closing_summary("sedtrack track", outcomes)
+    failed = any(s == "failed" for _, s, _ in outcomes)
+    print(report, file=sys.stderr if failed else sys.stdout)
     return 1 if failed else 0
 
 

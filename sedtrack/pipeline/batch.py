@@ -44,10 +44,10 @@ from pathlib import Path
 from typing import Any
 
 import pandas as pd
-from tqdm import tqdm
 
 from sedtrack.files import io
 from sedtrack.files.experiment import read_experiment
+from sedtrack.files.progress import Progress, closing_summary, stage
 from sedtrack.files.names import (
     BATCH_REPORT,
     BATCH_STAMP,
@@ -117,6 +117,9 @@ class BatchResult:
         )
         if batch.ok:
             lines.append(f"fit (c): {batch.summary.get('separations status', 'not run')}")
+        lines.append(
+            closing_summary("sedtrack run", [(r.name, r.status, r.reason) for r in self.members])
+        )
         lines.append(f"summary: {self.batch_dir / BATCH_SUMMARY_CSV}")
         if batch.ok:
             lines.append(f"report:  {self.batch_dir / BATCH_REPORT}")
@@ -289,6 +292,7 @@ def run_batch(
     jobs: int | None = None,
     force: bool = False,
     fit: ModelFitSettings | None = None,
+    show_progress: bool = True,
 ) -> BatchResult:
     """Run every experiment folder under ``root``, then the batch step.
 
@@ -322,6 +326,9 @@ def run_batch(
         stamp: a changed section reruns the steps that read it (a pair folder that
         ``[rotations] folders`` does not match keeps only that fact), and a rerun pair
         step tracks again.
+    show_progress : bool
+        Show the finished folders (:class:`sedtrack.files.progress.Progress`: a bar on a
+        terminal, else a line per folder with the time left).
 
     Returns
     -------
@@ -365,25 +372,25 @@ def run_batch(
             )
         )
 
+    progress = Progress(len(tasks) + len(results), "sedtrack run", "folder", show=show_progress)
+    for r in results:  # failed before they ran: their experiment.toml, their kind
+        progress.done(r.name, r.status, r.reason)
     with ExitStack() as stack:
         if executor is None and tasks:
             workers = min(jobs or os.cpu_count() or 1, len(tasks))
             executor = stack.enter_context(ProcessPoolExecutor(max_workers=workers))
         futures = {executor.submit(_run_member, t): t for t in tasks}
         lost = []
-        for fut in tqdm(
-            as_completed(futures),
-            total=len(futures),
-            desc="sedtrack run",
-            unit="folder",
-            disable=None,
-        ):
+        for fut in as_completed(futures):
             try:
                 results.append(fut.result())
             except BrokenProcessPool:
                 lost.append(futures[fut])
+                continue
             except Exception as err:  # the executor could not run it (pickling, a lost worker)
                 results.append(_executor_failure(futures[fut], err))
+            r = results[-1]
+            progress.done(r.name, r.status, r.reason, r.seconds)
     # A worker process that died (a crash in native code, killed) breaks the whole pool
     # and every task still in it: redo those one by one, each in a fresh process, so only
     # the culprit fails.
@@ -393,12 +400,16 @@ def run_batch(
                 results.append(alone.submit(_run_member, task).result())
             except Exception as err:
                 results.append(_executor_failure(task, err))
+        r = results[-1]
+        progress.done(r.name, r.status, r.reason, r.seconds)
+    progress.close()
 
     members = tuple(sorted(results, key=lambda r: r.name))
     batch_dir.mkdir(parents=True, exist_ok=True)
-    batch = _run_batch_step(
-        batch_step, members, batch_dir, _with_fit(settings, fit, "batch"), force
-    )
+    with stage("sedtrack run: batch step (batch report, fit c)", show=show_progress):
+        batch = _run_batch_step(
+            batch_step, members, batch_dir, _with_fit(settings, fit, "batch"), force
+        )
     table = summary_table(members)
     io.write_csv(batch_dir / BATCH_SUMMARY_CSV, table)
     return BatchResult(members=members, batch=batch, table=table, batch_dir=batch_dir)

@@ -41,6 +41,7 @@ from sedtrack.estimators import falls, workflow
 from sedtrack.estimators.results import require_estimates, write_results
 from sedtrack.files.experiment import known_values, pick
 from sedtrack.files.io import output_folder, write_csv, write_json
+from sedtrack.files.progress import stage
 from sedtrack.files.names import (
     EXPERIMENT_REPORT,
     FITS_FILE,
@@ -100,7 +101,8 @@ def track_into(folder: Path, outdir: Path) -> dict:
     in the summary's ``warnings`` list.
     """
     scratch = outdir / ".tracking"
-    summary = track_folder(folder, scratch, progress=False, force=True)
+    with stage(f"{folder.name}: tracking"):
+        summary = track_folder(folder, scratch, progress=None, force=True)
     made = output_folder(folder, scratch)
     for name in TRACK_FILES:
         if (made / name).exists():
@@ -172,10 +174,11 @@ def pair_analysis(
     truth_path = folder / TRUTH_FILE
     truth = pd.read_csv(truth_path) if truth_path.exists() else None
     fit = ModelFitSettings.of_step(settings)
-    fits = trajectory_fits(pair, known.lam, known.gamma)
-    rotations, theta0_deg, figure = pair_rotation_fit(
-        pair, fit, known.lam, known.gamma, folder.name
-    )
+    with stage(f"{folder.name}: fits (figures 13 and 14)"):
+        fits = trajectory_fits(pair, known.lam, known.gamma)
+        rotations, theta0_deg, figure = pair_rotation_fit(
+            pair, fit, known.lam, known.gamma, folder.name
+        )
     fits.append((ROTATION_TITLE, rotations))
     summary = write_pair_report(
         outdir / EXPERIMENT_REPORT,

@@ -29,12 +29,12 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pandas as pd
-from tqdm import tqdm
 
 from sedtrack.files import io
 from sedtrack.files.experiment import write_experiment
 from sedtrack.files.names import EXPERIMENT_FILE, TRUTH_FILE, TRUTH_FRAMES_FILE
 from sedtrack.files.schema import PAIR, TRUTH_FRAMES
+from sedtrack.files.progress import iterate
 from sedtrack.scenes.render import Camera, scene_background, scene_discs
 from sedtrack.scenes.scene import (
     LossyCodec,
@@ -124,13 +124,7 @@ def render_camera(scene: Scene, name: str, folder: Path, progress: bool = False)
     dropped = cam.dropped(len(times))
     n_f = times.shape[1]
     try:
-        for k in tqdm(
-            range(len(times)),
-            desc=f"render {name}",
-            unit="frame",
-            disable=not progress,
-            leave=False,
-        ):
+        for k in iterate(range(len(times)), len(times), f"render {name}", "frame", show=progress):
             frame = cam.frame(
                 [scene_discs(scene, spec, traj, k * n_f + j) for j in range(n_f)], background
             )

@@ -17,9 +17,9 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from tqdm import tqdm
 
 from sedtrack.files import io
+from sedtrack.files.progress import iterate
 from sedtrack.files.quality import Quality, describe
 from sedtrack.files.schema import TRACKS
 from sedtrack.tracking import identity
@@ -50,17 +50,18 @@ def _hints(setup: TrackingSetup, view: View) -> dict[int, float]:
     return {k: a * view.scale_px_per_m[0] for k, a in sorted(setup.radii_m.items())}
 
 
-def track_camera(cam: TrackedCamera, settings: ViewSettings, progress: bool) -> pd.DataFrame:
-    """Tracks of one camera with a progress bar on a terminal."""
+def track_camera(cam: TrackedCamera, settings: ViewSettings, progress: bool | None) -> pd.DataFrame:
+    """Tracks of one camera, showing progress through its frames
+    (:func:`sedtrack.files.progress.iterate`; ``None``: inside an outer display)."""
     total = frame_count(cam.file) * (2 if cam.field_order else 1)
     frames = read_frames(cam.file, cam.frame_rate_hz, cam.field_order)
-    bar = tqdm(
+    bar = iterate(
         frames,
-        total=total or None,
-        desc=f"{cam.file.parent.name}/{cam.view.name}",
-        unit="frame",
-        disable=not progress,
-        leave=False,
+        total or None,
+        f"{cam.file.parent.name}/{cam.view.name}",
+        "frame",
+        show=progress is not False,
+        nested=progress is None,
     )
     return track_view(bar, settings, cam.view.name)
 
@@ -105,7 +106,7 @@ def track_folder(
     folder: str | Path,
     out: str | Path | None = None,
     overlay: bool = False,
-    progress: bool | None = None,
+    progress: bool | None = True,
     force: bool = False,
     scale_from_radius: bool = False,
 ) -> dict:
@@ -115,11 +116,12 @@ def track_folder(
     hint (fitted radius more than 5 % from radius_m x scale) is reported in the
     summary and on stderr.  With ``scale_from_radius`` each camera's scale is
     calibrated from the fitted radii and the known ones instead of read from the file
-    (the pixel aspect, column over row scale, is kept).
+    (the pixel aspect, column over row scale, is kept).  ``progress``: True shows the
+    frames (:func:`sedtrack.files.progress.iterate`), None only off a terminal (inside
+    an outer display), False nothing.
     """
     folder = Path(folder)
     dest = io.output_folder(folder, out)
-    progress = sys.stderr.isatty() if progress is None else progress
     setup = read_setup(folder)
     if "side" not in setup.cameras:
         raise ValueError(f"{folder}: experiment.toml names no side camera")
@@ -196,7 +198,7 @@ def _track(
     setup: TrackingSetup,
     dest: Path,
     overlay: bool,
-    progress: bool,
+    progress: bool | None,
     from_radius: bool = False,
 ):
     views, all_tracks, summary = {}, [], {"folder": str(folder), "radius": {}}
