@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from sedtrack.cli.options import add_force, add_output, examples
 from sedtrack.files.names import COMPARE_REPORT
 
 DESCRIPTION = """\
@@ -44,14 +45,18 @@ residuals at the tracker's noise (data_samples/pair_contact: θ 0.0005°, ξ 1e-
 φ 0.13°, r1 − r2 0.3 µm); a wrong scene (another β0 or friction) leaves
 degrees and hundreds of µm.
 
-Examples:
-  sedtrack track data_samples/pair_contact -o /tmp/t
-  sedtrack compare /tmp/t/pair_contact data_samples/pair_contact
-  sedtrack simulate my_guess.toml -o /tmp/guess
-  sedtrack compare /tmp/t/pair_contact /tmp/guess -o /tmp/guess.html
-  sedtrack run data_samples -o /tmp/r      # reads data_samples/fit.toml
-  sedtrack compare /tmp/r/pair_contact --model
+To compare with a guess of the parameters, write them into a copy of the folder's
+scene file, `sedtrack simulate` it, and give that folder as SIM.
 """
+
+EXAMPLES = examples(
+    "compare",
+    "sedtrack track data_samples/pair_contact -o tracked",
+    "sedtrack compare tracked/pair_contact data_samples/pair_contact",
+    "sedtrack compare tracked/pair_contact data_samples/pair_contact -o guess.html --force",
+    "sedtrack run data_samples -o demo      # reads data_samples/fit.toml",
+    "sedtrack compare demo/pair_contact --model",
+)
 
 
 def register(subparsers) -> None:
@@ -60,6 +65,7 @@ def register(subparsers) -> None:
         "compare",
         help="overlay a tracked experiment and a simulation, with residuals",
         description=DESCRIPTION,
+        epilog=EXAMPLES,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument(
@@ -86,15 +92,13 @@ def register(subparsers) -> None:
         default=None,
         help="the measured pair table, if not in DIR's output folder",
     )
-    p.add_argument(
-        "-o",
-        "--out",
-        type=Path,
-        default=None,
-        help=f"report to write (default: {COMPARE_REPORT} beside the pair table); "
+    add_output(
+        p,
+        f"report to write (default: {COMPARE_REPORT} beside the pair table); "
         "an existing file is refused unless --force",
+        metavar="FILE",
     )
-    p.add_argument("--force", action="store_true", help="replace an existing report")
+    add_force(p, "replace an existing report")
     p.add_argument(
         "--time-offset",
         type=float,
@@ -117,7 +121,7 @@ def _run(args) -> int:
     from sedtrack.reporting.html import format_cell
 
     pair_path = find_pair_table(args.dir, args.pair)
-    out = args.out if args.out is not None else pair_path.parent / COMPARE_REPORT
+    out = args.output if args.output is not None else pair_path.parent / COMPARE_REPORT
     check_request(out, args.force, args.sim is not None, args.time_offset)  # before the model
     inputs = load_inputs(args.dir, args.sim, pair_path, args.model)
     tables = write_compare_report(out, inputs, args.time_offset, args.force)

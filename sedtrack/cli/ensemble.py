@@ -3,14 +3,14 @@
     sedtrack ensemble --xi-L 0.036 --xi-S 0.0057 --phi-L 29 --gamma 0.02 --lam 1 \\
         --mu-f 0.25 --closure paper --theta 20 48 86 90 --n-theta0 32 --n-beta0 32 \\
         -o averages.csv [--plot averages.png] [--theta0 5 10 20] [--sweep xi_S=0.0057,0.0034]
-        [--distribution 86] [--workers 2 | --scheduler tcp://HOST:PORT] [--fast]
+        [--distribution 86] [--jobs 2 | --scheduler tcp://HOST:PORT] [--fast]
 
 Angles are degrees here and in every table; ξ = 2δ/(a1+a2).  The CSV has one row per
 (sweep value, θ0 set, θ): ``sweep, value, theta0_deg`` ("all" for the (5.1) average,
 else the fixed θ0 averaged over β0), ``theta_deg, mean_xi, p_small`` (the weight of the
 point mass at ξS) and ``n`` (interactions averaged).  ``--distribution THETA`` also
 writes the weighted samples (ξ_i, w_i) at that θ beside the CSV.  The work runs on a
-local process pool (``--workers``), or on a Dask cluster with ``--scheduler``.
+local process pool (``--jobs``), or on a Dask cluster with ``--scheduler``.
 """
 
 from __future__ import annotations
@@ -22,7 +22,15 @@ from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
 from pathlib import Path
 
+from sedtrack.cli.options import add_jobs, add_output, examples
 from sedtrack.model.contact.params import CLOSURES, ContactParams
+
+EXAMPLES = examples(
+    "ensemble",
+    "sedtrack ensemble --xi-L 0.036 --xi-S 0.0057 --phi-L 29 --gamma 0.02 --lam 1 --mu-f 0.25 "
+    "--closure paper --theta 30 60 90 --n-theta0 6 --n-beta0 4 --fast -o averages.csv "
+    "--plot averages.png --jobs 2",
+)
 
 #: Fields a sweep may vary (angles in degrees on the command line).
 SWEEPABLE = ("xi_L", "xi_S", "phi_L", "gamma", "lam", "mu_f")
@@ -67,9 +75,9 @@ def executor_for(args: argparse.Namespace):
         with distributed.Client(args.scheduler) as client:
             yield client.get_executor()
     else:
-        if args.workers < 1:
-            raise ValueError(f"workers = {args.workers!r} is outside the allowed range >= 1")
-        with ProcessPoolExecutor(max_workers=args.workers) as pool:
+        if args.jobs < 1:
+            raise ValueError(f"--jobs {args.jobs!r} is outside the allowed range >= 1")
+        with ProcessPoolExecutor(max_workers=args.jobs) as pool:
             yield pool
 
 
@@ -109,6 +117,7 @@ def register(subparsers) -> None:
         "ensemble",
         help="ensemble-averaged separation <xi(theta)>, eq. (5.1), and sweeps",
         description=__doc__,
+        epilog=EXAMPLES,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument(
@@ -162,14 +171,9 @@ def register(subparsers) -> None:
         "bumps) instead of one solver run per interaction at the reference tolerances "
         "(sedtrack.model.encounter.ensemble.REFERENCE)",
     )
-    p.add_argument(
-        "--workers",
-        type=int,
-        default=os.cpu_count() or 1,
-        help="local worker processes (default: all cores)",
-    )
+    add_jobs(p, "local worker processes (default: all cores)", default=os.cpu_count() or 1)
     p.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask scheduler")
-    p.add_argument("-o", "--output", required=True, help="CSV file to write")
+    add_output(p, "CSV file to write", required=True, metavar="FILE")
     p.add_argument("--plot", help="PNG file: <xi> against θ")
     p.set_defaults(func=run)
 

@@ -9,7 +9,8 @@ given is refused with a message naming the option to use.
 
 The inversion instant t0 is ``inversion_s``.  The file records no uncertainty for it, so
 σ_t0 defaults to one frame period of the side camera (the instant is known to the frame
-it was recorded in), or must be given with ``--t0-sigma``.
+it was recorded in); without a folder (``--pair`` alone) it must be given with
+``--t0-sigma``.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from sedtrack.cli.options import add_output
 from sedtrack.files.names import OUTPUT_NAME, PAIR_TABLE
 
 if TYPE_CHECKING:
@@ -43,14 +45,18 @@ def add_common_arguments(p, kind: str, methods: tuple[str, ...]) -> None:
     )
     p.add_argument("--t0", type=float, default=None, help="inversion instant t0 (s)")
     p.add_argument(
-        "--t0-sigma", type=float, default=None, help="1σ of t0 (s; default one side-camera frame)"
+        "--t0-sigma",
+        type=float,
+        default=None,
+        help="1σ uncertainty of the inversion instant t0 (s); default: one frame period of "
+        "DIR's side camera (experiment.toml); required with --pair and no DIR",
     )
     p.add_argument(
         "--methods",
         default=",".join(methods),
         help=f"comma-separated subset of {','.join(methods)} (default all)",
     )
-    p.add_argument("-o", "--out", metavar="OUT", type=Path, default=None, help="output root")
+    add_output(p, "output root: results go to OUT/<DIR name>/ (default DIR/sedtrack/)")
 
 
 def inversion(args, known: Known) -> tuple[float, float]:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from sedtrack.cli.options import examples
+
 DESCRIPTION = """\
 Print the seventeen two-sphere mobility functions of the paper's eqs. (2.2)-(2.5) and the
 relative mobilities L, M of eqs. (2.13)-(2.14) for a size ratio and one or more
@@ -22,11 +24,13 @@ and the same for sphere 2 with 1 <-> 2 (x21 = x12, y21a = y12a, y21c = y12c).
 All quantities are dimensionless: s = 2r/(a1+a2) is the centre distance, xi = s - 2 the
 scaled gap (xi = 2 delta/(a1+a2)), gamma = (rho2-rho)/(rho1-rho) with lam^2 gamma < 1.
 Far apart x11a -> 1, x12a -> 3/(2s), y12b -> -1/(2s^2), x12c -> 1/s^3.
-
-Examples:
-  sedtrack hydro --lam 1 --xi 1e-3 0.01 0.1
-  sedtrack hydro --lam 0.5 --gamma 2 --s 2.05 3 --constants
 """
+
+EXAMPLES = examples(
+    "hydro",
+    "sedtrack hydro --lam 1 --xi 1e-3 0.01 0.1",
+    "sedtrack hydro --lam 0.5 --gamma 2 --s 2.05 3 --constants",
+)
 
 
 def register(subparsers) -> None:
@@ -35,6 +39,7 @@ def register(subparsers) -> None:
         "hydro",
         help="two-sphere mobility functions (eqs. 2.2-2.5) and L, M (2.13-2.14)",
         description=DESCRIPTION,
+        epilog=EXAMPLES,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--lam", type=float, required=True, help="size ratio a2/a1 (> 0)")

@@ -36,8 +36,18 @@ import argparse
 import math
 import sys
 
+from sedtrack.cli.options import examples
 from sedtrack.files.units import G_STANDARD, PairScales, to_degrees
 from sedtrack.model.contact.params import CLOSURES, ContactParams, RangeError
+
+EXAMPLES = examples(
+    "model",
+    "sedtrack model --lam 1 --gamma 0.02 --xi-L 0.06 --xi-S 0.012 --phi-L 45 --mu-f 0.15 "
+    "--theta0 10 --beta0 0 --closure paper",
+    "sedtrack model --radius1 3e-3 --radius2 3e-3 --density1 1400 --density2 1106 "
+    "--fluid-density 1100 --viscosity 0.5 --delta-L 1.8e-4 --delta-S 3.6e-5 --phi-L 45 "
+    "--mu-f 0.15 --theta0 10 --beta0 0 --closure paper --path path.csv --plot path.png",
+)
 
 #: The dimensionless inputs: attribute → flag (ContactParams field names).
 DIMENSIONLESS = {
@@ -181,6 +191,7 @@ def register(subparsers) -> None:
         "model",
         help="simulate one contact encounter of the two-roughness model",
         description=__doc__,
+        epilog=EXAMPLES,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     nd = p.add_argument_group("dimensionless pair (either this group or the dimensional one)")

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from sedtrack.cli import estimator_args
+from sedtrack.cli.options import examples
 from sedtrack.estimators import methods
 
 DESCRIPTION = """\
@@ -27,11 +28,16 @@ workflow as `sedtrack run`: sedtrack.estimators.workflow).
 
 Results: printed, and written to DIR/sedtrack/roughness.json (or OUT/DIR-name/ with -o,
 or beside the --pair file).
-
-Examples:
-  sedtrack roughness lab/plane-01
-  sedtrack roughness --pair pair.csv --radius-m 3.18e-3 --t0 12.0 --t0-sigma 0.033
 """
+
+EXAMPLES = examples(
+    "roughness",
+    "sedtrack run data_samples -o demo   # the pair tables: demo/*/pair.csv",
+    "sedtrack roughness data_samples/plane_fall --pair demo/plane_fall/pair.csv "
+    "-o roughness-results",
+    "sedtrack roughness --pair demo/plane_fall/pair.csv --radius-m 3.18e-3 "
+    "--t0 2.0 --t0-sigma 0.2 -o roughness-results",
+)
 
 METHODS = methods.ROUGHNESS_METHODS
 
@@ -42,6 +48,7 @@ def register(subparsers) -> None:
         "roughness",
         help="roughness δ0 from a sphere-plane fall after inversion (eq. 3.1)",
         description=DESCRIPTION,
+        epilog=EXAMPLES,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--radius-m", type=float, default=None, help="sphere radius a (m)")
@@ -78,7 +85,7 @@ def run(args: argparse.Namespace) -> int:
     table = load_pair(pair_path)
     result = workflow.roughness(table, radius, t0, sigma_t0, chosen, args.noise_m, args.u0_m_s)
     estimator_args.report_outcome(result, radius, "δ0/a")
-    outdir = estimator_args.output_folder(args.folder, args.pair, args.out)
+    outdir = estimator_args.output_folder(args.folder, args.pair, args.output)
     path = write_results(
         outdir / ROUGHNESS_FILE,
         result.estimates,

@@ -7,6 +7,7 @@ import sys
 from contextlib import nullcontext
 from pathlib import Path
 
+from sedtrack.cli.options import add_force, add_jobs, add_output, examples
 from sedtrack.files.names import BATCH_REPORT, BATCH_SUMMARY_CSV, FIT_FILE
 
 DESCRIPTION = f"""\
@@ -59,11 +60,14 @@ half-written output: rerun the same command to finish it.
 One folder's failure never stops the others.  The exit status is 0 when every folder
 and the batch step succeeded, 1 when any failed (the table says which and why).
 
-Examples:
-  sedtrack run data_samples -o /tmp/demo          # local process pool, one job per CPU
-  sedtrack run lab/2026-12 --jobs 2               # outputs inside each folder
-  sedtrack run lab/2026-12 --scheduler tcp://10.0.0.5:8786   # on a Dask cluster
+On a Dask cluster: sedtrack run lab/2026-12 --scheduler tcp://10.0.0.5:8786
 """
+
+EXAMPLES = examples(
+    "run",
+    "sedtrack run data_samples -o demo          # local process pool, one job per CPU",
+    "sedtrack run data_samples -o demo --jobs 2 # a rerun: every current folder skipped",
+)
 
 
 def register(subparsers) -> None:
@@ -72,17 +76,11 @@ def register(subparsers) -> None:
         "run",
         help="run every experiment folder under ROOT, then the batch report",
         description=DESCRIPTION,
+        epilog=EXAMPLES,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("root", metavar="ROOT", type=Path, help="folder to search for experiments")
-    p.add_argument(
-        "-o",
-        "--out",
-        metavar="OUT",
-        type=Path,
-        default=None,
-        help="output root (default: a sedtrack/ folder inside each experiment)",
-    )
+    add_output(p, "output root (default: a sedtrack/ folder inside each experiment)")
     p.add_argument(
         "--scheduler",
         metavar="ADDRESS",
@@ -91,14 +89,7 @@ def register(subparsers) -> None:
         "workers must see ROOT and OUT under the same paths; "
         "needs the dask extra",
     )
-    p.add_argument(
-        "--jobs",
-        "-j",
-        metavar="N",
-        type=int,
-        default=None,
-        help="worker processes of the local pool (default: one per CPU)",
-    )
+    add_jobs(p, "worker processes of the local pool (default: one per CPU)")
     p.add_argument(
         "--fit-settings",
         metavar="FILE",
@@ -106,9 +97,7 @@ def register(subparsers) -> None:
         default=None,
         help=f"model-fit settings for fits (b) and (c) (default ROOT/{FIT_FILE} when it exists)",
     )
-    p.add_argument(
-        "--force", action="store_true", help="redo every step even when its stamp is current"
-    )
+    add_force(p, "redo every step even when its stamp is current")
     p.set_defaults(func=run)
 
 
@@ -123,7 +112,7 @@ def run(args: argparse.Namespace) -> int:
     where = scheduler_executor(args.scheduler) if args.scheduler else nullcontext(None)
     with where as executor:
         result = run_batch(
-            args.root, args.out, executor=executor, jobs=args.jobs, force=args.force, fit=fit
+            args.root, args.output, executor=executor, jobs=args.jobs, force=args.force, fit=fit
         )
     print(result)
     failed = result.failed

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from sedtrack.cli import estimator_args
+from sedtrack.cli.options import examples
 from sedtrack.estimators import methods
 
 DESCRIPTION = """\
@@ -29,11 +30,16 @@ workflow as `sedtrack run`: sedtrack.estimators.workflow).
 
 Results: printed, and written to DIR/sedtrack/separation.json (or OUT/DIR-name/ with
 -o, or beside the --pair file).
-
-Examples:
-  sedtrack separation lab/inverted-07
-  sedtrack separation --pair pair.csv --t0 3.5 --t0-sigma 0.033 --radii-m 3.18e-3 3.18e-3
 """
+
+EXAMPLES = examples(
+    "separation",
+    "sedtrack run data_samples -o demo   # the pair tables: demo/*/pair.csv",
+    "sedtrack separation data_samples/inverted_pair --pair demo/inverted_pair/pair.csv "
+    "-o separation-results",
+    "sedtrack separation --pair demo/inverted_pair/pair.csv --t0 1.0 "
+    "--t0-sigma 0.033 --radii-m 3.18e-3 3.18e-3 --methods paper,leading -o separation-results",
+)
 
 METHODS = methods.SEPARATION_METHODS
 
@@ -44,6 +50,7 @@ def register(subparsers) -> None:
         "separation",
         help="nominal separation ξ0 of an inverted pair (eq. 3.2)",
         description=DESCRIPTION,
+        epilog=EXAMPLES,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument(
@@ -98,7 +105,7 @@ def run(args: argparse.Namespace) -> int:
         table, t0, sigma_t0, chosen, args.xi1, args.xi2, args.noise, lam, gamma
     )
     estimator_args.report_outcome(result, scale, "ξ0")
-    outdir = estimator_args.output_folder(args.folder, args.pair, args.out)
+    outdir = estimator_args.output_folder(args.folder, args.pair, args.output)
     path = write_results(
         outdir / SEPARATION_FILE,
         result.estimates,

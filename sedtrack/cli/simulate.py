@@ -7,7 +7,16 @@ unless ``--force``.
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
+
+from sedtrack.cli.options import add_force, add_output, examples
+
+EXAMPLES = examples(
+    "simulate",
+    "sedtrack simulate data_samples/pair_contact.toml -o my_pair",
+    "sedtrack simulate data_samples/pair_contact.toml -o my_pair --force   # replace it",
+)
 
 
 def register(subparsers) -> None:
@@ -16,11 +25,13 @@ def register(subparsers) -> None:
         "simulate",
         help="render a scene file into an experiment folder with its truth",
         description=__doc__.split("\n\n")[0] + "\n\nThe scene file format is described in "
-        "sedtrack.scenes.scene; data_samples/*.toml are complete examples.",
+        "sedtrack.scenes.scene and docs/files.md; data_samples/*.toml are complete examples.",
+        epilog=EXAMPLES,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("scene", type=Path, help="scene file (TOML, SI units)")
-    p.add_argument("-o", "--out", type=Path, required=True, help="experiment folder to create")
-    p.add_argument("--force", action="store_true", help="replace an existing folder")
+    add_output(p, "experiment folder to create", required=True, metavar="DIR")
+    add_force(p, "replace an existing folder")
     p.set_defaults(func=_run)
 
 
@@ -31,6 +42,6 @@ def _run(args) -> int:
     from sedtrack.scenes.simulate import simulate
 
     start = time.perf_counter()
-    out = simulate(read_scene(args.scene), args.out, args.force, progress=True)
+    out = simulate(read_scene(args.scene), args.output, args.force, progress=True)
     print(f"sedtrack simulate: wrote {out} in {time.perf_counter() - start:.1f} s")
     return 0

@@ -12,9 +12,18 @@ outputs are current is skipped.
 
 from __future__ import annotations
 
+import argparse
 import sys
 import time
 from pathlib import Path
+
+from sedtrack.cli.options import add_force, add_output, examples
+
+EXAMPLES = examples(
+    "track",
+    "sedtrack track data_samples/pair_clean -o tracked",
+    "sedtrack track data_samples -o tracked --overlay   # every folder, annotated videos",
+)
 
 
 def experiment_folders(root: Path) -> list[Path]:
@@ -76,21 +85,20 @@ def run(args) -> int:
 def register(subparsers) -> None:
     """Add the ``track`` subcommand."""
     p = subparsers.add_parser(
-        "track", help="track both spheres in side and top video", description=__doc__
+        "track",
+        help="track both spheres in side and top video",
+        description=__doc__,
+        epilog=EXAMPLES,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("dir", help="experiment folder, or a folder of experiment folders")
-    p.add_argument(
-        "-o",
-        "--output",
-        metavar="OUT",
-        help="write to OUT/<folder name>/ instead of <folder>/sedtrack/",
-    )
+    add_output(p, "write to OUT/<folder name>/ instead of <folder>/sedtrack/")
     p.add_argument(
         "--overlay",
         action="store_true",
         help="also write annotated videos (fitted circles, identities, flags)",
     )
-    p.add_argument("--force", action="store_true", help="redo folders whose outputs are current")
+    add_force(p, "redo folders whose outputs are current")
     p.add_argument(
         "--scale-from-radius",
         action="store_true",

@@ -284,7 +284,8 @@ def plane_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) -> dict:
     a = pick("the sphere radius", None, known.radius1_m, "radius_m")
     t0 = pick("the inversion instant t0", None, known.t0_s, "inversion_s")
     s0 = pick("the uncertainty of t0", None, known.sigma_t0_s, "a side camera")
-    outcome = workflow.roughness(table, a, t0, s0)
+    with stage(f"{folder.name}: estimators δ0/a (eq. 3.1, whole-track fits)"):
+        outcome = workflow.roughness(table, a, t0, s0)
     t, z, _ = workflow.usable_track(table, "z1")
     return _estimator_step(
         folder,
@@ -323,7 +324,8 @@ def inverted_pair_analysis(
     s0 = pick("the uncertainty of t0", None, known.sigma_t0_s, "a side camera")
     a1, a2 = known.radius1_m, known.radius2_m
     scale = (a1 + a2) / 2.0 if a1 is not None and a2 is not None else None
-    outcome = workflow.separation(table, t0, s0, lam=known.lam, gamma=known.gamma)
+    with stage(f"{folder.name}: estimators ξ0 (eq. 3.2, whole-track fits)"):
+        outcome = workflow.separation(table, t0, s0, lam=known.lam, gamma=known.gamma)
     t, xi, _ = workflow.usable_track(table, "xi")
     try:
         theta_deg, why = float(np.degrees(contact_fits.theta_at_inversion(table, t0))), None
