@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import re
+import time
 
 import pytest
 
@@ -107,3 +108,13 @@ def test_a_piped_batch_prints_a_line_per_folder_and_the_summary(tmp_path, capsys
     )
     assert any(line.startswith("sedtrack run: batch step") for line in lines)
     assert "sedtrack run: 3 of 4 succeeded (3 ran), 1 failed" in str(res)
+
+
+def test_a_long_stage_is_not_silent(monkeypatch):
+    monkeypatch.setattr(progress, "EVERY_S", 0.05)
+    out = io.StringIO()
+    with stage("f: fit (b)", out=out):
+        time.sleep(0.3)  # longer than a few beats; the beats come from a thread
+    lines = out.getvalue().splitlines()
+    assert lines[-1].startswith("f: fit (b): done in ")
+    assert len(lines) >= 3 and all("still running" in line for line in lines[:-1])

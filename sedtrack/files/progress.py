@@ -18,6 +18,7 @@ closing "what succeeded, what failed and why" every command prints.
 from __future__ import annotations
 
 import sys
+import threading
 import time
 from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager
@@ -197,15 +198,29 @@ def closing_summary(what: str, outcomes: Sequence[tuple[str, str, str]]) -> str:
 @contextmanager
 def stage(what: str, *, show: bool = True, out: TextIO | None = None) -> Iterator[None]:
     """A step inside a task (tracking, the fits, the report of one folder): off a
-    terminal, one line ``what: done in 12 s`` when it ends (``failed after`` when it
-    raises); on a terminal (the outer bar owns it) or with ``show=False`` nothing."""
+    terminal, ``what: still running, 20 s`` every :data:`EVERY_S` seconds while it runs
+    (from a thread, so a long fit is not silent) and ``what: done in 42 s`` when it ends
+    (``failed after`` when it raises); on a terminal (the outer bar owns it) or with
+    ``show=False`` nothing."""
     if not show or (out is None and on_terminal()):
         yield
         return
     start = time.perf_counter()
+    stop = threading.Event()
+
+    def beat() -> None:
+        while not stop.wait(EVERY_S):
+            _line(f"{what}: still running, {_seconds(time.perf_counter() - start)}", out)
+
+    heart = threading.Thread(target=beat, name=f"progress: {what}", daemon=True)
+    heart.start()
     try:
         yield
     except BaseException:
+        stop.set()
+        heart.join()
         _line(f"{what}: failed after {_seconds(time.perf_counter() - start)}", out)
         raise
+    stop.set()
+    heart.join()
     _line(f"{what}: done in {_seconds(time.perf_counter() - start)}", out)
