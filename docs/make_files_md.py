@@ -17,7 +17,7 @@ import sys
 from dataclasses import MISSING
 from pathlib import Path
 
-from sedtrack.files import calibration, experiment, names, schema
+from sedtrack.files import calibration, columns, experiment, names, schema
 from sedtrack.files.toml_schema import declared
 from sedtrack.fits import settings
 from sedtrack.scenes import motion, scene
@@ -30,11 +30,14 @@ CONVENTION = """\
 Column and key names carry their unit as a suffix: `t_s` (seconds), `x1_m`, `radius_m`,
 `gap_sigma_m` (metres), `x_px` (pixels), `theta_deg` (degrees), `density_kg_m3`,
 `viscosity_Pa_s`, `frame_rate_hz`; a name without a suffix is dimensionless (ξ, λ, γ, a
-count) or a word. Angles a person reads are degrees (`*_deg`); radians appear only inside the
-theory. Gaps in the fit settings are ξ = 2δ/(a1 + a2), as the paper reports them. Every
-column and key added from now on follows this convention; a few older columns of the
-tracks and pair tables (`t`, `x1` … `z2`, `theta`, `gap`, `phi1`, `phi2`, `angle`) predate it
-and say their unit in the tables below.
+count) or a word, and is listed as such below. Angles a person reads are degrees (`*_deg`);
+radians appear only inside the theory. Gaps in the fit settings are ξ = 2δ/(a1 + a2), as the
+paper reports them.
+
+Inside sedtrack (Python, `sedtrack.load_pair`) the tables keep short internal names in SI
+with angles in radians (`t`, `x1`, `theta`); the names and units below are those on disk,
+converted where a table is written and read (`sedtrack/files/columns.py`). A file written by
+an older sedtrack, with the short names and radians, is still read, with a one-line notice.
 """
 
 
@@ -97,11 +100,23 @@ def key_table(cls, skip=()) -> str:
 
 
 def column_table(table: schema.Table) -> str:
+    """The columns of ``table`` as written to disk (:mod:`sedtrack.files.columns`)."""
     rows = ["| column | unit | dtype | meaning |", "|---|---|---|---|"]
-    for col in table.columns:
-        rows.append(f"| `{col.name}` | {col.unit} | {col.dtype} | {col.doc} |")
-    for col in table.optional:
-        rows.append(f"| `{col.name}` (optional) | {col.unit} | {col.dtype} | {col.doc} |")
+    for col, note in [(c, "") for c in table.columns] + [
+        (c, " (optional)") for c in table.optional
+    ]:
+        disk = columns.ON_DISK.get(col.name)
+        name, unit = (disk.disk, disk.unit) if disk else (col.name, col.unit or "—")
+        rows.append(f"| `{name}`{note} | {unit} | {col.dtype} | {col.doc} |")
+    return "\n".join(rows) + "\n"
+
+
+def summary_columns() -> str:
+    """The unit suffixes and the columns that need none (the batch summary's among them)."""
+    rows = ["| suffix | unit |", "|---|---|"]
+    rows += [f"| `*{k}` | {v} |" for k, v in columns.SUFFIXES.items()]
+    rows += ["", "| column without a unit | what it is |", "|---|---|"]
+    rows += [f"| `{k}` | {v} |" for k, v in columns.UNITLESS.items()]
     return "\n".join(rows) + "\n"
 
 
@@ -204,6 +219,15 @@ def page() -> str:
     ]
     for table in schema.TABLES.values():
         parts += [f"### {table.name}\n", f"{table.doc}\n", column_table(table)]
+    parts += [
+        "### batch summary (`batch-summary.csv`)\n",
+        "One row per experiment folder: `folder, kind, status, reason, time_s` (the step's "
+        "time), then the scalars of the folder's summary, each key written with its unit as "
+        "a suffix (`beta0 (deg) lower` becomes `beta0_lower_deg`, `rms gap (µm)` "
+        "`rms_gap_um`); an interval's ends are `NAME_lower`, `NAME_upper`.\n",
+        "### Unit suffixes, and the columns without one\n",
+        summary_columns(),
+    ]
     return "\n".join(parts)
 
 

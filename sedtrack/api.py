@@ -22,6 +22,7 @@ import pandas as pd
 
 from sedtrack.estimators import workflow
 from sedtrack.estimators.workflow import ROUGHNESS_METHODS, SEPARATION_METHODS, XI1, XI2, Outcome
+from sedtrack.files.columns import read_table
 from sedtrack.files.experiment import known_values, pick
 from sedtrack.files.io import output_folder
 from sedtrack.files.names import COMPARE_REPORT, PAIR_TABLE, TRACKS_TABLE
@@ -177,7 +178,7 @@ def track(
     return Tracked(
         folder,
         outdir,
-        pd.read_csv(outdir / TRACKS_TABLE),
+        read_table(outdir / TRACKS_TABLE),
         load_pair(pair) if pair.exists() else None,
         summary,
     )

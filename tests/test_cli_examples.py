@@ -13,6 +13,7 @@ from sedtrack.cli import COMMANDS, build_parser, main
 from sedtrack.cli.options import EXAMPLES
 
 REPO = Path(__file__).resolve().parents[1]
+build_parser()  # registers every command's examples
 #: The order the examples run in: each may use what an earlier one wrote.
 ORDER = (
     "simulate",

@@ -12,6 +12,7 @@ import pandas as pd
 import pytest
 
 from sedtrack.cli import main
+from sedtrack.files.columns import read_table
 from sedtrack.files.io import write_csv, write_json
 from sedtrack.files.names import COMPARE_REPORT
 from sedtrack.files.quality import Quality
@@ -232,7 +233,7 @@ def test_rows_without_y_are_counted_and_the_plane_comes_from_the_rows_with_y(tra
     # NaN and refuse --model; now the direction comes from the rows with y, and r1 − r2
     # leaves that row out and the report says so
     out = model_folder(tracked, tmp_path / "out")
-    pair = pd.read_csv(out / "pair.csv")
+    pair = read_table(out / "pair.csv")
     before = load_inputs(out, model=True)
     truth = before.references[0]
     rows_before = write_compare_report(tmp_path / "before.html", before)["contact model"]

@@ -29,9 +29,12 @@ def test_files_page_lists_every_declared_key_and_column():
             if name == "name":  # a camera's name is its table's: [cameras.side]
                 continue
             assert f"`{name}`" in page and spec.doc.split("`")[0][:20] in page
+    from sedtrack.files.columns import ON_DISK
+
     for table in schema.TABLES.values():
-        for col in table.columns:
-            assert f"| `{col.name}` |" in page
+        for col in table.columns:  # as written on disk, with its unit
+            name = ON_DISK[col.name].disk if col.name in ON_DISK else col.name
+            assert f"| `{name}` |" in page
 
 
 def test_the_tutorial_runs(tmp_path):

@@ -144,6 +144,7 @@ def write_folder_positions(folder, outdir):
     import json
     from pathlib import Path
 
+    from sedtrack.files.columns import read_table
     from sedtrack.files.experiment import read_experiment
     from sedtrack.files.io import write_csv
     from sedtrack.files.names import POSITIONS_TABLE, TRACK_SUMMARY, TRACKS_TABLE
@@ -153,6 +154,6 @@ def write_folder_positions(folder, outdir):
     outdir = Path(outdir)
     summary = json.loads((outdir / TRACK_SUMMARY).read_text(encoding="utf-8"))
     table = folder_positions(
-        folder, pd.read_csv(outdir / TRACKS_TABLE), summary.get("time_offset_s")
+        folder, read_table(outdir / TRACKS_TABLE), summary.get("time_offset_s")
     )
     return write_csv(outdir / POSITIONS_TABLE, table)

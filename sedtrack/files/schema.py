@@ -17,6 +17,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from sedtrack.files.columns import from_disk
+
 
 @dataclass(frozen=True)
 class Column:
@@ -148,10 +150,12 @@ TABLES = {t.name: t for t in (TRACKS, PAIR, TRUTH_FRAMES, POSITIONS)}
 
 
 def load_pair(path: str | Path) -> pd.DataFrame:
-    """Read a pair table CSV and check its columns (:data:`sedtrack.files.schema.PAIR`)."""
+    """Read a pair table CSV (:func:`sedtrack.files.columns.from_disk`: the columns on disk
+    carry their units, ``theta_deg``…) and check its columns
+    (:data:`sedtrack.files.schema.PAIR`, internal names and units)."""
     path = Path(path)
     try:
-        df = pd.read_csv(path)
+        df = from_disk(pd.read_csv(path), path)
     except FileNotFoundError:
         raise ValueError(f"{path}: no pair table (run the tracking step, or give --pair)") from None
     except OSError as err:  # a folder, no permission

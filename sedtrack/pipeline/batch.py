@@ -46,8 +46,8 @@ from typing import Any
 import pandas as pd
 
 from sedtrack.files import io
+from sedtrack.files.columns import summary_to_disk
 from sedtrack.files.experiment import read_experiment
-from sedtrack.files.progress import Progress, closing_summary, stage
 from sedtrack.files.names import (
     BATCH_REPORT,
     BATCH_STAMP,
@@ -57,6 +57,7 @@ from sedtrack.files.names import (
     STAMP_FILE,
     SUMMARY_FILE,
 )
+from sedtrack.files.progress import Progress, closing_summary, stage
 from sedtrack.fits.settings import ModelFitSettings, find_fit_settings
 from sedtrack.pipeline.folders import find_experiments, member_inputs, output_dir
 from sedtrack.pipeline.steps import STEPS
@@ -411,7 +412,7 @@ def run_batch(
             batch_step, members, batch_dir, _with_fit(settings, fit, "batch"), force
         )
     table = summary_table(members)
-    io.write_csv(batch_dir / BATCH_SUMMARY_CSV, table)
+    io.write_csv(batch_dir / BATCH_SUMMARY_CSV, summary_to_disk(table))
     return BatchResult(members=members, batch=batch, table=table, batch_dir=batch_dir)
 
 

@@ -39,9 +39,9 @@ import pandas as pd
 from sedtrack.calibration.positions import write_folder_positions
 from sedtrack.estimators import falls, workflow
 from sedtrack.estimators.results import require_estimates, write_results
+from sedtrack.files.columns import read_table, to_disk
 from sedtrack.files.experiment import known_values, pick
 from sedtrack.files.io import output_folder, write_csv, write_json
-from sedtrack.files.progress import stage
 from sedtrack.files.names import (
     EXPERIMENT_REPORT,
     FITS_FILE,
@@ -52,6 +52,7 @@ from sedtrack.files.names import (
     TRACKS_TABLE,
     TRUTH_FILE,
 )
+from sedtrack.files.progress import stage
 from sedtrack.files.quality import usable
 from sedtrack.files.schema import load_pair
 from sedtrack.fits import contact_fits
@@ -172,7 +173,7 @@ def pair_analysis(
     """
     known = known_values(folder)
     truth_path = folder / TRUTH_FILE
-    truth = pd.read_csv(truth_path) if truth_path.exists() else None
+    truth = read_table(truth_path) if truth_path.exists() else None
     fit = ModelFitSettings.of_step(settings)
     with stage(f"{folder.name}: fits (figures 13 and 14)"):
         fits = trajectory_fits(pair, known.lam, known.gamma)
@@ -267,7 +268,7 @@ def plane_table_from_tracks(folder: Path, outdir: Path) -> pd.DataFrame:
     track's quality flags.
     """
     view = read_setup(folder).cameras["side"].view
-    tr = pd.read_csv(outdir / TRACKS_TABLE)
+    tr = read_table(outdir / TRACKS_TABLE)
     side = tr[(tr["camera"] == "side") & (tr["sphere"] == 1)].sort_values("t")
     x, z = view.world(side["x_px"].to_numpy(), side["y_px"].to_numpy())
     table = falls.plane_table(side["t"].to_numpy() + view.time_offset_s, z, float(np.nanmedian(x)))
@@ -279,7 +280,7 @@ def plane_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) -> dict:
     (:func:`sedtrack.estimators.workflow.roughness`, as ``sedtrack roughness`` runs them)."""
     tracked = track_into(folder, outdir)
     table = plane_table_from_tracks(folder, outdir)
-    write_csv(outdir / PAIR_TABLE, table)
+    write_csv(outdir / PAIR_TABLE, to_disk(table))
     known = known_values(folder)
     a = pick("the sphere radius", None, known.radius1_m, "radius_m")
     t0 = pick("the inversion instant t0", None, known.t0_s, "inversion_s")

@@ -16,6 +16,7 @@ from typing import Any
 import pandas as pd
 
 from sedtrack.files.names import BATCH_REPORT, EXPERIMENT_REPORT, PAIR_TABLE, STAMP_FILE
+from sedtrack.files.schema import load_pair
 from sedtrack.fits import contact_fits, theta_bins
 from sedtrack.fits.engine import FitResult
 from sedtrack.fits.records import Skipped, fit_record, fit_status, summary_values
@@ -68,7 +69,7 @@ def batch_report(members: Sequence, batch_dir: Path, settings: Mapping[str, Any]
     fit = ModelFitSettings.of_step(settings)
     summary = separation_section(rep, members, fit)
     pairs = {
-        m.name: pd.read_csv(Path(m.outdir) / PAIR_TABLE)
+        m.name: load_pair(Path(m.outdir) / PAIR_TABLE)
         for m in members
         if m.ok and m.kind == "pair" and (Path(m.outdir) / PAIR_TABLE).exists()
     }

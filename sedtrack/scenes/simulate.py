@@ -31,10 +31,11 @@ import numpy as np
 import pandas as pd
 
 from sedtrack.files import io
+from sedtrack.files.columns import to_disk
 from sedtrack.files.experiment import write_experiment
 from sedtrack.files.names import EXPERIMENT_FILE, TRUTH_FILE, TRUTH_FRAMES_FILE
-from sedtrack.files.schema import PAIR, TRUTH_FRAMES
 from sedtrack.files.progress import iterate
+from sedtrack.files.schema import PAIR, TRUTH_FRAMES
 from sedtrack.scenes.render import Camera, scene_background, scene_discs
 from sedtrack.scenes.scene import (
     LossyCodec,
@@ -173,8 +174,9 @@ def simulate(scene: Scene, out: str | Path, force: bool = False, progress: bool 
         frames = pd.concat(
             [render_camera(scene, c.name, tmp, progress) for c in scene.cameras], ignore_index=True
         )
-        io.write_csv(tmp / TRUTH_FILE, truth_table(scene, np.unique(frames.t.to_numpy())))
-        io.write_csv(tmp / TRUTH_FRAMES_FILE, TRUTH_FRAMES.validate(frames))
+        truth = truth_table(scene, np.unique(frames.t.to_numpy()))
+        io.write_csv(tmp / TRUTH_FILE, to_disk(truth))
+        io.write_csv(tmp / TRUTH_FRAMES_FILE, to_disk(TRUTH_FRAMES.validate(frames)))
         write_experiment(tmp, experiment_from_scene(scene))
         _publishable(tmp)
         if out.exists():

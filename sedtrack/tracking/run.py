@@ -19,6 +19,7 @@ import numpy as np
 import pandas as pd
 
 from sedtrack.files import io
+from sedtrack.files.columns import to_disk
 from sedtrack.files.progress import iterate
 from sedtrack.files.quality import Quality, describe
 from sedtrack.files.schema import TRACKS
@@ -246,9 +247,9 @@ def _track(
         all_tracks.append(tr)
     tracks = pd.concat(all_tracks, ignore_index=True)
     tracks = TRACKS.validate(tracks.drop(columns=["track"]).astype({"quality": "int64"}))
-    io.write_csv(dest / "tracks.csv", tracks)
+    io.write_csv(dest / "tracks.csv", to_disk(tracks))
     if pair is not None:
-        io.write_csv(dest / "pair.csv", pair)
+        io.write_csv(dest / "pair.csv", to_disk(pair))
     flags = {
         describe(int(f)): int(np.sum(tracks.quality.to_numpy() & int(f) > 0))
         for f in Quality

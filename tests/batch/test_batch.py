@@ -218,7 +218,7 @@ def comparable(tree: Path) -> dict[str, str]:
         text = p.read_text().replace(str(tree), "OUT")
         text = re.sub(r'<span id="generated">[^<]*</span>', "", text)  # the time of the run
         if p.name == names.BATCH_SUMMARY_CSV:
-            text = pd.read_csv(p).drop(columns=["seconds"]).to_csv(index=False)
+            text = pd.read_csv(p).drop(columns=["time_s"]).to_csv(index=False)
         files[p.relative_to(tree).as_posix()] = text
     return files
 

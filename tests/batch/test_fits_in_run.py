@@ -18,6 +18,7 @@ import pandas as pd
 import pytest
 
 from sedtrack.cli import main
+from sedtrack.files.columns import read_table
 from sedtrack.files.experiment import known_values
 from sedtrack.files.names import BATCH_REPORT, EXPERIMENT_REPORT, FIT_FILE
 from sedtrack.files.quality import Quality
@@ -198,7 +199,7 @@ def test_fit_b_inside_run_is_the_direct_call_and_recovers_the_contact(tmp_path):
     assert s["rotations status"] == "converged"
     outdir = Path(member.outdir)
     # the direct call on the pair table the step wrote gives the step's numbers exactly
-    pair = PAIR.validate(pd.read_csv(outdir / "pair.csv"))
+    pair = PAIR.validate(read_table(outdir / "pair.csv"))
     known = known_values(root / "contact")  # γ as experiment.toml's densities give it
     direct, theta0, _ = contact_fits.rotation_fit(
         pair, fit.contact, fit.rotations, known.lam, known.gamma

@@ -17,6 +17,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from sedtrack.files.columns import read_table
 from sedtrack.files.names import EXPERIMENT_REPORT, PAIR_TABLE
 from sedtrack.files.schema import PAIR
 from sedtrack.pipeline.batch import run_batch
@@ -36,12 +37,12 @@ def run_one(name: str, out: Path):
 
 
 def truth_xi0(name: str) -> float:
-    return float(pd.read_csv(SAMPLES / name / "truth.csv")["xi"].iloc[0])
+    return float(read_table(SAMPLES / name / "truth.csv")["xi"].iloc[0])
 
 
 def test_plane_step_recovers_the_sample_roughness(tmp_path):
     member, outdir = run_one("plane_fall", tmp_path)
-    PAIR.validate(pd.read_csv(outdir / PAIR_TABLE))
+    PAIR.validate(read_table(outdir / PAIR_TABLE))
     estimates = json.loads((outdir / "roughness.json").read_text())["estimates"]
     assert {e["method"] for e in estimates} >= {"eq. (3.1) crossing times"}
     # truth.csv's xi is gap/a for a plane fall: δ0/a at rest.  The exact whole-track
@@ -60,7 +61,7 @@ def test_inverted_pair_step_recovers_the_sample_separation(tmp_path):
 
 def test_pair_step_tracks_and_reports_the_clean_sample(tmp_path):
     member, outdir = run_one("pair_clean", tmp_path)
-    pair = PAIR.validate(pd.read_csv(outdir / PAIR_TABLE))
+    pair = PAIR.validate(read_table(outdir / PAIR_TABLE))
     assert len(pair) == member.summary["rows"] > 100
     # against the synthetic truth: a time or frame mix-up would give degrees and ~0.01
     assert member.summary["rms theta (deg)"] < 0.1  # degrees
@@ -109,7 +110,7 @@ def pair_encounter_fits():
 
     folder = SAMPLES / "pair_encounter"
     known = known_values(folder)
-    truth = PAIR.validate(pd.read_csv(folder / "truth.csv"))  # the pipeline's conventions
+    truth = PAIR.validate(read_table(folder / "truth.csv"))  # the pipeline's conventions
     return truth, known, trajectory_fits(truth, known.lam, known.gamma)
 
 

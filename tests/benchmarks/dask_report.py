@@ -55,7 +55,7 @@ def comparable(out: Path) -> dict[str, str]:
         text = p.read_text(errors="replace").replace(str(out), "OUT")
         text = re.sub(r'<span id="generated">[^<]*</span>', "", text)
         if p.name == BATCH_SUMMARY_CSV:
-            text = pd.read_csv(p).drop(columns=["seconds"]).to_csv(index=False)
+            text = pd.read_csv(p).drop(columns=["time_s"]).to_csv(index=False)
         files[p.relative_to(out).as_posix()] = text
     return files
 

@@ -34,6 +34,7 @@ import cv2
 import numpy as np
 import pandas as pd
 
+from sedtrack.files.columns import read_table
 from sedtrack.files.quality import Quality
 from sedtrack.tracking.locate import locate
 from sedtrack.tracking.pipeline import ViewSettings, track_view
@@ -158,6 +159,7 @@ sys.path.insert(0, sys.argv[1])
 import cv2
 from sedtrack.tracking.pipeline import ViewSettings, track_view
 from sedtrack.tracking.video import read_frames
+from sedtrack.files.columns import read_table
 path = sys.argv[2]
 
 def bare():
@@ -227,15 +229,15 @@ def camcorder_study() -> list[str]:
         t0 = time.perf_counter()
         summary = track_folder(SAMPLE, tmp, progress=False, force=True)
         seconds = time.perf_counter() - t0
-        tracks = pd.read_csv(Path(tmp) / SAMPLE.name / "tracks.csv")
-        pair = pd.read_csv(Path(tmp) / SAMPLE.name / "pair.csv")
+        tracks = read_table(Path(tmp) / SAMPLE.name / "tracks.csv")
+        pair = read_table(Path(tmp) / SAMPLE.name / "pair.csv")
     top = top_truth(tracks)
     undecided = (top.quality & int(Quality.IDENTITY)) > 0
     located = np.isfinite(top.x_px)
     wrong = int((misnamed(top) & ~undecided).sum())
     period = 1 / 29.97
     tau, true = summary["time_offset_fit_s"], true_offset(top)
-    truth = pd.read_csv(SAMPLE / "truth.csv").drop_duplicates("t").sort_values("t")
+    truth = read_table(SAMPLE / "truth.csv").drop_duplicates("t").sort_values("t")
     m = pd.merge_asof(
         pair.sort_values("t"),
         truth,

@@ -4,9 +4,9 @@ import math
 import re
 
 import numpy as np
-import pandas as pd
 import pytest
 
+from sedtrack.files.columns import read_table
 from sedtrack.model.contact import ContactParams
 from sedtrack.model.encounter import encounter
 from sedtrack.scenes.motion import _smooth_pieces, piecewise_cubic
@@ -200,7 +200,7 @@ def test_simulated_truth_is_the_motion(tmp_path):
         cam["resolution"] = [48, 32]
     scene = scene_from_dict(doc)
     out = simulate(scene, tmp_path / "enc")
-    truth = pd.read_csv(out / "truth.csv")
+    truth = read_table(out / "truth.csv")
     ref = truth_table(scene, truth.t.to_numpy())
     assert np.abs(truth.theta - ref.theta).max() < 1e-12
     assert (

@@ -2,11 +2,11 @@
 
 import cv2
 import numpy as np
-import pandas as pd
 import pytest
 import tomli_w
 
 from sedtrack.cli import main
+from sedtrack.files.columns import read_table
 from sedtrack.files.experiment import read_experiment
 from sedtrack.files.schema import PAIR
 from sedtrack.scenes.render import render_frame, scene_background, scene_discs
@@ -55,7 +55,7 @@ def test_folder_is_lossless_and_truth_is_complete(tmp_path, kind, video):
         want = _clean_frames(scene, cam.name)
         assert len(got) == len(want)
         assert all(np.array_equal(g, w) for g, w in zip(got, want, strict=True))
-    truth = pd.read_csv(out / "truth.csv")
+    truth = read_table(out / "truth.csv")
     PAIR.validate(truth)
     times = np.unique(np.concatenate([c.frame_times(scene.duration_s) for c in scene.cameras]))
     assert np.array_equal(truth.t.to_numpy(), times)  # every instant a camera saw
@@ -97,7 +97,7 @@ def test_lossy_codec_and_dropped_frames_act_only_when_named(tmp_path):
     side = _frames(out / "side.mp4")
     n = len(scene.camera("side").frame_times(1.0))
     assert 0 < len(side) < n  # about a fifth lost
-    frames = pd.read_csv(out / "truth_frames.csv")
+    frames = read_table(out / "truth_frames.csv")
     kept = frames[(frames.camera == "side") & (frames.frame >= 0)]
     assert kept.frame.tolist() == list(range(len(side)))  # the file's frames, in order
     # each kept frame is the clean render at its true instant, up to the codec's loss
@@ -109,7 +109,7 @@ def test_lossy_codec_and_dropped_frames_act_only_when_named(tmp_path):
     top = _frames(out / "top.mkv")
     assert len(top) == n
     assert read_experiment(out).camera("side").file == "side.mp4"
-    assert len(pd.read_csv(out / "truth.csv")) >= n  # the truth keeps every instant
+    assert len(read_table(out / "truth.csv")) >= n  # the truth keeps every instant
 
 
 def test_interlaced_truth_has_both_fields(tmp_path):
@@ -117,7 +117,7 @@ def test_interlaced_truth_has_both_fields(tmp_path):
     doc["cameras"] = {"side": dict(doc["cameras"]["side"], effects=[{"kind": "interlacing"}])}
     scene = scene_from_dict(doc)
     out = simulate(scene, tmp_path / "exp")
-    t = pd.read_csv(out / "truth.csv").t.to_numpy()
+    t = read_table(out / "truth.csv").t.to_numpy()
     frames = scene.camera("side").frame_times(0.1)
     assert np.allclose(t, np.sort(np.concatenate([frames, frames + 0.5 / 29.97])))
     assert read_experiment(out).camera("side").field_order == "top"

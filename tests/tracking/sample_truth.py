@@ -11,6 +11,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from sedtrack.files.columns import read_table
+
 SAMPLE = Path(__file__).resolve().parents[2] / "data_samples" / "pair_camcorder"
 #: The top camera of the sample's experiment.toml: width, height, px/m, centre x (m).
 TOP_W, TOP_H, TOP_SCALE, TOP_X0 = 256, 192, 6000.0, -3.2e-3
@@ -21,8 +23,8 @@ TOP_OFFSET_S = 0.02
 def top_truth(tracks: pd.DataFrame) -> pd.DataFrame:
     """Top rows of ``tracks`` with ``t_true`` and both spheres' true pixels
     (``col1, row1, col2, row2``)."""
-    truth = pd.read_csv(SAMPLE / "truth.csv").drop_duplicates("t").sort_values("t")
-    frames = pd.read_csv(SAMPLE / "truth_frames.csv")
+    truth = read_table(SAMPLE / "truth.csv").drop_duplicates("t").sort_values("t")
+    frames = read_table(SAMPLE / "truth_frames.csv")
     frames = frames[(frames.camera == "top") & (frames.frame >= 0)]
     top = tracks[tracks.camera == "top"].merge(
         frames[["frame", "t"]], on="frame", suffixes=("", "_true")

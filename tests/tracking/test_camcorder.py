@@ -17,6 +17,7 @@ import pytest
 
 pytest.importorskip("sedtrack.scenes.scene")
 from sedtrack.cli import main  # noqa: E402
+from sedtrack.files.columns import read_table
 from sedtrack.files.quality import Quality  # noqa: E402
 
 SCENE = """
@@ -94,8 +95,8 @@ def errors(tmp_path_factory):
     folder = root / "cam"
     assert main(["simulate", str(root / "scene.toml"), "-o", str(folder)]) == 0
     assert main(["track", str(folder)]) == 0
-    pair = pd.read_csv(folder / "sedtrack" / "pair.csv")
-    truth = pd.read_csv(folder / "truth.csv").drop_duplicates("t")
+    pair = read_table(folder / "sedtrack" / "pair.csv")
+    truth = read_table(folder / "truth.csv").drop_duplicates("t")
     # mkv/mp4 store times to the millisecond: match to the nearest truth instant
     m = pd.merge_asof(
         pair.sort_values("t"),

@@ -8,9 +8,9 @@ every frame's instant) and truth_frames.csv (the instant of every frame in the f
 """
 
 import numpy as np
-import pandas as pd
 import pytest
 
+from sedtrack.files.columns import read_table
 from sedtrack.files.quality import Quality
 from sedtrack.tracking.run import track_folder
 from tests.tracking.sample_truth import SAMPLE, misnamed, top_truth, true_offset
@@ -21,7 +21,7 @@ def tracked(tmp_path_factory):
     assert (SAMPLE / "experiment.toml").exists(), f"{SAMPLE}: the committed sample is missing"
     out = tmp_path_factory.mktemp("camcorder_sample")
     summary = track_folder(SAMPLE, out, progress=False, force=True)
-    tracks = pd.read_csv(out / SAMPLE.name / "tracks.csv")
+    tracks = read_table(out / SAMPLE.name / "tracks.csv")
     return summary, tracks
 
 

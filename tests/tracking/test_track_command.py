@@ -4,10 +4,10 @@ import json
 
 import cv2
 import numpy as np
-import pandas as pd
 import pytest
 
 from sedtrack.cli import main
+from sedtrack.files.columns import read_table
 from sedtrack.files.schema import PAIR, TRACKS
 from tests.tracking.frames import Disc, draw, pair_sequence
 
@@ -72,8 +72,8 @@ def tracked(tmp_path_factory):
 def test_outputs_follow_the_schemas(tracked):
     folder, _ = tracked
     out = folder / "sedtrack"
-    tracks = TRACKS.validate(pd.read_csv(out / "tracks.csv"))
-    pair = PAIR.validate(pd.read_csv(out / "pair.csv"))
+    tracks = TRACKS.validate(read_table(out / "tracks.csv"))
+    pair = PAIR.validate(read_table(out / "pair.csv"))
     assert len(pair) == N and len(tracks) == 4 * N
     assert set(tracks.camera) == {"side", "top"} and set(tracks.sphere) == {1, 2}
     for cam in ("side", "top"):
@@ -84,7 +84,7 @@ def test_outputs_follow_the_schemas(tracked):
 
 def test_gap_rotation_and_identity_accuracy(tracked):
     folder, truth = tracked
-    pair = pd.read_csv(folder / "sedtrack" / "pair.csv")
+    pair = read_table(folder / "sedtrack" / "pair.csv")
     # gap RMS <= 0.05 px (issue 6); the true gap is 0.4 px
     gap_px = pair.gap.to_numpy() * SCALE
     assert np.sqrt(np.mean((gap_px - 0.4) ** 2)) <= 0.05
@@ -136,7 +136,7 @@ def test_scale_from_radius_repairs_a_wrong_scale(tmp_path):
     assert main(["track", str(folder), "--scale-from-radius"]) == 0
     summary = json.loads((folder / "sedtrack" / "track.json").read_text())
     assert summary["scale_px_per_m"]["side"][0] == pytest.approx(SCALE, rel=2e-3)
-    pair = pd.read_csv(folder / "sedtrack" / "pair.csv")
+    pair = read_table(folder / "sedtrack" / "pair.csv")
     # the fitted radii fix the scale to ~1e-4, i.e. 0.006 px over the 60-px distance,
     # well inside the gap requirement of 0.05 px RMS
     assert np.sqrt(np.mean((pair.gap.to_numpy() * SCALE - 0.4) ** 2)) <= 0.05

@@ -14,6 +14,7 @@ import pytest
 
 scene = pytest.importorskip("sedtrack.scenes.scene")
 from sedtrack.cli import main  # noqa: E402
+from sedtrack.files.columns import read_table  # noqa: E402
 from sedtrack.files.experiment import read_experiment  # noqa: E402
 from sedtrack.tracking.experiment import read_setup  # noqa: E402
 
@@ -44,8 +45,8 @@ def test_reader_agrees_with_read_experiment(simulated):
 
 def test_tracking_recovers_the_truth(simulated):
     assert main(["track", str(simulated)]) == 0
-    pair = pd.read_csv(simulated / "sedtrack" / "pair.csv")
-    truth = pd.read_csv(simulated / "truth.csv").drop_duplicates("t")
+    pair = read_table(simulated / "sedtrack" / "pair.csv")
+    truth = read_table(simulated / "truth.csv").drop_duplicates("t")
     # Matroska stores times to the millisecond: match to the nearest truth instant
     m = pd.merge_asof(
         pair.sort_values("t"),
