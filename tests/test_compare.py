@@ -156,7 +156,7 @@ def test_help_teaches(capsys):
         assert needed in text
     # `sedtrack run ROOT` reads ROOT/fit.toml itself; there is no ./fit.toml to name
     assert "--fit-settings fit.toml" not in text
-    assert "sedtrack run data_samples -o /tmp/r" in text
+    assert "sedtrack run data_samples -o demo" in text
 
 
 def fits_json(

@@ -69,6 +69,10 @@ def test_committed_samples_use_the_new_names():
         ("xi min (usable rows)", "xi_min_usable_rows"),
         ("seconds", "time_s"),
         ("mu_f upper", "mu_f_upper"),
+        ("beta0 (deg) lower 68.3%", "beta0_lower_68_3pct_deg"),
+        ("beta0 (deg) sys 1σ", "beta0_sys_1sigma_deg"),
+        ("xi_L (fit c) upper 95%", "xi_L_fit_c_upper_95pct"),
+        ("xi_L (fit c, deg)", "xi_L_fit_c_deg"),
     ],
 )
 def test_summary_keys_become_columns_with_units(key, column):

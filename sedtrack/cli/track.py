@@ -67,13 +67,14 @@ def run(args) -> int:
                 outcomes.append((str(folder), "failed", str(err)))
                 progress.done(str(folder), "failed", str(err), time.perf_counter() - start)
                 continue
-            state = "current" if summary.get("skipped") else "tracked"
+            state = "skipped" if summary.get("skipped") else "tracked"
             flags = ", ".join(f"{k} {v}" for k, v in summary.get("flags", {}).items()) or "none"
             outcomes.append((str(folder), state, ""))
             progress.done(
                 str(folder),
                 state,
-                f"-> {output_folder(folder, out)}; flagged rows: {flags}",
+                ("outputs current; " if state == "skipped" else "")
+                + f"-> {output_folder(folder, out)}; flagged rows: {flags}",
                 time.perf_counter() - start,
             )
     report = closing_summary("sedtrack track", outcomes)

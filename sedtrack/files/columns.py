@@ -64,8 +64,7 @@ SUFFIXES = {
 }
 
 #: Columns that are words or counts, or dimensionless numbers, so carry no unit suffix:
-#: name -> what it is.  ``NAME_lower``/``NAME_upper`` (an interval's ends) and
-#: ``NAME_status`` (a word) follow NAME.
+#: name -> what it is.  Its qualified forms (:func:`has_unit`) follow it.
 UNITLESS = {
     "frame": "frame index (count)",
     "field": "field of an interlaced frame, 0 or 1",
@@ -103,28 +102,45 @@ UNITLESS = {
 
 #: Batch-summary keys renamed outright (the rest by :func:`summary_column`).
 _SUMMARY_RENAMES = {"seconds": "time_s"}
-_UNIT_IN_KEY = re.compile(r"(?P<base>.*?) \((?P<unit>deg|µm|s|m)\)(?P<rest>.*)")
+_UNITS_IN_KEYS = {"deg": "deg", "µm": "um", "s": "s", "m": "m"}
+_BRACKETS = re.compile(r"\(([^)]*)\)")
+#: What may follow a quantity's name: an interval's end and level, its systematic part,
+#: a fit's tag, a status.
+_QUALIFIERS = re.compile(r"(_(lower|upper|sys|status|\d+(_\d+)?pct|1sigma|fit_[a-z]))+$")
 
 
 def summary_column(key: str) -> str:
-    """A batch-summary key (``"beta0 (deg) lower"``, ``"rms gap (µm)"``) as its column
-    name on disk (``beta0_lower_deg``, ``rms_gap_um``): words joined by ``_``, the unit
-    in brackets moved to the end as its suffix."""
+    """A batch-summary key as its column name on disk: words joined by ``_``, a unit in
+    brackets moved to the end as its suffix (``"beta0 (deg) lower 68.3%"`` ->
+    ``beta0_lower_68_3pct_deg``, ``"rms gap (µm)"`` -> ``rms_gap_um``, ``"xi_L (fit c)"``
+    -> ``xi_L_fit_c``)."""
     if key in _SUMMARY_RENAMES:
         return _SUMMARY_RENAMES[key]
-    m = _UNIT_IN_KEY.fullmatch(key)
-    base, suffix = (key, "") if m is None else (m["base"] + m["rest"], m["unit"])
+    unit = ""
+
+    def words(m: re.Match) -> str:
+        nonlocal unit
+        kept = []
+        for part in (p.strip() for p in m[1].split(",")):
+            if part in _UNITS_IN_KEYS:
+                unit = _UNITS_IN_KEYS[part]
+            else:
+                kept.append(part)
+        return " ".join(kept)
+
+    base = _BRACKETS.sub(words, key).replace("%", "pct").replace("σ", "sigma")
     name = re.sub(r"[^0-9A-Za-z]+", "_", base).strip("_")
-    return f"{name}_{suffix.replace('µm', 'um')}" if suffix else name
+    name = re.sub(r"(\d)_pct", r"\1pct", name)
+    return f"{name}_{unit}" if unit else name
 
 
 def has_unit(name: str) -> bool:
     """True when ``name`` ends with a unit suffix (:data:`SUFFIXES`) or is declared
-    unitless (:data:`UNITLESS`, with its ``_lower``, ``_upper``, ``_status`` forms)."""
+    unitless (:data:`UNITLESS`), alone or with qualifiers (``_lower``, ``_upper``, a level
+    ``_68_3pct``, ``_sys_1sigma``, ``_status``, a fit's tag ``_fit_c``)."""
     if any(name.endswith(s) for s in SUFFIXES):
         return True
-    base = re.sub(r"_(lower|upper|status)$", "", name)
-    return name in UNITLESS or base in UNITLESS
+    return name in UNITLESS or _QUALIFIERS.sub("", name) in UNITLESS
 
 
 def to_disk(df: pd.DataFrame) -> pd.DataFrame:

@@ -11,6 +11,8 @@ EXPERIMENT_FILE = "experiment.toml"
 TRUTH_FILE = "truth.csv"
 #: The true instant of every frame and field of a synthetic experiment.
 TRUTH_FRAMES_FILE = "truth_frames.csv"
+#: The model parameters a synthetic experiment was made with (β0, μf, ξL, ΦL…; degrees).
+TRUTH_VALUES_FILE = "truth.json"
 #: The model-fit settings ``sedtrack run ROOT`` reads from ROOT (:mod:`sedtrack.fits.settings`).
 FIT_FILE = "fit.toml"
 #: A calibration folder's description (:mod:`sedtrack.files.calibration`).

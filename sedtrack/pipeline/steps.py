@@ -27,6 +27,7 @@ its reason is kept; the step fails only when no estimator succeeds.
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 from collections.abc import Mapping, Sequence
@@ -51,6 +52,7 @@ from sedtrack.files.names import (
     TRACK_FILES,
     TRACKS_TABLE,
     TRUTH_FILE,
+    TRUTH_VALUES_FILE,
 )
 from sedtrack.files.progress import stage
 from sedtrack.files.quality import usable
@@ -153,6 +155,12 @@ def pair_rotation_fit(
     return res, float(np.degrees(theta0)), figure
 
 
+def _truth_values(folder: Path) -> dict | None:
+    """A synthetic folder's truth.json (the scene's model parameters), else None."""
+    path = folder / TRUTH_VALUES_FILE
+    return json.loads(path.read_text()) if path.exists() else None
+
+
 def pair_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) -> dict:
     """A pair experiment: tracking, the pair table, fits (a) and (b), the report."""
     tracked = track_into(folder, outdir)
@@ -196,6 +204,10 @@ def pair_analysis(
         },
         fits=fits,
         fit_figures={ROTATION_TITLE: figure} if figure is not None else {},
+        truth_values=_truth_values(folder),
+        held=None
+        if fit.contact is None
+        else {"phi_L": fit.contact.phi_L_deg, "xi_S": fit.contact.xi_S},
     )
     results = dict(zip(FIT_KEYS, (res for _, res in fits), strict=True))
     for key, res in results.items():

@@ -23,6 +23,7 @@ from sedtrack.files.quality import XI_UNUSABLE, describe, usable
 from sedtrack.fits.engine import FitResult
 from sedtrack.fits.records import estimates_table
 from sedtrack.reporting.html import Report
+from sedtrack.reporting.truth import fold_text, truth_beside_fit, truth_summary
 
 #: Columns compared with the truth, with the factor and unit they are shown in.
 COMPARED = {
@@ -127,6 +128,8 @@ def write_pair_report(
     parameters: Mapping[str, Any] | None = None,
     fits: Sequence[tuple[str, Any]] = (),
     fit_figures: Mapping[str, Figure] | None = None,
+    truth_values: Mapping[str, Any] | None = None,
+    held: Mapping[str, float] | None = None,
 ) -> dict:
     """Write the report of one pair experiment to ``path``; return its summary numbers.
 
@@ -134,6 +137,9 @@ def write_pair_report(
     result that is not a :class:`~sedtrack.fits.engine.FitResult` (a reason string, or a
     :class:`sedtrack.fits.contact_fits.Skipped`) is shown as the reason the fit was not made.
     ``fit_figures`` maps a fit's title to a figure drawn after its table.
+    ``truth_values`` (a synthetic folder's ``truth.json``) puts the truth beside each
+    fit (:func:`sedtrack.reporting.truth.truth_beside_fit`; ``held``: what the fits held
+    fixed, in degrees for angles), with β0's fold in words.
     """
     rep = Report(title)
     good = int(usable(pair, "xi").sum())
@@ -178,6 +184,13 @@ def write_pair_report(
                 rep.warning(f"not fitted: {getattr(res, 'reason', res)}")
                 continue
             report_fit(rep, res, title)
+            beside = truth_beside_fit(res, truth_values, held) if truth_values else None
+            if beside is not None:
+                rep.table(beside, f"{title}: truth (the scene's) beside the fit")
+                phi = (held or {}).get("phi_L", truth_values.get("phi_L_deg"))
+                if phi and any(e.name == "beta0" for e in res.estimates):
+                    rep.text(fold_text(phi))
+                summary.update(truth_summary(beside))
             if fit_figures and title in fit_figures:
                 rep.figure(fit_figures[title], f"{title}: measured and the fitted model")
     rep.provenance(inputs, parameters)

@@ -33,9 +33,15 @@ import pandas as pd
 from sedtrack.files import io
 from sedtrack.files.columns import to_disk
 from sedtrack.files.experiment import write_experiment
-from sedtrack.files.names import EXPERIMENT_FILE, TRUTH_FILE, TRUTH_FRAMES_FILE
+from sedtrack.files.names import (
+    EXPERIMENT_FILE,
+    TRUTH_FILE,
+    TRUTH_FRAMES_FILE,
+    TRUTH_VALUES_FILE,
+)
 from sedtrack.files.progress import iterate
 from sedtrack.files.schema import PAIR, TRUTH_FRAMES
+from sedtrack.scenes.motion import ContactPath, EncounterPath, InvertedPairFall
 from sedtrack.scenes.render import Camera, scene_background, scene_discs
 from sedtrack.scenes.scene import (
     LossyCodec,
@@ -158,6 +164,32 @@ def is_simulated_folder(path: Path) -> bool:
     return path.is_dir() and (path / TRUTH_FILE).is_file() and (path / EXPERIMENT_FILE).is_file()
 
 
+def truth_values(scene: Scene) -> dict:
+    """What a fit of this scene's experiment should find, as the scene sets it: λ, γ and,
+    for the contact model's motions, μf, ξL, ξS (2δ/(a1 + a2)), ΦL, θ0 and β0 in degrees
+    (β0 as the scene gives it; reports fold it as the fits do), the closure; for an
+    inverted pair ξ0 = 2·gap0/(a1 + a2).  Written to ``truth.json``."""
+    motion = scene.motion
+    out: dict = {"motion": type(motion).__name__}
+    if scene.light is not None:
+        out["lambda"], out["gamma"] = scene.pair_scales.lam, scene.pair_scales.gamma
+    if isinstance(motion, (ContactPath, EncounterPath)):
+        params = scene.contact_params()
+        out.update(
+            mu_f=params.mu_f,
+            xi_L=params.xi_L,
+            xi_S=params.xi_S,
+            phi_L_deg=None if params.phi_L is None else math.degrees(params.phi_L),
+            beta0_deg=motion.beta0_deg,
+            closure=motion.closure,
+        )
+        if isinstance(motion, ContactPath):
+            out["theta0_deg"] = motion.theta0_deg
+    if isinstance(motion, InvertedPairFall):
+        out["xi0"] = scene.pair_scales.to_xi(motion.gap0_m)
+    return out
+
+
 def simulate(scene: Scene, out: str | Path, force: bool = False, progress: bool = False) -> Path:
     """Write the experiment folder of ``scene`` to ``out``; return its path."""
     out = Path(out)
@@ -177,6 +209,7 @@ def simulate(scene: Scene, out: str | Path, force: bool = False, progress: bool 
         truth = truth_table(scene, np.unique(frames.t.to_numpy()))
         io.write_csv(tmp / TRUTH_FILE, to_disk(truth))
         io.write_csv(tmp / TRUTH_FRAMES_FILE, to_disk(TRUTH_FRAMES.validate(frames)))
+        io.write_json(tmp / TRUTH_VALUES_FILE, truth_values(scene))
         write_experiment(tmp, experiment_from_scene(scene))
         _publishable(tmp)
         if out.exists():
