@@ -44,6 +44,7 @@ from sedtrack.files.columns import read_table, to_disk
 from sedtrack.files.experiment import known_values, pick
 from sedtrack.files.io import output_folder, write_csv, write_json
 from sedtrack.files.names import (
+    COMPARE_REPORT,
     EXPERIMENT_REPORT,
     FITS_FILE,
     PAIR_TABLE,
@@ -161,6 +162,26 @@ def _truth_values(folder: Path) -> dict | None:
     return json.loads(path.read_text()) if path.exists() else None
 
 
+def compare_into(folder: Path, outdir: Path, model: bool):
+    """``sedtrack compare`` of a pair folder's outputs, into ``outdir/compare.html``: the
+    tracked table against the folder's own truth (a synthetic folder) and, when fit (b)
+    converged (``model``), against the contact model with its parameters.
+
+    Returns ``(file name, {reference: residual table})``, ``(None, reason)`` when there
+    is nothing to compare with or the comparison failed (a warning in the report, not a
+    failed step)."""
+    from sedtrack.reporting.compare import load_inputs, write_compare_report
+
+    sim = folder / TRUTH_FILE
+    if not sim.exists() and not model:
+        return None, "no truth (not synthetic) and no converged fit (b) to compare with"
+    try:
+        inputs = load_inputs(folder, sim if sim.exists() else None, outdir / PAIR_TABLE, model)
+        return COMPARE_REPORT, write_compare_report(outdir / COMPARE_REPORT, inputs, force=True)
+    except (ValueError, ArithmeticError, RuntimeError) as err:
+        return None, f"sedtrack compare failed: {err}"
+
+
 def pair_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) -> dict:
     """A pair experiment: tracking, the pair table, fits (a) and (b), the report."""
     tracked = track_into(folder, outdir)
@@ -189,6 +210,17 @@ def pair_analysis(
             pair, fit, known.lam, known.gamma, folder.name
         )
     fits.append((ROTATION_TITLE, rotations))
+    results = dict(zip(FIT_KEYS, (res for _, res in fits), strict=True))
+    write_json(
+        outdir / FITS_FILE,
+        {
+            "settings": fit.for_step("pair", folder.name),
+            "theta0_deg": theta0_deg,
+            "fits": {key: fit_record(res) for key, res in results.items()},
+        },
+    )
+    with stage(f"{folder.name}: sedtrack compare"):
+        compared = compare_into(folder, outdir, fit_status(rotations) == "converged")
     summary = write_pair_report(
         outdir / EXPERIMENT_REPORT,
         f"Pair experiment {folder.name}",
@@ -208,8 +240,8 @@ def pair_analysis(
         held=None
         if fit.contact is None
         else {"phi_L": fit.contact.phi_L_deg, "xi_S": fit.contact.xi_S},
+        compared=compared,
     )
-    results = dict(zip(FIT_KEYS, (res for _, res in fits), strict=True))
     for key, res in results.items():
         summary[f"{key} status"] = fit_status(res)
     for key in ("offset", "ln_xi90"):
@@ -219,14 +251,6 @@ def pair_analysis(
         summary["theta0 (deg)"] = theta0_deg
     if summary["rotations status"] == "converged":
         summary.update(summary_values(rotations, ROTATION_PARAMS))
-    write_json(
-        outdir / FITS_FILE,
-        {
-            "settings": fit.for_step("pair", folder.name),
-            "theta0_deg": theta0_deg,
-            "fits": {key: fit_record(res) for key, res in results.items()},
-        },
-    )
     return summary
 
 

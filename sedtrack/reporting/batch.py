@@ -15,13 +15,12 @@ from typing import Any
 
 import pandas as pd
 
-from sedtrack.files.names import BATCH_REPORT, EXPERIMENT_REPORT, PAIR_TABLE, STAMP_FILE
-from sedtrack.files.schema import load_pair
-from sedtrack.fits import contact_fits, theta_bins
+from sedtrack.files.names import BATCH_REPORT, EXPERIMENT_REPORT, STAMP_FILE
+from sedtrack.fits import contact_fits
 from sedtrack.fits.engine import FitResult
 from sedtrack.fits.records import Skipped, fit_record, fit_status, summary_values
 from sedtrack.fits.settings import ModelFitSettings
-from sedtrack.reporting.fit_figures import binned_figure, separation_figure
+from sedtrack.reporting.fit_figures import separation_figure
 from sedtrack.reporting.html import Report
 from sedtrack.reporting.pair import report_fit
 
@@ -44,44 +43,87 @@ def summary_table(members: Sequence) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=fixed + extra)
 
 
+#: Key numbers of the batch index per kind: (summary key, shown as, format).
+KEY_NUMBERS = {
+    "pair": (
+        ("rotations status", "fit (b)", "{}"),
+        ("beta0 (deg)", "β0", "{:.4g}°"),
+        ("mu_f", "μf", "{:.3g}"),
+        ("xi_L", "ξL", "{:.3g}"),
+        ("rms theta (deg)", "θ error (RMS)", "{:.2g}°"),
+    ),
+    "plane": (("delta0_over_a exact", "δ0/a", "{:.3g}"),),
+    "inverted-pair": (
+        ("xi0 exact", "ξ0", "{:.3g}"),
+        ("theta at inversion (deg)", "θ at inversion", "{:.3g}°"),
+    ),
+}
+
+
+def key_numbers(member) -> str:
+    """A folder's headline results in words (:data:`KEY_NUMBERS`), with whether the
+    truth of a synthetic folder lies inside each fitted interval."""
+    s = member.summary
+    parts = [
+        f"{shown} {fmt.format(s[key])}"
+        for key, shown, fmt in KEY_NUMBERS.get(member.kind, ())
+        if s.get(key) is not None
+    ]
+    inside = [k.removesuffix(" truth inside") for k in s if k.endswith(" truth inside")]
+    if inside:
+        parts.append("truth inside: " + ", ".join(f"{k} {s[f'{k} truth inside']}" for k in inside))
+    return "; ".join(parts)
+
+
+def index_table(members: Sequence) -> pd.DataFrame:
+    """The batch index: folder, kind, status, key numbers, reason (the times are in
+    batch-summary.csv: a report that is the same for the same results has none)."""
+    return pd.DataFrame(
+        {
+            "folder": [m.name for m in members],
+            "kind": [m.kind for m in members],
+            "status": [m.status for m in members],
+            "key numbers": [key_numbers(m) for m in members],
+            "reason": [m.reason for m in members],
+        }
+    )
+
+
+def _report_link(member, batch_dir: Path) -> str | None:
+    page = Path(member.outdir) / EXPERIMENT_REPORT
+    return os.path.relpath(page, batch_dir) if page.exists() else None
+
+
 def batch_report(members: Sequence, batch_dir: Path, settings: Mapping[str, Any]) -> dict:
     """The default batch step: the batch report, with figure 15's fit (c).
 
-    A table of every member (kind, ok or failed with its reason, its summary), a
-    warning per failed folder, links to the members' own reports, fit (c) on the
-    inverted-pair members (:func:`separation_section`), ξ per θ bin across the pair runs
-    that wrote a pair table (:mod:`sedtrack.fits.theta_bins`), and provenance with the input
-    hashes recorded in the members' stamps.
+    A short index of the members (:func:`index_table`: status, key numbers, a link to
+    each one's report), a warning per failed folder, every summary value collapsed,
+    fit (c) across the inverted-pair members (:func:`separation_section`), and
+    provenance with the input hashes recorded in the members' stamps.
     """
     failed = [m for m in members if not m.ok]
     rep = Report("sedtrack batch report")
     rep.section("Folders")
-    table = summary_table(members).drop(columns=["seconds"])
-    table["status"] = ["ok" if m.ok else "failed" for m in members]
-    rep.table(table, f"{len(members)} experiment folders, {len(failed)} failed")
+    rep.text(
+        f"{len(members)} experiment folders: {len(members) - len(failed)} succeeded, "
+        f"{len(failed)} failed. Each folder's name links to its own report (its fits, "
+        "figures and tables); the key numbers are its headline results."
+    )
+    rep.table(
+        index_table(members),
+        "Folders, their status and key numbers",
+        links={"folder": [_report_link(m, batch_dir) for m in members]},
+    )
     for m in failed:
         rep.warning(f"{m.name} ({m.kind}) failed: {m.reason}")
-    reports = [m for m in members if (Path(m.outdir) / EXPERIMENT_REPORT).exists()]
-    if reports:
-        rep.section("Experiment reports")
-        for m in reports:
-            rep.link(m.name, os.path.relpath(Path(m.outdir) / EXPERIMENT_REPORT, batch_dir))
+    rep.table(
+        summary_table(members).drop(columns=["seconds"]),
+        "Every summary value of every folder (also in batch-summary.csv)",
+        collapse=True,
+    )
     fit = ModelFitSettings.of_step(settings)
     summary = separation_section(rep, members, fit)
-    pairs = {
-        m.name: load_pair(Path(m.outdir) / PAIR_TABLE)
-        for m in members
-        if m.ok and m.kind == "pair" and (Path(m.outdir) / PAIR_TABLE).exists()
-    }
-    if pairs:
-        rep.section("Tracked ξ against θ over the pair runs")
-        binned = theta_bins.xi_by_theta(pairs)
-        rep.figure(
-            binned_figure(binned),
-            f"ξ per θ bin over {len(pairs)} pair runs, each run counted once per bin "
-            "(the separation while the pair rolls; fit (c) uses the inverted pairs)",
-        )
-        rep.table(binned, "ξ per θ bin (good rows only)")
     inputs: dict[str, str] = {}
     for m in members:
         if m.ok:

@@ -41,13 +41,20 @@ PROVENANCE_PACKAGES = (
     "opencv-python-headless",
 )
 
+#: Tables with more rows than this are collapsed (a click opens them).
+COLLAPSE_ROWS = 12
+
 STYLE = """
-body { font-family: sans-serif; max-width: 60em; margin: 2em auto; color: #222; }
+body { font-family: sans-serif; max-width: 60em; margin: 2em auto; padding: 0 1em;
+       color: #222; }
+.scroll { overflow-x: auto; max-width: 100%; }
 table { border-collapse: collapse; margin: 0.5em 0 1.5em; font-size: 90%; }
+details { margin: 0.5em 0 1.5em; }
+summary { cursor: pointer; font-style: italic; }
 th, td { border: 1px solid #bbb; padding: 0.2em 0.5em; text-align: right; }
 th { background: #eee; }
 td.text { text-align: left; }
-caption { caption-side: top; text-align: left; font-style: italic; }
+.caption { font-style: italic; margin: 0.5em 0 0; }
 .warning { background: #fff3cd; border-left: 4px solid #c90; padding: 0.4em 0.8em; }
 figure { margin: 1em 0; }
 img { max-width: 100%; }
@@ -68,18 +75,46 @@ def format_cell(value: Any) -> str:
     return f"{value:.6g}" if isinstance(value, float) else str(value)
 
 
-def table_html(df: pd.DataFrame, caption: str = "") -> str:
-    """An escaped HTML table of ``df`` (its index is not shown; reset it to keep it)."""
+def table_html(
+    df: pd.DataFrame,
+    caption: str = "",
+    links: Mapping[str, Iterable[str | None]] | None = None,
+    collapse: bool | None = None,
+) -> str:
+    """An escaped HTML table of ``df`` (its index is not shown; reset it to keep it).
+
+    The table scrolls sideways inside its own box, so a wide table never widens the page;
+    one of more than :data:`COLLAPSE_ROWS` rows (or any, with ``collapse``) is collapsed
+    under its caption.  ``links``
+    maps a column to one relative href per row (None: no link), shown as links.
+    """
     head = "".join(f"<th>{esc(c)}</th>" for c in df.columns)
+    hrefs = {c: list(h) for c, h in (links or {}).items()}
+    for c, h in hrefs.items():
+        if c not in df.columns or len(h) != len(df):
+            raise ValueError(f"links[{c!r}]: need one href per row of a column of the table")
+        for href in h:
+            if href is not None and ("://" in href or href.startswith("//")):
+                raise ValueError(f"href = {href!r}: a report links only to relative paths")
     rows = []
-    for row in df.itertuples(index=False):
+    for i, row in enumerate(df.itertuples(index=False)):
         cells = []
-        for v in row:
+        for col, v in zip(df.columns, row, strict=True):
             cls = "" if isinstance(v, Real) and not isinstance(v, bool) else ' class="text"'
-            cells.append(f"<td{cls}>{esc(format_cell(v))}</td>")
+            text = esc(format_cell(v))
+            href = hrefs[col][i] if col in hrefs else None
+            if href is not None:
+                text = f'<a href="{esc(href)}">{text}</a>'
+            cells.append(f"<td{cls}>{text}</td>")
         rows.append(f"<tr>{''.join(cells)}</tr>")
-    cap = f"<caption>{esc(caption)}</caption>" if caption else ""
-    return f"<table>{cap}<thead><tr>{head}</tr></thead><tbody>{''.join(rows)}</tbody></table>"
+    table = f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(rows)}</tbody></table>"
+    if collapse or (collapse is None and len(df) > COLLAPSE_ROWS):
+        label = f"{caption} ({len(df)} rows; click to show)" if caption else f"{len(df)} rows"
+        return (
+            f'<details><summary>{esc(label)}</summary><div class="scroll">{table}</div></details>'
+        )
+    cap = f'<p class="caption">{esc(caption)}</p>' if caption else ""
+    return f'{cap}<div class="scroll">{table}</div>'
 
 
 def figure_png(fig: Figure, dpi: int = 100) -> bytes:
@@ -132,9 +167,16 @@ class Report:
             raise ValueError(f"href = {href!r}: a report links only to relative paths")
         self._parts.append(f'<p><a href="{esc(href)}">{esc(text)}</a></p>')
 
-    def table(self, df: pd.DataFrame, caption: str = "") -> None:
-        """A table of ``df``, every cell escaped."""
-        self._parts.append(table_html(df, caption))
+    def table(
+        self,
+        df: pd.DataFrame,
+        caption: str = "",
+        links: Mapping[str, Iterable[str | None]] | None = None,
+        collapse: bool | None = None,
+    ) -> None:
+        """A table of ``df``, every cell escaped (:func:`table_html`; ``links``: a column's
+        cells as links to relative paths; ``collapse``: folded under its caption)."""
+        self._parts.append(table_html(df, caption, links, collapse))
 
     def figure(self, fig: Figure, caption: str = "") -> None:
         """A matplotlib figure, embedded as a PNG data URI."""

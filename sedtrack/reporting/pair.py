@@ -130,6 +130,7 @@ def write_pair_report(
     fit_figures: Mapping[str, Figure] | None = None,
     truth_values: Mapping[str, Any] | None = None,
     held: Mapping[str, float] | None = None,
+    compared: tuple[str | None, Any] | None = None,
 ) -> dict:
     """Write the report of one pair experiment to ``path``; return its summary numbers.
 
@@ -139,7 +140,9 @@ def write_pair_report(
     ``fit_figures`` maps a fit's title to a figure drawn after its table.
     ``truth_values`` (a synthetic folder's ``truth.json``) puts the truth beside each
     fit (:func:`sedtrack.reporting.truth.truth_beside_fit`; ``held``: what the fits held
-    fixed, in degrees for angles), with β0's fold in words.
+    fixed, in degrees for angles), with β0's fold in words.  ``compared`` is
+    ``(file, {reference: residuals})`` of ``sedtrack compare`` beside the report, linked
+    with its residuals, or ``(None, reason)``.
     """
     rep = Report(title)
     good = int(usable(pair, "xi").sum())
@@ -193,6 +196,15 @@ def write_pair_report(
                 summary.update(truth_summary(beside))
             if fit_figures and title in fit_figures:
                 rep.figure(fit_figures[title], f"{title}: measured and the fitted model")
+    if compared is not None:
+        rep.section("Compared with the truth and the fitted model (sedtrack compare)")
+        page, tables = compared
+        if page is None:
+            rep.warning(f"not compared: {tables}")
+        else:
+            rep.link(f"{page}: the overlays and residuals against time", page)
+            for label, table in tables.items():
+                rep.table(table, f"Measured − {label}")
     rep.provenance(inputs, parameters)
     rep.write(Path(path))
     return summary

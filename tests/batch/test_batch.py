@@ -129,19 +129,19 @@ def test_a_crashing_worker_takes_down_only_its_own_folder(root, tmp_path):
     assert pd.read_csv(tmp_path / "out" / "c" / "result.csv")["x"].tolist() == [4.0, 5.0, 6.0]
 
 
-def test_batch_report_bins_the_pair_tables_by_theta(root, tmp_path):
+def test_batch_report_is_a_short_index_linking_each_folder(root, tmp_path):
     out = tmp_path / "out"
     res = run_batch(root, out, steps={"pair": pair_table_step}, jobs=1)
     assert not res.failed
     page = (out / names.BATCH_REPORT).read_text()
-    assert "Tracked ξ against θ over the pair runs" in page
-    assert page.count("data:image/png;base64,") == 1
+    assert "Folders, their status and key numbers" in page
+    # the index has five columns; the full summary is collapsed below it
+    index = page[page.index("Folders, their status") :].split("</table>")[0]
+    assert index.count("<th>") == 5
+    assert "<details><summary>Every summary value of every folder" in page
     # no fit settings: fit (c) is skipped, and the report says why
     assert "figure 15&#x27;s fit (c, separations) not run: no fit settings" in page
     assert res.batch.summary["separations status"].startswith("skipped: ")
-    # every bin holds one row from each run: the runs' ξ are 1, 3 and 4
-    cells = re.findall(r"<td>(2\.66667)</td><td>(1\.52753)</td>", page)
-    assert len(cells) == 17  # mean 8/3 and SD of (1, 3, 4) in each of the 17 bins
 
 
 def test_kinds_without_a_step_say_so(tmp_path):
