@@ -65,23 +65,9 @@ def test_old_spellings_work_and_say_they_are_deprecated(argv, dest, value, new, 
 
 
 def test_workers_is_now_jobs(capsys):
-    base = [
-        "ensemble",
-        "--xi-L",
-        "0.03",
-        "--xi-S",
-        "0.005",
-        "--phi-L",
-        "29",
-        "--gamma",
-        "0.02",
-        "--lam",
-        "1",
-        "--mu-f",
-        "0.2",
-        "-o",
-        "x.csv",
-    ]
+    base = shlex.split(
+        "ensemble --xi-L 0.03 --xi-S 0.005 --phi-L 29 --gamma 0.02 --lam 1 --mu-f 0.2 -o x.csv"
+    )
     assert build_parser().parse_args(base + ["--workers", "3"]).jobs == 3
     assert "--workers is deprecated" in capsys.readouterr().err
     assert build_parser().parse_args(base + ["-j", "2"]).jobs == 2

@@ -36,9 +36,9 @@ Units: SI on the command line and in files, angles in degrees.
 Run `sedtrack COMMAND --help` for the details of each command.
 
 A first session:
-  sedtrack simulate data_samples/pair_clean.toml -o /tmp/pair   # synthetic experiment
-  sedtrack track /tmp/pair                                       # -> /tmp/pair/sedtrack/
-  sedtrack run data_samples -o /tmp/batch                        # every folder + report
+  sedtrack simulate data_samples/pair_clean.toml -o my_pair   # synthetic experiment
+  sedtrack track my_pair                                       # -> my_pair/sedtrack/
+  sedtrack run data_samples -o demo                            # every folder + report
   sedtrack model --xi-L 0.06 --xi-S 0.012 --phi-L 45 --gamma 0.02 --lam 1 \\
                  --mu-f 0.15 --theta0 10 --beta0 0 --closure paper   # figure 4's events
 """
