@@ -23,6 +23,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from sedtrack.files import io  # noqa: E402
+from sedtrack.files.units import to_degrees  # noqa: E402
 from sedtrack.model.contact import ContactParams  # noqa: E402
 from sedtrack.model.encounter import encounter  # noqa: E402
 from sedtrack.model.encounter.ensemble import FAST, sample_separations  # noqa: E402
@@ -83,7 +84,8 @@ def figure13(out: Path) -> pd.DataFrame:
     fig.tight_layout()
     _save(fig, out / "fig13_model.png")
     io.write_csv(
-        out / "fig13_model.csv", table[["offset", "T", "dx", "dz", "xi", "theta", "stage"]]
+        out / "fig13_model.csv",
+        to_degrees(table[["offset", "T", "dx", "dz", "xi", "theta", "stage"]]),
     )
     return table
 
