@@ -73,6 +73,8 @@ def test_committed_samples_use_the_new_names():
         ("beta0 (deg) sys 1σ", "beta0_sys_1sigma_deg"),
         ("xi_L (fit c) upper 95%", "xi_L_fit_c_upper_95pct"),
         ("xi_L (fit c, deg)", "xi_L_fit_c_deg"),
+        ("mu_f truth inside", "mu_f_truth_inside"),
+        ("beta0 truth (deg)", "beta0_truth_deg"),
     ],
 )
 def test_summary_keys_become_columns_with_units(key, column):

@@ -55,7 +55,7 @@ EXAMPLES = examples(
     "sedtrack compare tracked/pair_contact data_samples/pair_contact",
     "sedtrack compare tracked/pair_contact data_samples/pair_contact -o guess.html --force",
     "sedtrack run data_samples -o demo      # reads data_samples/fit.toml",
-    "sedtrack compare demo/pair_contact --model",
+    "sedtrack compare demo/pair_contact --model -o model.html   # run wrote compare.html",
 )
 
 

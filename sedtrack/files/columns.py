@@ -105,8 +105,10 @@ _SUMMARY_RENAMES = {"seconds": "time_s"}
 _UNITS_IN_KEYS = {"deg": "deg", "µm": "um", "s": "s", "m": "m"}
 _BRACKETS = re.compile(r"\(([^)]*)\)")
 #: What may follow a quantity's name: an interval's end and level, its systematic part,
-#: a fit's tag, a status.
-_QUALIFIERS = re.compile(r"(_(lower|upper|sys|status|\d+(_\d+)?pct|1sigma|fit_[a-z]))+$")
+#: a fit's tag, a status, a synthetic folder's truth and whether it lies inside.
+_QUALIFIERS = re.compile(
+    r"(_(lower|upper|sys|status|truth|inside|\d+(_\d+)?pct|1sigma|fit_[a-z]))+$"
+)
 
 
 def summary_column(key: str) -> str:
@@ -137,7 +139,8 @@ def summary_column(key: str) -> str:
 def has_unit(name: str) -> bool:
     """True when ``name`` ends with a unit suffix (:data:`SUFFIXES`) or is declared
     unitless (:data:`UNITLESS`), alone or with qualifiers (``_lower``, ``_upper``, a level
-    ``_68_3pct``, ``_sys_1sigma``, ``_status``, a fit's tag ``_fit_c``)."""
+    ``_68_3pct``, ``_sys_1sigma``, ``_status``, a fit's tag ``_fit_c``, ``_truth``,
+    ``_truth_inside``)."""
     if any(name.endswith(s) for s in SUFFIXES):
         return True
     return name in UNITLESS or _QUALIFIERS.sub("", name) in UNITLESS
