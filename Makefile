@@ -15,16 +15,23 @@ export MKL_NUM_THREADS ?= 1
 
 .PHONY: demo test test-fast profile bench-suite bench figures samples oracle accuracy lint docs clean-venv
 
+# $(call beat,COMMAND,WHAT): run COMMAND, printing "WHAT: still running, N s" every 10 s
+# until it ends, with its exit status; so a piped `make demo` is never silent for long
+# (creating the venv takes a minute on a loaded machine and prints nothing).
+beat = $(1) & pid=$$!; n=0; while kill -0 $$pid 2>/dev/null; do sleep 1; n=$$((n+1)); \
+	[ $$((n % 10)) -eq 0 ] && kill -0 $$pid 2>/dev/null && echo "$(2): still running, $$n s"; \
+	done; wait $$pid
+
 $(PY):
 	@echo "creating $(VENV)"
-	$(PYTHON) -m venv $(VENV)
+	@$(call beat,$(PYTHON) -m venv $(VENV),creating $(VENV))
 	$(PY) -m pip install --progress-bar off --upgrade pip
 
 # One stamp per set of extras; reinstalls when pyproject.toml changes.
 # Without -q: pip prints a line per package, so a piped `make demo` is never silent for long.
 $(VENV)/.installed-base: pyproject.toml | $(PY)
 	@echo "installing sedtrack and its dependencies into $(VENV) (a few minutes the first time)"
-	$(PY) -m pip install --progress-bar off -e .
+	@$(call beat,$(PY) -m pip install --progress-bar off -e .,pip install)
 	touch $@
 $(VENV)/.installed-test: pyproject.toml | $(PY)
 	$(PY) -m pip install -q -e ".[test,dask]"
