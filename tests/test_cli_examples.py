@@ -43,8 +43,15 @@ def test_every_help_ends_with_its_examples(command):
     assert any(e.startswith(f"sedtrack {command} ") for e in examples)
 
 
+#: Commands whose examples need what data_samples/ does not hold, and why.
+NOT_RUN = {
+    "calibrate": "needs a calibration folder of target views; data_samples holds none "
+    "(tests/calibration renders its own)",
+}
+
+
 def test_the_examples_cover_every_command():
-    assert sorted(ORDER) == sorted(COMMANDS)
+    assert sorted(ORDER + tuple(NOT_RUN)) == sorted(COMMANDS)
 
 
 @pytest.mark.parametrize(
@@ -89,7 +96,7 @@ def test_same_options_for_the_same_things():
 def test_every_documented_example_runs(tmp_path, monkeypatch):
     shutil.copytree(REPO / "data_samples", tmp_path / "data_samples")
     monkeypatch.chdir(tmp_path)
-    for command in ORDER:
+    for command in ORDER:  # NOT_RUN's are left out, saying why
         for line in EXAMPLES[command]:
             argv = shlex.split(line, comments=True)
             assert argv[0] == "sedtrack"

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from sedtrack.cli.options import examples
+
 DESCRIPTION = """\
 Calibrate the cameras of a calibration folder: FOLDER/calibration.toml names the target
 (chessboard, ChArUco board or dot grid), per camera the views of it held in air and one
@@ -15,10 +17,9 @@ per camera its residuals as a map, the distortion field, the world axes on the v
 
 A target not found, a fit that does not converge or a reprojection RMS above
 max_rms_px is an error, and no file is written.
-
-Example:
-  sedtrack calibrate lab/calibration-2026-12
 """
+
+EXAMPLES = examples("calibrate", "sedtrack calibrate lab/calibration-2026-12")
 
 
 def register(subparsers) -> None:
@@ -27,6 +28,7 @@ def register(subparsers) -> None:
         "calibrate",
         help="camera intrinsics, distortion and pose from views of a target",
         description=DESCRIPTION,
+        epilog=EXAMPLES,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("folder", help="the calibration folder (holds calibration.toml)")
