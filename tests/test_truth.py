@@ -122,3 +122,20 @@ def test_a_scene_with_beta0_plus_12_reports_its_truth_folded(tmp_path):
     assert summary["beta0 truth (deg)"] == pytest.approx(-33.0)
     page = (tmp_path / "out" / "pair_contact" / "report.html").read_text()
     assert "(−ΦL, 0] = (−45°, 0°]" in page
+
+
+def test_truth_json_holds_the_scene_values_and_the_samples_are_current():
+    import json
+
+    from sedtrack.scenes.scene import read_scene
+    from sedtrack.scenes.simulate import truth_values
+
+    v = truth_values(read_scene(REPO / "data_samples" / "pair_contact.toml"))
+    # the scene file's own numbers: ξL = δL/a = 1.908e-4/3.18e-3, ΦL = spacing_deg
+    assert v["beta0_deg"] == 0.0 and v["mu_f"] == 0.15 and v["phi_L_deg"] == pytest.approx(45.0)
+    assert v["xi_L"] == pytest.approx(1.908e-4 / 3.18e-3, rel=1e-12)
+    for toml in sorted((REPO / "data_samples").glob("*.toml")):
+        if toml.name == "fit.toml":
+            continue
+        committed = json.loads((toml.with_suffix("") / "truth.json").read_text())
+        assert committed == pytest.approx(truth_values(read_scene(toml))), toml.name

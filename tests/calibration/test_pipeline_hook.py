@@ -17,6 +17,7 @@ import pytest
 from sedtrack.calibration.camera import Camera
 from sedtrack.calibration.positions import folder_positions
 from sedtrack.files.calibration import write_cameras
+from sedtrack.files.columns import read_table
 from sedtrack.files.experiment import CAMERA_BASES
 from sedtrack.files.names import POSITIONS_TABLE
 from sedtrack.pipeline.steps import track_into
@@ -59,7 +60,7 @@ def test_track_step_writes_positions(tmp_path):
     out.mkdir()
     track_into(folder, out)
     pos = pd.read_csv(out / POSITIONS_TABLE)
-    pair = pd.read_csv(out / "pair.csv")
+    pair = read_table(out / "pair.csv")
     assert set(pos.sphere) == {1, 2} and (pos.views == 2).mean() > 0.5
     heavy = pos[(pos.sphere == 1) & (pos.views == 2)].set_index("t_s")
     both = pair.set_index("t").join(heavy.drop(columns="quality"), how="inner")

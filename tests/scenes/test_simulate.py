@@ -49,7 +49,9 @@ def test_folder_is_lossless_and_truth_is_complete(tmp_path, kind, video):
     out = simulate(scene, tmp_path / "exp")
     names = sorted(p.name for p in out.iterdir())
     cams = [c.name + (".mkv" if video == "ffv1" else "") for c in scene.cameras]
-    assert names == sorted(["experiment.toml", "truth.csv", "truth_frames.csv", *cams])
+    assert names == sorted(
+        ["experiment.toml", "truth.csv", "truth_frames.csv", "truth.json", *cams]
+    )
     for cam in scene.cameras:
         got = _frames(out / (cam.name + (".mkv" if video == "ffv1" else "")))
         want = _clean_frames(scene, cam.name)
