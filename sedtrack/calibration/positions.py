@@ -145,6 +145,7 @@ def write_folder_positions(folder, outdir, path=None):
     import json
     from pathlib import Path
 
+    from sedtrack.files.columns import read_table
     from sedtrack.files.experiment import read_experiment
     from sedtrack.files.io import write_csv
     from sedtrack.files.names import POSITIONS_TABLE, TRACK_SUMMARY, TRACKS_TABLE
@@ -154,6 +155,6 @@ def write_folder_positions(folder, outdir, path=None):
     outdir = Path(outdir)
     summary = json.loads((outdir / TRACK_SUMMARY).read_text(encoding="utf-8"))
     table = folder_positions(
-        folder, pd.read_csv(outdir / TRACKS_TABLE), summary.get("time_offset_s")
+        folder, read_table(outdir / TRACKS_TABLE), summary.get("time_offset_s")
     )
     return write_csv(Path(path) if path is not None else outdir / POSITIONS_TABLE, table)

@@ -15,8 +15,18 @@ are current is skipped.
 
 from __future__ import annotations
 
+import argparse
 import sys
+import time
 from pathlib import Path
+
+from sedtrack.cli.options import add_force, add_output, examples
+
+EXAMPLES = examples(
+    "track",
+    "sedtrack track data_samples/pair_clean -o tracked",
+    "sedtrack track data_samples -o tracked --overlay   # every folder, annotated videos",
+)
 
 
 def experiment_folders(root: Path) -> list[Path]:
@@ -33,66 +43,82 @@ def experiment_folders(root: Path) -> list[Path]:
 
 
 def run(args) -> int:
-    """Track every experiment folder under ``args.dir``."""
+    """Track every experiment folder under ``args.dir``; a closing summary of what failed."""
     from sedtrack.calibration.positions import write_folder_positions
     from sedtrack.files import outputs
     from sedtrack.files.names import POSITIONS_TABLE
+    from sedtrack.files.progress import Progress, closing_summary
     from sedtrack.pipeline.folders import plan_outputs
     from sedtrack.tracking.run import track_folder
 
-    failed = 0
     root = Path(args.dir).resolve()
     out = Path(args.output).resolve() if args.output else None
     plan = plan_outputs(experiment_folders(root), root, out)
-    for folder, dest in plan.items():
-        try:
-            summary = track_folder(
-                folder,
-                overlay=args.overlay,
-                force=args.force,
-                scale_from_radius=args.scale_from_radius,
-                allow_outside=args.allow_outside,
-                dest=dest,
-            )
-            with outputs.folder_lock(dest):  # replacing only a positions.csv of sedtrack's
-                outputs.write_owned(
-                    dest,
-                    POSITIONS_TABLE,
-                    lambda path, f=folder, d=dest: write_folder_positions(f, d, path),
+    outcomes = []
+    with Progress(len(plan), "sedtrack track", "folder") as progress:
+        for folder, dest in plan.items():
+            start = time.perf_counter()
+            try:
+                summary = track_folder(
+                    folder,
+                    overlay=args.overlay,
+                    # one folder: its frames' progress; several: the folders'
+                    progress=True if len(plan) == 1 else None,
+                    force=args.force,
+                    scale_from_radius=args.scale_from_radius,
+                    allow_outside=args.allow_outside,
+                    dest=dest,
                 )
-        except (OSError, ValueError) as err:
-            failed += 1
-            print(f"sedtrack track: {folder}: failed: {err}", file=sys.stderr)
-            continue
-        for warning in summary["warnings"]:
-            print(f"sedtrack track: warning: {folder}: {warning}", file=sys.stderr)
-        if summary.get("kept"):
-            kept = ", ".join(summary["kept"])
-            print(f"sedtrack track: note: {dest}: left alone (changed): {kept}", file=sys.stderr)
-        state = "current, skipped" if summary.get("skipped") else "tracked"
-        flags = ", ".join(f"{k} {v}" for k, v in summary.get("flags", {}).items()) or "none"
-        print(f"{folder}: {state} -> {dest} (flagged rows: {flags})")
+                with outputs.folder_lock(dest):  # replacing only a positions.csv of sedtrack's
+                    outputs.write_owned(
+                        dest,
+                        POSITIONS_TABLE,
+                        lambda path, f=folder, d=dest: write_folder_positions(f, d, path),
+                    )
+            except (OSError, ValueError) as err:
+                outcomes.append((str(folder), "failed", str(err)))
+                progress.done(str(folder), "failed", str(err), time.perf_counter() - start)
+                continue
+            for warning in summary["warnings"]:
+                print(f"sedtrack track: warning: {folder}: {warning}", file=sys.stderr)
+            if summary.get("kept"):
+                kept = ", ".join(summary["kept"])
+                print(
+                    f"sedtrack track: note: {dest}: left alone (changed): {kept}", file=sys.stderr
+                )
+            state = "skipped" if summary.get("skipped") else "tracked"
+            flags = ", ".join(f"{k} {v}" for k, v in summary.get("flags", {}).items()) or "none"
+            outcomes.append((str(folder), state, ""))
+            progress.done(
+                str(folder),
+                state,
+                ("outputs current; " if state == "skipped" else "")
+                + f"-> {dest}; flagged rows: {flags}",
+                time.perf_counter() - start,
+            )
+    report = closing_summary("sedtrack track", outcomes)
+    failed = any(s == "failed" for _, s, _ in outcomes)
+    print(report, file=sys.stderr if failed else sys.stdout)
     return 1 if failed else 0
 
 
 def register(subparsers) -> None:
     """Add the ``track`` subcommand."""
     p = subparsers.add_parser(
-        "track", help="track both spheres in side and top video", description=__doc__
+        "track",
+        help="track both spheres in side and top video",
+        description=__doc__,
+        epilog=EXAMPLES,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("dir", help="experiment folder, or a folder of experiment folders")
-    p.add_argument(
-        "-o",
-        "--output",
-        metavar="OUT",
-        help="write to OUT/<folder relative to DIR>/ instead of <folder>/sedtrack/",
-    )
+    add_output(p, "write to OUT/<folder relative to DIR>/ instead of <folder>/sedtrack/")
     p.add_argument(
         "--overlay",
         action="store_true",
         help="also write annotated videos (fitted circles, identities, flags)",
     )
-    p.add_argument("--force", action="store_true", help="redo folders whose outputs are current")
+    add_force(p, "redo folders whose outputs are current")
     p.add_argument(
         "--allow-outside",
         action="store_true",

@@ -57,9 +57,9 @@ from pathlib import Path
 from typing import Any
 
 import pandas as pd
-from tqdm import tqdm
 
 from sedtrack.files import io, outputs
+from sedtrack.files.columns import summary_to_disk
 from sedtrack.files.experiment import camera_files, read_experiment
 from sedtrack.files.names import (
     BATCH_REPORT,
@@ -71,6 +71,7 @@ from sedtrack.files.names import (
     SUMMARY_FILE,
 )
 from sedtrack.files.outputs import check_outputs
+from sedtrack.files.progress import Progress, closing_summary, stage
 from sedtrack.fits.settings import ModelFitSettings, find_fit_settings
 from sedtrack.pipeline.folders import find_experiments, member_inputs, output_dir
 from sedtrack.pipeline.steps import ALLOW_OUTSIDE, STEPS, allows_outside
@@ -140,6 +141,9 @@ class BatchResult:
         )
         if batch.ok:
             lines.append(f"fit (c): {batch.summary.get('separations status', 'not run')}")
+        lines.append(
+            closing_summary("sedtrack run", [(r.name, r.status, r.reason) for r in self.members])
+        )
         lines.append(f"summary: {self.batch_dir / BATCH_SUMMARY_CSV}")
         if batch.ok:
             lines.append(f"report:  {self.batch_dir / BATCH_REPORT}")
@@ -334,9 +338,12 @@ def _local_pool(workers: int):
     pool.shutdown(wait=True)
 
 
-def _collect(executor: Executor, tasks: Sequence[_Task], results: list) -> list[_Task]:
-    """Run ``tasks`` on ``executor`` into ``results``; return those a broken pool lost
-    (those it took down, and those it refused because it broke while they were handed in)."""
+def _collect(
+    executor: Executor, tasks: Sequence[_Task], results: list, progress: Progress
+) -> list[_Task]:
+    """Run ``tasks`` on ``executor`` into ``results``, each finished one shown by
+    ``progress``; return those a broken pool lost (those it took down, and those it
+    refused because it broke while they were handed in)."""
     futures, lost = {}, []
     for t in tasks:
         try:
@@ -344,19 +351,16 @@ def _collect(executor: Executor, tasks: Sequence[_Task], results: list) -> list[
         except BrokenProcessPool:
             lost.append(t)
     try:
-        for fut in tqdm(
-            as_completed(futures),
-            total=len(futures),
-            desc="sedtrack run",
-            unit="folder",
-            disable=None,
-        ):
+        for fut in as_completed(futures):
             try:
                 results.append(fut.result())
             except BrokenProcessPool:
                 lost.append(futures[fut])
+                continue
             except Exception as err:  # the executor could not run it (pickling, a lost worker)
                 results.append(_executor_failure(futures[fut], err))
+            r = results[-1]
+            progress.done(r.name, r.status, r.reason, r.seconds)
     except BaseException:
         for fut in futures:
             fut.cancel()
@@ -376,6 +380,7 @@ def run_batch(
     force: bool = False,
     fit: ModelFitSettings | None = None,
     allow_outside: bool = False,
+    show_progress: bool = True,
 ) -> BatchResult:
     """Run every experiment folder under ``root``, then the batch step.
 
@@ -416,6 +421,9 @@ def run_batch(
         folder whose camera file lies outside it fails before its step runs, as does one
         whose camera file is a device or a pipe
         (:func:`sedtrack.files.experiment.camera_file`).
+    show_progress : bool
+        Show the finished folders (:class:`sedtrack.files.progress.Progress`: a bar on a
+        terminal, else a line per folder with the time left).
 
     Returns
     -------
@@ -473,6 +481,9 @@ def run_batch(
     check_outputs(outdirs, [batch_dir], outside)
 
     notes = []
+    progress = Progress(len(tasks) + len(results), "sedtrack run", "folder", show=show_progress)
+    for r in results:  # failed before they ran: their experiment.toml, their kind
+        progress.done(r.name, r.status, r.reason)
     with ExitStack() as held:
         for where in sorted({batch_dir, *(Path(t.outdir) for t in tasks)}):
             stale = held.enter_context(outputs.folder_lock(where))
@@ -484,7 +495,7 @@ def run_batch(
             if executor is None and tasks:
                 workers = min(jobs or os.cpu_count() or 1, len(tasks))
                 executor = stack.enter_context(_local_pool(workers))
-            lost = _collect(executor, tasks, results) if tasks else []
+            lost = _collect(executor, tasks, results, progress) if tasks else []
         # A worker process that died (a crash in native code, killed) breaks the whole pool
         # and every task still in it: redo those one by one, each in a fresh process, so
         # only the culprit fails (one that had finished is found current, and "ran").
@@ -494,13 +505,19 @@ def run_batch(
                     results.append(alone.submit(_run_member, task).result())
                 except Exception as err:
                     results.append(_executor_failure(task, err))
+            r = results[-1]
+            progress.done(r.name, r.status, r.reason, r.seconds)
+        progress.close()
 
         members = tuple(sorted(results, key=lambda r: r.name))
-        batch = _run_batch_step(
-            batch_step, members, batch_dir, _with_fit(settings, fit, "batch"), force
-        )
+        with stage("sedtrack run: batch step (batch report, fit c)", show=show_progress):
+            batch = _run_batch_step(
+                batch_step, members, batch_dir, _with_fit(settings, fit, "batch"), force
+            )
         table = summary_table(members)
-        outputs.write_owned(batch_dir, BATCH_SUMMARY_CSV, lambda p: io.write_csv(p, table))
+        outputs.write_owned(
+            batch_dir, BATCH_SUMMARY_CSV, lambda p: io.write_csv(p, summary_to_disk(table))
+        )
     ignore = [Path(m.outdir) for m in members]
     for m in members:
         if m.foreign:

@@ -27,6 +27,7 @@ its reason is kept; the step fails only when no estimator succeeds.
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -37,9 +38,11 @@ import pandas as pd
 from sedtrack.calibration.positions import write_folder_positions
 from sedtrack.estimators import falls, workflow
 from sedtrack.estimators.results import require_estimates, write_results
+from sedtrack.files.columns import read_table, to_disk
 from sedtrack.files.experiment import known_values, pick
 from sedtrack.files.io import write_csv, write_json
 from sedtrack.files.names import (
+    COMPARE_REPORT,
     EXPERIMENT_REPORT,
     FITS_FILE,
     PAIR_TABLE,
@@ -47,7 +50,9 @@ from sedtrack.files.names import (
     SEPARATION_FILE,
     TRACKS_TABLE,
     TRUTH_FILE,
+    TRUTH_VALUES_FILE,
 )
+from sedtrack.files.progress import stage
 from sedtrack.files.quality import usable
 from sedtrack.files.schema import load_pair
 from sedtrack.fits import contact_fits
@@ -102,9 +107,10 @@ def track_into(folder: Path, outdir: Path, settings: Mapping[str, Any] | None = 
     in the summary's ``warnings`` list.  ``settings[ALLOW_OUTSIDE]`` lets the camera
     files lie outside the folder.
     """
-    summary = tracking.track_into(
-        folder, outdir, progress=False, allow_outside=allows_outside(settings or {})
-    )
+    with stage(f"{folder.name}: tracking"):
+        summary = tracking.track_into(
+            folder, outdir, progress=None, allow_outside=allows_outside(settings or {})
+        )
     write_folder_positions(folder, outdir)  # when experiment.toml names a calibration
     return summary
 
@@ -146,6 +152,32 @@ def pair_rotation_fit(
         return f"{type(err).__name__}: {err}", None, None
     figure = rotation_figure(rows, res, fit.contact, lam, gamma)
     return res, float(np.degrees(theta0)), figure
+
+
+def _truth_values(folder: Path) -> dict | None:
+    """A synthetic folder's truth.json (the scene's model parameters), else None."""
+    path = folder / TRUTH_VALUES_FILE
+    return json.loads(path.read_text()) if path.exists() else None
+
+
+def compare_into(folder: Path, outdir: Path, model: bool):
+    """``sedtrack compare`` of a pair folder's outputs, into ``outdir/compare.html``: the
+    tracked table against the folder's own truth (a synthetic folder) and, when fit (b)
+    converged (``model``), against the contact model with its parameters.
+
+    Returns ``(file name, {reference: residual table})``, ``(None, reason)`` when there
+    is nothing to compare with or the comparison failed (a warning in the report, not a
+    failed step)."""
+    from sedtrack.reporting.compare import load_inputs, write_compare_report
+
+    sim = folder / TRUTH_FILE
+    if not sim.exists() and not model:
+        return None, "no truth (not synthetic) and no converged fit (b) to compare with"
+    try:
+        inputs = load_inputs(folder, sim if sim.exists() else None, outdir / PAIR_TABLE, model)
+        return COMPARE_REPORT, write_compare_report(outdir / COMPARE_REPORT, inputs, force=True)
+    except (ValueError, ArithmeticError, RuntimeError) as err:
+        return None, f"sedtrack compare failed: {err}"
 
 
 def pair_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) -> dict:
@@ -194,11 +226,23 @@ def pair_analysis(
     known = known_values(folder)
     truth, truth_warnings = optional_truth(folder)
     fit = ModelFitSettings.of_step(settings)
-    fits = trajectory_fits(pair, known.lam, known.gamma)
-    rotations, theta0_deg, figure = pair_rotation_fit(
-        pair, fit, known.lam, known.gamma, folder.name
-    )
+    with stage(f"{folder.name}: fits (figures 13 and 14)"):
+        fits = trajectory_fits(pair, known.lam, known.gamma)
+        rotations, theta0_deg, figure = pair_rotation_fit(
+            pair, fit, known.lam, known.gamma, folder.name
+        )
     fits.append((ROTATION_TITLE, rotations))
+    results = dict(zip(FIT_KEYS, (res for _, res in fits), strict=True))
+    write_json(
+        outdir / FITS_FILE,
+        {
+            "settings": fit.for_step("pair", folder.name),
+            "theta0_deg": theta0_deg,
+            "fits": {key: fit_record(res) for key, res in results.items()},
+        },
+    )
+    with stage(f"{folder.name}: sedtrack compare"):
+        compared = compare_into(folder, outdir, fit_status(rotations) == "converged")
     summary = write_pair_report(
         outdir / EXPERIMENT_REPORT,
         f"Pair experiment {folder.name}",
@@ -214,8 +258,12 @@ def pair_analysis(
         },
         fits=fits,
         fit_figures={ROTATION_TITLE: figure} if figure is not None else {},
+        truth_values=_truth_values(folder),
+        held=None
+        if fit.contact is None
+        else {"phi_L": fit.contact.phi_L_deg, "xi_S": fit.contact.xi_S},
+        compared=compared,
     )
-    results = dict(zip(FIT_KEYS, (res for _, res in fits), strict=True))
     for key, res in results.items():
         summary[f"{key} status"] = fit_status(res)
     for key in ("offset", "ln_xi90"):
@@ -225,14 +273,6 @@ def pair_analysis(
         summary["theta0 (deg)"] = theta0_deg
     if summary["rotations status"] == "converged":
         summary.update(summary_values(rotations, ROTATION_PARAMS))
-    write_json(
-        outdir / FITS_FILE,
-        {
-            "settings": fit.for_step("pair", folder.name),
-            "theta0_deg": theta0_deg,
-            "fits": {key: fit_record(res) for key, res in results.items()},
-        },
-    )
     return summary
 
 
@@ -288,7 +328,7 @@ def plane_table_from_tracks(
     track's quality flags.  ``allow_outside``: as for tracking (:data:`ALLOW_OUTSIDE`).
     """
     view = read_setup(folder, allow_outside).cameras["side"].view
-    tr = pd.read_csv(outdir / TRACKS_TABLE)
+    tr = read_table(outdir / TRACKS_TABLE)
     side = tr[(tr["camera"] == "side") & (tr["sphere"] == 1)].sort_values("t")
     x, z = view.world(side["x_px"].to_numpy(), side["y_px"].to_numpy())
     table = falls.plane_table(side["t"].to_numpy() + view.time_offset_s, z, float(np.nanmedian(x)))
@@ -300,12 +340,13 @@ def plane_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) -> dict:
     (:func:`sedtrack.estimators.workflow.roughness`, as ``sedtrack roughness`` runs them)."""
     tracked = track_into(folder, outdir, settings)
     table = plane_table_from_tracks(folder, outdir, allows_outside(settings))
-    write_csv(outdir / PAIR_TABLE, table)
+    write_csv(outdir / PAIR_TABLE, to_disk(table))
     known = known_values(folder)
     a = pick("the sphere radius", None, known.radius1_m, "radius_m")
     t0 = pick("the inversion instant t0", None, known.t0_s, "inversion_s")
     s0 = pick("the uncertainty of t0", None, known.sigma_t0_s, "a side camera")
-    outcome = workflow.roughness(table, a, t0, s0)
+    with stage(f"{folder.name}: estimators δ0/a (eq. 3.1, whole-track fits)"):
+        outcome = workflow.roughness(table, a, t0, s0)
     t, z, _ = workflow.usable_track(table, "z1")
     summary = _estimator_step(
         folder,
@@ -346,7 +387,8 @@ def inverted_pair_analysis(
     s0 = pick("the uncertainty of t0", None, known.sigma_t0_s, "a side camera")
     a1, a2 = known.radius1_m, known.radius2_m
     scale = (a1 + a2) / 2.0 if a1 is not None and a2 is not None else None
-    outcome = workflow.separation(table, t0, s0, lam=known.lam, gamma=known.gamma)
+    with stage(f"{folder.name}: estimators ξ0 (eq. 3.2, whole-track fits)"):
+        outcome = workflow.separation(table, t0, s0, lam=known.lam, gamma=known.gamma)
     t, xi, _ = workflow.usable_track(table, "xi")
     try:
         theta_deg, why = float(np.degrees(contact_fits.theta_at_inversion(table, t0))), None

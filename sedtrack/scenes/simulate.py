@@ -29,12 +29,19 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pandas as pd
-from tqdm import tqdm
 
 from sedtrack.files import io
+from sedtrack.files.columns import to_disk
 from sedtrack.files.experiment import write_experiment
-from sedtrack.files.names import EXPERIMENT_FILE, TRUTH_FILE, TRUTH_FRAMES_FILE
+from sedtrack.files.names import (
+    EXPERIMENT_FILE,
+    TRUTH_FILE,
+    TRUTH_FRAMES_FILE,
+    TRUTH_VALUES_FILE,
+)
+from sedtrack.files.progress import iterate
 from sedtrack.files.schema import PAIR, TRUTH_FRAMES
+from sedtrack.scenes.motion import ContactPath, EncounterPath, InvertedPairFall
 from sedtrack.scenes.render import Camera, scene_background, scene_discs
 from sedtrack.scenes.scene import (
     LossyCodec,
@@ -124,13 +131,7 @@ def render_camera(scene: Scene, name: str, folder: Path, progress: bool = False)
     dropped = cam.dropped(len(times))
     n_f = times.shape[1]
     try:
-        for k in tqdm(
-            range(len(times)),
-            desc=f"render {name}",
-            unit="frame",
-            disable=not progress,
-            leave=False,
-        ):
+        for k in iterate(range(len(times)), len(times), f"render {name}", "frame", show=progress):
             frame = cam.frame(
                 [scene_discs(scene, spec, traj, k * n_f + j) for j in range(n_f)], background
             )
@@ -163,6 +164,32 @@ def is_simulated_folder(path: Path) -> bool:
     return path.is_dir() and (path / TRUTH_FILE).is_file() and (path / EXPERIMENT_FILE).is_file()
 
 
+def truth_values(scene: Scene) -> dict:
+    """What a fit of this scene's experiment should find, as the scene sets it: λ, γ and,
+    for the contact model's motions, μf, ξL, ξS (2δ/(a1 + a2)), ΦL, θ0 and β0 in degrees
+    (β0 as the scene gives it; reports fold it as the fits do), the closure; for an
+    inverted pair ξ0 = 2·gap0/(a1 + a2).  Written to ``truth.json``."""
+    motion = scene.motion
+    out: dict = {"motion": type(motion).__name__}
+    if scene.light is not None:
+        out["lambda"], out["gamma"] = scene.pair_scales.lam, scene.pair_scales.gamma
+    if isinstance(motion, (ContactPath, EncounterPath)):
+        params = scene.contact_params()
+        out.update(
+            mu_f=params.mu_f,
+            xi_L=params.xi_L,
+            xi_S=params.xi_S,
+            phi_L_deg=None if params.phi_L is None else math.degrees(params.phi_L),
+            beta0_deg=motion.beta0_deg,
+            closure=motion.closure,
+        )
+        if isinstance(motion, ContactPath):
+            out["theta0_deg"] = motion.theta0_deg
+    if isinstance(motion, InvertedPairFall):
+        out["xi0"] = scene.pair_scales.to_xi(motion.gap0_m)
+    return out
+
+
 def simulate(scene: Scene, out: str | Path, force: bool = False, progress: bool = False) -> Path:
     """Write the experiment folder of ``scene`` to ``out``; return its path."""
     out = Path(out)
@@ -179,8 +206,10 @@ def simulate(scene: Scene, out: str | Path, force: bool = False, progress: bool 
         frames = pd.concat(
             [render_camera(scene, c.name, tmp, progress) for c in scene.cameras], ignore_index=True
         )
-        io.write_csv(tmp / TRUTH_FILE, truth_table(scene, np.unique(frames.t.to_numpy())))
-        io.write_csv(tmp / TRUTH_FRAMES_FILE, TRUTH_FRAMES.validate(frames))
+        truth = truth_table(scene, np.unique(frames.t.to_numpy()))
+        io.write_csv(tmp / TRUTH_FILE, to_disk(truth))
+        io.write_csv(tmp / TRUTH_FRAMES_FILE, to_disk(TRUTH_FRAMES.validate(frames)))
+        io.write_json(tmp / TRUTH_VALUES_FILE, truth_values(scene))
         write_experiment(tmp, experiment_from_scene(scene))
         _publishable(tmp)
         if out.exists():

@@ -11,16 +11,15 @@ folder's lock and through its manifest (:mod:`sedtrack.files.outputs`), and a st
 from __future__ import annotations
 
 import json
-import sys
 from dataclasses import replace
 from itertools import combinations, permutations
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from tqdm import tqdm
 
 from sedtrack.files import io, outputs
+from sedtrack.files.columns import to_disk
 from sedtrack.files.names import (
     EXPERIMENT_FILE,
     PAIR_TABLE,
@@ -29,6 +28,7 @@ from sedtrack.files.names import (
     TRACKS_TABLE,
     overlay_video,
 )
+from sedtrack.files.progress import iterate
 from sedtrack.files.quality import Quality, describe
 from sedtrack.files.schema import TRACKS
 from sedtrack.tracking import identity
@@ -65,17 +65,18 @@ def _hints(setup: TrackingSetup, view: View) -> dict[int, float]:
     return {k: a * view.scale_px_per_m[0] for k, a in sorted(setup.radii_m.items())}
 
 
-def track_camera(cam: TrackedCamera, settings: ViewSettings, progress: bool) -> pd.DataFrame:
-    """Tracks of one camera with a progress bar on a terminal."""
+def track_camera(cam: TrackedCamera, settings: ViewSettings, progress: bool | None) -> pd.DataFrame:
+    """Tracks of one camera, showing progress through its frames
+    (:func:`sedtrack.files.progress.iterate`; ``None``: inside an outer display)."""
     total = frame_count(cam.file) * (2 if cam.field_order else 1)
     frames = read_frames(cam.file, cam.frame_rate_hz, cam.field_order)
-    bar = tqdm(
+    bar = iterate(
         frames,
-        total=total or None,
-        desc=f"{cam.file.parent.name}/{cam.view.name}",
-        unit="frame",
-        disable=not progress,
-        leave=False,
+        total or None,
+        f"{cam.file.parent.name}/{cam.view.name}",
+        "frame",
+        show=progress is not False,
+        nested=progress is None,
     )
     return track_view(bar, settings, cam.view.name)
 
@@ -120,7 +121,7 @@ def track_into(
     folder: str | Path,
     dest: str | Path,
     overlay: bool = False,
-    progress: bool = False,
+    progress: bool | None = False,
     scale_from_radius: bool = False,
     allow_outside: bool = False,
     setup: TrackingSetup | None = None,
@@ -132,6 +133,8 @@ def track_into(
     the known ones instead of read from the file (the pixel aspect, column over row scale,
     is kept).  Camera files outside ``folder`` are refused unless ``allow_outside``;
     ``setup`` is the folder's :func:`read_setup` when the caller has read it.
+    ``progress``: True shows the frames (:func:`sedtrack.files.progress.iterate`), None
+    only off a terminal (inside an outer display), False nothing.
     """
     folder = Path(folder)
     setup = _checked_setup(folder, allow_outside) if setup is None else setup
@@ -185,7 +188,6 @@ def track_folder(
     """
     folder = Path(folder)
     dest = io.output_folder(folder, out) if dest is None else Path(dest)
-    progress = sys.stderr.isatty() if progress is None else progress
     setup = _checked_setup(folder, allow_outside)
     inputs = [folder / EXPERIMENT_FILE] + [c.file for c in setup.cameras.values()]
     settings = {"overlay": overlay, "step": "track", "scale_from_radius": scale_from_radius}
@@ -254,7 +256,7 @@ def _track(
     setup: TrackingSetup,
     dest: Path,
     overlay: bool,
-    progress: bool,
+    progress: bool | None,
     from_radius: bool = False,
 ):
     views, all_tracks, summary = {}, [], {"folder": str(folder), "radius": {}}
@@ -296,9 +298,9 @@ def _track(
         all_tracks.append(tr)
     tracks = pd.concat(all_tracks, ignore_index=True)
     tracks = TRACKS.validate(tracks.drop(columns=["track"]).astype({"quality": "int64"}))
-    io.write_csv(dest / TRACKS_TABLE, tracks)
+    io.write_csv(dest / TRACKS_TABLE, to_disk(tracks))
     if pair is not None:
-        io.write_csv(dest / PAIR_TABLE, pair)
+        io.write_csv(dest / PAIR_TABLE, to_disk(pair))
     flags = {
         describe(int(f)): int(np.sum(tracks.quality.to_numpy() & int(f) > 0))
         for f in Quality

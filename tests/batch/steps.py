@@ -237,7 +237,7 @@ def inverted_table_step(folder: Path, outdir: Path, settings) -> dict:
 
 def comparable(out: Path) -> dict[str, str]:
     """Every text output under ``out``, with what differs between two runs of the same
-    work masked: the run's time and ``out`` itself, the seconds of the summary table, and
+    work masked: the run's time and ``out`` itself, the time_s of the summary table, and
     the hashes of outputs (which hold the time) in the stamps and manifests."""
     import json
     import re
@@ -251,7 +251,7 @@ def comparable(out: Path) -> dict[str, str]:
         text = p.read_text(errors="replace").replace(str(out), "OUT")
         text = re.sub(r'<span id="generated">[^<]*</span>', "", text)
         if p.name == BATCH_SUMMARY_CSV:
-            text = pd.read_csv(p).drop(columns=["seconds"]).to_csv(index=False)
+            text = pd.read_csv(p).drop(columns=["time_s"]).to_csv(index=False)
         if p.name in (STAMP_FILE, BATCH_STAMP):
             stamp = json.loads(text)
             stamp.pop("outputs")
