@@ -1,4 +1,5 @@
-"""experiment.toml's ``calibration`` key: the pipeline's tracking step writes positions.csv.
+"""experiment.toml's ``calibration`` key: the pipeline's tracking step and ``sedtrack track``
+write positions.csv.
 
 A tiny simulated pair (orthographic cameras, tests/scenes/conftest.py) with a camera file
 of pinhole cameras 50 m away matching its hand scale, so that both measure alike: the
@@ -16,9 +17,10 @@ import pytest
 
 from sedtrack.calibration.camera import Camera
 from sedtrack.calibration.positions import folder_positions
+from sedtrack.cli import main
 from sedtrack.files.calibration import write_cameras
 from sedtrack.files.experiment import CAMERA_BASES
-from sedtrack.files.names import POSITIONS_TABLE
+from sedtrack.files.names import PAIR_TABLE, POSITIONS_TABLE
 from sedtrack.pipeline.steps import track_into
 from sedtrack.scenes.scene import scene_from_dict
 from sedtrack.scenes.simulate import simulate
@@ -39,7 +41,8 @@ def matching_camera(spec) -> Camera:
 
 
 def calibrated_pair(tmp_path):
-    """The simulated pair with a camera file that experiment.toml names."""
+    """The tiny simulated pair with a camera file of matching cameras named by its
+    experiment.toml (module doc)."""
     scene = scene_from_dict(copy.deepcopy(BASE))
     folder = simulate(scene, tmp_path / "pair")
     cams = [matching_camera(c) for c in scene.cameras]
@@ -59,9 +62,44 @@ def calibrated_pair(tmp_path):
     return folder
 
 
+def check_positions(out):
+    """positions.csv in ``out`` agrees with the pair table beside it (module doc)."""
+    pos = pd.read_csv(out / POSITIONS_TABLE)
+    pair = pd.read_csv(out / PAIR_TABLE)
+    assert set(pos.sphere) == {1, 2} and (pos.views == 2).mean() > 0.5
+    heavy = pos[(pos.sphere == 1) & (pos.views == 2)].set_index("t_s")
+    both = pair.set_index("t").join(heavy.drop(columns="quality"), how="inner")
+    assert len(both) > 0
+    # z only the side view sees, as the pair table's; x is the two views' compromise, the
+    # pair table's the side's alone: they differ by the views' tracking noise (0.001 px)
+    np.testing.assert_allclose(both.z_m, both.z1, atol=1e-8)
+    np.testing.assert_allclose(both.x_m, both.x1, atol=1e-6)
+    assert np.all(both.x_sigma_m > 0) and np.all(both.z_sigma_m > 0)
+
+
+def test_track_step_writes_positions(tmp_path):
+    folder = calibrated_pair(tmp_path)
+    out = tmp_path / "out"
+    out.mkdir()
+    track_into(folder, out)
+    check_positions(out)
+
+
+def test_sedtrack_track_writes_positions(tmp_path, capsys):
+    """The command line: ``sedtrack track DIR -o OUT`` writes OUT/pair/positions.csv for a
+    folder naming a calibration, and none for the same folder without one."""
+    folder = calibrated_pair(tmp_path)
+    assert main(["track", str(folder), "-o", str(tmp_path / "out")]) == 0
+    check_positions(tmp_path / "out" / "pair")
+    plain = simulate(scene_from_dict(copy.deepcopy(BASE)), tmp_path / "plain")
+    assert main(["track", str(plain), "-o", str(tmp_path / "out")]) == 0
+    assert (tmp_path / "out" / "plain" / PAIR_TABLE).is_file()
+    assert not (tmp_path / "out" / "plain" / POSITIONS_TABLE).exists()
+    capsys.readouterr()
+
+
 def test_sedtrack_track_writes_positions_through_the_manifest(tmp_path, capsys):
     # issue 16: only files sedtrack wrote are replaced; positions.csv is one of them
-    from sedtrack.cli import main
     from sedtrack.files import outputs
 
     folder, out = calibrated_pair(tmp_path), tmp_path / "out"
@@ -75,22 +113,11 @@ def test_sedtrack_track_writes_positions_through_the_manifest(tmp_path, capsys):
     assert (out / "pair" / POSITIONS_TABLE).read_text() == "my own table\n"
 
 
-def test_track_step_writes_positions(tmp_path):
+def test_sedtrack_track_names_a_missing_camera_file(tmp_path, capsys):
     folder = calibrated_pair(tmp_path)
-    out = tmp_path / "out"
-    out.mkdir()
-    track_into(folder, out)
-    pos = pd.read_csv(out / POSITIONS_TABLE)
-    pair = pd.read_csv(out / "pair.csv")
-    assert set(pos.sphere) == {1, 2} and (pos.views == 2).mean() > 0.5
-    heavy = pos[(pos.sphere == 1) & (pos.views == 2)].set_index("t_s")
-    both = pair.set_index("t").join(heavy.drop(columns="quality"), how="inner")
-    assert len(both) > 0
-    # z only the side view sees, as the pair table's; x is the two views' compromise, the
-    # pair table's the side's alone: they differ by the views' tracking noise (0.001 px)
-    np.testing.assert_allclose(both.z_m, both.z1, atol=1e-8)
-    np.testing.assert_allclose(both.x_m, both.x1, atol=1e-6)
-    assert np.all(both.x_sigma_m > 0) and np.all(both.z_sigma_m > 0)
+    (folder / "calibration" / "cameras.toml").unlink()
+    assert main(["track", str(folder), "-o", str(tmp_path / "out")]) == 1
+    assert "calibration/cameras.toml: no such camera file" in capsys.readouterr().err
 
 
 def test_a_missing_camera_file_is_named(tmp_path):
