@@ -20,7 +20,7 @@ from pathlib import Path
 from sedtrack.files import calibration, experiment, names, schema
 from sedtrack.files.toml_schema import declared
 from sedtrack.fits import settings
-from sedtrack.scenes import motion, scene
+from sedtrack.scenes import motion, scene, target_views
 
 HERE = Path(__file__).resolve().parent
 
@@ -179,6 +179,15 @@ def page() -> str:
     for title, cls in motions:
         doc = plain(inspect.getdoc(cls).split("\n\n")[0])
         parts += [f"### [motion], {title}\n", f"{doc}\n", key_table(cls)]
+    calib = inspect.getdoc(target_views).split("\n\n")[1].split("  Written")[0]
+    parts += [
+        "### [calibration]\n",
+        plain(calib) + "\n",
+        key_table(target_views.CalibrationViews),
+        "#### [calibration.target]: as calibration.toml's [target] below\n",
+        "#### [calibration.cameras.side], [calibration.cameras.top]\n",
+        key_table(target_views.WorldTarget, ("name",)),
+    ]
     parts += [
         "## calibration.toml (`sedtrack calibrate FOLDER`)\n",
         plain(inspect.getdoc(calibration).split("\n\n")[1]) + "\n",

@@ -31,7 +31,7 @@ from pathlib import Path
 import tomli_w
 
 from sedtrack.files import io
-from sedtrack.files.experiment import CAMERA_BASES, SCHEMA_VERSION
+from sedtrack.files.experiment import CAMERA_BASES, SCHEMA_VERSION, camera_tables
 from sedtrack.files.names import CALIBRATION_TOML
 from sedtrack.files.toml_schema import (
     Between,
@@ -320,28 +320,16 @@ def read_calibration_setup(folder: str | Path) -> CalibrationSetup:
     path = Path(folder) / CALIBRATION_TOML
     data = load_toml(path, f"{folder}: no {CALIBRATION_TOML} (not a calibration folder)")
 
-    def cameras(table, where):
-        if not isinstance(table, dict) or not table:
-            raise ValueError(f"{where}: a table of cameras, e.g. [cameras.side]")
-        unknown = sorted(set(table) - set(CAMERA_BASES))
-        if unknown:
-            raise ValueError(f"{where}: unknown camera(s) {unknown}; valid: {sorted(CAMERA_BASES)}")
-        return tuple(
-            build(
-                CalibrationCamera,
-                v,
-                f"{where}.{k}",
-                nested={"medium": lambda m, w: build(Medium, m, w)},
-                extra={"name": k},
-            )
-            for k, v in table.items()
-        )
-
     return build(
         CalibrationSetup,
         data,
         str(path),
-        nested={"target": lambda v, w: build(Target, v, w), "cameras": cameras},
+        nested={
+            "target": lambda v, w: build(Target, v, w),
+            "cameras": camera_tables(
+                CalibrationCamera, {"medium": lambda m, w: build(Medium, m, w)}
+            ),
+        },
     )
 
 
@@ -430,7 +418,7 @@ def write_cameras(path: str | Path, records) -> Path:
 def read_cameras(path: str | Path) -> dict[str, CameraRecord]:
     """The cameras of a camera file, by name; errors name the file and what is wrong."""
     path = Path(path)
-    data = load_toml(path, f"{path}: no such camera file (run sedtrack calibrate)")
+    data = load_toml(path, f"{path}: no such camera file (run sedtrack calibrate {path.parent})")
     if data.get("schema_version") != SCHEMA_VERSION:
         raise ValueError(f"{path}: schema_version must be {SCHEMA_VERSION}")
     if tuple(data.get("parameters", ())) != PARAMS:

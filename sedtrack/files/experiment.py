@@ -314,6 +314,24 @@ def camera_files(folder: str | Path, allow_outside: bool = False) -> list[Path]:
     return [camera_file(folder, c, allow_outside) for c in read_experiment(folder).cameras]
 
 
+def camera_tables(cls, nested: dict | None = None):
+    """A parser of ``[…cameras.side]``, ``[…cameras.top]`` tables into a tuple of ``cls``
+    (each given its table's name; unknown cameras refused)."""
+
+    def run(table, where):
+        if not isinstance(table, dict) or not table:
+            raise ValueError(f"{where}: a table of cameras, e.g. [cameras.side]")
+        unknown = sorted(set(table) - set(CAMERA_BASES))
+        if unknown:
+            raise ValueError(f"{where}: unknown camera(s) {unknown}; valid: {sorted(CAMERA_BASES)}")
+        return tuple(
+            build(cls, v, f"{where}.{k}", nested=nested, extra={"name": k})
+            for k, v in table.items()
+        )
+
+    return run
+
+
 def read_experiment(folder: str | Path) -> Experiment:
     """Read ``folder/experiment.toml`` into an :class:`Experiment` (layout: module
     docstring).  Errors name the file and the key."""

@@ -17,6 +17,9 @@ FIT_FILE = "fit.toml"
 CALIBRATION_TOML = "calibration.toml"
 #: The calibrated cameras ``sedtrack calibrate`` writes into a calibration folder.
 CAMERAS_FILE = "cameras.toml"
+#: The calibration folder ``sedtrack simulate`` draws into an experiment folder when the
+#: scene has a [calibration] table (:mod:`sedtrack.scenes.target_views`).
+CALIBRATION_FOLDER = "calibration"
 #: The report of a calibration, beside its camera file.
 CALIBRATION_REPORT = "calibration.html"
 

@@ -53,8 +53,10 @@ from sedtrack.files.experiment import (
     ExperimentCamera,
     ExperimentFluid,
     ExperimentSphere,
+    camera_tables,
     check_header,
 )
+from sedtrack.files.names import CALIBRATION_FOLDER, CAMERAS_FILE
 from sedtrack.files.toml_schema import (
     Between,
     Finite,
@@ -79,6 +81,7 @@ from sedtrack.scenes.motion import (
     PrescribedPath,
     Trajectory,
 )
+from sedtrack.scenes.target_views import CalibrationViews, calibration_views_from_dict
 
 VIDEO_FORMATS = ("ffv1", "png")
 
@@ -529,6 +532,11 @@ class Scene:
         default="ffv1",
     )
     background: Background = key("[background]: grey levels", default=Background())
+    calibration: CalibrationViews | None = key(
+        "[calibration]: calibration target views to draw through the cameras into the "
+        "folder's calibration/ (docs/calibration.md); absent: none",
+        default=None,
+    )
     schema_version: int = key(
         f"the file format's version: {SCHEMA_VERSION}", default=SCHEMA_VERSION
     )
@@ -564,6 +572,19 @@ class Scene:
             )
         if self.light is not None:
             self._check_settling_order()
+        if self.calibration is not None:
+            have = [c.name for c in self.cameras]
+            for world in self.calibration.cameras:
+                if world.name not in have:
+                    raise ValueError(
+                        f"calibration.cameras.{world.name}: the scene has no camera "
+                        f"{world.name!r} (has {have})"
+                    )
+                if self.camera(world.name).pinhole_distance_m is None:
+                    raise ValueError(
+                        f"calibration.cameras.{world.name}: target views need a pinhole "
+                        f"camera; give cameras.{world.name}.pinhole_distance_m"
+                    )
         if isinstance(self.motion, ContactPath):
             self.contact_params()  # roughness and friction must suit the model
         if isinstance(self.motion, EncounterPath):
@@ -720,20 +741,6 @@ def _sphere(table, where):
     )
 
 
-def _cameras(table, where):
-    if not isinstance(table, dict) or not table:
-        raise ValueError(f"{where}: a table of cameras, e.g. [cameras.side]")
-    unknown = sorted(set(table) - set(CAMERA_BASES))
-    if unknown:
-        raise ValueError(f"{where}: unknown camera(s) {unknown}; valid: {sorted(CAMERA_BASES)}")
-    return tuple(
-        build(
-            CameraSpec, v, f"{where}.{k}", nested={"effects": list_of(_effect)}, extra={"name": k}
-        )
-        for k, v in table.items()
-    )
-
-
 MOTIONS = {"pair": PrescribedPath, "plane": PlaneFall, "inverted-pair": InvertedPairFall}
 #: ``motion.model`` of kind pair → the model-driven motion it names.
 PAIR_MODELS = {"contact": ContactPath, "encounter": EncounterPath}
@@ -775,7 +782,8 @@ def scene_from_dict(data: dict, where: str = "scene") -> Scene:
             "heavy": _sphere,
             "light": _sphere,
             "motion": _motion(kind),
-            "cameras": _cameras,
+            "cameras": camera_tables(CameraSpec, {"effects": list_of(_effect)}),
+            "calibration": calibration_views_from_dict,
             "background": lambda v, w: build(Background, v, w),
         },
     )
@@ -798,7 +806,12 @@ def video_name(scene: Scene, camera: CameraSpec) -> str:
 
 
 def experiment_from_scene(scene: Scene) -> Experiment:
-    """What a lab running ``scene`` would record (no model parameter, no motion truth)."""
+    """What a lab running ``scene`` would record (no model parameter, no motion truth).
+
+    With a ``[calibration]`` table, experiment.toml names the camera file its views give
+    and, for the cameras calibrated, not ``pinhole_distance_m``: the calibration is then
+    their camera model, the hand scale ``scale_px_per_m`` the approximate one beside it."""
+    calibrated = {w.name for w in scene.calibration.cameras} if scene.calibration else set()
     spheres = [
         ExperimentSphere(
             1,
@@ -826,7 +839,7 @@ def experiment_from_scene(scene: Scene) -> Experiment:
             tuple(c.centre_m),
             c.time_offset_s,
             c.effect(Interlacing).field_order if c.effect(Interlacing) else None,
-            c.pinhole_distance_m,
+            None if c.name in calibrated else c.pinhole_distance_m,
         )
         for c in scene.cameras
     )
@@ -841,4 +854,5 @@ def experiment_from_scene(scene: Scene) -> Experiment:
         cams,
         inversion_s=getattr(m, "inversion_s", None),
         plane_z_m=m.plane_z_m if isinstance(m, PlaneFall) else None,
+        calibration=None if scene.calibration is None else f"{CALIBRATION_FOLDER}/{CAMERAS_FILE}",
     )

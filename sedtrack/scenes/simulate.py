@@ -4,8 +4,12 @@ The folder is what a real experiment would have (docs/architecture.md, "Folders"
 ``experiment.toml`` with only what a lab knows (:func:`sedtrack.scenes.scene.experiment_from_scene`)
 and one video per camera, lossless unless the camera names the ``lossy_codec`` effect
 (FFV1 in ``NAME.mkv``, or PNG frames in ``NAME/000000.png`` … with ``video = "png"``),
-plus ``truth.csv``: the pair table (:data:`sedtrack.files.schema.PAIR`) at every instant a
-camera captured (both fields of interlaced frames, dropped frames included), exact,
+and, when the scene has a ``[calibration]`` table, the calibration folder ``calibration/``
+of its target views (:func:`sedtrack.scenes.targets.write_calibration_folder`;
+``experiment.toml`` then names ``calibration/cameras.toml``, which ``sedtrack calibrate``
+writes from them), plus ``truth.csv``: the pair table (:data:`sedtrack.files.schema.PAIR`)
+at every instant a camera captured (both fields of interlaced frames, dropped frames
+included), exact,
 and ``truth_frames.csv``: for each camera, frame of the written video (``frame``, or −1
 for a dropped one) and field (0, or 0 and 1 when interlaced), the true instant ``t``.
 
@@ -33,7 +37,12 @@ from tqdm import tqdm
 
 from sedtrack.files import io
 from sedtrack.files.experiment import write_experiment
-from sedtrack.files.names import EXPERIMENT_FILE, TRUTH_FILE, TRUTH_FRAMES_FILE
+from sedtrack.files.names import (
+    CALIBRATION_FOLDER,
+    EXPERIMENT_FILE,
+    TRUTH_FILE,
+    TRUTH_FRAMES_FILE,
+)
 from sedtrack.files.schema import PAIR, TRUTH_FRAMES
 from sedtrack.scenes.render import Camera, scene_background, scene_discs
 from sedtrack.scenes.scene import (
@@ -42,6 +51,7 @@ from sedtrack.scenes.scene import (
     experiment_from_scene,
     video_name,
 )
+from sedtrack.scenes.targets import write_calibration_folder
 
 
 def truth_table(scene: Scene, t: np.ndarray) -> pd.DataFrame:
@@ -181,6 +191,11 @@ def simulate(scene: Scene, out: str | Path, force: bool = False, progress: bool 
         )
         io.write_csv(tmp / TRUTH_FILE, truth_table(scene, np.unique(frames.t.to_numpy())))
         io.write_csv(tmp / TRUTH_FRAMES_FILE, TRUTH_FRAMES.validate(frames))
+        if scene.calibration is not None:
+            cameras = {c.name: c for c in scene.cameras}
+            write_calibration_folder(
+                scene.calibration, cameras, tmp / CALIBRATION_FOLDER, scene.seed
+            )
         write_experiment(tmp, experiment_from_scene(scene))
         _publishable(tmp)
         if out.exists():

@@ -31,62 +31,13 @@ from sedtrack.files.calibration import (
     write_calibration_setup,
 )
 from sedtrack.files.experiment import CAMERA_BASES, SCHEMA_VERSION
-from sedtrack.files.toml_schema import Between, Finite, Integer, Vector, check_keys, key
 from sedtrack.scenes.optics import FlatWall, FreeSurface, GlassCylinder, Optics, rotation_xyz
 from sedtrack.scenes.render import Camera
+from sedtrack.scenes.target_views import CalibrationViews, WorldTarget
 from sedtrack.scenes.traced import TracedCamera, paint_plane, plane_coordinates
 
 #: Grey levels of the board's white and of its dark marks.
 WHITE, DARK = 225.0, 25.0
-
-
-@dataclass(frozen=True)
-class WorldTarget:
-    """Where the target lies in the vessel for one camera's world view."""
-
-    name: str = key("'side' or 'top' (the table's name)")
-    origin_m: tuple[float, float, float] = key(
-        "world position of the target's origin", unit="m", check=Vector("[x, y, z]", Finite())
-    )
-    x_axis: tuple[float, float, float] | None = key(
-        "world direction of the target's x axis (default: the camera's column axis)",
-        check=Vector("[x, y, z]", Finite()),
-        default=None,
-    )
-    y_axis: tuple[float, float, float] | None = key(
-        "world direction of the target's y axis (default: the camera's row axis)",
-        check=Vector("[x, y, z]", Finite()),
-        default=None,
-    )
-
-    def __post_init__(self):
-        check_keys(self, f"calibration.cameras.{self.name}.")
-
-
-@dataclass(frozen=True)
-class CalibrationViews:
-    """The target and the views :func:`write_calibration_folder` draws of it."""
-
-    target: Target = key("{ kind, size, pitch_m, … }: the target (as in calibration.toml)")
-    cameras: tuple[WorldTarget, ...] = key(
-        "[calibration.cameras.NAME]: where the target lies in the vessel for each camera's "
-        "world view; a camera without a table gets no calibration views"
-    )
-    views: int = key("views of the target in air per camera", check=Integer(4, 200), default=16)
-    tilt_deg: float = key(
-        "largest tilt of the views in air", unit="degrees", check=Between(0, 70), default=35.0
-    )
-    fill: float = key(
-        "fraction of the frame's smaller side the pattern spans in the views in air",
-        check=Between(0.1, 1.0),
-        default=0.6,
-    )
-    max_rms_px: float = key(
-        "calibration.toml's max_rms_px", unit="px", check=Between(0, 100, "(]"), default=0.5
-    )
-
-    def __post_init__(self):
-        check_keys(self, "calibration.")
 
 
 # --------------------------------------------------------------------------- patterns
