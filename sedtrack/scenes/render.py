@@ -8,7 +8,8 @@ chord length (:func:`disc_coverage`).  A uniform disc therefore has the exact ar
 the disc, so they are averaged over ``oversample²`` points per pixel and multiplied by
 the same coverage.  A pinhole camera sees a sphere as a rotated ellipse, for which this
 closed form does not apply: :class:`PinholeSphere` traces 16 × 16 rays through each
-pixel its rim crosses (accuracy in tests/scenes/test_pinhole.py).
+pixel its rim crosses (accuracy in tests/scenes/test_pinhole.py).  On a :class:`Disc`
+the pixels a marker's edge crosses get 15 × 15 samples (:data:`MARKER_EDGE_SAMPLES`).
 
 Pixel centres sit at integer coordinates (OpenCV, docs/architecture.md): pixel (row i,
 column j) covers [j − ½, j + ½] × [i − ½, i + ½].
@@ -141,15 +142,20 @@ class Surface:
         """
         if w is None:
             w = np.sqrt(np.clip(1.0 - u * u - v * v, 0.0, None))
+        out = self.marks(u, v, w)
+        if self.light is not None:
+            (lx, ly, lz), ambient = self.light
+            lam = np.clip(lx * u + ly * v + lz * w, 0.0, None)
+            out = out * (ambient + (1.0 - ambient) * lam)
+        return out
+
+    def marks(self, u: np.ndarray, v: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """The markers' part of :meth:`factor` alone (1 where nothing is painted)."""
         out = np.ones(np.broadcast(u, v).shape)
         for n, sin_hw, level in self.stripes:
             out = np.where(np.abs(n[0] * u + n[1] * v + n[2] * w) <= sin_hw, out * level, out)
         for d, cos_r, level in self.dots:
             out = np.where(d[0] * u + d[1] * v + d[2] * w >= cos_r, out * level, out)
-        if self.light is not None:
-            (lx, ly, lz), ambient = self.light
-            lam = np.clip(lx * u + ly * v + lz * w, 0.0, None)
-            out = out * (ambient + (1.0 - ambient) * lam)
         return out
 
     @property
@@ -182,14 +188,48 @@ class Disc:
 
     def paint(self, shape: tuple[int, int], oversample: int):
         """(box, coverage, value) over the bounding box: exact coverage, and the grey
-        level times the surface factor averaged over ``oversample²`` points a pixel."""
+        level times the surface factor averaged over ``oversample²`` points a pixel,
+        :data:`MARKER_EDGE_SAMPLES`² where a marker's edge may cross the pixel
+        (:func:`_marker_edges`)."""
         box, cov = disc_coverage(shape, self.x, self.y, self.rx, self.ry)
         if cov.size == 0 or self.surface.uniform:
             return box, cov, self.level
         ry = self.rx if self.ry is None else self.ry
-        u, v = _subsamples(box, oversample)
-        f = self.surface.factor((u - self.x) / self.rx, (v - self.y) / ry)
-        return box, cov, self.level * f.mean(axis=-1)
+
+        def normal(cols, rows):
+            u, v = (cols - self.x) / self.rx, (rows - self.y) / ry
+            return u, v, np.sqrt(np.clip(1.0 - u * u - v * v, 0.0, None))
+
+        n = normal(*_subsamples(box, oversample))
+        value = self.surface.factor(*n).mean(axis=-1)
+        edges = _marker_edges(self.surface.marks(*n))
+        if edges.any():
+            ri, ci = np.nonzero(edges)
+            offs = _subsamples((slice(0, 1), slice(0, 1)), MARKER_EDGE_SAMPLES)
+            cols = ci[:, None] + box[1].start + offs[0][0, 0]
+            rows = ri[:, None] + box[0].start + offs[1][0, 0]
+            value[ri, ci] = self.surface.factor(*normal(cols, rows)).mean(axis=-1)
+        return box, cov, self.level * value
+
+
+#: Sub-pixel samples per axis in a pixel a marker's edge may cross.  With ``oversample``
+#: = 3 alone an edge's position within a pixel is known to a third of a pixel where it
+#: runs along the pixel grid, and a stripe's image angle came out up to 0.4 degrees
+#: off at r = 16 px (0.07 RMS along one contact, measured with the exact unmarked
+#: image and the true centre: reports/fitting/rotation_bias.md); with 15 the error
+#: left is the angle measurement's own (0.02 degrees RMS).
+MARKER_EDGE_SAMPLES = 15
+
+
+def _marker_edges(marks: np.ndarray) -> np.ndarray:
+    """Pixels a marker's edge may cross, from the markers' factor at each pixel's
+    sub-samples (rows, cols, n²): those where the factor varies over the sub-samples
+    of the pixel and its eight neighbours (an edge that passes between a pixel's outer
+    sub-samples and its side leaves each pixel's own sub-samples equal)."""
+    kernel = np.ones((3, 3), np.uint8)
+    high = cv2.dilate(marks.max(axis=-1).astype(np.float32), kernel)
+    low = cv2.erode(marks.min(axis=-1).astype(np.float32), kernel)
+    return high > low
 
 
 def _subsamples(box: tuple[slice, slice], n: int):

@@ -4,9 +4,29 @@ A painted great-circle stripe whose plane contains the view axis projects to a b
 through the disc centre; its image angle ``atan2(row, column)`` is the principal axis
 of the marker's second moments about the fitted centre, known modulo 180 degrees.  A
 dot projects to a spot whose direction from the centre is known modulo 360 degrees.
-Only pixels well inside the rim (``rho < 0.8 r``) and outside any disc in front are
-used, each weighted by how far its grey level departs from the disc's by more than
-three noise standard deviations; the weighted moments come from ``cv2.moments``.
+Each pixel weighs by how far its grey level departs from the unmarked disc's (the
+fitted level, with its shading when fitted) by more than three noise standard
+deviations, relative to that level, times a window that falls smoothly from 1 at the
+centre to 0 at ``rho = 0.9 r`` (:func:`window`); pixels of any disc in front are left
+out; the weighted moments come from ``cv2.moments``.
+
+Two choices keep the angle free of an error that repeats wherever the stripe points
+the same way, which over the few tens of degrees a sphere turns in a contact reads as
+a scale error of the angle (figure 14's fit saw φ1 0.15 % large and φ2 0.15 % small on
+every noise seed of one scene; measured causes and sizes: reports/fitting/
+rotation_bias.md):
+
+- The window.  A hard cut at a radius takes whole pixels in or out, differently on the
+  two sides of the band at each angle, and the band's ends weigh most in the second
+  moments (by rho squared): a hard cut at 0.8 r turned a noise-free, exactly centred
+  stripe by up to 0.25 degrees (0.11 RMS over all angles) at r = 16 px.  A window that
+  reaches zero with its slope samples the band almost alike at every angle (0.01
+  degrees RMS).
+- The weight relative to the disc's level.  Shading and vignetting make the band's
+  contrast, so its weight, larger at one end than the other; about a centre off by a
+  few hundredths of a pixel across the band, that lopsided weight turns the axis
+  (0.2 % of scale on the sphere that orbits, in the pair scene of that report).  The
+  relative departure of a stripe of uniform paint is the same all along it.
 
 The image angle increases with a right-handed rotation about the view direction (the
 side camera looks along +y, so about +y).  :func:`unwrap_angles` makes a series
@@ -21,13 +41,21 @@ import math
 import cv2
 import numpy as np
 
-#: Fraction of the radius inside which marker pixels are used.
-INNER = 0.8
+#: Fraction of the radius at which the weight window reaches zero (:func:`window`):
+#: 1.6 px inside the rim at r = 16 px, two standard deviations of a 0.8 px blur; at
+#: 0.8 r, where a hard cut used to be, the window's weight is 0.04.
+INNER = 0.9
 #: Minimum marker anisotropy (stripe) or offset (dot) for a measurable angle.
 MIN_SIGNAL = 0.05
 #: Minimum fraction of the inner disc departing by more than 3 noise: a marker is seen
 #: (pure noise departs so in 0.3 % of the pixels).
 MIN_AREA = 0.02
+
+
+def window(rho2: np.ndarray) -> np.ndarray:
+    """The marker weight window (1 − ρ²)² at squared radius ρ² (in units of the cut,
+    :data:`INNER` · r), zero beyond it: 1 at the centre, zero with its slope at the cut."""
+    return np.square(np.maximum(1.0 - rho2, 0.0))
 
 
 def marker_angle(
@@ -78,7 +106,8 @@ def marker_angle(
     cx, cy = x - j0, y - i0  # centre in patch coordinates
     jj = np.arange(j1 - j0, dtype=np.float32)[None, :] - cx
     ii = (np.arange(i1 - i0, dtype=np.float32)[:, None] - cy) * h
-    inside = jj * jj + ii * ii < ri * ri
+    win = window((jj * jj + ii * ii) / np.float32(ri * ri)).astype(np.float32)
+    inside = win > 0
     for hx, hy, hr in hide:
         if math.hypot(x - hx, (y - hy) * h) >= ri + hr + 1.0:
             continue  # that disc (and 1 px around it) does not reach the inner disc
@@ -94,6 +123,8 @@ def marker_angle(
     w *= inside  # the departure beyond 3 noise, inside the inner disc only
     if np.count_nonzero(w) < MIN_AREA * np.count_nonzero(inside):
         return np.nan
+    w *= win
+    w /= np.maximum(expected, np.float32(1.0))  # relative to the disc's level
     mo = cv2.moments(w)  # raw moments about the patch origin, in C
     m00 = mo["m00"]
     if m00 <= 0:
