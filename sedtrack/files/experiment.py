@@ -18,7 +18,8 @@ File layout::
     [fluid]                       # density_kg_m3, viscosity_Pa_s, temperature_C
     [[spheres]]                   # id (1 heavy, 2 light), radius_m, density_kg_m3, markers
     [cameras.side]  [cameras.top] # file, resolution, frame_rate_hz, scale_px_per_m =
-                                  # [col, row], centre_m, time_offset_s, field_order,
+                                  # [col, row], centre_m, time_offset_s,
+                                  # time_offset_sigma_s, field_order,
                                   # pinhole_distance_m
 """
 
@@ -154,6 +155,14 @@ class ExperimentCamera:
         "distance of a pinhole camera's optical centre from centre_m (absent: orthographic)",
         unit="m",
         check=Between(0.0, 1e3, "(]"),
+        default=None,
+    )
+    time_offset_sigma_s: float | None = key(
+        "the 1σ uncertainty of time_offset_s (absent: half a frame); tracking keeps the "
+        "recorded offset unless the x coordinates both cameras see contradict it by more "
+        "than this (sedtrack.tracking.fuse.offset_used)",
+        unit="s",
+        check=Between(0.0, 1e9),
         default=None,
     )
 

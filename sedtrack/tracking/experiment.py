@@ -76,6 +76,7 @@ def read_setup(folder: str | Path, allow_outside: bool = False) -> TrackingSetup
                 tuple(float(v) for v in c.scale_px_per_m),
                 tuple(float(v) for v in c.centre_m),
                 float(c.time_offset_s),
+                c.time_offset_sigma_s,
             ),
             camera_file(folder, c, allow_outside),
             float(c.frame_rate_hz),

@@ -6,6 +6,23 @@ side camera's, for the assignment of top tracks to spheres that fits best
 (:func:`synchronise`); then each top frame's discs are named from the side view
 (:func:`crossview.name_top_rows`).  The side view gives x and z, the top view y.
 
+The offset used is experiment.toml's unless x contradicts it (:func:`offset_used`): the
+fitted correction must exceed the recorded offset's uncertainty (its
+``time_offset_sigma_s``, else half a top frame) by three of its own standard errors.
+Why the record is kept otherwise: a pair that turns slowly moves its x by a fraction
+of a pixel per frame, so a few hundredths of a pixel of top-view x error where the
+discs overlap (a sphere partly hidden behind the other) weighs as much as a shift of
+a large part of a frame, and the x mismatch hardly changes with the offset.  On issue
+15's touching pair (5 frames/s, 0.4 px/s in x, truth 0 s) the offset fitted on the
+linker's top tracks was +0.28 s and +0.31 s on two noise seeds (issue 15 saw −1.73 s
+to +0.13 s), and it replaced the record: those tracks change discs where the discs
+overlap, and interpolating noisy top samples pulls the offset towards half frames.
+Fitted again on the rows named frame by frame from the side view, against a smoothed
+side track, it is +0.05 ± 0.01 s on three seeds, a quarter frame, still five standard
+errors off: an x error that follows the motion looks like a clock offset, and no
+error bar computed from the data alone can see it.  The record (±0.1 s, half a
+frame) stands.
+
 Geometry, from the 3-D centres r1 (heavy) and r2 (light), d = r2 - r1, and h the run's median
 horizontal direction of d: ``theta = atan2(d.h, -d_z)`` (the line of centres from gravity, 0 with
 the heavy sphere straight above, positive towards h), ``gap = |d| - (a1 + a2)`` and
@@ -22,10 +39,11 @@ side camera (:data:`MIN_COS_PSI`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pandas as pd
+from scipy.interpolate import make_smoothing_spline
 
 from sedtrack.files.quality import Quality
 from sedtrack.files.schema import PAIR
@@ -64,7 +82,8 @@ class View:
 
     ``scale_px_per_m`` is (column, row) pixels per metre; ``centre_m`` the world point
     at the frame centre, pixel ((width - 1)/2, (height - 1)/2); ``time_offset_s`` the
-    experiment time of the container's time 0.
+    experiment time of the container's time 0 and ``time_offset_sigma_s`` its stated
+    uncertainty (None: not stated).
     """
 
     name: str
@@ -72,6 +91,7 @@ class View:
     scale_px_per_m: tuple[float, float]
     centre_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
     time_offset_s: float = 0.0
+    time_offset_sigma_s: float | None = None
 
     def __post_init__(self):
         if self.name not in ("side", "top"):
@@ -108,29 +128,57 @@ def _series(tracks: pd.DataFrame, key: str, col: str) -> dict[int, tuple[np.ndar
     return out
 
 
+@dataclass(frozen=True)
+class Sync:
+    """The top camera's clock offset found from x (:func:`synchronise`).
+
+    ``offset_s`` (NaN when x does not fix it) is the correction to the recorded offset
+    (top experiment time = its own time + recorded + correction) and ``sigma_s`` its
+    standard error (inf when the mismatch has no curvature there); ``spheres`` names the
+    sphere of each top track; ``rms_m`` is the x mismatch at the offset.
+    """
+
+    offset_s: float
+    sigma_s: float
+    spheres: dict[int, int]
+    rms_m: float
+
+
 def synchronise(
     side: pd.DataFrame,
     top: pd.DataFrame,
     side_view: View,
     top_view: View,
     max_offset_s: float | None = None,
-) -> tuple[float, dict[int, int], float]:
+) -> Sync:
     """Top-camera clock offset and the sphere number of each top track.
 
     Minimises, over the offset tau (top experiment time = its own time + tau) and the
-    assignment of top tracks to spheres, the variance of the difference of the x
-    coordinates (which ignores their mean: the cameras' x origins may disagree) over
-    the differences within three robust standard deviations of their median (which
-    ignores a minority of wrong rows).
-    Rows flagged :data:`UNRELIABLE`, with less than :data:`FULL_RIM` of the rim
-    visible (a disc partly hidden is fitted less well), or overlapping another disc
-    of their frame deeper than :data:`DEEP_OVERLAP` of the radius, are left out.  A
-    coarse grid of quarter frames is refined by a parabola through the best three.
+    assignment of top tracks to spheres, the variance of the difference between each
+    top sample's x and the side view's x at the same instant (which ignores their
+    mean: the cameras' x origins may disagree), over the differences within three
+    robust standard deviations of their median (which ignores a minority of wrong
+    rows).  The side view's x(t) is a smoothing spline of its samples
+    (:func:`scipy.interpolate.make_smoothing_spline`, :data:`SMOOTH_SAMPLES`), so each
+    difference holds one top sample's noise at every tau; interpolating between
+    noisy samples would weigh two of them by an amount that changes with tau's
+    fraction of a frame, and pull tau towards half frames.  Rows flagged
+    :data:`UNRELIABLE`, with less than :data:`FULL_RIM` of the rim visible (a disc
+    partly hidden is fitted less well), or overlapping another disc of their frame
+    deeper than :data:`DEEP_OVERLAP` of the radius, are left out.  A coarse grid of
+    quarter frames finds the minimum; a parabola fitted to the variance of the
+    differences kept there, on a fine grid of ± two steps, refines it.
 
-    Returns (tau, {top track: sphere}, rms x mismatch in metres); tau is NaN when x
-    does not vary enough to fix it.
+    The standard error of tau is the larger of two: that of a least-squares fit of one
+    parameter (with that variance m0 + a (tau - tau0)^2 over N differences, sqrt(m0 /
+    (N a)), times sqrt((1 + rho) / (1 - rho)) for differences correlated from sample to
+    sample, rho their lag-1 autocorrelation clipped to [0, 0.95]), and a delete-a-block
+    jackknife's (:data:`JACKKNIFE_BLOCKS`), which also sees an x error that lasts many
+    frames (where the discs overlap in the top view).  tau is NaN when x does not vary
+    enough to fix it.
     """
     all_spheres, all_tracks = sorted(side.sphere.unique()), sorted(top.track.unique())
+    nan = Sync(np.nan, np.inf, _complete({}, all_tracks, all_spheres), np.nan)
     side, top = (
         df[
             ((df.quality & UNRELIABLE) == 0)
@@ -139,40 +187,73 @@ def synchronise(
         ]
         for df, view in ((side, side_view), (top, top_view))
     )
-    sx = _series(side.assign(xm=side_view.world(side.x_px, side.y_px)[0]), "sphere", "xm")
+    sx = _splines(_series(side.assign(xm=side_view.world(side.x_px, side.y_px)[0]), "sphere", "xm"))
     tx = _series(top.assign(xm=top_view.world(top.x_px, top.y_px)[0]), "track", "xm")
     spheres, tracks = sorted(sx), sorted(tx)
     if not spheres or not tracks:
-        return np.nan, _complete({}, all_tracks, all_spheres), np.nan
+        return nan
     t_all = np.concatenate([v[0] for v in sx.values()])
     period = np.median(np.diff(np.unique(t_all))) if len(np.unique(t_all)) > 1 else 1.0
     span = t_all.max() - t_all.min()
     limit = 0.5 * span if max_offset_s is None else max_offset_s
-    taus = np.arange(-limit, limit + period / 8, period / 4)
-    best = (np.inf, 0.0, {})
+    step = period / 4
+    best = (np.inf, 0.0, {}, 0.0)
     perms = [dict(zip(tracks, p, strict=False)) for p in _perms(spheres, len(tracks))]
     for mapping in perms:
         # half the samples compared without an offset must stay compared
         need = 0.5 * len(_differences(sx, tx, mapping, 0.0))
-        errs = np.array([_mismatch(sx, tx, mapping, tau, need) for tau in taus])
+        # whole frames over the range, then quarter frames around the best of them
+        coarse = np.arange(-limit, limit + period / 2, period)
+        errs = np.array([_mismatch(sx, tx, mapping, tau, need) for tau in coarse])
         if not np.isfinite(errs).any():
             continue
-        i = int(np.nanargmin(errs))
-        tau = taus[i]
-        if 0 < i < len(taus) - 1 and np.isfinite(errs[i - 1 : i + 2]).all():
-            a, b, c = errs[i - 1 : i + 2]
-            den = a - 2 * b + c
-            if den > 0:
-                tau = taus[i] + 0.5 * (a - c) / den * (taus[1] - taus[0])
-        e = _mismatch(sx, tx, mapping, tau, need)
-        if e < best[0]:
-            best = (e, tau, mapping)
-    err, tau, mapping = best
+        taus = coarse[int(np.nanargmin(errs))] + step * np.arange(-4, 5)
+        errs = np.array([_mismatch(sx, tx, mapping, tau, need) for tau in taus])
+        i = int(np.nanargmin(errs)) if np.isfinite(errs).any() else 4
+        if errs[i] < best[0]:
+            best = (errs[i], taus[i], mapping, need)
+    err, tau, mapping, need = best
+    mapping = _complete(mapping, all_tracks, all_spheres)
     spread = np.sqrt(np.mean([np.nanvar(v[1]) for v in sx.values()]))
     if not np.isfinite(err) or spread < 2.0 / side_view.scale_px_per_m[0]:
-        tau = np.nan  # x hardly moves: the offset is not determined
-    mapping = _complete(mapping, all_tracks, all_spheres)
-    return float(tau), mapping, float(np.sqrt(err)) if np.isfinite(err) else np.nan
+        return replace(nan, spheres=mapping)
+    # the refinement compares the same samples at every tau: those kept at the grid's best
+    kept = _inliers(_differences(sx, tx, mapping, tau))
+    fine = tau + np.linspace(-2 * step, 2 * step, 17)
+    rows = [_differences(sx, tx, mapping, f) for f in fine]
+    ok = np.array([r.size == kept.size for r in rows])
+    if ok.sum() < 5:
+        return Sync(float(tau), np.inf, mapping, float(np.sqrt(err)))
+    d = np.array([r[kept] for r, good in zip(rows, ok, strict=True) if good])  # (tau, sample)
+    centre, curv = _vertex(fine[ok] - tau, d)
+    if not (curv > 0 and abs(centre) <= 2 * step):
+        return Sync(float(tau), np.inf, mapping, float(np.sqrt(err)))
+    # delete-a-block jackknife over JACKKNIFE_BLOCKS blocks of consecutive samples: an
+    # x error that lasts (discs overlapping in the top view) counts as it does
+    blocks = np.array_split(np.arange(d.shape[1]), JACKKNIFE_BLOCKS)
+    drop = [np.setdiff1d(np.arange(d.shape[1]), b) for b in blocks]
+    jack = np.array([_vertex(fine[ok] - tau, d[:, k])[0] for k in drop])
+    n = len(blocks)
+    sigma_jack = float(np.sqrt((n - 1) / n * np.sum((jack - jack.mean()) ** 2)))
+    at = _differences(sx, tx, mapping, tau + centre)
+    at = at[kept] if at.size == kept.size else at[_inliers(at)]
+    err = float(np.var(at))
+    dev = at - at.mean()
+    den = float(dev[:-1] @ dev[:-1])
+    rho = float(np.clip(dev[:-1] @ dev[1:] / den, 0.0, 0.95)) if den > 0 else 0.0
+    sigma_fit = float(np.sqrt(err / (at.size * curv) * (1 + rho) / (1 - rho)))
+    return Sync(float(tau + centre), max(sigma_fit, sigma_jack), mapping, float(np.sqrt(err)))
+
+
+#: Blocks of the jackknife that gives the offset's standard error (:func:`synchronise`).
+JACKKNIFE_BLOCKS = 10
+
+
+def _vertex(taus: np.ndarray, d: np.ndarray) -> tuple[float, float]:
+    """The vertex and curvature a of the parabola fitted to var(d) against tau (rows of
+    ``d`` are the differences at each tau): var ≈ m0 + a (tau - vertex)²."""
+    a, b, _ = np.polyfit(taus, np.var(d, axis=1), 2)
+    return (-b / (2 * a), a) if a > 0 else (0.0, 0.0)
 
 
 def _deeply_overlapped(df: pd.DataFrame, view: View) -> np.ndarray:
@@ -206,33 +287,57 @@ def _perms(items, k):
     return list(permutations(items, k))
 
 
+#: Bandwidth B of the side view's smoothing spline in samples: its penalty λ = (B h)⁴/h
+#: for samples h apart gives an equivalent kernel about B samples wide (Silverman 1984).
+#: One sample: the spline's variance hardly changes between samples (the offset's
+#: standard error matches the scatter of 40 noisy repeats, tests/tracking/test_fuse.py),
+#: while two samples already bias the offset of an exact, curved track by 0.08 frame.
+SMOOTH_SAMPLES = 1.0
+
+
+def _splines(series: dict) -> dict:
+    """Each side series (t, x) with a smoothing spline of x(t) (None under 5 samples)."""
+    out = {}
+    for k, (t, x) in series.items():
+        spline = None
+        if len(t) >= 5:
+            h = float(np.median(np.diff(t)))
+            spline = make_smoothing_spline(t, x, lam=(SMOOTH_SAMPLES * h) ** 4 / h)
+        out[k] = (t, x, spline)
+    return out
+
+
 def _differences(sx, tx, mapping, tau) -> np.ndarray:
-    """Side x minus the top x interpolated to the side instants, where a top sample
-    lies within one top frame of the instant (no interpolation across gaps)."""
+    """Each top sample's x minus the side spline's at its instant + tau, where a side
+    sample lies within one side frame of that instant (no interpolation across gaps)."""
     diffs = [np.empty(0)]
     for track, sphere in mapping.items():
-        ts, xs = sx[sphere]
+        ts, _, spline = sx[sphere]
         tt, xt = tx[track]
-        if len(tt) < 2:
+        if spline is None or len(tt) < 3:
             continue
-        tq = ts - tau
-        j = np.clip(np.searchsorted(tt, tq), 1, len(tt) - 1)
-        near = np.minimum(np.abs(tt[j] - tq), np.abs(tt[j - 1] - tq))
-        inside = (tq >= tt[0]) & (tq <= tt[-1]) & (near <= 1.01 * np.median(np.diff(tt)))
+        tq = tt + tau
+        j = np.clip(np.searchsorted(ts, tq), 1, len(ts) - 1)
+        near = np.minimum(np.abs(ts[j] - tq), np.abs(ts[j - 1] - tq))
+        inside = (tq >= ts[0]) & (tq <= ts[-1]) & (near <= 1.01 * np.median(np.diff(ts)))
         if inside.sum() >= 3:
-            diffs.append(xs[inside] - np.interp(tq[inside], tt, xt))
+            diffs.append(xt[inside] - spline(tq[inside]))
     return np.concatenate(diffs)
+
+
+def _inliers(d: np.ndarray) -> np.ndarray:
+    """The differences within 3 robust standard deviations (from the MAD) of their
+    median: rows whose top-view identities swapped, or whose fits failed unflagged,
+    must not pull the offset."""
+    dev = np.abs(d - np.median(d))
+    return dev <= 3.0 * 1.4826 * np.median(dev)
 
 
 def _mismatch(sx, tx, mapping, tau, need: float) -> float:
     d = _differences(sx, tx, mapping, tau)
     if len(d) < max(need, 3):
         return np.nan  # too little overlap in time to compare
-    # the variance of the differences within 3 robust standard deviations (from the
-    # MAD) of their median: rows whose top-view identities swapped, or whose fits failed
-    # unflagged, must not pull the offset
-    dev = np.abs(d - np.median(d))
-    return float(np.var(d[dev <= 3.0 * 1.4826 * np.median(dev)]))
+    return float(np.var(d[_inliers(d)]))
 
 
 def pair_table(
@@ -256,20 +361,29 @@ def pair_table(
     top : DataFrame, optional
         Top tracks with ``track`` ids; their spheres are found by :func:`synchronise`.
     time_offset_s : float, optional
-        Top clock offset relative to the side camera (experiment time = container
-        time + offset); found from x when None.
+        A correction to the top camera's recorded offset (``top_view.time_offset_s``) to
+        use whatever x says; when None, :func:`offset_used` decides between the record
+        and x.
 
     Returns
     -------
     pair : DataFrame
     info : dict
-        ``time_offset_s`` (used), ``time_offset_fit_s`` (from x, or NaN),
+        Offsets are corrections to the recorded one (s): ``time_offset_s`` (used),
+        ``time_offset_fit_s`` and ``time_offset_fit_sigma_s`` (from x, or NaN),
+        ``time_offset_source`` (why the one used), and the record:
+        ``time_offset_recorded_s`` and ``time_offset_recorded_sigma_s``.  Also
         ``sync_rms_m``, ``top_spheres`` ({top track: sphere} over the run) and
         ``top_named`` (``top`` with each row's ``sphere`` from the side view,
         :func:`crossview.name_top_rows`; only with a top view).
     """
     a1, a2 = radii_m
-    info = {"time_offset_fit_s": np.nan, "sync_rms_m": np.nan, "top_spheres": {}}
+    info = {
+        "time_offset_fit_s": np.nan,
+        "time_offset_fit_sigma_s": np.nan,
+        "sync_rms_m": np.nan,
+        "top_spheres": {},
+    }
     s1, s2 = (side[side.sphere == k].set_index("frame").sort_index() for k in (1, 2))
     frames = s1.index.intersection(s2.index)
     s1, s2 = s1.loc[frames], s2.loc[frames]
@@ -279,26 +393,56 @@ def pair_table(
     q = s1.quality.to_numpy() | s2.quality.to_numpy()
     y1 = y2 = np.full(len(t), np.nan)
     if top is not None and top_view is not None and len(top):
-        tau_fit, mapping, rms = synchronise(
+        sync = synchronise(
             side.assign(t=side.t + side_view.time_offset_s),
             top.assign(t=top.t + top_view.time_offset_s),
             side_view,
             top_view,
         )
-        info.update(time_offset_fit_s=tau_fit, sync_rms_m=rms, top_spheres=mapping)
-        tau = (
-            time_offset_s
-            if time_offset_s is not None
-            else (tau_fit if np.isfinite(tau_fit) else 0.0)
+        mapping = sync.spheres
+        recorded_sigma = _recorded_sigma(top_view, top)
+        info.update(
+            time_offset_fit_s=sync.offset_s,
+            time_offset_fit_sigma_s=sync.sigma_s,
+            time_offset_recorded_s=top_view.time_offset_s,
+            time_offset_recorded_sigma_s=recorded_sigma,
+            sync_rms_m=sync.rms_m,
+            top_spheres=mapping,
         )
-        info["time_offset_s"] = tau
-        named = crossview.name_top_rows(
-            top.assign(t=top.t + top_view.time_offset_s + tau),
-            side.assign(t=side.t + side_view.time_offset_s),
-            side_view,
-            top_view,
-            mapping,
-        )
+
+        def name(tau):
+            return crossview.name_top_rows(
+                top.assign(t=top.t + top_view.time_offset_s + tau),
+                side.assign(t=side.t + side_view.time_offset_s),
+                side_view,
+                top_view,
+                mapping,
+            )
+
+        tau = time_offset_s if time_offset_s is not None else 0.0
+        named = name(sync.offset_s if np.isfinite(sync.offset_s) else tau)
+        if np.isfinite(sync.offset_s):
+            # again on the rows named frame by frame: a top track whose disc changed
+            # spheres where the discs overlap no longer pulls the offset
+            again = synchronise(
+                side.assign(t=side.t + side_view.time_offset_s),
+                named.assign(track=named.sphere, t=top.t + top_view.time_offset_s),
+                side_view,
+                top_view,
+            )
+            if np.isfinite(again.offset_s):
+                sync = again
+                info.update(
+                    time_offset_fit_s=sync.offset_s,
+                    time_offset_fit_sigma_s=sync.sigma_s,
+                    sync_rms_m=sync.rms_m,
+                )
+        if time_offset_s is not None:
+            source = "given"
+        else:
+            tau, source = offset_used(sync, recorded_sigma)
+        info.update(time_offset_s=tau, time_offset_source=source)
+        named = name(tau)
         info["top_named"] = named.assign(t=top.t)
         top = named.assign(t=top.t + top_view.time_offset_s)
         ys, qs = [], []
@@ -382,6 +526,41 @@ def azimuth_spread_deg(pair: pd.DataFrame, radii_m: tuple[float, float]) -> floa
     centre = np.angle(np.mean(np.exp(1j * doubled)))
     off = np.angle(np.exp(1j * (doubled - centre))) / 2.0
     return float(np.degrees(np.percentile(off, 95) - np.percentile(off, 5)))
+
+
+#: How many of its own standard errors a fitted offset must lie beyond the recorded
+#: offset's uncertainty to replace it (:func:`offset_used`).
+CONTRADICT_Z = 3.0
+
+
+def offset_used(sync: Sync, recorded_sigma_s: float) -> tuple[float, str]:
+    """The correction to the recorded top offset that the pair table uses, and why.
+
+    The record stands (correction 0) unless x contradicts it:
+    |fitted| > recorded_sigma_s + :data:`CONTRADICT_Z` · sigma_fit.  Where the fit is
+    NaN (x does not fix it) the record stands too.
+    """
+    tau, sigma = sync.offset_s, sync.sigma_s
+    if not np.isfinite(tau):
+        return 0.0, "recorded: x does not fix the offset"
+    limit = recorded_sigma_s + CONTRADICT_Z * sigma
+    if abs(tau) > limit:
+        return float(tau), (
+            f"fitted: x puts the top clock {tau:+.4g} s off the record (±{sigma:.2g} s), "
+            f"beyond the record's ±{recorded_sigma_s:.2g} s"
+        )
+    return 0.0, (
+        f"recorded: x's {tau:+.4g} ± {sigma:.2g} s agrees with the record's "
+        f"±{recorded_sigma_s:.2g} s"
+    )
+
+
+def _recorded_sigma(view: View, top: pd.DataFrame) -> float:
+    """The recorded offset's uncertainty: experiment.toml's, else half a top frame."""
+    if view.time_offset_sigma_s is not None:
+        return float(view.time_offset_sigma_s)
+    times = np.unique(top.t.to_numpy(dtype=float))
+    return 0.5 * float(np.median(np.diff(times))) if times.size > 1 else 0.0
 
 
 def _zeroed(a: np.ndarray) -> np.ndarray:

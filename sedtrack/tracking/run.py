@@ -306,7 +306,11 @@ def _track(
     }
     summary.update(
         time_offset_s=_num(info.get("time_offset_s")),
+        time_offset_source=info.get("time_offset_source"),
         time_offset_fit_s=_num(info.get("time_offset_fit_s")),
+        time_offset_fit_sigma_s=_num(info.get("time_offset_fit_sigma_s")),
+        time_offset_recorded_s=_num(info.get("time_offset_recorded_s")),
+        time_offset_recorded_sigma_s=_num(info.get("time_offset_recorded_sigma_s")),
         sync_rms_m=_num(info.get("sync_rms_m")),
         top_spheres={str(k): int(v) for k, v in info.get("top_spheres", {}).items()},
         frames={n: int(v[2].frame.nunique()) for n, v in views.items()},

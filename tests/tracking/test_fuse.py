@@ -57,11 +57,47 @@ def test_synchronise_finds_the_offset_and_the_identities():
     t_top = t - tau
     h2, l2, _ = _motion(t_top + tau)
     top = _tracks(TOP, (l2, h2), t_top, key="track", ids=(0, 1))  # ids swapped
-    got, mapping, rms = synchronise(side, top, SIDE, TOP)
-    assert mapping == {0: 2, 1: 1}
+    sync = synchronise(side, top, SIDE, TOP)
+    assert sync.spheres == {0: 2, 1: 1}
     # linear interpolation of a smooth track: the offset to a small fraction of a frame
-    assert got == pytest.approx(tau, abs=0.02 / 29.97)
-    assert rms < 0.01 / SCALE
+    assert sync.offset_s == pytest.approx(tau, abs=0.02 / 29.97)
+    assert sync.rms_m < 0.01 / SCALE
+    # exact tracks: only the smoothing's error is left (measured 0.26 ms); the
+    # jackknife's standard error (2.9 ms) covers it and stays below a tenth of a frame
+    assert abs(sync.offset_s - tau) <= sync.sigma_s < 0.1 / 29.97
+
+
+def test_the_offset_standard_error_matches_its_scatter():
+    # 40 seeds of 0.05 px white noise on the top x: the fitted offsets scatter as the
+    # standard error says.  With 40 seeds the sample SD is known to ±11 %, so its
+    # ratio to the mean standard error must lie in [0.7, 1.4] (3 SD either side)
+    t = np.arange(150) / 29.97
+    heavy, light, _ = _motion(t)
+    side = _tracks(SIDE, (heavy, light), t)
+    rng = np.random.default_rng(1)
+    got, sigma = [], []
+    for _ in range(40):
+        top = _tracks(TOP, (heavy, light), t, key="track", ids=(0, 1))
+        top["x_px"] += rng.normal(0.0, 0.05, len(top))
+        sync = synchronise(side, top, SIDE, TOP)
+        got.append(sync.offset_s)
+        sigma.append(sync.sigma_s)
+    ratio = np.std(got, ddof=1) / np.mean(sigma)
+    assert 0.7 <= ratio <= 1.4, ratio
+    assert abs(np.mean(got)) < 3 * np.mean(sigma) / np.sqrt(40)  # unbiased
+
+
+def test_the_record_is_kept_unless_x_contradicts_it():
+    from sedtrack.tracking.fuse import Sync, offset_used
+
+    # a fitted 0.25 s ± 0.1 s against a record good to ±0.1 s: 0.25 < 0.1 + 3 × 0.1
+    tau, why = offset_used(Sync(0.25, 0.1, {}, 1e-6), 0.1)
+    assert tau == 0.0 and why.startswith("recorded")
+    # a frame late, known to 1 ms, against a record good to half a frame: x wins
+    tau, why = offset_used(Sync(1 / 29.97, 1e-3, {}, 1e-6), 0.5 / 29.97)
+    assert tau == pytest.approx(1 / 29.97) and why.startswith("fitted")
+    tau, why = offset_used(Sync(np.nan, np.inf, {}, np.nan), 0.01)
+    assert tau == 0.0 and "does not fix" in why
 
 
 def test_pair_table_geometry_matches_the_motion():
