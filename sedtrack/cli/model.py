@@ -44,7 +44,7 @@ import math
 import sys
 
 from sedtrack.cli import three_d
-from sedtrack.files.units import G_STANDARD, PairScales, to_degrees
+from sedtrack.files.units import G_STANDARD, PairScales, fold_beta0, fold_note, to_degrees
 from sedtrack.model.contact.params import CLOSURES, ContactParams, RangeError
 
 #: The dimensionless inputs: attribute → flag (ContactParams field names).
@@ -226,7 +226,8 @@ def register(subparsers) -> None:
         type=float,
         default=0.0,
         metavar="DEG",
-        help="initial angle of the nearest large bump (deg), in [-ΦL, 0]",
+        help="initial angle of the nearest large bump (deg), any value: folded by whole "
+        "periods ΦL into (-ΦL, 0], the range it is reported in (the bumps repeat every ΦL)",
     )
     p.add_argument(
         "--theta-end",
@@ -273,11 +274,18 @@ def run(args: argparse.Namespace) -> int:
     theta_end = _theta_end(args)
     if args.three_d:
         return _run_3d(args, params, scales, xi0, theta_end)
+    beta0_deg = args.beta0
+    if params.phi_L is not None:
+        phi_L_deg = math.degrees(params.phi_L)
+        beta0_deg = fold_beta0(args.beta0, phi_L_deg)
+        note = fold_note(args.beta0, phi_L_deg)
+        if note:
+            sys.stdout.write(f"# --beta0: {note}\n")
     try:
         result = simulate(
             params,
             math.radians(args.theta0),
-            math.radians(args.beta0),
+            math.radians(beta0_deg),
             xi0=xi0,
             theta_end=theta_end,
         )

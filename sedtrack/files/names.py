@@ -56,6 +56,11 @@ ROUGHNESS_FILE = "roughness.json"
 #: The estimates of ξ0 of an inverted pair, eq. (3.2).
 SEPARATION_FILE = "separation.json"
 
+#: The key of a step's summary that fails its folder (or the batch step) with a reason
+#: while keeping everything it wrote: a fit the settings asked for that failed
+#: (:mod:`sedtrack.pipeline.steps`, :func:`sedtrack.pipeline.batch.run_batch`).
+FAILED_KEY = "step failed"
+
 #: A member step's summary, written by the batch runner into its output folder.
 SUMMARY_FILE = "summary.json"
 #: A member step's stamp (its inputs' hashes, settings, the sedtrack version, its outputs'

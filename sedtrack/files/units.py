@@ -188,3 +188,34 @@ def to_degrees(table: pd.DataFrame) -> pd.DataFrame:
         if col in out:
             out[col] = out[col].map(math.degrees)
     return out.rename(columns={c: f"{c}_deg" for c in ANGLE_COLUMNS if c in out})
+
+
+#: The principal range of β0, the angle of the large bump nearest the contact point
+#: when contact begins (paper §2, figure 3's sign): (−ΦL, 0].  The bumps repeat every
+#: ΦL along sphere 1's equator, so β0 and β0 + k·ΦL are the same start; every input is
+#: folded into this range (:func:`fold_beta0`) and every fit reports it there.  0 (a
+#: bump at the contact point) stays 0, and −ΦL, the same start, reads 0.
+BETA0_RANGE = "(−ΦL, 0]"
+
+
+def fold_beta0(beta0: float, phi_L: float) -> float:
+    """β0 moved by whole periods ΦL into :data:`BETA0_RANGE` (both in one unit)."""
+    if not (math.isfinite(beta0) and math.isfinite(phi_L) and phi_L > 0):
+        raise ValueError(
+            f"beta0 = {beta0!r}, phi_L = {phi_L!r}: need a finite β0 and ΦL > 0 to fold"
+        )
+    return 0.0 - (-beta0) % phi_L + 0.0
+
+
+def fold_note(beta0: float, phi_L: float, unit: str = "°") -> str | None:
+    """Why a β0 outside :data:`BETA0_RANGE` reads differently once folded (None when it
+    is inside), in ``unit`` (the unit both are given in)."""
+    folded = fold_beta0(beta0, phi_L)
+    if folded == beta0:
+        return None
+    turns = round((beta0 - folded) / phi_L)
+    return (
+        f"β0 = {beta0:+.6g}{unit} is folded by {turns:+d} period(s) ΦL = {phi_L:.6g}{unit} "
+        f"into {BETA0_RANGE}: {folded:.6g}{unit} (the large bumps repeat every ΦL, so "
+        "both are the same start)"
+    )

@@ -81,18 +81,33 @@ def first_contact(pair: pd.DataFrame, contact_xi: float) -> tuple[float, pd.Data
     return theta0, rows.drop_duplicates("theta")
 
 
+def theta0_uncertainty(before: pd.DataFrame, theta0: float) -> float:
+    """1σ of a first-contact angle θ0 (rad) read as the θ of the first row in contact,
+    from the rows ``before`` it in time: contact began after the last of them, anywhere
+    in the turn Δθ of the line of centres since (uniform: Δθ/√12); 0 when none is
+    usable or the pair had not turned (it rested before contact)."""
+    theta = before.sort_values("t", kind="stable")["theta"].to_numpy(dtype=float)
+    ok = np.asarray(usable(before.sort_values("t", kind="stable"), "theta")) & np.isfinite(theta)
+    if not ok.any():
+        return 0.0
+    return float(max(theta0 - theta[ok][-1], 0.0) / math.sqrt(12.0))
+
+
 def rotation_fit(
     pair: pd.DataFrame, contact: ContactSettings, rot: RotationSettings, lam: float, gamma: float
 ) -> tuple[FitResult, float, pd.DataFrame]:
     """Fit (b) on a pair table: the result, the measured θ0 (rad) and the rows fitted.
 
     Calls :func:`sedtrack.fits.rotations.fit_rotations` with θ0 fixed at the measured
-    first contact (:func:`first_contact`) and the settings' noise, starts and number
-    of β0 starts; raises ValueError with the reason when the track cannot be fitted.
+    first contact (:func:`first_contact`; its uncertainty, :func:`theta0_uncertainty`,
+    and the settings' ``angle_scale_sigma_frac`` are the systematic parts of the
+    intervals) and the settings' noise, starts and number of β0 starts; raises
+    ValueError with the reason when the track cannot be fitted.
     """
     from sedtrack.fits.rotations import fit_rotations
 
     theta0, rows = first_contact(pair, rot.contact_xi)
+    before = pair[pair["t"] < rows["t"].min()] if len(rows) else pair.iloc[:0]
     res = fit_rotations(
         rows["theta"].to_numpy(),
         rows["phi1"].to_numpy(),
@@ -105,6 +120,8 @@ def rotation_fit(
         beta0_starts=rot.beta0_starts,
         profiled=rot.profile,
         errors=rot.errors,
+        angle_scale_sigma=rot.angle_scale_sigma_frac,
+        theta0_sigma=theta0_uncertainty(before, theta0),
     )
     note = (
         f"theta0 = {math.degrees(theta0):.4g}° measured (fixed): the θ of the first usable "

@@ -51,8 +51,9 @@ cost is one more local fit (and the profiles are run on the prewhitened residual
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import lmfit
@@ -104,7 +105,16 @@ class FitSettings:
 
 @dataclass(frozen=True)
 class Estimate:
-    """One parameter's estimate: value, standard error and interval (NaN if unknown)."""
+    """One parameter's estimate: value, standard error and interval (NaN if unknown).
+
+    ``lower``, ``upper`` bound the whole interval at the fit's level: the statistical
+    one (``stat_lower``, ``stat_upper``: covariance or profile, from the data's scatter)
+    widened on each side, in quadrature, by ``z · sys_sigma`` (:func:`with_systematics`),
+    the 1σ of the errors the data cannot average out (camera scale, tracking bias,
+    timing).  ``at_limit`` names the side(s), "lower", "upper" or "both", where the
+    interval reached the parameter's physical bound (μf ≥ 0, ξL > ξS …) before the
+    data bounded it: the data do not determine that end, the bound does.
+    """
 
     name: str
     value: float
@@ -113,11 +123,23 @@ class Estimate:
     upper: float
     fixed: bool
     method: str  # "covariance", "profile" or "fixed"
+    sys_sigma: float = 0.0
+    stat_lower: float = np.nan
+    stat_upper: float = np.nan
+    at_limit: str = ""
+
+    def __post_init__(self):
+        # without systematics the statistical interval is the interval
+        if np.isnan(self.stat_lower) and np.isnan(self.stat_upper) and self.sys_sigma == 0:
+            object.__setattr__(self, "stat_lower", self.lower)
+            object.__setattr__(self, "stat_upper", self.upper)
 
 
 #: Fit parameters that are angles: radians in the fits, degrees (``NAME_deg``) where people
 #: read them (:meth:`FitResult.report`, :func:`sedtrack.fits.records.estimates_table`).
 ANGLES = ("beta0", "theta0", "c1", "c2", "phi_L")
+#: The columns of an estimate in the parameter's unit (degrees for :data:`ANGLES`).
+VALUE_COLUMNS = ("value", "stderr", "lower", "upper", "stat_lower", "stat_upper", "sys_sigma")
 
 
 @dataclass(frozen=True, repr=False)
@@ -167,12 +189,18 @@ class FitResult:
         return pd.DataFrame([e.__dict__ for e in self.estimates])
 
     def table_for_people(self) -> pd.DataFrame:
-        """:meth:`table` with the angles (:data:`ANGLES`) in degrees, named ``NAME_deg``."""
+        """:meth:`table` with the angles (:data:`ANGLES`) in degrees, named ``NAME_deg``,
+        and the level of every interval in a ``level`` column.
+
+        ``lower, upper`` bound the whole interval, ``stat_lower, stat_upper`` its
+        statistical part, ``sys_sigma`` the 1σ of the systematic part; ``at_limit`` names
+        an end a physical bound set (:class:`Estimate`)."""
         table = self.table()
         angle = table["name"].isin(ANGLES).to_numpy()
-        for col in ("value", "stderr", "lower", "upper"):
+        for col in VALUE_COLUMNS:
             table[col] = np.where(angle, np.degrees(table[col].to_numpy(float)), table[col])
         table["name"] = [f"{n}_deg" if a else n for n, a in zip(table["name"], angle, strict=True)]
+        table.insert(table.columns.get_loc("lower"), "level", self.settings.level)
         return table
 
     def report(self) -> str:
@@ -188,7 +216,7 @@ class FitResult:
             f"    chi-square {self.chisqr:.6g}, reduced chi-square {self.redchi:.6g}",
             f"[[Estimates]] intervals at level {self.settings.level:.3f} (angles in degrees)",
         ]
-        table = self.table_for_people().drop(columns=["fixed"])
+        table = self.table_for_people().drop(columns=["fixed", "level"])
         lines += [
             "    " + row
             for row in table.to_string(index=False, float_format=lambda v: f"{v:.6g}").splitlines()
@@ -317,8 +345,13 @@ def _at_bound(params: lmfit.Parameters) -> list[tuple[str, str, float]]:
     return out
 
 
-def wrap(value: float, period: float, origin: float = 0.0) -> float:
-    """``value`` moved by whole periods into [origin, origin + period)."""
+def wrap(value: float, period: float, origin: float = 0.0, closed: str = "left") -> float:
+    """``value`` moved by whole periods into [origin, origin + period), or into
+    (origin, origin + period] with ``closed="right"``."""
+    if closed == "right":
+        return origin + period - (origin + period - value) % period
+    if closed != "left":
+        raise ValueError(f"closed = {closed!r}: must be 'left' or 'right'")
     return origin + (value - origin) % period
 
 
@@ -332,6 +365,7 @@ def multistart(
     period: float | None = None,
     origin: float = 0.0,
     others: Sequence[Mapping[str, float]] | None = None,
+    closed: str = "left",
 ) -> FitResult:
     """The best of several fits started at ``params[name] = s`` for each ``s`` in ``starts``.
 
@@ -340,7 +374,8 @@ def multistart(
 
     The converged fit with the smallest χ² wins (any fit, if none converged, with a
     warning).  For a periodic parameter (``period``, e.g. β0 with period ΦL) the
-    reported value is wrapped into [origin, origin + period).  ``result.starts``
+    reported value is wrapped into [origin, origin + period) (``closed="right"``:
+    (origin, origin + period]), its interval moved with it.  ``result.starts``
     tabulates every start: its final value, χ², and whether it converged, so a
     second minimum is visible.  A second minimum whose χ² is within the confidence
     threshold of the best, at a value more than two intervals away, is a warning: the
@@ -360,7 +395,9 @@ def multistart(
         for k, v in more.items():
             p[k].set(value=v)
         fits.append(fit(residual, p, args, settings))
-    values = [wrap(f[name].value, period, origin) if period else f[name].value for f in fits]
+    values = [
+        wrap(f[name].value, period, origin, closed) if period else f[name].value for f in fits
+    ]
     table = pd.DataFrame(
         {
             "start": list(starts),
@@ -378,14 +415,13 @@ def multistart(
     est = best[name]
     if period:
         shift = values[best_i] - est.value
-        est = Estimate(
-            est.name,
-            est.value + shift,
-            est.stderr,
-            est.lower + shift,
-            est.upper + shift,
-            est.fixed,
-            est.method,
+        est = replace(
+            est,
+            value=est.value + shift,
+            lower=est.lower + shift,
+            upper=est.upper + shift,
+            stat_lower=est.stat_lower + shift,
+            stat_upper=est.stat_upper + shift,
         )
     threshold = _threshold(best)
     half = est.upper - est.lower
@@ -400,6 +436,34 @@ def multistart(
             )
             break
     return _replace(best.with_estimate(est), warnings=tuple(notes), starts=table)
+
+
+def with_systematics(result: FitResult, shifts: Mapping[str, Mapping[str, float]]) -> FitResult:
+    """``result`` with the errors its data cannot average out in every interval.
+
+    ``shifts[source][name]`` is the 1σ change of parameter ``name`` (its own unit) that
+    source ``source`` causes (a camera scale off by its uncertainty, an angle scale,
+    the first-contact angle …; the caller propagates each, e.g. by refitting perturbed
+    data).  Sources are independent: each parameter's ``sys_sigma`` is their quadrature
+    sum, and each end of its interval moves away from the value by the quadrature sum
+    of its statistical distance and z·sys_sigma (z the normal quantile of the fit's
+    level), not past the parameter's bounds.  The statistical interval stays in
+    ``stat_lower``, ``stat_upper``.
+    """
+    z = float(stats.norm.ppf(0.5 + result.settings.level / 2))
+    params = result.raw.params if result.raw is not None else {}
+    out = []
+    for e in result.estimates:
+        sys = math.sqrt(sum(float(s.get(e.name, 0.0)) ** 2 for s in shifts.values()))
+        if e.fixed or sys == 0:
+            out.append(e)
+            continue
+        lo = e.value - math.hypot(e.value - e.stat_lower, z * sys)
+        hi = e.value + math.hypot(e.stat_upper - e.value, z * sys)
+        if e.name in params:
+            lo, hi = max(lo, params[e.name].min), min(hi, params[e.name].max)
+        out.append(replace(e, lower=lo, upper=hi, sys_sigma=sys))
+    return _replace(result, estimates=tuple(out))
 
 
 def _scale(result: FitResult) -> float:
@@ -418,7 +482,10 @@ class Profile:
 
     ``curve`` has columns ``value, chisqr, delta`` (Δχ² scaled as in the module
     docstring) and ``converged``; ``lower``/``upper`` bound the interval where
-    ``delta`` ≤ ``threshold`` (NaN and a warning where the scan did not reach it).
+    ``delta`` ≤ ``threshold``.  Where the profile stays below the threshold up to the
+    parameter's bound, that end is the bound and ``at_limit`` names the side ("lower",
+    "upper" or "both"); where the scan stopped short of the threshold and of the
+    bound, the end is NaN; either way with a warning.
     """
 
     name: str
@@ -427,11 +494,21 @@ class Profile:
     lower: float
     upper: float
     warnings: tuple[str, ...]
+    at_limit: str = ""
 
     def estimate(self, best: FitResult) -> Estimate:
         """The parameter's estimate in ``best`` with this profile's interval."""
         e = best[self.name]
-        return Estimate(e.name, e.value, e.stderr, self.lower, self.upper, False, "profile")
+        return Estimate(
+            e.name,
+            e.value,
+            e.stderr,
+            self.lower,
+            self.upper,
+            False,
+            "profile",
+            at_limit=self.at_limit,
+        )
 
 
 def profile(
@@ -510,22 +587,33 @@ def profile(
         tol = xtol if xtol is not None else 1e-12 * max(1.0, abs(v0))
         return float(optimize.brentq(g, inner, outer, xtol=tol))
 
-    bounds = []
-    for side, label in (
-        (curve[curve.value <= v0][::-1], "lower"),
-        (curve[curve.value >= v0], "upper"),
+    bounds, limited = [], []
+    p = best.raw.params[name]
+    for side, label, limit in (
+        (curve[curve.value <= v0][::-1], "lower", p.min),
+        (curve[curve.value >= v0], "upper", p.max),
     ):
         out = side[side.delta > threshold]
         if out.empty:
+            end = side.value.iloc[-1]
+            if np.isfinite(limit) and abs(end - limit) <= BOUND_TOL * max(1.0, abs(limit)):
+                notes.append(
+                    f"{name}: the interval reaches its {label} bound {limit:.6g}; these "
+                    f"data do not determine its {label} end"
+                )
+                bounds.append(float(limit))
+                limited.append(label)
+                continue
             notes.append(
                 f"{name}: the profile stays below the threshold up to the {label} end "
-                f"of the scan ({side.value.iloc[-1]:.6g}): the {label} bound is open"
+                f"of the scan ({end:.6g}): the {label} end of the interval is open"
             )
             bounds.append(np.nan)
             continue
         k = side.index.get_loc(out.index[0])
         bounds.append(crossing(side.value.iloc[k - 1] if k > 0 else v0, side.value.iloc[k]))
-    return Profile(name, curve, threshold, bounds[0], bounds[1], tuple(notes))
+    at_limit = "both" if len(limited) == 2 else (limited[0] if limited else "")
+    return Profile(name, curve, threshold, bounds[0], bounds[1], tuple(notes), at_limit)
 
 
 # ------------------------------------------------------------- serially correlated errors

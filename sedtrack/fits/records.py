@@ -19,8 +19,14 @@ import pandas as pd
 from sedtrack.fits.engine import ANGLES, FitResult
 
 
+def level_label(level: float) -> str:
+    """An interval's level as people read it: 0.6827 → '68.3%'."""
+    return f"{100 * level:.3g}%"
+
+
 def estimates_table(res: FitResult) -> pd.DataFrame:
-    """A fit's estimates for people: angles (:data:`ANGLES`) in degrees, named ``*_deg``."""
+    """A fit's estimates for people (:meth:`~sedtrack.fits.engine.FitResult.table_for_people`:
+    angles in degrees, named ``*_deg``, the level of every interval in a ``level`` column)."""
     return res.table_for_people()
 
 
@@ -41,6 +47,13 @@ def fit_status(res: FitResult | str | Skipped) -> str:
     if res.at_bound:
         return f"at bound: {', '.join(res.at_bound)}"
     return "converged" if res.converged else "not converged"
+
+
+def fit_failed(status: str) -> bool:
+    """Whether a :func:`fit_status` is a failure that fails its folder: the fit was
+    asked for and failed, or did not converge (a skipped fit, or one that ended on a
+    physical bound, is not)."""
+    return status.startswith("failed") or status == "not converged"
 
 
 def fit_record(res: FitResult | str | Skipped) -> dict:
@@ -70,14 +83,23 @@ def fit_record(res: FitResult | str | Skipped) -> dict:
 
 def summary_values(res: FitResult, names: Sequence[str], tag: str = "") -> dict[str, float]:
     """A converged fit's values and interval ends for a summary table: ``"NAME"``,
-    ``"NAME lower"``, ``"NAME upper"`` (angles in degrees, ``"NAME (deg)"``; ``tag`` is
-    appended in the parentheses, e.g. ``"xi_L (fit c)"``)."""
+    ``"NAME lower 68.3%"``, ``"NAME upper 68.3%"`` (the fit's level; angles in degrees,
+    ``"NAME (deg)"``; ``tag`` is appended in the parentheses, e.g. ``"xi_L (fit c)"``)
+    and the systematic part's 1σ, ``"NAME sys 1σ"``."""
     out = {}
+    level = level_label(res.settings.level)
     for name in names:
         e = res[name]
         angle = name in ANGLES
         f = math.degrees(1.0) if angle else 1.0
         unit = ", ".join(u for u in ("deg" if angle else "", tag) if u)
         key = f"{name} ({unit})" if unit else name
-        out.update({key: e.value * f, f"{key} lower": e.lower * f, f"{key} upper": e.upper * f})
+        out.update(
+            {
+                key: e.value * f,
+                f"{key} lower {level}": e.lower * f,
+                f"{key} upper {level}": e.upper * f,
+                f"{key} sys 1σ": e.sys_sigma * f,
+            }
+        )
     return out

@@ -7,7 +7,8 @@ an encounter, and using it as the abscissa removes the two time nuisances, the
 contact instant t_c and the rate u1⁰/a1 of T = (t − t_c)·u1⁰/a1 (the viscosity, which
 moves 18% between 22 and 25 °C), which only stretch and shift the time axis.
 
-Free: β0 (periodic in ΦL, reported in [−ΦL, 0)), μf, ξL, and the two angle offsets
+Free: β0 (periodic in ΦL: fitted on the circle, with no bound, and reported in
+(−ΦL, 0], :data:`sedtrack.files.units.BETA0_RANGE`), μf, ξL, and the two angle offsets
 c1, c2 (the tracker zeroes each angle at its first frame, the model at contact).  The
 contact angle θ0 should be given (then it is fixed): left free (bounded to the 20°
 before the first measured θ) it trades off against β0 and the offsets, and in the
@@ -77,6 +78,7 @@ Measured, 40 seeded repeats each, θ0 given, 2 local fits:
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import replace
@@ -85,6 +87,7 @@ import lmfit
 import numpy as np
 import pandas as pd
 
+from sedtrack.files.units import BETA0_RANGE, fold_beta0
 from sedtrack.fits.engine import (
     FitResult,
     FitSettings,
@@ -93,10 +96,23 @@ from sedtrack.fits.engine import (
     ar1_refit,
     multistart,
     profile,
-    wrap,
+    with_systematics,
 )
 from sedtrack.fits.settings import MU_F_RANGE, ROTATION_ERRORS, FixedContact
 from sedtrack.model.contact.simulate import simulate
+
+
+@functools.lru_cache(maxsize=1024)
+def _model_path(
+    fixed: FixedContact, beta0: float, mu_f: float, xi_L: float, theta0: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """θ, φ1, φ2 along the model's contact (cached: the start scan evaluates the same
+    grid for every data set of one pair, and a profile revisits its neighbours)."""
+    path = simulate(fixed.params(mu_f, xi_L), theta0, beta0).path
+    th = path["theta"].to_numpy()
+    if np.any(np.diff(th) < 0):
+        raise ValueError("the model's θ decreases during the encounter: θ is no abscissa")
+    return th, path["phi1"].to_numpy(), path["phi2"].to_numpy()
 
 
 def model_rotations(
@@ -104,17 +120,11 @@ def model_rotations(
 ) -> tuple[np.ndarray, np.ndarray]:
     """φ1(θ) and φ2(θ) of the model from contact at ``theta0``, at the angles ``theta``.
 
-    ``beta0`` is wrapped into [−ΦL, 0) first (the bumps repeat every ΦL).
+    ``beta0`` is folded into (−ΦL, 0] first (:func:`sedtrack.files.units.fold_beta0`:
+    the bumps repeat every ΦL).
     """
-    b = wrap(beta0, fixed.phi_L, -fixed.phi_L)
-    path = simulate(fixed.params(mu_f, xi_L), theta0, b).path
-    th = path["theta"].to_numpy()
-    if np.any(np.diff(th) < 0):
-        raise ValueError("the model's θ decreases during the encounter: θ is no abscissa")
-    return (
-        np.interp(theta, th, path["phi1"].to_numpy(), right=np.nan),
-        np.interp(theta, th, path["phi2"].to_numpy(), right=np.nan),
-    )
+    th, phi1, phi2 = _model_path(fixed, fold_beta0(beta0, fixed.phi_L), mu_f, xi_L, theta0)
+    return np.interp(theta, th, phi1, right=np.nan), np.interp(theta, th, phi2, right=np.nan)
 
 
 #: The parameters that need a new simulation (the offsets c1, c2 do not).
@@ -265,12 +275,65 @@ def profile_interval(
     if name == "beta0":
         offsets = offsets[offsets < phi_L / 2]
     values = np.concatenate([e.value - offsets[::-1], e.value + offsets])
-    if name != "beta0":  # stay inside the parameter's bounds
+    if name != "beta0":  # inside the parameter's bounds, up to them (μf ≥ 0, ξL > ξS)
         p = best.raw.params[name]
-        values = values[(values > p.min) & (values < p.max)]
+        values = np.unique(np.clip(values, p.min, p.max))
     prof = profile(residual, best, name, values, args, stop_beyond=True, xtol=PROFILE_XTOL * step)
     res = best.with_estimate(prof.estimate(best))
     return replace(res, warnings=res.warnings + prof.warnings)
+
+
+#: Finite-difference steps of :func:`systematic_shifts` (β0, c1, c2 in rad; ξL relative).
+SHIFT_STEPS = {"beta0": 1e-3, "mu_f": 1e-3, "xi_L": 1e-3, "c1": 1e-4, "c2": 1e-4}
+
+
+def systematic_shifts(
+    residual: Residual, best: FitResult, args: tuple, sources: dict
+) -> dict[str, dict[str, float]]:
+    """The 1σ change of each fitted parameter that each systematic source causes.
+
+    ``sources`` maps a label to ``("scale", k, s)`` (sphere k+1's angles scaled by
+    1 + s) or ``("theta0", 0, δ)`` (θ0 moved by δ, rad).  Each is propagated to first
+    order, as the covariance is: with A the Jacobian of ``residual`` (the fit's own,
+    prewhitened when the errors are AR(1)) in the varied parameters by finite
+    differences (:data:`SHIFT_STEPS`), and Δr the change of the residual the source
+    makes, the parameters move by −(AᵀA)⁻¹AᵀΔr.  Costs one model evaluation per
+    model parameter and per θ0 source.
+    """
+    if not sources:
+        return {}
+    p0 = best.raw.params
+    r0 = np.asarray(residual(p0, *args), dtype=float)
+    names = list(best.raw.var_names)
+    cols = []
+    for name in names:
+        h = SHIFT_STEPS.get(name, 1e-4) * (abs(p0[name].value) if name == "xi_L" else 1.0)
+        p = p0.copy()
+        p[name].set(value=p0[name].value + h)
+        cols.append((np.asarray(residual(p, *args), dtype=float) - r0) / h)
+    jac = np.column_stack(cols)
+    theta, phi1, phi2, sigma = args
+    out = {}
+    for label, (kind, k, size) in sources.items():
+        if kind == "scale":
+            data = (theta, phi1 * (1 + size), phi2) if k == 0 else (theta, phi1, phi2 * (1 + size))
+            dr = np.asarray(residual(p0, *data, sigma), dtype=float) - r0
+        else:
+            p = p0.copy()
+            p["theta0"].set(value=p0["theta0"].value + size)
+            dr = np.asarray(residual(p, *args), dtype=float) - r0
+        dp = -np.linalg.lstsq(jac, dr, rcond=None)[0]
+        out[label] = {n: abs(float(v)) for n, v in zip(names, dp, strict=True)}
+    return out
+
+
+def _systematics_notes(shifts: dict[str, dict[str, float]]) -> list[str]:
+    """One line per systematic source: its 1σ effect on β0 (deg), μf and ξL."""
+    return [
+        f"systematic, {label}: β0 {math.degrees(d.get('beta0', 0.0)):.2g}°, "
+        f"μf {d.get('mu_f', 0.0):.2g}, ξL {d.get('xi_L', 0.0):.2g}"
+        for label, d in shifts.items()
+    ]
 
 
 #: The error models of :func:`fit_rotations`.
@@ -283,7 +346,7 @@ def ar1_rotations(
     angles (:func:`sedtrack.fits.engine.ar1_refit`, segments "phi1", "phi2" of the residual
     :class:`RotationResidual`); the result and its prewhitened residual (for
     :func:`profile_interval`).  One local fit from ``white``'s values, β0 wrapped into
-    [−ΦL, 0) as :func:`fit_rotations` reports it; ``white``'s start table is kept.
+    (−ΦL, 0] as :func:`fit_rotations` reports it; ``white``'s start table is kept.
     """
     n = args[0].size
     phi_L = residual.fixed.phi_L
@@ -298,6 +361,7 @@ def ar1_rotations(
             white.settings,
             period=phi_L,
             origin=-phi_L,
+            closed="right",
         )
 
     res, whitened = ar1_refit(residual, white, {"phi1": n, "phi2": n}, args, refit)
@@ -317,6 +381,8 @@ def fit_rotations(
     settings: FitSettings | None = None,
     profiled: Sequence[str] = ("beta0",),
     errors: str = "ar1",
+    angle_scale_sigma: float | tuple[float, float] = 0.0,
+    theta0_sigma: float = 0.0,
 ) -> FitResult:
     """Fit β0, μf, ξL (and θ0, c1, c2) to measured rotations against θ (radians).
 
@@ -349,6 +415,12 @@ def fit_rotations(
         The angles' error model: "ar1" (default) refits with errors correlated from row
         to row along each sphere's angles (:func:`ar1_rotations`) and reports ρ and
         τ_int in ``serial``; "white" treats them as independent.
+    angle_scale_sigma : float or (float, float)
+        1σ relative error of the tracked angles' scale, for φ1 and φ2 (one value: both),
+        the tracking bias measured on rendered scenes of the experiment; a systematic
+        part of every interval (:func:`systematic_shifts`).
+    theta0_sigma : float
+        1σ error of the given θ0 (rad), another systematic part.
     """
     theta, phi1, phi2 = (np.asarray(v, dtype=float) for v in (theta, phi1, phi2))
     if not (theta.shape == phi1.shape == phi2.shape) or theta.size < 8:
@@ -392,6 +464,7 @@ def fit_rotations(
         period=fixed.phi_L,
         origin=-fixed.phi_L,
         others=[{"xi_L": x} for x in starts["xi_L"]],
+        closed="right",
     )
     fitted: Residual = residual
     if errors == "ar1":
@@ -399,6 +472,16 @@ def fit_rotations(
     local, residual.failures = residual.failures, []
     for name in profiled:
         res = profile_interval(fitted, res, name, args, fixed.phi_L)
+    scales = np.broadcast_to(np.asarray(angle_scale_sigma, dtype=float), (2,))
+    sources = {
+        f"angle scale of phi{k + 1} (±{100 * v:.3g} %)": ("scale", k, float(v))
+        for k, v in enumerate(scales)
+        if v > 0
+    }
+    if theta0_sigma > 0 and theta0 is not None:
+        sources[f"theta0 (±{math.degrees(theta0_sigma):.3g}°)"] = ("theta0", 0, theta0_sigma)
+    shifts = systematic_shifts(fitted, res, args, sources)
+    res = with_systematics(res, shifts)
     notes = [
         f"fixed: xi_S = {fixed.xi_S:g}, phi_L = {math.degrees(fixed.phi_L):g}°, "
         f"gamma = {fixed.gamma:g}, lam = {fixed.lam:g}, closure {fixed.closure!r}",
@@ -407,6 +490,15 @@ def fit_rotations(
     ]
     if res.serial is not None:
         notes.append(res.serial.describe())
+    notes += _systematics_notes(shifts)
+    b = res["beta0"]
+    if b.lower <= -fixed.phi_L or b.upper > 0:
+        notes.append(
+            f"β0's interval [{math.degrees(b.lower):.4g}°, {math.degrees(b.upper):.4g}°] "
+            f"crosses an end of the range {BETA0_RANGE} its value is reported in: it is "
+            f"an arc of the circle of period ΦL = {math.degrees(fixed.phi_L):g}° "
+            "(the large bumps repeat every ΦL)"
+        )
     for count, where in (
         (len(scanned), "start-scan points (dropped from the scan)"),
         (len(residual.failures), "profile refit points (penalised)"),

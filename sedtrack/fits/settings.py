@@ -38,6 +38,7 @@ has no stamp of its own inside the step)::
     mu_f_start = 0.1
     beta0_starts = 4        # local fits (xi_L_start optional: default 3 ξS)
     profile = ["beta0"]     # profile-likelihood intervals for these
+    angle_scale_sigma_frac = 5e-4  # tracked angles' scale error (1σ), in the intervals
     errors = "ar1"          # angle errors correlated frame to frame; "white": independent
     folders = ["*"]         # glob patterns on the pair folders' names it runs on
 
@@ -81,6 +82,11 @@ ESTIMATORS = ("paper", "exact")
 ROTATION_PARAMS = ("beta0", "mu_f", "xi_L")
 #: The angle-error models of :func:`sedtrack.fits.rotations.fit_rotations` (it imports them).
 ROTATION_ERRORS = ("ar1", "white")
+#: The tracked rotation angles' scale error (1σ, a fraction) fit (b) puts in its
+#: intervals by default: the tracker's residual angle bias on rendered touching pairs
+#: at 200 × 160 px under shading, blur, vignetting and noise (reports/fitting/
+#: rotation_bias.md).
+ANGLE_SCALE_SIGMA = 5e-4
 #: Parameters of eq. (5.1) a separation fit may leave free.
 SEPARATION_PARAMS = ("xi_L", "xi_S", "mu_f", "phi_L")
 
@@ -187,6 +193,13 @@ class RotationSettings:
         "glob patterns on the pair folders' names: fit (b) runs on those that match one, and "
         "says so on the others",
         default=("*",),
+    )
+    angle_scale_sigma_frac: float = key(
+        "the tracked angles' 1σ scale error (a fraction), a systematic part of the intervals "
+        "(default: ANGLE_SCALE_SIGMA, measured on rendered touching pairs); measure it for a "
+        "new camera set-up on rendered scenes like the experiment",
+        check=Between(0.0, 0.1),
+        default=ANGLE_SCALE_SIGMA,
     )
 
     def __post_init__(self):

@@ -85,15 +85,30 @@ def separation_dx(lam: float, gamma: float, xi90: float, dz: np.ndarray) -> np.n
     return _dx_at(s * np.cos(ys[:, free.THETA]), s * np.sin(ys[:, free.THETA]), dz)
 
 
+class TooFewPoints(ValueError):
+    """The record has too few points on the side of θ = 90° a fit needs (what to record
+    instead is in the message)."""
+
+
+#: Points a trajectory fit needs on its side of θ = 90°.
+MIN_POINTS = 5
+
+
 def _points(dx, dz, xi, theta, upstream: bool, xi_min: float):
     dx, dz, xi, theta = (np.asarray(v, dtype=float) for v in (dx, dz, xi, theta))
     side = theta < math.pi / 2 if upstream else theta > math.pi / 2
     # clear of contact, and inside the model's free path (which starts and ends at START)
     keep = side & (xi > xi_min) & (xi < START - 3.0) & np.isfinite(dx) & np.isfinite(dz)
-    if keep.sum() < 5:
-        raise ValueError(
+    if keep.sum() < MIN_POINTS:
+        what = (
+            "record the approach from farther above, while θ < 90° and the gap is still "
+            f"open (ξ > {xi_min:g})"
+            if upstream
+            else f"record on past θ = 90° until the gap has opened beyond ξ = {xi_min:g}"
+        )
+        raise TooFewPoints(
             f"only {int(keep.sum())} {'upstream' if upstream else 'downstream'} "
-            f"points with xi > {xi_min:g}: need at least 5"
+            f"points with xi > {xi_min:g} (need at least {MIN_POINTS}): {what}"
         )
     return dx[keep], dz[keep]
 

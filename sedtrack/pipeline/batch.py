@@ -23,6 +23,10 @@ Guarantees:
   them is refused, naming the holder.
 - One folder's failure never stops the others: the exception is caught in the worker
   and reported with its reason; the exit status of ``sedtrack run`` is non-zero.  A
+  step that finishes but could not do what it was asked (a fit the settings ask for
+  failed) says so in its summary (:data:`sedtrack.files.names.FAILED_KEY`, the
+  reason): its folder is failed too, with its outputs kept (they show why), and stays
+  failed when a rerun finds its stamp current.  A
   worker process that dies outright (a crash in native code) breaks a process pool;
   the folders it took down are redone one by one in fresh processes, so only the
   culprit fails.
@@ -66,6 +70,7 @@ from sedtrack.files.names import (
     BATCH_STAMP,
     BATCH_SUMMARY_CSV,
     BATCH_SUMMARY_JSON,
+    FAILED_KEY,
     OUTPUT_NAME,
     STAMP_FILE,
     SUMMARY_FILE,
@@ -218,11 +223,13 @@ def _run_member(task: _Task) -> MemberResult:
         # a member whose pool broke after it had finished is redone and found current:
         # it ran all the same, in this run (its stamp is not the one found at the start)
         ran = run.ran or _identity(outdir / STAMP_FILE) != task.stamp_before
+        summary = _read_summary(outdir) or {}
         return MemberResult(
             **base,
-            status="ran" if ran else "current",
+            status="failed" if summary.get(FAILED_KEY) else ("ran" if ran else "current"),
+            reason=str(summary.get(FAILED_KEY) or ""),
             seconds=time.perf_counter() - start,
-            summary=_read_summary(outdir) or {},
+            summary=summary,
             foreign=tuple(outputs.foreign(outdir)) if run.ran else (),
         )
     except Exception as err:  # one folder's failure never stops the others
@@ -263,7 +270,8 @@ def _run_batch_step(
         )
         return MemberResult(
             **base,
-            status="ran" if run.ran else "current",
+            status="failed" if summary.get(FAILED_KEY) else ("ran" if run.ran else "current"),
+            reason=str(summary.get(FAILED_KEY) or ""),
             seconds=time.perf_counter() - start,
             summary=summary,
         )

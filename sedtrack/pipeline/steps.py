@@ -41,6 +41,7 @@ from sedtrack.files.experiment import known_values, pick
 from sedtrack.files.io import write_csv, write_json
 from sedtrack.files.names import (
     EXPERIMENT_REPORT,
+    FAILED_KEY,
     FITS_FILE,
     PAIR_TABLE,
     ROUGHNESS_FILE,
@@ -51,9 +52,14 @@ from sedtrack.files.names import (
 from sedtrack.files.quality import usable
 from sedtrack.files.schema import load_pair
 from sedtrack.fits import contact_fits
-from sedtrack.fits.records import Skipped, fit_record, fit_status, summary_values
+from sedtrack.fits.records import Skipped, fit_failed, fit_record, fit_status, summary_values
 from sedtrack.fits.settings import ROTATION_PARAMS, ModelFitSettings
-from sedtrack.fits.trajectory import fit_offset, fit_separation, relative_position
+from sedtrack.fits.trajectory import (
+    TooFewPoints,
+    fit_offset,
+    fit_separation,
+    relative_position,
+)
 from sedtrack.pipeline.folders import member_inputs
 from sedtrack.reporting.estimates import fall_figure, write_estimator_report
 from sedtrack.reporting.fit_figures import rotation_figure
@@ -85,6 +91,8 @@ def trajectory_fits(pair: pd.DataFrame, lam: float, gamma: float):
     ):
         try:
             out.append((title, fn(*args)))
+        except TooFewPoints as err:  # not a failure: this record does not reach there
+            out.append((title, Skipped(str(err))))
         except ValueError as err:
             out.append((title, str(err)))
     return out
@@ -225,6 +233,13 @@ def pair_analysis(
         summary["theta0 (deg)"] = theta0_deg
     if summary["rotations status"] == "converged":
         summary.update(summary_values(rotations, ROTATION_PARAMS))
+    failed = [
+        f"fit {key}: {summary[f'{key} status']}"
+        for key in FIT_KEYS
+        if fit_failed(summary[f"{key} status"])
+    ]
+    if failed:
+        summary[FAILED_KEY] = "; ".join(failed)
     write_json(
         outdir / FITS_FILE,
         {

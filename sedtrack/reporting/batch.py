@@ -16,11 +16,17 @@ from urllib.parse import quote
 
 import pandas as pd
 
-from sedtrack.files.names import BATCH_REPORT, EXPERIMENT_REPORT, PAIR_TABLE, STAMP_FILE
+from sedtrack.files.names import (
+    BATCH_REPORT,
+    EXPERIMENT_REPORT,
+    FAILED_KEY,
+    PAIR_TABLE,
+    STAMP_FILE,
+)
 from sedtrack.files.outputs import destination
 from sedtrack.fits import contact_fits, theta_bins
 from sedtrack.fits.engine import FitResult
-from sedtrack.fits.records import Skipped, fit_record, fit_status, summary_values
+from sedtrack.fits.records import Skipped, fit_failed, fit_record, fit_status, summary_values
 from sedtrack.fits.settings import ModelFitSettings
 from sedtrack.reporting.fit_figures import binned_figure, separation_figure
 from sedtrack.reporting.html import Report
@@ -125,6 +131,8 @@ def separation_section(rep: Report, members: Sequence, fit: ModelFitSettings) ->
         rep.table(out.binned, f"ξ0 per {sep.bin_width_deg:g}° θ bin")
     res = out.result
     summary = {"separations status": fit_status(res), "separations": fit_record(res)}
+    if fit_failed(summary["separations status"]):
+        summary[FAILED_KEY] = f"fit (c): {summary['separations status']}"
     if not isinstance(res, FitResult):
         rep.warning(f"fit (c) not made: {res}")
         return summary

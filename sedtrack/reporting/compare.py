@@ -43,9 +43,8 @@ from sedtrack.files.names import (
 )
 from sedtrack.files.quality import usable
 from sedtrack.files.schema import PAIR, load_pair
-from sedtrack.files.units import PairScales
+from sedtrack.files.units import PairScales, fold_beta0
 from sedtrack.fits.contact_fits import first_contact
-from sedtrack.fits.engine import wrap
 from sedtrack.fits.settings import ContactSettings, FixedContact
 from sedtrack.model.contact.simulate import simulate
 from sedtrack.reporting.html import Report
@@ -433,7 +432,7 @@ def model_reference(run: ModelRun, scales: PairScales, pair: pd.DataFrame) -> Re
     (:func:`plane_direction`); φ1, φ2 carry the fit's offsets c1, c2.  Lengths are
     relative: sphere 2 sits at the origin.
     """
-    b = wrap(run.beta0, run.fixed.phi_L, -run.fixed.phi_L)
+    b = fold_beta0(run.beta0, run.fixed.phi_L)
     path = simulate(run.fixed.params(run.mu_f, run.xi_L), run.theta0, b).path
     path = path.drop_duplicates("T", keep="last")  # a transition's instant appears twice
     t_c = contact_time(pair, path, scales.time_scale_s, run.contact_xi)

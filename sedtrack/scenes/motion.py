@@ -76,6 +76,7 @@ from sedtrack.files.toml_schema import (
     key,
 )
 from sedtrack.model.contact.params import CLOSURES
+from sedtrack.files.units import fold_beta0
 
 
 def _vec3(name: str, v) -> tuple[float, float, float]:
@@ -241,7 +242,8 @@ class ContactPath:
         check=Between(0, 90, "[)"),
     )
     beta0_deg: float = key(
-        "initial angle β0 of the nearest large bump, −ΦL ≤ β0 ≤ 0",
+        "initial angle β0 of the nearest large bump; any value, folded by whole periods ΦL "
+        "into (−ΦL, 0] (sedtrack.files.units.fold_beta0)",
         unit="degrees",
         check=Finite(),
         default=0.0,
@@ -259,9 +261,10 @@ class ContactPath:
 
     def trajectory(self, t, scales, params) -> Trajectory:
         """Centres and angles at ``t`` (s) for PairScales ``scales`` and ContactParams."""
-        big_t, theta, xi, phi1, phi2 = _contact_path(
-            params, math.radians(self.theta0_deg), math.radians(self.beta0_deg)
-        )
+        beta0 = math.radians(self.beta0_deg)
+        if params.phi_L is not None:
+            beta0 = fold_beta0(beta0, params.phi_L)
+        big_t, theta, xi, phi1, phi2 = _contact_path(params, math.radians(self.theta0_deg), beta0)
         a1, a2 = scales.radius1_m, scales.radius2_m
         t = np.asarray(t, dtype=float)
         # T = t·u1⁰/a1 in this order (scales.to_T divides by a1/u1⁰, which rounds
@@ -357,8 +360,8 @@ class EncounterPath:
         "the same as Δŷ0 = 2Δy0/(a1 + a2), ≥ 0 (give it or offset_m)", default=None
     )
     beta0_deg: float = key(
-        "angle of the nearest large bump when the gap first meets the bump envelope, "
-        "−ΦL ≤ β0 ≤ 0 (ignored without large bumps)",
+        "angle of the nearest large bump when the gap first meets the bump envelope; any "
+        "value, folded by whole periods ΦL into (−ΦL, 0] (ignored without large bumps)",
         unit="degrees",
         check=Finite(),
         default=0.0,
@@ -417,6 +420,8 @@ class EncounterPath:
 
     def _path(self, scales, params):
         offset, beta0, start = self.model_inputs(scales)
+        if params.phi_L is not None:
+            beta0 = fold_beta0(beta0, params.phi_L)
         try:
             return _encounter_path(params, offset, beta0, start)
         except ValueError as err:  # the model names its own argument (beta0)

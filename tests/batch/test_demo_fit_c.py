@@ -41,7 +41,7 @@ def test_the_demo_fit_c_converges_on_the_samples_and_names_what_it_left_out(tmp_
     assert s["separations status"] == "converged"
     # two runs per bin, ±½ SD around the model mean, through the tracker: the truth lies
     # inside the fit's 68% interval (about ±0.016 here), nothing tighter is claimed
-    assert s["xi_L (fit c) lower"] < XI_L_TRUE < s["xi_L (fit c) upper"]
+    assert s["xi_L (fit c) lower 68.3%"] < XI_L_TRUE < s["xi_L (fit c) upper 68.3%"]
     page = (tmp_path / "out" / BATCH_REPORT).read_text()
     for m in res.failed:
         assert f"{m.name}: failed:" in page  # a lost run is named, with its reason

@@ -19,7 +19,7 @@ import pytest
 
 from sedtrack.cli import main
 from sedtrack.files.experiment import known_values
-from sedtrack.files.names import BATCH_REPORT, EXPERIMENT_REPORT, FIT_FILE
+from sedtrack.files.names import BATCH_REPORT, BATCH_STAMP, EXPERIMENT_REPORT, FIT_FILE
 from sedtrack.files.quality import Quality
 from sedtrack.files.schema import PAIR
 from sedtrack.fits import contact_fits, theta_bins
@@ -206,8 +206,9 @@ def test_fit_b_inside_run_is_the_direct_call_and_recovers_the_contact(tmp_path):
     assert s["theta0 (deg)"] == math.degrees(theta0) == pytest.approx(55.0)
     assert s["mu_f"] == direct["mu_f"].value and s["xi_L"] == direct["xi_L"].value
     assert s["beta0 (deg)"] == math.degrees(direct["beta0"].value)
-    assert s["xi_L lower"] == direct["xi_L"].lower and s["xi_L upper"] == direct["xi_L"].upper
-    assert s["beta0 (deg) lower"] < s["beta0 (deg)"] < s["beta0 (deg) upper"]
+    assert s["xi_L lower 68.3%"] == direct["xi_L"].lower
+    assert s["xi_L upper 68.3%"] == direct["xi_L"].upper
+    assert s["beta0 (deg) lower 68.3%"] < s["beta0 (deg)"] < s["beta0 (deg) upper 68.3%"]
     # the tolerances, on one seeded contact with 0.12° angle noise (the tracker's
     # level on rendered samples): β0 within 1°, μf within 0.02, ξL within 5%
     assert abs(s["beta0 (deg)"] - (-20.0)) < 1.0
@@ -367,7 +368,10 @@ def test_fit_c_with_too_few_runs_says_what_it_has_and_needs(tmp_path):
         fit=settings(separations=SEPARATIONS),
         jobs=1,
     )
-    assert not res.failed
+    # the members ran; the batch step, asked for a fit (c) it cannot make, failed with
+    # the reason (and still wrote its report)
+    assert res.failed == [res.batch]
+    assert res.batch.reason.startswith("fit (c): failed: 2 inverted-pair runs give 1")
     status = res.batch.summary["separations status"]
     assert status == (
         "failed: 2 inverted-pair runs give 1 usable θ bin(s) (≥ 2 runs and a "
@@ -409,13 +413,17 @@ def test_a_changed_section_reruns_only_the_steps_that_read_it(tmp_path):
     log = tmp_path / "log"
     steps = {"pair": echo_step, "inverted-pair": echo_step}
 
+    stamp = tmp_path / "out" / BATCH_STAMP
+
     def run(fit):
         if log.exists():
             log.unlink()
-        res = run_batch(
-            root, tmp_path / "out", steps=steps, settings={"log": str(log)}, fit=fit, jobs=1
-        )
-        return sorted(log.read_text().split()) if log.exists() else [], res.batch.status
+        before = stamp.stat().st_mtime_ns if stamp.exists() else None
+        run_batch(root, tmp_path / "out", steps=steps, settings={"log": str(log)}, fit=fit, jobs=1)
+        # whether the batch step ran (its stamp rewritten) or was current; it fails either
+        # way here (echo steps give fit (c) no run to fit)
+        batch = "current" if stamp.stat().st_mtime_ns == before else "ran"
+        return sorted(log.read_text().split()) if log.exists() else [], batch
 
     rotations = {**ROTATIONS, "folders": ["p"]}  # fit (b) on p only, not on q
     base = {"rotations": rotations, "separations": SEPARATIONS}

@@ -68,6 +68,7 @@ def test_pair_step_tracks_and_reports_the_clean_sample(tmp_path):
 
 
 def test_trajectory_fits_read_a_pair_table_in_metres():
+    from sedtrack.fits.records import Skipped
     from sedtrack.pipeline.steps import trajectory_fits
     from tests.fitting.trajectory_scenes import FIGURE13
 
@@ -98,9 +99,12 @@ def test_trajectory_fits_read_a_pair_table_in_metres():
     assert abs(off["offset"].value - FIGURE13.offset) < 0.01
     _, xi90 = FIGURE13.truth()
     assert math.exp(sep["ln_xi90"].value) == pytest.approx(xi90, rel=0.02)
-    # no upstream points: the reason, not an exception
-    (_, reason), _ = trajectory_fits(pair[pair.theta > 1.0], 1.0, 0.02)
-    assert reason.startswith("only 0 upstream points")
+    # no upstream points: skipped with the reason and what to record, not an exception
+    # and not a failure (this record does not reach there)
+    (_, skipped), _ = trajectory_fits(pair[pair.theta > 1.0], 1.0, 0.02)
+    assert isinstance(skipped, Skipped)
+    assert skipped.reason.startswith("only 0 upstream points")
+    assert "record the approach from farther above" in skipped.reason
 
 
 def pair_encounter_fits():
