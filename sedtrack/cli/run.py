@@ -43,7 +43,7 @@ it, or without a fit's section, that fit is skipped and the reports say why:
   [separations]            # fit (c), in the batch step
   free = ["xi_L", "mu_f"]  # of xi_L, xi_S, mu_f, phi_L
   xi_L = 0.036             # starts (free) or values (fixed)
-  mu_f = 0.25              # bin_width_deg, n_theta0, n_beta0, estimator = "paper"
+  mu_f = 0.25              # bin_width_deg, n_theta0, n_beta0, estimator = "exact"
 Unknown keys are errors.  Unlike the SI of the scene and experiment files, the gaps
 here (xi_S, xi_L, xi_L_start, contact_xi) are ξ = 2δ/(a1 + a2), dimensionless, as the
 paper reports them (ξL = 0.036, ξS = 0.0057) and as the model's fits use them: convert a

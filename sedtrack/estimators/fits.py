@@ -33,11 +33,17 @@ Z95 = 1.959963984540054
 
 
 def _initial_rate(
-    law: FallLaw, x0: float, t: np.ndarray, x: np.ndarray, sigma: float, levels: tuple[float, float]
+    law: FallLaw,
+    x0: float,
+    t: np.ndarray,
+    x: np.ndarray,
+    sigma: float,
+    levels: tuple[float, float],
+    log: bool = False,
 ) -> float:
     """k from two crossing times of the (estimated) track, for a starting value."""
-    c1 = crossing(t, x, levels[0], sigma)
-    c2 = crossing(t, x, levels[1], sigma)
+    c1 = crossing(t, x, levels[0], sigma, log)
+    c2 = crossing(t, x, levels[1], sigma, log)
     dg = float(law.elapsed(levels[0], levels[1]))
     return dg / max(c2.time - c1.time, 1e-12)
 
@@ -184,7 +190,7 @@ def fit_pair_fall(
     x0_guess = float(np.median(x[~after])) if np.any(~after) else float(x[0])
     hi = min(top, xi_max) * 0.9
     lo = max(x0_guess, 0.0) + 0.3 * (hi - max(x0_guess, 0.0))
-    rate0 = _initial_rate(law, 1e-3, t[after] - t0, x[after], sig, (lo, hi))
+    rate0 = _initial_rate(law, 1e-3, t[after] - t0, x[after], sig, (lo, hi), log=True)
     params = lmfit.Parameters()
     params.add("ln_x0", value=math.log(max(x0_guess, 1e-7)), min=math.log(1e-8), max=math.log(0.5))
     params.add("rate", value=rate0, min=rate0 * 1e-3, vary=rate_per_s is None)

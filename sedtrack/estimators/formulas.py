@@ -52,6 +52,10 @@ def _finite(name: str, value: float) -> float:
     return v
 
 
+#: The level of every σ of an :class:`Estimate` (one standard deviation).
+SIGMA_LEVEL = math.erf(1 / math.sqrt(2))
+
+
 def _exp_resolved(log_value: float, quantity: str, times: str) -> float:
     """``exp(log_value)``, or a ValueError when it is below the smallest positive double:
     the times are too close to each other for the formula to measure anything."""
@@ -110,8 +114,12 @@ class Estimate:
     """One estimate with its 1σ uncertainty split by source.
 
     ``value`` is dimensionless (δ0/a or ξ0); ``sigma_noise`` comes from tracking noise,
-    ``sigma_t0`` from the uncertainty of the inversion instant; ``method`` names the
-    estimator.  Extra information (times, rates, fit statistics) goes in ``details``.
+    ``sigma_t0`` from the uncertainty of the inversion instant, ``sigma_model`` from the
+    estimator's own model where it is not the exact law (the leading-order law behind
+    eqs. 3.1 and 3.2: the size of its bias at this estimate, against the exact law);
+    ``method`` names the estimator and ``role`` says whether it is the answer or a
+    reference shown beside it (a biased estimator is never the answer).  Extra
+    information (times, rates, fit statistics) goes in ``details``.
     """
 
     quantity: str
@@ -120,17 +128,20 @@ class Estimate:
     sigma_t0: float
     method: str
     details: tuple[tuple[str, float], ...] = ()
+    sigma_model: float = 0.0
+    role: str = "answer"
 
     @property
     def sigma(self) -> float:
-        """Total 1σ, the two sources combined in quadrature (they are independent)."""
-        return math.hypot(self.sigma_noise, self.sigma_t0)
+        """Total 1σ, the sources combined in quadrature (they are independent)."""
+        return math.sqrt(self.sigma_noise**2 + self.sigma_t0**2 + self.sigma_model**2)
 
     def as_dict(self) -> dict:
-        """Plain dict for JSON output (details flattened)."""
+        """Plain dict for JSON output (details flattened), with the level of the σ."""
         out = asdict(self)
         out.pop("details")
         out["sigma"] = self.sigma
+        out["sigma_level"] = SIGMA_LEVEL
         out.update(dict(self.details))
         return out
 
@@ -211,3 +222,22 @@ def lubrication_bias(delta0_over_a: float) -> float:
     """Relative error of eq. (3.1) on an exact lubrication fall: (3.1)(t_a, t_d)/δ0 − 1."""
     t_a, t_d = lubrication_fall_times(delta0_over_a)
     return roughness_from_fall_times(t_a, t_d) / delta0_over_a - 1.0
+
+
+def bias_31(eps: float, law) -> float:
+    """Relative error of eq. (3.1) given the exact crossing times of a fall from δ0/a =
+    ``eps`` under ``law`` (a :class:`sedtrack.estimators.falls.FallLaw`): the method's own
+    bias, free of sampling and noise."""
+    import numpy as np
+
+    t_a, t_d = law.elapsed(eps, np.array([1.0 + eps, 2.0 + eps]))
+    return roughness_from_fall_times(float(t_a), float(t_d)) / eps - 1.0
+
+
+def bias_32(xi0: float, law, xi1: float = 0.05, xi2: float = 0.10) -> float:
+    """Relative error of eq. (3.2) given the exact times to reach ξ1, ξ2 from ``xi0``
+    under ``law`` (a :class:`sedtrack.estimators.falls.FallLaw`)."""
+    import numpy as np
+
+    t1, t2 = law.elapsed(xi0, np.array([xi1, xi2]))
+    return separation_from_times(float(t1), float(t2), xi1, xi2) / xi0 - 1.0

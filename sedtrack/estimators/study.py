@@ -21,11 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from sedtrack.estimators import falls, fits, tracks
-from sedtrack.estimators.formulas import (
-    lubrication_bias,
-    roughness_from_fall_times,
-    separation_from_times,
-)
+from sedtrack.estimators.formulas import bias_31, bias_32, lubrication_bias
 from sedtrack.files import io
 
 # The paper's experiment (§3): a = 0.318 cm, ρ1 = 2.154, ρ2 = 1.134, ρ = 1.112 g/cm³,
@@ -36,18 +32,6 @@ U0_M_S = 2 * (_RHO1 - _RHO) * 9.80665 * RADIUS_M**2 / (9 * 363e-4 * _RHO)
 GAMMA = (_RHO2 - _RHO) / (_RHO1 - _RHO)
 FPS = 29.97
 PX_M = 1.0 / 20e3
-
-
-def bias_31(eps: float, law: falls.FallLaw) -> float:
-    """Relative error of eq. (3.1) given the exact crossing times of a fall under ``law``."""
-    t_a, t_d = law.elapsed(eps, np.array([1.0 + eps, 2.0 + eps]))
-    return roughness_from_fall_times(float(t_a), float(t_d)) / eps - 1.0
-
-
-def bias_32(xi0: float, law: falls.FallLaw, xi1: float = 0.05, xi2: float = 0.10) -> float:
-    """Relative error of eq. (3.2) given the exact times to reach ξ1, ξ2 under ``law``."""
-    t1, t2 = law.elapsed(xi0, np.array([xi1, xi2]))
-    return separation_from_times(float(t1), float(t2), xi1, xi2) / xi0 - 1.0
 
 
 def _plane_track(eps, law, fps, noise_m, rng, fall_radii=2.6):

@@ -45,10 +45,12 @@ MONOTONE_MARGIN = 3.0
 
 @dataclass(frozen=True)
 class Crossing:
-    """A crossing time (s, from t0) with its 1σ from tracking noise."""
+    """A crossing time (s, from t0) with its 1σ from tracking noise; ``extrapolated``
+    when it lies past the record's last sample (:func:`crossing`)."""
 
     time: float
     sigma: float
+    extrapolated: bool = False
 
 
 def _clean(name: str, values) -> np.ndarray:
@@ -78,13 +80,34 @@ def _median3(y: np.ndarray) -> np.ndarray:
     return out
 
 
+def scatter_level(y) -> float:
+    """The noise's own standard deviation, correlated from sample to sample or not: the
+    robust SD (MAD) of the residuals about a local quadratic over 2·HALF_WINDOW + 1
+    samples (Savitzky–Golay), divided by √(1 − 3/(2w + 1)) for the fit's own share.
+    Tracking errors last several frames (ξ of a rendered inverted pair: lag-1
+    correlation 0.97), which second differences (:func:`noise_level`) do not see."""
+    from scipy.signal import savgol_filter
+
+    y = np.asarray(y, dtype=float)
+    n = 2 * HALF_WINDOW + 1
+    if y.size < n:
+        return noise_level(y)
+    r = y - savgol_filter(y, n, 2)
+    mad = float(np.median(np.abs(r - np.median(r))))
+    return mad / 0.6744897501960817 / math.sqrt(1.0 - 3.0 / n)
+
+
 def _check_monotone(name: str, y: np.ndarray, sigma: float) -> None:
     """Refuse a track that goes back by more than its noise allows: not a fall from rest.
 
     The check reads the running median of three samples, so one isolated tracking
     outlier (a single frame off by many σ, as a one-frame fit glitch gives) does not
-    refuse a fall; a reversal that lasts two samples or more still does.
+    refuse a fall; a reversal that lasts two samples or more still does.  The noise
+    level is the larger of ``sigma`` and the track's own scatter about a local fit
+    (:func:`scatter_level`), so errors correlated from frame to frame do not read as
+    a reversal.
     """
+    sigma = max(sigma, scatter_level(y))
     y = _median3(y)
     drop = float(np.max(np.maximum.accumulate(y) - y))
     sigmas = 2.0 * math.sqrt(2.0 * math.log(max(y.size, 2))) + MONOTONE_MARGIN
@@ -130,25 +153,81 @@ def _crossing_in_window(t, y, level, sigma, w) -> Crossing | None:
     return Crossing(centre + root * scale, math.sqrt(max(var_y, 0.0)) / slope)
 
 
-def crossing(t: np.ndarray, y: np.ndarray, level: float, sigma: float) -> Crossing:
+#: How far past the record's last sample a crossing may be extrapolated, as a fraction
+#: of the time the end window spans (:func:`crossing`).
+MAX_EXTRAPOLATION = 0.5
+
+
+def crossing(
+    t: np.ndarray, y: np.ndarray, level: float, sigma: float, log: bool = False
+) -> Crossing:
     """First time the increasing track ``y(t)`` reaches ``level`` (local least squares).
 
     The half window starts at :data:`HALF_WINDOW` samples and doubles (up to 8×) while the
-    rise across it does not stand clear of the noise.
+    rise across it does not stand clear of the noise.  Where the crossing lies too near
+    the record's end for a window centred on it (or just past the end), the law's own
+    straight line through the last 2w + 1 samples (w the half window, or twice it)
+    gives it (:func:`_end_crossing`: y
+    linear in t, or ln y with ``log``, eq. (3.2)'s near-contact law), up to
+    :data:`MAX_EXTRAPOLATION` of the window's span past the last sample, with the line's
+    uncertainty.  Beyond that the message says how much longer to record.
     """
-    if not np.any(y >= level):
-        raise ValueError(f"the track never reaches {level:.6g} (its maximum is {y.max():.6g})")
-    for factor in (1, 2, 4, 8):
+    if np.any(y >= level):
+        for factor in (1, 2, 4, 8):
+            w = HALF_WINDOW * factor
+            if 2 * w + 1 > y.size:
+                break
+            found = _crossing_in_window(t, y, level, sigma, w)
+            if found is not None:
+                return found
+    for factor in (1, 2):
         w = HALF_WINDOW * factor
         if 2 * w + 1 > y.size:
             break
-        found = _crossing_in_window(t, y, level, sigma, w)
-        if found is not None:
+        found = _end_crossing(t, y, level, sigma, w, log)
+        if isinstance(found, Crossing):
             return found
+    if not np.any(y >= level):
+        more = f"; {found}" if isinstance(found, str) else ""
+        raise ValueError(
+            f"the track never reaches {level:.6g} (its maximum is {y.max():.6g}){more}"
+        )
     raise ValueError(
         f"cannot locate the crossing of {level:.6g}: the track is too noisy "
         "around it, or does not rise there"
     )
+
+
+def _end_crossing(t, y, level, sigma, w, log) -> Crossing | str | None:
+    """The crossing on the straight line (in ln y with ``log``) through the last 2w + 1
+    samples: a :class:`Crossing` when it lies within the window or up to
+    :data:`MAX_EXTRAPOLATION` of its span past the end, else what to record (a string),
+    or None when the window does not rise clearly above the noise."""
+    tc, yc = t[-(2 * w + 1) :], y[-(2 * w + 1) :]
+    if log and not np.all(yc > 0):
+        return None
+    g, gl = (np.log(yc), math.log(level)) if log else (yc, level)
+    shape = 1.0 / yc if log else np.ones(yc.shape)  # the noise of g per sample, / sigma
+    centre, span = float(tc.mean()), float(np.ptp(tc)) or 1.0
+    design = np.vander((tc - centre) / span, 2)
+    weights = 1.0 / shape
+    coef, *_ = np.linalg.lstsq(design * weights[:, None], g * weights, rcond=None)
+    slope = coef[0] / span
+    cov = sigma**2 * np.linalg.inv((design * weights[:, None] ** 2).T @ design)
+    if not slope * span > 4.0 * float(np.sqrt(cov[0, 0])) or not slope > 0:
+        return None
+    root = (gl - coef[1]) / coef[0]  # in units of span, from the window's centre
+    time = centre + root * span
+    if time < tc[0]:
+        return None  # the level lies before this window: not an end crossing
+    if time > t[-1] + MAX_EXTRAPOLATION * span:
+        return (
+            f"the line through its last {2 * w + 1} samples reaches it "
+            f"{time - t[-1]:.3g} s after the record ends: record at least "
+            f"{time - t[-1] + span:.2g} s longer"
+        )
+    grad = np.array([-root / coef[0], -1.0 / coef[0]]) * span  # d time / d (coef)
+    return Crossing(time, float(np.sqrt(grad @ cov @ grad)), time > t[-1])
 
 
 def _after(t: np.ndarray, t0: float) -> np.ndarray:
@@ -257,8 +336,8 @@ def separation_from_track(
     tk, xk, sigma = p.t[p.after] - t0, p.y[p.after], p.sigma
     if not 0 < xi1 < xi2 < 1:
         raise ValueError(f"need 0 < xi1 < xi2 < 1, got xi1 = {xi1!r}, xi2 = {xi2!r}")
-    c1 = crossing(tk, xk, xi1, sigma)
-    c2 = crossing(tk, xk, xi2, sigma)
+    c1 = crossing(tk, xk, xi1, sigma, log=True)
+    c2 = crossing(tk, xk, xi2, sigma, log=True)
     value = separation_from_times(c1.time, c2.time, xi1, xi2)
     s_noise, s_t0 = separation_uncertainty(c1.time, c2.time, xi1, xi2, c1.sigma, c2.sigma, sigma_t0)
     return Estimate(

@@ -13,15 +13,20 @@ the chosen estimators on them:
   ξ1, ξ2, default the paper's 0.05 and 0.10), ``leading`` (fit of the law behind eq. 3.2
   up to ξ2) and ``exact`` (fit with the exact two-sphere L(ξ), needs λ and γ).
 
-An estimator that refuses the track (ValueError) is recorded with its reason instead
-of stopping the others.  The estimator modules are imported when an estimate is made,
-so the command line can read the method names without loading lmfit.
+The answer is the ``exact`` estimate; the others rest on the leading-order law behind
+eqs. (3.1) and (3.2) and read several to tens of per cent off exact falls
+(reports/accuracy/estimators.md), so they are references shown beside it (``role``),
+each carrying the size of its model bias at its own estimate in its σ
+(``sigma_model``, :func:`reference_bias`).  An estimator that refuses the track
+(ValueError) is recorded with its reason instead of stopping the others.  The estimator
+modules are imported when an estimate is made, so the command line can read the method
+names without loading lmfit.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pandas as pd
@@ -113,7 +118,7 @@ def roughness(
         Tracking noise of z1 (m; estimated when omitted) and a measured Stokes velocity
         (m/s; fixes it in the fits, free when omitted).
     """
-    from sedtrack.estimators import falls, fits, tracks
+    from sedtrack.estimators import falls, fits, formulas, tracks
 
     t, z, dropped = usable_track(table, "z1")
     jobs = {
@@ -126,7 +131,58 @@ def roughness(
         ),
     }
     done, failed = _run(jobs, methods, ROUGHNESS_METHODS, table, int(t.size))
+
+    def refit(law, x0, rate):  # the reference's own fit on an exact fall like the track
+        times = t[t >= t0]
+        fall = falls.plane_brenner().position(x0, rate * (times - t0), clip=True)
+        return fits.fit_plane_fall(
+            np.concatenate([t[t < t0], times]),
+            np.concatenate([np.zeros(np.sum(t < t0)), -radius_m * (fall - x0)]),
+            radius_m,
+            t0,
+            0.0,
+            law,
+            1e-9 * radius_m,
+            u0_m_s,
+        ).value
+
+    done = reference_bias(
+        done,
+        {
+            "paper": lambda e: formulas.bias_31(e.value, falls.plane_brenner()),
+            "lubrication": lambda e: (
+                refit(falls.plane_lubrication(), e.value, dict(e.details)["rate_per_s"]) / e.value
+                - 1.0
+            ),
+        },
+    )
     return Outcome(done, failed, int(t.size), dropped)
+
+
+def reference_bias(
+    done: dict[str, Estimate], biases: Mapping[str, Callable[[Estimate], float]]
+) -> dict[str, Estimate]:
+    """``done`` with every estimate named in ``biases`` made a reference carrying its
+    model bias: ``biases[name](estimate)`` is the estimator's relative bias on an exact
+    fall at that estimate; its size times the value is ``sigma_model`` (and the bias is
+    in the details, ``model_bias_rel``).  A bias that cannot be computed leaves
+    ``sigma_model`` NaN: the estimate is a reference without a usable interval."""
+    out = {}
+    for name, e in done.items():
+        if name not in biases:
+            out[name] = e
+            continue
+        try:
+            bias = float(biases[name](e))
+        except (ValueError, ArithmeticError):
+            bias = float("nan")
+        out[name] = replace(
+            e,
+            role="reference",
+            sigma_model=abs(bias) * e.value,
+            details=e.details + (("model_bias_rel", bias),),
+        )
+    return out
 
 
 def separation(
@@ -157,7 +213,7 @@ def separation(
     lam, gamma : float, optional
         λ = a2/a1 and γ = (ρ2 − ρ)/(ρ1 − ρ); without them ``exact`` fails with a reason.
     """
-    from sedtrack.estimators import falls, fits, tracks
+    from sedtrack.estimators import falls, fits, formulas, tracks
 
     t, xi, dropped = usable_track(table, "xi")
 
@@ -177,4 +233,34 @@ def separation(
         "exact": exact,
     }
     done, failed = _run(jobs, methods, SEPARATION_METHODS, table, int(t.size))
+    known = lam is not None and gamma is not None and np.isfinite(lam) and np.isfinite(gamma)
+
+    def leading(e):  # the leading-order fit on an exact fall like the track
+        times = t[t >= t0]
+        law = falls.pair_exact(lam, gamma)
+        xi_exact = law.position(e.value, dict(e.details)["rate_per_s"] * (times - t0), clip=True)
+        before = np.full(int(np.sum(t < t0)), e.value)
+        got = fits.fit_pair_fall(
+            t,
+            np.concatenate([before, xi_exact]),
+            t0,
+            0.0,
+            falls.pair_leading_order(),
+            1e-9,
+            xi_max=xi2,
+        )
+        return got.value / e.value - 1.0
+
+    def unknown(e):
+        raise ValueError("λ and γ unknown: no exact law to measure the bias against")
+
+    done = reference_bias(
+        done,
+        {
+            "paper": (lambda e: formulas.bias_32(e.value, falls.pair_exact(lam, gamma), xi1, xi2))
+            if known
+            else unknown,
+            "leading": leading if known else unknown,
+        },
+    )
     return Outcome(done, failed, int(t.size), dropped)

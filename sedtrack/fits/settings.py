@@ -49,7 +49,7 @@ has no stamp of its own inside the step)::
     bin_width_deg = 5.0
     n_theta0 = 16
     n_beta0 = 16
-    estimator = "paper"     # ξ0 by eq. (3.2); "exact": the whole-track fit
+    estimator = "exact"     # ξ0 of the whole-track fit; "paper": eq. (3.2), biased high
 """
 
 from __future__ import annotations
@@ -234,10 +234,11 @@ class SeparationSettings:
         default=("xi_L", "mu_f"),
     )
     estimator: str = key(
-        "the inverted pairs' ξ0 binned: 'paper' (eq. 3.2, as the paper measured it) or "
-        "'exact' (the whole-track fit with the exact L(ξ))",
+        "the inverted pairs' ξ0 binned: 'exact' (the whole-track fit with the exact L(ξ)) or "
+        "'paper' (eq. 3.2 as the paper measured it, which reads exact falls 5–40 % high: the "
+        "leading-order law, reports/accuracy/estimators.md)",
         check=OneOf(ESTIMATORS),
-        default="paper",
+        default="exact",
     )
     xi_L: float = key("ξL: a start when free, a value when fixed", check=XI_KEY, default=0.036)
     mu_f: float = key(

@@ -286,6 +286,12 @@ def _estimator_step(
     )
     require_estimates(outcome)
     summary = {f"{e.quantity} {method}": e.value for method, e in outcome.estimates.items()}
+    summary.update(
+        {
+            f"{e.quantity} {method} sigma ({e.role})": e.sigma
+            for method, e in outcome.estimates.items()
+        }
+    )
     summary["estimators failed"] = len(outcome.failed)
     summary["rows dropped"] = outcome.rows_dropped
     return summary

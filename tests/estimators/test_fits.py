@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from sedtrack.estimators import falls, fits, tracks
-from sedtrack.estimators.study import bias_31, bias_32
+from sedtrack.estimators.formulas import bias_31, bias_32
 from tests.estimators.conftest import FPS, GAMMA, PX_M, RADIUS_M, U0_M_S, pair_track, plane_track
 
 FRAME = 1.0 / FPS
