@@ -117,6 +117,8 @@ class Estimate:
     ``sigma_t0`` from the uncertainty of the inversion instant, ``sigma_model`` from the
     estimator's own model where it is not the exact law (the leading-order law behind
     eqs. 3.1 and 3.2: the size of its bias at this estimate, against the exact law);
+    ``sigma_scale`` from the camera scale's stated uncertainty (a gap is a small
+    difference of a centre distance and the radii);
     ``method`` names the estimator and ``role`` says whether it is the answer or a
     reference shown beside it (a biased estimator is never the answer).  Extra
     information (times, rates, fit statistics) goes in ``details``.
@@ -130,11 +132,14 @@ class Estimate:
     details: tuple[tuple[str, float], ...] = ()
     sigma_model: float = 0.0
     role: str = "answer"
+    sigma_scale: float = 0.0
 
     @property
     def sigma(self) -> float:
         """Total 1σ, the sources combined in quadrature (they are independent)."""
-        return math.sqrt(self.sigma_noise**2 + self.sigma_t0**2 + self.sigma_model**2)
+        return math.sqrt(
+            self.sigma_noise**2 + self.sigma_t0**2 + self.sigma_model**2 + self.sigma_scale**2
+        )
 
     def as_dict(self) -> dict:
         """Plain dict for JSON output (details flattened), with the level of the σ."""

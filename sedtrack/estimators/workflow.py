@@ -103,6 +103,7 @@ def roughness(
     methods: Sequence[str] = ROUGHNESS_METHODS,
     noise_m: float | None = None,
     u0_m_s: float | None = None,
+    scale_sigma: float | None = None,
 ) -> Outcome:
     """δ0/a of a sphere–plane fall (eq. 3.1 and the whole-track fits) from a pair table.
 
@@ -117,6 +118,9 @@ def roughness(
     noise_m, u0_m_s : float, optional
         Tracking noise of z1 (m; estimated when omitted) and a measured Stokes velocity
         (m/s; fixes it in the fits, free when omitted).
+    scale_sigma : float, optional
+        The camera scale's 1σ relative uncertainty: each estimate's ``sigma_scale`` is
+        how far it moves when z1 is measured with a scale off by it (:func:`scale_shift`).
     """
     from sedtrack.estimators import falls, fits, formulas, tracks
 
@@ -146,6 +150,11 @@ def roughness(
             u0_m_s,
         ).value
 
+    if scale_sigma:
+        scaled = table.assign(z1=table["z1"] * (1 + scale_sigma))
+        done = scale_shift(
+            done, roughness(scaled, radius_m, t0, sigma_t0, list(done), noise_m, u0_m_s)
+        )
     done = reference_bias(
         done,
         {
@@ -157,6 +166,17 @@ def roughness(
         },
     )
     return Outcome(done, failed, int(t.size), dropped)
+
+
+def scale_shift(done: dict[str, Estimate], scaled: Outcome) -> dict[str, Estimate]:
+    """``done`` with each estimate's ``sigma_scale``: how far it moved in ``scaled``, the
+    same estimators on the track measured with the camera scale off by its 1σ."""
+    return {
+        name: replace(e, sigma_scale=abs(scaled.estimates[name].value - e.value))
+        if name in scaled.estimates
+        else e
+        for name, e in done.items()
+    }
 
 
 def reference_bias(
@@ -195,6 +215,7 @@ def separation(
     noise: float | None = None,
     lam: float | None = None,
     gamma: float | None = None,
+    scale_sigma: float | None = None,
 ) -> Outcome:
     """ξ0 of an inverted pair (eq. 3.2, corrected, and the whole-track fits) from a pair table.
 
@@ -212,6 +233,9 @@ def separation(
         Tracking noise of ξ (estimated when omitted).
     lam, gamma : float, optional
         λ = a2/a1 and γ = (ρ2 − ρ)/(ρ1 − ρ); without them ``exact`` fails with a reason.
+    scale_sigma : float, optional
+        The camera scale's 1σ relative uncertainty: a scale off by ε reads ξ as
+        (2 + ξ)(1 + ε) − 2, and each estimate's ``sigma_scale`` is how far it moves so.
     """
     from sedtrack.estimators import falls, fits, formulas, tracks
 
@@ -233,6 +257,11 @@ def separation(
         "exact": exact,
     }
     done, failed = _run(jobs, methods, SEPARATION_METHODS, table, int(t.size))
+    if scale_sigma:
+        scaled = table.assign(xi=(2 + table["xi"]) * (1 + scale_sigma) - 2)
+        done = scale_shift(
+            done, separation(scaled, t0, sigma_t0, list(done), xi1, xi2, noise, lam, gamma)
+        )
     known = lam is not None and gamma is not None and np.isfinite(lam) and np.isfinite(gamma)
 
     def leading(e):  # the leading-order fit on an exact fall like the track

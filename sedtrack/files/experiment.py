@@ -19,7 +19,8 @@ File layout::
     [[spheres]]                   # id (1 heavy, 2 light), radius_m, density_kg_m3, markers
     [cameras.side]  [cameras.top] # file, resolution, frame_rate_hz, scale_px_per_m =
                                   # [col, row], centre_m, time_offset_s,
-                                  # time_offset_sigma_s, field_order,
+                                  # time_offset_sigma_s, scale_sigma_frac,
+                                  # field_order,
                                   # pinhole_distance_m
 """
 
@@ -163,6 +164,14 @@ class ExperimentCamera:
         "than this (sedtrack.tracking.fuse.offset_used)",
         unit="s",
         check=Between(0.0, 1e9),
+        default=None,
+    )
+    scale_sigma_frac: float | None = key(
+        "the 1σ relative uncertainty of scale_px_per_m (absent: not stated, and left out of "
+        "the fits' intervals, which say so).  A gap is a small difference of centre distance "
+        "and radii, so a scale off by ε moves ξ by ε(2 + ξ): 0.1 % is 0.002 in ξ",
+        unit="fraction",
+        check=Between(0.0, 0.5, "[)"),
         default=None,
     )
 
@@ -359,6 +368,7 @@ class Known:
     sigma_t0_s: float | None
     lam: float | None
     gamma: float | None
+    scale_sigma_frac: float | None = None
 
 
 def known_values(folder: Path | None) -> Known:
@@ -372,10 +382,11 @@ def known_values(folder: Path | None) -> Known:
     exp = read_experiment(folder)
     heavy = exp.sphere(1)
     light = next((s for s in exp.spheres if s.id == 2), None)
-    frame = None
+    frame = scale_sigma = None
     for cam in exp.cameras:
         if cam.name == "side":
             frame = 1.0 / cam.frame_rate_hz
+            scale_sigma = cam.scale_sigma_frac
     lam = gamma = None
     if light is not None:
         scales = exp.pair_scales()
@@ -388,6 +399,7 @@ def known_values(folder: Path | None) -> Known:
         frame,
         lam,
         gamma,
+        scale_sigma,
     )
 
 

@@ -39,6 +39,8 @@ INVERSION_ROWS = 5
 THETA_INVERSION = "theta at inversion (deg)"
 #: Summary key of why it could not be measured.
 THETA_INVERSION_STATUS = "theta at inversion status"
+#: Summary key of the camera scale's stated 1σ (a fraction; absent or 0: not stated).
+SCALE_SIGMA = "scale sigma (frac)"
 #: θ grid of the model band in figure 15's plot (points).
 BAND_POINTS = 24
 
@@ -173,7 +175,9 @@ def inversion_points(members: Sequence, estimator: str) -> tuple[pd.DataFrame, l
     and why each other inverted-pair member was left out.
 
     ``members`` are :class:`sedtrack.pipeline.batch.MemberResult`; ``xi`` is the summary's
-    ``"xi0 <estimator>"`` (``paper``: eq. 3.2; ``exact``: the whole-track fit).
+    ``"xi0 <estimator>"`` (``paper``: eq. 3.2; ``exact``: the whole-track fit),
+    ``sigma_xi`` its 1σ and ``scale_sigma`` the run's camera-scale uncertainty (0 when
+    not stated).
     """
     rows, left_out = [], []
     for m in members:
@@ -193,18 +197,23 @@ def inversion_points(members: Sequence, estimator: str) -> tuple[pd.DataFrame, l
         elif not (isinstance(xi, float | int) and math.isfinite(xi) and xi > 0):
             why = f"no ξ0 from the {estimator!r} estimator"
         else:
+            sigma = next(
+                (v for k, v in s.items() if k.startswith(f"xi0 {estimator} sigma")), np.nan
+            )
             rows.append(
                 {
                     "name": m.name,
                     "theta_deg": float(theta),
                     "xi": float(xi),
+                    "sigma_xi": float(sigma) if sigma is not None else np.nan,
+                    "scale_sigma": float(s.get(SCALE_SIGMA) or 0.0),
                     "lam": s.get("lambda"),
                     "gamma": s.get("gamma"),
                 }
             )
             continue
         left_out.append(f"{m.name}: {why}")
-    cols = ["name", "theta_deg", "xi", "lam", "gamma"]
+    cols = ["name", "theta_deg", "xi", "sigma_xi", "scale_sigma", "lam", "gamma"]
     return pd.DataFrame(rows, columns=cols), left_out
 
 
@@ -303,9 +312,20 @@ def separation_fit(
         gamma=gamma, lam=lam, closure=contact.closure, n_theta0=sep.n_theta0, n_beta0=sep.n_beta0
     )
     values = {"xi_L": sep.xi_L, "xi_S": contact.xi_S, "mu_f": sep.mu_f, "phi_L": contact.phi_L}
+    sig = theta_bins.points_by_theta(points.assign(xi=points["sigma_xi"]), sep.edges_deg)
+    kept = kept.merge(
+        sig[["theta_mid", "mean_xi"]].rename(columns={"mean_xi": "sigma_xi"}), on="theta_mid"
+    )
+    eps = float(points["scale_sigma"].max()) if len(points) else 0.0
     try:
         res = fit_separations(
-            kept, model, values, free=sep.free, settings=FitSettings(scale_covar=False)
+            kept,
+            model,
+            values,
+            free=sep.free,
+            settings=FitSettings(scale_covar=False),
+            spread=sep.spread,
+            scale_sigma=eps,
         )
     except (ValueError, ArithmeticError, RuntimeError) as err:  # the bins or the model
         return SeparationOutcome(points, binned, str(err), tuple(warnings))

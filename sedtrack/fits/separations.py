@@ -37,14 +37,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import lmfit
 import numpy as np
 import pandas as pd
 
 from sedtrack.files.toml_schema import integer
-from sedtrack.fits.engine import FitResult, FitSettings, fit
+from sedtrack.fits.engine import FitResult, FitSettings, fit, profile, with_systematics
 from sedtrack.fits.settings import MU_F_RANGE, SEPARATION_PARAMS, SeparationSettings
 from sedtrack.model.contact.params import ContactParams
 from sedtrack.model.encounter import sample_separations
@@ -202,12 +202,46 @@ def measured_bins(table: pd.DataFrame) -> tuple[np.ndarray, np.ndarray, np.ndarr
     return (np.radians(theta_deg[use]), mean[use], sd[use] / np.sqrt(runs[use]), int((~use).sum()))
 
 
+#: The spread of ξ0 across runs a bin's mean is weighted by: ``measured`` (the sample
+#: SD across its runs) or ``model`` (the (5.1) distribution's own SD at the fitted
+#: parameters, with each run's measurement σ: a bin of two or three runs cannot
+#: estimate a spread).
+SPREADS = ("measured", "model")
+
+
+class ModelSpread:
+    """The residual of a fit whose bins' standard errors are the model's: at each bin,
+    sqrt(SD²(θ) + σ²)/√n, SD the (5.1) distribution's at the parameters ``at`` (held
+    during a fit, :func:`fit_separations` updates them once) and σ the runs' mean
+    measurement error."""
+
+    def __init__(self, residual: SeparationResidual, runs, sigma_run, at: Mapping[str, float]):
+        self.residual, self.runs, self.sigma_run = residual, runs, sigma_run
+        self.at = dict(at)
+        self.se = None
+
+    def update(self, theta, at: Mapping[str, float]) -> None:
+        """The standard errors at the parameters ``at``."""
+        self.at = dict(at)
+        sd = np.array([d.sd for d in self.residual.model.distributions(self.at, theta)])
+        self.se = np.sqrt(sd**2 + self.sigma_run**2) / np.sqrt(self.runs)
+
+    def __call__(self, p, theta, mean_xi, se):
+        return self.residual(p, theta, mean_xi, self.se)
+
+
+#: Steps of a fit (c) profile, in covariance standard errors, each side (:data:`PROFILE`).
+PROFILE_STEPS = (0.5, 1.0, 2.0, 3.5, 6.0)
+
+
 def fit_separations(
     table: pd.DataFrame,
     model: SeparationModel,
     values: Mapping[str, float],
     free: Sequence[str] = DEFAULT_FREE,
     settings: FitSettings | None = None,
+    spread: str = "measured",
+    scale_sigma: float = 0.0,
 ) -> FitResult:
     """Fit the (5.1) means to measured per-θ-bin means of ξ (figure 15).
 
@@ -226,6 +260,19 @@ def fit_separations(
         The parameters to vary (default ξL, μf); the others are fixed, and reported so.
     settings : FitSettings, optional
         Default ``scale_covar=False``: the standard errors SD/√n are taken as known.
+    spread : {"measured", "model"}
+        Whether each bin's SD is the measured one across its runs, or the model's
+        (:data:`SPREADS`, :class:`ModelSpread`; then the table's ``sigma_xi``, the runs'
+        mean measurement σ, is added in quadrature when present).
+    scale_sigma : float
+        The camera scale's 1σ relative uncertainty ε, common to every run: it moves
+        every ξ0 alike, by ε(2 + ξ0); refitted with the means so moved, the change is
+        the systematic part of every interval
+        (:func:`sedtrack.fits.engine.with_systematics`).
+
+    An interval that a covariance would carry past a parameter's bound (μf < 0, ξL at
+    ξS) is the profile likelihood's instead, cut at the bound, which the result then
+    says the data do not determine (``at_limit``).
     """
     missing = [k for k in PARAMS if k not in values]
     if missing:
@@ -258,8 +305,49 @@ def fit_separations(
         if k == "xi_L" and "xi_S" not in free:  # ξL > ξS, ξS fixed
             low = max(low, float(values["xi_S"]) * (1 + 1e-6))
         p.add(k, v, vary=k in free, min=low, max=high)
+    if spread not in SPREADS:
+        raise ValueError(f"spread = {spread!r}: must be one of {', '.join(SPREADS)}")
     residual = SeparationResidual(model)
-    res = fit(residual, p, (theta, mean, se), settings)
+    fitted = residual
+    if spread == "model":
+        used = table[table["runs"].to_numpy(dtype=float) >= 1]
+        used = used[np.isin(np.radians(used["theta_mid"].to_numpy(float)), theta)]
+        sigma_run = used["sigma_xi"].to_numpy(float) if "sigma_xi" in used else np.zeros(theta.size)
+        fitted = ModelSpread(residual, used["runs"].to_numpy(float), sigma_run, values)
+        fitted.update(theta, values)
+        res = fit(fitted, p, (theta, mean, se), settings)
+        fitted.update(theta, {k: res[k].value for k in PARAMS})  # once, at the fit
+        res = fit(fitted, res.raw.params, (theta, mean, se), settings)
+    else:
+        res = fit(residual, p, (theta, mean, se), settings)
+    args = (theta, mean, se)
+    stopped = not res.raw.success or (
+        settings.max_nfev is not None and res.nfev >= settings.max_nfev
+    )
+    for name in () if stopped else free:  # a fit that stopped early has no intervals
+        res = _bounded_interval(fitted, res, name, args)
+    # a best fit on a physical bound whose interval the profile cut there is an answer
+    # (the data do not determine that end), not a failed fit
+    limited = {e.name for e in res.estimates if e.at_limit}
+    if res.at_bound and set(res.at_bound) <= limited and res.raw.success:
+        kept = tuple(w for w in res.warnings if "ended at its" not in w)
+        res = replace(res, converged=True, at_bound=(), warnings=kept)
+    sys_notes = []
+    if stopped:
+        pass
+    elif scale_sigma > 0:
+        label = f"camera scale (±{100 * scale_sigma:.3g} %)"
+        again = fit(fitted, res.raw.params, (theta, mean + scale_sigma * (2 + mean), se), settings)
+        moved = {label: {k: abs(again[k].value - res[k].value) for k in free}}
+        sys_notes.append(
+            f"systematic, {label}: " + ", ".join(f"{k} {v:.2g}" for k, v in moved[label].items())
+        )
+        res = with_systematics(res, moved)
+    else:
+        sys_notes.append(
+            "systematic: the camera scale's uncertainty is not stated (experiment.toml "
+            "scale_sigma_frac), so it is not in the intervals"
+        )
     fixed = [
         f"{k} = {math.degrees(values[k]):g}°" if k == "phi_L" else f"{k} = {values[k]:g}"
         for k in PARAMS
@@ -270,6 +358,8 @@ def fit_separations(
         f", closure {model.closure!r}",
         f"model: eq. (5.1) ensemble of {model.n_theta0} x {model.n_beta0} first contacts "
         "(fast path), evaluated at each bin's midpoint theta",
+        f"bins weighted by the {spread} spread of ξ0 across runs",
+        *sys_notes,
     ]
     warnings = list(res.warnings)
     if dropped:
@@ -283,4 +373,20 @@ def fit_separations(
         warnings.insert(
             0, "the separation fit did not converge: its values and intervals are not estimates"
         )
+    warnings += [w for w in res.warnings if w not in warnings]
     return FitResult(**{**res.__dict__, "warnings": tuple(warnings), "notes": tuple(notes)})
+
+
+def _bounded_interval(residual, res: FitResult, name: str, args) -> FitResult:
+    """``res`` with ``name``'s interval from its profile likelihood when the covariance
+    interval reaches past the parameter's bound (or is not finite), cut at the bound
+    (:func:`sedtrack.fits.engine.profile`, steps :data:`PROFILE_STEPS`)."""
+    e, p = res[name], res.raw.params[name]
+    if np.isfinite(e.stderr) and e.lower > p.min and e.upper < p.max:
+        return res
+    step = e.stderr if np.isfinite(e.stderr) and e.stderr > 0 else 0.1 * (p.max - p.min)
+    offsets = step * np.asarray(PROFILE_STEPS)
+    grid = np.unique(np.clip(np.concatenate([e.value - offsets, e.value + offsets]), p.min, p.max))
+    prof = profile(residual, res, name, grid, args, stop_beyond=True, xtol=0.05 * step)
+    out = res.with_estimate(prof.estimate(res))
+    return replace(out, warnings=out.warnings + prof.warnings)

@@ -50,6 +50,7 @@ has no stamp of its own inside the step)::
     n_theta0 = 16
     n_beta0 = 16
     estimator = "exact"     # ξ0 of the whole-track fit; "paper": eq. (3.2), biased high
+    spread = "model"        # bins weighted by the (5.1) spread; "measured": across runs
 """
 
 from __future__ import annotations
@@ -226,7 +227,8 @@ class SeparationSettings:
     """How fit (c), figure 15 (:func:`sedtrack.fits.separations.fit_separations`), is run.
 
     ξS and ΦL are those of :class:`ContactSettings`; θ bins are ``bin_width_deg`` wide
-    from 0°.
+    from 0°.  ``spread`` weights each bin by the (5.1) model's spread of ξ0 across runs
+    (default ``model``; two or three runs a bin cannot measure one) or by the measured one.
     """
 
     free: tuple[str, ...] = key(
@@ -239,6 +241,12 @@ class SeparationSettings:
         "leading-order law, reports/accuracy/estimators.md)",
         check=OneOf(ESTIMATORS),
         default="exact",
+    )
+    spread: str = key(
+        "the spread of ξ0 across runs each bin is weighted by: 'model' (the (5.1) model's; two "
+        "or three runs a bin cannot measure one) or 'measured'",
+        check=OneOf(("model", "measured"), "'model' or 'measured'"),
+        default="model",
     )
     xi_L: float = key("ξL: a start when free, a value when fixed", check=XI_KEY, default=0.036)
     mu_f: float = key(

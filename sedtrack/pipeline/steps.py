@@ -28,6 +28,7 @@ its reason is kept; the step fails only when no estimator succeeds.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -52,6 +53,7 @@ from sedtrack.files.names import (
 from sedtrack.files.quality import usable
 from sedtrack.files.schema import load_pair
 from sedtrack.fits import contact_fits
+from sedtrack.fits.engine import with_systematics
 from sedtrack.fits.records import Skipped, fit_failed, fit_record, fit_status, summary_values
 from sedtrack.fits.settings import ROTATION_PARAMS, ModelFitSettings
 from sedtrack.fits.trajectory import (
@@ -73,28 +75,49 @@ FIT_KEYS = ("offset", "ln_xi90", "rotations")
 ROTATION_TITLE = "β0, μf, ξL from the rotations (figure 14, fit b)"
 
 
-def trajectory_fits(pair: pd.DataFrame, lam: float, gamma: float):
-    """Figure 13's fits on a pair table: [(title, FitResult or the reason it failed)].
+def trajectory_fits(pair: pd.DataFrame, lam: float, gamma: float, scale_sigma=None):
+    """Figure 13's fits on a pair table: [(title, FitResult, Skipped or the reason it
+    failed)].
 
     The noise of Δx̂ is not known beforehand: it is estimated from the residuals
     (``scale_covar``), the nominal σ only sets the χ² scale.  Δx̂ and Δẑ come from the
     table's θ and ξ (:func:`~sedtrack.fits.trajectory.relative_position`), already in
-    mean radii, so the radii are not needed.
+    mean radii, so the radii are not needed.  A camera scale off by ``scale_sigma`` (1σ,
+    relative) stretches the centre distance s = 2 + ξ, so both Δx̂ and Δẑ, by as much:
+    refitted so, the change is each interval's systematic part (none when the scale's
+    uncertainty is not stated, and the notes say so).
     """
     good = pair[usable(pair, "xi")]
+    xi, theta = good["xi"].to_numpy(), good["theta"].to_numpy()
     dx, dz = relative_position(good)
-    args = (dx, dz, good["xi"].to_numpy(), good["theta"].to_numpy(), lam, gamma, 1e-3)
     out = []
     for title, fn in (
         ("Far-field offset Δŷ0 from the approach (figure 13)", fit_offset),
         ("ln ξ at θ = 90° from the separation (figure 13)", fit_separation),
     ):
         try:
-            out.append((title, fn(*args)))
+            res = fn(dx, dz, xi, theta, lam, gamma, 1e-3)
         except TooFewPoints as err:  # not a failure: this record does not reach there
             out.append((title, Skipped(str(err))))
+            continue
         except ValueError as err:
             out.append((title, str(err)))
+            continue
+        if scale_sigma:
+            f = 1 + scale_sigma
+            moved = fn(dx * f, dz * f, (2 + xi) * f - 2, theta, lam, gamma, 1e-3)
+            label = f"camera scale (±{100 * scale_sigma:.3g} %)"
+            shifts = {label: {e.name: abs(moved[e.name].value - e.value) for e in res.estimates}}
+            res = with_systematics(res, shifts)
+            note = f"systematic, {label}: " + ", ".join(
+                f"{k} {v:.3g}" for k, v in shifts[label].items()
+            )
+        else:
+            note = (
+                "systematic: the camera scale's uncertainty is not stated "
+                "(experiment.toml scale_sigma_frac), so it is not in the interval"
+            )
+        out.append((title, replace(res, notes=res.notes + (note,))))
     return out
 
 
@@ -202,7 +225,7 @@ def pair_analysis(
     known = known_values(folder)
     truth, truth_warnings = optional_truth(folder)
     fit = ModelFitSettings.of_step(settings)
-    fits = trajectory_fits(pair, known.lam, known.gamma)
+    fits = trajectory_fits(pair, known.lam, known.gamma, known.scale_sigma_frac)
     rotations, theta0_deg, figure = pair_rotation_fit(
         pair, fit, known.lam, known.gamma, folder.name
     )
@@ -326,7 +349,7 @@ def plane_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) -> dict:
     a = pick("the sphere radius", None, known.radius1_m, "radius_m")
     t0 = pick("the inversion instant t0", None, known.t0_s, "inversion_s")
     s0 = pick("the uncertainty of t0", None, known.sigma_t0_s, "a side camera")
-    outcome = workflow.roughness(table, a, t0, s0)
+    outcome = workflow.roughness(table, a, t0, s0, scale_sigma=known.scale_sigma_frac)
     t, z, _ = workflow.usable_track(table, "z1")
     summary = _estimator_step(
         folder,
@@ -367,7 +390,9 @@ def inverted_pair_analysis(
     s0 = pick("the uncertainty of t0", None, known.sigma_t0_s, "a side camera")
     a1, a2 = known.radius1_m, known.radius2_m
     scale = (a1 + a2) / 2.0 if a1 is not None and a2 is not None else None
-    outcome = workflow.separation(table, t0, s0, lam=known.lam, gamma=known.gamma)
+    outcome = workflow.separation(
+        table, t0, s0, lam=known.lam, gamma=known.gamma, scale_sigma=known.scale_sigma_frac
+    )
     t, xi, _ = workflow.usable_track(table, "xi")
     try:
         theta_deg, why = float(np.degrees(contact_fits.theta_at_inversion(table, t0))), None
@@ -404,6 +429,7 @@ def inverted_pair_analysis(
             "gamma": known.gamma,
             contact_fits.THETA_INVERSION: theta_deg,
             contact_fits.THETA_INVERSION_STATUS: why or "measured",
+            contact_fits.SCALE_SIGMA: known.scale_sigma_frac or 0.0,
         }
     )
     return summary

@@ -322,7 +322,11 @@ def test_fit_c_inside_run_is_the_direct_call_and_recovers_the_model(tmp_path):
     root = inverted_root(tmp_path, truth)
     # ξL free alone: each trial point of fit (c) costs about a second here, and the
     # direct call repeats the fit; μf at its true value
-    fit = settings(separations={**SEPARATIONS, "free": ["xi_L"], "mu_f": truth["mu_f"]})
+    # direct call on the same bins with their measured spread (fit (c)'s default weights
+    # by the model's spread, tests/fitting/test_separation_fit.py)
+    fit = settings(
+        separations={**SEPARATIONS, "free": ["xi_L"], "mu_f": truth["mu_f"], "spread": "measured"}
+    )
     out = tmp_path / "out"
     res = run_batch(root, out, steps={"inverted-pair": inverted_table_step}, fit=fit, jobs=2)
     assert not res.failed, [(m.name, m.reason) for m in res.failed]
