@@ -13,7 +13,7 @@ export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
-.PHONY: demo test test-fast profile bench-suite bench figures samples oracle accuracy contact3d lint docs clean-venv
+.PHONY: demo test test-fast profile bench-suite bench coverage figures samples oracle accuracy contact3d lint docs clean-venv
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -70,6 +70,13 @@ bench: $(VENV)/.installed-bench
 	$(PY) -m pytest -q tests/benchmarks --benchmark-only --benchmark-enable
 	for m in $(REPORTS); do $(PY) -m $$m reports || exit 1; done
 	$(PY) -m sedtrack.reporting.accuracy reports
+
+# Coverage of every fit's intervals (reports/fitting/coverage.md): 200 synthetic
+# experiments per fit and estimator at table level, then fit (b) on 20 rendered scenes.
+# Two worker processes; about an hour in all on two cores.
+coverage: $(VENV)/.installed-test
+	$(PY) -m tests.benchmarks.coverage_study reports
+	$(PY) -m tests.benchmarks.rendered_rotation_study reports
 
 figures: $(VENV)/.installed-base
 	$(PY) -m sedtrack.reporting.paper_figures reports

@@ -13,7 +13,8 @@ leading-order law or the exact mobility — instead of reading two crossing time
 t0 is not a parameter: the fall is autonomous, so a shift of t0 trades against x0 with no
 trace in the track's shape (docs/model.md).  Its uncertainty is propagated by refitting at
 t0 ± σ_t0; the noise part is lmfit's standard error (covariance scaled by the reduced χ²,
-so it holds when σ is unknown).  Intervals are reported as value·exp(±1.96σ_ln).
+so it holds when σ is unknown), widened for residuals correlated from frame to frame
+(:func:`serial_inflation`).  Intervals are reported as value·exp(±1.96σ_ln).
 Samples are used up to a fall of ``max_fall`` (2.5 radii for the plane; ξ ≤ 0.5 for the
 pair), inside the laws' tabulated range.
 """
@@ -58,6 +59,28 @@ def _fit(t, y, t0, model, params, sigma):
     return out
 
 
+#: |ρ| of the residuals' AR(1) model is held below this (:func:`serial_inflation`).
+RHO_MAX = 0.95
+
+
+def serial_inflation(residual: np.ndarray) -> tuple[float, float]:
+    """(ρ, factor): the residuals' lag-1 autocorrelation, corrected for its O(1/n) bias
+    ((n ρ̂ + 1)/(n − 3), Marriott & Pope 1954) and clipped to [0, :data:`RHO_MAX`], and
+    the factor √((1 + ρ)/(1 − ρ)) by which errors so correlated widen a fitted
+    parameter's standard error (√τ_int: the effective sample size is n/τ_int).  A
+    tracked gap errs for tens of frames at a time (rendered inverted pairs: lag-1
+    correlation 0.71–0.95 on four of six), which a fit for independent errors does
+    not see."""
+    d = np.asarray(residual, dtype=float)
+    n = d.size
+    d = d - d.mean()
+    den = float(d[:-1] @ d[:-1])
+    if n < 8 or not den > 0:
+        return 0.0, 1.0
+    rho = float(np.clip((n * float(d[:-1] @ d[1:]) / den + 1) / (n - 3), 0.0, RHO_MAX))
+    return rho, math.sqrt((1 + rho) / (1 - rho))
+
+
 def _estimate(
     quantity: str, method: str, results: list, key: str, sigma_t0: float, extra: tuple
 ) -> Estimate:
@@ -66,6 +89,8 @@ def _estimate(
     stderr = best.params[key].stderr
     if stderr is None or not math.isfinite(stderr):
         raise ValueError(f"{method}: the fit cannot resolve {quantity} (singular covariance)")
+    rho, factor = serial_inflation(best.residual)
+    stderr *= factor
     s_t0 = (
         abs(results[1].params[key].value - results[2].params[key].value) / 2.0
         if sigma_t0 > 0
@@ -85,6 +110,7 @@ def _estimate(
             ("ci95_high", value * math.exp(Z95 * total)),
             ("redchi", float(best.redchi)),
             ("n_points", float(best.ndata)),
+            ("residual_rho", rho),
         ),
     )
 

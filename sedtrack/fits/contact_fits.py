@@ -83,16 +83,26 @@ def first_contact(pair: pd.DataFrame, contact_xi: float) -> tuple[float, pd.Data
     return theta0, rows.drop_duplicates("theta")
 
 
-def theta0_uncertainty(before: pd.DataFrame, theta0: float) -> float:
-    """1σ of a first-contact angle θ0 (rad) read as the θ of the first row in contact,
-    from the rows ``before`` it in time: contact began after the last of them, anywhere
-    in the turn Δθ of the line of centres since (uniform: Δθ/√12); 0 when none is
-    usable or the pair had not turned (it rested before contact)."""
-    theta = before.sort_values("t", kind="stable")["theta"].to_numpy(dtype=float)
-    ok = np.asarray(usable(before.sort_values("t", kind="stable"), "theta")) & np.isfinite(theta)
-    if not ok.any():
-        return 0.0
-    return float(max(theta0 - theta[ok][-1], 0.0) / math.sqrt(12.0))
+def theta0_uncertainty(before: pd.DataFrame, rows: pd.DataFrame, theta0: float) -> float:
+    """1σ of a first-contact angle θ0 (rad) read as the θ of the first row in contact.
+
+    Two parts, in quadrature: contact began after the last of the rows ``before`` it in
+    time, anywhere in the turn Δθ of the line of centres since (uniform: Δθ/√12; 0 when
+    none is usable or the pair had not turned, as when it rested before contact); and
+    θ's own tracking noise, from the fitted ``rows`` (the robust SD of their second
+    differences over √6: white noise on a smooth θ)."""
+    ordered = before.sort_values("t", kind="stable")
+    theta = ordered["theta"].to_numpy(dtype=float)
+    ok = np.asarray(usable(ordered, "theta")) & np.isfinite(theta)
+    step = max(theta0 - theta[ok][-1], 0.0) if ok.any() else 0.0
+    th = rows.sort_values("t", kind="stable")["theta"].to_numpy(dtype=float)
+    second = np.diff(th[np.isfinite(th)], 2)
+    noise = (
+        float(np.median(np.abs(second - np.median(second)))) / 0.6745 / math.sqrt(6.0)
+        if second.size >= 8
+        else 0.0
+    )
+    return float(math.hypot(step / math.sqrt(12.0), noise))
 
 
 def rotation_fit(
@@ -123,7 +133,7 @@ def rotation_fit(
         profiled=rot.profile,
         errors=rot.errors,
         angle_scale_sigma=rot.angle_scale_sigma_frac,
-        theta0_sigma=theta0_uncertainty(before, theta0),
+        theta0_sigma=theta0_uncertainty(before, rows, theta0),
     )
     note = (
         f"theta0 = {math.degrees(theta0):.4g}° measured (fixed): the θ of the first usable "

@@ -81,17 +81,30 @@ class FitSettings:
     max_nfev : int or None
         Stop after this many evaluations of the residual; the fit then reports that it
         did not converge.
+    tolerance : float or None
+        The relative tolerances ``ftol`` and ``xtol`` of Levenberg–Marquardt (MINPACK's
+        default 1.5e-8 when None): a costly model may stop sooner.
     """
 
     level: float = ONE_SIGMA
     scale_covar: bool = True
     max_nfev: int | None = None
+    tolerance: float | None = None
 
     def __post_init__(self):
         if not 0 < self.level < 1:
             raise ValueError(f"level = {self.level!r}: must be in (0, 1)")
         if self.max_nfev is not None and self.max_nfev < 1:
             raise ValueError(f"max_nfev = {self.max_nfev!r}: must be at least 1")
+        if self.tolerance is not None and not 0 < self.tolerance < 1:
+            raise ValueError(f"tolerance = {self.tolerance!r}: must be in (0, 1)")
+
+    def solver(self) -> dict:
+        """Keyword arguments of ``lmfit.minimize`` for these settings."""
+        out = {"method": "leastsq", "scale_covar": self.scale_covar, "max_nfev": self.max_nfev}
+        if self.tolerance is not None:
+            out.update(ftol=self.tolerance, xtol=self.tolerance)
+        return out
 
     def quantile(self, dof: int) -> float:
         """The two-sided multiplier of the standard error: t on ``dof``, or z."""
@@ -267,14 +280,7 @@ def fit(
     intervals follow the module docstring.
     """
     settings = settings or FitSettings()
-    raw = lmfit.minimize(
-        residual,
-        params,
-        args=tuple(args),
-        method="leastsq",
-        scale_covar=settings.scale_covar,
-        max_nfev=settings.max_nfev,
-    )
+    raw = lmfit.minimize(residual, params, args=tuple(args), **settings.solver())
     notes = []
     stopped = settings.max_nfev is not None and raw.nfev >= settings.max_nfev
     converged = bool(raw.success) and not stopped
@@ -546,14 +552,7 @@ def profile(
     def refit(v: float, start: lmfit.Parameters) -> tuple[float, lmfit.Parameters, bool]:
         p = start.copy()
         p[name].set(value=v, vary=False)
-        r = lmfit.minimize(
-            residual,
-            p,
-            args=tuple(args),
-            method="leastsq",
-            scale_covar=settings.scale_covar,
-            max_nfev=settings.max_nfev,
-        )
+        r = lmfit.minimize(residual, p, args=tuple(args), **settings.solver())
         return float(r.chisqr), r.params, bool(r.success)
 
     rows: dict[float, tuple[float, bool]] = {}

@@ -249,9 +249,13 @@ PROFILE_STEPS = (0.5, 1.0, 2.0, 3.0, 5.0, 8.0)
 PROFILE_STEP_RANGE = (1e-3, 0.05)
 #: Crossings are located to this fraction of the scan step (so of a standard error):
 #: the interval's ends themselves vary from sample to sample by a fair fraction of a
-#: standard error, so 2% of one should move the coverage by well under 1% (argued,
-#: not measured).
-PROFILE_XTOL = 0.02
+#: standard error, so 5% of one should move the coverage by about 1% (argued); on
+#: issue 15's pair the ends moved by under 1e-5 rad from 2% (a quarter of the time).
+PROFILE_XTOL = 0.05
+#: Levenberg–Marquardt's relative tolerances in fit (b) (:class:`FitSettings`): β0 to
+#: 1e-6 of a radian, far below its standard error (1e-4), at three quarters the cost
+#: of MINPACK's default (the values agreed to 6 digits on issue 15's pair).
+TOLERANCE = 1e-6
 
 
 def profile_interval(
@@ -437,6 +441,7 @@ def fit_rotations(
         raise ValueError(f"beta0_starts = {beta0_starts!r}: must be at least 1")
     if errors not in ROTATION_ERRORS:
         raise ValueError(f"errors = {errors!r}: must be one of {', '.join(ROTATION_ERRORS)}")
+    settings = settings or FitSettings(tolerance=TOLERANCE)
     p = lmfit.Parameters()
     p.add("beta0", -fixed.phi_L / 2)
     p.add("mu_f", mu_f, min=MU_F_RANGE[0], max=MU_F_RANGE[1])

@@ -38,7 +38,7 @@ has no stamp of its own inside the step)::
     mu_f_start = 0.1
     beta0_starts = 4        # local fits (xi_L_start optional: default 3 ξS)
     profile = ["beta0"]     # profile-likelihood intervals for these
-    angle_scale_sigma_frac = 5e-4  # tracked angles' scale error (1σ), in the intervals
+    angle_scale_sigma_frac = 1e-3  # tracked angles' scale error (1σ), in the intervals
     errors = "ar1"          # angle errors correlated frame to frame; "white": independent
     folders = ["*"]         # glob patterns on the pair folders' names it runs on
 
@@ -87,7 +87,7 @@ ROTATION_ERRORS = ("ar1", "white")
 #: intervals by default: the tracker's residual angle bias on rendered touching pairs
 #: at 200 × 160 px under shading, blur, vignetting and noise (reports/fitting/
 #: rotation_bias.md).
-ANGLE_SCALE_SIGMA = 5e-4
+ANGLE_SCALE_SIGMA = 1e-3
 #: Parameters of eq. (5.1) a separation fit may leave free.
 SEPARATION_PARAMS = ("xi_L", "xi_S", "mu_f", "phi_L")
 
