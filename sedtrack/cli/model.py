@@ -275,6 +275,8 @@ def run(args: argparse.Namespace) -> int:
     if args.three_d:
         return _run_3d(args, params, scales, xi0, theta_end)
     beta0_deg = args.beta0
+    if not math.isfinite(beta0_deg):
+        raise ValueError(f"--beta0 = {beta0_deg!r}: must be a finite angle (deg)")
     if params.phi_L is not None:
         phi_L_deg = math.degrees(params.phi_L)
         beta0_deg = fold_beta0(args.beta0, phi_L_deg)

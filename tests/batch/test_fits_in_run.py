@@ -470,3 +470,24 @@ def test_root_fit_toml_is_read_by_default_and_kept_out_of_other_kinds_stamps(tmp
         str(toml) not in json.loads((Path(m.outdir) / "stamp.json").read_text())["inputs"]
         for m in res.members
     )
+
+
+def test_a_fit_that_fails_fails_its_folder_and_keeps_its_outputs(tmp_path):
+    """Fit (b) asked for on a contact whose first contact the settings cannot find (ξ
+    never below contact_xi = 1e-4): the folder is failed, with the fit's reason in the
+    batch summary, a non-zero exit, and its report and fits.json kept (they say why);
+    a rerun finds its stamp current and still calls it failed."""
+    root = tmp_path / "root"
+    write_experiment_folder(root / "contact", "pair", "55 -20 1")
+    fit = settings(rotations={**ROTATIONS, "contact_xi": 1e-4})
+    for _ in range(2):
+        res = run_batch(
+            root, tmp_path / "out", steps={"pair": contact_pair_step}, fit=fit, jobs=1
+        )
+        (member,) = res.members
+        assert member.status == "failed" and res.failed == [member]
+        assert member.reason.startswith("fit rotations: failed: no usable row with xi <=")
+    outdir = Path(member.outdir)
+    assert (outdir / EXPERIMENT_REPORT).exists() and (outdir / "fits.json").exists()
+    table = pd.read_csv(tmp_path / "out" / "batch-summary.csv")
+    assert "fit rotations: failed" in " ".join(table.astype(str).to_numpy().ravel())

@@ -272,8 +272,22 @@ def _model_c():
 def _emulator_point(args):
     xi_L, mu_f, theta = args
     model = _model_c()
-    d = model.distributions({**TRUTH_C, "xi_L": xi_L, "mu_f": mu_f}, theta)
+    try:
+        d = model.distributions({**TRUTH_C, "xi_L": xi_L, "mu_f": mu_f}, theta)
+    except (ValueError, ArithmeticError, RuntimeError):  # the model fails here
+        return [np.nan] * len(theta), [np.nan] * len(theta)
     return [x.mean for x in d], [x.sd for x in d]
+
+
+def _fill(grid: np.ndarray) -> np.ndarray:
+    """A grid (ξL, μf) with the points where the model failed filled along μf from
+    their neighbours (linear; the fits stay where the model works)."""
+    out = grid.copy()
+    for i in range(out.shape[0]):
+        bad = ~np.isfinite(out[i])
+        if bad.any() and (~bad).sum() >= 2:
+            out[i, bad] = np.interp(EMULATOR_MU_F[bad], EMULATOR_MU_F[~bad], out[i, ~bad])
+    return out
 
 
 class Emulator:
@@ -290,6 +304,9 @@ class Emulator:
         shape = (EMULATOR_XI_L.size, EMULATOR_MU_F.size, self.theta.size)
         means = np.array([g[0] for g in got]).reshape(shape)
         sds = np.array([g[1] for g in got]).reshape(shape)
+        self.failed = int((~np.isfinite(means[..., 0])).sum())
+        means = np.stack([_fill(means[..., k]) for k in range(shape[2])], axis=-1)
+        sds = np.stack([_fill(sds[..., k]) for k in range(shape[2])], axis=-1)
         self.mean = [
             RectBivariateSpline(EMULATOR_XI_L, EMULATOR_MU_F, means[..., k])
             for k in range(self.theta.size)
@@ -413,12 +430,31 @@ def run(name: str, n: int, workers: int = 2) -> tuple[list[Row], float]:
     return rows, (time.perf_counter() - start) * workers / n
 
 
-def table(rows: list[Row]) -> list[str]:
+#: Accuracy limits a study's parameters are counted against (issue 15): |error| at
+#: most this (relative to the truth for ξL).
+LIMITS = {
+    "beta0": (math.radians(0.1), False, "0.1°"),
+    "mu_f": (0.01, False, "0.01"),
+    "xi_L": (0.01, True, "1 %"),
+}
+#: Fit (c)'s limit on ξL from six standard-length runs (issue 15: within 10 %).
+LIMITS_C = {"xi_L": (0.10, True, "10 %")}
+
+
+def _within(param: str, rows: list[Row], limits: dict) -> str:
+    if param not in limits:
+        return "—"
+    limit, relative, label = limits[param]
+    k = sum(abs(r.value - r.truth) <= limit * (abs(r.truth) if relative else 1) for r in rows)
+    return f"{k}/{len(rows)} within {label}"
+
+
+def table(rows: list[Row], limits: dict | None = None) -> list[str]:
     """The coverage table of one study: one line per parameter."""
     out = [
-        "| parameter | n | mean error | 68.3 % interval holds truth | ± binomial SD | "
+        "| parameter | n | mean error | accuracy | 68.3 % interval holds truth | ± binomial SD | "
         "Clopper–Pearson 95 % | 95 % interval holds truth | ± binomial SD | in target |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for param in dict.fromkeys(r.param for r in rows):
         rs = [r for r in rows if r.param == param and np.isfinite(r.value)]
@@ -432,7 +468,8 @@ def table(rows: list[Row]) -> list[str]:
         err = np.mean([r.value - r.truth for r in rs])
         label = param + (f" ({failed} failed)" if failed else "")
         out.append(
-            f"| {label} | {n} | {err:+.3g} | {k68}/{n} = {p68:.3f} | "
+            f"| {label} | {n} | {err:+.3g} | {_within(param, rs, limits or {})} | "
+            f"{k68}/{n} = {p68:.3f} | "
             f"{math.sqrt(p68 * (1 - p68) / n):.3f} | [{lo:.3f}, {hi:.3f}] | "
             f"{k95}/{n} = {p95:.3f} | {math.sqrt(p95 * (1 - p95) / n):.3f} | {ok} |"
         )
@@ -442,8 +479,18 @@ def table(rows: list[Row]) -> list[str]:
 def section(name: str, rows: list[Row], per_case: float) -> str:
     fn, title = STUDIES[name]
     doc = " ".join((fn.__doc__ or "").split())
+    limits = {"fit-b": LIMITS, "fit-c": LIMITS_C}.get(name)
     return "\n".join(
-        [f"## {title}", "", doc, "", *table(rows), "", f"{per_case:.2f} s per case (one core).", ""]
+        [
+            f"## {title}",
+            "",
+            doc,
+            "",
+            *table(rows, limits),
+            "",
+            f"{per_case:.2f} s per case (one core).",
+            "",
+        ]
     )
 
 

@@ -249,8 +249,6 @@ def test_gravity_sets_the_time_scale(tmp_path):
         ("--phi-L", "0", "(0, 90] deg"),
         ("--phi-L", "nan", "(0, 90] deg"),
         ("--theta0", "-5", "[0, 90) deg"),
-        ("--beta0", "5", "[-45, 0] deg"),
-        ("--beta0", "-50", "[-45, 0] deg"),
     ],
 )
 def test_bad_angle_quotes_its_range_in_degrees(capsys, flag, value, allowed):
@@ -262,6 +260,28 @@ def test_bad_angle_quotes_its_range_in_degrees(capsys, flag, value, allowed):
     err = capsys.readouterr().err
     assert f"{flag} = {float(value)!r} is outside the allowed range {allowed}" in err
     assert "1.5708" not in err and "0.785398" not in err
+
+
+@pytest.mark.parametrize("beta0, folded", [("5", -40.0), ("-50", -5.0), ("-45", 0.0)])
+def test_any_beta0_is_folded_into_its_principal_range_and_says_so(capsys, beta0, folded):
+    """β0 is periodic (the bumps repeat every ΦL = 45° here): any value runs, folded into
+    (−ΦL, 0] with a note in degrees, and gives the events of the folded value."""
+    args = list(ARGS)
+    args[args.index("--beta0") + 1] = beta0
+    assert main(args) == 0
+    out = capsys.readouterr().out
+    assert "is folded by" in out and f"{folded:.6g}°" in out
+    args[args.index("--beta0") + 1] = repr(folded)
+    assert main(args) == 0
+    again = capsys.readouterr().out.splitlines()
+    assert [line.split() for line in again] == [line.split() for line in out.splitlines()[1:]]
+
+
+def test_a_beta0_that_is_no_number_is_refused_in_degrees(capsys):
+    args = list(ARGS)
+    args[args.index("--beta0") + 1] = "nan"
+    assert main(args) == 2
+    assert "--beta0 = nan: must be a finite angle (deg)" in capsys.readouterr().err
 
 
 def test_bad_angle_in_the_dimensional_form_quotes_degrees(capsys):
