@@ -81,6 +81,17 @@ def serial_inflation(residual: np.ndarray) -> tuple[float, float]:
     return rho, math.sqrt((1 + rho) / (1 - rho))
 
 
+def inversion_sensitivity(law: FallLaw, rate_per_s: float) -> float:
+    """d ln x0/dτ: how much lower (relatively) the estimate reads per second that the
+    inversion takes.  A vessel turning at a steady rate for τ s pulls the sphere off
+    only in its second half (the ramp of :mod:`sedtrack.scenes.motion`), and the fall
+    then runs as if inverted at t0 + τ(1 − 1/π); with the law autonomous that delay
+    cannot be told from a smaller x0 (near contact m ≈ m1 x, so ln x0 moves by
+    −k m1 τ(1 − 1/π)), by any estimator: the track does not show it, experiment.toml
+    must record the inversion's duration."""
+    return -rate_per_s * law.slope0 * (1.0 - 1.0 / math.pi)
+
+
 def _estimate(
     quantity: str, method: str, results: list, key: str, sigma_t0: float, extra: tuple
 ) -> Estimate:
@@ -176,6 +187,7 @@ def fit_plane_fall(
 
     results = _fit_with_t0(tt, zz, t0, sigma_t0, model, params, sig)
     best = results[0]
+    rate = float(best.params["rate"].value)
     return _estimate(
         "delta0_over_a",
         f"whole-track fit, {law.name}",
@@ -183,9 +195,10 @@ def fit_plane_fall(
         "ln_x0",
         sigma_t0,
         (
-            ("rate_per_s", float(best.params["rate"].value)),
+            ("rate_per_s", rate),
             ("z_rest_m", float(best.params["z_rest"].value)),
             ("noise_m", sigma),
+            ("rel_bias_per_s_of_inversion", inversion_sensitivity(law, rate)),
         ),
     )
 
@@ -232,11 +245,16 @@ def fit_pair_fall(
         return f
 
     results = _fit_with_t0(tt, xx, t0, sigma_t0, model, params, sig)
+    rate = float(results[0].params["rate"].value)
     return _estimate(
         "xi0",
         f"whole-track fit, {law.name}",
         results,
         "ln_x0",
         sigma_t0,
-        (("rate_per_s", float(results[0].params["rate"].value)), ("noise", sigma)),
+        (
+            ("rate_per_s", rate),
+            ("noise", sigma),
+            ("rel_bias_per_s_of_inversion", inversion_sensitivity(law, rate)),
+        ),
     )

@@ -24,6 +24,18 @@ t on ndata − nvarys degrees of freedom, and the profile threshold on Δχ²/χ
 standard deviations) they are z·stderr and Δχ² ≤ z².  For a model linear in its
 parameters both intervals are exact and equal; the tests check that.
 
+Physical bounds.  A profile scanned up to a parameter's bound (μf ≥ 0, ξL > ξS) whose
+Δχ² stays below the threshold there ends the interval at the bound and says the data
+do not determine that end (:attr:`Estimate.at_limit`), instead of a covariance interval
+running symmetrically through it.
+
+Errors the data cannot average out (:func:`with_systematics`).  The camera scale, a
+tracking bias measured on rendered scenes, the first-contact angle: each moves every
+point alike, so no number of points reduces it.  The caller propagates each (the
+parameter's change for a 1σ error of the source) and the interval becomes the
+quadrature sum of its statistical part and z times their quadrature sum; both parts
+stay in the estimate (``stat_lower``, ``stat_upper``, ``sys_sigma``).
+
 Serially correlated errors (:func:`ar1_refit`).  Both intervals assume independent
 errors; errors correlated from one point to the next (a tracker's angle errors are, frame
 to frame) make them too narrow by about the square root of the integrated

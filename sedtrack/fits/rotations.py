@@ -44,7 +44,15 @@ Why β0 is hard, and what is done about it (reports/fitting/rotations*.md):
   (rows in θ order, which is frame order during contact, except where tracking noise
   swaps neighbours in θ; unusable rows are dropped, so a row lag can span two frames).
 
-Measured, 40 seeded repeats each, θ0 given, 2 local fits:
+- Errors the data cannot average out: the tracked angles' scale (``angle_scale_sigma``,
+  the tracker's residual angle bias on rendered scenes of the experiment,
+  reports/fitting/rotation_bias.md) and θ0's uncertainty move every point alike, so
+  they are the systematic part of every interval (:func:`systematic_shifts`,
+  :func:`sedtrack.fits.engine.with_systematics`); the coverage of the intervals so
+  made, at table level and on rendered scenes, is in reports/fitting/coverage.md.
+
+Measured, 40 seeded repeats each, θ0 given, 2 local fits (before the systematic parts
+and the AR(1) default; reports/fitting/coverage.md has the intervals as fitted now):
 
 - figure 14's conditions at 0.12° (reports/fitting/rotations.md): β0 within 1° in 40/40
   (largest error 0.29°), μf within 0.02 and ξL within 5% in 40/40; the profile interval

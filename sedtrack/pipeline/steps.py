@@ -294,6 +294,16 @@ def _estimator_step(
     ``sedtrack roughness``/``separation``), the failures and the rows dropped.
     """
     inputs = {**inputs, **outcome.record()}
+    exact = outcome.estimates.get("exact")
+    per_s = dict(exact.details).get("rel_bias_per_s_of_inversion") if exact else None
+    if per_s is not None:
+        texts = [
+            *texts,
+            f"A vessel that takes τ s to turn reads every estimate low by about "
+            f"{-100 * per_s:.3g} % per second of τ at this fall's rate (the fall runs as "
+            "if inverted τ(1 − 1/π) s late, which no fit of the track can tell from a "
+            "smaller gap): the estimates assume an instantaneous inversion at t0.",
+        ]
     if outcome.estimates:
         write_results(outdir / results_file, outcome.estimates, scale_m, inputs)
     write_estimator_report(

@@ -481,9 +481,7 @@ def test_a_fit_that_fails_fails_its_folder_and_keeps_its_outputs(tmp_path):
     write_experiment_folder(root / "contact", "pair", "55 -20 1")
     fit = settings(rotations={**ROTATIONS, "contact_xi": 1e-4})
     for _ in range(2):
-        res = run_batch(
-            root, tmp_path / "out", steps={"pair": contact_pair_step}, fit=fit, jobs=1
-        )
+        res = run_batch(root, tmp_path / "out", steps={"pair": contact_pair_step}, fit=fit, jobs=1)
         (member,) = res.members
         assert member.status == "failed" and res.failed == [member]
         assert member.reason.startswith("fit rotations: failed: no usable row with xi <=")

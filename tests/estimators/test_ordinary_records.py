@@ -2,6 +2,8 @@
 crossing near the end of a record, monotonicity judged by the noise, references
 labelled with their model bias."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -85,3 +87,28 @@ def test_the_leading_order_estimators_are_references_carrying_their_bias():
     assert abs(paper.value - XI0) > 3 * paper.sigma_noise
     assert abs(paper.value - XI0) < 1.5 * paper.sigma
     assert exact.value == pytest.approx(XI0, rel=0.02)
+
+
+@pytest.mark.parametrize("tau", [1.0, 3.0])
+def test_a_plane_that_turns_during_the_fall_is_named_with_its_bias(tau):
+    """A vessel that takes τ s to turn reads δ0/a low, by every estimator alike: the fall
+    then runs as if inverted τ(1 − 1/π) s late, which an autonomous law cannot tell from
+    a smaller gap (no fit of the track detects it).  The exact estimate says how much
+    per second of turning (``rel_bias_per_s_of_inversion``); that prediction must match
+    the bias the turn actually causes (−11 % at τ = 1 s, −31 % at 3 s) to 5 % of it
+    (measured: 0.4 % and 0.3 %; the gap's growth during the turn is second order)."""
+    from sedtrack.scenes.motion import PlaneFall
+    from tests.estimators.conftest import U0_M_S
+
+    fps, t0 = 29.97, 2.0
+    t = t0 - 1.0 + np.arange(int(75 * fps)) / fps  # until 2.6 radii and more
+    outs = []
+    for duration in (None, tau):
+        fall = PlaneFall(gap0_m=1e-5, inversion_s=t0, inversion_duration_s=duration)
+        z = fall.trajectory(t, RADIUS_M, U0_M_S).heavy[:, 2]
+        outs.append(workflow.roughness(falls.plane_table(t, z), RADIUS_M, t0, 0.0))
+    still, turning = (o.estimates["exact"] for o in outs)
+    bias = turning.value / still.value - 1.0
+    predicted = math.expm1(dict(still.details)["rel_bias_per_s_of_inversion"] * tau)
+    assert bias < -0.05  # the turn reads δ0 low
+    assert bias == pytest.approx(predicted, rel=0.05)
