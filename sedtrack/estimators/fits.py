@@ -59,26 +59,52 @@ def _fit(t, y, t0, model, params, sigma):
     return out
 
 
-#: |ρ| of the residuals' AR(1) model is held below this (:func:`serial_inflation`).
+#: |ρ| of the AR(1) reading is held below this (τ_int ≤ 39).
 RHO_MAX = 0.95
+#: Sokal's window: the autocorrelations are summed up to the first lag M with
+#: M ≥ SOKAL_C · τ̂(M) (:func:`serial_inflation`).
+SOKAL_C = 5.0
 
 
 def serial_inflation(residual: np.ndarray) -> tuple[float, float]:
-    """(ρ, factor): the residuals' lag-1 autocorrelation, corrected for its O(1/n) bias
-    ((n ρ̂ + 1)/(n − 3), Marriott & Pope 1954) and clipped to [0, :data:`RHO_MAX`], and
-    the factor √((1 + ρ)/(1 − ρ)) by which errors so correlated widen a fitted
-    parameter's standard error (√τ_int: the effective sample size is n/τ_int).  A
-    tracked gap errs for tens of frames at a time (rendered inverted pairs: lag-1
-    correlation 0.71–0.95 on four of six), which a fit for independent errors does
-    not see."""
+    """(τ_int, factor): the residuals' integrated autocorrelation time and the factor
+    √τ_int by which errors so correlated widen a fitted parameter's standard error (the
+    effective sample size is n/τ_int).
+
+    τ_int = 1 + 2 Σ_{k=1}^{M} ρ̂_k, with Sokal's (1989) automatic window: M the first lag
+    with M ≥ :data:`SOKAL_C` · τ̂(M), where the sum has settled (its standard error is
+    about √(2(2M + 1)/n)·τ, Madras & Sokal 1988), or when larger (the window cuts a
+    slow error's tail, the residuals are short) the τ_int of an AR(1) reading of lag 1
+    or of a white-plus-AR(1) reading of the first lags; at least 1.  A tracked position
+    errs
+    by a white part and a slowly wandering part at once (rendered inverted pairs: lag-1
+    correlations 0.01–0.95, SDs 1.2–5.5e-4 in ξ), whose sum an AR(1) model reads with
+    its lag-1 correlation alone: half the true τ_int for 0.05 px white plus 0.1 px
+    wandering with ρ = 0.95 (measured)."""
     d = np.asarray(residual, dtype=float)
     n = d.size
     d = d - d.mean()
-    den = float(d[:-1] @ d[:-1])
-    if n < 8 or not den > 0:
-        return 0.0, 1.0
-    rho = float(np.clip((n * float(d[:-1] @ d[1:]) / den + 1) / (n - 3), 0.0, RHO_MAX))
-    return rho, math.sqrt((1 + rho) / (1 - rho))
+    var = float(d @ d)
+    if n < 8 or not var > 0:
+        return 1.0, 1.0
+    f = np.fft.rfft(d, 2 * n)
+    acf = np.fft.irfft(f * np.conj(f))[:n] / var  # ρ̂_0 = 1
+    tau = 1.0
+    for m in range(1, n // 2):
+        tau += 2 * acf[m]
+        if m >= SOKAL_C * tau:
+            break
+    # an AR(1) reading of lag 1 (bias-corrected, Marriott & Pope 1954) sees a single
+    # slow error fully where the finite window cuts its tail; a white part plus one AR(1)
+    # part reads ρ_k = A φ^k (fitted to lags 1 … K in log): the largest of the three
+    rho = min(max((n * acf[1] * var / float(d[:-1] @ d[:-1]) + 1) / (n - 3), 0.0), RHO_MAX)
+    tau = max(tau, (1 + rho) / (1 - rho), 1.0)
+    k = np.arange(1, max(min(20, n // 10), 3) + 1)
+    if np.all(acf[k] > 0.05):
+        slope, intercept = np.polyfit(k, np.log(acf[k]), 1)
+        phi, a = min(math.exp(slope), RHO_MAX), min(math.exp(intercept), 1.0)
+        tau = max(tau, 1 + 2 * a * phi / (1 - phi))
+    return tau, math.sqrt(tau)
 
 
 def inversion_sensitivity(law: FallLaw, rate_per_s: float) -> float:
@@ -100,7 +126,7 @@ def _estimate(
     stderr = best.params[key].stderr
     if stderr is None or not math.isfinite(stderr):
         raise ValueError(f"{method}: the fit cannot resolve {quantity} (singular covariance)")
-    rho, factor = serial_inflation(best.residual)
+    tau_int, factor = serial_inflation(best.residual)
     stderr *= factor
     s_t0 = (
         abs(results[1].params[key].value - results[2].params[key].value) / 2.0
@@ -121,7 +147,7 @@ def _estimate(
             ("ci95_high", value * math.exp(Z95 * total)),
             ("redchi", float(best.redchi)),
             ("n_points", float(best.ndata)),
-            ("residual_rho", rho),
+            ("residual_tau_int", tau_int),
         ),
     )
 

@@ -82,19 +82,25 @@ def _median3(y: np.ndarray) -> np.ndarray:
 
 def scatter_level(y) -> float:
     """The noise's own standard deviation, correlated from sample to sample or not: the
-    robust SD (MAD) of the residuals about a local quadratic over 2·HALF_WINDOW + 1
-    samples (Savitzky–Golay), divided by √(1 − 3/(2w + 1)) for the fit's own share.
-    Tracking errors last several frames (ξ of a rendered inverted pair: lag-1
-    correlation 0.97), which second differences (:func:`noise_level`) do not see."""
+    largest of the white-noise level (:func:`noise_level`) and the robust SD (MAD) of
+    the residuals about local quadratics (Savitzky–Golay) over 2·HALF_WINDOW + 1 samples
+    and over a twentieth of the record, each divided by √(1 − 3/window) for the fit's
+    own share.  Tracking errors last several frames (ξ of a rendered inverted pair:
+    lag-1 correlation 0.97), which second differences do not see."""
     from scipy.signal import savgol_filter
 
     y = np.asarray(y, dtype=float)
-    n = 2 * HALF_WINDOW + 1
-    if y.size < n:
-        return noise_level(y)
-    r = y - savgol_filter(y, n, 2)
-    mad = float(np.median(np.abs(r - np.median(r))))
-    return mad / 0.6744897501960817 / math.sqrt(1.0 - 3.0 / n)
+    out = noise_level(y)
+    # a window of 2w + 1 samples sees fast errors; one of a twentieth of the record
+    # (well beyond a wandering error's correlation, still short of the fall's
+    # curvature at video rates) also sees slow ones
+    for n in (2 * HALF_WINDOW + 1, 2 * (y.size // 40) + 1):
+        if n < 2 * HALF_WINDOW + 1 or y.size < n:
+            continue
+        r = y - savgol_filter(y, n, 2)
+        mad = float(np.median(np.abs(r - np.median(r))))
+        out = max(out, mad / 0.6744897501960817 / math.sqrt(1.0 - 3.0 / n))
+    return out
 
 
 def _check_monotone(name: str, y: np.ndarray, sigma: float) -> None:
