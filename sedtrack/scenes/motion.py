@@ -75,8 +75,8 @@ from sedtrack.files.toml_schema import (
     check_keys,
     key,
 )
-from sedtrack.model.contact.params import CLOSURES
 from sedtrack.files.units import fold_beta0
+from sedtrack.model.contact.params import CLOSURES
 
 
 def _vec3(name: str, v) -> tuple[float, float, float]:

@@ -1,7 +1,7 @@
 """Coverage of every fit's intervals at table level → reports/fitting/coverage.md.
 
 ``make coverage`` runs ``python -m tests.benchmarks.coverage_study reports``; ``--only
-NAME`` reruns one study (its section file, reports/fitting/coverage/NAME.md, is
+NAME`` reruns one study (its section file, one of reports/fitting/coverage/*.md, is
 rewritten and coverage.md reassembled from all section files), ``-n N`` sets the
 repeats.  Each study makes synthetic experiments whose truth is known, with the
 tracker's measured error model (below, and in each section), runs the fit as
