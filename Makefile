@@ -73,8 +73,10 @@ bench: $(VENV)/.installed-bench
 
 # Coverage of every fit's intervals (reports/fitting/coverage.md): 200 synthetic
 # experiments per fit and estimator at table level, then fit (b) on 20 rendered scenes.
-# Two worker processes; about an hour in all on two cores.
+# Two worker processes; about an hour in all on two cores.  First the tracked angles'
+# scale bias that fit (b) is told (reports/fitting/rotation_bias.md).
 coverage: $(VENV)/.installed-test
+	$(PY) -m tests.benchmarks.rotation_bias_report reports
 	$(PY) -m tests.benchmarks.coverage_study reports
 	$(PY) -m tests.benchmarks.rendered_rotation_study reports
 

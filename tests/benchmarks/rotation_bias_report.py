@@ -1,12 +1,12 @@
 """The tracked angles' scale bias, its causes and its fix → reports/fitting/rotation_bias.md.
 
-``python -m tests.benchmarks.rotation_bias_report reports`` (``make bench``; a few
-minutes on two cores).  Figure 14's fit saw φ1 0.13–0.16 % large and φ2 0.13–0.18 %
-small on every noise seed of one rendered scene (issue 15).  A measured angle is a
-periodic function of the true one, so one image cannot hold a scale error: over the
-tens of degrees a sphere turns during a contact, an error that repeats wherever the
-stripe points the same way reads as one.  Two such errors are measured here, each
-against a reference that reproduces the code before the fix:
+``python -m tests.benchmarks.rotation_bias_report reports [--seeds N]`` (first in
+``make coverage``; a few minutes on two cores).  Figure 14's fit saw φ1 0.13–0.16 %
+large and φ2 0.13–0.18 % small on every noise seed of one rendered scene (issue 15).
+A measured angle is a periodic function of the true one, so one image cannot hold a
+scale error: over the tens of degrees a sphere turns during a contact, an error that
+repeats wherever the stripe points the same way reads as one.  Two such errors are
+measured here, each against a reference that reproduces the code before the fix:
 
 - the moment estimator's hard cut at 0.8 r (:func:`hard_cut_angle`, the previous
   :func:`sedtrack.tracking.rotation.marker_angle`) against its smooth window;
@@ -128,7 +128,13 @@ def scene_scales(args) -> tuple[float, float]:
 
 
 def main(argv=None) -> int:
-    reports = Path((argv or sys.argv[1:] or ["reports"])[0])
+    import argparse
+
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("reports", nargs="?", default="reports")
+    p.add_argument("--seeds", type=int, default=5, help="noise seeds 1 … N of the scene")
+    args = p.parse_args(argv)
+    reports = Path(args.reports)
     lines = [
         "# The tracked rotation angles' scale bias: causes and fix",
         "",
@@ -155,7 +161,7 @@ def main(argv=None) -> int:
         "| seed | φ1 before | φ2 before | φ1 now | φ2 now |",
         "|---|---|---|---|---|",
     ]
-    seeds = range(1, 6)
+    seeds = range(1, args.seeds + 1)
     with ProcessPoolExecutor(2) as pool:
         old = list(pool.map(scene_scales, [(s, True) for s in seeds]))
         new = list(pool.map(scene_scales, [(s, False) for s in seeds]))
