@@ -42,6 +42,8 @@ def hard_cut_angle(
     h = pixel_height
     j0, j1 = max(int(x - ri), 0), min(int(x + ri) + 2, frame.shape[1])
     i0, i1 = max(int(y - ri / h), 0), min(int(y + ri / h) + 2, frame.shape[0])
+    if i1 <= i0 or j1 <= j0:  # the disc's centre lies outside the frame
+        return np.nan
     patch = frame[i0:i1, j0:j1].astype(np.float32)
     jj = np.arange(j0, j1, dtype=np.float32)[None, :] - x
     ii = (np.arange(i0, i1, dtype=np.float32)[:, None] - y) * h
@@ -110,7 +112,8 @@ def scene_scales(args) -> tuple[float, float]:
     try:
         (work / "s.toml").write_text(tomli_w.dumps({**SCENE, "seed": seed}))
         assert main(["simulate", str(work / "s.toml"), "-o", str(work / "f")]) == 0
-        assert main(["track", str(work / "f")]) == 0
+        if main(["track", str(work / "f")]) != 0:  # tracking failed: shown as nan
+            return (np.nan, np.nan)
         pair = pd.read_csv(work / "f" / "sedtrack" / "pair.csv")
         truth = pd.read_csv(work / "f" / "truth.csv").drop_duplicates("t")
         m = pd.merge_asof(
@@ -178,8 +181,8 @@ def main(argv=None) -> int:
         )
     lines += [
         "",
-        "A seed whose tracking collapses (identities swapped, radii wrong: issue 14) shows "
-        "nan.  What is left now is the default angle-scale systematic of fit (b), "
+        "A seed whose tracking collapses or fails (identities swapped, radii wrong: issue 14) "
+        "shows nan.  What is left now is the default angle-scale systematic of fit (b), "
         "`angle_scale_sigma_frac` (sedtrack/fits/settings.py).",
         "",
     ]

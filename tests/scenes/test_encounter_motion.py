@@ -175,9 +175,14 @@ def test_bad_keys_are_refused_by_name(change, message):
         scene_from_dict(_doc(**change))
 
 
-def test_beta0_outside_the_bump_spacing_is_refused():
-    with pytest.raises(ValueError, match=r"beta0_deg = -50.0"):
-        scene_from_dict(_doc(rough=True, beta0_deg=-50.0))
+@pytest.mark.parametrize("beta0_deg", [-50.0, 85.0])
+def test_beta0_of_any_value_is_folded_by_the_bump_spacing(beta0_deg):
+    # the bumps repeat every ΦL = 45°: −50° and +85° are the bump at −5° (issue 15),
+    # so the truth is that scene's, exactly
+    t = np.linspace(0.0, 0.2, 9)
+    got = truth_table(scene_from_dict(_doc(rough=True, beta0_deg=beta0_deg)), t)
+    ref = truth_table(scene_from_dict(_doc(rough=True, beta0_deg=-5.0)), t)
+    pd.testing.assert_frame_equal(got, ref, check_exact=False, rtol=1e-12, atol=1e-15)
 
 
 def test_a_head_on_smooth_pair_that_never_separates_is_refused():
