@@ -166,6 +166,26 @@ def summarise(results: list[dict]) -> dict:
     }
 
 
+def per_parameter(results: list[dict]) -> list[str]:
+    """One line per parameter: how many of the fitted seeds' 68.3 % intervals hold the
+    truth, and the 95 % ones (each side's half-width × 1.96, as the table-level study
+    counts them: exact for the covariance and systematic parts, an approximation for a
+    profile's)."""
+    fitted = [r for r in results if r["status"] == "converged"]
+    lines = []
+    for name, truth in TRUTH.items():
+        k68 = k95 = 0
+        for r in fitted:
+            e = r[name]
+            k68 += e["lower"] <= truth <= e["upper"]
+            lo = e["value"] - 1.959963984540054 * (e["value"] - e["lower"])
+            hi = e["value"] + 1.959963984540054 * (e["upper"] - e["value"])
+            k95 += lo <= truth <= hi
+        n = len(fitted)
+        lines.append(f"- {name}: 68.3 % intervals {k68}/{n}, 95 % intervals {k95}/{n}.")
+    return lines
+
+
 def report(results: list[dict], seconds: float) -> str:
     s = summarise(results)
     p = s["held"] / s["cases"] if s["cases"] else float("nan")
@@ -201,6 +221,8 @@ def report(results: list[dict], seconds: float) -> str:
         )
         + " (target 56–80 % of 60).",
         "",
+        *per_parameter(results),
+        "",
         f"{seconds:.0f} s per seed (one core: render, track, fit).",
         "",
     ]
@@ -223,11 +245,20 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("reports", nargs="?", default="reports")
     p.add_argument("-n", type=int, default=20)
+    p.add_argument(
+        "--from-json",
+        type=float,
+        metavar="SECONDS",
+        help="rewrite the report from rendered-b.json (SECONDS per seed, as measured)",
+    )
     args = p.parse_args(argv)
     reports = Path(args.reports)
-    results, seconds = run(args.n)
     folder = reports / "fitting" / "coverage"
-    write_text(folder / "rendered-b.json", json.dumps(results, indent=1))
+    if args.from_json is not None:
+        results, seconds = json.loads((folder / "rendered-b.json").read_text()), args.from_json
+    else:
+        results, seconds = run(args.n)
+        write_text(folder / "rendered-b.json", json.dumps(results, indent=1))
     write_text(folder / "rendered-b.md", report(results, seconds))
     print(assemble(reports))
     return 0
