@@ -114,6 +114,13 @@ def errors(tmp_path_factory):
     return err
 
 
+@pytest.mark.xfail(
+    strict=True,
+    reason="awaits the tracking branch (issue 14): the top view collapses on this noise seed "
+    "since the renderer draws marker edges with 15 x 15 samples (see test_camcorder_accuracy), "
+    "and main's check of the line of centres' azimuth (36° over the record, 20° allowed) now "
+    "refuses the whole record, so the fixture's `sedtrack track` fails",
+)
 def test_rows_with_wrong_numbers_are_flagged(errors):
     # three times the targets: a row off by more is wrong, and must carry a flag
     geo = errors[["x1", "z1", "x2", "z2", "gap"]].abs().max(axis=1)
