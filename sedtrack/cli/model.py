@@ -45,7 +45,7 @@ import sys
 
 from sedtrack.cli import three_d
 from sedtrack.cli.options import examples
-from sedtrack.files.units import G_STANDARD, PairScales, to_degrees
+from sedtrack.files.units import G_STANDARD, PairScales, fold_beta0, fold_note, to_degrees
 from sedtrack.model.contact.params import CLOSURES, ContactParams, RangeError
 
 EXAMPLES = examples(
@@ -237,7 +237,8 @@ def register(subparsers) -> None:
         type=float,
         default=0.0,
         metavar="DEG",
-        help="initial angle of the nearest large bump (deg), in [-ΦL, 0]",
+        help="initial angle of the nearest large bump (deg), any value: folded by whole "
+        "periods ΦL into (-ΦL, 0], the range it is reported in (the bumps repeat every ΦL)",
     )
     p.add_argument(
         "--theta-end",
@@ -282,13 +283,22 @@ def run(args: argparse.Namespace) -> int:
     three_d.check(args, params)
     xi0 = args.xi0 if scales is None or args.gap0_m is None else scales.to_xi(args.gap0_m)
     theta_end = _theta_end(args)
+    beta0_deg = args.beta0
+    if not math.isfinite(beta0_deg):
+        raise ValueError(f"--beta0 = {beta0_deg!r}: must be a finite angle (deg)")
+    if params.phi_L is not None:
+        phi_L_deg = math.degrees(params.phi_L)
+        beta0_deg = fold_beta0(args.beta0, phi_L_deg)
+        note = fold_note(args.beta0, phi_L_deg)
+        if note:
+            sys.stdout.write(f"# --beta0: {note}\n")
     if args.three_d:
-        return _run_3d(args, params, scales, xi0, theta_end)
+        return _run_3d(args, params, scales, xi0, theta_end, beta0_deg)
     try:
         result = simulate(
             params,
             math.radians(args.theta0),
-            math.radians(args.beta0),
+            math.radians(beta0_deg),
             xi0=xi0,
             theta_end=theta_end,
         )
@@ -320,7 +330,7 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _run_3d(args, params, scales, xi0, theta_end: float) -> int:
+def _run_3d(args, params, scales, xi0, theta_end: float, beta0_deg: float) -> int:
     """``--3d``: one encounter of the three-dimensional model; prints events and contacts."""
     from sedtrack.files import io
 
@@ -328,7 +338,7 @@ def _run_3d(args, params, scales, xi0, theta_end: float) -> int:
         raise ValueError("--plot draws the axisymmetric model's path; with --3d use --path")
     try:
         (events, path, contacts), status = three_d.run_model(
-            args, params, math.radians(args.theta0), math.radians(args.beta0), xi0, theta_end
+            args, params, math.radians(args.theta0), math.radians(beta0_deg), xi0, theta_end
         )
     except ValueError as err:
         raise _flag_error(err, {"theta0": "--theta0", "xi0": "--xi0"}, args) from None

@@ -13,7 +13,8 @@ leading-order law or the exact mobility — instead of reading two crossing time
 t0 is not a parameter: the fall is autonomous, so a shift of t0 trades against x0 with no
 trace in the track's shape (docs/model.md).  Its uncertainty is propagated by refitting at
 t0 ± σ_t0; the noise part is lmfit's standard error (covariance scaled by the reduced χ²,
-so it holds when σ is unknown).  Intervals are reported as value·exp(±1.96σ_ln).
+so it holds when σ is unknown), widened for residuals correlated from frame to frame
+(:func:`serial_inflation`).  Intervals are reported as value·exp(±1.96σ_ln).
 Samples are used up to a fall of ``max_fall`` (2.5 radii for the plane; ξ ≤ 0.5 for the
 pair), inside the laws' tabulated range.
 """
@@ -33,11 +34,17 @@ Z95 = 1.959963984540054
 
 
 def _initial_rate(
-    law: FallLaw, x0: float, t: np.ndarray, x: np.ndarray, sigma: float, levels: tuple[float, float]
+    law: FallLaw,
+    x0: float,
+    t: np.ndarray,
+    x: np.ndarray,
+    sigma: float,
+    levels: tuple[float, float],
+    log: bool = False,
 ) -> float:
     """k from two crossing times of the (estimated) track, for a starting value."""
-    c1 = crossing(t, x, levels[0], sigma)
-    c2 = crossing(t, x, levels[1], sigma)
+    c1 = crossing(t, x, levels[0], sigma, log)
+    c2 = crossing(t, x, levels[1], sigma, log)
     dg = float(law.elapsed(levels[0], levels[1]))
     return dg / max(c2.time - c1.time, 1e-12)
 
@@ -52,6 +59,64 @@ def _fit(t, y, t0, model, params, sigma):
     return out
 
 
+#: |ρ| of the AR(1) reading is held below this (τ_int ≤ 39).
+RHO_MAX = 0.95
+#: Sokal's window: the autocorrelations are summed up to the first lag M with
+#: M ≥ SOKAL_C · τ̂(M) (:func:`serial_inflation`).
+SOKAL_C = 5.0
+
+
+def serial_inflation(residual: np.ndarray) -> tuple[float, float]:
+    """(τ_int, factor): the residuals' integrated autocorrelation time and the factor
+    √τ_int by which errors so correlated widen a fitted parameter's standard error (the
+    effective sample size is n/τ_int).
+
+    τ_int = 1 + 2 Σ_{k=1}^{M} ρ̂_k, with Sokal's (1989) automatic window: M the first lag
+    with M ≥ :data:`SOKAL_C` · τ̂(M), where the sum has settled (its standard error is
+    about √(2(2M + 1)/n)·τ, Madras & Sokal 1988), or when larger (the window cuts a
+    slow error's tail, the residuals are short) the τ_int of an AR(1) reading of lag 1
+    or of a white-plus-AR(1) reading of the first lags; at least 1.  A tracked position
+    errs by a white part and a slowly wandering part at once (rendered inverted pairs:
+    lag-1 correlations 0.01–0.95, SDs 1.2–5.5e-4 in ξ), whose sum an AR(1) model reads
+    with its lag-1 correlation alone: half the true τ_int for 0.05 px white plus 0.1 px
+    wandering with ρ = 0.95 (measured)."""
+    d = np.asarray(residual, dtype=float)
+    n = d.size
+    d = d - d.mean()
+    var = float(d @ d)
+    if n < 8 or not var > 0:
+        return 1.0, 1.0
+    f = np.fft.rfft(d, 2 * n)
+    acf = np.fft.irfft(f * np.conj(f))[:n] / var  # ρ̂_0 = 1
+    tau = 1.0
+    for m in range(1, n // 2):
+        tau += 2 * acf[m]
+        if m >= SOKAL_C * tau:
+            break
+    # an AR(1) reading of lag 1 (bias-corrected, Marriott & Pope 1954) sees a single
+    # slow error fully where the finite window cuts its tail; a white part plus one AR(1)
+    # part reads ρ_k = A φ^k (fitted to lags 1 … K in log): the largest of the three
+    rho = min(max((n * acf[1] * var / float(d[:-1] @ d[:-1]) + 1) / (n - 3), 0.0), RHO_MAX)
+    tau = max(tau, (1 + rho) / (1 - rho), 1.0)
+    k = np.arange(1, max(min(20, n // 10), 3) + 1)
+    if np.all(acf[k] > 0.05):
+        slope, intercept = np.polyfit(k, np.log(acf[k]), 1)
+        phi, a = min(math.exp(slope), RHO_MAX), min(math.exp(intercept), 1.0)
+        tau = max(tau, 1 + 2 * a * phi / (1 - phi))
+    return tau, math.sqrt(tau)
+
+
+def inversion_sensitivity(law: FallLaw, rate_per_s: float) -> float:
+    """d ln x0/dτ: how much lower (relatively) the estimate reads per second that the
+    inversion takes.  A vessel turning at a steady rate for τ s pulls the sphere off
+    only in its second half (the ramp of :mod:`sedtrack.scenes.motion`), and the fall
+    then runs as if inverted at t0 + τ(1 − 1/π); with the law autonomous that delay
+    cannot be told from a smaller x0 (near contact m ≈ m1 x, so ln x0 moves by
+    −k m1 τ(1 − 1/π)), by any estimator: the track does not show it, experiment.toml
+    must record the inversion's duration."""
+    return -rate_per_s * law.slope0 * (1.0 - 1.0 / math.pi)
+
+
 def _estimate(
     quantity: str, method: str, results: list, key: str, sigma_t0: float, extra: tuple
 ) -> Estimate:
@@ -60,6 +125,8 @@ def _estimate(
     stderr = best.params[key].stderr
     if stderr is None or not math.isfinite(stderr):
         raise ValueError(f"{method}: the fit cannot resolve {quantity} (singular covariance)")
+    tau_int, factor = serial_inflation(best.residual)
+    stderr *= factor
     s_t0 = (
         abs(results[1].params[key].value - results[2].params[key].value) / 2.0
         if sigma_t0 > 0
@@ -79,6 +146,7 @@ def _estimate(
             ("ci95_high", value * math.exp(Z95 * total)),
             ("redchi", float(best.redchi)),
             ("n_points", float(best.ndata)),
+            ("residual_tau_int", tau_int),
         ),
     )
 
@@ -144,6 +212,7 @@ def fit_plane_fall(
 
     results = _fit_with_t0(tt, zz, t0, sigma_t0, model, params, sig)
     best = results[0]
+    rate = float(best.params["rate"].value)
     return _estimate(
         "delta0_over_a",
         f"whole-track fit, {law.name}",
@@ -151,9 +220,10 @@ def fit_plane_fall(
         "ln_x0",
         sigma_t0,
         (
-            ("rate_per_s", float(best.params["rate"].value)),
+            ("rate_per_s", rate),
             ("z_rest_m", float(best.params["z_rest"].value)),
             ("noise_m", sigma),
+            ("rel_bias_per_s_of_inversion", inversion_sensitivity(law, rate)),
         ),
     )
 
@@ -184,7 +254,7 @@ def fit_pair_fall(
     x0_guess = float(np.median(x[~after])) if np.any(~after) else float(x[0])
     hi = min(top, xi_max) * 0.9
     lo = max(x0_guess, 0.0) + 0.3 * (hi - max(x0_guess, 0.0))
-    rate0 = _initial_rate(law, 1e-3, t[after] - t0, x[after], sig, (lo, hi))
+    rate0 = _initial_rate(law, 1e-3, t[after] - t0, x[after], sig, (lo, hi), log=True)
     params = lmfit.Parameters()
     params.add("ln_x0", value=math.log(max(x0_guess, 1e-7)), min=math.log(1e-8), max=math.log(0.5))
     params.add("rate", value=rate0, min=rate0 * 1e-3, vary=rate_per_s is None)
@@ -200,11 +270,16 @@ def fit_pair_fall(
         return f
 
     results = _fit_with_t0(tt, xx, t0, sigma_t0, model, params, sig)
+    rate = float(results[0].params["rate"].value)
     return _estimate(
         "xi0",
         f"whole-track fit, {law.name}",
         results,
         "ln_x0",
         sigma_t0,
-        (("rate_per_s", float(results[0].params["rate"].value)), ("noise", sigma)),
+        (
+            ("rate_per_s", rate),
+            ("noise", sigma),
+            ("rel_bias_per_s_of_inversion", inversion_sensitivity(law, rate)),
+        ),
     )

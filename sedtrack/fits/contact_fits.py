@@ -39,6 +39,8 @@ INVERSION_ROWS = 5
 THETA_INVERSION = "theta at inversion (deg)"
 #: Summary key of why it could not be measured.
 THETA_INVERSION_STATUS = "theta at inversion status"
+#: Summary key of the camera scale's stated 1σ (a fraction; absent or 0: not stated).
+SCALE_SIGMA = "scale sigma (frac)"
 #: θ grid of the model band in figure 15's plot (points).
 BAND_POINTS = 24
 
@@ -81,18 +83,43 @@ def first_contact(pair: pd.DataFrame, contact_xi: float) -> tuple[float, pd.Data
     return theta0, rows.drop_duplicates("theta")
 
 
+def theta0_uncertainty(before: pd.DataFrame, rows: pd.DataFrame, theta0: float) -> float:
+    """1σ of a first-contact angle θ0 (rad) read as the θ of the first row in contact.
+
+    Two parts, in quadrature: contact began after the last of the rows ``before`` it in
+    time, anywhere in the turn Δθ of the line of centres since (uniform: Δθ/√12; 0 when
+    none is usable or the pair had not turned, as when it rested before contact); and
+    θ's own tracking noise, from the fitted ``rows`` (the robust SD of their second
+    differences over √6: white noise on a smooth θ)."""
+    ordered = before.sort_values("t", kind="stable")
+    theta = ordered["theta"].to_numpy(dtype=float)
+    ok = np.asarray(usable(ordered, "theta")) & np.isfinite(theta)
+    step = max(theta0 - theta[ok][-1], 0.0) if ok.any() else 0.0
+    th = rows.sort_values("t", kind="stable")["theta"].to_numpy(dtype=float)
+    second = np.diff(th[np.isfinite(th)], 2)
+    noise = (
+        float(np.median(np.abs(second - np.median(second)))) / 0.6745 / math.sqrt(6.0)
+        if second.size >= 8
+        else 0.0
+    )
+    return float(math.hypot(step / math.sqrt(12.0), noise))
+
+
 def rotation_fit(
     pair: pd.DataFrame, contact: ContactSettings, rot: RotationSettings, lam: float, gamma: float
 ) -> tuple[FitResult, float, pd.DataFrame]:
     """Fit (b) on a pair table: the result, the measured θ0 (rad) and the rows fitted.
 
     Calls :func:`sedtrack.fits.rotations.fit_rotations` with θ0 fixed at the measured
-    first contact (:func:`first_contact`) and the settings' noise, starts and number
-    of β0 starts; raises ValueError with the reason when the track cannot be fitted.
+    first contact (:func:`first_contact`; its uncertainty, :func:`theta0_uncertainty`,
+    and the settings' ``angle_scale_sigma_frac`` are the systematic parts of the
+    intervals) and the settings' noise, starts and number of β0 starts; raises
+    ValueError with the reason when the track cannot be fitted.
     """
     from sedtrack.fits.rotations import fit_rotations
 
     theta0, rows = first_contact(pair, rot.contact_xi)
+    before = pair[pair["t"] < rows["t"].min()] if len(rows) else pair.iloc[:0]
     res = fit_rotations(
         rows["theta"].to_numpy(),
         rows["phi1"].to_numpy(),
@@ -105,6 +132,8 @@ def rotation_fit(
         beta0_starts=rot.beta0_starts,
         profiled=rot.profile,
         errors=rot.errors,
+        angle_scale_sigma=rot.angle_scale_sigma_frac,
+        theta0_sigma=theta0_uncertainty(before, rows, theta0),
     )
     note = (
         f"theta0 = {math.degrees(theta0):.4g}° measured (fixed): the θ of the first usable "
@@ -156,7 +185,9 @@ def inversion_points(members: Sequence, estimator: str) -> tuple[pd.DataFrame, l
     and why each other inverted-pair member was left out.
 
     ``members`` are :class:`sedtrack.pipeline.batch.MemberResult`; ``xi`` is the summary's
-    ``"xi0 <estimator>"`` (``paper``: eq. 3.2; ``exact``: the whole-track fit).
+    ``"xi0 <estimator>"`` (``paper``: eq. 3.2; ``exact``: the whole-track fit),
+    ``sigma_xi`` its 1σ and ``scale_sigma`` the run's camera-scale uncertainty (0 when
+    not stated).
     """
     rows, left_out = [], []
     for m in members:
@@ -176,18 +207,23 @@ def inversion_points(members: Sequence, estimator: str) -> tuple[pd.DataFrame, l
         elif not (isinstance(xi, float | int) and math.isfinite(xi) and xi > 0):
             why = f"no ξ0 from the {estimator!r} estimator"
         else:
+            sigma = next(
+                (v for k, v in s.items() if k.startswith(f"xi0 {estimator} sigma")), np.nan
+            )
             rows.append(
                 {
                     "name": m.name,
                     "theta_deg": float(theta),
                     "xi": float(xi),
+                    "sigma_xi": float(sigma) if sigma is not None else np.nan,
+                    "scale_sigma": float(s.get(SCALE_SIGMA) or 0.0),
                     "lam": s.get("lambda"),
                     "gamma": s.get("gamma"),
                 }
             )
             continue
         left_out.append(f"{m.name}: {why}")
-    cols = ["name", "theta_deg", "xi", "lam", "gamma"]
+    cols = ["name", "theta_deg", "xi", "sigma_xi", "scale_sigma", "lam", "gamma"]
     return pd.DataFrame(rows, columns=cols), left_out
 
 
@@ -286,9 +322,20 @@ def separation_fit(
         gamma=gamma, lam=lam, closure=contact.closure, n_theta0=sep.n_theta0, n_beta0=sep.n_beta0
     )
     values = {"xi_L": sep.xi_L, "xi_S": contact.xi_S, "mu_f": sep.mu_f, "phi_L": contact.phi_L}
+    sig = theta_bins.points_by_theta(points.assign(xi=points["sigma_xi"]), sep.edges_deg)
+    kept = kept.merge(
+        sig[["theta_mid", "mean_xi"]].rename(columns={"mean_xi": "sigma_xi"}), on="theta_mid"
+    )
+    eps = float(points["scale_sigma"].max()) if len(points) else 0.0
     try:
         res = fit_separations(
-            kept, model, values, free=sep.free, settings=FitSettings(scale_covar=False)
+            kept,
+            model,
+            values,
+            free=sep.free,
+            settings=FitSettings(scale_covar=False),
+            spread=sep.spread,
+            scale_sigma=eps,
         )
     except (ValueError, ArithmeticError, RuntimeError) as err:  # the bins or the model
         return SeparationOutcome(points, binned, str(err), tuple(warnings))

@@ -38,6 +38,7 @@ has no stamp of its own inside the step)::
     mu_f_start = 0.1
     beta0_starts = 4        # local fits (xi_L_start optional: default 3 ξS)
     profile = ["beta0"]     # profile-likelihood intervals for these
+    angle_scale_sigma_frac = 1e-3  # tracked angles' scale error (1σ), in the intervals
     errors = "ar1"          # angle errors correlated frame to frame; "white": independent
     folders = ["*"]         # glob patterns on the pair folders' names it runs on
 
@@ -48,7 +49,8 @@ has no stamp of its own inside the step)::
     bin_width_deg = 5.0
     n_theta0 = 16
     n_beta0 = 16
-    estimator = "paper"     # ξ0 by eq. (3.2); "exact": the whole-track fit
+    estimator = "exact"     # ξ0 of the whole-track fit; "paper": eq. (3.2), biased high
+    spread = "model"        # bins weighted by the (5.1) spread; "measured": across runs
 """
 
 from __future__ import annotations
@@ -81,6 +83,11 @@ ESTIMATORS = ("paper", "exact")
 ROTATION_PARAMS = ("beta0", "mu_f", "xi_L")
 #: The angle-error models of :func:`sedtrack.fits.rotations.fit_rotations` (it imports them).
 ROTATION_ERRORS = ("ar1", "white")
+#: The tracked rotation angles' scale error (1σ, a fraction) fit (b) puts in its
+#: intervals by default: the tracker's residual angle bias on rendered touching pairs
+#: at 200 × 160 px under shading, blur, vignetting and noise (reports/fitting/
+#: rotation_bias.md).
+ANGLE_SCALE_SIGMA = 1e-3
 #: Parameters of eq. (5.1) a separation fit may leave free.
 SEPARATION_PARAMS = ("xi_L", "xi_S", "mu_f", "phi_L")
 
@@ -188,6 +195,13 @@ class RotationSettings:
         "says so on the others",
         default=("*",),
     )
+    angle_scale_sigma_frac: float = key(
+        "the tracked angles' 1σ scale error (a fraction), a systematic part of the intervals "
+        "(default: ANGLE_SCALE_SIGMA, measured on rendered touching pairs); measure it for a "
+        "new camera set-up on rendered scenes like the experiment",
+        check=Between(0.0, 0.1),
+        default=ANGLE_SCALE_SIGMA,
+    )
 
     def __post_init__(self):
         check_keys(self)
@@ -213,7 +227,8 @@ class SeparationSettings:
     """How fit (c), figure 15 (:func:`sedtrack.fits.separations.fit_separations`), is run.
 
     ξS and ΦL are those of :class:`ContactSettings`; θ bins are ``bin_width_deg`` wide
-    from 0°.
+    from 0°.  ``spread`` weights each bin by the (5.1) model's spread of ξ0 across runs
+    (default ``model``; two or three runs a bin cannot measure one) or by the measured one.
     """
 
     free: tuple[str, ...] = key(
@@ -221,10 +236,17 @@ class SeparationSettings:
         default=("xi_L", "mu_f"),
     )
     estimator: str = key(
-        "the inverted pairs' ξ0 binned: 'paper' (eq. 3.2, as the paper measured it) or "
-        "'exact' (the whole-track fit with the exact L(ξ))",
+        "the inverted pairs' ξ0 binned: 'exact' (the whole-track fit with the exact L(ξ)) or "
+        "'paper' (eq. 3.2 as the paper measured it, which reads exact falls 5–40 % high: the "
+        "leading-order law, reports/accuracy/estimators.md)",
         check=OneOf(ESTIMATORS),
-        default="paper",
+        default="exact",
+    )
+    spread: str = key(
+        "the spread of ξ0 across runs each bin is weighted by: 'model' (the (5.1) model's; two "
+        "or three runs a bin cannot measure one) or 'measured'",
+        check=OneOf(("model", "measured"), "'model' or 'measured'"),
+        default="model",
     )
     xi_L: float = key("ξL: a start when free, a value when fixed", check=XI_KEY, default=0.036)
     mu_f: float = key(

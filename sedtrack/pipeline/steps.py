@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Mapping, Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -44,6 +45,7 @@ from sedtrack.files.io import write_csv, write_json
 from sedtrack.files.names import (
     COMPARE_REPORT,
     EXPERIMENT_REPORT,
+    FAILED_KEY,
     FITS_FILE,
     PAIR_TABLE,
     ROUGHNESS_FILE,
@@ -56,9 +58,15 @@ from sedtrack.files.progress import stage
 from sedtrack.files.quality import usable
 from sedtrack.files.schema import load_pair
 from sedtrack.fits import contact_fits
-from sedtrack.fits.records import Skipped, fit_record, fit_status, summary_values
+from sedtrack.fits.engine import with_systematics
+from sedtrack.fits.records import Skipped, fit_failed, fit_record, fit_status, summary_values
 from sedtrack.fits.settings import ROTATION_PARAMS, ModelFitSettings
-from sedtrack.fits.trajectory import fit_offset, fit_separation, relative_position
+from sedtrack.fits.trajectory import (
+    TooFewPoints,
+    fit_offset,
+    fit_separation,
+    relative_position,
+)
 from sedtrack.pipeline.folders import member_inputs
 from sedtrack.reporting.estimates import fall_figure, write_estimator_report
 from sedtrack.reporting.fit_figures import rotation_figure
@@ -72,26 +80,49 @@ FIT_KEYS = ("offset", "ln_xi90", "rotations")
 ROTATION_TITLE = "β0, μf, ξL from the rotations (figure 14, fit b)"
 
 
-def trajectory_fits(pair: pd.DataFrame, lam: float, gamma: float):
-    """Figure 13's fits on a pair table: [(title, FitResult or the reason it failed)].
+def trajectory_fits(pair: pd.DataFrame, lam: float, gamma: float, scale_sigma=None):
+    """Figure 13's fits on a pair table: [(title, FitResult, Skipped or the reason it
+    failed)].
 
     The noise of Δx̂ is not known beforehand: it is estimated from the residuals
     (``scale_covar``), the nominal σ only sets the χ² scale.  Δx̂ and Δẑ come from the
     table's θ and ξ (:func:`~sedtrack.fits.trajectory.relative_position`), already in
-    mean radii, so the radii are not needed.
+    mean radii, so the radii are not needed.  A camera scale off by ``scale_sigma`` (1σ,
+    relative) stretches the centre distance s = 2 + ξ, so both Δx̂ and Δẑ, by as much:
+    refitted so, the change is each interval's systematic part (none when the scale's
+    uncertainty is not stated, and the notes say so).
     """
     good = pair[usable(pair, "xi")]
+    xi, theta = good["xi"].to_numpy(), good["theta"].to_numpy()
     dx, dz = relative_position(good)
-    args = (dx, dz, good["xi"].to_numpy(), good["theta"].to_numpy(), lam, gamma, 1e-3)
     out = []
     for title, fn in (
         ("Far-field offset Δŷ0 from the approach (figure 13)", fit_offset),
         ("ln ξ at θ = 90° from the separation (figure 13)", fit_separation),
     ):
         try:
-            out.append((title, fn(*args)))
+            res = fn(dx, dz, xi, theta, lam, gamma, 1e-3)
+        except TooFewPoints as err:  # not a failure: this record does not reach there
+            out.append((title, Skipped(str(err))))
+            continue
         except ValueError as err:
             out.append((title, str(err)))
+            continue
+        if scale_sigma:
+            f = 1 + scale_sigma
+            moved = fn(dx * f, dz * f, (2 + xi) * f - 2, theta, lam, gamma, 1e-3)
+            label = f"camera scale (±{100 * scale_sigma:.3g} %)"
+            shifts = {label: {e.name: abs(moved[e.name].value - e.value) for e in res.estimates}}
+            res = with_systematics(res, shifts)
+            note = f"systematic, {label}: " + ", ".join(
+                f"{k} {v:.3g}" for k, v in shifts[label].items()
+            )
+        else:
+            note = (
+                "systematic: the camera scale's uncertainty is not stated "
+                "(experiment.toml scale_sigma_frac), so it is not in the interval"
+            )
+        out.append((title, replace(res, notes=res.notes + (note,))))
     return out
 
 
@@ -227,7 +258,7 @@ def pair_analysis(
     truth, truth_warnings = optional_truth(folder)
     fit = ModelFitSettings.of_step(settings)
     with stage(f"{folder.name}: fits (figures 13 and 14)"):
-        fits = trajectory_fits(pair, known.lam, known.gamma)
+        fits = trajectory_fits(pair, known.lam, known.gamma, known.scale_sigma_frac)
         rotations, theta0_deg, figure = pair_rotation_fit(
             pair, fit, known.lam, known.gamma, folder.name
         )
@@ -273,6 +304,13 @@ def pair_analysis(
         summary["theta0 (deg)"] = theta0_deg
     if summary["rotations status"] == "converged":
         summary.update(summary_values(rotations, ROTATION_PARAMS))
+    failed = [
+        f"fit {key}: {summary[f'{key} status']}"
+        for key in FIT_KEYS
+        if fit_failed(summary[f"{key} status"])
+    ]
+    if failed:
+        summary[FAILED_KEY] = "; ".join(failed)
     return summary
 
 
@@ -296,6 +334,16 @@ def _estimator_step(
     ``sedtrack roughness``/``separation``), the failures and the rows dropped.
     """
     inputs = {**inputs, **outcome.record()}
+    exact = outcome.estimates.get("exact")
+    per_s = dict(exact.details).get("rel_bias_per_s_of_inversion") if exact else None
+    if per_s is not None:
+        texts = [
+            *texts,
+            f"A vessel that takes τ s to turn reads every estimate low by about "
+            f"{-100 * per_s:.3g} % per second of τ at this fall's rate (the fall runs as "
+            "if inverted τ(1 − 1/π) s late, which no fit of the track can tell from a "
+            "smaller gap): the estimates assume an instantaneous inversion at t0.",
+        ]
     if outcome.estimates:
         write_results(outdir / results_file, outcome.estimates, scale_m, inputs)
     write_estimator_report(
@@ -311,6 +359,12 @@ def _estimator_step(
     )
     require_estimates(outcome)
     summary = {f"{e.quantity} {method}": e.value for method, e in outcome.estimates.items()}
+    summary.update(
+        {
+            f"{e.quantity} {method} sigma ({e.role})": e.sigma
+            for method, e in outcome.estimates.items()
+        }
+    )
     summary["estimators failed"] = len(outcome.failed)
     summary["rows dropped"] = outcome.rows_dropped
     return summary
@@ -346,7 +400,7 @@ def plane_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) -> dict:
     t0 = pick("the inversion instant t0", None, known.t0_s, "inversion_s")
     s0 = pick("the uncertainty of t0", None, known.sigma_t0_s, "a side camera")
     with stage(f"{folder.name}: estimators δ0/a (eq. 3.1, whole-track fits)"):
-        outcome = workflow.roughness(table, a, t0, s0)
+        outcome = workflow.roughness(table, a, t0, s0, scale_sigma=known.scale_sigma_frac)
     t, z, _ = workflow.usable_track(table, "z1")
     summary = _estimator_step(
         folder,
@@ -388,7 +442,9 @@ def inverted_pair_analysis(
     a1, a2 = known.radius1_m, known.radius2_m
     scale = (a1 + a2) / 2.0 if a1 is not None and a2 is not None else None
     with stage(f"{folder.name}: estimators ξ0 (eq. 3.2, whole-track fits)"):
-        outcome = workflow.separation(table, t0, s0, lam=known.lam, gamma=known.gamma)
+        outcome = workflow.separation(
+            table, t0, s0, lam=known.lam, gamma=known.gamma, scale_sigma=known.scale_sigma_frac
+        )
     t, xi, _ = workflow.usable_track(table, "xi")
     try:
         theta_deg, why = float(np.degrees(contact_fits.theta_at_inversion(table, t0))), None
@@ -425,6 +481,7 @@ def inverted_pair_analysis(
             "gamma": known.gamma,
             contact_fits.THETA_INVERSION: theta_deg,
             contact_fits.THETA_INVERSION_STATUS: why or "measured",
+            contact_fits.SCALE_SIGMA: known.scale_sigma_frac or 0.0,
         }
     )
     return summary
