@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import shutil
 
 import pandas as pd
 import pytest
@@ -103,11 +102,6 @@ def test_the_demo_report_of_pair_contact_has_its_truth_beside_fit_b(demo_output)
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="main's contact model refuses β0 outside [−ΦL, 0]; the fits branch folds scene "
-    "β0 (files.units.fold_beta0), after which this passes",
-)
 def test_a_scene_with_beta0_plus_12_reports_its_truth_folded(tmp_path):
     from sedtrack.cli import main
 
@@ -116,7 +110,9 @@ def test_a_scene_with_beta0_plus_12_reports_its_truth_folded(tmp_path):
     scene.write_text(text.replace("beta0_deg = 0.0", "beta0_deg = 12.0"))
     root = tmp_path / "root"
     assert main(["simulate", str(scene), "-o", str(root / "pair_contact")]) == 0
-    shutil.copy(REPO / "data_samples" / "fit.toml", root / "fit.toml")
+    # the samples' fit settings without fit (c), which needs inverted pairs this root lacks
+    fit = (REPO / "data_samples" / "fit.toml").read_text()
+    (root / "fit.toml").write_text(fit[: fit.index("[separations]")])
     assert main(["run", str(root), "-o", str(tmp_path / "out")]) == 0
     summary = pd.read_json(tmp_path / "out" / "pair_contact" / "summary.json", typ="series")
     assert summary["beta0 truth (deg)"] == pytest.approx(-33.0)
