@@ -1,12 +1,14 @@
 """Sub-pixel circle edge fitting: a least-squares fit of disc images to the grey levels.
 
 The image near the rims is modelled as a background ``B`` (a fitted constant, or a
-given per-pixel background model) with discs of uniform grey level ``I_k`` painted
-over it, each pixel taking the fraction of its area that each disc covers
-(:func:`~sedtrack.tracking.coverage.edge_coverage`).  Discs whose images overlap are
-composited front to back: the visible part of a disc behind is ``cov_k * prod(1 -
-cov_j)`` over the discs in front of it, exact except in the few pixels where two rims
-cross.  Discs that do not overlap add their disjoint areas, which is exact, so two
+given per-pixel background model plus a fitted offset) with discs of uniform grey level
+``I_k`` painted over it, each pixel taking the fraction of its area that each disc
+covers (:func:`~sedtrack.tracking.coverage.edge_coverage`), blurred by a Gaussian of
+fitted standard deviation (:func:`~sedtrack.tracking.coverage.blurred_coverage`; sharp
+video fits 0, the exact pixel).  Discs whose images overlap are
+composited front to back: the visible part of a disc behind is its coverage less the
+part a disc in front covers too (:func:`overlap`: exact for blurred discs that touch
+and, for sharp discs, except in the few pixels where two rims cross).  Discs that do not overlap add their disjoint areas, which is exact, so two
 touching spheres with a sub-pixel gap are fitted jointly without bias.
 
 Only pixels within a band around the current rims enter the fit, so a painted marker
@@ -23,8 +25,8 @@ away from the lamp) and the optics blur it; a uniform sharp disc fitted to such 
 image is about 13 % small (pair_camcorder: 15.0 px against 17.2), its centre pulled
 towards the light.  With ``shaded``
 :func:`fit_discs` models each disc's grey level as ``level + max(s . n, 0)`` (``n``
-the sphere's surface normal, ``s`` a fitted shading vector) and the blur as a wider
-box pixel: each sphere is fitted alone first (the other's pixels left out), then the
+the sphere's surface normal, ``s`` a fitted shading vector): each sphere is fitted
+alone first (the other's pixels left out), then the
 discs jointly with shading and blur held.  :func:`shading_evident` and
 :func:`prefers_shading` decide when that model is needed, so uniform discs keep the
 uniform fit.
@@ -43,8 +45,9 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 from scipy.optimize import least_squares
+from scipy.special import log_ndtr
 
-from sedtrack.tracking.coverage import coverage, footprint
+from sedtrack.tracking.coverage import blurred_coverage, coverage, footprint
 
 #: Blurred-pixel widths of the successive stages of a fit (the last is the exact pixel).
 STAGES = (4.0, 2.0, 1.0)
@@ -73,8 +76,8 @@ class DiscFit:
     pixel of the band, which compares fits with different pixels rejected (the
     objective of the rejection, a truncated quadratic); ``threshold`` that threshold;
     ``shade`` the (k, 3) shading vectors of a shaded fit (column, row and camera
-    components, grey levels; see :func:`sedtrack.model`), None for uniform discs; ``edge`` the
-    width of the box pixel of the last stage (the blur a shaded fit found).
+    components, grey levels; see :func:`model`), None for uniform discs; ``blur`` the
+    Gaussian blur of the last stage (standard deviation, px; 0: sharp).
     """
 
     params: np.ndarray
@@ -87,7 +90,7 @@ class DiscFit:
     score: float = np.nan
     threshold: float = np.nan
     shade: np.ndarray | None = None
-    edge: float = 1.0
+    blur: float = 0.0
 
     @property
     def poor(self) -> bool:
@@ -142,6 +145,33 @@ def shading_basis(px, py, p: np.ndarray, normals, rho=None):
     return np.stack([cos_a * q, sin_a * q, np.sqrt(1.0 - q * q)])
 
 
+def overlap(c1: np.ndarray, c2: np.ndarray, rho: np.ndarray):
+    """The part of a pixel two discs both cover, from their coverages ``c1, c2`` and the
+    cosine ``rho`` of the angle between their outward normals there, with its
+    derivatives: (both, d both / d c1, d both / d c2).
+
+    Seen at the scale of the blur, two rims are straight edges, and the part of a
+    blurred pixel inside both is a bivariate normal probability with correlation
+    ``rho``.  For rims facing each other (rho < 0: touching discs, the pixel in the gap
+    between them) it is interpolated linearly in ``t = (2 / pi) asin(rho)`` between
+    ``c1 c2`` (rho = 0, rims at right angles, exact) and ``max(c1 + c2 - 1, 0)`` (rho =
+    -1, exact: discs apart add their coverages at any blur): within 0.033 of the
+    bivariate probability, and exact at the half levels.  For rims on the same side
+    (rho > 0: one disc in front of the other) it is ``c1 c2``, as the renderers
+    (:mod:`sedtrack.scenes.render`, tests/tracking/frames.py) composite a pixel; exact
+    where one disc covers the pixel wholly, approximate in the pixels where two rims
+    cross (nested rims there share ``min(c1, c2)``).
+    """
+    prod = c1 * c2
+    d1, d2 = c2, c1
+    if np.all(rho >= 0.0):
+        return prod, d1, d2
+    t = np.maximum(-np.arcsin(np.clip(rho, -1.0, 1.0)) * (2.0 / np.pi), 0.0)
+    both = (c1 + c2) > 1.0
+    out = (1.0 - t) * prod + t * np.where(both, c1 + c2 - 1.0, 0.0)
+    return out, (1.0 - t) * d1 + t * both, (1.0 - t) * d2 + t * both
+
+
 def model(
     px,
     py,
@@ -155,7 +185,8 @@ def model(
     shade: np.ndarray | None = None,
     rho: np.ndarray | None = None,
     shade_jacobian: bool = True,
-    width_jacobian: bool = False,
+    blur: float = 0.0,
+    blur_jacobian: bool = False,
 ):
     """Grey levels of discs ``p`` (k, 4) over background ``bg`` at pixels (px, py).
 
@@ -163,18 +194,21 @@ def model(
     and rows sit at ``row * height * row_step`` (see :func:`fit_discs`).  ``bg`` is a
     scalar or an array like ``px``.  ``shade`` (k, 3), optional, makes each disc a
     shaded sphere: its grey level under a pixel is ``level + max(shade . (u, v, w),
-    0)`` (:func:`shading_basis`) instead of the uniform ``level``.  With ``jacobian``
-    also returns the derivatives with respect to (x, y, r, level) of each disc,
-    columns in that order, then (with ``shade`` and ``shade_jacobian``; left out
-    when the shading is held) to the 3 k shading components, then (with
-    ``width_jacobian``) to the pixel's width (``height`` scaled with it), then to a
-    scalar background; the derivatives of the shading with respect to the
-    geometry are left out (zero at an exact fit, so they move no converged
-    solution).  ``normals`` (from :func:`edge_normals`) reuses each pixel's edge
-    normal and pixel footprint from nearby centres: they change by O(step / r), which
-    moves neither the residual's zero nor the distances, computed exactly here or
-    given as ``rho`` (k, N), the pixels' distances from the centres of ``p``
-    (:func:`offsets`).
+    0)`` (:func:`shading_basis`) instead of the uniform ``level``.  ``blur`` is the
+    standard deviation (px) of a Gaussian optical blur: each rim's coverage is the
+    pixel's convolved with it (:func:`coverage.blurred_coverage`), at the distance
+    ``r - rho - blur^2 / (2 r)`` inside the rim (a blurred disc's half level lies that
+    far in: the Gaussian's spread along the rim, ``blur^2``, times the curvature
+    ``1 / r`` over 2).  With ``jacobian`` also returns the derivatives with respect to
+    (x, y, r, level) of each disc, columns in that order, then (with ``shade`` and
+    ``shade_jacobian``; left out when the shading is held) to the 3 k shading
+    components, then (with ``blur_jacobian``) to the blur, then to a scalar
+    background; the derivatives of the shading with respect to the geometry are left
+    out (zero at an exact fit, so they move no converged solution).  ``normals`` (from
+    :func:`edge_normals`) reuses each pixel's edge normal and pixel footprint from
+    nearby centres: they change by O(step / r), which moves neither the residual's
+    zero nor the distances, computed exactly here or given as ``rho`` (k, N), the
+    pixels' distances from the centres of ``p`` (:func:`offsets`).
     """
     k = len(p)
     ov = _overlaps(p)
@@ -184,16 +218,32 @@ def model(
         if normals is None:
             normals = edge_normals(px, py, p, width, height, offset)
     cos_a, sin_a, hi, lo = normals
-    cov, dens = coverage(p[:, 2:3] - rho, hi, lo)
+    radius = p[:, 2:3]
+    if blur > 0.0:
+        cov, dens, dblur = blurred_coverage(radius - rho - 0.5 * blur * blur / radius, hi, lo, blur)
+        dr = 1.0 + 0.5 * (blur / radius) ** 2  # d(distance) / d(radius)
+        dblur = dblur - dens * (blur / radius)  # the curvature term moves with the blur too
+    else:
+        cov, dens = coverage(radius - rho, hi, lo)
+        dr, dblur = 1.0, np.zeros_like(cov)
     amp = p[:, 3:4] - bg  # (k, 1) or (k, N): each disc's step over the background
     if shade is not None:
-        basis = shading_basis(px, py, p, normals, rho)
+        # blurred, a pixel near the rim sees the shading where its blurred footprint
+        # covers the sphere: on average as deep inside as a normal variable exceeding
+        # the depth -d (the inverse Mills ratio), not at the pixel's own place
+        seen = rho
+        if blur > 0.0:
+            spread = math.sqrt(blur * blur + 1.0 / 12.0)
+            z = (radius - rho) / spread
+            mills = np.exp(-0.5 * z * z - 0.5 * math.log(2.0 * math.pi) - log_ndtr(z))
+            seen = np.maximum(rho - spread * mills, 0.0)
+        basis = shading_basis(px, py, p, normals, seen)
         lit = np.einsum("km,mkn->kn", shade, basis)
         on = lit >= 0.0  # at 0 (a start without shading) the light may still turn on
         amp = amp + np.where(on, lit, 0.0)
     amp = np.broadcast_to(amp, cov.shape)
     n_shade = 3 * k if shade is not None and shade_jacobian else 0
-    n_rows = 4 * k + n_shade + (1 if width_jacobian else 0) + 1
+    n_rows = 4 * k + n_shade + (1 if blur_jacobian else 0) + 1
     if not ov.any():  # disjoint discs: their areas add, all discs at once
         out = bg + np.sum(amp * cov, axis=0)
         if not jacobian:
@@ -202,53 +252,53 @@ def model(
         jac_t = np.empty((n_rows, px.size))  # rows: contiguous writes
         jac_t[0 : 4 * k : 4] = g * cos_a
         jac_t[1 : 4 * k : 4] = g * sin_a
-        jac_t[2 : 4 * k : 4] = g
+        jac_t[2 : 4 * k : 4] = g * dr
         jac_t[3 : 4 * k : 4] = cov
         dlevel = cov
         np.subtract(1.0, np.sum(cov, axis=0), out=jac_t[-1])
+        if blur_jacobian:
+            np.einsum("kn,kn->n", amp, dblur, out=jac_t[4 * k + n_shade])
     else:
+        # a disc behind loses the part of each pixel that a disc in front covers of it
+        # (:func:`overlap`)
         rank = {m: i for i, m in enumerate(order)}
         front = [[j for j in range(k) if ov[j, m] and rank[j] < rank[m]] for m in range(k)]
+        both = {
+            (m, j): overlap(cov[m], cov[j], cos_a[m] * cos_a[j] + sin_a[m] * sin_a[j])
+            for m in range(k)
+            for j in front[m]
+        }
         vis = []
         for m in range(k):
             v = cov[m]
             for j in front[m]:
-                v = v * (1.0 - cov[j])
+                v = v - both[m, j][0]
             vis.append(v)
         out = bg + sum(amp[m] * vis[m] for m in range(k))
         if not jacobian:
             return out
         jac_t = np.empty((n_rows, px.size))
+        dblur_total = 0.0
         for m in range(k):
             dI_dcov = amp[m]
-            for j in front[m]:
-                dI_dcov = dI_dcov * (1.0 - cov[j])
+            for j in front[m]:  # its own loss to the discs in front
+                dI_dcov = dI_dcov - amp[m] * both[m, j][1]
             for n in range(k):  # discs behind m lose what m covers
                 if m in front[n]:
-                    rest = amp[n] * cov[n]
-                    for j in front[n]:
-                        if j != m:
-                            rest = rest * (1.0 - cov[j])
-                    dI_dcov = dI_dcov - rest
+                    dI_dcov = dI_dcov - amp[n] * both[n, m][2]
             g = dI_dcov * dens[m]
             jac_t[4 * m] = g * cos_a[m]
             jac_t[4 * m + 1] = g * sin_a[m]
-            jac_t[4 * m + 2] = g
+            jac_t[4 * m + 2] = g * (dr if np.ndim(dr) == 0 else dr[m])
             jac_t[4 * m + 3] = vis[m]
+            dblur_total = dblur_total + dI_dcov * dblur[m]
         dlevel = np.array(vis)
         jac_t[-1] = 1.0 - sum(vis)
+        if blur_jacobian:
+            jac_t[4 * k + n_shade] = dblur_total
     if n_shade:
         for c in range(3):
             jac_t[4 * k + c : 4 * k + n_shade : 3] = dlevel * on * basis[c]
-    if width_jacobian:
-        # the footprint scales with the width, so a coverage is a function of the
-        # distance inside the rim over the width: d cov / d width = -dens (r - rho) / width,
-        # each disc's radius column times -(r - rho) / width
-        np.divide(
-            np.einsum("kn,kn->n", jac_t[2 : 4 * k : 4], rho - p[:, 2:3]),
-            width,
-            out=jac_t[4 * k + n_shade],
-        )
     return out, jac_t.T
 
 
@@ -445,6 +495,8 @@ def fit_discs(
     near: bool = False,
     shaded: bool = False,
     held: tuple[np.ndarray, float] | None = None,
+    blur: float | None = 0.0,
+    fit_blur: bool = False,
 ) -> DiscFit:
     """Fit k discs jointly to ``frame`` by Gauss-Newton on the rim bands (fast path).
 
@@ -457,7 +509,8 @@ def fit_discs(
         estimated from the frame when absent).
     background : None, float or 2-D array
         None fits a constant background; a float fixes it; an array like ``frame``
-        is a per-pixel background model.
+        is a per-pixel background model, to which a constant offset is fitted (the
+        exposure of a frame drifts from the model's).
     order : sequence of int
         Compositing order, front first (default: as given).
     stages : sequence of float
@@ -471,7 +524,8 @@ def fit_discs(
         Iterations per stage, and the largest step (pixels) that ends a stage.
     band : float
         Half-width of the exact stage's band of pixels around each rim (the blurred
-        stages widen it by their pixel width).
+        stages widen it by their pixel width, the exact stage by :data:`BLUR_BAND`
+        times the blur).
     noise : float, optional
         Noise standard deviation for the rejection of outliers (else the MAD).
     bg_start : float, optional
@@ -481,41 +535,44 @@ def fit_discs(
         from the first iteration, and if the first step exceeds :data:`NEAR_LIMIT`
         refit from the start through all of :data:`STAGES` instead.
     shaded : bool
-        Fit each disc as a shaded, blurred sphere (:func:`sedtrack.model`'s ``shade``): a
+        Fit each disc as a shaded, blurred sphere (:func:`model`'s ``shade``): a
         Lambertian grey level across the disc, as a lamp beside the camera gives, seen
         through optics that blur.  A uniform sharp disc fitted to such a sphere pulls
         the rim in where it is dark (limb darkening lowers the rim's step), which makes
         the radius small and biases the centre towards the light.  A uniform fit brings
         the rims near; each disc is then fitted alone (the other discs' pixels left
-        out) with its shading vector and the width of a box pixel standing for the
-        blur (:func:`_fit_shading`); last all discs jointly, shading and width held.
+        out) with its shading vector and its blur (:func:`_fit_shading`); last all
+        discs jointly, shading and blur held.
     held : ((k, 3) array, float), optional
-        With ``shaded``: shading vectors and box-pixel width known already (the
-        previous frame's fit, when tracking), so only the last, joint stage runs, from
-        ``discs`` with the shading held (the fast path of shaded tracking: the light
-        does not change from frame to frame) and the width re-fitted from the held one
-        (a blur that changes, as a camera's focus or a sphere's depth changes it), or
-        held too when the discs' images overlap: there the front disc's rim over the
-        disc behind trades its radius for the width, and a re-fit from the previous
-        frame can settle in the wrong one of two minima (pair_camcorder's top view,
-        frames 59-64: radius 18.9 px and width 3.3 against 19.25 and 3.0, residual RMS
-        2.6 against 2.35 grey levels, the front centre 0.45-0.57 px off; its
-        synchronisation 25 ms off).  If that fit is poor
-        (:attr:`DiscFit.poor`: not converged, or the held shading no longer describes
-        the band), or (``near``) its first step exceeds :data:`NEAR_LIMIT`, the whole
-        shaded fit above runs instead.
+        With ``shaded``: shading vectors and blur known already (the previous frame's
+        fit, when tracking), so only the last, joint stage runs, from ``discs`` with
+        the shading held (the fast path of shaded tracking: the light does not change
+        from frame to frame) and the blur re-fitted from the held one (a blur that
+        changes, as a camera's focus or a sphere's depth changes it), or held too when
+        the discs' images overlap: there the front disc's rim over the disc behind
+        trades its radius for the blur, and a re-fit from the previous frame can settle
+        in the wrong one of two minima (pair_camcorder's top view).  If that fit is
+        poor (:attr:`DiscFit.poor`: not converged, or the held shading no longer
+        describes the band), or (``near``) its first step exceeds :data:`NEAR_LIMIT`,
+        the whole shaded fit above runs instead.
+    blur, fit_blur : float or None, bool
+        Uniform discs: the Gaussian blur (standard deviation, px) of the exact stage,
+        held unless ``fit_blur``.  None fits it from :data:`BLUR_START` (a whole-frame
+        search); with ``fit_blur`` a value is fitted from there (the previous frame's,
+        when tracking).  Default: held sharp (0).  A fitted blur below
+        :data:`BLUR_SNAP` is set to 0 and held.
     """
     h = float(pixel_height)
     spacing = h * row_step
     if shaded and held is not None:
-        shade, edge = held
+        shade, sigma = held
         apart = not _overlaps(np.asarray(discs, dtype=float)[:, :3] * (1.0, spacing, 1.0)).any()
         fit = _fit(
             frame,
             discs,
             background,
             order,
-            (float(edge),),
+            (1.0,),
             h,
             spacing,
             max(max_iter, 30),
@@ -525,10 +582,13 @@ def fit_discs(
             bg_start,
             near,
             np.asarray(shade, dtype=float).reshape(len(discs), 3),
-            free_width=apart,
+            blur=float(sigma),
+            fit_blur=apart,
         )
         if fit is not None and not fit.poor:  # held light and blur still describe it
             return fit
+    start = BLUR_START if blur is None else float(blur)
+    free = blur is None or (fit_blur and blur > 0.0)
     flat = _fit(
         frame,
         discs,
@@ -543,6 +603,8 @@ def fit_discs(
         noise,
         bg_start,
         near,
+        blur=start,
+        fit_blur=free,
     )
     if flat is None:  # a tracking start that was not near: refit from it, staged
         flat = _fit(
@@ -559,19 +621,25 @@ def fit_discs(
             noise,
             bg_start,
             False,
+            blur=start,
+            fit_blur=free,
         )
     if not shaded:
         return flat
-    start = _fit_shading(frame, flat, np.asarray(discs, dtype=float), background, h, spacing, noise)
-    if start is None:
+    # a held shading that failed came with the previous frame's discs: a better start for
+    # the fits of shading than a uniform fit of shaded spheres, about 13 % small
+    found = _fit_shading(
+        frame, flat, np.asarray(discs, dtype=float), background, h, spacing, noise, held is not None
+    )
+    if found is None:
         return flat
-    p, shade, edge = start
+    p, shade, sigma = found
     return _fit(
         frame,
         p,
         background,
         flat.order,
-        (edge,),
+        (1.0,),
         h,
         spacing,
         max(max_iter, 30),
@@ -581,73 +649,113 @@ def fit_discs(
         flat.background,
         False,
         shade,
+        blur=sigma,
     )
 
 
+#: Blur (px) a fit of uniform discs starts from when none is known: the blurred stages
+#: before it (box pixels 4 and 2 px wide) bring the rims within a tenth of a pixel, and
+#: half a pixel lies between sharp video and a blur of several pixels, which the
+#: Gauss-Newton steps reach in a few iterations.
+BLUR_START = 0.5
+#: A fitted blur below this (px) is set to 0, the exact sharp pixel: its variance (0.01
+#: px^2) is an eighth of the pixel's own (1/12 px^2), and a symmetric edge profile off
+#: by that moves no centre and a radius by blur^2 / 2r (2e-4 px at r = 30), while the
+#: sharp model is exact and costs no error functions.
+BLUR_SNAP = 0.1
+#: Largest blur (px) a fit may take; one that reaches it has lost the rim.
+BLUR_LIMIT = 12.0
+#: The exact stage's band is widened by this many blur standard deviations: the
+#: blurred rim's profile reaches 3 sigma beyond the pixel.
+BLUR_BAND = 3.0
 #: Largest step (px) of x, y or r per iteration in the fits of shading (a damped
 #: Gauss-Newton: the shading and the rim trade off where the sphere is dark).
 SHADE_STEP = 1.0
 #: Half-width of the band (px) of the shaded fits: the shading is fixed by the disc's
 #: inside as much as by its rim.
 SHADED_BAND = 8.0
-#: Box-pixel width (px) a shaded fit starts from, and the range it may take.
-EDGE_START, EDGE_RANGE = 2.0, (1.0, 6.0)
+#: Blur (px) a fit of shading starts from: the uniform fit's blur takes up the shading
+#: it does not model, so it is no start.
+SHADED_BLUR_START = 0.5
 #: Iterations of a fit of shading before outliers are rejected.
 SHADE_FREE = 3
 #: A uniform fit's radius out of this range times the start's lost the disc.
 LOST_RADIUS = (0.8, 1.1)
-#: Range of the ratio of a shaded fit's radius to its start's: the uniform fit of a
-#: shaded sphere is about 13 % small (pair_camcorder: 15.0 px against 17.2).
-SHADED_RADIUS = (0.9, 1.3)
+#: Range of the ratio of a shaded fit's radius to its start's, beyond which it ran off:
+#: the uniform fit of a shaded sphere is about 13 % small (pair_camcorder: 15.0 px
+#: against 17.2) or, lost, more (fig. 14's scene, the disc behind in the top view: 11.5
+#: px against 15.3); a blob's split discs start at the mean of two radii (0.8 and 1.2
+#: times it for lambda = 0.67).  The fit must also explain its band (DiscFit.poor's
+#: score).
+SHADED_RADIUS = (0.75, 1.5)
 
 
-def _fit_shading(frame, flat: DiscFit, discs, background, h, spacing, noise):
+def _fit_shading(frame, flat: DiscFit, discs, background, h, spacing, noise, given=False):
     """Each disc of ``flat`` fitted alone as a shaded sphere, the other discs' pixels
     (within 2 px of their rims) left out: the (k, 4) discs, (k, 3) shading vectors
-    and the mean edge width, or None when a fit fails (its radius out of
-    :data:`SHADED_RADIUS` times its start's, or its width out of
-    :data:`EDGE_RANGE`).  A disc the uniform fit lost (its radius out of
-    :data:`LOST_RADIUS` times the given start's, or its centre moved by more than half
-    the radius) starts from ``discs``."""
-    starts = []
+    and the mean blur, or None when a fit fails (its radius out of
+    :data:`SHADED_RADIUS` times its start's, its blur at :data:`BLUR_LIMIT`, or its band
+    unexplained: a score above half its rejection threshold).
+
+    Each disc starts from the uniform fit, or from ``discs`` where the uniform fit lost
+    it (its radius out of :data:`LOST_RADIUS` times the given start's, or its centre
+    moved by more than half the radius) or where ``given`` (``discs`` with their grey
+    levels are a shaded fit's, the previous frame's); a fit that fails from one start
+    is tried from the other (a blob's split discs start at the mean radius of unequal
+    spheres, which a uniform fit of the smaller, 13 % small, lies 21 % under)."""
+    firsts, seconds = [], []
     for m, d in enumerate(discs):
         q = flat.params[m]
         kept = (
-            LOST_RADIUS[0] * d[2] <= q[2] <= LOST_RADIUS[1] * d[2]
+            not (given and len(d) == 4)
+            and LOST_RADIUS[0] * d[2] <= q[2] <= LOST_RADIUS[1] * d[2]
             and np.hypot(q[0] - d[0], (q[1] - d[1]) * spacing) < 0.5 * d[2]
         )
-        starts.append(q if kept else d)
-    out, shades, edges = [], [], []
-    for m, d in enumerate(starts):
-        others = np.array([s[:3] for j, s in enumerate(starts) if j != m]).reshape(-1, 3)
-        one = _fit(
-            frame,
-            d[None, :],
-            background,
-            None,
-            (EDGE_START,),
-            h,
-            spacing,
-            50,
-            1e-4,
-            SHADED_BAND,
-            noise,
-            flat.background,
-            False,
-            np.zeros((1, 3)),
-            others,
-        )
-        # not asked to converge: pixels entering and leaving the rejected set can keep a
-        # step of a few hundredths; the joint fit from here must converge
-        if one is None or not (
-            SHADED_RADIUS[0] <= one.params[0, 2] / d[2] <= SHADED_RADIUS[1]
-            and EDGE_RANGE[0] < one.edge < EDGE_RANGE[1]
-        ):
+        firsts.append(q if kept else d)
+        seconds.append(d if kept else q)
+    out, shades, blurs = [], [], []
+    for m in range(len(discs)):
+        others = np.array([s[:3] for j, s in enumerate(firsts) if j != m]).reshape(-1, 3)
+        for d in (firsts[m], seconds[m]):
+            one = _fit(
+                frame,
+                np.asarray(d, dtype=float)[None, :],
+                background,
+                None,
+                (1.0,),
+                h,
+                spacing,
+                50,
+                1e-4,
+                SHADED_BAND,
+                noise,
+                flat.background,
+                False,
+                np.zeros((1, 3)),
+                others,
+                blur=SHADED_BLUR_START,
+            )
+            # not asked to converge: pixels entering and leaving the rejected set can
+            # keep a step of a few hundredths; the joint fit from here must converge
+            if one is not None and (
+                SHADED_RADIUS[0] <= one.params[0, 2] / d[2] <= SHADED_RADIUS[1]
+                and one.blur < BLUR_LIMIT
+                and one.score <= 0.5 * one.threshold
+            ):
+                break
+        else:
             return None
         out.append(one.params[0])
         shades.append(one.shade[0])
-        edges.append(one.edge)
-    return np.array(out), np.array(shades), float(np.mean(edges))
+        blurs.append(one.blur)
+    return np.array(out), np.array(shades), float(np.mean(blurs))
+
+
+def _columns(k: int, fit_shade: bool, free_blur: bool, fit_bg: bool) -> tuple[int, slice]:
+    """The number of disc, shading and blur parameters, and the Jacobian's columns used
+    (the model's last column is the background's)."""
+    n_par = 4 * k + (3 * k if fit_shade else 0) + (1 if free_blur else 0)
+    return n_par, slice(0, n_par + 1 if fit_bg else n_par)
 
 
 def _fit(
@@ -666,21 +774,23 @@ def _fit(
     near,
     shade=None,
     exclude=None,
-    free_width=False,
+    blur=0.0,
+    fit_blur=False,
 ):
     """The Gauss-Newton iterations of :func:`fit_discs`.
 
+    ``blur`` is the Gaussian blur (px) of the exact stage (the last of ``stages``; the
+    others are sharp box pixels of their widths); ``fit_blur`` fits it there.
     ``shade`` (k, 3), optional, models shaded spheres; with ``exclude`` (discs x, y, r
-    whose pixels are left out) the shading vectors and the pixel width (starting at
-    ``stages[0]``, one stage) are fitted too, else held; with ``free_width`` (and
-    ``shade``) the width alone is fitted (its analytic derivative, :func:`sedtrack.model`), the
-    shading held, and the iterations stop on the discs' step alone.  Steps are damped to
-    :data:`SHADE_STEP` with shading.  Returns None when ``near`` and the first step
-    exceeds :data:`NEAR_LIMIT`.
+    whose pixels are left out) the shading vectors and the blur are fitted too, else
+    the shading is held.  Iterations stop on the discs' step (and the blur's, where
+    the shading is fitted: they trade off).  Steps are damped to :data:`SHADE_STEP`
+    with shading.  Returns None when ``near`` and the first step exceeds
+    :data:`NEAR_LIMIT`.
     """
     p, bg, order, win = _start(frame, discs, background, order, spacing, bg_start)
+    k = len(p)
     if win.raw.size == 0:  # a start wholly outside the frame (a prediction run off it)
-        k = len(p)
         return DiscFit(
             _unscaled(p, spacing),
             bg,
@@ -692,30 +802,37 @@ def _fit(
             np.inf,
             np.nan,
             shade,
+            float(blur),
         )
-    fit_bg = background is None
+    # a constant level, or an offset to a per-pixel model; a given level is held
+    fit_bg = background is None or isinstance(background, np.ndarray)
     fit_shade = shade is not None and exclude is not None
-    fit_width = shade is not None and (fit_shade or free_width)
     converged = False
-    k = len(p)
-    n_par = 4 * k + (3 * k if fit_shade else 0) + (1 if fit_width else 0)
-    cols = slice(0, n_par + 1 if fit_bg else n_par)
     b = bg
+    offset_bg = 0.0  # the fitted offset added to a per-pixel background
+    sigma = 0.0
+    res = np.zeros(0)
+    w = np.zeros(0)
     for width in stages:
         exact = width == stages[-1]
-        _, px, py, obs, idx = win.band(p, band + (0.0 if exact else width))
-        if fit_shade and len(exclude):
-            keep = np.all(
-                np.hypot(px[None, :] - exclude[:, 0:1], py[None, :] - exclude[:, 1:2] * spacing)
-                > exclude[:, 2:3] + 2.0,
-                axis=0,
-            )
-            px, py, obs, idx = px[keep], py[keep], obs[keep], (idx[0][keep], idx[1][keep])
-        b = win.bg[idx] if win.bg is not None else bg
-        w = np.ones(obs.shape)
+        free_blur = exact and (fit_blur or fit_shade)
+        sigma = float(blur) if exact else 0.0
+        n_par, cols = _columns(k, fit_shade, free_blur, fit_bg)
+        band_sigma = sigma
+        sel = None
         moved = 0.0 if near else np.inf  # largest step of the previous iteration, px
-        normals, anchor = None, p
+        before = None  # the discs two iterations back
+        cycled = False
         for it in range(max_iter):
+            if sel is None or sigma > band_sigma + 0.5:  # the band follows a growing blur
+                band_sigma = sigma
+                sel = _band_pixels(win, p, band + (0.0 if exact else width) + BLUR_BAND * sigma,
+                                   exclude if fit_shade else None, spacing)
+                px, py, obs, idx = sel
+                bpix = win.bg[idx] if win.bg is not None else None
+                w = np.ones(obs.shape)
+                normals, anchor = None, p
+            b = bg if bpix is None else bpix + offset_bg
             rho = None  # the distances, when the normals are computed at p
             if normals is None or not exact or fit_shade or np.abs(p - anchor)[:, :3].max() > 0.3:
                 offset = offsets(px, py, p)
@@ -724,11 +841,6 @@ def _fit(
                     p,
                     offset[2],
                 )
-                anchor_width = width
-            if width != anchor_width:  # the footprints scale with the width
-                f = width / anchor_width
-                normals = (*normals[:2], normals[2] * f, normals[3] * f)
-                anchor_width = width
             pred, jac = model(
                 px,
                 py,
@@ -742,26 +854,9 @@ def _fit(
                 shade,
                 rho,
                 shade_jacobian=fit_shade,
-                width_jacobian=fit_width and not fit_shade,
+                blur=sigma,
+                blur_jacobian=free_blur,
             )
-            if fit_shade:
-                # the width's column by a forward difference where the shading is fitted
-                # too: the analytic one (above) moves a knife-edge one-disc fit of a sphere
-                # hiding another (pair_camcorder's top frame 8) onto the sphere behind
-                dw = 0.02
-                wider = model(
-                    px,
-                    py,
-                    p,
-                    b,
-                    order,
-                    width + dw,
-                    (width + dw) * h,
-                    False,
-                    edge_normals(px, py, p, width + dw, (width + dw) * h),
-                    shade,
-                )
-                jac = np.insert(jac, n_par - 1, (wider - pred) / dw, axis=1)
             res = obs - pred
             # reject marker pixels and outliers against the current fit; not while the
             # shading is first fitted (a uniform start leaves all the shading as outliers)
@@ -769,7 +864,7 @@ def _fit(
                 w = _robust_weights(
                     res, _contrast(p, b, shade), noise, win.raw.shape, idx, moved < 0.1
                 )
-            jac_t = jac.T if fit_bg else jac.T[cols]  # (parameters, pixels)
+            jac_t = jac.T[cols]  # (parameters, pixels)
             jw_t = jac_t * w
             a = jw_t @ jac_t.T
             a.flat[:: len(a) + 1] += 1e-9 * a.trace()
@@ -779,33 +874,49 @@ def _fit(
             except np.linalg.LinAlgError:  # a disc with no rim in the band
                 step = np.linalg.lstsq(a, rhs, rcond=1e-10)[0]
             shift = float(np.abs(step[: 4 * k].reshape(k, 4)[:, :3]).max())  # the discs'
-            wstep = abs(step[n_par - 1]) if fit_width else 0.0
-            if shade is not None and max(shift, wstep) > SHADE_STEP:
-                damp = SHADE_STEP / max(shift, wstep)
-                step, shift, wstep = step * damp, shift * damp, wstep * damp
+            bstep = abs(step[n_par - 1]) if free_blur else 0.0
+            limit = SHADE_STEP if shade is not None else max(width, 1.0)
+            if max(shift, bstep) > limit:
+                damp = limit / max(shift, bstep)
+                step, shift, bstep = step * damp, shift * damp, bstep * damp
             # a re-fit with the shading held stops on the discs' step (the tolerance is in
-            # px of the centres; the width there only serves them)
-            moved = max(shift, wstep) if fit_shade else shift
+            # px of the centres; the blur there only serves them); uniform discs on the
+            # blur's step too, which leaves none to drift into the next frame's re-fit
+            moved = shift if shade is not None and not fit_shade else max(shift, bstep)
+            ago, before = before, p
             p = p + step[: 4 * k].reshape(k, 4)
             if fit_shade:
                 shade = shade + step[4 * k : 7 * k].reshape(k, 3)
-            if fit_width:
-                width = float(np.clip(width + step[n_par - 1], *EDGE_RANGE))
-            if fit_bg:
+            if free_blur:
+                sigma = float(np.clip(sigma + step[n_par - 1], 0.0, BLUR_LIMIT))
+                if sigma < BLUR_SNAP:  # sharp: the exact pixel, held
+                    sigma, free_blur = 0.0, False
+                    n_par, cols = _columns(k, fit_shade, free_blur, fit_bg)
+            if not fit_bg:
+                pass
+            elif bpix is None:
                 bg = bg + step[-1]
-                b = bg
-            if near and shift > NEAR_LIMIT:  # a width that changed is no start far off
+            else:
+                offset_bg += step[-1]
+            if near and shift > NEAR_LIMIT:  # a blur that changed is no start far off
                 return None
             near = False
             if moved < tol:
                 break
-        # pixels entering and leaving the rejected set can leave a tiny oscillation
-        converged = moved < max(tol, LOOSE_TOL)
+            # pixels entering and leaving the rejected set can make the steps alternate
+            # between two sets of weights: back where it was two steps ago, the fit is at
+            # rest but for them
+            cycled = ago is not None and np.abs(p - ago)[:, :3].max() < LOOSE_TOL
+            if cycled and exact:
+                break
+        # such an oscillation, or a tiny one, is convergence
+        converged = moved < max(tol, LOOSE_TOL) or cycled
+    b = bg if bpix is None else bpix + offset_bg
     # residuals of the last iteration: its step was below the tolerance
     r2 = res * res
-    rms = math.sqrt(float(w @ r2) / max(float(w.sum()), 1.0))
-    thr = _threshold(res, _contrast(p, b, shade), noise)
-    score = math.sqrt(float(np.minimum(r2, thr * thr, out=r2).mean()))
+    rms = math.sqrt(float(w @ r2) / max(float(w.sum()), 1.0)) if r2.size else math.nan
+    thr = _threshold(res, _contrast(p, b, shade), noise) if r2.size else math.nan
+    score = math.sqrt(float(np.minimum(r2, thr * thr, out=r2).mean())) if r2.size else math.inf
     rim, border = _rim_visibility(frame.shape, p, order, spacing)
     return DiscFit(
         _unscaled(p, spacing),
@@ -813,13 +924,27 @@ def _fit(
         rim,
         border,
         rms,
-        converged,
+        converged and r2.size > 0,
         order,
         score,
         thr,
         shade,
-        width,
+        sigma,
     )
+
+
+def _band_pixels(win, p, half_width, exclude, spacing):
+    """x, y, grey and (rows, cols) of the window's pixels within ``half_width`` of a rim
+    of ``p``, without those within 2 px of the rims of the discs ``exclude``."""
+    _, px, py, obs, idx = win.band(p, half_width)
+    if exclude is not None and len(exclude):
+        keep = np.all(
+            np.hypot(px[None, :] - exclude[:, 0:1], py[None, :] - exclude[:, 1:2] * spacing)
+            > exclude[:, 2:3] + 2.0,
+            axis=0,
+        )
+        px, py, obs, idx = px[keep], py[keep], obs[keep], (idx[0][keep], idx[1][keep])
+    return px, py, obs, idx
 
 
 #: The inside of a uniform fit's disc varying along the surface normal (a linear
@@ -833,7 +958,8 @@ def shading_evident(
     frame: np.ndarray, fit: DiscFit, pixel_height: float = 1.0, row_step: int = 1
 ) -> bool:
     """Does a uniform fit's residual show shading: is the grey level inside a disc
-    (more than 2 px in from its rim and from other discs) a linear function of the
+    (more than 2 px in from its rim and from other discs; less the fit's blurred rim
+    where it is blurred) a linear function of the
     sphere's surface normal (:func:`shading_basis`), ``c + s . (u, v, w)``, with
     ``|s|`` above :data:`SHADING_EVIDENT` times the disc's contrast?
 
@@ -866,6 +992,11 @@ def shading_evident(
         uu, vv = np.broadcast_to(u, inside.shape)[inside], np.broadcast_to(v, inside.shape)[inside]
         a = np.column_stack([np.ones(uu.size), uu, vv, np.sqrt(1.0 - uu * uu - vv * vv)])
         obs = frame[i0:i1, j0:j1][inside].astype(float)
+        if fit.blur > 0.0:  # the blurred rim's profile reaches inside: regress what it leaves
+            xx = np.broadcast_to(x, inside.shape)[inside]
+            yy = np.broadcast_to(y, inside.shape)[inside]
+            flat = model(xx, yy, p, fit.background, fit.order, 1.0, pixel_height, blur=fit.blur)
+            obs = obs - flat + d[3]
         keep = np.ones(obs.size, bool)
         for _ in range(SHADING_REJECTIONS):
             coef = np.linalg.lstsq(a[keep], obs[keep], rcond=None)[0]
@@ -910,7 +1041,7 @@ def prefers_shading(
     scores = []
     for f, p in zip((flat, shaded), ps, strict=True):
         b = win.bg[ii, jj] if win.bg is not None else f.background
-        res = obs - model(px, py, p, b, f.order, f.edge, f.edge * pixel_height, shade=f.shade)
+        res = obs - model(px, py, p, b, f.order, 1.0, pixel_height, shade=f.shade, blur=f.blur)
         scores.append(np.sqrt(np.mean(np.minimum(res * res, flat.threshold**2))))
     return bool(scores[1] < SHADING_GAIN * scores[0])
 

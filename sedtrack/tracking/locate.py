@@ -103,7 +103,7 @@ def _rows(fit: edgefit.DiscFit, blob: int, radius_px) -> list[dict]:
                 quality=q,
                 background=fit.background,
                 shade=None if fit.shade is None else fit.shade[m],
-                edge=fit.edge,
+                blur=fit.blur,
             )
         )
     return rows
@@ -126,21 +126,27 @@ def overlapping(circles, spacing: float = 1.0) -> bool:
 def _fit_blob(frame, circles, background, pixel_height, row_step, shaded=False, order=None, **kw):
     """Fit a blob's discs; with two overlapping discs try both orders, keep the better.
 
+    Discs whose starting images overlap by more than :data:`MIN_OVERLAP` hold the blur
+    given (``blur`` in ``kw``, see :func:`edgefit.fit_discs`; None: sharp).
     ``order`` (front first), optional: the order the discs had in the previous frame.
     Two spheres whose images overlap cannot change places in depth without
     interpenetrating, so that order is fitted first and kept unless its fit is poor.
-    ``shaded`` None: as uniform discs, unless the uniform fit shows shading
+    ``shaded`` None: as uniform discs, unless the uniform fit is poor or shows shading
     (:func:`edgefit.shading_evident`) and a shaded fit explains the rims clearly better
     (:func:`edgefit.prefers_shading`).
     """
     if shaded is None:
         flat = _fit_blob(frame, circles, background, pixel_height, row_step, False, order, **kw)
-        if not edgefit.shading_evident(frame, flat, pixel_height, row_step):
+        if not flat.poor and not edgefit.shading_evident(frame, flat, pixel_height, row_step):
             return flat
         fit = _fit_blob(frame, circles, background, pixel_height, row_step, True, order, **kw)
         better = edgefit.prefers_shading(frame, flat, fit, background, pixel_height, row_step)
         return fit if better else flat
     first = (0, 1) if order is None else tuple(order)
+    if len(circles) == 2 and overlapping(circles, pixel_height * row_step):
+        # where the images overlap, the front rim over the disc behind trades the blur
+        # for the discs' places: the blur is held at what is known (none: sharp)
+        kw = kw | {"blur": kw.get("blur") or 0.0, "fit_blur": False}
     fit = edgefit.fit_discs(
         frame,
         circles,
@@ -180,7 +186,7 @@ MISSING_ROW = dict(
     quality=int(Quality.MISSING),
     background=np.nan,
     shade=None,
-    edge=np.nan,
+    blur=np.nan,
 )
 
 
@@ -198,10 +204,12 @@ def find_discs(
     pixel_height: float = 1.0,
     row_step: int = 1,
     shaded: bool | None = None,
+    blur: float | None = None,
 ) -> list[dict]:
     """:func:`locate` as a list of row dicts (with the fitted ``background`` level,
-    ``shade``, the shading vector of a shaded fit or None, and ``edge``, the fit's
-    box-pixel width, too)."""
+    ``shade``, the shading vector of a shaded fit or None, and ``blur``, the fit's
+    Gaussian blur in px, too).  ``blur``: the camera's blur where known (px), fitted
+    from there; None fits it from :data:`edgefit.BLUR_START`."""
     frame = np.asarray(frame)
     if frame.ndim != 2:
         raise ValueError(f"frame: expected a 2-D grey image, got shape {frame.shape}")
@@ -220,6 +228,7 @@ def find_discs(
         found = detect.blobs(mask, n, size)
         short = n - sum(len(c) for c, _ in found)  # discs not seen as blobs
         for b, (circles, split) in enumerate(found):
+            hiding = split is not None and short > 0  # a sphere missing may be behind
             fit = _fit_blob(
                 frame,
                 _rows_scaled(circles, spacing),
@@ -228,8 +237,12 @@ def find_discs(
                 row_step,
                 shaded,
                 noise=lv.noise,
+                # a blur fitted to one disc would take up the crescent of one behind it,
+                # so where one may hide the blur is held, as for overlapping discs
+                blur=(blur or 0.0) if hiding else blur,
+                fit_blur=not hiding,
             )
-            if split is not None and short > 0:
+            if hiding:
                 # a sphere is missing: is it behind this one (two overlapping discs)?
                 two = _fit_blob(
                     frame,
@@ -239,6 +252,7 @@ def find_discs(
                     row_step,
                     shaded,
                     noise=lv.noise,
+                    blur=blur or 0.0,
                 )
                 if two.score < SPLIT_GAIN * fit.score and _plausible(two, fit.params[0, 2]):
                     fit, short = two, short - 1
@@ -329,6 +343,7 @@ def refine_discs(
     shaded: bool = False,
     held: tuple[np.ndarray, float] | None = None,
     front: np.ndarray | None = None,
+    blur: float = 0.0,
 ) -> list[dict]:
     """Re-fit discs from starting circles (k, 4: x, y, r, level) within about a pixel.
 
@@ -343,7 +358,8 @@ def refine_discs(
     previous frame's), which skips the fits of shading (:func:`edgefit.fit_discs`); ``front``
     (k booleans): which circles were in front in the previous frame, so that two
     fitted together keep their depth order (see :func:`_fit_blob`); give it only when
-    they overlapped there (:func:`overlapping`), else the order is only the default.
+    they overlapped there (:func:`overlapping`), else the order is only the default;
+    ``blur``: the uniform discs' blur (px) to re-fit from, 0 to hold them sharp.
     Returns row dicts as :func:`find_discs`.
     """
     circles = np.asarray(circles, dtype=float)
@@ -378,6 +394,8 @@ def refine_discs(
             bg_start=bg_start,
             near=near,
             held=None if held is None else (held[0][idx], held[1]),
+            blur=blur,
+            fit_blur=blur > 0.0,
         )
         for i, row in zip(idx, _rows(fit, b, radius_px), strict=True):
             rows[i] = row

@@ -22,7 +22,14 @@ import pandas as pd
 
 from sedtrack.files.quality import Quality
 from sedtrack.tracking import detect, identity, rotation
-from sedtrack.tracking.locate import MISSING_ROW, find_discs, hints, overlapping, refine_discs
+from sedtrack.tracking.locate import (
+    MISSING_ROW,
+    RADIUS_TOLERANCE,
+    find_discs,
+    hints,
+    overlapping,
+    refine_discs,
+)
 from sedtrack.tracking.video import Frame
 
 #: A refined disc that moved more than this fraction of its radius from the prediction
@@ -56,13 +63,29 @@ class ViewSettings:
             raise ValueError(f"pixel_height: must be in [0.1, 10], got {self.pixel_height}")
 
 
+#: A shading held while the discs part by this fraction of a radius more is fitted afresh.
+REFRESH = 0.25
+
+
+def _depth(circles: np.ndarray, spacing: float) -> float:
+    """How far (px) the images of the first two ``circles`` overlap (0: apart, or one)."""
+    if len(circles) < 2:
+        return 0.0
+    p = np.asarray(circles, dtype=float)
+    dist = math.hypot(p[0, 0] - p[1, 0], (p[0, 1] - p[1, 1]) * spacing)
+    return max(p[0, 2] + p[1, 2] - dist, 0.0)
+
+
 def _usable(rows: list[dict], circles: np.ndarray, bg: float) -> bool:
-    """Refinement succeeded: converged, visible, near its prediction, as contrasted."""
+    """Refinement succeeded: converged, visible, near its prediction, as large and as
+    contrasted as in the previous frame."""
     bad = int(Quality.FIT | Quality.OCCLUDED | Quality.MISSING)
     for row, c in zip(rows, circles, strict=True):
         jump = math.hypot(row["x"] - c[0], row["y"] - c[1])
         if row["quality"] & bad or not jump < MAX_JUMP * c[2]:
             return False
+        if not abs(row["r"] - c[2]) <= RADIUS_TOLERANCE * c[2]:
+            return False  # a sphere's image does not change size from frame to frame
         if abs(row["level"] - row["background"]) < 0.5 * abs(c[3] - bg):
             return False  # the fit slid off the sphere onto background
     return True
@@ -88,10 +111,12 @@ def track_view(
     linker = identity.Linker(s.n)
     rows = []
     last = None  # (k, 4) circles of the previous frame, in this stream's rows
-    held = None  # their shading vectors and box-pixel width, when fitted shaded
+    held = None  # their shading vectors and blur, when fitted shaded
+    lit_depth = 0.0  # how deep (px) the discs overlapped where that shading was fitted
     front = None  # which of them was in front, when fitted together and overlapping
     noise = bg_level = None
     shaded = None  # decided by the first whole-frame search that finds the spheres
+    blur = None  # the camera's blur (px), from the last frame whose discs were fitted
     for fr in frames:
         h = s.pixel_height
         img = fr.image
@@ -103,6 +128,13 @@ def track_view(
             pred = linker.predict(fr.index)
             pred[:, 1] = (pred[:, 1] - fr.parity) / fr.row_step
             circles = np.column_stack([pred, last[:, 2:4]])
+            if held is not None and _depth(circles, h * fr.row_step) < lit_depth - REFRESH * min(
+                circles[:, 2]
+            ):
+                # a shading fitted where the discs overlapped is biased by the disc behind
+                # (pair_camcorder's top view: 0.1-0.3 px in x); each disc's shading is
+                # fitted afresh as they part
+                held = None
             dets = refine_discs(
                 img,
                 circles,
@@ -116,11 +148,12 @@ def track_view(
                 shaded=bool(shaded),
                 held=held,
                 front=front,
+                blur=blur or 0.0,
             )
             if not _usable(dets, circles, bg_level):
                 dets = None
         if dets is None:
-            dets = find_discs(img, s.radius_px, s.n, bg, h, fr.row_step, shaded)
+            dets = find_discs(img, s.radius_px, s.n, bg, h, fr.row_step, shaded, blur)
             if shaded is None and all(np.isfinite(d["x"]) for d in dets):
                 shaded = any(d["shade"] is not None for d in dets)
         ids, ambiguous = linker.assign(
@@ -140,15 +173,23 @@ def track_view(
             else None
         )
         # a shaded fit's light and blur carry over to the next frame's re-fit
+        fresh = held is None or any(
+            d["shade"] is not None and not np.array_equal(d["shade"], v)
+            for (_, d), v in zip(known, held[0], strict=False)
+        )
+        if ok and fresh:
+            lit_depth = _depth(last, h * fr.row_step)
         held = (
             (
                 np.array([d["shade"] for _, d in known]),
-                float(np.mean([d["edge"] for _, d in known])),
+                float(np.mean([d["blur"] for _, d in known])),
             )
             if ok and all(d["shade"] is not None for _, d in known)
             else None
         )
         bg_level = known[0][1]["background"] if ok else None
+        if ok and not any(np.isnan(d["blur"]) for _, d in known):
+            blur = float(np.mean([d["blur"] for _, d in known]))
         claimed = {int(t): d for t, d in zip(ids, dets, strict=True) if t >= 0}
         hidden = [
             d for t, d in zip(ids, dets, strict=True) if t < 0 and not np.isfinite(d["x"])

@@ -3,7 +3,8 @@
 The frames are drawn here, independently of the renderer and of the fit's model: a
 matte sphere's grey level ``albedo (ambient + (1 - ambient) max(n . l, 0))`` (Lambert)
 is averaged over 8 x 8 points per pixel, then blurred by a Gaussian (cv2.GaussianBlur,
-sigma 0.8 px unless asked); the fit models the blur as a box pixel, so it is approximate here.
+sigma 0.8 px unless asked); the fit models the blur as a Gaussian of the shaded disc's
+coverage, the shading taken at the pixel centre, so it is approximate here.
 """
 
 import cv2
@@ -70,10 +71,11 @@ def test_shaded_pair_is_located_without_the_uniform_bias(seed):
     auto = locate(img, R)  # None: chooses the shaded model from the uniform residual
     e_flat, r_flat = _errors(flat, PAIR)
     e, r = _errors(auto, PAIR)
-    # the uniform model's bias, measured: about 1 px in the centres, 2 px in the radius
-    assert e_flat > 0.5 and r_flat > 1.0
-    # camcorder sample (pair_camcorder): 0.05 px RMS; a Gaussian blur modelled as a box
-    # pixel of the same variance, and noise 3 over ~800 band pixels, allow 0.15 px
+    # the uniform model's bias, measured: 0.65-0.73 px in the centres, 0.38 px in the
+    # radius (its fitted blur takes up part of the limb darkening; sharp, 2 px)
+    assert e_flat > 0.5 and r_flat > 0.3
+    # camcorder sample (pair_camcorder): 0.05 px RMS; the shading taken at pixel centres
+    # under the blur, and noise 3 over ~800 band pixels, allow 0.15 px
     assert e < 0.15 and r < 0.15
 
 
@@ -118,9 +120,9 @@ def test_a_poor_held_shading_falls_back_to_the_full_shaded_fit(dim):
     start = np.array([[PAIR[0][0] + 0.05, PAIR[0][1] - 0.05, R, 150.0]])
     full = edgefit.fit_discs(img, start, shaded=True, noise=3.0)
     assert not full.poor
-    same = edgefit.fit_discs(img, full.params, held=(full.shade, full.edge), **HELD_REFIT)
+    same = edgefit.fit_discs(img, full.params, held=(full.shade, full.blur), **HELD_REFIT)
     np.testing.assert_array_equal(same.shade, full.shade)  # a good held fit is kept
-    got = edgefit.fit_discs(img, full.params, held=(dim * full.shade, full.edge), **HELD_REFIT)
+    got = edgefit.fit_discs(img, full.params, held=(dim * full.shade, full.blur), **HELD_REFIT)
     assert not got.poor
     # the shading refitted from the frame, not the held one: the full fit's own (it
     # starts nearer, so stops a little elsewhere: measured 0.01 grey levels of the ~150
@@ -130,45 +132,48 @@ def test_a_poor_held_shading_falls_back_to_the_full_shaded_fit(dim):
 
 
 @pytest.mark.parametrize("distance", [75.0, 45.0])  # apart, overlapping
-def test_model_width_jacobian_matches_finite_differences(distance):
-    # the width column is analytic (a coverage depends on the distance over the width);
-    # here the model is re-evaluated at width +- h with its footprints recomputed
+def test_model_blur_jacobian_matches_finite_differences(distance):
+    # the blur column is analytic (the heat equation, and the curvature term's
+    # blur^2 / 2r); here the model is re-evaluated at blur +- h.  Uniform discs: the
+    # shading's own dependence on the blur (where a blurred pixel sees it) is left out
+    # of the Jacobian, as its dependence on the geometry is
     p = np.array([[50.3, 40.7, 20.2, 190.0], [50.3 + distance, 41.9, 19.6, 150.0]])
-    shade = np.array([[10.0, -40.0, 120.0], [-5.0, -30.0, 100.0]])
-    height = 0.9  # a pixel aspect other than 1: the height scales with the width
+    shade = None
+    height = 0.9  # a pixel aspect other than 1
     xs, ys = np.meshgrid(np.arange(0.0, 140.0), np.arange(10.0, 75.0) * height)
     px, py = xs.ravel(), ys.ravel()
-    width, h = 2.3, 1e-5
+    sigma, h = 1.3, 1e-5
     _, jac = edgefit.model(
         px,
         py,
         p,
         40.0,
         (0, 1),
-        width,
-        width * height,
+        1.0,
+        height,
         jacobian=True,
         shade=shade,
-        width_jacobian=True,
+        blur=sigma,
+        blur_jacobian=True,
     )
-    col = jac[:, 4 * 2 + 3 * 2]  # after (x, y, r, level) and the shading of each disc
+    col = jac[:, 4 * 2]  # after (x, y, r, level) of each disc
 
-    def at(w):
-        return edgefit.model(px, py, p, 40.0, (0, 1), w, w * height, shade=shade)
+    def at(s):
+        return edgefit.model(px, py, p, 40.0, (0, 1), 1.0, height, shade=shade, blur=s)
 
-    num = (at(width + h) - at(width - h)) / (2 * h)
-    # measured 2e-10 of the largest derivative (38 grey levels per px) at most: the
-    # coverage is piecewise quadratic in the distance over the width, so the central
-    # difference is exact but for rounding (1e-16 * 200 / 1e-5 ~ 2e-9 grey levels per px)
-    # and the few pixels straddling a kink (O(h)); 1e-6 is far above both and far below
-    # any real error in a derivative
-    assert np.abs(num - col).max() < 1e-6 * np.abs(col).max()
+    num = (at(sigma + h) - at(sigma - h)) / (2 * h)
+    # the blurred coverage is smooth in the blur: a central difference is exact to
+    # O(h^2) but for rounding (1e-16 * 200 / 1e-5 ~ 2e-9 grey levels per px) and the
+    # pixels where the overlap's rule (which disc covers less) switches; 1e-6 of the
+    # largest derivative is far above both and far below any real error
+    err = np.abs(num - col)
+    assert np.quantile(err, 0.999) < 1e-6 * np.abs(col).max()
 
 
 @pytest.mark.parametrize("blurs", [(0.6, 1.4), (1.4, 0.6)])
 def test_held_shading_refits_the_blur(blurs):
     # one frame's full shaded fit held on the next, whose blur changed (sigma 0.6 <-> 1.4
-    # px): the fast path keeps the shading, re-fits the width and stays accurate
+    # px): the fast path keeps the shading, re-fits the blur and stays accurate
     c = [PAIR[0]]
     start = np.array([[c[0][0] + 0.05, c[0][1] - 0.05, R, 150.0]])
     before = edgefit.fit_discs(
@@ -176,40 +181,41 @@ def test_held_shading_refits_the_blur(blurs):
     )
     img = shaded_frame(c, albedo=(230.0,), blur=blurs[1], seed=10)
     full = edgefit.fit_discs(img, start, shaded=True, noise=3.0)
-    got = edgefit.fit_discs(img, before.params, held=(before.shade, before.edge), **HELD_REFIT)
+    got = edgefit.fit_discs(img, before.params, held=(before.shade, before.blur), **HELD_REFIT)
     np.testing.assert_array_equal(got.shade, before.shade)  # the fast path, no fallback
-    # the width the full fit finds (2.1 and 4.8 px here): measured within 0.025 px over
-    # seeds 0-2 (noise moves both fits); the width held instead left the centre 0.40-0.76
+    # the blur the full fit finds (0.60 and 1.48 px here): measured within 0.025 px over
+    # seeds 0-2 (noise moves both fits); the blur held instead left the centre 0.40-0.76
     # px off.  0.1 px on the centre: the full fit's own error, measured up to 0.04 px
-    assert abs(got.edge - full.edge) < 0.05
-    assert abs(got.edge - before.edge) > 2.0
+    assert abs(got.blur - full.blur) < 0.05
+    assert abs(got.blur - before.blur) > 0.5
     assert np.abs(got.params[0, :2] - c[0]).max() < 0.1
 
 
 @pytest.mark.parametrize("apart", [True, False])
-def test_held_shading_holds_the_width_of_overlapping_discs(apart):
-    # the fast path re-fits the width of discs apart, and holds it where their images
-    # overlap (the front rim over the disc behind trades radius for width: see
-    # edgefit.fit_discs); here the held width is the full fit's plus 0.5 px
+def test_held_shading_holds_the_blur_of_overlapping_discs(apart):
+    # the fast path re-fits the blur of discs apart, and holds it where their images
+    # overlap (the front rim over the disc behind trades radius for blur: see
+    # edgefit.fit_discs); here the held blur is the full fit's plus 0.2 px (the edge
+    # variance of a box pixel 0.5 px wider than the 2.9 px that stood for this blur)
     c = [(45.0, 60.0), (115.0, 62.0)] if apart else [(60.0, 60.0), (92.0, 62.0)]
     img = shaded_frame(c)
     start = np.array([[x + 0.05, y - 0.05, R] for x, y in c])
     full = edgefit.fit_discs(img, start, shaded=True, noise=3.0)
-    got = edgefit.fit_discs(img, full.params, held=(full.shade, full.edge + 0.5), **HELD_REFIT)
+    got = edgefit.fit_discs(img, full.params, held=(full.shade, full.blur + 0.2), **HELD_REFIT)
     np.testing.assert_array_equal(got.shade, full.shade)  # the fast path, no fallback
-    if apart:  # back to the full fit's width: measured 5e-4 px from it
-        assert abs(got.edge - full.edge) < 0.05
+    if apart:  # back to the full fit's blur: measured 3e-4 px from it
+        assert abs(got.blur - full.blur) < 0.05
     else:
-        assert got.edge == full.edge + 0.5
+        assert got.blur == full.blur + 0.2
 
 
 @pytest.mark.slow
 def test_held_shading_tracks_a_changing_blur_as_the_full_fit_does():
     # the reference beside the fast path: a pair apart, moving, its blur (sigma) rising
     # from 0.6 to 1.4 px and back over 16 frames, tracked (shading held from frame to
-    # frame, the width re-fitted) against the full shaded fit of every frame.  Measured:
+    # frame, the blur re-fitted) against the full shaded fit of every frame.  Measured:
     # the full fit within 0.079 px of the truth in every frame, the tracked centres within
-    # 0.031 px; with the width held too they were up to 0.58 px off (frames 3-7 and 12-13,
+    # 0.031 px; with the blur held too they were up to 0.58 px off (frames 3-7 and 12-13,
     # the held blur stale by 0.3-0.8 px sigma)
     n = 16
     sigma = np.concatenate([np.linspace(0.6, 1.4, n // 2), np.linspace(1.4, 0.6, n // 2)])
