@@ -61,6 +61,9 @@ NEAR_LIMIT = 0.25
 LOOSE_TOL = 1e-2
 #: A disc behind another showing a crescent narrower than this (pixels) is occluded.
 MIN_CLEARANCE = 2.0
+#: A fit whose radius falls below this (px) has lost the disc: half a pixel is not
+#: resolved, and the coverage model needs a radius > 0.
+MIN_RADIUS = 0.5
 
 
 @dataclass(frozen=True)
@@ -113,6 +116,9 @@ def edge_normals(px, py, p: np.ndarray, width: float = 1.0, height: float = 1.0,
     dx, dy, rho = offsets(px, py, p) if offset is None else offset
     inv = 1.0 / (rho + 1e-12)
     c, s = dx * inv, dy * inv
+    # a pixel at a centre has no normal: any will do (it lies a radius inside the rim),
+    # and a footprint needs one
+    c = np.where(rho > 1e-9, c, 1.0)
     return (c, s, *footprint(c, s, width, height))
 
 
@@ -813,7 +819,10 @@ def _fit(
     sigma = 0.0
     res = np.zeros(0)
     w = np.zeros(0)
+    lost = False
     for width in stages:
+        if lost:
+            break
         exact = width == stages[-1]
         free_blur = exact and (fit_blur or fit_shade)
         sigma = float(blur) if exact else 0.0
@@ -885,6 +894,9 @@ def _fit(
             moved = shift if shade is not None and not fit_shade else max(shift, bstep)
             ago, before = before, p
             p = p + step[: 4 * k].reshape(k, 4)
+            if not (np.isfinite(p).all() and (p[:, 2] > MIN_RADIUS).all()):
+                p, lost = before, True  # the rim ran off (a radius through zero): no disc
+                break
             if fit_shade:
                 shade = shade + step[4 * k : 7 * k].reshape(k, 3)
             if free_blur:
@@ -910,13 +922,17 @@ def _fit(
             if cycled and exact:
                 break
         # such an oscillation, or a tiny one, is convergence
-        converged = moved < max(tol, LOOSE_TOL) or cycled
+        converged = (moved < max(tol, LOOSE_TOL) or cycled) and not lost
     b = bg if bpix is None else bpix + offset_bg
     # residuals of the last iteration: its step was below the tolerance
     r2 = res * res
     rms = math.sqrt(float(w @ r2) / max(float(w.sum()), 1.0)) if r2.size else math.nan
     thr = _threshold(res, _contrast(p, b, shade), noise) if r2.size else math.nan
-    score = math.sqrt(float(np.minimum(r2, thr * thr, out=r2).mean())) if r2.size else math.inf
+    score = (
+        math.sqrt(float(np.minimum(r2, thr * thr, out=r2).mean()))
+        if r2.size and not lost
+        else math.inf
+    )
     rim, border = _rim_visibility(frame.shape, p, order, spacing)
     return DiscFit(
         _unscaled(p, spacing),
