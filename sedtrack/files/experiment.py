@@ -11,7 +11,7 @@ them (tests/scenes/test_scene.py checks it).
 File layout::
 
     schema_version = 1
-    kind = "plane"                # pair | plane | inverted-pair
+    kind = "plane"                # pair | plane | inverted-pair | single
     inversion_s = 0.5             # kinds plane and inverted-pair only
     plane_z_m = 0.004             # kind plane only
     calibration = "calibration/cameras.toml"   # optional: sedtrack calibrate's file
@@ -19,14 +19,20 @@ File layout::
     [[spheres]]                   # id (1 heavy, 2 light), radius_m, density_kg_m3, markers
     [cameras.side]  [cameras.top] # file, resolution, frame_rate_hz, scale_px_per_m =
                                   # [col, row], centre_m, time_offset_s, field_order,
-                                  # pinhole_distance_m
+                                  # pinhole_distance_m; how to track it: region_px,
+                                  # polarity, background, registration, image_aspect,
+                                  # fit_image_aspect, channels (ExperimentCamera)
+
+Kind ``single`` is one sphere seen by one camera (or more), tracked in pixels: the
+fluid, the sphere's size and density, a camera's scale, centre and resolution may all
+be absent (a recording from elsewhere, whose lab's numbers are not known), and what
+needs them is left out of the results with a note, never computed from assumed values.
 """
 
 from __future__ import annotations
 
 import math
-import os
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 
 import tomli_w
@@ -35,6 +41,7 @@ from sedtrack.files import io
 from sedtrack.files.names import EXPERIMENT_FILE, OUTPUT_NAME
 from sedtrack.files.toml_schema import (
     Between,
+    Finite,
     Integer,
     OneOf,
     Vector,
@@ -48,7 +55,12 @@ from sedtrack.files.toml_schema import (
 from sedtrack.files.units import PairScales
 
 SCHEMA_VERSION = 1
-KINDS = ("pair", "plane", "inverted-pair")
+#: The kinds of experiment a scene file can make (:mod:`sedtrack.scenes.scene`).
+SCENE_KINDS = ("pair", "plane", "inverted-pair")
+#: The kinds of experiment folder: the scenes' and ``single``, one sphere tracked in pixels.
+KINDS = (*SCENE_KINDS, "single")
+#: The kinds that record an inversion instant.
+INVERTED = ("plane", "inverted-pair")
 #: Kinds of mark painted on a sphere (:class:`sedtrack.scenes.scene.Marker` draws them).
 MARKER_KINDS = ("stripe", "dot")
 
@@ -68,14 +80,14 @@ CAMERA_BASES = {
 }
 
 
-def check_header(schema_version, kind) -> None:
+def check_header(schema_version, kind, kinds: tuple[str, ...] = KINDS) -> None:
     """The two top-level keys a scene file and an experiment.toml share."""
     if schema_version != SCHEMA_VERSION:
         raise ValueError(
             f"schema_version = {schema_version!r}: this sedtrack reads version {SCHEMA_VERSION}"
         )
-    if kind not in KINDS:
-        raise ValueError(f"kind = {kind!r}: must be one of {KINDS}")
+    if kind not in kinds:
+        raise ValueError(f"kind = {kind!r}: must be one of {kinds}")
 
 
 @dataclass(frozen=True)
@@ -98,14 +110,21 @@ class ExperimentFluid:
 
 @dataclass(frozen=True)
 class ExperimentSphere:
-    """A sphere as the lab measured it; ``id`` 1 = heavy, 2 = light (schema.TRACKS)."""
+    """A sphere as the lab measured it; ``id`` 1 = heavy, 2 = light (schema.TRACKS).
+
+    ``radius_m`` and ``density_kg_m3`` may be absent only for kind ``single``
+    (:class:`Experiment` checks it)."""
 
     id: int = key(
         "1 for the heavy sphere (the larger Stokes velocity), 2 for the light one",
         check=OneOf((1, 2), "1 (heavy) or 2 (light)"),
     )
-    radius_m: float = key("radius", unit="m", check=Between(1e-9, 1.0))
-    density_kg_m3: float = key("density", unit="kg/m³", check=DENSITY)
+    radius_m: float | None = key(
+        "radius (may be absent for kind single)", unit="m", check=Positive(), default=None
+    )
+    density_kg_m3: float | None = key(
+        "density (may be absent for kind single)", unit="kg/m³", check=Positive(), default=None
+    )
     markers: tuple[str, ...] = key(
         f"kinds of the marks painted on the sphere, each one of {', '.join(MARKER_KINDS)}",
         default=(),
@@ -124,25 +143,36 @@ class ExperimentSphere:
 
 @dataclass(frozen=True)
 class ExperimentCamera:
-    """A recorded view (its table is ``[cameras.NAME]``, NAME one of :data:`CAMERA_BASES`)."""
+    """A recorded view and how to track it (its table is ``[cameras.NAME]``, NAME one of
+    :data:`CAMERA_BASES`).  Resolution, frame rate, scale and centre may be absent for
+    kind ``single`` only; the keys that say how to track the view are all optional."""
 
     name: str = key("'side' or 'top' (the table's name)", check=OneOf(tuple(CAMERA_BASES)))
     file: str = key("the video file or folder of frames, relative to the experiment folder")
-    resolution: tuple[int, int] = key(
-        "frame size [width, height]",
+    resolution: tuple[int, int] | None = key(
+        "frame size [width, height] as decoded (after the container's rotation), checked "
+        "against the video",
         unit="px",
-        check=Vector("[width, height]", Integer(1, 65536), whole=True),
+        check=Vector("[width, height]", Integer(1), whole=True),
+        default=None,
     )
-    frame_rate_hz: float = key("nominal frame rate", unit="Hz", check=Between(1e-3, 1e7))
-    scale_px_per_m: tuple[float, float] = key(
+    frame_rate_hz: float | None = key(
+        "nominal frame rate, checked against the container's",
+        unit="Hz",
+        check=Positive(),
+        default=None,
+    )
+    scale_px_per_m: tuple[float, float] | None = key(
         "scale [column, row]; unequal when pixels are not square",
         unit="px/m",
-        check=Vector("[column, row]", Between(1.0, 1e10)),
+        check=Vector("[column, row]", Positive()),
+        default=None,
     )
-    centre_m: tuple[float, float, float] = key(
+    centre_m: tuple[float, float, float] | None = key(
         "the world point imaged at the frame centre ((w − 1)/2, (h − 1)/2)",
         unit="m",
-        check=Vector("[x, y, z]", POSITION),
+        check=Vector("[x, y, z]", Finite()),
+        default=None,
     )
     time_offset_s: float = key("experiment time of frame 0", unit="s", check=TIME, default=0.0)
     field_order: str | None = key(
@@ -156,11 +186,103 @@ class ExperimentCamera:
         check=Between(0.0, 1e3, "(]"),
         default=None,
     )
+    region_px: tuple | None = key(
+        "where the spheres can be: a rectangle [x0, y0, x1, y1] or a polygon [[x, y], ...] "
+        "of three or more corners (columns, rows); absent: the whole frame",
+        unit="px",
+        check=None,
+        default=None,
+    )
+    polarity: str = key(
+        "'dark' or 'bright' spheres against the background, or 'measured' from their "
+        "contrast against it",
+        check=OneOf(("measured", "dark", "bright")),
+        default="measured",
+    )
+    background: str = key(
+        "'temporal' (per pixel over the clip), 'level' (one level fitted around each "
+        "sphere) or 'auto' (temporal where the background shows structure beyond its noise)",
+        check=OneOf(("auto", "temporal", "level")),
+        default="auto",
+    )
+    registration: str = key(
+        "'translation' (each frame registered to the background: a shaking camera), "
+        "'none', or 'auto' (registered when that steadies the background)",
+        check=OneOf(("auto", "none", "translation")),
+        default="auto",
+    )
+    image_aspect: float = key(
+        "a sphere's image width over its height (1.26 seen through a cylinder that "
+        "magnifies 1.26 times across its axis)",
+        check=Between(0.2, 5.0),
+        default=1.0,
+    )
+    fit_image_aspect: bool = key(
+        "fit image_aspect from the video instead", check=OneOf((False, True)), default=False
+    )
+    channels: str = key(
+        "'auto' (the colour channels combined for the best contrast against the noise) "
+        "or 'grey' (the video's luma)",
+        check=OneOf(("auto", "grey")),
+        default="auto",
+    )
 
     def __post_init__(self):
         if self.name not in CAMERA_BASES:
             raise ValueError(f"camera name = {self.name!r}: must be one of {sorted(CAMERA_BASES)}")
         check_keys(self, f"cameras.{self.name}.")
+        if self.region_px is not None:
+            region_corners(self.region_px, f"cameras.{self.name}.region_px")
+        if not isinstance(self.fit_image_aspect, bool):
+            raise ValueError(
+                f"cameras.{self.name}.fit_image_aspect = {self.fit_image_aspect!r}: true or false"
+            )
+
+
+#: A camera's keys that say how to track it (:class:`ExperimentCamera`); left out of a
+#: written experiment.toml where they hold their defaults.
+TRACKING_KEYS = (
+    "region_px",
+    "polarity",
+    "background",
+    "registration",
+    "image_aspect",
+    "fit_image_aspect",
+    "channels",
+)
+
+
+def region_corners(region, where: str = "region_px") -> tuple[tuple[float, float], ...]:
+    """The corners (x, y) of a region of interest: a rectangle ``[x0, y0, x1, y1]``
+    (x0 < x1, y0 < y1) or a polygon ``[[x, y], ...]`` of three or more corners, pixels."""
+    bad = ValueError(
+        f"{where} = {region!r}: must be [x0, y0, x1, y1] (x0 < x1, y0 < y1) or "
+        "[[x, y], [x, y], [x, y], ...] (three or more corners), finite, in pixels"
+    )
+    if not isinstance(region, list | tuple) or not region:
+        raise bad
+    if all(isinstance(v, int | float) and not isinstance(v, bool) for v in region):
+        if len(region) != 4 or not all(math.isfinite(v) for v in region):
+            raise bad
+        x0, y0, x1, y1 = (float(v) for v in region)
+        if not (x0 < x1 and y0 < y1):
+            raise bad
+        return ((x0, y0), (x1, y0), (x1, y1), (x0, y1))
+    corners = []
+    for c in region:
+        if not (
+            isinstance(c, list | tuple)
+            and len(c) == 2
+            and all(
+                isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+                for v in c
+            )
+        ):
+            raise bad
+        corners.append((float(c[0]), float(c[1])))
+    if len(corners) < 3:
+        raise bad
+    return tuple(corners)
 
 
 @dataclass(frozen=True)
@@ -171,14 +293,22 @@ class Experiment:
     for pair): when the vessel starts to turn, which is when the fall starts for an
     instantaneous inversion (a scene's finite ``inversion_duration_s`` τ delays the
     start to t0 + τ/2, :mod:`sedtrack.scenes.motion`); ``plane_z_m`` is the height of the
-    plane's face for kind plane.
+    plane's face for kind plane.  Kind ``single`` may leave out the fluid, the sphere
+    (or its size and density) and each camera's resolution, frame rate, scale and
+    centre; the other kinds need them all.
     """
 
     schema_version: int = key(f"the file format's version: {SCHEMA_VERSION}")
     kind: str = key("the kind of experiment", check=OneOf(KINDS))
-    fluid: ExperimentFluid = key("[fluid]: the liquid")
-    spheres: tuple[ExperimentSphere, ...] = key("[[spheres]]: one table per sphere")
-    cameras: tuple[ExperimentCamera, ...] = key("[cameras.side], [cameras.top]: the views")
+    fluid: ExperimentFluid | None = key(
+        "[fluid]: the liquid (may be absent for kind single)", default=None
+    )
+    spheres: tuple[ExperimentSphere, ...] = key(
+        "[[spheres]]: one table per sphere (none for kind single: its size unknown)", default=()
+    )
+    cameras: tuple[ExperimentCamera, ...] = key(
+        "[cameras.side], [cameras.top]: the views", default=()
+    )
     inversion_s: float | None = key(
         "the inversion instant t0 (kinds plane and inverted-pair only)",
         unit="s",
@@ -198,9 +328,10 @@ class Experiment:
 
     def __post_init__(self):
         check_header(self.schema_version, self.kind)
-        if (self.inversion_s is None) != (self.kind == "pair"):
+        single = self.kind == "single"
+        if (self.inversion_s is None) != (self.kind not in INVERTED):
             raise ValueError(
-                f"inversion_s: {'not allowed' if self.kind == 'pair' else 'required'}"
+                f"inversion_s: {'required' if self.kind in INVERTED else 'not allowed'}"
                 f" for kind {self.kind!r}"
             )
         check_keys(self)
@@ -219,23 +350,30 @@ class Experiment:
                 f"spheres: {len(ids)} sphere(s) for kind {self.kind!r}: must be "
                 "exactly 2 (ids 1 and 2)"
             )
-        if len(ids) == 2:
-            self.pair_scales()  # sphere 1 settles, and faster than sphere 2 (λ²γ < 1)
-        elif self.spheres and self.spheres[0].density_kg_m3 <= self.fluid.density_kg_m3:
+        if self.kind in ("plane", "single") and ids not in ([1], [] if single else [1]):
             raise ValueError(
-                f"spheres[{ids[0]}].density_kg_m3 = {self.spheres[0].density_kg_m3!r} must "
-                f"exceed fluid.density_kg_m3 = {self.fluid.density_kg_m3!r} (the sphere "
-                "must settle)"
+                f"spheres: ids {ids!r} for kind {self.kind!r}: must be one sphere, id 1"
+                + (" (or none: its size unknown)" if single else "")
             )
-        for cam in self.cameras:
-            for sp in self.spheres:
-                r_px = sp.radius_m * cam.scale_px_per_m[0]
-                if r_px > max(cam.resolution):
+        if not self.cameras:
+            raise ValueError("cameras: at least one camera ([cameras.side] or [cameras.top])")
+        if single:
+            return
+        if self.fluid is None:
+            raise ValueError(f"fluid: required for kind {self.kind!r} ([fluid] table)")
+        for sp in self.spheres:
+            for name in ("radius_m", "density_kg_m3"):
+                if getattr(sp, name) is None:
                     raise ValueError(
-                        f"spheres[{sp.id}].radius_m = {sp.radius_m!r} m at cameras.{cam.name}."
-                        f"scale_px_per_m = {cam.scale_px_per_m[0]!r} px/m is a radius of "
-                        f"{r_px:.6g} px, larger than the {cam.resolution[0]} × "
-                        f"{cam.resolution[1]} px frame: check radius_m and scale_px_per_m"
+                        f"spheres[{sp.id}].{name}: required for kind {self.kind!r}"
+                        " (only kind 'single' may leave it out)"
+                    )
+        for cam in self.cameras:
+            for name in ("resolution", "frame_rate_hz", "scale_px_per_m", "centre_m"):
+                if getattr(cam, name) is None:
+                    raise ValueError(
+                        f"cameras.{cam.name}.{name}: required for kind {self.kind!r}"
+                        " (only kind 'single' may leave it out)"
                     )
 
     def camera(self, name: str) -> ExperimentCamera:
@@ -268,8 +406,12 @@ class Experiment:
 
 def experiment_toml(exp: Experiment) -> str:
     """The text of ``experiment.toml`` (absent values are left out)."""
-    data = drop_none(asdict(exp))
-    data["cameras"] = {c.pop("name"): c for c in data["cameras"]}
+    data = _drop_none(asdict(exp))
+    defaults = {f.name: f.default for f in fields(ExperimentCamera) if f.name in TRACKING_KEYS}
+    data["cameras"] = {
+        c.pop("name"): {k: v for k, v in c.items() if not (k in defaults and v == defaults[k])}
+        for c in data["cameras"]
+    }
     return (
         "# sedtrack experiment folder: what the lab recorded (SI units, seconds).\n"
         + tomli_w.dumps(data)
@@ -361,11 +503,11 @@ def known_values(folder: Path | None) -> Known:
     if folder is None:
         return Known(None, None, None, None, None, None, None)
     exp = read_experiment(folder)
-    heavy = exp.sphere(1)
+    heavy = next((s for s in exp.spheres if s.id == 1), None)
     light = next((s for s in exp.spheres if s.id == 2), None)
     frame = None
     for cam in exp.cameras:
-        if cam.name == "side":
+        if cam.name == "side" and cam.frame_rate_hz is not None:
             frame = 1.0 / cam.frame_rate_hz
     lam = gamma = None
     if light is not None:
@@ -373,7 +515,7 @@ def known_values(folder: Path | None) -> Known:
         lam, gamma = scales.lam, scales.gamma
     return Known(
         exp.kind,
-        heavy.radius_m,
+        heavy.radius_m if heavy else None,
         light.radius_m if light else None,
         exp.inversion_s,
         frame,

@@ -46,8 +46,8 @@ import numpy as np
 from sedtrack.files import units
 from sedtrack.files.experiment import (
     CAMERA_BASES,
-    KINDS,
     MARKER_KINDS,
+    SCENE_KINDS,
     SCHEMA_VERSION,
     Experiment,
     ExperimentCamera,
@@ -513,7 +513,7 @@ class CameraSpec:
 class Scene:
     """A whole synthetic experiment; validated as a whole on construction."""
 
-    kind: str = key("the kind of experiment", check=OneOf(KINDS))
+    kind: str = key("the kind of experiment", check=OneOf(SCENE_KINDS))
     duration_s: float = key("length of the recording", unit="s", check=Between(1e-6, 1e5))
     fluid: Fluid = key("[fluid]: the liquid")
     heavy: Sphere = key("[heavy]: sphere 1, the one with the larger Stokes velocity")
@@ -534,7 +534,7 @@ class Scene:
     )
 
     def __post_init__(self):
-        check_header(self.schema_version, self.kind)
+        check_header(self.schema_version, self.kind, SCENE_KINDS)
         check_keys(self)
         if not self.cameras:
             raise ValueError("cameras: name at least one camera ('side' or 'top')")
@@ -759,8 +759,8 @@ def _motion(kind: str):
 def scene_from_dict(data: dict, where: str = "scene") -> Scene:
     """Build and validate a :class:`Scene` from a parsed TOML document."""
     kind = data.get("kind")
-    if kind not in KINDS:
-        raise ValueError(f"{where}: kind = {kind!r}: must be one of {KINDS}")
+    if kind not in SCENE_KINDS:
+        raise ValueError(f"{where}: kind = {kind!r}: must be one of {SCENE_KINDS}")
     return build(
         Scene,
         data,

@@ -42,12 +42,13 @@ def median_background(frames) -> np.ndarray:
     return np.median(stack, axis=0)
 
 
-def levels(frame: np.ndarray, background=None) -> Levels:
+def levels(frame: np.ndarray, background=None, polarity: int = 0) -> Levels:
     """Background, noise and contrast of a frame (subsampled for speed).
 
     The background is the median (or the given model); the noise the MAD of the
     differences; the contrast the median signed deviation of the pixels beyond
-    max(6 noise, 10 grey levels), with the sign of the more numerous side.
+    max(6 noise, 10 grey levels), with the sign of the more numerous side, or of
+    ``polarity`` (-1 dark spheres, +1 bright) when given.
     """
     sub = frame[::2, ::2].astype(np.float32)
     if isinstance(background, np.ndarray):
@@ -61,7 +62,12 @@ def levels(frame: np.ndarray, background=None) -> Levels:
     bright, dark = diff[diff > thr], diff[diff < -thr]
     if bright.size == 0 and dark.size == 0:
         return Levels(bg, noise, 0.0)
-    side = bright if bright.size >= dark.size else dark
+    if polarity:
+        side = bright if polarity > 0 else dark
+        if side.size == 0:
+            return Levels(bg, noise, 0.0)
+    else:
+        side = bright if bright.size >= dark.size else dark
     return Levels(bg, noise, float(np.median(side)))
 
 
@@ -127,17 +133,109 @@ def blobs(mask: np.ndarray, n: int, radius_px=None, reference: bool = False):
     for pts in regions:
         if left == 0:
             break
-        centre, rad, fill, axis, half_width = _hull_geometry(pts)
-        r = min(half_width, rad) if radius_px is None else min(radius_px, rad)
-        mid = pts.mean(axis=0)
-        # the enclosing circle's centre is the midpoint of the two discs for equal radii
-        c = np.asarray(centre) if np.hypot(*(centre - mid)) < 0.5 * r else mid
-        off = max(rad - r, 0.5)
-        split = np.array([[*(c + off * axis), r], [*(c - off * axis), r]])
-        if fill > ONE_DISC_FILL or left == 1:
-            out.append((np.array([[centre[0], centre[1], rad]]), split if left >= 2 else None))
-            left -= 1
-            continue
-        out.append((split, None))
-        left -= 2
+        circles, split = _starting_circles(pts, left, radius_px)
+        out.append((circles, split))
+        left -= len(circles)
     return out
+
+
+def _starting_circles(pts: np.ndarray, left: int, radius_px=None):
+    """One blob's starting circles (k, 3) and, for one disc while two more are
+    expected, the split alternative (see :func:`blobs`)."""
+    centre, rad, fill, axis, half_width = _hull_geometry(pts)
+    r = min(half_width, rad) if radius_px is None else min(radius_px, rad)
+    mid = pts.mean(axis=0)
+    # the enclosing circle's centre is the midpoint of the two discs for equal radii
+    c = np.asarray(centre) if np.hypot(*(centre - mid)) < 0.5 * r else mid
+    off = max(rad - r, 0.5)
+    split = np.array([[*(c + off * axis), r], [*(c - off * axis), r]])
+    if fill > ONE_DISC_FILL or left == 1:
+        return np.array([[centre[0], centre[1], rad]]), split if left >= 2 else None
+    return split, None
+
+
+#: A pixel departing from the background by more than this many of its noise standard
+#: deviations (:func:`sedtrack.tracking.background.deviation`) is foreground: Gaussian
+#: noise does so in 3e-5 of the pixels, which the blobs' minimum area leaves out.
+Z_FOREGROUND = 4.0
+#: Blobs smaller than this (px) are left out: a disc of radius 1.2 px; the smallest the
+#: edge fit resolves is 3 px (issue 14), whose area is 28 px.
+MIN_BLOB = 4
+#: Candidates kept per frame, strongest first.
+MAX_CANDIDATES = 12
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """A blob of a deviation map: its starting circles and split alternative (as
+    :func:`blobs`), its strength ``snr`` (the sum of its deviations over the square
+    root of its area: the contrast-to-noise ratio of a matched filter), its
+    ``roundness`` (convex-hull area over the enclosing circle's: 1 for a disc, 0.5-0.8
+    for two touching discs, less for a line) and its ``score`` (:func:`candidates`)."""
+
+    circles: np.ndarray
+    split: np.ndarray | None
+    snr: float
+    roundness: float
+    score: float
+
+
+def candidates(
+    z: np.ndarray,
+    n: int,
+    radius_px: float | None = None,
+    region: np.ndarray | None = None,
+    predicted: np.ndarray | None = None,
+) -> list[Candidate]:
+    """Candidate blobs of a deviation map ``z`` (noise units, the spheres' side
+    positive), best first, at most :data:`MAX_CANDIDATES`.
+
+    Foreground is ``z`` > :data:`Z_FOREGROUND` inside ``region``, closed as
+    :func:`blobs` closes a mask; each blob's extent is then its pixels beyond half its
+    peak deviation (the 90th percentile), as the level mask takes half the contrast.
+    The score adds, in natural-log units, the strength (``log snr``), the roundness
+    (``log roundness``), agreement with the radius hint (``-(log(r / hint) / 0.25)^2 /
+    2``: a quarter of the radius is one standard deviation, as a blob's half-contrast
+    extent moves with blur and shading) and with the predicted circles (``-(d / r)^2 /
+    2`` for the nearest, ``predicted`` (k, 3) x, y, r), never size alone.
+    """
+    fg = (z > Z_FOREGROUND).astype(np.uint8)
+    if region is not None:
+        fg &= region
+    if not fg.any():
+        return []
+    closed = _close(fg, _closing_size(fg, radius_px, n), False)
+    count, lab, stats, _ = cv2.connectedComponentsWithStats(closed, connectivity=8)
+    order = sorted(
+        (i for i in range(1, count) if stats[i, cv2.CC_STAT_AREA] >= MIN_BLOB),
+        key=lambda i: -stats[i, cv2.CC_STAT_AREA],
+    )[: 4 * MAX_CANDIDATES]
+    out = []
+    for i in order:
+        x0, y0, w, h = (int(v) for v in stats[i, :4])
+        box = (slice(y0, y0 + h), slice(x0, x0 + w))
+        inside = lab[box] == i
+        zi = np.where(inside, z[box], 0.0)
+        vals = zi[inside]
+        peak = float(np.percentile(vals, 90))
+        half = inside & (zi > 0.5 * peak)
+        if half.sum() < MIN_BLOB:
+            continue
+        ys, xs = np.nonzero(half)
+        pts = np.column_stack([xs + x0, ys + y0]).astype(np.float32)
+        snr = float(vals.sum() / np.sqrt(vals.size))
+        circles, split = _starting_circles(pts, n, radius_px)
+        _, _, fill, _, _ = _hull_geometry(pts)
+        score = np.log(max(snr, 1e-9)) + np.log(max(fill, 1e-3))
+        r_eq = float(np.sqrt(half.sum() / (np.pi * len(circles))))
+        if radius_px:
+            score -= 0.5 * (np.log(r_eq / radius_px) / 0.25) ** 2
+        if predicted is not None and np.isfinite(predicted).all() and len(predicted):
+            d = np.hypot(
+                circles[:, None, 0] - predicted[None, :, 0],
+                circles[:, None, 1] - predicted[None, :, 1],
+            ).min()
+            score -= 0.5 * (d / max(float(np.max(predicted[:, 2])), 1.0)) ** 2
+        out.append(Candidate(circles, split, snr, float(fill), float(score)))
+    out.sort(key=lambda c: -c.score)
+    return out[:MAX_CANDIDATES]

@@ -8,8 +8,9 @@ fitted standard deviation (:func:`~sedtrack.tracking.coverage.blurred_coverage`;
 video fits 0, the exact pixel).  Discs whose images overlap are
 composited front to back: the visible part of a disc behind is its coverage less the
 part a disc in front covers too (:func:`overlap`: exact for blurred discs that touch
-and, for sharp discs, except in the few pixels where two rims cross).  Discs that do not overlap add their disjoint areas, which is exact, so two
-touching spheres with a sub-pixel gap are fitted jointly without bias.
+and, for sharp discs, except in the few pixels where two rims cross).  Discs that do
+not overlap add their disjoint areas, which is exact, so two touching spheres with a
+sub-pixel gap are fitted jointly without bias.
 
 Only pixels within a band around the current rims enter the fit, so a painted marker
 inside the disc matters only where it reaches the rim; in the exact stage those
@@ -835,8 +836,13 @@ def _fit(
         for it in range(max_iter):
             if sel is None or sigma > band_sigma + 0.5:  # the band follows a growing blur
                 band_sigma = sigma
-                sel = _band_pixels(win, p, band + (0.0 if exact else width) + BLUR_BAND * sigma,
-                                   exclude if fit_shade else None, spacing)
+                sel = _band_pixels(
+                    win,
+                    p,
+                    band + (0.0 if exact else width) + BLUR_BAND * sigma,
+                    exclude if fit_shade else None,
+                    spacing,
+                )
                 px, py, obs, idx = sel
                 bpix = win.bg[idx] if win.bg is not None else None
                 w = np.ones(obs.shape)

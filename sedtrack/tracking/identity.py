@@ -62,6 +62,17 @@ class Linker:
                 out[i] = h[-1][1:]
         return out
 
+    def last_seen(self, parity: int = 0, row_step: int = 1) -> np.ndarray | None:
+        """(k, 3) x, y, r of the tracks seen so far at their last places (y in the rows
+        of a field ``row_step``, ``parity``), or None before any was seen: where a
+        whole-frame search looks first after it lost them."""
+        seen = [
+            (h[-1][1], (h[-1][2] - parity) / row_step, a[1])
+            for h, a in zip(self.history, self.appearance, strict=True)
+            if h and a is not None
+        ]
+        return np.array(seen) if seen else None
+
     def moving(self) -> bool:
         """Every track has two past centres, so its prediction carries a velocity."""
         return all(len(h) >= 2 for h in self.history)

@@ -13,18 +13,32 @@ than the fit.
 
 from __future__ import annotations
 
+import math
+
 import cv2
 import numpy as np
 import pandas as pd
 
 from sedtrack.files.quality import Quality
 from sedtrack.tracking import detect, edgefit
+from sedtrack.tracking.background import ViewBackground, deviation
 
 #: Fitted radius more than this fraction away from the hint: the hint is wrong.
 RADIUS_TOLERANCE = 0.05
 
-#: A fitted disc this close to the background level (grey levels) is no disc: FIT.
-MIN_CONTRAST = 10.0
+#: A fitted disc whose step over the background is below this many noise standard
+#: deviations is no disc (FIT): the noise of one pixel, seen in all of them, is what a
+#: background of structure or compression shows, not a sphere.
+MIN_CONTRAST_NOISE = 3.0
+#: ... nor one whose step is below one grey level (noiseless 8-bit frames).
+MIN_CONTRAST_LEVELS = 1.0
+
+
+def min_contrast(noise: float | None) -> float:
+    """The smallest step (grey levels) a fitted disc may have over the background."""
+    return max(MIN_CONTRAST_NOISE * (noise or 0.0), MIN_CONTRAST_LEVELS)
+
+
 #: With a sphere missing, a disc this much (px) larger than the hint may hide it: HIDING.
 HIDING_EXCESS = 0.1
 #: A blob taken as one disc is re-fitted as two when that lowers the fit's score by this.
@@ -70,20 +84,46 @@ def hints(radius_px) -> tuple[float, ...]:
     return out
 
 
-def _rows(fit: edgefit.DiscFit, blob: int, radius_px) -> list[dict]:
+def problem(x: float, y: float, r: float, shape) -> str:
+    """Why a fitted disc (x, y in this image's columns and rows, r in column pixels) is
+    no measurement ("" if it may be): not finite, a radius under
+    :data:`edgefit.MIN_RADIUS`, or a centre off the frame."""
+    if not all(math.isfinite(v) for v in (x, y, r)):
+        return "fit: not finite"
+    if not r >= edgefit.MIN_RADIUS:
+        return f"fit: radius {r:.3g} px"
+    if not (-0.5 <= x <= shape[1] - 0.5 and -0.5 <= y <= shape[0] - 0.5):
+        return f"fit: centre ({x:.1f}, {y:.1f}) px off the frame"
+    return ""
+
+
+def _rows(fit: edgefit.DiscFit, blob: int, radius_px, shape, noise=None) -> list[dict]:
     rows = []
     expected = hints(radius_px)
     k = len(fit.params)
+    least = min_contrast(noise)
     for m in range(k):
         x, y, r, level = (float(v) for v in fit.params[m])
         q = 0  # plain ints: IntFlag arithmetic costs more than the rest of a row
+        reason = problem(x, y, r, shape)
         if fit.border[m]:
             q |= _BORDER
         if k > 1:
             q |= _CONTACT
-        if fit.poor or abs(level - fit.background) < MIN_CONTRAST or not r > 0:
-            q |= _FIT  # a fit can run off to a radius through zero: no disc
-        if expected and min(abs(r / e - 1.0) for e in expected) > RADIUS_TOLERANCE:
+        if reason:  # no disc: a fit can run off to a radius through zero
+            q |= _FIT | int(Quality.MISSING)
+            x = y = r = np.nan
+        elif fit.poor:
+            q |= _FIT
+            reason = "fit: not converged" if not fit.converged else "fit: band unexplained"
+        elif not abs(level - fit.background) >= least:
+            q |= _FIT
+            reason = f"fit: contrast {abs(level - fit.background):.1f} < {least:.1f} grey levels"
+        if (
+            np.isfinite(r)
+            and expected
+            and min(abs(r / e - 1.0) for e in expected) > RADIUS_TOLERANCE
+        ):
             q |= _RADIUS  # no sphere has this radius
         if fit.rim[m] < edgefit.MIN_RIM:
             q |= _OCCLUDED
@@ -104,6 +144,7 @@ def _rows(fit: edgefit.DiscFit, blob: int, radius_px) -> list[dict]:
                 background=fit.background,
                 shade=None if fit.shade is None else fit.shade[m],
                 blur=fit.blur,
+                reason=reason,
             )
         )
     return rows
@@ -187,6 +228,7 @@ MISSING_ROW = dict(
     background=np.nan,
     shade=None,
     blur=np.nan,
+    reason="",
 )
 
 
@@ -205,22 +247,38 @@ def find_discs(
     row_step: int = 1,
     shaded: bool | None = None,
     blur: float | None = None,
+    model: ViewBackground | None = None,
+    predicted: np.ndarray | None = None,
 ) -> list[dict]:
     """:func:`locate` as a list of row dicts (with the fitted ``background`` level,
-    ``shade``, the shading vector of a shaded fit or None, and ``blur``, the fit's
-    Gaussian blur in px, too).  ``blur``: the camera's blur where known (px), fitted
-    from there; None fits it from :data:`edgefit.BLUR_START`."""
+    ``shade``, the shading vector of a shaded fit or None, ``blur``, the fit's Gaussian
+    blur in px, and ``reason``, why a row is no measurement or "", too).
+
+    ``blur``: the camera's blur where known (px), fitted from there; None fits it from
+    :data:`edgefit.BLUR_START`.  ``model``: the camera's background in this frame
+    (:class:`~sedtrack.tracking.background.ViewBackground`, in this image's rows); with
+    a per-pixel level the discs are found as departures from it beyond its noise, the
+    candidates tried best first (:func:`detect.candidates`, scored with ``predicted``,
+    (k, 3) circles x, y, r, where known) until ``n`` fits are discs; without, by the
+    frame's own level (:func:`detect.levels`), forced to the model's polarity if set.
+    """
     frame = np.asarray(frame)
     if frame.ndim != 2:
         raise ValueError(f"frame: expected a 2-D grey image, got shape {frame.shape}")
     if n < 1:
         raise ValueError(f"n: must be at least 1, got {n}")
+    if model is not None and model.per_pixel:
+        return _find_against_model(
+            frame, radius_px, n, model, pixel_height, row_step, shaded, blur, predicted
+        )
     expected = hints(radius_px)
     size = float(np.mean(expected)) if expected else None  # sizes the detection
-    lv = detect.levels(frame, background)
+    lv = detect.levels(frame, background, model.polarity if model is not None else 0)
     rows: list[dict] = []
     if lv.contrast != 0.0:
         mask = detect.foreground(frame, lv, background)
+        if model is not None and model.region is not None:
+            mask &= model.region
         spacing = pixel_height * row_step
         if spacing != 1.0:  # detect on square pixels, fit in the original frame
             rows_sq = int(round(frame.shape[0] * spacing))
@@ -228,35 +286,20 @@ def find_discs(
         found = detect.blobs(mask, n, size)
         short = n - sum(len(c) for c, _ in found)  # discs not seen as blobs
         for b, (circles, split) in enumerate(found):
-            hiding = split is not None and short > 0  # a sphere missing may be behind
-            fit = _fit_blob(
+            new, hid = _fit_candidate(
                 frame,
-                _rows_scaled(circles, spacing),
+                circles,
+                split if short > 0 else None,
+                b,
                 background,
+                radius_px,
+                lv.noise,
                 pixel_height,
                 row_step,
                 shaded,
-                noise=lv.noise,
-                # a blur fitted to one disc would take up the crescent of one behind it,
-                # so where one may hide the blur is held, as for overlapping discs
-                blur=(blur or 0.0) if hiding else blur,
-                fit_blur=not hiding,
+                blur,
             )
-            if hiding:
-                # a sphere is missing: is it behind this one (two overlapping discs)?
-                two = _fit_blob(
-                    frame,
-                    _rows_scaled(split, spacing),
-                    background,
-                    pixel_height,
-                    row_step,
-                    shaded,
-                    noise=lv.noise,
-                    blur=blur or 0.0,
-                )
-                if two.score < SPLIT_GAIN * fit.score and _plausible(two, fit.params[0, 2]):
-                    fit, short = two, short - 1
-            new = _rows(fit, b, radius_px)
+            short -= hid
             if (
                 short > 0
                 and len(new) == 1
@@ -269,13 +312,108 @@ def find_discs(
     return rows[:n] + [dict(MISSING_ROW) for _ in range(n - len(rows))]
 
 
-def _plausible(fit: edgefit.DiscFit, radius: float) -> bool:
+def _fit_candidate(
+    frame, circles, split, b, background, radius_px, noise, pixel_height, row_step, shaded, blur
+):
+    """Fit one blob's starting circles (and, with ``split``, the two overlapping discs
+    a missing sphere behind would make, kept when clearly better): (rows, 1 if the
+    split was kept else 0)."""
+    spacing = pixel_height * row_step
+    hiding = split is not None  # a sphere missing may be behind
+    fit = _fit_blob(
+        frame,
+        _rows_scaled(circles, spacing),
+        background,
+        pixel_height,
+        row_step,
+        shaded,
+        noise=noise,
+        # a blur fitted to one disc would take up the crescent of one behind it,
+        # so where one may hide the blur is held, as for overlapping discs
+        blur=(blur or 0.0) if hiding else blur,
+        fit_blur=not hiding,
+    )
+    kept = 0
+    if hiding:
+        # a sphere is missing: is it behind this one (two overlapping discs)?
+        two = _fit_blob(
+            frame,
+            _rows_scaled(split, spacing),
+            background,
+            pixel_height,
+            row_step,
+            shaded,
+            noise=noise,
+            blur=blur or 0.0,
+        )
+        if two.score < SPLIT_GAIN * fit.score and _plausible(two, fit.params[0, 2], noise):
+            fit, kept = two, 1
+    return _rows(fit, b, radius_px, frame.shape, noise), kept
+
+
+def _find_against_model(
+    frame, radius_px, n, model, pixel_height, row_step, shaded, blur, predicted
+) -> list[dict]:
+    """:func:`find_discs` against a per-pixel background (its docstring)."""
+    expected = hints(radius_px)
+    size = float(np.mean(expected)) if expected else None
+    spacing = pixel_height * row_step
+    noise = float(np.median(model.noise))
+    z = deviation(frame, model.level, model.noise, model.polarity)
+    region = model.region
+    if spacing != 1.0:  # detect on square pixels, fit in the original frame
+        rows_sq = int(round(frame.shape[0] * spacing))
+        z = cv2.resize(z, (frame.shape[1], rows_sq), interpolation=cv2.INTER_LINEAR)
+        if region is not None:
+            region = cv2.resize(region, (frame.shape[1], rows_sq), interpolation=cv2.INTER_NEAREST)
+    if predicted is not None:
+        predicted = np.asarray(predicted, dtype=float) * (1.0, spacing, 1.0)
+    rows: list[dict] = []
+    failed: list[dict] = []
+    short = n
+    for b, cand in enumerate(detect.candidates(z, n, size, region, predicted)):
+        if len(rows) >= n or b >= n + MAX_TRIED:
+            break
+        new, hid = _fit_candidate(
+            frame,
+            cand.circles,
+            cand.split if short > len(cand.circles) else None,
+            b,
+            model.level,
+            radius_px,
+            noise,
+            pixel_height,
+            row_step,
+            shaded,
+            blur,
+        )
+        good = [r for r in new if not r["quality"] & (_FIT | int(Quality.MISSING))]
+        if len(good) < len(new):
+            failed += [r for r in new if r["quality"] & (_FIT | int(Quality.MISSING))]
+            if not good:
+                continue
+        rows += good
+        short = n - len(rows)
+    rows = rows[:n]
+    missing = [dict(MISSING_ROW) for _ in range(n - len(rows))]
+    if failed and missing:  # say what the best candidate that failed was
+        missing[0]["reason"] = "detection: " + failed[0]["reason"]
+    elif missing:
+        missing[0]["reason"] = "detection: nothing departs from the background as a sphere"
+    return rows + missing
+
+
+#: Candidates tried beyond the number of spheres before a frame's search gives up.
+MAX_TRIED = 4
+
+
+def _plausible(fit: edgefit.DiscFit, radius: float, noise: float | None) -> bool:
     """Converged, radii within a factor 1.5 of ``radius``, every disc off the background."""
     r, level = fit.params[:, 2], fit.params[:, 3]
     return (
         not fit.poor
         and bool(np.all((r > radius / 1.5) & (r < radius * 1.5)))
-        and bool(np.all(np.abs(level - fit.background) >= MIN_CONTRAST))
+        and bool(np.all(np.abs(level - fit.background) >= min_contrast(noise)))
     )
 
 
@@ -397,7 +535,7 @@ def refine_discs(
             blur=blur,
             fit_blur=blur > 0.0,
         )
-        for i, row in zip(idx, _rows(fit, b, radius_px), strict=True):
+        for i, row in zip(idx, _rows(fit, b, radius_px, frame.shape, noise), strict=True):
             rows[i] = row
     return rows
 

@@ -21,7 +21,8 @@ import numpy as np
 import pandas as pd
 
 from sedtrack.files.quality import Quality
-from sedtrack.tracking import detect, identity, rotation
+from sedtrack.tracking import detect, identity, registration, rotation
+from sedtrack.tracking.background import ViewBackground
 from sedtrack.tracking.locate import (
     MISSING_ROW,
     RADIUS_TOLERANCE,
@@ -63,6 +64,36 @@ class ViewSettings:
             raise ValueError(f"pixel_height: must be in [0.1, 10], got {self.pixel_height}")
 
 
+class _Backgrounds:
+    """The camera's background for each frame: a
+    :class:`~sedtrack.tracking.background.ViewBackground` in the frame's rows (a field's
+    for interlaced video), registered to the frame where the camera shakes; None when
+    ``background`` is not one."""
+
+    def __init__(self, background):
+        self.model = background if isinstance(background, ViewBackground) else None
+        self.registrars: dict[tuple[int, int], registration.Registrar] = {}
+
+    def at(self, fr: Frame) -> ViewBackground | None:
+        if self.model is None:
+            return None
+        view = self.model.rows(fr.parity, fr.row_step)
+        if not (view.per_pixel and view.register):
+            return view
+        key = (fr.parity, fr.row_step)
+        if key not in self.registrars:
+            self.registrars[key] = registration.Registrar(view.level)
+        dx, dy = self.registrars[key].shift(fr.image)
+        region = None if view.region is None else registration.move(view.region, -dx, -dy, 0)
+        return ViewBackground(
+            registration.move(view.level, -dx, -dy),
+            registration.move(view.noise, -dx, -dy),
+            region,
+            view.polarity,
+            True,
+        )
+
+
 #: A shading held while the discs part by this fraction of a radius more is fitted afresh.
 REFRESH = 0.25
 
@@ -95,15 +126,19 @@ def track_view(
     frames: Iterable[Frame],
     settings: ViewSettings,
     camera: str = "side",
-    background: np.ndarray | None = None,
+    background: np.ndarray | ViewBackground | None = None,
 ) -> pd.DataFrame:
     """Track the spheres through ``frames`` (from :func:`video.read_frames`).
 
-    ``background`` is None (a constant level fitted around each blob) or a per-pixel
-    model of the whole frame (:func:`detect.median_background`).
+    ``background`` is None (a constant level fitted around each blob), a per-pixel
+    model of the whole frame (:func:`detect.median_background`), or the camera's
+    :class:`~sedtrack.tracking.background.ViewBackground` (:func:`survey.survey`: a
+    per-pixel level and noise, registered to each frame where the camera shakes, a
+    region of interest and the spheres' polarity).
 
     Returns the tracks of one camera: ``frame, t, camera, track, x_px, y_px, r_px,
-    angle, quality`` plus ``level, rim, rms``, one row per frame and track, with
+    angle, quality`` plus ``level, rim, rms`` and ``reason`` (why a row is no
+    measurement, "" when it is one), one row per frame and track, with
     ``y_px`` in whole-frame rows even for fields.  ``angle`` is the marker's image
     angle (radians), unwrapped; ``track`` the linker's id, not yet a sphere number.
     """
@@ -117,13 +152,28 @@ def track_view(
     noise = bg_level = None
     shaded = None  # decided by the first whole-frame search that finds the spheres
     blur = None  # the camera's blur (px), from the last frame whose discs were fitted
+    views = _Backgrounds(background)
     for fr in frames:
         h = s.pixel_height
         img = fr.image
-        bg = background[fr.parity :: fr.row_step] if background is not None else None
+        model = views.at(fr)
+        bg = (
+            model.level
+            if model is not None
+            else (background[fr.parity :: fr.row_step] if background is not None else None)
+        )
         if noise is None:
-            noise = detect.levels(img, bg).noise
+            noise = (
+                float(np.median(model.noise))
+                if model is not None and model.per_pixel
+                else detect.levels(img, bg).noise
+            )
         dets = None
+        if last is not None:
+            predicted = np.column_stack([linker.predict(fr.index), last[:, 2]])
+            predicted[:, 1] = (predicted[:, 1] - fr.parity) / fr.row_step
+        else:
+            predicted = linker.last_seen(fr.parity, fr.row_step)
         if last is not None:  # the linker works in whole-frame rows, the fit in this image's
             pred = linker.predict(fr.index)
             pred[:, 1] = (pred[:, 1] - fr.parity) / fr.row_step
@@ -153,7 +203,9 @@ def track_view(
             if not _usable(dets, circles, bg_level):
                 dets = None
         if dets is None:
-            dets = find_discs(img, s.radius_px, s.n, bg, h, fr.row_step, shaded, blur)
+            dets = find_discs(
+                img, s.radius_px, s.n, bg, h, fr.row_step, shaded, blur, model, predicted
+            )
             if shaded is None and all(np.isfinite(d["x"]) for d in dets):
                 shaded = any(d["shade"] is not None for d in dets)
         ids, ambiguous = linker.assign(
@@ -234,6 +286,7 @@ def track_view(
                     row["level"],
                     row["rim"],
                     row["rms"],
+                    row.get("reason", ""),
                 )
             )
     out = pd.DataFrame(
@@ -251,6 +304,7 @@ def track_view(
             "level",
             "rim",
             "rms",
+            "reason",
         ],
     )
     if out.empty:

@@ -1,11 +1,18 @@
 """Track one experiment folder: both cameras, the fusion, the tables, the overlay.
 
 Outputs go to ``<folder>/sedtrack/`` or ``OUT/<folder name>/`` (docs/architecture.md,
-"Folders"): ``tracks.csv`` (schema.TRACKS plus ``level, rim, rms``), ``pair.csv``
-(schema.PAIR), ``track.json`` (time offset, identities, radius check, flag counts) and,
-on request, ``overlay_<camera>.mp4``.  Every file is written atomically, under the output
-folder's lock and through its manifest (:mod:`sedtrack.files.outputs`), and a stamp
-(``track.stamp``) of the inputs, settings and outputs lets a rerun skip a current folder.
+"Folders"): ``tracks.csv`` (schema.TRACKS plus ``level, rim, rms, reason``), ``pair.csv``
+(schema.PAIR, for two spheres), ``track.json`` (time offset, identities, radius check,
+flag counts, each view's background and share of frames with each sphere, notes) and,
+on request, ``overlay_<camera>.mp4``.  Every file is written atomically, and a stamp
+(``track.stamp``) of the inputs and settings lets a rerun skip a current folder.
+
+Each camera is surveyed first (:mod:`~sedtrack.tracking.survey`: its background, shake,
+polarity, colour channels) and its decoded size and frame rate checked against
+``experiment.toml``; a view whose spheres were not found in most frames, or a video
+that contradicts the file, fails the folder
+(:class:`~sedtrack.files.failures.ExperimentFailure`, :mod:`~sedtrack.tracking.outcome`).
+Kind ``single`` is tracked in pixels: one sphere, any camera, no pair table.
 """
 
 from __future__ import annotations
@@ -20,15 +27,8 @@ import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
-from sedtrack.files import io, outputs
-from sedtrack.files.names import (
-    EXPERIMENT_FILE,
-    PAIR_TABLE,
-    TRACK_STAMP,
-    TRACK_SUMMARY,
-    TRACKS_TABLE,
-    overlay_video,
-)
+from sedtrack.files import io
+from sedtrack.files.failures import ExperimentFailure
 from sedtrack.files.quality import Quality, describe
 from sedtrack.files.schema import TRACKS
 from sedtrack.tracking import identity
@@ -41,43 +41,72 @@ from sedtrack.tracking.fuse import (
     scale_from_radius,
 )
 from sedtrack.tracking.locate import RADIUS_TOLERANCE
+from sedtrack.tracking.outcome import check_clip, radius_note, require_spheres, timing_note
 from sedtrack.tracking.overlay import write_overlay
 from sedtrack.tracking.pipeline import ViewSettings, track_view
+from sedtrack.tracking.survey import Survey, survey
 from sedtrack.tracking.video import frame_count, read_frames
 
 
-def _settings(setup: TrackingSetup, cam: TrackedCamera) -> ViewSettings:
-    n = 1 if setup.kind == "plane" or len(setup.radii_m) == 1 else 2
+def _settings(setup: TrackingSetup, cam: TrackedCamera, aspect: float = 1.0) -> ViewSettings:
+    """How to track ``cam``: the radius hints where the radii and the scale are known,
+    the marker (side view, kinds with markers), the pixel height times the sphere
+    image's ``aspect`` (width over height: the ellipse fitted as a circle in rows
+    scaled by it)."""
     kinds = [k for s in sorted(setup.markers) for k in setup.markers[s]]
-    radii = _hints(setup, cam.view)
+    radii = _hints(setup, cam)
     # markers turn about the plane's normal, seen face-on by the side camera only
-    marker = kinds[0] if kinds and cam.view.name == "side" else None
+    marker = kinds[0] if kinds and cam.name == "side" else None
     return ViewSettings(
-        radius_px=tuple(sorted(set(radii.values()))),
-        n=n,
+        radius_px=tuple(sorted(set(radii.values()))) or None,
+        n=setup.n_spheres,
         marker=marker,
-        pixel_height=cam.pixel_height,
+        pixel_height=cam.pixel_height * aspect,
     )
 
 
-def _hints(setup: TrackingSetup, view: View) -> dict[int, float]:
-    """Each sphere's radius in ``view``'s column pixels (radius_m x scale)."""
-    return {k: a * view.scale_px_per_m[0] for k, a in sorted(setup.radii_m.items())}
+def _hints(setup: TrackingSetup, cam: TrackedCamera) -> dict[int, float]:
+    """Each sphere's radius in ``cam``'s column pixels (radius_m x scale), where known."""
+    if cam.scale_px_per_m is None:
+        return {}
+    return {k: a * cam.scale_px_per_m[0] for k, a in sorted(setup.radii_m.items())}
 
 
-def track_camera(cam: TrackedCamera, settings: ViewSettings, progress: bool) -> pd.DataFrame:
-    """Tracks of one camera with a progress bar on a terminal."""
-    total = frame_count(cam.file) * (2 if cam.field_order else 1)
-    frames = read_frames(cam.file, cam.frame_rate_hz, cam.field_order)
+def track_camera(
+    cam: TrackedCamera, setup: TrackingSetup, progress: bool
+) -> tuple[pd.DataFrame, Survey, ViewSettings]:
+    """Survey, then track one camera (a progress bar on a terminal): its tracks, the
+    survey and the settings used."""
+    opts = cam.options
+    base = _settings(setup, cam)
+    found = survey(
+        cam.file,
+        base.n,
+        base.radius_px,
+        background=opts.background if opts else "auto",
+        registration_mode=opts.registration if opts else "auto",
+        polarity=opts.polarity if opts else "measured",
+        channels=opts.channels if opts else "auto",
+        region=cam.region,
+        pixel_height=cam.pixel_height,
+        fps=cam.frame_rate_hz,
+        aspect=(None if opts and opts.fit_image_aspect else (opts.image_aspect if opts else 1.0)),
+    )
+    check_clip(found.clip, cam.name, cam.file, cam.resolution, cam.frame_rate_hz)
+    settings = _settings(setup, cam, found.aspect)
+    total = (found.clip.count or frame_count(cam.file)) * (2 if cam.field_order else 1)
+    frames = read_frames(cam.file, cam.frame_rate_hz, cam.field_order, weights=found.weights)
     bar = tqdm(
         frames,
         total=total or None,
-        desc=f"{cam.file.parent.name}/{cam.view.name}",
+        desc=f"{cam.file.parent.name}/{cam.name}",
         unit="frame",
         disable=not progress,
         leave=False,
     )
-    return track_view(bar, settings, cam.view.name)
+    with np.errstate(all="ignore"):  # every row's numbers are checked (locate.problem)
+        tracks = track_view(bar, settings, cam.name, found.background)
+    return tracks, found, settings
 
 
 def _radius_check(tracks: pd.DataFrame, expected: dict[int, float]) -> dict:
@@ -134,25 +163,10 @@ def track_into(
     ``setup`` is the folder's :func:`read_setup` when the caller has read it.
     """
     folder = Path(folder)
-    setup = _checked_setup(folder, allow_outside) if setup is None else setup
-    summary = _track(folder, setup, Path(dest), overlay, progress, scale_from_radius)
-    return {**summary, "warnings": radius_warnings(summary)}
-
-
-def radius_warnings(summary: dict) -> list[str]:
-    """One line per view whose fitted radius is not the hint radius_m × scale (a wrong
-    radius or scale in experiment.toml), from tracking's summary."""
-    return [
-        f"{cam} view: radius hint {r['hint_px']:.2f} px (radius_m × scale) but fitted "
-        f"{r['fitted_px']:.2f} px: check experiment.toml"
-        for cam, r in summary.get("radius", {}).items()
-        if not r["ok"]
-    ]
-
-
-def _checked_setup(folder: Path, allow_outside: bool) -> TrackingSetup:
-    setup = read_setup(folder, allow_outside)
-    if "side" not in setup.cameras:
+    dest = io.output_folder(folder, out)
+    progress = sys.stderr.isatty() if progress is None else progress
+    setup = read_setup(folder)
+    if "side" not in setup.cameras and setup.kind != "single":
         raise ValueError(f"{folder}: experiment.toml names no side camera")
     for name, cam in setup.cameras.items():
         if not cam.file.exists():
@@ -257,43 +271,64 @@ def _track(
     progress: bool,
     from_radius: bool = False,
 ):
-    views, all_tracks, summary = {}, [], {"folder": str(folder), "radius": {}}
+    views, all_tracks = {}, []
+    summary: dict = {"folder": str(folder), "radius": {}, "views": {}, "notes": [], "warnings": []}
     for name in ("side", "top"):
         cam = setup.cameras.get(name)
         if cam is None:
             continue
-        s = _settings(setup, cam)
-        views[name] = (cam, s, track_camera(cam, s, progress))
-    side_cam, side_s, side = views["side"]
-    if side.empty:
-        raise ValueError(f"{side_cam.file}: no frames")
-    side = side.assign(sphere=side.track.map(identity.heavy_first(side)))
-    top = views["top"][2] if "top" in views else None
-    radii = tuple(setup.radii_m.get(k, np.nan) for k in (1, 2))
-    side_view = side_cam.view
-    top_view = views["top"][0].view if top is not None else None
-    if from_radius:
-        side_view = _calibrated(side_view, side, setup.radii_m)
-        if top is not None:
-            top_view = _calibrated(top_view, top, setup.radii_m)
-        summary["scale_px_per_m"] = {"side": list(side_view.scale_px_per_m)} | (
-            {"top": list(top_view.scale_px_per_m)} if top_view is not None else {}
-        )
-    if side_s.n == 2:
+        tracks, found, settings = track_camera(cam, setup, progress)
+        if tracks.empty:
+            raise ExperimentFailure("file", "no frame decoded", f"cameras.{name} ({cam.file})")
+        views[name] = (cam, settings, tracks, found)
+        summary["notes"] += [f"{name} view: {note}" for note in found.notes]
+        summary["views"][name] = _view_summary(found)
+    if setup.n_spheres == 2:
+        side_cam, _, side, _ = views["side"]
+        side = side.assign(sphere=side.track.map(identity.heavy_first(side)))
+        top = views["top"][2] if "top" in views else None
+    else:  # one sphere: the linker's only track
+        side = views["side"][2].assign(sphere=1) if "side" in views else None
+        top = views["top"][2].assign(sphere=1) if "top" in views else None
+    for name, tr in (("side", side), ("top", top)):
+        if tr is not None:
+            # the side view (or a single view) sees every sphere; a top view may lose
+            # the one hidden under the other
+            every = name == "side" or setup.kind == "single"
+            summary["views"][name]["found"] = {
+                str(k): v for k, v in require_spheres(tr, name, every).items()
+            }
+    pair, info = None, {}
+    if setup.n_spheres == 2:
+        radii = tuple(setup.radii_m.get(k, np.nan) for k in (1, 2))
+        side_view = side_cam.view
+        top_view = views["top"][0].view if top is not None else None
+        if from_radius:
+            side_view = _calibrated(side_view, side, setup.radii_m)
+            if top is not None:
+                top_view = _calibrated(top_view, top, setup.radii_m)
+            summary["scale_px_per_m"] = {"side": list(side_view.scale_px_per_m)} | (
+                {"top": list(top_view.scale_px_per_m)} if top_view is not None else {}
+            )
         pair, info = pair_table(side, side_view, radii, top, top_view)
         if top is not None:
             top = info["top_named"]
-        _check_views(folder, pair, radii)
-    else:
-        pair, info = None, {}
-        if top is not None:
-            top = top.assign(sphere=1)
     for name, tr in (("side", side), ("top", top)):
         if tr is None:
             continue
-        check = _radius_check(tr, _hints(setup, views[name][0].view))  # the file's scale
-        summary["radius"][name] = check
+        hints = _hints(setup, views[name][0])  # the file's scale
+        if hints:
+            check = _radius_check(tr, hints)
+            summary["radius"][name] = check
+            if not check["ok"]:
+                summary["warnings"].append(radius_note(check, tr, name))
+        note = timing_note(tr, name)
+        if note:
+            summary["notes"].append(note)
         all_tracks.append(tr)
+    summary["notes"] += _omitted(setup)
+    for w in summary["warnings"]:
+        print(f"sedtrack track: warning: {folder}: {w}", file=sys.stderr)
     tracks = pd.concat(all_tracks, ignore_index=True)
     tracks = TRACKS.validate(tracks.drop(columns=["track"]).astype({"quality": "int64"}))
     io.write_csv(dest / TRACKS_TABLE, tracks)
@@ -313,7 +348,7 @@ def _track(
         flags=flags,
     )
     if overlay:
-        for name, (cam, _, _) in views.items():
+        for name, (cam, _, _, _) in views.items():
             tr = tracks[tracks.camera == name]
             write_overlay(
                 cam.file, tr, dest / overlay_video(name), cam.frame_rate_hz, cam.field_order
@@ -322,18 +357,39 @@ def _track(
     return summary
 
 
-def _check_views(folder: Path, pair: pd.DataFrame, radii: tuple[float, float]) -> None:
-    """Refuse a pair table whose geometry contradicts the views (:func:`sedtrack.tracking.
-    fuse.azimuth_spread_deg`): the tracking of such a folder fails, saying why."""
-    spread = azimuth_spread_deg(pair, radii)
-    if spread is not None and spread > MAX_AZIMUTH_SPREAD_DEG:
-        raise ValueError(
-            f"{folder}: the line of centres turns {spread:.0f}° about the vertical over the "
-            "record, but two settling spheres move relative to each other only in the "
-            f"vertical plane through their centres (≤ {MAX_AZIMUTH_SPREAD_DEG:g}° expected): "
-            "the views contradict the geometry; are the side and top videos swapped "
-            "(cameras.side.file, cameras.top.file in experiment.toml), or a camera's axes wrong?"
+def _view_summary(found: Survey) -> dict:
+    """What track.json says of a view's survey."""
+    bg = found.background
+    return {
+        "background": "per pixel over the clip" if bg.per_pixel else "one level around each disc",
+        "registered": bool(bg.register),
+        "polarity": {-1: "dark", 1: "bright", 0: "measured each frame"}[bg.polarity],
+        "channels": "luma" if found.weights is None else [round(w, 4) for w in found.weights],
+        "image_aspect": found.aspect,
+        "survey_s": {k: round(v, 4) for k, v in found.seconds.items()},
+    }
+
+
+def _omitted(setup: TrackingSetup) -> list[str]:
+    """Notes on what a folder of kind single cannot give, for what it lacks."""
+    if setup.kind != "single":
+        return []
+    notes = []
+    if any(c.view is None for c in setup.cameras.values()):
+        notes.append(
+            "positions are in pixels only: experiment.toml gives no scale_px_per_m, "
+            "centre_m and resolution for a camera, so nothing is converted to metres"
         )
+    if not setup.radii_m:
+        notes.append(
+            "the sphere's size is not given: its radius is measured in pixels and no "
+            "radius hint is checked"
+        )
+    notes.append(
+        "kind single: no settling velocity, drag or viscosity is estimated (they need the "
+        "fluid, the sphere's size and density, and the scale)"
+    )
+    return notes
 
 
 def _num(v):

@@ -44,12 +44,16 @@ class Frame:
     row_step: int = 1
 
 
-def _grey(img: np.ndarray) -> np.ndarray:
+def _grey(img: np.ndarray, weights=None) -> np.ndarray:
+    """The luma (``cv2.COLOR_BGR2GRAY``), or with ``weights`` (blue, green, red) their
+    combination as float32 (:mod:`~sedtrack.tracking.colour`)."""
     if img.ndim == 2:
         return img
     if img.shape[2] == 1:
         return img[:, :, 0]
-    return cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
+    if weights is None:
+        return cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
+    return cv2.transform(img.astype(np.float32), np.asarray([weights], dtype=np.float32))[:, :, 0]
 
 
 def image_files(folder: Path) -> list[Path]:
@@ -129,7 +133,11 @@ def frame_period(path) -> float:
 
 
 def read_frames(
-    path, fps: float | None = None, fields: str | None = None, prefetch: int = 8
+    path,
+    fps: float | None = None,
+    fields: str | None = None,
+    prefetch: int = 8,
+    weights: tuple[float, float, float] | None = None,
 ) -> Iterator[Frame]:
     """Grey frames (or fields) of a video file or image folder, with their times.
 
@@ -144,6 +152,9 @@ def read_frames(
         Split interlaced frames into fields, the named one first in time.
     prefetch : int
         Frames decoded ahead in a background thread (0: decode in the caller).
+    weights : (blue, green, red), optional
+        The colour channels' weights of a grey frame (float32); default the luma
+        (uint8, ``cv2.COLOR_BGR2GRAY``).
     """
     path = Path(path)
     if fields not in (None, "top", "bottom"):
@@ -153,7 +164,7 @@ def read_frames(
         period = 1.0 / fps if fps else (np.nan if path.is_dir() else frame_period(path))
         if not np.isfinite(period):
             raise VideoError(f"{path}: frame 0: the frame rate is needed to split fields")
-    grey_source = ((t, _grey(img)) for t, img in source)  # in the reading thread too
+    grey_source = ((t, _grey(img, weights)) for t, img in source)  # in the reading thread too
     stream = _prefetched(grey_source, prefetch) if prefetch > 0 else grey_source
     k = 0
     for t, grey in stream:
@@ -203,3 +214,83 @@ def _prefetched(source: Iterator, depth: int) -> Iterator:
     finally:
         stop.set()
         thread.join(timeout=5)
+
+
+@dataclass(frozen=True)
+class Clip:
+    """What the container says of a video (or a frame folder): the decoded frame size
+    (width, height, after any rotation the container asks for, which OpenCV applies),
+    the nominal frame rate (0 unknown), the frames announced (0 unknown) and whether
+    the frames are in colour."""
+
+    size: tuple[int, int]
+    fps: float
+    count: int
+    colour: bool
+
+
+def clip_info(path) -> Clip:
+    """The :class:`Clip` of ``path``, from its first frame (VideoError if none)."""
+    path = Path(path)
+    if path.is_dir():
+        files = image_files(path)
+        if not files:
+            raise VideoError(f"{path}: frame 0: no image files ({', '.join(IMAGE_SUFFIXES)})")
+        img = cv2.imread(str(files[0]), cv2.IMREAD_UNCHANGED)
+        if img is None:
+            raise VideoError(f"{files[0]}: frame 0: cannot be decoded as an image")
+        return Clip((img.shape[1], img.shape[0]), 0.0, len(files), _is_colour(img))
+    if not path.is_file():
+        raise VideoError(f"{path}: frame 0: no such file")
+    cap = cv2.VideoCapture(str(path))
+    try:
+        ok, img = cap.read() if cap.isOpened() else (False, None)
+        if not ok:
+            raise VideoError(f"{path}: frame 0: cannot be decoded (corrupt or truncated?)")
+        fps = cap.get(cv2.CAP_PROP_FPS)
+        count = max(int(cap.get(cv2.CAP_PROP_FRAME_COUNT)), 0)
+    finally:
+        cap.release()
+    return Clip((img.shape[1], img.shape[0]), fps if fps > 0 else 0.0, count, _is_colour(img))
+
+
+def _is_colour(img: np.ndarray) -> bool:
+    """Frames whose channels differ (a grey video decodes to three equal channels)."""
+    if img.ndim == 2 or img.shape[2] == 1:
+        return False
+    return bool(np.any(img[:, :, 0] != img[:, :, 1]) or np.any(img[:, :, 1] != img[:, :, 2]))
+
+
+def sample_frames(path, indices, fps: float | None = None) -> list[tuple[int, np.ndarray]]:
+    """The frames (index, BGR or grey image as decoded) at sorted ``indices``, read in
+    one pass (frames between are decoded, ``grab``, but not converted)."""
+    path = Path(path)
+    want = sorted(set(int(i) for i in indices))
+    if path.is_dir():
+        files = image_files(path)
+        out = []
+        for i in want:
+            if i < len(files):
+                img = cv2.imread(str(files[i]), cv2.IMREAD_UNCHANGED)
+                if img is None:
+                    raise VideoError(f"{files[i]}: frame {i}: cannot be decoded as an image")
+                out.append((i, img))
+        return out
+    cap = _open(path)
+    if not cap.isOpened():
+        raise VideoError(f"{path}: frame 0: cannot be opened as a video (corrupt or truncated?)")
+    out, i = [], 0
+    try:
+        for j in want:
+            while i < j:
+                if not cap.grab():
+                    return out
+                i += 1
+            ok, img = cap.read()
+            if not ok:
+                return out
+            out.append((j, img))
+            i += 1
+    finally:
+        cap.release()
+    return out

@@ -123,7 +123,8 @@ PHI_NOISE_DEG = 0.12
 
 def write_experiment_folder(folder: Path, kind: str, data: str) -> Path:
     """An experiment folder of ``kind`` whose data file the steps read: two spheres
-    (γ = 0.02, λ = 1), or the heavy one alone for a sphere-plane fall (``plane``)."""
+    (γ = 0.02, λ = 1), or the heavy one alone (``plane``, a sphere-plane fall, and
+    ``single``)."""
     from sedtrack.files.experiment import (
         SCHEMA_VERSION,
         Experiment,
@@ -136,7 +137,7 @@ def write_experiment_folder(folder: Path, kind: str, data: str) -> Path:
     folder.mkdir(parents=True)
     camera = ExperimentCamera("side", "side.mkv", (64, 48), 30.0, (1e4, 1e4), (0.0, 0.0, 0.0))
     spheres = (ExperimentSphere(1, RADIUS_M, RHO_HEAVY),) + (
-        () if kind == "plane" else (ExperimentSphere(2, RADIUS_M, RHO_LIGHT),)
+        () if kind in ("plane", "single") else (ExperimentSphere(2, RADIUS_M, RHO_LIGHT),)
     )
     write_experiment(
         folder,
@@ -146,7 +147,7 @@ def write_experiment_folder(folder: Path, kind: str, data: str) -> Path:
             ExperimentFluid(RHO_FLUID, MU_PA_S),
             spheres,
             (camera,),
-            inversion_s=None if kind == "pair" else 1.0,
+            inversion_s=None if kind in ("pair", "single") else 1.0,
         ),
     )
     (folder / "data.txt").write_text(data)

@@ -1,0 +1,146 @@
+"""A camera's background over a clip: per-pixel level and noise, polarity, region.
+
+A lab's video shows more than the spheres: uneven backlight, vessel walls, scale
+marks, a hand.  Those stay (or, for a shaking camera, move together with the frame,
+:mod:`~sedtrack.tracking.registration`); the spheres move.  The *temporal background*
+is each pixel's level over a sample of the clip's frames, a statistic the spheres do
+not bias (:func:`temporal`), with each pixel's noise beside it; a frame's spheres are
+then what departs from it by more than its noise (:func:`deviation`), wherever the
+background has structure, and the fit uses the per-pixel level (plus a fitted offset:
+the exposure drifts) instead of one level around each disc.
+
+Static structure masks itself: where the background is an edge, a mark or a moving
+hand, its pixels' temporal noise is large (compression, shake, motion), so a
+departure there counts for little; a region of interest (:func:`region_mask`) leaves
+out what the lab knows holds no sphere.
+
+:class:`ViewBackground` carries what tracking needs of one camera; built by
+:mod:`~sedtrack.tracking.survey`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+#: A pixel's sample departing towards the spheres' side by more than this many noise
+#: standard deviations from the median is taken as a sphere, not background, and left
+#: out of the trimmed statistic: Gaussian noise departs so in 0.13 % of the samples.
+TRIM = 3.0
+#: Fewest samples a pixel's trimmed statistic may rest on; below, its median stands.
+MIN_KEPT = 0.25
+#: MAD to standard deviation for Gaussian noise.
+MAD_SIGMA = 1.4826
+#: The noise floor, grey levels: 8-bit quantisation alone leaves 1/sqrt(12).
+QUANTUM = 1.0 / np.sqrt(12.0)
+
+
+def temporal(stack: np.ndarray, polarity: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Per-pixel background level and noise (grey levels) of a stack of frames.
+
+    The level is the median over the frames; with the spheres' ``polarity`` known (-1
+    dark, +1 bright, 0 not known), the samples departing towards the spheres' side by
+    more than :data:`TRIM` noise are left out and the median retaken, so a sphere that
+    covers a pixel in part of the frames does not pull its level (the plain median of
+    a pixel a dark sphere covers in 30 % of the frames reads 0.57 noise dark).  The
+    noise is the MAD of the samples kept about the level, times :data:`MAD_SIGMA`,
+    floored at :data:`QUANTUM`.  Valid where each pixel shows background in more than
+    half the frames: the spheres must move by more than a diameter over the clip
+    (:mod:`~sedtrack.tracking.survey` checks it).
+
+    Parameters
+    ----------
+    stack : (n, rows, cols) array
+        Frames, registered to one another where the camera shakes.
+    polarity : {-1, 0, 1}
+    """
+    stack = np.asarray(stack, dtype=np.float32)
+    level = np.median(stack, axis=0)
+    noise = np.maximum(MAD_SIGMA * np.median(np.abs(stack - level), axis=0), QUANTUM)
+    if polarity == 0:
+        return level, noise
+    sphere = polarity * (stack - level) > TRIM * noise
+    kept = np.where(sphere, np.nan, stack)
+    enough = (~sphere).mean(axis=0) >= MIN_KEPT
+    trimmed = np.nanmedian(np.where(enough, kept, stack), axis=0)
+    spread = MAD_SIGMA * np.nanmedian(np.abs(np.where(enough, kept, stack) - trimmed), axis=0)
+    return trimmed.astype(np.float32), np.maximum(spread, QUANTUM).astype(np.float32)
+
+
+def structure(level: np.ndarray, noise: np.ndarray, region: np.ndarray | None = None) -> float:
+    """How far the background departs from one level, in units of its noise.
+
+    The 99.5th percentile of ``|level - median(level)|`` over the region, after a 3 x 3
+    median filter (which takes out single-pixel noise but leaves a line two pixels
+    wide, as a scale mark is), over the median noise.  One level describes the
+    background while this stays below :data:`FLAT` (the fit's outlier threshold is 4
+    noise; vignetting of 25 % on a background of 25 grey levels, noise 3, reads 2).
+    """
+    smooth = cv2.medianBlur(level.astype(np.float32), 3)
+    inside = np.ones(level.shape, bool) if region is None else region.astype(bool)
+    dev = np.abs(smooth[inside] - np.median(smooth[inside]))
+    return float(np.percentile(dev, 99.5) / max(float(np.median(noise[inside])), QUANTUM))
+
+
+#: Background structure (:func:`structure`) below which one level describes it: the
+#: edge fit rejects pixels beyond 4 noise as outliers, so a background within that of
+#: one level is a level.
+FLAT = 4.0
+
+
+def deviation(frame: np.ndarray, level: np.ndarray, noise: np.ndarray, polarity: int):
+    """A frame's departure from the background towards the spheres' side, in noise
+    standard deviations (float32): ``polarity (frame - level) / noise``."""
+    d = frame.astype(np.float32) - level
+    if polarity < 0:
+        np.negative(d, out=d)
+    return d / noise
+
+
+def region_mask(shape: tuple[int, int], corners) -> np.ndarray | None:
+    """uint8 mask (1 inside) of a region of interest's polygon (``corners`` (x, y),
+    :func:`sedtrack.files.experiment.region_corners`); None for none."""
+    if corners is None:
+        return None
+    mask = np.zeros(shape, np.uint8)
+    pts = np.round(np.asarray(corners, dtype=float) * 16).astype(np.int32)
+    cv2.fillPoly(mask, [pts], 1, cv2.LINE_8, 4)
+    return mask
+
+
+@dataclass(frozen=True)
+class ViewBackground:
+    """What tracking knows of a camera's background.
+
+    ``level`` and ``noise`` are per-pixel arrays (None: the background is one level,
+    fitted around each disc); ``region`` a uint8 mask where spheres may be (None: the
+    whole frame); ``polarity`` -1 for dark spheres, +1 for bright, 0 to measure each
+    frame's; ``shifts`` the registration of each frame to the background, or None
+    (see :meth:`in_frame`).
+    """
+
+    level: np.ndarray | None = None
+    noise: np.ndarray | None = None
+    region: np.ndarray | None = None
+    polarity: int = 0
+    register: bool = False
+
+    @property
+    def per_pixel(self) -> bool:
+        """A per-pixel background (else one level around each disc)."""
+        return self.level is not None
+
+    def rows(self, parity: int, row_step: int) -> ViewBackground:
+        """This background for one field of an interlaced frame (every ``row_step``-th
+        row from ``parity``)."""
+        if row_step == 1:
+            return self
+
+        def take(a):
+            return None if a is None else a[parity::row_step]
+
+        return ViewBackground(
+            take(self.level), take(self.noise), take(self.region), self.polarity, self.register
+        )
