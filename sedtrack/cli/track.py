@@ -54,21 +54,18 @@ def run(args) -> int:
                 allow_outside=args.allow_outside,
                 dest=dest,
             )
-            with outputs.folder_lock(dest):  # replacing only a positions.csv of sedtrack's
-                outputs.write_owned(
-                    dest,
-                    POSITIONS_TABLE,
-                    lambda path, f=folder, d=dest: write_folder_positions(f, d, path),
-                )
-        except (OSError, ValueError) as err:
+        except (OSError, ValueError) as err:  # bad input, a file, a failed tracking
             failed += 1
             print(f"sedtrack track: {folder}: failed: {err}", file=sys.stderr)
             continue
-        for warning in summary["warnings"]:
-            print(f"sedtrack track: warning: {folder}: {warning}", file=sys.stderr)
-        if summary.get("kept"):
-            kept = ", ".join(summary["kept"])
-            print(f"sedtrack track: note: {dest}: left alone (changed): {kept}", file=sys.stderr)
+        except Exception as err:  # no exception from one folder ends the others
+            failed += 1
+            print(
+                f"sedtrack track: {folder}: failed: internal error "
+                f"({type(err).__name__}: {err}); please report it",
+                file=sys.stderr,
+            )
+            continue
         state = "current, skipped" if summary.get("skipped") else "tracked"
         flags = ", ".join(f"{k} {v}" for k, v in summary.get("flags", {}).items()) or "none"
         print(f"{folder}: {state} -> {dest} (flagged rows: {flags})")

@@ -56,17 +56,68 @@ def temporal(stack: np.ndarray, polarity: int = 0) -> tuple[np.ndarray, np.ndarr
         Frames, registered to one another where the camera shakes.
     polarity : {-1, 0, 1}
     """
-    stack = np.asarray(stack, dtype=np.float32)
-    level = np.median(stack, axis=0)
-    noise = np.maximum(MAD_SIGMA * np.median(np.abs(stack - level), axis=0), QUANTUM)
+    stack = np.sort(np.asarray(stack, dtype=np.float32), axis=0)
+    n = len(stack)
+    level = _middle(stack, np.zeros(stack.shape[1:], np.intp), np.full(stack.shape[1:], n))
+    noise = _floored(MAD_SIGMA * np.median(np.abs(stack - level), axis=0))
     if polarity == 0:
         return level, noise
+    # the samples kept are a run of the sorted ones: those beyond TRIM noise on the
+    # spheres' side (the lowest for dark spheres, the highest for bright) are left out
     sphere = polarity * (stack - level) > TRIM * noise
-    kept = np.where(sphere, np.nan, stack)
-    enough = (~sphere).mean(axis=0) >= MIN_KEPT
-    trimmed = np.nanmedian(np.where(enough, kept, stack), axis=0)
-    spread = MAD_SIGMA * np.nanmedian(np.abs(np.where(enough, kept, stack) - trimmed), axis=0)
-    return trimmed.astype(np.float32), np.maximum(spread, QUANTUM).astype(np.float32)
+    cut = sphere.sum(axis=0)
+    cut = np.where(n - cut >= MIN_KEPT * n, cut, 0)
+    lo = cut if polarity < 0 else np.zeros_like(cut)
+    kept = n - cut
+    trimmed = _middle(stack, lo, kept)
+    dev = np.abs(stack - trimmed)
+    index = np.arange(n)[:, None, None]
+    dev[(index < lo) | (index >= lo + kept)] = np.inf  # left out: sorted last
+    dev.sort(axis=0)
+    spread = MAD_SIGMA * _middle(dev, np.zeros_like(lo), kept)
+    return trimmed.astype(np.float32), _floored(spread)
+
+
+def _floored(noise: np.ndarray) -> np.ndarray:
+    """Per-pixel noise no lower than :data:`QUANTUM`, than its neighbourhood's (a box of
+    :data:`FLOOR_BOX` px) nor than the frame's median: compression leaves blocks of
+    pixels identical from frame to frame (a temporal spread of 0) that change all at
+    once when something passes or a key frame comes, and a spread of 0 would make that
+    change a sphere."""
+    noise = np.maximum(noise.astype(np.float32), QUANTUM)
+    local = cv2.blur(noise, (FLOOR_BOX, FLOOR_BOX))
+    return np.maximum(np.maximum(noise, local), float(np.median(noise))).astype(np.float32)
+
+
+#: The neighbourhood of :func:`_floored` (px): two 8 x 8 compression blocks.
+FLOOR_BOX = 16
+
+
+def exposure(frame: np.ndarray, level: np.ndarray, step: int = 4) -> float:
+    """A frame's exposure relative to the background: the median of ``frame / level``
+    over every ``step``-th pixel of every ``step``-th row with a level above :data:`DARK` (a
+    phone adjusts its exposure as the scene changes; the spheres cover too few pixels
+    to move the median).  The background a frame is compared with is ``level`` times it."""
+    f = frame[::step, ::step].astype(np.float32)
+    lv = level[::step, ::step]
+    lit = lv > DARK
+    if lit.sum() < 16:
+        return 1.0
+    gain = float(np.median(f[lit] / lv[lit]))
+    return gain if np.isfinite(gain) and gain > 0 else 1.0
+
+
+#: The subsampling of :func:`exposure` by default (every fourth pixel and row).
+EXPOSURE_STEP = 4
+#: Background levels (grey) below this are too dark to measure an exposure by.
+DARK = 16.0
+
+
+def _middle(ordered: np.ndarray, lo: np.ndarray, count: np.ndarray) -> np.ndarray:
+    """The median of each pixel's ``count`` sorted samples from index ``lo`` (axis 0)."""
+    a = np.take_along_axis(ordered, (lo + (count - 1) // 2)[None], axis=0)[0]
+    b = np.take_along_axis(ordered, (lo + count // 2)[None], axis=0)[0]
+    return 0.5 * (a + b)
 
 
 def structure(level: np.ndarray, noise: np.ndarray, region: np.ndarray | None = None) -> float:

@@ -11,6 +11,11 @@ discriminant, ``w`` proportional to ``S^-1 delta`` (:func:`weights`); its ratio 
 exceeds (Cauchy-Schwarz in the metric ``S``).  The weights are scaled to sum to 1 (a
 grey background keeps its grey level) when their sum is well away from 0, else to
 unit absolute sum.
+
+:func:`best` keeps only combinations that show a grey background grey (weights summing
+to more than half their absolute sum, so the background stays positive and its
+exposure measurable) and the spheres on the side of their polarity: Fisher's where
+it does, else the best single channel or the luma.
 """
 
 from __future__ import annotations
@@ -42,3 +47,16 @@ def contrast_to_noise(w, delta: np.ndarray, residuals: np.ndarray) -> float:
     w = np.asarray(w, dtype=float)
     cov = np.cov(np.asarray(residuals, dtype=float), rowvar=False)
     return float(abs(w @ delta) / np.sqrt(max(w @ cov @ w, 1e-12)))
+
+
+def best(delta: np.ndarray, residuals: np.ndarray, polarity: int) -> tuple[float, float, float]:
+    """The combination with the largest contrast-to-noise ratio among the luma, each
+    single channel and Fisher's (:func:`weights`, when it sums to more than half its
+    absolute sum), keeping the spheres ``polarity`` (-1 dark, +1 bright) side up."""
+    options = [LUMA, (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)]
+    fisher = np.asarray(weights(delta, residuals))
+    if fisher.sum() > 0.5 * np.abs(fisher).sum():
+        options.append(tuple(float(v) for v in fisher))
+    delta = np.asarray(delta, dtype=float)
+    kept = [w for w in options if polarity * float(np.dot(w, delta)) > 0] or [LUMA]
+    return max(kept, key=lambda w: contrast_to_noise(w, delta, residuals))

@@ -161,6 +161,9 @@ Z_FOREGROUND = 4.0
 #: Blobs smaller than this (px) are left out: a disc of radius 1.2 px; the smallest the
 #: edge fit resolves is 3 px (issue 14), whose area is 28 px.
 MIN_BLOB = 4
+#: The most a candidate's score loses for lying far from the prediction (natural log:
+#: a blob 20 times stronger far away wins over a weak one where the sphere was due).
+PREDICTION_CAP = 3.0
 #: Candidates kept per frame, strongest first.
 MAX_CANDIDATES = 12
 
@@ -235,7 +238,9 @@ def candidates(
                 circles[:, None, 0] - predicted[None, :, 0],
                 circles[:, None, 1] - predicted[None, :, 1],
             ).min()
-            score -= 0.5 * (d / max(float(np.max(predicted[:, 2])), 1.0)) ** 2
+            # saturated: the prediction picks among comparable blobs, but a lost track
+            # must not hold a much stronger blob far away off
+            score -= min(0.5 * (d / max(float(np.max(predicted[:, 2])), 1.0)) ** 2, PREDICTION_CAP)
         out.append(Candidate(circles, split, snr, float(fill), float(score)))
     out.sort(key=lambda c: -c.score)
     return out[:MAX_CANDIDATES]

@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from sedtrack.files.quality import Quality
-from sedtrack.tracking import detect, edgefit
+from sedtrack.tracking import detect, edgefit, moments
 from sedtrack.tracking.background import ViewBackground, deviation
 
 #: Fitted radius more than this fraction away from the hint: the hint is wrong.
@@ -368,15 +368,26 @@ def _find_against_model(
             region = cv2.resize(region, (frame.shape[1], rows_sq), interpolation=cv2.INTER_NEAREST)
     if predicted is not None:
         predicted = np.asarray(predicted, dtype=float) * (1.0, spacing, 1.0)
+    dev = deviation(frame, model.level, np.ones_like(model.noise), model.polarity)
+    least = min_contrast(noise)
     rows: list[dict] = []
     failed: list[dict] = []
     short = n
     for b, cand in enumerate(detect.candidates(z, n, size, region, predicted)):
         if len(rows) >= n or b >= n + MAX_TRIED:
             break
+        circles, mom = cand.circles, None
+        if len(circles) == 1:  # one sphere's image alone: its moments (moments.measure)
+            x, y, r = (float(v) for v in circles[0, :3])
+            mom = moments.measure(dev, model.noise, x, y / spacing, r, spacing)
+            why = _moment_problem(mom, least, frame.shape)
+            if why:
+                failed.append(dict(MISSING_ROW, reason=why))
+                continue
+            circles = np.array([[mom[0], mom[1] * spacing, mom[2]]])
         new, hid = _fit_candidate(
             frame,
-            cand.circles,
+            circles,
             cand.split if short > len(cand.circles) else None,
             b,
             model.level,
@@ -388,6 +399,10 @@ def _find_against_model(
             blur,
         )
         good = [r for r in new if not r["quality"] & (_FIT | int(Quality.MISSING))]
+        if mom is not None and not (len(good) == len(new) == 1 and _agree(good[0], mom, spacing)):
+            # the edge fit failed or strayed from the moments: the moments are the
+            # measurement (a small sphere's few rim pixels, a highlight, compression)
+            good, new = [_moment_row(mom, b, model, frame.shape)], []
         if len(good) < len(new):
             failed += [r for r in new if r["quality"] & (_FIT | int(Quality.MISSING))]
             if not good:
@@ -405,6 +420,56 @@ def _find_against_model(
 
 #: Candidates tried beyond the number of spheres before a frame's search gives up.
 MAX_TRIED = 4
+#: The smallest sphere image measured (area-equivalent radius, px): the edge fit resolves
+#: 3 px (issue 14); smaller blobs against a per-pixel background are compression
+#: speckle or the ends of moving structures.
+MIN_SPHERE_PX = 2.0
+#: The edge fit of a lone sphere is kept when its centre lies within this fraction of
+#: the radius (or :data:`AGREE_PX`) of the moments' and its radius within
+#: :data:`AGREE_RADIUS` of theirs; else the moments are the measurement.
+AGREE_CENTRE, AGREE_PX, AGREE_RADIUS = 0.1, 0.5, 0.2
+
+
+def _moment_problem(mom, least: float, shape) -> str:
+    """Why a candidate's moments (:func:`moments.measure`) are no sphere ("" if they
+    may be one)."""
+    if mom is None:
+        return "detection: no departure from the background beyond its noise"
+    x, y, r, step = mom
+    if not r >= MIN_SPHERE_PX:
+        return f"detection: a blob of radius {r:.2g} px (smaller than {MIN_SPHERE_PX:g} px)"
+    if not step >= least:
+        return f"detection: contrast {step:.1f} < {least:.1f} grey levels"
+    return problem(x, y, r, shape)
+
+
+def _agree(row: dict, mom, spacing: float) -> bool:
+    """Does an edge-fit row agree with the moments of the same sphere?"""
+    x, y, r, _ = mom
+    d = np.hypot(row["x"] - x, (row["y"] - y) * spacing)
+    return bool(d <= max(AGREE_PX, AGREE_CENTRE * r) and abs(row["r"] / r - 1.0) <= AGREE_RADIUS)
+
+
+def _moment_row(mom, blob: int, model: ViewBackground, shape) -> dict:
+    """The row of a sphere measured by its moments (x column, y image row, r px)."""
+    x, y, r, step = mom
+    h, w = shape
+    ix, iy = min(max(int(round(x)), 0), w - 1), min(max(int(round(y)), 0), h - 1)
+    bg = float(model.level[iy, ix])
+    polarity = model.polarity or -1
+    border = x - r < 0 or y - r < 0 or x + r > w - 1 or y + r > h - 1
+    return dict(
+        MISSING_ROW,
+        x=x,
+        y=y,
+        r=r,
+        level=bg + polarity * step,
+        rim=1.0,
+        blob=blob,
+        front=True,
+        quality=_BORDER if border else 0,
+        background=bg,
+    )
 
 
 def _plausible(fit: edgefit.DiscFit, radius: float, noise: float | None) -> bool:

@@ -55,7 +55,8 @@ def write_overlay(
 
 def _draw(img, row, last):
     sphere = int(row.get("sphere", row.get("track", 0)))
-    ok = np.isfinite(row.x_px)
+    # only a valid row is drawn where it is: finite centre and radius > 0
+    ok = bool(np.isfinite([row.x_px, row.y_px, row.r_px]).all() and row.r_px > 0)
     if ok:
         last[sphere] = (row.x_px, row.y_px, row.r_px)
     if sphere not in last:

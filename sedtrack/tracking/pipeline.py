@@ -15,12 +15,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
+import cv2
 import numpy as np
 import pandas as pd
 
 from sedtrack.files.quality import Quality
+from sedtrack.tracking import background as bgm
 from sedtrack.tracking import detect, identity, registration, rotation
 from sedtrack.tracking.background import ViewBackground
 from sedtrack.tracking.locate import (
@@ -78,15 +80,26 @@ class _Backgrounds:
         if self.model is None:
             return None
         view = self.model.rows(fr.parity, fr.row_step)
-        if not (view.per_pixel and view.register):
+        if not view.per_pixel:
             return view
+        if not view.register:
+            gain = bgm.exposure(fr.image, view.level)
+            return replace(view, level=view.level * gain) if gain != 1.0 else view
         key = (fr.parity, fr.row_step)
         if key not in self.registrars:
             self.registrars[key] = registration.Registrar(view.level)
         dx, dy = self.registrars[key].shift(fr.image)
-        region = None if view.region is None else registration.move(view.region, -dx, -dy, 0)
+        # what the moved background does not cover (its border) is no place for a sphere
+        inside = registration.move(
+            np.ones(view.level.shape, np.uint8) if view.region is None else view.region,
+            -dx,
+            -dy,
+            0,
+        )
+        region = cv2.erode(inside, np.ones((5, 5), np.uint8))
+        level = registration.move(view.level, -dx, -dy)
         return ViewBackground(
-            registration.move(view.level, -dx, -dy),
+            level * bgm.exposure(fr.image, level),
             registration.move(view.noise, -dx, -dy),
             region,
             view.polarity,
@@ -174,7 +187,10 @@ def track_view(
             predicted[:, 1] = (predicted[:, 1] - fr.parity) / fr.row_step
         else:
             predicted = linker.last_seen(fr.parity, fr.row_step)
-        if last is not None:  # the linker works in whole-frame rows, the fit in this image's
+        # against a per-pixel background every frame is searched, its candidates scored
+        # by the prediction (locate.find_discs); else the last discs are re-fitted
+        refit = last is not None and not (model is not None and model.per_pixel)
+        if refit:  # the linker works in whole-frame rows, the fit in this image's
             pred = linker.predict(fr.index)
             pred[:, 1] = (pred[:, 1] - fr.parity) / fr.row_step
             circles = np.column_stack([pred, last[:, 2:4]])

@@ -296,7 +296,10 @@ def _track(
             # the one hidden under the other
             every = name == "side" or setup.kind == "single"
             summary["views"][name]["found"] = {
-                str(k): v for k, v in require_spheres(tr, name, every).items()
+                str(k): v
+                for k, v in require_spheres(
+                    tr, name, every, "sphere" if "sphere" in tr else "track"
+                ).items()
             }
     pair, info = None, {}
     if setup.n_spheres == 2:

@@ -168,6 +168,9 @@ def _survey(
         notes.append(f"registration: the camera moves by up to {spread:.1f} px over the clip")
     seconds["registration"] = time.perf_counter() - t2
     t3 = time.perf_counter()
+    gains = _exposures(luma)
+    luma = luma / gains[:, None, None]
+    colour_stack = colour_stack / gains[:, None, None, None]
     level, noise = bgm.temporal(luma)
     if sign == 0:
         sign = _polarity(luma, level, noise, n, radius_px, mask, pixel_height)
@@ -203,6 +206,13 @@ def _survey(
         return Survey(replace(level_only, polarity=sign), None, clip, tuple(notes), seconds)
     seconds["survey"] = time.perf_counter() - t0
     return Survey(model, weights, clip, tuple(notes), seconds)
+
+
+def _exposures(stack: np.ndarray) -> np.ndarray:
+    """Each sample's exposure relative to their median (:func:`background.exposure`)."""
+    small = stack[:, :: bgm.EXPOSURE_STEP, :: bgm.EXPOSURE_STEP]
+    middle = np.median(small, axis=0)
+    return np.array([bgm.exposure(f, middle, step=1) for f in small])
 
 
 def _moved(stack: np.ndarray, shifts) -> np.ndarray:
@@ -299,7 +309,7 @@ def _channels(colour_stack, luma, level, noise, sign, n, radius_px, region, pixe
         return None
     delta = np.median(np.asarray(deltas), axis=0)
     res = np.concatenate(residuals)
-    wts = colour.weights(delta, res)
+    wts = colour.best(delta, res, sign)
     gain = colour.contrast_to_noise(wts, delta, res) / max(
         colour.contrast_to_noise(colour.LUMA, delta, res), 1e-9
     )

@@ -53,7 +53,8 @@ def _grey(img: np.ndarray, weights=None) -> np.ndarray:
         return img[:, :, 0]
     if weights is None:
         return cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
-    return cv2.transform(img.astype(np.float32), np.asarray([weights], dtype=np.float32))[:, :, 0]
+    out = cv2.transform(img[:, :, :3].astype(np.float32), np.asarray([weights], np.float32))
+    return out if out.ndim == 2 else out[:, :, 0]
 
 
 def image_files(folder: Path) -> list[Path]:
