@@ -327,4 +327,29 @@ def track_view(
         return out
     for _, g in out.groupby("track"):
         out.loc[g.index, "angle"] = rotation.unwrap_angles(g.angle.to_numpy(), s.marker or "stripe")
+    if views.model is not None and views.model.per_pixel:
+        out = _off_size(out)
     return out.sort_values(["frame", "track"]).reset_index(drop=True)
+
+
+#: Against a per-pixel background, a row whose radius is off its track's median by more
+#: than this fraction is something else the search found (a hand, a cable's end, a
+#: reflection), not the sphere: a sphere's image does not change size so.
+OFF_SIZE = 0.3
+
+
+def _off_size(out: pd.DataFrame) -> pd.DataFrame:
+    """Rows of a sphere of the wrong size made MISSING, with the reason (:data:`OFF_SIZE`)."""
+    bad = int(Quality.MISSING | Quality.FIT | Quality.OCCLUDED)
+    for _, g in out.groupby("track"):
+        good = g[np.isfinite(g.r_px) & ((g.quality & bad) == 0)]
+        if len(good) < 3:
+            continue
+        med = float(np.median(good.r_px))
+        off = good.index[np.abs(good.r_px / med - 1.0) > OFF_SIZE]
+        out.loc[off, "reason"] = [
+            f"detection: radius {r:.2f} px, the track's median {med:.2f} px" for r in out.r_px[off]
+        ]
+        out.loc[off, ["x_px", "y_px", "r_px"]] = np.nan
+        out.loc[off, "quality"] = out.quality[off] | int(Quality.MISSING)
+    return out
