@@ -31,8 +31,7 @@ def test_trimmed_median_is_the_median_of_the_samples_kept():
         assert level[y, x] == pytest.approx(np.median(kept), abs=1e-4)
     # the plain median of a pixel a dark sphere covers in 31 % of the frames reads dark
     assert plain[8, 8] < level[8, 8] - 0.5
-    # the noise is never below the frame's median noise (compression's still blocks)
-    assert noise.min() >= np.median(noise) - 1e-6
+    assert noise[8, 8] == pytest.approx(3.0, rel=0.3)  # the samples kept are the noise's
 
 
 def test_noise_floor_covers_still_compression_blocks():
