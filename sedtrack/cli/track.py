@@ -1,16 +1,14 @@
 """``sedtrack track DIR``: side and top video in, tracks and pair tables out.
 
-Options: ``-o OUT``, ``--overlay``, ``--force``, ``--scale-from-radius``,
-``--allow-outside``.  DIR is an experiment folder (``experiment.toml`` beside ``side.*``
-and ``top.*``) or a folder holding such folders at any depth, found as ``sedtrack run``
-finds them and each tracked in turn; one folder's failure is reported and does not stop
-the others (the exit status is then 1).  Outputs go to ``DIR/sedtrack/`` or, with
-``-o OUT``, to ``OUT/<folder relative to DIR>/`` (``OUT/<folder name>/`` for DIR itself):
-``tracks.csv``, ``pair.csv``, ``track.json`` and, with ``--overlay``,
-``overlay_side.mp4`` and ``overlay_top.mp4``.  An OUT that would write among an
-experiment's inputs is refused, as ``sedtrack run`` refuses it; only files sedtrack wrote
-are replaced, and one writer at a time holds each output folder.  A folder whose outputs
-are current is skipped.
+Options: ``-o OUT``, ``--overlay``, ``--force``, ``--scale-from-radius``.  DIR is an
+experiment folder (``experiment.toml`` beside ``side.*`` and ``top.*``) or a folder
+holding such folders at any depth, found as ``sedtrack run`` finds them and each tracked
+in turn; one folder's failure is reported and does not stop the others (the exit
+status is then 1): its reason is written to its ``track.json`` (``failed``, ``stage``,
+``reason``) and listed again at the end.  Outputs go to ``DIR/sedtrack/`` or, with
+``-o OUT``, to ``OUT/<folder name>/``: ``tracks.csv``, ``pair.csv``, ``track.json``
+and, with ``--overlay``, ``overlay_side.mp4`` and ``overlay_top.mp4``.  A folder whose
+outputs are current is skipped.
 """
 
 from __future__ import annotations
@@ -40,11 +38,10 @@ def run(args) -> int:
     from sedtrack.pipeline.folders import plan_outputs
     from sedtrack.tracking.run import track_folder
 
-    failed = 0
-    root = Path(args.dir).resolve()
-    out = Path(args.output).resolve() if args.output else None
-    plan = plan_outputs(experiment_folders(root), root, out)
-    for folder, dest in plan.items():
+    failed: list[tuple[Path, str]] = []
+    out = Path(args.output) if args.output else None
+    folders = experiment_folders(Path(args.dir))
+    for folder in folders:
         try:
             summary = track_folder(
                 folder,
@@ -55,20 +52,21 @@ def run(args) -> int:
                 dest=dest,
             )
         except (OSError, ValueError) as err:  # bad input, a file, a failed tracking
-            failed += 1
+            failed.append((folder, str(err)))
             print(f"sedtrack track: {folder}: failed: {err}", file=sys.stderr)
             continue
         except Exception as err:  # no exception from one folder ends the others
-            failed += 1
-            print(
-                f"sedtrack track: {folder}: failed: internal error "
-                f"({type(err).__name__}: {err}); please report it",
-                file=sys.stderr,
-            )
+            why = f"internal error ({type(err).__name__}: {err}); please report it"
+            failed.append((folder, why))
+            print(f"sedtrack track: {folder}: failed: {why}", file=sys.stderr)
             continue
         state = "current, skipped" if summary.get("skipped") else "tracked"
         flags = ", ".join(f"{k} {v}" for k, v in summary.get("flags", {}).items()) or "none"
-        print(f"{folder}: {state} -> {dest} (flagged rows: {flags})")
+        print(f"{folder}: {state} -> {output_folder(folder, out)} (flagged rows: {flags})")
+    if failed and len(folders) > 1:  # the summary: every failure again, in one place
+        print(f"sedtrack track: {len(failed)} of {len(folders)} folders failed:", file=sys.stderr)
+        for folder, why in failed:
+            print(f"  {folder}: {why}", file=sys.stderr)
     return 1 if failed else 0
 
 

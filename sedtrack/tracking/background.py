@@ -58,8 +58,11 @@ def temporal(stack: np.ndarray, polarity: int = 0) -> tuple[np.ndarray, np.ndarr
     """
     stack = np.sort(np.asarray(stack, dtype=np.float32), axis=0)
     n = len(stack)
-    level = _middle(stack, np.zeros(stack.shape[1:], np.intp), np.full(stack.shape[1:], n))
-    noise = _floored(MAD_SIGMA * np.median(np.abs(stack - level), axis=0))
+    first, every = np.zeros(stack.shape[1:], np.intp), np.full(stack.shape[1:], n)
+    level = _middle(stack, first, every)
+    dev = np.abs(stack - level)
+    dev.sort(axis=0)  # a sort and two picks: several times faster than np.median
+    noise = _floored(MAD_SIGMA * _middle(dev, first, every))
     if polarity == 0:
         return level, noise
     # the samples kept are a run of the sorted ones: those beyond TRIM noise on the
@@ -70,7 +73,7 @@ def temporal(stack: np.ndarray, polarity: int = 0) -> tuple[np.ndarray, np.ndarr
     lo = cut if polarity < 0 else np.zeros_like(cut)
     kept = n - cut
     trimmed = _middle(stack, lo, kept)
-    dev = np.abs(stack - trimmed)
+    np.abs(stack - trimmed, out=dev)
     index = np.arange(n)[:, None, None]
     dev[(index < lo) | (index >= lo + kept)] = np.inf  # left out: sorted last
     dev.sort(axis=0)

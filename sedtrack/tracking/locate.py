@@ -351,6 +351,19 @@ def _fit_candidate(
     return _rows(fit, b, radius_px, frame.shape, noise), kept
 
 
+def square_pixels(z: np.ndarray, region: np.ndarray | None, spacing: float):
+    """A deviation map and its region of interest resampled to square pixels (rows
+    ``spacing`` column pixels apart): discs are detected on square pixels and fitted in
+    the original frame."""
+    if spacing == 1.0:
+        return z, region
+    rows_sq = int(round(z.shape[0] * spacing))
+    z = cv2.resize(z, (z.shape[1], rows_sq), interpolation=cv2.INTER_LINEAR)
+    if region is not None:
+        region = cv2.resize(region, (z.shape[1], rows_sq), interpolation=cv2.INTER_NEAREST)
+    return z, region
+
+
 def _find_against_model(
     frame, radius_px, n, model, pixel_height, row_step, shaded, blur, predicted
 ) -> list[dict]:
@@ -359,13 +372,9 @@ def _find_against_model(
     size = float(np.mean(expected)) if expected else None
     spacing = pixel_height * row_step
     noise = float(np.median(model.noise))
-    z = deviation(frame, model.level, model.noise, model.polarity)
-    region = model.region
-    if spacing != 1.0:  # detect on square pixels, fit in the original frame
-        rows_sq = int(round(frame.shape[0] * spacing))
-        z = cv2.resize(z, (frame.shape[1], rows_sq), interpolation=cv2.INTER_LINEAR)
-        if region is not None:
-            region = cv2.resize(region, (frame.shape[1], rows_sq), interpolation=cv2.INTER_NEAREST)
+    z, region = square_pixels(
+        deviation(frame, model.level, model.noise, model.polarity), model.region, spacing
+    )
     if predicted is not None:
         predicted = np.asarray(predicted, dtype=float) * (1.0, spacing, 1.0)
     dev = deviation(frame, model.level, np.ones_like(model.noise), model.polarity)

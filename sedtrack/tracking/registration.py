@@ -45,9 +45,12 @@ class Registrar:
         self.reference = _reduced(reference)
         self.window = cv2.createHanningWindow(self.reference.shape[::-1], cv2.CV_32F)
 
-    def shift(self, frame: np.ndarray) -> tuple[float, float]:
+    def shift(self, frame: np.ndarray, refine: bool = True) -> tuple[float, float]:
+        """The shift of ``frame``; phase correlation alone when not ``refine``."""
         small = _reduced(frame)
         (dx, dy), _ = cv2.phaseCorrelate(small, self.reference, self.window)
+        if not refine:
+            return float(dx * REDUCE), float(dy * REDUCE)
         warp = np.float32([[1.0, 0.0, -dx], [0.0, 1.0, -dy]])
         try:
             _, warp = cv2.findTransformECC(
@@ -66,9 +69,10 @@ class Registrar:
 
 
 def move(img: np.ndarray, dx: float, dy: float, fill: float | None = None) -> np.ndarray:
-    """``img`` moved by (dx, dy) px (bilinear); the border is repeated, or ``fill``."""
+    """``img`` (grey or colour) moved by (dx, dy) px (bilinear); the border is
+    repeated, or ``fill``."""
     m = np.float32([[1.0, 0.0, dx], [0.0, 1.0, dy]])
-    h, w = img.shape
+    h, w = img.shape[:2]
     if fill is None:
         return cv2.warpAffine(
             img, m, (w, h), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE

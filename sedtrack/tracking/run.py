@@ -164,6 +164,38 @@ def track_into(
     """
     folder = Path(folder)
     dest = io.output_folder(folder, out)
+    try:
+        return _track_folder(folder, dest, overlay, progress, force, scale_from_radius)
+    except Exception as err:
+        _record_failure(folder, dest, err)
+        raise
+
+
+def _record_failure(folder: Path, dest: Path, err: Exception) -> None:
+    """Write why the folder failed into its ``track.json`` (``failed``, ``stage``,
+    ``reason``), saying which outputs of an earlier run are left beside it."""
+    stage = err.stage if isinstance(err, ExperimentFailure) else None
+    if stage is None:
+        stage = "file" if isinstance(err, (OSError, ValueError)) else "internal error"
+    earlier = sorted(p.name for p in (dest / "tracks.csv", dest / "pair.csv") if p.exists())
+    record = {
+        "folder": str(folder),
+        "failed": True,
+        "stage": stage,
+        "reason": str(err) if stage != "internal error" else f"{type(err).__name__}: {err}",
+    }
+    if earlier:
+        record["notes"] = [
+            f"{', '.join(earlier)} left from an earlier run: not results of these inputs"
+        ]
+    try:
+        io.write_json(dest / "track.json", record)
+    except OSError:  # the failure itself may be an unwritable output folder
+        pass
+
+
+def _track_folder(folder, dest, overlay, progress, force, scale_from_radius) -> dict:
+    """:func:`track_folder` (its docstring), the failure left to the caller."""
     progress = sys.stderr.isatty() if progress is None else progress
     setup = read_setup(folder)
     if "side" not in setup.cameras and setup.kind != "single":

@@ -29,7 +29,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from sedtrack.tracking import background as bgm
-from sedtrack.tracking import colour, registration
+from sedtrack.tracking import colour, detect, registration
 from sedtrack.tracking.background import ViewBackground
 from sedtrack.tracking.video import Clip, _grey, clip_info, sample_frames
 
@@ -158,19 +158,12 @@ def _survey(
     shifts = _registered(luma, registration_mode)
     if shifts is not None:
         luma = _moved(luma, shifts)
-        colour_stack = np.stack(
-            [
-                np.stack([registration.move(f[:, :, c], dx, dy) for c in range(3)], axis=-1)
-                for f, (dx, dy) in zip(colour_stack.astype(np.float32), shifts, strict=True)
-            ]
-        )
         spread = float(np.ptp(np.asarray(shifts), axis=0).max())
         notes.append(f"registration: the camera moves by up to {spread:.1f} px over the clip")
     seconds["registration"] = time.perf_counter() - t2
     t3 = time.perf_counter()
     gains = _exposures(luma)
-    luma = luma / gains[:, None, None]
-    colour_stack = colour_stack / gains[:, None, None, None]
+    luma /= gains[:, None, None]
     level, noise = bgm.temporal(luma)
     if sign == 0:
         sign = _polarity(luma, level, noise, n, radius_px, mask, pixel_height)
@@ -180,16 +173,20 @@ def _survey(
     weights = None
     if channels == "auto" and clip.colour:
         weights = _channels(
-            colour_stack, luma, level, noise, sign, n, radius_px, mask, pixel_height
+            colour_stack,
+            gains,
+            shifts,
+            luma,
+            level,
+            noise,
+            sign,
+            n,
+            radius_px,
+            mask,
+            pixel_height,
         )
         if weights is not None:
-            combined = np.stack(
-                [
-                    np.tensordot(f, np.asarray(weights, np.float32), axes=([2], [0]))
-                    for f in colour_stack
-                ]
-            ).astype(np.float32)
-            luma = combined
+            luma = _combined(colour_stack, weights, gains, shifts)
             notes.append(
                 "channels: blue, green, red weighed "
                 + ", ".join(f"{v:.2f}" for v in weights)
@@ -199,10 +196,35 @@ def _survey(
     seconds["background"] = time.perf_counter() - t3
     model = ViewBackground(level, noise, mask, sign, shifts is not None)
     if grey0 is not None and weights is None and _ghosts(found, grey0, model, shifts):
+        if shifts is not None and registration_mode == "auto":
+            # the shifts followed a sphere, not the camera: a sphere that fills much of
+            # a steady frame steadies the registered stack as a shake would
+            again = _survey(
+                path,
+                n,
+                radius_px,
+                background,
+                "none",
+                polarity,
+                channels,
+                region,
+                pixel_height,
+                fps,
+            )
+            return replace(
+                again,
+                notes=(
+                    "registration: the frames' shifts follow a sphere, not the camera; "
+                    "the frames are not registered",
+                    *again.notes,
+                ),
+            )
         notes.append(
             "background: a sphere hardly moves over the clip, so it is in its own temporal "
             "background; one level is fitted around each sphere instead"
         )
+        if polarity == "measured":  # the temporal background's ghost biased it
+            sign = _found_polarity(found) or sign
         return Survey(replace(level_only, polarity=sign), None, clip, tuple(notes), seconds)
     seconds["survey"] = time.perf_counter() - t0
     return Survey(model, weights, clip, tuple(notes), seconds)
@@ -216,10 +238,26 @@ def _exposures(stack: np.ndarray) -> np.ndarray:
 
 
 def _moved(stack: np.ndarray, shifts) -> np.ndarray:
-    """Each frame of ``stack`` moved by its shift (:func:`registration.move`)."""
+    """Each frame of ``stack`` (grey or colour) moved by its shift
+    (:func:`registration.move`)."""
     return np.stack(
         [registration.move(f, dx, dy) for f, (dx, dy) in zip(stack, shifts, strict=True)]
     )
+
+
+def _colour(colour_stack: np.ndarray, gains, shifts) -> np.ndarray:
+    """The colour samples (k, h, w, 3) as float32, registered and divided by their
+    exposures as the luma is."""
+    out = colour_stack.astype(np.float32)
+    if shifts is not None:
+        out = _moved(out, shifts)
+    out /= np.asarray(gains, np.float32)[:, None, None, None]
+    return out
+
+
+def _combined(colour_stack, weights, gains, shifts) -> np.ndarray:
+    """The samples' combination of colour channels by ``weights`` (k, h, w), float32."""
+    return _colour(colour_stack, gains, shifts) @ np.asarray(weights, np.float32)
 
 
 def _as_bgr(img: np.ndarray) -> np.ndarray:
@@ -251,60 +289,88 @@ def _registered(luma: np.ndarray, mode: str) -> list[tuple[float, float]] | None
     if mode == "none":
         return None
     ref = registration.Registrar(luma[len(luma) // 2])
+    if mode == "auto":  # phase correlation alone says whether the camera moves at all
+        coarse = [ref.shift(f, refine=False) for f in luma]
+        if float(np.ptp(np.asarray(coarse), axis=0).max()) < SHAKE_PX:
+            return None
     shifts = [ref.shift(f) for f in luma]
     if mode == "translation":
         return shifts
     if float(np.ptp(np.asarray(shifts), axis=0).max()) < SHAKE_PX:
         return None
-    moved = _moved(luma, shifts)
-    before = float(np.median(bgm.temporal(luma)[1]))
-    after = float(np.median(bgm.temporal(moved)[1]))
+    # whole-pixel shifts for the decision: a sub-pixel move interpolates, and smooths
+    # the noise by up to half, which would pass for a steadier background
+    moved = _moved(luma, np.round(np.asarray(shifts)))
+    # the median noise over the frame, from every second pixel of every second row
+    before = float(np.median(bgm.temporal(luma[:, ::2, ::2])[1]))
+    after = float(np.median(bgm.temporal(moved[:, ::2, ::2])[1]))
     return shifts if after <= STEADIER * before else None
 
 
-def _discs(stack, level, noise, sign, n, radius_px, region, pixel_height, picks=5):
-    """Discs found against the background in a few samples: [(sample, row dict)]."""
-    from sedtrack.tracking.locate import find_discs
+def _found_polarity(found: list[dict]) -> int:
+    """-1 or +1: the sign of the first frame's discs' contrast against the one level
+    around them (their majority); 0 when none was found."""
+    signs = [np.sign(d["level"] - d["background"]) for d in found if np.isfinite(d["x"])]
+    return int(np.sign(sum(signs))) if signs else 0
 
-    model = ViewBackground(level, noise, region, sign)
+
+def _discs(stack, level, noise, sign, n, radius_px, region, pixel_height, picks=5):
+    """Blobs departing from the background on the side ``sign`` in a few samples, the
+    ``n`` best of each (:func:`detect.candidates`, no edge fit: the polarity and the
+    colour need where the spheres are to a pixel or two, not their rims):
+    [(sample, x, y, r, strength)], ``y`` in frame rows, ``strength`` the blob's
+    contrast-to-noise ratio times its roundness."""
+    from sedtrack.tracking.locate import hints, square_pixels
+
+    expected = hints(radius_px)
+    size = float(np.mean(expected)) if expected else None
     out = []
     for i in np.linspace(0, len(stack) - 1, min(picks, len(stack))).round().astype(int):
-        for d in find_discs(stack[i], radius_px, n, None, pixel_height, 1, None, None, model):
-            if np.isfinite(d["x"]):
-                out.append((int(i), d))
+        z, inside = square_pixels(bgm.deviation(stack[i], level, noise, sign), region, pixel_height)
+        for c in detect.candidates(z, n, size, inside)[:n]:
+            for x, y, r in c.circles[:, :3]:
+                out.append(
+                    (int(i), float(x), float(y) / pixel_height, float(r), c.snr * c.roundness)
+                )
     return out
 
 
 def _polarity(stack, level, noise, n, radius_px, region, pixel_height) -> int:
-    """-1 (dark) or +1 (bright): the side whose discs stand out more often and more
-    strongly in a few samples; 0 when neither shows one."""
+    """-1 (dark) or +1 (bright): the side whose blobs stand out more strongly (their
+    summed strength, :func:`_discs`) in a few samples; 0 when neither shows one."""
     best, sign = 0.0, 0
     for s in (-1, 1):
         discs = _discs(stack, level, noise, s, n, radius_px, region, pixel_height)
-        strength = sum(abs(d["level"] - d["background"]) for _, d in discs)
+        strength = sum(d[4] for d in discs)
         if strength > best:
             best, sign = strength, s
     return sign
 
 
-def _channels(colour_stack, luma, level, noise, sign, n, radius_px, region, pixel_height):
+def _channels(
+    colour_stack, gains, shifts, luma, level, noise, sign, n, radius_px, region, pixel_height
+):
     """Fisher's weights of the colour channels for the discs found in a few samples
-    (:func:`colour.weights`), or None when too few are found or the luma does as well."""
+    (:func:`colour.weights`), or None when too few are found or the luma does as well.
+    Each channel's background is its median over the samples at the pixels used."""
     discs = _discs(luma, level, noise, sign, n, radius_px, region, pixel_height)
     if not discs:
         return None
-    cl = np.median(colour_stack, axis=0)  # (h, w, 3) per-channel level
     h, w = luma.shape[1:]
     yy, xx = np.mgrid[:h, :w]
     deltas, residuals = [], []
-    for i, d in discs:
-        inner = np.hypot(xx - d["x"], (yy - d["y"]) * pixel_height) < 0.5 * d["r"]
-        ring = np.hypot(xx - d["x"], (yy - d["y"]) * pixel_height)
-        ring = (ring > d["r"] + 3.0) & (ring < d["r"] + 10.0)
+    col = None
+    for i, x, y, r, _ in discs:
+        dist = np.hypot(xx - x, (yy - y) * pixel_height)
+        inner = dist < 0.5 * r
+        ring = (dist > r + 3.0) & (dist < r + 10.0)
         if inner.sum() < 3 or ring.sum() < 10:
             continue
-        deltas.append(np.median(colour_stack[i][inner], axis=0) - np.median(cl[inner], axis=0))
-        residuals.append(colour_stack[i][ring] - cl[ring])
+        if col is None:
+            col = _colour(colour_stack, gains, shifts)
+        inside, around = col[:, inner], col[:, ring]  # (k, m, 3)
+        deltas.append(np.median(inside[i], axis=0) - np.median(np.median(inside, axis=0), axis=0))
+        residuals.append(around[i] - np.median(around, axis=0))
     if not deltas:
         return None
     delta = np.median(np.asarray(deltas), axis=0)

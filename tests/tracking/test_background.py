@@ -108,3 +108,32 @@ def test_irregular_frame_times_are_said():
     assert outcome.timing_note(_tracks(10), "side") is None
     t = np.cumsum([0.0, 0.033, 0.033, 0.050, 0.033, 0.020, 0.033, 0.033, 0.033, 0.033])
     assert "variable frame rate" in outcome.timing_note(_tracks(10, t=t), "side")
+
+
+@pytest.mark.parametrize("steadier", [0.8, 1.0])
+def test_a_large_slow_sphere_is_not_taken_for_camera_shake(tmp_path, monkeypatch, steadier):
+    """A steady camera; a bright disc filling a sixth of the frame rests, then falls
+    (docs/tutorial.py's scene): registering the frames follows the disc, so they are
+    not registered (at ``steadier`` 1.0 the shifts pass the steadiness test, and the
+    disc showing in its own registered background undoes them), and the disc, in its
+    own temporal background, is found against one level with its contrast's polarity."""
+    import cv2
+
+    from sedtrack.tracking import survey as sv
+    from sedtrack.tracking.survey import survey
+
+    monkeypatch.setattr(sv, "STEADIER", steadier)
+    from tests.tracking.frames import Disc, draw
+
+    path = tmp_path / "side.avi"
+    vw = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"FFV1"), 5.0, (128, 240), False)
+    rng = np.random.default_rng(0)
+    plane = np.full((240, 128), 25.0)
+    plane[:12] = 110.0  # the plane's edge: the only static structure
+    for i in range(60):
+        y = 50.0 + 120.0 * max(i - 30, 0) ** 2 / 29**2  # at rest for half the clip
+        vw.write(draw((240, 128), [Disc(63.5, y, 38.0, 230)], plane, 2.0, int(rng.integers(1e6))))
+    vw.release()
+    found = survey(path, 1, 38.0)
+    assert not found.background.register and not found.background.per_pixel, found.notes
+    assert found.background.polarity == 1, found.notes

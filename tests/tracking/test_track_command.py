@@ -116,7 +116,21 @@ def test_folder_of_folders_goes_on_after_a_failure(tmp_path, capsys):
     assert main(["track", str(tmp_path)]) == 1
     err = capsys.readouterr().err
     assert "bad" in err and "nope" in err and "frame 0" in err
+    assert "1 of 2 folders failed" in err  # the summary at the end
     assert (tmp_path / "good" / "sedtrack" / "pair.csv").is_file()
+
+
+def test_a_failed_folder_says_why_in_its_track_json(tmp_path, capsys):
+    bad = tmp_path / "bad"
+    (bad / "sedtrack").mkdir(parents=True)
+    (bad / "sedtrack" / "tracks.csv").write_text("an earlier run's\n")
+    (bad / "experiment.toml").write_text(TOML.format(a=A, s=SCALE).replace('"side"', '"nope"'))
+    assert main(["track", str(bad)]) == 1
+    record = json.loads((bad / "sedtrack" / "track.json").read_text())
+    assert record["failed"] and record["stage"] == "file"
+    assert "nope" in record["reason"] and "frame 0" in record["reason"]
+    assert "tracks.csv left from an earlier run" in record["notes"][0]
+    assert (bad / "sedtrack" / "tracks.csv").read_text() == "an earlier run's\n"  # kept
 
 
 @pytest.mark.slow
