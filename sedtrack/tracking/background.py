@@ -123,6 +123,15 @@ def _middle(ordered: np.ndarray, lo: np.ndarray, count: np.ndarray) -> np.ndarra
     return 0.5 * (a + b)
 
 
+def pixel_noise(frame: np.ndarray) -> float:
+    """A frame's noise standard deviation (grey levels) from its neighbouring pixels:
+    ``MAD(I[:, j+1] - I[:, j]) x MAD_SIGMA / sqrt(2)``.  A background's gradient, its
+    vignetting and its few edges hardly move it, as they move a frame's spread about
+    one level (60 to 140 grey levels across 320 px adds 0.25 to a difference)."""
+    f = np.asarray(frame, dtype=np.float32)
+    return float(MAD_SIGMA * np.median(np.abs(np.diff(f, axis=1))) / np.sqrt(2.0))
+
+
 def structure(level: np.ndarray, noise: np.ndarray, region: np.ndarray | None = None) -> float:
     """How far the background departs from one level, in units of its noise.
 

@@ -83,6 +83,18 @@ def _closing_size(mask: np.ndarray, radius_px, n: int) -> int:
     return int(max(3, 2 * int(0.2 * r) + 1))
 
 
+def _largest(mask: np.ndarray, n: int) -> np.ndarray:
+    """The ``n`` largest connected regions of ``mask`` (uint8): what sizes the closing
+    of a deviation map where no radius is hinted.  The whole foreground would not: a
+    flickering static structure (a specular streak down a vessel, a line under
+    compression) adds its pixels, and a closing sized by them joins a sphere to it."""
+    count, lab, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    if count <= n + 1:
+        return mask
+    keep = 1 + np.argsort(-stats[1:, cv2.CC_STAT_AREA])[:n]
+    return np.isin(lab, keep).astype(np.uint8)
+
+
 def _regions_cv(mask: np.ndarray, min_area: int):
     _, lab, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
     keep = [i for i in range(1, len(stats)) if stats[i, cv2.CC_STAT_AREA] >= min_area]
@@ -207,7 +219,7 @@ def candidates(
         fg &= region
     if not fg.any():
         return []
-    closed = _close(fg, _closing_size(fg, radius_px, n), False)
+    closed = _close(fg, _closing_size(fg if radius_px else _largest(fg, n), radius_px, n), False)
     count, lab, stats, _ = cv2.connectedComponentsWithStats(closed, connectivity=8)
     order = sorted(
         (i for i in range(1, count) if stats[i, cv2.CC_STAT_AREA] >= MIN_BLOB),

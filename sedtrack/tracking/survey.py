@@ -172,10 +172,9 @@ def _survey(
             sign = -1
     weights = None
     if channels == "auto" and clip.colour:
+        col = _colour(colour_stack, gains, shifts)
         weights = _channels(
-            colour_stack,
-            gains,
-            shifts,
+            col,
             luma,
             level,
             noise,
@@ -186,7 +185,7 @@ def _survey(
             pixel_height,
         )
         if weights is not None:
-            luma = _combined(colour_stack, weights, gains, shifts)
+            luma = col @ np.asarray(weights, np.float32)
             notes.append(
                 "channels: blue, green, red weighed "
                 + ", ".join(f"{v:.2f}" for v in weights)
@@ -255,11 +254,6 @@ def _colour(colour_stack: np.ndarray, gains, shifts) -> np.ndarray:
     return out
 
 
-def _combined(colour_stack, weights, gains, shifts) -> np.ndarray:
-    """The samples' combination of colour channels by ``weights`` (k, h, w), float32."""
-    return _colour(colour_stack, gains, shifts) @ np.asarray(weights, np.float32)
-
-
 def _as_bgr(img: np.ndarray) -> np.ndarray:
     if img.ndim == 2:
         return np.repeat(img[:, :, None], 3, axis=2)
@@ -268,8 +262,6 @@ def _as_bgr(img: np.ndarray) -> np.ndarray:
 
 def _flat(grey: np.ndarray, found: list[dict], region) -> bool:
     """Is the first frame, without the discs found in it, one level within its noise?"""
-    from sedtrack.tracking.detect import levels
-
     keep = np.ones(grey.shape, np.uint8) if region is None else region.copy()
     yy, xx = np.mgrid[: grey.shape[0], : grey.shape[1]]
     for d in found:
@@ -277,7 +269,7 @@ def _flat(grey: np.ndarray, found: list[dict], region) -> bool:
             keep[np.hypot(xx - d["x"], yy - d["y"]) < d["r"] + 4.0 + 3.0 * (d["blur"] or 0)] = 0
     if keep.sum() < 0.1 * keep.size:
         return False
-    noise = max(levels(grey).noise, bgm.QUANTUM)
+    noise = max(bgm.pixel_noise(grey), bgm.QUANTUM)
     return (
         bgm.structure(grey.astype(np.float32), np.full(grey.shape, noise, np.float32), keep)
         < bgm.FLAT
@@ -300,10 +292,12 @@ def _registered(luma: np.ndarray, mode: str) -> list[tuple[float, float]] | None
         return None
     # whole-pixel shifts for the decision: a sub-pixel move interpolates, and smooths
     # the noise by up to half, which would pass for a steadier background
-    moved = _moved(luma, np.round(np.asarray(shifts)))
     # the median noise over the frame, from every second pixel of every second row
-    before = float(np.median(bgm.temporal(luma[:, ::2, ::2])[1]))
-    after = float(np.median(bgm.temporal(moved[:, ::2, ::2])[1]))
+    # (whose whole-pixel shifts are the shifts halved and rounded)
+    half = luma[:, ::2, ::2]
+    moved = _moved(half, np.round(np.asarray(shifts) / 2))
+    before = float(np.median(bgm.temporal(half)[1]))
+    after = float(np.median(bgm.temporal(moved)[1]))
     return shifts if after <= STEADIER * before else None
 
 
@@ -347,27 +341,23 @@ def _polarity(stack, level, noise, n, radius_px, region, pixel_height) -> int:
     return sign
 
 
-def _channels(
-    colour_stack, gains, shifts, luma, level, noise, sign, n, radius_px, region, pixel_height
-):
+def _channels(col, luma, level, noise, sign, n, radius_px, region, pixel_height):
     """Fisher's weights of the colour channels for the discs found in a few samples
     (:func:`colour.weights`), or None when too few are found or the luma does as well.
-    Each channel's background is its median over the samples at the pixels used."""
+    ``col`` holds the samples' colour (k, h, w, 3; :func:`_colour`); each channel's
+    background is its median over the samples at the pixels used."""
     discs = _discs(luma, level, noise, sign, n, radius_px, region, pixel_height)
     if not discs:
         return None
     h, w = luma.shape[1:]
     yy, xx = np.mgrid[:h, :w]
     deltas, residuals = [], []
-    col = None
     for i, x, y, r, _ in discs:
         dist = np.hypot(xx - x, (yy - y) * pixel_height)
         inner = dist < 0.5 * r
         ring = (dist > r + 3.0) & (dist < r + 10.0)
         if inner.sum() < 3 or ring.sum() < 10:
             continue
-        if col is None:
-            col = _colour(colour_stack, gains, shifts)
         inside, around = col[:, inner], col[:, ring]  # (k, m, 3)
         deltas.append(np.median(inside[i], axis=0) - np.median(np.median(inside, axis=0), axis=0))
         residuals.append(around[i] - np.median(around, axis=0))

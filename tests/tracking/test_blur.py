@@ -187,3 +187,44 @@ def test_identities_hold_through_touching_blurred(blur):
     for i, (x1, y1) in enumerate(truth):
         row = tracks[(tracks.frame == i) & (tracks.track == t1)].iloc[0]
         assert np.hypot(row.x_px - x1, row.y_px - y1) < 0.1, i
+
+
+@pytest.mark.parametrize("polarity", [-1, 1])
+def test_contrast_fifteen_on_a_gradient_is_found_in_every_frame(tmp_path, polarity):
+    """Issue 14: a sphere 15 grey levels off a background with a gradient (60 to 140
+    across the frame) and 25 % vignetting, noise 3, through a lossless video: the
+    survey builds the per-pixel background and every frame has the sphere, within
+    1 px (its centre's noise: 3 grey levels over ~60 rim pixels of a 15-level step,
+    a few hundredths of a pixel; 1 px only says the right blob was taken)."""
+    import cv2
+
+    from sedtrack.tracking.survey import survey
+    from sedtrack.tracking.video import read_frames
+    from tests.tracking.frames import disc_coverage
+
+    h, w = 240, 320
+    yy, xx = np.mgrid[:h, :w]
+    ramp = (60.0 + 80.0 * xx / w) * (1 - 0.25 * ((xx - w / 2) ** 2 + (yy - h / 2) ** 2) / 200**2)
+    rng = np.random.default_rng(5)
+    path = tmp_path / "side.avi"
+    vw = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"FFV1"), 30.0, (w, h), False)
+    truth = []
+    for i in range(60):
+        x, y = 40.0 + 4.0 * i + 0.37, 40.0 + 2.6 * i + 0.81
+        cov = disc_coverage((h, w), x, y, 10.0)
+        img = ramp + polarity * 15.0 * cov + rng.normal(0.0, 3.0, (h, w))
+        vw.write(np.clip(np.rint(img), 0, 255).astype(np.uint8))
+        truth.append((x, y))
+    vw.release()
+    found = survey(path, 1, None)
+    assert found.background.per_pixel and found.background.polarity == polarity, found.notes
+    tracks = track_view(
+        read_frames(path),
+        ViewSettings(radius_px=None, n=1, marker=None),
+        "side",
+        found.background,
+    )
+    assert len(tracks) == 60
+    err = np.hypot(tracks.x_px - [t[0] for t in truth], tracks.y_px - [t[1] for t in truth])
+    assert tracks.quality.eq(0).all(), tracks[tracks.quality != 0][["frame", "reason"]]
+    assert err.max() <= 1.0, err.max()

@@ -33,15 +33,7 @@ CLIPS = {
 }
 
 #: Clips short of the 95 %, and why (an expected failure, checked strictly below).
-SHORT = {
-    "glycerine_cylinder": (
-        "151 of 160 (94.4 %): in 8 frames a dark graduation line on the front wall crosses "
-        "the ball and hides part of it; centre and reference differ there by 1.2-1.7 px, "
-        "mostly along the fall (the contrast moments lose the hidden part, the "
-        "reference's threshold more so: its radius drops to 2.4-3.4 px there), and in "
-        "frame 12 the ball's contrast against the line falls under 3 noise (MISSING)"
-    ),
-}
+SHORT: dict[str, str] = {}
 
 pytestmark = pytest.mark.slow
 
@@ -101,3 +93,34 @@ def test_no_usable_row_before_the_ball_is_in_view(clip):
     assert code == 0
     early = tracks[tracks.frame < 19]
     assert not usable(early).any(), early[usable(early)][["frame", "x_px", "y_px", "r_px"]]
+
+
+def test_where_the_reference_differs_the_track_stays_on_the_trajectory(clip):
+    """The cylinder's camera stands still and the ball falls steadily, so each frame's
+    centre is predicted by its neighbours (a quadratic in the frame number fitted to
+    the 6 frames either side): an independent check of the frames where we and the
+    reference differ by more than 1 px.  In 8 of its frames a graduation line crosses
+    the ball; there the reference's radius drops to 2.4-3.4 px (4.4 elsewhere) and its
+    centre leaves the trajectory by 1.2-1.7 px along the fall, while ours stays within
+    0.25 px of it (measured; the frames' typical residual is 0.15 px for ours, 0.26 for
+    the reference).  Held to 0.5 px; the reference, to be off there, by more than 1."""
+    name, code, tracks, ref = clip
+    if name != "glycerine_cylinder":
+        pytest.skip(f"{name}: a handheld camera: the image trajectory is not smooth")
+    assert code == 0
+    m, ok = _scored(tracks, ref)
+    m = m[ok].set_index("frame")
+    d = np.hypot(m.x_px - m.x_px_ref, m.y_px - m.y_px_ref)
+    far = d.index[d > 1.0]
+    assert len(far) <= 8, list(far)
+
+    def off(frame, x, y):
+        near = m[(abs(m.index - frame) <= 6) & ~m.index.isin(far)]
+        px, py = (np.polyfit(near.index, near[c], 2) for c in (x, y))
+        return np.hypot(
+            m.at[frame, x] - np.polyval(px, frame), m.at[frame, y] - np.polyval(py, frame)
+        )
+
+    for f in far:
+        assert off(f, "x_px", "y_px") <= 0.5, (f, off(f, "x_px", "y_px"))
+        assert off(f, "x_px_ref", "y_px_ref") > 1.0, (f, off(f, "x_px_ref", "y_px_ref"))
