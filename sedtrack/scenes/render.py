@@ -17,7 +17,8 @@ Effects are composed from a list (docs/architecture.md, "Conventions"): a camera
 only what it names (their parameters are defined in :mod:`sedtrack.scenes.scene`), each
 effect drawing from its own seeded random stream.  Whatever the order of the list,
 they act in the order light passes through a camera:
-shading (on the sphere) → blur (optics) → vignetting (lens) → interlacing (fields
+shading and specular highlight (on the sphere) → static marks in front (clutter) →
+blur (optics) → vignetting and uneven backlight (gradient) → interlacing (fields
 captured at two instants) → sensor noise → 8-bit quantisation.  Pixel aspect changes
 the projection (:mod:`sedtrack.scenes.scene`), and the lossy codec and dropped frames act when
 the frames are written (:mod:`sedtrack.cli.simulate`).
@@ -38,7 +39,10 @@ from sedtrack.scenes.motion import Trajectory
 from sedtrack.scenes.scene import (
     Blur,
     CameraSpec,
+    Clutter,
     DroppedFrames,
+    Gradient,
+    Highlight,
     Interlacing,
     LossyCodec,
     Noise,
@@ -389,13 +393,11 @@ class Camera:
         self.interlacing = _one(self.effects, Interlacing)
         for cls in (Shading, Vignetting, PixelAspect, LossyCodec, DroppedFrames):
             _one(self.effects, cls)
-        vig = _one(self.effects, Vignetting)
-        self.vignette = None
-        if vig is not None:
-            rows, cols = self.shape
-            yy, xx = np.mgrid[0:rows, 0:cols]
-            rho2 = (xx - (cols - 1) / 2) ** 2 + (yy - (rows - 1) / 2) ** 2
-            self.vignette = (1.0 - vig.strength * rho2 / rho2.max()).astype(np.float32)
+        self.highlight = _one(self.effects, Highlight)
+        self.vignette = _illumination(
+            self.shape, _one(self.effects, Vignetting), _one(self.effects, Gradient)
+        )
+        self.clutter = _clutter(self.shape, _one(self.effects, Clutter))
 
     @property
     def n_fields(self) -> int:
@@ -411,7 +413,10 @@ class Camera:
         if len(fields) != self.n_fields:
             raise ValueError(f"expected {self.n_fields} field(s), got {len(fields)}")
         imgs = [
-            self._blurred(render_frame(self.shape, f, background, self.oversample)) for f in fields
+            self._blurred(
+                self._in_front(render_frame(self.shape, f, background, self.oversample), f)
+            )
+            for f in fields
         ]
         img = imgs[0]
         if self.interlacing:
@@ -427,6 +432,27 @@ class Camera:
         np.clip(img, 0, 255, out=img)
         return img.astype(np.uint8)
 
+    def _in_front(self, img: np.ndarray, discs) -> np.ndarray:
+        """The field with each sphere's highlight added and the static marks drawn in
+        front (both before the blur: they are in the scene, the blur in the optics)."""
+        if self.highlight is not None:
+            img = img.astype(np.float64)
+            h = self.highlight
+            rows, cols = self.shape
+            yy, xx = np.mgrid[0:rows, 0:cols]
+            for d in discs:
+                r = float(getattr(d, "rx", 0.0))
+                if not r > 0:
+                    continue
+                cx, cy = d.x - h.offset * r / np.sqrt(2.0), d.y - h.offset * r / np.sqrt(2.0)
+                s2 = (h.size * r) ** 2
+                img += h.strength * np.exp(-((xx - cx) ** 2 + (yy - cy) ** 2) / (2.0 * s2))
+            img = np.minimum(img, 255.0)
+        if self.clutter is not None:
+            cover, grey = self.clutter
+            img = img * (1.0 - cover) + grey * cover
+        return img
+
     def _blurred(self, img: np.ndarray) -> np.ndarray:
         """The field as float32 (ample for 8-bit output), blurred if blur is named."""
         img = img.astype(np.float32)
@@ -440,6 +466,43 @@ class Camera:
         if eff is None:
             return np.zeros(n_frames, dtype=bool)
         return self.streams["dropped_frames"].random(n_frames) < eff.probability
+
+
+def _illumination(shape, vig: Vignetting | None, grad: Gradient | None):
+    """The lens's and the light's brightness factor per pixel (None: neither named)."""
+    if vig is None and grad is None:
+        return None
+    rows, cols = shape
+    yy, xx = np.mgrid[0:rows, 0:cols]
+    dx, dy = xx - (cols - 1) / 2, yy - (rows - 1) / 2
+    out = np.ones(shape)
+    if vig is not None:
+        rho2 = dx**2 + dy**2
+        out *= 1.0 - vig.strength * rho2 / rho2.max()
+    if grad is not None:
+        a = math.radians(grad.angle_deg)
+        u = dx * math.cos(a) + dy * math.sin(a)
+        out *= 1.0 + grad.strength * u / max(float(np.abs(u).max()), 1e-12)
+    return out.astype(np.float32)
+
+
+def _clutter(shape, clutter: Clutter | None):
+    """(coverage per pixel, grey) of the static marks (None: not named): each mark
+    covers rows [top, top + width) exactly (a pixel row i spans [i - 1/2, i + 1/2])."""
+    if clutter is None:
+        return None
+    rows, cols = shape
+    lo = np.arange(rows) - 0.5
+    cover_rows = np.zeros(rows)
+    top = clutter.first_px
+    while top < rows:
+        cover_rows += np.clip(
+            np.minimum(lo + 1.0, top + clutter.width_px) - np.maximum(lo, top), 0, 1
+        )
+        top += clutter.spacing_px
+    edge = clutter.length * cols - 0.5  # the marks end at this column edge
+    cover_cols = np.clip(edge - (np.arange(cols) - 0.5), 0.0, 1.0)
+    return np.clip(cover_rows[:, None] * cover_cols[None, :], 0.0, 1.0), clutter.grey
 
 
 # --------------------------------------------------------------------------- scenes

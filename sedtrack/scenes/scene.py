@@ -379,6 +379,67 @@ class DroppedFrames:
         check_keys(self, "dropped_frames.")
 
 
+@dataclass(frozen=True)
+class Gradient:
+    """Uneven backlight: brightness times 1 + strength·u, u running from −1 to 1 across
+    the frame along the direction ``angle_deg`` (0: left to right, 90: top to bottom)."""
+
+    strength: float = key(
+        "brightness change from the centre to the edge", check=Between(0, 1, "()"), default=0.3
+    )
+    angle_deg: float = key(
+        "direction of the increase", unit="degrees", check=Between(-360, 360), default=0.0
+    )
+
+    def __post_init__(self):
+        check_keys(self, "gradient.")
+
+
+@dataclass(frozen=True)
+class Clutter:
+    """Static marks in front of the spheres (a vessel's graduation lines): horizontal
+    bars ``width_px`` high every ``spacing_px`` rows from row ``first_px``, over the left
+    ``length`` fraction of the columns, of grey level ``grey``, drawn with exact row
+    coverage before the blur."""
+
+    spacing_px: float = key(
+        "rows between marks", unit="px", check=Between(2, 10000, "(]"), default=40.0
+    )
+    width_px: float = key("height of a mark", unit="px", check=Between(0, 100, "(]"), default=1.5)
+    grey: float = key(
+        "grey level of the marks", unit="grey levels", check=Between(0, 255), default=60.0
+    )
+    first_px: float = key(
+        "row of the first mark's top edge", unit="px", check=Between(0, 10000), default=10.0
+    )
+    length: float = key(
+        "fraction of the columns the marks span", check=Between(0, 1, "(]"), default=0.6
+    )
+
+    def __post_init__(self):
+        check_keys(self, "clutter.")
+
+
+@dataclass(frozen=True)
+class Highlight:
+    """A specular highlight on each sphere: a Gaussian spot of ``strength`` grey levels
+    (added, then clipped at 255) and standard deviation ``size`` radii, centred
+    ``offset`` radii up and left of the image's centre."""
+
+    strength: float = key(
+        "peak brightness added", unit="grey levels", check=Between(0, 255, "(]"), default=80.0
+    )
+    size: float = key(
+        "spot standard deviation over the radius", check=Between(0, 1, "(]"), default=0.12
+    )
+    offset: float = key(
+        "distance of the spot from the centre over the radius", check=Between(0, 1), default=0.4
+    )
+
+    def __post_init__(self):
+        check_keys(self, "highlight.")
+
+
 #: Effect name in a scene file → its class.
 EFFECTS = {
     "shading": Shading,
@@ -389,7 +450,9 @@ EFFECTS = {
     "pixel_aspect": PixelAspect,
     "lossy_codec": LossyCodec,
     "dropped_frames": DroppedFrames,
-    **optics.EFFECTS,  # a real camera: distortion, tilt, the vessel (sedtrack.scenes.optics)
+    "gradient": Gradient,
+    "clutter": Clutter,
+    "highlight": Highlight,
 }
 
 

@@ -129,6 +129,7 @@ def timed_rounds(variants: dict, path: Path, rounds: int) -> dict:
 
 def baseline_tree(ref: str, into: Path) -> Path:
     """The files of git revision ``ref`` of this repository, exported into ``into``."""
+    into.mkdir(parents=True, exist_ok=True)
     archive = subprocess.run(
         ["git", "-C", str(ROOT), "archive", ref], capture_output=True, check=True
     ).stdout

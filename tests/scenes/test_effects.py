@@ -17,6 +17,9 @@ ALL = [
     {"kind": "vignetting", "strength": 0.4},
     {"kind": "interlacing"},
     {"kind": "pixel_aspect", "ratio": 0.9},
+    {"kind": "gradient", "strength": 0.3, "angle_deg": 30.0},
+    {"kind": "clutter", "spacing_px": 12.0, "width_px": 1.5, "grey": 90.0},
+    {"kind": "highlight", "strength": 60.0},
 ]
 
 
@@ -115,3 +118,52 @@ def test_effect_named_twice_is_refused():
 def test_interlacing_field_order_is_validated():
     with pytest.raises(ValueError, match="field_order = 'left'"):
         Interlacing("left")
+
+
+def test_gradient_alone_brightens_along_its_direction_by_its_law():
+    frame, (clean,) = _side_frame([{"kind": "gradient", "strength": 0.3, "angle_deg": 0.0}])
+    cols = clean.shape[1]
+    u = (np.arange(cols) - (cols - 1) / 2) / ((cols - 1) / 2)  # -1 to 1, left to right
+    assert np.array_equal(frame, _q(clean * (1 + 0.3 * u)[None, :].astype(np.float32)))
+
+
+def test_clutter_alone_draws_marks_with_exact_row_coverage():
+    frame, (clean,) = _side_frame(
+        [
+            {
+                "kind": "clutter",
+                "spacing_px": 20.0,
+                "width_px": 1.5,
+                "grey": 90.0,
+                "first_px": 3.2,
+                "length": 0.5,
+            }
+        ]
+    )
+    cols = clean.shape[1]
+    half = int(0.5 * cols)
+    # rows 3, 4 and 5 span [2.5, 3.5], [3.5, 4.5] and [4.5, 5.5]: the mark [3.2, 4.7]
+    # covers 0.3, 1 and 0.2 of them
+    for row, cover in ((3, 0.3), (4, 1.0), (5, 0.2), (6, 0.0)):
+        want = clean[row, : half - 1] * (1 - cover) + 90.0 * cover
+        assert np.array_equal(frame[row, : half - 1], _q(want)), row
+    assert np.array_equal(frame[:, half + 1 :], _q(clean[:, half + 1 :]))  # beyond its length
+
+
+def test_highlight_alone_brightens_each_sphere_up_and_left():
+    frame, (clean,) = _side_frame([{"kind": "highlight", "strength": 60.0, "size": 0.12}])
+    diff = frame.astype(float) - _q(clean)
+    assert diff.min() >= 0 and diff.max() > 20  # added light only
+    doc = make()
+    scene = scene_from_dict(doc)
+    spec = scene.camera("side")
+    times = spec.field_times(scene.duration_s)
+    traj = scene.trajectory(times.ravel())
+    yy, xx = np.mgrid[: diff.shape[0], : diff.shape[1]]
+    for d in scene_discs(scene, spec, traj, 3 * times.shape[1]):
+        near = np.where(np.hypot(xx - d.x, yy - d.y) < d.rx, diff, -1.0)
+        iy, ix = np.unravel_index(np.argmax(near), near.shape)
+        # the brightest change is 0.4 radii from the centre, towards the upper left
+        # (within 1.5 px: the spot's peak on the pixel grid, and the clip at 255)
+        assert ix < d.x and iy < d.y
+        assert np.hypot(ix - d.x, iy - d.y) == pytest.approx(0.4 * d.rx, abs=1.5)
