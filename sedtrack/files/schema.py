@@ -123,6 +123,10 @@ TRUTH_FRAMES = Table(
         Column("field", "", "int64", "0, or 0 and 1 when interlaced"),
         Column("t", "s", "float64", "the scene time the frame or field shows"),
     ),
+    optional=(
+        Column("shake_dx_px", "px", "float64", "the camera shake's shift of the image, columns"),
+        Column("shake_dy_px", "px", "float64", "the camera shake's shift of the image, rows"),
+    ),
 )
 
 POSITIONS = Table(

@@ -18,10 +18,12 @@ only what it names (their parameters are defined in :mod:`sedtrack.scenes.scene`
 effect drawing from its own seeded random stream.  Whatever the order of the list,
 they act in the order light passes through a camera:
 shading and specular highlight (on the sphere) → static marks in front (clutter) →
-blur (optics) → vignetting and uneven backlight (gradient) → interlacing (fields
+blur (optics) → camera shake (the image moves) → vignetting and uneven backlight
+(gradient) → interlacing (fields
 captured at two instants) → sensor noise → 8-bit quantisation.  Pixel aspect changes
-the projection (:mod:`sedtrack.scenes.scene`), and the lossy codec and dropped frames act when
-the frames are written (:mod:`sedtrack.cli.simulate`).
+the projection (:mod:`sedtrack.scenes.scene`), a cylindrical vessel magnifies the
+spheres' images across its axis, and the lossy codec (at a bit rate if set) and
+dropped frames act when the frames are written (:mod:`sedtrack.cli.simulate`).
 """
 
 from __future__ import annotations
@@ -40,6 +42,7 @@ from sedtrack.scenes.scene import (
     Blur,
     CameraSpec,
     Clutter,
+    Cylinder,
     DroppedFrames,
     Gradient,
     Highlight,
@@ -49,6 +52,7 @@ from sedtrack.scenes.scene import (
     PixelAspect,
     Scene,
     Shading,
+    Shake,
     Vignetting,
     effect_name,
 )
@@ -398,6 +402,10 @@ class Camera:
             self.shape, _one(self.effects, Vignetting), _one(self.effects, Gradient)
         )
         self.clutter = _clutter(self.shape, _one(self.effects, Clutter))
+        self.shake = _one(self.effects, Shake)
+        #: the shake's (dx, dy) of each frame made so far (px)
+        self.shifts: list[tuple[float, float]] = []
+        _one(self.effects, Cylinder)
 
     @property
     def n_fields(self) -> int:
@@ -418,6 +426,9 @@ class Camera:
             )
             for f in fields
         ]
+        if self.shake is not None:  # the scene moves in the frame; the lens does not
+            shift = self._shaken()  # one per frame: both fields move alike
+            imgs = [_moved(im, *shift) for im in imgs]
         img = imgs[0]
         if self.interlacing:
             second = 1 if self.interlacing.field_order == "top" else 0
@@ -431,6 +442,14 @@ class Camera:
         np.rint(img, out=img)
         np.clip(img, 0, 255, out=img)
         return img.astype(np.uint8)
+
+    def _shaken(self) -> tuple[float, float]:
+        """The next frame's shake (a damped random walk, :class:`Shake`)."""
+        dx, dy = self.shifts[-1] if self.shifts else (0.0, 0.0)
+        keep = 1.0 - self.shake.return_rate
+        step = self.shake.sigma_px * self.streams["shake"].standard_normal(2)
+        self.shifts.append((float(keep * dx + step[0]), float(keep * dy + step[1])))
+        return self.shifts[-1]
 
     def _in_front(self, img: np.ndarray, discs) -> np.ndarray:
         """The field with each sphere's highlight added and the static marks drawn in
@@ -466,6 +485,15 @@ class Camera:
         if eff is None:
             return np.zeros(n_frames, dtype=bool)
         return self.streams["dropped_frames"].random(n_frames) < eff.probability
+
+
+def _moved(img: np.ndarray, dx: float, dy: float) -> np.ndarray:
+    """``img`` moved by (dx, dy) px, bilinear, the border repeated."""
+    m = np.float32([[1.0, 0.0, dx], [0.0, 1.0, dy]])
+    rows, cols = img.shape
+    return cv2.warpAffine(
+        img, m, (cols, rows), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE
+    )
 
 
 def _illumination(shape, vig: Vignetting | None, grad: Gradient | None):
@@ -522,6 +550,9 @@ def scene_discs(scene: Scene, camera: CameraSpec, traj: Trajectory, k: int) -> l
         traced = traced_camera(camera)
     sx, sy = camera.scale_xy
     shading = camera.effect(Shading)
+    cylinder = camera.effect(Cylinder)
+    if cylinder is not None and camera.pinhole_distance_m is not None:
+        raise ValueError(f"cameras.{camera.name}: the cylinder effect needs an orthographic camera")
     light = None
     if shading is not None:
         lv = np.asarray(shading.light, float)
@@ -561,11 +592,16 @@ def scene_discs(scene: Scene, camera: CameraSpec, traj: Trajectory, k: int) -> l
             )
             continue
         col, row, depth = camera.project(centre)
+        m = 1.0
+        if cylinder is not None:  # magnified across the vessel's axis
+            m = cylinder.magnification
+            axis = (camera.resolution[0] - 1) / 2 if cylinder.axis_px is None else cylinder.axis_px
+            col = axis + m * (col - axis)
         out.append(
             Disc(
                 float(col),
                 float(row),
-                sphere.radius_m * sx,
+                sphere.radius_m * sx * m,
                 sphere.radius_m * sy,
                 sphere.grey,
                 float(depth),

@@ -364,6 +364,12 @@ class LossyCodec:
     """Write the video with a lossy codec (FourCC ``codec``) instead of lossless FFV1."""
 
     codec: str = key("FourCC of the codec", check=OneOf(tuple(LOSSY_CODECS)), default="mp4v")
+    bitrate_kbps: float | None = key(
+        "the encoder's target bit rate (None: the codec's default)",
+        unit="kbit/s",
+        check=Positive(),
+        default=None,
+    )
 
     def __post_init__(self):
         check_keys(self, "lossy_codec.")
@@ -440,6 +446,40 @@ class Highlight:
         check_keys(self, "highlight.")
 
 
+@dataclass(frozen=True)
+class Shake:
+    """Camera shake: each frame's whole image moved by (dx, dy), a random walk of
+    Gaussian steps of ``sigma_px`` per frame in each direction, pulled back towards the
+    start by ``return_rate`` of its offset each frame (a hand drifts but stays aimed).
+    The offsets go to truth_frames.csv (``shake_dx_px``, ``shake_dy_px``)."""
+
+    sigma_px: float = key(
+        "standard deviation of a frame's step", unit="px", check=Between(0, 50, "(]"), default=1.0
+    )
+    return_rate: float = key(
+        "fraction of the offset taken back each frame", check=Between(0, 1), default=0.05
+    )
+
+    def __post_init__(self):
+        check_keys(self, "shake.")
+
+
+@dataclass(frozen=True)
+class Cylinder:
+    """Seen through a liquid-filled cylindrical vessel whose axis is vertical in the
+    image at column ``axis_px`` (None: the middle column): the spheres' images are
+    magnified ``magnification`` times across the axis (their centres' distance from the
+    axis and their width), not along it.  Orthographic cameras only."""
+
+    magnification: float = key(
+        "magnification across the axis", check=Between(0.25, 4), default=1.26
+    )
+    axis_px: float | None = key("the axis's image column", unit="px", check=Finite(), default=None)
+
+    def __post_init__(self):
+        check_keys(self, "cylinder.")
+
+
 #: Effect name in a scene file → its class.
 EFFECTS = {
     "shading": Shading,
@@ -453,6 +493,8 @@ EFFECTS = {
     "gradient": Gradient,
     "clutter": Clutter,
     "highlight": Highlight,
+    "shake": Shake,
+    "cylinder": Cylinder,
 }
 
 

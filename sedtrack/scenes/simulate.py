@@ -83,14 +83,31 @@ def truth_table(scene: Scene, t: np.ndarray) -> pd.DataFrame:
 class _Sink:
     """Where one camera's frames go: a cv2.VideoWriter or a folder of PNG files."""
 
-    def __init__(self, path: Path, fourcc: str | None, fps: float, size: tuple[int, int]):
+    def __init__(
+        self,
+        path: Path,
+        fourcc: str | None,
+        fps: float,
+        size: tuple[int, int],
+        bitrate_kbps: float | None = None,
+    ):
         self.path, self.count = path, 0
         self.writer = None
         if fourcc is None:
             path.mkdir()
-        else:
+        elif bitrate_kbps is None:
             self.writer = cv2.VideoWriter(
                 str(path), cv2.VideoWriter_fourcc(*fourcc), fps, size, isColor=False
+            )
+        else:  # the FFmpeg backend takes a target bit rate (bit/s)
+            params = [
+                cv2.VIDEOWRITER_PROP_IS_COLOR,
+                0,
+                cv2.VIDEOWRITER_PROP_BITRATE,
+                int(round(1000 * bitrate_kbps)),
+            ]
+            self.writer = cv2.VideoWriter(
+                str(path), cv2.CAP_FFMPEG, cv2.VideoWriter_fourcc(*fourcc), fps, size, params
             )
             if not self.writer.isOpened():
                 raise RuntimeError(f"OpenCV cannot write {fourcc} to {path.name}")
@@ -120,7 +137,13 @@ def render_camera(scene: Scene, name: str, folder: Path, progress: bool = False)
     background = scene_background(scene, spec)
     lossy = spec.effect(LossyCodec)
     fourcc = lossy.codec if lossy else ("FFV1" if scene.video == "ffv1" else None)
-    sink = _Sink(folder / video_name(scene, spec), fourcc, spec.frame_rate_hz, spec.resolution)
+    sink = _Sink(
+        folder / video_name(scene, spec),
+        fourcc,
+        spec.frame_rate_hz,
+        spec.resolution,
+        lossy.bitrate_kbps if lossy else None,
+    )
     dropped = cam.dropped(len(times))
     n_f = times.shape[1]
     try:
@@ -139,14 +162,16 @@ def render_camera(scene: Scene, name: str, folder: Path, progress: bool = False)
     finally:
         sink.close()
     written = np.where(dropped, -1, np.cumsum(~dropped) - 1)
-    return pd.DataFrame(
-        {
-            "camera": name,
-            "frame": np.repeat(written, n_f),
-            "field": np.tile(np.arange(n_f), len(times)),
-            "t": times.ravel(),
-        }
-    )
+    table = {
+        "camera": name,
+        "frame": np.repeat(written, n_f),
+        "field": np.tile(np.arange(n_f), len(times)),
+        "t": times.ravel(),
+    }
+    if cam.shake is not None:  # the image's shift in each frame, for the truth in pixels
+        shifts = np.repeat(np.asarray(cam.shifts, float).reshape(-1, 2), n_f, axis=0)
+        table |= {"shake_dx_px": shifts[:, 0], "shake_dy_px": shifts[:, 1]}
+    return pd.DataFrame(table)
 
 
 def _publishable(folder: Path) -> None:

@@ -20,6 +20,8 @@ ALL = [
     {"kind": "gradient", "strength": 0.3, "angle_deg": 30.0},
     {"kind": "clutter", "spacing_px": 12.0, "width_px": 1.5, "grey": 90.0},
     {"kind": "highlight", "strength": 60.0},
+    {"kind": "shake", "sigma_px": 2.0},
+    {"kind": "cylinder", "magnification": 1.26},
 ]
 
 
@@ -167,3 +169,58 @@ def test_highlight_alone_brightens_each_sphere_up_and_left():
         # (within 1.5 px: the spot's peak on the pixel grid, and the clip at 255)
         assert ix < d.x and iy < d.y
         assert np.hypot(ix - d.x, iy - d.y) == pytest.approx(0.4 * d.rx, abs=1.5)
+
+
+def test_shake_alone_moves_the_whole_image_by_the_recorded_shift():
+    doc = make()
+    doc["cameras"]["side"]["effects"] = [{"kind": "shake", "sigma_px": 2.0}]
+    scene = scene_from_dict(doc)
+    spec = scene.camera("side")
+    times = spec.field_times(scene.duration_s)
+    traj = scene.trajectory(times.ravel())
+    cam = Camera(spec.resolution[::-1], spec.effects, scene.seed, "side")
+    shape = spec.resolution[::-1]
+    for k in range(3):
+        discs = scene_discs(scene, spec, traj, k)
+        frame = cam.frame([discs], scene.background.grey)
+        clean = render_frame(shape, discs, scene.background.grey).astype(np.float32)
+        dx, dy = cam.shifts[k]
+        m = np.float32([[1, 0, dx], [0, 1, dy]])
+        want = cv2.warpAffine(
+            clean, m, shape[::-1], flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE
+        )
+        assert np.array_equal(frame, _q(want))
+    steps = np.diff(np.asarray([(0.0, 0.0), *cam.shifts]), axis=0)
+    assert np.abs(steps).max() > 0.1  # it moved, by a walk of 2-px steps
+    assert np.abs(steps).max() < 8.0
+
+
+def test_cylinder_magnifies_across_its_axis_only():
+    doc = make()
+    scene = scene_from_dict(doc)
+    doc["cameras"]["side"]["effects"] = [{"kind": "cylinder", "magnification": 1.26}]
+    through = scene_from_dict(doc)
+    spec, spec_c = scene.camera("side"), through.camera("side")
+    traj = scene.trajectory(spec.field_times(scene.duration_s).ravel())
+    axis = (spec.resolution[0] - 1) / 2
+    plain, magnified = scene_discs(scene, spec, traj, 3), scene_discs(through, spec_c, traj, 3)
+    for a, b in zip(plain, magnified, strict=True):
+        assert b.rx == pytest.approx(1.26 * a.rx) and b.ry == pytest.approx(a.ry)
+        assert b.x - axis == pytest.approx(1.26 * (a.x - axis)) and b.y == pytest.approx(a.y)
+
+
+def test_lossy_codec_at_a_lower_bit_rate_writes_less(tmp_path):
+    from sedtrack.scenes.simulate import _Sink
+
+    rng = np.random.default_rng(0)
+    frames = [
+        np.clip(100 + rng.normal(0, 8, (96, 128)), 0, 255).astype(np.uint8) for _ in range(20)
+    ]
+    sizes = {}
+    for kbps in (100.0, 2000.0):
+        sink = _Sink(tmp_path / f"v{kbps:.0f}.mp4", "mp4v", 30.0, (128, 96), kbps)
+        for f in frames:
+            sink.write(f)
+        sink.close()
+        sizes[kbps] = (tmp_path / f"v{kbps:.0f}.mp4").stat().st_size
+    assert sizes[100.0] < 0.5 * sizes[2000.0], sizes
