@@ -85,18 +85,16 @@ def survey(
     pixels, or None).  The keyword arguments are the camera's tracking keys
     (:class:`sedtrack.files.experiment.ExperimentCamera`); ``region`` its corners;
     ``aspect`` a sphere image's width over height, or None to fit it."""
-    found = _survey(
-        path,
-        n,
-        radius_px,
-        background,
-        registration_mode,
-        polarity,
-        channels,
-        region,
-        pixel_height * (aspect or 1.0),
-        fps,
+    keys = dict(
+        background=background,
+        registration_mode=registration_mode,
+        polarity=polarity,
+        channels=channels,
+        region=region,
+        pixel_height=pixel_height * (aspect or 1.0),
+        fps=fps,
     )
+    found = _survey(path, n, radius_px, keys)
     if aspect is not None:
         return replace(found, aspect=float(aspect))
     t0 = time.perf_counter()
@@ -106,19 +104,20 @@ def survey(
     return replace(found, aspect=fitted, seconds=seconds, notes=(*found.notes, note))
 
 
-def _survey(
-    path,
-    n,
-    radius_px,
-    background,
-    registration_mode,
-    polarity,
-    channels,
-    region,
-    pixel_height,
-    fps,
-) -> Survey:
-    """:func:`survey` at one aspect (in ``pixel_height``)."""
+def _survey(path, n, radius_px, keys: dict) -> Survey:
+    """:func:`survey` at one aspect (in ``pixel_height``); ``keys`` its keywords."""
+    background, registration_mode, polarity, channels, region, pixel_height, fps = (
+        keys[k]
+        for k in (
+            "background",
+            "registration_mode",
+            "polarity",
+            "channels",
+            "region",
+            "pixel_height",
+            "fps",
+        )
+    )
     from sedtrack.tracking.locate import find_discs  # locate imports background
 
     seconds: dict[str, float] = {}
@@ -198,18 +197,7 @@ def _survey(
         if shifts is not None and registration_mode == "auto":
             # the shifts followed a sphere, not the camera: a sphere that fills much of
             # a steady frame steadies the registered stack as a shake would
-            again = _survey(
-                path,
-                n,
-                radius_px,
-                background,
-                "none",
-                polarity,
-                channels,
-                region,
-                pixel_height,
-                fps,
-            )
+            again = _survey(path, n, radius_px, keys | {"registration_mode": "none"})
             return replace(
                 again,
                 notes=(
