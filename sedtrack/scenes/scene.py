@@ -469,7 +469,9 @@ class Cylinder:
     """Seen through a liquid-filled cylindrical vessel whose axis is vertical in the
     image at column ``axis_px`` (None: the middle column): the spheres' images are
     magnified ``magnification`` times across the axis (their centres' distance from the
-    axis and their width), not along it.  Orthographic cameras only."""
+    axis and their width), not along it: the image a tracker sees, in one number.
+    Orthographic cameras only; a pinhole camera's ``glass_cylinder`` (the optics
+    effects, where present) traces the refraction itself."""
 
     magnification: float = key(
         "magnification across the axis", check=Between(0.25, 4), default=1.26
