@@ -1,14 +1,17 @@
 """``sedtrack track DIR``: side and top video in, tracks and pair tables out.
 
-Options: ``-o OUT``, ``--overlay``, ``--force``, ``--scale-from-radius``.  DIR is an
-experiment folder (``experiment.toml`` beside ``side.*`` and ``top.*``) or a folder
-holding such folders at any depth, found as ``sedtrack run`` finds them and each tracked
-in turn; one folder's failure is reported and does not stop the others (the exit
-status is then 1): its reason is written to its ``track.json`` (``failed``, ``stage``,
-``reason``) and listed again at the end.  Outputs go to ``DIR/sedtrack/`` or, with
-``-o OUT``, to ``OUT/<folder name>/``: ``tracks.csv``, ``pair.csv``, ``track.json``
-and, with ``--overlay``, ``overlay_side.mp4`` and ``overlay_top.mp4``.  A folder whose
-outputs are current is skipped.
+Options: ``-o OUT``, ``--overlay``, ``--force``, ``--scale-from-radius``,
+``--allow-outside``.  DIR is an experiment folder (``experiment.toml`` beside ``side.*``
+and ``top.*``) or a folder holding such folders at any depth, found as ``sedtrack run``
+finds them and each tracked in turn; one folder's failure is reported and does not stop
+the others (the exit status is then 1): its reason is written to its ``track.json``
+(``failed``, ``stage``, ``reason``) and listed again at the end.  Outputs go to
+``DIR/sedtrack/`` or, with ``-o OUT``, to ``OUT/<folder relative to DIR>/``
+(``OUT/<folder name>/`` for DIR itself): ``tracks.csv``, ``pair.csv``, ``track.json``
+and, with ``--overlay``, ``overlay_side.mp4`` and ``overlay_top.mp4``.  An OUT that
+would write among an experiment's inputs is refused, as ``sedtrack run`` refuses it;
+only files sedtrack wrote are replaced, and one writer at a time holds each output
+folder.  A folder whose outputs are current is skipped.
 """
 
 from __future__ import annotations
@@ -39,9 +42,10 @@ def run(args) -> int:
     from sedtrack.tracking.run import track_folder
 
     failed: list[tuple[Path, str]] = []
-    out = Path(args.output) if args.output else None
-    folders = experiment_folders(Path(args.dir))
-    for folder in folders:
+    root = Path(args.dir).resolve()
+    out = Path(args.output).resolve() if args.output else None
+    plan = plan_outputs(experiment_folders(root), root, out)
+    for folder, dest in plan.items():
         try:
             summary = track_folder(
                 folder,
@@ -51,6 +55,12 @@ def run(args) -> int:
                 allow_outside=args.allow_outside,
                 dest=dest,
             )
+            with outputs.folder_lock(dest):  # replacing only a positions.csv of sedtrack's
+                outputs.write_owned(
+                    dest,
+                    POSITIONS_TABLE,
+                    lambda path, f=folder, d=dest: write_folder_positions(f, d, path),
+                )
         except (OSError, ValueError) as err:  # bad input, a file, a failed tracking
             failed.append((folder, str(err)))
             print(f"sedtrack track: {folder}: failed: {err}", file=sys.stderr)
@@ -60,11 +70,16 @@ def run(args) -> int:
             failed.append((folder, why))
             print(f"sedtrack track: {folder}: failed: {why}", file=sys.stderr)
             continue
+        for warning in summary["warnings"]:
+            print(f"sedtrack track: warning: {folder}: {warning}", file=sys.stderr)
+        if summary.get("kept"):
+            kept = ", ".join(summary["kept"])
+            print(f"sedtrack track: note: {dest}: left alone (changed): {kept}", file=sys.stderr)
         state = "current, skipped" if summary.get("skipped") else "tracked"
         flags = ", ".join(f"{k} {v}" for k, v in summary.get("flags", {}).items()) or "none"
-        print(f"{folder}: {state} -> {output_folder(folder, out)} (flagged rows: {flags})")
-    if failed and len(folders) > 1:  # the summary: every failure again, in one place
-        print(f"sedtrack track: {len(failed)} of {len(folders)} folders failed:", file=sys.stderr)
+        print(f"{folder}: {state} -> {dest} (flagged rows: {flags})")
+    if failed and len(plan) > 1:  # the summary: every failure again, in one place
+        print(f"sedtrack track: {len(failed)} of {len(plan)} folders failed:", file=sys.stderr)
         for folder, why in failed:
             print(f"  {folder}: {why}", file=sys.stderr)
     return 1 if failed else 0

@@ -32,6 +32,7 @@ needs them is left out of the results with a note, never computed from assumed v
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 
@@ -41,7 +42,6 @@ from sedtrack.files import io
 from sedtrack.files.names import EXPERIMENT_FILE, OUTPUT_NAME
 from sedtrack.files.toml_schema import (
     Between,
-    Finite,
     Integer,
     OneOf,
     Vector,
@@ -120,10 +120,10 @@ class ExperimentSphere:
         check=OneOf((1, 2), "1 (heavy) or 2 (light)"),
     )
     radius_m: float | None = key(
-        "radius (may be absent for kind single)", unit="m", check=Positive(), default=None
+        "radius (may be absent for kind single)", unit="m", check=Between(1e-9, 1.0), default=None
     )
     density_kg_m3: float | None = key(
-        "density (may be absent for kind single)", unit="kg/m³", check=Positive(), default=None
+        "density (may be absent for kind single)", unit="kg/m³", check=DENSITY, default=None
     )
     markers: tuple[str, ...] = key(
         f"kinds of the marks painted on the sphere, each one of {', '.join(MARKER_KINDS)}",
@@ -153,25 +153,25 @@ class ExperimentCamera:
         "frame size [width, height] as decoded (after the container's rotation), checked "
         "against the video",
         unit="px",
-        check=Vector("[width, height]", Integer(1), whole=True),
+        check=Vector("[width, height]", Integer(1, 65536), whole=True),
         default=None,
     )
     frame_rate_hz: float | None = key(
         "nominal frame rate, checked against the container's",
         unit="Hz",
-        check=Positive(),
+        check=Between(1e-3, 1e7),
         default=None,
     )
     scale_px_per_m: tuple[float, float] | None = key(
         "scale [column, row]; unequal when pixels are not square",
         unit="px/m",
-        check=Vector("[column, row]", Positive()),
+        check=Vector("[column, row]", Between(1.0, 1e10)),
         default=None,
     )
     centre_m: tuple[float, float, float] | None = key(
         "the world point imaged at the frame centre ((w − 1)/2, (h − 1)/2)",
         unit="m",
-        check=Vector("[x, y, z]", Finite()),
+        check=Vector("[x, y, z]", POSITION),
         default=None,
     )
     time_offset_s: float = key("experiment time of frame 0", unit="s", check=TIME, default=0.0)
@@ -375,6 +375,24 @@ class Experiment:
                         f"cameras.{cam.name}.{name}: required for kind {self.kind!r}"
                         " (only kind 'single' may leave it out)"
                     )
+        if len(ids) == 2:
+            self.pair_scales()  # sphere 1 settles, and faster than sphere 2 (λ²γ < 1)
+        elif self.spheres and self.spheres[0].density_kg_m3 <= self.fluid.density_kg_m3:
+            raise ValueError(
+                f"spheres[{ids[0]}].density_kg_m3 = {self.spheres[0].density_kg_m3!r} must "
+                f"exceed fluid.density_kg_m3 = {self.fluid.density_kg_m3!r} (the sphere "
+                "must settle)"
+            )
+        for cam in self.cameras:
+            for sp in self.spheres:
+                r_px = sp.radius_m * cam.scale_px_per_m[0]
+                if r_px > max(cam.resolution):
+                    raise ValueError(
+                        f"spheres[{sp.id}].radius_m = {sp.radius_m!r} m at cameras.{cam.name}."
+                        f"scale_px_per_m = {cam.scale_px_per_m[0]!r} px/m is a radius of "
+                        f"{r_px:.6g} px, larger than the {cam.resolution[0]} × "
+                        f"{cam.resolution[1]} px frame: check radius_m and scale_px_per_m"
+                    )
 
     def camera(self, name: str) -> ExperimentCamera:
         """The camera called ``name``."""
@@ -406,7 +424,7 @@ class Experiment:
 
 def experiment_toml(exp: Experiment) -> str:
     """The text of ``experiment.toml`` (absent values are left out)."""
-    data = _drop_none(asdict(exp))
+    data = drop_none(asdict(exp))
     defaults = {f.name: f.default for f in fields(ExperimentCamera) if f.name in TRACKING_KEYS}
     data["cameras"] = {
         c.pop("name"): {k: v for k, v in c.items() if not (k in defaults and v == defaults[k])}

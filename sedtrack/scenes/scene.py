@@ -497,6 +497,7 @@ EFFECTS = {
     "highlight": Highlight,
     "shake": Shake,
     "cylinder": Cylinder,
+    **optics.EFFECTS,  # a real camera: distortion, tilt, the vessel (sedtrack.scenes.optics)
 }
 
 

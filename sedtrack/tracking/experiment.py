@@ -15,7 +15,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from sedtrack.files.experiment import ExperimentCamera, read_experiment, region_corners
+from sedtrack.files.experiment import (
+    ExperimentCamera,
+    camera_file,
+    read_experiment,
+    region_corners,
+)
 from sedtrack.tracking.fuse import View
 
 
@@ -108,7 +113,7 @@ def read_setup(folder: str | Path, allow_outside: bool = False) -> TrackingSetup
         )
         cams[c.name] = TrackedCamera(
             c.name,
-            folder / c.file,
+            camera_file(folder, c, allow_outside),
             view,
             None if c.frame_rate_hz is None else float(c.frame_rate_hz),
             c.field_order,

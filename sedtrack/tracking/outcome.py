@@ -117,10 +117,10 @@ def radius_note(check: dict, tracks: pd.DataFrame, camera: str) -> str:
     spread = 1.4826 * np.median(np.abs(r - np.median(r))) / np.median(r) if len(r) else np.inf
     fitted, hint = check["fitted_px"], check["hint_px"]
     if np.isfinite(fitted) and spread < STEADY:
+        # the fitted radius is steady (within STEADY): the file's radius or scale is off
         return (
-            f"{camera} view: the fitted radius is {fitted:.2f} px, steady within "
-            f"{spread:.1%}, but radius_m x scale_px_per_m in experiment.toml gives "
-            f"{hint:.2f} px: check radius_m and scale_px_per_m"
+            f"{camera} view: radius hint {hint:.2f} px (radius_m × scale) but fitted "
+            f"{fitted:.2f} px: check experiment.toml"
         )
     return (
         f"{camera} view: the fitted radius ({fitted:.2f} px, varying by {spread:.0%}) is off "

@@ -4,8 +4,9 @@ Outputs go to ``<folder>/sedtrack/`` or ``OUT/<folder name>/`` (docs/architectur
 "Folders"): ``tracks.csv`` (schema.TRACKS plus ``level, rim, rms, reason``), ``pair.csv``
 (schema.PAIR, for two spheres), ``track.json`` (time offset, identities, radius check,
 flag counts, each view's background and share of frames with each sphere, notes) and,
-on request, ``overlay_<camera>.mp4``.  Every file is written atomically, and a stamp
-(``track.stamp``) of the inputs and settings lets a rerun skip a current folder.
+on request, ``overlay_<camera>.mp4``.  Every file is written atomically, under the output
+folder's lock and through its manifest (:mod:`sedtrack.files.outputs`), and a stamp
+(``track.stamp``) of the inputs, settings and outputs lets a rerun skip a current folder.
 
 Each camera is surveyed first (:mod:`~sedtrack.tracking.survey`: its background, shake,
 polarity, colour channels) and its decoded size and frame rate checked against
@@ -27,8 +28,16 @@ import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
-from sedtrack.files import io
+from sedtrack.files import io, outputs
 from sedtrack.files.failures import ExperimentFailure
+from sedtrack.files.names import (
+    EXPERIMENT_FILE,
+    PAIR_TABLE,
+    TRACK_STAMP,
+    TRACK_SUMMARY,
+    TRACKS_TABLE,
+    overlay_video,
+)
 from sedtrack.files.quality import Quality, describe
 from sedtrack.files.schema import TRACKS
 from sedtrack.tracking import identity
@@ -163,12 +172,23 @@ def track_into(
     ``setup`` is the folder's :func:`read_setup` when the caller has read it.
     """
     folder = Path(folder)
-    dest = io.output_folder(folder, out)
-    try:
-        return _track_folder(folder, dest, overlay, progress, force, scale_from_radius)
-    except Exception as err:
-        _record_failure(folder, dest, err)
-        raise
+    setup = _checked_setup(folder, allow_outside) if setup is None else setup
+    summary = _track(folder, setup, Path(dest), overlay, progress, scale_from_radius)
+    return {**summary, "warnings": radius_warnings(summary)}
+
+
+def radius_warnings(summary: dict) -> list[str]:
+    """One line per view whose fitted radius is not the hint radius_m × scale (a wrong
+    radius or scale in experiment.toml), from tracking's summary (its ``warnings``,
+    :func:`sedtrack.tracking.outcome.radius_note`, where it has them)."""
+    if "warnings" in summary:
+        return list(summary["warnings"])
+    return [
+        f"{cam} view: radius hint {r['hint_px']:.2f} px (radius_m × scale) but fitted "
+        f"{r['fitted_px']:.2f} px: check experiment.toml"
+        for cam, r in summary.get("radius", {}).items()
+        if not r["ok"]
+    ]
 
 
 def _record_failure(folder: Path, dest: Path, err: Exception) -> None:
@@ -177,7 +197,7 @@ def _record_failure(folder: Path, dest: Path, err: Exception) -> None:
     stage = err.stage if isinstance(err, ExperimentFailure) else None
     if stage is None:
         stage = "file" if isinstance(err, (OSError, ValueError)) else "internal error"
-    earlier = sorted(p.name for p in (dest / "tracks.csv", dest / "pair.csv") if p.exists())
+    earlier = sorted(p.name for p in (dest / TRACKS_TABLE, dest / PAIR_TABLE) if p.exists())
     record = {
         "folder": str(folder),
         "failed": True,
@@ -188,16 +208,15 @@ def _record_failure(folder: Path, dest: Path, err: Exception) -> None:
         record["notes"] = [
             f"{', '.join(earlier)} left from an earlier run: not results of these inputs"
         ]
-    try:
-        io.write_json(dest / "track.json", record)
-    except OSError:  # the failure itself may be an unwritable output folder
+    try:  # through the folder's manifest, as every output of sedtrack's
+        with outputs.folder_lock(dest):
+            outputs.write_owned(dest, TRACK_SUMMARY, lambda path: io.write_json(path, record))
+    except Exception:  # the failure itself may be the output folder (unwritable, busy)
         pass
 
 
-def _track_folder(folder, dest, overlay, progress, force, scale_from_radius) -> dict:
-    """:func:`track_folder` (its docstring), the failure left to the caller."""
-    progress = sys.stderr.isatty() if progress is None else progress
-    setup = read_setup(folder)
+def _checked_setup(folder: Path, allow_outside: bool) -> TrackingSetup:
+    setup = read_setup(folder, allow_outside)
     if "side" not in setup.cameras and setup.kind != "single":
         raise ValueError(f"{folder}: experiment.toml names no side camera")
     for name, cam in setup.cameras.items():
@@ -231,6 +250,17 @@ def track_folder(
     """
     folder = Path(folder)
     dest = io.output_folder(folder, out) if dest is None else Path(dest)
+    try:
+        return _track_folder(
+            folder, dest, overlay, progress, force, scale_from_radius, allow_outside
+        )
+    except Exception as err:
+        _record_failure(folder, dest, err)
+        raise
+
+
+def _track_folder(folder, dest, overlay, progress, force, scale_from_radius, allow_outside):
+    """:func:`track_folder` (its docstring), the failure left to the caller."""
     progress = sys.stderr.isatty() if progress is None else progress
     setup = _checked_setup(folder, allow_outside)
     inputs = [folder / EXPERIMENT_FILE] + [c.file for c in setup.cameras.values()]
@@ -348,6 +378,7 @@ def _track(
         pair, info = pair_table(side, side_view, radii, top, top_view)
         if top is not None:
             top = info["top_named"]
+        _check_views(folder, pair, radii)
     for name, tr in (("side", side), ("top", top)):
         if tr is None:
             continue
@@ -362,8 +393,6 @@ def _track(
             summary["notes"].append(note)
         all_tracks.append(tr)
     summary["notes"] += _omitted(setup)
-    for w in summary["warnings"]:
-        print(f"sedtrack track: warning: {folder}: {w}", file=sys.stderr)
     tracks = pd.concat(all_tracks, ignore_index=True)
     tracks = TRACKS.validate(tracks.drop(columns=["track"]).astype({"quality": "int64"}))
     io.write_csv(dest / TRACKS_TABLE, tracks)
@@ -425,6 +454,20 @@ def _omitted(setup: TrackingSetup) -> list[str]:
         "fluid, the sphere's size and density, and the scale)"
     )
     return notes
+
+
+def _check_views(folder: Path, pair: pd.DataFrame, radii: tuple[float, float]) -> None:
+    """Refuse a pair table whose geometry contradicts the views (:func:`sedtrack.tracking.
+    fuse.azimuth_spread_deg`): the tracking of such a folder fails, saying why."""
+    spread = azimuth_spread_deg(pair, radii)
+    if spread is not None and spread > MAX_AZIMUTH_SPREAD_DEG:
+        raise ValueError(
+            f"{folder}: the line of centres turns {spread:.0f}° about the vertical over the "
+            "record, but two settling spheres move relative to each other only in the "
+            f"vertical plane through their centres (≤ {MAX_AZIMUTH_SPREAD_DEG:g}° expected): "
+            "the views contradict the geometry; are the side and top videos swapped "
+            "(cameras.side.file, cameras.top.file in experiment.toml), or a camera's axes wrong?"
+        )
 
 
 def _num(v):

@@ -51,7 +51,7 @@ def clip(request, tmp_path_factory):
         f'schema_version = 1\nkind = "single"\n[cameras.side]\nfile = "side{Path(file).suffix}"\n'
         + extra
     )
-    code = main(["track", str(folder)])
+    code = main(["track", str(folder), "--allow-outside"])  # the clip is linked in
     tracks = pd.read_csv(folder / "sedtrack" / "tracks.csv") if code == 0 else None
     ref = pd.read_csv(REAL / f"{name}_reference.csv")
     return name, code, tracks, ref
