@@ -4,13 +4,14 @@ Options: ``-o OUT``, ``--overlay``, ``--force``, ``--scale-from-radius``,
 ``--allow-outside``.  DIR is an experiment folder (``experiment.toml`` beside ``side.*``
 and ``top.*``) or a folder holding such folders at any depth, found as ``sedtrack run``
 finds them and each tracked in turn; one folder's failure is reported and does not stop
-the others (the exit status is then 1).  Outputs go to ``DIR/sedtrack/`` or, with
-``-o OUT``, to ``OUT/<folder relative to DIR>/`` (``OUT/<folder name>/`` for DIR itself):
-``tracks.csv``, ``pair.csv``, ``track.json`` and, with ``--overlay``,
-``overlay_side.mp4`` and ``overlay_top.mp4``.  An OUT that would write among an
-experiment's inputs is refused, as ``sedtrack run`` refuses it; only files sedtrack wrote
-are replaced, and one writer at a time holds each output folder.  A folder whose outputs
-are current is skipped.
+the others (the exit status is then 1): its reason is written to its ``track.json``
+(``failed``, ``stage``, ``reason``) and listed again at the end.  Outputs go to
+``DIR/sedtrack/`` or, with ``-o OUT``, to ``OUT/<folder relative to DIR>/``
+(``OUT/<folder name>/`` for DIR itself): ``tracks.csv``, ``pair.csv``, ``track.json``
+and, with ``--overlay``, ``overlay_side.mp4`` and ``overlay_top.mp4``.  An OUT that
+would write among an experiment's inputs is refused, as ``sedtrack run`` refuses it;
+only files sedtrack wrote are replaced, and one writer at a time holds each output
+folder.  A folder whose outputs are current is skipped.
 """
 
 from __future__ import annotations
@@ -75,9 +76,14 @@ def run(args) -> int:
                         POSITIONS_TABLE,
                         lambda path, f=folder, d=dest: write_folder_positions(f, d, path),
                     )
-            except (OSError, ValueError) as err:
+            except (OSError, ValueError) as err:  # bad input, a file, a failed tracking
                 outcomes.append((str(folder), "failed", str(err)))
                 progress.done(str(folder), "failed", str(err), time.perf_counter() - start)
+                continue
+            except Exception as err:  # no exception from one folder ends the others
+                why = f"internal error ({type(err).__name__}: {err}); please report it"
+                outcomes.append((str(folder), "failed", why))
+                progress.done(str(folder), "failed", why, time.perf_counter() - start)
                 continue
             for warning in summary["warnings"]:
                 print(f"sedtrack track: warning: {folder}: {warning}", file=sys.stderr)

@@ -18,10 +18,13 @@ Effects are composed from a list (docs/architecture.md, "Conventions"): a camera
 only what it names (their parameters are defined in :mod:`sedtrack.scenes.scene`), each
 effect drawing from its own seeded random stream.  Whatever the order of the list,
 they act in the order light passes through a camera:
-shading (on the sphere) → blur (optics) → vignetting (lens) → interlacing (fields
+shading and specular highlight (on the sphere) → static marks in front (clutter) →
+blur (optics) → camera shake (the image moves) → vignetting and uneven backlight
+(gradient) → interlacing (fields
 captured at two instants) → sensor noise → 8-bit quantisation.  Pixel aspect changes
-the projection (:mod:`sedtrack.scenes.scene`), and the lossy codec and dropped frames act when
-the frames are written (:mod:`sedtrack.cli.simulate`).
+the projection (:mod:`sedtrack.scenes.scene`), a cylindrical vessel magnifies the
+spheres' images across its axis, and the lossy codec (at a bit rate if set) and
+dropped frames act when the frames are written (:mod:`sedtrack.cli.simulate`).
 """
 
 from __future__ import annotations
@@ -39,13 +42,18 @@ from sedtrack.scenes.motion import Trajectory
 from sedtrack.scenes.scene import (
     Blur,
     CameraSpec,
+    Clutter,
+    Cylinder,
     DroppedFrames,
+    Gradient,
+    Highlight,
     Interlacing,
     LossyCodec,
     Noise,
     PixelAspect,
     Scene,
     Shading,
+    Shake,
     Vignetting,
     effect_name,
 )
@@ -429,13 +437,15 @@ class Camera:
         self.interlacing = _one(self.effects, Interlacing)
         for cls in (Shading, Vignetting, PixelAspect, LossyCodec, DroppedFrames):
             _one(self.effects, cls)
-        vig = _one(self.effects, Vignetting)
-        self.vignette = None
-        if vig is not None:
-            rows, cols = self.shape
-            yy, xx = np.mgrid[0:rows, 0:cols]
-            rho2 = (xx - (cols - 1) / 2) ** 2 + (yy - (rows - 1) / 2) ** 2
-            self.vignette = (1.0 - vig.strength * rho2 / rho2.max()).astype(np.float32)
+        self.highlight = _one(self.effects, Highlight)
+        self.vignette = _illumination(
+            self.shape, _one(self.effects, Vignetting), _one(self.effects, Gradient)
+        )
+        self.clutter = _clutter(self.shape, _one(self.effects, Clutter))
+        self.shake = _one(self.effects, Shake)
+        #: the shake's (dx, dy) of each frame made so far (px)
+        self.shifts: list[tuple[float, float]] = []
+        _one(self.effects, Cylinder)
 
     @property
     def n_fields(self) -> int:
@@ -451,8 +461,14 @@ class Camera:
         if len(fields) != self.n_fields:
             raise ValueError(f"expected {self.n_fields} field(s), got {len(fields)}")
         imgs = [
-            self._blurred(render_frame(self.shape, f, background, self.oversample)) for f in fields
+            self._blurred(
+                self._in_front(render_frame(self.shape, f, background, self.oversample), f)
+            )
+            for f in fields
         ]
+        if self.shake is not None:  # the scene moves in the frame; the lens does not
+            shift = self._shaken()  # one per frame: both fields move alike
+            imgs = [_moved(im, *shift) for im in imgs]
         img = imgs[0]
         if self.interlacing:
             second = 1 if self.interlacing.field_order == "top" else 0
@@ -467,6 +483,35 @@ class Camera:
         np.clip(img, 0, 255, out=img)
         return img.astype(np.uint8)
 
+    def _shaken(self) -> tuple[float, float]:
+        """The next frame's shake (a damped random walk, :class:`Shake`)."""
+        dx, dy = self.shifts[-1] if self.shifts else (0.0, 0.0)
+        keep = 1.0 - self.shake.return_rate
+        step = self.shake.sigma_px * self.streams["shake"].standard_normal(2)
+        self.shifts.append((float(keep * dx + step[0]), float(keep * dy + step[1])))
+        return self.shifts[-1]
+
+    def _in_front(self, img: np.ndarray, discs) -> np.ndarray:
+        """The field with each sphere's highlight added and the static marks drawn in
+        front (both before the blur: they are in the scene, the blur in the optics)."""
+        if self.highlight is not None:
+            img = img.astype(np.float64)
+            h = self.highlight
+            rows, cols = self.shape
+            yy, xx = np.mgrid[0:rows, 0:cols]
+            for d in discs:
+                r = float(getattr(d, "rx", 0.0))
+                if not r > 0:
+                    continue
+                cx, cy = d.x - h.offset * r / np.sqrt(2.0), d.y - h.offset * r / np.sqrt(2.0)
+                s2 = (h.size * r) ** 2
+                img += h.strength * np.exp(-((xx - cx) ** 2 + (yy - cy) ** 2) / (2.0 * s2))
+            img = np.minimum(img, 255.0)
+        if self.clutter is not None:
+            cover, grey = self.clutter
+            img = img * (1.0 - cover) + grey * cover
+        return img
+
     def _blurred(self, img: np.ndarray) -> np.ndarray:
         """The field as float32 (ample for 8-bit output), blurred if blur is named."""
         img = img.astype(np.float32)
@@ -480,6 +525,52 @@ class Camera:
         if eff is None:
             return np.zeros(n_frames, dtype=bool)
         return self.streams["dropped_frames"].random(n_frames) < eff.probability
+
+
+def _moved(img: np.ndarray, dx: float, dy: float) -> np.ndarray:
+    """``img`` moved by (dx, dy) px, bilinear, the border repeated."""
+    m = np.float32([[1.0, 0.0, dx], [0.0, 1.0, dy]])
+    rows, cols = img.shape
+    return cv2.warpAffine(
+        img, m, (cols, rows), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE
+    )
+
+
+def _illumination(shape, vig: Vignetting | None, grad: Gradient | None):
+    """The lens's and the light's brightness factor per pixel (None: neither named)."""
+    if vig is None and grad is None:
+        return None
+    rows, cols = shape
+    yy, xx = np.mgrid[0:rows, 0:cols]
+    dx, dy = xx - (cols - 1) / 2, yy - (rows - 1) / 2
+    out = np.ones(shape)
+    if vig is not None:
+        rho2 = dx**2 + dy**2
+        out *= 1.0 - vig.strength * rho2 / rho2.max()
+    if grad is not None:
+        a = math.radians(grad.angle_deg)
+        u = dx * math.cos(a) + dy * math.sin(a)
+        out *= 1.0 + grad.strength * u / max(float(np.abs(u).max()), 1e-12)
+    return out.astype(np.float32)
+
+
+def _clutter(shape, clutter: Clutter | None):
+    """(coverage per pixel, grey) of the static marks (None: not named): each mark
+    covers rows [top, top + width) exactly (a pixel row i spans [i - 1/2, i + 1/2])."""
+    if clutter is None:
+        return None
+    rows, cols = shape
+    lo = np.arange(rows) - 0.5
+    cover_rows = np.zeros(rows)
+    top = clutter.first_px
+    while top < rows:
+        cover_rows += np.clip(
+            np.minimum(lo + 1.0, top + clutter.width_px) - np.maximum(lo, top), 0, 1
+        )
+        top += clutter.spacing_px
+    edge = clutter.length * cols - 0.5  # the marks end at this column edge
+    cover_cols = np.clip(edge - (np.arange(cols) - 0.5), 0.0, 1.0)
+    return np.clip(cover_rows[:, None] * cover_cols[None, :], 0.0, 1.0), clutter.grey
 
 
 # --------------------------------------------------------------------------- scenes
@@ -499,6 +590,9 @@ def scene_discs(scene: Scene, camera: CameraSpec, traj: Trajectory, k: int) -> l
         traced = traced_camera(camera)
     sx, sy = camera.scale_xy
     shading = camera.effect(Shading)
+    cylinder = camera.effect(Cylinder)
+    if cylinder is not None and camera.pinhole_distance_m is not None:
+        raise ValueError(f"cameras.{camera.name}: the cylinder effect needs an orthographic camera")
     light = None
     if shading is not None:
         lv = np.asarray(shading.light, float)
@@ -538,11 +632,16 @@ def scene_discs(scene: Scene, camera: CameraSpec, traj: Trajectory, k: int) -> l
             )
             continue
         col, row, depth = camera.project(centre)
+        m = 1.0
+        if cylinder is not None:  # magnified across the vessel's axis
+            m = cylinder.magnification
+            axis = (camera.resolution[0] - 1) / 2 if cylinder.axis_px is None else cylinder.axis_px
+            col = axis + m * (col - axis)
         out.append(
             Disc(
                 float(col),
                 float(row),
-                sphere.radius_m * sx,
+                sphere.radius_m * sx * m,
                 sphere.radius_m * sy,
                 sphere.grey,
                 float(depth),

@@ -46,8 +46,8 @@ import numpy as np
 from sedtrack.files import units
 from sedtrack.files.experiment import (
     CAMERA_BASES,
-    KINDS,
     MARKER_KINDS,
+    SCENE_KINDS,
     SCHEMA_VERSION,
     Experiment,
     ExperimentCamera,
@@ -367,6 +367,12 @@ class LossyCodec:
     """Write the video with a lossy codec (FourCC ``codec``) instead of lossless FFV1."""
 
     codec: str = key("FourCC of the codec", check=OneOf(tuple(LOSSY_CODECS)), default="mp4v")
+    bitrate_kbps: float | None = key(
+        "the encoder's target bit rate (None: the codec's default)",
+        unit="kbit/s",
+        check=Positive(),
+        default=None,
+    )
 
     def __post_init__(self):
         check_keys(self, "lossy_codec.")
@@ -382,6 +388,103 @@ class DroppedFrames:
         check_keys(self, "dropped_frames.")
 
 
+@dataclass(frozen=True)
+class Gradient:
+    """Uneven backlight: brightness times 1 + strength·u, u running from −1 to 1 across
+    the frame along the direction ``angle_deg`` (0: left to right, 90: top to bottom)."""
+
+    strength: float = key(
+        "brightness change from the centre to the edge", check=Between(0, 1, "()"), default=0.3
+    )
+    angle_deg: float = key(
+        "direction of the increase", unit="degrees", check=Between(-360, 360), default=0.0
+    )
+
+    def __post_init__(self):
+        check_keys(self, "gradient.")
+
+
+@dataclass(frozen=True)
+class Clutter:
+    """Static marks in front of the spheres (a vessel's graduation lines): horizontal
+    bars ``width_px`` high every ``spacing_px`` rows from row ``first_px``, over the left
+    ``length`` fraction of the columns, of grey level ``grey``, drawn with exact row
+    coverage before the blur."""
+
+    spacing_px: float = key(
+        "rows between marks", unit="px", check=Between(2, 10000, "(]"), default=40.0
+    )
+    width_px: float = key("height of a mark", unit="px", check=Between(0, 100, "(]"), default=1.5)
+    grey: float = key(
+        "grey level of the marks", unit="grey levels", check=Between(0, 255), default=60.0
+    )
+    first_px: float = key(
+        "row of the first mark's top edge", unit="px", check=Between(0, 10000), default=10.0
+    )
+    length: float = key(
+        "fraction of the columns the marks span", check=Between(0, 1, "(]"), default=0.6
+    )
+
+    def __post_init__(self):
+        check_keys(self, "clutter.")
+
+
+@dataclass(frozen=True)
+class Highlight:
+    """A specular highlight on each sphere: a Gaussian spot of ``strength`` grey levels
+    (added, then clipped at 255) and standard deviation ``size`` radii, centred
+    ``offset`` radii up and left of the image's centre."""
+
+    strength: float = key(
+        "peak brightness added", unit="grey levels", check=Between(0, 255, "(]"), default=80.0
+    )
+    size: float = key(
+        "spot standard deviation over the radius", check=Between(0, 1, "(]"), default=0.12
+    )
+    offset: float = key(
+        "distance of the spot from the centre over the radius", check=Between(0, 1), default=0.4
+    )
+
+    def __post_init__(self):
+        check_keys(self, "highlight.")
+
+
+@dataclass(frozen=True)
+class Shake:
+    """Camera shake: each frame's whole image moved by (dx, dy), a random walk of
+    Gaussian steps of ``sigma_px`` per frame in each direction, pulled back towards the
+    start by ``return_rate`` of its offset each frame (a hand drifts but stays aimed).
+    The offsets go to truth_frames.csv (``shake_dx_px``, ``shake_dy_px``)."""
+
+    sigma_px: float = key(
+        "standard deviation of a frame's step", unit="px", check=Between(0, 50, "(]"), default=1.0
+    )
+    return_rate: float = key(
+        "fraction of the offset taken back each frame", check=Between(0, 1), default=0.05
+    )
+
+    def __post_init__(self):
+        check_keys(self, "shake.")
+
+
+@dataclass(frozen=True)
+class Cylinder:
+    """Seen through a liquid-filled cylindrical vessel whose axis is vertical in the
+    image at column ``axis_px`` (None: the middle column): the spheres' images are
+    magnified ``magnification`` times across the axis (their centres' distance from the
+    axis and their width), not along it: the image a tracker sees, in one number.
+    Orthographic cameras only; a pinhole camera's ``glass_cylinder`` (the optics
+    effects, where present) traces the refraction itself."""
+
+    magnification: float = key(
+        "magnification across the axis", check=Between(0.25, 4), default=1.26
+    )
+    axis_px: float | None = key("the axis's image column", unit="px", check=Finite(), default=None)
+
+    def __post_init__(self):
+        check_keys(self, "cylinder.")
+
+
 #: Effect name in a scene file → its class.
 EFFECTS = {
     "shading": Shading,
@@ -392,6 +495,11 @@ EFFECTS = {
     "pixel_aspect": PixelAspect,
     "lossy_codec": LossyCodec,
     "dropped_frames": DroppedFrames,
+    "gradient": Gradient,
+    "clutter": Clutter,
+    "highlight": Highlight,
+    "shake": Shake,
+    "cylinder": Cylinder,
     **optics.EFFECTS,  # a real camera: distortion, tilt, the vessel (sedtrack.scenes.optics)
 }
 
@@ -516,7 +624,7 @@ class CameraSpec:
 class Scene:
     """A whole synthetic experiment; validated as a whole on construction."""
 
-    kind: str = key("the kind of experiment", check=OneOf(KINDS))
+    kind: str = key("the kind of experiment", check=OneOf(SCENE_KINDS))
     duration_s: float = key("length of the recording", unit="s", check=Between(1e-6, 1e5))
     fluid: Fluid = key("[fluid]: the liquid")
     heavy: Sphere = key("[heavy]: sphere 1, the one with the larger Stokes velocity")
@@ -542,7 +650,7 @@ class Scene:
     )
 
     def __post_init__(self):
-        check_header(self.schema_version, self.kind)
+        check_header(self.schema_version, self.kind, SCENE_KINDS)
         check_keys(self)
         if not self.cameras:
             raise ValueError("cameras: name at least one camera ('side' or 'top')")
@@ -766,8 +874,8 @@ def _motion(kind: str):
 def scene_from_dict(data: dict, where: str = "scene") -> Scene:
     """Build and validate a :class:`Scene` from a parsed TOML document."""
     kind = data.get("kind")
-    if kind not in KINDS:
-        raise ValueError(f"{where}: kind = {kind!r}: must be one of {KINDS}")
+    if kind not in SCENE_KINDS:
+        raise ValueError(f"{where}: kind = {kind!r}: must be one of {SCENE_KINDS}")
     return build(
         Scene,
         data,

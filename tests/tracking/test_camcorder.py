@@ -115,13 +115,6 @@ def errors(tmp_path_factory):
     return err
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="awaits the tracking branch (issue 14): the top view collapses on this noise seed "
-    "since the renderer draws marker edges with 15 x 15 samples (see test_camcorder_accuracy), "
-    "and main's check of the line of centres' azimuth (36° over the record, 20° allowed) now "
-    "refuses the whole record, so the fixture's `sedtrack track` fails",
-)
 def test_rows_with_wrong_numbers_are_flagged(errors):
     # three times the targets: a row off by more is wrong, and must carry a flag
     geo = errors[["x1", "z1", "x2", "z2", "gap"]].abs().max(axis=1)
@@ -130,14 +123,6 @@ def test_rows_with_wrong_numbers_are_flagged(errors):
     assert not (wrong & (errors.quality == 0)).any()
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="awaits the tracking branch (issue 14): on this noise seed the top view's "
-    "overlapping discs collapse (radii 2-22 px, every top row FIT, so DEPTH and PLANE) "
-    "since the renderer draws marker edges with 15 x 15 samples; with the old 3 x 3 "
-    "edges seed 4 of this scene collapsed the same way and seeds 1, 2, 3, 5 did not, "
-    "with the new ones seed 3 does and 1, 2, 4, 5 do not (issue 15's report)",
-)
 def test_camcorder_accuracy(errors):
     good = errors[errors.quality == 0]
     assert len(good) >= 0.8 * len(errors)  # most rows measurable and unflagged
