@@ -13,7 +13,7 @@ export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
-.PHONY: demo test test-fast profile bench-suite bench coverage figures samples oracle accuracy contact3d lint docs clean-venv
+.PHONY: demo test test-fast profile bench coverage figures samples oracle accuracy contact3d lint docs clean-venv
 
 # $(call beat,COMMAND,WHAT): run COMMAND, printing "WHAT: still running, N s" every 10 s
 # until it ends, with its exit status; so a piped `make demo` is never silent for long
@@ -71,10 +71,6 @@ REPORTS := tests.benchmarks.hydrodynamics_report tests.benchmarks.contact_report
 # Where `sedtrack run data_samples` and the install spend their time (reports/accuracy/performance.md).
 profile: $(VENV)/.installed-test
 	$(PY) -m tests.benchmarks.profile_report reports
-
-# The suite serially against in parallel, in one run (reports/accuracy/suite.md).
-bench-suite: $(VENV)/.installed-test
-	$(PY) -m tests.benchmarks.suite_report reports
 
 bench: $(VENV)/.installed-bench
 	$(PY) -m pytest -q tests/benchmarks --benchmark-only --benchmark-enable

@@ -82,7 +82,7 @@ def simulate(
     >>> work = tempfile.mkdtemp()
     >>> folder = sedtrack.simulate("data_samples/plane_fall.toml", f"{work}/fall")
     >>> sorted(p.name for p in folder.iterdir())
-    ['experiment.toml', 'side.mkv', 'truth.csv', 'truth_frames.csv']
+    ['experiment.toml', 'side.mkv', 'truth.csv', 'truth.json', 'truth_frames.csv']
     """
     if not isinstance(scene, Scene):
         scene = read_scene(scene)
@@ -410,7 +410,8 @@ def fit_separations(
     runs : DataFrame
         One row per inverted pair: ``theta_deg`` (θ at inversion, degrees), ``xi0`` (its
         ξ0), ``lam``, ``gamma`` (the pair's; one pair of spheres for all runs), and
-        optionally ``name``.
+        optionally ``name``, ``sigma_xi`` (ξ0's 1σ; absent: not measured) and
+        ``scale_sigma`` (the camera scale's relative 1σ; absent: not stated, 0).
     settings : path or ModelFitSettings
         A fit settings file with ``[contact]`` and ``[separations]``.
 
@@ -434,9 +435,12 @@ def fit_separations(
     points = runs.rename(columns={"xi0": "xi"})
     if "name" not in points:
         points = points.assign(name=[f"run {i + 1}" for i in range(len(points))])
-    out = contact_fits.separation_fit(
-        points[["name", "theta_deg", "xi", "lam", "gamma"]], fit.contact, fit.separations
-    )
+    if "sigma_xi" not in points:
+        points = points.assign(sigma_xi=float("nan"))  # not measured
+    if "scale_sigma" not in points:
+        points = points.assign(scale_sigma=0.0)  # not stated
+    cols = ["name", "theta_deg", "xi", "sigma_xi", "scale_sigma", "lam", "gamma"]
+    out = contact_fits.separation_fit(points[cols], fit.contact, fit.separations)
     if not isinstance(out.result, FitResult):
         raise ValueError(out.result)
     return out.result
@@ -451,6 +455,7 @@ def run(
     force: bool = False,
     scheduler: str | None = None,
     allow_outside: bool = False,
+    progress: bool = False,
 ) -> BatchResult:
     """Every experiment folder under ``root`` by its kind, then the batch report.
 
@@ -475,6 +480,9 @@ def run(
         The address of a Dask scheduler to run on instead of the local pool.
     allow_outside : bool
         Let camera files lie outside their experiment folder.
+    progress : bool
+        Show the finished folders as they come (a bar on a terminal, else a line each),
+        as ``sedtrack run`` does.
 
     Returns
     -------
@@ -491,12 +499,26 @@ def run(
     """
     fit = find_fit_settings(root, fit_settings)
     if scheduler is None:
-        return run_batch(root, out, jobs=jobs, force=force, fit=fit, allow_outside=allow_outside)
+        return run_batch(
+            root,
+            out,
+            jobs=jobs,
+            force=force,
+            fit=fit,
+            allow_outside=allow_outside,
+            show_progress=progress,
+        )
     if jobs is not None:
         raise ValueError("jobs sets the local pool; with a scheduler the cluster decides")
     with scheduler_executor(scheduler) as executor:
         return run_batch(
-            root, out, executor=executor, force=force, fit=fit, allow_outside=allow_outside
+            root,
+            out,
+            executor=executor,
+            force=force,
+            fit=fit,
+            allow_outside=allow_outside,
+            show_progress=progress,
         )
 
 

@@ -61,6 +61,7 @@ SUFFIXES = {
     "_px": "pixels",
     "_deg": "degrees",
     "_grey": "grey levels (0-255)",
+    "_frac": "a fraction (relative, dimensionless)",
     "_status": "a word: what became of it (converged, failed: why…)",
     "_inside": "yes or no: the truth lies inside the fitted interval",
 }
@@ -106,10 +107,12 @@ UNITLESS = {
 _SUMMARY_RENAMES = {"seconds": "time_s"}
 _UNITS_IN_KEYS = {"deg": "deg", "µm": "um", "s": "s", "m": "m"}
 _BRACKETS = re.compile(r"\(([^)]*)\)")
-#: What may follow a quantity's name: an interval's end and level, its systematic part,
-#: a fit's tag, a synthetic folder's truth.
+#: What may follow a quantity's name: an interval's end and level, its 1σ and systematic
+#: part, whether it is the answer or a reference estimate, a fit's tag, a synthetic
+#: folder's truth.
 _QUALIFIERS = re.compile(
-    r"(_(lower|upper|sys|status|truth|inside|\d+(_\d+)?pct|1sigma|fit_[a-z]))+$"
+    r"(_(lower|upper|sys|sigma|answer|reference|status|truth|inside|\d+(_\d+)?pct|1sigma"
+    r"|fit_[a-z]))+$"
 )
 
 
@@ -141,7 +144,8 @@ def summary_column(key: str) -> str:
 def has_unit(name: str) -> bool:
     """True when ``name`` ends with a unit suffix (:data:`SUFFIXES`) or is declared
     unitless (:data:`UNITLESS`), alone or with qualifiers (``_lower``, ``_upper``, a level
-    ``_68_3pct``, ``_sys_1sigma``, a fit's tag ``_fit_c``, ``_truth``)."""
+    ``_68_3pct``, ``_sigma``, ``_sys_1sigma``, ``_answer`` or ``_reference``, a fit's tag
+    ``_fit_c``, ``_truth``)."""
     if any(name.endswith(s) for s in SUFFIXES):
         return True
     return name in UNITLESS or _QUALIFIERS.sub("", name) in UNITLESS

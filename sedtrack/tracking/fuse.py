@@ -175,7 +175,7 @@ def synchronise(
     sample, rho their lag-1 autocorrelation clipped to [0, 0.95]), and a delete-a-block
     jackknife's (:data:`JACKKNIFE_BLOCKS`), which also sees an x error that lasts many
     frames (where the discs overlap in the top view).  tau is NaN when x does not vary
-    enough to fix it.
+    enough to fix it, or fixes it only to more than a frame period.
     """
     all_spheres, all_tracks = sorted(side.sphere.unique()), sorted(top.track.unique())
     nan = Sync(np.nan, np.inf, _complete({}, all_tracks, all_spheres), np.nan)
@@ -242,7 +242,10 @@ def synchronise(
     den = float(dev[:-1] @ dev[:-1])
     rho = float(np.clip(dev[:-1] @ dev[1:] / den, 0.0, 0.95)) if den > 0 else 0.0
     sigma_fit = float(np.sqrt(err / (at.size * curv) * (1 + rho) / (1 - rho)))
-    return Sync(float(tau + centre), max(sigma_fit, sigma_jack), mapping, float(np.sqrt(err)))
+    sigma = max(sigma_fit, sigma_jack)
+    if sigma > period:  # not even to a frame: x does not fix it (a slow, nearly flat x)
+        return replace(nan, spheres=mapping)
+    return Sync(float(tau + centre), sigma, mapping, float(np.sqrt(err)))
 
 
 #: Blocks of the jackknife that gives the offset's standard error (:func:`synchronise`).

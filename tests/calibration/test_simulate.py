@@ -16,6 +16,7 @@ import tomli_w
 
 from sedtrack.cli import main
 from sedtrack.files.calibration import read_calibration_setup
+from sedtrack.files.columns import read_table
 from sedtrack.files.experiment import read_experiment
 from sedtrack.files.names import CALIBRATION_FOLDER, CAMERAS_FILE, POSITIONS_TABLE
 from sedtrack.scenes.scene import scene_from_dict
@@ -108,7 +109,7 @@ def tracked(tmp_path_factory):
     assert main(["calibrate", str(root / "pair" / CALIBRATION_FOLDER)]) == 0
     assert main(["track", str(root / "pair"), "-o", str(root / "out")]) == 0
     pos = pd.read_csv(root / "out" / "pair" / POSITIONS_TABLE)
-    truth = pd.read_csv(root / "pair" / "truth.csv").set_index("t")
+    truth = read_table(root / "pair" / "truth.csv").set_index("t")
     both = pos[pos.views == 2]
     # tracking writes t to 1 ms; the side's instants are truth rows
     true = truth.reindex(both.t_s.to_numpy(), method="nearest", tolerance=1e-3)

@@ -19,6 +19,7 @@ import pytest
 import tomli_w
 
 from sedtrack.cli import main
+from sedtrack.files.columns import read_table
 from sedtrack.scenes.render import Disc, Surface, render_frame
 from sedtrack.tracking.rotation import marker_angle, unwrap_angles
 
@@ -118,8 +119,8 @@ def test_a_sphere_turning_at_a_known_rate_is_recovered_to_1e_4(tmp_path):
     folder = tmp_path / "spin"
     assert main(["simulate", str(scene), "-o", str(folder)]) == 0
     assert main(["track", str(folder)]) == 0
-    pair = pd.read_csv(folder / "sedtrack" / "pair.csv")
-    truth = pd.read_csv(folder / "truth.csv").drop_duplicates("t")
+    pair = read_table(folder / "sedtrack" / "pair.csv")
+    truth = read_table(folder / "truth.csv").drop_duplicates("t")
     m = pd.merge_asof(
         pair.sort_values("t"), truth, on="t", suffixes=("", "_true"), direction="nearest"
     )

@@ -116,7 +116,7 @@ def test_folder_of_folders_goes_on_after_a_failure(tmp_path, capsys):
     assert main(["track", str(tmp_path)]) == 1
     err = capsys.readouterr().err
     assert "bad" in err and "nope" in err and "frame 0" in err
-    assert "1 of 2 folders failed" in err  # the summary at the end
+    assert "1 of 2 succeeded (1 tracked), 1 failed" in err  # the summary at the end
     assert (tmp_path / "good" / "sedtrack" / "pair.csv").is_file()
 
 
