@@ -35,7 +35,7 @@ SAMPLES = REPO / "data_samples"
 
 #: The parts of a step: (label, module, function) whose cumulative time is reported.
 PARTS = (
-    ("tracking", "sedtrack/tracking/run.py", "track_folder"),
+    ("tracking", "sedtrack/tracking/run.py", "track_into"),
     ("fast-path tables", "model/hydrodynamics/fast.py", "_coefficients"),
     ("fits of figure 13", "sedtrack/pipeline/steps.py", "trajectory_fits"),
     ("fit (b), figure 14", "sedtrack/pipeline/steps.py", "pair_rotation_fit"),
