@@ -1,10 +1,10 @@
 """The import contracts of pyproject.toml (docs/architecture.md), checked by import-linter.
 
 The theory lives in the folder ``model/`` and is installed as ``sedtrack.model``; import-linter
-reads packages from the file system, so the check runs on the installed layout: a copy of the
-``sedtrack`` folder with ``model/`` copied into it as its subpackage ``model``.  ``make lint`` runs
-``python -m tests.architecture``; tests/test_architecture.py runs the same check on a copy with a
-planted reverse import, which must fail.
+reads packages from the file system, and ``sedtrack/model`` is a link to ``model/``, so plain
+``lint-imports`` in the repository sees the installed layout.  ``make lint`` runs it;
+tests/test_architecture.py runs the same check on a copy with a planted reverse import, which
+must fail.
 """
 
 from __future__ import annotations
@@ -13,17 +13,16 @@ import os
 import shutil
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 
 
 def installed_layout(repo: Path, dest: Path) -> Path:
-    """Copy ``repo``'s ``sedtrack/`` to ``dest/sedtrack`` with ``model/`` as its ``model``."""
+    """Copy ``repo``'s ``sedtrack/`` to ``dest/sedtrack``, the link ``sedtrack/model``
+    copied as the folder it points to (so a planted import changes only the copy)."""
     ignore = shutil.ignore_patterns("__pycache__", "*.pyc")
     shutil.copytree(repo / "sedtrack", dest / "sedtrack", ignore=ignore)
-    shutil.copytree(repo / "model", dest / "sedtrack" / "model", ignore=ignore)
     return dest
 
 
@@ -43,8 +42,7 @@ def lint_imports(tree: Path, config: Path = REPO / "pyproject.toml") -> subproce
 
 def main() -> int:
     """Check the repository's own code; print import-linter's report; its exit status."""
-    with tempfile.TemporaryDirectory() as tmp:
-        result = lint_imports(installed_layout(REPO, Path(tmp)))
+    result = lint_imports(REPO)
     print(result.stdout, end="")
     print(result.stderr, end="", file=sys.stderr)
     return result.returncode

@@ -47,8 +47,8 @@ def test_installed_package_has_no_top_level_model(tmp_path, editable):
     out = subprocess.run([str(python), "-c", CHECK], cwd=away, capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     where = Path(out.stdout.strip())
-    if editable:  # the repository's folder model/, under its installed name
-        assert where == REPO / "model" / "__init__.py"
+    if editable:  # the repository's folder model/ (or its link sedtrack/model), installed name
+        assert where.resolve() == (REPO / "model" / "__init__.py").resolve()
     else:
         assert where == libs / "sedtrack" / "model" / "__init__.py"
     tutorial = subprocess.run(
