@@ -32,9 +32,6 @@ CLIPS = {
     "water_tank_handheld": ("water_tank_handheld.mp4", ""),
 }
 
-#: Clips short of the 95 %, and why (an expected failure, checked strictly below).
-SHORT: dict[str, str] = {}
-
 pytestmark = pytest.mark.slow
 
 
@@ -71,9 +68,6 @@ def test_the_ball_is_within_one_pixel_of_the_reference(clip):
     d = np.hypot(m.x_px - m.x_px_ref, m.y_px - m.y_px_ref)
     within = float(((d <= 1.0) & ok).mean())
     message = f"{name}: {within:.1%} of {len(m)} referenced frames within 1 px"
-    if name in SHORT:  # strict: a clip that now passes must leave SHORT
-        assert within < 0.95, f"{message}: passes now, take it out of SHORT"
-        pytest.xfail(f"{message}; {SHORT[name]}")
     assert within >= 0.95, message
 
 
