@@ -3,8 +3,9 @@
 Per camera of ``calibration.toml`` (:mod:`sedtrack.files.calibration`): the target is found
 in every view in air (:mod:`sedtrack.calibration.targets`; a view where it is not is an
 error naming the image and the corners seen), the intrinsics and distortion are fitted
-(:mod:`sedtrack.calibration.intrinsics`), the camera is placed in the world from the view
-of the target in the vessel (:mod:`sedtrack.calibration.world`), and the cameras are
+(:mod:`sedtrack.calibration.intrinsics`), the camera is placed in the world from the views
+of the target in the vessel, refined jointly with the intrinsics
+(:mod:`sedtrack.calibration.world`), and the cameras are
 written to ``FOLDER/cameras.toml`` (:data:`sedtrack.files.names.CAMERAS_FILE`).  A
 reprojection RMS above ``max_rms_px`` (in air or in the vessel) is an error, and no file
 is written.
@@ -23,7 +24,8 @@ from sedtrack.files.names import CAMERAS_FILE
 
 @dataclass(frozen=True)
 class Calibrated:
-    """One camera's calibration: the fit in air, the placed camera, the vessel view's RMS."""
+    """One camera's calibration: the intrinsics (refined with the vessel views), the placed
+    camera, the vessel views' RMS, the views in air."""
 
     intrinsics: intrinsics.Intrinsics
     camera: Camera
@@ -48,14 +50,19 @@ def calibrate_camera(folder: Path, setup, cam) -> Calibrated:
             f"max_rms_px = {setup.max_rms_px} px (worst view "
             f"{intr.sources[int(intr.view_rms_px.argmax())]}, {intr.view_rms_px.max():.3f} px)"
         )
-    [(name, image)] = targets.read_images(folder, cam.world)
-    if image.shape != (h, w):
-        raise ValueError(f"{name}: {image.shape[1]} × {image.shape[0]} px, the views {w} × {h}")
-    placed, rms = world.locate(targets.detect(image, setup.target, name), intr, cam)
+    vessel = []
+    for spec, origin, ex, ey in cam.placements():
+        [(name, image)] = targets.read_images(folder, spec)
+        if image.shape != (h, w):
+            raise ValueError(f"{name}: {image.shape[1]} × {image.shape[0]} px, the views {w} × {h}")
+        det = targets.detect(image, setup.target, name)
+        vessel.append((det, world.world_points(det, origin, ex, ey)))
+    placed, intr, rms = world.locate(dets, intr, vessel, cam)
     if not rms <= setup.max_rms_px:
         raise ValueError(
-            f"{name}: reprojection RMS {rms:.3f} px in the vessel exceeds max_rms_px = "
-            f"{setup.max_rms_px} px (check the medium and the target's place in calibration.toml)"
+            f"cameras.{cam.name}: reprojection RMS {rms:.3f} px in the vessel exceeds "
+            f"max_rms_px = {setup.max_rms_px} px (check the medium and the target's places "
+            "in calibration.toml)"
         )
     return Calibrated(intr, placed, rms, tuple(dets))
 

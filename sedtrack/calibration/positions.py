@@ -20,44 +20,54 @@ where rim points are at hand.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import pandas as pd
 
 from sedtrack.calibration.camera import Camera
 from sedtrack.calibration.spheres import triangulate
-from sedtrack.files.schema import POSITIONS
+from sedtrack.files.schema import PAIR, POSITIONS
 
 #: A top centre is interpolated between two top rows at most this many top frame periods
 #: apart (one missing row is bridged).
 MAX_GAP = 2.5
 
 
-def positions(
-    tracks: pd.DataFrame,
-    cameras: dict[str, Camera],
-    pixel_sigma: float,
-    time_offsets_s: dict[str, float] | None = None,
-) -> pd.DataFrame:
-    """The positions table (:data:`sedtrack.files.schema.POSITIONS`, module doc).
+@dataclass(frozen=True)
+class Located:
+    """One sphere's centres through the cameras, per side row (module doc): experiment
+    time ``t`` (n,), centres ``x`` (n, 3) and covariances ``cov`` (n, 3, 3) (m, m²),
+    ``g`` = ∂x/∂θ (n, 3, m) over the calibration's uncertain parameters (NaN where the
+    centre is not from two views), ``views`` (n,) and the side rows' ``quality``."""
 
-    ``time_offsets_s``: per camera, what to add to its tracks' ``t`` for the experiment's
-    time (experiment.toml's ``time_offset_s``, and for the top view tracking's fitted
-    offset too); the table's ``t_s`` is the side's experiment time, as in the pair table.
-    """
+    t: np.ndarray
+    x: np.ndarray
+    cov: np.ndarray
+    g: np.ndarray
+    views: np.ndarray
+    quality: np.ndarray
+
+
+def locate(tracks, cameras, pixel_sigma, time_offsets_s=None):
+    """({sphere: :class:`Located`}, C_θ): every sphere's centres (module doc), the
+    calibration's covariance C_θ over the θ of every ``g``."""
     offsets = {"side": 0.0, "top": 0.0} | dict(time_offsets_s or {})
     if "side" not in cameras:
         raise ValueError("positions: the calibration has no side camera")
+    pair_cams = [cameras["side"], cameras["top"]] if "top" in cameras else None
     side = tracks[tracks.camera == "side"].sort_values(["sphere", "t"])
     top = tracks[tracks.camera == "top"]
-    out = []
+    out, c_theta = {}, None
     for sphere, s in side.groupby("sphere"):
         x = np.full((len(s), 3), np.nan)
         cov = np.full((len(s), 3, 3), np.nan)
+        g = None
         ts, cs, rs = (s[k].to_numpy() for k in ("t", "x_px", "y_px"))
         ts = ts + offsets["side"]
         both = np.zeros(len(s), bool)
         tp = top[(top.sphere == sphere) & np.isfinite(top.x_px) & np.isfinite(top.y_px)]
-        if "top" in cameras and len(tp) > 1:
+        if pair_cams is not None and len(tp) > 1:
             tp = tp.sort_values("t")
             t_top = tp.t.to_numpy() + offsets["top"]
             ct, rt = (np.interp(ts, t_top, tp[k].to_numpy()) for k in ("x_px", "y_px"))
@@ -72,14 +82,15 @@ def positions(
         if both.any():
             cols = np.array([cs[both], ct[both]])
             rows = np.array([rs[both], rt[both]])
-            x[both], cov[both] = triangulate(
-                [cameras["side"], cameras["top"]], cols, rows, pixel_sigma
-            )
-        one = ~both & np.isfinite(s.x_px.to_numpy())
+            sigma = np.broadcast_to(pixel_sigma, len(s))[both]
+            x[both], cov[both], g_both, c_theta = triangulate(pair_cams, cols, rows, sigma)
+            g = np.full((len(s), 3, g_both.shape[-1]), np.nan)
+            g[both] = g_both
+        one = ~both & np.isfinite(cs)
         if one.any():
             cam = cameras["side"]
-            px, pz = cam.world(s.x_px.to_numpy()[one], s.y_px.to_numpy()[one])
-            c2 = cam.world_covariance(s.x_px.to_numpy()[one], s.y_px.to_numpy()[one])
+            px, pz = cam.world(cs[one], rs[one])
+            c2 = cam.world_covariance(cs[one], rs[one])
             x[one] = np.column_stack([px, np.full(one.sum(), np.nan), pz])
             sub = np.full((one.sum(), 3, 3), np.nan)
             sub[:, 0, 0], sub[:, 2, 2], sub[:, 0, 2], sub[:, 2, 0] = (
@@ -89,25 +100,104 @@ def positions(
                 c2[:, 1, 0],
             )
             cov[one] = sub
-        sig = np.sqrt(np.diagonal(cov, axis1=1, axis2=2))
+        views = np.where(both, 2, np.where(one, 1, 0))
+        g = np.full((len(s), 3, 0), np.nan) if g is None else g
+        out[int(sphere)] = Located(ts, x, cov, g, views, s.quality.to_numpy())
+    return out, c_theta
+
+
+def positions(
+    tracks: pd.DataFrame,
+    cameras: dict[str, Camera],
+    pixel_sigma,
+    time_offsets_s: dict[str, float] | None = None,
+) -> pd.DataFrame:
+    """The positions table (:data:`sedtrack.files.schema.POSITIONS`, module doc).
+
+    ``pixel_sigma``: the 1σ of an image centre's coordinates (px), a number or one per
+    side row in the order of the side rows sorted by sphere and time.
+    ``time_offsets_s``: per camera, what to add to its tracks' ``t`` for the experiment's
+    time (experiment.toml's ``time_offset_s``, and for the top view tracking's fitted
+    offset too); the table's ``t_s`` is the side's experiment time, as in the pair table.
+    """
+    located, _ = locate(tracks, cameras, pixel_sigma, time_offsets_s)
+    out = []
+    for sphere, loc in located.items():
+        sig = np.sqrt(np.diagonal(loc.cov, axis1=1, axis2=2))
         out.append(
             pd.DataFrame(
                 {
-                    "t_s": ts,
-                    "sphere": int(sphere),
-                    "x_m": x[:, 0],
-                    "y_m": x[:, 1],
-                    "z_m": x[:, 2],
+                    "t_s": loc.t,
+                    "sphere": sphere,
+                    "x_m": loc.x[:, 0],
+                    "y_m": loc.x[:, 1],
+                    "z_m": loc.x[:, 2],
                     "x_sigma_m": sig[:, 0],
                     "y_sigma_m": sig[:, 1],
                     "z_sigma_m": sig[:, 2],
-                    "views": np.where(both, 2, np.where(one, 1, 0)),
-                    "quality": s.quality.to_numpy(),
+                    "views": loc.views,
+                    "quality": loc.quality,
                 }
             )
         )
     table = pd.concat(out, ignore_index=True) if out else pd.DataFrame(columns=POSITIONS.names)
     return POSITIONS.validate(table)
+
+
+def calibrated_pair(pair, located, c_theta, radii) -> pd.DataFrame:
+    """The pair table ``pair`` (:data:`sedtrack.files.schema.PAIR`) with its centres, and
+    the geometry derived from them (theta, gap, xi; as :mod:`sedtrack.tracking.fuse`
+    defines them), from the calibrated cameras (:func:`locate`'s ``located`` and
+    ``c_theta``), and the 1σ columns ``x1_sigma`` … ``z2_sigma`` and ``gap_sigma`` (m).
+
+    A row is calibrated where both spheres have a centre from both views at its instant;
+    elsewhere its centres, theta, gap, xi and σ's are NaN (its DEPTH flag, set by tracking
+    for a row without both top centres, says why).  The gap's σ keeps the calibration's
+    correlation between the two centres (G1 C_θ G2ᵀ): a scale error moves both.
+    ``radii`` = (a1, a2) in metres.
+    """
+    t = pair.t.to_numpy()
+    n = len(t)
+    x = np.full((2, n, 3), np.nan)
+    cov = np.full((2, n, 3, 3), np.nan)
+    c_theta = np.zeros((0, 0)) if c_theta is None else c_theta
+    g = np.full((2, n, 3, len(c_theta)), np.nan)
+    for k, sphere in enumerate((1, 2)):
+        loc = located.get(sphere)
+        two = np.zeros(0, bool) if loc is None else loc.views == 2
+        if not two.any():
+            continue
+        at = np.clip(np.searchsorted(loc.t[two], t), 0, two.sum() - 1)
+        hit = np.abs(loc.t[two][at] - t) <= TIME_MATCH_S
+        x[k, hit] = loc.x[two][at[hit]]
+        cov[k, hit] = loc.cov[two][at[hit]]
+        g[k, hit] = loc.g[two][at[hit]]
+    d = x[1] - x[0]
+    dist = np.linalg.norm(d, axis=1)
+    u = d / dist[:, None]
+    a = float(radii[0] + radii[1])
+    cross = np.einsum("nim,mk,njk->nij", np.nan_to_num(g[0]), c_theta, np.nan_to_num(g[1]))
+    c_d = cov[0] + cov[1] - cross - np.swapaxes(cross, 1, 2)
+    gap = dist - a
+    wide = np.hypot(d[:, 0], d[:, 1]) > 0.1 * a
+    h = np.nanmedian(d[wide, :2], axis=0) if wide.any() else np.array([1.0, 0.0])
+    h = h / np.hypot(*h)
+    out = pair.copy()
+    for k in (0, 1):
+        sig = np.sqrt(np.diagonal(cov[k], axis1=1, axis2=2))
+        for i, ax in enumerate("xyz"):
+            out[f"{ax}{k + 1}"] = x[k, :, i]
+            out[f"{ax}{k + 1}_sigma"] = sig[:, i]
+    out["theta"] = np.arctan2(d[:, :2] @ h, -d[:, 2])
+    out["gap"] = gap
+    out["xi"] = 2 * gap / a
+    out["gap_sigma"] = np.sqrt(np.einsum("ni,nij,nj->n", u, c_d, u))
+    return PAIR.validate(out)
+
+
+#: A pair row and a side row are the same instant when their times differ by at most this
+#: (s): both are the side's time on the experiment's clock.
+TIME_MATCH_S = 1e-6
 
 
 #: 1σ of a fitted image centre per coordinate (px) taken for the centres' covariance:
@@ -117,10 +207,10 @@ def positions(
 CENTRE_SIGMA_PX = 0.05
 
 
-def folder_positions(folder, tracks: pd.DataFrame, fitted_offset_s) -> pd.DataFrame:
-    """The positions of an experiment folder's tracks through the camera file its
-    experiment.toml names (key ``calibration``); ``fitted_offset_s`` tracking's top clock
-    offset (``track.json``'s ``time_offset_s``; None or NaN: none)."""
+def _folder_cameras(folder, fitted_offset_s):
+    """(the experiment, its calibrated cameras by name, each camera's time offset) of an
+    experiment folder whose experiment.toml names a camera file (key ``calibration``);
+    ``fitted_offset_s`` tracking's top clock offset (None or NaN: none)."""
     from pathlib import Path
 
     from sedtrack.files.calibration import read_cameras
@@ -135,7 +225,29 @@ def folder_positions(folder, tracks: pd.DataFrame, fitted_offset_s) -> pd.DataFr
     offsets = {c.name: float(c.time_offset_s) for c in exp.cameras}
     if "top" in offsets and fitted_offset_s is not None and np.isfinite(fitted_offset_s):
         offsets["top"] += float(fitted_offset_s)
+    return exp, cams, offsets
+
+
+def folder_positions(folder, tracks: pd.DataFrame, fitted_offset_s) -> pd.DataFrame:
+    """The positions of an experiment folder's tracks through the camera file its
+    experiment.toml names (key ``calibration``); ``fitted_offset_s`` tracking's top clock
+    offset (``track.json``'s ``time_offset_s``; None or NaN: none)."""
+    _, cams, offsets = _folder_cameras(folder, fitted_offset_s)
     return positions(tracks, cams, CENTRE_SIGMA_PX, offsets)
+
+
+def folder_pair(folder, tracks: pd.DataFrame, pair: pd.DataFrame, fitted_offset_s):
+    """Tracking's pair table of an experiment folder, calibrated (:func:`calibrated_pair`)
+    when its experiment.toml names a camera file, else as it is; the tracking hook
+    (:func:`sedtrack.tracking.run.track_into`'s ``pair_hook``)."""
+    from sedtrack.files.experiment import read_experiment
+
+    if read_experiment(folder).calibration is None:
+        return pair
+    exp, cams, offsets = _folder_cameras(folder, fitted_offset_s)
+    located, c_theta = locate(tracks, cams, CENTRE_SIGMA_PX, offsets)
+    radii = {s.id: s.radius_m for s in exp.spheres}
+    return calibrated_pair(pair, located, c_theta, (radii[1], radii[2]))
 
 
 def write_folder_positions(folder, outdir, path=None):

@@ -111,10 +111,12 @@ def _nearest(o, d) -> np.ndarray:
     return np.linalg.solve(proj.sum(axis=0), rhs[..., None])[..., 0]
 
 
-def triangulate(cameras, cols, rows, pixel_sigma: float) -> tuple[np.ndarray, np.ndarray]:
-    """(centres (n, 3), covariances (n, 3, 3)) of the points whose images are
-    (cols[k], rows[k]) (each (n,)) in ``cameras[k]`` (module doc); ``pixel_sigma`` the 1σ
-    of each image coordinate (px).  NaN where a ray misses the liquid."""
+def triangulate(cameras, cols, rows, pixel_sigma):
+    """(centres (n, 3), covariances (n, 3, 3), G (n, 3, m), C_θ (m, m)) of the points whose
+    images are (cols[k], rows[k]) (each (n,)) in ``cameras[k]`` (module doc); ``pixel_sigma``
+    the 1σ of each image coordinate (px; a number or one per point).  G = ∂c/∂θ over the
+    cameras' uncertain parameters θ (covariance C_θ) gives the covariance between points
+    that share the calibration, G_i C_θ G_jᵀ.  NaN where a ray misses the liquid."""
     if len(cameras) < 2:
         raise ValueError("triangulate: a point needs two views or more")
     cols, rows = np.asarray(cols, float), np.asarray(rows, float)
@@ -133,10 +135,11 @@ def triangulate(cameras, cols, rows, pixel_sigma: float) -> tuple[np.ndarray, np
             (points(cameras, cols, rows + step) - c) / h,
         ]
     jp = np.stack(jp, axis=-1)  # (n, 3, 2K)
-    cov = pixel_sigma**2 * jp @ np.swapaxes(jp, 1, 2)
+    var = np.broadcast_to(np.asarray(pixel_sigma, float) ** 2, c.shape[:1])
+    cov = var[:, None, None] * jp @ np.swapaxes(jp, 1, 2)
     g, c_theta = _calibration_jacobian(lambda cams: points(cams).ravel(), cameras)
     g = g.reshape(*c.shape, -1)
-    return c, cov + g @ c_theta @ np.swapaxes(g, 1, 2)
+    return c, cov + g @ c_theta @ np.swapaxes(g, 1, 2), g, c_theta
 
 
 def _calibration_jacobian(fn, cameras):

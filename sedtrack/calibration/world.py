@@ -1,41 +1,60 @@
-"""A calibrated camera's pose in the world frame (z up), from the target lying in the vessel.
+"""A calibrated camera's pose in the world frame (z up), from the target lying in the vessel,
+refined jointly with the intrinsics.
 
-The target's points in the world are X = origin + u x̂ + v ŷ (its axes as
-``calibration.toml`` gives them).  Seen through the vessel, their images obey the camera
-model with refraction (:meth:`sedtrack.calibration.camera.Camera.project`), so the pose
-(r, t) is the least-squares fit of that model (``scipy.optimize.least_squares``), started
-from ``cv2.solvePnP`` ignoring the refraction.
+In each view in the vessel the target's points are X = origin + u x̂ + v ŷ in the world (its
+place as ``calibration.toml`` gives it: ``world`` and every ``world_views`` entry).  Seen
+through the vessel, their images obey the camera model with refraction
+(:meth:`sedtrack.calibration.camera.Camera.project`).  One least-squares fit
+(``scipy.optimize.least_squares``) takes every corner of every view: the views in air
+(plain OpenCV projection, each with its own target pose) and the views in the vessel
+(through the refraction, all with the one camera pose).  Its parameters are the
+intrinsics and distortion terms of the chosen model, the camera's pose and the poses of
+the views in air; it starts from ``cv2.calibrateCamera``'s intrinsics and poses
+(:mod:`sedtrack.calibration.intrinsics`) and ``cv2.solvePnP`` on the first vessel view
+ignoring the refraction.  Fitting them together lets the vessel views correct what the
+views in air leave loose (the principal point above all, which a pose from one flat view
+would otherwise absorb as tilt); views at several depths fix the tilt against the
+sideways shift, which one flat view of a narrow-field camera leaves loose.
 
-Uncertainty (first order): with J_p the Jacobian of the residuals in the pose and J_θ in
-the intrinsics and the medium's values θ (covariance C_θ from the views in air and the
-lab's σ's), the pose moves by G dθ, G = −(J_pᵀJ_p)⁻¹ J_pᵀ J_θ, and
-C_pp = σ² (J_pᵀJ_p)⁻¹ + G C_θ Gᵀ, C_pθ = G C_θ: the 19 × 19 covariance over
-:data:`sedtrack.files.calibration.PARAMS` that the positions' error bars use.
+The views in air and in the vessel need not scatter alike (the vessel's views are seen
+through glass and liquid, at other distances): the fit is made once with unit weights,
+then again with each group's residuals divided by its own RMS (scaled by N / (N − p)), a
+two-group estimate of the variance components.
+
+Uncertainty (first order): the Gauss–Newton covariance σ² (JᵀWJ)⁻¹ (W the weights,
+σ² = weighted RSS / (N − p), near 1) of every parameter, kept for the intrinsics and the
+pose; with J_m the residuals' Jacobian in the medium's four values (covariance C_m from
+the lab's σ's), the fit moves by G dm, G = −(JᵀWJ)⁻¹ JᵀW J_m, which adds G C_m Gᵀ and the
+cross terms G C_m: the 19 × 19 covariance over :data:`sedtrack.files.calibration.PARAMS`
+that the positions' error bars use.
 """
 
 from __future__ import annotations
+
+from dataclasses import replace
 
 import cv2
 import numpy as np
 from scipy.optimize import least_squares
 
 from sedtrack.calibration.camera import Camera
-from sedtrack.calibration.intrinsics import Intrinsics
+from sedtrack.calibration.intrinsics import FREE, Intrinsics
 from sedtrack.calibration.targets import Detection
 from sedtrack.files.calibration import CalibrationCamera
 
-#: Indices of the pose and of the rest among PARAMS.
+#: Indices of the pose and of the medium among PARAMS.
 POSE = slice(9, 15)
-OTHERS = np.r_[0:9, 15:19]
+MEDIUM = slice(15, 19)
 
 
-def world_points(det: Detection, cam: CalibrationCamera) -> np.ndarray:
-    """The detected target points (n, 3) in the world frame (m)."""
-    ex, ey = (np.asarray(v, float) for v in cam.target_axes())
+def world_points(det: Detection, origin, ex, ey) -> np.ndarray:
+    """The detected target points (n, 3) in the world frame (m), the target's origin at
+    ``origin`` and its x, y axes along the unit vectors ``ex``, ``ey``."""
+    ex, ey = np.asarray(ex, float), np.asarray(ey, float)
     ey = ey - (ey @ ex) * ex
     ey /= np.linalg.norm(ey)
     u, v = det.object_points[:, 0], det.object_points[:, 1]
-    return np.asarray(cam.world_origin_m, float) + u[:, None] * ex + v[:, None] * ey
+    return np.asarray(origin, float) + u[:, None] * ex + v[:, None] * ey
 
 
 def medium_sigmas(cam: CalibrationCamera) -> np.ndarray:
@@ -47,54 +66,139 @@ def medium_sigmas(cam: CalibrationCamera) -> np.ndarray:
     return np.array([m.point_sigma_m, glass[0], glass[1], m.liquid_index_sigma])
 
 
-def locate(det: Detection, intr: Intrinsics, cam: CalibrationCamera) -> tuple[Camera, float]:
-    """(the camera placed in the world, with its covariance; the view's RMS, px)."""
-    X = world_points(det, cam)
-    ok, r0, t0 = cv2.solvePnP(X, det.image_points, intr.K, intr.dist, flags=cv2.SOLVEPNP_ITERATIVE)
+def locate(
+    air: list[Detection], intr: Intrinsics, vessel: list[tuple[Detection, np.ndarray]], cam
+) -> tuple[Camera, Intrinsics, float]:
+    """(the camera placed in the world, with its covariance; the intrinsics refined with
+    it; the vessel views' RMS, px) from the views in air ``air`` (those ``intr`` was fitted
+    to) and the views in the vessel ``vessel``, (detection, world points) each (module
+    doc)."""
+    det0, X0 = vessel[0]
+    ok, r0, t0 = cv2.solvePnP(X0, det0.image_points, intr.K, intr.dist)
     if not ok:
-        raise ValueError(f"{det.source}: the camera's pose could not be found")
+        raise ValueError(f"{det0.source}: the camera's pose could not be found")
     camera = Camera(
         cam.name, intr.image_size, intr.K, intr.dist, np.ravel(r0), np.ravel(t0), cam.medium
     )
+    free = np.array([0, 1, 2, 3, *(4 + k for k in FREE[intr.model])])
+    nf = len(free)
     p0 = camera.params()
+    X = np.vstack([x for _, x in vessel])
+    seen = np.vstack([d.image_points for d, _ in vessel])
 
-    def residuals(pose, params=p0):
-        p = params.copy()
-        p[POSE] = pose
+    def params(x, medium=None):
+        p = p0.copy()
+        p[free] = x[:nf]
+        p[POSE] = x[nf : nf + 6]
+        if medium is not None:
+            p[MEDIUM] = medium
+        return p
+
+    def in_vessel(p):
         c, r = camera.with_params(p).project(X)
-        return np.concatenate([c - det.image_points[:, 0], r - det.image_points[:, 1]])
+        return np.column_stack([c - seen[:, 0], r - seen[:, 1]]).ravel()
 
-    fit = least_squares(residuals, p0[POSE], method="lm", x_scale="jac", xtol=1e-14, ftol=1e-14)
-    res = fit.fun
-    if not (fit.success and np.all(np.isfinite(res))):
-        raise ValueError(f"{det.source}: the camera's pose did not converge ({fit.message})")
-    p_hat = p0.copy()
-    p_hat[POSE] = fit.x
-    jp = fit.jac
-    jt = _jacobian(lambda q: residuals(fit.x, q), p_hat, OTHERS)
-    n = len(res)
-    sigma2 = float(res @ res) / max(n - 6, 1)
-    c_theta = np.zeros((len(p0), len(p0)))
-    c_theta[:9, :9] = intr.covariance
-    c_theta[15:, 15:] = np.diag(medium_sigmas(cam) ** 2)
-    c_oo = c_theta[np.ix_(OTHERS, OTHERS)]
-    inv = np.linalg.inv(jp.T @ jp)
-    g = -inv @ jp.T @ jt
-    cov = c_theta.copy()
-    cov[POSE, POSE] = sigma2 * inv + g @ c_oo @ g.T
-    cov[POSE, OTHERS] = g @ c_oo
-    cov[OTHERS, POSE] = (g @ c_oo).T
-    placed = Camera(
-        cam.name,
-        intr.image_size,
-        intr.K,
-        intr.dist,
-        p_hat[9:12],
-        p_hat[12:15],
-        cam.medium,
-        cov,
+    def in_air(x, want_jac=False):
+        p = params(x)
+        K = np.array([[p[0], 0, p[2]], [0, p[1], p[3]], [0, 0, 1.0]])
+        res, jac = [], []
+        for k, det in enumerate(air):
+            pose = x[nf + 6 + 6 * k : nf + 12 + 6 * k]
+            img, j = cv2.projectPoints(det.object_points, pose[:3], pose[3:], K, p[4:9])
+            res.append((img[:, 0, :] - det.image_points).ravel())
+            jac.append(j)
+        return (np.concatenate(res), jac) if want_jac else np.concatenate(res)
+
+    def residuals(x):
+        return np.concatenate([in_air(x), in_vessel(params(x))])
+
+    n_air = sum(2 * len(d.image_points) for d in air)
+
+    def jacobian(x):
+        _, blocks = in_air(x, want_jac=True)
+        jac = np.zeros((n_air + 2 * len(X), len(x)))
+        at = 0
+        for k, j in enumerate(blocks):  # columns: r, t, (fx, fy), (cx, cy), 5 distortion
+            rows = slice(at, at + len(j))
+            jac[rows, :nf] = j[:, 6:15][:, free]
+            jac[rows, nf + 6 + 6 * k : nf + 12 + 6 * k] = j[:, :6]
+            at += len(j)
+        jac[n_air:, : nf + 6] = _jacobian(lambda q: in_vessel(params(q)), x, range(nf + 6))
+        return jac
+
+    # the pose alone through the refraction first: solvePnP ignored it
+    pose = least_squares(
+        lambda q: in_vessel(params(np.concatenate([p0[free], q]))), p0[POSE], method="lm"
+    ).x
+    x0 = np.concatenate(
+        [p0[free], pose, *(np.r_[r, t] for r, t in zip(intr.rvecs, intr.tvecs, strict=True))]
     )
-    return placed, float(np.sqrt(np.mean(res[: n // 2] ** 2 + res[n // 2 :] ** 2)))
+    weight = np.ones(n_air + 2 * len(X))
+    for rounds in (0, 1):  # unit weights, then each group's by its own scatter (module doc)
+        fit = least_squares(
+            lambda x, w=weight: w * residuals(x),
+            x0,
+            jac=lambda x, w=weight: w[:, None] * jacobian(x),
+            method="lm",
+            x_scale="jac",
+            xtol=1e-12,
+            ftol=1e-12,
+        )
+        if not (fit.success and np.all(np.isfinite(fit.fun))):
+            raise ValueError(f"{det0.source}: the camera's pose did not converge ({fit.message})")
+        x0, res = fit.x, fit.fun / weight
+        if rounds == 0:
+            dof = (len(res) - len(x0)) / len(res)
+            weight = np.concatenate(
+                [np.full(n, 1 / np.sqrt(np.mean(r**2) / dof)) for n, r in _groups(res, n_air)]
+            )
+    jac = weight[:, None] * jacobian(fit.x)
+    inv = np.linalg.inv(jac.T @ jac)
+    wres = weight * res
+    sigma2 = float(wres @ wres) / max(len(res) - len(fit.x), 1)
+    p_hat = params(fit.x)
+    c_m = np.diag(medium_sigmas(cam) ** 2)
+    jm = np.zeros((len(res), 4))
+    jm[n_air:] = _jacobian(lambda m: in_vessel(params(fit.x, m)), p_hat[MEDIUM], range(4))
+    jm *= weight[:, None]
+    g = (-inv @ jac.T @ jm)[: nf + 6]
+    which = np.r_[free, np.arange(9, 15)]
+    cov = np.zeros((len(p0), len(p0)))
+    cov[np.ix_(which, which)] = sigma2 * inv[: nf + 6, : nf + 6] + g @ c_m @ g.T
+    cov[which, MEDIUM] = g @ c_m
+    cov[MEDIUM, which] = (g @ c_m).T
+    cov[MEDIUM, MEDIUM] = c_m
+    placed = replace(camera.with_params(p_hat), covariance=cov)
+    poses = fit.x[nf + 6 :].reshape(-1, 6)
+    air_res = res[:n_air].reshape(-1, 2)
+    refined = replace(
+        intr,
+        K=placed.K,
+        dist=placed.dist,
+        covariance=cov[:9, :9],
+        rms_px=float(np.sqrt(np.mean(np.sum(air_res**2, axis=1)))),
+        view_rms_px=_per_view(air_res, [len(d.image_points) for d in air]),
+        rvecs=tuple(p[:3] for p in poses),
+        tvecs=tuple(p[3:] for p in poses),
+    )
+    vessel_res = res[n_air:].reshape(-1, 2)
+    return placed, refined, float(np.sqrt(np.mean(np.sum(vessel_res**2, axis=1))))
+
+
+def _groups(res, n_air):
+    """(size, residuals) of the views in air and of the views in the vessel."""
+    return [(n_air, res[:n_air]), (len(res) - n_air, res[n_air:])]
+
+
+def _per_view(res, sizes) -> np.ndarray:
+    """RMS per view (px) of residuals (n, 2) in views of ``sizes`` points."""
+    edges = np.cumsum([0, *sizes])
+    return np.array(
+        [
+            np.sqrt(np.mean(np.sum(res[a:b] ** 2, axis=1)))
+            for a, b in zip(edges[:-1], edges[1:], strict=True)
+        ]
+    )
 
 
 def _jacobian(fn, p, which, rel: float = 1e-6) -> np.ndarray:

@@ -45,7 +45,7 @@ def experiment_folders(root: Path) -> list[Path]:
 
 def run(args) -> int:
     """Track every experiment folder under ``args.dir``; a closing summary of what failed."""
-    from sedtrack.calibration.positions import write_folder_positions
+    from sedtrack.calibration.positions import folder_pair, write_folder_positions
     from sedtrack.files import outputs
     from sedtrack.files.names import POSITIONS_TABLE
     from sedtrack.files.progress import Progress, closing_summary
@@ -69,6 +69,7 @@ def run(args) -> int:
                     scale_from_radius=args.scale_from_radius,
                     allow_outside=args.allow_outside,
                     dest=dest,
+                    pair_hook=folder_pair,
                 )
                 with outputs.folder_lock(dest):  # replacing only a positions.csv of sedtrack's
                     outputs.write_owned(

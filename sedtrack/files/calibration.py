@@ -17,6 +17,7 @@ File layout::
     [cameras.side]                   # intrinsics = "side/*.png", world = "side/world.png",
                                      # world_origin_m, world_x_axis, world_y_axis, distortion
     [cameras.side.medium]            # kind = air | flat | cylinder, and its geometry
+    [[cameras.side.world_views]]     # optional: image, origin_m of the target elsewhere
     [cameras.top] …
 
 Every key is declared once (:func:`sedtrack.files.toml_schema.key`); docs/files.md lists them.
@@ -44,6 +45,7 @@ from sedtrack.files.toml_schema import (
     check_keys,
     drop_none,
     key,
+    list_of,
     load_toml,
 )
 
@@ -197,6 +199,50 @@ class Medium:
 
 
 @dataclass(frozen=True)
+class WorldView:
+    """A further view of the target in the vessel at another known place
+    (``[[cameras.NAME.world_views]]``); its axes default to the camera's ``world_x_axis``
+    and ``world_y_axis``."""
+
+    image: str = key("the image of the target there (relative path)")
+    origin_m: tuple[float, float, float] = key(
+        "world position of the target's origin in this view",
+        unit="m",
+        check=Vector("[x, y, z]", Finite()),
+    )
+    x_axis: tuple[float, float, float] | None = key(
+        "world direction of the target's x axis (default: the camera's world_x_axis)",
+        check=Vector("[x, y, z]", Finite()),
+        default=None,
+    )
+    y_axis: tuple[float, float, float] | None = key(
+        "world direction of the target's y axis (default: the camera's world_y_axis)",
+        check=Vector("[x, y, z]", Finite()),
+        default=None,
+    )
+
+    def __post_init__(self):
+        check_keys(self, "world_views[].")
+
+
+def unit_axes(x, y, where: str):
+    """(x, y) made unit vectors; ValueError naming ``where`` when either is zero or they are
+    not at right angles within 6 degrees."""
+    out = []
+    for v, name in ((x, "x"), (y, "y")):
+        norm = math.sqrt(sum(c * c for c in v))
+        if not norm > 0:
+            raise ValueError(f"{where}: the {name} axis must not be zero")
+        out.append(tuple(c / norm for c in v))
+    if abs(sum(a * b for a, b in zip(*out, strict=True))) > 0.1:
+        raise ValueError(
+            f"{where}: the x axis {tuple(x)!r} and the y axis {tuple(y)!r} must be at right "
+            "angles (within 6 degrees)"
+        )
+    return tuple(out)
+
+
+@dataclass(frozen=True)
 class CalibrationCamera:
     """One camera's views of the target (``[cameras.NAME]``) and its medium.
 
@@ -240,29 +286,39 @@ class CalibrationCamera:
     medium: Medium = key(
         "[cameras.NAME.medium]: between the camera and the spheres", default=Medium()
     )
+    world_views: tuple[WorldView, ...] = key(
+        "[[cameras.NAME.world_views]]: further views of the target in the vessel, each at "
+        "a known place; at other depths they fix the camera's tilt, which one flat view "
+        "leaves loose (docs/calibration.md)",
+        default=(),
+    )
 
     def __post_init__(self):
         if self.name not in CAMERA_BASES:
             raise ValueError(f"camera name = {self.name!r}: must be one of {sorted(CAMERA_BASES)}")
         check_keys(self, f"cameras.{self.name}.")
-        x, y = self.target_axes()
-        if abs(sum(a * b for a, b in zip(x, y, strict=True))) > 0.1:
-            raise ValueError(
-                f"cameras.{self.name}: world_x_axis = {x!r} and world_y_axis = {y!r} must be "
-                "at right angles (within 6 degrees)"
-            )
+        self.placements()
 
     def target_axes(self):
         """The target's (x, y) axes in the world, unit vectors, as given or by default."""
         col, row, _ = CAMERA_BASES[self.name]
-        out = []
-        for given, default, name in ((self.world_x_axis, col, "x"), (self.world_y_axis, row, "y")):
-            v = default if given is None else given
-            norm = math.sqrt(sum(c * c for c in v))
-            if not norm > 0:
-                raise ValueError(f"cameras.{self.name}.world_{name}_axis: must not be zero")
-            out.append(tuple(c / norm for c in v))
-        return tuple(out)
+        x = col if self.world_x_axis is None else self.world_x_axis
+        y = row if self.world_y_axis is None else self.world_y_axis
+        return unit_axes(x, y, f"cameras.{self.name}: world_x_axis, world_y_axis")
+
+    def placements(self):
+        """Every view of the target in the vessel: (image, origin, x axis, y axis), ``world``
+        first, then ``world_views``."""
+        x, y = self.target_axes()
+        out = [(self.world, tuple(self.world_origin_m), x, y)]
+        for k, v in enumerate(self.world_views):
+            axes = unit_axes(
+                x if v.x_axis is None else v.x_axis,
+                y if v.y_axis is None else v.y_axis,
+                f"cameras.{self.name}.world_views[{k}]",
+            )
+            out.append((v.image, tuple(v.origin_m), *axes))
+        return out
 
 
 @dataclass(frozen=True)
@@ -327,7 +383,11 @@ def read_calibration_setup(folder: str | Path) -> CalibrationSetup:
         nested={
             "target": lambda v, w: build(Target, v, w),
             "cameras": camera_tables(
-                CalibrationCamera, {"medium": lambda m, w: build(Medium, m, w)}
+                CalibrationCamera,
+                {
+                    "medium": lambda m, w: build(Medium, m, w),
+                    "world_views": list_of(lambda v, w: build(WorldView, v, w)),
+                },
             ),
         },
     )
@@ -368,7 +428,7 @@ class CameraRecord:
     ``params`` holds the values of :data:`PARAMS` (the medium's: the shift of its interface
     or axis from ``medium.point_m``, then ``medium``'s thickness and indices) and
     ``covariance`` their 19 × 19 covariance;
-    ``rms_px`` the reprojection RMS of the views in air, ``world_rms_px`` of the view in
+    ``rms_px`` the reprojection RMS of the views in air, ``world_rms_px`` of the views in
     the vessel; ``model`` the distortion model.  The pose maps world to camera,
     x_cam = R(r) x_world + t (OpenCV's).
     """

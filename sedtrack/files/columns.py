@@ -43,6 +43,8 @@ ON_DISK: dict[str, DiskColumn] = {
         DiskColumn("t", "t_s", "s"),
         *(DiskColumn(f"{a}{k}", f"{a}{k}_m", "m") for k in (1, 2) for a in "xyz"),
         DiskColumn("gap", "gap_m", "m"),
+        *(DiskColumn(f"{a}{k}_sigma", f"{a}{k}_sigma_m", "m") for k in (1, 2) for a in "xyz"),
+        DiskColumn("gap_sigma", "gap_sigma_m", "m"),
         DiskColumn("theta", "theta_deg", "deg", _DEG),
         DiskColumn("phi1", "phi1_deg", "deg", _DEG),
         DiskColumn("phi2", "phi2_deg", "deg", _DEG),

@@ -98,7 +98,9 @@ TRACKS = Table(
 
 PAIR = Table(
     "pair",
-    "One row per instant: both centres in the world frame and the derived pair geometry.",
+    "One row per instant: both centres in the world frame and the derived pair geometry; "
+    "with a calibration (experiment.toml's calibration) from the calibrated cameras, with "
+    "1σ (sedtrack.calibration.positions.calibrated_pair).",
     (
         Column("t", "s", "float64", "time"),
         Column("x1", "m", "float64", "heavy sphere centre, x"),
@@ -113,6 +115,19 @@ PAIR = Table(
         Column("phi1", "rad", "float64", "rotation angle of sphere 1 about the plane normal"),
         Column("phi2", "rad", "float64", "rotation angle of sphere 2 about the plane normal"),
         Column("quality", "", "int64", "bit flags, 0 = good"),
+    ),
+    optional=(
+        *(
+            Column(f"{a}{k}_sigma", "m", "float64", f"1σ of {a}{k} (with a calibration)")
+            for k in (1, 2)
+            for a in "xyz"
+        ),
+        Column(
+            "gap_sigma",
+            "m",
+            "float64",
+            "1σ of gap (with a calibration; the centres' shared calibration error included)",
+        ),
     ),
 )
 

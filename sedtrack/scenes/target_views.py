@@ -13,6 +13,7 @@ Only a scene with this table gets a calibration folder: ``sedtrack simulate`` wr
     pitch_m = 1e-3
     [calibration.cameras.side]    # where the target lies in the vessel for its world view
     origin_m = [-4e-3, 0.0, 2.5e-3]
+    nearer_m = [4e-3]             # optional: more world views, the target moved by these
 """
 
 from __future__ import annotations
@@ -21,7 +22,16 @@ from dataclasses import dataclass
 
 from sedtrack.files.calibration import Target
 from sedtrack.files.experiment import camera_tables
-from sedtrack.files.toml_schema import Between, Finite, Integer, Vector, build, check_keys, key
+from sedtrack.files.toml_schema import (
+    Between,
+    Finite,
+    Integer,
+    Vector,
+    build,
+    check_keys,
+    finite,
+    key,
+)
 
 
 @dataclass(frozen=True)
@@ -43,8 +53,17 @@ class WorldTarget:
         default=None,
     )
 
+    nearer_m: tuple[float, ...] = key(
+        "further world views: the target moved towards the camera along its nominal view "
+        "axis by each of these distances (negative: away), as on a translation stage",
+        unit="m",
+        default=(),
+    )
+
     def __post_init__(self):
         check_keys(self, f"calibration.cameras.{self.name}.")
+        for d in self.nearer_m:
+            finite(f"calibration.cameras.{self.name}.nearer_m", d, "m")
 
 
 @dataclass(frozen=True)

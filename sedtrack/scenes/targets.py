@@ -5,7 +5,8 @@ format of :mod:`sedtrack.files.calibration`, and per camera ``NAME/intrinsics_KK
 ``NAME/world.png``) through the same cameras as a scene's spheres
 (:mod:`sedtrack.scenes.traced`): ``views`` images of the target held in air at random
 tilts up to ``tilt_deg`` (the vessel not in the way), and one of it lying in the vessel
-where :class:`WorldTarget` says, seen through the vessel.  The medium written to
+where :class:`WorldTarget` says, seen through the vessel (``NAME/world.png``), and one
+more for each of its ``nearer_m`` (``NAME/world_01.png`` …).  The medium written to
 ``calibration.toml`` is the camera's, exactly, as a lab would measure it.
 
 Patterns (target coordinates u, v in metres, :class:`sedtrack.files.calibration.Target`):
@@ -28,6 +29,7 @@ from sedtrack.files.calibration import (
     CalibrationSetup,
     Medium,
     Target,
+    WorldView,
     write_calibration_setup,
 )
 from sedtrack.files.experiment import CAMERA_BASES, SCHEMA_VERSION
@@ -244,17 +246,27 @@ def write_calibration_folder(
             )
         inside = TracedCamera(optics, shape)
         ex, ey = _world_axes(world)
-        frame = paint_plane(plane_coordinates(inside, world.origin_m, ex, ey), seen, background)
-        _write(folder / world.name / "world.png", lens.frame([[]] * lens.n_fields, frame))
+        toward = np.asarray(CAMERA_BASES[world.name][2], float)
+        origins = [np.asarray(world.origin_m, float) + d * toward for d in (0.0, *world.nearer_m)]
+        names = [
+            f"{world.name}/world{'' if k == 0 else f'_{k:02d}'}.png" for k in range(len(origins))
+        ]
+        for name, origin in zip(names, origins, strict=True):
+            frame = paint_plane(plane_coordinates(inside, origin, ex, ey), seen, background)
+            _write(folder / name, lens.frame([[]] * lens.n_fields, frame))
         cams.append(
             CalibrationCamera(
                 world.name,
                 f"{world.name}/intrinsics_*.png",
-                f"{world.name}/world.png",
+                names[0],
                 tuple(map(float, world.origin_m)),
                 tuple(map(float, ex)),
                 tuple(map(float, ey)),
                 medium=medium_of(optics),
+                world_views=tuple(
+                    WorldView(n, tuple(map(float, o)))
+                    for n, o in zip(names[1:], origins[1:], strict=True)
+                ),
             )
         )
     write_calibration_setup(

@@ -28,6 +28,7 @@ import pandas as pd
 
 from sedtrack.files import io, outputs
 from sedtrack.files.columns import to_disk
+from sedtrack.files.experiment import read_experiment
 from sedtrack.files.failures import ExperimentFailure
 from sedtrack.files.names import (
     EXPERIMENT_FILE,
@@ -163,6 +164,7 @@ def track_into(
     scale_from_radius: bool = False,
     allow_outside: bool = False,
     setup: TrackingSetup | None = None,
+    pair_hook=None,
 ) -> dict:
     """Track an experiment folder into the folder ``dest`` (no stamp, no lock); returns the
     summary written to ``track.json``, with its ``warnings`` (:func:`radius_warnings`).
@@ -171,12 +173,15 @@ def track_into(
     the known ones instead of read from the file (the pixel aspect, column over row scale,
     is kept).  Camera files outside ``folder`` are refused unless ``allow_outside``;
     ``setup`` is the folder's :func:`read_setup` when the caller has read it.
+    ``pair_hook(folder, tracks, pair, time_offset_s)``, when given, returns the pair table
+    to write in place of tracking's (the calibrated cameras' centres,
+    :func:`sedtrack.calibration.positions.folder_pair`).
     ``progress``: True shows the frames (:func:`sedtrack.files.progress.iterate`), None
     only off a terminal (inside an outer display), False nothing.
     """
     folder = Path(folder)
     setup = _checked_setup(folder, allow_outside) if setup is None else setup
-    summary = _track(folder, setup, Path(dest), overlay, progress, scale_from_radius)
+    summary = _track(folder, setup, Path(dest), overlay, progress, scale_from_radius, pair_hook)
     return {**summary, "warnings": radius_warnings(summary)}
 
 
@@ -240,6 +245,7 @@ def track_folder(
     scale_from_radius: bool = False,
     allow_outside: bool = False,
     dest: str | Path | None = None,
+    pair_hook=None,
 ) -> dict:
     """Track an experiment folder into ``dest`` (default :func:`sedtrack.files.io.
     output_folder` of ``folder`` and ``out``); returns the summary written to ``track.json``.
@@ -255,21 +261,29 @@ def track_folder(
     dest = io.output_folder(folder, out) if dest is None else Path(dest)
     try:
         return _track_folder(
-            folder, dest, overlay, progress, force, scale_from_radius, allow_outside
+            folder, dest, overlay, progress, force, scale_from_radius, allow_outside, pair_hook
         )
     except Exception as err:
         _record_failure(folder, dest, err)
         raise
 
 
-def _track_folder(folder, dest, overlay, progress, force, scale_from_radius, allow_outside):
+def _track_folder(
+    folder, dest, overlay, progress, force, scale_from_radius, allow_outside, pair_hook
+):
     """:func:`track_folder` (its docstring), the failure left to the caller."""
     setup = _checked_setup(folder, allow_outside)
     inputs = [folder / EXPERIMENT_FILE] + [c.file for c in setup.cameras.values()]
     settings = {"overlay": overlay, "step": "track", "scale_from_radius": scale_from_radius}
+    calibration = read_experiment(folder).calibration
+    if pair_hook is not None and calibration is not None:  # the pair table depends on it
+        inputs.append(folder / calibration)
+        settings["pair"] = "calibrated"
 
     def step(staging: Path) -> dict:
-        return track_into(folder, staging, overlay, progress, scale_from_radius, setup=setup)
+        return track_into(
+            folder, staging, overlay, progress, scale_from_radius, setup=setup, pair_hook=pair_hook
+        )
 
     outputs.check_outputs({folder: dest})
     with outputs.folder_lock(dest):
@@ -334,6 +348,7 @@ def _track(
     overlay: bool,
     progress: bool | None,
     from_radius: bool = False,
+    pair_hook=None,
 ):
     views, all_tracks = {}, []
     summary: dict = {"folder": str(folder), "radius": {}, "views": {}, "notes": [], "warnings": []}
@@ -399,6 +414,8 @@ def _track(
     tracks = TRACKS.validate(tracks.drop(columns=["track"]).astype({"quality": "int64"}))
     io.write_csv(dest / TRACKS_TABLE, to_disk(tracks))
     if pair is not None:
+        if pair_hook is not None:
+            pair = pair_hook(folder, tracks, pair, info.get("time_offset_s"))
         io.write_csv(dest / PAIR_TABLE, to_disk(pair))
     flags = {
         describe(int(f)): int(np.sum(tracks.quality.to_numpy() & int(f) > 0))

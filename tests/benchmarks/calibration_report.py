@@ -2,11 +2,14 @@
 
 Two ratios the issue bounds, each measured in one run on this machine:
 
-- calibrating one camera from 20 rendered chessboard views (800 × 600; finding the target
-  in every view, six distortion models fitted, the pose through a flat wall), against
-  10 s of one core (OpenCV and BLAS held to one thread);
+- calibrating one camera from 20 rendered chessboard views in air and three through a
+  flat wall (800 × 600; finding the target in every view, six distortion models fitted,
+  then the intrinsics, the pose and the views' poses refined together through the
+  wall), against 10 s of one core (OpenCV and BLAS held to one thread);
 - locating a 10 000-frame pair track (two spheres, side and top rows: 40 000 rows) through
-  two calibrated cameras (:func:`sedtrack.calibration.positions.positions`), against
+  two calibrated cameras: positions.csv and the calibrated pair table
+  (:func:`sedtrack.calibration.positions.positions`, :func:`sedtrack.calibration.positions.
+  calibrated_pair`), against
   tracking the same number of frames of both cameras, timed here on the tracking
   benchmark's video (tests/benchmarks/tracking_report.py, 300 frames 640 × 480) and
   scaled per frame.
@@ -28,7 +31,13 @@ import cv2  # noqa: E402
 import numpy as np  # noqa: E402
 
 from sedtrack.calibration.folder import calibrate_folder  # noqa: E402
-from sedtrack.calibration.positions import CENTRE_SIGMA_PX, positions  # noqa: E402
+from sedtrack.calibration.positions import (  # noqa: E402
+    CENTRE_SIGMA_PX,
+    calibrated_pair,
+    locate,
+    positions,
+)
+from sedtrack.files.schema import PAIR  # noqa: E402
 from sedtrack.scenes.targets import CalibrationViews, WorldTarget, write_calibration_folder  # noqa: E402
 from tests.benchmarks import tracking_report as tr  # noqa: E402
 from tests.calibration.conftest import TARGET, WORLD_ORIGIN, side_camera  # noqa: E402
@@ -46,7 +55,9 @@ def timed(fn, *args):
 
 
 def calibration_time(root: Path) -> tuple[float, float, dict]:
-    spec = CalibrationViews(TARGET, (WorldTarget("side", WORLD_ORIGIN),), views=20)
+    spec = CalibrationViews(
+        TARGET, (WorldTarget("side", WORLD_ORIGIN, nearer_m=(4e-3, -4e-3)),), views=20
+    )
     folder = write_calibration_folder(spec, {"side": side_camera()}, root / "calib", seed=5)
     best = (np.inf, np.inf, None)
     for _ in range(3):
@@ -70,7 +81,13 @@ def positions_time() -> tuple[float, float]:
     import pandas as pd
 
     tracks = pd.concat(tables, ignore_index=True)
-    best = min(timed(positions, tracks, cams, CENTRE_SIGMA_PX)[1:] for _ in range(3))
+    pair = PAIR.empty().reindex(range(N_FRAMES)).assign(t=t, quality=0)
+
+    def both():
+        positions(tracks, cams, CENTRE_SIGMA_PX)
+        calibrated_pair(pair, *locate(tracks, cams, CENTRE_SIGMA_PX), (3e-3, 3e-3))
+
+    best = min(timed(both)[1:] for _ in range(3))
     return best
 
 
@@ -105,16 +122,19 @@ def main(argv: list[str]) -> int:
         "",
         "| step | wall (s) | CPU (s) | bound | ratio to bound (wall) |",
         "|---|---|---|---|---|",
-        f"| calibrate one camera, 20 views 800 × 600 (find, fit 6 models, pose through a wall) "
+        f"| calibrate one camera, 20 views in air and 3 through a wall, 800 × 600 (find, fit "
+        "6 models, refine all through the wall) "
         f"| {c_wall:.2f} | {c_cpu:.2f} | 10 s of one core | {c_wall / 10:.3f} |",
-        f"| positions of a 10 000-frame pair track (40 000 rows, two views) | {p_wall:.2f} | "
+        f"| positions and pair table of a 10 000-frame pair track (40 000 rows, two views) "
+        f"| {p_wall:.2f} | "
         f"{p_cpu:.2f} | 5 % of tracking 2 × 10 000 frames ({track_wall:.1f} s wall, "
         f"{track_cpu:.1f} s CPU) | {p_wall / track_wall / 0.05:.3f} |",
         "",
-        f"Positions cost {100 * p_wall / track_wall:.2f} % of tracking's wall time "
-        f"({100 * p_cpu / track_cpu:.2f} % of its CPU time); tracking measured at "
+        f"Positions and the pair table cost {100 * p_wall / track_wall:.2f} % of tracking's "
+        f"wall time ({100 * p_cpu / track_cpu:.2f} % of its CPU time); tracking measured at "
         f"{1e3 * t_wall:.2f} ms a frame on the tracking benchmark's 640 × 480 video.  The "
-        f"calibration found model {intr.model}, RMS {intr.rms_px:.3f} px.",
+        f"calibration found model {intr.model}, RMS {intr.rms_px:.3f} px in air and "
+        f"{done['side'].world_rms_px:.3f} px in the vessel.",
         "",
     ]
     out.write_text("\n".join(lines), encoding="utf-8")

@@ -48,6 +48,8 @@ FRAMES = 12
 #: Camera to the scene: a 5000 px focal length (18° across), where 16 views fix it to 0.1 %.
 DISTANCE_M = 0.1
 BG, LEVEL = 20.0, 200.0
+#: The further views of each target in the vessel: moved this far towards the camera.
+NEARER_M = (3e-3, -3e-3)
 
 
 def cameras(real: bool):
@@ -130,8 +132,8 @@ def runs(tmp_path_factory):
     spec = CalibrationViews(
         Target("chessboard", (9, 6), 1e-3),
         (
-            WorldTarget("side", (p[0] - half[0], p[1], p[2] + half[1])),
-            WorldTarget("top", (p[0] - half[0], p[1] + half[1], p[2])),
+            WorldTarget("side", (p[0] - half[0], p[1], p[2] + half[1]), nearer_m=NEARER_M),
+            WorldTarget("top", (p[0] - half[0], p[1] + half[1], p[2]), nearer_m=NEARER_M),
         ),
         views=16,
     )

@@ -82,3 +82,40 @@ def test_without_a_top_partner_the_side_ray_meets_y_0(cams):
     table = positions(tracks, cams, pixel_sigma=0.05)
     assert (table.views == 1).all() and table.y_m.isna().all()
     np.testing.assert_allclose(table[["x_m", "z_m"]].to_numpy(), pts[:, [0, 2]], atol=1e-10)
+
+
+def test_the_pair_gap_sigma_keeps_the_shared_calibration_error(cams):
+    """Two spheres 6.02 mm apart along x, seen exactly: the gap's 1σ against the spread of
+    the gap over 400 draws of the cameras' parameters from their covariance (each draw's
+    cameras used for both spheres, as one calibration is); a shift of the principal point
+    moves both centres alike and leaves the gap, so the σ is far below the centres' own."""
+    from sedtrack.calibration.positions import calibrated_pair, locate
+    from sedtrack.files.schema import PAIR
+
+    a = 3e-3
+    t = np.arange(4) / 30.0
+    c1 = np.array([[-3.01e-3, 1e-3 * k, 0.5e-3] for k in range(4)])
+    c2 = c1 + [6.02e-3, 0.0, 0.0]
+    tracks = pd.concat(
+        [
+            tracks_of(cams, c1, t, 0.0),
+            tracks_of(cams, c2, t, 0.0).assign(sphere=2),
+        ]
+    )
+    pair = PAIR.empty().reindex(range(4)).assign(t=t, quality=0).astype({"quality": "int64"})
+    located, c_theta = locate(tracks, cams, 1e-9)
+    out = calibrated_pair(pair, located, c_theta, (a, a))
+    np.testing.assert_allclose(out.gap, 20e-6, atol=1e-10)
+    rng = np.random.default_rng(0)
+    gaps = []
+    for _ in range(400):
+        drawn = {
+            k: c.with_params(rng.multivariate_normal(c.params(), c.covariance))
+            for k, c in cams.items()
+        }
+        loc, _ = locate(tracks, drawn, 1e-9)
+        gaps.append(np.linalg.norm(loc[2].x - loc[1].x, axis=1) - 2 * a)
+    spread = np.std(gaps, axis=0)
+    # 400 draws: the spread's own relative error is 1/sqrt(800) = 3.5 %; 15 % is 4 of them
+    np.testing.assert_allclose(out.gap_sigma, spread, rtol=0.15)
+    assert np.all(out.gap_sigma < 0.2 * out.x1_sigma)

@@ -34,16 +34,21 @@ def pinhole(scene: dict, resolution=(96, 64), scale=3000.0) -> dict:
     return d
 
 
-def with_views(scene: dict, views: int = 4) -> dict:
+def with_views(scene: dict, views: int = 4, nearer_m=()) -> dict:
     """``scene`` with a [calibration] table: the target centred on the cameras' centre_m,
-    in the plane y = 0 for the side camera and z = 0 for the top one."""
+    in the plane y = 0 for the side camera and z = 0 for the top one, and moved by each of
+    ``nearer_m`` towards the camera for further world views."""
     d = copy.deepcopy(scene)
     hu, hv = ((n - 1) * PITCH / 2 for n in CORNERS)
     x0 = d["cameras"]["side"]["centre_m"][0] - hu
+    more = {"nearer_m": list(nearer_m)} if nearer_m else {}
     d["calibration"] = {
         "views": views,
         "target": {"kind": "chessboard", "size": list(CORNERS), "pitch_m": PITCH},
-        "cameras": {"side": {"origin_m": [x0, 0.0, hv]}, "top": {"origin_m": [x0, hv, 0.0]}},
+        "cameras": {
+            "side": {"origin_m": [x0, 0.0, hv], **more},
+            "top": {"origin_m": [x0, hv, 0.0], **more},
+        },
     }
     return d
 
@@ -77,6 +82,23 @@ def test_views_only_when_asked_and_the_rest_byte_identical(tmp_path):
     assert b.cameras[0].scale_px_per_m == a.cameras[0].scale_px_per_m
 
 
+def test_further_world_views_only_when_asked(tmp_path):
+    """nearer_m: one more view of the target in the vessel per distance, the target moved
+    towards the camera (the top camera looks down: up), named in calibration.toml."""
+    base = pinhole(BASE) | {"video": "png"}
+    asked = simulate(scene_from_dict(with_views(base, nearer_m=(4e-3, -2e-3))), tmp_path / "a")
+    setup = read_calibration_setup(asked / CALIBRATION_FOLDER)
+    top = setup.camera("top")
+    assert [v.image for v in top.world_views] == ["top/world_01.png", "top/world_02.png"]
+    for view, dz in zip(top.world_views, (4e-3, -2e-3), strict=True):
+        assert (asked / CALIBRATION_FOLDER / view.image).is_file()
+        assert np.allclose(np.subtract(view.origin_m, top.world_origin_m), [0, 0, dz])
+    side = setup.camera("side")
+    assert np.allclose(
+        np.subtract(side.world_views[0].origin_m, side.world_origin_m), [0, -4e-3, 0]
+    )
+
+
 def test_views_of_a_camera_the_scene_lacks_are_refused():
     d = with_views(pinhole(BASE))
     del d["cameras"]["top"]
@@ -100,8 +122,10 @@ def test_an_unknown_key_in_the_table_is_named():
 @pytest.fixture(scope="module")
 def tracked(tmp_path_factory):
     """The pair at 10 000 px/m (320 × 240, pinhole cameras 0.2 m away), spheres apart in
-    both views, 12 views per camera: simulated, calibrated and tracked by the commands."""
-    d = with_views(pinhole(BASE, (320, 240), 1e4), views=12)
+    both views, 12 views per camera in air and three in the vessel (the target's plane
+    through the spheres, and 4 mm nearer and farther): simulated, calibrated and tracked
+    by the commands."""
+    d = with_views(pinhole(BASE, (320, 240), 1e4), views=12, nearer_m=(4e-3, -4e-3))
     d["motion"]["light_m"] = [[0.6 * A, 0.0, 0.0], [0.6 * A, 0.0, -0.1 * A]]
     root = tmp_path_factory.mktemp("e2e")
     (root / "scene.toml").write_text(tomli_w.dumps(d))
@@ -126,7 +150,7 @@ def tracked(tmp_path_factory):
 @pytest.mark.slow
 def test_end_to_end_heights_from_the_simulated_calibration(tracked):
     """z, which the side camera measures: within 5 µm (0.05 px at 10 000 px/m, tracking's
-    centres being within 0.03 px) of the truth; measured 1.2 µm RMS."""
+    centres being within 0.03 px) of the truth."""
     both, err = tracked
     assert len(both) >= 10 and set(both.sphere) == {1, 2}
     print("RMS x y z (m):", np.sqrt(np.mean(err**2, axis=0)))
@@ -134,13 +158,12 @@ def test_end_to_end_heights_from_the_simulated_calibration(tracked):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="the top camera placed from one view of a flat target at f = 2000 px (±4.6° of "
-    "field) is tilted 2.9° off and 10 mm aside (tilt and shift trade; 1σ 1.5°), so a sphere "
-    "2 mm above the target's plane lands 53 µm off in x (3σ): one world view per camera "
-    "does not fix the pose; needs views at two depths or refinement over shared views",
-)
 def test_end_to_end_positions_within_5_um(tracked):
-    _, err = tracked
+    """All three coordinates: the top camera placed from views of the target at three
+    depths, refined with its intrinsics (sedtrack.calibration.world); each centre within
+    3σ of its reported 1σ per coordinate."""
+    both, err = tracked
     assert np.sqrt(np.mean(np.sum(err**2, axis=1))) < 5e-6
+    sigma = both[["x_sigma_m", "y_sigma_m", "z_sigma_m"]].to_numpy()
+    print("largest |error| / sigma per coordinate:", np.max(np.abs(err) / sigma, axis=0))
+    assert np.all(np.abs(err) < 3 * sigma)
