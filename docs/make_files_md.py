@@ -214,6 +214,9 @@ def page() -> str:
         "### [cameras.NAME.medium]\n",
         plain(inspect.getdoc(calibration.Medium).split("\n\n")[1]) + "\n",
         key_table(calibration.Medium),
+        "### [[cameras.NAME.world_views]]\n",
+        plain(inspect.getdoc(calibration.WorldView)) + "\n",
+        key_table(calibration.WorldView),
         "## Fit settings (`fit.toml`, `--fit-settings FILE`)\n",
         "What figure 14's fit (b) and figure 15's fit (c) need and no single run can fit. "
         "`schema_version = 1`, then three sections, each optional (an absent section skips "

@@ -16,16 +16,11 @@ views in air leave loose (the principal point above all, which a pose from one f
 would otherwise absorb as tilt); views at several depths fix the tilt against the
 sideways shift, which one flat view of a narrow-field camera leaves loose.
 
-The views in air and in the vessel need not scatter alike (the vessel's views are seen
-through glass and liquid, at other distances): the fit is made once with unit weights,
-then again with each group's residuals divided by its own RMS (scaled by N / (N − p)), a
-two-group estimate of the variance components.
-
-Uncertainty (first order): the Gauss–Newton covariance σ² (JᵀWJ)⁻¹ (W the weights,
-σ² = weighted RSS / (N − p), near 1) of every parameter, kept for the intrinsics and the
-pose; with J_m the residuals' Jacobian in the medium's four values (covariance C_m from
-the lab's σ's), the fit moves by G dm, G = −(JᵀWJ)⁻¹ JᵀW J_m, which adds G C_m Gᵀ and the
-cross terms G C_m: the 19 × 19 covariance over :data:`sedtrack.files.calibration.PARAMS`
+Uncertainty (first order): the Gauss–Newton covariance σ² (JᵀJ)⁻¹ (σ² = RSS / (N − p),
+one σ for every corner) of every parameter, kept for the intrinsics and the pose; with
+J_m the residuals' Jacobian in the medium's four values (covariance C_m from the lab's
+σ's), the fit moves by G dm, G = −(JᵀJ)⁻¹ Jᵀ J_m, which adds G C_m Gᵀ and the cross terms
+G C_m: the 19 × 19 covariance over :data:`sedtrack.files.calibration.PARAMS`
 that the positions' error bars use.
 """
 
@@ -133,34 +128,19 @@ def locate(
     x0 = np.concatenate(
         [p0[free], pose, *(np.r_[r, t] for r, t in zip(intr.rvecs, intr.tvecs, strict=True))]
     )
-    weight = np.ones(n_air + 2 * len(X))
-    for rounds in (0, 1):  # unit weights, then each group's by its own scatter (module doc)
-        fit = least_squares(
-            lambda x, w=weight: w * residuals(x),
-            x0,
-            jac=lambda x, w=weight: w[:, None] * jacobian(x),
-            method="lm",
-            x_scale="jac",
-            xtol=1e-12,
-            ftol=1e-12,
-        )
-        if not (fit.success and np.all(np.isfinite(fit.fun))):
-            raise ValueError(f"{det0.source}: the camera's pose did not converge ({fit.message})")
-        x0, res = fit.x, fit.fun / weight
-        if rounds == 0:
-            dof = (len(res) - len(x0)) / len(res)
-            weight = np.concatenate(
-                [np.full(n, 1 / np.sqrt(np.mean(r**2) / dof)) for n, r in _groups(res, n_air)]
-            )
-    jac = weight[:, None] * jacobian(fit.x)
+    fit = least_squares(
+        residuals, x0, jac=jacobian, method="lm", x_scale="jac", xtol=1e-12, ftol=1e-12
+    )
+    res = fit.fun
+    if not (fit.success and np.all(np.isfinite(res))):
+        raise ValueError(f"{det0.source}: the camera's pose did not converge ({fit.message})")
+    jac = jacobian(fit.x)
     inv = np.linalg.inv(jac.T @ jac)
-    wres = weight * res
-    sigma2 = float(wres @ wres) / max(len(res) - len(fit.x), 1)
+    sigma2 = float(res @ res) / max(len(res) - len(fit.x), 1)
     p_hat = params(fit.x)
     c_m = np.diag(medium_sigmas(cam) ** 2)
     jm = np.zeros((len(res), 4))
     jm[n_air:] = _jacobian(lambda m: in_vessel(params(fit.x, m)), p_hat[MEDIUM], range(4))
-    jm *= weight[:, None]
     g = (-inv @ jac.T @ jm)[: nf + 6]
     which = np.r_[free, np.arange(9, 15)]
     cov = np.zeros((len(p0), len(p0)))
@@ -183,11 +163,6 @@ def locate(
     )
     vessel_res = res[n_air:].reshape(-1, 2)
     return placed, refined, float(np.sqrt(np.mean(np.sum(vessel_res**2, axis=1))))
-
-
-def _groups(res, n_air):
-    """(size, residuals) of the views in air and of the views in the vessel."""
-    return [(n_air, res[:n_air]), (len(res) - n_air, res[n_air:])]
 
 
 def _per_view(res, sizes) -> np.ndarray:

@@ -277,7 +277,8 @@ def _track_folder(
     settings = {"overlay": overlay, "step": "track", "scale_from_radius": scale_from_radius}
     calibration = read_experiment(folder).calibration
     if pair_hook is not None and calibration is not None:  # the pair table depends on it
-        inputs.append(folder / calibration)
+        if (folder / calibration).is_file():  # else the hook says it is missing
+            inputs.append(folder / calibration)
         settings["pair"] = "calibrated"
 
     def step(staging: Path) -> dict:

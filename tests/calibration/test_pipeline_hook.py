@@ -1,5 +1,5 @@
 """experiment.toml's ``calibration`` key: the pipeline's tracking step and ``sedtrack track``
-write positions.csv.
+write positions.csv, and the pair table from the calibrated cameras with its 1σ.
 
 A tiny simulated pair (orthographic cameras, tests/scenes/conftest.py) with a camera file
 of pinhole cameras 50 m away matching its hand scale, so that both measure alike: the
@@ -76,6 +76,14 @@ def check_positions(out):
     np.testing.assert_allclose(both.z_m, both.z1, atol=1e-8)
     np.testing.assert_allclose(both.x_m, both.x1, atol=1e-6)
     assert np.all(both.x_sigma_m > 0) and np.all(both.z_sigma_m > 0)
+    # the pair table is the calibrated cameras': its centres are positions.csv's, with 1σ
+    np.testing.assert_allclose(both.x1_sigma, both.x_sigma_m, rtol=1e-6)
+    calibrated = pair.dropna(subset=["gap"])
+    assert len(calibrated) > 0.5 * len(pair)
+    assert np.all(calibrated.gap_sigma > 0)
+    d = calibrated[["x2", "y2", "z2"]].to_numpy() - calibrated[["x1", "y1", "z1"]].to_numpy()
+    radii = 2 * calibrated.gap / calibrated.xi
+    np.testing.assert_allclose(np.linalg.norm(d, axis=1) - radii, calibrated.gap, atol=1e-12)
 
 
 def test_track_step_writes_positions(tmp_path):
@@ -95,6 +103,7 @@ def test_sedtrack_track_writes_positions(tmp_path, capsys):
     plain = simulate(scene_from_dict(copy.deepcopy(BASE)), tmp_path / "plain")
     assert main(["track", str(plain), "-o", str(tmp_path / "out")]) == 0
     assert (tmp_path / "out" / "plain" / PAIR_TABLE).is_file()
+    assert "gap_sigma" not in read_table(tmp_path / "out" / "plain" / PAIR_TABLE)
     assert not (tmp_path / "out" / "plain" / POSITIONS_TABLE).exists()
     capsys.readouterr()
 
