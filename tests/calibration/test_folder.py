@@ -2,9 +2,9 @@
 
 The check that matters downstream is the pixel-to-world mapping: rays of the calibrated
 camera (through the wall it was told of) against the rays that drew the images, met with
-the plane through the vessel's centre (y = 0).  At 5000 px/m (200 µm a pixel), 2.7 µm RMS
-(0.014 px) was measured; 10 µm bounds it.  The same views calibrated as if there were no
-wall miss by hundreds of µm, which the test states beside it.
+the plane through the vessel's centre (y = 0), within 10 µm RMS at 5000 px/m (200 µm a
+pixel; measured: docs/calibration.md).  The same views calibrated as if there were no
+wall miss by more, which the test states beside it.
 """
 
 import shutil
@@ -124,3 +124,29 @@ def test_calibrate_writes_its_report(calibrated):
     page = (work / "calibration.html").read_text()
     assert "Camera side" in page and "distortion model" in page
     assert page.count("<img ") == 3  # residual map, distortion field, world axes
+
+
+def test_further_world_views_are_read_and_checked(calibrated, tmp_path, capsys):
+    """[[cameras.side.world_views]]: written and read back; axes not at right angles and a
+    missing image are errors that name the entry and the file."""
+    from dataclasses import replace
+
+    from sedtrack.files.calibration import WorldView
+
+    work, _ = calibrated
+    shutil.copytree(work, tmp_path / "more")
+    setup = read_calibration_setup(tmp_path / "more")
+    [cam] = setup.cameras
+    more = replace(cam, world_views=(WorldView("side/world.png", cam.world_origin_m),))
+    write_calibration_setup(tmp_path / "more", replace(setup, cameras=(more,)))
+    again = read_calibration_setup(tmp_path / "more").cameras[0]
+    assert again.world_views == more.world_views
+    assert [p[0] for p in again.placements()] == ["side/world.png", "side/world.png"]
+    with pytest.raises(ValueError, match=r"world_views\[0\]: the x axis .* right angles"):
+        replace(cam, world_views=(WorldView("a.png", (0, 0, 0), (1, 0, 0), (1, 1, 0)),))
+    missing = replace(cam, world_views=(WorldView("side/world_07.png", (0.0, 0.0, 0.0)),))
+    write_calibration_setup(tmp_path / "more", replace(setup, cameras=(missing,)))
+    (tmp_path / "more" / CAMERAS_FILE).unlink()
+    assert main(["calibrate", str(tmp_path / "more")]) == 2
+    assert "side/world_07.png: no such image(s)" in capsys.readouterr().err
+    assert not (tmp_path / "more" / CAMERAS_FILE).exists()

@@ -205,7 +205,8 @@ def test_gap_within_the_ideal_cameras_plus_10_percent(runs):
     strict=True,
     reason="the calibrated cameras carry an error their covariance does not: the true "
     "cameras' exact images of points at the pair's centre, triangulated through them, land "
-    "0.28 µm off in z (5σ of the calibration's 0.05 µm; 0.014 px at 50 px/mm), so the "
+    "0.13-0.32 µm off in z and 0.1 µm in y (up to 7σ of the calibration's 0.04 µm; "
+    "0.015 px at 50 px/mm), so the "
     "95 % ellipsoids hold 15 of the 24 centres (62.5 %); the source of that sub-0.02 px "
     "bias (the renderer's targets or spheres, or the models) is not found",
 )
