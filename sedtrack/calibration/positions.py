@@ -238,13 +238,16 @@ def folder_positions(folder, tracks: pd.DataFrame, fitted_offset_s) -> pd.DataFr
 
 def folder_pair(folder, tracks: pd.DataFrame, pair: pd.DataFrame, fitted_offset_s):
     """Tracking's pair table of an experiment folder, calibrated (:func:`calibrated_pair`)
-    when its experiment.toml names a camera file, else as it is; the tracking hook
+    when its experiment.toml names a camera file with both cameras, else as it is (one
+    calibrated view cannot triangulate); the tracking hook
     (:func:`sedtrack.tracking.run.track_into`'s ``pair_hook``)."""
     from sedtrack.files.experiment import read_experiment
 
     if read_experiment(folder).calibration is None:
         return pair
     exp, cams, offsets = _folder_cameras(folder, fitted_offset_s)
+    if "top" not in cams:
+        return pair
     located, c_theta = locate(tracks, cams, CENTRE_SIGMA_PX, offsets)
     radii = {s.id: s.radius_m for s in exp.spheres}
     return calibrated_pair(pair, located, c_theta, (radii[1], radii[2]))

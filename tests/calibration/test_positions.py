@@ -89,7 +89,10 @@ def test_the_pair_gap_sigma_keeps_the_shared_calibration_error(cams):
     the gap over 400 draws of the cameras' parameters from their covariance (each draw's
     cameras used for both spheres, as one calibration is); a shift of the principal point
     moves both centres alike and leaves the gap, so the σ is far below the centres' own."""
+    from dataclasses import replace
+
     from sedtrack.calibration.positions import calibrated_pair, locate
+    from sedtrack.calibration.spheres import triangulate
     from sedtrack.files.schema import PAIR
 
     a = 3e-3
@@ -107,14 +110,20 @@ def test_the_pair_gap_sigma_keeps_the_shared_calibration_error(cams):
     out = calibrated_pair(pair, located, c_theta, (a, a))
     np.testing.assert_allclose(out.gap, 20e-6, atol=1e-10)
     rng = np.random.default_rng(0)
+    both = np.vstack([c1, c2])
+    seen = [cams[k].project(both) for k in ("side", "top")]
+    cols, rows = np.array([c for c, _ in seen]), np.array([r for _, r in seen])
     gaps = []
     for _ in range(400):
-        drawn = {
-            k: c.with_params(rng.multivariate_normal(c.params(), c.covariance))
-            for k, c in cams.items()
-        }
-        loc, _ = locate(tracks, drawn, 1e-9)
-        gaps.append(np.linalg.norm(loc[2].x - loc[1].x, axis=1) - 2 * a)
+        drawn = [  # without a covariance: only the centres are wanted
+            replace(
+                c.with_params(rng.multivariate_normal(c.params(), c.covariance)),
+                covariance=None,
+            )
+            for c in (cams["side"], cams["top"])
+        ]
+        x = triangulate(drawn, cols, rows, 0.0)[0]
+        gaps.append(np.linalg.norm(x[4:] - x[:4], axis=1) - 2 * a)
     spread = np.std(gaps, axis=0)
     # 400 draws: the spread's own relative error is 1/sqrt(800) = 3.5 %; 15 % is 4 of them
     np.testing.assert_allclose(out.gap_sigma, spread, rtol=0.15)
