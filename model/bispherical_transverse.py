@@ -45,8 +45,9 @@ Numerics.  Sphere b keeps Legendre orders up to N_b = 30/τ_b + 20 (the small sp
 needs fewer).  Near contact the system is ill-conditioned (~1/T per pair of nearby
 boundary conditions); it is assembled in extended precision (x87 long double), ordered
 by n (banded), equilibrated, factored in double precision and the solution refined with
-long-double residuals: at λ = 0.1, ξ = 1e-4 the resistance matrix is then good to 5e-11
-of its largest entry (N against 1.5N) instead of 1.3e-9 (double precision throughout).
+long-double residuals (``REFINEMENT_STEPS``; what the refinement buys is in
+reports/numerics/choices.md, the convergence per λ and ξ in
+reports/accuracy/hydrodynamics.md).
 """
 
 from __future__ import annotations
@@ -63,12 +64,14 @@ from .bispherical_axisymmetric import check_finite_above
 TRANSVERSE_NAMES = ("Y11A", "Y12A", "Y22A", "Y11B", "Y12B", "Y21B", "Y22B", "Y11C", "Y12C", "Y22C")
 #: Legendre orders kept on sphere b: N_b = TERMS_FACTOR / τ_b + TERMS_MIN.  Its
 #: coefficients fall at least like e^{−nτ_b} (the small sphere's faster: N_2 ≈ λN_1 for
-#: λ < 1); measured against 60: 26, 32 and 40 all agree to round-off (≤ 1e-10 of the
-#: largest entry at λ = 0.1, ξ = 1e-4).
+#: λ < 1); the factor lies a little above the smallest at which the matrix agrees with
+#: that at twice the orders to round-off (reports/numerics/choices.md,
+#: "Legendre orders").
 TERMS_FACTOR = 30.0
 TERMS_MIN = 20
-#: Refinement steps with extended-precision residuals (measured at λ = 0.1, ξ = 1e-4:
-#: two leave 1e-10 of the largest entry, three 1.5e-11).
+#: Refinement steps with extended-precision residuals: the first step brings the solution
+#: to its round-off floor at the table's hardest gaps, the others are a margin
+#: (reports/numerics/choices.md, "refinement steps").
 REFINEMENT_STEPS = 3
 
 _FAMILIES = (("q", 1), ("w", 1), ("u0", 0), ("u2", 2))  # (name, azimuthal order)
@@ -337,9 +340,9 @@ def _assemble(geo: TransverseGeometry, terms: tuple[int, int]):
 def _solve(matrix, rhs) -> np.ndarray:
     """Solve the banded system, equilibrated, refining with long-double residuals.
 
-    Rows and columns are scaled to unit largest entry first: the entries span ~1e-300 …
-    1e13, and without scaling partial pivoting grows the factors without bound for
-    N ≳ 4e4 (measured; the refinement then diverges).
+    Rows and columns are scaled to unit largest entry first: the entries span hundreds of
+    decades, and without scaling partial pivoting grows the factors without bound at
+    large orders (the refinement then diverges).
     """
     a_ld = matrix.copy()
     row_of = np.repeat(np.arange(a_ld.shape[0]), np.diff(a_ld.indptr))

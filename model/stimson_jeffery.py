@@ -18,13 +18,9 @@ equal velocities, so in the Jeffrey & Onishi (1984) normalisation of the paper's
 
     U / U0 = x11a + x12a = 1 / λ_SJ,      U0 = F / (6πμa).
 
-Terms needed (:func:`terms_needed`; they grow like ln(1/rtol)/(2α) ∝ ξ^{−1/2}):
-
-    s                2.0001  2.001  2.01  2.1  2.5  3   5   10
-    terms, 1e-10       1459    462   146   47   21  16  10   7
-    terms, 1e-14       1948    616   195   62   28  21  13   9
-
-``tests/classical/test_stimson_jeffery.py`` checks that truncating there agrees with four
+Terms needed (:func:`terms_needed`) grow like ln(1/rtol)/(2α) ∝ ξ^{−1/2}; their counts per
+gap are tabulated in reports/numerics/choices.md.
+``tests/classical/test_stimson_jeffery.py`` requires that truncating there matches four
 times as many terms to 1e-10.
 """
 

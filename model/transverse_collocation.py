@@ -40,12 +40,10 @@ Normalised as F = 3π(a_α + a_β) Y^A U, L = π(a_α + a_β)² Y^B (U × d),
 F = π(a_α + a_β)² Y^B_βα (d × Ω), L = π(a_α + a_β)³ Y^C Ω.
 
 Cost and accuracy.  One dense LU of 4(N1 + N2) unknowns, N_α ∝ 1/τ_α ∝ (λξ)^(−½) for the
-larger sphere.  Measured (tests/hydrodynamics/data/transverse_oracle.csv, whose accuracy
-column is a convergence study in terms and quadrature nodes), relative: ≤ 2e-12 for
-ξ ≥ 0.01; at ξ = 1e-3 1e-11 (λ = 0.1), 3e-12 (1), 4e-11 (10); at ξ = 1e-4, where the
-terms are capped by memory (tests/benchmarks/transverse_oracle_table.py), 4e-10 (λ = 1)
-and 1e-7 (λ = 0.1, 10: an upper bound set by the coarser comparison run).  λ = 0.1 at
-ξ = 1e-3: 10,556 unknowns, about 35 s on two shared cores.
+larger sphere, so the cost grows steeply towards contact; at ξ = 1e-4 the terms are capped
+by memory.  The accuracy per (λ, ξ) is the ``accuracy`` column of
+tests/hydrodynamics/data/transverse_oracle.csv (a convergence study in terms and
+quadrature nodes, written by tests/benchmarks/transverse_oracle_table.py).
 """
 
 from __future__ import annotations
@@ -59,10 +57,9 @@ import scipy.linalg
 import scipy.special
 
 #: Terms of the harmonic families of sphere α: ceil(TERMS_PER_INVERSE_TAU/τ_α).  The rigid
-#: data on sphere α have bispherical coefficients decaying like exp(−n τ_α).  Measured at
-#: λ = 1, ξ = 1e-3, relative change of the worst function against this default, with
-#: 0.4, 0.5, 0.6, 0.7, 0.8 times the terms: 2e-6, 3e-8, 4e-10, 1.3e-11, 3e-12 (geometric,
-#: about a factor 70 per 0.1), so the default sits at the round-off floor (~1e-12).
+#: data on sphere α have bispherical coefficients decaying like exp(−n τ_α); with fewer
+#: terms the functions change geometrically, and the default sits at the round-off floor
+#: (reports/numerics/choices.md, "Collocation oracle: terms").
 TERMS_PER_INVERSE_TAU = 24.0
 #: Minimum number of terms per family.
 MIN_TERMS = 12
@@ -190,12 +187,12 @@ def gauss_legendre_eta(nodes: int) -> tuple[np.ndarray, np.ndarray]:
     """Gauss–Legendre rule in μ = cos η, returned as (η_j, w_j), accurate to round-off.
 
     The library rules (``scipy.special.roots_legendre``, ``numpy.polynomial.legendre.
-    leggauss``) have weights near μ = ±1 off by up to 1e-7 relative at a few thousand
-    nodes, which limits the traction integrals (whose integrand peaks at μ → 1 like
-    (cosh τ − μ)⁻²) to ~1e-9.  Here their nodes are refined by Newton steps on P_n in
-    extended precision (``np.longdouble``), the weights are 2/((1 − μ²) P_n'(μ)²) there,
-    and η = arccos μ is formed before rounding to double (full relative precision of η,
-    hence of 1 − μ = 2 sin²(η/2), near the poles).
+    leggauss``) lose relative accuracy in their weights near μ = ±1 at thousands of nodes
+    (reports/numerics/choices.md, "Gauss–Legendre weights"), which limits the traction
+    integrals, whose integrand peaks at μ → 1 like (cosh τ − μ)⁻².  Here their nodes are
+    refined by Newton steps on P_n in extended precision (``np.longdouble``), the weights
+    are 2/((1 − μ²) P_n'(μ)²) there, and η = arccos μ is formed before rounding to double
+    (full relative precision of η, hence of 1 − μ = 2 sin²(η/2), near the poles).
     """
     x = scipy.special.roots_legendre(nodes)[0].astype(np.longdouble)
 
@@ -299,11 +296,9 @@ def _collocation_rows(
     sin⁻²η, C by that and sin⁻¹η, ∇·v by min(c, 1) sin⁻¹η: near contact derivatives on
     the length scale c of the coordinates, whose metric is c/(cosh τ − μ), so that the
     systems at λ and 1/λ are mirror images up to a column scaling, to which partial
-    pivoting is blind; far apart on the radius a1).  For
-    a square system row scaling changes only the rounding; measured round-off floors
-    (largest change from 0.8 to 1 to 1.2 times the default terms) at ξ = 0.01 and 1e-3:
-    1.1e-12 and 5.6e-12 at λ = 0.1, 1.2e-12 and 3.4e-11 at λ = 10, against 1.3e-12,
-    5e-12, 3.5e-11 and 9e-10 with ∇·v unscaled.
+    pivoting is blind; far apart on the radius a1).  For a square system row scaling
+    changes only the rounding: the scaled ∇·v rows lower the round-off floor near
+    contact.
     """
     rho, z = surf.rho[:, None], surf.z[:, None]
     nodes = surf.eta.size

@@ -20,8 +20,9 @@ q = 2λβ/(κ_q(1+λ)²ξ): eq. (2.32) for κ_q = 1, the squeeze "as printed".  
 
 Hot loops need the functions at a new gap on every right-hand-side call; with the
 default provider they come from its fast path
-(:func:`~sedtrack.model.hydrodynamics.fast.fast_mobility`, per-λ interpolants agreeing with
-the reference to 1e-8), with any other provider from its ``mobility_functions`` directly.
+(:func:`~sedtrack.model.hydrodynamics.fast.fast_mobility`, per-λ interpolants of the
+reference, within the bound of tests/hydrodynamics/test_fast.py), with any other provider
+from its ``mobility_functions`` directly.
 """
 
 from __future__ import annotations

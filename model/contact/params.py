@@ -15,7 +15,7 @@ Closures (see ``model/README.md``):
     kinematics at s = 2) and the squeeze term of eq. (2.32) derived from that same
     profile.  The squeeze *as printed* (dξ/dβ1 of κ = 1) is the knob
     ``squeeze="printed"``; it does not reproduce figure 4's printed (θ, β1, ξ)
-    triples, the profile-consistent one does to within 0.6° (``model/README.md``).
+    triples, the profile-consistent one does (reports/paper/README.md compares them).
 ``"consistent"``
     κ = 1 (the two-sphere geometry of eq. 2.30), the full L(ξ) and the full radial
     resistance from the x-functions, the squeeze term derived from the same profile
@@ -38,7 +38,7 @@ CLOSURES: dict[str, dict[str, object]] = {
 ORDERS = ("leading", "full")
 SQUEEZES = ("printed", "profile")
 
-#: Size ratios the mobility functions are validated for (hydrodynamics issue).
+#: Size ratios the mobility functions are validated for (reports/hydrodynamics.md).
 LAM_RANGE = (0.01, 100.0)
 #: Roughness heights must be small against the radii for the model to hold.
 XI_MAX = 0.5

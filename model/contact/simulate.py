@@ -342,7 +342,7 @@ def _missed_exit(exits, taken, sol, t0: float, t_stop: float) -> tuple | None:
 
     ``solve_ivp`` looks for a guard's zero only where the guard's sign differs between
     the ends of a step, so a guard that crosses and crosses back within one long step
-    (a pivot dipping below ξS and rising again, seen at rtol = 1e-5) is not seen; a
+    (a pivot dipping below ξS and rising again, at loose tolerances) is not seen; a
     later exit located inside that step then leaves the state past the missed guard,
     every following segment starts with that guard violated, and the stage entered
     there (CSL) is violated at once too: a Zeno loop at a skipped transition.  A guard
@@ -357,11 +357,11 @@ def _missed_exit(exits, taken, sol, t0: float, t_stop: float) -> tuple | None:
     stage solve) are therefore also checked at every point of that grid, except those
     armed at zero (the exit just taken, grazing: a dip of more than their TOL shift right
     after it, e.g. the free gap under the receding bump just after LC, is not a new
-    crossing but the threshold's own round-off, as in events.py): at rtol = 1e-5
-    (figure 15's parameters, θ0 = 17°, β0 = 0, paper closure) a pivot dipped 1.5e-4
-    below ξS and rose again within steps, skipping the CSL episode of θ = 44.8°–49.0°
-    that tight tolerances find.  A dip shorter than the grid spacing stays unseen, as
-    with any step-based event location; the solver tolerance bounds how long it lasts.
+    crossing but the threshold's own round-off, as in events.py): otherwise a pivot that
+    dips below ξS and rises again within steps skips the CSL episode that tight
+    tolerances find (the regression cases of tests/contact/test_hard_cases.py).  A dip
+    shorter than the grid spacing stays unseen, as with any step-based event location;
+    the solver tolerance bounds how long it lasts.
     """
     y_stop = _state_at(sol, t_stop)
     tied = {

@@ -174,7 +174,7 @@ class Dynamics3D:
         """(gap, tallest free cap, largest turn of a bump against e_r since the previous
         state) at many states at once (columns of ``ys``).
 
-        The vectorised form of :meth:`gap` and :meth:`caps` used to screen a segment's
+        The vectorised form of :meth:`gap` and :meth:`caps` that screens a segment's
         dense output for a bump that grazes its cap between output points
         (``sedtrack.model.contact3d.simulate``); ``free`` indexes the bumps watched.
         """

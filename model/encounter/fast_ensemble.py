@@ -46,7 +46,8 @@ from ..contact.stages import MODES, Solution
 
 #: Table nodes per segment kind (linear interpolation; see the accuracy test).
 N_NODES = 1001
-#: Tasks an ensemble is split into (θ0 rows; each builds its own tables): two cores.
+#: Tasks an ensemble is split into (θ0 rows, run in parallel on the workers given; each
+#: task builds its own tables, so more tasks cost more builds).
 BLOCKS = 2
 #: Largest RK4 step in θ (rad).
 STEP = 0.02

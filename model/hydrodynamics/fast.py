@@ -17,8 +17,8 @@ its panels:
 
 On each panel the functions are interpolated at Chebyshev points and stored as
 polynomials in the panel's local variable z ∈ [−1, 1].  Gaps below 1e-12 fall back to
-the reference path (lubrication forms, cheap).  The tests check agreement with the
-reference to 1e-8 relative on random points of every panel.
+the reference path (lubrication forms, cheap).  tests/hydrodynamics/test_fast.py requires
+a relative difference from the reference ≤ 1e-8 on random points of every panel.
 """
 
 from __future__ import annotations
@@ -50,7 +50,8 @@ NEAR_PANELS = 12
 FAR_PANELS = 2
 #: Leading power of x = 2/s of each function that vanishes far apart (x12a ~ 3x/4, …);
 #: the far panels interpolate f/x^p so that relative accuracy holds as s → ∞.  y11b and
-#: y22b (~x⁷) are left out: the reference has only absolute accuracy (~1e-17) there.
+#: y22b (~x⁷) are left out: the reference has only absolute accuracy there (round-off of
+#: the larger functions).
 FAR_POWERS = {"x12a": 1, "y12a": 1, "y12b": 2, "y21b": 2, "x12c": 3, "y12c": 3, "y21c": 3}
 _FAR_POWER_INT = np.array([FAR_POWERS.get(k, 0) for k in MOBILITY_NAMES])
 _FAR_POWER_VECTOR = _FAR_POWER_INT.astype(float)

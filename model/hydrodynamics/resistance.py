@@ -24,9 +24,10 @@ near-contact constants are taken from that sum at ξ = ``XI_LUBRICATION``.
 
 The transverse functions (Y^A, Y^B, Y^C) are taken from the exact bispherical solution
 (:mod:`sedtrack.model.bispherical_transverse`, tabulated per λ in :mod:`.transverse`) on
-ξ_lo ≤ ξ < ``XI_TOP`` = 0.1, where the series are short of 1e-8 at λ ≠ 1 (3.8e-6 at
-λ = 0.1, measured), and below ξ_lo from their near-contact forms extended to ξ³ terms and
-fitted to that solution (:data:`FORM_ORDER`).
+ξ_lo ≤ ξ < ``XI_TOP`` = 0.1, where the series converge slowly away from λ = 1
+(reports/accuracy/hydrodynamics.md compares the two per function), and below ξ_lo from
+their near-contact forms extended to ξ³ terms and fitted to that solution
+(:data:`FORM_ORDER`).
 """
 
 from __future__ import annotations
@@ -216,7 +217,7 @@ class NearContactForm:
     """pref·(h1/ξ + h2 ln ξ⁻¹ + A + h3 ξ ln ξ⁻¹ + Bξ + Σ_k≥2 (c_k ξ^k ln ξ⁻¹ + d_k ξ^k)).
 
     ``higher`` holds (c2, d2, c3, d3, …), empty for the X functions (whose form is used
-    below ξ = 1e-6 only, error O(ξ² ln ξ⁻¹) < 1e-10 there); the Y forms carry them up to
+    below ξ = 1e-6 only, with error O(ξ² ln ξ⁻¹)); the Y forms carry them up to
     ξ³ because they are used below ξ_lo ~ 1e-3 (:data:`FORM_ORDER`).
     """
 
@@ -243,8 +244,10 @@ class NearContactForm:
         return out
 
 
-#: The Y forms: highest power of ξ fitted (measured: order 2 leaves 2e-8 at λ = 1, order 3
-#: 5e-11 against direct exact solutions 10 and 100 times closer to contact than ξ_lo).
+#: The Y forms: highest power of ξ fitted, the order with the smallest error against
+#: direct exact solutions closer to contact than ξ_lo where the form is least accurate
+#: (λ away from 1; reports/numerics/choices.md, "Near-contact form of the Y
+#: functions").
 FORM_ORDER = 3
 #: They are fitted on [ξ_lo, FORM_WINDOW·ξ_lo] at FORM_POINTS geometric points.
 FORM_WINDOW = 4.0

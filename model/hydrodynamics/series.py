@@ -22,8 +22,8 @@ Matched near-contact expansion (the hard band).  Truncated at x^K the remainder 
 R_K(ξ) = Σ_(m≤K) r_m x^m is exact to round-off only where x^K is negligible, ξ ≳ 20/K;
 closer to contact its error falls like K⁻² only.  The r_m are not a smooth series in 1/m
 that a tail could extrapolate: besides the rational-in-m part of the ξ^k ln ξ terms they
-carry a slowly oscillating part ∝ exp(κ m^(1/3)) (κ ≈ −0.7 + 6.2i at λ = 0.1, the same
-for every function of one λ), the coefficient image of an exponentially small term
+carry a slowly oscillating part ∝ exp(κ m^(1/3)) (complex κ, the same for every
+function of one λ), the coefficient image of an exponentially small term
 exp(−C/√ξ) of the function, invisible for ξ ≲ 0.1 but dominating r_m for m ≲ 10³.
 Instead the lubrication structure is used in function space: the remainder is
 
@@ -32,15 +32,15 @@ Instead the lubrication structure is used in function space: the remainder is
 (the ξ⁻¹, ln ξ⁻¹, ξ ln ξ⁻¹ terms are in the B_i), and its 2N coefficients are fitted by
 least squares to the converged R_K on the window ``MATCH_WINDOW`` (in units of 1/K: for
 K = 450, 0.05 ≤ ξ ≤ 0.1), where both the truncation error (~x^K) and the exponentially
-small term are below 1e-9.  Below the window the fitted expansion replaces R_K; it
-reproduces R_K on the window to ≤ 3e-12, so the hand-over is seamless.  The expansion
-needs the window to be a thin gap for both spheres, so it is weighted out for extreme
-size ratios (:func:`match_weight`).  Measured, hard band, K = 450
-(reports/accuracy/hydrodynamics.md): λ = 1 against the exact equal-sphere solutions
-2e-8 (truncated sum 1.1e-7); λ = 0.1, 10 against K = 1800 typically 1e-7 and at worst
-1e-5 (y12c; truncated sum 5e-5); the error falls roughly like K⁻⁴…K⁻⁵ instead of K⁻².
-The price is sensitivity to round-off: the extrapolation to ξ → 0 multiplies errors of
-the window data by up to ~1e6 (≈ 1e-10 absolute in the mobilities).
+small term are negligible.  Below the window the fitted expansion replaces R_K; it
+reproduces R_K on the window, so the hand-over is continuous (reports/hydrodynamics.md,
+"Hand-over bands").  The
+expansion needs the window to be a thin gap for both spheres, so it is weighted out for
+extreme size ratios (:func:`match_weight`).  Its error against the exact solutions and
+against the truncated sums, per K and λ, is in reports/accuracy/hydrodynamics.md ("series
+terms K against error and time"); it falls faster with K than the truncated sum's K⁻².
+The price is sensitivity to round-off: the extrapolation to ξ → 0 amplifies errors of
+the window data.
 """
 
 from __future__ import annotations
@@ -52,11 +52,13 @@ import numpy as np
 #: Use the singular-subtracted form for s below this value (x = 2/s above 1/2).
 SUBTRACT_BELOW = 4.0
 #: Window of the matched near-contact expansion, ξ from MATCH_WINDOW[0]/K to [1]/K: at
-#: its lower end x^K ≈ e^(−11) (truncation error ≲ 1e-9 of the remainder); for K = 450 its
-#: upper end 0.1 keeps the exp(−C/√ξ) term below ~1e-10.  Measured best of 12–50 / K.
+#: its lower end x^K ≈ e^(−11), so the truncated sum is converged there; its upper end
+#: keeps the exp(−C/√ξ) term small.  Chosen by the study in
+#: reports/numerics/choices.md ("Matched near-contact expansion").
 MATCH_WINDOW = (22.5, 45.0)
-#: Highest power N of ξ in the expansion (2N fitted coefficients): N = 5 or 6 fit the
-#: window as well but extrapolate worse (the expansion is asymptotic).
+#: Highest power N of ξ in the expansion (2N fitted coefficients): higher orders fit the
+#: window as well but extrapolate worse, the expansion being asymptotic
+#: (reports/numerics/choices.md, "Matched near-contact expansion").
 EXPANSION_ORDER = 4
 #: Least-squares points in the window (geometric spacing).
 _MATCH_POINTS = 40
@@ -161,8 +163,7 @@ def match_weight(lam: float, terms: int) -> float:
     ε = 2 min(λ, 1/λ)/(1 + min(λ, 1/λ)) is the smaller radius in units of (a1 + a2)/2: the
     expansion describes the gap only where it is thin compared with both spheres.  For
     K = 450 the weight is 1 for 0.053 ≤ λ ≤ 19 and 0 outside 0.026 … 39; in between the
-    two forms are blended linearly in the ratio, so that results stay continuous in λ
-    (the plain sum is the better of the two there: measured at λ = 0.01, 0.03).
+    two forms are blended linearly in the ratio, so that results stay continuous in λ.
     """
     small = min(lam, 1.0 / lam)
     ratio = MATCH_WINDOW[1] / terms / (2.0 * small / (1.0 + small))

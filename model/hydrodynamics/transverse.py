@@ -2,18 +2,18 @@
 
 The ten Y functions (translation normal to the line of centres, rotation about the normal
 of the plane of motion) are solved exactly in bispherical coordinates
-(:mod:`sedtrack.model.bispherical_transverse`, ~0.02–0.6 s per gap).  Reference-path callers want
-many gaps per λ, so the exact solution is taken at ``NODES`` Chebyshev points in ln ξ on
-[ξ_lo, ``XI_TOP``] and interpolated (measured error ≤ 2.4e-11 at λ = 0.1, 10 and
-4e-15 at λ = 1, tested against direct solves); above ``XI_TOP`` the twin-multipole
-series are converged to round-off, below ξ_lo
+(:mod:`sedtrack.model.bispherical_transverse`; one solve per gap, its cost in
+reports/accuracy/hydrodynamics.md).  Reference-path callers want many gaps per λ, so the
+exact solution is taken at ``NODES`` Chebyshev points in ln ξ on [ξ_lo, ``XI_TOP``] and
+interpolated (the tests compare the table with direct solves off its nodes); above
+``XI_TOP`` the twin-multipole series are converged to round-off, below ξ_lo
 :func:`sedtrack.model.hydrodynamics.resistance.near_contact_forms` fits the lubrication form to
 this table.
 
 ξ_lo is ``FLOOR_SCALE`` times the smaller radius in units of (a1 + a2)/2 (the form needs
 a gap thin against both spheres), raised where the exact solution would need more than
 ``MAX_TERMS`` Legendre orders (the cost grows like 1/√ξ): for 0.1 ≤ λ ≤ 10 it is
-5e-3 ε (ε = 1 at λ = 1, 0.18 at λ = 0.1), for λ = 0.01 the cap sets it.
+``FLOOR_SCALE`` · ε, for λ = 0.01 and 100 the cap sets it.
 """
 
 from __future__ import annotations
@@ -27,18 +27,19 @@ from numpy.polynomial import chebyshev
 
 from ..bispherical_transverse import TRANSVERSE_NAMES, TransverseGeometry, transverse_exact
 
-#: Above this gap the series are used (measured: series and exact solution agree to
-#: ≤ 1e-13 at λ = 0.1, 1, 10 and 1e-10 at λ = 0.01, 100).
+#: Above this gap the series are used: there they agree with the exact solution to
+#: round-off (reports/numerics/choices.md, "Hand-over to the series").
 XI_TOP = 0.1
-#: ξ_lo = FLOOR_SCALE · ε: the near-contact form fitted on [ξ_lo, 4ξ_lo] then matches the
-#: exact solution 10 and 100 times closer to contact to ≤ 5e-11 (λ = 1; measured).
+#: ξ_lo = FLOOR_SCALE · ε: low enough that the near-contact form fitted on [ξ_lo, 4ξ_lo]
+#: matches the exact solution closer to contact, high enough that the table's solves stay
+#: cheap (reports/numerics/choices.md, "Floor of the transverse table").
 FLOOR_SCALE = 5e-3
 #: Cost cap on the exact solutions of the table: Legendre orders on both spheres together
-#: (about 28 µs per order measured, so ~0.45 s per solve at the cap).
+#: (the time of a solve is about proportional to them: reports/accuracy/hydrodynamics.md).
 MAX_TERMS = 16_000
-#: Chebyshev nodes in ln ξ (measured interpolation error against direct solves on
-#: [ξ_lo, 0.1], 24 nodes: 1.9e-11 at λ = 0.1, 2.4e-11 at λ = 10, 4e-15 at λ = 1; 20 nodes
-#: about twice that at λ = 0.1).
+#: Chebyshev nodes in ln ξ: a few more than the count at which the interpolation error
+#: reaches the round-off floor of the exact solves (reports/numerics/choices.md,
+#: "Transverse table").
 NODES = 24
 
 

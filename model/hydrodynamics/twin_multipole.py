@@ -279,8 +279,9 @@ def twin_multipole_coefficients(
     lam : float
         Size ratio λ = a2/a1 > 0.
     terms : int
-        Highest power K of x = 2/s kept (default 450; with the matched near-contact
-        expansion of :mod:`.series`, 2e-8 at s = 2.0001 for λ = 1, ≤ 1e-5 for λ = 0.1, 10).
+        Highest power K of x = 2/s kept (default 450; the error per K, with and without
+        the matched near-contact expansion of :mod:`.series`:
+        reports/accuracy/hydrodynamics.md).
 
     Returns
     -------

@@ -41,9 +41,9 @@ and r1 − r2 in µm) the rows compared, the bias, the RMS and the largest
 residual, also printed here.
 
 A simulation of the very scene a synthetic folder was rendered from leaves
-residuals at the tracker's noise (data_samples/pair_contact: θ 0.0005°, ξ 1e-4,
-φ 0.13°, r1 − r2 0.3 µm); a wrong scene (another β0 or friction) leaves
-degrees and hundreds of µm.
+residuals at the tracker's noise; a wrong scene (another β0 or friction) leaves
+residuals orders of magnitude larger (tests/test_compare.py runs both on
+data_samples/pair_contact).
 
 To compare with a guess of the parameters, write them into a copy of the folder's
 scene file, `sedtrack simulate` it, and give that folder as SIM.

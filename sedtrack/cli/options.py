@@ -1,8 +1,9 @@
 """One vocabulary for the ``sedtrack`` subcommands: the same option for the same thing.
 
 - ``-o/--output``: where a command writes (a folder, or a file for the commands that
-  write one); the old ``--out`` still works, with a deprecation message on stderr.
-- ``-j/--jobs N``: local worker processes; the old ``--workers`` still works, likewise.
+  write one); the deprecated spelling ``--out`` is accepted, with a deprecation message
+  on stderr.
+- ``-j/--jobs N``: local worker processes; the deprecated ``--workers`` likewise.
 - ``--force``: redo or replace what already exists.
 - ``--fit-settings FILE``: the model-fit settings (fit.toml).
 
@@ -24,7 +25,7 @@ EXAMPLES: dict[str, tuple[str, ...]] = {}
 
 
 class _Store(argparse._StoreAction):
-    """``store``, and a one-line deprecation message when an old spelling was used."""
+    """``store``, and a one-line deprecation message when a deprecated spelling is used."""
 
     def __call__(self, parser, namespace, values, option_string=None):
         if option_string in DEPRECATED:

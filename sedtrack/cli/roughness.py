@@ -19,7 +19,7 @@ instant t0 (which cannot be fitted: give it, or it is read from experiment.toml)
   lubrication  whole-track fit with the law U/U0 = δ/(a+δ) behind eq. (3.1)
   exact        whole-track fit with Brenner's (1961) exact mobility (recommended)
 Eq. (3.1) is leading order in δ0/a and valid only for t_a < t_d < (2 + ln 2)·t_a; on
-exact falls it reads high (about +10% at δ0/a = 3e-3; see reports/accuracy/estimators.md).
+exact falls it is biased (its bias per δ0/a: reports/accuracy/estimators.md).
 
 Rows whose quality flags spoil the centres (MISSING, BORDER, OCCLUDED, FIT, IDENTITY)
 or that have no value are dropped first; the count is printed and kept in the results.

@@ -19,8 +19,8 @@ instant t0 (given, or read from experiment.toml):
   paper    eq. (3.2) from the times to reach ξ1 and ξ2 (default 0.05 and 0.10)
   leading  whole-track fit of ln ξ = ln ξ0 + c t up to ξ2 (the law behind eq. 3.2)
   exact    whole-track fit with the exact two-sphere L(ξ) (needs a2/a1 and γ)
-Eq. (3.2) assumes L = L1 ξ, which is far from true at ξ = 0.05-0.1 (L/(L1 ξ) = 0.79 at
-0.05 for equal spheres): on exact falls it reads high by tens of per cent; see
+Eq. (3.2) assumes L = L1 ξ, which is far from true at ξ = 0.05-0.1 (reports/hydrodynamics.md
+tabulates L/(L1 ξ)): on exact falls it reads high by tens of per cent; see
 reports/accuracy/estimators.md.
 
 Rows whose quality flags spoil the centres (MISSING, BORDER, OCCLUDED, FIT, IDENTITY)

@@ -4,8 +4,8 @@ Inside sedtrack the tables keep their short names and SI units with angles in ra
 (:mod:`sedtrack.files.schema`: ``t``, ``x1``, ``theta``…), as the theory and the
 estimators use them.  At the file boundary, and only there, :func:`to_disk` renames them
 to the convention ``t_s``, ``x1_m``, ``theta_deg`` and converts radians to degrees, and
-:func:`from_disk` undoes it when a table is read (:func:`read_table`).  A file written
-before the convention (short names, radians) is read as it is, with a one-line notice.
+:func:`from_disk` undoes it when a table is read (:func:`read_table`).  A file in the
+legacy form (short names, radians) is read as it is, with a one-line notice.
 
 :data:`ON_DISK` is the one table of that mapping; a column it does not list is written
 under its own name, which must then carry its unit already (``x_px``, ``r_px``) or be
@@ -166,8 +166,8 @@ def to_disk(df: pd.DataFrame) -> pd.DataFrame:
 def from_disk(df: pd.DataFrame, source: str | Path = "table") -> pd.DataFrame:
     """The internal form of a table read from disk (:func:`to_disk` undone).
 
-    A table with the old short names (written before the convention, radians) is
-    returned as it is, after a one-line notice on stderr naming the file.
+    A table in the legacy form (short names, radians) is returned as it is, after a
+    one-line notice on stderr naming the file.
     """
     old = [n for n in df.columns if n in ON_DISK]
     if old:

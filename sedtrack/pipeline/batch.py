@@ -195,8 +195,8 @@ def _read_summary(outdir: Path) -> dict | None:
 def _identity(path: Path) -> tuple[int, int, int] | None:
     """Which writing of ``path`` is there: (device, inode, mtime in ns); None when absent.
 
-    Every write is a new file renamed over the old one (:func:`sedtrack.files.io.write_text`),
-    made while the old one still exists, so a rewritten file never has the old inode: the
+    Every write is a new file renamed over the existing one (:func:`sedtrack.files.io.write_text`),
+    made while that one still exists, so a rewritten file never keeps its inode: the
     test does not depend on the clock's resolution.
     """
     try:

@@ -635,10 +635,9 @@ def pair_mobility(lam: float, gamma: float, law: str = "exact"):
 def _tabulated(funcs, lo: float, hi: float, n: int = 385):
     """Cubic splines in ln ξ of ln f for each vectorised f, on [lo, hi] (geometric grid).
 
-    The two-sphere functions cost milliseconds a call on their reference path, and an
-    ODE calls them hundreds of times; one vectorised call on the grid and a spline
-    (error ~h⁴, h = ln(hi/lo)/n, below 1e-9 relative here; checked against direct
-    quadrature in the tests) keeps a scene to a fraction of a second.
+    The two-sphere functions are costly on their reference path, and an ODE calls them
+    hundreds of times; one vectorised call on the grid and a spline (error ~h⁴,
+    h = ln(hi/lo)/n; the tests compare it with direct quadrature) keep a scene cheap.
     """
     grid = np.geomspace(lo, hi, n)
     lg = np.log(grid)

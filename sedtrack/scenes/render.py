@@ -222,10 +222,9 @@ class Disc:
 
 #: Sub-pixel samples per axis in a pixel a marker's edge may cross.  With ``oversample``
 #: = 3 alone an edge's position within a pixel is known to a third of a pixel where it
-#: runs along the pixel grid, and a stripe's image angle came out up to 0.4 degrees
-#: off at r = 16 px (0.07 RMS along one contact, measured with the exact unmarked
-#: image and the true centre: reports/fitting/rotation_bias.md); with 15 the error
-#: left is the angle measurement's own (0.02 degrees RMS).
+#: runs along the pixel grid, which biases a stripe's image angle; with 15 the error left
+#: is the angle measurement's own (reports/fitting/rotation_bias.md compares 3 × 3 with
+#: 15 × 15 marker edges).
 MARKER_EDGE_SAMPLES = 15
 
 

@@ -3,8 +3,8 @@
 
 Each scene file ``NAME.toml`` in the folder (all but the fit settings ``fit.toml`` that
 ``sedtrack run`` reads, :mod:`sedtrack.fits.settings`) is simulated into the experiment folder
-``NAME/`` beside it (replacing the old one), so the samples are always what their scene
-files say.  The demo runs on them; tests render their own scenes.  Limits (issue 5):
+``NAME/`` beside it (replacing that folder), so the samples are always what their scene
+files say.  The demo runs on them; tests render their own scenes.  Limits:
 each sample ≤ 2 MB and all of them ≤ 10 MB; a sample over its limit is an error, named
 with its size.
 """

@@ -7,12 +7,12 @@ coverage of :func:`sedtrack.scenes.render.disc_coverage` nor
 frame gets its exact ray (:meth:`Optics.rays`, once per camera); inside a pixel the
 quantity that decides what a point sees — a sphere's miss distance |(c − o) × d| − a, a
 target's plane coordinates — is interpolated bilinearly from the four corners and sampled
-where it changes, on a Fibonacci lattice of :data:`SAMPLES` points (its coverage error for
-a straight edge is 0.003 of a pixel RMS whatever the edge's direction, and 0.0013 for
-edges along the pixel grid, where a square grid of 16 × 16 points errs by 0.012 the same
-way all along the edge).  The bilinear interpolation's error is second order in the
-pixel: for a sphere image of radius r px it moves the rim inwards by at most 1/(8 r) px,
-uniformly, so a centre is not biased by it.
+where it changes, on a Fibonacci lattice of :data:`SAMPLES` points: unlike a square grid
+of as many points, its coverage error for a straight edge does not grow where the edge
+runs along the pixel grid, where a square grid errs the same way all along the edge
+(reports/numerics/choices.md, "Ray-traced images").  The bilinear interpolation's error
+is second order in the pixel: for a sphere image of radius r px it moves the rim inwards
+by at most 1/(8 r) px, uniformly, so a centre is not biased by it.
 """
 
 from __future__ import annotations
