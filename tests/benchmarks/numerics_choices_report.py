@@ -64,6 +64,11 @@ def _clear() -> None:
     tv.transverse_table.cache_clear()
 
 
+def _header(first: str, columns: list[str]) -> list[str]:
+    """A markdown table's header and rule."""
+    return ["| " + " | ".join([first, *columns]) + " |", "|---|" + "---|" * len(columns)]
+
+
 def _sci(x: float) -> str:
     return f"{x:.1e}"
 
@@ -144,8 +149,7 @@ def table_nodes() -> list[str]:
         "against direct exact solves; largest relative error over the ten functions.  "
         f"Default {tv.NODES}.",
         "",
-        "| nodes | " + " | ".join(f"λ = {lam:g}" for lam in lams) + " |",
-        "|---|" + "---|" * len(lams),
+        *_header("nodes", [f"λ = {lam:g}" for lam in lams]),
     ]
     for n in counts:
         cells = []
@@ -171,8 +175,7 @@ def series_hand_over() -> list[str]:
         f"relative error over the ten.  Above XI_TOP = {tv.XI_TOP:g} the reference path "
         "takes the series.",
         "",
-        "| ξ | " + " | ".join(f"λ = {lam:g}" for lam in lams) + " |",
-        "|---|" + "---|" * len(lams),
+        *_header("ξ", [f"λ = {lam:g}" for lam in lams]),
     ]
     for xi in gaps:
         cells = []
@@ -203,8 +206,7 @@ def form_order() -> list[str]:
         "against direct exact solves closer to contact; largest relative error over the ten "
         f"Y functions.  Default order {resistance.FORM_ORDER}.",
         "",
-        "| order | " + " | ".join(f"λ = {lam:g}, ξ_lo/{div:g}" for lam, div in cases) + " |",
-        "|---|" + "---|" * len(cases),
+        *_header("order", [f"λ = {lam:g}, ξ_lo/{div:g}" for lam, div in cases]),
     ]
     for order in (1, 2, 3, 4):
         cells = []
@@ -226,10 +228,7 @@ def floor_scale() -> list[str]:
         "error of the near-contact form fitted above ξ_lo at two fixed gaps below every "
         f"floor, against direct exact solves.  Default {tv.FLOOR_SCALE:g}.",
         "",
-        "| scale | ξ_lo | N1 + N2 at ξ_lo | "
-        + " | ".join(f"form error at ξ = {x:g}" for x in gaps)
-        + " |",
-        "|---|---|---|" + "---|" * len(gaps),
+        *_header("scale", ["ξ_lo", "N1 + N2 at ξ_lo", *(f"form error at ξ = {x:g}" for x in gaps)]),
     ]
     for scale in (2e-3, 5e-3, 1e-2, 2e-2):
         with patched(tv, FLOOR_SCALE=scale):
@@ -293,8 +292,7 @@ def stimson_jeffery_terms() -> list[str]:
         "tolerance (default "
         f"{stimson_jeffery.RTOL:g}).",
         "",
-        "| tolerance | " + " | ".join(f"s = {s:g}" for s in gaps) + " |",
-        "|---|" + "---|" * len(gaps),
+        *_header("tolerance", [f"s = {s:g}" for s in gaps]),
     ]
     for rtol in (1e-10, 1e-14):
         cells = [str(stimson_jeffery.terms_needed(s, rtol)) for s in gaps]
