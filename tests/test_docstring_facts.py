@@ -2,11 +2,12 @@
 and history belong in reports/ (generated), not in the code's text.
 
 The check reads every docstring (modules, classes, functions, the string after an
-assignment, a command's ``DESCRIPTION``) and every comment of the theory (``model/``) and of the stages listed in
-:data:`AREA`, and fails on the patterns of :data:`PATTERNS`: a number called measured,
-an error or agreement quoted as a number, a timing, a machine, and words of history.
-:data:`ALLOWED` lists the few statements that match a pattern but are definitions (a
-requirement a test asserts, a property of floating point), each with its reason.
+assignment, a command's ``DESCRIPTION``) and every comment of the theory (``model/``) and
+of the stages listed in :data:`AREA`, and fails on the patterns of :data:`PATTERNS`: a
+number called measured, an error or agreement quoted as a number, a timing, a machine, and
+words of history. :data:`ALLOWED` lists the few statements that match a pattern but are
+definitions (a requirement a test asserts, a property of floating point), each with its
+reason.
 """
 
 import ast
