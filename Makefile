@@ -7,8 +7,7 @@ PY     := $(BIN)/python
 DEMO_STAMP := $(shell date +%Y%m%d-%H%M%S)
 DEMO_OUT ?= demo-output/$(DEMO_STAMP)
 # One BLAS thread per process: the hot loops are small matrix products, and on a
-# 2-core machine threaded BLAS contends with the process pool (10⁴ mobility values:
-# 15.8 ms threaded against 5.9 ms single-threaded in one run, reports/hydrodynamics.md).
+# 2-core machine threaded BLAS contends with the process pool.
 export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
