@@ -153,6 +153,39 @@ def structure(level: np.ndarray, noise: np.ndarray, region: np.ndarray | None = 
 FLAT = 4.0
 
 
+#: The window of :func:`frame_level`, in sphere radii: a square 6 radii wide is more
+#: than half background wherever two touching spheres lie in it (they cover 2 pi r^2 of
+#: its 36 r^2).
+FRAME_WINDOW = 6.0
+#: :func:`frame_level` works on the frame reduced so that a radius spans this many
+#: pixels (the background varies over many radii).
+FRAME_RADIUS_PX = 8.0
+
+
+def frame_level(frame: np.ndarray, radius: float) -> np.ndarray:
+    """A frame's own background level (float32, grey levels, the frame's shape): the
+    median over a square :data:`FRAME_WINDOW` sphere ``radius`` (px) wide about each
+    pixel, the stand-in for :func:`temporal` where there is one frame only.
+
+    A median is blind to what covers less than half its window, so the spheres leave
+    it and an uneven backlight, a gradient or vignetting, stays.  It is taken on the
+    frame reduced by area averaging until a radius spans :data:`FRAME_RADIUS_PX`
+    pixels, on the grey levels mapped to 0-255 (``cv2.medianBlur`` of a large window
+    takes 8-bit images), and enlarged back bilinearly; the 8-bit mapping rounds to a
+    256th of the frame's range.
+    """
+    f = np.asarray(frame, dtype=np.float32)
+    h, w = f.shape
+    factor = max(int(radius // FRAME_RADIUS_PX), 1)
+    small = cv2.resize(f, (max(w // factor, 1), max(h // factor, 1)), interpolation=cv2.INTER_AREA)
+    lo, hi = float(small.min()), float(small.max())
+    span = max(hi - lo, 1e-6)
+    q = np.rint((small - lo) * (255.0 / span)).astype(np.uint8)
+    size = 2 * int(0.5 * FRAME_WINDOW * radius / factor) + 1
+    med = cv2.medianBlur(q, max(size, 3)).astype(np.float32) * (span / 255.0) + lo
+    return cv2.resize(med, (w, h), interpolation=cv2.INTER_LINEAR)
+
+
 def deviation(frame: np.ndarray, level: np.ndarray, noise: np.ndarray, polarity: int):
     """A frame's departure from the background towards the spheres' side, in noise
     standard deviations (float32): ``polarity (frame - level) / noise``."""

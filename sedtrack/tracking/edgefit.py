@@ -758,6 +758,53 @@ def _fit_shading(frame, flat: DiscFit, discs, background, h, spacing, noise, giv
     return np.array(out), np.array(shades), float(np.mean(blurs))
 
 
+def fit_shaded(
+    frame: np.ndarray,
+    discs: np.ndarray,
+    shade: np.ndarray,
+    background=None,
+    order=None,
+    pixel_height: float = 1.0,
+    row_step: int = 1,
+    max_iter: int = 30,
+    tol: float = 1e-4,
+    noise: float | None = None,
+    blur: float = SHADED_BLUR_START,
+    band: float = SHADED_BAND,
+) -> DiscFit:
+    """Fit k shaded spheres jointly from a start that has their shading: the discs
+    (k, 4: x, y, r, level, as :func:`fit_discs`), their (k, 3) shading vectors ``shade``
+    (:func:`model`) and the blur (px, from ``blur``) all free, by Gauss-Newton on the
+    exact pixel over bands :data:`SHADED_BAND` wide, steps damped to
+    :data:`SHADE_STEP`, outliers rejected after :data:`SHADE_FREE` iterations.
+
+    The one-frame fit of :func:`sedtrack.tracking.locate.locate`, whose start (edge
+    rays and :func:`shading_regressions`) is within a few tenths of a pixel; the
+    staged search of :func:`fit_discs` (``shaded``) fits each disc alone first, from
+    a uniform fit, where no such start is known.
+    """
+    h = float(pixel_height)
+    discs = np.asarray(discs, dtype=float)
+    return _fit(
+        frame,
+        discs,
+        background,
+        order,
+        (1.0,),
+        h,
+        h * row_step,
+        max_iter,
+        tol,
+        band,
+        noise,
+        None,
+        False,
+        np.asarray(shade, dtype=float).reshape(len(discs), 3),
+        np.empty((0, 3)),  # no disc left out: every disc's shading is fitted
+        blur=blur,
+    )
+
+
 def _columns(k: int, fit_shade: bool, free_blur: bool, fit_bg: bool) -> tuple[int, slice]:
     """The number of disc, shading and blur parameters, and the Jacobian's columns used
     (the model's last column is the background's)."""
@@ -991,6 +1038,19 @@ def shading_evident(
     uniform disc takes four fits to shed (tests/tracking/test_shading.py), and left
     in it reads as shading (the w term peaks where the stripe lies).
     """
+    return any(
+        np.linalg.norm(coef[1:]) > SHADING_EVIDENT * abs(fit.params[m, 3] - fit.background)
+        for m, coef in shading_regressions(frame, fit, pixel_height, row_step)
+    )
+
+
+def shading_regressions(
+    frame: np.ndarray, fit: DiscFit, pixel_height: float = 1.0, row_step: int = 1
+):
+    """The regressions of :func:`shading_evident`, disc by disc, as they are made:
+    (m, (c, s_u, s_v, s_w)) for each disc ``m`` of ``fit`` with enough pixels inside
+    (at least 20), ``c`` the grey level and ``s`` the shading vector of the
+    linear model ``c + s . (u, v, w)`` (grey levels)."""
     spacing = pixel_height * row_step
     p = fit.params.copy()
     p[:, 1] *= spacing
@@ -1027,9 +1087,7 @@ def shading_evident(
             if np.array_equal(kept, keep):
                 break
             keep = kept
-        if np.linalg.norm(coef[1:]) > SHADING_EVIDENT * abs(d[3] - fit.background):
-            return True
-    return False
+        yield m, coef
 
 
 #: A shaded fit is preferred when its rim score is below this fraction of the uniform's.

@@ -20,8 +20,14 @@ import numpy as np
 import pandas as pd
 
 from sedtrack.files.quality import Quality
-from sedtrack.tracking import detect, edgefit, moments
-from sedtrack.tracking.background import ViewBackground, deviation
+from sedtrack.tracking import detect, edgefit, moments, rays
+from sedtrack.tracking.background import (
+    QUANTUM,
+    ViewBackground,
+    deviation,
+    frame_level,
+    pixel_noise,
+)
 
 #: Fitted radius more than this fraction away from the hint: the hint is wrong.
 RADIUS_TOLERANCE = 0.05
@@ -539,7 +545,198 @@ def locate(
         (fit residual, grey levels), ``blob`` (discs fitted together share it),
         ``front`` (in front within its blob) and ``quality`` (bit flags).
     """
-    return as_frame(find_discs(frame, radius_px, n, background, pixel_height, row_step, shaded))
+    rows = None
+    if pixel_height == 1.0 and row_step == 1 and not isinstance(background, np.ndarray):
+        rows = quick_discs(np.asarray(frame), radius_px, n, background, shaded)
+    if rows is None:
+        rows = find_discs(frame, radius_px, n, background, pixel_height, row_step, shaded)
+    return as_frame(rows)
+
+
+#: The quality bits a quick answer may carry (:func:`quick_discs`); any other sends the
+#: frame to the whole search.
+QUICK_FLAGS = _CONTACT
+#: :func:`quick_discs` detects on the frame reduced by this factor where the spheres'
+#: radius is at least :data:`QUICK_MIN_RADIUS` px (a start within a couple of pixels is
+#: all the edge rays need).
+QUICK_REDUCE = 2
+QUICK_MIN_RADIUS = 8.0
+
+
+def quick_discs(
+    frame: np.ndarray,
+    radius_px=None,
+    n: int = 2,
+    background=None,
+    shaded: bool | None = None,
+) -> list[dict] | None:
+    """:func:`locate`'s quick route on square pixels: rows as :func:`find_discs`, or
+    None where it cannot vouch for them and the whole search must run.
+
+    1. Detection against the frame's own robust background
+       (:func:`background.frame_level <sedtrack.tracking.background.frame_level>`, a
+       median over six radii: the stand-in for the temporal background of a clip) in
+       units of the frame's pixel noise (:func:`background.pixel_noise
+       <sedtrack.tracking.background.pixel_noise>`), by the candidates of recorded
+       footage (:func:`detect.candidates`), on the frame reduced by
+       :data:`QUICK_REDUCE`; the spheres' side is the frame's (:func:`detect.levels`).
+       A given constant ``background`` is that level.
+    2. A start within a few hundredths of a pixel from edge rays
+       (:func:`rays.edge_circles <sedtrack.tracking.rays.edge_circles>`), and for
+       ``shaded`` None or True each disc's shading from a regression of its inside
+       on the surface normal (:func:`edgefit.shading_regressions`).
+    3. One fit per group of discs within 3 px (:func:`groups`): the joint fit only
+       where discs touch.  Uniform discs: the exact stage of :func:`edgefit.fit_discs`
+       from the start (``near``), the blur fitted from :data:`edgefit.BLUR_START`;
+       shaded spheres (``shaded`` True, or None and the regression shows shading by
+       :func:`edgefit.shading_evident`'s criterion): :func:`edgefit.fit_shaded`.
+
+    None when the detection does not give ``n`` discs, two of them overlap (the
+    depth order is the whole search's, :func:`_fit_blob`), the rays miss a rim, a disc
+    is within two radii of the border, or any row carries a flag but CONTACT.
+    """
+    expected = hints(radius_px)
+    lv = detect.levels(frame, background)
+    if lv.contrast == 0.0 or n < 1:
+        return None
+    polarity = 1 if lv.contrast > 0 else -1
+    if expected:
+        size = float(np.mean(expected))
+    else:
+        area = float(detect.foreground(frame, lv, background).sum())
+        size = math.sqrt(max(area, 1.0) / (n * math.pi))
+    if background is None:
+        level = frame_level(frame, size)
+    else:
+        level = np.full(frame.shape, float(background), np.float32)
+    noise = max(pixel_noise(frame[::2]), QUANTUM)  # every other row: the same spread
+    z = deviation(frame, level, np.float32(noise), polarity)
+    f = QUICK_REDUCE if size >= QUICK_MIN_RADIUS else 1
+    if f > 1:
+        h, w = z.shape
+        z = cv2.resize(z, (w // f, h // f), interpolation=cv2.INTER_AREA)
+    found = []
+    for cand in detect.candidates(z, n, size / f):
+        found += list(cand.circles)
+        if len(found) >= n:
+            break
+    if len(found) != n:
+        return None
+    circles = np.array(found, dtype=float)
+    circles[:, :2] = f * circles[:, :2] + 0.5 * (f - 1)  # reduced pixel centres
+    circles[:, 2] *= f
+    if not _inside(circles, frame.shape):
+        return None
+    edges = rays.edge_circles(frame, circles, polarity)
+    if edges is None:
+        return None
+    start, sharp = edges[0], edges[1] < rays.SHARP_WIDTH
+    if not _inside(start, frame.shape) or any(
+        overlapping(start[[i, j]]) for i in range(n) for j in range(i + 1, n)
+    ):
+        return None
+    rows: list[dict] = []
+    for b, idx in groups(start):
+        fit = _quick_fit(frame, start[idx], background, lv, shaded, sharp)
+        if fit is None:
+            return None
+        rows += _rows(fit, b, radius_px, frame.shape, lv.noise)
+    if any(r["quality"] & ~QUICK_FLAGS for r in rows):
+        return None
+    return rows
+
+
+def _inside(circles: np.ndarray, shape) -> bool:
+    """Every disc at least its radius plus 3 px clear of the frame's border."""
+    x, y, r = circles[:, 0], circles[:, 1], circles[:, 2] + 3.0
+    return bool(
+        np.all((x - r >= 0) & (y - r >= 0) & (x + r <= shape[1] - 1) & (y + r <= shape[0] - 1))
+    )
+
+
+def _quick_fit(frame, start, background, lv, shaded, sharp):
+    """The fit of one group of :func:`quick_discs` (its step 3), or None.  ``sharp``:
+    the rims are no wider than a sharp pixel's (:data:`rays.SHARP_WIDTH
+    <sedtrack.tracking.rays.SHARP_WIDTH>`), so the blur is held at 0; else it is
+    fitted from :data:`edgefit.BLUR_START`."""
+    blur = 0.0 if sharp else edgefit.BLUR_START
+    k = len(start)
+    coefs: dict = {}
+    if shaded is not False:
+        bg = lv.background if background is None else float(background)
+        inner = []
+        for x, y, r in start.tolist():
+            patch = frame[
+                max(int(y - 0.5 * r), 0) : int(y + 0.5 * r) + 1,
+                max(int(x - 0.5 * r), 0) : int(x + 0.5 * r) + 1,
+            ]
+            inner.append(float(np.median(patch)))
+        guess = edgefit.DiscFit(
+            np.column_stack([start, inner]),
+            bg,
+            np.ones(k),
+            np.zeros(k, bool),
+            np.nan,
+            True,
+            tuple(range(k)),
+        )
+        coefs = dict(edgefit.shading_regressions(frame, guess))
+        lit = any(
+            np.linalg.norm(c[1:]) > edgefit.SHADING_EVIDENT * abs(inner[m] - bg)
+            for m, c in coefs.items()
+        )
+    if not shaded and not (shaded is None and lit):
+        flat = _fit_blob(
+            frame,
+            start,
+            background,
+            1.0,
+            1,
+            False,
+            stages=(1.0,),
+            noise=lv.noise,
+            near=True,
+            blur=blur,
+            fit_blur=blur > 0.0,
+        )
+        if shaded is False or not flat.poor:
+            return flat
+    if len(coefs) < k:
+        return None
+    discs = np.column_stack([start, [coefs[m][0] for m in range(k)]])
+    shade = np.array([coefs[m][1:] for m in range(k)])
+    fit = edgefit.fit_shaded(
+        frame, discs, shade, background, noise=lv.noise, blur=blur, band=edgefit.BAND
+    )
+    if fit.poor:  # the rim band alone may leave the shading loose: the shaded band
+        fit = edgefit.fit_shaded(
+            frame,
+            np.column_stack([fit.params]),
+            fit.shade,
+            background,
+            noise=lv.noise,
+            blur=fit.blur if fit.blur > 0.0 else blur,
+        )
+    return None if fit.poor else fit
+
+
+def groups(
+    circles: np.ndarray, pixel_height: float = 1.0, row_step: int = 1
+) -> list[tuple[int, list[int]]]:
+    """Which ``circles`` (x, y, r, ...: column pixels and this image's rows) are fitted
+    together: those whose images come within 3 px of each other, as (blob, indices)
+    pairs."""
+    k = len(circles)
+    blobs = list(range(k))
+    for i in range(k):
+        for j in range(i + 1, k):
+            d = np.hypot(
+                circles[i, 0] - circles[j, 0],
+                (circles[i, 1] - circles[j, 1]) * pixel_height * row_step,
+            )
+            if d < circles[i, 2] + circles[j, 2] + 3.0:
+                blobs = [blobs[i] if b == blobs[j] else b for b in blobs]
+    return [(b, [i for i in range(k) if blobs[i] == b]) for b in sorted(set(blobs))]
 
 
 def refine_discs(
@@ -576,18 +773,8 @@ def refine_discs(
     """
     circles = np.asarray(circles, dtype=float)
     k = len(circles)
-    blobs = list(range(k))
-    for i in range(k):
-        for j in range(i + 1, k):
-            d = np.hypot(
-                circles[i, 0] - circles[j, 0],
-                (circles[i, 1] - circles[j, 1]) * pixel_height * row_step,
-            )
-            if d < circles[i, 2] + circles[j, 2] + 3.0:
-                blobs = [blobs[i] if b == blobs[j] else b for b in blobs]
     rows: list[dict] = [{}] * k
-    for b in sorted(set(blobs)):
-        idx = [i for i in range(k) if blobs[i] == b]
+    for b, idx in groups(circles, pixel_height, row_step):
         order = None  # known when exactly one of two was in front of the other
         if front is not None and len(idx) == 2 and front[idx[0]] != front[idx[1]]:
             order = (0, 1) if front[idx[0]] else (1, 0)

@@ -14,6 +14,11 @@ one run, one machine:
   of several interleaved rounds so that load from other processes hits both alike;
   with ``--baseline ROOT`` the pipeline of another checkout (the code before a change)
   is timed in the same run, its rounds interleaved with ours.
+* :func:`sedtrack.tracking.locate` on one frame of the touching-pair fixture
+  (tests/benchmarks/locate_fixture.py): its time and centre error against the whole
+  search (:func:`sedtrack.tracking.locate.find_discs`, which was ``locate``'s only
+  route before the quick one and is still what a clip's whole-frame searches run),
+  rounds interleaved in one process.
 * ``sedtrack track`` on data_samples/pair_camcorder against its truth: top-view
   identities, the synchronisation offset, the pair table's errors.
 """
@@ -36,10 +41,11 @@ import pandas as pd
 
 from sedtrack.files.columns import read_table
 from sedtrack.files.quality import Quality
-from sedtrack.tracking.locate import locate
+from sedtrack.tracking.locate import as_frame, find_discs, locate, quick_discs
 from sedtrack.tracking.pipeline import ViewSettings, track_view
 from sedtrack.tracking.run import track_folder
 from sedtrack.tracking.video import read_frames
+from tests.benchmarks import locate_fixture
 from tests.tracking.frames import Disc, draw, pair_sequence
 from tests.tracking.sample_truth import SAMPLE, misnamed, top_truth, true_offset
 
@@ -147,6 +153,99 @@ def method_table(frames):
         rms = float(np.sqrt(np.nanmean(e**2) * 2)) if found else np.nan
         out[name] = (rms, float(np.nanmax(np.hypot(e[..., 0], e[..., 1]))), found, 1e3 * dt)
     return out
+
+
+def whole_search(frame):
+    """The whole search of one frame (``locate`` before its quick route): a DataFrame."""
+    return as_frame(find_discs(frame, locate_fixture.RADIUS))
+
+
+def quick_locate(frame):
+    """:func:`locate` as a user calls it on one frame."""
+    return locate(frame, locate_fixture.RADIUS)
+
+
+ONE_FRAME = {"locate (quick route, whole search where it declines)": quick_locate}
+ONE_FRAME_BASE = "whole search (find_discs: locate before this change)"
+ONE_FRAME[ONE_FRAME_BASE] = whole_search
+
+
+def one_frame_study(rounds: int = 5) -> dict:
+    """Per method: best-of-``rounds`` CPU and wall ms per frame over the fixture's
+    frames (each round times every method over all frames, methods interleaved) and
+    the centre RMS (px, per coordinate) at each noise level; and how many frames the
+    quick route answered itself."""
+    load = os.getloadavg()[0]
+    fx = locate_fixture.load()
+    frames = fx["frames"].reshape(-1, *locate_fixture.SHAPE)
+    truth = fx["truth"].reshape(-1, 2, 2)
+    per_noise = len(fx["frames"][0])
+    cpu = {name: [] for name in ONE_FRAME}
+    wall = {name: [] for name in ONE_FRAME}
+    errs = {}
+    for fn in ONE_FRAME.values():
+        fn(frames[0])  # warm-up
+    for _ in range(rounds):
+        for name, fn in ONE_FRAME.items():
+            w0, c0 = time.perf_counter(), time.process_time()
+            got = [fn(f) for f in frames]
+            cpu[name].append((time.process_time() - c0) / len(frames))
+            wall[name].append((time.perf_counter() - w0) / len(frames))
+            errs[name] = np.array(
+                [_error(g[["x", "y"]].to_numpy(), t) for g, t in zip(got, truth, strict=True)]
+            )
+    answered = sum(quick_discs(f, locate_fixture.RADIUS) is not None for f in frames)
+    out = {"answered": answered, "frames": len(frames), "noise": fx["noise"], "methods": {}}
+    out["load"] = load
+    for name in ONE_FRAME:
+        e = errs[name].reshape(len(fx["noise"]), per_noise, 2, 2)
+        rms = [float(np.sqrt(np.nanmean(e[i] ** 2))) for i in range(len(fx["noise"]))]
+        worst = [float(np.nanmax(np.hypot(e[i, ..., 0], e[i, ..., 1]))) for i in range(len(e))]
+        out["methods"][name] = (1e3 * min(cpu[name]), 1e3 * min(wall[name]), rms, worst)
+    return out
+
+
+def one_frame_lines(study: dict, rounds: int) -> list[str]:
+    """The lines of the one-frame section."""
+    base = study["methods"][ONE_FRAME_BASE]
+    noises = ", ".join(f"{n:g}" for n in study["noise"])
+    lines = [
+        "",
+        "### One frame: locate on touching pairs",
+        "",
+        f"The fixture tests/benchmarks/fixtures/touching_pair.npz "
+        f"({study['frames']} frames, tests/benchmarks/locate_fixture.py): 360 x 240, two "
+        "shaded, striped spheres of radius 30 px 1 px apart, sharp, noise "
+        f"{noises} grey levels (half the frames each).  Both methods run in this process, "
+        f"their rounds interleaved; best of {rounds} rounds (load average "
+        f"{study['load']:.1f} when they began).  RMS per coordinate, against the centres "
+        "drawn.",
+        "",
+        "| method | CPU ms / frame | wall ms / frame | speed-up (CPU) | "
+        + " | ".join(f"centre RMS, noise {n:g} (px)" for n in study["noise"])
+        + " | "
+        + " | ".join(f"worst, noise {n:g} (px)" for n in study["noise"])
+        + " |",
+        "|---|---|---|---|" + "---|" * (2 * len(study["noise"])),
+    ]
+    for name, (cpu, wall, rms, worst) in study["methods"].items():
+        lines.append(
+            f"| {name} | {cpu:.2f} | {wall:.2f} | {base[0] / cpu:.2f} | "
+            + " | ".join(f"{v:.4f}" for v in rms)
+            + " | "
+            + " | ".join(f"{v:.4f}" for v in worst)
+            + " |"
+        )
+    quick = study["methods"][next(iter(ONE_FRAME))][0]
+    lines += [
+        "",
+        f"The quick route answered {study['answered']} of {study['frames']} frames itself; "
+        "the others went on to the whole search (their time is in the first row).  The "
+        f"issue asks for at least 3x and at most 5 ms a frame: {base[0] / quick:.1f}x "
+        f"({'met' if base[0] / quick >= 3 else 'not met'}), {quick:.1f} ms CPU "
+        f"({'met' if quick <= 5 else 'not met'}) in this run.",
+    ]
+    return lines
 
 
 #: One round of the speed study in a fresh process, for the sedtrack found at
@@ -336,6 +435,7 @@ def main(
         tmp.unlink(missing_ok=True)
     t_bare, t_full = times["ours"]["bare"], times["ours"]["full"]
     tables = {gap: method_table(still_frames(gap)) for gap in (25.0, 0.3)}
+    one_frame = one_frame_study(rounds)
     lines = [
         "## Tracking: centre error against time, and the pipeline against bare decoding",
         "",
@@ -368,27 +468,31 @@ def main(
             "trackpy is not installed (it is the `bench` extra: "
             "`pip install -e '.[bench]'`), so its row is missing from this run.",
         ]
-    lines += [
-        "",
-        "### Whole pipeline against bare decoding of the same file",
-        "",
-        f"{n} frames of MPEG-4 Part 2 (mp4v) 640 x 480 (a rolling striped pair, radius "
-        "30 px, gap 0.4 px, noise 3).  Pipeline = decode (one decoder thread) and grey in a "
-        "read-ahead thread, locate or refine, link, marker angles.  Each round runs bare "
-        "decoding, the whole pipeline and tracking alone in a fresh process; best of "
-        f"{rounds} rounds each"
-        + (", the baseline's rounds interleaved with ours." if baseline else "."),
-        "",
-        *speed_lines(times, n, label or (str(baseline) if baseline else None)),
-        "",
-        f"Centre RMS of the pipeline on this lossy file: {err_video:.4f} px per coordinate "
-        "(mp4v's compression, not the fit, dominates; lossless input gives the accuracies "
-        "of the first table).  The issue asks for a whole-pipeline ratio of at least 0.50"
-        f" (wall clock): {'met' if t_bare[0] / t_full[0] >= 0.5 else 'not met'} in this "
-        "run.  Whole-frame "
-        "search (the first table's ms / frame) runs only on the first frame and when "
-        "re-fitting from the predicted circles fails; every other frame is a re-fit.",
-    ] + camcorder_study()
+    lines += (
+        [
+            "",
+            "### Whole pipeline against bare decoding of the same file",
+            "",
+            f"{n} frames of MPEG-4 Part 2 (mp4v) 640 x 480 (a rolling striped pair, radius "
+            "30 px, gap 0.4 px, noise 3).  Pipeline = decode (one decoder thread) and grey in a "
+            "read-ahead thread, locate or refine, link, marker angles.  Each round runs bare "
+            "decoding, the whole pipeline and tracking alone in a fresh process; best of "
+            f"{rounds} rounds each"
+            + (", the baseline's rounds interleaved with ours." if baseline else "."),
+            "",
+            *speed_lines(times, n, label or (str(baseline) if baseline else None)),
+            "",
+            f"Centre RMS of the pipeline on this lossy file: {err_video:.4f} px per coordinate "
+            "(mp4v's compression, not the fit, dominates; lossless input gives the accuracies "
+            "of the first table).  The issue asks for a whole-pipeline ratio of at least 0.50"
+            f" (wall clock): {'met' if t_bare[0] / t_full[0] >= 0.5 else 'not met'} in this "
+            "run.  Whole-frame "
+            "search (the first table's ms / frame) runs only on the first frame and when "
+            "re-fitting from the predicted circles fails; every other frame is a re-fit.",
+        ]
+        + one_frame_lines(one_frame, rounds)
+        + camcorder_study()
+    )
     out = reports / "accuracy" / "tracking.md"
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text("\n".join(lines) + "\n")
