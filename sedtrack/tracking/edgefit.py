@@ -769,14 +769,17 @@ def fit_shaded(
     max_iter: int = 30,
     tol: float = 1e-4,
     noise: float | None = None,
+    bg_start: float | None = None,
     blur: float = SHADED_BLUR_START,
     band: float = SHADED_BAND,
 ) -> DiscFit:
     """Fit k shaded spheres jointly from a start that has their shading: the discs
     (k, 4: x, y, r, level, as :func:`fit_discs`), their (k, 3) shading vectors ``shade``
-    (:func:`model`) and the blur (px, from ``blur``) all free, by Gauss-Newton on the
-    exact pixel over bands :data:`SHADED_BAND` wide, steps damped to
-    :data:`SHADE_STEP`, outliers rejected after :data:`SHADE_FREE` iterations.
+    (:func:`model`) and the blur (px, from ``blur``; from 0 it is held sharp) all
+    free, by Gauss-Newton on the exact pixel over bands ``band`` px on either side of
+    the rims, steps damped to :data:`SHADE_STEP`, outliers rejected after
+    :data:`SHADE_FREE` iterations; ``background``, ``noise`` and ``bg_start`` as for
+    :func:`fit_discs`.
 
     The one-frame fit of :func:`sedtrack.tracking.locate.locate`, whose start (edge
     rays and :func:`shading_regressions`) is within a few tenths of a pixel; the
@@ -797,7 +800,7 @@ def fit_shaded(
         tol,
         band,
         noise,
-        None,
+        bg_start,
         False,
         np.asarray(shade, dtype=float).reshape(len(discs), 3),
         np.empty((0, 3)),  # no disc left out: every disc's shading is fitted

@@ -609,7 +609,7 @@ def quick_discs(
         level = frame_level(frame, size)
     else:
         level = np.full(frame.shape, float(background), np.float32)
-    noise = max(pixel_noise(frame[::2]), QUANTUM)  # every other row: the same spread
+    noise = max(pixel_noise(frame[::4]), QUANTUM)  # every fourth row: the same spread
     z = deviation(frame, level, np.float32(noise), polarity)
     f = QUICK_REDUCE if size >= QUICK_MIN_RADIUS else 1
     if f > 1:
@@ -662,8 +662,8 @@ def _quick_fit(frame, start, background, lv, shaded, sharp):
     blur = 0.0 if sharp else edgefit.BLUR_START
     k = len(start)
     coefs: dict = {}
+    bg = lv.background if background is None else float(background)
     if shaded is not False:
-        bg = lv.background if background is None else float(background)
         inner = []
         for x, y, r in start.tolist():
             patch = frame[
@@ -695,6 +695,7 @@ def _quick_fit(frame, start, background, lv, shaded, sharp):
             False,
             stages=(1.0,),
             noise=lv.noise,
+            bg_start=bg,
             near=True,
             blur=blur,
             fit_blur=blur > 0.0,
@@ -706,7 +707,7 @@ def _quick_fit(frame, start, background, lv, shaded, sharp):
     discs = np.column_stack([start, [coefs[m][0] for m in range(k)]])
     shade = np.array([coefs[m][1:] for m in range(k)])
     fit = edgefit.fit_shaded(
-        frame, discs, shade, background, noise=lv.noise, blur=blur, band=edgefit.BAND
+        frame, discs, shade, background, noise=lv.noise, bg_start=bg, blur=blur, band=edgefit.BAND
     )
     if fit.poor:  # the rim band alone may leave the shading loose: the shaded band
         fit = edgefit.fit_shaded(
@@ -715,6 +716,7 @@ def _quick_fit(frame, start, background, lv, shaded, sharp):
             fit.shade,
             background,
             noise=lv.noise,
+            bg_start=fit.background,
             blur=fit.blur if fit.blur > 0.0 else blur,
         )
     return None if fit.poor else fit
