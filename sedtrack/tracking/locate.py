@@ -3,7 +3,11 @@
 :func:`locate` is the whole-frame entry point: it estimates the background level and
 the disc contrast (:mod:`~sedtrack.tracking.detect`), finds blobs and their starting
 circles, and fits every blob's discs jointly (:mod:`~sedtrack.tracking.edgefit`), so
-touching or overlapping discs are separated by the fit, not by a cut.  For a blob
+touching or overlapping discs are separated by the fit, not by a cut.  That whole
+search is :func:`find_discs`; :func:`locate` first tries a quick route
+(:func:`quick_discs`: detection against the frame's own background, a start from edge
+rays, one exact-stage fit per group of touching discs) and runs the whole search only
+where the quick route cannot vouch for its answer.  For a blob
 with two overlapping discs both compositing orders are fitted and the better kept:
 the front disc is the sphere nearer the camera.  :func:`refine` re-fits discs from
 known starting circles (the previous frame's, when tracking).  The ``*_discs``
@@ -544,6 +548,17 @@ def locate(
         ``level`` (disc grey level), ``rim`` (visible fraction of the rim), ``rms``
         (fit residual, grey levels), ``blob`` (discs fitted together share it),
         ``front`` (in front within its blob) and ``quality`` (bit flags).
+
+    Notes
+    -----
+    On square pixels without a per-pixel ``background`` the quick route
+    (:func:`quick_discs`) answers where it can: ``n`` discs found, none overlapping
+    another nor near the border, every fit converged and explaining its band.  Any
+    other frame, and any frame of tall pixels or fields, gets the whole search
+    (:func:`find_discs`), which a clip's whole-frame searches run too.  One frame has
+    no temporal background: the quick route detects against the frame's own, a
+    median over six radii (:func:`~sedtrack.tracking.background.frame_level`), and
+    fits a constant level around each group of discs, as the whole search does.
     """
     rows = None
     if pixel_height == 1.0 and row_step == 1 and not isinstance(background, np.ndarray):

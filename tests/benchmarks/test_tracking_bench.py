@@ -1,4 +1,5 @@
-"""Tracking speed: the whole pipeline against bare decoding; locators against each other.
+"""Tracking speed: the whole pipeline against bare decoding; locators against each other;
+``locate`` on one frame of touching pairs against the whole search.
 
 Skipped by ``make test`` (``--benchmark-skip``); run by ``make bench``.  The numbers for
 ``reports/accuracy/tracking.md`` come from ``python -m tests.benchmarks.tracking_report``,
@@ -39,3 +40,15 @@ def test_locators_on_touching_discs(benchmark, touching, name):
     fn = getattr(tr, name)
     frame, _ = touching[0]
     benchmark(fn, frame)
+
+
+@pytest.fixture(scope="module")
+def one_frame():
+    return tr.locate_fixture.load()["frames"].reshape(-1, *tr.locate_fixture.SHAPE)
+
+
+@pytest.mark.parametrize("name", list(tr.ONE_FRAME))
+def test_locate_one_frame_of_touching_pairs(benchmark, one_frame, name):
+    fn = tr.ONE_FRAME[name]
+    rows = benchmark(lambda: [fn(f) for f in one_frame])
+    assert all(len(r) == 2 for r in rows)
