@@ -49,9 +49,10 @@ def _outermost(prof: np.ndarray, level: np.ndarray) -> tuple[np.ndarray, np.ndar
     return last + (a - level) / np.where(a > b, a - b, 1.0), down.any(axis=-1)
 
 
-def _crossings(frame: np.ndarray, circles: np.ndarray, reach: float, polarity: int):
+def _crossings(frame: np.ndarray, circles: np.ndarray, reach: float, polarity: int, wide=True):
     """Rim points (x, y) along each ray of each disc, NaN where a ray gives none, and
-    the distance (px) from the rim's 3/4 level to its 1/4 level: arrays (k, N_RAYS)."""
+    (``wide``, else None) the distance (px) from the rim's 3/4 level to its 1/4 level:
+    arrays (k, N_RAYS)."""
     k = len(circles)
     t = np.linspace(0.0, 2.0 * np.pi, N_RAYS, endpoint=False)
     s = np.arange(-reach, reach + 0.5 * STEP, STEP)  # along the ray, from the rim
@@ -82,12 +83,14 @@ def _crossings(frame: np.ndarray, circles: np.ndarray, reach: float, polarity: i
     outside = prof[..., s >= LEVEL_GAP].mean(axis=2)
     step = inside - outside
     at, ok = _outermost(prof, outside + 0.5 * step)
-    hi, ok_hi = _outermost(prof, outside + 0.75 * step)
-    lo, ok_lo = _outermost(prof, outside + 0.25 * step)
     edge = circles[:, 2:3] + s[0] + at * STEP  # distance from the centre
     ok &= usable & (step > 0)
     x = np.where(ok, circles[:, 0:1] + cos * edge, np.nan)
     y = np.where(ok, circles[:, 1:2] + sin * edge, np.nan)
+    if not wide:
+        return x, y, None
+    hi, ok_hi = _outermost(prof, outside + 0.75 * step)
+    lo, ok_lo = _outermost(prof, outside + 0.25 * step)
     return x, y, np.where(ok & ok_hi & ok_lo, (lo - hi) * STEP, np.nan)
 
 
@@ -134,8 +137,8 @@ def edge_circles(frame: np.ndarray, circles, polarity: int):
     if none measured); None when a disc's rim is not found along enough rays."""
     c = np.asarray(circles, dtype=float)[:, :3].copy()
     width = np.full(1, np.nan)
-    for reach in REACH:
-        xs, ys, width = _crossings(frame, c, reach, polarity)
+    for i, reach in enumerate(REACH):
+        xs, ys, width = _crossings(frame, c, reach, polarity, wide=i == len(REACH) - 1)
         found = [_circle(x, y) for x, y in zip(xs, ys, strict=True)]
         if any(f is None for f in found):
             return None
