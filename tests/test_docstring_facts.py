@@ -26,6 +26,7 @@ AREA = (
     "sedtrack/pipeline",
     "sedtrack/cli",
     "sedtrack/api.py",
+    "sedtrack/tracking",
 )
 
 _NUM = r"\d+(?:\.\d+)?(?:e[-−]\d+)?"

@@ -6,7 +6,7 @@ is the sum of two uniform variables of widths ``a = |cos alpha|`` and ``b = |sin
 alpha|``: a trapezoidal density.  Its distribution function, evaluated at the signed
 distance ``d`` of the pixel centre inside the edge, is the covered fraction, exact for
 a half-plane; for a circle of radius r the curvature changes it by O(1/(24 r)), a
-symmetric error that moves a fitted radius by ~1e-3 px at r = 30 and no centre.
+symmetric error that moves a fitted radius slightly (by O(1/r) of a pixel) and no centre.
 
 Optical blur is a Gaussian point spread of standard deviation ``sigma``: the blurred
 coverage is the distribution function of the trapezoid's two uniform variables plus a
@@ -33,8 +33,8 @@ def edge_coverage(
         Components of the edge normal.
     width, height : float
         Pixel size (the height differs for a pixel aspect other than 1 or for the
-        fields of an interlaced frame); a larger "pixel" is a blurred edge model
-        used to widen the basin of convergence in the first steps of a fit.
+        fields of an interlaced frame); a larger "pixel" is a blurred edge model,
+        which widens the basin of convergence in the first steps of a fit.
 
     Returns
     -------

@@ -171,7 +171,7 @@ def _starting_circles(pts: np.ndarray, left: int, radius_px=None):
 #: noise does so in 3e-5 of the pixels, which the blobs' minimum area leaves out.
 Z_FOREGROUND = 4.0
 #: Blobs smaller than this (px) are left out: a disc of radius 1.2 px; the smallest the
-#: edge fit resolves is 3 px (issue 14), whose area is 28 px.
+#: edge fit is meant for is 3 px, whose area is 28 px.
 MIN_BLOB = 4
 #: The most a candidate's score loses for lying far from the prediction (natural log:
 #: a blob 20 times stronger far away wins over a weak one where the sphere was due).

@@ -23,7 +23,7 @@ uses the exact pixel.
 
 A lamp beside the camera shades each sphere (Lambert: darker towards the limb and
 away from the lamp) and the optics blur it; a uniform sharp disc fitted to such an
-image is about 13 % small (pair_camcorder: 15.0 px against 17.2), its centre pulled
+image comes out too small, its centre pulled
 towards the light.  With ``shaded``
 :func:`fit_discs` models each disc's grey level as ``level + max(s . n, 0)`` (``n``
 the sphere's surface normal, ``s`` a fitted shading vector): each sphere is fitted
@@ -634,7 +634,7 @@ def fit_discs(
     if not shaded:
         return flat
     # a held shading that failed came with the previous frame's discs: a better start for
-    # the fits of shading than a uniform fit of shaded spheres, about 13 % small
+    # the fits of shading than a uniform fit of shaded spheres, which comes out too small
     found = _fit_shading(
         frame, flat, np.asarray(discs, dtype=float), background, h, spacing, noise, held is not None
     )
@@ -689,11 +689,10 @@ SHADE_FREE = 3
 #: A uniform fit's radius out of this range times the start's lost the disc.
 LOST_RADIUS = (0.8, 1.1)
 #: Range of the ratio of a shaded fit's radius to its start's, beyond which it ran off:
-#: the uniform fit of a shaded sphere is about 13 % small (pair_camcorder: 15.0 px
-#: against 17.2) or, lost, more (fig. 14's scene, the disc behind in the top view: 11.5
-#: px against 15.3); a blob's split discs start at the mean of two radii (0.8 and 1.2
-#: times it for lambda = 0.67).  The fit must also explain its band (DiscFit.poor's
-#: score).
+#: the uniform fit of a shaded sphere comes out small, and smaller still when it has
+#: lost the disc (the disc behind in a top view); a blob's split discs start at the
+#: mean of two radii (0.8 and 1.2 times it for lambda = 0.67).  The fit must also
+#: explain its band (DiscFit.poor's score).
 SHADED_RADIUS = (0.75, 1.5)
 
 

@@ -12,16 +12,10 @@ fitted correction must exceed the recorded offset's uncertainty (its
 Why the record is kept otherwise: a pair that turns slowly moves its x by a fraction
 of a pixel per frame, so a few hundredths of a pixel of top-view x error where the
 discs overlap (a sphere partly hidden behind the other) weighs as much as a shift of
-a large part of a frame, and the x mismatch hardly changes with the offset.  On issue
-15's touching pair (5 frames/s, 0.4 px/s in x, truth 0 s) the offset fitted on the
-linker's top tracks was +0.28 s and +0.31 s on two noise seeds (issue 15 saw −1.73 s
-to +0.13 s), and it replaced the record: those tracks change discs where the discs
-overlap, and interpolating noisy top samples pulls the offset towards half frames.
-Fitted again on the rows named frame by frame from the side view, against a smoothed
-side track, it is +0.05 ± 0.01 s on three seeds, a quarter frame, still five standard
-errors off: an x error that follows the motion looks like a clock offset, and no
-error bar computed from the data alone can see it.  The record (±0.1 s, half a
-frame) stands.
+a large part of a frame, and the x mismatch hardly changes with the offset: an x
+error that follows the motion looks like a clock offset, and no error bar computed
+from the data alone can see it.  The recorded offset therefore stands unless x
+contradicts it clearly (tests/tracking/test_fuse.py checks both cases).
 
 Geometry, from the 3-D centres r1 (heavy) and r2 (light), d = r2 - r1, and h the run's median
 horizontal direction of d: ``theta = atan2(d.h, -d_z)`` (the line of centres from gravity, 0 with
@@ -69,10 +63,8 @@ UNRELIABLE = int(
 FULL_RIM = 0.98
 #: A disc whose image overlaps another's deeper than this fraction of its radius is
 #: left out of the synchronisation: the rim it shares with the disc behind sits on
-#: that disc's shading, not on the background, and its x is biased.  On pair_camcorder
-#: (shaded, blurred, mp4v top view) the front disc's x is off by 0.1-0.4 px (mean, per
-#: bin) where the images overlap by more than 3/4 of a radius, and within 0.03 px RMS
-#: where they overlap less; half a radius keeps a margin.
+#: that disc's shading, not on the background, and its x is biased; the bias grows with
+#: the overlap, and half a radius keeps a margin below where it becomes noticeable.
 DEEP_OVERLAP = 0.5
 
 

@@ -440,7 +440,7 @@ def _find_against_model(
 #: Candidates tried beyond the number of spheres before a frame's search gives up.
 MAX_TRIED = 4
 #: The smallest sphere image measured (area-equivalent radius, px): the edge fit resolves
-#: 3 px (issue 14); smaller blobs against a per-pixel background are compression
+#: 3 px; smaller blobs against a per-pixel background are compression
 #: speckle or the ends of moving structures.
 MIN_SPHERE_PX = 2.0
 #: The edge fit of a lone sphere is kept when its centre lies within this fraction of
@@ -523,8 +523,8 @@ def locate(
     frame : 2-D array
         One grey frame (any real dtype).  Pixel centres at integer coordinates.
     radius_px : float or sequence of float, optional
-        Expected radius in column pixels, or one per sphere when they differ.  Used to
-        size the detection (their mean); the fitted radius is free, and a fit more than
+        Expected radius in column pixels, or one per sphere when they differ.  It sets
+        the size of the detection (their mean); the fitted radius is free, and a fit more than
         5 % from every hint sets the RADIUS flag.
     n : int
         Number of spheres expected.  Missing ones are rows with NaN and MISSING.

@@ -5,9 +5,9 @@ A handheld camera moves the whole scene by tens of pixels from frame to frame
 of a frame against the background is found by phase correlation
 (``cv2.phaseCorrelate``, Hanning-windowed) to a pixel or so, then refined by ECC
 (``cv2.findTransformECC``, a translation), both on frames halved in size: phase
-correlation alone is off by 0.3-0.7 px on a textured image (measured with known
-shifts), ECC from there within 0.01 px, and halving costs ECC a quarter of its time
-for a precision still far under the 1 px a 4-px sphere is measured to.  The
+correlation alone reaches a fraction of a pixel on a textured image, ECC refines it
+far further, and halving the frames cuts ECC's cost for a precision still far under
+the 1 px a 4-px sphere is measured to.  The
 background is moved onto the frame rather than the frame onto the background, so that
 every measured position stays in the frame's own pixels.
 A translation is the model: rotation, zoom and parallax between near and far objects

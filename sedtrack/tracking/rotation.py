@@ -12,9 +12,7 @@ out; the weighted moments come from ``cv2.moments``.
 
 Two choices keep the angle free of an error that repeats wherever the stripe points
 the same way, which over the few tens of degrees a sphere turns in a contact reads as
-a scale error of the angle (figure 14's fit saw φ1 0.15 % large and φ2 0.15 % small on
-every noise seed of one scene; measured causes and sizes: reports/fitting/
-rotation_bias.md):
+a scale error of the angle (its causes and sizes: reports/fitting/rotation_bias.md):
 
 - The window.  A hard cut at a radius takes whole pixels in or out, differently on the
   two sides of the band at each angle, and the band's ends weigh most in the second
@@ -43,7 +41,7 @@ import numpy as np
 
 #: Fraction of the radius at which the weight window reaches zero (:func:`window`):
 #: 1.6 px inside the rim at r = 16 px, two standard deviations of a 0.8 px blur; at
-#: 0.8 r, where a hard cut used to be, the window's weight is 0.04.
+#: 0.8 r the window's weight is 0.04.
 INNER = 0.9
 #: Minimum marker anisotropy (stripe) or offset (dot) for a measurable angle.
 MIN_SIGNAL = 0.05
