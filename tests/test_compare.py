@@ -337,3 +337,18 @@ def test_no_overlap_blames_the_offset_only_for_a_simulation():
     with pytest.raises(ValueError, match="aligned with the track by θ") as err:
         overlap(pair, ref, label="contact model")
     assert "--time-offset" not in str(err.value)
+
+
+def test_the_report_names_the_experiment_not_the_folder_it_was_written_in(tracked, tmp_path):
+    """The pipeline writes into a temporary folder that is renamed when the step ends: the
+    title, the text and the provenance name the experiment folder and its pair table."""
+    partial = tmp_path / ".sedtrack-partial-x1y2"
+    partial.mkdir()
+    shutil.copy(tracked / "pair.csv", partial / "pair.csv")
+    inputs = load_inputs(SAMPLE, SAMPLE, partial / "pair.csv")
+    write_compare_report(partial / COMPARE_REPORT, inputs)
+    page = (partial / COMPARE_REPORT).read_text(encoding="utf-8")
+    title = re.search(r"<title>(.*?)</title>", page).group(1)
+    assert title.startswith(f"{SAMPLE.name}:")
+    assert f"{SAMPLE.name}/pair.csv" in page
+    assert "sedtrack-partial" not in page

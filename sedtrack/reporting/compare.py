@@ -33,7 +33,7 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from sedtrack.files.experiment import read_experiment
-from sedtrack.files.io import output_folder
+from sedtrack.files.io import file_digest, output_folder
 from sedtrack.files.names import (
     EXPERIMENT_FILE,
     FITS_FILE,
@@ -70,12 +70,19 @@ class Reference:
 
 @dataclass(frozen=True)
 class Inputs:
-    """What a comparison reads: the measured table and its file, a1 (m), the references."""
+    """What a comparison reads: the measured table and its file, a1 (m), the references,
+    and the name of the experiment folder (the report's title)."""
 
     pair: pd.DataFrame
     pair_path: Path
     radius_m: float
     references: tuple[Reference, ...]
+    name: str
+
+    @property
+    def shown(self) -> str:
+        """The measured table as the report names it: ``NAME/pair.csv``."""
+        return f"{self.name}/{self.pair_path.name}"
 
 
 def find_pair_table(folder: str | os.PathLike, pair: str | os.PathLike | None = None) -> Path:
@@ -153,7 +160,8 @@ def load_inputs(
     if model:
         scales = exp.pair_scales()
         refs.append(model_reference(fitted_model(pair_path, scales), scales, measured))
-    return Inputs(measured, pair_path, exp.sphere(1).radius_m, tuple(refs))
+    name = Path(folder).resolve().name
+    return Inputs(measured, pair_path, exp.sphere(1).radius_m, tuple(refs), name)
 
 
 def tracked_folder(pair_path: Path) -> Path | None:
@@ -502,14 +510,14 @@ def write_compare_report(
         pair, table = overlap(inputs.pair, ref.table, shift, ref.label)
         joined.append((ref, pair, table, shift))
     labels = " and ".join(ref.label for ref in inputs.references)
-    rep = Report(f"{inputs.pair_path.parent.name}: experiment against {labels}")
+    rep = Report(f"{inputs.name}: experiment against {labels}")
     out = {}
     for ref, pair, table, shift in joined:
         stats = residual_table(pair, table)
         out[ref.label] = stats
         rep.section(f"Against the {ref.label}")
         rep.text(
-            f"Measured {inputs.pair_path} ({len(inputs.pair)} rows) against {ref.note}"
+            f"Measured {inputs.shown} ({len(inputs.pair)} rows) against {ref.note}"
             f"{f', shifted by {shift:g} s' if shift else ''}, interpolated at the "
             f"measured instants: {len(pair)} measured rows lie in its interval, "
             f"{len(inputs.pair) - len(pair)} outside it (not compared); rows whose "
@@ -525,7 +533,10 @@ def write_compare_report(
         for fig, caption in figures(pair, table, inputs.radius_m, ref.label):
             rep.figure(fig, caption)
     rep.provenance(
-        [inputs.pair_path, *(ref.source for ref in inputs.references)],
+        {
+            inputs.shown: file_digest(inputs.pair_path),
+            **{str(ref.source): file_digest(ref.source) for ref in inputs.references},
+        },
         {"time offset of the simulation (s)": time_offset_s, "a1 (m)": inputs.radius_m},
     )
     rep.write(path)
