@@ -2,7 +2,7 @@
 
 The measured points are the per-θ-bin mean and standard deviation of ξ0 across
 inverted-pair runs (each ξ0 from the fall time of eq. (3.2); binned by
-:func:`sedtrack.fits.theta_bins.xi_by_theta`).  The model is the distribution of ξ at each θ
+:func:`sedtrack.fits.theta_bins.points_by_theta`).  The model is the distribution of ξ at each θ
 over the first-contact ensemble of eq. (5.1): β0 uniform on [−ΦL, 0], θ0 weighted by
 sinθ0 cosθ0 on [0, θ], as weighted samples plus a point mass at ξS
 (:func:`sedtrack.model.encounter.sample_separations`, its batched ``method="fast"``, which needs
@@ -63,7 +63,7 @@ BOUNDS = {
 }
 #: Residual of a trial point where the contact model failed: large, finite.
 PENALTY = 1e3
-#: Columns a binned table must have (those of :func:`sedtrack.fits.theta_bins.xi_by_theta`).
+#: Columns a binned table must have (those of :func:`sedtrack.fits.theta_bins.points_by_theta`).
 COLUMNS = ("theta_mid", "runs", "mean_xi", "sd_xi")
 
 
@@ -191,7 +191,7 @@ def measured_bins(table: pd.DataFrame) -> tuple[np.ndarray, np.ndarray, np.ndarr
     if not isinstance(table, pd.DataFrame) or any(c not in table for c in COLUMNS):
         raise ValueError(
             f"table: must be a DataFrame with columns {', '.join(COLUMNS)} "
-            "(sedtrack.fits.theta_bins.xi_by_theta)"
+            "(sedtrack.fits.theta_bins.points_by_theta)"
         )
     theta_deg = table["theta_mid"].to_numpy(dtype=float)
     if not np.all((theta_deg > 0) & (theta_deg <= 90)):
@@ -249,7 +249,7 @@ def fit_separations(
     ----------
     table : DataFrame
         Per θ bin: ``theta_mid`` (deg), ``runs``, ``mean_xi``, ``sd_xi``
-        (:func:`sedtrack.fits.theta_bins.xi_by_theta`).  Bins with fewer than two runs are
+        (:func:`sedtrack.fits.theta_bins.points_by_theta`).  Bins with fewer than two runs are
         dropped, and the result says how many.
     model : SeparationModel
         γ, λ, the closure and the ensemble size, always fixed.

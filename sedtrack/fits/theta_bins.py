@@ -1,27 +1,19 @@
 """Separations ξ binned by θ across many runs: the measured points of the paper's figure 15.
 
-Rows of one run are strongly correlated (one encounter passes through a bin in a few
-consecutive frames), so a run counts once per bin: each run's rows whose ξ is usable
-(no :data:`XI_UNUSABLE` flag; CONTACT, discs touching in the image, is kept: it is
-where contact is measured) are averaged within the bin first, then the bin's mean and
-standard deviation are taken across runs.  The ±1 SD of figure 15 is this spread
-between runs.  Bins are ``[lo, hi)``, the last closed (``[lo, hi]``), so a run at
-exactly the last edge (θ = 90°) is counted.  :func:`points_by_theta` bins one (θ, ξ)
-point per run the same way: an inverted pair's θ at inversion and its ξ0 of the chosen
-estimator (eq. (3.2), or the whole-track fit: ``SeparationSettings.estimator``), the
-paper's own measured points and the input of figure 15's fit
-(:mod:`sedtrack.fits.separations`).
-:func:`sedtrack.reporting.fit_figures.binned_figure` draws either.
+:func:`points_by_theta` bins one (θ, ξ) point per run: an inverted pair's θ at
+inversion and its ξ0 of the chosen estimator (eq. (3.2), or the whole-track fit:
+``SeparationSettings.estimator``), the paper's own measured points and the input of
+figure 15's fit (:mod:`sedtrack.fits.separations`).  Each bin gives the number of runs,
+their mean ξ and their sample standard deviation (ddof = 1): the ±1 SD of figure 15 is
+this spread between runs.  Bins are ``[lo, hi)``, the last closed (``[lo, hi]``), so a
+run at exactly the last edge (θ = 90°) is counted.
+:func:`sedtrack.reporting.fit_figures.binned_figure` draws the table.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-
 import numpy as np
 import pandas as pd
-
-from sedtrack.files.quality import XI_UNUSABLE
 
 #: Default bin edges in degrees: 5° bins from 0° to 90°.
 EDGES_DEG = np.arange(0.0, 95.0, 5.0)
@@ -64,27 +56,10 @@ def _across_runs(long: pd.DataFrame, edges: np.ndarray) -> pd.DataFrame:
     )
 
 
-def xi_by_theta(runs: Mapping[str, pd.DataFrame], edges_deg=EDGES_DEG) -> pd.DataFrame:
-    """Per θ bin: ``theta_lo, theta_hi, theta_mid`` (deg), ``runs``, ``mean_xi``, ``sd_xi``.
-
-    ``runs`` maps a run's name to its pair table (schema.PAIR; ``theta`` in radians).
-    ``sd_xi`` is the sample standard deviation across runs (NaN with fewer than two);
-    bins no run reaches are left out.
-    """
-    edges = _edges(edges_deg)
-    per_run = []
-    for name, df in runs.items():
-        good = df[(df["quality"].to_numpy() & int(XI_UNUSABLE)) == 0]
-        k, inside = _bin_index(np.degrees(good["theta"].to_numpy()), edges)
-        means = good["xi"][inside].groupby(k[inside]).mean()
-        per_run.append(pd.DataFrame({"bin": means.index, "xi": means.to_numpy(), "run": name}))
-    if not per_run:
-        raise ValueError("runs is empty: give at least one pair table")
-    return _across_runs(pd.concat(per_run, ignore_index=True), edges)
-
-
 def points_by_theta(points: pd.DataFrame, edges_deg=EDGES_DEG) -> pd.DataFrame:
-    """The columns of :func:`xi_by_theta` from one (θ, ξ) point per run.
+    """Per θ bin: ``theta_lo, theta_hi, theta_mid`` (deg), ``runs``, ``mean_xi``, ``sd_xi``
+    (NaN with fewer than two runs), from one (θ, ξ) point per run; bins no run reaches
+    are left out.
 
     ``points`` has ``theta_deg`` and ``xi``, one row per run: an inverted pair's θ at
     inversion and its ξ0 (of the chosen estimator: eq. (3.2) or the whole-track fit),

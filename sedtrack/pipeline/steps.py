@@ -68,9 +68,12 @@ from sedtrack.fits.trajectory import (
     relative_position,
 )
 from sedtrack.pipeline.folders import member_inputs
+from sedtrack.reporting.advice import fall_advice, trajectory_advice
 from sedtrack.reporting.estimates import fall_figure, write_estimator_report
 from sedtrack.reporting.fit_figures import rotation_figure
 from sedtrack.reporting.pair import write_pair_report
+from sedtrack.reporting.summary import RECORD
+from sedtrack.reporting.truth import fall_truth
 from sedtrack.tracking import run as tracking
 from sedtrack.tracking.experiment import read_setup
 
@@ -103,7 +106,8 @@ def trajectory_fits(pair: pd.DataFrame, lam: float, gamma: float, scale_sigma=No
         try:
             res = fn(dx, dz, xi, theta, lam, gamma, 1e-3)
         except TooFewPoints as err:  # not a failure: this record does not reach there
-            out.append((title, Skipped(str(err))))
+            advice = trajectory_advice(pair, upstream=fn is fit_offset)
+            out.append((title, Skipped(f"{err}; {RECORD}{advice}")))
             continue
         except ValueError as err:
             out.append((title, str(err)))
@@ -331,11 +335,17 @@ def _estimator_step(
     inputs: dict,
     warnings: list[str],
     texts: Sequence[str] = (),
+    fall: tuple[np.ndarray, np.ndarray, float, float, str] | None = None,
+    truth: float | None = None,
 ) -> dict:
     """Report and results file of a :mod:`sedtrack.estimators.workflow` outcome; its summary.
 
-    The summary has ``"<quantity> <method>"`` for each estimate (the methods of
-    ``sedtrack roughness``/``separation``), the failures and the rows dropped.
+    ``fall`` is (t, y, t0, level, what): the usable track, the inversion instant and the
+    level of ``y`` the estimators need (what to record instead when one fails,
+    :func:`sedtrack.reporting.advice.fall_advice`); ``truth`` the quantity's true value
+    in a synthetic folder.  The summary has ``"<quantity> <method>"`` for each estimate
+    (the methods of ``sedtrack roughness``/``separation``), the failures and the rows
+    dropped.
     """
     inputs = {**inputs, **outcome.record()}
     exact = outcome.estimates.get("exact")
@@ -360,6 +370,9 @@ def _estimator_step(
         texts,
         member_inputs(folder, outdir, allows_outside(settings)),
         {**inputs, **settings},
+        track=(fall[0], fall[2]) if fall else (np.empty(0), 0.0),
+        truth=truth,
+        record=fall_advice(*fall) if fall and outcome.failed else None,
     )
     require_estimates(outcome)
     summary = {f"{e.quantity} {method}": e.value for method, e in outcome.estimates.items()}
@@ -393,6 +406,13 @@ def plane_table_from_tracks(
     return table.assign(x1=x, quality=side["quality"].to_numpy().astype(np.int64))
 
 
+def fallen(t: np.ndarray, z: np.ndarray, t0: float) -> np.ndarray:
+    """How far (m) the sphere has fallen from where it was at the first row at or after
+    ``t0`` (zeros when no row is)."""
+    after = np.flatnonzero(t >= t0)
+    return np.abs(z - z[after[0]]) if after.size else np.zeros_like(z)
+
+
 def plane_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) -> dict:
     """A sphere-plane fall: tracking, then δ0/a by eq. (3.1) and the whole-track fits
     (:func:`sedtrack.estimators.workflow.roughness`, as ``sedtrack roughness`` runs them)."""
@@ -406,6 +426,7 @@ def plane_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) -> dict:
     with stage(f"{folder.name}: estimators δ0/a (eq. 3.1, whole-track fits)"):
         outcome = workflow.roughness(table, a, t0, s0, scale_sigma=known.scale_sigma_frac)
     t, z, _ = workflow.usable_track(table, "z1")
+    truth, _ = optional_truth(folder)
     summary = _estimator_step(
         folder,
         outdir,
@@ -417,6 +438,8 @@ def plane_step(folder: Path, outdir: Path, settings: Mapping[str, Any]) -> dict:
         figure=fall_figure(t, z, t0, "z1 (m)", log=False),
         inputs={"radius_m": a, "t0_s": t0, "sigma_t0_s": s0, "noise_m": None, "u0_m_s": None},
         warnings=tracked["warnings"],
+        fall=(t, fallen(t, z, t0), t0, 2 * a, "the fall (m)"),
+        truth=None if truth is None else fall_truth(truth, t0, "gap") / a,
     )
     return with_warnings(summary, tracked)
 
@@ -450,6 +473,7 @@ def inverted_pair_analysis(
             table, t0, s0, lam=known.lam, gamma=known.gamma, scale_sigma=known.scale_sigma_frac
         )
     t, xi, _ = workflow.usable_track(table, "xi")
+    truth, _ = optional_truth(folder)
     try:
         theta_deg, why = float(np.degrees(contact_fits.theta_at_inversion(table, t0))), None
     except ValueError as err:
@@ -472,6 +496,8 @@ def inverted_pair_analysis(
             "noise": None,
         },
         warnings=warnings + ([f"θ at inversion not measured: {why}"] if why else []),
+        fall=(t, xi, t0, workflow.XI2, "ξ"),
+        truth=None if truth is None else fall_truth(truth, t0, "xi"),
         texts=[
             f"θ at inversion: {theta_deg:.4g}° (median θ of the last usable rows at or "
             f"before t0 = {t0:g} s)"

@@ -8,6 +8,7 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -27,6 +28,9 @@ from sedtrack.fits import contact_fits
 from sedtrack.fits.engine import FitResult
 from sedtrack.fits.records import Skipped, fit_failed, fit_record, fit_status, summary_values
 from sedtrack.fits.settings import ModelFitSettings
+from sedtrack.model.encounter.ensemble import theta0_nodes
+from sedtrack.reporting import summary as words
+from sedtrack.reporting.advice import bins_advice
 from sedtrack.reporting.fit_figures import separation_figure
 from sedtrack.reporting.html import Report
 from sedtrack.reporting.pair import report_fit
@@ -108,9 +112,11 @@ def _report_link(member, batch_dir: Path) -> str | None:
 def batch_report(members: Sequence, batch_dir: Path, settings: Mapping[str, Any]) -> dict:
     """The default batch step: the batch report, with figure 15's fit (c).
 
-    A short index of the members (:func:`index_table`: status, key numbers, a link to
-    each one's report), a warning per failed folder, every summary value collapsed,
-    fit (c) across the inverted-pair members (:func:`separation_section`), and
+    A summary at the top (:func:`sedtrack.reporting.summary.batch_lines`: folders by
+    kind and status, failures, the truth checks counted, what to record instead; then
+    fit (c)'s lines), a short index of the members (:func:`index_table`: status, key
+    numbers, a link to each one's report), a warning per failed folder, every summary
+    value collapsed, fit (c) across the inverted-pair members (:func:`separation_section`), and
     provenance with the input hashes recorded in the members' stamps.
     """
     failed = [m for m in members if not m.ok]
@@ -134,7 +140,9 @@ def batch_report(members: Sequence, batch_dir: Path, settings: Mapping[str, Any]
         collapse=True,
     )
     fit = ModelFitSettings.of_step(settings)
-    summary = separation_section(rep, members, fit)
+    summary, lines = separation_section(rep, members, fit)
+    records = words.record_statuses(members, RECORDED_FITS)
+    rep.summary(words.batch_lines(members, records) + lines)
     inputs: dict[str, str] = {}
     for m in members:
         if m.ok:
@@ -144,18 +152,26 @@ def batch_report(members: Sequence, batch_dir: Path, settings: Mapping[str, Any]
     return {"report": BATCH_REPORT, "members": len(members), "failed": len(failed), **summary}
 
 
+#: Pair fits whose skipped status may say what to record instead: summary key -> name.
+RECORDED_FITS = {"offset status": "figure 13's Δŷ0", "ln_xi90 status": "figure 13's ξ90"}
+
 #: Title of fit (c) in the batch report.
 SEPARATION_TITLE = "ξL, μf from ξ0 against θ over the inverted pairs (figure 15, fit c)"
 
 
-def separation_section(rep: Report, members: Sequence, fit: ModelFitSettings) -> dict:
+def separation_section(
+    rep: Report, members: Sequence, fit: ModelFitSettings
+) -> tuple[dict, list[words.Line]]:
     """Fit (c) into the batch report (:func:`sedtrack.fits.contact_fits.separation_fit`); its
-    summary: ``"separations status"``, the fitted values when converged, the record."""
+    summary (``"separations status"``, the fitted values when converged, the record) and
+    its lines for the page's summary (:func:`separation_lines`)."""
     rep.section(SEPARATION_TITLE)
     reason = fit.separation_reason()
     if reason is not None:
         rep.warning(reason)
-        return {"separations status": fit_status(Skipped(reason))}
+        return {"separations status": fit_status(Skipped(reason))}, [
+            ("note", f"fit (c) not made: {reason}")
+        ]
     sep = fit.separations
     points, left_out = contact_fits.inversion_points(members, sep.estimator)
     for why in left_out:
@@ -175,13 +191,37 @@ def separation_section(rep: Report, members: Sequence, fit: ModelFitSettings) ->
         )
         rep.table(out.binned, f"ξ0 per {sep.bin_width_deg:g}° θ bin")
     res = out.result
+    lines = separation_lines(out, sep, len(left_out))
     summary = {"separations status": fit_status(res), "separations": fit_record(res)}
     if fit_failed(summary["separations status"]):
         summary[FAILED_KEY] = f"fit (c): {summary['separations status']}"
     if not isinstance(res, FitResult):
         rep.warning(f"fit (c) not made: {res}")
-        return summary
+        return summary, lines
     report_fit(rep, res, "Fit (c)")
     if summary["separations status"] == "converged":
         summary.update(summary_values(res, sep.free, "fit c"))
-    return summary
+    return summary, lines
+
+
+def separation_lines(out, sep, left_out: int) -> list[words.Line]:
+    """Fit (c)'s summary lines: the runs and θ bins it had, its values or why not, and
+    when too few bins held two runs, which runs to record (:func:`bins_advice`)."""
+    points, binned = out.points, out.binned
+    full = 0 if binned is None else int((binned["runs"] >= 2).sum())
+    if points.empty:
+        measured = f"fit (c): no inverted-pair run usable ({left_out} left out)"
+    else:
+        measured = (
+            f"fit (c) over {len(points)} inverted-pair runs ({left_out} left out), θ at "
+            f"inversion {words.num(points['theta_deg'].min())}–"
+            f"{words.num(points['theta_deg'].max())}°, in "
+            f"{0 if binned is None else len(binned)} θ bins of {sep.bin_width_deg:g}° "
+            f"({full} with two or more runs)"
+        )
+    lines = [("measured", measured), *words.fit_lines("Fit (c)", out.result)]
+    need = len(sep.free) + 1
+    if not isinstance(out.result, FitResult) and full < need:
+        first = math.degrees(float(theta0_nodes(sep.n_theta0)[0]))
+        lines.append(("record instead", bins_advice(binned, need, first, sep.bin_width_deg)))
+    return lines

@@ -15,6 +15,7 @@ from matplotlib.figure import Figure
 from sedtrack.estimators.formulas import Estimate
 from sedtrack.estimators.results import failure_notes, rows_note
 from sedtrack.reporting.html import Report
+from sedtrack.reporting.summary import estimator_lines
 
 
 def estimates_table(estimates: list[Estimate], scale_m: float | None) -> pd.DataFrame:
@@ -60,14 +61,24 @@ def write_estimator_report(
     texts: Sequence[str],
     inputs: Sequence[str | os.PathLike],
     parameters: Mapping[str, Any],
+    track: tuple[np.ndarray, float] = (np.empty(0), 0.0),
+    truth: float | None = None,
+    record: str | None = None,
 ) -> Path:
     """Write the report of an estimator :class:`~sedtrack.estimators.workflow.Outcome`.
 
-    The warnings given, one per failed estimator and the rows dropped, then ``texts``, the
-    estimates (in metres too when ``scale_m``, the length that scales them, is known), the
+    The summary (:func:`sedtrack.reporting.summary.estimator_lines`: ``track`` is the
+    usable rows' times (s) and t0, ``truth`` the quantity's true value in a synthetic
+    folder, ``record`` what to record instead when an estimator failed), the warnings
+    given, one per failed estimator and the rows dropped, then ``texts`` (notes in the
+    summary too), the estimates
+    (in metres too when ``scale_m``, the length that scales them, is known), the
     figure, and provenance (``inputs`` hashed, ``parameters``).
     """
     rep = Report(title)
+    table = estimates_table(list(outcome.estimates.values()), scale_m)
+    lines = estimator_lines(title, outcome, table, *track, truth, record)
+    rep.summary([lines[0], *(("note", text) for text in texts), *lines[1:]])
     rep.section("Estimates")
     notes = failure_notes(outcome)
     if outcome.rows_dropped:
@@ -77,9 +88,7 @@ def write_estimator_report(
     for text in texts:
         rep.text(text)
     if outcome.estimates:
-        rep.table(
-            estimates_table(list(outcome.estimates.values()), scale_m), "Estimates with their 1σ"
-        )
+        rep.table(table, "Estimates with their 1σ")
     rep.figure(figure, "The fall after the inversion instant t0")
     rep.provenance(inputs, parameters)
     return rep.write(path)

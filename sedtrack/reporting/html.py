@@ -56,6 +56,10 @@ th { background: #eee; }
 td.text { text-align: left; }
 .caption { font-style: italic; margin: 0.5em 0 0; }
 .warning { background: #fff3cd; border-left: 4px solid #c90; padding: 0.4em 0.8em; }
+.summary li { margin: 0.3em 0; }
+.summary .verdict { font-weight: bold; }
+.summary .fail .verdict, .summary .record .verdict { color: #a00; }
+.summary .pass .verdict { color: #060; }
 figure { margin: 1em 0; }
 img { max-width: 100%; }
 """
@@ -149,7 +153,19 @@ class Report:
     def __init__(self, title: str):
         self.title = title
         self._parts: list[str] = []
+        self._summary = ""
         self._open = False
+
+    def summary(self, lines: Iterable[tuple[str, str]]) -> None:
+        """The summary at the top of the page, whatever is added after: one item per
+        ``(verdict, text)``; the verdict (``measured``, ``result``, ``pass``, ``fail``,
+        ``record instead``, ``note``) leads the item in bold."""
+        items = "".join(
+            f'<li class="{esc(v.split()[0])}"><span class="verdict">{esc(v.capitalize())}:'
+            f"</span> {esc(t)}</li>"
+            for v, t in lines
+        )
+        self._summary = f'<section class="summary"><h2>Summary</h2><ul>{items}</ul></section>'
 
     def section(self, title: str) -> None:
         """Start a new section headed ``title``."""
@@ -239,7 +255,7 @@ class Report:
         return (
             '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
             f"<title>{esc(self.title)}</title><style>{STYLE}</style></head>"
-            f"<body><h1>{esc(self.title)}</h1>{''.join(self._parts)}</body></html>\n"
+            f"<body><h1>{esc(self.title)}</h1>{self._summary}{''.join(self._parts)}</body></html>\n"
         )
 
     def write(self, path: str | os.PathLike) -> Path:

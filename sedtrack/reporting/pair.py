@@ -22,6 +22,7 @@ from matplotlib.figure import Figure
 from sedtrack.files.quality import XI_UNUSABLE, describe, usable
 from sedtrack.fits.engine import FitResult
 from sedtrack.fits.records import estimates_table
+from sedtrack.reporting import summary as words
 from sedtrack.reporting.html import Report
 from sedtrack.reporting.truth import fold_text, truth_beside_fit, truth_summary
 
@@ -145,6 +146,7 @@ def write_pair_report(
     with its residuals, or ``(None, reason)``.
     """
     rep = Report(title)
+    lines = [words.measured_pair(title, pair), words.overlap_line(pair)]
     good = int(usable(pair, "xi").sum())
     summary = {
         "rows": len(pair),
@@ -173,6 +175,7 @@ def write_pair_report(
         rep.section("Against the synthetic truth")
         errors = truth_error(pair, truth)
         rep.table(errors, "Measured minus true (usable rows)")
+        lines.append(words.truth_error_line(errors))
         summary.update(
             {
                 f"rms {r.quantity}" + (f" ({r.unit})" if r.unit else ""): float(r.rms)
@@ -185,14 +188,23 @@ def write_pair_report(
             rep.text(title)
             if not isinstance(res, FitResult):
                 rep.warning(f"not fitted: {getattr(res, 'reason', res)}")
+                lines += words.fit_lines(title, res)
                 continue
             report_fit(rep, res, title)
             beside = truth_beside_fit(res, truth_values, held) if truth_values else None
+            lines += words.fit_lines(title, res, beside)
             if beside is not None:
                 rep.table(beside, f"{title}: truth (the scene's) beside the fit")
                 phi = (held or {}).get("phi_L", truth_values.get("phi_L_deg"))
                 if phi and any(e.name == "beta0" for e in res.estimates):
                     rep.text(fold_text(phi))
+                    lines.append(
+                        (
+                            "note",
+                            f"β0 is shown folded into (−{phi:.4g}°, 0]: the large bumps repeat "
+                            f"every ΦL = {phi:.4g}°, so β0 and β0 ± {phi:.4g}° are the same start",
+                        )
+                    )
                 summary.update(truth_summary(beside))
             if fit_figures and title in fit_figures:
                 rep.figure(fit_figures[title], f"{title}: measured and the fitted model")
@@ -201,10 +213,12 @@ def write_pair_report(
         page, tables = compared
         if page is None:
             rep.warning(f"not compared: {tables}")
+            lines.append(("note", f"not compared with sedtrack compare: {tables}"))
         else:
             rep.link(f"{page}: the overlays and residuals against time", page)
             for label, table in tables.items():
                 rep.table(table, f"Measured − {label}")
+    rep.summary(lines)
     rep.provenance(inputs, parameters)
     rep.write(Path(path))
     return summary

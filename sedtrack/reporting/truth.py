@@ -16,6 +16,7 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
 from sedtrack.files.units import BETA0_RANGE, fold_beta0
@@ -115,3 +116,10 @@ def truth_summary(table: pd.DataFrame) -> dict[str, Any]:
         out[f"{name} truth{unit}"] = row["truth"]
         out[f"{name} truth inside"] = row["truth inside"]
     return out
+
+
+def fall_truth(truth: pd.DataFrame, t0: float, col: str) -> float:
+    """A synthetic fall's true ``col`` (a pair-table column: ``gap`` in m, ``xi``) at the
+    inversion instant ``t0`` (s), from its ``truth.csv``: what eqs. (3.1) and (3.2)
+    estimate (δ0 = gap, ξ0 = ξ at t0)."""
+    return float(np.interp(t0, truth["t"].to_numpy(float), truth[col].to_numpy(float)))

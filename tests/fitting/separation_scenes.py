@@ -27,7 +27,7 @@ class SeparationScene:
     se: float  # standard error of each bin's mean, SD/√runs
 
     def table(self, seed: int, model: SeparationModel | None = None) -> pd.DataFrame:
-        """Binned (θ, runs, mean ± SD) as :func:`sedtrack.fits.theta_bins.xi_by_theta` gives."""
+        """Binned (θ, runs, mean ± SD) as :func:`sedtrack.fits.theta_bins.points_by_theta` gives."""
         mean = (model or self.model).means(self.truth, np.radians(self.theta_mid))
         rng = np.random.default_rng(seed)
         return pd.DataFrame(
