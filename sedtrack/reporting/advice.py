@@ -174,13 +174,15 @@ def trajectory_advice(
 
 
 def _approach_time(t, theta, xi, xi_min) -> float | None:
-    """Seconds from the last upstream row with ξ > xi_min to the first with ξ at its
-    minimum on the way in, or None when the record has no such approach."""
+    """Seconds the gap took on the way in from the last upstream row with ξ > xi_min to
+    contact (the first row after it with ln ξ within :data:`MIN_CHANGE` of the smallest
+    ξ after it), or None when the record has no such approach."""
     above = np.flatnonzero((theta < 90.0) & (xi > xi_min))
-    if above.size == 0:
+    if above.size == 0 or above[-1] + 1 >= xi.size:
         return None
-    after = np.flatnonzero(xi[above[-1] :] <= xi_min)
-    return float(t[above[-1] + after[0]] - t[above[-1]]) if after.size else None
+    rest = np.log(np.clip(xi[above[-1] + 1 :], 1e-9, None))
+    touch = np.flatnonzero(rest <= rest.min() + MIN_CHANGE)[0]
+    return float(t[above[-1] + 1 + touch] - t[above[-1]])
 
 
 def _view_advice(rows: pd.DataFrame, extra: float, lost: str) -> str:
