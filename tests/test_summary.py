@@ -127,10 +127,7 @@ def test_a_fit_in_words_shows_the_numbers_of_its_table():
         for got, col in zip(m.groups(), ("value", "lower", "upper"), strict=True):
             assert float(got) == pytest.approx(rows.loc[name, col], rel=5e-4)
     assert "68.3% intervals, 20 points" in result
-    assert (
-        "pass",
-        "Fit: the fit converged (reduced χ² " in [(v, t[:36]) for v, t in lines],
-    ) or any(v == "pass" and "converged" in t for v, t in lines)
+    assert ("pass", f"Fit: the fit converged (reduced χ² {res.redchi:.4g})") in lines
 
 
 def test_truth_inside_and_outside_are_a_pass_and_a_fail():
