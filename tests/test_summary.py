@@ -7,8 +7,11 @@ tables the report shows.
 
 from __future__ import annotations
 
+import html
+import json
 import math
 import re
+from pathlib import Path
 
 import lmfit
 import numpy as np
@@ -22,6 +25,7 @@ from sedtrack.reporting.advice import bins_advice, fall_advice, trajectory_advic
 from sedtrack.reporting.html import Report
 from sedtrack.reporting.summary import RECORD, fit_lines, truth_lines
 
+REPO = Path(__file__).resolve().parents[1]
 NUMBER = r"[-−]?\d+(?:\.\d+)?(?:e[-+]?\d+)?"
 
 
@@ -177,3 +181,66 @@ def test_the_summary_comes_first_whatever_the_order_it_was_added_in():
     page = rep.html()
     assert page.index("Summary") < page.index("Measurement")
     assert '<li class="fail"><span class="verdict">Fail:</span> x &lt;b&gt;</li>' in page
+
+
+def summary_items(page: Path) -> list[tuple[str, str]]:
+    """(verdict, text) of each item of a report's summary, in order."""
+    text = page.read_text()
+    body = text[text.index("<body>") :]
+    assert body.index('<section class="summary">') < body.index("<section><h2>"), page
+    block = re.search(r'<section class="summary">(.*?)</section>', body, re.S).group(1)
+    items = re.findall(r'<li class="[^"]*"><span class="verdict">([^<]*):</span> (.*?)</li>', block)
+    return [(v.lower(), html.unescape(t)) for v, t in items]
+
+
+def four(value: float) -> float:
+    """A value as the summary rounds it."""
+    return float(f"{value:.4g}")
+
+
+@pytest.mark.slow
+def test_the_demo_reports_open_with_summaries_whose_numbers_are_the_tables(demo_output):
+    pages = [demo_output / "batch-report.html", *sorted(demo_output.glob("*/report.html"))]
+    assert len(pages) == 13
+    summaries = {
+        p.parent.name if p.name == "report.html" else "batch": summary_items(p) for p in pages
+    }
+    for name, items in summaries.items():
+        assert items[0][0] == "measured", name
+    # fit (b) of pair_contact: the values and interval ends of fits.json, the truth inside
+    fits = json.loads((demo_output / "pair_contact" / "fits.json").read_text())["fits"]
+    rows = {e["name"]: e for e in fits["rotations"]["estimates"]}
+    result = next(t for v, t in summaries["pair_contact"] if v == "result" and "figure 14" in t)
+    for name, sym in (("beta0_deg", "β0"), ("mu_f", "μf"), ("xi_L", "ξL")):
+        got = re.search(rf"{sym} = ({NUMBER}) \[({NUMBER}), ({NUMBER})\]", result).groups()
+        want = [four(rows[name][k]) for k in ("value", "lower", "upper")]
+        assert [float(g) for g in got] == want, name
+    assert sum(v == "pass" and "the truth" in t for v, t in summaries["pair_contact"]) == 3
+    # each inverted pair: the answer of separation.json, and its truth check
+    for folder in [p.parent.name for p in pages if p.parent.name.startswith("inverted")]:
+        est = json.loads((demo_output / folder / "separation.json").read_text())["estimates"]
+        answer = next(e for e in est if e["role"] == "answer")
+        result = next(t for v, t in summaries[folder] if v == "result")
+        got = re.search(rf"xi0 = ({NUMBER}) ± ({NUMBER})", result).groups()
+        assert [float(g) for g in got] == [four(answer["value"]), four(answer["sigma"])]
+        truth = json.loads((REPO / "data_samples" / folder / "truth.json").read_text())["xi0"]
+        verdict = "pass" if abs(answer["value"] - truth) <= answer["sigma"] else "fail"
+        assert any(v == verdict and "the truth xi0" in t for v, t in summaries[folder])
+    # the record too short for figure 13's ξ90 says what to record, with numbers from it
+    record = [
+        t for v, t in summaries["pair_contact"] if v == "record instead" and "ξ at θ = 90°" in t
+    ]
+    assert len(record) == 1 and re.search(rf"record about {NUMBER} s longer", record[0])
+    assert fits["ln_xi90"]["status"].startswith("skipped: only 0 downstream points")
+    assert RECORD in fits["ln_xi90"]["status"]  # the message in fits.json says it too
+    # the batch index: folders counted, the same advice per folder, fit (c) with its values
+    batch = summaries["batch"]
+    assert batch[0][1].startswith("12 experiment folders (7 inverted-pair, 4 pair, 1 plane)")
+    assert any(
+        v == "record instead" and t.startswith("pair_contact, figure 13's ξ90") for v, t in batch
+    )
+    sep = json.loads((demo_output / "batch.json").read_text())["separations"]
+    xi_L = next(e for e in sep["estimates"] if e["name"] == "xi_L")
+    fit_c = next(t for v, t in batch if v == "result" and t.startswith("Fit (c)"))
+    got = re.search(rf"ξL = ({NUMBER}) \[({NUMBER}), ({NUMBER})\]", fit_c).groups()
+    assert [float(g) for g in got] == [four(xi_L[k]) for k in ("value", "lower", "upper")]

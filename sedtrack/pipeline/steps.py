@@ -72,7 +72,7 @@ from sedtrack.reporting.advice import fall_advice, trajectory_advice
 from sedtrack.reporting.estimates import fall_figure, write_estimator_report
 from sedtrack.reporting.fit_figures import rotation_figure
 from sedtrack.reporting.pair import write_pair_report
-from sedtrack.reporting.summary import RECORD
+from sedtrack.reporting.summary import RECORD, truth_inside
 from sedtrack.reporting.truth import fall_truth
 from sedtrack.tracking import run as tracking
 from sedtrack.tracking.experiment import read_setup
@@ -382,6 +382,10 @@ def _estimator_step(
             for method, e in outcome.estimates.items()
         }
     )
+    for e in outcome.estimates.values():
+        if truth is not None and e.role == "answer":
+            inside = truth_inside(e.value, e.sigma, truth)
+            summary[f"{e.quantity} truth inside"] = "yes" if inside else "no"
     summary["estimators failed"] = len(outcome.failed)
     summary["rows dropped"] = outcome.rows_dropped
     return summary

@@ -35,9 +35,16 @@ SYMBOLS = {
     "mu_f": ("μf", ""),
     "xi_L": ("ξL", ""),
     "xi_S": ("ξS", ""),
+    "c1_deg": ("φ1's offset c1", "°"),
+    "c2_deg": ("φ2's offset c2", "°"),
     "offset": ("Δŷ0", " mean radii"),
     "ln_xi90": ("ln ξ90", ""),
 }
+
+
+def _sym(name: str) -> tuple[str, str]:
+    """(symbol, unit after the number) of a fitted parameter (:data:`SYMBOLS`)."""
+    return SYMBOLS.get(name, (name, ""))
 
 
 def num(value: float) -> str:
@@ -75,14 +82,19 @@ def fit_lines(title: str, res, beside: pd.DataFrame | None = None) -> list[Line]
     table = res.table_for_people()
     free = table[~table["fixed"]]
     values = ", ".join(
-        f"{SYMBOLS.get(r.name, (r.name, ''))[0]} = {num(r.value)} [{num(r.lower)}, {num(r.upper)}]"
-        f"{SYMBOLS.get(r.name, ('', ''))[1]}"
+        f"{_sym(r.name)[0]} = {num(r.value)} [{num(r.lower)}, {num(r.upper)}]{_sym(r.name)[1]}"
         for r in free.itertuples()
+    )
+    held_text = ", ".join(
+        f"{_sym(r.name)[0]} = {num(r.value)}{_sym(r.name)[1]}"
+        for r in table[table["fixed"]].itertuples()
     )
     out: list[Line] = [
         (
             "result",
-            f"{title}: {values} ({level_label(res.settings.level)} intervals, {res.ndata} points)",
+            f"{title}: {values} ({level_label(res.settings.level)} intervals, {res.ndata} points"
+            + (f"; held: {held_text}" if held_text else "")
+            + ")",
         )
     ]
     if res.at_bound:
@@ -92,7 +104,7 @@ def fit_lines(title: str, res, beside: pd.DataFrame | None = None) -> list[Line]
     else:
         out.append(("fail", f"{title}: the fit did not converge"))
     for r in free[free["at_limit"] != ""].itertuples():
-        sym = SYMBOLS.get(r.name, (r.name, ""))[0]
+        sym = _sym(r.name)[0]
         out.append(
             (
                 "note",
@@ -188,7 +200,7 @@ def estimator_lines(
         if est.role == "answer":
             out.append(("result", text))
             if truth is not None:
-                inside = abs(r["value"] - truth) <= r["sigma"]
+                inside = truth_inside(r["value"], r["sigma"], truth)
                 out.append(
                     (
                         "pass" if inside else "fail",
@@ -204,6 +216,11 @@ def estimator_lines(
     if record is not None:
         out.append(("record instead", record))
     return out
+
+
+def truth_inside(value: float, sigma: float, truth: float) -> bool:
+    """Whether ``truth`` lies in value ± sigma (an estimator's 1σ, 68.3 % interval)."""
+    return abs(value - truth) <= sigma
 
 
 def _method_of(outcome, label: str) -> str:
