@@ -12,7 +12,7 @@ export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
-.PHONY: demo test test-fast profile bench coverage figures samples oracle accuracy contact3d lint docs clean-venv
+.PHONY: demo progress test test-fast profile bench coverage figures samples oracle accuracy contact3d lint docs clean-venv
 
 # $(call beat,COMMAND,WHAT): run COMMAND, printing "WHAT: still running, N s" every 10 s
 # until it ends, with its exit status; so a piped `make demo` is never silent for long
@@ -49,6 +49,11 @@ $(VENV)/.installed-docs: pyproject.toml | $(PY)
 demo: $(VENV)/.installed-base
 	$(BIN)/sedtrack run data_samples -o "$(DEMO_OUT)"
 	@echo "open $(DEMO_OUT)/batch-report.html"
+
+# How long a piped `make demo` stays silent, from a fresh clone of HEAD with no venv
+# (reports/accuracy/progress.md; the length of a demo).
+progress:
+	$(PYTHON) -m tests.benchmarks.progress_report reports
 
 # The whole suite on every core (pytest-xdist; a module's tests stay in one process, so its
 # fixtures are built once).  test-fast leaves out the numerical studies marked slow.
