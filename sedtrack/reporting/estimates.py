@@ -1,5 +1,6 @@
 """The report of an estimator step (a sphere–plane fall, eq. 3.1; an inverted pair,
-eq. 3.2): the estimates with their 1σ, the notes, and the fall after t0."""
+eq. 3.2): a summary in plain words (:mod:`sedtrack.reporting.summary`), the estimates
+with their 1σ, the notes, and the fall after t0."""
 
 from __future__ import annotations
 
@@ -71,9 +72,8 @@ def write_estimator_report(
     usable rows' times (s) and t0, ``truth`` the quantity's true value in a synthetic
     folder, ``record`` what to record instead when an estimator failed), the warnings
     given, one per failed estimator and the rows dropped, then ``texts`` (notes in the
-    summary too), the estimates
-    (in metres too when ``scale_m``, the length that scales them, is known), the
-    figure, and provenance (``inputs`` hashed, ``parameters``).
+    summary too), the estimates (in metres too when ``scale_m``, the length that scales
+    them, is known), the figure, and provenance (``inputs`` hashed, ``parameters``).
     """
     rep = Report(title)
     table = estimates_table(list(outcome.estimates.values()), scale_m)

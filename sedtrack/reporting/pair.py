@@ -1,11 +1,12 @@
 """The per-experiment report of a pair experiment, from its pair table (schema.PAIR).
 
-What was measured, drawn the way the paper draws it: the heavy sphere's path relative
-to the light one in radii (figure 13), θ and ξ against time, and both rotation angles
-against time (figure 14), with the quality flags counted.  When the folder is
-synthetic (it holds ``truth.csv``, written by ``sedtrack simulate``) the truth is drawn
-beside the measurement and the measurement's error against it is tabulated; a real
-experiment has no truth and its report says nothing about it.
+A summary in plain words opens it (:mod:`sedtrack.reporting.summary`).  Then what was
+measured, drawn the way the paper draws it: the heavy sphere's path relative to the
+light one in radii (figure 13), θ and ξ against time, and both rotation angles against
+time (figure 14), with the quality flags counted.  When the folder is synthetic (it
+holds ``truth.csv``, written by ``sedtrack simulate``) the truth is drawn beside the
+measurement and the measurement's error against it is tabulated; a real experiment has
+no truth and its report says nothing about it.
 """
 
 from __future__ import annotations
