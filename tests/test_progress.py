@@ -20,12 +20,16 @@ def test_a_line_per_finished_task_with_elapsed_and_time_left():
         for name in "abcd":
             p.done(name, "ran", seconds=1.5)
         p.done("e", "failed", "no video")
-    lines = out.getvalue().splitlines()
+    first, *lines = out.getvalue().splitlines()
+    assert first == "work: 4 folders to do"  # at once: the first task may take a while
     assert len(lines) == 5
     assert lines[0].startswith("work: 1/4 folders: a ran in 1.5 s; elapsed ")
     # an estimate of the time left while tasks remain, none after the last one
     assert all("left" in line for line in lines[:3]) and "left" not in lines[3]
     assert "e failed (no video)" in lines[4]
+    unknown = io.StringIO()
+    Progress(None, "ensemble", "task", out=unknown)
+    assert unknown.getvalue() == "ensemble: started\n"
 
 
 def test_time_left_is_elapsed_over_done_times_remaining(monkeypatch):

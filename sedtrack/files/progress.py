@@ -65,10 +65,10 @@ class Progress:
     """Finished tasks out of ``total``: ``done(name, status, reason)`` after each.
 
     ``what`` names the work (``"sedtrack run"``), ``unit`` one task (``"folder"``).  On a
-    terminal a tqdm bar advances, each finished task written above it; otherwise each call
-    prints ``what: 3/7 folders: NAME STATUS in 12 s (reason); elapsed 40 s, about 53 s
-    left``.  ``show=False`` prints nothing.  Use as a context manager, or call
-    :meth:`close`.
+    terminal a tqdm bar advances, each finished task written above it; otherwise a first
+    line says how many tasks there are (``what: 7 folders to do``) and each call prints
+    ``what: 3/7 folders: NAME STATUS in 12 s (reason); elapsed 40 s, about 53 s left``.
+    ``show=False`` prints nothing.  Use as a context manager, or call :meth:`close`.
     """
 
     def __init__(
@@ -87,6 +87,8 @@ class Progress:
         self.show = show
         if show and out is None and on_terminal():
             self.bar = tqdm(total=total, desc=what, unit=unit, dynamic_ncols=True)
+        elif show:  # a line at once: the first task may take a while to finish
+            _line(f"{what}: {f'{total} {unit}s to do' if total else 'started'}", out)
 
     def set_total(self, total: int) -> None:
         """The number of tasks, once it is known."""
