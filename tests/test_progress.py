@@ -9,7 +9,7 @@ import time
 import pytest
 
 from sedtrack.files import progress
-from sedtrack.files.progress import Progress, closing_summary, iterate, stage
+from sedtrack.files.progress import Progress, closing_summary, iterate, stage, starting
 from sedtrack.pipeline.batch import run_batch
 from tests.batch.steps import echo_step, write_experiment_folder
 
@@ -30,6 +30,20 @@ def test_a_line_per_finished_task_with_elapsed_and_time_left():
     unknown = io.StringIO()
     Progress(None, "ensemble", "task", out=unknown)
     assert unknown.getvalue() == "ensemble: started\n"
+
+
+def test_a_command_says_it_started_before_its_libraries_load(monkeypatch):
+    out = io.StringIO()
+    starting("sedtrack run", out=out)
+    assert out.getvalue().startswith("sedtrack run: starting (loading ")
+
+    class Tty(io.StringIO):
+        def isatty(self):
+            return True
+
+    monkeypatch.setattr(progress.sys, "stdout", Tty())
+    starting("sedtrack run")  # on a terminal the bar follows: nothing
+    assert progress.sys.stdout.getvalue() == ""
 
 
 def test_time_left_is_elapsed_over_done_times_remaining(monkeypatch):

@@ -125,6 +125,9 @@ def register(subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the batch; print the summary table; 1 when anything failed."""
+    from sedtrack.files.progress import starting
+
+    starting("sedtrack run")  # the pipeline's imports take seconds
     from sedtrack.fits.settings import find_fit_settings
     from sedtrack.pipeline.batch import run_batch, scheduler_executor
 

@@ -9,6 +9,7 @@ Two displays, chosen by whether standard output is a terminal:
   left (elapsed / done × remaining) — and, inside a long task, a line at most every
   :data:`EVERY_S` seconds.
 
+:func:`starting` says a command has begun before its libraries load;
 :class:`Progress` counts finished tasks (folders, cameras, ensemble tasks);
 :func:`iterate` wraps a loop of many small steps (frames); :func:`stage` times one step
 inside a task (tracking, fits, report); :func:`closing_summary` is the
@@ -59,6 +60,14 @@ def _eta(elapsed: float, done: int, total: int | None) -> str:
 def _line(text: str, out: TextIO | None = None) -> None:
     out = sys.stdout if out is None else out
     print(text, file=out, flush=True)
+
+
+def starting(what: str, out: TextIO | None = None) -> None:
+    """Off a terminal, one line at once: ``what`` has started and is loading its libraries
+    (numpy, SciPy, OpenCV, matplotlib: seconds, more on a loaded machine, before the first
+    progress line could be printed).  On a terminal nothing: the bar follows soon."""
+    if out is not None or not on_terminal():
+        _line(f"{what}: starting (loading numpy, SciPy, OpenCV, matplotlib)", out)
 
 
 class Progress:
