@@ -27,6 +27,8 @@ AREA = (
     "sedtrack/cli",
     "sedtrack/api.py",
     "sedtrack/tracking",
+    "sedtrack/estimators",
+    "sedtrack/reporting",
 )
 
 _NUM = r"\d+(?:\.\d+)?(?:e[-−]\d+)?"

@@ -17,9 +17,9 @@ tabulates G once on a grid in u = ln x (six-point Gauss–Legendre panels,
 piecewise-cubic Hermite interpolation with the exact derivative dG/du = x/m(x)), together
 with its inverse, so a whole track costs two spline evaluations — the reason the
 whole-track fits are fast.  Below the grid G is continued by its near-contact form
-u/m1 (m ≈ m1 x); the constant cancels in every difference.  Interpolation error,
-measured against the closed form of the lubrication law, is below 1e-10 in G
-(``tests/estimators/test_falls.py``).
+u/m1 (m ≈ m1 x); the constant cancels in every difference.  The interpolation is
+checked against the closed form of the lubrication law in
+``tests/estimators/test_falls.py``.
 """
 
 from __future__ import annotations
@@ -38,8 +38,8 @@ from scipy.interpolate import CubicHermiteSpline
 _DU_NEAR, _DU_FAR, _U_SWITCH = 0.05, 0.01, math.log(0.01)
 _GAUSS = np.polynomial.legendre.leggauss(6)
 #: Below this gap Brenner's series is replaced by its Cox–Brenner (1967) form
-#: a/δ + (1/5) ln(a/δ) + 0.971, whose error there (3e-4 absolute in f ≈ 1e5, i.e.
-#: 3e-9 relative) is far below anything a track can see.
+#: a/δ + (1/5) ln(a/δ) + 0.971, whose relative error there is far below anything a
+#: track can see.
 BRENNER_ASYMPTOTE_BELOW = 1e-5
 
 

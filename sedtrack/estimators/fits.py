@@ -76,10 +76,9 @@ def serial_inflation(residual: np.ndarray) -> tuple[float, float]:
     about √(2(2M + 1)/n)·τ, Madras & Sokal 1988), or when larger (the window cuts a
     slow error's tail, the residuals are short) the τ_int of an AR(1) reading of lag 1
     or of a white-plus-AR(1) reading of the first lags; at least 1.  A tracked position
-    errs by a white part and a slowly wandering part at once (rendered inverted pairs:
-    lag-1 correlations 0.01–0.95, SDs 1.2–5.5e-4 in ξ), whose sum an AR(1) model reads
-    with its lag-1 correlation alone: half the true τ_int for 0.05 px white plus 0.1 px
-    wandering with ρ = 0.95 (measured)."""
+    errs by a white part and a slowly wandering part at once, whose sum an AR(1) model
+    reads with its lag-1 correlation alone and so underestimates τ_int; the
+    white-plus-AR(1) reading separates the two."""
     d = np.asarray(residual, dtype=float)
     n = d.size
     d = d - d.mean()

@@ -2,7 +2,7 @@
 
 Run ``python -m sedtrack.estimators.study [REPORTS]`` (default ``reports``); it writes
 ``REPORTS/accuracy/estimators.md``, which ``make accuracy`` assembles into the
-accuracy-versus-time study.  About a minute on two cores.
+accuracy-versus-time study.
 
 Sections: the method bias of (3.1) and (3.2) from exact crossing times (no sampling, no
 noise) against δ0/a, ξ0, ξ1, ξ2; Monte Carlo over frame rate, tracking noise and t0 error

@@ -170,7 +170,7 @@ def roughness(
 
 def scale_shift(done: dict[str, Estimate], scaled: Outcome) -> dict[str, Estimate]:
     """``done`` with each estimate's ``sigma_scale``: how far it moved in ``scaled``, the
-    same estimators on the track measured with the camera scale off by its 1σ."""
+    same estimators on the track re-scaled by the camera scale's 1σ."""
     return {
         name: replace(e, sigma_scale=abs(scaled.estimates[name].value - e.value))
         if name in scaled.estimates
