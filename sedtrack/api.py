@@ -20,7 +20,7 @@ from typing import Any
 
 import pandas as pd
 
-from sedtrack.calibration.positions import folder_pair
+from sedtrack.calibration.positions import FolderCalibration
 from sedtrack.estimators import workflow
 from sedtrack.estimators.workflow import ROUGHNESS_METHODS, SEPARATION_METHODS, XI1, XI2, Outcome
 from sedtrack.files.columns import read_table
@@ -177,7 +177,7 @@ def track(
         scale_from_radius=scale_from_radius,
         progress=False,
         allow_outside=allow_outside,
-        pair_hook=folder_pair,
+        pair_hook=FolderCalibration(),
     )
     outdir = output_folder(folder, out)
     pair = outdir / PAIR_TABLE

@@ -20,13 +20,20 @@ where rim points are at hand.
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from sedtrack.calibration.camera import Camera
 from sedtrack.calibration.spheres import triangulate
+from sedtrack.files.calibration import read_cameras
+from sedtrack.files.columns import read_table
+from sedtrack.files.experiment import read_experiment
+from sedtrack.files.io import write_csv
+from sedtrack.files.names import POSITIONS_TABLE, TRACK_SUMMARY, TRACKS_TABLE
 from sedtrack.files.schema import PAIR, POSITIONS
 
 #: A top centre is interpolated between two top rows at most this many top frame periods
@@ -120,7 +127,11 @@ def positions(
     time (experiment.toml's ``time_offset_s``, and for the top view tracking's fitted
     offset too); the table's ``t_s`` is the side's experiment time, as in the pair table.
     """
-    located, _ = locate(tracks, cameras, pixel_sigma, time_offsets_s)
+    return positions_table(locate(tracks, cameras, pixel_sigma, time_offsets_s)[0])
+
+
+def positions_table(located) -> pd.DataFrame:
+    """The positions table (:func:`positions`) of :func:`locate`'s ``located``."""
     out = []
     for sphere, loc in located.items():
         sig = np.sqrt(np.diagonal(loc.cov, axis1=1, axis2=2))
@@ -211,11 +222,6 @@ def _folder_cameras(folder, fitted_offset_s):
     """(the experiment, its calibrated cameras by name, each camera's time offset) of an
     experiment folder whose experiment.toml names a camera file (key ``calibration``);
     ``fitted_offset_s`` tracking's top clock offset (None or NaN: none)."""
-    from pathlib import Path
-
-    from sedtrack.files.calibration import read_cameras
-    from sedtrack.files.experiment import read_experiment
-
     exp = read_experiment(folder)
     if exp.calibration is None:
         raise ValueError(f"{folder}: experiment.toml names no calibration")
@@ -236,40 +242,47 @@ def folder_positions(folder, tracks: pd.DataFrame, fitted_offset_s) -> pd.DataFr
     return positions(tracks, cams, CENTRE_SIGMA_PX, offsets)
 
 
-def folder_pair(folder, tracks: pd.DataFrame, pair: pd.DataFrame, fitted_offset_s):
-    """Tracking's pair table of an experiment folder, calibrated (:func:`calibrated_pair`)
-    when its experiment.toml names a camera file with both cameras, else as it is (one
-    calibrated view cannot triangulate); the tracking hook
-    (:func:`sedtrack.tracking.run.track_into`'s ``pair_hook``)."""
-    from sedtrack.files.experiment import read_experiment
+class FolderCalibration:
+    """Tracking's pair hook (:func:`sedtrack.tracking.run.track_into`'s ``pair_hook``) for
+    experiment folders, and the writer of their positions.csv (:meth:`write_positions`).
 
-    if read_experiment(folder).calibration is None:
-        return pair
-    exp, cams, offsets = _folder_cameras(folder, fitted_offset_s)
-    if "top" not in cams:
-        return pair
-    located, c_theta = locate(tracks, cams, CENTRE_SIGMA_PX, offsets)
-    radii = {s.id: s.radius_m for s in exp.spheres}
-    return calibrated_pair(pair, located, c_theta, (radii[1], radii[2]))
+    The hook returns tracking's pair table calibrated (:func:`calibrated_pair`) when the
+    folder's experiment.toml names a camera file with both cameras, else as it is (one
+    calibrated view cannot triangulate).  It keeps the centres it located
+    (:func:`locate`) for that folder, so that :meth:`write_positions` called next for the
+    same folder writes them without locating them again; a folder the hook did not see
+    (tracking skipped as current, one sphere so no pair table) is located from the
+    ``tracks.csv`` and ``track.json`` tracking left.
+    """
 
+    def __init__(self):
+        self._kept: tuple[Path, dict] | None = None
 
-def write_folder_positions(folder, outdir, path=None):
-    """Write ``outdir/positions.csv`` (or ``path``) from tracking's ``tracks.csv`` and
-    ``track.json`` in ``outdir`` when ``folder``'s experiment.toml names a calibration;
-    return its path, else None."""
-    import json
-    from pathlib import Path
+    def __call__(self, folder, tracks: pd.DataFrame, pair: pd.DataFrame, fitted_offset_s):
+        """The pair table (class doc); ``fitted_offset_s`` tracking's top clock offset."""
+        self._kept = None
+        if read_experiment(folder).calibration is None:
+            return pair
+        exp, cams, offsets = _folder_cameras(folder, fitted_offset_s)
+        located, c_theta = locate(tracks, cams, CENTRE_SIGMA_PX, offsets)
+        self._kept = (Path(folder).resolve(), located)
+        if "top" not in cams:
+            return pair
+        radii = {s.id: s.radius_m for s in exp.spheres}
+        return calibrated_pair(pair, located, c_theta, (radii[1], radii[2]))
 
-    from sedtrack.files.columns import read_table
-    from sedtrack.files.experiment import read_experiment
-    from sedtrack.files.io import write_csv
-    from sedtrack.files.names import POSITIONS_TABLE, TRACK_SUMMARY, TRACKS_TABLE
-
-    if read_experiment(folder).calibration is None:
-        return None
-    outdir = Path(outdir)
-    summary = json.loads((outdir / TRACK_SUMMARY).read_text(encoding="utf-8"))
-    table = folder_positions(
-        folder, read_table(outdir / TRACKS_TABLE), summary.get("time_offset_s")
-    )
-    return write_csv(Path(path) if path is not None else outdir / POSITIONS_TABLE, table)
+    def write_positions(self, folder, outdir, path=None):
+        """Write ``outdir/positions.csv`` (or ``path``) when ``folder``'s experiment.toml
+        names a calibration (class doc); return its path, else None."""
+        kept, self._kept = self._kept, None
+        if read_experiment(folder).calibration is None:
+            return None
+        outdir = Path(outdir)
+        if kept is not None and kept[0] == Path(folder).resolve():
+            table = positions_table(kept[1])
+        else:
+            summary = json.loads((outdir / TRACK_SUMMARY).read_text(encoding="utf-8"))
+            table = folder_positions(
+                folder, read_table(outdir / TRACKS_TABLE), summary.get("time_offset_s")
+            )
+        return write_csv(Path(path) if path is not None else outdir / POSITIONS_TABLE, table)

@@ -45,7 +45,7 @@ def experiment_folders(root: Path) -> list[Path]:
 
 def run(args) -> int:
     """Track every experiment folder under ``args.dir``; a closing summary of what failed."""
-    from sedtrack.calibration.positions import folder_pair, write_folder_positions
+    from sedtrack.calibration.positions import FolderCalibration
     from sedtrack.files import outputs
     from sedtrack.files.names import POSITIONS_TABLE
     from sedtrack.files.progress import Progress, closing_summary
@@ -56,6 +56,7 @@ def run(args) -> int:
     out = Path(args.output).resolve() if args.output else None
     plan = plan_outputs(experiment_folders(root), root, out)
     outcomes = []
+    calibration = FolderCalibration()
     with Progress(len(plan), "sedtrack track", "folder") as progress:
         for folder, dest in plan.items():
             start = time.perf_counter()
@@ -69,13 +70,13 @@ def run(args) -> int:
                     scale_from_radius=args.scale_from_radius,
                     allow_outside=args.allow_outside,
                     dest=dest,
-                    pair_hook=folder_pair,
+                    pair_hook=calibration,
                 )
                 with outputs.folder_lock(dest):  # replacing only a positions.csv of sedtrack's
                     outputs.write_owned(
                         dest,
                         POSITIONS_TABLE,
-                        lambda path, f=folder, d=dest: write_folder_positions(f, d, path),
+                        lambda path, f=folder, d=dest: calibration.write_positions(f, d, path),
                     )
             except (OSError, ValueError) as err:  # bad input, a file, a failed tracking
                 outcomes.append((str(folder), "failed", str(err)))

@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from sedtrack.calibration.positions import folder_pair, write_folder_positions
+from sedtrack.calibration.positions import FolderCalibration
 from sedtrack.estimators import falls, workflow
 from sedtrack.estimators.results import require_estimates, write_results
 from sedtrack.files.columns import read_table, to_disk
@@ -142,15 +142,16 @@ def track_into(folder: Path, outdir: Path, settings: Mapping[str, Any] | None = 
     in the summary's ``warnings`` list.  ``settings[ALLOW_OUTSIDE]`` lets the camera
     files lie outside the folder.
     """
+    calibration = FolderCalibration()
     with stage(f"{folder.name}: tracking"):
         summary = tracking.track_into(
             folder,
             outdir,
             progress=None,
             allow_outside=allows_outside(settings or {}),
-            pair_hook=folder_pair,
+            pair_hook=calibration,
         )
-    write_folder_positions(folder, outdir)  # when experiment.toml names a calibration
+    calibration.write_positions(folder, outdir)  # when experiment.toml names a calibration
     return summary
 
 

@@ -175,7 +175,7 @@ def track_into(
     ``setup`` is the folder's :func:`read_setup` when the caller has read it.
     ``pair_hook(folder, tracks, pair, time_offset_s)``, when given, returns the pair table
     to write in place of tracking's (the calibrated cameras' centres,
-    :func:`sedtrack.calibration.positions.folder_pair`).
+    :class:`sedtrack.calibration.positions.FolderCalibration`).
     ``progress``: True shows the frames (:func:`sedtrack.files.progress.iterate`), None
     only off a terminal (inside an outer display), False nothing.
     """

@@ -7,9 +7,10 @@ Two ratios the issue bounds, each measured in one run on this machine:
   then the intrinsics, the pose and the views' poses refined together through the
   wall), against 10 s of one core (OpenCV and BLAS held to one thread);
 - locating a 10 000-frame pair track (two spheres, side and top rows: 40 000 rows) through
-  two calibrated cameras: positions.csv and the calibrated pair table
-  (:func:`sedtrack.calibration.positions.positions`, :func:`sedtrack.calibration.positions.
-  calibrated_pair`), against
+  two calibrated cameras once, and from those centres positions.csv and the calibrated pair
+  table, as :class:`sedtrack.calibration.positions.FolderCalibration` does
+  (:func:`sedtrack.calibration.positions.locate`, :func:`sedtrack.calibration.positions.
+  positions_table`, :func:`sedtrack.calibration.positions.calibrated_pair`), against
   tracking the same number of frames of both cameras, timed here on the tracking
   benchmark's video (tests/benchmarks/tracking_report.py, 300 frames 640 × 480) and
   scaled per frame.
@@ -35,7 +36,7 @@ from sedtrack.calibration.positions import (  # noqa: E402
     CENTRE_SIGMA_PX,
     calibrated_pair,
     locate,
-    positions,
+    positions_table,
 )
 from sedtrack.files.schema import PAIR  # noqa: E402
 from sedtrack.scenes.targets import CalibrationViews, WorldTarget, write_calibration_folder  # noqa: E402
@@ -83,9 +84,10 @@ def positions_time() -> tuple[float, float]:
     tracks = pd.concat(tables, ignore_index=True)
     pair = PAIR.empty().reindex(range(N_FRAMES)).assign(t=t, quality=0)
 
-    def both():
-        positions(tracks, cams, CENTRE_SIGMA_PX)
-        calibrated_pair(pair, *locate(tracks, cams, CENTRE_SIGMA_PX), (3e-3, 3e-3))
+    def both():  # as FolderCalibration: located once for both tables
+        located, c_theta = locate(tracks, cams, CENTRE_SIGMA_PX)
+        positions_table(located)
+        calibrated_pair(pair, located, c_theta, (3e-3, 3e-3))
 
     best = min(timed(both)[1:] for _ in range(3))
     return best

@@ -141,3 +141,25 @@ def test_a_missing_camera_file_is_named(tmp_path):
     )
     with pytest.raises(ValueError, match="cal/cameras.toml: no such camera file"):
         folder_positions(folder, pd.DataFrame(), None)
+
+
+def test_the_track_step_locates_the_centres_once(tmp_path, monkeypatch):
+    """The pair table and positions.csv share one location of the centres, and the
+    positions.csv written from it is the one located again from tracks.csv and track.json."""
+    import json
+
+    from sedtrack.calibration import positions as module
+    from sedtrack.files.names import TRACK_SUMMARY, TRACKS_TABLE
+
+    calls = []
+    locate = module.locate
+    monkeypatch.setattr(module, "locate", lambda *a, **k: calls.append(1) or locate(*a, **k))
+    folder = calibrated_pair(tmp_path)
+    out = tmp_path / "out"
+    out.mkdir()
+    track_into(folder, out)
+    assert len(calls) == 1
+    offset = json.loads((out / TRACK_SUMMARY).read_text())["time_offset_s"]
+    again = folder_positions(folder, read_table(out / TRACKS_TABLE), offset)
+    pd.testing.assert_frame_equal(pd.read_csv(out / POSITIONS_TABLE), again, check_dtype=False)
+    assert len(calls) == 2
