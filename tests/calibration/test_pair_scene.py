@@ -203,12 +203,17 @@ def test_gap_within_the_ideal_cameras_plus_10_percent(runs):
 
 @pytest.mark.xfail(
     strict=True,
-    reason="the calibrated cameras carry an error their covariance does not: the true "
-    "cameras' exact images of points at the pair's centre, triangulated through them, land "
-    "0.13-0.32 µm off in z and 0.1 µm in y (up to 7σ of the calibration's 0.04 µm; "
-    "0.015 px at 50 px/mm), so the "
-    "95 % ellipsoids hold 15 of the 24 centres (62.5 %); the source of that sub-0.02 px "
-    "bias (the renderer's targets or spheres, or the models) is not found",
+    reason="the calibrated cameras carry an error their covariance does not (exact images "
+    "of points at the pair's centre land 0.13-0.32 µm off in z, up to 7σ), so the 95 % "
+    "ellipsoids hold 15 of the 24 centres (62.5 %).  Its source is the target corners' "
+    "sub-pixel bias, which depends on where a corner falls in its pixel: up to 0.054 px "
+    "for cornerSubPix on the renderer's images, of which the renderer's blur (cv2."
+    "GaussianBlur after the pixels' areas, not a lens's blur before them) makes 0.021 px "
+    "by itself (reports/accuracy/corner_bias.md); 1 mm squares at 50.0 px/mm give every "
+    "corner of a view one phase, so the bias does not average (the side view 3 mm nearer: "
+    "+0.041 px in rows over its 54 corners, without noise alike).  The optics models agree "
+    "to 1e-12 px with the true parameters.  Not fixed: both the renderer's blur and the "
+    "corner refinement",
 )
 def test_centres_inside_their_95_percent_ellipsoids(runs):
     truth = runs["truth"]
