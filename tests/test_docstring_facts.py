@@ -29,6 +29,7 @@ AREA = (
     "sedtrack/tracking",
     "sedtrack/estimators",
     "sedtrack/reporting",
+    "sedtrack/calibration",
 )
 
 _NUM = r"\d+(?:\.\d+)?(?:e[-−]\d+)?"

@@ -51,8 +51,8 @@ CRITERIA = (cv2.TERM_CRITERIA_COUNT + cv2.TERM_CRITERIA_EPS, 200, 1e-12)
 #: Fewest views a calibration accepts.
 MIN_VIEWS = 4
 #: Above these 1σ (focal length, relative; principal point, px) the views say that more
-#: views, or more tilted ones, are needed: the issue's accuracy targets (0.1 %, 0.5 px)
-#: are then out of reach at 2σ.
+#: views, or more tilted ones, are needed: a focal length to 0.1 % and a principal
+#: point to 0.5 px (docs/calibration.md) are then out of reach at 2σ.
 WELL_DETERMINED = (5e-4, 0.25)
 
 
