@@ -38,6 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from sedtrack.files.io import write_text
+from sedtrack.fits.settings import MU_F_RANGE
 from tests.benchmarks.coverage_table import clopper_pearson
 
 #: z of the two levels counted (68.27 % and 95 %).
@@ -258,9 +259,11 @@ RUNS_C = (42.0, 48.0, 62.0, 68.0, 82.0, 88.0)
 TRUTH_C = {"xi_L": 0.040, "xi_S": 0.008, "mu_f": 0.30, "phi_L": math.radians(30.0)}
 #: The 1σ of each run's ξ0 from the exact estimator on a record like estimator_32's.
 SIGMA_RUN_C = 3e-4
-#: Grid of the (5.1) emulator of fit (c)'s study (ξL, μf), on which every fit runs.
-EMULATOR_XI_L = np.linspace(0.012, 0.08, 13)
-EMULATOR_MU_F = np.linspace(0.0, 1.2, 13)
+#: Grid of the (5.1) emulator of fit (c)'s study (ξL, μf), on which every fit runs; μf
+#: over the whole range the fit may reach (MU_F_RANGE), so that no fit or profile meets
+#: a wall the real model does not have.
+EMULATOR_XI_L = np.linspace(0.012, 0.08, 9)
+EMULATOR_MU_F = np.linspace(*MU_F_RANGE, 9)
 
 
 def _model_c():

@@ -95,54 +95,137 @@ SCENE = {
 }
 
 
-def one_seed(seed: int) -> dict:
-    """Render, track and fit one seed: the fit's values, intervals and status."""
+#: The files of a tracked seed kept for a refit (``--keep``): the scene, its truth, the
+#: tracked pair table and the views' tracks.
+KEPT = ("scene.toml", "truth.csv", "pair.csv", "tracks.csv")
+
+
+def track_seed(seed: int, work: Path) -> Path:
+    """Render and track one seed in ``work``; the folder of its kept files (:data:`KEPT`)."""
     import tomli_w
 
     from sedtrack.cli import main
+
+    scene = work / "scene.toml"
+    scene.write_text(tomli_w.dumps({**SCENE, "seed": seed}))
+    folder = work / "pair"
+    assert main(["simulate", str(scene), "-o", str(folder)]) == 0
+    assert main(["track", str(folder)]) == 0
+    for name in ("truth.csv",):
+        shutil.copy(folder / name, work / name)
+    for name in ("pair.csv", "tracks.csv"):
+        shutil.copy(folder / "sedtrack" / name, work / name)
+    return work
+
+
+def angle_scales(pair, truth) -> tuple[float, float]:
+    """(scale − 1 of φ1, of φ2) over the contact: the slope of the tracked angle against
+    the true one, less 1, on the usable rows after ``contact_s`` and short of θ = 90°
+    (pair tables as :func:`sedtrack.files.schema.load_pair` reads them); NaN with fewer
+    than 20 such rows."""
+    import pandas as pd
+
+    from sedtrack.files.quality import usable
+
+    m = pd.merge_asof(
+        pair.sort_values("t"),
+        truth.drop_duplicates("t").sort_values("t"),
+        on="t",
+        suffixes=("", "_t"),
+        direction="nearest",
+    )
+    ok = np.asarray(usable(m, "phi1")) & np.isfinite(m.phi1) & np.isfinite(m.phi2)
+    ok &= (m.t > SCENE["motion"]["contact_s"]) & (m.theta_t < math.pi / 2 - 1e-3)
+    if ok.sum() < 20:
+        return (np.nan, np.nan)
+    g = m[ok]
+    return tuple(float(np.polyfit(g[c + "_t"], g[c], 1)[0] - 1) for c in ("phi1", "phi2"))
+
+
+def tracking_check(kept: Path) -> dict:
+    """How one seed tracked, against its truth: the RMS error of the line of centres
+    (µm, every row with both centres), the rows whose tracked line of centres lies
+    nearer the true one reversed (identities swapped), the smallest radius a view
+    fitted (px), and the angles' scale errors (:func:`angle_scales`)."""
+    import pandas as pd
+
+    from sedtrack.files.schema import load_pair
+
+    tracked, truth = load_pair(kept / "pair.csv"), load_pair(kept / "truth.csv")
+    both = tracked.merge(truth, on="t", suffixes=("", "_t"))
+    d = both[["x1", "y1", "z1"]].to_numpy() - both[["x2", "y2", "z2"]].to_numpy()
+    d_true = both[["x1_t", "y1_t", "z1_t"]].to_numpy() - both[["x2_t", "y2_t", "z2_t"]].to_numpy()
+    ok = np.isfinite(d).all(axis=1)
+    err = np.linalg.norm(d[ok] - d_true[ok], axis=1)
+    swapped = int((np.linalg.norm(d[ok] + d_true[ok], axis=1) < err).sum())
+    tracks = kept / "tracks.csv"  # absent from a seed kept before the check existed
+    r = pd.read_csv(tracks)["r_px"].to_numpy(float) if tracks.is_file() else np.array([np.nan])
+    s1, s2 = angle_scales(tracked, truth)
+    return {
+        "rows": int(ok.sum()),
+        "centres_rms_um": float(np.sqrt(np.mean(err**2)) * 1e6) if ok.any() else float("nan"),
+        "swapped": swapped,
+        "min_radius_px": float(np.nanmin(r)) if np.isfinite(r).any() else float("nan"),
+        "phi1_scale": s1,
+        "phi2_scale": s2,
+    }
+
+
+def one_seed(seed: int, keep: Path | None = None) -> dict:
+    """Render, track and fit one seed: the tracking check, the fit's values, intervals
+    and status.  With ``keep``, the kept files (:data:`KEPT`) are copied to
+    ``keep/seed-N/`` for a refit (``--refit``)."""
+    work = Path(tempfile.mkdtemp(prefix=f"rendered-b-{seed}-"))
+    try:
+        kept = track_seed(seed, work)
+        if keep is not None:
+            dest = keep / f"seed-{seed}"
+            dest.mkdir(parents=True, exist_ok=True)
+            for name in KEPT:
+                shutil.copy(kept / name, dest / name)
+        return {**fit_seed(seed, kept), "tracking": tracking_check(kept)}
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+def fit_seed(seed: int, kept: Path) -> dict:
+    """Fit (b) on one seed's tracked pair table (in ``kept``, :data:`KEPT`), as
+    ``sedtrack run`` fits it."""
     from sedtrack.files.quality import usable
     from sedtrack.files.schema import load_pair
     from sedtrack.fits.contact_fits import rotation_fit
     from sedtrack.fits.settings import ContactSettings, RotationSettings
     from sedtrack.scenes.scene import read_scene
 
-    work = Path(tempfile.mkdtemp(prefix=f"rendered-b-{seed}-"))
+    pair = load_pair(kept / "pair.csv")
+    known = read_scene(kept / "scene.toml").pair_scales
+    out = {"seed": seed, "usable rows": int(np.asarray(usable(pair, "phi1")).sum())}
     try:
-        scene = work / "scene.toml"
-        scene.write_text(tomli_w.dumps({**SCENE, "seed": seed}))
-        folder = work / "pair"
-        assert main(["simulate", str(scene), "-o", str(folder)]) == 0
-        assert main(["track", str(folder)]) == 0
-        pair = load_pair(folder / "sedtrack" / "pair.csv")
-        known = read_scene(scene).pair_scales
-        out = {"seed": seed, "usable rows": int(np.asarray(usable(pair, "phi1")).sum())}
-        try:
-            res, theta0, rows = rotation_fit(
-                pair,
-                ContactSettings(**CONTACT),
-                RotationSettings(**ROTATIONS),
-                known.lam,
-                known.gamma,
-            )
-        except (ValueError, ArithmeticError, RuntimeError) as err:
-            return {**out, "status": f"failed: {err}"}
-        out.update(status="converged" if res.converged else "not converged", rows=len(rows))
-        out["theta0_deg"] = math.degrees(theta0)
-        for name in TRUTH:
-            key = name.removesuffix("_deg")
-            e = res[key]
-            f = math.degrees(1.0) if name.endswith("_deg") else 1.0
-            out[name] = {
-                "value": e.value * f,
-                "lower": e.lower * f,
-                "upper": e.upper * f,
-                "stat_lower": e.stat_lower * f,
-                "stat_upper": e.stat_upper * f,
-                "sys_sigma": e.sys_sigma * f,
-            }
-        return out
-    finally:
-        shutil.rmtree(work, ignore_errors=True)
+        res, theta0, rows = rotation_fit(
+            pair,
+            ContactSettings(**CONTACT),
+            RotationSettings(**ROTATIONS),
+            known.lam,
+            known.gamma,
+        )
+    except (ValueError, ArithmeticError, RuntimeError) as err:
+        return {**out, "status": f"failed: {err}"}
+    out.update(status="converged" if res.converged else "not converged", rows=len(rows))
+    out["theta0_deg"] = math.degrees(theta0)
+    out["systematics"] = [n for n in res.notes if n.startswith("systematic")]
+    for name in TRUTH:
+        key = name.removesuffix("_deg")
+        e = res[key]
+        f = math.degrees(1.0) if name.endswith("_deg") else 1.0
+        out[name] = {
+            "value": e.value * f,
+            "lower": e.lower * f,
+            "upper": e.upper * f,
+            "stat_lower": e.stat_lower * f,
+            "stat_upper": e.stat_upper * f,
+            "sys_sigma": e.sys_sigma * f,
+        }
+    return out
 
 
 def summarise(results: list[dict]) -> dict:
@@ -194,9 +277,9 @@ def report(results: list[dict], seconds: float) -> str:
         "",
         " ".join(__doc__.split("\n\n")[1].split()),
         "",
-        "| seed | status | usable rows | θ0 (deg) | β0 (deg) [68.3 %] | μf [68.3 %] | "
-        "ξL [68.3 %] |",
-        "|---|---|---|---|---|---|---|",
+        "| seed | line of centres RMS (µm) | swapped rows | smallest radius (px) | status | "
+        "usable rows | θ0 (deg) | β0 (deg) [68.3 %] | μf [68.3 %] | ξL [68.3 %] |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in results:
         cells = []
@@ -205,10 +288,29 @@ def report(results: list[dict], seconds: float) -> str:
             cells.append(f"{e['value']:.4g} [{e['lower']:.4g}, {e['upper']:.4g}]" if e else "—")
         th0 = f"{r['theta0_deg']:.3f}" if "theta0_deg" in r else "—"
         status = r["status"] if len(r["status"]) < 90 else r["status"][:87] + "…"
-        lines.append(
-            f"| {r['seed']} | {status} | {r['usable rows']} | {th0} | " + " | ".join(cells) + " |"
+        t = r.get("tracking")
+        tracked = (
+            f"{t['centres_rms_um']:.3g} | {t['swapped']} | {t['min_radius_px']:.3g}"
+            if t
+            else "— | — | —"
         )
+        lines.append(
+            f"| {r['seed']} | {tracked} | {status} | {r['usable rows']} | {th0} | "
+            + " | ".join(cells)
+            + " |"
+        )
+    checked = [r["tracking"] for r in results if "tracking" in r]
+    clean = sum(t["swapped"] == 0 and not t["min_radius_px"] <= 0 for t in checked)
+    unkept = sum(not np.isfinite(t["min_radius_px"]) for t in checked)
     lines += [
+        "",
+        f"Tracking: {clean} of {len(checked)} seeds with no row whose identities are swapped "
+        "and no radius ≤ 0 (the line of centres against the truth; "
+        ":func:`tracking_check`)"
+        + (f"; the radii of {unkept} seeds were not kept (nan)" if unkept else "")
+        + "."
+        if checked
+        else "Tracking: not checked against the truth in this run.",
         "",
         f"Truth: β0 = {TRUTH['beta0_deg']}°, μf = {TRUTH['mu_f']}, ξL = {TRUTH['xi_L']}.  "
         f"Fitted: {s['fitted']} of {s['seeds']} seeds; within β0 0.1°, μf 0.01, ξL 1 %: "
@@ -229,14 +331,27 @@ def report(results: list[dict], seconds: float) -> str:
     return "\n".join(lines)
 
 
-def run(n: int, workers: int = 2) -> tuple[list[dict], float]:
+def run(n: int, workers: int = 2, keep: Path | None = None) -> tuple[list[dict], float]:
     start = time.perf_counter()
     results = []
     with ProcessPoolExecutor(workers) as pool:
-        for r in pool.map(one_seed, range(n)):
+        for r in pool.map(one_seed, range(n), [keep] * n):
             results.append(r)
             print(f"rendered-b: seed {r['seed']}: {r['status'][:60]}", flush=True)
     return results, (time.perf_counter() - start) * workers / n
+
+
+def refit(kept: Path, n: int, workers: int = 2) -> list[dict]:
+    """:func:`fit_seed` and :func:`tracking_check` on seeds 0 … n − 1 kept in
+    ``kept/seed-N/``."""
+    folders = [kept / f"seed-{seed}" for seed in range(n)]
+    needed = [k for k in KEPT if k != "tracks.csv"]
+    missing = [str(f) for f in folders if not all((f / k).is_file() for k in needed)]
+    if missing:
+        raise SystemExit(f"--refit: {', '.join(missing)} lack one of {', '.join(needed)}")
+    with ProcessPoolExecutor(workers) as pool:
+        fits = list(pool.map(fit_seed, range(n), folders))
+    return [{**f, "tracking": tracking_check(k)} for f, k in zip(fits, folders, strict=True)]
 
 
 def main(argv=None) -> int:
@@ -251,13 +366,34 @@ def main(argv=None) -> int:
         metavar="SECONDS",
         help="rewrite the report from rendered-b.json (SECONDS per seed, as measured)",
     )
+    p.add_argument(
+        "--keep",
+        type=Path,
+        metavar="DIR",
+        help="keep each seed's scene, truth and tracked tables in DIR/seed-N/",
+    )
+    p.add_argument(
+        "--refit",
+        type=Path,
+        metavar="DIR",
+        help="fit again the seeds kept in DIR/seed-N/ by --keep (no rendering or tracking; "
+        "give --seconds)",
+    )
+    p.add_argument(
+        "--seconds", type=float, help="with --refit: the seconds per seed measured when kept"
+    )
     args = p.parse_args(argv)
     reports = Path(args.reports)
     folder = reports / "fitting" / "coverage"
-    if args.from_json is not None:
+    if args.refit is not None:
+        if args.seconds is None:
+            p.error("--refit needs --seconds (per seed, as measured when the seeds were kept)")
+        results, seconds = refit(args.refit, args.n), args.seconds
+        write_text(folder / "rendered-b.json", json.dumps(results, indent=1))
+    elif args.from_json is not None:
         results, seconds = json.loads((folder / "rendered-b.json").read_text()), args.from_json
     else:
-        results, seconds = run(args.n)
+        results, seconds = run(args.n, keep=args.keep)
         write_text(folder / "rendered-b.json", json.dumps(results, indent=1))
     write_text(folder / "rendered-b.md", report(results, seconds))
     print(assemble(reports))

@@ -9,6 +9,9 @@ The camera scale's systematic part dominates these intervals (7.5e-4 in ξ0 agai
 of the 40 cases (measured), and this test fails.
 """
 
+import numpy as np
+
+from sedtrack.fits.settings import MU_F_RANGE
 from tests.benchmarks.coverage_study import estimator_32
 
 
@@ -19,3 +22,75 @@ def test_the_exact_estimate_of_xi0_holds_the_truth_at_its_stated_rate():
     held95 = sum(r.lo95 <= r.truth <= r.hi95 for r in rows) / len(rows)
     assert 0.5 <= held68 <= 0.85, held68
     assert held95 >= 0.85, held95
+
+
+# ----------------------------------------------------------------------------- fit (c)
+
+
+def _linear_point(args):
+    """A smooth stand-in for one (5.1) grid point of fit (c)'s emulator (cheap): means
+    and SDs linear in ξL and μf, finite everywhere."""
+    xi_L, mu_f, theta = args
+    t = np.asarray(theta, dtype=float)
+    means = 0.008 + xi_L * (0.2 + 0.5 * np.sin(t) ** 4) + 0.01 * mu_f * np.cos(t)
+    return list(means), list(0.28 * xi_L + 0 * t)
+
+
+def test_fit_c_study_emulator_covers_every_value_the_fit_may_reach(monkeypatch):
+    # the emulator is NaN outside its grid, which the fit meets as a penalty wall: a
+    # grid narrower than the fit's bounds puts a wall inside them that the real model
+    # does not have (μf up to MU_F_RANGE; the grid once ended at μf = 1.2)
+    import tests.benchmarks.coverage_study as cs
+
+    monkeypatch.setattr(cs, "_emulator_point", _linear_point)
+    emulator = cs.Emulator(np.radians([45.0, 65.0, 85.0]))
+    low, high = MU_F_RANGE
+    for mu_f in (low, 0.5 * (low + high), high):
+        for xi_L in (0.02, 0.04, 0.07):
+            got = emulator.means({"xi_L": xi_L, "mu_f": mu_f}, np.radians([45.0, 85.0]))
+            assert np.isfinite(got).all(), (xi_L, mu_f)
+
+
+def test_fit_c_intervals_hold_the_truth_at_their_stated_rate_on_a_smooth_model(monkeypatch):
+    # fit (c) as the coverage study runs it (three 10° bins of two runs, ξL and μf free,
+    # the model's spread, the camera scale's systematic part) on the smooth stand-in:
+    # runs drawn Gaussian about its means, so the intervals' stated rate is exact for a
+    # correct fit.  μf moves the means by only 0.01 per unit: its intervals meet the
+    # bounds, and the bounded profiles must still hold the truth at their rate.
+    import pandas as pd
+
+    import tests.benchmarks.coverage_study as cs
+    from sedtrack.fits import theta_bins
+    from sedtrack.fits.engine import FitSettings
+    from sedtrack.fits.separations import fit_separations
+
+    monkeypatch.setattr(cs, "_emulator_point", _linear_point)
+    emulator = cs.Emulator(np.radians([45.0, 65.0, 85.0]))
+    truth = {**cs.TRUTH_C}
+    runs = np.radians(cs.RUNS_C)
+    mean, sd = (np.array(v) for v in _linear_point((truth["xi_L"], truth["mu_f"], runs)))
+    held = {"xi_L": [0, 0], "mu_f": [0, 0]}
+    n = 40
+    for seed in range(n):
+        rng = np.random.default_rng(seed)
+        eps = rng.normal(0.0, cs.SCALE_SIGMA)
+        xi = (2 + rng.normal(mean, sd)) * (1 + eps) - 2 + rng.normal(0.0, cs.SIGMA_RUN_C, 6)
+        points = pd.DataFrame({"theta_deg": cs.RUNS_C, "xi": xi})
+        binned = theta_bins.points_by_theta(points, np.arange(0.0, 100.0, 10.0))
+        binned = binned[binned["theta_mid"] >= 40].assign(sigma_xi=cs.SIGMA_RUN_C)
+        res = fit_separations(
+            binned,
+            emulator,
+            {**truth, "xi_L": 0.036, "mu_f": 0.25},
+            settings=FitSettings(scale_covar=False),
+            spread="model",
+            scale_sigma=cs.SCALE_SIGMA,
+        )
+        assert res.converged, (seed, res.warnings)
+        for k, counts in held.items():
+            row = cs._from_fit(k, truth[k], res[k])
+            counts[0] += row.lo68 <= row.truth <= row.hi68
+            counts[1] += row.lo95 <= row.truth <= row.hi95
+    for k, (k68, k95) in held.items():
+        assert 0.5 <= k68 / n <= 0.85, (k, k68)
+        assert k95 / n >= 0.85, (k, k95)
