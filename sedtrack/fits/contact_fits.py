@@ -112,7 +112,7 @@ def rotation_fit(
 
     Calls :func:`sedtrack.fits.rotations.fit_rotations` with θ0 fixed at the measured
     first contact (:func:`first_contact`; its uncertainty, :func:`theta0_uncertainty`,
-    and the settings' ``angle_scale_sigma_frac`` are the systematic parts of the
+    and the settings' angle scales (``angle_scale_sigmas``) are the systematic parts of the
     intervals) and the settings' noise, starts and number of β0 starts; raises
     ValueError with the reason when the track cannot be fitted.
     """
@@ -132,7 +132,7 @@ def rotation_fit(
         beta0_starts=rot.beta0_starts,
         profiled=rot.profile,
         errors=rot.errors,
-        angle_scale_sigma=rot.angle_scale_sigma_frac,
+        angle_scale_sigma=rot.angle_scale_sigmas,
         theta0_sigma=theta0_uncertainty(before, rows, theta0),
     )
     note = (

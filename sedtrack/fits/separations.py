@@ -379,14 +379,61 @@ def fit_separations(
 
 def _bounded_interval(residual, res: FitResult, name: str, args) -> FitResult:
     """``res`` with ``name``'s interval from its profile likelihood when the covariance
-    interval reaches past the parameter's bound (or is not finite), cut at the bound
-    (:func:`sedtrack.fits.engine.profile`, steps :data:`PROFILE_STEPS`)."""
+    interval reaches past the parameter's bound (or is not finite), or when the contact
+    model failed at trial points of the fit (its penalty is a wall the covariance does
+    not see: a best fit against it has a covariance interval of no width); cut at the
+    bound (:func:`sedtrack.fits.engine.profile`, steps :data:`PROFILE_STEPS`).  An end
+    the profile found at a point where the model fails is the model's limit, not the
+    data's, and is said so (``at_limit``)."""
     e, p = res[name], res.raw.params[name]
-    if np.isfinite(e.stderr) and e.lower > p.min and e.upper < p.max:
+    failed = bool(_residual_of(residual).failures)
+    if not failed and np.isfinite(e.stderr) and e.lower > p.min and e.upper < p.max:
         return res
     step = e.stderr if np.isfinite(e.stderr) and e.stderr > 0 else 0.1 * (p.max - p.min)
+    if failed:  # a covariance next to a wall is no scale for the profile's steps
+        step = max(step, 0.1 * (p.max - p.min))
     offsets = step * np.asarray(PROFILE_STEPS)
     grid = np.unique(np.clip(np.concatenate([e.value - offsets, e.value + offsets]), p.min, p.max))
     prof = profile(residual, res, name, grid, args, stop_beyond=True, xtol=0.05 * step)
-    out = res.with_estimate(prof.estimate(res))
-    return replace(out, warnings=out.warnings + prof.warnings)
+    est = prof.estimate(res)
+    walls = _model_walls(residual, res, prof, args, 0.05 * step)
+    notes = []
+    if walls:
+        sides = {*filter(None, est.at_limit.replace("both", "lower upper").split()), *walls}
+        est = replace(est, at_limit="both" if len(sides) == 2 else sides.pop())
+        notes = [
+            f"{name}: the contact model fails beyond the {side} end of the interval "
+            f"({getattr(est, side):.6g}); that end is the model's limit: these data do "
+            f"not determine it"
+            for side in sorted(walls)
+        ]
+    out = res.with_estimate(est)
+    return replace(out, warnings=out.warnings + prof.warnings + tuple(notes))
+
+
+def _residual_of(fitted) -> SeparationResidual:
+    """The :class:`SeparationResidual` of a fit's residual (itself, or a ModelSpread's)."""
+    return fitted.residual if isinstance(fitted, ModelSpread) else fitted
+
+
+def _model_walls(residual, res: FitResult, prof, args, xtol: float) -> set[str]:
+    """The sides ("lower", "upper") of a profile whose end is where the contact model
+    fails: the scan's outermost point on that side was penalised (every bin's residual
+    :data:`PENALTY`), and so is a refit just beyond the end (2 ``xtol`` out: the end
+    is located to ``xtol``), which a crossing of the data's threshold is not."""
+    name, value = prof.name, res[prof.name].value
+    wall = len(args[0]) * PENALTY**2 * (1 - 1e-9)
+    out = set()
+    for side, sign in (("lower", -1.0), ("upper", 1.0)):
+        past = prof.curve[sign * (prof.curve.value - value) > 0]
+        end = getattr(prof, side)
+        if past.empty or not np.isfinite(end):
+            continue
+        outer = past.iloc[0] if side == "lower" else past.iloc[-1]
+        if outer.chisqr < wall:
+            continue
+        p = res.raw.params.copy()
+        p[name].set(value=end + sign * 2 * xtol, vary=False)
+        if lmfit.minimize(residual, p, args=tuple(args), **res.settings.solver()).chisqr >= wall:
+            out.add(side)
+    return out

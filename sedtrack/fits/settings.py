@@ -83,11 +83,11 @@ ESTIMATORS = ("paper", "exact")
 ROTATION_PARAMS = ("beta0", "mu_f", "xi_L")
 #: The angle-error models of :func:`sedtrack.fits.rotations.fit_rotations` (it imports them).
 ROTATION_ERRORS = ("ar1", "white")
-#: The tracked rotation angles' scale error (1σ, a fraction) fit (b) puts in its
-#: intervals by default: the tracker's residual angle bias on rendered touching pairs
-#: at 200 × 160 px under shading, blur, vignetting and noise (reports/fitting/
-#: rotation_bias.md).
-ANGLE_SCALE_SIGMA = 1e-3
+#: The tracked rotation angles' scale errors (1σ, fractions) of φ1 and of φ2 that fit (b)
+#: puts in its intervals by default: the RMS over rendered seeds of issue 15's touching
+#: pair (200 × 160 px, shading, blur, vignetting, noise) of each sphere's tracked angle
+#: scale against the truth, rounded up (reports/fitting/coverage.md, the rendered study).
+ANGLE_SCALE_SIGMA = (1e-3, 4e-4)
 #: Parameters of eq. (5.1) a separation fit may leave free.
 SEPARATION_PARAMS = ("xi_L", "xi_S", "mu_f", "phi_L")
 
@@ -195,12 +195,13 @@ class RotationSettings:
         "says so on the others",
         default=("*",),
     )
-    angle_scale_sigma_frac: float = key(
-        "the tracked angles' 1σ scale error (a fraction), a systematic part of the intervals "
-        "(default: ANGLE_SCALE_SIGMA, measured on rendered touching pairs); measure it for a "
-        "new camera set-up on rendered scenes like the experiment",
+    angle_scale_sigma_frac: float | None = key(
+        "the tracked angles' 1σ scale error (a fraction, both spheres), a systematic part of "
+        "the intervals (default: ANGLE_SCALE_SIGMA, one per sphere, measured on rendered "
+        "touching pairs); measure it for a new camera set-up on rendered scenes like the "
+        "experiment",
         check=Between(0.0, 0.1),
-        default=ANGLE_SCALE_SIGMA,
+        default=None,
     )
 
     def __post_init__(self):
@@ -216,6 +217,13 @@ class RotationSettings:
                 f"folders = {list(self.folders)!r}: must be a non-empty list of "
                 "glob patterns (strings)"
             )
+
+    @property
+    def angle_scale_sigmas(self) -> tuple[float, float]:
+        """The 1σ scale errors of φ1 and φ2 fit (b) is told: the setting for both, or
+        :data:`ANGLE_SCALE_SIGMA`."""
+        v = self.angle_scale_sigma_frac
+        return ANGLE_SCALE_SIGMA if v is None else (v, v)
 
     def applies_to(self, name: str) -> bool:
         """True when the pair folder named ``name`` matches one of :attr:`folders`."""

@@ -38,7 +38,6 @@ from pathlib import Path
 import numpy as np
 
 from sedtrack.files.io import write_text
-from sedtrack.fits.settings import MU_F_RANGE
 from tests.benchmarks.coverage_table import clopper_pearson
 
 #: z of the two levels counted (68.27 % and 95 %).
@@ -259,11 +258,13 @@ RUNS_C = (42.0, 48.0, 62.0, 68.0, 82.0, 88.0)
 TRUTH_C = {"xi_L": 0.040, "xi_S": 0.008, "mu_f": 0.30, "phi_L": math.radians(30.0)}
 #: The 1σ of each run's ξ0 from the exact estimator on a record like estimator_32's.
 SIGMA_RUN_C = 3e-4
-#: Grid of the (5.1) emulator of fit (c)'s study (ξL, μf), on which every fit runs; μf
-#: over the whole range the fit may reach (MU_F_RANGE), so that no fit or profile meets
-#: a wall the real model does not have.
-EMULATOR_XI_L = np.linspace(0.012, 0.08, 9)
-EMULATOR_MU_F = np.linspace(*MU_F_RANGE, 9)
+#: Grid of the (5.1) emulator of fit (c)'s study (ξL, μf), on which every fit runs.  The
+#: model's fast path fails from μf ≈ 1 (the line of centres stops turning in a slipping
+#: stage: "θ does not increase"), so the real fit meets a penalty there; the grid ends
+#: beyond it, and the emulator is NaN in every cell with a failed corner, as the real
+#: fit's residual is.
+EMULATOR_XI_L = np.linspace(0.012, 0.08, 13)
+EMULATOR_MU_F = np.linspace(0.0, 1.2, 13)
 
 
 def _model_c():
@@ -284,7 +285,8 @@ def _emulator_point(args):
 
 def _fill(grid: np.ndarray) -> np.ndarray:
     """A grid (ξL, μf) with the points where the model failed filled along μf from
-    their neighbours (linear; the fits stay where the model works)."""
+    their neighbours (linear), for the splines only: :class:`Emulator` is NaN in the
+    cells they touch."""
     out = grid.copy()
     for i in range(out.shape[0]):
         bad = ~np.isfinite(out[i])
@@ -296,7 +298,9 @@ def _fill(grid: np.ndarray) -> np.ndarray:
 class Emulator:
     """fit (c)'s (5.1) means and SDs at the bins' midpoints, interpolated (bicubic) over
     a (ξL, μf) grid of the real ensemble (:data:`EMULATOR_XI_L` × :data:`EMULATOR_MU_F`),
-    so that 200 fits cost seconds; outside the grid, NaN (the fit's penalty)."""
+    so that 200 fits cost seconds; outside the grid, and in a grid cell with a corner
+    where the model failed, it raises RuntimeError, as the real model does where it
+    fails (the fit's penalty)."""
 
     def __init__(self, theta: np.ndarray, pool=None):
         from scipy.interpolate import RectBivariateSpline
@@ -307,7 +311,8 @@ class Emulator:
         shape = (EMULATOR_XI_L.size, EMULATOR_MU_F.size, self.theta.size)
         means = np.array([g[0] for g in got]).reshape(shape)
         sds = np.array([g[1] for g in got]).reshape(shape)
-        self.failed = int((~np.isfinite(means[..., 0])).sum())
+        self.valid = np.isfinite(means).all(axis=-1) & np.isfinite(sds).all(axis=-1)
+        self.failed = int((~self.valid).sum())
         means = np.stack([_fill(means[..., k]) for k in range(shape[2])], axis=-1)
         sds = np.stack([_fill(sds[..., k]) for k in range(shape[2])], axis=-1)
         self.mean = [
@@ -328,10 +333,16 @@ class Emulator:
             EMULATOR_XI_L[0] <= x <= EMULATOR_XI_L[-1]
             and EMULATOR_MU_F[0] <= m <= EMULATOR_MU_F[-1]
         )
+        if inside:  # every corner of the cell holding (ξL, μf) where the model worked
+            i = min(int(np.searchsorted(EMULATOR_XI_L, x, side="right")), EMULATOR_XI_L.size - 1)
+            j = min(int(np.searchsorted(EMULATOR_MU_F, m, side="right")), EMULATOR_MU_F.size - 1)
+            inside = bool(self.valid[max(i - 1, 0) : i + 1, max(j - 1, 0) : j + 1].all())
+        if not inside:
+            raise RuntimeError(f"xi_L = {x:.6g}, mu_f = {m:.6g}: outside the emulator's grid")
         out = []
         for t in np.atleast_1d(theta):
             k = int(np.argmin(np.abs(self.theta - t)))
-            out.append(float(splines[k](x, m)[0, 0]) if inside else np.nan)
+            out.append(float(splines[k](x, m)[0, 0]))
         return np.array(out)
 
     def means(self, values, theta):
@@ -411,8 +422,12 @@ STUDIES = {
 }
 
 
-def run(name: str, n: int, workers: int = 2) -> tuple[list[Row], float]:
-    """The study ``name`` over seeds 0 … n − 1; (rows, seconds per case)."""
+def run(
+    name: str, n: int, workers: int = 2, emulator: Path | None = None
+) -> tuple[list[Row], float]:
+    """The study ``name`` over seeds 0 … n − 1; (rows, seconds per case).  Fit (c)'s
+    emulator is read from ``emulator`` when that file exists, else built (and written
+    there when given)."""
     fn = STUDIES[name][0]
     start = time.perf_counter()
     rows: list[Row] = []
@@ -421,9 +436,10 @@ def run(name: str, n: int, workers: int = 2) -> tuple[list[Row], float]:
             import pickle
             import tempfile
 
-            mids = np.radians([45.0, 65.0, 85.0])
-            path = Path(tempfile.mkdtemp()) / "emulator.pkl"
-            path.write_bytes(pickle.dumps(Emulator(mids, pool)))
+            path = emulator or Path(tempfile.mkdtemp()) / "emulator.pkl"
+            if not path.is_file():
+                mids = np.radians([45.0, 65.0, 85.0])
+                path.write_bytes(pickle.dumps(Emulator(mids, pool)))
             os.environ["SEDTRACK_COVERAGE_C"] = str(path)
     with ProcessPoolExecutor(workers) as pool:
         for i, got in enumerate(pool.map(fn, range(n), chunksize=1)):
@@ -537,10 +553,17 @@ def main(argv=None) -> int:
     p.add_argument("reports", nargs="?", default="reports")
     p.add_argument("--only", choices=tuple(STUDIES), action="append")
     p.add_argument("-n", type=int, default=200)
+    p.add_argument(
+        "--emulator",
+        type=Path,
+        metavar="FILE",
+        help="fit (c)'s emulator: read from FILE when it exists, else built and written there "
+        "(it depends only on EMULATOR_XI_L, EMULATOR_MU_F and the model)",
+    )
     args = p.parse_args(argv)
     reports = Path(args.reports)
     for name in args.only or STUDIES:
-        rows, per_case = run(name, args.n)
+        rows, per_case = run(name, args.n, emulator=args.emulator)
         write_text(reports / "fitting" / "coverage" / f"{name}.md", section(name, rows, per_case))
     print(assemble(reports))
     return 0

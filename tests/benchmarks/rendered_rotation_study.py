@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import re
 import shutil
 import sys
 import tempfile
@@ -174,7 +175,11 @@ def tracking_check(kept: Path) -> dict:
 def one_seed(seed: int, keep: Path | None = None) -> dict:
     """Render, track and fit one seed: the tracking check, the fit's values, intervals
     and status.  With ``keep``, the kept files (:data:`KEPT`) are copied to
-    ``keep/seed-N/`` for a refit (``--refit``)."""
+    ``keep/seed-N/``, and a seed already kept there is fitted again without rendering
+    or tracking it."""
+    if keep is not None and _is_kept(keep / f"seed-{seed}"):
+        kept = keep / f"seed-{seed}"
+        return {**fit_seed(seed, kept), "tracking": tracking_check(kept)}
     work = Path(tempfile.mkdtemp(prefix=f"rendered-b-{seed}-"))
     try:
         kept = track_seed(seed, work)
@@ -186,6 +191,12 @@ def one_seed(seed: int, keep: Path | None = None) -> dict:
         return {**fit_seed(seed, kept), "tracking": tracking_check(kept)}
     finally:
         shutil.rmtree(work, ignore_errors=True)
+
+
+def _is_kept(folder: Path) -> bool:
+    """True when ``folder`` holds a tracked seed (tracks.csv may be missing: kept before
+    the tracking check)."""
+    return all((folder / k).is_file() for k in KEPT if k != "tracks.csv")
 
 
 def fit_seed(seed: int, kept: Path) -> dict:
@@ -228,6 +239,42 @@ def fit_seed(seed: int, kept: Path) -> dict:
     return out
 
 
+#: A systematic note of fit (b) (sedtrack.fits.rotations): its source, 1σ and effects.
+SYSTEMATIC = re.compile(
+    r"systematic, (?P<source>.+?) \(±(?P<size>[0-9.e+-]+) ?[%°]\): β0 (?P<beta0_deg>[0-9.e+-]+)°, "
+    r"μf (?P<mu_f>[0-9.e+-]+), ξL (?P<xi_L>[0-9.e+-]+)"
+)
+
+
+def at_angle_scales(r: dict, sigmas: tuple[float, float]) -> dict:
+    """Seed ``r``'s 68.3 % intervals had the fit been told the angle-scale errors
+    ``sigmas`` (φ1, φ2; fractions): each angle-scale source's recorded shifts scaled by
+    the ratio of the sizes (first-order propagation, as :func:`sedtrack.fits.rotations.
+    systematic_shifts` makes them, is linear in the size), the other sources as recorded,
+    in quadrature with the statistical interval (:func:`sedtrack.fits.engine.
+    with_systematics`).  The notes round each shift to 2 figures."""
+    shifts = {name: [] for name in TRUTH}
+    for note in r["systematics"]:
+        m = SYSTEMATIC.match(note)
+        if m is None:
+            raise ValueError(f"seed {r['seed']}: unreadable systematic note {note!r}")
+        factor = 1.0
+        for k, new in enumerate(sigmas):
+            if m["source"] == f"angle scale of phi{k + 1}":
+                factor = new / (float(m["size"]) / 100)
+        for name in TRUTH:
+            shifts[name].append(factor * float(m[name]))
+    out = {}
+    for name in TRUTH:
+        e, sys = r[name], math.hypot(*shifts[name]) if shifts[name] else 0.0
+        out[name] = {
+            "value": e["value"],
+            "lower": e["value"] - math.hypot(e["value"] - e["stat_lower"], sys),
+            "upper": e["value"] + math.hypot(e["stat_upper"] - e["value"], sys),
+        }
+    return out
+
+
 def summarise(results: list[dict]) -> dict:
     """Acceptance numbers: fitted seeds, errors within the limits, interval coverage."""
     fitted = [r for r in results if r["status"] == "converged"]
@@ -266,6 +313,41 @@ def per_parameter(results: list[dict]) -> list[str]:
             k95 += lo <= truth <= hi
         n = len(fitted)
         lines.append(f"- {name}: 68.3 % intervals {k68}/{n}, 95 % intervals {k95}/{n}.")
+    return lines
+
+
+def angle_scale_lines(results: list[dict]) -> list[str]:
+    """The tracked angles' scale errors over the seeds (the measurement behind fit (b)'s
+    default, :data:`sedtrack.fits.settings.ANGLE_SCALE_SIGMA`), and the coverage of the
+    intervals at that default (:func:`at_angle_scales`)."""
+    from sedtrack.fits.settings import ANGLE_SCALE_SIGMA
+
+    checked = [r["tracking"] for r in results if "tracking" in r]
+    lines = []
+    for k in (1, 2):
+        v = np.array([t[f"phi{k}_scale"] for t in checked], dtype=float)
+        v = v[np.isfinite(v)]
+        if v.size > 1:
+            lines.append(
+                f"- φ{k}'s tracked scale − 1 over the contact ({v.size} seeds): mean "
+                f"{v.mean():+.2e}, SD {v.std(ddof=1):.2e}, RMS {np.sqrt(np.mean(v**2)):.2e}; "
+                f"fit (b)'s default 1σ {ANGLE_SCALE_SIGMA[k - 1]:g}."
+            )
+    fitted = [r for r in results if r["status"] == "converged" and "systematics" in r]
+    if fitted:
+        held = {name: 0 for name in TRUTH}
+        for r in fitted:
+            for name, e in at_angle_scales(r, ANGLE_SCALE_SIGMA).items():
+                held[name] += e["lower"] <= TRUTH[name] <= e["upper"]
+        total, n = sum(held.values()), len(fitted) * len(TRUTH)
+        lines.append(
+            f"- At that default (φ1 {ANGLE_SCALE_SIGMA[0]:g}, φ2 {ANGLE_SCALE_SIGMA[1]:g}; "
+            "the recorded angle-scale shifts scaled to it, :func:`at_angle_scales`) the "
+            f"68.3 % intervals hold the truth in {total} of {n} = {total / n:.3f} ± "
+            f"{math.sqrt(total / n * (1 - total / n) / n):.3f} ("
+            + ", ".join(f"{name} {k}/{len(fitted)}" for name, k in held.items())
+            + ")."
+        )
     return lines
 
 
@@ -325,19 +407,27 @@ def report(results: list[dict], seconds: float) -> str:
         "",
         *per_parameter(results),
         "",
+        *angle_scale_lines(results),
+        "",
         f"{seconds:.0f} s per seed (one core: render, track, fit).",
         "",
     ]
     return "\n".join(lines)
 
 
-def run(n: int, workers: int = 2, keep: Path | None = None) -> tuple[list[dict], float]:
+def run(
+    n: int, workers: int = 2, keep: Path | None = None, partial: Path | None = None
+) -> tuple[list[dict], float]:
+    """Seeds 0 … n − 1 (:func:`one_seed`); each result is also written to ``partial``
+    (a JSON list) as it arrives, so an interrupted run keeps the seeds it finished."""
     start = time.perf_counter()
     results = []
     with ProcessPoolExecutor(workers) as pool:
         for r in pool.map(one_seed, range(n), [keep] * n):
             results.append(r)
             print(f"rendered-b: seed {r['seed']}: {r['status'][:60]}", flush=True)
+            if partial is not None:
+                write_text(partial, json.dumps(results, indent=1))
     return results, (time.perf_counter() - start) * workers / n
 
 
@@ -345,10 +435,9 @@ def refit(kept: Path, n: int, workers: int = 2) -> list[dict]:
     """:func:`fit_seed` and :func:`tracking_check` on seeds 0 … n − 1 kept in
     ``kept/seed-N/``."""
     folders = [kept / f"seed-{seed}" for seed in range(n)]
-    needed = [k for k in KEPT if k != "tracks.csv"]
-    missing = [str(f) for f in folders if not all((f / k).is_file() for k in needed)]
+    missing = [str(f) for f in folders if not _is_kept(f)]
     if missing:
-        raise SystemExit(f"--refit: {', '.join(missing)} lack one of {', '.join(needed)}")
+        raise SystemExit(f"--refit: {', '.join(missing)} lack one of {', '.join(KEPT[:3])}")
     with ProcessPoolExecutor(workers) as pool:
         fits = list(pool.map(fit_seed, range(n), folders))
     return [{**f, "tracking": tracking_check(k)} for f, k in zip(fits, folders, strict=True)]
@@ -393,7 +482,7 @@ def main(argv=None) -> int:
     elif args.from_json is not None:
         results, seconds = json.loads((folder / "rendered-b.json").read_text()), args.from_json
     else:
-        results, seconds = run(args.n, keep=args.keep)
+        results, seconds = run(args.n, keep=args.keep, partial=folder / "rendered-b.partial.json")
         write_text(folder / "rendered-b.json", json.dumps(results, indent=1))
     write_text(folder / "rendered-b.md", report(results, seconds))
     print(assemble(reports))

@@ -10,8 +10,8 @@ of the 40 cases (measured), and this test fails.
 """
 
 import numpy as np
+import pytest
 
-from sedtrack.fits.settings import MU_F_RANGE
 from tests.benchmarks.coverage_study import estimator_32
 
 
@@ -36,19 +36,31 @@ def _linear_point(args):
     return list(means), list(0.28 * xi_L + 0 * t)
 
 
-def test_fit_c_study_emulator_covers_every_value_the_fit_may_reach(monkeypatch):
-    # the emulator is NaN outside its grid, which the fit meets as a penalty wall: a
-    # grid narrower than the fit's bounds puts a wall inside them that the real model
-    # does not have (μf up to MU_F_RANGE; the grid once ended at μf = 1.2)
+def _failing_point(args):
+    """:func:`_linear_point`, failing from μf = 0.9 as the contact model's fast path does
+    from μf ≈ 1 (NaN: the emulator's record of a failed point)."""
+    xi_L, mu_f, theta = args
+    if mu_f >= 0.9:
+        return [np.nan] * len(theta), [np.nan] * len(theta)
+    return _linear_point(args)
+
+
+def test_fit_c_study_emulator_fails_where_the_model_fails(monkeypatch):
+    # fit (c) meets the model's failures as a penalty; an emulator that filled them in
+    # (it once did, flat along μf) gave the study's fits a plateau the real fit never
+    # sees, on which they stopped (3 of 40 did not converge) or piled up at its edge
     import tests.benchmarks.coverage_study as cs
 
-    monkeypatch.setattr(cs, "_emulator_point", _linear_point)
+    monkeypatch.setattr(cs, "_emulator_point", _failing_point)
     emulator = cs.Emulator(np.radians([45.0, 65.0, 85.0]))
-    low, high = MU_F_RANGE
-    for mu_f in (low, 0.5 * (low + high), high):
-        for xi_L in (0.02, 0.04, 0.07):
-            got = emulator.means({"xi_L": xi_L, "mu_f": mu_f}, np.radians([45.0, 85.0]))
-            assert np.isfinite(got).all(), (xi_L, mu_f)
+    theta = np.radians([45.0, 85.0])
+    for xi_L in (0.02, 0.04, 0.07):
+        assert np.isfinite(emulator.means({"xi_L": xi_L, "mu_f": 0.75}, theta)).all()
+        for mu_f in (0.85, 1.0, 1.2):  # a cell with a failed corner, or failed points
+            with pytest.raises(RuntimeError):
+                emulator.means({"xi_L": xi_L, "mu_f": mu_f}, theta)
+    with pytest.raises(RuntimeError):  # outside the grid
+        emulator.means({"xi_L": 0.04, "mu_f": 1.5}, theta)
 
 
 def test_fit_c_intervals_hold_the_truth_at_their_stated_rate_on_a_smooth_model(monkeypatch):
@@ -56,7 +68,8 @@ def test_fit_c_intervals_hold_the_truth_at_their_stated_rate_on_a_smooth_model(m
     # the model's spread, the camera scale's systematic part) on the smooth stand-in:
     # runs drawn Gaussian about its means, so the intervals' stated rate is exact for a
     # correct fit.  μf moves the means by only 0.01 per unit: its intervals meet the
-    # bounds, and the bounded profiles must still hold the truth at their rate.
+    # bound μf = 0 and the emulator's end at μf = 1.2 (a wall inside the fit's bounds,
+    # as where the contact model fails), and must still hold the truth at their rate.
     import pandas as pd
 
     import tests.benchmarks.coverage_study as cs
