@@ -58,7 +58,7 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from fnmatch import fnmatchcase
 from pathlib import Path
 from typing import Any
@@ -197,9 +197,9 @@ class RotationSettings:
     )
     angle_scale_sigma_frac: float | None = key(
         "the tracked angles' 1σ scale error (a fraction, both spheres), a systematic part of "
-        "the intervals (default: ANGLE_SCALE_SIGMA, one per sphere, measured on rendered "
-        "touching pairs); measure it for a new camera set-up on rendered scenes like the "
-        "experiment",
+        f"the intervals (absent: {ANGLE_SCALE_SIGMA[0]:g} for φ1 and {ANGLE_SCALE_SIGMA[1]:g} "
+        "for φ2, measured on rendered touching pairs); measure it for a new camera set-up on "
+        "rendered scenes like the experiment",
         check=Between(0.0, 0.1),
         default=None,
     )
@@ -351,7 +351,7 @@ class ModelFitSettings:
 
     def to_dict(self) -> dict[str, Any]:
         """The file's content as a JSON-able dict (TOML keys, degrees), absent sections
-        out, and its ``source`` (:meth:`of_step` reads it back)."""
+        out, and its ``source``."""
         out: dict[str, Any] = {"schema_version": SCHEMA_VERSION}
         for name in ("contact", "rotations", "separations"):
             section = getattr(self, name)
@@ -363,16 +363,22 @@ class ModelFitSettings:
         out["source"] = self.source
         return out
 
-    def for_step(self, step: str, folder: str | None = None) -> dict[str, Any] | None:
+    def record(self) -> dict[str, Any]:
+        """A step's settings as its stamp and fits record hold them: :meth:`to_dict`, or
+        for a pair folder fit (b) does not run on only that fact (:data:`UNMATCHED`)."""
+        if self.unmatched:
+            return {"schema_version": SCHEMA_VERSION, "source": self.source, UNMATCHED: True}
+        return self.to_dict()
+
+    def for_step(self, step: str, folder: str | None = None) -> ModelFitSettings | None:
         """What the step ``step`` (a kind, or ``"batch"``) on the folder named ``folder``
-        depends on, for its settings and stamp: the sections of :data:`STEP_SECTIONS`;
-        None for a step that uses none.  A pair folder that ``[rotations] folders`` does
-        not match gets only that fact (:data:`UNMATCHED`), so the sections' values stay
-        out of its stamp."""
+        depends on: these settings with only the sections of :data:`STEP_SECTIONS` (their
+        :meth:`record` goes into its stamp); None for a step that uses none.  A pair
+        folder that ``[rotations] folders`` does not match gets only that fact
+        (``unmatched``), so the sections' values stay out of its stamp."""
         sections = STEP_SECTIONS.get(step)
         if sections is None:
             return None
-        d = self.to_dict()
         if step == "pair" and (
             self.unmatched
             or (
@@ -381,21 +387,17 @@ class ModelFitSettings:
                 and not self.rotations.applies_to(folder)
             )
         ):
-            return {"schema_version": SCHEMA_VERSION, "source": self.source, UNMATCHED: True}
-        return {k: d[k] for k in ("schema_version", "source", *sections) if k in d}
+            return ModelFitSettings(source=self.source, unmatched=True)
+        return replace(
+            self, **{k: None for k in ("contact", "rotations", "separations") if k not in sections}
+        )
 
     @classmethod
     def of_step(cls, settings: Mapping[str, Any]) -> ModelFitSettings:
         """The settings a step was given (``settings["fit"]``, :meth:`for_step`; none when
-        absent), with the ``source`` and :data:`UNMATCHED` a settings file may not hold."""
-        d = settings.get("fit")
-        if d is None:
-            return cls()
-        d = dict(d)
-        source = d.pop("source", None)
-        if d.pop(UNMATCHED, False):
-            return cls(source=source, unmatched=True)
-        return cls.from_dict(d, source)
+        absent)."""
+        fit = settings.get("fit")
+        return cls() if fit is None else fit
 
     def provenance(self, settings: Mapping[str, Any]) -> dict[str, Any]:
         """A step's settings for its report's provenance: the fit settings named by their

@@ -222,7 +222,11 @@ def _run_member(task: _Task) -> MemberResult:
 
     try:
         inputs = member_inputs(folder, outdir, allows_outside(task.settings))
-        settings = {"kind": task.kind, "step": _step_name(task.step), "settings": task.settings}
+        settings = {
+            "kind": task.kind,
+            "step": _step_name(task.step),
+            "settings": _stamped(task.settings),
+        }
         run = outputs.run_step(outdir, STAMP_FILE, inputs, settings, step, task.force)
         # a member whose pool broke after it had finished is redone and found current:
         # it ran all the same, in this run (its stamp is not the one found at the start)
@@ -258,7 +262,7 @@ def _run_batch_step(
     inputs = [Path(m.outdir) / f for m in members if m.ok for f in (STAMP_FILE, SUMMARY_FILE)]
     stamp_settings = {
         "step": _step_name(batch_step),
-        "settings": settings,
+        "settings": _stamped(settings),
         "members": [[m.name, m.kind, m.status == "failed", m.reason] for m in members],
     }
 
@@ -308,6 +312,12 @@ def _with_fit(settings: dict, fit: ModelFitSettings, step: str, folder: str | No
     """``settings`` plus the fit settings ``step`` on ``folder`` reads (none: unchanged)."""
     sections = fit.for_step(step, folder)
     return settings if sections is None else {**settings, "fit": sections}
+
+
+def _stamped(settings: Mapping[str, Any]) -> Mapping[str, Any]:
+    """``settings`` as a stamp holds them: the fit settings as their record."""
+    fit = settings.get("fit")
+    return settings if fit is None else {**settings, "fit": fit.record()}
 
 
 def _watch_parent(parent: int, stop) -> None:

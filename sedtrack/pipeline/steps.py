@@ -16,9 +16,9 @@ only into ``outdir`` and ends with the experiment's report (``report.html``):
   ``separation.json``, and θ at inversion (:func:`sedtrack.fits.contact_fits.
   theta_at_inversion`), the abscissa of figure 15's fit (c) in the batch step.
 
-The fit settings reach a step as ``settings["fit"]``, the dict of
-:meth:`sedtrack.fits.settings.ModelFitSettings.for_step` (so they are in its stamp;
-:meth:`~sedtrack.fits.settings.ModelFitSettings.of_step` reads them back).  A rerun pair
+The fit settings reach a step as ``settings["fit"]``, the settings object of
+:meth:`sedtrack.fits.settings.ModelFitSettings.for_step` (its ``record()`` is in the
+step's stamp; :meth:`~sedtrack.fits.settings.ModelFitSettings.of_step` hands it over).  A rerun pair
 step tracks again: tracking has no stamp of its own inside the step.
 
 An estimator that fails (a track outside its domain) is a warning in the report and
@@ -275,7 +275,7 @@ def pair_analysis(
     write_json(
         outdir / FITS_FILE,
         {
-            "settings": fit.for_step("pair", folder.name),
+            "settings": fit.record(),
             "theta0_deg": theta0_deg,
             "fits": {key: fit_record(res) for key, res in results.items()},
         },

@@ -86,14 +86,18 @@ def test_settings_file_round_trips_and_refuses_what_it_does_not_know(tmp_path):
     fit = read_fit_settings(good)
     assert fit.contact.phi_L == pytest.approx(math.radians(29.0))  # degrees at the boundary
     assert fit.separations.free == ("xi_L",) and fit.rotations.profile == ("beta0",)
-    assert ModelFitSettings.of_step({"fit": fit.to_dict()}) == fit
+    assert ModelFitSettings.of_step({"fit": fit}) is fit  # handed over, not rebuilt
+    assert ModelFitSettings.of_step({}) == ModelFitSettings()
     # the file is named by its resolved path: the stamps do not depend on its spelling
     assert fit.source == str(good.resolve())
     assert read_fit_settings(tmp_path / ".." / tmp_path.name / FIT_FILE) == fit
     assert find_fit_settings(tmp_path) == fit  # ROOT/fit.toml by default
     assert fit.rotation_reason() is None and fit.separation_reason() is None
     # each step's stamp holds only the sections it reads
-    assert "separations" not in fit.for_step("pair") and "rotations" not in fit.for_step("batch")
+    pair, batch = fit.for_step("pair"), fit.for_step("batch")
+    assert pair.separations is None and pair.rotations == fit.rotations
+    assert batch.rotations is None and batch.separations == fit.separations
+    assert "separations" not in pair.record() and "rotations" not in batch.record()
     assert fit.for_step("inverted-pair") is None
     bad = {
         "[contact]\nxi_S = 0.01\nphi_L_deg = 29.0\nfoo = 1\n": r"unknown key\(s\) \['foo'\]",
@@ -129,7 +133,7 @@ def test_settings_file_round_trips_and_refuses_what_it_does_not_know(tmp_path):
     assert only.rotation_reason("run-07") is None and only.rotation_reason("b1") is None
     assert "'b12' matches none of folders = ['run-*', 'b?']" in only.rotation_reason("b12")
     # a folder fit (b) does not run on gets only that fact, and says so in its step
-    assert only.for_step("pair", "b12") == {
+    assert only.for_step("pair", "b12").record() == {
         "schema_version": 1,
         "source": "test settings",
         UNMATCHED: True,
@@ -137,7 +141,7 @@ def test_settings_file_round_trips_and_refuses_what_it_does_not_know(tmp_path):
     assert only.for_step("pair", "b1") == only.for_step("pair")
     skipped = ModelFitSettings.of_step({"fit": only.for_step("pair", "b12")})
     assert "'b12' matches none of the [rotations] folders" in skipped.rotation_reason("b12")
-    assert skipped.for_step("pair") == only.for_step("pair", "b12")  # its fits.json record
+    assert skipped.record() == only.for_step("pair", "b12").record()  # its fits.json record
 
 
 def test_the_command_line_refuses_a_bad_settings_file(tmp_path, capsys):
@@ -216,7 +220,7 @@ def test_fit_b_inside_run_is_the_direct_call_and_recovers_the_contact(tmp_path):
     assert abs(s["mu_f"] - CONTACT["mu_f"]) < 0.02
     assert s["xi_L"] == pytest.approx(CONTACT["xi_L"], rel=0.05)
     record = json.loads((outdir / "fits.json").read_text())
-    assert record["settings"] == fit.for_step("pair")
+    assert record["settings"] == fit.for_step("pair").record()
     est = {e["name"]: e for e in record["fits"]["rotations"]["estimates"]}
     assert est["beta0_deg"]["value"] == s["beta0 (deg)"]  # degrees in the record
     assert est["theta0_deg"]["fixed"] and est["theta0_deg"]["value"] == pytest.approx(55.0)
@@ -463,7 +467,7 @@ def test_root_fit_toml_is_read_by_default_and_kept_out_of_other_kinds_stamps(tmp
         m.name: json.loads((Path(m.outdir) / "stamp.json").read_text())["settings"]
         for m in res.members
     }
-    assert stamps["p"]["settings"]["fit"] == read_fit_settings(toml).for_step("pair")
+    assert stamps["p"]["settings"]["fit"] == read_fit_settings(toml).for_step("pair").record()
     assert stamps["p"]["settings"]["fit"]["source"] == str(toml.resolve())
     assert "fit" not in stamps["v"]["settings"]
     # fit.toml is no experiment folder's input: the folders' inputs are their own files

@@ -374,7 +374,9 @@ def fit_c(seed: int) -> list[Row]:
     """Fit (c) at table level: each run's ξ0 drawn from the (5.1) distribution at its θ,
     plus the estimator's error (:data:`SIGMA_RUN_C`) and a camera scale common to the
     runs (N(0, SCALE_SIGMA)); binned in 10° bins, fitted with ξL, μf free as
-    ``sedtrack run`` does (model spread, bounded profiles, the scale's systematic part)."""
+    ``sedtrack run`` does (model spread, bounded profiles, the scale's systematic part) on
+    the :class:`Emulator`, which fails where the model does (μf ≳ 1: the line of centres
+    stops turning), as the real fit meets it."""
     import pandas as pd
 
     from sedtrack.fits import theta_bins

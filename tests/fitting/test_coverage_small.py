@@ -37,10 +37,10 @@ def _linear_point(args):
 
 
 def _failing_point(args):
-    """:func:`_linear_point`, failing from μf = 0.9 as the contact model's fast path does
-    from μf ≈ 1 (NaN: the emulator's record of a failed point)."""
+    """:func:`_linear_point`, failing beyond μf = 0.95 as the contact model's fast path
+    does from μf ≈ 1 (NaN: the emulator's record of a failed point)."""
     xi_L, mu_f, theta = args
-    if mu_f >= 0.9:
+    if mu_f > 0.95:
         return [np.nan] * len(theta), [np.nan] * len(theta)
     return _linear_point(args)
 
@@ -55,8 +55,9 @@ def test_fit_c_study_emulator_fails_where_the_model_fails(monkeypatch):
     emulator = cs.Emulator(np.radians([45.0, 65.0, 85.0]))
     theta = np.radians([45.0, 85.0])
     for xi_L in (0.02, 0.04, 0.07):
-        assert np.isfinite(emulator.means({"xi_L": xi_L, "mu_f": 0.75}, theta)).all()
-        for mu_f in (0.85, 1.0, 1.2):  # a cell with a failed corner, or failed points
+        for mu_f in (0.75, 0.85):  # cells whose corners all worked
+            assert np.isfinite(emulator.means({"xi_L": xi_L, "mu_f": mu_f}, theta)).all()
+        for mu_f in (0.95, 1.0, 1.2):  # a cell with a failed corner, or failed points
             with pytest.raises(RuntimeError):
                 emulator.means({"xi_L": xi_L, "mu_f": mu_f}, theta)
     with pytest.raises(RuntimeError):  # outside the grid
