@@ -419,10 +419,19 @@ def _residual_of(fitted) -> SeparationResidual:
 def _model_walls(residual, res: FitResult, prof, args, xtol: float) -> set[str]:
     """The sides ("lower", "upper") of a profile whose end is where the contact model
     fails: the scan's outermost point on that side was penalised (every bin's residual
-    :data:`PENALTY`), and so is a refit just beyond the end (2 ``xtol`` out: the end
-    is located to ``xtol``), which a crossing of the data's threshold is not."""
+    :data:`PENALTY`), a refit just inside the end (2 ``xtol``: the end is located to
+    ``xtol``) is not, and one just beyond it, started there, is; a crossing of the
+    data's threshold is not penalised on either side.  A refit inside that is penalised
+    too (the others' start lies where the model fails) leaves the end the data's."""
     name, value = prof.name, res[prof.name].value
     wall = len(args[0]) * PENALTY**2 * (1 - 1e-9)
+    solver = res.settings.solver()
+
+    def refit(v, start):
+        p = start.copy()
+        p[name].set(value=v, vary=False)
+        return lmfit.minimize(residual, p, args=tuple(args), **solver)
+
     out = set()
     for side, sign in (("lower", -1.0), ("upper", 1.0)):
         past = prof.curve[sign * (prof.curve.value - value) > 0]
@@ -432,8 +441,7 @@ def _model_walls(residual, res: FitResult, prof, args, xtol: float) -> set[str]:
         outer = past.iloc[0] if side == "lower" else past.iloc[-1]
         if outer.chisqr < wall:
             continue
-        p = res.raw.params.copy()
-        p[name].set(value=end + sign * 2 * xtol, vary=False)
-        if lmfit.minimize(residual, p, args=tuple(args), **res.settings.solver()).chisqr >= wall:
+        inside = refit(end - sign * 2 * xtol, res.raw.params)
+        if inside.chisqr < wall and refit(end + sign * 2 * xtol, inside.params).chisqr >= wall:
             out.add(side)
     return out

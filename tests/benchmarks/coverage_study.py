@@ -9,6 +9,9 @@ tracker's measured error model (below, and in each section), runs the fit as
 truth, with the binomial standard error √(p(1 − p)/n) and the Clopper–Pearson 95 %
 interval.  Target at n = 200: 61–75 % and 91–98 % (two binomial SDs about 68.3 % and
 95 %).  The cases run on a process pool of two workers (the machines have two cores).
+A parameter "k at a limit" had k intervals with an end set by a limit (its bound, or
+where the model fails) rather than by the data: the data do not determine that end,
+and such an interval holds the truth more often than its level says.
 
 The tracker's error model, measured on rendered scenes with truth:
 
@@ -61,7 +64,8 @@ def ar1(rng, n: int, sigma: float, rho: float) -> np.ndarray:
 @dataclass(frozen=True)
 class Row:
     """One parameter of one synthetic experiment: its truth, value, interval ends at
-    68.3 % and 95 %."""
+    68.3 % and 95 %, and whether an end is a limit (a bound, or where the model fails),
+    not the data's."""
 
     param: str
     truth: float
@@ -70,6 +74,7 @@ class Row:
     hi68: float
     lo95: float
     hi95: float
+    limited: bool = False
 
 
 def _symmetric(param, truth, value, sigma) -> Row:
@@ -84,7 +89,14 @@ def _from_fit(param, truth, est) -> Row:
     approximation for a profile's)."""
     lo, hi = est.value - est.lower, est.upper - est.value
     return Row(
-        param, truth, est.value, est.lower, est.upper, est.value - Z95 * lo, est.value + Z95 * hi
+        param,
+        truth,
+        est.value,
+        est.lower,
+        est.upper,
+        est.value - Z95 * lo,
+        est.value + Z95 * hi,
+        bool(est.at_limit),
     )
 
 
@@ -259,10 +271,10 @@ TRUTH_C = {"xi_L": 0.040, "xi_S": 0.008, "mu_f": 0.30, "phi_L": math.radians(30.
 #: The 1σ of each run's ξ0 from the exact estimator on a record like estimator_32's.
 SIGMA_RUN_C = 3e-4
 #: Grid of the (5.1) emulator of fit (c)'s study (ξL, μf), on which every fit runs.  The
-#: model's fast path fails from μf ≈ 1 (the line of centres stops turning in a slipping
+#: model's fast path fails at larger μf (the line of centres stops turning in a slipping
 #: stage: "θ does not increase"), so the real fit meets a penalty there; the grid ends
-#: beyond it, and the emulator is NaN in every cell with a failed corner, as the real
-#: fit's residual is.
+#: beyond it, and the emulator fails in every cell with a failed corner, as the real
+#: fit's residual does.
 EMULATOR_XI_L = np.linspace(0.012, 0.08, 13)
 EMULATOR_MU_F = np.linspace(0.0, 1.2, 13)
 
@@ -375,8 +387,9 @@ def fit_c(seed: int) -> list[Row]:
     plus the estimator's error (:data:`SIGMA_RUN_C`) and a camera scale common to the
     runs (N(0, SCALE_SIGMA)); binned in 10° bins, fitted with ξL, μf free as
     ``sedtrack run`` does (model spread, bounded profiles, the scale's systematic part) on
-    the :class:`Emulator`, which fails where the model does (μf ≳ 1: the line of centres
-    stops turning), as the real fit meets it."""
+    the :class:`Emulator`, which fails where the model does (μf beyond 0.45–0.75 by ξL:
+    the fast path's line of centres stops turning in a slipping stage), as the real fit
+    meets it."""
     import pandas as pd
 
     from sedtrack.fits import theta_bins
@@ -487,7 +500,9 @@ def table(rows: list[Row], limits: dict | None = None) -> list[str]:
         lo, hi = clopper_pearson(k68, n)
         ok = "yes" if 0.61 <= p68 <= 0.75 and 0.91 <= p95 <= 0.98 else "no"
         err = np.mean([r.value - r.truth for r in rs])
-        label = param + (f" ({failed} failed)" if failed else "")
+        limited = sum(r.limited for r in rs)
+        notes = [f"{failed} failed"] * bool(failed) + [f"{limited} at a limit"] * bool(limited)
+        label = param + (f" ({', '.join(notes)})" if notes else "")
         out.append(
             f"| {label} | {n} | {err:+.3g} | {_within(param, rs, limits or {})} | "
             f"{k68}/{n} = {p68:.3f} | "

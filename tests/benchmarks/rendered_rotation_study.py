@@ -7,8 +7,10 @@ each noise seed, tracked with ``sedtrack track`` (whatever tracker this checkout
 and fitted as ``sedtrack run`` fits (b) (:func:`sedtrack.fits.contact_fits.rotation_fit`:
 θ0 measured, AR(1) errors, β0's profile, the tracked angles' scale error and θ0's
 uncertainty in the intervals).  ``make coverage`` runs it after the table-level
-studies (``python -m tests.benchmarks.rendered_rotation_study reports [-n N]``); about
-a minute a seed on one core.
+studies (``python -m tests.benchmarks.rendered_rotation_study reports [-n N]``; with
+``--keep DIR`` each seed's tables are kept, and a seed kept there before is fitted again
+without rendering or tracking it); the time a seed takes is at the end of the section.
+Each seed's tracking is checked against its truth (:func:`tracking_check`).
 
 The acceptance (issue 15): every seed fits; β0 within 0.1°, μf within 0.01, ξL within
 1 %; the 68.3 % intervals hold the truth in 56–80 % of the 3 × 20 cases.

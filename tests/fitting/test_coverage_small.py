@@ -38,7 +38,7 @@ def _linear_point(args):
 
 def _failing_point(args):
     """:func:`_linear_point`, failing beyond μf = 0.95 as the contact model's fast path
-    does from μf ≈ 1 (NaN: the emulator's record of a failed point)."""
+    does beyond some μf (NaN: the emulator's record of a failed point)."""
     xi_L, mu_f, theta = args
     if mu_f > 0.95:
         return [np.nan] * len(theta), [np.nan] * len(theta)
