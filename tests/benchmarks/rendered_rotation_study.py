@@ -342,8 +342,17 @@ def angle_scale_lines(results: list[dict]) -> list[str]:
             for name, e in at_angle_scales(r, ANGLE_SCALE_SIGMA).items():
                 held[name] += e["lower"] <= TRUTH[name] <= e["upper"]
         total, n = sum(held.values()), len(fitted) * len(TRUTH)
+        told = sorted(
+            {
+                f"{m['source'].removeprefix('angle scale of ')} ±{m['size']} %"
+                for r in fitted
+                for m in map(SYSTEMATIC.match, r["systematics"])
+                if m and m["source"].startswith("angle scale")
+            }
+        )
         lines.append(
-            f"- At that default (φ1 {ANGLE_SCALE_SIGMA[0]:g}, φ2 {ANGLE_SCALE_SIGMA[1]:g}; "
+            f"- The fits above were told {', '.join(told) or 'no angle scale'}.  "
+            f"At that default (φ1 {ANGLE_SCALE_SIGMA[0]:g}, φ2 {ANGLE_SCALE_SIGMA[1]:g}; "
             "the recorded angle-scale shifts scaled to it, :func:`at_angle_scales`) the "
             f"68.3 % intervals hold the truth in {total} of {n} = {total / n:.3f} ± "
             f"{math.sqrt(total / n * (1 - total / n) / n):.3f} ("
