@@ -382,6 +382,30 @@ def _c_state():
     return _EMULATOR, _DRAWS
 
 
+def fit_c_runs(xi, model):
+    """Fit (c) on the six runs' ξ0 (at :data:`RUNS_C`) as the study runs it: 10° bins from
+    40°, each run's σ :data:`SIGMA_RUN_C`, ξL and μf free from 0.036 and 0.25, the model's
+    spread, the camera scale's systematic part; the FitResult."""
+    import pandas as pd
+
+    from sedtrack.fits import theta_bins
+    from sedtrack.fits.engine import FitSettings
+    from sedtrack.fits.separations import fit_separations
+
+    points = pd.DataFrame({"theta_deg": RUNS_C, "xi": xi})
+    binned = theta_bins.points_by_theta(points, np.arange(0.0, 100.0, 10.0)).assign(
+        sigma_xi=SIGMA_RUN_C
+    )
+    return fit_separations(
+        binned[binned["theta_mid"] >= 40],
+        model,
+        {**TRUTH_C, "xi_L": 0.036, "mu_f": 0.25},
+        settings=FitSettings(scale_covar=False),
+        spread="model",
+        scale_sigma=SCALE_SIGMA,
+    )
+
+
 def fit_c(seed: int) -> list[Row]:
     """Fit (c) at table level: each run's ξ0 drawn from the (5.1) distribution at its θ,
     plus the estimator's error (:data:`SIGMA_RUN_C`) and a camera scale common to the
@@ -390,12 +414,6 @@ def fit_c(seed: int) -> list[Row]:
     the :class:`Emulator`, which fails where the model does (μf beyond 0.45–0.75 by ξL:
     the fast path's line of centres stops turning in a slipping stage), as the real fit
     meets it."""
-    import pandas as pd
-
-    from sedtrack.fits import theta_bins
-    from sedtrack.fits.engine import FitSettings
-    from sedtrack.fits.separations import fit_separations
-
     emulator, draws = _c_state()
     rng = np.random.default_rng(seed)
     xi = []
@@ -406,19 +424,7 @@ def fit_c(seed: int) -> list[Row]:
             xi.append(float(rng.choice(d.samples, p=d.weights / d.weights.sum())))
     eps = rng.normal(0.0, SCALE_SIGMA)
     xi = (2 + np.array(xi)) * (1 + eps) - 2 + rng.normal(0.0, SIGMA_RUN_C, len(xi))
-    points = pd.DataFrame({"theta_deg": RUNS_C, "xi": xi})
-    binned = theta_bins.points_by_theta(points, np.arange(0.0, 100.0, 10.0)).assign(
-        sigma_xi=SIGMA_RUN_C
-    )
-    binned = binned[binned["theta_mid"] >= 40]
-    res = fit_separations(
-        binned,
-        emulator,
-        {**TRUTH_C, "xi_L": 0.036, "mu_f": 0.25},
-        settings=FitSettings(scale_covar=False),
-        spread="model",
-        scale_sigma=SCALE_SIGMA,
-    )
+    res = fit_c_runs(xi, emulator)
     if not res.converged:
         return [
             Row(k, TRUTH_C[k], np.nan, np.nan, np.nan, np.nan, np.nan) for k in ("xi_L", "mu_f")

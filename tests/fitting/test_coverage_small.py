@@ -71,12 +71,7 @@ def test_fit_c_intervals_hold_the_truth_at_their_stated_rate_on_a_smooth_model(m
     # correct fit.  μf moves the means by only 0.01 per unit: its intervals meet the
     # bound μf = 0 and the emulator's end at μf = 1.2 (a wall inside the fit's bounds,
     # as where the contact model fails), and must still hold the truth at their rate.
-    import pandas as pd
-
     import tests.benchmarks.coverage_study as cs
-    from sedtrack.fits import theta_bins
-    from sedtrack.fits.engine import FitSettings
-    from sedtrack.fits.separations import fit_separations
 
     monkeypatch.setattr(cs, "_emulator_point", _linear_point)
     emulator = cs.Emulator(np.radians([45.0, 65.0, 85.0]))
@@ -89,17 +84,7 @@ def test_fit_c_intervals_hold_the_truth_at_their_stated_rate_on_a_smooth_model(m
         rng = np.random.default_rng(seed)
         eps = rng.normal(0.0, cs.SCALE_SIGMA)
         xi = (2 + rng.normal(mean, sd)) * (1 + eps) - 2 + rng.normal(0.0, cs.SIGMA_RUN_C, 6)
-        points = pd.DataFrame({"theta_deg": cs.RUNS_C, "xi": xi})
-        binned = theta_bins.points_by_theta(points, np.arange(0.0, 100.0, 10.0))
-        binned = binned[binned["theta_mid"] >= 40].assign(sigma_xi=cs.SIGMA_RUN_C)
-        res = fit_separations(
-            binned,
-            emulator,
-            {**truth, "xi_L": 0.036, "mu_f": 0.25},
-            settings=FitSettings(scale_covar=False),
-            spread="model",
-            scale_sigma=cs.SCALE_SIGMA,
-        )
+        res = cs.fit_c_runs(xi, emulator)
         assert res.converged, (seed, res.warnings)
         for k, counts in held.items():
             row = cs._from_fit(k, truth[k], res[k])
