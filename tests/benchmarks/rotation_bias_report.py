@@ -97,12 +97,11 @@ def scene_scales(args) -> tuple[float, float]:
     import shutil
     import tempfile
 
-    import pandas as pd
     import tomli_w
 
     from sedtrack.cli import main
-    from sedtrack.files.quality import usable
-    from tests.benchmarks.rendered_rotation_study import SCENE
+    from sedtrack.files.schema import load_pair
+    from tests.benchmarks.rendered_rotation_study import SCENE, angle_scales
 
     kept = render.MARKER_EDGE_SAMPLES, rotation.marker_angle
     if old:
@@ -114,17 +113,10 @@ def scene_scales(args) -> tuple[float, float]:
         assert main(["simulate", str(work / "s.toml"), "-o", str(work / "f")]) == 0
         if main(["track", str(work / "f")]) != 0:  # tracking failed: shown as nan
             return (np.nan, np.nan)
-        pair = pd.read_csv(work / "f" / "sedtrack" / "pair.csv")
-        truth = pd.read_csv(work / "f" / "truth.csv").drop_duplicates("t")
-        m = pd.merge_asof(
-            pair.sort_values("t"), truth, on="t", suffixes=("", "_t"), direction="nearest"
+        scales = angle_scales(
+            load_pair(work / "f" / "sedtrack" / "pair.csv"), load_pair(work / "f" / "truth.csv")
         )
-        ok = np.asarray(usable(m, "phi1")) & np.isfinite(m.phi1) & np.isfinite(m.phi2)
-        ok &= (m.t > SCENE["motion"]["contact_s"]) & (m.theta_t < math.pi / 2 - 1e-3)
-        if ok.sum() < 20:
-            return (np.nan, np.nan)
-        g = m[ok]
-        return tuple(100 * (np.polyfit(g[c + "_t"], g[c], 1)[0] - 1) for c in ("phi1", "phi2"))
+        return tuple(100 * v for v in scales)
     finally:
         render.MARKER_EDGE_SAMPLES, rotation.marker_angle = kept
         shutil.rmtree(work, ignore_errors=True)
