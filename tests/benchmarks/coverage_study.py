@@ -9,6 +9,9 @@ tracker's measured error model (below, and in each section), runs the fit as
 truth, with the binomial standard error √(p(1 − p)/n) and the Clopper–Pearson 95 %
 interval.  Target at n = 200: 61–75 % and 91–98 % (two binomial SDs about 68.3 % and
 95 %).  The cases run on a process pool of two workers (the machines have two cores).
+A parameter "k at a limit" had k intervals with an end set by a limit (its bound, or
+where the model fails) rather than by the data: the data do not determine that end,
+and such an interval holds the truth more often than its level says.
 
 The tracker's error model, measured on rendered scenes with truth:
 
@@ -61,7 +64,8 @@ def ar1(rng, n: int, sigma: float, rho: float) -> np.ndarray:
 @dataclass(frozen=True)
 class Row:
     """One parameter of one synthetic experiment: its truth, value, interval ends at
-    68.3 % and 95 %."""
+    68.3 % and 95 %, and whether an end is a limit (a bound, or where the model fails),
+    not the data's."""
 
     param: str
     truth: float
@@ -70,6 +74,7 @@ class Row:
     hi68: float
     lo95: float
     hi95: float
+    limited: bool = False
 
 
 def _symmetric(param, truth, value, sigma) -> Row:
@@ -84,7 +89,14 @@ def _from_fit(param, truth, est) -> Row:
     approximation for a profile's)."""
     lo, hi = est.value - est.lower, est.upper - est.value
     return Row(
-        param, truth, est.value, est.lower, est.upper, est.value - Z95 * lo, est.value + Z95 * hi
+        param,
+        truth,
+        est.value,
+        est.lower,
+        est.upper,
+        est.value - Z95 * lo,
+        est.value + Z95 * hi,
+        bool(est.at_limit),
     )
 
 
@@ -258,7 +270,11 @@ RUNS_C = (42.0, 48.0, 62.0, 68.0, 82.0, 88.0)
 TRUTH_C = {"xi_L": 0.040, "xi_S": 0.008, "mu_f": 0.30, "phi_L": math.radians(30.0)}
 #: The 1σ of each run's ξ0 from the exact estimator on a record like estimator_32's.
 SIGMA_RUN_C = 3e-4
-#: Grid of the (5.1) emulator of fit (c)'s study (ξL, μf), on which every fit runs.
+#: Grid of the (5.1) emulator of fit (c)'s study (ξL, μf), on which every fit runs.  The
+#: model's fast path fails at larger μf (the line of centres stops turning in a slipping
+#: stage: "θ does not increase"), so the real fit meets a penalty there; the grid ends
+#: beyond it, and the emulator fails in every cell with a failed corner, as the real
+#: fit's residual does.
 EMULATOR_XI_L = np.linspace(0.012, 0.08, 13)
 EMULATOR_MU_F = np.linspace(0.0, 1.2, 13)
 
@@ -281,7 +297,8 @@ def _emulator_point(args):
 
 def _fill(grid: np.ndarray) -> np.ndarray:
     """A grid (ξL, μf) with the points where the model failed filled along μf from
-    their neighbours (linear; the fits stay where the model works)."""
+    their neighbours (linear), for the splines only: :class:`Emulator` is NaN in the
+    cells they touch."""
     out = grid.copy()
     for i in range(out.shape[0]):
         bad = ~np.isfinite(out[i])
@@ -293,7 +310,9 @@ def _fill(grid: np.ndarray) -> np.ndarray:
 class Emulator:
     """fit (c)'s (5.1) means and SDs at the bins' midpoints, interpolated (bicubic) over
     a (ξL, μf) grid of the real ensemble (:data:`EMULATOR_XI_L` × :data:`EMULATOR_MU_F`),
-    so that 200 fits cost seconds; outside the grid, NaN (the fit's penalty)."""
+    so that 200 fits cost seconds; outside the grid, and in a grid cell with a corner
+    where the model failed, it raises RuntimeError, as the real model does where it
+    fails (the fit's penalty)."""
 
     def __init__(self, theta: np.ndarray, pool=None):
         from scipy.interpolate import RectBivariateSpline
@@ -304,7 +323,8 @@ class Emulator:
         shape = (EMULATOR_XI_L.size, EMULATOR_MU_F.size, self.theta.size)
         means = np.array([g[0] for g in got]).reshape(shape)
         sds = np.array([g[1] for g in got]).reshape(shape)
-        self.failed = int((~np.isfinite(means[..., 0])).sum())
+        self.valid = np.isfinite(means).all(axis=-1) & np.isfinite(sds).all(axis=-1)
+        self.failed = int((~self.valid).sum())
         means = np.stack([_fill(means[..., k]) for k in range(shape[2])], axis=-1)
         sds = np.stack([_fill(sds[..., k]) for k in range(shape[2])], axis=-1)
         self.mean = [
@@ -325,10 +345,16 @@ class Emulator:
             EMULATOR_XI_L[0] <= x <= EMULATOR_XI_L[-1]
             and EMULATOR_MU_F[0] <= m <= EMULATOR_MU_F[-1]
         )
+        if inside:  # every corner of the cell holding (ξL, μf) where the model worked
+            i = min(int(np.searchsorted(EMULATOR_XI_L, x, side="right")), EMULATOR_XI_L.size - 1)
+            j = min(int(np.searchsorted(EMULATOR_MU_F, m, side="right")), EMULATOR_MU_F.size - 1)
+            inside = bool(self.valid[max(i - 1, 0) : i + 1, max(j - 1, 0) : j + 1].all())
+        if not inside:
+            raise RuntimeError(f"xi_L = {x:.6g}, mu_f = {m:.6g}: outside the emulator's grid")
         out = []
         for t in np.atleast_1d(theta):
             k = int(np.argmin(np.abs(self.theta - t)))
-            out.append(float(splines[k](x, m)[0, 0]) if inside else np.nan)
+            out.append(float(splines[k](x, m)[0, 0]))
         return np.array(out)
 
     def means(self, values, theta):
@@ -356,17 +382,38 @@ def _c_state():
     return _EMULATOR, _DRAWS
 
 
-def fit_c(seed: int) -> list[Row]:
-    """Fit (c) at table level: each run's ξ0 drawn from the (5.1) distribution at its θ,
-    plus the estimator's error (:data:`SIGMA_RUN_C`) and a camera scale common to the
-    runs (N(0, SCALE_SIGMA)); binned in 10° bins, fitted with ξL, μf free as
-    ``sedtrack run`` does (model spread, bounded profiles, the scale's systematic part)."""
+def fit_c_runs(xi, model):
+    """Fit (c) on the six runs' ξ0 (at :data:`RUNS_C`) as the study runs it: 10° bins from
+    40°, each run's σ :data:`SIGMA_RUN_C`, ξL and μf free from 0.036 and 0.25, the model's
+    spread, the camera scale's systematic part; the FitResult."""
     import pandas as pd
 
     from sedtrack.fits import theta_bins
     from sedtrack.fits.engine import FitSettings
     from sedtrack.fits.separations import fit_separations
 
+    points = pd.DataFrame({"theta_deg": RUNS_C, "xi": xi})
+    binned = theta_bins.points_by_theta(points, np.arange(0.0, 100.0, 10.0)).assign(
+        sigma_xi=SIGMA_RUN_C
+    )
+    return fit_separations(
+        binned[binned["theta_mid"] >= 40],
+        model,
+        {**TRUTH_C, "xi_L": 0.036, "mu_f": 0.25},
+        settings=FitSettings(scale_covar=False),
+        spread="model",
+        scale_sigma=SCALE_SIGMA,
+    )
+
+
+def fit_c(seed: int) -> list[Row]:
+    """Fit (c) at table level: each run's ξ0 drawn from the (5.1) distribution at its θ,
+    plus the estimator's error (:data:`SIGMA_RUN_C`) and a camera scale common to the
+    runs (N(0, SCALE_SIGMA)); binned in 10° bins, fitted with ξL, μf free as
+    ``sedtrack run`` does (model spread, bounded profiles, the scale's systematic part) on
+    the :class:`Emulator`, which fails where the model does (μf beyond 0.45–0.75 by ξL:
+    the fast path's line of centres stops turning in a slipping stage), as the real fit
+    meets it."""
     emulator, draws = _c_state()
     rng = np.random.default_rng(seed)
     xi = []
@@ -377,19 +424,7 @@ def fit_c(seed: int) -> list[Row]:
             xi.append(float(rng.choice(d.samples, p=d.weights / d.weights.sum())))
     eps = rng.normal(0.0, SCALE_SIGMA)
     xi = (2 + np.array(xi)) * (1 + eps) - 2 + rng.normal(0.0, SIGMA_RUN_C, len(xi))
-    points = pd.DataFrame({"theta_deg": RUNS_C, "xi": xi})
-    binned = theta_bins.points_by_theta(points, np.arange(0.0, 100.0, 10.0)).assign(
-        sigma_xi=SIGMA_RUN_C
-    )
-    binned = binned[binned["theta_mid"] >= 40]
-    res = fit_separations(
-        binned,
-        emulator,
-        {**TRUTH_C, "xi_L": 0.036, "mu_f": 0.25},
-        settings=FitSettings(scale_covar=False),
-        spread="model",
-        scale_sigma=SCALE_SIGMA,
-    )
+    res = fit_c_runs(xi, emulator)
     if not res.converged:
         return [
             Row(k, TRUTH_C[k], np.nan, np.nan, np.nan, np.nan, np.nan) for k in ("xi_L", "mu_f")
@@ -408,8 +443,12 @@ STUDIES = {
 }
 
 
-def run(name: str, n: int, workers: int = 2) -> tuple[list[Row], float]:
-    """The study ``name`` over seeds 0 … n − 1; (rows, seconds per case)."""
+def run(
+    name: str, n: int, workers: int = 2, emulator: Path | None = None
+) -> tuple[list[Row], float]:
+    """The study ``name`` over seeds 0 … n − 1; (rows, seconds per case).  Fit (c)'s
+    emulator is read from ``emulator`` when that file exists, else built (and written
+    there when given)."""
     fn = STUDIES[name][0]
     start = time.perf_counter()
     rows: list[Row] = []
@@ -418,9 +457,10 @@ def run(name: str, n: int, workers: int = 2) -> tuple[list[Row], float]:
             import pickle
             import tempfile
 
-            mids = np.radians([45.0, 65.0, 85.0])
-            path = Path(tempfile.mkdtemp()) / "emulator.pkl"
-            path.write_bytes(pickle.dumps(Emulator(mids, pool)))
+            path = emulator or Path(tempfile.mkdtemp()) / "emulator.pkl"
+            if not path.is_file():
+                mids = np.radians([45.0, 65.0, 85.0])
+                path.write_bytes(pickle.dumps(Emulator(mids, pool)))
             os.environ["SEDTRACK_COVERAGE_C"] = str(path)
     with ProcessPoolExecutor(workers) as pool:
         for i, got in enumerate(pool.map(fn, range(n), chunksize=1)):
@@ -466,7 +506,9 @@ def table(rows: list[Row], limits: dict | None = None) -> list[str]:
         lo, hi = clopper_pearson(k68, n)
         ok = "yes" if 0.61 <= p68 <= 0.75 and 0.91 <= p95 <= 0.98 else "no"
         err = np.mean([r.value - r.truth for r in rs])
-        label = param + (f" ({failed} failed)" if failed else "")
+        limited = sum(r.limited for r in rs)
+        notes = [f"{failed} failed"] * bool(failed) + [f"{limited} at a limit"] * bool(limited)
+        label = param + (f" ({', '.join(notes)})" if notes else "")
         out.append(
             f"| {label} | {n} | {err:+.3g} | {_within(param, rs, limits or {})} | "
             f"{k68}/{n} = {p68:.3f} | "
@@ -534,10 +576,17 @@ def main(argv=None) -> int:
     p.add_argument("reports", nargs="?", default="reports")
     p.add_argument("--only", choices=tuple(STUDIES), action="append")
     p.add_argument("-n", type=int, default=200)
+    p.add_argument(
+        "--emulator",
+        type=Path,
+        metavar="FILE",
+        help="fit (c)'s emulator: read from FILE when it exists, else built and written there "
+        "(it depends only on EMULATOR_XI_L, EMULATOR_MU_F and the model)",
+    )
     args = p.parse_args(argv)
     reports = Path(args.reports)
     for name in args.only or STUDIES:
-        rows, per_case = run(name, args.n)
+        rows, per_case = run(name, args.n, emulator=args.emulator)
         write_text(reports / "fitting" / "coverage" / f"{name}.md", section(name, rows, per_case))
     print(assemble(reports))
     return 0
