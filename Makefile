@@ -66,7 +66,8 @@ REPORTS := tests.benchmarks.hydrodynamics_report tests.benchmarks.contact_report
            tests.benchmarks.ensembles_report sedtrack.estimators.study \
            tests.benchmarks.startup_report tests.benchmarks.dask_report \
            tests.benchmarks.safety_report tests.benchmarks.tracking_footage_report \
-           tests.benchmarks.numerics_choices_report
+           tests.benchmarks.numerics_choices_report \
+           tests.benchmarks.knob_report
 
 # Where `sedtrack run data_samples` and the install spend their time (reports/accuracy/performance.md).
 profile: $(VENV)/.installed-test

@@ -23,6 +23,7 @@ import pandas as pd
 from sedtrack.calibration.positions import folder_pair
 from sedtrack.estimators import workflow
 from sedtrack.estimators.workflow import ROUGHNESS_METHODS, SEPARATION_METHODS, XI1, XI2, Outcome
+from sedtrack.files.accuracy import DEFAULT, tracking_background
 from sedtrack.files.columns import read_table
 from sedtrack.files.experiment import known_values, pick
 from sedtrack.files.io import output_folder
@@ -32,7 +33,7 @@ from sedtrack.fits import contact_fits
 from sedtrack.fits.engine import FitResult
 from sedtrack.fits.settings import ModelFitSettings, find_fit_settings, read_fit_settings
 from sedtrack.pipeline.batch import BatchResult, run_batch, scheduler_executor
-from sedtrack.pipeline.steps import plane_table_from_tracks, trajectory_fits
+from sedtrack.pipeline.steps import plane_table_from_tracks, trajectory_fits, with_accuracy
 from sedtrack.reporting.compare import load_inputs, write_compare_report
 from sedtrack.scenes.scene import Scene, read_scene
 from sedtrack.scenes.simulate import simulate as _simulate
@@ -131,6 +132,7 @@ def track(
     force: bool = False,
     scale_from_radius: bool = False,
     allow_outside: bool = False,
+    accuracy: str = DEFAULT,
 ) -> Tracked:
     """Track both spheres in an experiment folder's videos (paper §3).
 
@@ -153,6 +155,10 @@ def track(
         ``scale_px_per_m``.
     allow_outside : bool
         Let camera files lie outside the experiment folder.
+    accuracy : str
+        ``"fast"``, ``"default"`` (the settings as given) or ``"reference"``: at ``fast``,
+        each camera's background is ``level`` (every frame re-fitted from the prediction)
+        (:mod:`sedtrack.files.accuracy`).
 
     Returns
     -------
@@ -178,6 +184,7 @@ def track(
         progress=False,
         allow_outside=allow_outside,
         pair_hook=folder_pair,
+        background=tracking_background(accuracy),
     )
     outdir = output_folder(folder, out)
     pair = outdir / PAIR_TABLE
@@ -360,6 +367,8 @@ def fit_rotations(
     settings: str | os.PathLike | ModelFitSettings,
     lam: float,
     gamma: float,
+    *,
+    accuracy: str = DEFAULT,
     **rotations: Any,
 ) -> FitResult:
     """Figure 14's fit (b): β0, μf and ξL of the contact model from the rotation angles.
@@ -378,8 +387,13 @@ def fit_rotations(
         ``[rotations]``.
     lam, gamma : float
         λ = a2/a1 and γ = (ρ2 − ρ)/(ρ1 − ρ).
+    accuracy : str
+        ``"fast"``, ``"default"`` (the settings as given) or ``"reference"``: the local
+        fits' starts and the profiled parameters, from the settings' ``beta0_starts`` and
+        ``profile`` (:mod:`sedtrack.files.accuracy`).
     **rotations
-        Keys of ``[rotations]`` to override (e.g. ``profile=()``, ``errors="white"``).
+        Keys of ``[rotations]`` to override (e.g. ``profile=()``, ``errors="white"``),
+        after ``accuracy``.
 
     Examples
     --------
@@ -394,13 +408,16 @@ def fit_rotations(
     reason = fit.rotation_reason()
     if reason is not None:
         raise ValueError(reason)
-    rot = replace(fit.rotations, **rotations)
+    rot = replace(with_accuracy(fit, accuracy).rotations, **rotations)
     res, _, _ = contact_fits.rotation_fit(pair, fit.contact, rot, lam, gamma)
     return res
 
 
 def fit_separations(
-    runs: pd.DataFrame, settings: str | os.PathLike | ModelFitSettings
+    runs: pd.DataFrame,
+    settings: str | os.PathLike | ModelFitSettings,
+    *,
+    accuracy: str = DEFAULT,
 ) -> FitResult:
     """Figure 15's fit (c): ξL, μf (or any of ξL, ξS, μf, ΦL) from ξ0 against θ (eq. 5.1).
 
@@ -416,6 +433,10 @@ def fit_separations(
         ``scale_sigma`` (the camera scale's relative 1σ; absent: not stated, 0).
     settings : path or ModelFitSettings
         A fit settings file with ``[contact]`` and ``[separations]``.
+    accuracy : str
+        ``"fast"``, ``"default"`` (the settings as given) or ``"reference"``: the (5.1)
+        ensemble's grid, from the settings' ``n_theta0`` and ``n_beta0``
+        (:mod:`sedtrack.files.accuracy`).
 
     Examples
     --------
@@ -427,7 +448,7 @@ def fit_separations(
     >>> 0.05 < res["xi_L"].value < 0.07  # the runs were made with ξL = 0.06
     True
     """
-    fit = _settings(settings)
+    fit = with_accuracy(_settings(settings), accuracy)
     reason = fit.separation_reason()
     if reason is not None:
         raise ValueError(reason)
@@ -458,6 +479,7 @@ def run(
     scheduler: str | None = None,
     allow_outside: bool = False,
     progress: bool = False,
+    accuracy: str = DEFAULT,
 ) -> BatchResult:
     """Every experiment folder under ``root`` by its kind, then the batch report.
 
@@ -485,6 +507,10 @@ def run(
     progress : bool
         Show the finished folders as they come (a bar on a terminal, else a line each),
         as ``sedtrack run`` does.
+    accuracy : str
+        ``"fast"``, ``"default"`` (the settings as given) or ``"reference"``: tracking's
+        background, fit (b)'s starts and profiles, fit (c)'s ensemble grid
+        (:mod:`sedtrack.files.accuracy`).
 
     Returns
     -------
@@ -509,6 +535,7 @@ def run(
             fit=fit,
             allow_outside=allow_outside,
             show_progress=progress,
+            accuracy=accuracy,
         )
     if jobs is not None:
         raise ValueError("jobs sets the local pool; with a scheduler the cluster decides")
@@ -521,6 +548,7 @@ def run(
             fit=fit,
             allow_outside=allow_outside,
             show_progress=progress,
+            accuracy=accuracy,
         )
 
 

@@ -31,7 +31,8 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from sedtrack.cli import three_d
-from sedtrack.cli.options import add_jobs, add_output, examples
+from sedtrack.cli.options import add_accuracy, add_jobs, add_output, examples
+from sedtrack.files.accuracy import describe
 from sedtrack.model.contact.params import CLOSURES, ContactParams
 
 EXAMPLES = examples(
@@ -185,6 +186,7 @@ def register(subparsers) -> None:
     add_output(p, "CSV file to write", required=True, metavar="FILE")
     p.add_argument("--plot", help="PNG file: <xi> against θ")
     three_d.add_arguments(p, ensemble=True)
+    add_accuracy(p, describe("grid") + " (--n-theta0, --n-beta0)")
     p.set_defaults(func=run)
 
 
@@ -193,10 +195,17 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
     import pandas as pd
 
-    from sedtrack.files import io
+    from sedtrack.files import accuracy, io
     from sedtrack.files.progress import Progress
     from sedtrack.model.encounter.ensemble import REFERENCE, sample_separations
 
+    args = argparse.Namespace(  # the grid at --accuracy (default: as given)
+        **{
+            **vars(args),
+            "n_theta0": accuracy.grid(args.accuracy, args.n_theta0),
+            "n_beta0": accuracy.grid(args.accuracy, args.n_beta0),
+        }
+    )
     name, values = parse_sweep(args.sweep)
     theta = np.radians(args.theta)
     theta0 = None if args.theta0 is None else np.radians(args.theta0)

@@ -44,7 +44,8 @@ import math
 import sys
 
 from sedtrack.cli import three_d
-from sedtrack.cli.options import examples
+from sedtrack.cli.options import add_accuracy, examples
+from sedtrack.files.accuracy import describe
 from sedtrack.files.units import G_STANDARD, PairScales, fold_beta0, fold_note, to_degrees
 from sedtrack.model.contact.params import CLOSURES, ContactParams, RangeError
 
@@ -259,6 +260,7 @@ def register(subparsers) -> None:
     p.add_argument("--path", help="write the path to this CSV file")
     p.add_argument("--plot", help="write a plot of ξ and β1 against θ to this PNG file")
     three_d.add_arguments(p, ensemble=False)
+    add_accuracy(p, describe("mobility"))
     p.set_defaults(func=run)
 
 
@@ -270,6 +272,19 @@ def _theta_end(args: argparse.Namespace) -> float:
             f"(theta0, 180] = ({args.theta0:g}, 180] deg"
         )
     return math.radians(args.theta_end)
+
+
+def mobility_provider(level: str):
+    """The mobility functions' provider at the accuracy ``level``
+    (:func:`sedtrack.files.accuracy.mobility`): None for the fast path (the model's
+    default), :mod:`sedtrack.model.hydrodynamics` itself for the reference series."""
+    from sedtrack.files.accuracy import mobility
+
+    if mobility(level) == "fast":
+        return None
+    from sedtrack.model import hydrodynamics
+
+    return hydrodynamics
 
 
 def run(args: argparse.Namespace) -> int:
@@ -301,6 +316,7 @@ def run(args: argparse.Namespace) -> int:
             math.radians(beta0_deg),
             xi0=xi0,
             theta_end=theta_end,
+            provider=mobility_provider(args.accuracy),
         )
     except ValueError as err:  # simulate's ranges are in radians; name the flag, in degrees
         start = {
@@ -338,7 +354,13 @@ def _run_3d(args, params, scales, xi0, theta_end: float, beta0_deg: float) -> in
         raise ValueError("--plot draws the axisymmetric model's path; with --3d use --path")
     try:
         (events, path, contacts), status = three_d.run_model(
-            args, params, math.radians(args.theta0), math.radians(beta0_deg), xi0, theta_end
+            args,
+            params,
+            math.radians(args.theta0),
+            math.radians(beta0_deg),
+            xi0,
+            theta_end,
+            provider=mobility_provider(args.accuracy),
         )
     except ValueError as err:
         raise _flag_error(err, {"theta0": "--theta0", "xi0": "--xi0"}, args) from None

@@ -6,6 +6,8 @@
 - ``-j/--jobs N``: local worker processes; the deprecated ``--workers`` likewise.
 - ``--force``: redo or replace what already exists.
 - ``--fit-settings FILE``: the model-fit settings (fit.toml).
+- ``--accuracy fast|default|reference``: accuracy against time in every costly step
+  (:mod:`sedtrack.files.accuracy` defines what each level sets).
 
 Every ``sedtrack COMMAND --help`` ends with examples (:func:`examples`); the tests run
 each one (tests/test_cli_examples.py), in order, in a copy of ``data_samples``.
@@ -71,6 +73,19 @@ def add_jobs(p, help: str, default: int | None = None) -> None:
 def add_force(p, help: str) -> None:
     """``--force`` (``args.force``)."""
     p.add_argument("--force", action="store_true", help=help)
+
+
+def add_accuracy(p, stages: str) -> None:
+    """``--accuracy LEVEL`` (``args.accuracy``, default ``default``); ``stages`` names what
+    it changes in this command (:mod:`sedtrack.files.accuracy`)."""
+    from sedtrack.files.accuracy import DEFAULT, LEVELS
+
+    p.add_argument(
+        "--accuracy",
+        choices=LEVELS,
+        default=DEFAULT,
+        help=f"accuracy against time (default: {DEFAULT}, the settings as given): {stages}",
+    )
 
 
 def examples(command: str, *lines: str) -> str:

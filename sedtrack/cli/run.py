@@ -7,7 +7,8 @@ import sys
 from contextlib import nullcontext
 from pathlib import Path
 
-from sedtrack.cli.options import add_force, add_jobs, add_output, examples
+from sedtrack.cli.options import add_accuracy, add_force, add_jobs, add_output, examples
+from sedtrack.files.accuracy import describe
 from sedtrack.files.names import (
     BATCH_REPORT,
     BATCH_SUMMARY_CSV,
@@ -120,6 +121,7 @@ def register(subparsers) -> None:
         help="let cameras.*.file name a video outside its experiment folder (it is hashed "
         "into the stamp like every input)",
     )
+    add_accuracy(p, describe("tracking", "fit", "grid") + " (fit c's n_theta0, n_beta0)")
     p.set_defaults(func=run)
 
 
@@ -141,6 +143,7 @@ def run(args: argparse.Namespace) -> int:
             force=args.force,
             fit=fit,
             allow_outside=args.allow_outside,
+            accuracy=args.accuracy,
         )
     print(result)
     for note in result.notes:

@@ -118,8 +118,9 @@ def start(args: argparse.Namespace, params, theta0: float, beta0: float):
     return pair3d, ring, tilt * Rotation.from_quat([x, y, z, w]), ref
 
 
-def run_model(args, params, theta0: float, beta0: float, xi0, theta_end: float):
-    """One encounter: (events, path, contact log) with angles in degrees, and its status."""
+def run_model(args, params, theta0: float, beta0: float, xi0, theta_end: float, provider=None):
+    """One encounter: (events, path, contact log) with angles in degrees, and its status;
+    ``provider`` supplies the mobility functions (None: the fast path)."""
     from sedtrack.files.units import radian_columns_in_degrees
     from sedtrack.model.contact3d import simulate3d
 
@@ -133,6 +134,7 @@ def run_model(args, params, theta0: float, beta0: float, xi0, theta_end: float):
         xi0=xi0,
         theta_end=theta_end,
         reference_bump=ref,
+        provider=provider,
     )
     tables = (run.events, run.path, run.contact_log())
     return tuple(radian_columns_in_degrees(t) for t in tables), run.status

@@ -21,7 +21,8 @@ import sys
 import time
 from pathlib import Path
 
-from sedtrack.cli.options import add_force, add_output, examples
+from sedtrack.cli.options import add_accuracy, add_force, add_output, examples
+from sedtrack.files.accuracy import describe
 
 EXAMPLES = examples(
     "track",
@@ -46,7 +47,7 @@ def experiment_folders(root: Path) -> list[Path]:
 def run(args) -> int:
     """Track every experiment folder under ``args.dir``; a closing summary of what failed."""
     from sedtrack.calibration.positions import folder_pair, write_folder_positions
-    from sedtrack.files import outputs
+    from sedtrack.files import accuracy, outputs
     from sedtrack.files.names import POSITIONS_TABLE
     from sedtrack.files.progress import Progress, closing_summary
     from sedtrack.pipeline.folders import plan_outputs
@@ -70,6 +71,7 @@ def run(args) -> int:
                     allow_outside=args.allow_outside,
                     dest=dest,
                     pair_hook=folder_pair,
+                    background=accuracy.tracking_background(args.accuracy),
                 )
                 with outputs.folder_lock(dest):  # replacing only a positions.csv of sedtrack's
                     outputs.write_owned(
@@ -137,4 +139,5 @@ def register(subparsers) -> None:
         help="calibrate each camera's scale from the fitted and the known radii "
         "instead of experiment.toml's scale_px_per_m",
     )
+    add_accuracy(p, describe("tracking"))
     p.set_defaults(func=run)

@@ -63,6 +63,7 @@ from typing import Any
 import pandas as pd
 
 from sedtrack.files import io, outputs
+from sedtrack.files.accuracy import DEFAULT
 from sedtrack.files.columns import summary_to_disk
 from sedtrack.files.experiment import camera_files, read_experiment
 from sedtrack.files.names import (
@@ -79,7 +80,13 @@ from sedtrack.files.outputs import check_outputs
 from sedtrack.files.progress import Progress, closing_summary, stage
 from sedtrack.fits.settings import ModelFitSettings, find_fit_settings
 from sedtrack.pipeline.folders import find_experiments, member_inputs, output_dir
-from sedtrack.pipeline.steps import ALLOW_OUTSIDE, STEPS, allows_outside
+from sedtrack.pipeline.steps import (
+    ALLOW_OUTSIDE,
+    STEPS,
+    accuracy_settings,
+    allows_outside,
+    with_accuracy,
+)
 from sedtrack.reporting.batch import batch_report, summary_table
 
 Step = Callable[[Path, Path, Mapping[str, Any]], Mapping[str, Any]]
@@ -389,6 +396,7 @@ def run_batch(
     fit: ModelFitSettings | None = None,
     allow_outside: bool = False,
     show_progress: bool = True,
+    accuracy: str = DEFAULT,
 ) -> BatchResult:
     """Run every experiment folder under ``root``, then the batch step.
 
@@ -432,6 +440,10 @@ def run_batch(
     show_progress : bool
         Show the finished folders (:class:`sedtrack.files.progress.Progress`: a bar on a
         terminal, else a line per folder with the time left).
+    accuracy : str
+        ``fast``, ``default`` or ``reference`` (:mod:`sedtrack.files.accuracy`): the
+        tracking's background, fit (b)'s starts and profiles and fit (c)'s ensemble grid
+        (:func:`~sedtrack.pipeline.steps.with_accuracy`); in the stamps unless ``default``.
 
     Returns
     -------
@@ -450,8 +462,12 @@ def run_batch(
         raise ValueError(f"jobs = {jobs}: must be at least 1")
     steps = default_steps() if steps is None else dict(steps)
     batch_step = batch_report if batch_step is None else batch_step
-    settings = dict(settings or {}) | ({ALLOW_OUTSIDE: True} if allow_outside else {})
-    fit = find_fit_settings(root) if fit is None else fit
+    settings = (
+        dict(settings or {})
+        | ({ALLOW_OUTSIDE: True} if allow_outside else {})
+        | accuracy_settings(accuracy)
+    )
+    fit = with_accuracy(find_fit_settings(root) if fit is None else fit, accuracy)
     batch_dir = out if out is not None else root / OUTPUT_NAME
     folders = find_experiments(root, exclude=[out] if out is not None else [])
     if not folders:

@@ -39,6 +39,7 @@ import pandas as pd
 from sedtrack.calibration.positions import folder_pair, write_folder_positions
 from sedtrack.estimators import falls, workflow
 from sedtrack.estimators.results import require_estimates, write_results
+from sedtrack.files import accuracy
 from sedtrack.files.columns import read_table, to_disk
 from sedtrack.files.experiment import known_values, pick
 from sedtrack.files.io import write_csv, write_json
@@ -131,20 +132,55 @@ def trajectory_fits(pair: pd.DataFrame, lam: float, gamma: float, scale_sigma=No
 ALLOW_OUTSIDE = "allow_outside_inputs"
 
 
+#: The key of the steps' settings holding the accuracy level (``sedtrack run --accuracy``,
+#: :mod:`sedtrack.files.accuracy`); absent: ``default``, so earlier stamps stay current.
+ACCURACY = "accuracy"
+
+
+def accuracy_settings(level: str) -> dict[str, str]:
+    """The steps' settings that carry ``level``: none for ``default``."""
+    accuracy.preset(level)  # a clear error for an unknown level
+    return {} if level == accuracy.DEFAULT else {ACCURACY: level}
+
+
+def with_accuracy(fit: ModelFitSettings, level: str) -> ModelFitSettings:
+    """``fit`` with fit (b)'s starts and profiles and fit (c)'s ensemble grid at ``level``
+    (:mod:`sedtrack.files.accuracy`); ``default``: ``fit`` itself."""
+    if accuracy.preset(level) is accuracy.PRESETS[accuracy.DEFAULT]:
+        return fit
+    rot, sep = fit.rotations, fit.separations
+    if rot is not None:
+        rot = replace(
+            rot,
+            beta0_starts=accuracy.beta0_starts(level, rot.beta0_starts),
+            profile=accuracy.profile(level, rot.profile, ROTATION_PARAMS),
+        )
+    if sep is not None:
+        sep = replace(
+            sep,
+            n_theta0=accuracy.grid(level, sep.n_theta0),
+            n_beta0=accuracy.grid(level, sep.n_beta0),
+        )
+    return replace(fit, rotations=rot, separations=sep)
+
+
 def track_into(folder: Path, outdir: Path, settings: Mapping[str, Any] | None = None) -> dict:
     """Track ``folder`` with :func:`sedtrack.tracking.run.track_into` into ``outdir``.
 
     Returns tracking's summary; a radius hint that tracking found wrong is a warning
     in the summary's ``warnings`` list.  ``settings[ALLOW_OUTSIDE]`` lets the camera
-    files lie outside the folder.
+    files lie outside the folder; ``settings[ACCURACY]`` sets the cameras' background
+    (:func:`sedtrack.files.accuracy.tracking_background`).
     """
+    settings = settings or {}
     with stage(f"{folder.name}: tracking"):
         summary = tracking.track_into(
             folder,
             outdir,
             progress=None,
-            allow_outside=allows_outside(settings or {}),
+            allow_outside=allows_outside(settings),
             pair_hook=folder_pair,
+            background=accuracy.tracking_background(settings.get(ACCURACY, accuracy.DEFAULT)),
         )
     write_folder_positions(folder, outdir)  # when experiment.toml names a calibration
     return summary

@@ -12,8 +12,9 @@ from pathlib import Path
 
 from sedtrack.files.io import write_text
 
-#: The order the study reads in: the model first, then the measurement chain.
-ORDER = ("hydrodynamics", "contact", "contact3d", "ensembles", "tracking", "estimators")
+#: The order the study reads in: the knob's plots and advice first (the user's summary),
+#: then the detailed tables, the model first, then the measurement chain.
+ORDER = ("knob", "hydrodynamics", "contact", "contact3d", "ensembles", "tracking", "estimators")
 
 HEADER = """# What accuracy costs in time
 

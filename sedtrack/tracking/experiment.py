@@ -12,7 +12,7 @@ neither).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from sedtrack.files.experiment import (
@@ -130,3 +130,21 @@ def read_setup(folder: str | Path, allow_outside: bool = False) -> TrackingSetup
         cams,
         n,
     )
+
+
+def with_background(setup: TrackingSetup, background: str | None) -> TrackingSetup:
+    """``setup`` with every camera's ``background`` option replaced by ``background``
+    (``"auto"``, ``"temporal"`` or ``"level"``, :class:`~sedtrack.files.experiment.
+    ExperimentCamera`); None: ``setup`` as it is."""
+    if background is None:
+        return setup
+    cams = {
+        name: replace(
+            cam,
+            options=replace(cam.options, background=background)
+            if cam.options is not None
+            else ExperimentCamera(name=cam.name, file=str(cam.file), background=background),
+        )
+        for name, cam in setup.cameras.items()
+    }
+    return replace(setup, cameras=cams)

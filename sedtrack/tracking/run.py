@@ -42,7 +42,12 @@ from sedtrack.files.progress import iterate
 from sedtrack.files.quality import Quality, describe
 from sedtrack.files.schema import TRACKS
 from sedtrack.tracking import identity
-from sedtrack.tracking.experiment import TrackedCamera, TrackingSetup, read_setup
+from sedtrack.tracking.experiment import (
+    TrackedCamera,
+    TrackingSetup,
+    read_setup,
+    with_background,
+)
 from sedtrack.tracking.fuse import (
     MAX_AZIMUTH_SPREAD_DEG,
     View,
@@ -165,6 +170,7 @@ def track_into(
     allow_outside: bool = False,
     setup: TrackingSetup | None = None,
     pair_hook=None,
+    background: str | None = None,
 ) -> dict:
     """Track an experiment folder into the folder ``dest`` (no stamp, no lock); returns the
     summary written to ``track.json``, with its ``warnings`` (:func:`radius_warnings`).
@@ -172,7 +178,9 @@ def track_into(
     With ``scale_from_radius`` each camera's scale is calibrated from the fitted radii and
     the known ones instead of read from the file (the pixel aspect, column over row scale,
     is kept).  Camera files outside ``folder`` are refused unless ``allow_outside``;
-    ``setup`` is the folder's :func:`read_setup` when the caller has read it.
+    ``setup`` is the folder's :func:`read_setup` when the caller has read it;
+    ``background`` replaces every camera's ``background`` option
+    (:func:`~sedtrack.tracking.experiment.with_background`; None: experiment.toml's).
     ``pair_hook(folder, tracks, pair, time_offset_s)``, when given, returns the pair table
     to write in place of tracking's (the calibrated cameras' centres,
     :func:`sedtrack.calibration.positions.folder_pair`).
@@ -181,6 +189,7 @@ def track_into(
     """
     folder = Path(folder)
     setup = _checked_setup(folder, allow_outside) if setup is None else setup
+    setup = with_background(setup, background)
     summary = _track(folder, setup, Path(dest), overlay, progress, scale_from_radius, pair_hook)
     return {**summary, "warnings": radius_warnings(summary)}
 
@@ -246,6 +255,7 @@ def track_folder(
     allow_outside: bool = False,
     dest: str | Path | None = None,
     pair_hook=None,
+    background: str | None = None,
 ) -> dict:
     """Track an experiment folder into ``dest`` (default :func:`sedtrack.files.io.
     output_folder` of ``folder`` and ``out``); returns the summary written to ``track.json``.
@@ -254,14 +264,22 @@ def track_folder(
     check_outputs`), holds the output folder's lock and skips the folder when its stamp
     is current (unless ``force``) and its outputs are in place
     (:func:`sedtrack.files.outputs.run_step`); ``kept`` in the summary lists the earlier
-    outputs left because someone changed them.  The
-    other arguments are :func:`track_into`'s.
+    outputs left because someone changed them.  The other arguments are
+    :func:`track_into`'s.
     """
     folder = Path(folder)
     dest = io.output_folder(folder, out) if dest is None else Path(dest)
     try:
         return _track_folder(
-            folder, dest, overlay, progress, force, scale_from_radius, allow_outside, pair_hook
+            folder,
+            dest,
+            overlay,
+            progress,
+            force,
+            scale_from_radius,
+            allow_outside,
+            pair_hook,
+            background,
         )
     except Exception as err:
         _record_failure(folder, dest, err)
@@ -269,7 +287,7 @@ def track_folder(
 
 
 def _track_folder(
-    folder, dest, overlay, progress, force, scale_from_radius, allow_outside, pair_hook
+    folder, dest, overlay, progress, force, scale_from_radius, allow_outside, pair_hook, background
 ):
     """:func:`track_folder` (its docstring), the failure left to the caller."""
     setup = _checked_setup(folder, allow_outside)
@@ -280,10 +298,19 @@ def _track_folder(
         if (folder / calibration).is_file():  # else the hook says it is missing
             inputs.append(folder / calibration)
         settings["pair"] = "calibrated"
+    if background is not None:  # in the stamp only when set: earlier stamps stay current
+        settings["background"] = background
 
     def step(staging: Path) -> dict:
         return track_into(
-            folder, staging, overlay, progress, scale_from_radius, setup=setup, pair_hook=pair_hook
+            folder,
+            staging,
+            overlay,
+            progress,
+            scale_from_radius,
+            setup=setup,
+            pair_hook=pair_hook,
+            background=background,
         )
 
     outputs.check_outputs({folder: dest})
