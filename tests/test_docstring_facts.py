@@ -30,6 +30,7 @@ AREA = (
     "sedtrack/estimators",
     "sedtrack/reporting",
     "sedtrack/calibration",
+    "sedtrack/fits",
 )
 
 _NUM = r"\d+(?:\.\d+)?(?:e[-−]\d+)?"

@@ -636,9 +636,8 @@ RHO_MAX = 0.95
 #: standard errors of the lag-1 autocorrelation of n independent errors.  A weak check:
 #: ρ is estimated from the same lag, so the whitened lag-1 correlation is small by
 #: construction (sd 0.02–0.09, :class:`SerialCorrelation`).  It flags oscillating errors
-#: (pair_contact's φ1) but rarely errors with a second, slower time scale: simulated
-#: AR(0.97) + AR(0.5) errors are flagged in 0.1 % of series at n = 60 and 3.4 % at
-#: n = 373 (review, measured), where their τ_int is 34 and the AR(1) reading 4.3.
+#: but rarely errors with a second, slower time scale, whose τ_int the AR(1) reading
+#: underestimates (reports/fitting/rotations_ar1*.md).
 WHITE_Z = 3.0
 
 
@@ -688,8 +687,8 @@ class SerialCorrelation:
     ``rho`` is the coefficient used (clipped to ±:data:`RHO_MAX`), ``tau_int`` its
     integrated autocorrelation time, ``n`` the segment's points, ``whitened_rho`` the
     lag-1 autocorrelation left in the refit's whitened residuals: of order ρ₂ − ρ₁², so
-    near 0 when the errors are AR(1) (measured sd 0.02 at ρ = 0, 0.09 at ρ = 0.7 over
-    60 points, reports/fitting/rotations_ar1*.md), beyond :data:`WHITE_Z`/√n a warning.
+    near 0 when the errors are AR(1) (its spread: reports/fitting/rotations_ar1*.md),
+    beyond :data:`WHITE_Z`/√n a warning.
     """
 
     segments: tuple[str, ...]

@@ -10,11 +10,11 @@ moves 18% between 22 and 25 °C), which only stretch and shift the time axis.
 Free: β0 (periodic in ΦL: fitted on the circle, with no bound, and reported in
 (−ΦL, 0], :data:`sedtrack.files.units.BETA0_RANGE`), μf, ξL, and the two angle offsets
 c1, c2 (the tracker zeroes each angle at its first frame, the model at contact).  The
-contact angle θ0 should be given (then it is fixed): left free (bounded to the 20°
-before the first measured θ) it trades off against β0 and the offsets, and in the
-figure-4 scene β0 was then not identified at all (standard error above 2 rad).  Fixed,
-and stated in the result: ξS, ΦL, γ, λ, the closure (and θ0 when given).  Angles in
-radians, as :mod:`sedtrack.model` uses them; the caller converts degrees at the boundary.
+contact angle θ0 should be given (then it is fixed): free (bounded to the 20°
+before the first measured θ), it trades off against β0 and the offsets, so that β0 may
+not be identified at all (reports/fitting/rotations_profile.md).  Fixed, and stated in
+the result: ξS, ΦL, γ, λ, the closure (and θ0 when given).  Angles in radians, as
+:mod:`sedtrack.model` uses them; the caller converts degrees at the boundary.
 
 Why β0 is hard, and what is done about it (reports/fitting/rotations*.md):
 
@@ -23,17 +23,15 @@ Why β0 is hard, and what is done about it (reports/fitting/rotations*.md):
   moves) identifies β0, so β0 correlates strongly with c1 and with ξL.
 - χ² has a kink in β0 where the start changes stage: at β0 = −√(κλ(ξL − ξS)) the
   candidate bump no longer reaches above ξS and contact begins on the small bumps.
-  The varying part of ∂φ1/∂β0 jumps there by a factor of about 4; in the figure-4
-  scene the truth (−17°) lies 0.75° from it, within one standard error at 0.5° noise,
-  so the curvature at the minimum (the covariance) describes one side of the kink only.
+  The varying part of ∂φ1/∂β0 jumps there; when the truth lies within a standard
+  error of the kink (the figure-4 scene, reports/fitting/rotations_profile.md), the
+  curvature at the minimum (the covariance) describes one side of the kink only.
   β0's interval is therefore its profile likelihood's by default (``profiled``,
   :func:`profile_interval`), which follows χ² across the kink.
 - The objective has several minima, and from ξL = 3 ξS local fits from a few β0 starts
-  can end in a wrong one that reports success (figure 14's scene: ξL −50%).  The local
+  can end in a wrong one that reports success (figure 14's scene).  The local
   fits start from the best distinct points of a coarse (β0, ξL) scan
   (:func:`scan_starts`), in which c1, c2 are solved exactly.
-- Noise: 0.5° is four times the tracker's measured rotation RMS on rendered samples
-  (0.12°; 0.04° clean, 0.10° on the camcorder sample).
 - The tracker's angle errors are correlated from frame to frame, which makes intervals
   computed for independent errors too narrow.  By default (``errors="ar1"``) the fit is
   repeated with an AR(1) error model along each sphere's angles, prewhitened (feasible
@@ -51,37 +49,10 @@ Why β0 is hard, and what is done about it (reports/fitting/rotations*.md):
   :func:`sedtrack.fits.engine.with_systematics`); the coverage of the intervals so
   made, at table level and on rendered scenes, is in reports/fitting/coverage.md.
 
-Measured, 40 seeded repeats each, θ0 given, 2 local fits (before the systematic parts
-and the AR(1) default; reports/fitting/coverage.md has the intervals as fitted now):
-
-- figure 14's conditions at 0.12° (reports/fitting/rotations.md): β0 within 1° in 40/40
-  (largest error 0.29°), μf within 0.02 and ξL within 5% in 40/40; the profile interval
-  of β0 holds the truth in 22/40 (Clopper–Pearson 95% [0.38, 0.71], consistent with the
-  nominal 0.683 but on its low side), its covariance interval in 20/40 ([0.34, 0.66]);
-  μf 28/40, ξL 26/40 (covariance).  Generated with the `consistent` closure and fitted
-  with `paper`: ξL −41%, μf +0.03 (the closure's bias).
-- the figure-4 scene at 0.5° (reports/fitting/rotations_profile.md): β0 within 1° in
-  only 18/40 (mean error +0.76°: the estimate leans to the weakly constrained side of
-  the kink); the profile interval holds the truth in 23/40 ([0.41, 0.73]) where the
-  covariance interval held it in 9/40 ([0.11, 0.38]).  ξL, strongly correlated with
-  β0, is affected too: covariance 19/40 ([0.32, 0.64]), profile 24/40 ([0.43, 0.75]);
-  profile it as well (``profiled=("beta0", "xi_L")``, one more fit's cost) when β0's
-  profile interval is lopsided about the estimate, the sign of a nearby kink.
-- (both above with ``errors="white"``.)  Figure 14's conditions with AR(1) angle errors,
-  ρ = 0.7, marginal 0.12° (reports/fitting/rotations_ar1.md): the independent-error
-  intervals held the truth in 20/40 (β0, profile), 11/40 (μf), 8/40 (ξL); the AR(1)
-  fit's in 24/40 ([0.43, 0.75]), 23/40 ([0.41, 0.73]), 21/40 ([0.36, 0.68]), against
-  22, 28 and 26/40 for the independent-error intervals on independent errors (above):
-  much improved but still below nominal (ξL's Clopper–Pearson interval ends at 0.68)
-  (ρ̂ reads 0.665 ± 0.12: the fitted parameters absorb part of the errors).  On the
-  independent errors of figure 14's scene the AR(1) refit leaves the covariance
-  coverage as it was to within noise: β0 20 → 20/40, μf 28 → 27, ξL 26 → 24, τ_int
-  median 0.91 (reports/fitting/rotations_ar1_white.md).
-- data_samples/pair_contact, tracked (373 rows): ρ = 0.53 (φ1), 0.85 (φ2), τ_int 3.2
-  and 12.0.  The AR(1) intervals hold β0 (0.80 half-widths from the truth; white: 2.1)
-  and ξL (0.35; white 1.1) but not μf (2.2; white 8.1): against truth.csv the tracked
-  φ2 errors have a longer memory than AR(1) (τ_int 20–35 over lag windows of 20–60
-  frames), and φ1's oscillate, which the fit's warning on the whitened φ1 residuals shows.
+The accuracy and the coverage of these fits on seeded repeats (figure 14's conditions,
+the figure-4 scene, AR(1) angle errors, the tracked data_samples/pair_contact) are in
+reports/fitting/rotations.md, rotations_profile.md, rotations_ar1.md,
+rotations_ar1_white.md and coverage.md.
 """
 
 from __future__ import annotations
@@ -257,12 +228,10 @@ PROFILE_STEPS = (0.5, 1.0, 2.0, 3.0, 5.0, 8.0)
 PROFILE_STEP_RANGE = (1e-3, 0.05)
 #: Crossings are located to this fraction of the scan step (so of a standard error):
 #: the interval's ends themselves vary from sample to sample by a fair fraction of a
-#: standard error, so 5% of one should move the coverage by about 1% (argued); on
-#: issue 15's pair the ends moved by under 1e-5 rad from 2% (a quarter of the time).
+#: standard error, so a twentieth of one hardly moves the coverage.
 PROFILE_XTOL = 0.05
 #: Levenberg–Marquardt's relative tolerances in fit (b) (:class:`FitSettings`): β0 to
-#: 1e-6 of a radian, far below its standard error (1e-4), at three quarters the cost
-#: of MINPACK's default (the values agreed to 6 digits on issue 15's pair).
+#: 1e-6 of a radian, far below its standard error, and cheaper than MINPACK's default.
 TOLERANCE = 1e-6
 
 

@@ -21,16 +21,11 @@ over the bin's unknown spread of θ; the ensemble is a finite quadrature
 (``n_theta0 × n_beta0`` interactions) whose error against the converged average is
 measured in reports/accuracy/ensembles.md, not removed here.
 
-Measured (reports/fitting/separations.md; figure 15's parameters, 14 bins of 5°, an
-8 × 8 ensemble for data and fit, ξL and μf free from one start 17% and 0.1 off):
-at a standard error of 2e-4 per bin all 40 seeded repeats converge with ξL within 5%
-(largest error 0.5%) and μf within 0.02 (largest 0.016); the 1σ intervals hold the
-truth in 33/40 (ξL) and 29/40 (μf) repeats, consistent with 0.68.  ⟨ξ⟩ moves by only
-~0.005–0.02 per unit μf, so μf's standard error is ~27 times the bins' (0.04 at an
-assumed 1.5e-3): with realistic spreads read μf's interval, or profile it
-(:func:`sedtrack.fits.engine.profile` with :class:`SeparationResidual`).  Data made with
-the other closure ("consistent") and fitted with "paper" are biased by −12% in ξL and
-−0.12 in μf.  One start sufficed in every repeat; no multi-start is offered.
+The accuracy and coverage of this fit on seeded repeats at figure 15's parameters,
+and the bias of fitting one closure's data with the other, are in
+reports/fitting/separations.md and reports/fitting/coverage.md.  ⟨ξ⟩ changes little
+with μf, so μf's standard error is much larger than the bins': read μf's interval, or
+profile it (:func:`sedtrack.fits.engine.profile` with :class:`SeparationResidual`).
 """
 
 from __future__ import annotations

@@ -84,9 +84,9 @@ ROTATION_PARAMS = ("beta0", "mu_f", "xi_L")
 #: The angle-error models of :func:`sedtrack.fits.rotations.fit_rotations` (it imports them).
 ROTATION_ERRORS = ("ar1", "white")
 #: The tracked rotation angles' scale errors (1σ, fractions) of φ1 and of φ2 that fit (b)
-#: puts in its intervals by default: the RMS over rendered seeds of issue 15's touching
-#: pair (200 × 160 px, shading, blur, vignetting, noise) of each sphere's tracked angle
-#: scale against the truth, rounded up (reports/fitting/coverage.md, the rendered study).
+#: puts in its intervals by default: the RMS over rendered seeds of a touching pair
+#: (200 × 160 px, shading, blur, vignetting, noise) of each sphere's tracked angle
+#: scale against the truth, rounded up (reports/fitting/coverage/rendered-b.md).
 ANGLE_SCALE_SIGMA = (1e-3, 4e-4)
 #: Parameters of eq. (5.1) a separation fit may leave free.
 SEPARATION_PARAMS = ("xi_L", "xi_S", "mu_f", "phi_L")
