@@ -35,6 +35,7 @@ mobility of equal and opposite forces (G → (1+λ)³ξ/(2λ²) at contact: Reyn
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Protocol
 
 import numpy as np
@@ -177,18 +178,30 @@ def k_coefficients(
         contact value of eq. (2.29).
     """
     r_hat = 1.0 + lam if r_hat is None else r_hat
-    velocities = tangential_mobility(mob, lam) @ load_vectors(lam, gamma)
-    k = np.vstack([velocities[2], velocities[3], (velocities[0] - velocities[1]) / r_hat])
+    velocities = tangential_mobility(mob, lam) @ _constants(lam, gamma)[0]
+    k = np.empty((3, 3))
+    k[:2] = velocities[2:]
+    k[2] = (velocities[0] - velocities[1]) / r_hat
     drive, resistance = radial_coefficients(mob, lam, gamma)
     return Coefficients(k=k, drive=drive, resistance=resistance, lam=float(lam))
+
+
+@lru_cache(maxsize=64)
+def _constants(lam: float, gamma: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`load_vectors` and the radial force pairs of :func:`radial_coefficients`
+    (equal and opposite; gravity), read-only: the hot loops reuse them."""
+    out = (load_vectors(lam, gamma), np.array([-1.0, 1.0]), np.array([1.0, lam**3 * gamma]))
+    for a in out:
+        a.setflags(write=False)
+    return out
 
 
 def radial_coefficients(mob: MobilityFunctions, lam: float, gamma: float) -> tuple[float, float]:
     """(1−λ²γ)L of eq. (2.13) and G, the relative radial mobility of equal and opposite
     forces (module docstring), from the X^A functions."""
     radial = radial_mobility(mob, lam)
-    opposite = np.array([-1.0, 1.0])  # unit force on sphere 2 along e_r, minus it on 1
-    gravity = np.array([1.0, lam**3 * gamma])
+    # a unit force on sphere 2 along e_r and minus it on 1; gravity's pair
+    _, opposite, gravity = _constants(lam, gamma)
     drive = -float(opposite @ radial @ gravity)
     resistance = float(opposite @ radial @ opposite)
     return drive, resistance

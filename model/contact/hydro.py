@@ -27,9 +27,9 @@ from its ``mobility_functions`` directly.
 
 from __future__ import annotations
 
+from collections import namedtuple
 from dataclasses import dataclass
 from functools import lru_cache
-from types import SimpleNamespace
 
 import numpy as np
 
@@ -38,6 +38,8 @@ from .params import ContactParams
 
 #: Evaluations kept per Hydro (gaps on the fixed-gap stages repeat exactly).
 CACHE_SIZE = 4096
+#: The seventeen functions at one gap, by name (what the fast path's values are read as).
+_Mobility = namedtuple("_Mobility", MOBILITY_FIELDS)
 
 
 @dataclass(frozen=True)
@@ -64,8 +66,23 @@ class Local:
 
 @lru_cache(maxsize=64)
 def _leading_l1(provider: object, lam: float, gamma: float) -> float:
-    """L1 of eq. (2.16) from the provider (costly; the same pair recurs in sweeps)."""
-    return float(provider.near_contact_constants(lam, gamma).L1)
+    """L1 of eq. (2.16) from the provider (costly; the same pair recurs in sweeps).
+
+    The default provider's is also kept on disk, as its fast path's tables are
+    (:mod:`sedtrack.model.hydrodynamics.table_cache`: keyed by λ, γ and the theory's
+    sources, the value bit for bit), so that each process need not compute it again.
+    """
+    from .. import hydrodynamics
+    from ..hydrodynamics.table_cache import cached_table, table_key
+    from ..hydrodynamics.twin_multipole import DEFAULT_TERMS
+
+    def build() -> np.ndarray:
+        return np.array([float(provider.near_contact_constants(lam, gamma).L1)])
+
+    if provider is not hydrodynamics:
+        return float(build()[0])
+    layout = ("near_contact_constants L1", float(gamma).hex())
+    return float(cached_table(table_key(lam, DEFAULT_TERMS, layout), (1,), build)[0])
 
 
 class Hydro:
@@ -87,9 +104,7 @@ class Hydro:
 
             fast = fast_mobility(lam)
             self.values = lambda xi: fast.scalar(2.0 + xi)
-            self.mobility = lambda xi: SimpleNamespace(
-                **dict(zip(MOBILITY_FIELDS, self.values(xi), strict=True))
-            )
+            self.mobility = lambda xi: _Mobility._make(self.values(xi))
         else:
             self.mobility = lambda xi: provider.mobility_functions(lam, 2.0 + xi)
             self.values = lambda xi: np.array(

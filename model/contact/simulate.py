@@ -40,6 +40,10 @@ PATH_COLUMNS = (
 )
 #: Columns of the path with ``record=False`` (read off the state alone, no stage solve).
 GAP_COLUMNS = ("T", "theta", "xi")
+#: Columns of the path with ``record="state"``: every column read off the state alone.
+STATE_COLUMNS = ("T", "theta", "beta1", "xi", "phi1", "phi2")
+#: The values of ``record``: the columns of the path each gives.
+RECORDS = {True: PATH_COLUMNS, False: GAP_COLUMNS, "state": STATE_COLUMNS}
 EVENT_COLUMNS = ("label", "T", "theta", "beta1", "xi", "from_stage", "to_stage")
 #: Exits taken at one instant before the run is declared a Zeno loop.
 MAX_INSTANT = 12
@@ -64,7 +68,8 @@ class Interaction:
         ``f_n_A, f_n_B``, the normal force at each contact (CSL: large bump, small
         bumps; C2L: the two bumps; NaN where there is no second contact).  At every
         transition the instant appears twice, once for each side.  With
-        ``record=False`` only ``T, theta, xi``.
+        ``record=False`` only ``T, theta, xi``; with ``record="state"``
+        :data:`STATE_COLUMNS`.
     events : pandas.DataFrame
         Columns ``label, T, theta, beta1, xi, from_stage, to_stage``; labels IC, S, R,
         LC, CS, CSL, CL, C2L, AL, END (docs/model.md).
@@ -140,14 +145,15 @@ def _initial(
 class _Recorder:
     """Collects path rows and events, with the paper's β1 reference (re-set at AL).
 
-    With ``full`` false a row is (T, θ, ξ) only: read off the state, without the stage
-    solve that the forces and rates of a full row need at every output point.
+    ``record`` is :func:`simulate`'s: with False a row is (T, θ, ξ) only, with "state"
+    the columns :data:`STATE_COLUMNS`, both read off the state, without the stage solve
+    that the forces and rates of a full row need at every output point.
     """
 
-    def __init__(self, dyn: Dynamics, full: bool = True) -> None:
+    def __init__(self, dyn: Dynamics, record: bool | str = True) -> None:
         self.dyn = dyn
-        self.full = full
-        self.columns = PATH_COLUMNS if full else GAP_COLUMNS
+        self.record = record
+        self.columns = RECORDS[record]
         self.ref = 0  # bump that beta1 is measured to
         self.rows: list[tuple] = []
         self.events: list[tuple] = []
@@ -156,8 +162,11 @@ class _Recorder:
         return self.dyn.bump_angle(self.ref, beta) if self.dyn.params.has_large else beta
 
     def row(self, seg: Segment, t: float, y: np.ndarray) -> None:
-        if not self.full:
+        if self.record is False:
             self.rows.append((t, y[THETA], self.dyn.gap(seg, y)))
+            return
+        if self.record == "state":
+            self.rows.append((t, y[THETA], self.beta1(y[BETA]), self.dyn.gap(seg, y), y[3], y[4]))
             return
         sol = self.dyn.solution(seg, y)
         each = sol.f_n_each + (math.nan,) * (2 - len(sol.f_n_each))
@@ -194,7 +203,7 @@ def simulate(
     *,
     xi0: float | None = None,
     theta_end: float = math.pi / 2,
-    record: bool = True,
+    record: bool | str = True,
     max_time: float | None = None,
     rtol: float = 1e-8,
     atol: float = 1e-11,
@@ -223,10 +232,11 @@ def simulate(
         large bumps): from there the gap only opens (d ln ξ/dT ∝ −cosθ > 0, eq. 2.12)
         and no bump can reach it, so contact is over for good.  ``theta_end = π``:
         run until contact ends.
-    record : bool
+    record : bool or "state"
         Build the full path (default).  When false the path has the columns
-        ``T, theta, xi`` only, at the same output points and bit-identical there, and
-        no stage solve is spent on forces and rates at the output points.
+        ``T, theta, xi`` only, with "state" :data:`STATE_COLUMNS`, at the same output
+        points and bit-identical there, and no stage solve is spent on forces and rates
+        at the output points.
     max_time : float, optional
         Give up at this T (default 1000(1+λ)/(1−λ²γ), far beyond any encounter).
     rtol, atol, method :
@@ -261,9 +271,12 @@ def simulate(
         raise ValueError(
             "smooth spheres never touch: give the initial gap xi0 to start without contact"
         )
+    if isinstance(record, str) and record != "state":
+        raise ValueError(f"record = {record!r}: must be True, False or 'state'")
+    record = record if isinstance(record, str) else bool(record)
     hydro = Hydro(params, provider)
     dyn = Dynamics(params, hydro)
-    rec = _Recorder(dyn, full=record)
+    rec = _Recorder(dyn, record)
     seg, y = _initial(dyn, float(theta0), float(beta0), xi0)
     t = 0.0
     rec.event("IC", t, y, dyn.gap(seg, y), "", seg.stage)

@@ -136,21 +136,18 @@ def solve(
             a[5, FT], a[5, FN] = 1.0, -friction
     else:
         raise ValueError(f"betas = {betas!r}: at most two simultaneous contacts")
-    z = np.linalg.solve(a, c)
-    f_n = float(z[FN])
+    w1, w2, w, f_t, b, f_n = np.linalg.solve(a, c).tolist()
     if n == 2 and stick:  # equal mobilisation: f_n^2 - load f_n - f_t b = 0
-        f_n = 0.5 * (load + math.sqrt(max(load * load + 4.0 * z[FT] * z[B], 0.0)))
-    f_n_each = split_normal(f_n, float(z[B]), betas, lam)
-    slip = (1.0 + lam) * z[W] - z[W1] - lam * z[W2]
+        f_n = 0.5 * (load + math.sqrt(max(load * load + 4.0 * f_t * b, 0.0)))
     return Solution(
-        omega1=float(z[W1]),
-        omega2=float(z[W2]),
-        omega=float(z[W]),
-        f_t=float(z[FT]),
-        b=float(z[B]),
+        omega1=w1,
+        omega2=w2,
+        omega=w,
+        f_t=f_t,
+        b=b,
         f_n=f_n,
-        f_n_each=f_n_each,
-        slip=float(slip),
+        f_n_each=split_normal(f_n, b, betas, lam),
+        slip=(1.0 + lam) * w - w1 - lam * w2,
     )
 
 

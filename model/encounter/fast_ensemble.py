@@ -13,7 +13,8 @@ Three facts of the contact model (:mod:`sedtrack.model.contact`) make it possibl
    dβ/dθ = (ω̂1 − ω̂)/ω̂ (eq. 2.1) and, without contact, d ln ξ/dθ =
    −2(1−λ²γ)(L/ξ) cosθ/((1+λ)ω̂) (eq. 2.12).  ξ(θ) is all eq. (5.1) needs.
 3. *Tabulation.*  U and V are tabulated once per parameter set on a uniform grid in x
-   (:data:`N_NODES`, linear interpolation), built from the reference stage solve.
+   (:data:`N_NODES`, linear interpolation), built from the reference stage solve, each
+   node when an interpolation first needs it (:class:`Tables`).
 
 All interactions then advance together: classical RK4 steps in θ of at most
 :data:`STEP`, vectorised over the interactions that share a segment and exit list;
@@ -68,6 +69,10 @@ def _key(seg: Segment) -> tuple[str, str, int]:
 class Tables:
     """U(x), V(x), the load scale and the approach rate per (stage, mode, σ), built lazily.
 
+    Each table's grid is fixed when the segment kind is first met, and a node's row is
+    computed the first time an interpolation needs it (each row depends on its node
+    alone, so a table filled in any order holds the same numbers as one filled at once).
+
     Parameters
     ----------
     params : ContactParams
@@ -82,7 +87,7 @@ class Tables:
         self.params = params
         self.exact = Dynamics(params, Hydro(params))
         self.n_nodes = n_nodes
-        self._tables: dict[tuple[str, str, int], tuple[float, float, np.ndarray]] = {}
+        self._tables: dict[tuple[str, str, int], _Table] = {}
 
     def span(self, stage: str) -> tuple[float, float]:
         """Range of x tabulated for a stage (wider than reachable: trial RK states)."""
@@ -93,8 +98,8 @@ class Tables:
             return -1.05 * p.phi_L, 0.05 * p.phi_L
         return -0.55 * p.phi_L, 0.55 * p.phi_L
 
-    def table(self, key: tuple[str, str, int]) -> tuple[float, float, np.ndarray]:
-        """(x0, dx, rows) of one segment kind."""
+    def _table(self, key: tuple[str, str, int]) -> _Table:
+        """One segment kind's grid and its rows so far."""
         hit = self._tables.get(key)
         if hit is not None:
             return hit
@@ -103,11 +108,24 @@ class Tables:
         n = 2 if stage == "CS" else self.n_nodes
         xs = np.linspace(lo, hi, n)
         bumps = {"L": (0,), "CSL": (0,), "C2L": (0, 1)}.get(stage, ())
-        seg = Segment(stage, mode, sigma, bumps)
-        rows = np.empty((n, 14))
-        for i, x in enumerate(xs):  # (split_normal divides by β_L = 0 at one CSL node)
+        out = _Table(
+            Segment(stage, mode, sigma, bumps),
+            float(lo),
+            float(xs[1] - xs[0]),
+            xs,
+            np.empty((n, 14)),
+            np.zeros(n, dtype=bool),
+        )
+        self._tables[key] = out
+        return out
+
+    def _fill(self, table: _Table, nodes) -> None:
+        """Compute the rows of the nodes ``nodes`` (indices not yet filled)."""
+        seg, rows = table.seg, table.rows
+        stage = seg.stage
+        for i in nodes:  # (split_normal divides by β_L = 0 at one CSL node)
             y = np.array([0.0, 0.0, 0.0, 0.0, 0.0])
-            y[LOGXI if stage == "NC" else BETA] = x
+            y[LOGXI if stage == "NC" else BETA] = table.xs[i]
             for half, theta in ((0, math.pi / 2), (6, 0.0)):
                 y[THETA] = theta
                 with np.errstate(divide="ignore", invalid="ignore"):
@@ -116,23 +134,41 @@ class Tables:
             gap = self.exact.gap(seg, y)
             rows[i, LOAD] = self.exact.hydro.at(gap, contact=True).load
             rows[i, APPROACH] = self.exact.hydro.at(gap, contact=False).approach
-            if stage in ("CSL", "C2L") and mode == MODES[stage][0]:
+            if stage in ("CSL", "C2L") and seg.mode == MODES[stage][0]:
                 rows[i, FN], rows[i, 6 + FN] = 0.0, rows[i, LOAD]  # the linear row f_n = P cosθ
-        out = (float(lo), float(xs[1] - xs[0]), rows)
-        self._tables[key] = out
-        return out
+            table.filled[i] = True
 
     def rows(self, key, x):
         """Interpolated table rows at x (array → (M, 14); float → (14,))."""
-        x0, dx, rows = self.table(key)
+        table = self._table(key)
+        x0, dx, rows, filled = table.x0, table.dx, table.rows, table.filled
         if isinstance(x, float):
             t = min(max((x - x0) / dx, 0.0), rows.shape[0] - 1.0)
             i = min(int(t), rows.shape[0] - 2)
+            if not (filled[i] and filled[i + 1]):
+                self._fill(table, [j for j in (i, i + 1) if not filled[j]])
             return rows[i] + (t - i) * (rows[i + 1] - rows[i])
         t = np.clip((np.asarray(x, dtype=float) - x0) / dx, 0.0, rows.shape[0] - 1.0)
         i = np.minimum(t.astype(int), rows.shape[0] - 2)
+        need = np.concatenate([i.ravel(), i.ravel() + 1])
+        missing = need[~filled[need]]
+        if missing.size:
+            self._fill(table, np.unique(missing))
         w = (t - i)[..., None]
         return rows[i] * (1.0 - w) + rows[i + 1] * w
+
+
+@dataclass
+class _Table:
+    """One segment kind's table: its segment, grid (x0, dx, the nodes xs), the rows and
+    which of them are computed."""
+
+    seg: Segment
+    x0: float
+    dx: float
+    xs: np.ndarray
+    rows: np.ndarray
+    filled: np.ndarray
 
 
 def coordinate(seg: Segment, phi_L: float, beta, logxi):

@@ -87,7 +87,7 @@ def _model_path(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """θ, φ1, φ2 along the model's contact (cached: the start scan evaluates the same
     grid for every data set of one pair, and a profile revisits its neighbours)."""
-    path = simulate(fixed.params(mu_f, xi_L), theta0, beta0).path
+    path = simulate(fixed.params(mu_f, xi_L), theta0, beta0, record="state").path
     th = path["theta"].to_numpy()
     if np.any(np.diff(th) < 0):
         raise ValueError("the model's θ decreases during the encounter: θ is no abscissa")

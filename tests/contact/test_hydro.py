@@ -60,3 +60,26 @@ def test_L1_is_two_for_equal_spheres():
     hydro = Hydro(ContactParams(**BASE, lam=1.0, closure="paper"))
     expected = 2 * 1.0 * (1 - 0.02) * 2.0 / 8  # C = 2λ²(1−λ²γ)L1/(1+λ)³
     assert math.isclose(hydro.at(0.01).load, expected, rel_tol=1e-6)
+
+
+def test_leading_l1_from_the_disk_cache_is_the_computed_one(tmp_path, monkeypatch):
+    """The paper closure's L1 is kept on disk per (λ, γ): a fresh process's read of it
+    (the memo emptied) is bit for bit the value computed from the hydrodynamics."""
+    from sedtrack.model import hydrodynamics
+    from sedtrack.model.contact.hydro import _leading_l1
+    from sedtrack.model.hydrodynamics import table_cache
+
+    monkeypatch.setenv(table_cache.CACHE_ENV, str(tmp_path))
+    _leading_l1.cache_clear()
+    try:
+        computed = float(near_contact_constants(0.5, 0.3).L1)
+        first = _leading_l1(hydrodynamics, 0.5, 0.3)
+        assert len(list((tmp_path / "fast_mobility").glob("*.npy"))) == 1
+        _leading_l1.cache_clear()
+        again = _leading_l1(hydrodynamics, 0.5, 0.3)
+        other = _leading_l1(hydrodynamics, 0.5, 0.2)  # another γ: its own entry
+        assert len(list((tmp_path / "fast_mobility").glob("*.npy"))) == 2
+    finally:
+        _leading_l1.cache_clear()
+    assert first.hex() == computed.hex() == again.hex()
+    assert other.hex() == float(near_contact_constants(0.5, 0.2).L1).hex()

@@ -1,4 +1,4 @@
-"""simulate's options: continuing past θ = π/2 (theta_end) and record=False."""
+"""simulate's options: continuing past θ = π/2 (theta_end) and record=False or "state"."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from sedtrack.model.contact import simulate
-from sedtrack.model.contact.simulate import GAP_COLUMNS
+from sedtrack.model.contact.simulate import GAP_COLUMNS, STATE_COLUMNS
 from tests.contact.helpers import FIG4, D, assert_sensible, params
 
 FIG15 = dict(xi_L=0.036, xi_S=0.0057, phi_L=D(29), gamma=0.02, lam=1.0, mu_f=0.25)
@@ -92,3 +92,23 @@ def test_record_false_is_bit_identical(kw):
         np.testing.assert_array_equal(gap.path[col], full.path[col])
     np.testing.assert_array_equal(gap.events.theta, full.events.theta)
     assert gap.events.label.tolist() == full.events.label.tolist()
+
+
+@pytest.mark.parametrize("closure", ["paper", "consistent"])
+@pytest.mark.parametrize("beta0", [0.0, D(-20), D(-40)])
+def test_record_state_is_bit_identical(closure, beta0):
+    """record="state" keeps the output points and reads its columns off the same states
+    as the full path (the rotations fit reads θ, φ1, φ2 from it)."""
+    p = params(FIG4, closure=closure)
+    full = simulate(p, D(10), beta0)
+    state = simulate(p, D(10), beta0, record="state")
+    assert list(state.path.columns) == list(STATE_COLUMNS)
+    for col in STATE_COLUMNS:
+        np.testing.assert_array_equal(state.path[col], full.path[col])
+    assert state.events.equals(full.events)
+    assert state.status == full.status
+
+
+def test_bad_record():
+    with pytest.raises(ValueError, match="record"):
+        simulate(params(FIG4), D(10), 0.0, record="angles")

@@ -21,7 +21,7 @@ from sedtrack.model.encounter.ensemble import (
     separation_at,
     theta0_nodes,
 )
-from sedtrack.model.encounter.fast_ensemble import Tables, fast_rows
+from sedtrack.model.encounter.fast_ensemble import Batch, Tables, fast_rows
 
 FIG15 = ContactParams(
     xi_L=0.036, xi_S=0.0057, phi_L=math.radians(29), gamma=0.02, lam=1.0, mu_f=0.25, closure="paper"
@@ -120,3 +120,23 @@ def test_bad_method_and_params_raise():
     )
     with pytest.raises(ValueError, match="params"):
         Tables(no_small)
+
+
+def test_lazy_table_rows_are_those_of_a_table_filled_at_once():
+    """A node's row is computed when an interpolation first needs it: the rows so filled,
+    in the order an ensemble asks for them, are bit for bit those of a table whose every
+    node was filled at once, in reverse order, before any interpolation."""
+    theta0, betas = theta0_nodes(4), beta0_nodes(FIG15.phi_L, 4)
+    lazy = Tables(FIG15)
+    Batch(lazy, np.repeat(theta0, 4), np.tile(betas, 4), THETA).run()
+    assert lazy._tables, "the ensemble met no segment kind"
+    eager = Tables(FIG15)
+    for key, table in lazy._tables.items():
+        assert 0 < table.filled.sum() <= table.filled.size
+        full = eager._table(key)
+        eager._fill(full, np.arange(full.filled.size)[::-1])
+        used = table.filled
+        assert table.rows[used].tobytes() == full.rows[used].tobytes()
+        x = np.linspace(full.x0, full.x0 + full.dx * (full.filled.size - 1), 257)
+        assert lazy.rows(key, x).tobytes() == eager.rows(key, x).tobytes()
+        assert lazy.rows(key, float(x[100])).tobytes() == eager.rows(key, float(x[100])).tobytes()
