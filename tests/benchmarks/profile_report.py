@@ -7,10 +7,15 @@ make up a step is read from the profile: tracking, figure 13's fits, figure 14's
 estimators of eqs. (3.1)/(3.2), the report.  The batch step (figure 15's fit (c)) is profiled
 the same way.  The install of a fresh clone is timed too: a new virtual environment and
 ``pip install .`` with the package cache as it is.  Writes ``reports/accuracy/performance.md``.
+
+``--rows-out FILE`` also writes the steps' times as JSON; ``--before FILE`` (such a file,
+from a run of the code a change started from, on the same machine in the same session)
+adds a table of each step and part before and after, with their ratio.
 """
 
 from __future__ import annotations
 
+import argparse
 import cProfile
 import json
 import os
@@ -125,7 +130,44 @@ def time_tables(lams=(0.1, 1.0, 10.0)) -> list[tuple[float, float, float]]:
     return out
 
 
-def write_report(reports: Path, install: bool = True) -> Path:
+def _before_after(rows: list[dict], before: dict, labels: list[str]) -> list[str]:
+    """Lines of the before/after table: each step's total and parts in both runs."""
+    old = {r["folder"]: r for r in before["rows"]}
+    lines = [
+        "",
+        "## Before and after",
+        "",
+        f"The same profile of the code this change started from ({before['label']}), run "
+        f"on this machine shortly before (load average then {before['load']:.1f}): seconds "
+        "before → after, and their ratio.",
+        "",
+        "| folder | step | part | before (s) | after (s) | after / before |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in sorted(rows, key=lambda r: -r["total_s"]):
+        b = old.get(r["folder"])
+        if b is None:
+            continue
+        for label in ["total_s", *labels]:
+            if label in r and label in b and b[label] > 0.05:
+                part = "whole step" if label == "total_s" else label
+                lines.append(
+                    f"| {r['folder']} | {r['kind']} | {part} | {b[label]:.2f} | "
+                    f"{r[label]:.2f} | {r[label] / b[label]:.2f} |"
+                )
+    old_total = sum(r["total_s"] for r in before["rows"])
+    new_total = sum(r["total_s"] for r in rows)
+    lines += [
+        "",
+        f"All steps: {old_total:.1f} s before, {new_total:.1f} s after "
+        f"(ratio {new_total / old_total:.2f}).",
+    ]
+    return lines
+
+
+def write_report(
+    reports: Path, install: bool = True, rows_out: Path | None = None, before: Path | None = None
+) -> Path:
     load = os.getloadavg()[0]
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
@@ -169,6 +211,13 @@ def write_report(reports: Path, install: bool = True) -> Path:
         )
     total = sum(r["total_s"] for r in rows)
     lines += ["", f"All steps together: {total:.1f} s of one core (an empty table cache)."]
+    if rows_out is not None:
+        label = subprocess.run(
+            ["git", "describe", "--always", "--dirty"], capture_output=True, text=True, cwd=REPO
+        ).stdout.strip()
+        write_json(rows_out, {"label": label or "unknown", "load": load, "rows": rows})
+    if before is not None:
+        lines += _before_after(rows, json.loads(before.read_text()), labels)
     lines += [
         "",
         "## The fast path's tables",
@@ -189,8 +238,15 @@ def write_report(reports: Path, install: bool = True) -> Path:
 
 
 def main(argv: list[str] | None = None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
-    print(write_report(Path(argv[0] if argv else "reports"), "--no-install" not in argv))
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("reports", nargs="?", default="reports")
+    parser.add_argument("--no-install", action="store_true", help="do not time the install")
+    parser.add_argument("--rows-out", type=Path, help="also write the steps' times here (JSON)")
+    parser.add_argument("--before", type=Path, help="steps' times of an earlier run (JSON)")
+    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
+    if args.before is not None and not args.before.is_file():
+        parser.error(f"--before {args.before}: no such file")
+    print(write_report(Path(args.reports), not args.no_install, args.rows_out, args.before))
     return 0
 
 
