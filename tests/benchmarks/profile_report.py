@@ -8,7 +8,8 @@ estimators of eqs. (3.1)/(3.2), the report.  The batch step (figure 15's fit (c)
 the same way.  The install of a fresh clone is timed too: a new virtual environment and
 ``pip install .`` with the package cache as it is.  Writes ``reports/accuracy/performance.md``.
 
-``--rows-out FILE`` also writes the steps' times as JSON; ``--before FILE`` (such a file,
+``--rows-out FILE`` also writes the steps' times as JSON, labelled with ``--label`` (default
+``git describe --always --dirty``); ``--before FILE`` (such a file,
 from a run of the code a change started from, on the same machine in the same session)
 adds a table of each step and part before and after, with their ratio.
 """
@@ -166,7 +167,11 @@ def _before_after(rows: list[dict], before: dict, labels: list[str]) -> list[str
 
 
 def write_report(
-    reports: Path, install: bool = True, rows_out: Path | None = None, before: Path | None = None
+    reports: Path,
+    install: bool = True,
+    rows_out: Path | None = None,
+    before: Path | None = None,
+    label: str | None = None,
 ) -> Path:
     load = os.getloadavg()[0]
     with tempfile.TemporaryDirectory() as tmp:
@@ -212,9 +217,12 @@ def write_report(
     total = sum(r["total_s"] for r in rows)
     lines += ["", f"All steps together: {total:.1f} s of one core (an empty table cache)."]
     if rows_out is not None:
-        label = subprocess.run(
-            ["git", "describe", "--always", "--dirty"], capture_output=True, text=True, cwd=REPO
-        ).stdout.strip()
+        label = (
+            label
+            or subprocess.run(
+                ["git", "describe", "--always", "--dirty"], capture_output=True, text=True, cwd=REPO
+            ).stdout.strip()
+        )
         write_json(rows_out, {"label": label or "unknown", "load": load, "rows": rows})
     if before is not None:
         lines += _before_after(rows, json.loads(before.read_text()), labels)
@@ -242,11 +250,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("reports", nargs="?", default="reports")
     parser.add_argument("--no-install", action="store_true", help="do not time the install")
     parser.add_argument("--rows-out", type=Path, help="also write the steps' times here (JSON)")
+    parser.add_argument("--label", help="what --rows-out's times are of (default: git describe)")
     parser.add_argument("--before", type=Path, help="steps' times of an earlier run (JSON)")
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
     if args.before is not None and not args.before.is_file():
         parser.error(f"--before {args.before}: no such file")
-    print(write_report(Path(args.reports), not args.no_install, args.rows_out, args.before))
+    print(
+        write_report(
+            Path(args.reports), not args.no_install, args.rows_out, args.before, args.label
+        )
+    )
     return 0
 
 
