@@ -118,8 +118,9 @@ class Dynamics:
     def solution(self, seg: Segment, y: np.ndarray) -> Solution:
         """Stage solve at state y (memoised on the last call: rates and guards share it)."""
         key = (seg, y[THETA], y[BETA], y[LOGXI])
-        if self._memo is not None and self._memo[0] == key:
-            return self._memo[1]
+        memo = self._memo  # read once: another thread may replace it between two reads
+        if memo is not None and memo[0] == key:
+            return memo[1]
         p = self.params
         local = self.hydro.at(self.gap(seg, y), contact=seg.stage != "NC")
         sol = solve(
