@@ -5,11 +5,10 @@ machine rather than once per process; the same store keeps the paper closure's L
 A table is stored as ``<key>.npy`` (``numpy.save``, no pickles) under the cache folder,
 the key a SHA-256 of λ (its exact binary value; and γ for L1), the series order, the
 panel layout and the source of every module of the theory, so that any change to the
-code that computes
-the tables makes a new key; a cached table is therefore bit for bit the table a build
-would give.  Writes go to a temporary file renamed into place (readers never see half a
-file; concurrent writers of one key write the same bytes).  A file that cannot be read
-or has the wrong shape is rebuilt and replaced.
+code that computes the tables makes a new key; a cached table is therefore bit for bit
+the table a build would give.  Writes go to a temporary file renamed into place
+(readers never see half a file; concurrent writers of one key write the same bytes).
+A file that cannot be read or has the wrong shape is rebuilt and replaced.
 
 Folder: ``$SEDTRACK_CACHE_DIR`` when set (``off`` turns the cache off), else
 ``$XDG_CACHE_HOME/sedtrack`` or ``~/.cache/sedtrack``; the tables live in its
