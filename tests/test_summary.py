@@ -23,7 +23,7 @@ from sedtrack.fits.engine import fit
 from sedtrack.fits.records import Skipped
 from sedtrack.reporting.advice import bins_advice, fall_advice, trajectory_advice
 from sedtrack.reporting.html import Report
-from sedtrack.reporting.summary import RECORD, fit_lines, truth_lines
+from sedtrack.reporting.summary import RECORD, distinct, fit_lines, truth_lines
 
 REPO = Path(__file__).resolve().parents[1]
 NUMBER = r"[-−]?\d+(?:\.\d+)?(?:e[-+]?\d+)?"
@@ -215,7 +215,16 @@ def test_the_demo_reports_open_with_summaries_whose_numbers_are_the_tables(demo_
         got = re.search(rf"{sym} = ({NUMBER}) \[({NUMBER}), ({NUMBER})\]", result).groups()
         want = [four(rows[name][k]) for k in ("value", "lower", "upper")]
         assert [float(g) for g in got] == want, name
-    assert sum(v == "pass" and "the truth" in t for v, t in summaries["pair_contact"]) == 3
+    # each truth check says what the table says: the truth (β0 to within a period ΦL)
+    # inside the interval or not
+    truth = json.loads((REPO / "data_samples" / "pair_contact" / "truth.json").read_text())
+    for name, sym in (("beta0_deg", "β0"), ("mu_f", "μf"), ("xi_L", "ξL")):
+        lower, upper, t = rows[name]["lower"], rows[name]["upper"], truth[name]
+        if name == "beta0_deg":
+            t += truth["phi_L_deg"] * round((rows[name]["value"] - t) / truth["phi_L_deg"])
+        verdict = "pass" if lower <= t <= upper else "fail"
+        lines = [(v, x) for v, x in summaries["pair_contact"] if f"the truth {sym} =" in x]
+        assert [v for v, _ in lines] == [verdict], (name, lines)
     # each inverted pair: the answer of separation.json, and its truth check
     for folder in [p.parent.name for p in pages if p.parent.name.startswith("inverted")]:
         est = json.loads((demo_output / folder / "separation.json").read_text())["estimates"]
@@ -244,3 +253,11 @@ def test_the_demo_reports_open_with_summaries_whose_numbers_are_the_tables(demo_
     fit_c = next(t for v, t in batch if v == "result" and t.startswith("Fit (c)"))
     got = re.search(rf"ξL = ({NUMBER}) \[({NUMBER}), ({NUMBER})\]", fit_c).groups()
     assert [float(g) for g in got] == [four(xi_L[k]) for k in ("value", "lower", "upper")]
+
+
+def test_a_truth_beside_an_interval_end_reads_differently_from_it():
+    # 0.149958 rounds to 0.15 at four digits, which would print a truth of 0.15 outside
+    # "[0.149, 0.15]"; one more digit tells them apart, equal values stay equal
+    assert distinct(0.15, 0.149007, 0.149958, 0.149483) == ["0.15", "0.14901", "0.14996", "0.14948"]
+    assert distinct(0.06, 0.0599095, 0.0601188) == ["0.06", "0.05991", "0.06012"]
+    assert distinct(1.0, 1.0) == ["1", "1"]

@@ -52,6 +52,22 @@ def num(value: float) -> str:
     return f"{value:.4g}"
 
 
+def distinct(*values: float) -> list[str]:
+    """``values`` with the fewest significant digits, four or more, at which two values
+    that differ also read differently (a truth just outside an interval's end must not
+    print as that end)."""
+    for digits in range(4, 17):
+        shown = [f"{v:.{digits}g}" for v in values]
+        if all(
+            shown[a] != shown[b]
+            for a in range(len(values))
+            for b in range(a)
+            if values[a] != values[b]
+        ):
+            return shown
+    return shown
+
+
 def measured_pair(name: str, pair: pd.DataFrame) -> Line:
     """What a pair table holds: rows, usable rows, the time and θ (deg) and ξ ranges."""
     good = usable(pair, "xi") & np.isfinite(pair["xi"].to_numpy(float))
@@ -124,12 +140,13 @@ def truth_lines(title: str, beside: pd.DataFrame) -> list[Line]:
         unit = "°" if r["unit"] == "deg" else ""
         if r["truth inside"] in ("yes", "no"):
             inside = r["truth inside"] == "yes"
+            truth, lower, upper, fit = distinct(r["truth"], r["lower"], r["upper"], r["fit"])
             out.append(
                 (
                     "pass" if inside else "fail",
-                    f"{title}: the truth {r['quantity']} = {num(r['truth'])}{unit} lies "
+                    f"{title}: the truth {r['quantity']} = {truth}{unit} lies "
                     f"{'inside' if inside else 'outside'} the interval "
-                    f"[{num(r['lower'])}, {num(r['upper'])}]{unit} (fit {num(r['fit'])}{unit})",
+                    f"[{lower}, {upper}]{unit} (fit {fit}{unit})",
                 )
             )
         elif r["truth inside"] == "differs":
