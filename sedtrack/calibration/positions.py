@@ -8,7 +8,8 @@ camera's ``time_offset_s`` and tracking's fitted top offset added; interpolated 
 between the two top rows around it, at most :data:`MAX_GAP` top frames apart), and the
 two rays give the centre by least squares
 (:func:`sedtrack.calibration.spheres.triangulate`), its covariance from the centre fits'
-``pixel_sigma`` and the calibration's.  A side row without a top partner is placed where
+standard errors (the tracks' ``x_sigma_px``, ``y_sigma_px``; ``pixel_sigma`` where a row
+has none) and the calibration's.  A side row without a top partner is placed where
 its ray meets the plane through the world origin square to the side camera's nominal
 axis (y = 0), as the hand scale does; its y is NaN.
 
@@ -90,6 +91,11 @@ def locate(tracks, cameras, pixel_sigma, time_offsets_s=None):
             cols = np.array([cs[both], ct[both]])
             rows = np.array([rs[both], rt[both]])
             sigma = np.broadcast_to(pixel_sigma, len(s))[both]
+            if {"x_sigma_px", "y_sigma_px"} <= set(tracks.columns):  # the rows' own σ
+                own = [s[c].to_numpy()[both] for c in ("x_sigma_px", "y_sigma_px")]
+                own += [np.interp(ts[both], t_top, tp[c].to_numpy()) for c in ("x_sigma_px", "y_sigma_px")]
+                own = np.array(own)  # side col, row, top col, row: (4, n)
+                sigma = np.where(np.isfinite(own), own, sigma)
             x[both], cov[both], g_both, c_theta = triangulate(pair_cams, cols, rows, sigma)
             g = np.full((len(s), 3, g_both.shape[-1]), np.nan)
             g[both] = g_both
@@ -122,7 +128,10 @@ def positions(
     """The positions table (:data:`sedtrack.files.schema.POSITIONS`, module doc).
 
     ``pixel_sigma``: the 1σ of an image centre's coordinates (px), a number or one per
-    side row in the order of the side rows sorted by sphere and time.
+    side row in the order of the side rows sorted by sphere and time: the fallback where
+    the tracks carry no ``x_sigma_px``, ``y_sigma_px`` (the edge fit's standard errors),
+    or a row's are NaN; where they do, each centre's coordinates take their own (the
+    top's interpolated as its centre is).
     ``time_offsets_s``: per camera, what to add to its tracks' ``t`` for the experiment's
     time (experiment.toml's ``time_offset_s``, and for the top view tracking's fitted
     offset too); the table's ``t_s`` is the side's experiment time, as in the pair table.
@@ -211,10 +220,11 @@ def calibrated_pair(pair, located, c_theta, radii) -> pd.DataFrame:
 TIME_MATCH_S = 1e-6
 
 
-#: 1σ of a fitted image centre per coordinate (px) taken for the centres' covariance:
-#: tracking's centres on the rendered samples are within 0.03 px RMS where the images do
-#: not overlap deeply (sedtrack.tracking.fuse, DEEP_OVERLAP); rounded up, as tracking does
-#: not yet report a per-row σ.
+#: Fallback 1σ of a fitted image centre per coordinate (px) for the centres' covariance,
+#: where a tracks row carries no ``x_sigma_px``, ``y_sigma_px`` (a tracks file written
+#: before tracking reported them, or a centre not from an edge fit): tracking's centres on
+#: the rendered samples are within 0.03 px RMS where the images do not overlap deeply
+#: (sedtrack.tracking.fuse, DEEP_OVERLAP); rounded up.
 CENTRE_SIGMA_PX = 0.05
 
 

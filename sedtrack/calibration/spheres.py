@@ -114,7 +114,8 @@ def _nearest(o, d) -> np.ndarray:
 def triangulate(cameras, cols, rows, pixel_sigma):
     """(centres (n, 3), covariances (n, 3, 3), G (n, 3, m), C_θ (m, m)) of the points whose
     images are (cols[k], rows[k]) (each (n,)) in ``cameras[k]`` (module doc); ``pixel_sigma``
-    the 1σ of each image coordinate (px; a number or one per point).  G = ∂c/∂θ over the
+    the 1σ of each image coordinate (px; a number, one per point, or (2K, n): per point
+    camera 0's column and row, camera 1's, …).  G = ∂c/∂θ over the
     cameras' uncertain parameters θ (covariance C_θ) gives the covariance between points
     that share the calibration, G_i C_θ G_jᵀ.  NaN where a ray misses the liquid."""
     if len(cameras) < 2:
@@ -135,8 +136,12 @@ def triangulate(cameras, cols, rows, pixel_sigma):
             (points(cameras, cols, rows + step) - c) / h,
         ]
     jp = np.stack(jp, axis=-1)  # (n, 3, 2K)
-    var = np.broadcast_to(np.asarray(pixel_sigma, float) ** 2, c.shape[:1])
-    cov = var[:, None, None] * jp @ np.swapaxes(jp, 1, 2)
+    sig = np.asarray(pixel_sigma, float)
+    if sig.ndim == 2:  # one σ per image coordinate
+        cov = (jp * (sig.T**2)[:, None, :]) @ np.swapaxes(jp, 1, 2)
+    else:
+        var = np.broadcast_to(sig**2, c.shape[:1])
+        cov = var[:, None, None] * jp @ np.swapaxes(jp, 1, 2)
     g, c_theta = _calibration_jacobian(lambda cams: points(cams).ravel(), cameras)
     g = g.reshape(*c.shape, -1)
     return c, cov + g @ c_theta @ np.swapaxes(g, 1, 2), g, c_theta

@@ -93,6 +93,20 @@ TRACKS = Table(
         Column("level", "grey levels", "float64", "the disc's fitted grey level"),
         Column("rim", "", "float64", "fraction of the rim visible, 0 to 1"),
         Column("rms", "grey levels", "float64", "RMS residual of the edge fit in its band"),
+        Column(
+            "x_sigma_px",
+            "px",
+            "float64",
+            "standard error of x_px from the edge fit (σ² (JᵀJ)⁻¹, σ² the band's residual "
+            "variance)",
+        ),
+        Column(
+            "y_sigma_px",
+            "px",
+            "float64",
+            "standard error of y_px from the edge fit (σ² (JᵀJ)⁻¹, σ² the band's residual "
+            "variance)",
+        ),
     ),
 )
 

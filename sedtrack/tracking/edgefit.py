@@ -81,7 +81,11 @@ class DiscFit:
     objective of the rejection, a truncated quadratic); ``threshold`` that threshold;
     ``shade`` the (k, 3) shading vectors of a shaded fit (column, row and camera
     components, grey levels; see :func:`model`), None for uniform discs; ``blur`` the
-    Gaussian blur of the last stage (standard deviation, px; 0: sharp).
+    Gaussian blur of the last stage (standard deviation, px; 0: sharp);
+    ``centre_sigma`` the (k, 2) standard errors of the centres' x and y (columns and
+    this image's rows, px) from the last Gauss-Newton step (:func:`centre_errors`;
+    NaN where the fit had no pixels), None for a fit not from :func:`fit_discs` or
+    :func:`fit_shaded`.
     """
 
     params: np.ndarray
@@ -95,6 +99,7 @@ class DiscFit:
     threshold: float = np.nan
     shade: np.ndarray | None = None
     blur: float = 0.0
+    centre_sigma: np.ndarray | None = None
 
     @property
     def poor(self) -> bool:
@@ -814,6 +819,25 @@ def _columns(k: int, fit_shade: bool, free_blur: bool, fit_bg: bool) -> tuple[in
     return n_par, slice(0, n_par + 1 if fit_bg else n_par)
 
 
+def centre_errors(normal: np.ndarray, rss: float, n_pixels: float, k: int) -> np.ndarray:
+    """The (k, 2) standard errors of k discs' centres x, y (the fit's units) from a
+    least-squares fit's normal matrix ``normal`` = JᵀWJ over its free parameters (each
+    disc's x, y, r, level first, 4 per disc), the weighted residual sum of squares
+    ``rss`` and the number of pixels kept ``n_pixels``: the square roots of the centres'
+    diagonal of σ² (JᵀWJ)⁻¹, σ² = rss / (n_pixels − p) the residual variance of the
+    band, p the free parameters.  The errors are those of independent pixel noise,
+    given the parameters held; NaN where the matrix is singular or no pixel is spare."""
+    dof = n_pixels - len(normal)
+    if dof <= 0:
+        return np.full((k, 2), np.nan)
+    try:
+        var = np.diag(np.linalg.inv(normal))
+    except np.linalg.LinAlgError:
+        return np.full((k, 2), np.nan)
+    centre = var[: 4 * k].reshape(k, 4)[:, :2] * (rss / dof)
+    return np.sqrt(np.where(centre >= 0.0, centre, np.nan))
+
+
 def _fit(
     frame,
     discs,
@@ -859,6 +883,7 @@ def _fit(
             np.nan,
             shade,
             float(blur),
+            np.full((k, 2), np.nan),
         )
     # a constant level, or an offset to a per-pixel model; a given level is held
     fit_bg = background is None or isinstance(background, np.ndarray)
@@ -869,6 +894,7 @@ def _fit(
     sigma = 0.0
     res = np.zeros(0)
     w = np.zeros(0)
+    a = np.zeros((0, 0))
     lost = False
     for width in stages:
         if lost:
@@ -989,6 +1015,12 @@ def _fit(
         else math.inf
     )
     rim, border = _rim_visibility(frame.shape, p, order, spacing)
+    # the last step's normal matrix: its fit is the one returned (a step below tol)
+    errors = (
+        centre_errors(a, float(w @ (res * res)), float(w.sum()), k) / (1.0, spacing)
+        if a.size and not lost
+        else np.full((k, 2), np.nan)
+    )
     return DiscFit(
         _unscaled(p, spacing),
         float(np.mean(b)),
@@ -1001,6 +1033,7 @@ def _fit(
         thr,
         shade,
         sigma,
+        errors,
     )
 
 

@@ -65,7 +65,20 @@ REFINE_TOL = 0.03
 #: more slowly and are run to a tighter step.
 SHADED_REFINE_TOL = 1e-3
 
-COLUMNS = ["x", "y", "r", "level", "rim", "rms", "blob", "front", "quality", "background"]
+COLUMNS = [
+    "x",
+    "y",
+    "r",
+    "level",
+    "rim",
+    "rms",
+    "x_sigma",
+    "y_sigma",
+    "blob",
+    "front",
+    "quality",
+    "background",
+]
 
 
 _BORDER, _CONTACT, _FIT, _RADIUS, _OCCLUDED, _HIDING = (
@@ -114,6 +127,7 @@ def _rows(fit: edgefit.DiscFit, blob: int, radius_px, shape, noise=None) -> list
     least = min_contrast(noise)
     for m in range(k):
         x, y, r, level = (float(v) for v in fit.params[m])
+        sx, sy = (np.nan, np.nan) if fit.centre_sigma is None else fit.centre_sigma[m]
         q = 0  # plain ints: IntFlag arithmetic costs more than the rest of a row
         reason = problem(x, y, r, shape)
         if fit.border[m]:
@@ -122,7 +136,7 @@ def _rows(fit: edgefit.DiscFit, blob: int, radius_px, shape, noise=None) -> list
             q |= _CONTACT
         if reason:  # no disc: a fit can run off to a radius through zero
             q |= _FIT | int(Quality.MISSING)
-            x = y = r = np.nan
+            x = y = r = sx = sy = np.nan
         elif fit.poor:
             q |= _FIT
             reason = "fit: not converged" if not fit.converged else "fit: band unexplained"
@@ -137,7 +151,7 @@ def _rows(fit: edgefit.DiscFit, blob: int, radius_px, shape, noise=None) -> list
             q |= _RADIUS  # no sphere has this radius
         if fit.rim[m] < edgefit.MIN_RIM:
             q |= _OCCLUDED
-            x = y = r = np.nan
+            x = y = r = sx = sy = np.nan
         elif k > 1 and any(fit.rim[j] < edgefit.MIN_RIM for j in range(k) if j != m):
             q |= _HIDING
         rows.append(
@@ -148,6 +162,8 @@ def _rows(fit: edgefit.DiscFit, blob: int, radius_px, shape, noise=None) -> list
                 level=level,
                 rim=fit.rim[m],
                 rms=fit.rms,
+                x_sigma=float(sx),
+                y_sigma=float(sy),
                 blob=blob,
                 front=fit.order.index(m) == 0,
                 quality=q,
@@ -232,6 +248,8 @@ MISSING_ROW = dict(
     level=np.nan,
     rim=0.0,
     rms=np.nan,
+    x_sigma=np.nan,
+    y_sigma=np.nan,
     blob=-1,
     front=False,
     quality=int(Quality.MISSING),
@@ -546,7 +564,9 @@ def locate(
     DataFrame
         ``n`` rows: ``x, y`` (column, row of the centre), ``r`` (column pixels),
         ``level`` (disc grey level), ``rim`` (visible fraction of the rim), ``rms``
-        (fit residual, grey levels), ``blob`` (discs fitted together share it),
+        (fit residual, grey levels), ``x_sigma, y_sigma`` (the centre's standard
+        errors, px: :func:`sedtrack.tracking.edgefit.centre_errors`; NaN without an
+        edge fit), ``blob`` (discs fitted together share it),
         ``front`` (in front within its blob) and ``quality`` (bit flags).
 
     Notes

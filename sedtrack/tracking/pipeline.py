@@ -150,7 +150,7 @@ def track_view(
     region of interest and the spheres' polarity).
 
     Returns the tracks of one camera: ``frame, t, camera, track, x_px, y_px, r_px,
-    angle, quality`` plus ``level, rim, rms`` and ``reason`` (why a row is no
+    angle, quality`` plus ``level, rim, rms, x_sigma_px, y_sigma_px`` and ``reason`` (why a row is no
     measurement, "" when it is one), one row per frame and track, with
     ``y_px`` in whole-frame rows even for fields.  ``angle`` is the marker's image
     angle (radians), unwrapped; ``track`` the linker's id, not yet a sphere number.
@@ -302,6 +302,8 @@ def track_view(
                     row["level"],
                     row["rim"],
                     row["rms"],
+                    row["x_sigma"],
+                    row["y_sigma"] * fr.row_step,
                     row.get("reason", ""),
                 )
             )
@@ -320,6 +322,8 @@ def track_view(
             "level",
             "rim",
             "rms",
+            "x_sigma_px",
+            "y_sigma_px",
             "reason",
         ],
     )

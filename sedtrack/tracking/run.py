@@ -1,7 +1,7 @@
 """Track one experiment folder: both cameras, the fusion, the tables, the overlay.
 
 Outputs go to ``<folder>/sedtrack/`` or ``OUT/<folder name>/`` (docs/architecture.md,
-"Folders"): ``tracks.csv`` (schema.TRACKS plus ``level, rim, rms, reason``), ``pair.csv``
+"Folders"): ``tracks.csv`` (schema.TRACKS plus ``level, rim, rms, x_sigma_px, y_sigma_px, reason``), ``pair.csv``
 (schema.PAIR, for two spheres), ``track.json`` (time offset, identities, radius check,
 flag counts, each view's background and share of frames with each sphere, notes) and,
 on request, ``overlay_<camera>.mp4``.  Every file is written atomically, under the output

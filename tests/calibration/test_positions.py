@@ -128,3 +128,20 @@ def test_the_pair_gap_sigma_keeps_the_shared_calibration_error(cams):
     # 400 draws: the spread's own relative error is 1/sqrt(800) = 3.5 %; 15 % is 4 of them
     np.testing.assert_allclose(out.gap_sigma, spread, rtol=0.15)
     assert np.all(out.gap_sigma < 0.2 * out.x1_sigma)
+
+
+def test_the_rows_own_sigma_replaces_the_fallback(cams):
+    """Tracks carrying x_sigma_px, y_sigma_px of 0.2 px on every row give the positions of
+    tracks without them and a σ of 0.2 px (the per-coordinate covariance against the
+    one-σ-per-point path); a row whose σ is NaN takes the fallback."""
+    pts = np.linspace([-4e-3, 3e-3, -2e-3], [4e-3, -3e-3, 2e-3], 10)
+    t = np.arange(10) / 30.0
+    plain = tracks_of(cams, pts, t, 0.0)
+    sig_cols = ["x_sigma_m", "y_sigma_m", "z_sigma_m"]
+    want = positions(plain, cams, 0.2)[sig_cols].to_numpy()
+    got = positions(plain.assign(x_sigma_px=0.2, y_sigma_px=0.2), cams, 0.05)
+    np.testing.assert_allclose(got[sig_cols].to_numpy(), want, rtol=1e-12)
+    fallback = positions(plain, cams, 0.05)[sig_cols].to_numpy()
+    assert np.all(fallback < want)  # the fit's share is not negligible at 0.2 px
+    nan = plain.assign(x_sigma_px=np.nan, y_sigma_px=np.nan)
+    np.testing.assert_allclose(positions(nan, cams, 0.05)[sig_cols].to_numpy(), fallback)
