@@ -93,7 +93,10 @@ def locate(tracks, cameras, pixel_sigma, time_offsets_s=None):
             sigma = np.broadcast_to(pixel_sigma, len(s))[both]
             if {"x_sigma_px", "y_sigma_px"} <= set(tracks.columns):  # the rows' own σ
                 own = [s[c].to_numpy()[both] for c in ("x_sigma_px", "y_sigma_px")]
-                own += [np.interp(ts[both], t_top, tp[c].to_numpy()) for c in ("x_sigma_px", "y_sigma_px")]
+                own += [
+                    np.interp(ts[both], t_top, tp[c].to_numpy())
+                    for c in ("x_sigma_px", "y_sigma_px")
+                ]
                 own = np.array(own)  # side col, row, top col, row: (4, n)
                 sigma = np.where(np.isfinite(own), own, sigma)
             x[both], cov[both], g_both, c_theta = triangulate(pair_cams, cols, rows, sigma)
@@ -131,7 +134,7 @@ def positions(
     side row in the order of the side rows sorted by sphere and time: the fallback where
     the tracks carry no ``x_sigma_px``, ``y_sigma_px`` (the edge fit's standard errors),
     or a row's are NaN; where they do, each centre's coordinates take their own (the
-    top's interpolated as its centre is).
+    top's interpolated as its centre is): the fit's noise alone, not its model's bias.
     ``time_offsets_s``: per camera, what to add to its tracks' ``t`` for the experiment's
     time (experiment.toml's ``time_offset_s``, and for the top view tracking's fitted
     offset too); the table's ``t_s`` is the side's experiment time, as in the pair table.

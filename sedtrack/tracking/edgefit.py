@@ -826,7 +826,9 @@ def centre_errors(normal: np.ndarray, rss: float, n_pixels: float, k: int) -> np
     ``rss`` and the number of pixels kept ``n_pixels``: the square roots of the centres'
     diagonal of σ² (JᵀWJ)⁻¹, σ² = rss / (n_pixels − p) the residual variance of the
     band, p the free parameters.  The errors are those of independent pixel noise,
-    given the parameters held; NaN where the matrix is singular or no pixel is spare."""
+    given the parameters held: a bias of the model itself (a deep overlap, a shading
+    it does not describe) is not in them.  NaN where the matrix is singular or no pixel
+    is spare."""
     dof = n_pixels - len(normal)
     if dof <= 0:
         return np.full((k, 2), np.nan)

@@ -150,10 +150,11 @@ def track_view(
     region of interest and the spheres' polarity).
 
     Returns the tracks of one camera: ``frame, t, camera, track, x_px, y_px, r_px,
-    angle, quality`` plus ``level, rim, rms, x_sigma_px, y_sigma_px`` and ``reason`` (why a row is no
-    measurement, "" when it is one), one row per frame and track, with
-    ``y_px`` in whole-frame rows even for fields.  ``angle`` is the marker's image
-    angle (radians), unwrapped; ``track`` the linker's id, not yet a sphere number.
+    angle, quality`` plus ``level, rim, rms, x_sigma_px, y_sigma_px`` and ``reason``
+    (why a row is no measurement, "" when it is one), one row per frame and track, with
+    ``y_px`` and ``y_sigma_px`` in whole-frame rows even for fields. ``angle`` is the
+    marker's image angle (radians), unwrapped; ``track`` the linker's id, not yet a
+    sphere number.
     """
     s = settings
     linker = identity.Linker(s.n)

@@ -1,12 +1,13 @@
 """Track one experiment folder: both cameras, the fusion, the tables, the overlay.
 
 Outputs go to ``<folder>/sedtrack/`` or ``OUT/<folder name>/`` (docs/architecture.md,
-"Folders"): ``tracks.csv`` (schema.TRACKS plus ``level, rim, rms, x_sigma_px, y_sigma_px, reason``), ``pair.csv``
-(schema.PAIR, for two spheres), ``track.json`` (time offset, identities, radius check,
-flag counts, each view's background and share of frames with each sphere, notes) and,
-on request, ``overlay_<camera>.mp4``.  Every file is written atomically, under the output
-folder's lock and through its manifest (:mod:`sedtrack.files.outputs`), and a stamp
-(``track.stamp``) of the inputs, settings and outputs lets a rerun skip a current folder.
+"Folders"): ``tracks.csv`` (schema.TRACKS plus ``level, rim, rms, x_sigma_px,
+y_sigma_px, reason``), ``pair.csv`` (schema.PAIR, for two spheres), ``track.json`` (time
+offset, identities, radius check, flag counts, each view's background and share of
+frames with each sphere, notes) and, on request, ``overlay_<camera>.mp4``. Every file is
+written atomically, under the output folder's lock and through its manifest
+(:mod:`sedtrack.files.outputs`), and a stamp (``track.stamp``) of the inputs, settings
+and outputs lets a rerun skip a current folder.
 
 Each camera is surveyed first (:mod:`~sedtrack.tracking.survey`: its background, shake,
 polarity, colour channels) and its decoded size and frame rate checked against
