@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..contact import ContactParams, simulate
-from .fast_ensemble import BLOCKS, fast_block
+from .fast_ensemble import BLOCKS, fast_rows
 
 #: Solver tolerances of the reference path (those of the contact model's defaults).
 REFERENCE = {"rtol": 1e-8, "atol": 1e-11}
@@ -137,6 +137,30 @@ def interaction_row(
     )
 
 
+def fast_block(
+    params: ContactParams,
+    theta0: np.ndarray,
+    betas: np.ndarray,
+    theta: np.ndarray,
+    rtol: float,
+    atol: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """ξ(θ; β0, θ0) of :func:`~sedtrack.model.encounter.fast_ensemble.fast_rows` (one task).
+
+    The interactions the fast path cannot follow in θ (NaN rows with sequence None
+    there) are computed by the reference path, :func:`interaction` at ``rtol``,
+    ``atol``.  Returns ``(xi, by_reference)``, the second a boolean mask of shape
+    (len(theta0), len(betas)) naming them.
+    """
+    xi, seqs = fast_rows(params, theta0, betas, theta)
+    by_reference = np.array([s is None for s in seqs]).reshape(xi.shape[:2])
+    for i, j in zip(*np.nonzero(by_reference), strict=True):
+        t0 = float(theta0[i])
+        path = interaction(params, t0, float(betas[j]), rtol, atol).path
+        xi[i, j] = separation_at(path, t0, theta)
+    return xi, by_reference
+
+
 @dataclass(frozen=True)
 class Ensemble:
     """Interactions on the (θ0, β0) quadrature grid and their separations at each θ.
@@ -154,6 +178,9 @@ class Ensemble:
         ξ(θ; β0, θ0), NaN for θ < θ0.
     xi_S : float or None
         Height of the small bumps (the point mass of the distribution).
+    by_reference : ndarray (n_theta0, n_beta0) of bool or None
+        With ``method="fast"``: the interactions computed by the reference path because
+        the fast path cannot follow them in θ (:func:`fast_block`); None otherwise.
     """
 
     theta: np.ndarray
@@ -162,6 +189,7 @@ class Ensemble:
     xi: np.ndarray
     xi_S: float | None
     cells: bool = True
+    by_reference: np.ndarray | None = None
 
     def weights(self) -> np.ndarray:
         """Weight of each θ0 node at each θ, shape (n_theta0, n_theta) (module docstring)."""
@@ -229,7 +257,8 @@ def sample_separations(
     ``method="fast"`` integrates the interactions together
     (:mod:`sedtrack.model.encounter.fast_ensemble`,
     :data:`~sedtrack.model.encounter.fast_ensemble.BLOCKS` tasks of θ0 rows; ``rtol``, ``atol``
-    do not apply); ``"reference"`` runs one
+    apply only to the interactions it cannot follow in θ, :func:`fast_block`, named in
+    the result's ``by_reference``); ``"reference"`` runs one
     :func:`sedtrack.model.contact.simulate` per interaction (one task per θ0 node).
     """
     if method not in METHODS:
@@ -247,7 +276,7 @@ def sample_separations(
     if method == "fast":
         task = fast_block
         args = [
-            (params, block, betas, theta)
+            (params, block, betas, theta, rtol, atol)
             for block in np.array_split(nodes, min(BLOCKS, nodes.size))
         ]
     else:
@@ -265,9 +294,19 @@ def sample_separations(
             for done, _ in enumerate(as_completed(futures), 1):
                 on_task(done, len(args))
         rows = [f.result() for f in futures]
-    xi = np.concatenate(rows) if method == "fast" else np.stack(rows)
+    if method == "fast":
+        xi = np.concatenate([r[0] for r in rows])
+        by_reference = np.concatenate([r[1] for r in rows])
+    else:
+        xi, by_reference = np.stack(rows), None
     return Ensemble(
-        theta=theta, theta0=nodes, beta0=betas, xi=xi, xi_S=params.xi_S, cells=theta0 is None
+        theta=theta,
+        theta0=nodes,
+        beta0=betas,
+        xi=xi,
+        xi_S=params.xi_S,
+        cells=theta0 is None,
+        by_reference=by_reference,
     )
 
 
@@ -297,6 +336,7 @@ def average_separation(
         Tolerances of every interaction (:data:`REFERENCE` by default, :data:`FAST`).
     method : {"reference", "fast"}
         One ``simulate`` per interaction, or all integrated together
-        (:mod:`sedtrack.model.encounter.fast_ensemble`; needs small bumps; tolerances do not apply).
+        (:mod:`sedtrack.model.encounter.fast_ensemble`; needs small bumps; tolerances apply
+        only to the interactions it computes by the reference path, :func:`fast_block`).
     """
     return sample_separations(params, theta, n_theta0, n_beta0, executor, rtol, atol, method=method)

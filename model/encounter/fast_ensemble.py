@@ -330,6 +330,7 @@ class Batch:
         self.kinds: list[tuple[Segment, tuple[Exit, ...]]] = []
         self.gid = np.zeros(n, dtype=int)
         self.shift = np.zeros((n, MAX_EXITS))
+        self.failed = np.zeros(n, dtype=bool)
         for i in range(n):
             seg, y = _initial(self.dyn, float(theta0[i]), float(beta0[i]), None)
             self.logxi[i] = y[LOGXI]
@@ -385,19 +386,15 @@ class Batch:
         raise RuntimeError(f"Zeno loop at theta = {y[THETA]:g} in {seg}")
 
     def _slope(self, seg: Segment, th, beta, logxi):
+        """dβ/dθ, d ln ξ/dθ and whether ω̂ > 0 (module docstring, item 2)."""
         x = coordinate(seg, self.params.phi_L, beta, logxi)
         q = derived(seg, self.params, x, self.tables.rows(_key(seg), x), th)
-        if np.any(q["omega"] <= 0.0):
-            raise RuntimeError(
-                f"theta does not increase in {seg} (omega <= 0): θ cannot "
-                "be the independent variable of the fast path"
-            )
         dbeta = (q["omega1"] - q["omega"]) / q["omega"]
         if seg.stage == "NC":
             dlog = -2.0 * q["approach"] * np.cos(th) / ((1.0 + self.params.lam) * q["omega"])
         else:
             dlog = 0.0 * dbeta
-        return dbeta, dlog
+        return dbeta, dlog, q["omega"] > 0.0
 
     def _values(self, idx, seg, exits, th, beta, logxi) -> np.ndarray:
         """direction · guard of every exit at the elements ``idx``, shape (M, n_exits)."""
@@ -432,7 +429,13 @@ class Batch:
                 self._advance(active[self.gid[active] == g], *self.kinds[g])
 
     def _advance(self, idx: np.ndarray, seg: Segment, exits: tuple[Exit, ...]) -> None:
-        """One RK4 step in θ for the elements ``idx`` sharing a segment and exits."""
+        """One RK4 step in θ for the elements ``idx`` sharing a segment and exits.
+
+        An element with ω̂ ≤ 0 at a trial state of its step (or at the end of a step
+        that crosses an exit) leaves the batch as failed (:attr:`failed`; its ξ stays
+        NaN): θ is not monotone along its step, so it cannot be the independent
+        variable; the others take the step without it.
+        """
         th, beta, lx = self.th[idx], self.beta[idx], self.logxi[idx]
         target = self.theta[self.next[idx]]
         h = np.minimum(np.minimum(STEP, 0.5 * th), target - th)
@@ -442,11 +445,22 @@ class Batch:
         k4 = self._slope(seg, th + h, beta + h * k3[0], lx + h * k3[1])
         ends = [
             y + h / 6 * (a + 2 * b + 2 * c + d)
-            for y, a, b, c, d in zip((beta, lx), k1, k2, k3, k4, strict=True)
+            for y, a, b, c, d in zip((beta, lx), k1[:2], k2[:2], k3[:2], k4[:2], strict=True)
         ]
         th_end = np.where(h == target - th, target, th + h)
         g1 = self._values(idx, seg, exits, th_end, *ends)
         crossed = np.any(g1 > 0.0, axis=1)
+        bad = ~(k1[2] & k2[2] & k3[2] & k4[2])
+        if np.any(crossed):
+            f_end = self._slope(seg, th_end[crossed], ends[0][crossed], ends[1][crossed])
+            bad[crossed] |= ~f_end[2]
+        if np.any(bad):
+            self.failed[idx[bad]] = True
+            self.xi[idx[bad]] = math.nan
+            self.next[idx[bad]] = self.theta.size
+            if not np.all(bad):
+                self._advance(idx[~bad], seg, exits)
+            return
         go = ~crossed
         self.th[idx[go]], self.beta[idx[go]], self.logxi[idx[go]] = (
             th_end[go],
@@ -456,9 +470,8 @@ class Batch:
         self._record(idx[go], seg)
         if np.any(crossed):
             c = crossed
-            f_end = self._slope(seg, th_end[c], ends[0][c], ends[1][c])
-            start = [(y[c], k[c]) for y, k in zip((beta, lx), k1, strict=True)]
-            stop = [(y[c], k) for y, k in zip(ends, f_end, strict=True)]
+            start = [(y[c], k[c]) for y, k in zip((beta, lx), k1[:2], strict=True)]
+            stop = [(y[c], k) for y, k in zip(ends, f_end[:2], strict=True)]
             g0 = self._values(idx[c], seg, exits, th[c], beta[c], lx[c])
             self._locate(idx[c], seg, exits, th[c], h[c], start, stop, g0, g1[c])
 
@@ -546,7 +559,9 @@ def fast_rows(
 
     Also the stage sequences (event labels without S, R; like
     :meth:`sedtrack.model.contact.Interaction.stage_sequence`), in the same (θ0, β0) order.
-    NaN for θ < θ0.  One task of :func:`sedtrack.model.encounter.ensemble.sample_separations`.
+    NaN for θ < θ0.  An interaction along which θ cannot be the independent variable
+    (:meth:`Batch._advance`) has NaN for every θ and the sequence None; the ensemble
+    computes those by the reference path (:func:`sedtrack.model.encounter.ensemble.fast_block`).
     """
     theta = np.asarray(theta, dtype=float)
     order = np.argsort(theta)
@@ -556,12 +571,8 @@ def fast_rows(
     batch.run()
     xi = np.empty_like(batch.xi)
     xi[:, order] = batch.xi
-    seqs = [[lab for lab in labels if lab not in ("S", "R")] + ["END"] for labels in batch.labels]
+    seqs = [
+        None if failed else [lab for lab in labels if lab not in ("S", "R")] + ["END"]
+        for labels, failed in zip(batch.labels, batch.failed, strict=True)
+    ]
     return xi.reshape(len(theta0), len(betas), theta.size), seqs
-
-
-def fast_block(
-    params: ContactParams, theta0: np.ndarray, betas: np.ndarray, theta: np.ndarray
-) -> np.ndarray:
-    """ξ(θ; β0, θ0) of :func:`fast_rows` alone (one task of the ensemble)."""
-    return fast_rows(params, theta0, betas, theta)[0]

@@ -140,3 +140,35 @@ def test_lazy_table_rows_are_those_of_a_table_filled_at_once():
         x = np.linspace(full.x0, full.x0 + full.dx * (full.filled.size - 1), 257)
         assert lazy.rows(key, x).tobytes() == eager.rows(key, x).tobytes()
         assert lazy.rows(key, float(x[100])).tobytes() == eager.rows(key, float(x[100])).tobytes()
+
+
+#: Fit (c)'s study parameters (reports/fitting/coverage_findings.md) at two (ξL, μf)
+#: where the fast path failed for one interaction of the 8 × 8 ensemble ("theta does
+#: not increase"), and the θ0 row of that interaction (theta0_nodes(8)).
+STUDY = dict(xi_S=0.008, phi_L=math.radians(30), gamma=0.05, lam=0.8, closure="consistent")
+PAST_LIFT_OFF = [
+    (ContactParams(xi_L=0.04, mu_f=0.7, **STUDY), 0),
+    (ContactParams(xi_L=0.02, mu_f=0.9, **STUDY), 3),
+]
+
+
+@pytest.mark.parametrize("params, row", PAST_LIFT_OFF)
+def test_interactions_not_monotone_in_theta_go_to_the_reference(params, row):
+    """An interaction whose step meets ω̂ ≤ 0 is computed by the reference path, alone.
+
+    Its θ0 row (8 β0) against the reference path: every interaction within the 1e-4 of
+    test_mean_matches_reference_on_8x8, and so the fixed-θ0 ⟨ξ⟩; the flagged ones are
+    named in ``by_reference`` (and are None in fast_rows), the others stay fast.
+    """
+    theta0 = theta0_nodes(8)[row : row + 1]
+    fast = sample_separations(params, THETA, n_beta0=8, theta0=theta0, method="fast")
+    ref = sample_separations(params, THETA, n_beta0=8, theta0=theta0)
+    assert ref.by_reference is None
+    _, seqs = fast_rows(params, theta0, beta0_nodes(params.phi_L, 8), THETA)
+    flagged = np.array([s is None for s in seqs]).reshape(1, 8)
+    assert np.array_equal(fast.by_reference, flagged)
+    assert 0 < flagged.sum() < 8
+    assert np.array_equal(np.isnan(fast.xi), np.isnan(ref.xi))
+    assert np.nanmax(np.abs(fast.xi - ref.xi)) <= 1e-4
+    assert np.array_equal(np.isnan(fast.mean), np.isnan(ref.mean))
+    assert np.nanmax(np.abs(fast.mean - ref.mean)) <= 1e-4
