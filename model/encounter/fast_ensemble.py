@@ -11,7 +11,11 @@ Three facts of the contact model (:mod:`sedtrack.model.contact`) make it possibl
    f_t b = 0 in these (equal mobilisation, stages.py).
 2. *θ is monotone* (ω̂ > 0), so θ serves as the independent variable:
    dβ/dθ = (ω̂1 − ω̂)/ω̂ (eq. 2.1) and, without contact, d ln ξ/dθ =
-   −2(1−λ²γ)(L/ξ) cosθ/((1+λ)ω̂) (eq. 2.12).  ξ(θ) is all eq. (5.1) needs.
+   −2(1−λ²γ)(L/ξ) cosθ/((1+λ)ω̂) (eq. 2.12).  ξ(θ) is all eq. (5.1) needs.  An
+   interaction whose step meets ω̂ ≤ 0 (e.g. a slipping pivot stepped past lift-off,
+   where its stage solve turns singular) leaves the batch (:meth:`Batch._advance`);
+   the ensemble computes it by the reference path
+   (:func:`sedtrack.model.encounter.ensemble.fast_block`).
 3. *Tabulation.*  U and V are tabulated once per parameter set on a uniform grid in x
    (:data:`N_NODES`, linear interpolation), built from the reference stage solve, each
    node when an interpolation first needs it (:class:`Tables`).

@@ -2,7 +2,8 @@
 
 The reference is one ``model.contact.simulate`` per interaction (solve_ivp, rtol 1e-8),
 whose ξ(θ) is read by linear interpolation between its output points; the fast path
-(model.encounter.fast_ensemble) integrates all interactions together in θ from tables.
+(model.encounter.fast_ensemble) integrates all interactions together in θ from tables,
+and hands those it cannot follow in θ back to the reference (ensemble.fast_block).
 """
 
 import math
