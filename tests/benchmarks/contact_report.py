@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sedtrack.files.io import write_text
 from sedtrack.model.contact import ContactParams, simulate
 from sedtrack.model.encounter.ensemble import (
     FAST,
@@ -160,10 +161,7 @@ def study() -> str:
 def main(reports: Path) -> Path:
     out = reports / "accuracy" / "contact.md"
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_suffix(".md.tmp")
-    tmp.write_text(study() + "\n", encoding="utf-8")
-    tmp.replace(out)
-    return out
+    return write_text(out, study() + "\n")
 
 
 if __name__ == "__main__":
